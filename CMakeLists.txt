@@ -1,0 +1,66 @@
+cmake_minimum_required(VERSION 3.20)
+project(camproj VERSION 0.1.0 LANGUAGES C CXX
+        DESCRIPTION "Camera models and lens distortion with a CPU reference path and GPU compute kernels")
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+option(CAMPROJ_WERROR "Treat compiler warnings as errors (CI builds with this on)" OFF)
+option(CAMPROJ_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+option(CAMPROJ_BUILD_TESTS "Build the Check test suites (needs check and OpenCV)" ON)
+option(CAMPROJ_BUILD_TOOLS "Build the example and benchmark programs (needs OpenCV)" ON)
+
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CAMPROJ_WARNINGS -Wall -Wextra -Wpedantic -Wconversion -Wshadow -Wstrict-prototypes)
+if(CAMPROJ_WERROR)
+  list(APPEND CAMPROJ_WARNINGS -Werror)
+endif()
+if(CAMPROJ_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(OpenMP REQUIRED COMPONENTS C)
+
+add_subdirectory(src)
+
+if(CAMPROJ_BUILD_TESTS OR CAMPROJ_BUILD_TOOLS)
+  find_package(OpenCV REQUIRED COMPONENTS core calib3d imgproc imgcodecs)
+endif()
+if(CAMPROJ_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(CAMPROJ_BUILD_TOOLS)
+  add_subdirectory(tools)
+endif()
+
+# ---- install: headers, libraries, CMake package and pkg-config file ----
+install(DIRECTORY include/camproj DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS camproj camproj_static EXPORT camprojTargets
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT camprojTargets NAMESPACE camproj:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/camproj)
+configure_package_config_file(cmake/camprojConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/camprojConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/camproj)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/camprojConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/camprojConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/camprojConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/camproj)
+# A relocatable pkg-config file: the prefix is found relative to the .pc file itself.
+file(RELATIVE_PATH CAMPROJ_PC_TO_PREFIX ${CMAKE_INSTALL_FULL_LIBDIR}/pkgconfig ${CMAKE_INSTALL_PREFIX})
+string(REGEX REPLACE "/$" "" CAMPROJ_PC_TO_PREFIX "${CAMPROJ_PC_TO_PREFIX}")
+configure_file(cmake/camproj.pc.in ${CMAKE_CURRENT_BINARY_DIR}/camproj.pc @ONLY)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/camproj.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)

@@ -1,0 +1,21 @@
+/**
+ * @file camproj/camproj.h
+ * @brief Umbrella header: includes every public header of camproj.
+ */
+#ifndef CAMPROJ_CAMPROJ_H
+#define CAMPROJ_CAMPROJ_H
+
+#include "camproj/version.h"
+#include "camproj/status.h"
+#include "camproj/types.h"
+#include "camproj/homogeneous.h"
+#include "camproj/transform.h"
+#include "camproj/rotation.h"
+#include "camproj/pose.h"
+#include "camproj/distortion.h"
+#include "camproj/camera.h"
+#include "camproj/context.h"
+#include "camproj/points.h"
+#include "camproj/weak_perspective.h"
+
+#endif

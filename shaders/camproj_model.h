@@ -1,0 +1,656 @@
+/*
+ * camproj_model.h - the camera, lens and undistortion formulas of camproj, written once.
+ *
+ * This header is valid C11 and valid GLSL 4.50 at the same time. The CPU reference path
+ * includes it with cp_real = double (src/core/model.h); the Vulkan compute shaders include
+ * it with cp_real = float (GL_GOOGLE_include_directive). A difference between the two
+ * backends can therefore only come from precision, never from two versions of a formula.
+ *
+ * The common subset used here: scalar code, structs passed and returned by value, arrays
+ * only as struct members indexed by constants or loop counters, no pointers, no recursion,
+ * no out-parameters, no implicit int/float mixing, no `const` locals. The few spellings
+ * that differ between the languages are macros in the prelude below.
+ *
+ * Everything here works on a prepared camera (cp_camera): the public camproj_camera after
+ * validation, with its rotation flattened, its tilt matrices and its valid lens domain
+ * precomputed on the host (src/core/prepare.c, src/core/lens_domain.c).
+ */
+#ifndef CAMPROJ_MODEL_H
+#define CAMPROJ_MODEL_H
+
+/* ------------------------------------------------------------------ language prelude */
+#if defined(__STDC_VERSION__) || defined(__cplusplus)
+#include <math.h>
+#include <stdbool.h>
+#include <stdint.h>
+typedef double cp_real;
+typedef uint32_t cp_uint;
+/* always_inline: the camera struct is passed by value; once inlined, the compiler keeps
+ * its fields in registers instead of copying ~500 bytes per point. */
+#define CP_FN static inline __attribute__((always_inline, unused))
+#define CP_STRUCT_BEGIN(name) typedef struct name {
+#define CP_STRUCT_END(name) } name;
+#define cp_isfinite(x) (isfinite(x) != 0)
+#define cp_nan() ((cp_real)NAN)
+#define cp_abs(x) fabs(x)
+#else
+#define cp_real float
+#define cp_uint uint
+#define CP_FN
+#define CP_STRUCT_BEGIN(name) struct name {
+#define CP_STRUCT_END(name) };
+/* Bit tests rather than isnan/isinf: GPU compilers may assume floats are finite unless
+ * told otherwise, and these checks run on raw inputs before any arithmetic. */
+#define cp_isfinite(x) ((floatBitsToUint(x) & 0x7f800000u) != 0x7f800000u)
+#define cp_nan() uintBitsToFloat(0x7fc00000u)
+#define cp_abs(x) abs(x)
+#endif
+
+/* ------------------------------------------------------------------ identifiers */
+/* Per-point status: the values of camproj_point_status (static-asserted in C). */
+#define CP_STATUS_OK 0u
+#define CP_STATUS_BEHIND 1u
+#define CP_STATUS_NONFINITE 2u
+#define CP_STATUS_OUT_OF_DOMAIN 3u
+#define CP_STATUS_NOT_CONVERGED 4u
+#define CP_STATUS_OUTSIDE_IMAGE 5u
+
+/* Camera models and lenses: the values of camproj_camera_model / camproj_distortion_model. */
+#define CP_MODEL_PERSPECTIVE 0u
+#define CP_MODEL_WEAK_PERSPECTIVE 1u
+#define CP_MODEL_AFFINE 2u
+#define CP_LENS_NONE 0u
+#define CP_LENS_BROWN_CONRADY 1u
+#define CP_LENS_KANNALA_BRANDT 2u
+
+#define CP_FLAG_TILT 1u
+#define CP_FLAG_IMAGE_BOUNDS 2u
+
+/* Step halvings allowed per Newton step before the solver gives up on a point. */
+#define CP_MAX_BACKTRACK 40u
+/* Residual of a candidate whose image is undefined (behind a tilted sensor): larger than
+ * any real residual, finite in float, so that comparisons stay meaningful on every GPU. */
+#define CP_RESIDUAL_UNDEFINED 1e30
+
+/* ------------------------------------------------------------------ types */
+CP_STRUCT_BEGIN(cp_vec2)
+    cp_real x;
+    cp_real y;
+CP_STRUCT_END(cp_vec2)
+
+CP_STRUCT_BEGIN(cp_vec3)
+    cp_real x;
+    cp_real y;
+    cp_real z;
+CP_STRUCT_END(cp_vec3)
+
+/* A camera ready for per-point work. */
+CP_STRUCT_BEGIN(cp_camera)
+    cp_uint model;      /* CP_MODEL_* */
+    cp_uint lens;       /* CP_LENS_* */
+    cp_uint flags;      /* CP_FLAG_* */
+    cp_real plane_sign; /* +1 image plane in front, -1 inverted (physical) pinhole */
+    cp_real rot[9];     /* world -> camera rotation R*, row-major */
+    cp_real trans[3];   /* world -> camera translation T* */
+    cp_real fx;         /* intrinsics, pixels */
+    cp_real fy;
+    cp_real skew;
+    cp_real cx;
+    cp_real cy;
+    cp_real z_ref;      /* weak perspective reference depth */
+    cp_real affine[8];  /* affine camera: rows u and v of [A | a] acting on X_c */
+    /* Brown-Conrady: k1 k2 p1 p2 k3 k4 k5 k6 s1 s2 s3 s4 (OpenCV indices 0..11);
+     * Kannala-Brandt: k1 k2 k3 k4 in 0..3. */
+    cp_real k[12];
+    cp_real tilt[9];     /* tilted-sensor homography, row-major (OpenCV's matTilt) */
+    cp_real tilt_inv[9]; /* its inverse */
+    cp_real domain_r2;    /* undistorted normalised radius^2 must be below this */
+    cp_real domain_rd;    /* distorted radius reached at the domain's edge */
+    cp_real domain_theta; /* Kannala-Brandt: largest valid angle from the axis */
+    cp_real width;        /* image size when CP_FLAG_IMAGE_BOUNDS is set */
+    cp_real height;
+CP_STRUCT_END(cp_camera)
+
+/* Scales a residual in distorted normalised units to the caller's units: pixels through
+ * the upper triangle of K, or the identity for normalised input. */
+CP_STRUCT_BEGIN(cp_metric)
+    cp_real m00;
+    cp_real m01;
+    cp_real m11;
+CP_STRUCT_END(cp_metric)
+
+/* Optional stage after undistortion (cv::undistortPoints' R and P). */
+CP_STRUCT_BEGIN(cp_rectify)
+    cp_uint has_rotation;
+    cp_uint to_pixels;
+    cp_real rot[9];
+    cp_real fx;
+    cp_real fy;
+    cp_real skew;
+    cp_real cx;
+    cp_real cy;
+CP_STRUCT_END(cp_rectify)
+
+CP_STRUCT_BEGIN(cp_lens_out)
+    cp_vec2 p;
+    cp_uint status;
+CP_STRUCT_END(cp_lens_out)
+
+CP_STRUCT_BEGIN(cp_lens_jacobian)
+    cp_vec2 p; /* distorted point before the tilt */
+    cp_real j00;
+    cp_real j01;
+    cp_real j10;
+    cp_real j11;
+CP_STRUCT_END(cp_lens_jacobian)
+
+CP_STRUCT_BEGIN(cp_solve_out)
+    cp_vec2 p;
+    cp_uint status;
+    cp_uint iterations;
+CP_STRUCT_END(cp_solve_out)
+
+CP_STRUCT_BEGIN(cp_projection)
+    cp_real u;
+    cp_real v;
+    cp_real depth;
+    cp_uint status;
+CP_STRUCT_END(cp_projection)
+
+CP_STRUCT_BEGIN(cp_unprojection)
+    cp_vec3 p;
+    cp_uint status;
+    cp_uint iterations;
+CP_STRUCT_END(cp_unprojection)
+
+/* ------------------------------------------------------------------ small helpers */
+CP_FN cp_vec2 cp_v2(cp_real x, cp_real y)
+{
+    cp_vec2 r;
+    r.x = x;
+    r.y = y;
+    return r;
+}
+
+CP_FN cp_vec3 cp_v3(cp_real x, cp_real y, cp_real z)
+{
+    cp_vec3 r;
+    r.x = x;
+    r.y = y;
+    r.z = z;
+    return r;
+}
+
+CP_FN cp_vec2 cp_nan2(void)
+{
+    return cp_v2(cp_nan(), cp_nan());
+}
+
+CP_FN cp_metric cp_metric_make(cp_real m00, cp_real m01, cp_real m11)
+{
+    cp_metric m;
+    m.m00 = m00;
+    m.m01 = m01;
+    m.m11 = m11;
+    return m;
+}
+
+CP_FN cp_real cp_metric_norm(cp_metric m, cp_real dx, cp_real dy)
+{
+    cp_real a = m.m00 * dx + m.m01 * dy;
+    cp_real b = m.m11 * dy;
+    return sqrt(a * a + b * b);
+}
+
+/* Residuals in pixels for a camera's pixel coordinates. */
+CP_FN cp_metric cp_metric_pixels(cp_camera c)
+{
+    return cp_metric_make(c.fx, c.skew, c.fy);
+}
+
+/* ------------------------------------------------------------------ frames and pixels */
+CP_FN cp_vec3 cp_world_to_camera(cp_camera c, cp_vec3 p)
+{
+    return cp_v3(c.rot[0] * p.x + c.rot[1] * p.y + c.rot[2] * p.z + c.trans[0],
+                 c.rot[3] * p.x + c.rot[4] * p.y + c.rot[5] * p.z + c.trans[1],
+                 c.rot[6] * p.x + c.rot[7] * p.y + c.rot[8] * p.z + c.trans[2]);
+}
+
+/* R*^T (q - T*): the rotation is orthonormal, so its transpose is its inverse. */
+CP_FN cp_vec3 cp_camera_to_world(cp_camera c, cp_vec3 q)
+{
+    cp_real x = q.x - c.trans[0];
+    cp_real y = q.y - c.trans[1];
+    cp_real z = q.z - c.trans[2];
+    return cp_v3(c.rot[0] * x + c.rot[3] * y + c.rot[6] * z,
+                 c.rot[1] * x + c.rot[4] * y + c.rot[7] * z,
+                 c.rot[2] * x + c.rot[5] * y + c.rot[8] * z);
+}
+
+CP_FN cp_vec2 cp_distorted_to_pixel(cp_camera c, cp_vec2 d)
+{
+    return cp_v2(c.fx * d.x + c.skew * d.y + c.cx, c.fy * d.y + c.cy);
+}
+
+CP_FN cp_vec2 cp_pixel_to_distorted(cp_camera c, cp_vec2 px)
+{
+    cp_real y = (px.y - c.cy) / c.fy;
+    return cp_v2((px.x - c.cx - c.skew * y) / c.fx, y);
+}
+
+CP_FN cp_uint cp_image_status(cp_camera c, cp_real u, cp_real v)
+{
+    if ((c.flags & CP_FLAG_IMAGE_BOUNDS) == 0u)
+        return CP_STATUS_OK;
+    /* Pixel centres at integers: pixel i covers [i - 0.5, i + 0.5). */
+    bool inside = u >= -0.5 && u < c.width - 0.5 && v >= -0.5 && v < c.height - 0.5;
+    return inside ? CP_STATUS_OK : CP_STATUS_OUTSIDE_IMAGE;
+}
+
+/* ------------------------------------------------------------------ Brown-Conrady */
+CP_FN cp_vec2 cp_bc_map(cp_camera c, cp_vec2 n)
+{
+    cp_real x = n.x;
+    cp_real y = n.y;
+    cp_real r2 = x * x + y * y;
+    cp_real r4 = r2 * r2;
+    cp_real r6 = r4 * r2;
+    cp_real radial = (1.0 + c.k[0] * r2 + c.k[1] * r4 + c.k[4] * r6) /
+                     (1.0 + c.k[5] * r2 + c.k[6] * r4 + c.k[7] * r6);
+    cp_real xy2 = 2.0 * x * y;
+    return cp_v2(x * radial + c.k[2] * xy2 + c.k[3] * (r2 + 2.0 * x * x) + c.k[8] * r2 +
+                     c.k[9] * r4,
+                 y * radial + c.k[2] * (r2 + 2.0 * y * y) + c.k[3] * xy2 + c.k[10] * r2 +
+                     c.k[11] * r4);
+}
+
+/* The same map with its Jacobian, for Newton's method. With s = r^2 and g = N(s) / D(s),
+ * d(x g)/dx = g + 2 x^2 g'(s), and so on. */
+CP_FN cp_lens_jacobian cp_bc_map_jacobian(cp_camera c, cp_vec2 n)
+{
+    cp_real x = n.x;
+    cp_real y = n.y;
+    cp_real s = x * x + y * y;
+    cp_real num = 1.0 + s * (c.k[0] + s * (c.k[1] + s * c.k[4]));
+    cp_real den = 1.0 + s * (c.k[5] + s * (c.k[6] + s * c.k[7]));
+    cp_real dnum = c.k[0] + s * (2.0 * c.k[1] + s * 3.0 * c.k[4]);
+    cp_real dden = c.k[5] + s * (2.0 * c.k[6] + s * 3.0 * c.k[7]);
+    cp_real g = num / den;
+    cp_real gs = (dnum * den - num * dden) / (den * den);
+    cp_real p1 = c.k[2];
+    cp_real p2 = c.k[3];
+    cp_real prism_x = c.k[8] + 2.0 * c.k[9] * s;
+    cp_real prism_y = c.k[10] + 2.0 * c.k[11] * s;
+    cp_lens_jacobian o;
+    o.p = cp_v2(x * g + 2.0 * p1 * x * y + p2 * (s + 2.0 * x * x) + c.k[8] * s + c.k[9] * s * s,
+                y * g + p1 * (s + 2.0 * y * y) + 2.0 * p2 * x * y + c.k[10] * s +
+                    c.k[11] * s * s);
+    o.j00 = g + 2.0 * x * x * gs + 2.0 * p1 * y + 6.0 * p2 * x + 2.0 * x * prism_x;
+    o.j01 = 2.0 * x * y * gs + 2.0 * p1 * x + 2.0 * p2 * y + 2.0 * y * prism_x;
+    o.j10 = 2.0 * x * y * gs + 2.0 * p1 * x + 2.0 * p2 * y + 2.0 * x * prism_y;
+    o.j11 = g + 2.0 * y * y * gs + 6.0 * p1 * y + 2.0 * p2 * x + 2.0 * y * prism_y;
+    return o;
+}
+
+/* Tilted sensor: the homography of OpenCV's computeTiltProjectionMatrix. A point whose
+ * homogeneous w is not positive would be seen from behind the sensor plane. */
+CP_FN cp_lens_out cp_tilt_apply(cp_camera c, cp_vec2 d, bool backward)
+{
+    cp_lens_out o;
+    cp_real vx;
+    cp_real vy;
+    cp_real vz;
+    if (backward) {
+        vx = c.tilt_inv[0] * d.x + c.tilt_inv[1] * d.y + c.tilt_inv[2];
+        vy = c.tilt_inv[3] * d.x + c.tilt_inv[4] * d.y + c.tilt_inv[5];
+        vz = c.tilt_inv[6] * d.x + c.tilt_inv[7] * d.y + c.tilt_inv[8];
+    } else {
+        vx = c.tilt[0] * d.x + c.tilt[1] * d.y + c.tilt[2];
+        vy = c.tilt[3] * d.x + c.tilt[4] * d.y + c.tilt[5];
+        vz = c.tilt[6] * d.x + c.tilt[7] * d.y + c.tilt[8];
+    }
+    if (vz > 0.0) {
+        o.p = cp_v2(vx / vz, vy / vz);
+        o.status = CP_STATUS_OK;
+    } else {
+        o.p = cp_nan2();
+        o.status = CP_STATUS_OUT_OF_DOMAIN;
+    }
+    return o;
+}
+
+/* ------------------------------------------------------------------ Kannala-Brandt */
+CP_FN cp_real cp_kb_theta_d(cp_camera c, cp_real t)
+{
+    cp_real t2 = t * t;
+    return t * (1.0 + t2 * (c.k[0] + t2 * (c.k[1] + t2 * (c.k[2] + t2 * c.k[3]))));
+}
+
+CP_FN cp_real cp_kb_theta_d_derivative(cp_camera c, cp_real t)
+{
+    cp_real t2 = t * t;
+    return 1.0 + t2 * (3.0 * c.k[0] + t2 * (5.0 * c.k[1] + t2 * (7.0 * c.k[2] + t2 * 9.0 * c.k[3])));
+}
+
+/* ------------------------------------------------------------------ distortion */
+/* Ideal normalised point -> distorted normalised point, with the domain check. */
+CP_FN cp_lens_out cp_distort(cp_camera c, cp_vec2 n)
+{
+    cp_lens_out o;
+    o.p = n;
+    o.status = CP_STATUS_OK;
+    if (c.lens == CP_LENS_NONE)
+        return o;
+    cp_real r2 = n.x * n.x + n.y * n.y;
+    if (!(r2 < c.domain_r2)) {
+        o.p = cp_nan2();
+        o.status = CP_STATUS_OUT_OF_DOMAIN;
+        return o;
+    }
+    if (c.lens == CP_LENS_KANNALA_BRANDT) {
+        cp_real r = sqrt(r2);
+        /* cv::fisheye's guard: below 1e-8 the ratio theta_d / r is 1 to double precision. */
+        cp_real scale = r > 1e-8 ? cp_kb_theta_d(c, atan(r)) / r : 1.0;
+        o.p = cp_v2(n.x * scale, n.y * scale);
+        return o;
+    }
+    cp_vec2 d = cp_bc_map(c, n);
+    if ((c.flags & CP_FLAG_TILT) != 0u)
+        return cp_tilt_apply(c, d, false);
+    o.p = d;
+    return o;
+}
+
+/* Residual of a Brown-Conrady candidate: its distorted (pre-tilt) image `d` against the
+ * target, measured after the tilt like the caller's input, in the caller's units. */
+CP_FN cp_real cp_bc_residual(cp_camera c, cp_vec2 d, cp_vec2 target, cp_metric m)
+{
+    cp_vec2 q = d;
+    if ((c.flags & CP_FLAG_TILT) != 0u) {
+        cp_lens_out t = cp_tilt_apply(c, d, false);
+        if (t.status != CP_STATUS_OK)
+            return CP_RESIDUAL_UNDEFINED;
+        q = t.p;
+    }
+    cp_real r = cp_metric_norm(m, q.x - target.x, q.y - target.y);
+    return r < CP_RESIDUAL_UNDEFINED ? r : CP_RESIDUAL_UNDEFINED;
+}
+
+/* The Newton step J^-1 (D(x) - goal); a zero step where J is not invertible. */
+CP_FN cp_vec2 cp_bc_newton_step(cp_lens_jacobian e, cp_vec2 goal)
+{
+    cp_real fx = e.p.x - goal.x;
+    cp_real fy = e.p.y - goal.y;
+    cp_real det = e.j00 * e.j11 - e.j01 * e.j10;
+    if (!(det > 0.0))
+        return cp_v2(0.0, 0.0);
+    return cp_v2((e.j11 * fx - e.j01 * fy) / det, (e.j00 * fy - e.j10 * fx) / det);
+}
+
+/* Newton's method on D(x) = goal, kept inside the valid disc so that it can never settle
+ * on the far side of a fold; each step is halved until it lowers |D(x) - goal|, for which
+ * the Newton direction is always a descent direction. The caller's criterion is checked
+ * on `err`, the residual after the tilt, in the caller's units. */
+CP_FN cp_solve_out cp_undistort_bc(cp_camera c, cp_vec2 target, cp_metric m, cp_uint max_iter,
+                                   cp_real tol)
+{
+    cp_solve_out o;
+    o.p = cp_nan2();
+    o.iterations = 0u;
+    o.status = CP_STATUS_NOT_CONVERGED;
+    cp_vec2 goal = target;
+    if ((c.flags & CP_FLAG_TILT) != 0u) {
+        cp_lens_out t = cp_tilt_apply(c, target, true);
+        if (t.status != CP_STATUS_OK) {
+            o.status = CP_STATUS_OUT_OF_DOMAIN;
+            return o;
+        }
+        goal = t.p;
+    }
+    cp_real goal_r2 = goal.x * goal.x + goal.y * goal.y;
+    cp_vec2 x = goal;
+    if (!(goal_r2 < c.domain_r2)) {
+        cp_real shrink = 0.5 * sqrt(c.domain_r2 / goal_r2);
+        x = cp_v2(goal.x * shrink, goal.y * shrink);
+    }
+    cp_lens_jacobian e = cp_bc_map_jacobian(c, x);
+    cp_real fit = cp_metric_norm(m, e.p.x - goal.x, e.p.y - goal.y);
+    cp_real err = cp_bc_residual(c, e.p, target, m);
+    cp_uint it = 0u;
+    while (!(err <= tol) && it < max_iter) {
+        cp_vec2 step = cp_bc_newton_step(e, goal);
+        cp_real lambda = 1.0;
+        bool accepted = false;
+        for (cp_uint b = 0u; b < CP_MAX_BACKTRACK && !accepted; b++) {
+            cp_vec2 xn = cp_v2(x.x - lambda * step.x, x.y - lambda * step.y);
+            if (xn.x * xn.x + xn.y * xn.y < c.domain_r2) {
+                cp_lens_jacobian en = cp_bc_map_jacobian(c, xn);
+                cp_real fitn = cp_metric_norm(m, en.p.x - goal.x, en.p.y - goal.y);
+                if (fitn < fit) {
+                    x = xn;
+                    e = en;
+                    fit = fitn;
+                    err = cp_bc_residual(c, en.p, target, m);
+                    accepted = true;
+                }
+            }
+            lambda = lambda * 0.5;
+        }
+        it = it + 1u;
+        if (!accepted)
+            break;
+    }
+    if (err <= tol) {
+        /* One more full step once the criterion is met: Newton converges quadratically,
+         * so it takes the answer from "residual below tol" to rounding level, which matters
+         * near a fold where a small residual can hide a larger error in x. */
+        cp_vec2 step = cp_bc_newton_step(e, goal);
+        cp_vec2 xn = cp_v2(x.x - step.x, x.y - step.y);
+        if (xn.x * xn.x + xn.y * xn.y < c.domain_r2 &&
+            cp_bc_residual(c, cp_bc_map(c, xn), target, m) <= err)
+            x = xn;
+        o.p = x;
+        o.status = CP_STATUS_OK;
+    } else if (!(goal_r2 < c.domain_rd * c.domain_rd)) {
+        /* Beyond the image of the valid disc: no valid ray lands here. */
+        o.status = CP_STATUS_OUT_OF_DOMAIN;
+    }
+    o.iterations = it;
+    return o;
+}
+
+/* One-dimensional Newton on theta_d(theta) = |target|, theta kept in [0, domain_theta). */
+CP_FN cp_solve_out cp_undistort_kb(cp_camera c, cp_vec2 target, cp_metric m, cp_uint max_iter,
+                                   cp_real tol)
+{
+    cp_solve_out o;
+    o.p = cp_nan2();
+    o.iterations = 0u;
+    o.status = CP_STATUS_NOT_CONVERGED;
+    cp_real rd = sqrt(target.x * target.x + target.y * target.y);
+    if (rd == 0.0) {
+        o.p = cp_v2(0.0, 0.0);
+        o.status = CP_STATUS_OK;
+        return o;
+    }
+    if (!(rd < c.domain_rd)) {
+        o.status = CP_STATUS_OUT_OF_DOMAIN;
+        return o;
+    }
+    cp_real dx = target.x / rd;
+    cp_real dy = target.y / rd;
+    cp_real scale = cp_metric_norm(m, dx, dy);
+    cp_real theta = rd < c.domain_theta ? rd : 0.5 * c.domain_theta;
+    cp_real f = cp_kb_theta_d(c, theta) - rd;
+    cp_real err = scale * cp_abs(f);
+    cp_uint it = 0u;
+    while (!(err <= tol) && it < max_iter) {
+        cp_real slope = cp_kb_theta_d_derivative(c, theta);
+        if (!(slope > 0.0))
+            break;
+        cp_real delta = f / slope;
+        cp_real lambda = 1.0;
+        bool accepted = false;
+        for (cp_uint b = 0u; b < CP_MAX_BACKTRACK && !accepted; b++) {
+            cp_real tn = theta - lambda * delta;
+            if (tn >= 0.0 && tn < c.domain_theta) {
+                cp_real fn = cp_kb_theta_d(c, tn) - rd;
+                cp_real errn = scale * cp_abs(fn);
+                if (errn < err) {
+                    theta = tn;
+                    f = fn;
+                    err = errn;
+                    accepted = true;
+                }
+            }
+            lambda = lambda * 0.5;
+        }
+        it = it + 1u;
+        if (!accepted)
+            break;
+    }
+    o.iterations = it;
+    if (err <= tol) {
+        /* Polish as in cp_undistort_bc. */
+        cp_real slope = cp_kb_theta_d_derivative(c, theta);
+        if (slope > 0.0) {
+            cp_real tn = theta - f / slope;
+            if (tn >= 0.0 && tn < c.domain_theta && scale * cp_abs(cp_kb_theta_d(c, tn) - rd) <= err)
+                theta = tn;
+        }
+        cp_real r = tan(theta);
+        o.p = cp_v2(dx * r, dy * r);
+        o.status = CP_STATUS_OK;
+    }
+    return o;
+}
+
+/* Distorted normalised point -> ideal normalised point. `tol` is in the units `m` maps a
+ * distorted-normalised residual to. */
+CP_FN cp_solve_out cp_undistort(cp_camera c, cp_vec2 target, cp_metric m, cp_uint max_iter,
+                                cp_real tol)
+{
+    cp_solve_out o;
+    o.p = cp_nan2();
+    o.iterations = 0u;
+    o.status = CP_STATUS_NONFINITE;
+    if (!(cp_isfinite(target.x) && cp_isfinite(target.y)))
+        return o;
+    if (c.lens == CP_LENS_NONE) {
+        o.p = target;
+        o.status = CP_STATUS_OK;
+        return o;
+    }
+    if (c.lens == CP_LENS_KANNALA_BRANDT)
+        return cp_undistort_kb(c, target, m, max_iter, tol);
+    return cp_undistort_bc(c, target, m, max_iter, tol);
+}
+
+/* ------------------------------------------------------------------ whole cameras */
+CP_FN cp_projection cp_project(cp_camera c, cp_vec3 w)
+{
+    cp_projection o;
+    o.u = cp_nan();
+    o.v = cp_nan();
+    o.depth = cp_nan();
+    o.status = CP_STATUS_NONFINITE;
+    if (!(cp_isfinite(w.x) && cp_isfinite(w.y) && cp_isfinite(w.z)))
+        return o;
+    cp_vec3 q = cp_world_to_camera(c, w);
+    if (!(cp_isfinite(q.x) && cp_isfinite(q.y) && cp_isfinite(q.z)))
+        return o;
+    o.depth = q.z;
+    cp_vec2 px;
+    if (c.model == CP_MODEL_AFFINE) {
+        px = cp_v2(c.affine[0] * q.x + c.affine[1] * q.y + c.affine[2] * q.z + c.affine[3],
+                   c.affine[4] * q.x + c.affine[5] * q.y + c.affine[6] * q.z + c.affine[7]);
+    } else {
+        if (!(q.z > 0.0)) {
+            o.status = CP_STATUS_BEHIND;
+            return o;
+        }
+        cp_real s = c.plane_sign / (c.model == CP_MODEL_PERSPECTIVE ? q.z : c.z_ref);
+        cp_lens_out l = cp_distort(c, cp_v2(q.x * s, q.y * s));
+        if (l.status != CP_STATUS_OK) {
+            o.status = l.status;
+            return o;
+        }
+        px = cp_distorted_to_pixel(c, l.p);
+    }
+    if (!(cp_isfinite(px.x) && cp_isfinite(px.y)))
+        return o;
+    o.u = px.x;
+    o.v = px.y;
+    o.status = cp_image_status(c, px.x, px.y);
+    return o;
+}
+
+/* Pixel plus camera-frame depth -> world point. `tol` is in pixels. */
+CP_FN cp_unprojection cp_unproject(cp_camera c, cp_vec2 px, cp_real depth, cp_uint max_iter,
+                                   cp_real tol)
+{
+    cp_unprojection o;
+    o.p = cp_v3(cp_nan(), cp_nan(), cp_nan());
+    o.iterations = 0u;
+    o.status = CP_STATUS_NONFINITE;
+    if (!(cp_isfinite(px.x) && cp_isfinite(px.y) && cp_isfinite(depth)))
+        return o;
+    cp_vec3 q;
+    if (c.model == CP_MODEL_AFFINE) {
+        /* Solve the 2x2 block on (x, y) for the given z; prepare checked it is regular. */
+        cp_real bu = px.x - c.affine[3] - c.affine[2] * depth;
+        cp_real bv = px.y - c.affine[7] - c.affine[6] * depth;
+        cp_real det = c.affine[0] * c.affine[5] - c.affine[1] * c.affine[4];
+        q = cp_v3((c.affine[5] * bu - c.affine[1] * bv) / det,
+                  (c.affine[0] * bv - c.affine[4] * bu) / det, depth);
+    } else {
+        if (!(depth > 0.0)) {
+            o.status = CP_STATUS_BEHIND;
+            return o;
+        }
+        cp_solve_out s = cp_undistort(c, cp_pixel_to_distorted(c, px), cp_metric_pixels(c),
+                                      max_iter, tol);
+        o.iterations = s.iterations;
+        if (s.status != CP_STATUS_OK) {
+            o.status = s.status;
+            return o;
+        }
+        cp_real zs = c.plane_sign * (c.model == CP_MODEL_PERSPECTIVE ? depth : c.z_ref);
+        q = cp_v3(s.p.x * zs, s.p.y * zs, depth);
+    }
+    cp_vec3 w = cp_camera_to_world(c, q);
+    if (!(cp_isfinite(w.x) && cp_isfinite(w.y) && cp_isfinite(w.z)))
+        return o;
+    o.p = w;
+    o.status = CP_STATUS_OK;
+    return o;
+}
+
+/* Distorted pixel -> ideal normalised point, then the optional rectification rotation and
+ * new camera matrix of cv::undistortPoints. `tol` is in pixels of the input camera. */
+CP_FN cp_solve_out cp_undistort_pixel(cp_camera c, cp_rectify r, cp_vec2 px, cp_uint max_iter,
+                                      cp_real tol)
+{
+    cp_solve_out s = cp_undistort(c, cp_pixel_to_distorted(c, px), cp_metric_pixels(c),
+                                  max_iter, tol);
+    if (s.status != CP_STATUS_OK)
+        return s;
+    cp_vec2 n = s.p;
+    if (r.has_rotation != 0u) {
+        cp_real x = r.rot[0] * n.x + r.rot[1] * n.y + r.rot[2];
+        cp_real y = r.rot[3] * n.x + r.rot[4] * n.y + r.rot[5];
+        cp_real z = r.rot[6] * n.x + r.rot[7] * n.y + r.rot[8];
+        if (!(z > 0.0)) {
+            s.p = cp_nan2();
+            s.status = CP_STATUS_BEHIND;
+            return s;
+        }
+        n = cp_v2(x / z, y / z);
+    }
+    if (r.to_pixels != 0u)
+        n = cp_v2(r.fx * n.x + r.skew * n.y + r.cx, r.fy * n.y + r.cy);
+    s.p = n;
+    return s;
+}
+
+#endif

@@ -1,0 +1,116 @@
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "api/context_internal.h"
+#include "core/error.h"
+
+camproj_context_params camproj_context_params_default(void)
+{
+    camproj_context_params p;
+    memset(&p, 0, sizeof p);
+    p.backend = CAMPROJ_BACKEND_AUTO;
+    p.log_level = CAMPROJ_LOG_WARN;
+    return p;
+}
+
+void cp_log(const camproj_context *ctx, camproj_log_level level, const char *fmt, ...)
+{
+    if (ctx == NULL || ctx->params.log_callback == NULL || level > ctx->params.log_level ||
+        level == CAMPROJ_LOG_NONE)
+        return;
+    char line[1024];
+    va_list args;
+    va_start(args, fmt);
+    vsnprintf(line, sizeof line, fmt, args);
+    va_end(args);
+    ctx->params.log_callback(ctx->params.log_user_data, level, line);
+}
+
+camproj_status cp_report(const camproj_context *ctx, const char *function, camproj_status status)
+{
+    if (status != CAMPROJ_OK)
+        cp_log(ctx, CAMPROJ_LOG_ERROR, "%s: %s (%s)", function, camproj_last_error_message(),
+               camproj_status_string(status));
+    return status;
+}
+
+const char *camproj_backend_name(camproj_backend backend)
+{
+    switch (backend) {
+    case CAMPROJ_BACKEND_AUTO: return "auto";
+    case CAMPROJ_BACKEND_CPU: return "cpu";
+    case CAMPROJ_BACKEND_VULKAN: return "vulkan";
+    }
+    return "unknown";
+}
+
+camproj_status camproj_context_create(const camproj_context_params *params, camproj_context **out)
+{
+    CP_CHECK_NOT_NULL(out, "out");
+    *out = NULL;
+    camproj_context_params p = params ? *params : camproj_context_params_default();
+    if (p.backend != CAMPROJ_BACKEND_AUTO && p.backend != CAMPROJ_BACKEND_CPU &&
+        p.backend != CAMPROJ_BACKEND_VULKAN)
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "params.backend %d is not a backend",
+                        (int)p.backend);
+    if (p.num_threads > 1024)
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "params.num_threads %u exceeds 1024",
+                        p.num_threads);
+    if (p.log_level < CAMPROJ_LOG_NONE || p.log_level > CAMPROJ_LOG_DEBUG)
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "params.log_level %d is not a level",
+                        (int)p.log_level);
+    camproj_context *ctx = calloc(1, sizeof *ctx);
+    if (ctx == NULL)
+        return cp_error(CAMPROJ_ERROR_OUT_OF_MEMORY, "cannot allocate a context");
+    ctx->params = p;
+    camproj_status s;
+    if (p.backend == CAMPROJ_BACKEND_VULKAN) {
+        s = cp_vulkan_backend_init(ctx);
+    } else if (p.backend == CAMPROJ_BACKEND_AUTO) {
+        /* The Vulkan backend is preferred for real GPUs; until it is compiled in (or when
+         * it declines), the CPU serves. */
+        s = cp_vulkan_backend_init(ctx);
+        if (s != CAMPROJ_OK) {
+            cp_log(ctx, CAMPROJ_LOG_INFO, "auto backend: %s; using the CPU",
+                   camproj_last_error_message());
+            s = cp_cpu_backend_init(ctx);
+        }
+    } else {
+        s = cp_cpu_backend_init(ctx);
+    }
+    if (s != CAMPROJ_OK) {
+        cp_report(ctx, "camproj_context_create", s);
+        free(ctx);
+        return s;
+    }
+    cp_log(ctx, CAMPROJ_LOG_INFO, "context: %s backend on %s", camproj_backend_name(ctx->backend),
+           ctx->device_name);
+    *out = ctx;
+    return CAMPROJ_OK;
+}
+
+void camproj_context_destroy(camproj_context *ctx)
+{
+    if (ctx == NULL)
+        return;
+    if (ctx->ops && ctx->ops->destroy)
+        ctx->ops->destroy(ctx);
+    free(ctx);
+}
+
+camproj_backend camproj_context_backend(const camproj_context *ctx)
+{
+    return ctx ? ctx->backend : CAMPROJ_BACKEND_AUTO;
+}
+
+const char *camproj_context_device_name(const camproj_context *ctx)
+{
+    return ctx ? ctx->device_name : "";
+}
+
+unsigned camproj_context_num_threads(const camproj_context *ctx)
+{
+    return ctx ? ctx->num_threads : 0;
+}

@@ -1,0 +1,25 @@
+/* Internal: the context object. */
+#ifndef CAMPROJ_API_CONTEXT_INTERNAL_H
+#define CAMPROJ_API_CONTEXT_INTERNAL_H
+
+#include "backend.h"
+#include "camproj/context.h"
+
+struct camproj_context {
+    camproj_context_params params;
+    camproj_backend backend; /* the one in use, never AUTO */
+    const cp_backend_ops *ops;
+    void *backend_data;
+    unsigned num_threads;
+    char device_name[256];
+};
+
+/* Sends a formatted message to the context's log callback, if its level passes. */
+void cp_log(const camproj_context *ctx, camproj_log_level level, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+
+/* Logs this thread's last error message, prefixed with the entry point's name, as an
+ * error on `ctx` (if any), and returns `status`. */
+camproj_status cp_report(const camproj_context *ctx, const char *function, camproj_status status);
+
+#endif

@@ -1,0 +1,71 @@
+/* Internal: checked array views and element access. */
+#ifndef CAMPROJ_API_VIEWS_H
+#define CAMPROJ_API_VIEWS_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <string.h>
+
+#include "camproj/points.h"
+
+/* A view that passed validation. `data` is NULL for an absent optional output. */
+typedef struct cp_view {
+    unsigned char *data;
+    size_t count;
+    size_t stride;
+    camproj_scalar_type type;
+    unsigned components;
+    size_t element_size; /* components * scalar size */
+} cp_view;
+
+size_t cp_scalar_size(camproj_scalar_type type);
+
+/* Validates an input view of `components` float32/float64 scalars per element. */
+camproj_status cp_check_input_view(const camproj_input_view *v, unsigned components,
+                                   const char *name, cp_view *out);
+
+/* Validates an output view able to hold `needed` elements of `components` scalars; a
+ * status view (is_status) must be UINT8, others float32/float64. An optional view with NULL
+ * data gives an absent cp_view (data NULL) unless `required`. */
+camproj_status cp_check_output_view(const camproj_output_view *v, unsigned components,
+                                    size_t needed, bool is_status, bool required,
+                                    const char *name, cp_view *out);
+
+/* Fails with BUFFER_OVERLAP if an output shares a byte with an input or another output.
+ * Absent views are skipped. */
+camproj_status cp_check_no_overlap(const cp_view *outputs, const char *const *output_names,
+                                   size_t n_outputs, const cp_view *inputs,
+                                   const char *const *input_names, size_t n_inputs);
+
+/* Element access: memcpy keeps unaligned and strided data well defined; compilers turn it
+ * into plain loads and stores. */
+static inline double cp_view_get(const cp_view *v, size_t i, unsigned c)
+{
+    const unsigned char *p = v->data + i * v->stride;
+    if (v->type == CAMPROJ_SCALAR_FLOAT64) {
+        double d;
+        memcpy(&d, p + c * sizeof(double), sizeof d);
+        return d;
+    }
+    float f;
+    memcpy(&f, p + c * sizeof(float), sizeof f);
+    return (double)f;
+}
+
+static inline void cp_view_set(const cp_view *v, size_t i, unsigned c, double value)
+{
+    unsigned char *p = v->data + i * v->stride;
+    if (v->type == CAMPROJ_SCALAR_FLOAT64) {
+        memcpy(p + c * sizeof(double), &value, sizeof value);
+    } else {
+        float f = (float)value;
+        memcpy(p + c * sizeof(float), &f, sizeof f);
+    }
+}
+
+static inline void cp_view_set_status(const cp_view *v, size_t i, unsigned status)
+{
+    v->data[i * v->stride] = (unsigned char)status;
+}
+
+#endif

@@ -1,0 +1,60 @@
+/* Internal: the one seam between the public API and the backends.
+ *
+ * Public entry points (src/api/) validate every argument once, prepare the camera and turn
+ * the caller's views into a job; a backend only executes jobs. Backends therefore never
+ * see invalid input, and the public API does not change with the backend. */
+#ifndef CAMPROJ_BACKEND_H
+#define CAMPROJ_BACKEND_H
+
+#include <stddef.h>
+
+#include "api/views.h"
+#include "camproj/context.h"
+#include "core/model.h"
+
+typedef struct cp_project_job {
+    cp_camera camera;
+    cp_view points; /* 3 components */
+    cp_view pixels; /* 2 components */
+    cp_view depth;  /* optional */
+    cp_view status; /* optional */
+} cp_project_job;
+
+typedef struct cp_unproject_job {
+    cp_camera camera;
+    cp_view pixels; /* 2 components */
+    cp_view depths; /* 1 component */
+    cp_view points; /* 3 components */
+    cp_view status; /* optional */
+    cp_uint max_iterations;
+    double tolerance; /* pixels */
+} cp_unproject_job;
+
+typedef struct cp_undistort_job {
+    cp_camera camera;
+    cp_rectify rectify;
+    cp_view pixels; /* 2 components */
+    cp_view points; /* 2 components */
+    cp_view status; /* optional */
+    cp_uint max_iterations;
+    double tolerance; /* pixels */
+} cp_undistort_job;
+
+/* Per-status counters every job fills (zeroed by the caller). */
+typedef size_t cp_counts[CAMPROJ_POINT_STATUS_COUNT];
+
+typedef struct cp_backend_ops {
+    camproj_status (*project_points)(camproj_context *ctx, const cp_project_job *job,
+                                     cp_counts counts);
+    camproj_status (*unproject_pixels)(camproj_context *ctx, const cp_unproject_job *job,
+                                       cp_counts counts);
+    camproj_status (*undistort_pixels)(camproj_context *ctx, const cp_undistort_job *job,
+                                       cp_counts counts);
+    void (*destroy)(camproj_context *ctx);
+} cp_backend_ops;
+
+/* Backend constructors: set ctx->ops, ctx->backend, ctx->device_name (and private data). */
+camproj_status cp_cpu_backend_init(camproj_context *ctx);
+camproj_status cp_vulkan_backend_init(camproj_context *ctx);
+
+#endif

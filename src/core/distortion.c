@@ -1,0 +1,204 @@
+#include "camproj/distortion.h"
+
+#include <math.h>
+#include <string.h>
+
+#include "core/error.h"
+#include "core/lens.h"
+#include "core/linalg.h"
+
+#define CP_HALF_PI 1.57079632679489661923
+
+static bool valid_count(camproj_distortion_model model, unsigned count)
+{
+    switch (model) {
+    case CAMPROJ_DISTORTION_NONE: return count == 0;
+    case CAMPROJ_DISTORTION_BROWN_CONRADY:
+        return count == 4 || count == 5 || count == 8 || count == 12 || count == 14;
+    case CAMPROJ_DISTORTION_KANNALA_BRANDT: return count == 4;
+    }
+    return false;
+}
+
+camproj_status cp_check_distortion(const camproj_distortion *d, const char *name)
+{
+    if (d->model != CAMPROJ_DISTORTION_NONE && d->model != CAMPROJ_DISTORTION_BROWN_CONRADY &&
+        d->model != CAMPROJ_DISTORTION_KANNALA_BRANDT)
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "%s.model %d is not a distortion model",
+                        name, (int)d->model);
+    if (!valid_count(d->model, d->count))
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
+                        "%s.count %u is wrong for this model (Brown-Conrady takes 4, 5, 8, "
+                        "12 or 14 coefficients, Kannala-Brandt 4, none 0)",
+                        name, d->count);
+    for (unsigned i = 0; i < d->count; i++)
+        if (!isfinite(d->coeffs[i]))
+            return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "%s.coeffs[%u] is not finite", name, i);
+    if (d->model == CAMPROJ_DISTORTION_BROWN_CONRADY && d->count == 14)
+        for (unsigned i = 12; i < 14; i++)
+            if (!(fabs(d->coeffs[i]) < CP_HALF_PI))
+                return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
+                                "%s.coeffs[%u] (tau) = %g rad tilts the sensor by 90 degrees "
+                                "or more",
+                                name, i, d->coeffs[i]);
+    return CAMPROJ_OK;
+}
+
+camproj_distortion camproj_distortion_none(void)
+{
+    camproj_distortion d;
+    memset(&d, 0, sizeof d);
+    d.model = CAMPROJ_DISTORTION_NONE;
+    d.valid_radius = INFINITY;
+    d.valid_distorted_radius = INFINITY;
+    d.domain_key = cp_distortion_key(&d);
+    return d;
+}
+
+static void store_domain(camproj_distortion *d)
+{
+    cp_lens_domain dom = cp_compute_lens_domain(d);
+    d->valid_radius = dom.radius;
+    d->valid_distorted_radius = dom.distorted_radius;
+    d->domain_key = cp_distortion_key(d);
+}
+
+camproj_status camproj_distortion_init(camproj_distortion_model model, const double *coeffs,
+                                       unsigned count, camproj_distortion *out)
+{
+    CP_CHECK_NOT_NULL(out, "out");
+    if (count > 0 && coeffs == NULL)
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "coeffs is NULL but count is %u", count);
+    camproj_distortion d;
+    memset(&d, 0, sizeof d);
+    d.model = model;
+    d.count = count;
+    if (count <= CAMPROJ_MAX_DISTORTION_COEFFS && count > 0)
+        memcpy(d.coeffs, coeffs, sizeof(double) * count);
+    CP_TRY(cp_check_distortion(&d, "distortion"));
+    store_domain(&d);
+    *out = d;
+    return CAMPROJ_OK;
+}
+
+camproj_status camproj_distortion_update_domain(camproj_distortion *d)
+{
+    CP_CHECK_NOT_NULL(d, "distortion");
+    CP_TRY(cp_check_distortion(d, "distortion"));
+    if (d->domain_key != cp_distortion_key(d))
+        store_domain(d);
+    return CAMPROJ_OK;
+}
+
+camproj_solver_criteria camproj_solver_criteria_default(void)
+{
+    camproj_solver_criteria c = {50, 1e-10};
+    return c;
+}
+
+/* OpenCV's computeTiltProjectionMatrix: rotate the sensor by tau_x about x and tau_y about
+ * y, then project back onto it along the optical axis. */
+static void tilt_matrix(double tau_x, double tau_y, double *tilt)
+{
+    double cx = cos(tau_x), sx = sin(tau_x), cy = cos(tau_y), sy = sin(tau_y);
+    camproj_mat3 rot_x = {{{1, 0, 0}, {0, cx, sx}, {0, -sx, cx}}};
+    camproj_mat3 rot_y = {{{cy, 0, -sy}, {0, 1, 0}, {sy, 0, cy}}};
+    camproj_mat3 rxy = cp_mat3_mul(rot_y, rot_x);
+    camproj_mat3 proj_z = {{{rxy.m[2][2], 0, -rxy.m[0][2]}, {0, rxy.m[2][2], -rxy.m[1][2]}, {0, 0, 1}}};
+    camproj_mat3 t = cp_mat3_mul(proj_z, rxy);
+    memcpy(tilt, &t.m[0][0], sizeof(double) * 9);
+}
+
+void cp_prepare_lens(const camproj_distortion *d, cp_camera *c)
+{
+    c->lens = (cp_uint)d->model;
+    memset(c->k, 0, sizeof c->k);
+    unsigned n = d->count < 12 ? d->count : 12;
+    memcpy(c->k, d->coeffs, sizeof(double) * n);
+    static const double eye[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+    memcpy(c->tilt, eye, sizeof eye);
+    memcpy(c->tilt_inv, eye, sizeof eye);
+    c->flags &= ~CP_FLAG_TILT;
+    if (d->model == CAMPROJ_DISTORTION_BROWN_CONRADY && d->count == 14 &&
+        (d->coeffs[12] != 0.0 || d->coeffs[13] != 0.0)) {
+        tilt_matrix(d->coeffs[12], d->coeffs[13], c->tilt);
+        /* |tau| < pi/2 was checked, so the homography is regular. */
+        cp_invert(c->tilt, c->tilt_inv, 3);
+        c->flags |= CP_FLAG_TILT;
+    }
+    cp_lens_domain dom = cp_distortion_domain(d);
+    c->domain_r2 = isinf(dom.radius) ? INFINITY : dom.radius * dom.radius;
+    c->domain_rd = dom.distorted_radius;
+    c->domain_theta = dom.theta;
+}
+
+/* A camera that is only a lens: identity pose and intrinsics. */
+static cp_camera lens_only_camera(const camproj_distortion *d)
+{
+    cp_camera c;
+    memset(&c, 0, sizeof c);
+    c.model = CP_MODEL_PERSPECTIVE;
+    c.plane_sign = 1.0;
+    c.rot[0] = c.rot[4] = c.rot[8] = 1.0;
+    c.fx = c.fy = 1.0;
+    c.z_ref = 1.0;
+    cp_prepare_lens(d, &c);
+    return c;
+}
+
+camproj_status camproj_distort_normalized(const camproj_distortion *d, camproj_vec2 p,
+                                          camproj_vec2 *out, camproj_point_status *status)
+{
+    CP_CHECK_NOT_NULL(d, "distortion");
+    CP_CHECK_NOT_NULL(out, "out");
+    CP_CHECK_NOT_NULL(status, "status");
+    CP_TRY(cp_check_distortion(d, "distortion"));
+    cp_camera c = lens_only_camera(d);
+    cp_lens_out r;
+    if (!(isfinite(p.x) && isfinite(p.y))) {
+        r.p = cp_nan2();
+        r.status = CP_STATUS_NONFINITE;
+    } else {
+        r = cp_distort(c, cp_v2(p.x, p.y));
+    }
+    out->x = r.p.x;
+    out->y = r.p.y;
+    *status = (camproj_point_status)r.status;
+    return CAMPROJ_OK;
+}
+
+camproj_status cp_check_criteria(const camproj_solver_criteria *criteria,
+                                 camproj_solver_criteria *out)
+{
+    camproj_solver_criteria c = criteria ? *criteria : camproj_solver_criteria_default();
+    if (c.max_iterations < 1 || c.max_iterations > 1000)
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
+                        "criteria.max_iterations %u is outside 1..1000", c.max_iterations);
+    if (!(c.tolerance > 0.0) || !isfinite(c.tolerance))
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
+                        "criteria.tolerance %g must be finite and > 0", c.tolerance);
+    *out = c;
+    return CAMPROJ_OK;
+}
+
+camproj_status camproj_undistort_normalized(const camproj_distortion *d, camproj_vec2 p,
+                                            const camproj_solver_criteria *criteria,
+                                            camproj_vec2 *out, camproj_point_status *status,
+                                            unsigned *iterations)
+{
+    CP_CHECK_NOT_NULL(d, "distortion");
+    CP_CHECK_NOT_NULL(out, "out");
+    CP_CHECK_NOT_NULL(status, "status");
+    CP_TRY(cp_check_distortion(d, "distortion"));
+    camproj_solver_criteria crit = {0, 0.0};
+    CP_TRY(cp_check_criteria(criteria, &crit));
+    cp_camera c = lens_only_camera(d);
+    cp_solve_out r = cp_undistort(c, cp_v2(p.x, p.y), cp_metric_make(1.0, 0.0, 1.0),
+                                  crit.max_iterations, crit.tolerance);
+    out->x = r.p.x;
+    out->y = r.p.y;
+    *status = (camproj_point_status)r.status;
+    if (iterations)
+        *iterations = r.iterations;
+    return CAMPROJ_OK;
+}

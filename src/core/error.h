@@ -1,0 +1,31 @@
+/* Internal: recording why a call failed. */
+#ifndef CAMPROJ_CORE_ERROR_H
+#define CAMPROJ_CORE_ERROR_H
+
+#include <stddef.h>
+
+#include "camproj/status.h"
+
+/* Records `fmt` as this thread's last error message and returns `status`, so that
+ * validation code can write `return cp_error(CAMPROJ_ERROR_..., "...", ...);`. */
+camproj_status cp_error(camproj_status status, const char *fmt, ...)
+    __attribute__((format(printf, 2, 3)));
+
+/* Clears the thread's message: called by entry points that succeed after an internal
+ * failure was recovered from (rare) so that stale text does not mislead. */
+void cp_error_clear(void);
+
+#define CP_TRY(expr)                                                                      \
+    do {                                                                                  \
+        camproj_status cp_try_status_ = (expr);                                           \
+        if (cp_try_status_ != CAMPROJ_OK)                                                 \
+            return cp_try_status_;                                                        \
+    } while (0)
+
+#define CP_CHECK_NOT_NULL(ptr, name)                                                      \
+    do {                                                                                  \
+        if ((ptr) == NULL)                                                                \
+            return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "%s is NULL", name);          \
+    } while (0)
+
+#endif

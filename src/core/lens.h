@@ -1,0 +1,37 @@
+/* Internal: validation of distortion parameters and their valid domain. */
+#ifndef CAMPROJ_CORE_LENS_H
+#define CAMPROJ_CORE_LENS_H
+
+#include "camproj/distortion.h"
+#include "core/model.h"
+
+/* The valid domain of a lens (see distortion.h). */
+typedef struct cp_lens_domain {
+    double radius;           /* undistorted normalised radius; INFINITY if unbounded */
+    double distorted_radius; /* radial image of `radius` */
+    double theta;            /* Kannala-Brandt: angle from the axis; pi/2 otherwise */
+} cp_lens_domain;
+
+/* OK if model, count and coefficients are usable; else INVALID_ARGUMENT naming `name`. */
+camproj_status cp_check_distortion(const camproj_distortion *d, const char *name);
+
+/* Fingerprint of what the domain depends on (model, count, coefficients); never 0. */
+unsigned long long cp_distortion_key(const camproj_distortion *d);
+
+/* Computes the domain from scratch (tens of microseconds). `d` must have passed
+ * cp_check_distortion(). */
+cp_lens_domain cp_compute_lens_domain(const camproj_distortion *d);
+
+/* The domain of a checked distortion: the cached fields when their key matches, else a
+ * fresh computation. */
+cp_lens_domain cp_distortion_domain(const camproj_distortion *d);
+
+/* Fills the lens part of a prepared camera (lens id, k[], tilt, domain) from a checked
+ * distortion. */
+void cp_prepare_lens(const camproj_distortion *d, cp_camera *c);
+
+/* Copies `criteria` (or the defaults if NULL) into `out` after checking its ranges. */
+camproj_status cp_check_criteria(const camproj_solver_criteria *criteria,
+                                 camproj_solver_criteria *out);
+
+#endif

@@ -1,0 +1,156 @@
+/* The valid domain of a distortion model: the largest disc of undistorted normalised
+ * points on which the map is one-to-one and orientation-preserving (see distortion.h). */
+#include <math.h>
+#include <string.h>
+
+#include "core/lens.h"
+
+#define CP_HALF_PI 1.57079632679489661923
+
+/* Beyond this normalised radius (90 - 1e-28 degrees off axis) a radial model counts as
+ * unbounded; s^3 with s = r^2 stays far from overflow here. */
+#define CP_DOMAIN_RADIUS_CAP 1e28
+
+typedef struct bc_coeffs {
+    double k1, k2, p1, p2, k3, k4, k5, k6, s1, s2, s3, s4;
+} bc_coeffs;
+
+static bc_coeffs bc_from(const camproj_distortion *d)
+{
+    double k[14] = {0};
+    memcpy(k, d->coeffs, sizeof(double) * d->count);
+    bc_coeffs c = {k[0], k[1], k[2], k[3], k[4], k[5], k[6], k[7], k[8], k[9], k[10], k[11]};
+    return c;
+}
+
+/* Margin by which the map is orientation-preserving at radius r; > 0 means valid.
+ *
+ * The radial part's Jacobian A is symmetric with eigenvalues g = N/D (tangentially) and
+ * f' = (r g)' (radially), so sigma_min(A) = min(|g|, |f'|) and both must be positive. The
+ * tangential and prism terms add E, whose four entries are linear forms a_ij . (x, y) with
+ * coefficients depending on r^2 only; so |E|_F^2 = v^T M v with M = sum a_ij a_ij^T, at most
+ * lambda_max(M) r^2 on the circle |v| = r. Since sigma_min(A + E) >= sigma_min(A) - |E|_F,
+ * a positive margin guarantees det J > 0 on the whole circle. */
+static double bc_margin(const bc_coeffs *c, double r)
+{
+    double s = r * r;
+    double num = 1.0 + s * (c->k1 + s * (c->k2 + s * c->k3));
+    double den = 1.0 + s * (c->k4 + s * (c->k5 + s * c->k6));
+    if (!(den > 0.0))
+        return -1.0;
+    double dnum = c->k1 + s * (2.0 * c->k2 + s * 3.0 * c->k3);
+    double dden = c->k4 + s * (2.0 * c->k5 + s * 3.0 * c->k6);
+    double g = num / den;
+    double fprime = g + 2.0 * s * (dnum * den - num * dden) / (den * den);
+    double px = 2.0 * c->s1 + 4.0 * c->s2 * s, py = 2.0 * c->s3 + 4.0 * c->s4 * s;
+    double p1 = 2.0 * c->p1, p2 = 2.0 * c->p2;
+    /* Rows (x, y) coefficients of d(tx)/dx, d(tx)/dy, d(ty)/dx, d(ty)/dy. */
+    double a[4][2] = {{3.0 * p2 + px, p1}, {p1, p2 + px}, {p1 + py, p2}, {p2, 3.0 * p1 + py}};
+    double m00 = 0.0, m01 = 0.0, m11 = 0.0;
+    for (int i = 0; i < 4; i++) {
+        m00 += a[i][0] * a[i][0];
+        m01 += a[i][0] * a[i][1];
+        m11 += a[i][1] * a[i][1];
+    }
+    double half_tr = 0.5 * (m00 + m11);
+    double lambda_max = half_tr + sqrt(fmax(0.0, 0.25 * (m00 - m11) * (m00 - m11) + m01 * m01));
+    double bound = r * sqrt(lambda_max);
+    double margin = fmin(g, fprime) - bound;
+    return isfinite(margin) ? margin : -1.0;
+}
+
+static double bc_radial_image(const bc_coeffs *c, double r)
+{
+    double s = r * r;
+    double num = 1.0 + s * (c->k1 + s * (c->k2 + s * c->k3));
+    double den = 1.0 + s * (c->k4 + s * (c->k5 + s * c->k6));
+    return r * num / den;
+}
+
+/* Walks r outwards (fine steps up to 2, then 2% steps) until the margin stops being
+ * positive, then bisects that bracket to full precision. Returns INFINITY if it never does. */
+static double first_failure(double (*margin)(const void *, double), const void *ctx,
+                            double cap, double fine_until, double fine_step)
+{
+    double good = 0.0;
+    double r = fine_step;
+    while (r <= cap) {
+        if (!(margin(ctx, r) > 0.0)) {
+            double bad = r;
+            for (int i = 0; i < 200 && bad - good > 1e-15 * bad; i++) {
+                double mid = 0.5 * (good + bad);
+                if (margin(ctx, mid) > 0.0)
+                    good = mid;
+                else
+                    bad = mid;
+            }
+            return good;
+        }
+        good = r;
+        r = r < fine_until ? r + fine_step : r * 1.02;
+    }
+    return INFINITY;
+}
+
+static double bc_margin_cb(const void *ctx, double r)
+{
+    return bc_margin((const bc_coeffs *)ctx, r);
+}
+
+static double kb_margin_cb(const void *ctx, double theta)
+{
+    const double *k = (const double *)ctx;
+    double t2 = theta * theta;
+    double slope = 1.0 + t2 * (3.0 * k[0] + t2 * (5.0 * k[1] + t2 * (7.0 * k[2] + t2 * 9.0 * k[3])));
+    return isfinite(slope) ? slope : -1.0;
+}
+
+cp_lens_domain cp_compute_lens_domain(const camproj_distortion *d)
+{
+    cp_lens_domain out = {INFINITY, INFINITY, CP_HALF_PI};
+    if (d->model == CAMPROJ_DISTORTION_BROWN_CONRADY) {
+        bc_coeffs c = bc_from(d);
+        out.radius = first_failure(bc_margin_cb, &c, CP_DOMAIN_RADIUS_CAP, 2.0, 1.0 / 1024);
+        out.distorted_radius = isinf(out.radius) ? INFINITY : bc_radial_image(&c, out.radius);
+    } else if (d->model == CAMPROJ_DISTORTION_KANNALA_BRANDT) {
+        double half_pi = CP_HALF_PI;
+        double theta = first_failure(kb_margin_cb, d->coeffs, half_pi, half_pi, half_pi / 4096);
+        if (isinf(theta) || theta >= half_pi)
+            theta = half_pi;
+        double t2 = theta * theta;
+        const double *k = d->coeffs;
+        out.theta = theta;
+        out.radius = theta >= half_pi ? INFINITY : tan(theta);
+        out.distorted_radius = theta * (1.0 + t2 * (k[0] + t2 * (k[1] + t2 * (k[2] + t2 * k[3]))));
+    }
+    return out;
+}
+
+/* FNV-1a over the bytes the domain depends on. */
+unsigned long long cp_distortion_key(const camproj_distortion *d)
+{
+    unsigned long long h = 1469598103934665603ull;
+    unsigned char bytes[sizeof(int) + sizeof(unsigned) + sizeof d->coeffs];
+    int model = (int)d->model;
+    memset(bytes, 0, sizeof bytes);
+    memcpy(bytes, &model, sizeof model);
+    memcpy(bytes + sizeof(int), &d->count, sizeof d->count);
+    unsigned n = d->count <= CAMPROJ_MAX_DISTORTION_COEFFS ? d->count : 0;
+    memcpy(bytes + sizeof(int) + sizeof(unsigned), d->coeffs, sizeof(double) * n);
+    for (size_t i = 0; i < sizeof bytes; i++) {
+        h ^= bytes[i];
+        h *= 1099511628211ull;
+    }
+    return h | 1ull;
+}
+
+cp_lens_domain cp_distortion_domain(const camproj_distortion *d)
+{
+    if (d->domain_key == cp_distortion_key(d)) {
+        cp_lens_domain cached = {d->valid_radius, d->valid_distorted_radius, CP_HALF_PI};
+        if (d->model == CAMPROJ_DISTORTION_KANNALA_BRANDT)
+            cached.theta = isinf(d->valid_radius) ? CP_HALF_PI : atan(d->valid_radius);
+        return cached;
+    }
+    return cp_compute_lens_domain(d);
+}

@@ -1,0 +1,28 @@
+/* The CPU backend: the double-precision reference path, always compiled in. */
+#include <omp.h>
+#include <stdio.h>
+
+#include "api/context_internal.h"
+#include "cpu/cpu_points.h"
+
+static const cp_backend_ops cpu_ops = {
+    .project_points = cp_cpu_project_points,
+    .unproject_pixels = cp_cpu_unproject_pixels,
+    .undistort_pixels = cp_cpu_undistort_pixels,
+    .destroy = NULL,
+};
+
+camproj_status cp_cpu_backend_init(camproj_context *ctx)
+{
+    unsigned threads = ctx->params.num_threads;
+    if (threads == 0) {
+        int procs = omp_get_num_procs();
+        threads = procs > 0 ? (unsigned)procs : 1u;
+    }
+    ctx->num_threads = threads;
+    ctx->backend = CAMPROJ_BACKEND_CPU;
+    ctx->ops = &cpu_ops;
+    snprintf(ctx->device_name, sizeof ctx->device_name, "cpu (%u thread%s)", threads,
+             threads == 1 ? "" : "s");
+    return CAMPROJ_OK;
+}

@@ -1,0 +1,35 @@
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CHECK REQUIRED IMPORTED_TARGET check)
+
+# The OpenCV reference shim: the only C++ (and the only OpenCV) in the test suite.
+add_library(camproj_opencv_shim STATIC opencv_shim.cpp)
+target_include_directories(camproj_opencv_shim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(camproj_opencv_shim PUBLIC ${OpenCV_LIBS})
+target_include_directories(camproj_opencv_shim SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+
+set(CAMPROJ_TEST_WARNINGS -Wall -Wextra -Wshadow)
+if(CAMPROJ_WERROR)
+  list(APPEND CAMPROJ_TEST_WARNINGS -Werror)
+endif()
+
+# One Check suite per module, each its own CTest test.
+set(CAMPROJ_TEST_SUITES homogeneous transform rotation pose camera distortion points context)
+foreach(suite ${CAMPROJ_TEST_SUITES})
+  add_executable(test_${suite} test_${suite}.c)
+  target_link_libraries(test_${suite} PRIVATE camproj PkgConfig::CHECK camproj_opencv_shim m)
+  target_compile_options(test_${suite} PRIVATE ${CAMPROJ_TEST_WARNINGS})
+  target_compile_definitions(test_${suite} PRIVATE
+    CAMPROJ_PROJECT_VERSION="${PROJECT_VERSION}" _DEFAULT_SOURCE)
+  add_test(NAME ${suite} COMMAND test_${suite})
+  set_tests_properties(${suite} PROPERTIES TIMEOUT 600 LABELS cpu)
+endforeach()
+
+# Installation: install into a scratch prefix and build a consumer with find_package and
+# with pkg-config, against the shared and the static library.
+add_test(NAME install_consumer
+  COMMAND ${CMAKE_COMMAND}
+    -DCAMPROJ_BUILD_DIR=${PROJECT_BINARY_DIR}
+    -DCONSUMER_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+    -DSCRATCH_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_consumer
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
+set_tests_properties(install_consumer PROPERTIES TIMEOUT 600 LABELS install)

@@ -1,0 +1,105 @@
+// The only C++ in the test suite: thin wrappers over OpenCV's calib3d.
+#include "opencv_shim.h"
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
+
+namespace {
+
+cv::Mat mat33(const double *m)
+{
+    return cv::Mat(3, 3, CV_64F, const_cast<double *>(m)).clone();
+}
+
+cv::Mat column(const double *v, int n)
+{
+    return cv::Mat(n, 1, CV_64F, const_cast<double *>(v)).clone();
+}
+
+void copy_points(const cv::Mat &src, double *dst, size_t n)
+{
+    cv::Mat m = src.reshape(1, static_cast<int>(n));
+    for (size_t i = 0; i < n; i++) {
+        dst[2 * i] = m.at<double>(static_cast<int>(i), 0);
+        dst[2 * i + 1] = m.at<double>(static_cast<int>(i), 1);
+    }
+}
+
+}  // namespace
+
+extern "C" void shim_project_points(const double *xyz, size_t n, const double rvec[3],
+                                    const double tvec[3], const double K[9], const double *dist,
+                                    int ndist, double *uv)
+{
+    cv::Mat pts(static_cast<int>(n), 1, CV_64FC3, const_cast<double *>(xyz));
+    cv::Mat out;
+    cv::Mat d = ndist > 0 ? column(dist, ndist) : cv::Mat();
+    cv::projectPoints(pts, column(rvec, 3), column(tvec, 3), mat33(K), d, out);
+    copy_points(out, uv, n);
+}
+
+extern "C" void shim_fisheye_project_points(const double *xyz, size_t n, const double rvec[3],
+                                            const double tvec[3], const double K[9],
+                                            const double D[4], double alpha, double *uv)
+{
+    cv::Mat pts(static_cast<int>(n), 1, CV_64FC3, const_cast<double *>(xyz));
+    cv::Mat out;
+    cv::fisheye::projectPoints(pts, out, column(rvec, 3), column(tvec, 3), mat33(K), column(D, 4),
+                               alpha);
+    copy_points(out, uv, n);
+}
+
+extern "C" void shim_rodrigues_to_matrix(const double rvec[3], double R[9])
+{
+    cv::Mat r;
+    cv::Rodrigues(column(rvec, 3), r);
+    for (int i = 0; i < 9; i++)
+        R[i] = r.at<double>(i / 3, i % 3);
+}
+
+extern "C" void shim_rodrigues_to_vector(const double R[9], double rvec[3])
+{
+    cv::Mat v;
+    cv::Rodrigues(mat33(R), v);
+    for (int i = 0; i < 3; i++)
+        rvec[i] = v.at<double>(i);
+}
+
+extern "C" void shim_undistort_points(const double *uv, size_t n, const double K[9],
+                                      const double *dist, int ndist, int max_iter, double eps,
+                                      double *out_uv)
+{
+    cv::Mat pts(static_cast<int>(n), 1, CV_64FC2, const_cast<double *>(uv));
+    cv::Mat out;
+    cv::Mat d = ndist > 0 ? column(dist, ndist) : cv::Mat();
+    cv::undistortPoints(pts, out, mat33(K), d, cv::noArray(), mat33(K),
+                        cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS,
+                                         max_iter, eps));
+    copy_points(out, out_uv, n);
+}
+
+extern "C" void shim_fisheye_undistort_points(const double *uv, size_t n, const double K[9],
+                                              const double D[4], int max_iter, double eps,
+                                              double *out_uv)
+{
+    cv::Mat pts(static_cast<int>(n), 1, CV_64FC2, const_cast<double *>(uv));
+    cv::Mat out;
+    cv::fisheye::undistortPoints(pts, out, mat33(K), column(D, 4), cv::noArray(), mat33(K),
+                                 cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS,
+                                                  max_iter, eps));
+    copy_points(out, out_uv, n);
+}
+
+extern "C" void shim_decompose_projection_matrix(const double P[12], double K[9], double R[9],
+                                                 double C[4])
+{
+    cv::Mat p(3, 4, CV_64F, const_cast<double *>(P));
+    cv::Mat k, r, c;
+    cv::decomposeProjectionMatrix(p.clone(), k, r, c);
+    for (int i = 0; i < 9; i++) {
+        K[i] = k.at<double>(i / 3, i % 3);
+        R[i] = r.at<double>(i / 3, i % 3);
+    }
+    for (int i = 0; i < 4; i++)
+        C[i] = c.at<double>(i);
+}

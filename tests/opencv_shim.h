@@ -1,0 +1,41 @@
+/* A C interface to the OpenCV functions the tests compare camproj against. All matrices
+ * are row-major doubles; points are packed. */
+#ifndef CAMPROJ_TESTS_OPENCV_SHIM_H
+#define CAMPROJ_TESTS_OPENCV_SHIM_H
+
+#include <stddef.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* cv::projectPoints. K[9]; dist may be NULL when ndist is 0. uv: 2n doubles. */
+void shim_project_points(const double *xyz, size_t n, const double rvec[3], const double tvec[3],
+                         const double K[9], const double *dist, int ndist, double *uv);
+
+/* cv::fisheye::projectPoints; alpha is the fisheye skew (K[0][1] = alpha * fx). */
+void shim_fisheye_project_points(const double *xyz, size_t n, const double rvec[3],
+                                 const double tvec[3], const double K[9], const double D[4],
+                                 double alpha, double *uv);
+
+/* cv::Rodrigues in both directions. */
+void shim_rodrigues_to_matrix(const double rvec[3], double R[9]);
+void shim_rodrigues_to_vector(const double R[9], double rvec[3]);
+
+/* cv::undistortPoints with criteria (COUNT + EPS, max_iter, eps) and P = K, so results are
+ * pixels of the ideal camera. */
+void shim_undistort_points(const double *uv, size_t n, const double K[9], const double *dist,
+                           int ndist, int max_iter, double eps, double *out_uv);
+
+/* cv::fisheye::undistortPoints with P = K. */
+void shim_fisheye_undistort_points(const double *uv, size_t n, const double K[9],
+                                   const double D[4], int max_iter, double eps, double *out_uv);
+
+/* cv::decomposeProjectionMatrix: K, R, and the homogeneous camera centre C[4]. */
+void shim_decompose_projection_matrix(const double P[12], double K[9], double R[9], double C[4]);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif

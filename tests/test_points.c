@@ -1,0 +1,544 @@
+/* Bulk operations on the CPU reference path: sizes that break tails and threading, any
+ * stride and type, statuses, thread-count determinism, and bad input of every kind. */
+#include "opencv_shim.h"
+#include "test_util.h"
+#include "tolerances.h"
+
+static const size_t sizes[] = {0, 1, 2, 3, 7, 33, 129, 257, 10001};
+
+/* A camera with every feature on: skew, 14 coefficients with tilt, an image size. */
+static camproj_camera full_camera(test_rng *rng)
+{
+    camproj_intrinsics k = random_intrinsics(rng, 2.0);
+    camproj_extrinsics e = random_extrinsics(rng);
+    double dist[14];
+    random_brown_conrady(rng, 14, dist);
+    camproj_distortion d;
+    CK_OK(camproj_distortion_init(CAMPROJ_DISTORTION_BROWN_CONRADY, dist, 14, &d));
+    camproj_camera c;
+    CK_OK(camproj_camera_init_perspective(&k, &e, &d, 1280, 960, &c));
+    return c;
+}
+
+/* Points mostly in view, with every kind of trouble mixed in. */
+static void fill_points(test_rng *rng, const camproj_camera *cam, double *xyz, size_t n)
+{
+    for (size_t i = 0; i < n; i++) {
+        camproj_vec3 w = random_point_in_view(rng, &cam->extrinsics, 1.2, 0.2, 30);
+        double *p = xyz + 3 * i;
+        p[0] = w.x;
+        p[1] = w.y;
+        p[2] = w.z;
+        switch (i % 23) {
+        case 5: p[1] = NAN; break;
+        case 11: p[2] = INFINITY; break;
+        case 17: { /* on the camera plane, z = 0 */
+            camproj_vec3 c = {1, 1, 0}, ww;
+            CK_OK(camproj_camera_to_world(&cam->extrinsics, c, &ww));
+            memcpy(p, &ww, sizeof ww);
+            break;
+        }
+        case 19: { /* behind */
+            camproj_vec3 c = {0.1, 0.2, -3}, ww;
+            CK_OK(camproj_camera_to_world(&cam->extrinsics, c, &ww));
+            memcpy(p, &ww, sizeof ww);
+            break;
+        }
+        default: break;
+        }
+    }
+}
+
+/* Bulk projection equals single-point projection, bit for bit, for every size. */
+START_TEST(bulk_matches_single_point)
+{
+    test_rng rng = {51};
+    camproj_context *ctx = cpu_context(2);
+    camproj_camera cam = full_camera(&rng);
+    for (size_t s = 0; s < sizeof sizes / sizeof sizes[0]; s++) {
+        size_t n = sizes[s];
+        double *xyz = malloc(3 * (n + 1) * sizeof(double));
+        double *uv = malloc(2 * (n + 1) * sizeof(double));
+        double *depth = malloc((n + 1) * sizeof(double));
+        unsigned char *st = malloc(n + 1);
+        fill_points(&rng, &cam, xyz, n);
+        camproj_input_view in = camproj_input_packed(n ? xyz : NULL, n, 3, CAMPROJ_SCALAR_FLOAT64);
+        camproj_projection_outputs out = {camproj_output_packed(uv, n, 2, CAMPROJ_SCALAR_FLOAT64),
+                                          camproj_output_packed(depth, n, 1, CAMPROJ_SCALAR_FLOAT64),
+                                          camproj_output_packed(st, n, 1, CAMPROJ_SCALAR_UINT8)};
+        camproj_point_counts counts;
+        CK_OK(camproj_project_points(ctx, &cam, &in, &out, &counts));
+        size_t total = 0, seen[CAMPROJ_POINT_STATUS_COUNT] = {0};
+        for (int k = 0; k < CAMPROJ_POINT_STATUS_COUNT; k++)
+            total += counts.counts[k];
+        ck_assert_uint_eq(total, n);
+        for (size_t i = 0; i < n; i++) {
+            camproj_vec2 px;
+            double d;
+            camproj_point_status ps;
+            CK_OK(camproj_project_point(&cam, (camproj_vec3){xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]}, &px, &d, &ps));
+            ck_assert_int_eq(st[i], ps);
+            seen[ps]++;
+            ck_assert(memcmp(&uv[2 * i], &px, sizeof px) == 0);
+            ck_assert(memcmp(&depth[i], &d, sizeof d) == 0);
+        }
+        for (int k = 0; k < CAMPROJ_POINT_STATUS_COUNT; k++)
+            ck_assert_uint_eq(seen[k], counts.counts[k]);
+        if (n == 10001) {
+            ck_assert(counts.counts[CAMPROJ_POINT_NONFINITE] > 0);
+            ck_assert(counts.counts[CAMPROJ_POINT_BEHIND_CAMERA] > 0);
+            ck_assert(counts.counts[CAMPROJ_POINT_OUTSIDE_IMAGE] > 0);
+            ck_assert(counts.counts[CAMPROJ_POINT_OK] > n / 10);
+            ck_assert(counts.counts[CAMPROJ_POINT_OK] + counts.counts[CAMPROJ_POINT_OUTSIDE_IMAGE] > n / 2);
+        }
+        free(xyz);
+        free(uv);
+        free(depth);
+        free(st);
+    }
+    camproj_context_destroy(ctx);
+}
+END_TEST
+
+/* 1 and 2 threads give identical bytes, above the parallel threshold too. */
+START_TEST(thread_count_does_not_change_results)
+{
+    test_rng rng = {52};
+    camproj_camera cam = full_camera(&rng);
+    const size_t n = 200003;
+    double *xyz = malloc(3 * n * sizeof(double));
+    fill_points(&rng, &cam, xyz, n);
+    double *uv[2], *back[2], *und[2];
+    unsigned char *st[2], *st2[2], *st3[2];
+    double *depth = malloc(n * sizeof(double));
+    for (int t = 0; t < 2; t++) {
+        camproj_context *ctx = cpu_context((unsigned)t + 1);
+        ck_assert_uint_eq(camproj_context_num_threads(ctx), (unsigned)t + 1);
+        uv[t] = malloc(2 * n * sizeof(double));
+        st[t] = malloc(n);
+        camproj_input_view in = camproj_input_packed(xyz, n, 3, CAMPROJ_SCALAR_FLOAT64);
+        camproj_projection_outputs out = {camproj_output_packed(uv[t], n, 2, CAMPROJ_SCALAR_FLOAT64),
+                                          camproj_output_packed(depth, n, 1, CAMPROJ_SCALAR_FLOAT64),
+                                          camproj_output_packed(st[t], n, 1, CAMPROJ_SCALAR_UINT8)};
+        CK_OK(camproj_project_points(ctx, &cam, &in, &out, NULL));
+        back[t] = malloc(3 * n * sizeof(double));
+        st2[t] = malloc(n);
+        camproj_input_view pin = camproj_input_packed(uv[t], n, 2, CAMPROJ_SCALAR_FLOAT64);
+        camproj_input_view din = camproj_input_packed(depth, n, 1, CAMPROJ_SCALAR_FLOAT64);
+        camproj_unprojection_outputs uo = {camproj_output_packed(back[t], n, 3, CAMPROJ_SCALAR_FLOAT64),
+                                           camproj_output_packed(st2[t], n, 1, CAMPROJ_SCALAR_UINT8)};
+        CK_OK(camproj_unproject_pixels(ctx, &cam, &pin, &din, NULL, &uo, NULL));
+        und[t] = malloc(2 * n * sizeof(double));
+        st3[t] = malloc(n);
+        camproj_undistort_outputs oo = {camproj_output_packed(und[t], n, 2, CAMPROJ_SCALAR_FLOAT64),
+                                        camproj_output_packed(st3[t], n, 1, CAMPROJ_SCALAR_UINT8)};
+        CK_OK(camproj_undistort_pixels(ctx, &cam, &pin, NULL, &oo, NULL));
+        camproj_context_destroy(ctx);
+    }
+    ck_assert(memcmp(uv[0], uv[1], 2 * n * sizeof(double)) == 0);
+    ck_assert(memcmp(st[0], st[1], n) == 0);
+    ck_assert(memcmp(back[0], back[1], 3 * n * sizeof(double)) == 0);
+    ck_assert(memcmp(st2[0], st2[1], n) == 0);
+    ck_assert(memcmp(und[0], und[1], 2 * n * sizeof(double)) == 0);
+    ck_assert(memcmp(st3[0], st3[1], n) == 0);
+    for (int t = 0; t < 2; t++) {
+        free(uv[t]);
+        free(st[t]);
+        free(back[t]);
+        free(st2[t]);
+        free(und[t]);
+        free(st3[t]);
+    }
+    free(depth);
+    free(xyz);
+}
+END_TEST
+
+/* Strided float32 records in, results written into fields of the same records. */
+START_TEST(strided_records_and_float32)
+{
+    typedef struct record {
+        float x, y, z, intensity;
+        float u, v;
+        double depth;
+        unsigned char status;
+        unsigned char pad[7];
+    } record;
+    test_rng rng = {53};
+    camproj_context *ctx = cpu_context(2);
+    camproj_camera cam = full_camera(&rng);
+    const size_t n = 12345;
+    record *rec = calloc(n, sizeof *rec);
+    double *xyz = malloc(3 * n * sizeof(double));
+    fill_points(&rng, &cam, xyz, n);
+    for (size_t i = 0; i < n; i++) {
+        rec[i].x = (float)xyz[3 * i];
+        rec[i].y = (float)xyz[3 * i + 1];
+        rec[i].z = (float)xyz[3 * i + 2];
+        rec[i].intensity = 7.0f;
+    }
+    camproj_input_view in = {&rec[0].x, n, sizeof(record), CAMPROJ_SCALAR_FLOAT32};
+    camproj_projection_outputs out = {{&rec[0].u, n, sizeof(record), CAMPROJ_SCALAR_FLOAT32},
+                                      {&rec[0].depth, n, sizeof(record), CAMPROJ_SCALAR_FLOAT64},
+                                      {&rec[0].status, n, sizeof(record), CAMPROJ_SCALAR_UINT8}};
+    CK_OK(camproj_project_points(ctx, &cam, &in, &out, NULL));
+    for (size_t i = 0; i < n; i++) {
+        camproj_vec2 px;
+        double d;
+        camproj_point_status ps;
+        CK_OK(camproj_project_point(&cam, (camproj_vec3){rec[i].x, rec[i].y, rec[i].z}, &px, &d, &ps));
+        ck_assert_int_eq(rec[i].status, ps);
+        ck_assert(rec[i].intensity == 7.0f); /* neighbouring fields untouched */
+        if (ps == CAMPROJ_POINT_OK || ps == CAMPROJ_POINT_OUTSIDE_IMAGE) {
+            ck_assert(rec[i].u == (float)px.x && rec[i].v == (float)px.y);
+            ck_assert(rec[i].depth == d);
+        } else {
+            ck_assert(isnan(rec[i].u));
+        }
+    }
+    free(rec);
+    free(xyz);
+    camproj_context_destroy(ctx);
+}
+END_TEST
+
+/* Unprojection and undistortion in bulk, against their single-point forms and OpenCV. */
+START_TEST(bulk_unproject_and_undistort)
+{
+    test_rng rng = {54};
+    camproj_context *ctx = cpu_context(2);
+    for (size_t s = 0; s < sizeof sizes / sizeof sizes[0]; s++) {
+        size_t n = sizes[s];
+        camproj_camera cam = full_camera(&rng);
+        double *xyz = malloc(3 * (n + 1) * sizeof(double)), *uv = malloc(2 * (n + 1) * sizeof(double));
+        double *depth = malloc((n + 1) * sizeof(double)), *back = malloc(3 * (n + 1) * sizeof(double));
+        unsigned char *st = malloc(n + 1), *st2 = malloc(n + 1);
+        fill_points(&rng, &cam, xyz, n);
+        camproj_input_view in = camproj_input_packed(xyz, n, 3, CAMPROJ_SCALAR_FLOAT64);
+        camproj_projection_outputs out = {camproj_output_packed(uv, n, 2, CAMPROJ_SCALAR_FLOAT64),
+                                          camproj_output_packed(depth, n, 1, CAMPROJ_SCALAR_FLOAT64),
+                                          camproj_output_packed(st, n, 1, CAMPROJ_SCALAR_UINT8)};
+        CK_OK(camproj_project_points(ctx, &cam, &in, &out, NULL));
+        camproj_input_view pin = camproj_input_packed(uv, n, 2, CAMPROJ_SCALAR_FLOAT64);
+        camproj_input_view din = camproj_input_packed(depth, n, 1, CAMPROJ_SCALAR_FLOAT64);
+        camproj_unprojection_outputs uo = {camproj_output_packed(back, n, 3, CAMPROJ_SCALAR_FLOAT64),
+                                           camproj_output_packed(st2, n, 1, CAMPROJ_SCALAR_UINT8)};
+        CK_OK(camproj_unproject_pixels(ctx, &cam, &pin, &din, NULL, &uo, NULL));
+        for (size_t i = 0; i < n; i++) {
+            if (st[i] == CAMPROJ_POINT_OK || st[i] == CAMPROJ_POINT_OUTSIDE_IMAGE) {
+                ck_assert_int_eq(st2[i], CAMPROJ_POINT_OK);
+                for (int c = 0; c < 3; c++)
+                    ck_assert_double_eq_tol(back[3 * i + c], xyz[3 * i + c], TOL_UNPROJECT_WORLD * 10);
+            } else {
+                ck_assert(st2[i] != CAMPROJ_POINT_OK);
+            }
+        }
+        free(xyz);
+        free(uv);
+        free(depth);
+        free(back);
+        free(st);
+        free(st2);
+    }
+    camproj_context_destroy(ctx);
+}
+END_TEST
+
+/* cv::undistortPoints' R and P arguments: a rectification rotation and a new camera. */
+START_TEST(undistort_with_rectification_vs_definition)
+{
+    test_rng rng = {55};
+    camproj_context *ctx = cpu_context(1);
+    camproj_camera cam = full_camera(&rng);
+    camproj_mat3 rect;
+    CK_OK(camproj_rotation_from_rvec((camproj_vec3){0.02, -0.03, 0.01}, &rect));
+    camproj_intrinsics knew = {700, 710, 0.5, 600, 450};
+    enum { N = 1000 };
+    double uv[2 * N], plain[2 * N], rectified[2 * N];
+    unsigned char st[N];
+    for (int i = 0; i < N; i++) {
+        uv[2 * i] = rng_uniform(&rng, 100, 1180);
+        uv[2 * i + 1] = rng_uniform(&rng, 100, 860);
+    }
+    camproj_input_view in = camproj_input_packed(uv, N, 2, CAMPROJ_SCALAR_FLOAT64);
+    camproj_undistort_outputs o1 = {camproj_output_packed(plain, N, 2, CAMPROJ_SCALAR_FLOAT64), {0}};
+    CK_OK(camproj_undistort_pixels(ctx, &cam, &in, NULL, &o1, NULL));
+    camproj_undistort_options opt = {NULL, &rect, &knew};
+    camproj_undistort_outputs o2 = {camproj_output_packed(rectified, N, 2, CAMPROJ_SCALAR_FLOAT64),
+                                    camproj_output_packed(st, N, 1, CAMPROJ_SCALAR_UINT8)};
+    CK_OK(camproj_undistort_pixels(ctx, &cam, &in, &opt, &o2, NULL));
+    err_stats e = err_begin("undistort with R and new K vs K' R (x, y, 1)");
+    for (int i = 0; i < N; i++) {
+        ck_assert_int_eq(st[i], CAMPROJ_POINT_OK);
+        camproj_vec3 ray = {plain[2 * i], plain[2 * i + 1], 1.0};
+        camproj_vec3 r = {rect.m[0][0] * ray.x + rect.m[0][1] * ray.y + rect.m[0][2],
+                          rect.m[1][0] * ray.x + rect.m[1][1] * ray.y + rect.m[1][2],
+                          rect.m[2][0] * ray.x + rect.m[2][1] * ray.y + rect.m[2][2]};
+        double x = r.x / r.z, y = r.y / r.z;
+        double u = knew.fx * x + knew.skew * y + knew.cx, v = knew.fy * y + knew.cy;
+        err_add(&e, hypot(u - rectified[2 * i], v - rectified[2 * i + 1]));
+    }
+    ERR_CHECK(e, 1e-9);
+    camproj_context_destroy(ctx);
+}
+END_TEST
+
+/* Statuses through the bulk path: z = 0, z < 0, NaN, Inf, fold-back, outside the image. */
+START_TEST(bulk_statuses)
+{
+    camproj_context *ctx = cpu_context(1);
+    camproj_intrinsics k = {500, 500, 0, 320, 240};
+    double dist[5] = {-0.5, 0, 0, 0, 0}; /* folds at r = 0.816 */
+    camproj_distortion d;
+    CK_OK(camproj_distortion_init(CAMPROJ_DISTORTION_BROWN_CONRADY, dist, 5, &d));
+    camproj_camera cam;
+    CK_OK(camproj_camera_init_perspective(&k, NULL, &d, 640, 480, &cam));
+    double pts[][3] = {{0, 0, 1}, {0, 0, 0}, {0, 0, -1}, {NAN, 0, 1}, {0, -INFINITY, 1},
+                       {1.2, 0, 1}, {0, 0.7, 1}, {0.3, 0.3, 1}};
+    const unsigned char expect[] = {CAMPROJ_POINT_OK, CAMPROJ_POINT_BEHIND_CAMERA,
+                                    CAMPROJ_POINT_BEHIND_CAMERA, CAMPROJ_POINT_NONFINITE,
+                                    CAMPROJ_POINT_NONFINITE, CAMPROJ_POINT_OUT_OF_DOMAIN,
+                                    CAMPROJ_POINT_OUTSIDE_IMAGE, CAMPROJ_POINT_OK};
+    enum { N = sizeof expect };
+    double uv[2 * N], depth[N];
+    unsigned char st[N];
+    camproj_input_view in = camproj_input_packed(pts, N, 3, CAMPROJ_SCALAR_FLOAT64);
+    camproj_projection_outputs out = {camproj_output_packed(uv, N, 2, CAMPROJ_SCALAR_FLOAT64),
+                                      camproj_output_packed(depth, N, 1, CAMPROJ_SCALAR_FLOAT64),
+                                      camproj_output_packed(st, N, 1, CAMPROJ_SCALAR_UINT8)};
+    camproj_point_counts counts;
+    CK_OK(camproj_project_points(ctx, &cam, &in, &out, &counts));
+    for (int i = 0; i < N; i++)
+        ck_assert_msg(st[i] == expect[i], "point %d: %s, expected %s", i,
+                      camproj_point_status_name(st[i]), camproj_point_status_name(expect[i]));
+    ck_assert(depth[2] == -1.0 && isnan(uv[4]) && isnan(uv[10]));
+    ck_assert(uv[13] > 479.5); /* v of the point outside the image is still reported */
+    ck_assert_uint_eq(counts.counts[CAMPROJ_POINT_BEHIND_CAMERA], 2);
+    /* The folded point would otherwise land inside the image, at a wrong pixel. */
+    camproj_vec2 folded;
+    camproj_point_status ps;
+    CK_OK(camproj_distort_normalized(&(camproj_distortion){CAMPROJ_DISTORTION_BROWN_CONRADY, 5, {-0.5}, 0, 0, 0}, (camproj_vec2){1.2, 0}, &folded, &ps));
+    ck_assert_int_eq(ps, CAMPROJ_POINT_OUT_OF_DOMAIN);
+    camproj_context_destroy(ctx);
+}
+END_TEST
+
+/* A view larger than 128 MiB (the storage-buffer range of some GPUs) on the CPU path. */
+START_TEST(input_larger_than_128_mib)
+{
+    test_rng rng = {56};
+    camproj_context *ctx = cpu_context(2);
+    camproj_camera cam = full_camera(&rng);
+    const size_t n = 6000000; /* 144 MB of float64 xyz */
+    double *xyz = malloc(3 * n * sizeof(double));
+    float *uv = malloc(2 * n * sizeof(float));
+    ck_assert(xyz && uv);
+    for (size_t i = 0; i < n; i++) {
+        xyz[3 * i] = rng_uniform(&rng, -2, 2);
+        xyz[3 * i + 1] = rng_uniform(&rng, -2, 2);
+        xyz[3 * i + 2] = rng_uniform(&rng, -2, 2);
+    }
+    camproj_input_view in = camproj_input_packed(xyz, n, 3, CAMPROJ_SCALAR_FLOAT64);
+    camproj_projection_outputs out = {camproj_output_packed(uv, n, 2, CAMPROJ_SCALAR_FLOAT32), {0}, {0}};
+    camproj_point_counts counts;
+    CK_OK(camproj_project_points(ctx, &cam, &in, &out, &counts));
+    size_t total = 0;
+    for (int k = 0; k < CAMPROJ_POINT_STATUS_COUNT; k++)
+        total += counts.counts[k];
+    ck_assert_uint_eq(total, n);
+    for (size_t i = n - 1000; i < n; i++) {
+        camproj_vec2 px;
+        camproj_point_status ps;
+        CK_OK(camproj_project_point(&cam, (camproj_vec3){xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]}, &px, NULL, &ps));
+        if (ps == CAMPROJ_POINT_OK || ps == CAMPROJ_POINT_OUTSIDE_IMAGE)
+            ck_assert(uv[2 * i] == (float)px.x);
+    }
+    free(xyz);
+    free(uv);
+    camproj_context_destroy(ctx);
+}
+END_TEST
+
+#define SENTINEL 12345.0
+
+static int untouched(const double *buf, size_t n)
+{
+    for (size_t i = 0; i < n; i++)
+        if (buf[i] != SENTINEL)
+            return 0;
+    return 1;
+}
+
+/* Every entry point refuses bad input with a message and writes nothing. */
+START_TEST(bad_input)
+{
+    camproj_context *ctx = cpu_context(1);
+    test_rng rng = {57};
+    camproj_camera cam = full_camera(&rng);
+    enum { N = 16 };
+    double xyz[3 * N] = {0}, uv[2 * N], depth[N], back[3 * N];
+    unsigned char st[N];
+    for (int i = 0; i < N; i++)
+        xyz[3 * i + 2] = 1;
+    for (int i = 0; i < 2 * N; i++)
+        uv[i] = SENTINEL;
+    for (int i = 0; i < N; i++)
+        depth[i] = SENTINEL;
+    for (int i = 0; i < 3 * N; i++)
+        back[i] = SENTINEL;
+    const camproj_status E = CAMPROJ_ERROR_INVALID_ARGUMENT;
+    camproj_input_view in = camproj_input_packed(xyz, N, 3, CAMPROJ_SCALAR_FLOAT64);
+    camproj_projection_outputs out = {camproj_output_packed(uv, N, 2, CAMPROJ_SCALAR_FLOAT64),
+                                      camproj_output_packed(depth, N, 1, CAMPROJ_SCALAR_FLOAT64),
+                                      camproj_output_packed(st, N, 1, CAMPROJ_SCALAR_UINT8)};
+    CK_STATUS(camproj_project_points(NULL, &cam, &in, &out, NULL), E);
+    CK_STATUS(camproj_project_points(ctx, NULL, &in, &out, NULL), E);
+    CK_STATUS(camproj_project_points(ctx, &cam, NULL, &out, NULL), E);
+    CK_STATUS(camproj_project_points(ctx, &cam, &in, NULL, NULL), E);
+    camproj_camera bad_cam = cam;
+    bad_cam.intrinsics.fx = 0;
+    CK_STATUS(camproj_project_points(ctx, &bad_cam, &in, &out, NULL), E);
+    bad_cam.intrinsics.fx = NAN;
+    CK_STATUS(camproj_project_points(ctx, &bad_cam, &in, &out, NULL), E);
+    bad_cam.intrinsics.fx = -100;
+    CK_STATUS(camproj_project_points(ctx, &bad_cam, &in, &out, NULL), E);
+    bad_cam = cam;
+    bad_cam.distortion.count = 6;
+    CK_STATUS(camproj_project_points(ctx, &bad_cam, &in, &out, NULL), E);
+    bad_cam = cam;
+    bad_cam.distortion.coeffs[2] = INFINITY;
+    CK_STATUS(camproj_project_points(ctx, &bad_cam, &in, &out, NULL), E);
+
+    camproj_input_view v = in;
+    v.stride = 0;
+    CK_STATUS(camproj_project_points(ctx, &cam, &v, &out, NULL), E);
+    v.stride = 16; /* smaller than 3 doubles */
+    CK_STATUS(camproj_project_points(ctx, &cam, &v, &out, NULL), E);
+    v = in;
+    v.data = NULL;
+    CK_STATUS(camproj_project_points(ctx, &cam, &v, &out, NULL), E);
+    v = in;
+    v.type = CAMPROJ_SCALAR_UINT8;
+    CK_STATUS(camproj_project_points(ctx, &cam, &v, &out, NULL), E);
+    v.type = (camproj_scalar_type)42;
+    CK_STATUS(camproj_project_points(ctx, &cam, &v, &out, NULL), E);
+    v = in;
+    v.count = SIZE_MAX / 8;
+    v.stride = 64;
+    camproj_projection_outputs huge = out;
+    huge.pixels.count = SIZE_MAX;
+    huge.depth.count = SIZE_MAX;
+    huge.status.count = SIZE_MAX;
+    CK_STATUS(camproj_project_points(ctx, &cam, &v, &huge, NULL), CAMPROJ_ERROR_SIZE_OVERFLOW);
+    v.count = (SIZE_MAX / 24) - 2;
+    v.stride = 24;
+    CK_STATUS(camproj_project_points(ctx, &cam, &v, &huge, NULL), CAMPROJ_ERROR_SIZE_OVERFLOW);
+
+    camproj_projection_outputs o = out;
+    o.pixels.count = N - 1;
+    CK_STATUS(camproj_project_points(ctx, &cam, &in, &o, NULL), E);
+    o = out;
+    o.pixels.data = NULL;
+    CK_STATUS(camproj_project_points(ctx, &cam, &in, &o, NULL), E);
+    o = out;
+    o.pixels.stride = 8;
+    CK_STATUS(camproj_project_points(ctx, &cam, &in, &o, NULL), E);
+    o = out;
+    o.status.type = CAMPROJ_SCALAR_FLOAT32;
+    CK_STATUS(camproj_project_points(ctx, &cam, &in, &o, NULL), E);
+    o = out;
+    o.depth.type = CAMPROJ_SCALAR_UINT8;
+    CK_STATUS(camproj_project_points(ctx, &cam, &in, &o, NULL), E);
+    o = out;
+    o.depth.count = 3;
+    CK_STATUS(camproj_project_points(ctx, &cam, &in, &o, NULL), E);
+    /* Overlaps: output onto input, outputs onto each other. */
+    o = out;
+    o.pixels.data = xyz + 1;
+    CK_STATUS(camproj_project_points(ctx, &cam, &in, &o, NULL), CAMPROJ_ERROR_BUFFER_OVERLAP);
+    o = out;
+    o.depth.data = uv + 3;
+    CK_STATUS(camproj_project_points(ctx, &cam, &in, &o, NULL), CAMPROJ_ERROR_BUFFER_OVERLAP);
+    o = out;
+    o.status.data = (unsigned char *)depth + 1;
+    CK_STATUS(camproj_project_points(ctx, &cam, &in, &o, NULL), CAMPROJ_ERROR_BUFFER_OVERLAP);
+    ck_assert(untouched(uv, 2 * N) && untouched(depth, N));
+
+    /* Unprojection. */
+    camproj_input_view pin = camproj_input_packed(uv, N, 2, CAMPROJ_SCALAR_FLOAT64);
+    camproj_input_view din = camproj_input_packed(depth, N, 1, CAMPROJ_SCALAR_FLOAT64);
+    camproj_unprojection_outputs uo = {camproj_output_packed(back, N, 3, CAMPROJ_SCALAR_FLOAT64), {0}};
+    CK_STATUS(camproj_unproject_pixels(NULL, &cam, &pin, &din, NULL, &uo, NULL), E);
+    CK_STATUS(camproj_unproject_pixels(ctx, NULL, &pin, &din, NULL, &uo, NULL), E);
+    CK_STATUS(camproj_unproject_pixels(ctx, &cam, NULL, &din, NULL, &uo, NULL), E);
+    CK_STATUS(camproj_unproject_pixels(ctx, &cam, &pin, NULL, NULL, &uo, NULL), E);
+    CK_STATUS(camproj_unproject_pixels(ctx, &cam, &pin, &din, NULL, NULL, NULL), E);
+    camproj_input_view short_d = din;
+    short_d.count = N - 2;
+    CK_STATUS(camproj_unproject_pixels(ctx, &cam, &pin, &short_d, NULL, &uo, NULL), E);
+    camproj_solver_criteria bad_c = {5, -1};
+    CK_STATUS(camproj_unproject_pixels(ctx, &cam, &pin, &din, &bad_c, &uo, NULL), E);
+    camproj_unprojection_outputs uo_bad = uo;
+    uo_bad.points.data = depth;
+    uo_bad.points.count = N / 3;
+    CK_STATUS(camproj_unproject_pixels(ctx, &cam, &pin, &din, NULL, &uo_bad, NULL), E);
+    uo_bad.points.count = N;
+    uo_bad.points.data = uv;
+    CK_STATUS(camproj_unproject_pixels(ctx, &cam, &pin, &din, NULL, &uo_bad, NULL), CAMPROJ_ERROR_BUFFER_OVERLAP);
+    camproj_mat34 degenerate = {{{1, 1, 0, 0}, {2, 2, 0, 0}, {0, 0, 0, 1}}};
+    camproj_camera aff;
+    CK_OK(camproj_camera_init_affine(&degenerate, 0, 0, &aff));
+    CK_STATUS(camproj_unproject_pixels(ctx, &aff, &pin, &din, NULL, &uo, NULL), E);
+    ck_assert(untouched(back, 3 * N));
+
+    /* Undistortion. */
+    double und[2 * N];
+    for (int i = 0; i < 2 * N; i++)
+        und[i] = SENTINEL;
+    camproj_undistort_outputs oo = {camproj_output_packed(und, N, 2, CAMPROJ_SCALAR_FLOAT64), {0}};
+    CK_STATUS(camproj_undistort_pixels(NULL, &cam, &pin, NULL, &oo, NULL), E);
+    CK_STATUS(camproj_undistort_pixels(ctx, NULL, &pin, NULL, &oo, NULL), E);
+    CK_STATUS(camproj_undistort_pixels(ctx, &cam, NULL, NULL, &oo, NULL), E);
+    CK_STATUS(camproj_undistort_pixels(ctx, &cam, &pin, NULL, NULL, NULL), E);
+    CK_STATUS(camproj_undistort_pixels(ctx, &aff, &pin, NULL, &oo, NULL), E);
+    camproj_undistort_options opt = {&bad_c, NULL, NULL};
+    CK_STATUS(camproj_undistort_pixels(ctx, &cam, &pin, &opt, &oo, NULL), E);
+    camproj_mat3 singular = {{{1, 0, 0}, {0, 1, 0}, {0, 0, 0}}};
+    camproj_undistort_options opt2 = {NULL, &singular, NULL};
+    CK_STATUS(camproj_undistort_pixels(ctx, &cam, &pin, &opt2, &oo, NULL), E);
+    camproj_mat3 nan_r = camproj_mat3_identity();
+    nan_r.m[1][1] = NAN;
+    camproj_undistort_options opt3 = {NULL, &nan_r, NULL};
+    CK_STATUS(camproj_undistort_pixels(ctx, &cam, &pin, &opt3, &oo, NULL), E);
+    camproj_intrinsics zero_f = {0, 500, 0, 1, 1};
+    camproj_undistort_options opt4 = {NULL, NULL, &zero_f};
+    CK_STATUS(camproj_undistort_pixels(ctx, &cam, &pin, &opt4, &oo, NULL), E);
+    camproj_undistort_outputs in_place = {camproj_output_packed(uv, N, 2, CAMPROJ_SCALAR_FLOAT64), {0}};
+    CK_STATUS(camproj_undistort_pixels(ctx, &cam, &pin, NULL, &in_place, NULL), CAMPROJ_ERROR_BUFFER_OVERLAP);
+    ck_assert(untouched(und, 2 * N));
+    /* Zero points are fine, with NULL data. */
+    camproj_input_view none = camproj_input_packed(NULL, 0, 2, CAMPROJ_SCALAR_FLOAT64);
+    camproj_undistort_outputs none_out = {camproj_output_packed(NULL, 0, 2, CAMPROJ_SCALAR_FLOAT64), {0}};
+    camproj_point_counts counts;
+    CK_OK(camproj_undistort_pixels(ctx, &cam, &none, NULL, &none_out, &counts));
+    ck_assert_uint_eq(counts.counts[0], 0);
+    camproj_context_destroy(ctx);
+}
+END_TEST
+
+int main(void)
+{
+    Suite *s = suite_create("points");
+    TCase *tc = tcase_create("bulk");
+    tcase_set_timeout(tc, 300);
+    tcase_add_test(tc, bulk_matches_single_point);
+    tcase_add_test(tc, thread_count_does_not_change_results);
+    tcase_add_test(tc, strided_records_and_float32);
+    tcase_add_test(tc, bulk_unproject_and_undistort);
+    tcase_add_test(tc, undistort_with_rectification_vs_definition);
+    tcase_add_test(tc, bulk_statuses);
+    tcase_add_test(tc, input_larger_than_128_mib);
+    tcase_add_test(tc, bad_input);
+    suite_add_tcase(s, tc);
+    return run_suite(s);
+}

@@ -1,0 +1,177 @@
+/* Helpers shared by the Check suites: a deterministic RNG, random cameras and points,
+ * error statistics, and the suite main. */
+#ifndef CAMPROJ_TESTS_TEST_UTIL_H
+#define CAMPROJ_TESTS_TEST_UTIL_H
+
+#include <check.h>
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "camproj/camproj.h"
+
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
+/* ---- random numbers: splitmix64, reproducible on every platform ---- */
+typedef struct test_rng {
+    uint64_t state;
+} test_rng;
+
+static inline uint64_t rng_next(test_rng *r)
+{
+    uint64_t z = (r->state += 0x9e3779b97f4a7c15ull);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    return z ^ (z >> 31);
+}
+
+static inline double rng_uniform(test_rng *r, double lo, double hi)
+{
+    return lo + (hi - lo) * ((double)(rng_next(r) >> 11) * (1.0 / 9007199254740992.0));
+}
+
+static inline camproj_vec3 rng_rvec(test_rng *r, double max_angle)
+{
+    camproj_vec3 a = {rng_uniform(r, -1, 1), rng_uniform(r, -1, 1), rng_uniform(r, -1, 1)};
+    double n = sqrt(a.x * a.x + a.y * a.y + a.z * a.z);
+    double angle = rng_uniform(r, 0, max_angle);
+    camproj_vec3 v = {a.x / n * angle, a.y / n * angle, a.z / n * angle};
+    return v;
+}
+
+/* ---- error statistics: log max and mean, then assert the bound ---- */
+typedef struct err_stats {
+    const char *what;
+    double max;
+    double sum;
+    size_t n;
+} err_stats;
+
+static inline err_stats err_begin(const char *what)
+{
+    err_stats e = {what, 0.0, 0.0, 0};
+    return e;
+}
+
+static inline void err_add(err_stats *e, double err)
+{
+    if (!(err <= e->max))
+        e->max = err; /* NaN propagates into max and fails the check */
+    e->sum += err;
+    e->n++;
+}
+
+#define ERR_CHECK(e, tol)                                                                  \
+    do {                                                                                   \
+        fprintf(stderr, "  %-58s n=%-8zu max=%.3e mean=%.3e (bound %.1e)\n", (e).what,      \
+                (e).n, (e).max, (e).n ? (e).sum / (double)(e).n : 0.0, (double)(tol));     \
+        ck_assert_msg((e).n > 0, "%s: nothing was compared", (e).what);                   \
+        ck_assert_msg((e).max <= (tol), "%s: max error %.3e exceeds %.1e", (e).what,      \
+                      (e).max, (double)(tol));                                             \
+    } while (0)
+
+#define CK_OK(expr)                                                                        \
+    do {                                                                                   \
+        camproj_status ck_ok_s_ = (expr);                                                  \
+        ck_assert_msg(ck_ok_s_ == CAMPROJ_OK, "%s returned %s: %s", #expr,                 \
+                      camproj_status_string(ck_ok_s_), camproj_last_error_message());      \
+    } while (0)
+
+#define CK_STATUS(expr, expected)                                                          \
+    do {                                                                                   \
+        camproj_status ck_s_ = (expr);                                                     \
+        ck_assert_msg(ck_s_ == (expected), "%s returned %s, expected %s", #expr,           \
+                      camproj_status_string(ck_s_), camproj_status_string(expected));      \
+        ck_assert_msg(ck_s_ == CAMPROJ_OK || camproj_last_error_message()[0] != '\0',      \
+                      "%s failed without a message", #expr);                               \
+    } while (0)
+
+/* ---- cameras ---- */
+static inline camproj_intrinsics random_intrinsics(test_rng *r, double skew_max)
+{
+    double fx = rng_uniform(r, 400, 2000);
+    camproj_intrinsics k = {fx, fx * rng_uniform(r, 0.95, 1.05), rng_uniform(r, -skew_max, skew_max),
+                            rng_uniform(r, 600, 680), rng_uniform(r, 440, 520)};
+    return k;
+}
+
+static inline camproj_extrinsics random_extrinsics(test_rng *r)
+{
+    camproj_extrinsics e;
+    camproj_vec3 rv = rng_rvec(r, 3.0);
+    ck_assert_int_eq(camproj_rotation_from_rvec(rv, &e.R), CAMPROJ_OK);
+    e.t.x = rng_uniform(r, -1, 1);
+    e.t.y = rng_uniform(r, -1, 1);
+    e.t.z = rng_uniform(r, -1, 1);
+    return e;
+}
+
+/* Realistic Brown-Conrady coefficients in OpenCV order, `count` of them. */
+static inline void random_brown_conrady(test_rng *r, unsigned count, double *k)
+{
+    double all[14] = {rng_uniform(r, -0.3, 0.1),   rng_uniform(r, -0.1, 0.1),
+                      rng_uniform(r, -2e-3, 2e-3), rng_uniform(r, -2e-3, 2e-3),
+                      rng_uniform(r, -0.05, 0.05), rng_uniform(r, -0.1, 0.1),
+                      rng_uniform(r, -0.05, 0.05), rng_uniform(r, -0.02, 0.02),
+                      rng_uniform(r, -2e-3, 2e-3), rng_uniform(r, -1e-3, 1e-3),
+                      rng_uniform(r, -2e-3, 2e-3), rng_uniform(r, -1e-3, 1e-3),
+                      rng_uniform(r, -0.02, 0.02), rng_uniform(r, -0.02, 0.02)};
+    memcpy(k, all, sizeof(double) * count);
+}
+
+static inline void random_kannala_brandt(test_rng *r, double *k)
+{
+    k[0] = rng_uniform(r, -0.05, 0.05);
+    k[1] = rng_uniform(r, -0.02, 0.02);
+    k[2] = rng_uniform(r, -0.01, 0.01);
+    k[3] = rng_uniform(r, -0.005, 0.005);
+}
+
+/* A world point whose camera-frame direction is within `half_fov_tan` of the axis (in
+ * normalised units) at a depth in [zmin, zmax]. */
+static inline camproj_vec3 random_point_in_view(test_rng *r, const camproj_extrinsics *e,
+                                                double half_fov_tan, double zmin, double zmax)
+{
+    double z = rng_uniform(r, zmin, zmax);
+    camproj_vec3 c = {rng_uniform(r, -half_fov_tan, half_fov_tan) * z,
+                      rng_uniform(r, -half_fov_tan, half_fov_tan) * z, z};
+    camproj_vec3 w;
+    ck_assert_int_eq(camproj_camera_to_world(e, c, &w), CAMPROJ_OK);
+    return w;
+}
+
+static inline void mat3_to_array(const camproj_mat3 *m, double *a)
+{
+    memcpy(a, &m->m[0][0], sizeof(double) * 9);
+}
+
+static inline void intrinsics_to_array(const camproj_intrinsics *k, double *a)
+{
+    double m[9] = {k->fx, k->skew, k->cx, 0, k->fy, k->cy, 0, 0, 1};
+    memcpy(a, m, sizeof m);
+}
+
+static inline camproj_context *cpu_context(unsigned threads)
+{
+    camproj_context_params p = camproj_context_params_default();
+    p.backend = CAMPROJ_BACKEND_CPU;
+    p.num_threads = threads;
+    camproj_context *ctx = NULL;
+    ck_assert_int_eq(camproj_context_create(&p, &ctx), CAMPROJ_OK);
+    return ctx;
+}
+
+static inline int run_suite(Suite *s)
+{
+    SRunner *sr = srunner_create(s);
+    srunner_run_all(sr, CK_NORMAL);
+    int failed = srunner_ntests_failed(sr);
+    srunner_free(sr);
+    return failed == 0 ? EXIT_SUCCESS : EXIT_FAILURE;
+}
+
+#endif
