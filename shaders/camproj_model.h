@@ -19,6 +19,9 @@
 #define CAMPROJ_MODEL_H
 
 /* ------------------------------------------------------------------ language prelude */
+/* The prelude and the struct declarations keep their layout: clang-format would unindent
+ * struct members hidden behind CP_STRUCT_BEGIN. */
+/* clang-format off */
 #if defined(__STDC_VERSION__) || defined(__cplusplus)
 #include <math.h>
 #include <stdbool.h>
@@ -163,6 +166,8 @@ CP_STRUCT_BEGIN(cp_unprojection)
     cp_uint iterations;
 CP_STRUCT_END(cp_unprojection)
 
+/* clang-format on */
+
 /* ------------------------------------------------------------------ small helpers */
 CP_FN cp_vec2 cp_v2(cp_real x, cp_real y)
 {
@@ -258,10 +263,9 @@ CP_FN cp_vec2 cp_bc_map(cp_camera c, cp_vec2 n)
     cp_real radial = (1.0 + c.k[0] * r2 + c.k[1] * r4 + c.k[4] * r6) /
                      (1.0 + c.k[5] * r2 + c.k[6] * r4 + c.k[7] * r6);
     cp_real xy2 = 2.0 * x * y;
-    return cp_v2(x * radial + c.k[2] * xy2 + c.k[3] * (r2 + 2.0 * x * x) + c.k[8] * r2 +
-                     c.k[9] * r4,
-                 y * radial + c.k[2] * (r2 + 2.0 * y * y) + c.k[3] * xy2 + c.k[10] * r2 +
-                     c.k[11] * r4);
+    return cp_v2(
+        x * radial + c.k[2] * xy2 + c.k[3] * (r2 + 2.0 * x * x) + c.k[8] * r2 + c.k[9] * r4,
+        y * radial + c.k[2] * (r2 + 2.0 * y * y) + c.k[3] * xy2 + c.k[10] * r2 + c.k[11] * r4);
 }
 
 /* The same map with its Jacobian, for Newton's method. With s = r^2 and g = N(s) / D(s),
@@ -283,8 +287,7 @@ CP_FN cp_lens_jacobian cp_bc_map_jacobian(cp_camera c, cp_vec2 n)
     cp_real prism_y = c.k[10] + 2.0 * c.k[11] * s;
     cp_lens_jacobian o;
     o.p = cp_v2(x * g + 2.0 * p1 * x * y + p2 * (s + 2.0 * x * x) + c.k[8] * s + c.k[9] * s * s,
-                y * g + p1 * (s + 2.0 * y * y) + 2.0 * p2 * x * y + c.k[10] * s +
-                    c.k[11] * s * s);
+                y * g + p1 * (s + 2.0 * y * y) + 2.0 * p2 * x * y + c.k[10] * s + c.k[11] * s * s);
     o.j00 = g + 2.0 * x * x * gs + 2.0 * p1 * y + 6.0 * p2 * x + 2.0 * x * prism_x;
     o.j01 = 2.0 * x * y * gs + 2.0 * p1 * x + 2.0 * p2 * y + 2.0 * y * prism_x;
     o.j10 = 2.0 * x * y * gs + 2.0 * p1 * x + 2.0 * p2 * y + 2.0 * x * prism_y;
@@ -329,7 +332,8 @@ CP_FN cp_real cp_kb_theta_d(cp_camera c, cp_real t)
 CP_FN cp_real cp_kb_theta_d_derivative(cp_camera c, cp_real t)
 {
     cp_real t2 = t * t;
-    return 1.0 + t2 * (3.0 * c.k[0] + t2 * (5.0 * c.k[1] + t2 * (7.0 * c.k[2] + t2 * 9.0 * c.k[3])));
+    return 1.0 +
+           t2 * (3.0 * c.k[0] + t2 * (5.0 * c.k[1] + t2 * (7.0 * c.k[2] + t2 * 9.0 * c.k[3])));
 }
 
 /* ------------------------------------------------------------------ distortion */
@@ -515,7 +519,8 @@ CP_FN cp_solve_out cp_undistort_kb(cp_camera c, cp_vec2 target, cp_metric m, cp_
         cp_real slope = cp_kb_theta_d_derivative(c, theta);
         if (slope > 0.0) {
             cp_real tn = theta - f / slope;
-            if (tn >= 0.0 && tn < c.domain_theta && scale * cp_abs(cp_kb_theta_d(c, tn) - rd) <= err)
+            if (tn >= 0.0 && tn < c.domain_theta &&
+                scale * cp_abs(cp_kb_theta_d(c, tn) - rd) <= err)
                 theta = tn;
         }
         cp_real r = tan(theta);
@@ -608,8 +613,8 @@ CP_FN cp_unprojection cp_unproject(cp_camera c, cp_vec2 px, cp_real depth, cp_ui
             o.status = CP_STATUS_BEHIND;
             return o;
         }
-        cp_solve_out s = cp_undistort(c, cp_pixel_to_distorted(c, px), cp_metric_pixels(c),
-                                      max_iter, tol);
+        cp_solve_out s =
+            cp_undistort(c, cp_pixel_to_distorted(c, px), cp_metric_pixels(c), max_iter, tol);
         o.iterations = s.iterations;
         if (s.status != CP_STATUS_OK) {
             o.status = s.status;
@@ -631,8 +636,8 @@ CP_FN cp_unprojection cp_unproject(cp_camera c, cp_vec2 px, cp_real depth, cp_ui
 CP_FN cp_solve_out cp_undistort_pixel(cp_camera c, cp_rectify r, cp_vec2 px, cp_uint max_iter,
                                       cp_real tol)
 {
-    cp_solve_out s = cp_undistort(c, cp_pixel_to_distorted(c, px), cp_metric_pixels(c),
-                                  max_iter, tol);
+    cp_solve_out s =
+        cp_undistort(c, cp_pixel_to_distorted(c, px), cp_metric_pixels(c), max_iter, tol);
     if (s.status != CP_STATUS_OK)
         return s;
     cp_vec2 n = s.p;

@@ -4,7 +4,8 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 
-namespace {
+namespace
+{
 
 cv::Mat mat33(const double *m)
 {
@@ -25,7 +26,7 @@ void copy_points(const cv::Mat &src, double *dst, size_t n)
     }
 }
 
-}  // namespace
+} // namespace
 
 extern "C" void shim_project_points(const double *xyz, size_t n, const double rvec[3],
                                     const double tvec[3], const double K[9], const double *dist,
@@ -72,9 +73,9 @@ extern "C" void shim_undistort_points(const double *uv, size_t n, const double K
     cv::Mat pts(static_cast<int>(n), 1, CV_64FC2, const_cast<double *>(uv));
     cv::Mat out;
     cv::Mat d = ndist > 0 ? column(dist, ndist) : cv::Mat();
-    cv::undistortPoints(pts, out, mat33(K), d, cv::noArray(), mat33(K),
-                        cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS,
-                                         max_iter, eps));
+    cv::undistortPoints(
+        pts, out, mat33(K), d, cv::noArray(), mat33(K),
+        cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, max_iter, eps));
     copy_points(out, out_uv, n);
 }
 
@@ -84,9 +85,9 @@ extern "C" void shim_fisheye_undistort_points(const double *uv, size_t n, const 
 {
     cv::Mat pts(static_cast<int>(n), 1, CV_64FC2, const_cast<double *>(uv));
     cv::Mat out;
-    cv::fisheye::undistortPoints(pts, out, mat33(K), column(D, 4), cv::noArray(), mat33(K),
-                                 cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS,
-                                                  max_iter, eps));
+    cv::fisheye::undistortPoints(
+        pts, out, mat33(K), column(D, 4), cv::noArray(), mat33(K),
+        cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, max_iter, eps));
     copy_points(out, out_uv, n);
 }
 

@@ -28,8 +28,8 @@ void shim_undistort_points(const double *uv, size_t n, const double K[9], const 
                            int ndist, int max_iter, double eps, double *out_uv);
 
 /* cv::fisheye::undistortPoints with P = K. */
-void shim_fisheye_undistort_points(const double *uv, size_t n, const double K[9],
-                                   const double D[4], int max_iter, double eps, double *out_uv);
+void shim_fisheye_undistort_points(const double *uv, size_t n, const double K[9], const double D[4],
+                                   int max_iter, double eps, double *out_uv);
 
 /* cv::decomposeProjectionMatrix: K, R, and the homogeneous camera centre C[4]. */
 void shim_decompose_projection_matrix(const double P[12], double K[9], double R[9], double C[4]);

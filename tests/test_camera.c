@@ -27,7 +27,8 @@ START_TEST(intrinsics_from_physical)
 {
     camproj_intrinsics k;
     /* 8 mm lens, 3.45 um square pixels (289.855 px/mm), rectangular pixels. */
-    CK_OK(camproj_intrinsics_from_physical(8.0, 1 / 3.45e-3, 1 / 3.45e-3, 1224, 1024, M_PI / 2, &k));
+    CK_OK(
+        camproj_intrinsics_from_physical(8.0, 1 / 3.45e-3, 1 / 3.45e-3, 1224, 1024, M_PI / 2, &k));
     ck_assert_double_eq_tol(k.fx, 8.0 / 3.45e-3, 1e-9);
     ck_assert_double_eq_tol(k.fy, 8.0 / 3.45e-3, 1e-9);
     ck_assert(k.skew == 0.0);
@@ -92,8 +93,10 @@ START_TEST(projection_matrix_matches_pipeline)
         cams[1] = cams[0];
         cams[1].image_plane = CAMPROJ_IMAGE_PLANE_INVERTED;
         CK_OK(camproj_camera_init_weak_perspective(&cams[0], rng_uniform(&rng, 2, 8), &cams[2]));
-        camproj_mat34 a = {{{rng_uniform(&rng, -100, 100), rng_uniform(&rng, -100, 100), rng_uniform(&rng, -100, 100), 300},
-                            {rng_uniform(&rng, -100, 100), rng_uniform(&rng, -100, 100), rng_uniform(&rng, -100, 100), 200},
+        camproj_mat34 a = {{{rng_uniform(&rng, -100, 100), rng_uniform(&rng, -100, 100),
+                             rng_uniform(&rng, -100, 100), 300},
+                            {rng_uniform(&rng, -100, 100), rng_uniform(&rng, -100, 100),
+                             rng_uniform(&rng, -100, 100), 200},
                             {0, 0, 0, 1}}};
         CK_OK(camproj_camera_init_affine(&a, 0, 0, &cams[3]));
         for (int m = 0; m < 4; m++) {
@@ -142,7 +145,8 @@ START_TEST(decompose_projection_matrix)
         for (int r = 0; r < 3; r++)
             for (int c = 0; c < 3; c++)
                 d = fmax(d, fabs(ext.R.m[r][c] - cam.extrinsics.R.m[r][c]));
-        d = fmax(d, fabs(ext.t.x - cam.extrinsics.t.x) + fabs(ext.t.y - cam.extrinsics.t.y) + fabs(ext.t.z - cam.extrinsics.t.z));
+        d = fmax(d, fabs(ext.t.x - cam.extrinsics.t.x) + fabs(ext.t.y - cam.extrinsics.t.y) +
+                        fabs(ext.t.z - cam.extrinsics.t.z));
         err_add(&self, d);
 
         if (scale < 0)
@@ -157,7 +161,8 @@ START_TEST(decompose_projection_matrix)
             dc = fmax(dc, rel_diff(kk[j], K[j] / K[8], fabs(K[j] / K[8])));
         for (int j = 0; j < 9; j++)
             dc = fmax(dc, fabs((&ext.R.m[0][0])[j] - R[j]));
-        dc = fmax(dc, fabs(centre.x - C[0] / C[3]) + fabs(centre.y - C[1] / C[3]) + fabs(centre.z - C[2] / C[3]));
+        dc = fmax(dc, fabs(centre.x - C[0] / C[3]) + fabs(centre.y - C[1] / C[3]) +
+                          fabs(centre.z - C[2] / C[3]));
         err_add(&cv, dc);
     }
     ERR_CHECK(self, TOL_DECOMPOSE_RELATIVE);
@@ -181,7 +186,9 @@ START_TEST(weak_perspective)
         double depth_range = rng_uniform(&rng, 0.01, 2.0), z_mid = rng_uniform(&rng, 3, 30);
         double zsum = 0;
         for (int i = 0; i < N; i++) {
-            camproj_vec3 w = random_point_in_view(&rng, &cam.extrinsics, 0.3, z_mid - depth_range / 2, z_mid + depth_range / 2), c;
+            camproj_vec3 w = random_point_in_view(&rng, &cam.extrinsics, 0.3,
+                                                  z_mid - depth_range / 2, z_mid + depth_range / 2),
+                         c;
             CK_OK(camproj_world_to_camera(&cam.extrinsics, w, &c));
             zsum += c.z;
             pts[3 * i] = w.x;
@@ -231,7 +238,8 @@ END_TEST
 START_TEST(affine_and_orthographic)
 {
     camproj_extrinsics e;
-    CK_OK(camproj_extrinsics_from_rvec_tvec((camproj_vec3){0.1, -0.2, 0.3}, (camproj_vec3){1, 2, 10}, &e));
+    CK_OK(camproj_extrinsics_from_rvec_tvec((camproj_vec3){0.1, -0.2, 0.3},
+                                            (camproj_vec3){1, 2, 10}, &e));
     camproj_camera ortho;
     CK_OK(camproj_camera_init_orthographic(100, 120, 320, 240, &e, 640, 480, &ortho));
     camproj_vec3 w = {0.3, -0.4, 1.0}, c;
@@ -274,7 +282,8 @@ START_TEST(affine_and_orthographic)
     /* A degenerate affine camera projects, but cannot be inverted. */
     camproj_mat34 degenerate = {{{1, 1, 0, 0}, {2, 2, 0, 0}, {0, 0, 0, 1}}};
     CK_OK(camproj_camera_init_affine(&degenerate, 0, 0, &aff));
-    CK_STATUS(camproj_unproject_pixel(&aff, px, 1.0, NULL, &back, &s), CAMPROJ_ERROR_INVALID_ARGUMENT);
+    CK_STATUS(camproj_unproject_pixel(&aff, px, 1.0, NULL, &back, &s),
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
     /* Lens distortion is meaningless for an affine camera. */
     double k[4] = {0.1, 0, 0, 0};
     CK_OK(camproj_distortion_init(CAMPROJ_DISTORTION_BROWN_CONRADY, k, 4, &ortho.distortion));
@@ -293,10 +302,12 @@ START_TEST(unproject_roundtrip)
         double k[14];
         if (variant == 1 || variant == 2) {
             random_brown_conrady(&rng, 14, k);
-            CK_OK(camproj_distortion_init(CAMPROJ_DISTORTION_BROWN_CONRADY, k, 14, &cam.distortion));
+            CK_OK(
+                camproj_distortion_init(CAMPROJ_DISTORTION_BROWN_CONRADY, k, 14, &cam.distortion));
         } else if (variant == 3) {
             random_kannala_brandt(&rng, k);
-            CK_OK(camproj_distortion_init(CAMPROJ_DISTORTION_KANNALA_BRANDT, k, 4, &cam.distortion));
+            CK_OK(
+                camproj_distortion_init(CAMPROJ_DISTORTION_KANNALA_BRANDT, k, 4, &cam.distortion));
         }
         if (variant == 2)
             cam.image_plane = CAMPROJ_IMAGE_PLANE_INVERTED;
@@ -312,7 +323,8 @@ START_TEST(unproject_roundtrip)
         ck_assert_int_eq(s, CAMPROJ_POINT_OK);
         CK_OK(camproj_unproject_pixel(&cam, px, depth, NULL, &back, &s));
         ck_assert_int_eq(s, CAMPROJ_POINT_OK);
-        err_add(&e, sqrt((back.x - w.x) * (back.x - w.x) + (back.y - w.y) * (back.y - w.y) + (back.z - w.z) * (back.z - w.z)));
+        err_add(&e, sqrt((back.x - w.x) * (back.x - w.x) + (back.y - w.y) * (back.y - w.y) +
+                         (back.z - w.z) * (back.z - w.z)));
     }
     ERR_CHECK(e, TOL_UNPROJECT_WORLD);
 }
@@ -334,8 +346,8 @@ START_TEST(point_statuses)
         {{NAN, 0, 1}, CAMPROJ_POINT_NONFINITE},
         {{0, INFINITY, 1}, CAMPROJ_POINT_NONFINITE},
         {{0, 0, -INFINITY}, CAMPROJ_POINT_NONFINITE},
-        {{1, 0, 1}, CAMPROJ_POINT_OUTSIDE_IMAGE},   /* u = 820 */
-        {{-0.6409, 0, 1}, CAMPROJ_POINT_OK},       /* u = -0.45: inside the first pixel */
+        {{1, 0, 1}, CAMPROJ_POINT_OUTSIDE_IMAGE}, /* u = 820 */
+        {{-0.6409, 0, 1}, CAMPROJ_POINT_OK},      /* u = -0.45: inside the first pixel */
         {{-0.643, 0, 1}, CAMPROJ_POINT_OUTSIDE_IMAGE},
         {{1e-300, 0, 1e-300}, CAMPROJ_POINT_OUTSIDE_IMAGE},
         {{1e300, 0, 1e-300}, CAMPROJ_POINT_NONFINITE}, /* overflows: never an infinite pixel */

@@ -78,7 +78,8 @@ START_TEST(errors_reach_the_log)
     cam.extrinsics = camproj_extrinsics_identity();
     double xyz[3] = {0, 0, 1}, uv[2];
     camproj_input_view in = camproj_input_packed(xyz, 1, 3, CAMPROJ_SCALAR_FLOAT64);
-    camproj_projection_outputs out = {camproj_output_packed(uv, 1, 2, CAMPROJ_SCALAR_FLOAT64), {0}, {0}};
+    camproj_projection_outputs out = {
+        camproj_output_packed(uv, 1, 2, CAMPROJ_SCALAR_FLOAT64), {0}, {0}};
     CK_STATUS(camproj_project_points(ctx, &cam, &in, &out, NULL), CAMPROJ_ERROR_INVALID_ARGUMENT);
     ck_assert_int_eq(cap.calls, before + 1);
     ck_assert_int_eq(cap.level, CAMPROJ_LOG_ERROR);
@@ -94,12 +95,20 @@ START_TEST(version_and_strings)
     ck_assert_uint_eq(camproj_version(), CAMPROJ_VERSION_NUMBER);
     ck_assert_str_eq(camproj_version_string(), CAMPROJ_PROJECT_VERSION);
     char expect[32];
-    snprintf(expect, sizeof expect, "%d.%d.%d", CAMPROJ_VERSION_MAJOR, CAMPROJ_VERSION_MINOR, CAMPROJ_VERSION_PATCH);
+    snprintf(expect, sizeof expect, "%d.%d.%d", CAMPROJ_VERSION_MAJOR, CAMPROJ_VERSION_MINOR,
+             CAMPROJ_VERSION_PATCH);
     ck_assert_str_eq(camproj_version_string(), expect);
-    const camproj_status all[] = {CAMPROJ_OK, CAMPROJ_ERROR_INVALID_ARGUMENT, CAMPROJ_ERROR_SIZE_OVERFLOW,
-                                  CAMPROJ_ERROR_BUFFER_OVERLAP, CAMPROJ_ERROR_SINGULAR, CAMPROJ_ERROR_AT_INFINITY,
-                                  CAMPROJ_ERROR_UNSUPPORTED, CAMPROJ_ERROR_OUT_OF_MEMORY, CAMPROJ_ERROR_DEVICE,
-                                  CAMPROJ_ERROR_DEVICE_LOST, CAMPROJ_ERROR_NO_DEVICE};
+    const camproj_status all[] = {CAMPROJ_OK,
+                                  CAMPROJ_ERROR_INVALID_ARGUMENT,
+                                  CAMPROJ_ERROR_SIZE_OVERFLOW,
+                                  CAMPROJ_ERROR_BUFFER_OVERLAP,
+                                  CAMPROJ_ERROR_SINGULAR,
+                                  CAMPROJ_ERROR_AT_INFINITY,
+                                  CAMPROJ_ERROR_UNSUPPORTED,
+                                  CAMPROJ_ERROR_OUT_OF_MEMORY,
+                                  CAMPROJ_ERROR_DEVICE,
+                                  CAMPROJ_ERROR_DEVICE_LOST,
+                                  CAMPROJ_ERROR_NO_DEVICE};
     for (size_t i = 0; i < sizeof all / sizeof all[0]; i++) {
         ck_assert_ptr_nonnull(camproj_status_string(all[i]));
         ck_assert_str_ne(camproj_status_string(all[i]), "unknown status");

@@ -5,7 +5,7 @@
 #include "tolerances.h"
 
 #define POINTS_PER_CAMERA 400
-#define CAMERAS 25
+#define CAMERAS           25
 
 typedef struct scene {
     camproj_camera cam;
@@ -22,7 +22,8 @@ static void make_scene(test_rng *rng, camproj_distortion_model model, unsigned n
 {
     camproj_intrinsics k = random_intrinsics(rng, 0.0);
     s->rvec = rng_rvec(rng, 3.0);
-    s->tvec = (camproj_vec3){rng_uniform(rng, -1, 1), rng_uniform(rng, -1, 1), rng_uniform(rng, -1, 1)};
+    s->tvec =
+        (camproj_vec3){rng_uniform(rng, -1, 1), rng_uniform(rng, -1, 1), rng_uniform(rng, -1, 1)};
     camproj_extrinsics e;
     CK_OK(camproj_extrinsics_from_rvec_tvec(s->rvec, s->tvec, &e));
     s->ndist = ndist;
@@ -44,7 +45,8 @@ static void make_scene(test_rng *rng, camproj_distortion_model model, unsigned n
 
 static void project_scene(camproj_context *ctx, const scene *s, double *uv, unsigned char *status)
 {
-    camproj_input_view in = camproj_input_packed(s->xyz, POINTS_PER_CAMERA, 3, CAMPROJ_SCALAR_FLOAT64);
+    camproj_input_view in =
+        camproj_input_packed(s->xyz, POINTS_PER_CAMERA, 3, CAMPROJ_SCALAR_FLOAT64);
     camproj_projection_outputs out = {
         camproj_output_packed(uv, POINTS_PER_CAMERA, 2, CAMPROJ_SCALAR_FLOAT64),
         {0},
@@ -81,21 +83,45 @@ static void check_projection_vs_opencv(camproj_distortion_model model, unsigned 
     ERR_CHECK(e, TOL_PROJECT_VS_OPENCV_PX);
     /* Random coefficients with k1 near -0.3 fold inside a 48-degree field for some cameras;
      * those points are rightly refused, but they must stay rare. */
-    ck_assert_msg(ok >= total * 98 / 100, "only %zu of %zu points were in the valid domain", ok, total);
+    ck_assert_msg(ok >= total * 98 / 100, "only %zu of %zu points were in the valid domain", ok,
+                  total);
     camproj_context_destroy(ctx);
 }
 
-START_TEST(project_bc4_vs_opencv) { check_projection_vs_opencv(CAMPROJ_DISTORTION_BROWN_CONRADY, 4, "cv::projectPoints, 4 coefficients"); }
+START_TEST(project_bc4_vs_opencv)
+{
+    check_projection_vs_opencv(CAMPROJ_DISTORTION_BROWN_CONRADY, 4,
+                               "cv::projectPoints, 4 coefficients");
+}
 END_TEST
-START_TEST(project_bc5_vs_opencv) { check_projection_vs_opencv(CAMPROJ_DISTORTION_BROWN_CONRADY, 5, "cv::projectPoints, 5 coefficients"); }
+START_TEST(project_bc5_vs_opencv)
+{
+    check_projection_vs_opencv(CAMPROJ_DISTORTION_BROWN_CONRADY, 5,
+                               "cv::projectPoints, 5 coefficients");
+}
 END_TEST
-START_TEST(project_bc8_vs_opencv) { check_projection_vs_opencv(CAMPROJ_DISTORTION_BROWN_CONRADY, 8, "cv::projectPoints, 8 coefficients (rational)"); }
+START_TEST(project_bc8_vs_opencv)
+{
+    check_projection_vs_opencv(CAMPROJ_DISTORTION_BROWN_CONRADY, 8,
+                               "cv::projectPoints, 8 coefficients (rational)");
+}
 END_TEST
-START_TEST(project_bc12_vs_opencv) { check_projection_vs_opencv(CAMPROJ_DISTORTION_BROWN_CONRADY, 12, "cv::projectPoints, 12 coefficients (thin prism)"); }
+START_TEST(project_bc12_vs_opencv)
+{
+    check_projection_vs_opencv(CAMPROJ_DISTORTION_BROWN_CONRADY, 12,
+                               "cv::projectPoints, 12 coefficients (thin prism)");
+}
 END_TEST
-START_TEST(project_bc14_vs_opencv) { check_projection_vs_opencv(CAMPROJ_DISTORTION_BROWN_CONRADY, 14, "cv::projectPoints, 14 coefficients (tilted)"); }
+START_TEST(project_bc14_vs_opencv)
+{
+    check_projection_vs_opencv(CAMPROJ_DISTORTION_BROWN_CONRADY, 14,
+                               "cv::projectPoints, 14 coefficients (tilted)");
+}
 END_TEST
-START_TEST(project_kb_vs_opencv) { check_projection_vs_opencv(CAMPROJ_DISTORTION_KANNALA_BRANDT, 4, "cv::fisheye::projectPoints"); }
+START_TEST(project_kb_vs_opencv)
+{
+    check_projection_vs_opencv(CAMPROJ_DISTORTION_KANNALA_BRANDT, 4, "cv::fisheye::projectPoints");
+}
 END_TEST
 
 /* cv::fisheye's skew alpha is K[0][1] / fx in camproj's general K. */
@@ -125,28 +151,33 @@ END_TEST
 
 /* Distorted pixels (projections of random points) undistorted by both libraries to ideal
  * pixels of the same K. */
-static void check_undistort_vs_opencv(camproj_distortion_model model, unsigned ndist, const char *what)
+static void check_undistort_vs_opencv(camproj_distortion_model model, unsigned ndist,
+                                      const char *what)
 {
     test_rng rng = {5000u + ndist + 31u * (unsigned)model};
     camproj_context *ctx = cpu_context(1);
     err_stats e = err_begin(what);
     size_t compared = 0, total = 0;
     static scene s;
-    static double uv[2 * POINTS_PER_CAMERA], ideal[2 * POINTS_PER_CAMERA], ideal_cv[2 * POINTS_PER_CAMERA];
+    static double uv[2 * POINTS_PER_CAMERA], ideal[2 * POINTS_PER_CAMERA],
+        ideal_cv[2 * POINTS_PER_CAMERA];
     static unsigned char status[POINTS_PER_CAMERA], ustatus[POINTS_PER_CAMERA];
     for (int c = 0; c < CAMERAS; c++) {
         make_scene(&rng, model, ndist, &s);
         project_scene(ctx, &s, uv, status);
-        camproj_input_view in = camproj_input_packed(uv, POINTS_PER_CAMERA, 2, CAMPROJ_SCALAR_FLOAT64);
+        camproj_input_view in =
+            camproj_input_packed(uv, POINTS_PER_CAMERA, 2, CAMPROJ_SCALAR_FLOAT64);
         camproj_undistort_outputs out = {
             camproj_output_packed(ideal, POINTS_PER_CAMERA, 2, CAMPROJ_SCALAR_FLOAT64),
             camproj_output_packed(ustatus, POINTS_PER_CAMERA, 1, CAMPROJ_SCALAR_UINT8)};
         camproj_undistort_options opt = {NULL, NULL, &s.cam.intrinsics};
         CK_OK(camproj_undistort_pixels(ctx, &s.cam, &in, &opt, &out, NULL));
         if (model == CAMPROJ_DISTORTION_BROWN_CONRADY)
-            shim_undistort_points(uv, POINTS_PER_CAMERA, s.K, s.dist, (int)ndist, 1000, 1e-12, ideal_cv);
+            shim_undistort_points(uv, POINTS_PER_CAMERA, s.K, s.dist, (int)ndist, 1000, 1e-12,
+                                  ideal_cv);
         else
-            shim_fisheye_undistort_points(uv, POINTS_PER_CAMERA, s.K, s.dist, 1000, 1e-14, ideal_cv);
+            shim_fisheye_undistort_points(uv, POINTS_PER_CAMERA, s.K, s.dist, 1000, 1e-14,
+                                          ideal_cv);
         /* Where OpenCV converged: its answer, projected again, lands on the input pixel. */
         camproj_camera at_origin = s.cam;
         at_origin.extrinsics = camproj_extrinsics_identity();
@@ -156,7 +187,8 @@ static void check_undistort_vs_opencv(camproj_distortion_model model, unsigned n
             total++;
             ck_assert_int_eq(ustatus[i], CAMPROJ_POINT_OK);
             const camproj_intrinsics *k = &s.cam.intrinsics;
-            camproj_vec3 ray = {(ideal_cv[2 * i] - k->cx) / k->fx, (ideal_cv[2 * i + 1] - k->cy) / k->fy, 1.0};
+            camproj_vec3 ray = {(ideal_cv[2 * i] - k->cx) / k->fx,
+                                (ideal_cv[2 * i + 1] - k->cy) / k->fy, 1.0};
             camproj_vec2 again;
             camproj_point_status ps;
             CK_OK(camproj_project_point(&at_origin, ray, &again, NULL, &ps));
@@ -164,7 +196,8 @@ static void check_undistort_vs_opencv(camproj_distortion_model model, unsigned n
                 hypot(again.x - uv[2 * i], again.y - uv[2 * i + 1]) > TOL_OPENCV_CONVERGED_PX)
                 continue;
             compared++;
-            err_add(&e, hypot(ideal[2 * i] - ideal_cv[2 * i], ideal[2 * i + 1] - ideal_cv[2 * i + 1]));
+            err_add(&e,
+                    hypot(ideal[2 * i] - ideal_cv[2 * i], ideal[2 * i + 1] - ideal_cv[2 * i + 1]));
         }
     }
     ERR_CHECK(e, TOL_UNDISTORT_VS_OPENCV_PX);
@@ -173,13 +206,40 @@ static void check_undistort_vs_opencv(camproj_distortion_model model, unsigned n
     camproj_context_destroy(ctx);
 }
 
-START_TEST(undistort_bc5_vs_opencv) { check_undistort_vs_opencv(CAMPROJ_DISTORTION_BROWN_CONRADY, 5, "cv::undistortPoints, 5 coefficients"); }
+START_TEST(undistort_bc4_vs_opencv)
+{
+    check_undistort_vs_opencv(CAMPROJ_DISTORTION_BROWN_CONRADY, 4,
+                              "cv::undistortPoints, 4 coefficients");
+}
 END_TEST
-START_TEST(undistort_bc8_vs_opencv) { check_undistort_vs_opencv(CAMPROJ_DISTORTION_BROWN_CONRADY, 8, "cv::undistortPoints, 8 coefficients"); }
+START_TEST(undistort_bc5_vs_opencv)
+{
+    check_undistort_vs_opencv(CAMPROJ_DISTORTION_BROWN_CONRADY, 5,
+                              "cv::undistortPoints, 5 coefficients");
+}
 END_TEST
-START_TEST(undistort_bc14_vs_opencv) { check_undistort_vs_opencv(CAMPROJ_DISTORTION_BROWN_CONRADY, 14, "cv::undistortPoints, 14 coefficients"); }
+START_TEST(undistort_bc8_vs_opencv)
+{
+    check_undistort_vs_opencv(CAMPROJ_DISTORTION_BROWN_CONRADY, 8,
+                              "cv::undistortPoints, 8 coefficients");
+}
 END_TEST
-START_TEST(undistort_kb_vs_opencv) { check_undistort_vs_opencv(CAMPROJ_DISTORTION_KANNALA_BRANDT, 4, "cv::fisheye::undistortPoints"); }
+START_TEST(undistort_bc12_vs_opencv)
+{
+    check_undistort_vs_opencv(CAMPROJ_DISTORTION_BROWN_CONRADY, 12,
+                              "cv::undistortPoints, 12 coefficients");
+}
+END_TEST
+START_TEST(undistort_bc14_vs_opencv)
+{
+    check_undistort_vs_opencv(CAMPROJ_DISTORTION_BROWN_CONRADY, 14,
+                              "cv::undistortPoints, 14 coefficients");
+}
+END_TEST
+START_TEST(undistort_kb_vs_opencv)
+{
+    check_undistort_vs_opencv(CAMPROJ_DISTORTION_KANNALA_BRANDT, 4, "cv::fisheye::undistortPoints");
+}
 END_TEST
 
 /* Ideal pixel -> distorted pixel -> ideal pixel over the whole valid domain (radii up to
@@ -215,7 +275,8 @@ static void check_roundtrip(camproj_distortion_model model, unsigned ndist, cons
             ideal[2 * i + 1] = k.fy * rays[3 * i + 1] + k.cy;
         }
         camproj_input_view in = camproj_input_packed(rays, N, 3, CAMPROJ_SCALAR_FLOAT64);
-        camproj_projection_outputs po = {camproj_output_packed(uv, N, 2, CAMPROJ_SCALAR_FLOAT64), {0},
+        camproj_projection_outputs po = {camproj_output_packed(uv, N, 2, CAMPROJ_SCALAR_FLOAT64),
+                                         {0},
                                          camproj_output_packed(st, N, 1, CAMPROJ_SCALAR_UINT8)};
         CK_OK(camproj_project_points(ctx, &cam, &in, &po, NULL));
         camproj_input_view pin = camproj_input_packed(uv, N, 2, CAMPROJ_SCALAR_FLOAT64);
@@ -233,17 +294,35 @@ static void check_roundtrip(camproj_distortion_model model, unsigned ndist, cons
     camproj_context_destroy(ctx);
 }
 
-START_TEST(roundtrip_bc4) { check_roundtrip(CAMPROJ_DISTORTION_BROWN_CONRADY, 4, "round trip, Brown-Conrady 4, pixels"); }
+START_TEST(roundtrip_bc4)
+{
+    check_roundtrip(CAMPROJ_DISTORTION_BROWN_CONRADY, 4, "round trip, Brown-Conrady 4, pixels");
+}
 END_TEST
-START_TEST(roundtrip_bc5) { check_roundtrip(CAMPROJ_DISTORTION_BROWN_CONRADY, 5, "round trip, Brown-Conrady 5, pixels"); }
+START_TEST(roundtrip_bc5)
+{
+    check_roundtrip(CAMPROJ_DISTORTION_BROWN_CONRADY, 5, "round trip, Brown-Conrady 5, pixels");
+}
 END_TEST
-START_TEST(roundtrip_bc8) { check_roundtrip(CAMPROJ_DISTORTION_BROWN_CONRADY, 8, "round trip, Brown-Conrady 8, pixels"); }
+START_TEST(roundtrip_bc8)
+{
+    check_roundtrip(CAMPROJ_DISTORTION_BROWN_CONRADY, 8, "round trip, Brown-Conrady 8, pixels");
+}
 END_TEST
-START_TEST(roundtrip_bc12) { check_roundtrip(CAMPROJ_DISTORTION_BROWN_CONRADY, 12, "round trip, Brown-Conrady 12, pixels"); }
+START_TEST(roundtrip_bc12)
+{
+    check_roundtrip(CAMPROJ_DISTORTION_BROWN_CONRADY, 12, "round trip, Brown-Conrady 12, pixels");
+}
 END_TEST
-START_TEST(roundtrip_bc14) { check_roundtrip(CAMPROJ_DISTORTION_BROWN_CONRADY, 14, "round trip, Brown-Conrady 14, pixels"); }
+START_TEST(roundtrip_bc14)
+{
+    check_roundtrip(CAMPROJ_DISTORTION_BROWN_CONRADY, 14, "round trip, Brown-Conrady 14, pixels");
+}
 END_TEST
-START_TEST(roundtrip_kb) { check_roundtrip(CAMPROJ_DISTORTION_KANNALA_BRANDT, 4, "round trip, Kannala-Brandt, pixels"); }
+START_TEST(roundtrip_kb)
+{
+    check_roundtrip(CAMPROJ_DISTORTION_KANNALA_BRANDT, 4, "round trip, Kannala-Brandt, pixels");
+}
 END_TEST
 
 START_TEST(roundtrip_normalized)
@@ -252,7 +331,8 @@ START_TEST(roundtrip_normalized)
     err_stats e = err_begin("round trip, normalised, every model");
     static const unsigned counts[] = {4, 5, 8, 12, 14};
     for (int m = 0; m < 6; m++) {
-        camproj_distortion_model model = m < 5 ? CAMPROJ_DISTORTION_BROWN_CONRADY : CAMPROJ_DISTORTION_KANNALA_BRANDT;
+        camproj_distortion_model model =
+            m < 5 ? CAMPROJ_DISTORTION_BROWN_CONRADY : CAMPROJ_DISTORTION_KANNALA_BRANDT;
         unsigned n = m < 5 ? counts[m] : 4;
         double k[14];
         if (m < 5)
@@ -312,9 +392,14 @@ START_TEST(foldback_domain_is_tight)
 {
     test_rng rng = {31337};
     for (int c = 0; c < 200; c++) {
-        double k[8] = {rng_uniform(&rng, -0.6, 0.3), rng_uniform(&rng, -0.3, 0.3), 0, 0,
-                       rng_uniform(&rng, -0.2, 0.2), rng_uniform(&rng, -0.2, 0.2),
-                       rng_uniform(&rng, -0.1, 0.1), rng_uniform(&rng, -0.05, 0.05)};
+        double k[8] = {rng_uniform(&rng, -0.6, 0.3),
+                       rng_uniform(&rng, -0.3, 0.3),
+                       0,
+                       0,
+                       rng_uniform(&rng, -0.2, 0.2),
+                       rng_uniform(&rng, -0.2, 0.2),
+                       rng_uniform(&rng, -0.1, 0.1),
+                       rng_uniform(&rng, -0.05, 0.05)};
         camproj_distortion d;
         CK_OK(camproj_distortion_init(CAMPROJ_DISTORTION_BROWN_CONRADY, k, 8, &d));
         if (isinf(d.valid_radius))
@@ -332,8 +417,10 @@ START_TEST(foldback_domain_is_tight)
         ck_assert_int_eq(s, CAMPROJ_POINT_OUT_OF_DOMAIN);
         /* Evaluate the raw polynomial outside to confirm it really turns there. */
         double s1 = (r + h) * (r + h), s2 = (r + 2 * h) * (r + 2 * h);
-        double f1 = (r + h) * (1 + k[0] * s1 + k[1] * s1 * s1 + k[4] * s1 * s1 * s1) / (1 + k[5] * s1 + k[6] * s1 * s1 + k[7] * s1 * s1 * s1);
-        double f2 = (r + 2 * h) * (1 + k[0] * s2 + k[1] * s2 * s2 + k[4] * s2 * s2 * s2) / (1 + k[5] * s2 + k[6] * s2 * s2 + k[7] * s2 * s2 * s2);
+        double f1 = (r + h) * (1 + k[0] * s1 + k[1] * s1 * s1 + k[4] * s1 * s1 * s1) /
+                    (1 + k[5] * s1 + k[6] * s1 * s1 + k[7] * s1 * s1 * s1);
+        double f2 = (r + 2 * h) * (1 + k[0] * s2 + k[1] * s2 * s2 + k[4] * s2 * s2 * s2) /
+                    (1 + k[5] * s2 + k[6] * s2 * s2 + k[7] * s2 * s2 * s2);
         double den2 = 1 + k[5] * s2 + k[6] * s2 * s2 + k[7] * s2 * s2 * s2;
         ck_assert_msg(f2 <= f1 || den2 <= 0 || f1 / (r + h) <= 0,
                       "case %d: the model is still monotonic past valid_radius %g", c, r);
@@ -357,7 +444,8 @@ START_TEST(foldback_kannala_brandt)
     ck_assert_int_eq(s, CAMPROJ_POINT_OUT_OF_DOMAIN);
     CK_OK(camproj_distort_normalized(&d, (camproj_vec2){tan(theta_max - 0.05), 0}, &out, &s));
     ck_assert_int_eq(s, CAMPROJ_POINT_OK);
-    CK_OK(camproj_undistort_normalized(&d, (camproj_vec2){0, d.valid_distorted_radius * 1.01}, NULL, &out, &s, NULL));
+    CK_OK(camproj_undistort_normalized(&d, (camproj_vec2){0, d.valid_distorted_radius * 1.01}, NULL,
+                                       &out, &s, NULL));
     ck_assert_int_eq(s, CAMPROJ_POINT_OUT_OF_DOMAIN);
     /* Monotonic coefficients: valid up to 90 degrees. */
     double mono[4] = {0.01, 0, 0, 0};
@@ -399,11 +487,12 @@ START_TEST(domain_with_tangential_terms)
         /* Up to 70 degrees off axis (r = 2.75) the bound must cost little of the domain;
          * beyond, the prism terms' r^3 growth may legitimately end it. */
         double usable = fmin(radial.valid_radius, 2.75);
-        ck_assert_msg(d.valid_radius > 0.9 * usable,
-                      "tangential bound too conservative: %g vs %g", d.valid_radius, radial.valid_radius);
+        ck_assert_msg(d.valid_radius > 0.9 * usable, "tangential bound too conservative: %g vs %g",
+                      d.valid_radius, radial.valid_radius);
         /* det J > 0 by finite differences at random points of the disc. */
         for (int i = 0; i < 200; i++) {
-            double r = d.valid_radius * sqrt(rng_uniform(&rng, 0, 0.999)), phi = rng_uniform(&rng, 0, 2 * M_PI);
+            double r = d.valid_radius * sqrt(rng_uniform(&rng, 0, 0.999)),
+                   phi = rng_uniform(&rng, 0, 2 * M_PI);
             camproj_vec2 p = {r * cos(phi), r * sin(phi)}, f0, fx, fy;
             camproj_point_status s;
             double h = 1e-7;
@@ -462,21 +551,32 @@ START_TEST(bad_input)
 {
     double k[14] = {0.1, 0.01, 0, 0, 0};
     camproj_distortion d;
-    CK_STATUS(camproj_distortion_init(CAMPROJ_DISTORTION_BROWN_CONRADY, k, 6, &d), CAMPROJ_ERROR_INVALID_ARGUMENT);
-    CK_STATUS(camproj_distortion_init(CAMPROJ_DISTORTION_BROWN_CONRADY, k, 3, &d), CAMPROJ_ERROR_INVALID_ARGUMENT);
-    CK_STATUS(camproj_distortion_init(CAMPROJ_DISTORTION_BROWN_CONRADY, k, 15, &d), CAMPROJ_ERROR_INVALID_ARGUMENT);
-    CK_STATUS(camproj_distortion_init(CAMPROJ_DISTORTION_KANNALA_BRANDT, k, 5, &d), CAMPROJ_ERROR_INVALID_ARGUMENT);
-    CK_STATUS(camproj_distortion_init(CAMPROJ_DISTORTION_NONE, k, 4, &d), CAMPROJ_ERROR_INVALID_ARGUMENT);
-    CK_STATUS(camproj_distortion_init((camproj_distortion_model)7, k, 4, &d), CAMPROJ_ERROR_INVALID_ARGUMENT);
-    CK_STATUS(camproj_distortion_init(CAMPROJ_DISTORTION_BROWN_CONRADY, NULL, 5, &d), CAMPROJ_ERROR_INVALID_ARGUMENT);
-    CK_STATUS(camproj_distortion_init(CAMPROJ_DISTORTION_BROWN_CONRADY, k, 5, NULL), CAMPROJ_ERROR_INVALID_ARGUMENT);
+    CK_STATUS(camproj_distortion_init(CAMPROJ_DISTORTION_BROWN_CONRADY, k, 6, &d),
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
+    CK_STATUS(camproj_distortion_init(CAMPROJ_DISTORTION_BROWN_CONRADY, k, 3, &d),
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
+    CK_STATUS(camproj_distortion_init(CAMPROJ_DISTORTION_BROWN_CONRADY, k, 15, &d),
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
+    CK_STATUS(camproj_distortion_init(CAMPROJ_DISTORTION_KANNALA_BRANDT, k, 5, &d),
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
+    CK_STATUS(camproj_distortion_init(CAMPROJ_DISTORTION_NONE, k, 4, &d),
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
+    CK_STATUS(camproj_distortion_init((camproj_distortion_model)7, k, 4, &d),
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
+    CK_STATUS(camproj_distortion_init(CAMPROJ_DISTORTION_BROWN_CONRADY, NULL, 5, &d),
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
+    CK_STATUS(camproj_distortion_init(CAMPROJ_DISTORTION_BROWN_CONRADY, k, 5, NULL),
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
     k[1] = NAN;
-    CK_STATUS(camproj_distortion_init(CAMPROJ_DISTORTION_BROWN_CONRADY, k, 5, &d), CAMPROJ_ERROR_INVALID_ARGUMENT);
+    CK_STATUS(camproj_distortion_init(CAMPROJ_DISTORTION_BROWN_CONRADY, k, 5, &d),
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
     k[1] = INFINITY;
-    CK_STATUS(camproj_distortion_init(CAMPROJ_DISTORTION_BROWN_CONRADY, k, 5, &d), CAMPROJ_ERROR_INVALID_ARGUMENT);
+    CK_STATUS(camproj_distortion_init(CAMPROJ_DISTORTION_BROWN_CONRADY, k, 5, &d),
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
     k[1] = 0;
     k[12] = 1.6; /* tau beyond 90 degrees */
-    CK_STATUS(camproj_distortion_init(CAMPROJ_DISTORTION_BROWN_CONRADY, k, 14, &d), CAMPROJ_ERROR_INVALID_ARGUMENT);
+    CK_STATUS(camproj_distortion_init(CAMPROJ_DISTORTION_BROWN_CONRADY, k, 14, &d),
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
     k[12] = 0;
     CK_OK(camproj_distortion_init(CAMPROJ_DISTORTION_NONE, NULL, 0, &d));
     CK_STATUS(camproj_distortion_update_domain(NULL), CAMPROJ_ERROR_INVALID_ARGUMENT);
@@ -487,12 +587,17 @@ START_TEST(bad_input)
     CK_STATUS(camproj_distort_normalized(NULL, out, &out, &s), CAMPROJ_ERROR_INVALID_ARGUMENT);
     CK_STATUS(camproj_distort_normalized(&d, out, NULL, &s), CAMPROJ_ERROR_INVALID_ARGUMENT);
     CK_STATUS(camproj_distort_normalized(&d, out, &out, NULL), CAMPROJ_ERROR_INVALID_ARGUMENT);
-    CK_STATUS(camproj_undistort_normalized(NULL, out, NULL, &out, &s, NULL), CAMPROJ_ERROR_INVALID_ARGUMENT);
-    CK_STATUS(camproj_undistort_normalized(&d, out, NULL, NULL, &s, NULL), CAMPROJ_ERROR_INVALID_ARGUMENT);
-    CK_STATUS(camproj_undistort_normalized(&d, out, NULL, &out, NULL, NULL), CAMPROJ_ERROR_INVALID_ARGUMENT);
-    camproj_solver_criteria bad[] = {{0, 1e-9}, {1001, 1e-9}, {10, 0.0}, {10, -1.0}, {10, NAN}, {10, INFINITY}};
+    CK_STATUS(camproj_undistort_normalized(NULL, out, NULL, &out, &s, NULL),
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
+    CK_STATUS(camproj_undistort_normalized(&d, out, NULL, NULL, &s, NULL),
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
+    CK_STATUS(camproj_undistort_normalized(&d, out, NULL, &out, NULL, NULL),
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
+    camproj_solver_criteria bad[] = {{0, 1e-9},  {1001, 1e-9}, {10, 0.0},
+                                     {10, -1.0}, {10, NAN},    {10, INFINITY}};
     for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++)
-        CK_STATUS(camproj_undistort_normalized(&d, out, &bad[i], &out, &s, NULL), CAMPROJ_ERROR_INVALID_ARGUMENT);
+        CK_STATUS(camproj_undistort_normalized(&d, out, &bad[i], &out, &s, NULL),
+                  CAMPROJ_ERROR_INVALID_ARGUMENT);
     ck_assert(out.x == 123 && out.y == 456);
     camproj_distortion broken = d;
     broken.count = 9;
@@ -513,8 +618,10 @@ int main(void)
     tcase_add_test(opencv, project_bc14_vs_opencv);
     tcase_add_test(opencv, project_kb_vs_opencv);
     tcase_add_test(opencv, project_kb_skew_vs_opencv);
+    tcase_add_test(opencv, undistort_bc4_vs_opencv);
     tcase_add_test(opencv, undistort_bc5_vs_opencv);
     tcase_add_test(opencv, undistort_bc8_vs_opencv);
+    tcase_add_test(opencv, undistort_bc12_vs_opencv);
     tcase_add_test(opencv, undistort_bc14_vs_opencv);
     tcase_add_test(opencv, undistort_kb_vs_opencv);
     suite_add_tcase(s, opencv);

@@ -44,9 +44,11 @@ START_TEST(equivalence_class)
         ck_assert_int_eq(same, 1);
     }
     int same = 1;
-    CK_OK(camproj_homogeneous2_equivalent((camproj_vec3){1, 2, 1}, (camproj_vec3){1, 2.001, 1}, 1e-9, &same));
+    CK_OK(camproj_homogeneous2_equivalent((camproj_vec3){1, 2, 1}, (camproj_vec3){1, 2.001, 1},
+                                          1e-9, &same));
     ck_assert_int_eq(same, 0);
-    CK_OK(camproj_homogeneous3_equivalent((camproj_vec4){1, 2, 3, 0}, (camproj_vec4){2, 4, 6, 0}, 1e-12, &same));
+    CK_OK(camproj_homogeneous3_equivalent((camproj_vec4){1, 2, 3, 0}, (camproj_vec4){2, 4, 6, 0},
+                                          1e-12, &same));
     ck_assert_int_eq(same, 1);
 }
 END_TEST
@@ -57,17 +59,20 @@ START_TEST(points_at_infinity)
     CK_STATUS(camproj_from_homogeneous2((camproj_vec3){3, 4, 0}, &p), CAMPROJ_ERROR_AT_INFINITY);
     ck_assert(p.x == 7 && p.y == 7); /* untouched */
     camproj_vec3 n;
-    CK_STATUS(camproj_normalize_homogeneous2((camproj_vec3){3, 4, 0}, &n), CAMPROJ_ERROR_AT_INFINITY);
+    CK_STATUS(camproj_normalize_homogeneous2((camproj_vec3){3, 4, 0}, &n),
+              CAMPROJ_ERROR_AT_INFINITY);
     ck_assert_double_eq_tol(n.x, 0.6, 1e-15);
     ck_assert_double_eq_tol(n.y, 0.8, 1e-15);
     ck_assert(n.z == 0.0);
     /* w so small that x / w overflows: also at infinity, never inf coordinates. */
-    CK_STATUS(camproj_from_homogeneous2((camproj_vec3){1e300, 1, 1e-300}, &p), CAMPROJ_ERROR_AT_INFINITY);
+    CK_STATUS(camproj_from_homogeneous2((camproj_vec3){1e300, 1, 1e-300}, &p),
+              CAMPROJ_ERROR_AT_INFINITY);
     camproj_vec3 q = {1, 1, 1};
     CK_STATUS(camproj_from_homogeneous3((camproj_vec4){1, 2, 3, 0}, &q), CAMPROJ_ERROR_AT_INFINITY);
     ck_assert(q.x == 1);
     camproj_vec4 n4;
-    CK_STATUS(camproj_normalize_homogeneous3((camproj_vec4){1e308, 1e308, 0, 0}, &n4), CAMPROJ_ERROR_AT_INFINITY);
+    CK_STATUS(camproj_normalize_homogeneous3((camproj_vec4){1e308, 1e308, 0, 0}, &n4),
+              CAMPROJ_ERROR_AT_INFINITY);
     ck_assert_double_eq_tol(n4.x, sqrt(0.5), 1e-15);
     ck_assert(n4.w == 0.0 && isfinite(n4.y));
 }
@@ -82,22 +87,43 @@ START_TEST(bad_input)
     int same;
     CK_STATUS(camproj_to_homogeneous2((camproj_vec2){NAN, 0}, &h), CAMPROJ_ERROR_INVALID_ARGUMENT);
     CK_STATUS(camproj_to_homogeneous2((camproj_vec2){0, 0}, NULL), CAMPROJ_ERROR_INVALID_ARGUMENT);
-    CK_STATUS(camproj_to_homogeneous3((camproj_vec3){0, INFINITY, 0}, &h4), CAMPROJ_ERROR_INVALID_ARGUMENT);
-    CK_STATUS(camproj_to_homogeneous3((camproj_vec3){0, 0, 0}, NULL), CAMPROJ_ERROR_INVALID_ARGUMENT);
-    CK_STATUS(camproj_from_homogeneous2((camproj_vec3){0, 0, 0}, &p), CAMPROJ_ERROR_INVALID_ARGUMENT);
-    CK_STATUS(camproj_from_homogeneous2((camproj_vec3){1, NAN, 1}, &p), CAMPROJ_ERROR_INVALID_ARGUMENT);
-    CK_STATUS(camproj_from_homogeneous2((camproj_vec3){1, 1, 1}, NULL), CAMPROJ_ERROR_INVALID_ARGUMENT);
-    CK_STATUS(camproj_from_homogeneous3((camproj_vec4){0, 0, 0, 0}, &q), CAMPROJ_ERROR_INVALID_ARGUMENT);
-    CK_STATUS(camproj_from_homogeneous3((camproj_vec4){0, 0, 0, 1}, NULL), CAMPROJ_ERROR_INVALID_ARGUMENT);
-    CK_STATUS(camproj_normalize_homogeneous2((camproj_vec3){0, 0, 0}, &h), CAMPROJ_ERROR_INVALID_ARGUMENT);
-    CK_STATUS(camproj_normalize_homogeneous2((camproj_vec3){1, 0, 1}, NULL), CAMPROJ_ERROR_INVALID_ARGUMENT);
-    CK_STATUS(camproj_normalize_homogeneous3((camproj_vec4){INFINITY, 0, 0, 1}, &h4), CAMPROJ_ERROR_INVALID_ARGUMENT);
-    CK_STATUS(camproj_normalize_homogeneous3((camproj_vec4){1, 0, 0, 1}, NULL), CAMPROJ_ERROR_INVALID_ARGUMENT);
-    CK_STATUS(camproj_homogeneous2_equivalent((camproj_vec3){0, 0, 0}, (camproj_vec3){1, 0, 0}, 0, &same), CAMPROJ_ERROR_INVALID_ARGUMENT);
-    CK_STATUS(camproj_homogeneous2_equivalent((camproj_vec3){1, 0, 0}, (camproj_vec3){1, 0, 0}, -1, &same), CAMPROJ_ERROR_INVALID_ARGUMENT);
-    CK_STATUS(camproj_homogeneous2_equivalent((camproj_vec3){1, 0, 0}, (camproj_vec3){1, 0, 0}, NAN, &same), CAMPROJ_ERROR_INVALID_ARGUMENT);
-    CK_STATUS(camproj_homogeneous2_equivalent((camproj_vec3){1, 0, 0}, (camproj_vec3){1, 0, 0}, 0, NULL), CAMPROJ_ERROR_INVALID_ARGUMENT);
-    CK_STATUS(camproj_homogeneous3_equivalent((camproj_vec4){1, 0, 0, NAN}, (camproj_vec4){1, 0, 0, 1}, 0, &same), CAMPROJ_ERROR_INVALID_ARGUMENT);
+    CK_STATUS(camproj_to_homogeneous3((camproj_vec3){0, INFINITY, 0}, &h4),
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
+    CK_STATUS(camproj_to_homogeneous3((camproj_vec3){0, 0, 0}, NULL),
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
+    CK_STATUS(camproj_from_homogeneous2((camproj_vec3){0, 0, 0}, &p),
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
+    CK_STATUS(camproj_from_homogeneous2((camproj_vec3){1, NAN, 1}, &p),
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
+    CK_STATUS(camproj_from_homogeneous2((camproj_vec3){1, 1, 1}, NULL),
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
+    CK_STATUS(camproj_from_homogeneous3((camproj_vec4){0, 0, 0, 0}, &q),
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
+    CK_STATUS(camproj_from_homogeneous3((camproj_vec4){0, 0, 0, 1}, NULL),
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
+    CK_STATUS(camproj_normalize_homogeneous2((camproj_vec3){0, 0, 0}, &h),
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
+    CK_STATUS(camproj_normalize_homogeneous2((camproj_vec3){1, 0, 1}, NULL),
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
+    CK_STATUS(camproj_normalize_homogeneous3((camproj_vec4){INFINITY, 0, 0, 1}, &h4),
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
+    CK_STATUS(camproj_normalize_homogeneous3((camproj_vec4){1, 0, 0, 1}, NULL),
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
+    CK_STATUS(
+        camproj_homogeneous2_equivalent((camproj_vec3){0, 0, 0}, (camproj_vec3){1, 0, 0}, 0, &same),
+        CAMPROJ_ERROR_INVALID_ARGUMENT);
+    CK_STATUS(camproj_homogeneous2_equivalent((camproj_vec3){1, 0, 0}, (camproj_vec3){1, 0, 0}, -1,
+                                              &same),
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
+    CK_STATUS(camproj_homogeneous2_equivalent((camproj_vec3){1, 0, 0}, (camproj_vec3){1, 0, 0}, NAN,
+                                              &same),
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
+    CK_STATUS(
+        camproj_homogeneous2_equivalent((camproj_vec3){1, 0, 0}, (camproj_vec3){1, 0, 0}, 0, NULL),
+        CAMPROJ_ERROR_INVALID_ARGUMENT);
+    CK_STATUS(camproj_homogeneous3_equivalent((camproj_vec4){1, 0, 0, NAN},
+                                              (camproj_vec4){1, 0, 0, 1}, 0, &same),
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
 }
 END_TEST
 

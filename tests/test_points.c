@@ -63,9 +63,10 @@ START_TEST(bulk_matches_single_point)
         unsigned char *st = malloc(n + 1);
         fill_points(&rng, &cam, xyz, n);
         camproj_input_view in = camproj_input_packed(n ? xyz : NULL, n, 3, CAMPROJ_SCALAR_FLOAT64);
-        camproj_projection_outputs out = {camproj_output_packed(uv, n, 2, CAMPROJ_SCALAR_FLOAT64),
-                                          camproj_output_packed(depth, n, 1, CAMPROJ_SCALAR_FLOAT64),
-                                          camproj_output_packed(st, n, 1, CAMPROJ_SCALAR_UINT8)};
+        camproj_projection_outputs out = {
+            camproj_output_packed(uv, n, 2, CAMPROJ_SCALAR_FLOAT64),
+            camproj_output_packed(depth, n, 1, CAMPROJ_SCALAR_FLOAT64),
+            camproj_output_packed(st, n, 1, CAMPROJ_SCALAR_UINT8)};
         camproj_point_counts counts;
         CK_OK(camproj_project_points(ctx, &cam, &in, &out, &counts));
         size_t total = 0, seen[CAMPROJ_POINT_STATUS_COUNT] = {0};
@@ -76,7 +77,8 @@ START_TEST(bulk_matches_single_point)
             camproj_vec2 px;
             double d;
             camproj_point_status ps;
-            CK_OK(camproj_project_point(&cam, (camproj_vec3){xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]}, &px, &d, &ps));
+            CK_OK(camproj_project_point(
+                &cam, (camproj_vec3){xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]}, &px, &d, &ps));
             ck_assert_int_eq(st[i], ps);
             seen[ps]++;
             ck_assert(memcmp(&uv[2 * i], &px, sizeof px) == 0);
@@ -89,7 +91,8 @@ START_TEST(bulk_matches_single_point)
             ck_assert(counts.counts[CAMPROJ_POINT_BEHIND_CAMERA] > 0);
             ck_assert(counts.counts[CAMPROJ_POINT_OUTSIDE_IMAGE] > 0);
             ck_assert(counts.counts[CAMPROJ_POINT_OK] > n / 10);
-            ck_assert(counts.counts[CAMPROJ_POINT_OK] + counts.counts[CAMPROJ_POINT_OUTSIDE_IMAGE] > n / 2);
+            ck_assert(counts.counts[CAMPROJ_POINT_OK] + counts.counts[CAMPROJ_POINT_OUTSIDE_IMAGE] >
+                      n / 2);
         }
         free(xyz);
         free(uv);
@@ -117,16 +120,18 @@ START_TEST(thread_count_does_not_change_results)
         uv[t] = malloc(2 * n * sizeof(double));
         st[t] = malloc(n);
         camproj_input_view in = camproj_input_packed(xyz, n, 3, CAMPROJ_SCALAR_FLOAT64);
-        camproj_projection_outputs out = {camproj_output_packed(uv[t], n, 2, CAMPROJ_SCALAR_FLOAT64),
-                                          camproj_output_packed(depth, n, 1, CAMPROJ_SCALAR_FLOAT64),
-                                          camproj_output_packed(st[t], n, 1, CAMPROJ_SCALAR_UINT8)};
+        camproj_projection_outputs out = {
+            camproj_output_packed(uv[t], n, 2, CAMPROJ_SCALAR_FLOAT64),
+            camproj_output_packed(depth, n, 1, CAMPROJ_SCALAR_FLOAT64),
+            camproj_output_packed(st[t], n, 1, CAMPROJ_SCALAR_UINT8)};
         CK_OK(camproj_project_points(ctx, &cam, &in, &out, NULL));
         back[t] = malloc(3 * n * sizeof(double));
         st2[t] = malloc(n);
         camproj_input_view pin = camproj_input_packed(uv[t], n, 2, CAMPROJ_SCALAR_FLOAT64);
         camproj_input_view din = camproj_input_packed(depth, n, 1, CAMPROJ_SCALAR_FLOAT64);
-        camproj_unprojection_outputs uo = {camproj_output_packed(back[t], n, 3, CAMPROJ_SCALAR_FLOAT64),
-                                           camproj_output_packed(st2[t], n, 1, CAMPROJ_SCALAR_UINT8)};
+        camproj_unprojection_outputs uo = {
+            camproj_output_packed(back[t], n, 3, CAMPROJ_SCALAR_FLOAT64),
+            camproj_output_packed(st2[t], n, 1, CAMPROJ_SCALAR_UINT8)};
         CK_OK(camproj_unproject_pixels(ctx, &cam, &pin, &din, NULL, &uo, NULL));
         und[t] = malloc(2 * n * sizeof(double));
         st3[t] = malloc(n);
@@ -186,7 +191,8 @@ START_TEST(strided_records_and_float32)
         camproj_vec2 px;
         double d;
         camproj_point_status ps;
-        CK_OK(camproj_project_point(&cam, (camproj_vec3){rec[i].x, rec[i].y, rec[i].z}, &px, &d, &ps));
+        CK_OK(camproj_project_point(&cam, (camproj_vec3){rec[i].x, rec[i].y, rec[i].z}, &px, &d,
+                                    &ps));
         ck_assert_int_eq(rec[i].status, ps);
         ck_assert(rec[i].intensity == 7.0f); /* neighbouring fields untouched */
         if (ps == CAMPROJ_POINT_OK || ps == CAMPROJ_POINT_OUTSIDE_IMAGE) {
@@ -210,25 +216,30 @@ START_TEST(bulk_unproject_and_undistort)
     for (size_t s = 0; s < sizeof sizes / sizeof sizes[0]; s++) {
         size_t n = sizes[s];
         camproj_camera cam = full_camera(&rng);
-        double *xyz = malloc(3 * (n + 1) * sizeof(double)), *uv = malloc(2 * (n + 1) * sizeof(double));
-        double *depth = malloc((n + 1) * sizeof(double)), *back = malloc(3 * (n + 1) * sizeof(double));
+        double *xyz = malloc(3 * (n + 1) * sizeof(double)),
+               *uv = malloc(2 * (n + 1) * sizeof(double));
+        double *depth = malloc((n + 1) * sizeof(double)),
+               *back = malloc(3 * (n + 1) * sizeof(double));
         unsigned char *st = malloc(n + 1), *st2 = malloc(n + 1);
         fill_points(&rng, &cam, xyz, n);
         camproj_input_view in = camproj_input_packed(xyz, n, 3, CAMPROJ_SCALAR_FLOAT64);
-        camproj_projection_outputs out = {camproj_output_packed(uv, n, 2, CAMPROJ_SCALAR_FLOAT64),
-                                          camproj_output_packed(depth, n, 1, CAMPROJ_SCALAR_FLOAT64),
-                                          camproj_output_packed(st, n, 1, CAMPROJ_SCALAR_UINT8)};
+        camproj_projection_outputs out = {
+            camproj_output_packed(uv, n, 2, CAMPROJ_SCALAR_FLOAT64),
+            camproj_output_packed(depth, n, 1, CAMPROJ_SCALAR_FLOAT64),
+            camproj_output_packed(st, n, 1, CAMPROJ_SCALAR_UINT8)};
         CK_OK(camproj_project_points(ctx, &cam, &in, &out, NULL));
         camproj_input_view pin = camproj_input_packed(uv, n, 2, CAMPROJ_SCALAR_FLOAT64);
         camproj_input_view din = camproj_input_packed(depth, n, 1, CAMPROJ_SCALAR_FLOAT64);
-        camproj_unprojection_outputs uo = {camproj_output_packed(back, n, 3, CAMPROJ_SCALAR_FLOAT64),
-                                           camproj_output_packed(st2, n, 1, CAMPROJ_SCALAR_UINT8)};
+        camproj_unprojection_outputs uo = {
+            camproj_output_packed(back, n, 3, CAMPROJ_SCALAR_FLOAT64),
+            camproj_output_packed(st2, n, 1, CAMPROJ_SCALAR_UINT8)};
         CK_OK(camproj_unproject_pixels(ctx, &cam, &pin, &din, NULL, &uo, NULL));
         for (size_t i = 0; i < n; i++) {
             if (st[i] == CAMPROJ_POINT_OK || st[i] == CAMPROJ_POINT_OUTSIDE_IMAGE) {
                 ck_assert_int_eq(st2[i], CAMPROJ_POINT_OK);
                 for (int c = 0; c < 3; c++)
-                    ck_assert_double_eq_tol(back[3 * i + c], xyz[3 * i + c], TOL_UNPROJECT_WORLD * 10);
+                    ck_assert_double_eq_tol(back[3 * i + c], xyz[3 * i + c],
+                                            TOL_UNPROJECT_WORLD * 10);
             } else {
                 ck_assert(st2[i] != CAMPROJ_POINT_OK);
             }
@@ -261,7 +272,8 @@ START_TEST(undistort_with_rectification_vs_definition)
         uv[2 * i + 1] = rng_uniform(&rng, 100, 860);
     }
     camproj_input_view in = camproj_input_packed(uv, N, 2, CAMPROJ_SCALAR_FLOAT64);
-    camproj_undistort_outputs o1 = {camproj_output_packed(plain, N, 2, CAMPROJ_SCALAR_FLOAT64), {0}};
+    camproj_undistort_outputs o1 = {camproj_output_packed(plain, N, 2, CAMPROJ_SCALAR_FLOAT64),
+                                    {0}};
     CK_OK(camproj_undistort_pixels(ctx, &cam, &in, NULL, &o1, NULL));
     camproj_undistort_options opt = {NULL, &rect, &knew};
     camproj_undistort_outputs o2 = {camproj_output_packed(rectified, N, 2, CAMPROJ_SCALAR_FLOAT64),
@@ -293,12 +305,16 @@ START_TEST(bulk_statuses)
     CK_OK(camproj_distortion_init(CAMPROJ_DISTORTION_BROWN_CONRADY, dist, 5, &d));
     camproj_camera cam;
     CK_OK(camproj_camera_init_perspective(&k, NULL, &d, 640, 480, &cam));
-    double pts[][3] = {{0, 0, 1}, {0, 0, 0}, {0, 0, -1}, {NAN, 0, 1}, {0, -INFINITY, 1},
-                       {1.2, 0, 1}, {0, 0.7, 1}, {0.3, 0.3, 1}};
-    const unsigned char expect[] = {CAMPROJ_POINT_OK, CAMPROJ_POINT_BEHIND_CAMERA,
-                                    CAMPROJ_POINT_BEHIND_CAMERA, CAMPROJ_POINT_NONFINITE,
-                                    CAMPROJ_POINT_NONFINITE, CAMPROJ_POINT_OUT_OF_DOMAIN,
-                                    CAMPROJ_POINT_OUTSIDE_IMAGE, CAMPROJ_POINT_OK};
+    double pts[][3] = {{0, 0, 1},         {0, 0, 0},   {0, 0, -1},  {NAN, 0, 1},
+                       {0, -INFINITY, 1}, {1.2, 0, 1}, {0, 0.7, 1}, {0.3, 0.3, 1}};
+    const unsigned char expect[] = {CAMPROJ_POINT_OK,
+                                    CAMPROJ_POINT_BEHIND_CAMERA,
+                                    CAMPROJ_POINT_BEHIND_CAMERA,
+                                    CAMPROJ_POINT_NONFINITE,
+                                    CAMPROJ_POINT_NONFINITE,
+                                    CAMPROJ_POINT_OUT_OF_DOMAIN,
+                                    CAMPROJ_POINT_OUTSIDE_IMAGE,
+                                    CAMPROJ_POINT_OK};
     enum { N = sizeof expect };
     double uv[2 * N], depth[N];
     unsigned char st[N];
@@ -317,7 +333,9 @@ START_TEST(bulk_statuses)
     /* The folded point would otherwise land inside the image, at a wrong pixel. */
     camproj_vec2 folded;
     camproj_point_status ps;
-    CK_OK(camproj_distort_normalized(&(camproj_distortion){CAMPROJ_DISTORTION_BROWN_CONRADY, 5, {-0.5}, 0, 0, 0}, (camproj_vec2){1.2, 0}, &folded, &ps));
+    CK_OK(camproj_distort_normalized(
+        &(camproj_distortion){CAMPROJ_DISTORTION_BROWN_CONRADY, 5, {-0.5}, 0, 0, 0},
+        (camproj_vec2){1.2, 0}, &folded, &ps));
     ck_assert_int_eq(ps, CAMPROJ_POINT_OUT_OF_DOMAIN);
     camproj_context_destroy(ctx);
 }
@@ -339,7 +357,8 @@ START_TEST(input_larger_than_128_mib)
         xyz[3 * i + 2] = rng_uniform(&rng, -2, 2);
     }
     camproj_input_view in = camproj_input_packed(xyz, n, 3, CAMPROJ_SCALAR_FLOAT64);
-    camproj_projection_outputs out = {camproj_output_packed(uv, n, 2, CAMPROJ_SCALAR_FLOAT32), {0}, {0}};
+    camproj_projection_outputs out = {
+        camproj_output_packed(uv, n, 2, CAMPROJ_SCALAR_FLOAT32), {0}, {0}};
     camproj_point_counts counts;
     CK_OK(camproj_project_points(ctx, &cam, &in, &out, &counts));
     size_t total = 0;
@@ -349,7 +368,8 @@ START_TEST(input_larger_than_128_mib)
     for (size_t i = n - 1000; i < n; i++) {
         camproj_vec2 px;
         camproj_point_status ps;
-        CK_OK(camproj_project_point(&cam, (camproj_vec3){xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]}, &px, NULL, &ps));
+        CK_OK(camproj_project_point(
+            &cam, (camproj_vec3){xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]}, &px, NULL, &ps));
         if (ps == CAMPROJ_POINT_OK || ps == CAMPROJ_POINT_OUTSIDE_IMAGE)
             ck_assert(uv[2 * i] == (float)px.x);
     }
@@ -467,7 +487,8 @@ START_TEST(bad_input)
     /* Unprojection. */
     camproj_input_view pin = camproj_input_packed(uv, N, 2, CAMPROJ_SCALAR_FLOAT64);
     camproj_input_view din = camproj_input_packed(depth, N, 1, CAMPROJ_SCALAR_FLOAT64);
-    camproj_unprojection_outputs uo = {camproj_output_packed(back, N, 3, CAMPROJ_SCALAR_FLOAT64), {0}};
+    camproj_unprojection_outputs uo = {camproj_output_packed(back, N, 3, CAMPROJ_SCALAR_FLOAT64),
+                                       {0}};
     CK_STATUS(camproj_unproject_pixels(NULL, &cam, &pin, &din, NULL, &uo, NULL), E);
     CK_STATUS(camproj_unproject_pixels(ctx, NULL, &pin, &din, NULL, &uo, NULL), E);
     CK_STATUS(camproj_unproject_pixels(ctx, &cam, NULL, &din, NULL, &uo, NULL), E);
@@ -484,7 +505,8 @@ START_TEST(bad_input)
     CK_STATUS(camproj_unproject_pixels(ctx, &cam, &pin, &din, NULL, &uo_bad, NULL), E);
     uo_bad.points.count = N;
     uo_bad.points.data = uv;
-    CK_STATUS(camproj_unproject_pixels(ctx, &cam, &pin, &din, NULL, &uo_bad, NULL), CAMPROJ_ERROR_BUFFER_OVERLAP);
+    CK_STATUS(camproj_unproject_pixels(ctx, &cam, &pin, &din, NULL, &uo_bad, NULL),
+              CAMPROJ_ERROR_BUFFER_OVERLAP);
     camproj_mat34 degenerate = {{{1, 1, 0, 0}, {2, 2, 0, 0}, {0, 0, 0, 1}}};
     camproj_camera aff;
     CK_OK(camproj_camera_init_affine(&degenerate, 0, 0, &aff));
@@ -513,12 +535,15 @@ START_TEST(bad_input)
     camproj_intrinsics zero_f = {0, 500, 0, 1, 1};
     camproj_undistort_options opt4 = {NULL, NULL, &zero_f};
     CK_STATUS(camproj_undistort_pixels(ctx, &cam, &pin, &opt4, &oo, NULL), E);
-    camproj_undistort_outputs in_place = {camproj_output_packed(uv, N, 2, CAMPROJ_SCALAR_FLOAT64), {0}};
-    CK_STATUS(camproj_undistort_pixels(ctx, &cam, &pin, NULL, &in_place, NULL), CAMPROJ_ERROR_BUFFER_OVERLAP);
+    camproj_undistort_outputs in_place = {camproj_output_packed(uv, N, 2, CAMPROJ_SCALAR_FLOAT64),
+                                          {0}};
+    CK_STATUS(camproj_undistort_pixels(ctx, &cam, &pin, NULL, &in_place, NULL),
+              CAMPROJ_ERROR_BUFFER_OVERLAP);
     ck_assert(untouched(und, 2 * N));
     /* Zero points are fine, with NULL data. */
     camproj_input_view none = camproj_input_packed(NULL, 0, 2, CAMPROJ_SCALAR_FLOAT64);
-    camproj_undistort_outputs none_out = {camproj_output_packed(NULL, 0, 2, CAMPROJ_SCALAR_FLOAT64), {0}};
+    camproj_undistort_outputs none_out = {camproj_output_packed(NULL, 0, 2, CAMPROJ_SCALAR_FLOAT64),
+                                          {0}};
     camproj_point_counts counts;
     CK_OK(camproj_undistort_pixels(ctx, &cam, &none, NULL, &none_out, &counts));
     ck_assert_uint_eq(counts.counts[0], 0);

@@ -6,7 +6,8 @@ static camproj_pose random_pose(test_rng *rng)
 {
     camproj_pose p;
     CK_OK(camproj_rotation_from_rvec(rng_rvec(rng, 3.1), &p.R));
-    p.t = (camproj_vec3){rng_uniform(rng, -10, 10), rng_uniform(rng, -10, 10), rng_uniform(rng, -10, 10)};
+    p.t = (camproj_vec3){rng_uniform(rng, -10, 10), rng_uniform(rng, -10, 10),
+                         rng_uniform(rng, -10, 10)};
     return p;
 }
 
@@ -69,7 +70,8 @@ START_TEST(rvec_tvec)
         CK_OK(camproj_extrinsics_to_rvec_tvec(&e, &rv2, NULL));
     }
     camproj_pose p;
-    CK_OK(camproj_pose_from_quaternion((camproj_quat){cos(0.5), sin(0.5), 0, 0}, (camproj_vec3){1, 2, 3}, &p));
+    CK_OK(camproj_pose_from_quaternion((camproj_quat){cos(0.5), sin(0.5), 0, 0},
+                                       (camproj_vec3){1, 2, 3}, &p));
     camproj_mat3 rx;
     CK_OK(camproj_rotation_x(1.0, &rx));
     ck_assert_double_eq_tol(p.R.m[1][2], rx.m[1][2], 1e-15);
@@ -95,9 +97,12 @@ START_TEST(look_at)
     CK_OK(camproj_world_to_camera(&e, above, &c));
     ck_assert(c.y < 0);
     CK_STATUS(camproj_pose_look_at(eye, eye, up, &p), CAMPROJ_ERROR_INVALID_ARGUMENT);
-    CK_STATUS(camproj_pose_look_at(eye, (camproj_vec3){1, 2, 10}, up, &p), CAMPROJ_ERROR_INVALID_ARGUMENT);
-    CK_STATUS(camproj_pose_look_at(eye, target, (camproj_vec3){0, 0, 0}, &p), CAMPROJ_ERROR_INVALID_ARGUMENT);
-    CK_STATUS(camproj_pose_look_at(eye, target, (camproj_vec3){NAN, 0, 1}, &p), CAMPROJ_ERROR_INVALID_ARGUMENT);
+    CK_STATUS(camproj_pose_look_at(eye, (camproj_vec3){1, 2, 10}, up, &p),
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
+    CK_STATUS(camproj_pose_look_at(eye, target, (camproj_vec3){0, 0, 0}, &p),
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
+    CK_STATUS(camproj_pose_look_at(eye, target, (camproj_vec3){NAN, 0, 1}, &p),
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
     CK_STATUS(camproj_pose_look_at(eye, target, up, NULL), CAMPROJ_ERROR_INVALID_ARGUMENT);
 }
 END_TEST
@@ -118,8 +123,12 @@ START_TEST(bad_input)
     CK_STATUS(camproj_pose_from_extrinsics(&e, NULL), E);
     CK_STATUS(camproj_pose_from_extrinsics(&bad_e, &p2), E);
     CK_STATUS(camproj_extrinsics_from_rvec_tvec((camproj_vec3){NAN, 0, 0}, v, &e2), E);
-    CK_STATUS(camproj_extrinsics_from_rvec_tvec((camproj_vec3){0, 0, 0}, (camproj_vec3){0, INFINITY, 0}, &e2), E);
-    CK_STATUS(camproj_extrinsics_from_rvec_tvec((camproj_vec3){0, 0, 0}, (camproj_vec3){0, 0, 0}, NULL), E);
+    CK_STATUS(camproj_extrinsics_from_rvec_tvec((camproj_vec3){0, 0, 0},
+                                                (camproj_vec3){0, INFINITY, 0}, &e2),
+              E);
+    CK_STATUS(
+        camproj_extrinsics_from_rvec_tvec((camproj_vec3){0, 0, 0}, (camproj_vec3){0, 0, 0}, NULL),
+        E);
     CK_STATUS(camproj_extrinsics_to_rvec_tvec(&e, NULL, NULL), E);
     CK_STATUS(camproj_extrinsics_to_rvec_tvec(NULL, &v, &v), E);
     CK_STATUS(camproj_extrinsics_to_rvec_tvec(&bad_e, &v, &v), E);
@@ -136,8 +145,11 @@ START_TEST(bad_input)
     CK_STATUS(camproj_pose_from_matrix(scaled, &p2), E);
     CK_STATUS(camproj_pose_from_matrix(camproj_mat4_identity(), NULL), E);
     CK_STATUS(camproj_pose_from_quaternion((camproj_quat){0, 0, 0, 0}, v, &p2), E);
-    CK_STATUS(camproj_pose_from_quaternion((camproj_quat){1, 0, 0, 0}, (camproj_vec3){NAN, 0, 0}, &p2), E);
-    CK_STATUS(camproj_pose_from_quaternion((camproj_quat){1, 0, 0, 0}, (camproj_vec3){0, 0, 0}, NULL), E);
+    CK_STATUS(
+        camproj_pose_from_quaternion((camproj_quat){1, 0, 0, 0}, (camproj_vec3){NAN, 0, 0}, &p2),
+        E);
+    CK_STATUS(
+        camproj_pose_from_quaternion((camproj_quat){1, 0, 0, 0}, (camproj_vec3){0, 0, 0}, NULL), E);
     CK_STATUS(camproj_world_to_camera(&bad_e, (camproj_vec3){0, 0, 0}, &v), E);
     CK_STATUS(camproj_world_to_camera(&e, (camproj_vec3){NAN, 0, 0}, &v), E);
     CK_STATUS(camproj_world_to_camera(NULL, (camproj_vec3){0, 0, 0}, &v), E);

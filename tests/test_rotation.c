@@ -14,7 +14,8 @@ static double mat3_diff(const camproj_mat3 *a, const double *b)
 START_TEST(rodrigues_vs_opencv)
 {
     test_rng rng = {21};
-    err_stats to_m = err_begin("rvec -> R vs cv::Rodrigues"), to_v = err_begin("R -> rvec vs cv::Rodrigues");
+    err_stats to_m = err_begin("rvec -> R vs cv::Rodrigues"),
+              to_v = err_begin("R -> rvec vs cv::Rodrigues");
     for (int i = 0; i < 2000; i++) {
         camproj_vec3 rv = rng_rvec(&rng, M_PI - 1e-3);
         camproj_mat3 r;
@@ -25,7 +26,8 @@ START_TEST(rodrigues_vs_opencv)
         camproj_vec3 back;
         CK_OK(camproj_rotation_to_rvec(r, &back));
         shim_rodrigues_to_vector(rcv, vcv);
-        err_add(&to_v, fmax(fabs(back.x - vcv[0]), fmax(fabs(back.y - vcv[1]), fabs(back.z - vcv[2]))));
+        err_add(&to_v,
+                fmax(fabs(back.x - vcv[0]), fmax(fabs(back.y - vcv[1]), fabs(back.z - vcv[2]))));
     }
     ERR_CHECK(to_m, TOL_ROTATION);
     ERR_CHECK(to_v, TOL_ROTATION);
@@ -37,7 +39,8 @@ START_TEST(accurate_near_zero_and_pi)
 {
     test_rng rng = {22};
     err_stats e = err_begin("rvec -> R -> rvec, angles near 0 and near pi, relative");
-    const double angles[] = {1e-300, 1e-100, 1e-12, 1e-8, 1e-4, M_PI - 1e-4, M_PI - 1e-7, M_PI - 1e-9};
+    const double angles[] = {1e-300, 1e-100,      1e-12,       1e-8,
+                             1e-4,   M_PI - 1e-4, M_PI - 1e-7, M_PI - 1e-9};
     for (size_t a = 0; a < sizeof angles / sizeof angles[0]; a++) {
         for (int i = 0; i < 200; i++) {
             camproj_vec3 u = rng_rvec(&rng, 1.0);
@@ -111,7 +114,8 @@ START_TEST(quaternions)
         CK_OK(camproj_rotation_from_rvec(rng_rvec(&rng, M_PI), &m));
         CK_OK(camproj_rotation_to_quaternion(m, &back));
         ck_assert(back.w >= 0);
-        ck_assert_double_eq_tol(back.w * back.w + back.x * back.x + back.y * back.y + back.z * back.z, 1, 1e-14);
+        ck_assert_double_eq_tol(
+            back.w * back.w + back.x * back.x + back.y * back.y + back.z * back.z, 1, 1e-14);
         /* q, -q and any positive multiple are the same rotation. */
         camproj_quat neg = {-3 * back.w, -3 * back.x, -3 * back.y, -3 * back.z};
         CK_OK(camproj_rotation_from_quaternion(neg, &m2));

@@ -26,7 +26,8 @@ static camproj_mat4 random_rigid(test_rng *rng)
 {
     camproj_mat3 r;
     CK_OK(camproj_rotation_from_rvec(rng_rvec(rng, 3.1), &r));
-    camproj_vec3 t = {rng_uniform(rng, -50, 50), rng_uniform(rng, -50, 50), rng_uniform(rng, -50, 50)};
+    camproj_vec3 t = {rng_uniform(rng, -50, 50), rng_uniform(rng, -50, 50),
+                      rng_uniform(rng, -50, 50)};
     camproj_mat4 m;
     CK_OK(camproj_mat4_from_linear(r, t, &m));
     return m;
@@ -141,13 +142,15 @@ START_TEST(inverses)
         CK_OK(camproj_mat4_inverse_rigid(m, &fast));
         ck_assert(mat4_max_diff(fast, inv) <= TOL_MATRIX_RELATIVE * 50);
 
-        camproj_vec3 t = {rng_uniform(&rng, -9, 9), rng_uniform(&rng, -9, 9), rng_uniform(&rng, -9, 9)};
+        camproj_vec3 t = {rng_uniform(&rng, -9, 9), rng_uniform(&rng, -9, 9),
+                          rng_uniform(&rng, -9, 9)};
         CK_OK(camproj_mat4_translation(t, &m));
         CK_OK(camproj_mat4_inverse(m, &inv));
         CK_OK(camproj_mat4_inverse_translation(m, &fast));
         ck_assert(mat4_max_diff(fast, inv) <= TOL_MATRIX_RELATIVE * 10);
 
-        camproj_vec3 s = {rng_uniform(&rng, 0.1, 9), rng_uniform(&rng, -9, -0.1), rng_uniform(&rng, 0.1, 9)};
+        camproj_vec3 s = {rng_uniform(&rng, 0.1, 9), rng_uniform(&rng, -9, -0.1),
+                          rng_uniform(&rng, 0.1, 9)};
         CK_OK(camproj_mat4_scaling(s, &m));
         CK_OK(camproj_mat4_inverse(m, &inv));
         CK_OK(camproj_mat4_inverse_scaling(m, &fast));
@@ -158,9 +161,10 @@ START_TEST(inverses)
         CK_OK(camproj_mat4_inverse_rotation(m, &fast));
         ck_assert(mat4_max_diff(fast, inv) <= TOL_MATRIX_RELATIVE * 10);
 
-        camproj_mat3 g = {{{rng_uniform(&rng, -5, 5), rng_uniform(&rng, -5, 5), rng_uniform(&rng, -5, 5)},
-                           {rng_uniform(&rng, -5, 5), rng_uniform(&rng, -5, 5), rng_uniform(&rng, -5, 5)},
-                           {0, 0, 1}}};
+        camproj_mat3 g = {
+            {{rng_uniform(&rng, -5, 5), rng_uniform(&rng, -5, 5), rng_uniform(&rng, -5, 5)},
+             {rng_uniform(&rng, -5, 5), rng_uniform(&rng, -5, 5), rng_uniform(&rng, -5, 5)},
+             {0, 0, 1}}};
         camproj_mat3 gi, gp;
         if (fabs(camproj_mat3_determinant(g)) < 1e-3)
             continue;
@@ -203,7 +207,8 @@ START_TEST(singular_and_wrong_structure)
     CK_STATUS(camproj_mat4_inverse_rotation(reflect, &out), CAMPROJ_ERROR_INVALID_ARGUMENT);
     /* A projective map can send a finite point to infinity. */
     camproj_vec3 q = {9, 9, 9};
-    CK_STATUS(camproj_mat4_transform_point(projective, (camproj_vec3){0, 0, -1}, &q), CAMPROJ_ERROR_AT_INFINITY);
+    CK_STATUS(camproj_mat4_transform_point(projective, (camproj_vec3){0, 0, -1}, &q),
+              CAMPROJ_ERROR_AT_INFINITY);
     ck_assert(q.x == 9);
 }
 END_TEST
@@ -213,7 +218,8 @@ START_TEST(about_point)
 {
     test_rng rng = {13};
     for (int i = 0; i < 100; i++) {
-        camproj_vec3 p = {rng_uniform(&rng, -5, 5), rng_uniform(&rng, -5, 5), rng_uniform(&rng, -5, 5)};
+        camproj_vec3 p = {rng_uniform(&rng, -5, 5), rng_uniform(&rng, -5, 5),
+                          rng_uniform(&rng, -5, 5)};
         camproj_mat4 r, s, about_r, about_s;
         CK_OK(camproj_mat4_rotation_axis(rng_rvec(&rng, 1), rng_uniform(&rng, -3, 3), &r));
         CK_OK(camproj_mat4_scaling((camproj_vec3){2, 3, 0.5}, &s));

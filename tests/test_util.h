@@ -49,53 +49,58 @@ typedef struct err_stats {
     double max;
     double sum;
     size_t n;
+    size_t nan; /* a NaN error is a failure, never a value to skip */
 } err_stats;
 
 static inline err_stats err_begin(const char *what)
 {
-    err_stats e = {what, 0.0, 0.0, 0};
+    err_stats e = {what, 0.0, 0.0, 0, 0};
     return e;
 }
 
 static inline void err_add(err_stats *e, double err)
 {
-    if (!(err <= e->max))
-        e->max = err; /* NaN propagates into max and fails the check */
+    if (isnan(err))
+        e->nan++;
+    else if (err > e->max)
+        e->max = err;
     e->sum += err;
     e->n++;
 }
 
-#define ERR_CHECK(e, tol)                                                                  \
-    do {                                                                                   \
-        fprintf(stderr, "  %-58s n=%-8zu max=%.3e mean=%.3e (bound %.1e)\n", (e).what,      \
-                (e).n, (e).max, (e).n ? (e).sum / (double)(e).n : 0.0, (double)(tol));     \
-        ck_assert_msg((e).n > 0, "%s: nothing was compared", (e).what);                   \
-        ck_assert_msg((e).max <= (tol), "%s: max error %.3e exceeds %.1e", (e).what,      \
-                      (e).max, (double)(tol));                                             \
+#define ERR_CHECK(e, tol)                                                                          \
+    do {                                                                                           \
+        fprintf(stderr, "  %-58s n=%-8zu max=%.3e mean=%.3e (bound %.1e)\n", (e).what, (e).n,      \
+                (e).max, (e).n ? (e).sum / (double)(e).n : 0.0, (double)(tol));                    \
+        ck_assert_msg((e).n > 0, "%s: nothing was compared", (e).what);                            \
+        ck_assert_msg((e).nan == 0, "%s: %zu errors were NaN", (e).what, (e).nan);                 \
+        ck_assert_msg((e).max <= (tol), "%s: max error %.3e exceeds %.1e", (e).what, (e).max,      \
+                      (double)(tol));                                                              \
     } while (0)
 
-#define CK_OK(expr)                                                                        \
-    do {                                                                                   \
-        camproj_status ck_ok_s_ = (expr);                                                  \
-        ck_assert_msg(ck_ok_s_ == CAMPROJ_OK, "%s returned %s: %s", #expr,                 \
-                      camproj_status_string(ck_ok_s_), camproj_last_error_message());      \
+#define CK_OK(expr)                                                                                \
+    do {                                                                                           \
+        camproj_status ck_ok_s_ = (expr);                                                          \
+        ck_assert_msg(ck_ok_s_ == CAMPROJ_OK, "%s returned %s: %s", #expr,                         \
+                      camproj_status_string(ck_ok_s_), camproj_last_error_message());              \
     } while (0)
 
-#define CK_STATUS(expr, expected)                                                          \
-    do {                                                                                   \
-        camproj_status ck_s_ = (expr);                                                     \
-        ck_assert_msg(ck_s_ == (expected), "%s returned %s, expected %s", #expr,           \
-                      camproj_status_string(ck_s_), camproj_status_string(expected));      \
-        ck_assert_msg(ck_s_ == CAMPROJ_OK || camproj_last_error_message()[0] != '\0',      \
-                      "%s failed without a message", #expr);                               \
+#define CK_STATUS(expr, expected)                                                                  \
+    do {                                                                                           \
+        camproj_status ck_s_ = (expr);                                                             \
+        ck_assert_msg(ck_s_ == (expected), "%s returned %s, expected %s", #expr,                   \
+                      camproj_status_string(ck_s_), camproj_status_string(expected));              \
+        ck_assert_msg(ck_s_ == CAMPROJ_OK || camproj_last_error_message()[0] != '\0',              \
+                      "%s failed without a message", #expr);                                       \
     } while (0)
 
 /* ---- cameras ---- */
 static inline camproj_intrinsics random_intrinsics(test_rng *r, double skew_max)
 {
     double fx = rng_uniform(r, 400, 2000);
-    camproj_intrinsics k = {fx, fx * rng_uniform(r, 0.95, 1.05), rng_uniform(r, -skew_max, skew_max),
-                            rng_uniform(r, 600, 680), rng_uniform(r, 440, 520)};
+    camproj_intrinsics k = {fx, fx * rng_uniform(r, 0.95, 1.05),
+                            rng_uniform(r, -skew_max, skew_max), rng_uniform(r, 600, 680),
+                            rng_uniform(r, 440, 520)};
     return k;
 }
 
@@ -113,13 +118,12 @@ static inline camproj_extrinsics random_extrinsics(test_rng *r)
 /* Realistic Brown-Conrady coefficients in OpenCV order, `count` of them. */
 static inline void random_brown_conrady(test_rng *r, unsigned count, double *k)
 {
-    double all[14] = {rng_uniform(r, -0.3, 0.1),   rng_uniform(r, -0.1, 0.1),
-                      rng_uniform(r, -2e-3, 2e-3), rng_uniform(r, -2e-3, 2e-3),
-                      rng_uniform(r, -0.05, 0.05), rng_uniform(r, -0.1, 0.1),
-                      rng_uniform(r, -0.05, 0.05), rng_uniform(r, -0.02, 0.02),
-                      rng_uniform(r, -2e-3, 2e-3), rng_uniform(r, -1e-3, 1e-3),
-                      rng_uniform(r, -2e-3, 2e-3), rng_uniform(r, -1e-3, 1e-3),
-                      rng_uniform(r, -0.02, 0.02), rng_uniform(r, -0.02, 0.02)};
+    double all[14] = {
+        rng_uniform(r, -0.3, 0.1),   rng_uniform(r, -0.1, 0.1),   rng_uniform(r, -2e-3, 2e-3),
+        rng_uniform(r, -2e-3, 2e-3), rng_uniform(r, -0.05, 0.05), rng_uniform(r, -0.1, 0.1),
+        rng_uniform(r, -0.05, 0.05), rng_uniform(r, -0.02, 0.02), rng_uniform(r, -2e-3, 2e-3),
+        rng_uniform(r, -1e-3, 1e-3), rng_uniform(r, -2e-3, 2e-3), rng_uniform(r, -1e-3, 1e-3),
+        rng_uniform(r, -0.02, 0.02), rng_uniform(r, -0.02, 0.02)};
     memcpy(k, all, sizeof(double) * count);
 }
 

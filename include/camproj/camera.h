@@ -140,12 +140,9 @@ CAMPROJ_API camproj_status camproj_camera_init_affine(const camproj_mat34 *m, ui
  * An orthographic camera: the special affine camera u = sx X_c.x + cx, v = sy X_c.y + cy,
  * with `sx`, `sy` > 0 in pixels per world unit. `extrinsics` NULL means the identity.
  */
-CAMPROJ_API camproj_status camproj_camera_init_orthographic(double sx, double sy, double cx,
-                                                            double cy,
-                                                            const camproj_extrinsics *extrinsics,
-                                                            uint32_t image_width,
-                                                            uint32_t image_height,
-                                                            camproj_camera *out);
+CAMPROJ_API camproj_status camproj_camera_init_orthographic(
+    double sx, double sy, double cx, double cy, const camproj_extrinsics *extrinsics,
+    uint32_t image_width, uint32_t image_height, camproj_camera *out);
 
 /** OK, or INVALID_ARGUMENT with a message naming the offending field. */
 CAMPROJ_API camproj_status camproj_camera_validate(const camproj_camera *camera);

@@ -41,8 +41,7 @@ typedef enum camproj_log_level {
 } camproj_log_level;
 
 /** Receives one message (a NUL-terminated line without a trailing newline). */
-typedef void (*camproj_log_callback)(void *user_data, camproj_log_level level,
-                                     const char *message);
+typedef void (*camproj_log_callback)(void *user_data, camproj_log_level level, const char *message);
 
 typedef struct camproj_context_params {
     camproj_backend backend;

@@ -108,8 +108,7 @@ CAMPROJ_API camproj_status camproj_distort_normalized(const camproj_distortion *
  * in normalised units here. `*status`: OK, NONFINITE, OUT_OF_DOMAIN (the point lies beyond
  * the image of the valid domain) or NOT_CONVERGED. `iterations` may be NULL.
  */
-CAMPROJ_API camproj_status camproj_undistort_normalized(const camproj_distortion *d,
-                                                        camproj_vec2 p,
+CAMPROJ_API camproj_status camproj_undistort_normalized(const camproj_distortion *d, camproj_vec2 p,
                                                         const camproj_solver_criteria *criteria,
                                                         camproj_vec2 *out,
                                                         camproj_point_status *status,

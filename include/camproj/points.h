@@ -62,11 +62,9 @@ typedef struct camproj_output_view {
 
 /** Packed input view of `count` elements of `components` scalars of `type`. */
 CAMPROJ_API camproj_input_view camproj_input_packed(const void *data, size_t count,
-                                                    unsigned components,
-                                                    camproj_scalar_type type);
+                                                    unsigned components, camproj_scalar_type type);
 /** Packed output view of `count` elements of `components` scalars of `type`. */
-CAMPROJ_API camproj_output_view camproj_output_packed(void *data, size_t count,
-                                                      unsigned components,
+CAMPROJ_API camproj_output_view camproj_output_packed(void *data, size_t count, unsigned components,
                                                       camproj_scalar_type type);
 
 /** Optional per-status counters a bulk call fills in: counts[s] points got status s. */
@@ -103,13 +101,10 @@ typedef struct camproj_unprojection_outputs {
  * same count) to world points. `criteria` may be NULL (tolerance in pixels). Status per
  * point: OK, NONFINITE, BEHIND_CAMERA (depth <= 0), OUT_OF_DOMAIN, NOT_CONVERGED.
  */
-CAMPROJ_API camproj_status camproj_unproject_pixels(camproj_context *ctx,
-                                                    const camproj_camera *camera,
-                                                    const camproj_input_view *pixels,
-                                                    const camproj_input_view *depths,
-                                                    const camproj_solver_criteria *criteria,
-                                                    const camproj_unprojection_outputs *outputs,
-                                                    camproj_point_counts *counts);
+CAMPROJ_API camproj_status camproj_unproject_pixels(
+    camproj_context *ctx, const camproj_camera *camera, const camproj_input_view *pixels,
+    const camproj_input_view *depths, const camproj_solver_criteria *criteria,
+    const camproj_unprojection_outputs *outputs, camproj_point_counts *counts);
 
 /**
  * Options of camproj_undistort_pixels(), as cv::undistortPoints' R and P arguments.

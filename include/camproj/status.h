@@ -57,13 +57,13 @@ CAMPROJ_API const char *camproj_last_error_message(void);
  * The CPU and GPU backends produce identical codes for the same input.
  */
 typedef enum camproj_point_status {
-    CAMPROJ_POINT_OK = 0,             /**< result valid */
-    CAMPROJ_POINT_BEHIND_CAMERA = 1,  /**< z <= 0 in the camera frame (perspective models), or
-                                           depth <= 0 given to an unprojection */
-    CAMPROJ_POINT_NONFINITE = 2,      /**< input had NaN/Inf, or the result overflowed */
-    CAMPROJ_POINT_OUT_OF_DOMAIN = 3,  /**< outside the lens model's valid (monotonic) domain */
-    CAMPROJ_POINT_NOT_CONVERGED = 4,  /**< the iterative undistortion missed its criterion */
-    CAMPROJ_POINT_OUTSIDE_IMAGE = 5,  /**< valid projection, but outside the image bounds */
+    CAMPROJ_POINT_OK = 0,            /**< result valid */
+    CAMPROJ_POINT_BEHIND_CAMERA = 1, /**< z <= 0 in the camera frame (perspective models), or
+                                          depth <= 0 given to an unprojection */
+    CAMPROJ_POINT_NONFINITE = 2,     /**< input had NaN/Inf, or the result overflowed */
+    CAMPROJ_POINT_OUT_OF_DOMAIN = 3, /**< outside the lens model's valid (monotonic) domain */
+    CAMPROJ_POINT_NOT_CONVERGED = 4, /**< the iterative undistortion missed its criterion */
+    CAMPROJ_POINT_OUTSIDE_IMAGE = 5, /**< valid projection, but outside the image bounds */
 } camproj_point_status;
 
 /** Number of distinct camproj_point_status values (for per-status counters). */

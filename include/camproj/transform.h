@@ -45,7 +45,9 @@ CAMPROJ_API camproj_status camproj_mat4_rotation_axis(camproj_vec3 axis, double 
 /**
  * 3D shear: x' = x + xy*y + xz*z, y' = y + yx*x + yz*z, z' = z + zx*x + zy*y.
  */
-typedef struct camproj_shear3 { double xy, xz, yx, yz, zx, zy; } camproj_shear3;
+typedef struct camproj_shear3 {
+    double xy, xz, yx, yz, zx, zy;
+} camproj_shear3;
 CAMPROJ_API camproj_status camproj_mat4_shear(camproj_shear3 shear, camproj_mat4 *out);
 /** [R | t; 0 0 0 1] from a 3x3 linear part (not checked to be a rotation) and a translation. */
 CAMPROJ_API camproj_status camproj_mat4_from_linear(camproj_mat3 linear, camproj_vec3 t,

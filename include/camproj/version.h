@@ -12,7 +12,7 @@
 #define CAMPROJ_VERSION_PATCH 0
 
 /** Version as one number: MAJOR * 10000 + MINOR * 100 + PATCH (zstd's scheme). */
-#define CAMPROJ_VERSION_NUMBER \
+#define CAMPROJ_VERSION_NUMBER                                                                     \
     (CAMPROJ_VERSION_MAJOR * 10000 + CAMPROJ_VERSION_MINOR * 100 + CAMPROJ_VERSION_PATCH)
 
 #if defined(_WIN32) && defined(CAMPROJ_BUILDING_SHARED)

@@ -38,9 +38,8 @@ typedef struct camproj_weak_perspective_report {
  * The usual reference depth: the mean camera-frame depth (the centroid's z) of the finite
  * points in front of the `perspective` camera. Fails with INVALID_ARGUMENT if there is none.
  */
-CAMPROJ_API camproj_status camproj_weak_perspective_reference_depth(const camproj_camera *perspective,
-                                                                    const camproj_input_view *points,
-                                                                    double *reference_depth);
+CAMPROJ_API camproj_status camproj_weak_perspective_reference_depth(
+    const camproj_camera *perspective, const camproj_input_view *points, double *reference_depth);
 
 /** Fills `report` for the points (3 components, world frame) and the reference depth. */
 CAMPROJ_API camproj_status camproj_weak_perspective_error(const camproj_camera *perspective,

@@ -28,9 +28,11 @@ static camproj_status project_checked(camproj_context *ctx, const camproj_camera
     CP_TRY(cp_prepare_camera(camera, &job.camera));
     CP_TRY(cp_check_input_view(points, 3, "points", &job.points));
     size_t n = job.points.count;
-    CP_TRY(cp_check_output_view(&outputs->pixels, 2, n, false, true, "outputs.pixels", &job.pixels));
+    CP_TRY(
+        cp_check_output_view(&outputs->pixels, 2, n, false, true, "outputs.pixels", &job.pixels));
     CP_TRY(cp_check_output_view(&outputs->depth, 1, n, false, false, "outputs.depth", &job.depth));
-    CP_TRY(cp_check_output_view(&outputs->status, 1, n, true, false, "outputs.status", &job.status));
+    CP_TRY(
+        cp_check_output_view(&outputs->status, 1, n, true, false, "outputs.status", &job.status));
     cp_view outs[3] = {job.pixels, job.depth, job.status};
     static const char *const out_names[3] = {"outputs.pixels", "outputs.depth", "outputs.status"};
     static const char *const in_names[1] = {"points"};
@@ -75,8 +77,10 @@ static camproj_status unproject_checked(camproj_context *ctx, const camproj_came
     if (job.depths.count != n)
         return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "%zu pixels but %zu depths", n,
                         job.depths.count);
-    CP_TRY(cp_check_output_view(&outputs->points, 3, n, false, true, "outputs.points", &job.points));
-    CP_TRY(cp_check_output_view(&outputs->status, 1, n, true, false, "outputs.status", &job.status));
+    CP_TRY(
+        cp_check_output_view(&outputs->points, 3, n, false, true, "outputs.points", &job.points));
+    CP_TRY(
+        cp_check_output_view(&outputs->status, 1, n, true, false, "outputs.status", &job.status));
     cp_view outs[2] = {job.points, job.status};
     cp_view ins[2] = {job.pixels, job.depths};
     static const char *const out_names[2] = {"outputs.points", "outputs.status"};
@@ -157,8 +161,10 @@ static camproj_status undistort_checked(camproj_context *ctx, const camproj_came
     CP_TRY(prepare_rectify(options, &job.rectify));
     CP_TRY(cp_check_input_view(pixels, 2, "pixels", &job.pixels));
     size_t n = job.pixels.count;
-    CP_TRY(cp_check_output_view(&outputs->points, 2, n, false, true, "outputs.points", &job.points));
-    CP_TRY(cp_check_output_view(&outputs->status, 1, n, true, false, "outputs.status", &job.status));
+    CP_TRY(
+        cp_check_output_view(&outputs->points, 2, n, false, true, "outputs.points", &job.points));
+    CP_TRY(
+        cp_check_output_view(&outputs->status, 1, n, true, false, "outputs.status", &job.status));
     cp_view outs[2] = {job.points, job.status};
     static const char *const out_names[2] = {"outputs.points", "outputs.status"};
     static const char *const in_names[1] = {"pixels"};

@@ -16,8 +16,8 @@ size_t cp_scalar_size(camproj_scalar_type type)
 
 /* Common checks of data, count, stride and type. */
 static camproj_status check_layout(const void *data, size_t count, size_t stride,
-                                   camproj_scalar_type type, unsigned components,
-                                   bool is_status, const char *name, cp_view *out)
+                                   camproj_scalar_type type, unsigned components, bool is_status,
+                                   const char *name, cp_view *out)
 {
     size_t scalar = cp_scalar_size(type);
     bool type_ok = is_status ? type == CAMPROJ_SCALAR_UINT8
@@ -67,8 +67,8 @@ camproj_status cp_check_input_view(const camproj_input_view *v, unsigned compone
 }
 
 camproj_status cp_check_output_view(const camproj_output_view *v, unsigned components,
-                                    size_t needed, bool is_status, bool required,
-                                    const char *name, cp_view *out)
+                                    size_t needed, bool is_status, bool required, const char *name,
+                                    cp_view *out)
 {
     if (v == NULL || (v->data == NULL && !required)) {
         if (required)
@@ -77,8 +77,8 @@ camproj_status cp_check_output_view(const camproj_output_view *v, unsigned compo
         return CAMPROJ_OK;
     }
     if (v->count < needed)
-        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
-                        "%s holds %zu elements but %zu are needed", name, v->count, needed);
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "%s holds %zu elements but %zu are needed",
+                        name, v->count, needed);
     return check_layout(v->data, needed, v->stride, v->type, components, is_status, name, out);
 }
 

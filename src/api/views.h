@@ -28,8 +28,8 @@ camproj_status cp_check_input_view(const camproj_input_view *v, unsigned compone
  * status view (is_status) must be UINT8, others float32/float64. An optional view with NULL
  * data gives an absent cp_view (data NULL) unless `required`. */
 camproj_status cp_check_output_view(const camproj_output_view *v, unsigned components,
-                                    size_t needed, bool is_status, bool required,
-                                    const char *name, cp_view *out);
+                                    size_t needed, bool is_status, bool required, const char *name,
+                                    cp_view *out);
 
 /* Fails with BUFFER_OVERLAP if an output shares a byte with an input or another output.
  * Absent views are skipped. */

@@ -8,8 +8,7 @@
 #include "core/error.h"
 
 static camproj_status check_inputs(const camproj_camera *perspective,
-                                   const camproj_input_view *points, cp_camera *cam,
-                                   cp_view *view)
+                                   const camproj_input_view *points, cp_camera *cam, cp_view *view)
 {
     CP_CHECK_NOT_NULL(perspective, "perspective");
     CP_CHECK_NOT_NULL(points, "points");
@@ -98,8 +97,8 @@ camproj_status camproj_weak_perspective_error(const camproj_camera *perspective,
         r.min_depth = 0.0;
     } else {
         r.mean_error_px = sum / (double)r.points_used;
-        r.error_bound_px = sigma_max_2x2(cam.fx, cam.skew, cam.fy) * r.max_lateral * max_dz /
-                           (r.min_depth * z0);
+        r.error_bound_px =
+            sigma_max_2x2(cam.fx, cam.skew, cam.fy) * r.max_lateral * max_dz / (r.min_depth * z0);
     }
     *report = r;
     return CAMPROJ_OK;

@@ -20,8 +20,7 @@ camproj_status cp_check_intrinsics(const camproj_intrinsics *k, const char *name
         return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
                         "%s.fy = %g: focal lengths must be finite and > 0", name, k->fy);
     if (!(isfinite(k->skew) && isfinite(k->cx) && isfinite(k->cy)))
-        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
-                        "%s: skew, cx and cy must be finite", name);
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "%s: skew, cx and cy must be finite", name);
     return CAMPROJ_OK;
 }
 
@@ -36,8 +35,7 @@ camproj_status camproj_intrinsics_from_pixels(double fx, double fy, double skew,
 }
 
 camproj_status camproj_intrinsics_from_physical(double f_mm, double k_u, double k_v, double u0,
-                                                double v0, double theta,
-                                                camproj_intrinsics *out)
+                                                double v0, double theta, camproj_intrinsics *out)
 {
     CP_CHECK_NOT_NULL(out, "out");
     if (!(isfinite(f_mm) && f_mm > 0.0))
@@ -221,8 +219,8 @@ camproj_status camproj_camera_init_affine(const camproj_mat34 *m, uint32_t image
     if (fabs(last[0]) > tol || fabs(last[1]) > tol || fabs(last[2]) > tol ||
         fabs(last[3] - 1.0) > tol)
         return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
-                        "an affine camera's last row must be (0 0 0 1), not (%g %g %g %g)",
-                        last[0], last[1], last[2], last[3]);
+                        "an affine camera's last row must be (0 0 0 1), not (%g %g %g %g)", last[0],
+                        last[1], last[2], last[3]);
     camproj_camera c;
     camera_defaults(&c);
     c.model = CAMPROJ_CAMERA_AFFINE;

@@ -104,7 +104,8 @@ static void tilt_matrix(double tau_x, double tau_y, double *tilt)
     camproj_mat3 rot_x = {{{1, 0, 0}, {0, cx, sx}, {0, -sx, cx}}};
     camproj_mat3 rot_y = {{{cy, 0, -sy}, {0, 1, 0}, {sy, 0, cy}}};
     camproj_mat3 rxy = cp_mat3_mul(rot_y, rot_x);
-    camproj_mat3 proj_z = {{{rxy.m[2][2], 0, -rxy.m[0][2]}, {0, rxy.m[2][2], -rxy.m[1][2]}, {0, 0, 1}}};
+    camproj_mat3 proj_z = {
+        {{rxy.m[2][2], 0, -rxy.m[0][2]}, {0, rxy.m[2][2], -rxy.m[1][2]}, {0, 0, 1}}};
     camproj_mat3 t = cp_mat3_mul(proj_z, rxy);
     memcpy(tilt, &t.m[0][0], sizeof(double) * 9);
 }

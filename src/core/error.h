@@ -15,17 +15,17 @@ camproj_status cp_error(camproj_status status, const char *fmt, ...)
  * failure was recovered from (rare) so that stale text does not mislead. */
 void cp_error_clear(void);
 
-#define CP_TRY(expr)                                                                      \
-    do {                                                                                  \
-        camproj_status cp_try_status_ = (expr);                                           \
-        if (cp_try_status_ != CAMPROJ_OK)                                                 \
-            return cp_try_status_;                                                        \
+#define CP_TRY(expr)                                                                               \
+    do {                                                                                           \
+        camproj_status cp_try_status_ = (expr);                                                    \
+        if (cp_try_status_ != CAMPROJ_OK)                                                          \
+            return cp_try_status_;                                                                 \
     } while (0)
 
-#define CP_CHECK_NOT_NULL(ptr, name)                                                      \
-    do {                                                                                  \
-        if ((ptr) == NULL)                                                                \
-            return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "%s is NULL", name);          \
+#define CP_CHECK_NOT_NULL(ptr, name)                                                               \
+    do {                                                                                           \
+        if ((ptr) == NULL)                                                                         \
+            return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "%s is NULL", name);                   \
     } while (0)
 
 #endif

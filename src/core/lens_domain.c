@@ -69,8 +69,8 @@ static double bc_radial_image(const bc_coeffs *c, double r)
 
 /* Walks r outwards (fine steps up to 2, then 2% steps) until the margin stops being
  * positive, then bisects that bracket to full precision. Returns INFINITY if it never does. */
-static double first_failure(double (*margin)(const void *, double), const void *ctx,
-                            double cap, double fine_until, double fine_step)
+static double first_failure(double (*margin)(const void *, double), const void *ctx, double cap,
+                            double fine_until, double fine_step)
 {
     double good = 0.0;
     double r = fine_step;
@@ -101,7 +101,8 @@ static double kb_margin_cb(const void *ctx, double theta)
 {
     const double *k = (const double *)ctx;
     double t2 = theta * theta;
-    double slope = 1.0 + t2 * (3.0 * k[0] + t2 * (5.0 * k[1] + t2 * (7.0 * k[2] + t2 * 9.0 * k[3])));
+    double slope =
+        1.0 + t2 * (3.0 * k[0] + t2 * (5.0 * k[1] + t2 * (7.0 * k[2] + t2 * 9.0 * k[3])));
     return isfinite(slope) ? slope : -1.0;
 }
 

@@ -157,8 +157,7 @@ camproj_status camproj_pose_look_at(camproj_vec3 eye, camproj_vec3 target, campr
     camproj_vec3 x = cp_vec3_cross(z, cp_vec3_scale(up, 1.0 / un));
     double xn = cp_vec3_norm(x);
     if (!(xn > 1e-9))
-        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
-                        "up is parallel to the viewing direction");
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "up is parallel to the viewing direction");
     x = cp_vec3_scale(x, 1.0 / xn);
     camproj_vec3 y = cp_vec3_cross(z, x);
     camproj_pose p;

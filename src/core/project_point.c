@@ -35,8 +35,8 @@ camproj_status camproj_unproject_pixel(const camproj_camera *camera, camproj_vec
     cp_camera c;
     CP_TRY(cp_prepare_camera(camera, &c));
     CP_TRY(cp_check_unprojectable(camera));
-    cp_unprojection u = cp_unproject(c, cp_v2(pixel.x, pixel.y), depth, crit.max_iterations,
-                                     crit.tolerance);
+    cp_unprojection u =
+        cp_unproject(c, cp_v2(pixel.x, pixel.y), depth, crit.max_iterations, crit.tolerance);
     world->x = u.p.x;
     world->y = u.p.y;
     world->z = u.p.z;

@@ -6,11 +6,10 @@
 #include "core/error.h"
 #include "core/linalg.h"
 
-#define CHECK_FINITE(ptr, n, name)                                                        \
-    do {                                                                                  \
-        if (!cp_all_finite((const double *)(ptr), (n)))                                   \
-            return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "%s has a non-finite value",  \
-                            name);                                                        \
+#define CHECK_FINITE(ptr, n, name)                                                                 \
+    do {                                                                                           \
+        if (!cp_all_finite((const double *)(ptr), (n)))                                            \
+            return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "%s has a non-finite value", name);    \
     } while (0)
 
 camproj_mat4 camproj_mat4_identity(void)
@@ -234,9 +233,8 @@ static camproj_status check_affine_row(const camproj_mat4 *m, double tol)
 {
     if (fabs(m->m[3][0]) > tol || fabs(m->m[3][1]) > tol || fabs(m->m[3][2]) > tol ||
         fabs(m->m[3][3] - 1.0) > tol)
-        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
-                        "last row is (%g %g %g %g), not (0 0 0 1)", m->m[3][0], m->m[3][1],
-                        m->m[3][2], m->m[3][3]);
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "last row is (%g %g %g %g), not (0 0 0 1)",
+                        m->m[3][0], m->m[3][1], m->m[3][2], m->m[3][3]);
     return CAMPROJ_OK;
 }
 

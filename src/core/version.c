@@ -1,7 +1,7 @@
 #include "camproj/version.h"
 
 #define CP_STR2(x) #x
-#define CP_STR(x) CP_STR2(x)
+#define CP_STR(x)  CP_STR2(x)
 
 unsigned camproj_version(void)
 {

@@ -1,0 +1,24 @@
+#!/bin/sh
+# Quick start, command 2 (and what CI runs): installs what it needs, builds camproj with
+# warnings as errors, and runs the whole test suite; then again under AddressSanitizer and
+# UndefinedBehaviorSanitizer.
+set -eu
+cd "$(dirname "$0")/.."
+. tools/scripts/deps.sh
+# shellcheck disable=SC2086
+camproj_install_packages $CAMPROJ_BUILD_PACKAGES
+jobs="$(nproc)"
+
+echo "== release build, -Werror"
+cmake -S . -B build-test -DCMAKE_BUILD_TYPE=Release -DCAMPROJ_WERROR=ON >/dev/null
+cmake --build build-test --parallel "$jobs"
+(cd build-test && ctest --output-on-failure --parallel "$jobs")
+
+echo "== sanitizer build (address, undefined)"
+cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCAMPROJ_WERROR=ON \
+      -DCAMPROJ_SANITIZE=ON -DCAMPROJ_BUILD_TOOLS=OFF >/dev/null
+cmake --build build-sanitize --parallel "$jobs"
+# OpenMP's runtime keeps its thread pool alive at exit; that is not a leak of camproj's.
+(cd build-sanitize && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
+    ctest --output-on-failure --parallel "$jobs" --label-exclude install)
+echo "camproj: all tests passed"

@@ -1,0 +1,22 @@
+#!/bin/sh
+# Installs Debian packages that are missing (run as root on Debian 12). Sourced by the
+# quick-start scripts; `apt-get update` runs only when something has to be installed.
+camproj_install_packages() {
+    missing=""
+    for pkg in "$@"; do
+        if ! dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed"; then
+            missing="$missing $pkg"
+        fi
+    done
+    if [ -n "$missing" ]; then
+        echo "camproj: installing Debian packages:$missing"
+        export DEBIAN_FRONTEND=noninteractive
+        apt-get update -qq
+        # shellcheck disable=SC2086
+        apt-get install -y -qq --no-install-recommends $missing
+    fi
+}
+
+# What building and testing camproj needs.
+# shellcheck disable=SC2034
+CAMPROJ_BUILD_PACKAGES="build-essential cmake pkg-config check libopencv-dev"
