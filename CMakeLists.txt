@@ -7,6 +7,7 @@ include(CMakePackageConfigHelpers)
 
 option(CAMPROJ_WERROR "Treat compiler warnings as errors (CI builds with this on)" OFF)
 option(CAMPROJ_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+option(CAMPROJ_VULKAN "Build the Vulkan backend (needs Vulkan headers, glslang-tools, spirv-tools)" ON)
 option(CAMPROJ_BUILD_TESTS "Build the Check test suites (needs check and OpenCV)" ON)
 option(CAMPROJ_BUILD_TOOLS "Build the example and benchmark programs (needs OpenCV)" ON)
 
@@ -29,6 +30,9 @@ if(CAMPROJ_SANITIZE)
 endif()
 
 find_package(OpenMP REQUIRED COMPONENTS C)
+find_package(Threads REQUIRED)
+# The Vulkan headers (libvulkan-dev): the public camproj/vulkan.h includes them.
+find_path(VULKAN_HEADERS_DIR vulkan/vulkan.h REQUIRED)
 
 add_subdirectory(src)
 

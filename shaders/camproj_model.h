@@ -36,6 +36,8 @@ typedef uint32_t cp_uint;
 #define cp_isfinite(x) (isfinite(x) != 0)
 #define cp_nan() ((cp_real)NAN)
 #define cp_abs(x) fabs(x)
+#define cp_atan(x) atan(x)
+#define cp_tan(x) tan(x)
 #else
 #define cp_real float
 #define cp_uint uint
@@ -48,6 +50,42 @@ typedef uint32_t cp_uint;
 #define cp_nan() uintBitsToFloat(0x7fc00000u)
 #define cp_abs(x) abs(x)
 #endif
+/* clang-format on */
+
+#if !(defined(__STDC_VERSION__) || defined(__cplusplus))
+/* Vulkan only promises atan to 4096 ulp and tan through sin/cos with an absolute error of
+ * 2^-11, far too coarse for fisheye lenses; these give a few ulp on every device. They are
+ * the float argument reductions and minimax polynomials of Cephes' atanf and tanf. */
+float cp_atan(float x)
+{
+    float a = abs(x);
+    float base = 0.0;
+    if (a > 2.414213562373095) { /* tan(3 pi / 8) */
+        base = 1.5707963267948966;
+        a = -1.0 / a;
+    } else if (a > 0.4142135623730950) { /* tan(pi / 8) */
+        base = 0.7853981633974483;
+        a = (a - 1.0) / (a + 1.0);
+    }
+    float z = a * a;
+    float r = base + ((((8.05374449538e-2 * z - 1.38776856032e-1) * z + 1.99777106478e-1) * z -
+                       3.33329491539e-1) * z * a + a);
+    return x < 0.0 ? -r : r;
+}
+
+/* tan on [0, pi/2), the only range the model needs (angles from the optical axis). */
+float cp_tan(float x)
+{
+    bool reflect = x > 0.7853981633974483;
+    /* pi/2 - x in two parts (Cody-Waite) so that the reflection keeps its accuracy. */
+    float a = reflect ? (1.5707963267948966 - x) + (-4.37113900018624283e-8) : x;
+    float z = a * a;
+    float t = (((((9.38540185543e-3 * z + 3.11992232697e-3) * z + 2.44301354525e-2) * z +
+                 5.34112807005e-2) * z + 1.33387994085e-1) * z + 3.33331568548e-1) * z * a + a;
+    return reflect ? 1.0 / t : t;
+}
+#endif
+/* clang-format off */
 
 /* ------------------------------------------------------------------ identifiers */
 /* Per-point status: the values of camproj_point_status (static-asserted in C). */
@@ -87,31 +125,50 @@ CP_STRUCT_BEGIN(cp_vec3)
     cp_real z;
 CP_STRUCT_END(cp_vec3)
 
-/* A camera ready for per-point work. */
+/* A camera ready for per-point work. The fields are listed once, as an X-macro, so that
+ * the Vulkan backend's float mirror of this struct (src/vk/vk_layout.h) is generated from
+ * the same list: U() a cp_uint, R() a cp_real, A() an array of cp_real. */
+#define CP_CAMERA_FIELDS(U, R, A)                                                          \
+    U(model)          /* CP_MODEL_* */                                                      \
+    U(lens)           /* CP_LENS_* */                                                       \
+    U(flags)          /* CP_FLAG_* */                                                       \
+    R(plane_sign)     /* +1 image plane in front, -1 inverted (physical) pinhole */         \
+    A(rot, 9)         /* world -> camera rotation R*, row-major */                          \
+    A(trans, 3)       /* world -> camera translation T* */                                  \
+    R(fx)             /* intrinsics, pixels */                                              \
+    R(fy)                                                                                   \
+    R(skew)                                                                                 \
+    R(cx)                                                                                   \
+    R(cy)                                                                                   \
+    R(z_ref)          /* weak perspective reference depth */                                \
+    A(affine, 8)      /* affine camera: rows u and v of [A | a] acting on X_c */            \
+    A(k, 12)          /* Brown-Conrady k1 k2 p1 p2 k3 k4 k5 k6 s1 s2 s3 s4 (OpenCV 0..11); \
+                         Kannala-Brandt k1 k2 k3 k4 in 0..3 */                              \
+    A(tilt, 9)        /* tilted-sensor homography, row-major (OpenCV's matTilt) */          \
+    A(tilt_inv, 9)    /* its inverse */                                                     \
+    R(domain_r2)      /* undistorted normalised radius^2 must be below this */             \
+    R(domain_rd)      /* distorted radius reached at the domain's edge */                   \
+    R(domain_theta)   /* Kannala-Brandt: largest valid angle from the axis */               \
+    R(width)          /* image size when CP_FLAG_IMAGE_BOUNDS is set */                     \
+    R(height)
+
+/* Optional stage after undistortion (cv::undistortPoints' R and P). */
+#define CP_RECTIFY_FIELDS(U, R, A)                                                         \
+    U(has_rotation)                                                                         \
+    U(to_pixels)                                                                            \
+    A(rot, 9)                                                                               \
+    R(fx)                                                                                   \
+    R(fy)                                                                                   \
+    R(skew)                                                                                 \
+    R(cx)                                                                                   \
+    R(cy)
+
+#define CP_DECLARE_UINT(name) cp_uint name;
+#define CP_DECLARE_REAL(name) cp_real name;
+#define CP_DECLARE_ARRAY(name, n) cp_real name[n];
+
 CP_STRUCT_BEGIN(cp_camera)
-    cp_uint model;      /* CP_MODEL_* */
-    cp_uint lens;       /* CP_LENS_* */
-    cp_uint flags;      /* CP_FLAG_* */
-    cp_real plane_sign; /* +1 image plane in front, -1 inverted (physical) pinhole */
-    cp_real rot[9];     /* world -> camera rotation R*, row-major */
-    cp_real trans[3];   /* world -> camera translation T* */
-    cp_real fx;         /* intrinsics, pixels */
-    cp_real fy;
-    cp_real skew;
-    cp_real cx;
-    cp_real cy;
-    cp_real z_ref;      /* weak perspective reference depth */
-    cp_real affine[8];  /* affine camera: rows u and v of [A | a] acting on X_c */
-    /* Brown-Conrady: k1 k2 p1 p2 k3 k4 k5 k6 s1 s2 s3 s4 (OpenCV indices 0..11);
-     * Kannala-Brandt: k1 k2 k3 k4 in 0..3. */
-    cp_real k[12];
-    cp_real tilt[9];     /* tilted-sensor homography, row-major (OpenCV's matTilt) */
-    cp_real tilt_inv[9]; /* its inverse */
-    cp_real domain_r2;    /* undistorted normalised radius^2 must be below this */
-    cp_real domain_rd;    /* distorted radius reached at the domain's edge */
-    cp_real domain_theta; /* Kannala-Brandt: largest valid angle from the axis */
-    cp_real width;        /* image size when CP_FLAG_IMAGE_BOUNDS is set */
-    cp_real height;
+    CP_CAMERA_FIELDS(CP_DECLARE_UINT, CP_DECLARE_REAL, CP_DECLARE_ARRAY)
 CP_STRUCT_END(cp_camera)
 
 /* Scales a residual in distorted normalised units to the caller's units: pixels through
@@ -122,16 +179,8 @@ CP_STRUCT_BEGIN(cp_metric)
     cp_real m11;
 CP_STRUCT_END(cp_metric)
 
-/* Optional stage after undistortion (cv::undistortPoints' R and P). */
 CP_STRUCT_BEGIN(cp_rectify)
-    cp_uint has_rotation;
-    cp_uint to_pixels;
-    cp_real rot[9];
-    cp_real fx;
-    cp_real fy;
-    cp_real skew;
-    cp_real cx;
-    cp_real cy;
+    CP_RECTIFY_FIELDS(CP_DECLARE_UINT, CP_DECLARE_REAL, CP_DECLARE_ARRAY)
 CP_STRUCT_END(cp_rectify)
 
 CP_STRUCT_BEGIN(cp_lens_out)
@@ -354,7 +403,7 @@ CP_FN cp_lens_out cp_distort(cp_camera c, cp_vec2 n)
     if (c.lens == CP_LENS_KANNALA_BRANDT) {
         cp_real r = sqrt(r2);
         /* cv::fisheye's guard: below 1e-8 the ratio theta_d / r is 1 to double precision. */
-        cp_real scale = r > 1e-8 ? cp_kb_theta_d(c, atan(r)) / r : 1.0;
+        cp_real scale = r > 1e-8 ? cp_kb_theta_d(c, cp_atan(r)) / r : 1.0;
         o.p = cp_v2(n.x * scale, n.y * scale);
         return o;
     }
@@ -523,7 +572,7 @@ CP_FN cp_solve_out cp_undistort_kb(cp_camera c, cp_vec2 target, cp_metric m, cp_
                 scale * cp_abs(cp_kb_theta_d(c, tn) - rd) <= err)
                 theta = tn;
         }
-        cp_real r = tan(theta);
+        cp_real r = cp_tan(theta);
         o.p = cp_v2(dx * r, dy * r);
         o.status = CP_STATUS_OK;
     }

@@ -20,8 +20,50 @@ set(CAMPROJ_SOURCES
   api/weak_perspective.c
   cpu/cpu_backend.c
   cpu/cpu_points.c
-  vk/vk_stub.c
+  api/resident.c
 )
+
+# ---- the Vulkan backend: kernels compiled to SPIR-V at build time and embedded ----
+if(CAMPROJ_VULKAN)
+  find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
+  find_program(SPIRV_VAL spirv-val REQUIRED)
+  set(CAMPROJ_SHADERS project unproject undistort) # order of cp_vk_shader_id
+  set(shader_dir ${PROJECT_SOURCE_DIR}/shaders)
+  set(spirv_files "")
+  foreach(shader ${CAMPROJ_SHADERS})
+    set(spv ${CMAKE_CURRENT_BINARY_DIR}/shaders/${shader}.spv)
+    add_custom_command(OUTPUT ${spv}
+      COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_CURRENT_BINARY_DIR}/shaders
+      COMMAND ${GLSLANG_VALIDATOR} --quiet --target-env vulkan1.1 -V -I${shader_dir}
+              --depfile ${spv}.d -o ${spv} ${shader_dir}/${shader}.comp
+      COMMAND ${SPIRV_VAL} --target-env vulkan1.1 ${spv}
+      DEPENDS ${shader_dir}/${shader}.comp
+      DEPFILE ${spv}.d
+      COMMENT "SPIR-V: ${shader}.comp (glslangValidator, spirv-val)"
+      VERBATIM)
+    list(APPEND spirv_files ${spv})
+  endforeach()
+  set(embedded ${CMAKE_CURRENT_BINARY_DIR}/vk_shaders.c)
+  add_custom_command(OUTPUT ${embedded}
+    COMMAND ${CMAKE_COMMAND} -DOUTPUT=${embedded} "-DNAMES=${CAMPROJ_SHADERS}"
+            "-DFILES=${spirv_files}" -P ${PROJECT_SOURCE_DIR}/cmake/embed_spirv.cmake
+    DEPENDS ${spirv_files} ${PROJECT_SOURCE_DIR}/cmake/embed_spirv.cmake
+    COMMENT "Embedding SPIR-V kernels"
+    VERBATIM)
+  list(APPEND CAMPROJ_SOURCES
+    vk/vk_loader.c
+    vk/vk_device.c
+    vk/vk_memory.c
+    vk/vk_pipelines.c
+    vk/vk_stream.c
+    vk/vk_dispatch.c
+    vk/vk_points.c
+    vk/vk_resident.c
+    vk/vk_backend.c
+    ${embedded})
+else()
+  list(APPEND CAMPROJ_SOURCES vk/vk_stub.c)
+endif()
 
 add_library(camproj_objects OBJECT ${CAMPROJ_SOURCES})
 set_target_properties(camproj_objects PROPERTIES
@@ -33,6 +75,15 @@ target_include_directories(camproj_objects
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/shaders)
 target_compile_options(camproj_objects PRIVATE ${CAMPROJ_WARNINGS})
 target_link_libraries(camproj_objects PUBLIC OpenMP::OpenMP_C)
+# Headers only: the loader is opened at run time (src/vk/vk_loader.h); camproj/vulkan.h
+# and the stub need them too.
+target_include_directories(camproj_objects SYSTEM PRIVATE ${VULKAN_HEADERS_DIR})
+if(CAMPROJ_VULKAN)
+  target_compile_definitions(camproj_objects PRIVATE CAMPROJ_HAVE_VULKAN=1)
+  set(CAMPROJ_SYSTEM_LIBS m Threads::Threads ${CMAKE_DL_LIBS})
+else()
+  set(CAMPROJ_SYSTEM_LIBS m Threads::Threads)
+endif()
 
 add_library(camproj SHARED $<TARGET_OBJECTS:camproj_objects>)
 add_library(camproj_static STATIC $<TARGET_OBJECTS:camproj_objects>)
@@ -40,10 +91,10 @@ foreach(lib camproj camproj_static)
   target_include_directories(${lib} PUBLIC
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-  target_link_libraries(${lib} PRIVATE OpenMP::OpenMP_C m)
+  target_link_libraries(${lib} PRIVATE OpenMP::OpenMP_C ${CAMPROJ_SYSTEM_LIBS})
 endforeach()
 # A static archive's users must link its dependencies themselves.
-target_link_libraries(camproj_static INTERFACE OpenMP::OpenMP_C m)
+target_link_libraries(camproj_static INTERFACE OpenMP::OpenMP_C ${CAMPROJ_SYSTEM_LIBS})
 set_target_properties(camproj PROPERTIES
   VERSION ${PROJECT_VERSION}
   SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})

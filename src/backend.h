@@ -43,6 +43,14 @@ typedef struct cp_undistort_job {
 /* Per-status counters every job fills (zeroed by the caller). */
 typedef size_t cp_counts[CAMPROJ_POINT_STATUS_COUNT];
 
+/* Resident points: a host copy (backends without resident_create) or backend memory. */
+struct camproj_resident_points {
+    camproj_context *ctx;
+    size_t count;
+    cp_view host;       /* packed float64 copy, when the backend keeps none itself */
+    void *backend_data; /* the backend's own storage */
+};
+
 typedef struct cp_backend_ops {
     camproj_status (*project_points)(camproj_context *ctx, const cp_project_job *job,
                                      cp_counts counts);
@@ -50,6 +58,16 @@ typedef struct cp_backend_ops {
                                        cp_counts counts);
     camproj_status (*undistort_pixels)(camproj_context *ctx, const cp_undistort_job *job,
                                        cp_counts counts);
+    /* Optional: keep points in backend memory. Without it, resident points are a host copy
+     * handed to project_points. `points` has count > 0. */
+    camproj_status (*resident_create)(camproj_context *ctx, const cp_view *points,
+                                      camproj_resident_points *resident);
+    void (*resident_destroy)(camproj_context *ctx, camproj_resident_points *resident);
+    /* job->points is unset; the points come from `resident` (count > 0). */
+    camproj_status (*project_resident)(camproj_context *ctx, const cp_project_job *job,
+                                       const camproj_resident_points *resident, cp_counts counts);
+    /* Optional: fills the backend-specific fields of camproj_context_info. */
+    void (*fill_info)(const camproj_context *ctx, camproj_context_info *info);
     void (*destroy)(camproj_context *ctx);
 } cp_backend_ops;
 

@@ -19,7 +19,8 @@ foreach(suite ${CAMPROJ_TEST_SUITES})
   target_link_libraries(test_${suite} PRIVATE camproj PkgConfig::CHECK camproj_opencv_shim m)
   target_compile_options(test_${suite} PRIVATE ${CAMPROJ_TEST_WARNINGS})
   target_compile_definitions(test_${suite} PRIVATE
-    CAMPROJ_PROJECT_VERSION="${PROJECT_VERSION}" _DEFAULT_SOURCE)
+    CAMPROJ_PROJECT_VERSION="${PROJECT_VERSION}" _DEFAULT_SOURCE
+    CAMPROJ_TEST_HAVE_VULKAN=$<BOOL:${CAMPROJ_VULKAN}>)
   add_test(NAME ${suite} COMMAND test_${suite})
   set_tests_properties(${suite} PROPERTIES TIMEOUT 600 LABELS cpu)
 endforeach()

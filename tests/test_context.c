@@ -20,23 +20,39 @@ START_TEST(default_context_is_cpu)
     camproj_context *ctx = NULL;
     CK_OK(camproj_context_create(NULL, &ctx));
     ck_assert_ptr_nonnull(ctx);
-    /* This build has no Vulkan backend, so auto resolves to the CPU. */
-    ck_assert_int_eq(camproj_context_backend(ctx), CAMPROJ_BACKEND_CPU);
-    ck_assert(camproj_context_num_threads(ctx) >= 1);
-    ck_assert(strstr(camproj_context_device_name(ctx), "cpu") != NULL);
+    /* auto takes Vulkan only on a real GPU (never a CPU Vulkan device like lavapipe). */
+    camproj_context_info info;
+    CK_OK(camproj_context_get_info(ctx, &info));
+    if (camproj_context_backend(ctx) == CAMPROJ_BACKEND_CPU) {
+        ck_assert_int_eq(info.device_type, CAMPROJ_DEVICE_HOST);
+        ck_assert(camproj_context_num_threads(ctx) >= 1);
+        ck_assert(strstr(camproj_context_device_name(ctx), "cpu") != NULL);
+    } else {
+        ck_assert_int_eq(camproj_context_backend(ctx), CAMPROJ_BACKEND_VULKAN);
+        ck_assert(info.device_type != CAMPROJ_DEVICE_VULKAN_CPU);
+        ck_assert(info.device_type != CAMPROJ_DEVICE_HOST);
+    }
+    CK_STATUS(camproj_context_get_info(ctx, NULL), CAMPROJ_ERROR_INVALID_ARGUMENT);
+    CK_STATUS(camproj_context_get_info(NULL, &info), CAMPROJ_ERROR_INVALID_ARGUMENT);
     camproj_context_destroy(ctx);
     camproj_context_destroy(NULL);
 }
 END_TEST
 
-START_TEST(vulkan_unsupported_in_this_build)
+/* The Vulkan backend itself is tested by test_vulkan; here only what a build without it
+ * must do. */
+START_TEST(vulkan_request_without_backend)
 {
+#if CAMPROJ_TEST_HAVE_VULKAN
+    return;
+#else
     camproj_context_params p = camproj_context_params_default();
     p.backend = CAMPROJ_BACKEND_VULKAN;
     camproj_context *ctx = (camproj_context *)&p; /* must be reset to NULL */
     CK_STATUS(camproj_context_create(&p, &ctx), CAMPROJ_ERROR_UNSUPPORTED);
     ck_assert_ptr_null(ctx);
     ck_assert(strstr(camproj_last_error_message(), "Vulkan") != NULL);
+#endif
 }
 END_TEST
 
@@ -108,7 +124,7 @@ START_TEST(version_and_strings)
                                   CAMPROJ_ERROR_OUT_OF_MEMORY,
                                   CAMPROJ_ERROR_DEVICE,
                                   CAMPROJ_ERROR_DEVICE_LOST,
-                                  CAMPROJ_ERROR_NO_DEVICE};
+                                  CAMPROJ_ERROR_NO_DEVICE, CAMPROJ_ERROR_DEVICE_OUT_OF_MEMORY};
     for (size_t i = 0; i < sizeof all / sizeof all[0]; i++) {
         ck_assert_ptr_nonnull(camproj_status_string(all[i]));
         ck_assert_str_ne(camproj_status_string(all[i]), "unknown status");
@@ -127,7 +143,7 @@ int main(void)
     Suite *s = suite_create("context");
     TCase *tc = tcase_create("core");
     tcase_add_test(tc, default_context_is_cpu);
-    tcase_add_test(tc, vulkan_unsupported_in_this_build);
+    tcase_add_test(tc, vulkan_request_without_backend);
     tcase_add_test(tc, bad_params);
     tcase_add_test(tc, errors_reach_the_log);
     tcase_add_test(tc, version_and_strings);

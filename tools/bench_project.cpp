@@ -1,8 +1,15 @@
-// Projection benchmark: camproj's CPU path against cv::projectPoints, in one run, with the
-// same thread count, on the same points and camera. Prints medians and the ratio.
+// Projection benchmark: camproj's CPU and Vulkan paths against cv::projectPoints, in one
+// run, with the same thread count, on the same points and camera. Prints medians and ratios.
 //
-//   bench_project [--points N] [--threads T] [--repeats R] [--float32]
+//   bench_project [--points N[,N...]] [--threads T] [--repeats R] [--float32] [--no-vulkan]
+//
+// Vulkan figures: "end-to-end" is a camproj_project_points call from host input to host
+// output, transfers included; "kernel-only" is the device time of the compute dispatches
+// (GPU timestamps) on resident points. Context creation and the latency of a 1000-point
+// call are printed too. The Vulkan device is the one the library picks (override with
+// CAMPROJ_VULKAN_DEVICE); on lavapipe it shares the CPU's cores with everything else.
 #include <camproj/camproj.h>
+#include <camproj/vulkan.h>
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
@@ -18,6 +25,8 @@
 #include <string>
 #include <thread>
 #include <vector>
+
+#include "vk_bandwidth.h"
 
 namespace
 {
@@ -45,144 +54,279 @@ void check(camproj_status s, const char *what)
     }
 }
 
+
+struct Scene {
+    double K[9] = {535.91573396163199, 0, 342.28315473308373, 0, 535.91573396163199,
+                   235.57082909788173, 0, 0, 1};
+    double D[5] = {-0.26637260909660682, -0.038588898922304653, 0.0017831947042852964,
+                   -0.00028122100441115472, 0.23839153080878486};
+    double rvec[3] = {0.16866673097722978, 0.27567195383689680, 0.013463666677617407};
+    double tvec[3] = {-0.075217911266918208, -0.10895943925991841, 0.39970206949907272};
+    camproj_camera cam{};
+};
+
+// A cloud in front of the camera, spread over its field of view (world frame).
+cv::Mat make_cloud(const Scene &sc, size_t n, bool use_float)
+{
+    std::mt19937_64 rng(42);
+    std::uniform_real_distribution<double> lateral(-0.5, 0.5), depth(0.5, 3.0);
+    cv::Mat pts(static_cast<int>(n), 1, use_float ? CV_32FC3 : CV_64FC3);
+    cv::Matx33d R;
+    cv::Rodrigues(cv::Vec3d(sc.rvec[0], sc.rvec[1], sc.rvec[2]), R);
+    cv::Vec3d t(sc.tvec[0], sc.tvec[1], sc.tvec[2]);
+    for (size_t i = 0; i < n; i++) {
+        double z = depth(rng);
+        cv::Vec3d c(lateral(rng) * z, lateral(rng) * z * 0.75, z);
+        cv::Vec3d w = R.t() * (c - t);
+        if (use_float)
+            pts.at<cv::Vec3f>(static_cast<int>(i)) = cv::Vec3f(w);
+        else
+            pts.at<cv::Vec3d>(static_cast<int>(i)) = w;
+    }
+    return pts;
+}
+
+double value_at(const std::vector<unsigned char> &buf, size_t i, bool use_float)
+{
+    if (use_float) {
+        float f;
+        std::memcpy(&f, &buf[i * sizeof f], sizeof f);
+        return f;
+    }
+    double d;
+    std::memcpy(&d, &buf[i * sizeof d], sizeof d);
+    return d;
+}
+
+void line(const char *what, double ms, double mpts)
+{
+    std::printf("  %-36s %10.2f ms  %8.1f Mpts/s\n", what, ms, mpts / (ms / 1e3));
+}
+
 } // namespace
 
 int main(int argc, char **argv)
 {
-    size_t n = 10000000;
+    std::vector<size_t> sizes = {1000000, 10000000};
     unsigned threads = std::max(1u, std::thread::hardware_concurrency());
     int repeats = 7;
-    bool use_float = false;
+    bool use_float = false, want_vulkan = true;
     for (int i = 1; i < argc; i++) {
         std::string a = argv[i];
-        if (a == "--points" && i + 1 < argc)
-            n = std::strtoull(argv[++i], nullptr, 10);
-        else if (a == "--threads" && i + 1 < argc)
+        if (a == "--points" && i + 1 < argc) {
+            sizes.clear();
+            std::string list = argv[++i];
+            for (size_t pos = 0; pos < list.size();) {
+                size_t end = list.find(',', pos);
+                if (end == std::string::npos)
+                    end = list.size();
+                sizes.push_back(std::strtoull(list.substr(pos, end - pos).c_str(), nullptr, 10));
+                pos = end + 1;
+            }
+        } else if (a == "--threads" && i + 1 < argc) {
             threads = static_cast<unsigned>(std::atoi(argv[++i]));
-        else if (a == "--repeats" && i + 1 < argc)
+        } else if (a == "--repeats" && i + 1 < argc) {
             repeats = std::atoi(argv[++i]);
-        else if (a == "--float32")
+        } else if (a == "--float32") {
             use_float = true;
-        else {
-            std::fprintf(stderr, "usage: %s [--points N] [--threads T] [--repeats R] [--float32]\n",
+        } else if (a == "--no-vulkan") {
+            want_vulkan = false;
+        } else {
+            std::fprintf(stderr,
+                         "usage: %s [--points N[,N...]] [--threads T] [--repeats R] [--float32] "
+                         "[--no-vulkan]\n",
                          argv[0]);
             return 2;
         }
     }
-    if (threads < 1 || repeats < 1) {
-        std::fprintf(stderr, "threads and repeats must be >= 1\n");
+    if (threads < 1 || repeats < 1 || sizes.empty() ||
+        std::find(sizes.begin(), sizes.end(), size_t{0}) != sizes.end()) {
+        std::fprintf(stderr, "threads, repeats and point counts must be >= 1\n");
         return 2;
     }
     cv::setNumThreads(static_cast<int>(threads));
 
-    // The calibration of OpenCV's sample chessboard camera (left_intrinsics.yml), 640x480.
-    const double K[9] = {535.91573396163199,
-                         0,
-                         342.28315473308373,
-                         0,
-                         535.91573396163199,
-                         235.57082909788173,
-                         0,
-                         0,
-                         1};
-    const double D[5] = {-0.26637260909660682, -0.038588898922304653, 0.0017831947042852964,
-                         -0.00028122100441115472, 0.23839153080878486};
-    const double rvec[3] = {0.16866673097722978, 0.27567195383689680, 0.013463666677617407};
-    const double tvec[3] = {-0.075217911266918208, -0.10895943925991841, 0.39970206949907272};
-
-    // A cloud in front of the camera, spread over its field of view.
-    std::mt19937_64 rng(42);
-    std::uniform_real_distribution<double> lateral(-0.5, 0.5), depth(0.5, 3.0);
-    cv::Mat pts(static_cast<int>(n), 1, use_float ? CV_32FC3 : CV_64FC3);
-    {
-        cv::Mat R;
-        cv::Rodrigues(cv::Mat(3, 1, CV_64F, const_cast<double *>(rvec)), R);
-        for (size_t i = 0; i < n; i++) {
-            double z = depth(rng);
-            cv::Vec3d c(lateral(rng) * z, lateral(rng) * z * 0.75, z);
-            cv::Vec3d t(tvec[0], tvec[1], tvec[2]);
-            cv::Mat w = R.t() * (cv::Mat(c) - cv::Mat(t));
-            if (use_float)
-                pts.at<cv::Vec3f>(static_cast<int>(i)) = cv::Vec3f(
-                    static_cast<float>(w.at<double>(0)), static_cast<float>(w.at<double>(1)),
-                    static_cast<float>(w.at<double>(2)));
-            else
-                pts.at<cv::Vec3d>(static_cast<int>(i)) =
-                    cv::Vec3d(w.at<double>(0), w.at<double>(1), w.at<double>(2));
-        }
-    }
-
+    Scene sc;
     camproj_intrinsics k;
-    check(camproj_intrinsics_from_pixels(K[0], K[4], K[1], K[2], K[5], &k), "intrinsics");
+    check(camproj_intrinsics_from_pixels(sc.K[0], sc.K[4], sc.K[1], sc.K[2], sc.K[5], &k),
+          "intrinsics");
     camproj_extrinsics ext;
-    check(camproj_extrinsics_from_rvec_tvec({rvec[0], rvec[1], rvec[2]},
-                                            {tvec[0], tvec[1], tvec[2]}, &ext),
+    check(camproj_extrinsics_from_rvec_tvec({sc.rvec[0], sc.rvec[1], sc.rvec[2]},
+                                            {sc.tvec[0], sc.tvec[1], sc.tvec[2]}, &ext),
           "extrinsics");
     camproj_distortion dist;
-    check(camproj_distortion_init(CAMPROJ_DISTORTION_BROWN_CONRADY, D, 5, &dist), "distortion");
-    camproj_camera cam;
-    check(camproj_camera_init_perspective(&k, &ext, &dist, 640, 480, &cam), "camera");
+    check(camproj_distortion_init(CAMPROJ_DISTORTION_BROWN_CONRADY, sc.D, 5, &dist), "distortion");
+    check(camproj_camera_init_perspective(&k, &ext, &dist, 640, 480, &sc.cam), "camera");
 
     camproj_context_params params = camproj_context_params_default();
     params.backend = CAMPROJ_BACKEND_CPU;
     params.num_threads = threads;
-    camproj_context *ctx = nullptr;
-    check(camproj_context_create(&params, &ctx), "context");
+    camproj_context *cpu = nullptr;
+    check(camproj_context_create(&params, &cpu), "cpu context");
+
+    camproj_context *gpu = nullptr;
+    double t_create_cpu = median_ms(5, [&] {
+        camproj_context *c = nullptr;
+        check(camproj_context_create(&params, &c), "cpu context");
+        camproj_context_destroy(c);
+    });
+    double t_create_vk = -1;
+    if (want_vulkan) {
+        camproj_context_params vp = params;
+        vp.backend = CAMPROJ_BACKEND_VULKAN;
+        if (camproj_context_create(&vp, &gpu) == CAMPROJ_OK) {
+            t_create_vk = median_ms(5, [&] {
+                camproj_context *c = nullptr;
+                check(camproj_context_create(&vp, &c), "vulkan context");
+                camproj_context_destroy(c);
+            });
+        } else {
+            std::printf("no Vulkan context: %s\n", camproj_last_error_message());
+        }
+    }
 
     const camproj_scalar_type type = use_float ? CAMPROJ_SCALAR_FLOAT32 : CAMPROJ_SCALAR_FLOAT64;
     const size_t scalar = use_float ? sizeof(float) : sizeof(double);
-    std::vector<unsigned char> uv(2 * scalar * n);
-    std::vector<unsigned char> status(n);
-    camproj_input_view in = camproj_input_packed(pts.data, n, 3, type);
-    camproj_projection_outputs out = {
-        camproj_output_packed(uv.data(), n, 2, type),
-        {},
-        camproj_output_packed(status.data(), n, 1, CAMPROJ_SCALAR_UINT8)};
+    cv::Mat cvK(3, 3, CV_64F, sc.K), cvD(5, 1, CV_64F, sc.D);
+    cv::Mat cvR(3, 1, CV_64F, sc.rvec), cvT(3, 1, CV_64F, sc.tvec);
 
-    cv::Mat cvK(3, 3, CV_64F, const_cast<double *>(K)), cvD(5, 1, CV_64F, const_cast<double *>(D));
-    cv::Mat cvR(3, 1, CV_64F, const_cast<double *>(rvec)),
-        cvT(3, 1, CV_64F, const_cast<double *>(tvec));
-    cv::Mat cv_uv;
+    std::printf("camproj projection benchmark: Brown-Conrady 5 coefficients, %s input and "
+                "output, %u thread%s, median of %d\n",
+                use_float ? "float32" : "float64", threads, threads == 1 ? "" : "s", repeats);
+    camproj_context_info info{};
+    if (gpu) {
+        camproj_context_get_info(gpu, &info);
+        std::printf("vulkan device: %s (host memory import: %s)\n", info.device_name,
+                    info.host_memory_import ? "yes" : "no");
+    }
+    std::printf("context creation: cpu %.3f ms", t_create_cpu);
+    if (gpu)
+        std::printf(", vulkan %.1f ms", t_create_vk);
+    std::printf("\n");
 
-    double t_camproj = median_ms(
-        repeats, [&] { check(camproj_project_points(ctx, &cam, &in, &out, nullptr), "project"); });
-    double t_opencv =
-        median_ms(repeats, [&] { cv::projectPoints(pts, cvR, cvT, cvK, cvD, cv_uv); });
-
-    // The two must agree, or the timing compares different work.
-    double max_diff = 0;
-    size_t compared = 0;
-    for (size_t i = 0; i < n; i += 97) {
-        if (status[i] != CAMPROJ_POINT_OK)
-            continue;
-        double u, v, cu, cv_;
-        if (use_float) {
-            float f[2];
-            std::memcpy(f, &uv[i * 2 * scalar], sizeof f);
-            u = f[0], v = f[1];
-            cv::Vec2f c = cv_uv.at<cv::Vec2f>(static_cast<int>(i));
-            cu = c[0], cv_ = c[1];
-        } else {
-            double d[2];
-            std::memcpy(d, &uv[i * 2 * scalar], sizeof d);
-            u = d[0], v = d[1];
-            cv::Vec2d c = cv_uv.at<cv::Vec2d>(static_cast<int>(i));
-            cu = c[0], cv_ = c[1];
+    // Latency of a small call.
+    {
+        const size_t m = 1000;
+        cv::Mat small = make_cloud(sc, m, use_float);
+        std::vector<unsigned char> uv(2 * scalar * m), st(m);
+        camproj_input_view in = camproj_input_packed(small.data, m, 3, type);
+        camproj_projection_outputs out = {camproj_output_packed(uv.data(), m, 2, type), {},
+                                          camproj_output_packed(st.data(), m, 1,
+                                                                CAMPROJ_SCALAR_UINT8)};
+        cv::Mat cv_uv;
+        double l_cpu = median_ms(51, [&] {
+            check(camproj_project_points(cpu, &sc.cam, &in, &out, nullptr), "project");
+        });
+        double l_cv = median_ms(51, [&] { cv::projectPoints(small, cvR, cvT, cvK, cvD, cv_uv); });
+        std::printf("1000-point call latency: camproj cpu %.1f us, cv::projectPoints %.1f us",
+                    l_cpu * 1e3, l_cv * 1e3);
+        if (gpu) {
+            double l_vk = median_ms(51, [&] {
+                check(camproj_project_points(gpu, &sc.cam, &in, &out, nullptr), "project");
+            });
+            std::printf(", camproj vulkan %.1f us", l_vk * 1e3);
         }
-        max_diff = std::max(max_diff, std::hypot(u - cu, v - cv_));
-        compared++;
+        std::printf("\n");
     }
 
-    double mp = static_cast<double>(n) / 1e6;
-    std::printf(
-        "projection of %zu points (%s), Brown-Conrady 5 coefficients, %u thread%s, median of %d\n",
-        n, use_float ? "float32" : "float64", threads, threads == 1 ? "" : "s", repeats);
-    std::printf("  %-32s %10.2f ms  %8.1f Mpts/s\n", "camproj cpu", t_camproj,
-                mp / (t_camproj / 1e3));
-    std::printf("  %-32s %10.2f ms  %8.1f Mpts/s\n", "cv::projectPoints", t_opencv,
-                mp / (t_opencv / 1e3));
-    std::printf("  ratio camproj / OpenCV throughput: %.2fx\n", t_opencv / t_camproj);
-    std::printf("  agreement on %zu sampled points: max %.3g px\n", compared, max_diff);
-    camproj_context_destroy(ctx);
+    double bandwidth = -1;
+    if (gpu) {
+        camproj_vulkan_handles h;
+        check(camproj_context_vulkan_handles(gpu, &h), "handles");
+        bandwidth = measure_copy_bandwidth(h, size_t{256} << 20);
+        if (bandwidth > 0)
+            std::printf("device memory bandwidth: %.1f GB/s (median 256 MiB device-local "
+                        "vkCmdCopyBuffer, read + write, GPU timestamps)\n",
+                        bandwidth);
+    }
+
+    for (size_t n : sizes) {
+        cv::Mat pts = make_cloud(sc, n, use_float);
+        double mp = static_cast<double>(n) / 1e6;
+        std::vector<unsigned char> uv(2 * scalar * n), status(n);
+        camproj_input_view in = camproj_input_packed(pts.data, n, 3, type);
+        camproj_projection_outputs out = {camproj_output_packed(uv.data(), n, 2, type), {},
+                                          camproj_output_packed(status.data(), n, 1,
+                                                                CAMPROJ_SCALAR_UINT8)};
+        cv::Mat cv_uv;
+        double t_cpu = median_ms(repeats, [&] {
+            check(camproj_project_points(cpu, &sc.cam, &in, &out, nullptr), "project");
+        });
+        std::vector<unsigned char> uv_cpu = uv, status_cpu = status;
+        double t_cv = median_ms(repeats, [&] { cv::projectPoints(pts, cvR, cvT, cvK, cvD, cv_uv); });
+
+        // The paths must agree, or the timing compares different work.
+        double cv_diff = 0;
+        for (size_t i = 0; i < n; i += 97) {
+            if (status_cpu[i] != CAMPROJ_POINT_OK)
+                continue;
+            double cu = use_float ? cv_uv.at<cv::Vec2f>(int(i))[0] : cv_uv.at<cv::Vec2d>(int(i))[0];
+            double cvv = use_float ? cv_uv.at<cv::Vec2f>(int(i))[1] : cv_uv.at<cv::Vec2d>(int(i))[1];
+            cv_diff = std::max(cv_diff, std::hypot(value_at(uv_cpu, 2 * i, use_float) - cu,
+                                                   value_at(uv_cpu, 2 * i + 1, use_float) - cvv));
+        }
+
+        std::printf("%zu points:\n", n);
+        line("cv::projectPoints", t_cv, mp);
+        line("camproj cpu", t_cpu, mp);
+        if (gpu) {
+            std::vector<double> kernel_ms;
+            double t_vk = median_ms(repeats, [&] {
+                check(camproj_project_points(gpu, &sc.cam, &in, &out, nullptr), "project");
+                kernel_ms.push_back(double(camproj_last_kernel_time_ns()) / 1e6);
+            });
+            std::sort(kernel_ms.begin(), kernel_ms.end());
+            camproj_resident_points *res = nullptr;
+            check(camproj_resident_points_create(gpu, &in, &res), "resident points");
+            std::vector<double> resident_kernel_ms;
+            double t_res = median_ms(repeats, [&] {
+                check(camproj_project_resident_points(gpu, &sc.cam, res, &out, nullptr),
+                      "project resident");
+                resident_kernel_ms.push_back(double(camproj_last_kernel_time_ns()) / 1e6);
+            });
+            std::sort(resident_kernel_ms.begin(), resident_kernel_ms.end());
+            camproj_resident_points_destroy(res);
+            check(camproj_project_points(gpu, &sc.cam, &in, &out, nullptr), "project");
+            double gpu_diff = 0;
+            size_t status_diff = 0;
+            for (size_t i = 0; i < n; i++) {
+                if (status[i] != status_cpu[i]) {
+                    status_diff++;
+                    continue;
+                }
+                if (status[i] != CAMPROJ_POINT_OK)
+                    continue;
+                gpu_diff = std::max(
+                    gpu_diff, std::hypot(value_at(uv, 2 * i, use_float) - value_at(uv_cpu, 2 * i, use_float),
+                                         value_at(uv, 2 * i + 1, use_float) -
+                                             value_at(uv_cpu, 2 * i + 1, use_float)));
+            }
+            line("camproj vulkan end-to-end", t_vk, mp);
+            if (!kernel_ms.empty() && kernel_ms[kernel_ms.size() / 2] > 0)
+                line("  of which kernels", kernel_ms[kernel_ms.size() / 2], mp);
+            line("camproj vulkan resident points", t_res, mp);
+            double k_ms = resident_kernel_ms.empty() ? 0 : resident_kernel_ms[resident_kernel_ms.size() / 2];
+            if (k_ms > 0) {
+                line("camproj vulkan kernel-only", k_ms, mp);
+                if (bandwidth > 0) {
+                    // Bytes the resident kernel moves per point: float32 xyz in, pixels out
+                    // in the output type, one status byte.
+                    double bytes = 12.0 + 2.0 * double(scalar) + 1.0;
+                    double gbs = bytes * double(n) / (k_ms / 1e3) / 1e9;
+                    std::printf("  kernel-only traffic %.1f GB/s = %.0f%% of the measured "
+                                "bandwidth\n",
+                                gbs, 100.0 * gbs / bandwidth);
+                }
+            }
+            std::printf("  ratio vulkan end-to-end / OpenCV throughput: %.2fx\n", t_cv / t_vk);
+            std::printf("  vulkan vs cpu: max %.3g px over points ok on both, %zu status "
+                        "differences\n",
+                        gpu_diff, status_diff);
+        }
+        std::printf("  ratio camproj cpu / OpenCV throughput: %.2fx\n", t_cv / t_cpu);
+        std::printf("  cpu vs OpenCV on sampled points: max %.3g px\n", cv_diff);
+    }
+    camproj_context_destroy(gpu);
+    camproj_context_destroy(cpu);
     return 0;
 }

@@ -17,5 +17,6 @@
 #include "camproj/context.h"
 #include "camproj/points.h"
 #include "camproj/weak_perspective.h"
+/* camproj/vulkan.h is not included: it needs the Vulkan headers. */
 
 #endif

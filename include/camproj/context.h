@@ -6,19 +6,33 @@
  * Bulk operations (points.h) take a context. The context chooses a backend:
  * - ::CAMPROJ_BACKEND_CPU: the double-precision reference path, multi-threaded with OpenMP.
  *   Results do not depend on the thread count (every point is computed independently).
- * - ::CAMPROJ_BACKEND_VULKAN: GPU compute shaders. In builds without the Vulkan backend,
- *   asking for it fails with ::CAMPROJ_ERROR_UNSUPPORTED.
- * - ::CAMPROJ_BACKEND_AUTO: the best available backend (the CPU in this build).
+ * - ::CAMPROJ_BACKEND_VULKAN: Vulkan compute shaders, in single precision (see README,
+ *   "Precision"). The context creates its own instance and device, or adopts the caller's
+ *   (camproj/vulkan.h). In builds without the Vulkan backend it fails with
+ *   ::CAMPROJ_ERROR_UNSUPPORTED; without a loader, driver or usable device with
+ *   ::CAMPROJ_ERROR_NO_DEVICE.
+ * - ::CAMPROJ_BACKEND_AUTO: Vulkan when the chosen device is a real GPU (discrete,
+ *   integrated or virtual); the CPU backend when the only Vulkan devices are CPU
+ *   implementations such as lavapipe, or when Vulkan is not available at all.
+ *
+ * Device choice (Vulkan): the most capable device is taken (discrete GPU, then integrated,
+ * then virtual, then CPU), unless `vulkan_device` or the environment variable
+ * CAMPROJ_VULKAN_DEVICE names one: a decimal index in the loader's enumeration order, or
+ * a case-insensitive part of the device name. The environment variable wins.
  *
  * Ownership: camproj_context_create() allocates; camproj_context_destroy() frees
  * (destroying NULL is a no-op). The context keeps the log callback and its user pointer,
- * which must stay valid for the context's lifetime.
+ * which must stay valid for the context's lifetime. Strings in the parameters are copied.
  *
  * Thread-safety: a context is immutable after creation, and may be used by several threads
- * at once. The log callback may then be called from several threads at once.
+ * at once: the Vulkan backend serialises its queue submissions internally and gives each
+ * concurrent call its own command buffers and staging memory. The log callback may be
+ * called from several threads at once (also from driver threads, for validation messages).
  */
 #ifndef CAMPROJ_CONTEXT_H
 #define CAMPROJ_CONTEXT_H
+
+#include <stdint.h>
 
 #include "camproj/status.h"
 
@@ -43,6 +57,8 @@ typedef enum camproj_log_level {
 /** Receives one message (a NUL-terminated line without a trailing newline). */
 typedef void (*camproj_log_callback)(void *user_data, camproj_log_level level, const char *message);
 
+struct camproj_vulkan_import;
+
 typedef struct camproj_context_params {
     camproj_backend backend;
     /** Threads of the CPU backend; 0 means one per processor. At most 1024. */
@@ -53,6 +69,16 @@ typedef struct camproj_context_params {
     void *log_user_data;
     /** Messages above this level are not sent. Default: ::CAMPROJ_LOG_WARN. */
     camproj_log_level log_level;
+    /** Vulkan device to use: NULL to choose automatically, a decimal index, or part of
+     *  the device name (see above). Ignored when importing a device. */
+    const char *vulkan_device;
+    /** Non-zero: enable VK_LAYER_KHRONOS_validation (if installed) and route its messages
+     *  to the log callback. The environment variable CAMPROJ_VULKAN_VALIDATION=1 does the
+     *  same. Ignored when importing an instance. */
+    int vulkan_validation;
+    /** Optional: adopt the caller's Vulkan objects instead of creating them (see
+     *  camproj/vulkan.h). Read during camproj_context_create() only. */
+    const struct camproj_vulkan_import *vulkan_import;
 } camproj_context_params;
 
 typedef struct camproj_context camproj_context;
@@ -80,6 +106,45 @@ CAMPROJ_API const char *camproj_context_device_name(const camproj_context *ctx);
 
 /** Threads the CPU backend uses. */
 CAMPROJ_API unsigned camproj_context_num_threads(const camproj_context *ctx);
+
+typedef enum camproj_device_type {
+    CAMPROJ_DEVICE_HOST = 0,           /**< the CPU backend */
+    CAMPROJ_DEVICE_DISCRETE_GPU = 1,
+    CAMPROJ_DEVICE_INTEGRATED_GPU = 2,
+    CAMPROJ_DEVICE_VIRTUAL_GPU = 3,
+    CAMPROJ_DEVICE_VULKAN_CPU = 4,     /**< a CPU implementation of Vulkan (lavapipe) */
+    CAMPROJ_DEVICE_OTHER = 5,
+} camproj_device_type;
+
+/** What a context runs on. Strings are owned by the context. */
+typedef struct camproj_context_info {
+    camproj_backend backend;        /**< never AUTO */
+    camproj_device_type device_type;
+    const char *device_name;
+    unsigned num_threads;           /**< CPU backend threads (0 for Vulkan) */
+    /* Vulkan only (zero for the CPU backend): */
+    uint32_t vulkan_api_version;    /**< the device's VK_MAKE_API_VERSION */
+    uint32_t vendor_id;
+    uint32_t device_id;
+    uint32_t subgroup_size;
+    uint64_t max_storage_buffer_range; /**< bytes; larger arrays are streamed in chunks */
+    int host_memory_import;         /**< VK_EXT_external_memory_host is used */
+    int validation_enabled;         /**< the validation layer is active */
+    int imported;                   /**< the device was adopted from the caller */
+    uint64_t validation_errors;     /**< validation error messages received so far */
+} camproj_context_info;
+
+/** Fills `info`. INVALID_ARGUMENT if either pointer is NULL. */
+CAMPROJ_API camproj_status camproj_context_get_info(const camproj_context *ctx,
+                                                    camproj_context_info *info);
+
+/**
+ * Device time spent in compute kernels by this thread's last successful bulk call on a
+ * Vulkan context, in nanoseconds, from GPU timestamps (0 if the call ran on the CPU or
+ * the queue has no timestamps). Transfers done by the host are not included; for
+ * benchmarks ("kernel-only" throughput).
+ */
+CAMPROJ_API uint64_t camproj_last_kernel_time_ns(void);
 
 /** "auto", "cpu", "vulkan"; "unknown" otherwise. Never NULL. */
 CAMPROJ_API const char *camproj_backend_name(camproj_backend backend);

@@ -140,6 +140,36 @@ CAMPROJ_API camproj_status camproj_undistort_pixels(camproj_context *ctx,
                                                     const camproj_undistort_outputs *outputs,
                                                     camproj_point_counts *counts);
 
+/**
+ * Points kept by the context's backend across calls: on Vulkan, in device memory (as
+ * float32, the precision the kernels compute in); on the CPU, as a float64 copy. For
+ * pipelines that project one cloud into many frames or through many cameras, this removes
+ * the upload from every call.
+ *
+ * Ownership: created by camproj_resident_points_create(), freed by
+ * camproj_resident_points_destroy() (NULL is a no-op), which must come before the
+ * context's destruction. The caller's input is copied; it need not outlive the call.
+ * Thread-safety: immutable after creation; may be used by concurrent calls.
+ */
+typedef struct camproj_resident_points camproj_resident_points;
+
+/** Copies `points` (3 components, world frame, float32 or float64, any stride) into the
+ *  backend. Fails with DEVICE_OUT_OF_MEMORY if the device cannot hold them; `*out` is
+ *  then NULL. A count of 0 is allowed. */
+CAMPROJ_API camproj_status camproj_resident_points_create(camproj_context *ctx,
+                                                          const camproj_input_view *points,
+                                                          camproj_resident_points **out);
+
+CAMPROJ_API void camproj_resident_points_destroy(camproj_resident_points *points);
+
+/** Number of points held (0 for NULL). */
+CAMPROJ_API size_t camproj_resident_points_count(const camproj_resident_points *points);
+
+/** camproj_project_points() on resident points; they must belong to `ctx`. */
+CAMPROJ_API camproj_status camproj_project_resident_points(
+    camproj_context *ctx, const camproj_camera *camera, const camproj_resident_points *points,
+    const camproj_projection_outputs *outputs, camproj_point_counts *counts);
+
 #ifdef __cplusplus
 }
 #endif

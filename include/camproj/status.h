@@ -34,7 +34,8 @@ typedef enum camproj_status {
 
     CAMPROJ_ERROR_UNSUPPORTED = 300, /**< valid request this build or backend cannot serve */
 
-    CAMPROJ_ERROR_OUT_OF_MEMORY = 400, /**< host memory allocation failed */
+    CAMPROJ_ERROR_OUT_OF_MEMORY = 400,        /**< host memory allocation failed */
+    CAMPROJ_ERROR_DEVICE_OUT_OF_MEMORY = 401, /**< GPU memory (or a GPU object pool) ran out */
 
     CAMPROJ_ERROR_DEVICE = 500,      /**< a GPU API call failed */
     CAMPROJ_ERROR_DEVICE_LOST = 501, /**< the GPU device was lost */

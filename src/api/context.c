@@ -69,9 +69,17 @@ camproj_status camproj_context_create(const camproj_context_params *params, camp
     if (p.backend == CAMPROJ_BACKEND_VULKAN) {
         s = cp_vulkan_backend_init(ctx);
     } else if (p.backend == CAMPROJ_BACKEND_AUTO) {
-        /* The Vulkan backend is preferred for real GPUs; until it is compiled in (or when
-         * it declines), the CPU serves. */
+        /* Vulkan on a real GPU; a CPU implementation of Vulkan (lavapipe) is slower than
+         * the native CPU path and computes in float, so the CPU backend serves then, as it
+         * does without Vulkan. A device the caller hands over is used as it is. */
         s = cp_vulkan_backend_init(ctx);
+        if (s == CAMPROJ_OK && ctx->device_type == CAMPROJ_DEVICE_VULKAN_CPU &&
+            p.vulkan_import == NULL) {
+            cp_log(ctx, CAMPROJ_LOG_INFO, "auto backend: %s is a CPU Vulkan device",
+                   ctx->device_name);
+            ctx->ops->destroy(ctx);
+            s = cp_error(CAMPROJ_ERROR_NO_DEVICE, "only a CPU Vulkan device");
+        }
         if (s != CAMPROJ_OK) {
             cp_log(ctx, CAMPROJ_LOG_INFO, "auto backend: %s; using the CPU",
                    camproj_last_error_message());
@@ -113,4 +121,30 @@ const char *camproj_context_device_name(const camproj_context *ctx)
 unsigned camproj_context_num_threads(const camproj_context *ctx)
 {
     return ctx ? ctx->num_threads : 0;
+}
+
+static _Thread_local uint64_t last_kernel_time_ns;
+
+void cp_set_last_kernel_time(uint64_t ns)
+{
+    last_kernel_time_ns = ns;
+}
+
+uint64_t camproj_last_kernel_time_ns(void)
+{
+    return last_kernel_time_ns;
+}
+
+camproj_status camproj_context_get_info(const camproj_context *ctx, camproj_context_info *info)
+{
+    CP_CHECK_NOT_NULL(ctx, "ctx");
+    CP_CHECK_NOT_NULL(info, "info");
+    memset(info, 0, sizeof *info);
+    info->backend = ctx->backend;
+    info->device_type = ctx->device_type;
+    info->device_name = ctx->device_name;
+    info->num_threads = ctx->backend == CAMPROJ_BACKEND_CPU ? ctx->num_threads : 0;
+    if (ctx->ops->fill_info)
+        ctx->ops->fill_info(ctx, info);
+    return CAMPROJ_OK;
 }

@@ -11,8 +11,12 @@ struct camproj_context {
     const cp_backend_ops *ops;
     void *backend_data;
     unsigned num_threads;
+    camproj_device_type device_type;
     char device_name[256];
 };
+
+/* Records the device time of this thread's last bulk call (camproj_last_kernel_time_ns). */
+void cp_set_last_kernel_time(uint64_t ns);
 
 /* Sends a formatted message to the context's log callback, if its level passes. */
 void cp_log(const camproj_context *ctx, camproj_log_level level, const char *fmt, ...)

@@ -11,6 +11,7 @@ const char *camproj_status_string(camproj_status status)
     case CAMPROJ_ERROR_AT_INFINITY: return "point at infinity";
     case CAMPROJ_ERROR_UNSUPPORTED: return "unsupported";
     case CAMPROJ_ERROR_OUT_OF_MEMORY: return "out of memory";
+    case CAMPROJ_ERROR_DEVICE_OUT_OF_MEMORY: return "out of device memory";
     case CAMPROJ_ERROR_DEVICE: return "device error";
     case CAMPROJ_ERROR_DEVICE_LOST: return "device lost";
     case CAMPROJ_ERROR_NO_DEVICE: return "no usable device";

@@ -9,6 +9,10 @@ static const cp_backend_ops cpu_ops = {
     .project_points = cp_cpu_project_points,
     .unproject_pixels = cp_cpu_unproject_pixels,
     .undistort_pixels = cp_cpu_undistort_pixels,
+    .resident_create = NULL,
+    .resident_destroy = NULL,
+    .project_resident = NULL,
+    .fill_info = NULL,
     .destroy = NULL,
 };
 
@@ -21,6 +25,7 @@ camproj_status cp_cpu_backend_init(camproj_context *ctx)
     }
     ctx->num_threads = threads;
     ctx->backend = CAMPROJ_BACKEND_CPU;
+    ctx->device_type = CAMPROJ_DEVICE_HOST;
     ctx->ops = &cpu_ops;
     snprintf(ctx->device_name, sizeof ctx->device_name, "cpu (%u thread%s)", threads,
              threads == 1 ? "" : "s");

@@ -1,0 +1,70 @@
+/*
+ * camproj_gpu.h - the interface between the Vulkan backend and its compute kernels,
+ * defined once in the common subset of C and GLSL (see camproj_model.h, which must be
+ * included first).
+ *
+ * Every kernel sees the same descriptor set and the same push constants. Arrays are bound
+ * as raw 32-bit words, so one kernel reads and writes float32 or float64 data with any
+ * stride that is a multiple of 4 bytes: float64 values are converted with integer
+ * operations, so devices without shaderFloat64 run the same code. Offsets and strides are
+ * in 32-bit words (statuses: in bytes), relative to the bound range.
+ */
+#ifndef CAMPROJ_GPU_H
+#define CAMPROJ_GPU_H
+
+/* Descriptor bindings of set 0. */
+#define CP_BINDING_PARAMS 0 /* cp_camera then cp_rectify, std430, read-only */
+#define CP_BINDING_IN0 1    /* points / pixels */
+#define CP_BINDING_IN1 2    /* depths (unproject) */
+#define CP_BINDING_OUT0 3   /* pixels / points */
+#define CP_BINDING_OUT1 4   /* depth (project) */
+#define CP_BINDING_STATUS 5 /* one byte per point */
+#define CP_BINDING_COUNTS 6 /* CP_STATUS_SLOTS uints, per-status totals of the dispatch */
+#define CP_BINDING_COUNT 7
+
+#define CP_STATUS_SLOTS 6u
+
+/* Specialization constant ids. The formats of the arrays and which optional outputs
+ * exist are constants of a pipeline variant rather than per-dispatch branches: a GPU (and
+ * even more a CPU implementation like lavapipe, which runs both sides of a branch it
+ * cannot prove uniform) then only executes the loads and stores a call needs. */
+#define CP_SPEC_LOCAL_SIZE_X 0
+#define CP_SPEC_IN0_F64 1     /* in0 holds float64 (else float32) */
+#define CP_SPEC_IN1_F64 2
+#define CP_SPEC_OUT0_F64 3
+#define CP_SPEC_OUT1_F64 4
+#define CP_SPEC_HAS_OUT1 5    /* the optional second output exists */
+#define CP_SPEC_HAS_STATUS 6  /* the status output exists */
+#define CP_SPEC_VARIANT_BITS 6 /* ids 1..6 are booleans: bit (id - 1) of a variant key */
+/* The kind of camera, as constants too: each pipeline then contains only its own lens
+ * and model branches. Key bits 8-9, 10-11 and 12-13. */
+#define CP_SPEC_MODEL 7        /* cp_camera.model */
+#define CP_SPEC_LENS 8         /* cp_camera.lens */
+#define CP_SPEC_CAMERA_FLAGS 9 /* cp_camera.flags */
+/* Elements per invocation, in passes one workgroup wide (so accesses stay coalesced):
+ * amortises per-invocation set-up such as loading the camera. */
+#define CP_SPEC_BATCH 10
+#define CP_SPEC_COUNT 11
+
+/* Per-dispatch scalars, as push constants (std430; all members 4 bytes, no padding). */
+/* clang-format off */
+CP_STRUCT_BEGIN(cp_dispatch)
+    cp_uint count;          /* elements in this dispatch */
+    cp_uint max_iterations; /* iterative solvers */
+    float tolerance;        /* iterative solvers, pixels */
+    cp_uint in0_offset;     /* words */
+    cp_uint in0_stride;     /* words */
+    cp_uint in1_offset;
+    cp_uint in1_stride;
+    cp_uint out0_offset;
+    cp_uint out0_stride;
+    cp_uint out1_offset;
+    cp_uint out1_stride;
+    cp_uint status_offset;  /* bytes */
+    cp_uint status_stride;  /* bytes */
+CP_STRUCT_END(cp_dispatch)
+/* clang-format on */
+
+#define CP_DISPATCH_WORDS 13
+
+#endif

@@ -1,0 +1,120 @@
+/* Resident points: validated once here, stored by the backend (or as a host copy). */
+#include <stdlib.h>
+#include <string.h>
+
+#include "api/context_internal.h"
+#include "core/camera_internal.h"
+#include "core/error.h"
+
+static camproj_status resident_checked(camproj_context *ctx, const camproj_input_view *points,
+                                       camproj_resident_points **out)
+{
+    CP_CHECK_NOT_NULL(points, "points");
+    cp_view in;
+    CP_TRY(cp_check_input_view(points, 3, "points", &in));
+    camproj_resident_points *r = calloc(1, sizeof *r);
+    if (r == NULL)
+        return cp_error(CAMPROJ_ERROR_OUT_OF_MEMORY, "cannot allocate resident points");
+    r->ctx = ctx;
+    r->count = in.count;
+    if (in.count > 0 && ctx->ops->resident_create) {
+        camproj_status s = ctx->ops->resident_create(ctx, &in, r);
+        if (s != CAMPROJ_OK) {
+            free(r);
+            return s;
+        }
+    } else if (in.count > 0) {
+        /* The caller's extent was checked for its own stride; the packed float64 copy can
+         * still be larger (float32 input), so it gets its own check. */
+        if (in.count > SIZE_MAX / (3 * sizeof(double))) {
+            free(r);
+            return cp_error(CAMPROJ_ERROR_SIZE_OVERFLOW, "%zu points do not fit in memory",
+                            in.count);
+        }
+        double *copy = malloc(in.count * 3 * sizeof(double));
+        if (copy == NULL) {
+            free(r);
+            return cp_error(CAMPROJ_ERROR_OUT_OF_MEMORY, "cannot copy %zu points", in.count);
+        }
+        r->host = (cp_view){(unsigned char *)copy, in.count, 3 * sizeof(double),
+                            CAMPROJ_SCALAR_FLOAT64, 3, 3 * sizeof(double)};
+        for (size_t i = 0; i < in.count; i++)
+            for (unsigned c = 0; c < 3; c++)
+                cp_view_set(&r->host, i, c, cp_view_get(&in, i, c));
+    }
+    *out = r;
+    return CAMPROJ_OK;
+}
+
+camproj_status camproj_resident_points_create(camproj_context *ctx,
+                                              const camproj_input_view *points,
+                                              camproj_resident_points **out)
+{
+    CP_CHECK_NOT_NULL(out, "out");
+    *out = NULL;
+    CP_CHECK_NOT_NULL(ctx, "ctx");
+    return cp_report(ctx, __func__, resident_checked(ctx, points, out));
+}
+
+void camproj_resident_points_destroy(camproj_resident_points *points)
+{
+    if (points == NULL)
+        return;
+    camproj_context *ctx = points->ctx;
+    if (points->backend_data && ctx->ops->resident_destroy)
+        ctx->ops->resident_destroy(ctx, points);
+    free(points->host.data);
+    free(points);
+}
+
+size_t camproj_resident_points_count(const camproj_resident_points *points)
+{
+    return points ? points->count : 0;
+}
+
+static camproj_status project_resident_checked(camproj_context *ctx, const camproj_camera *camera,
+                                               const camproj_resident_points *points,
+                                               const camproj_projection_outputs *outputs,
+                                               camproj_point_counts *counts)
+{
+    CP_CHECK_NOT_NULL(camera, "camera");
+    CP_CHECK_NOT_NULL(points, "points");
+    CP_CHECK_NOT_NULL(outputs, "outputs");
+    if (points->ctx != ctx)
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
+                        "the resident points belong to another context");
+    cp_project_job job;
+    memset(&job, 0, sizeof job);
+    CP_TRY(cp_prepare_camera(camera, &job.camera));
+    size_t n = points->count;
+    CP_TRY(
+        cp_check_output_view(&outputs->pixels, 2, n, false, true, "outputs.pixels", &job.pixels));
+    CP_TRY(cp_check_output_view(&outputs->depth, 1, n, false, false, "outputs.depth", &job.depth));
+    CP_TRY(
+        cp_check_output_view(&outputs->status, 1, n, true, false, "outputs.status", &job.status));
+    cp_view outs[3] = {job.pixels, job.depth, job.status};
+    static const char *const out_names[3] = {"outputs.pixels", "outputs.depth", "outputs.status"};
+    CP_TRY(cp_check_no_overlap(outs, out_names, 3, NULL, NULL, 0));
+    cp_counts local = {0};
+    if (n > 0) {
+        if (points->backend_data) {
+            CP_TRY(ctx->ops->project_resident(ctx, &job, points, local));
+        } else {
+            job.points = points->host;
+            CP_TRY(ctx->ops->project_points(ctx, &job, local));
+        }
+    }
+    if (counts)
+        memcpy(counts->counts, local, sizeof counts->counts);
+    return CAMPROJ_OK;
+}
+
+camproj_status camproj_project_resident_points(camproj_context *ctx, const camproj_camera *camera,
+                                               const camproj_resident_points *points,
+                                               const camproj_projection_outputs *outputs,
+                                               camproj_point_counts *counts)
+{
+    CP_CHECK_NOT_NULL(ctx, "ctx");
+    return cp_report(ctx, __func__,
+                     project_resident_checked(ctx, camera, points, outputs, counts));
+}

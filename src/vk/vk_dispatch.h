@@ -1,0 +1,35 @@
+/* Internal: one kernel over arrays of any length, in chunks that respect the device's
+ * limits, with host staging overlapped with the device's work. */
+#ifndef CAMPROJ_VK_DISPATCH_H
+#define CAMPROJ_VK_DISPATCH_H
+
+#include "vk/vk_internal.h"
+
+enum { CP_VK_IN0 = 0, CP_VK_IN1 = 1, CP_VK_OUT0 = 2, CP_VK_OUT1 = 3, CP_VK_STATUS = 4 };
+#define CP_VK_ARRAYS 5
+
+/* Points in device memory (vk_resident.c): packed float32 xyz in segments that each fit
+ * one storage-buffer binding. */
+typedef struct cp_vk_resident {
+    size_t count;
+    size_t segment_points;
+    size_t n_segments;
+    cp_vk_buffer *segments;
+} cp_vk_resident;
+
+typedef struct cp_vk_run {
+    cp_vk_shader_id kernel;
+    cp_camera camera;
+    cp_rectify rectify;
+    size_t count;
+    /* The caller's arrays, by CP_VK_* slot; data NULL when absent. */
+    cp_view arrays[CP_VK_ARRAYS];
+    /* Replaces arrays[CP_VK_IN0] when not NULL. */
+    const cp_vk_resident *resident;
+    uint32_t max_iterations;
+    float tolerance;
+} cp_vk_run;
+
+camproj_status cp_vk_execute(cp_vk *vk, const cp_vk_run *run, cp_counts counts);
+
+#endif

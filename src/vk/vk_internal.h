@@ -1,0 +1,165 @@
+/* Internal: the Vulkan backend's state, shared by the files of src/vk/.
+ *
+ *   vk_loader.c     the loader and function tables
+ *   vk_device.c     instance, device choice or import, validation messages, limits
+ *   vk_backend.c    the backend's ops table, context info and teardown
+ *   vk_memory.c     buffers: staging, device-local, imported host memory
+ *   vk_pipelines.c  shader modules and compute pipelines, created once per context
+ *   vk_stream.c     per-call command buffers, descriptor sets and staging ("streams")
+ *   vk_dispatch.c   chunked execution of one kernel over arrays of any size
+ *   vk_points.c     the bulk operations of points.h on top of vk_dispatch.c
+ *   vk_resident.c   points kept in device memory across calls
+ */
+#ifndef CAMPROJ_VK_INTERNAL_H
+#define CAMPROJ_VK_INTERNAL_H
+
+#include <pthread.h>
+#include <stdatomic.h>
+#include <stdbool.h>
+
+#include "api/context_internal.h"
+#include "camproj/vulkan.h"
+#include "vk/vk_layout.h"
+#include "vk/vk_loader.h"
+#include "vk/vk_shaders.h"
+
+/* Logs a failed Vulkan call and returns its status from the enclosing function. */
+#define CP_VK_CHECK(vkb, call)                                                               \
+    do {                                                                                     \
+        VkResult cp_vk_r_ = (call);                                                          \
+        if (cp_vk_r_ != VK_SUCCESS)                                                          \
+            return cp_vk_fail((vkb), cp_vk_r_, #call);                                       \
+    } while (0)
+
+typedef struct cp_vk_buffer {
+    VkBuffer buffer;
+    VkDeviceMemory memory;
+    VkDeviceSize size;
+    void *mapped; /* host-visible buffers only */
+} cp_vk_buffer;
+
+typedef enum cp_vk_memory_use {
+    CP_VK_MEMORY_UPLOAD,   /* host writes, device reads once */
+    CP_VK_MEMORY_READBACK, /* device writes, host reads (cached if possible) */
+    CP_VK_MEMORY_DEVICE,   /* device-local; host-visible too when the device offers it */
+} cp_vk_memory_use;
+
+/* One chunk in flight: its command buffer, fence, descriptor set and staging. */
+typedef struct cp_vk_slot {
+    VkCommandBuffer cmd;
+    VkFence fence;
+    VkDescriptorSet set;
+    cp_vk_buffer staging[5]; /* in0, in1, out0, out1, status (packed) */
+    cp_vk_buffer counts;     /* CP_STATUS_SLOTS uints */
+    bool pending;
+    size_t first; /* chunk's first element */
+    size_t count;
+} cp_vk_slot;
+
+#define CP_VK_SLOTS 2
+
+/* Everything one call needs for itself; pooled so that concurrent calls never share. */
+typedef struct cp_vk_stream {
+    VkCommandPool pool;
+    VkDescriptorPool descriptor_pool;
+    VkQueryPool queries; /* 2 timestamps per slot, or VK_NULL_HANDLE */
+    cp_vk_buffer params; /* cp_gpu_params */
+    cp_vk_slot slots[CP_VK_SLOTS];
+    struct cp_vk_stream *next;
+} cp_vk_stream;
+
+typedef struct cp_vk_pipeline_variant {
+    uint32_t key;
+    VkPipeline pipeline;
+} cp_vk_pipeline_variant;
+
+typedef struct cp_vk {
+    camproj_context *ctx;
+    cp_vk_functions fn;
+    VkInstance instance;
+    VkPhysicalDevice physical_device;
+    VkDevice device;
+    VkQueue queue;
+    uint32_t queue_family;
+    bool owns_instance;
+    bool owns_device;
+    VkDebugUtilsMessengerEXT messenger;
+    bool validation;
+    atomic_ullong validation_errors;
+
+    VkPhysicalDeviceProperties props;
+    VkPhysicalDeviceMemoryProperties memory;
+    uint32_t api_version;
+    uint32_t subgroup_size;
+    bool host_import;
+    VkDeviceSize import_alignment;
+    VkDeviceSize max_allocation; /* maxMemoryAllocationSize */
+    bool timestamps;
+
+    VkDescriptorSetLayout set_layout;
+    VkPipelineLayout pipeline_layout;
+    VkPipelineCache pipeline_cache; /* the caller's, or VK_NULL_HANDLE */
+    /* Pipelines per kernel and variant key (CP_VK_VARIANT bits, camera kind): each is
+     * made once, on first use, and kept until the context goes. */
+    cp_vk_pipeline_variant *variants[CP_VK_SHADER_COUNT];
+    size_t n_variants[CP_VK_SHADER_COUNT];
+    size_t cap_variants[CP_VK_SHADER_COUNT];
+    uint32_t local_size[CP_VK_SHADER_COUNT];
+    uint32_t batch[CP_VK_SHADER_COUNT]; /* elements per invocation */
+    pthread_mutex_t pipeline_mutex;
+    cp_vk_buffer dummy; /* bound where a kernel's optional array is absent */
+
+    void (*lock_queue)(void *user_data, VkQueue queue);
+    void (*unlock_queue)(void *user_data, VkQueue queue);
+    void *lock_user_data;
+    pthread_mutex_t queue_mutex;
+    pthread_mutex_t stream_mutex;
+    cp_vk_stream *free_streams;
+    atomic_bool lost;
+} cp_vk;
+
+static inline cp_vk *cp_vk_of(const camproj_context *ctx)
+{
+    return (cp_vk *)ctx->backend_data;
+}
+
+/* Sets the thread's error message for a failed call and returns its status; marks the
+ * device lost on VK_ERROR_DEVICE_LOST, after which every call fails the same way. */
+camproj_status cp_vk_fail(cp_vk *vk, VkResult result, const char *what);
+
+/* vk_device.c */
+camproj_status cp_vk_device_create(cp_vk *vk, const camproj_context_params *params);
+camproj_status cp_vk_device_import(cp_vk *vk, const camproj_vulkan_import *import);
+void cp_vk_device_destroy(cp_vk *vk);
+
+/* vk_memory.c */
+camproj_status cp_vk_buffer_create(cp_vk *vk, VkDeviceSize size, cp_vk_memory_use use,
+                                   cp_vk_buffer *out);
+/* Wraps caller memory [data, data + size) in a buffer (VK_EXT_external_memory_host); the
+ * buffer starts `*offset` bytes before `data`, at the import alignment. */
+camproj_status cp_vk_buffer_import(cp_vk *vk, const void *data, size_t size, cp_vk_buffer *out,
+                                   VkDeviceSize *offset);
+void cp_vk_buffer_destroy(cp_vk *vk, cp_vk_buffer *buffer);
+/* Grows `buffer` to at least `size` bytes (contents are not kept). */
+camproj_status cp_vk_buffer_reserve(cp_vk *vk, cp_vk_buffer *buffer, VkDeviceSize size,
+                                    cp_vk_memory_use use);
+
+/* vk_pipelines.c */
+camproj_status cp_vk_pipelines_create(cp_vk *vk, VkPipelineCache cache);
+#define CP_VK_VARIANT(spec_id) (1u << ((spec_id)-1))
+/* The camera-kind part of a variant key. */
+#define CP_VK_VARIANT_CAMERA(model, lens, flags)                                             \
+    (((model)&3u) << 8 | ((lens)&3u) << 10 | ((flags)&3u) << 12)
+/* The pipeline of a kernel variant, created if this is its first use. */
+camproj_status cp_vk_pipeline_get(cp_vk *vk, cp_vk_shader_id id, uint32_t variant,
+                                  VkPipeline *out);
+void cp_vk_pipelines_destroy(cp_vk *vk);
+
+/* vk_stream.c */
+camproj_status cp_vk_stream_acquire(cp_vk *vk, cp_vk_stream **out);
+/* Waits for nothing: the caller has finished every slot. */
+void cp_vk_stream_release(cp_vk *vk, cp_vk_stream *stream);
+void cp_vk_streams_destroy(cp_vk *vk);
+camproj_status cp_vk_submit(cp_vk *vk, VkCommandBuffer cmd, VkFence fence);
+
+#endif

@@ -1,0 +1,210 @@
+/* Compute pipelines: one per kernel, created once per context, each with its workgroup
+ * width as a specialization constant. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "core/error.h"
+#include "vk/vk_internal.h"
+
+/* Measured on lavapipe (tools/bench_project, README "Workgroup sizes"): the projection
+ * kernel is bandwidth-bound and likes wide groups; the iterative solvers diverge per point
+ * and prefer narrow ones. Real GPUs are fine with either. */
+static const uint32_t default_local_size[CP_VK_SHADER_COUNT] = {256, 64, 64};
+static const uint32_t default_batch[CP_VK_SHADER_COUNT] = {4, 4, 4};
+
+/* CAMPROJ_VULKAN_LOCAL_SIZE="project=128,undistort=32" and CAMPROJ_VULKAN_BATCH="project=8"
+ * override the defaults (for tuning on new hardware; not needed otherwise). */
+static uint32_t tuning_override(const char *variable, const char *kernel)
+{
+    const char *env = getenv(variable);
+    if (env == NULL)
+        return 0;
+    size_t len = strlen(kernel);
+    for (const char *p = env; (p = strstr(p, kernel)) != NULL; p += len) {
+        bool starts = p == env || p[-1] == ',';
+        if (starts && p[len] == '=')
+            return (uint32_t)strtoul(p + len + 1, NULL, 10);
+    }
+    return 0;
+}
+
+static camproj_status create_layouts(cp_vk *vk)
+{
+    VkDescriptorSetLayoutBinding bindings[CP_BINDING_COUNT];
+    for (uint32_t i = 0; i < CP_BINDING_COUNT; i++)
+        bindings[i] = (VkDescriptorSetLayoutBinding){
+            .binding = i,
+            .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+            .descriptorCount = 1,
+            .stageFlags = VK_SHADER_STAGE_COMPUTE_BIT,
+        };
+    VkDescriptorSetLayoutCreateInfo set = {
+        .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO,
+        .bindingCount = CP_BINDING_COUNT,
+        .pBindings = bindings};
+    CP_VK_CHECK(vk, vk->fn.vkCreateDescriptorSetLayout(vk->device, &set, NULL, &vk->set_layout));
+    VkPushConstantRange push = {.stageFlags = VK_SHADER_STAGE_COMPUTE_BIT,
+                                .offset = 0,
+                                .size = sizeof(cp_dispatch)};
+    VkPipelineLayoutCreateInfo layout = {.sType = VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO,
+                                         .setLayoutCount = 1,
+                                         .pSetLayouts = &vk->set_layout,
+                                         .pushConstantRangeCount = 1,
+                                         .pPushConstantRanges = &push};
+    CP_VK_CHECK(vk,
+                vk->fn.vkCreatePipelineLayout(vk->device, &layout, NULL, &vk->pipeline_layout));
+    return CAMPROJ_OK;
+}
+
+/* The variant bits each kernel reads; others are cleared so that equal work shares one
+ * pipeline. */
+static const uint32_t variant_mask[CP_VK_SHADER_COUNT] = {
+    [CP_VK_SHADER_PROJECT] = CP_VK_VARIANT(CP_SPEC_IN0_F64) | CP_VK_VARIANT(CP_SPEC_OUT0_F64) |
+                             CP_VK_VARIANT(CP_SPEC_OUT1_F64) | CP_VK_VARIANT(CP_SPEC_HAS_OUT1) |
+                             CP_VK_VARIANT(CP_SPEC_HAS_STATUS),
+    [CP_VK_SHADER_UNPROJECT] = CP_VK_VARIANT(CP_SPEC_IN0_F64) | CP_VK_VARIANT(CP_SPEC_IN1_F64) |
+                               CP_VK_VARIANT(CP_SPEC_OUT0_F64) |
+                               CP_VK_VARIANT(CP_SPEC_HAS_STATUS),
+    [CP_VK_SHADER_UNDISTORT] = CP_VK_VARIANT(CP_SPEC_IN0_F64) | CP_VK_VARIANT(CP_SPEC_OUT0_F64) |
+                               CP_VK_VARIANT(CP_SPEC_HAS_STATUS),
+};
+
+static uint32_t normalise_variant(cp_vk_shader_id id, uint32_t variant)
+{
+    variant &= variant_mask[id] | CP_VK_VARIANT_CAMERA(3u, 3u, 3u);
+    if (!(variant & CP_VK_VARIANT(CP_SPEC_HAS_OUT1)))
+        variant &= ~CP_VK_VARIANT(CP_SPEC_OUT1_F64);
+    return variant;
+}
+
+static void choose_local_size(cp_vk *vk, cp_vk_shader_id id)
+{
+    uint32_t width = tuning_override("CAMPROJ_VULKAN_LOCAL_SIZE", cp_vk_shader_binaries[id].name);
+    if (width == 0)
+        width = default_local_size[id];
+    uint32_t batch = tuning_override("CAMPROJ_VULKAN_BATCH", cp_vk_shader_binaries[id].name);
+    vk->batch[id] = batch == 0 ? default_batch[id] : (batch > 64 ? 64 : batch);
+    uint32_t max = vk->props.limits.maxComputeWorkGroupSize[0];
+    if (vk->props.limits.maxComputeWorkGroupInvocations < max)
+        max = vk->props.limits.maxComputeWorkGroupInvocations;
+    if (width > max)
+        width = max;
+    vk->local_size[id] = width;
+}
+
+static camproj_status create_pipeline(cp_vk *vk, cp_vk_shader_id id, uint32_t variant,
+                                      VkPipeline *out)
+{
+    const cp_vk_shader_binary *bin = &cp_vk_shader_binaries[id];
+    uint32_t width = vk->local_size[id];
+
+    VkShaderModuleCreateInfo mod = {.sType = VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO,
+                                    .codeSize = bin->size,
+                                    .pCode = bin->code};
+    VkShaderModule module;
+    CP_VK_CHECK(vk, vk->fn.vkCreateShaderModule(vk->device, &mod, NULL, &module));
+    /* Constant 0 is the width, 1..6 the variant's booleans (VkBool32), 7..9 the camera. */
+    uint32_t data[CP_SPEC_COUNT];
+    VkSpecializationMapEntry entries[CP_SPEC_COUNT];
+    data[CP_SPEC_LOCAL_SIZE_X] = width;
+    for (uint32_t i = 1; i <= CP_SPEC_VARIANT_BITS; i++)
+        data[i] = (variant >> (i - 1)) & 1u;
+    data[CP_SPEC_MODEL] = (variant >> 8) & 3u;
+    data[CP_SPEC_LENS] = (variant >> 10) & 3u;
+    data[CP_SPEC_CAMERA_FLAGS] = (variant >> 12) & 3u;
+    data[CP_SPEC_BATCH] = vk->batch[id];
+    for (uint32_t i = 0; i < CP_SPEC_COUNT; i++)
+        entries[i] = (VkSpecializationMapEntry){.constantID = i,
+                                                .offset = i * (uint32_t)sizeof(uint32_t),
+                                                .size = sizeof(uint32_t)};
+    VkSpecializationInfo spec = {.mapEntryCount = CP_SPEC_COUNT,
+                                 .pMapEntries = entries,
+                                 .dataSize = sizeof data,
+                                 .pData = data};
+    VkComputePipelineCreateInfo info = {
+        .sType = VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO,
+        .stage = {.sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO,
+                  .stage = VK_SHADER_STAGE_COMPUTE_BIT,
+                  .module = module,
+                  .pName = "main",
+                  .pSpecializationInfo = &spec},
+        .layout = vk->pipeline_layout,
+    };
+    VkResult r =
+        vk->fn.vkCreateComputePipelines(vk->device, vk->pipeline_cache, 1, &info, NULL, out);
+    /* The pipeline keeps what it needs; the module can go right away. */
+    vk->fn.vkDestroyShaderModule(vk->device, module, NULL);
+    if (r != VK_SUCCESS)
+        return cp_vk_fail(vk, r, "vkCreateComputePipelines");
+    cp_log(vk->ctx, CAMPROJ_LOG_DEBUG, "vulkan: pipeline %s variant 0x%x, workgroup %u x %u",
+           bin->name, variant, width, vk->batch[id]);
+    return CAMPROJ_OK;
+}
+
+camproj_status cp_vk_pipeline_get(cp_vk *vk, cp_vk_shader_id id, uint32_t variant,
+                                  VkPipeline *out)
+{
+    variant = normalise_variant(id, variant);
+    camproj_status s = CAMPROJ_OK;
+    *out = VK_NULL_HANDLE;
+    pthread_mutex_lock(&vk->pipeline_mutex);
+    /* A handful of variants per kernel in practice: a linear search is enough. */
+    for (size_t i = 0; i < vk->n_variants[id] && *out == VK_NULL_HANDLE; i++)
+        if (vk->variants[id][i].key == variant)
+            *out = vk->variants[id][i].pipeline;
+    if (*out == VK_NULL_HANDLE) {
+        if (vk->n_variants[id] == vk->cap_variants[id]) {
+            size_t cap = vk->cap_variants[id] ? 2 * vk->cap_variants[id] : 8;
+            cp_vk_pipeline_variant *grown = realloc(vk->variants[id], cap * sizeof *grown);
+            if (grown == NULL) {
+                s = cp_error(CAMPROJ_ERROR_OUT_OF_MEMORY, "cannot grow the pipeline list");
+            } else {
+                vk->variants[id] = grown;
+                vk->cap_variants[id] = cap;
+            }
+        }
+        if (s == CAMPROJ_OK)
+            s = create_pipeline(vk, id, variant, out);
+        if (s == CAMPROJ_OK)
+            vk->variants[id][vk->n_variants[id]++] = (cp_vk_pipeline_variant){variant, *out};
+    }
+    pthread_mutex_unlock(&vk->pipeline_mutex);
+    return s;
+}
+
+camproj_status cp_vk_pipelines_create(cp_vk *vk, VkPipelineCache cache)
+{
+    CP_TRY(create_layouts(vk));
+    /* The caller's cache, if any; a private one would die with the context unused. */
+    vk->pipeline_cache = cache;
+    /* One pipeline per kernel now, so that a context that cannot build its kernels fails
+     * at creation rather than at its first call: the most common variant (float32 arrays,
+     * status output, Brown-Conrady perspective camera with image bounds). */
+    for (int id = 0; id < CP_VK_SHADER_COUNT; id++) {
+        choose_local_size(vk, (cp_vk_shader_id)id);
+        VkPipeline p;
+        CP_TRY(cp_vk_pipeline_get(vk, (cp_vk_shader_id)id,
+                                  CP_VK_VARIANT(CP_SPEC_HAS_STATUS) |
+                                      CP_VK_VARIANT_CAMERA(CP_MODEL_PERSPECTIVE,
+                                                           CP_LENS_BROWN_CONRADY,
+                                                           CP_FLAG_IMAGE_BOUNDS),
+                                  &p));
+    }
+    return CAMPROJ_OK;
+}
+
+void cp_vk_pipelines_destroy(cp_vk *vk)
+{
+    for (int id = 0; id < CP_VK_SHADER_COUNT; id++) {
+        for (size_t i = 0; i < vk->n_variants[id]; i++)
+            vk->fn.vkDestroyPipeline(vk->device, vk->variants[id][i].pipeline, NULL);
+        free(vk->variants[id]);
+        vk->variants[id] = NULL;
+        vk->n_variants[id] = vk->cap_variants[id] = 0;
+    }
+    if (vk->pipeline_layout)
+        vk->fn.vkDestroyPipelineLayout(vk->device, vk->pipeline_layout, NULL);
+    if (vk->set_layout)
+        vk->fn.vkDestroyDescriptorSetLayout(vk->device, vk->set_layout, NULL);
+}
