@@ -38,6 +38,7 @@ typedef uint32_t cp_uint;
 #define cp_abs(x) fabs(x)
 #define cp_atan(x) atan(x)
 #define cp_tan(x) tan(x)
+#define cp_fma(a, b, c) ((a) * (b) + (c))
 #else
 #define cp_real float
 #define cp_uint uint
@@ -49,6 +50,9 @@ typedef uint32_t cp_uint;
 #define cp_isfinite(x) ((floatBitsToUint(x) & 0x7f800000u) != 0x7f800000u)
 #define cp_nan() uintBitsToFloat(0x7fc00000u)
 #define cp_abs(x) abs(x)
+/* One rounding instead of two where float matters most (pixel coordinates near 4000 have
+ * an ulp of 2.4e-4 px); in C, double precision needs no help. */
+#define cp_fma(a, b, c) fma(a, b, c)
 #endif
 /* clang-format on */
 
@@ -263,11 +267,44 @@ CP_FN cp_metric cp_metric_pixels(cp_camera c)
 }
 
 /* ------------------------------------------------------------------ frames and pixels */
+/* a0 b0 + a1 b1 + a2 b2 + t, the kernel of every affine map below. In C (double) plainly;
+ * in GLSL (float) with error-free transformations (fma-based TwoProduct, Knuth's TwoSum),
+ * so that the result is the correctly rounded exact value give or take an ulp. Plain
+ * float would add ~3 ulp of the largest term, which strong lenses magnify at the image
+ * corners. `precise` forbids the compiler to contract or reorder, which would undo it. */
+#if defined(__STDC_VERSION__) || defined(__cplusplus)
+CP_FN cp_real cp_affine_dot(cp_real a0, cp_real b0, cp_real a1, cp_real b1, cp_real a2,
+                            cp_real b2, cp_real t)
+{
+    return a0 * b0 + a1 * b1 + a2 * b2 + t;
+}
+#else
+float cp_affine_dot(float a0, float b0, float a1, float b1, float a2, float b2, float t)
+{
+    precise float p0 = a0 * b0;
+    precise float e0 = fma(a0, b0, -p0);
+    precise float p1 = a1 * b1;
+    precise float e1 = fma(a1, b1, -p1);
+    precise float p2 = a2 * b2;
+    precise float e2 = fma(a2, b2, -p2);
+    precise float s1 = p0 + p1;
+    precise float z = s1 - p0;
+    precise float err = (p0 - (s1 - z)) + (p1 - z);
+    precise float s2 = s1 + p2;
+    z = s2 - s1;
+    err = err + ((s1 - (s2 - z)) + (p2 - z));
+    precise float s3 = s2 + t;
+    z = s3 - s2;
+    err = err + ((s2 - (s3 - z)) + (t - z));
+    return s3 + (err + (e0 + e1 + e2));
+}
+#endif
+
 CP_FN cp_vec3 cp_world_to_camera(cp_camera c, cp_vec3 p)
 {
-    return cp_v3(c.rot[0] * p.x + c.rot[1] * p.y + c.rot[2] * p.z + c.trans[0],
-                 c.rot[3] * p.x + c.rot[4] * p.y + c.rot[5] * p.z + c.trans[1],
-                 c.rot[6] * p.x + c.rot[7] * p.y + c.rot[8] * p.z + c.trans[2]);
+    return cp_v3(cp_affine_dot(c.rot[0], p.x, c.rot[1], p.y, c.rot[2], p.z, c.trans[0]),
+                 cp_affine_dot(c.rot[3], p.x, c.rot[4], p.y, c.rot[5], p.z, c.trans[1]),
+                 cp_affine_dot(c.rot[6], p.x, c.rot[7], p.y, c.rot[8], p.z, c.trans[2]));
 }
 
 /* R*^T (q - T*): the rotation is orthonormal, so its transpose is its inverse. */
@@ -283,7 +320,7 @@ CP_FN cp_vec3 cp_camera_to_world(cp_camera c, cp_vec3 q)
 
 CP_FN cp_vec2 cp_distorted_to_pixel(cp_camera c, cp_vec2 d)
 {
-    return cp_v2(c.fx * d.x + c.skew * d.y + c.cx, c.fy * d.y + c.cy);
+    return cp_v2(cp_fma(c.fx, d.x, cp_fma(c.skew, d.y, c.cx)), cp_fma(c.fy, d.y, c.cy));
 }
 
 CP_FN cp_vec2 cp_pixel_to_distorted(cp_camera c, cp_vec2 px)
@@ -353,13 +390,13 @@ CP_FN cp_lens_out cp_tilt_apply(cp_camera c, cp_vec2 d, bool backward)
     cp_real vy;
     cp_real vz;
     if (backward) {
-        vx = c.tilt_inv[0] * d.x + c.tilt_inv[1] * d.y + c.tilt_inv[2];
-        vy = c.tilt_inv[3] * d.x + c.tilt_inv[4] * d.y + c.tilt_inv[5];
-        vz = c.tilt_inv[6] * d.x + c.tilt_inv[7] * d.y + c.tilt_inv[8];
+        vx = cp_affine_dot(c.tilt_inv[0], d.x, c.tilt_inv[1], d.y, 0.0, 0.0, c.tilt_inv[2]);
+        vy = cp_affine_dot(c.tilt_inv[3], d.x, c.tilt_inv[4], d.y, 0.0, 0.0, c.tilt_inv[5]);
+        vz = cp_affine_dot(c.tilt_inv[6], d.x, c.tilt_inv[7], d.y, 0.0, 0.0, c.tilt_inv[8]);
     } else {
-        vx = c.tilt[0] * d.x + c.tilt[1] * d.y + c.tilt[2];
-        vy = c.tilt[3] * d.x + c.tilt[4] * d.y + c.tilt[5];
-        vz = c.tilt[6] * d.x + c.tilt[7] * d.y + c.tilt[8];
+        vx = cp_affine_dot(c.tilt[0], d.x, c.tilt[1], d.y, 0.0, 0.0, c.tilt[2]);
+        vy = cp_affine_dot(c.tilt[3], d.x, c.tilt[4], d.y, 0.0, 0.0, c.tilt[5]);
+        vz = cp_affine_dot(c.tilt[6], d.x, c.tilt[7], d.y, 0.0, 0.0, c.tilt[8]);
     }
     if (vz > 0.0) {
         o.p = cp_v2(vx / vz, vy / vz);

@@ -144,5 +144,5 @@ void cp_counts_end()
 // caller's (double-precision) tolerance meaningful on the GPU.
 float cp_tolerance_floor(vec2 target, float metric_scale)
 {
-    return 32.0 * 1.1920929e-7 * (1.0 + length(target)) * metric_scale;
+    return 8.0 * 1.1920929e-7 * (1.0 + length(target)) * metric_scale;
 }

@@ -25,6 +25,24 @@ foreach(suite ${CAMPROJ_TEST_SUITES})
   set_tests_properties(${suite} PROPERTIES TIMEOUT 600 LABELS cpu)
 endforeach()
 
+# The Vulkan backend against the CPU reference. Skips (77) only when no Vulkan device exists
+# at all; CI sets CAMPROJ_TEST_REQUIRE_VULKAN=1 so that a skip is a failure there.
+if(CAMPROJ_VULKAN)
+  add_executable(test_vulkan test_vulkan.c)
+  target_link_libraries(test_vulkan PRIVATE camproj PkgConfig::CHECK Threads::Threads m)
+  target_include_directories(test_vulkan SYSTEM PRIVATE ${VULKAN_HEADERS_DIR})
+  target_compile_options(test_vulkan PRIVATE ${CAMPROJ_TEST_WARNINGS})
+  target_compile_definitions(test_vulkan PRIVATE _DEFAULT_SOURCE)
+  add_test(NAME vulkan COMMAND test_vulkan)
+  # Mesa's drivers keep allocations alive at exit (CONVENTIONS.md: detect_leaks=0).
+  set_tests_properties(vulkan PROPERTIES TIMEOUT 900 LABELS gpu SKIP_RETURN_CODE 77
+    ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+  # The same binary with the driver hidden: auto must fall back, vulkan must fail clearly.
+  add_test(NAME vulkan_fallback COMMAND test_vulkan fallback)
+  set_tests_properties(vulkan_fallback PROPERTIES TIMEOUT 120 LABELS gpu
+    ENVIRONMENT "VK_ICD_FILENAMES=/nonexistent/camproj-no-icd.json;VK_DRIVER_FILES=/nonexistent/camproj-no-icd.json;ASAN_OPTIONS=detect_leaks=0")
+endif()
+
 # Installation: install into a scratch prefix and build a consumer with find_package and
 # with pkg-config, against the shared and the static library.
 add_test(NAME install_consumer

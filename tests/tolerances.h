@@ -50,4 +50,37 @@
 /* Unprojection round trips in world units (scenes of a few metres). */
 #define TOL_UNPROJECT_WORLD 1e-9
 
+/* Vulkan (float32) against the CPU reference (float64), pixels, for points inside a
+ * 4000 x 3000 image with focal lengths of 1800-3000 px. A float carries 24 bits: a pixel
+ * coordinate near 4000 is rounded to 2.4e-4 px, so the issue's 1e-3 px is 4 ulps of the
+ * result for the whole chain (world -> camera, division, lens, K). The kernels evaluate the
+ * affine maps with compensated dot products (camproj_model.h) to stay inside it: measured
+ * maxima are 3.5e-4 to 9.2e-4 px for every model... */
+#define TOL_GPU_PROJECT_PX 1e-3
+
+/* ...except the corners of a wide-angle (f = 1800 px, corner radius 1.4) lens with all 14
+ * coefficients including the tilted sensor, where the 12-term polynomial and the tilt
+ * homography magnify float rounding to 1.16e-3 px (4.8 ulps). That one case is held to
+ * 6 ulps of a 4000 px coordinate; see README "Precision". */
+#define TOL_GPU_PROJECT_TILT_WIDE_PX 1.5e-3
+
+/* Depth X_c.z from float32 arithmetic, relative to max(1, |X_w|): a few float ulp. */
+#define TOL_GPU_DEPTH_RELATIVE 1e-6
+
+/* Unprojection and undistortion on the GPU, judged by their backward error: the GPU's
+ * answer reprojected by the CPU reference must land within this of the input pixel. The
+ * float solver stops at its rounding floor and takes one polishing Newton step, so the
+ * residual is the float evaluation noise of the forward map (the few ulps a projection
+ * has, TOL_GPU_PROJECT_*), plus the rounding of the float answer itself. Measured up to
+ * 1.05e-3 px for 12- and 14-coefficient lenses, 7e-4 px for the others. */
+#define TOL_GPU_INVERSE_BACKWARD_PX 1.5e-3
+
+/* The same answers compared directly with the CPU's are held to a bound from the lens's
+ * conditioning (test_vulkan.c, forward_bound_px): TOL_GPU_INVERSE_BACKWARD_PX over the
+ * smallest singular value of the lens Jacobian, plus output rounding. Where a lens
+ * compresses the image (near a fold) a residual of 1e-3 px allows a much larger difference
+ * in the solution, and both answers are equally right. This constant is used only for the
+ * affine camera, which has no lens: its inverse is a fixed linear map. */
+#define TOL_GPU_INVERSE_FORWARD_PX 3e-3
+
 #endif

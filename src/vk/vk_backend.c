@@ -34,7 +34,8 @@ static camproj_device_type device_type(VkPhysicalDeviceType t)
 
 static void teardown(cp_vk *vk)
 {
-    if (vk->device) {
+    /* The device's functions exist only once it was fully adopted or created. */
+    if (vk->device && vk->fn.vkDeviceWaitIdle) {
         /* Calls are synchronous, so nothing is in flight unless a call failed midway. */
         vk->fn.vkDeviceWaitIdle(vk->device);
         cp_vk_streams_destroy(vk);
