@@ -1104,6 +1104,77 @@ START_TEST(imported_device)
 }
 END_TEST
 
+/* Out of device memory and a lost device (injected, CAMPROJ_VULKAN_TEST_FAULT): reported
+ * as such, the caller's arrays untouched, and the context still destroys cleanly. */
+START_TEST(device_failures_are_reported)
+{
+    static const char *const faults[2] = {"alloc", "lost"};
+    static const camproj_status expect[2] = {CAMPROJ_ERROR_DEVICE_OUT_OF_MEMORY,
+                                             CAMPROJ_ERROR_DEVICE_LOST};
+    setenv("CAMPROJ_VULKAN_TEST_FAULT", faults[_i], 1);
+    camproj_context *gpu = vulkan_context();
+    unsetenv("CAMPROJ_VULKAN_TEST_FAULT");
+    test_rng rng = {8};
+    camproj_camera cam = make_camera(&rng, CAM_BC5);
+    const size_t n = 100000; /* large enough for host import where it exists */
+    double *xyz = generate_points(&rng, &cam, n);
+    double *copy = malloc(3 * sizeof(double) * n);
+    memcpy(copy, xyz, 3 * sizeof(double) * n);
+    double *uv = malloc(2 * sizeof(double) * n);
+    unsigned char *st = malloc(n);
+    memset(uv, 0x3c, 2 * sizeof(double) * n);
+    memset(st, 0x3c, n);
+    camproj_input_view in = camproj_input_packed(xyz, n, 3, CAMPROJ_SCALAR_FLOAT64);
+    camproj_projection_outputs out = {camproj_output_packed(uv, n, 2, CAMPROJ_SCALAR_FLOAT64), {0},
+                                      camproj_output_packed(st, n, 1, CAMPROJ_SCALAR_UINT8)};
+    CK_STATUS(camproj_project_points(gpu, &cam, &in, &out, NULL), expect[_i]);
+    fprintf(stderr, "  injected %s: %s\n", faults[_i], camproj_last_error_message());
+    ck_assert(memcmp(xyz, copy, 3 * sizeof(double) * n) == 0);
+    for (size_t i = 0; i < n; i++)
+        ck_assert_uint_eq(st[i], 0x3c);
+    camproj_resident_points *res = (camproj_resident_points *)1;
+    camproj_status s = camproj_resident_points_create(gpu, &in, &res);
+    ck_assert_ptr_null(res);
+    if (_i == 0)
+        ck_assert_int_eq(s, CAMPROJ_ERROR_DEVICE_OUT_OF_MEMORY);
+    else /* a lost device stays lost */
+        CK_STATUS(camproj_project_points(gpu, &cam, &in, &out, NULL), CAMPROJ_ERROR_DEVICE_LOST);
+    free(xyz), free(copy), free(uv), free(st);
+    vulkan_context_done(gpu);
+}
+END_TEST
+
+typedef struct message_log {
+    int vulkan_messages;
+} message_log;
+
+static void count_vulkan_messages(void *user, camproj_log_level level, const char *message)
+{
+    (void)level;
+    if (strncmp(message, "vulkan:", 7) == 0)
+        ((message_log *)user)->vulkan_messages++;
+}
+
+/* Messages of the Vulkan loader and layers reach the context's log callback. */
+START_TEST(vulkan_messages_reach_the_log)
+{
+    message_log log = {0};
+    camproj_context_params p = camproj_context_params_default();
+    p.log_callback = count_vulkan_messages;
+    p.log_user_data = &log;
+    p.log_level = CAMPROJ_LOG_DEBUG;
+    camproj_context *gpu = vulkan_context_with(p);
+    camproj_context_info info;
+    CK_OK(camproj_context_get_info(gpu, &info));
+    fprintf(stderr, "  %d vulkan messages at debug level (validation %d)\n", log.vulkan_messages,
+            info.validation_enabled);
+    /* camproj's own "vulkan: <device>" line is one; with the layer, the loader's and the
+     * layer's follow through the debug messenger. */
+    ck_assert_int_ge(log.vulkan_messages, info.validation_enabled ? 2 : 1);
+    vulkan_context_done(gpu);
+}
+END_TEST
+
 /* auto never picks a CPU Vulkan device; on a real GPU it picks Vulkan. */
 START_TEST(auto_backend_choice)
 {
@@ -1204,6 +1275,8 @@ int main(int argc, char **argv)
     tcase_add_test(dev, device_selection);
     tcase_add_test(dev, imported_device);
     tcase_add_test(dev, auto_backend_choice);
+    tcase_add_loop_test(dev, device_failures_are_reported, 0, 2);
+    tcase_add_test(dev, vulkan_messages_reach_the_log);
     tcase_set_timeout(dev, 120);
     suite_add_tcase(s, dev);
     TCase *models = tcase_create("models");

@@ -145,6 +145,9 @@ int main(int argc, char **argv)
         return 2;
     }
     cv::setNumThreads(static_cast<int>(threads));
+    // Same thread count for lavapipe, whose compute threads are Mesa's (read when the
+    // device is created); a value the user set wins. No effect on real GPUs.
+    setenv("LP_NUM_THREADS", std::to_string(threads).c_str(), 0);
 
     Scene sc;
     camproj_intrinsics k;

@@ -8,11 +8,17 @@ cd "$(dirname "$0")/.."
 # shellcheck disable=SC2086
 camproj_install_packages $CAMPROJ_BUILD_PACKAGES
 jobs="$(nproc)"
+# The Vulkan suite may skip only where no Vulkan device exists; here lavapipe is installed,
+# so a skip would hide a broken driver set-up: make it a failure.
+export CAMPROJ_TEST_REQUIRE_VULKAN=1
 
 echo "== release build, -Werror"
 cmake -S . -B build-test -DCMAKE_BUILD_TYPE=Release -DCAMPROJ_WERROR=ON >/dev/null
 cmake --build build-test --parallel "$jobs"
 (cd build-test && ctest --output-on-failure --parallel "$jobs")
+# Show in the log that the GPU suite really ran, and on what.
+grep -h "test_vulkan: running on\|vulkan device:\|Checks:" \
+    build-test/Testing/Temporary/LastTest.log || true
 
 echo "== sanitizer build (address, undefined)"
 cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCAMPROJ_WERROR=ON \

@@ -86,6 +86,11 @@ camproj_status cp_vulkan_backend_init(camproj_context *ctx)
         teardown(vk);
         return s;
     }
+    const char *fault = getenv("CAMPROJ_VULKAN_TEST_FAULT");
+    if (fault && strcmp(fault, "alloc") == 0)
+        vk->fault = CP_VK_FAULT_ALLOC;
+    else if (fault && strcmp(fault, "lost") == 0)
+        vk->fault = CP_VK_FAULT_LOST;
     ctx->backend_data = vk;
     ctx->backend = CAMPROJ_BACKEND_VULKAN;
     ctx->num_threads = 0;

@@ -116,7 +116,13 @@ typedef struct cp_vk {
     pthread_mutex_t stream_mutex;
     cp_vk_stream *free_streams;
     atomic_bool lost;
+    /* Test-only fault injection (CAMPROJ_VULKAN_TEST_FAULT, armed once the context is
+     * made): "alloc" fails every later device allocation with OUT_OF_DEVICE_MEMORY,
+     * "lost" every later submission with DEVICE_LOST. */
+    int fault;
 } cp_vk;
+
+enum { CP_VK_FAULT_NONE = 0, CP_VK_FAULT_ALLOC = 1, CP_VK_FAULT_LOST = 2 };
 
 static inline cp_vk *cp_vk_of(const camproj_context *ctx)
 {

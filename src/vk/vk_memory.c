@@ -38,6 +38,8 @@ static int choose_type(const cp_vk *vk, uint32_t bits, cp_vk_memory_use use)
 
 static camproj_status bind_memory(cp_vk *vk, cp_vk_buffer *b, int type, const void *pnext)
 {
+    if (vk->fault == CP_VK_FAULT_ALLOC)
+        return cp_vk_fail(vk, VK_ERROR_OUT_OF_DEVICE_MEMORY, "vkAllocateMemory (injected)");
     VkMemoryRequirements req;
     vk->fn.vkGetBufferMemoryRequirements(vk->device, b->buffer, &req);
     VkMemoryAllocateInfo alloc = {.sType = VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO,
@@ -92,6 +94,8 @@ camproj_status cp_vk_buffer_import(cp_vk *vk, const void *data, size_t size, cp_
                                    VkDeviceSize *offset)
 {
     memset(out, 0, sizeof *out);
+    if (vk->fault == CP_VK_FAULT_ALLOC)
+        return cp_vk_fail(vk, VK_ERROR_OUT_OF_DEVICE_MEMORY, "host import (injected)");
     if (!vk->host_import)
         return cp_error(CAMPROJ_ERROR_UNSUPPORTED, "no VK_EXT_external_memory_host");
     /* Whole pages around the caller's range: they are mapped because the range is. */

@@ -17,6 +17,9 @@ camproj_install_packages() {
     fi
 }
 
-# What building and testing camproj needs.
+# What building and testing camproj needs: the toolchain, Check and OpenCV (tests and
+# tools), the Vulkan headers and the shader compiler and validator (build), and Mesa's
+# lavapipe with the Khronos validation layer (so that the GPU suite runs without a GPU).
 # shellcheck disable=SC2034
-CAMPROJ_BUILD_PACKAGES="build-essential cmake pkg-config check libopencv-dev"
+CAMPROJ_BUILD_PACKAGES="build-essential cmake pkg-config check libopencv-dev libvulkan-dev \
+glslang-tools spirv-tools mesa-vulkan-drivers vulkan-validationlayers"
