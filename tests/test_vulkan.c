@@ -399,6 +399,19 @@ START_TEST(context_reports_device)
     CK_STATUS(camproj_context_vulkan_handles(ctx, NULL), CAMPROJ_ERROR_INVALID_ARGUMENT);
     camproj_context *cpu = cpu_context(1);
     CK_STATUS(camproj_context_vulkan_handles(cpu, &h), CAMPROJ_ERROR_UNSUPPORTED);
+    /* Kernel time: from GPU timestamps after a Vulkan call, 0 after a CPU call. */
+    test_rng rng = {3};
+    camproj_camera cam = make_camera(&rng, CAM_BC5);
+    double *xyz = generate_points(&rng, &cam, 10000);
+    camproj_input_view in = camproj_input_packed(xyz, 10000, 3, CAMPROJ_SCALAR_FLOAT64);
+    projection p = project_with(ctx, &cam, &in, 10000);
+    uint64_t ns = camproj_last_kernel_time_ns();
+    fprintf(stderr, "  kernel time of 10000 points: %llu ns\n", (unsigned long long)ns);
+    projection_free(&p);
+    p = project_with(cpu, &cam, &in, 10000);
+    ck_assert_uint_eq(camproj_last_kernel_time_ns(), 0);
+    projection_free(&p);
+    free(xyz);
     camproj_context_destroy(cpu);
     vulkan_context_done(ctx);
 }

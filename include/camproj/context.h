@@ -22,7 +22,8 @@
  *
  * Ownership: camproj_context_create() allocates; camproj_context_destroy() frees
  * (destroying NULL is a no-op). The context keeps the log callback and its user pointer,
- * which must stay valid for the context's lifetime. Strings in the parameters are copied.
+ * which must stay valid for the context's lifetime. `vulkan_device` and `vulkan_import`
+ * are read during camproj_context_create() only.
  *
  * Thread-safety: a context is immutable after creation, and may be used by several threads
  * at once: the Vulkan backend serialises its queue submissions internally and gives each

@@ -93,6 +93,9 @@ camproj_status camproj_context_create(const camproj_context_params *params, camp
         free(ctx);
         return s;
     }
+    /* Read during creation only: the context must not keep the caller's pointers. */
+    ctx->params.vulkan_device = NULL;
+    ctx->params.vulkan_import = NULL;
     cp_log(ctx, CAMPROJ_LOG_INFO, "context: %s backend on %s", camproj_backend_name(ctx->backend),
            ctx->device_name);
     *out = ctx;

@@ -21,6 +21,7 @@ static camproj_status project_checked(camproj_context *ctx, const camproj_camera
                                       const camproj_projection_outputs *outputs,
                                       camproj_point_counts *counts)
 {
+    cp_set_last_kernel_time(0);
     CP_CHECK_NOT_NULL(camera, "camera");
     CP_CHECK_NOT_NULL(points, "points");
     CP_CHECK_NOT_NULL(outputs, "outputs");
@@ -60,6 +61,7 @@ static camproj_status unproject_checked(camproj_context *ctx, const camproj_came
                                         const camproj_unprojection_outputs *outputs,
                                         camproj_point_counts *counts)
 {
+    cp_set_last_kernel_time(0);
     CP_CHECK_NOT_NULL(camera, "camera");
     CP_CHECK_NOT_NULL(pixels, "pixels");
     CP_CHECK_NOT_NULL(depths, "depths");
@@ -145,6 +147,7 @@ static camproj_status undistort_checked(camproj_context *ctx, const camproj_came
                                         const camproj_undistort_outputs *outputs,
                                         camproj_point_counts *counts)
 {
+    cp_set_last_kernel_time(0);
     CP_CHECK_NOT_NULL(camera, "camera");
     CP_CHECK_NOT_NULL(pixels, "pixels");
     CP_CHECK_NOT_NULL(outputs, "outputs");

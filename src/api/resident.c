@@ -77,6 +77,7 @@ static camproj_status project_resident_checked(camproj_context *ctx, const campr
                                                const camproj_projection_outputs *outputs,
                                                camproj_point_counts *counts)
 {
+    cp_set_last_kernel_time(0);
     CP_CHECK_NOT_NULL(camera, "camera");
     CP_CHECK_NOT_NULL(points, "points");
     CP_CHECK_NOT_NULL(outputs, "outputs");

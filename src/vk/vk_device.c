@@ -417,6 +417,15 @@ camproj_status cp_vk_device_import(cp_vk *vk, const camproj_vulkan_import *im)
         return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
                         "vulkan_import: queue_family %u does not exist (%u families)",
                         im->queue_family, n);
+    VkQueueFamilyProperties *families = calloc(n, sizeof *families);
+    if (families == NULL)
+        return cp_error(CAMPROJ_ERROR_OUT_OF_MEMORY, "cannot list queue families");
+    vk->fn.vkGetPhysicalDeviceQueueFamilyProperties(vk->physical_device, &n, families);
+    bool compute = (families[im->queue_family].queueFlags & VK_QUEUE_COMPUTE_BIT) != 0;
+    free(families);
+    if (!compute)
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
+                        "vulkan_import: queue family %u has no compute support", im->queue_family);
     CP_TRY(cp_vk_load_device(&vk->fn, vk->device));
     vk->host_import = im->external_memory_host_enabled &&
                       vk->fn.vkGetMemoryHostPointerPropertiesEXT != NULL;
