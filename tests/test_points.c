@@ -299,26 +299,12 @@ END_TEST
 START_TEST(bulk_statuses)
 {
     camproj_context *ctx = cpu_context(1);
-    camproj_intrinsics k = {500, 500, 0, 320, 240};
-    double dist[5] = {-0.5, 0, 0, 0, 0}; /* folds at r = 0.816 */
-    camproj_distortion d;
-    CK_OK(camproj_distortion_init(CAMPROJ_DISTORTION_BROWN_CONRADY, dist, 5, &d));
-    camproj_camera cam;
-    CK_OK(camproj_camera_init_perspective(&k, NULL, &d, 640, 480, &cam));
-    double pts[][3] = {{0, 0, 1},         {0, 0, 0},   {0, 0, -1},  {NAN, 0, 1},
-                       {0, -INFINITY, 1}, {1.2, 0, 1}, {0, 0.7, 1}, {0.3, 0.3, 1}};
-    const unsigned char expect[] = {CAMPROJ_POINT_OK,
-                                    CAMPROJ_POINT_BEHIND_CAMERA,
-                                    CAMPROJ_POINT_BEHIND_CAMERA,
-                                    CAMPROJ_POINT_NONFINITE,
-                                    CAMPROJ_POINT_NONFINITE,
-                                    CAMPROJ_POINT_OUT_OF_DOMAIN,
-                                    CAMPROJ_POINT_OUTSIDE_IMAGE,
-                                    CAMPROJ_POINT_OK};
-    enum { N = sizeof expect };
+    camproj_camera cam = special_camera();
+    const unsigned char *expect = special_expect;
+    enum { N = SPECIAL_POINTS };
     double uv[2 * N], depth[N];
     unsigned char st[N];
-    camproj_input_view in = camproj_input_packed(pts, N, 3, CAMPROJ_SCALAR_FLOAT64);
+    camproj_input_view in = camproj_input_packed(special_points, N, 3, CAMPROJ_SCALAR_FLOAT64);
     camproj_projection_outputs out = {camproj_output_packed(uv, N, 2, CAMPROJ_SCALAR_FLOAT64),
                                       camproj_output_packed(depth, N, 1, CAMPROJ_SCALAR_FLOAT64),
                                       camproj_output_packed(st, N, 1, CAMPROJ_SCALAR_UINT8)};

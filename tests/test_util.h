@@ -169,6 +169,29 @@ static inline camproj_context *cpu_context(unsigned threads)
     return ctx;
 }
 
+/* The special inputs every backend must classify alike: a lens folding at r = 0.816, and
+ * points on the camera plane, behind it, NaN, Inf, beyond the fold, outside the image. */
+enum { SPECIAL_POINTS = 8 };
+static const double special_points[SPECIAL_POINTS][3] = {
+    {0, 0, 1}, {0, 0, 0}, {0, 0, -1}, {NAN, 0, 1}, {0, -INFINITY, 1}, {1.2, 0, 1}, {0, 0.7, 1},
+    {0.3, 0.3, 1}};
+static const unsigned char special_expect[SPECIAL_POINTS] = {
+    CAMPROJ_POINT_OK,        CAMPROJ_POINT_BEHIND_CAMERA, CAMPROJ_POINT_BEHIND_CAMERA,
+    CAMPROJ_POINT_NONFINITE, CAMPROJ_POINT_NONFINITE,     CAMPROJ_POINT_OUT_OF_DOMAIN,
+    CAMPROJ_POINT_OUTSIDE_IMAGE, CAMPROJ_POINT_OK};
+
+static inline camproj_camera special_camera(void)
+{
+    camproj_intrinsics k = {500, 500, 0, 320, 240};
+    double dist[5] = {-0.5, 0, 0, 0, 0};
+    camproj_distortion d;
+    ck_assert_int_eq(camproj_distortion_init(CAMPROJ_DISTORTION_BROWN_CONRADY, dist, 5, &d),
+                     CAMPROJ_OK);
+    camproj_camera cam;
+    ck_assert_int_eq(camproj_camera_init_perspective(&k, NULL, &d, 640, 480, &cam), CAMPROJ_OK);
+    return cam;
+}
+
 static inline int run_suite(Suite *s)
 {
     SRunner *sr = srunner_create(s);

@@ -491,24 +491,10 @@ END_TEST
 START_TEST(projection_special_points)
 {
     camproj_context *gpu = vulkan_context();
-    camproj_intrinsics k = {500, 500, 0, 320, 240};
-    double dist[5] = {-0.5, 0, 0, 0, 0}; /* folds at r = 0.816 */
-    camproj_distortion d;
-    CK_OK(camproj_distortion_init(CAMPROJ_DISTORTION_BROWN_CONRADY, dist, 5, &d));
-    camproj_camera cam;
-    CK_OK(camproj_camera_init_perspective(&k, NULL, &d, 640, 480, &cam));
-    double pts[][3] = {{0, 0, 1},         {0, 0, 0},   {0, 0, -1},  {NAN, 0, 1},
-                       {0, -INFINITY, 1}, {1.2, 0, 1}, {0, 0.7, 1}, {0.3, 0.3, 1}};
-    const unsigned char expect[] = {CAMPROJ_POINT_OK,
-                                    CAMPROJ_POINT_BEHIND_CAMERA,
-                                    CAMPROJ_POINT_BEHIND_CAMERA,
-                                    CAMPROJ_POINT_NONFINITE,
-                                    CAMPROJ_POINT_NONFINITE,
-                                    CAMPROJ_POINT_OUT_OF_DOMAIN,
-                                    CAMPROJ_POINT_OUTSIDE_IMAGE,
-                                    CAMPROJ_POINT_OK};
-    enum { N = sizeof expect };
-    camproj_input_view in = camproj_input_packed(pts, N, 3, CAMPROJ_SCALAR_FLOAT64);
+    camproj_camera cam = special_camera();
+    const unsigned char *expect = special_expect;
+    enum { N = SPECIAL_POINTS };
+    camproj_input_view in = camproj_input_packed(special_points, N, 3, CAMPROJ_SCALAR_FLOAT64);
     projection p = project_with(gpu, &cam, &in, N);
     for (int i = 0; i < N; i++)
         ck_assert_msg(p.status[i] == expect[i], "point %d: %s, expected %s", i,

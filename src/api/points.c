@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "api/context_internal.h"
+#include "api/points_internal.h"
 #include "core/camera_internal.h"
 #include "core/error.h"
 #include "core/lens.h"
@@ -14,6 +15,21 @@ static void copy_counts(camproj_point_counts *counts, const cp_counts local)
 {
     if (counts)
         memcpy(counts->counts, local, sizeof counts->counts);
+}
+
+camproj_status cp_check_projection_outputs(const camproj_projection_outputs *outputs, size_t n,
+                                          const cp_view *points, cp_project_job *job)
+{
+    CP_TRY(
+        cp_check_output_view(&outputs->pixels, 2, n, false, true, "outputs.pixels", &job->pixels));
+    CP_TRY(
+        cp_check_output_view(&outputs->depth, 1, n, false, false, "outputs.depth", &job->depth));
+    CP_TRY(cp_check_output_view(&outputs->status, 1, n, true, false, "outputs.status",
+                                &job->status));
+    cp_view outs[3] = {job->pixels, job->depth, job->status};
+    static const char *const out_names[3] = {"outputs.pixels", "outputs.depth", "outputs.status"};
+    static const char *const in_names[1] = {"points"};
+    return cp_check_no_overlap(outs, out_names, 3, points, in_names, points ? 1 : 0);
 }
 
 static camproj_status project_checked(camproj_context *ctx, const camproj_camera *camera,
@@ -29,15 +45,7 @@ static camproj_status project_checked(camproj_context *ctx, const camproj_camera
     CP_TRY(cp_prepare_camera(camera, &job.camera));
     CP_TRY(cp_check_input_view(points, 3, "points", &job.points));
     size_t n = job.points.count;
-    CP_TRY(
-        cp_check_output_view(&outputs->pixels, 2, n, false, true, "outputs.pixels", &job.pixels));
-    CP_TRY(cp_check_output_view(&outputs->depth, 1, n, false, false, "outputs.depth", &job.depth));
-    CP_TRY(
-        cp_check_output_view(&outputs->status, 1, n, true, false, "outputs.status", &job.status));
-    cp_view outs[3] = {job.pixels, job.depth, job.status};
-    static const char *const out_names[3] = {"outputs.pixels", "outputs.depth", "outputs.status"};
-    static const char *const in_names[1] = {"points"};
-    CP_TRY(cp_check_no_overlap(outs, out_names, 3, &job.points, in_names, 1));
+    CP_TRY(cp_check_projection_outputs(outputs, n, &job.points, &job));
     cp_counts local = {0};
     if (n > 0)
         CP_TRY(ctx->ops->project_points(ctx, &job, local));

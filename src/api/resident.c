@@ -3,6 +3,7 @@
 #include <string.h>
 
 #include "api/context_internal.h"
+#include "api/points_internal.h"
 #include "core/camera_internal.h"
 #include "core/error.h"
 
@@ -88,14 +89,7 @@ static camproj_status project_resident_checked(camproj_context *ctx, const campr
     memset(&job, 0, sizeof job);
     CP_TRY(cp_prepare_camera(camera, &job.camera));
     size_t n = points->count;
-    CP_TRY(
-        cp_check_output_view(&outputs->pixels, 2, n, false, true, "outputs.pixels", &job.pixels));
-    CP_TRY(cp_check_output_view(&outputs->depth, 1, n, false, false, "outputs.depth", &job.depth));
-    CP_TRY(
-        cp_check_output_view(&outputs->status, 1, n, true, false, "outputs.status", &job.status));
-    cp_view outs[3] = {job.pixels, job.depth, job.status};
-    static const char *const out_names[3] = {"outputs.pixels", "outputs.depth", "outputs.status"};
-    CP_TRY(cp_check_no_overlap(outs, out_names, 3, NULL, NULL, 0));
+    CP_TRY(cp_check_projection_outputs(outputs, n, NULL, &job));
     cp_counts local = {0};
     if (n > 0) {
         if (points->backend_data) {

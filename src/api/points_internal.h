@@ -1,0 +1,12 @@
+/* Internal: validation shared by the bulk entry points (points.c, resident.c). */
+#ifndef CAMPROJ_API_POINTS_INTERNAL_H
+#define CAMPROJ_API_POINTS_INTERNAL_H
+
+#include "backend.h"
+
+/* Checks the outputs of a projection of `n` points into `job` (pixels, depth, status),
+ * and that none overlaps another or `points` (NULL when the input is not the caller's). */
+camproj_status cp_check_projection_outputs(const camproj_projection_outputs *outputs, size_t n,
+                                           const cp_view *points, cp_project_job *job);
+
+#endif
