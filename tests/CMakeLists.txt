@@ -41,6 +41,10 @@ if(CAMPROJ_VULKAN)
   add_test(NAME vulkan_fallback COMMAND test_vulkan fallback)
   set_tests_properties(vulkan_fallback PROPERTIES TIMEOUT 120 LABELS gpu
     ENVIRONMENT "VK_ICD_FILENAMES=/nonexistent/camproj-no-icd.json;VK_DRIVER_FILES=/nonexistent/camproj-no-icd.json;ASAN_OPTIONS=detect_leaks=0")
+  # And without any loader at all.
+  add_test(NAME vulkan_no_loader COMMAND test_vulkan fallback)
+  set_tests_properties(vulkan_no_loader PROPERTIES TIMEOUT 120 LABELS gpu
+    ENVIRONMENT "CAMPROJ_VULKAN_LOADER=/nonexistent/libvulkan.so.1;ASAN_OPTIONS=detect_leaks=0")
 endif()
 
 # Installation: install into a scratch prefix and build a consumer with find_package and

@@ -15,6 +15,9 @@
  *   integrated or virtual); the CPU backend when the only Vulkan devices are CPU
  *   implementations such as lavapipe, or when Vulkan is not available at all.
  *
+ * The Vulkan loader is opened at run time (libvulkan.so.1, or the file the environment
+ * variable CAMPROJ_VULKAN_LOADER names), so camproj runs without one.
+ *
  * Device choice (Vulkan): the most capable device is taken (discrete GPU, then integrated,
  * then virtual, then CPU), unless `vulkan_device` or the environment variable
  * CAMPROJ_VULKAN_DEVICE names one: a decimal index in the loader's enumeration order, or

@@ -1,6 +1,7 @@
 #include "vk/vk_loader.h"
 
 #include <dlfcn.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "core/error.h"
@@ -9,11 +10,18 @@ camproj_status cp_vk_load_global(cp_vk_functions *vk, PFN_vkGetInstanceProcAddr 
 {
     memset(vk, 0, sizeof *vk);
     if (gipa == NULL) {
-        vk->library = dlopen("libvulkan.so.1", RTLD_NOW | RTLD_LOCAL);
+        /* An application that ships its own loader names it here. */
+        const char *name = getenv("CAMPROJ_VULKAN_LOADER");
+        if (name && *name) {
+            vk->library = dlopen(name, RTLD_NOW | RTLD_LOCAL);
+        } else {
+            name = "libvulkan.so.1";
+            vk->library = dlopen(name, RTLD_NOW | RTLD_LOCAL);
+            if (vk->library == NULL)
+                vk->library = dlopen("libvulkan.so", RTLD_NOW | RTLD_LOCAL);
+        }
         if (vk->library == NULL)
-            vk->library = dlopen("libvulkan.so", RTLD_NOW | RTLD_LOCAL);
-        if (vk->library == NULL)
-            return cp_error(CAMPROJ_ERROR_NO_DEVICE, "no Vulkan loader (libvulkan.so.1): %s",
+            return cp_error(CAMPROJ_ERROR_NO_DEVICE, "no Vulkan loader (%s): %s", name,
                             dlerror());
         /* POSIX sanctions converting dlsym's object pointer to a function pointer. */
         void *sym = dlsym(vk->library, "vkGetInstanceProcAddr");
