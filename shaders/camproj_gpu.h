@@ -14,13 +14,13 @@
 
 /* Descriptor bindings of set 0. */
 #define CP_BINDING_PARAMS 0 /* cp_camera then cp_rectify, std430, read-only */
-#define CP_BINDING_IN0 1    /* points / pixels */
-#define CP_BINDING_IN1 2    /* depths (unproject) */
-#define CP_BINDING_OUT0 3   /* pixels / points */
-#define CP_BINDING_OUT1 4   /* depth (project) */
+#define CP_BINDING_IN0    1 /* points / pixels */
+#define CP_BINDING_IN1    2 /* depths (unproject) */
+#define CP_BINDING_OUT0   3 /* pixels / points */
+#define CP_BINDING_OUT1   4 /* depth (project) */
 #define CP_BINDING_STATUS 5 /* one byte per point */
 #define CP_BINDING_COUNTS 6 /* CP_STATUS_SLOTS uints, per-status totals of the dispatch */
-#define CP_BINDING_COUNT 7
+#define CP_BINDING_COUNT  7
 
 #define CP_STATUS_SLOTS 6u
 
@@ -29,17 +29,17 @@
  * even more a CPU implementation like lavapipe, which runs both sides of a branch it
  * cannot prove uniform) then only executes the loads and stores a call needs. */
 #define CP_SPEC_LOCAL_SIZE_X 0
-#define CP_SPEC_IN0_F64 1     /* in0 holds float64 (else float32) */
-#define CP_SPEC_IN1_F64 2
-#define CP_SPEC_OUT0_F64 3
-#define CP_SPEC_OUT1_F64 4
-#define CP_SPEC_HAS_OUT1 5    /* the optional second output exists */
-#define CP_SPEC_HAS_STATUS 6  /* the status output exists */
+#define CP_SPEC_IN0_F64      1 /* in0 holds float64 (else float32) */
+#define CP_SPEC_IN1_F64      2
+#define CP_SPEC_OUT0_F64     3
+#define CP_SPEC_OUT1_F64     4
+#define CP_SPEC_HAS_OUT1     5 /* the optional second output exists */
+#define CP_SPEC_HAS_STATUS   6 /* the status output exists */
 #define CP_SPEC_VARIANT_BITS 6 /* ids 1..6 are booleans: bit (id - 1) of a variant key */
 /* The kind of camera, as constants too: each pipeline then contains only its own lens
  * and model branches. Key bits 8-9, 10-11 and 12-13. */
-#define CP_SPEC_MODEL 7        /* cp_camera.model */
-#define CP_SPEC_LENS 8         /* cp_camera.lens */
+#define CP_SPEC_MODEL        7 /* cp_camera.model */
+#define CP_SPEC_LENS         8 /* cp_camera.lens */
 #define CP_SPEC_CAMERA_FLAGS 9 /* cp_camera.flags */
 /* Elements per invocation, in passes one workgroup wide (so accesses stay coalesced):
  * amortises per-invocation set-up such as loading the camera. */

@@ -73,7 +73,9 @@ float cp_atan(float x)
     }
     float z = a * a;
     float r = base + ((((8.05374449538e-2 * z - 1.38776856032e-1) * z + 1.99777106478e-1) * z -
-                       3.33329491539e-1) * z * a + a);
+                       3.33329491539e-1) *
+                          z * a +
+                      a);
     return x < 0.0 ? -r : r;
 }
 
@@ -85,7 +87,13 @@ float cp_tan(float x)
     float a = reflect ? (1.5707963267948966 - x) + (-4.37113900018624283e-8) : x;
     float z = a * a;
     float t = (((((9.38540185543e-3 * z + 3.11992232697e-3) * z + 2.44301354525e-2) * z +
-                 5.34112807005e-2) * z + 1.33387994085e-1) * z + 3.33331568548e-1) * z * a + a;
+                 5.34112807005e-2) *
+                    z +
+                1.33387994085e-1) *
+                   z +
+               3.33331568548e-1) *
+                  z * a +
+              a;
     return reflect ? 1.0 / t : t;
 }
 #endif
@@ -273,8 +281,8 @@ CP_FN cp_metric cp_metric_pixels(cp_camera c)
  * float would add ~3 ulp of the largest term, which strong lenses magnify at the image
  * corners. `precise` forbids the compiler to contract or reorder, which would undo it. */
 #if defined(__STDC_VERSION__) || defined(__cplusplus)
-CP_FN cp_real cp_affine_dot(cp_real a0, cp_real b0, cp_real a1, cp_real b1, cp_real a2,
-                            cp_real b2, cp_real t)
+CP_FN cp_real cp_affine_dot(cp_real a0, cp_real b0, cp_real a1, cp_real b1, cp_real a2, cp_real b2,
+                            cp_real t)
 {
     return a0 * b0 + a1 * b1 + a2 * b2 + t;
 }

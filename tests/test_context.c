@@ -124,7 +124,8 @@ START_TEST(version_and_strings)
                                   CAMPROJ_ERROR_OUT_OF_MEMORY,
                                   CAMPROJ_ERROR_DEVICE,
                                   CAMPROJ_ERROR_DEVICE_LOST,
-                                  CAMPROJ_ERROR_NO_DEVICE, CAMPROJ_ERROR_DEVICE_OUT_OF_MEMORY};
+                                  CAMPROJ_ERROR_NO_DEVICE,
+                                  CAMPROJ_ERROR_DEVICE_OUT_OF_MEMORY};
     for (size_t i = 0; i < sizeof all / sizeof all[0]; i++) {
         ck_assert_ptr_nonnull(camproj_status_string(all[i]));
         ck_assert_str_ne(camproj_status_string(all[i]), "unknown status");

@@ -173,12 +173,16 @@ static inline camproj_context *cpu_context(unsigned threads)
  * points on the camera plane, behind it, NaN, Inf, beyond the fold, outside the image. */
 enum { SPECIAL_POINTS = 8 };
 static const double special_points[SPECIAL_POINTS][3] = {
-    {0, 0, 1}, {0, 0, 0}, {0, 0, -1}, {NAN, 0, 1}, {0, -INFINITY, 1}, {1.2, 0, 1}, {0, 0.7, 1},
-    {0.3, 0.3, 1}};
-static const unsigned char special_expect[SPECIAL_POINTS] = {
-    CAMPROJ_POINT_OK,        CAMPROJ_POINT_BEHIND_CAMERA, CAMPROJ_POINT_BEHIND_CAMERA,
-    CAMPROJ_POINT_NONFINITE, CAMPROJ_POINT_NONFINITE,     CAMPROJ_POINT_OUT_OF_DOMAIN,
-    CAMPROJ_POINT_OUTSIDE_IMAGE, CAMPROJ_POINT_OK};
+    {0, 0, 1},         {0, 0, 0},   {0, 0, -1},  {NAN, 0, 1},
+    {0, -INFINITY, 1}, {1.2, 0, 1}, {0, 0.7, 1}, {0.3, 0.3, 1}};
+static const unsigned char special_expect[SPECIAL_POINTS] = {CAMPROJ_POINT_OK,
+                                                             CAMPROJ_POINT_BEHIND_CAMERA,
+                                                             CAMPROJ_POINT_BEHIND_CAMERA,
+                                                             CAMPROJ_POINT_NONFINITE,
+                                                             CAMPROJ_POINT_NONFINITE,
+                                                             CAMPROJ_POINT_OUT_OF_DOMAIN,
+                                                             CAMPROJ_POINT_OUTSIDE_IMAGE,
+                                                             CAMPROJ_POINT_OK};
 
 static inline camproj_camera special_camera(void)
 {

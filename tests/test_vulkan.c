@@ -80,9 +80,10 @@ typedef enum camera_kind {
 } camera_kind;
 
 static const char *const kind_names[CAM_KIND_COUNT] = {
-    "pinhole",         "inverted pinhole", "skewed K",      "brown-conrady 4",  "brown-conrady 5",
-    "folding bc 5",    "brown-conrady 8",  "brown-conrady 12", "bc 14 + tilt",  "kannala-brandt",
-    "weak perspective", "affine",          "orthographic"};
+    "pinhole",         "inverted pinhole", "skewed K",         "brown-conrady 4",
+    "brown-conrady 5", "folding bc 5",     "brown-conrady 8",  "brown-conrady 12",
+    "bc 14 + tilt",    "kannala-brandt",   "weak perspective", "affine",
+    "orthographic"};
 
 static camproj_camera make_camera(test_rng *rng, camera_kind kind)
 {
@@ -241,10 +242,9 @@ static projection project_with(camproj_context *ctx, const camproj_camera *cam,
     p.uv = malloc(2 * sizeof(double) * (n ? n : 1));
     p.depth = malloc(sizeof(double) * (n ? n : 1));
     p.status = malloc(n ? n : 1);
-    camproj_projection_outputs out = {
-        camproj_output_packed(p.uv, n, 2, CAMPROJ_SCALAR_FLOAT64),
-        camproj_output_packed(p.depth, n, 1, CAMPROJ_SCALAR_FLOAT64),
-        camproj_output_packed(p.status, n, 1, CAMPROJ_SCALAR_UINT8)};
+    camproj_projection_outputs out = {camproj_output_packed(p.uv, n, 2, CAMPROJ_SCALAR_FLOAT64),
+                                      camproj_output_packed(p.depth, n, 1, CAMPROJ_SCALAR_FLOAT64),
+                                      camproj_output_packed(p.status, n, 1, CAMPROJ_SCALAR_UINT8)};
     CK_OK(camproj_project_points(ctx, cam, in, &out, &p.counts));
     return p;
 }
@@ -265,8 +265,9 @@ static void compare_projections(const char *what, const projection *gpu, const p
     err_stats px = err_begin(label);
     err_stats dz = err_begin("gpu vs cpu depth (relative)");
     for (size_t i = 0; i < n; i++) {
-        ck_assert_msg(gpu->status[i] == cpu->status[i], "%s: point %zu is %s on the GPU, %s on the CPU",
-                      what, i, camproj_point_status_name(gpu->status[i]),
+        ck_assert_msg(gpu->status[i] == cpu->status[i],
+                      "%s: point %zu is %s on the GPU, %s on the CPU", what, i,
+                      camproj_point_status_name(gpu->status[i]),
                       camproj_point_status_name(cpu->status[i]));
         if (cpu->status[i] == CAMPROJ_POINT_OK)
             err_add(&px, hypot(gpu->uv[2 * i] - cpu->uv[2 * i],
@@ -381,8 +382,9 @@ START_TEST(context_reports_device)
     camproj_context *ctx = vulkan_context();
     camproj_context_info info;
     CK_OK(camproj_context_get_info(ctx, &info));
-    fprintf(stderr, "  vulkan device: %s (type %d, API %u.%u, subgroup %u, range %llu, "
-                    "host import %d, validation %d)\n",
+    fprintf(stderr,
+            "  vulkan device: %s (type %d, API %u.%u, subgroup %u, range %llu, "
+            "host import %d, validation %d)\n",
             info.device_name, (int)info.device_type, VK_API_VERSION_MAJOR(info.vulkan_api_version),
             VK_API_VERSION_MINOR(info.vulkan_api_version), info.subgroup_size,
             (unsigned long long)info.max_storage_buffer_range, info.host_memory_import,
@@ -458,10 +460,9 @@ START_TEST(projection_every_model)
     camproj_input_view in64 = camproj_input_packed(xyz32, n, 3, CAMPROJ_SCALAR_FLOAT64);
     projection_free(&ref);
     ref = project_with(cpu, &cam, &in64, n);
-    camproj_projection_outputs out = {
-        {&res[0].u, n, sizeof *res, CAMPROJ_SCALAR_FLOAT32},
-        {&res[0].depth, n, sizeof *res, CAMPROJ_SCALAR_FLOAT32},
-        {&res[0].status, n, sizeof *res, CAMPROJ_SCALAR_UINT8}};
+    camproj_projection_outputs out = {{&res[0].u, n, sizeof *res, CAMPROJ_SCALAR_FLOAT32},
+                                      {&res[0].depth, n, sizeof *res, CAMPROJ_SCALAR_FLOAT32},
+                                      {&res[0].status, n, sizeof *res, CAMPROJ_SCALAR_UINT8}};
     camproj_point_counts counts;
     CK_OK(camproj_project_points(gpu, &cam, &in32, &out, &counts));
     projection g32 = {malloc(2 * sizeof(double) * n), malloc(sizeof(double) * n), malloc(n),
@@ -498,8 +499,7 @@ START_TEST(projection_special_points)
     projection p = project_with(gpu, &cam, &in, N);
     for (int i = 0; i < N; i++)
         ck_assert_msg(p.status[i] == expect[i], "point %d: %s, expected %s", i,
-                      camproj_point_status_name(p.status[i]),
-                      camproj_point_status_name(expect[i]));
+                      camproj_point_status_name(p.status[i]), camproj_point_status_name(expect[i]));
     ck_assert(p.depth[2] == -1.0 && isnan(p.uv[4]) && isnan(p.uv[10]) && isnan(p.depth[3]));
     ck_assert_uint_eq(p.counts.counts[CAMPROJ_POINT_BEHIND_CAMERA], 2);
     ck_assert_uint_eq(p.counts.counts[CAMPROJ_POINT_OK], 2);
@@ -557,7 +557,7 @@ START_TEST(unprojection_every_model)
         }
         double d = sqrt(pow(wg[3 * i] - wc[3 * i], 2) + pow(wg[3 * i + 1] - wc[3 * i + 1], 2) +
                         pow(wg[3 * i + 2] - wc[3 * i + 2], 2));
-        double scale = cam.model == CAMPROJ_CAMERA_PERSPECTIVE ? f / z[i]
+        double scale = cam.model == CAMPROJ_CAMERA_PERSPECTIVE        ? f / z[i]
                        : cam.model == CAMPROJ_CAMERA_WEAK_PERSPECTIVE ? f / cam.reference_depth
                                                                       : f;
         double bound = TOL_GPU_INVERSE_FORWARD_PX;
@@ -582,8 +582,9 @@ END_TEST
  * OUT_OF_DOMAIN on both backends. */
 START_TEST(undistortion_every_lens)
 {
-    static const camera_kind kinds[] = {CAM_PINHOLE, CAM_SKEW, CAM_BC4, CAM_BC5, CAM_BC5_FOLDING,
-                                        CAM_BC8, CAM_BC12, CAM_BC14_TILT, CAM_KB, CAM_WEAK};
+    static const camera_kind kinds[] = {CAM_PINHOLE,     CAM_SKEW, CAM_BC4,  CAM_BC5,
+                                        CAM_BC5_FOLDING, CAM_BC8,  CAM_BC12, CAM_BC14_TILT,
+                                        CAM_KB,          CAM_WEAK};
     camera_kind kind = kinds[_i];
     camproj_context *gpu = vulkan_context();
     camproj_context *cpu = cpu_context(2);
@@ -593,7 +594,8 @@ START_TEST(undistortion_every_lens)
     double *px = malloc(2 * sizeof(double) * n);
     double rd_edge = cam.distortion.valid_distorted_radius;
     for (size_t i = 0; i < n;) {
-        double u = rng_uniform(&rng, -400, IMAGE_W + 400), v = rng_uniform(&rng, -300, IMAGE_H + 300);
+        double u = rng_uniform(&rng, -400, IMAGE_W + 400),
+               v = rng_uniform(&rng, -300, IMAGE_H + 300);
         /* Not within rounding of the distorted domain's edge (see near_boundary). */
         double y = (v - cam.intrinsics.cy) / cam.intrinsics.fy;
         double x = (u - cam.intrinsics.cx - cam.intrinsics.skew * y) / cam.intrinsics.fx;
@@ -632,13 +634,15 @@ START_TEST(undistortion_every_lens)
         if (sc[i] == CAMPROJ_POINT_OK) {
             err_add(&e, hypot(og[2 * i] - oc[2 * i], og[2 * i + 1] - oc[2 * i + 1]) /
                             forward_bound_px(&cam, &R, &newk, oc + 2 * i));
-            if (px[2 * i] >= 0 && px[2 * i] < IMAGE_W && px[2 * i + 1] >= 0 && px[2 * i + 1] < IMAGE_H)
+            if (px[2 * i] >= 0 && px[2 * i] < IMAGE_W && px[2 * i + 1] >= 0 &&
+                px[2 * i + 1] < IMAGE_H)
                 err_add(&back, undistort_backward_px(&cam, &R, &newk, og + 2 * i, px + 2 * i));
         } else {
             ck_assert(isnan(og[2 * i]) && isnan(og[2 * i + 1]));
         }
     }
-    ck_assert_uint_eq(cg.counts[CAMPROJ_POINT_NOT_CONVERGED], cc.counts[CAMPROJ_POINT_NOT_CONVERGED]);
+    ck_assert_uint_eq(cg.counts[CAMPROJ_POINT_NOT_CONVERGED],
+                      cc.counts[CAMPROJ_POINT_NOT_CONVERGED]);
     if (kind == CAM_BC5_FOLDING)
         ck_assert_msg(cc.counts[CAMPROJ_POINT_OUT_OF_DOMAIN] > 0,
                       "the folding lens test must reach beyond the fold");
@@ -670,7 +674,8 @@ START_TEST(every_size_every_kernel)
         /* Back: the CPU's pixels and depths through both unprojections, then undistortion. */
         camproj_input_view pin = camproj_input_packed(ref.uv, n, 2, CAMPROJ_SCALAR_FLOAT64);
         camproj_input_view zin = camproj_input_packed(ref.depth, n, 1, CAMPROJ_SCALAR_FLOAT64);
-        double *wg = malloc(3 * sizeof(double) * (n + 1)), *wc = malloc(3 * sizeof(double) * (n + 1));
+        double *wg = malloc(3 * sizeof(double) * (n + 1)),
+               *wc = malloc(3 * sizeof(double) * (n + 1));
         unsigned char *sg = malloc(n + 1), *sc = malloc(n + 1);
         camproj_unprojection_outputs og = {camproj_output_packed(wg, n, 3, CAMPROJ_SCALAR_FLOAT64),
                                            camproj_output_packed(sg, n, 1, CAMPROJ_SCALAR_UINT8)};
@@ -688,10 +693,11 @@ START_TEST(every_size_every_kernel)
             if (sc[i] == CAMPROJ_POINT_OK && ref.status[i] == CAMPROJ_POINT_OK) {
                 double ideal[2];
                 ideal_pixel_of(&cam, wc + 3 * i, ideal);
-                err_add(&e, sqrt(pow(wg[3 * i] - wc[3 * i], 2) + pow(wg[3 * i + 1] - wc[3 * i + 1], 2) +
-                                 pow(wg[3 * i + 2] - wc[3 * i + 2], 2)) *
-                                cam.intrinsics.fx / ref.depth[i] /
-                                forward_bound_px(&cam, NULL, &cam.intrinsics, ideal));
+                err_add(&e,
+                        sqrt(pow(wg[3 * i] - wc[3 * i], 2) + pow(wg[3 * i + 1] - wc[3 * i + 1], 2) +
+                             pow(wg[3 * i + 2] - wc[3 * i + 2], 2)) *
+                            cam.intrinsics.fx / ref.depth[i] /
+                            forward_bound_px(&cam, NULL, &cam.intrinsics, ideal));
                 err_add(&back, reprojection_px(&cam, wg + 3 * i, ref.uv + 2 * i));
             }
         }
@@ -795,8 +801,8 @@ START_TEST(input_larger_than_128_mib)
                 double u = uv_c[2 * i], v = uv_c[2 * i + 1];
                 bool edge = fabs(u + 0.5) < 1e-2 || fabs(u - (IMAGE_W - 0.5)) < 1e-2 ||
                             fabs(v + 0.5) < 1e-2 || fabs(v - (IMAGE_H - 0.5)) < 1e-2;
-                ck_assert_msg(edge, "%s: point %zu is %s on the GPU, %s on the CPU", paths[path],
-                              i, camproj_point_status_name(st_g[i]),
+                ck_assert_msg(edge, "%s: point %zu is %s on the GPU, %s on the CPU", paths[path], i,
+                              camproj_point_status_name(st_g[i]),
                               camproj_point_status_name(st_c[i]));
                 near_edge++;
                 continue;
@@ -836,9 +842,11 @@ START_TEST(resident_points_match_calls)
         camproj_camera c = make_camera(&rng, frame == 1 ? CAM_KB : CAM_BC8);
         float *a = malloc(2 * sizeof(float) * n), *b = malloc(2 * sizeof(float) * n);
         unsigned char *sa = malloc(n), *sb = malloc(n);
-        camproj_projection_outputs oa = {camproj_output_packed(a, n, 2, CAMPROJ_SCALAR_FLOAT32), {0},
+        camproj_projection_outputs oa = {camproj_output_packed(a, n, 2, CAMPROJ_SCALAR_FLOAT32),
+                                         {0},
                                          camproj_output_packed(sa, n, 1, CAMPROJ_SCALAR_UINT8)};
-        camproj_projection_outputs ob = {camproj_output_packed(b, n, 2, CAMPROJ_SCALAR_FLOAT32), {0},
+        camproj_projection_outputs ob = {camproj_output_packed(b, n, 2, CAMPROJ_SCALAR_FLOAT32),
+                                         {0},
                                          camproj_output_packed(sb, n, 1, CAMPROJ_SCALAR_UINT8)};
         CK_OK(camproj_project_points(gpu, &c, &in, &oa, NULL));
         CK_OK(camproj_project_resident_points(gpu, &c, res, &ob, NULL));
@@ -850,7 +858,8 @@ START_TEST(resident_points_match_calls)
     /* Resident points belong to their context. */
     camproj_context *cpu = cpu_context(1);
     float uv[2];
-    camproj_projection_outputs o1 = {camproj_output_packed(uv, 1, 2, CAMPROJ_SCALAR_FLOAT32), {0}, {0}};
+    camproj_projection_outputs o1 = {
+        camproj_output_packed(uv, 1, 2, CAMPROJ_SCALAR_FLOAT32), {0}, {0}};
     CK_STATUS(camproj_project_resident_points(cpu, &cam, res, &o1, NULL),
               CAMPROJ_ERROR_INVALID_ARGUMENT);
     /* Too small an output is refused before anything runs. */
@@ -886,16 +895,18 @@ START_TEST(bad_input_writes_nothing)
     memset(st, 0x5a, sizeof st);
     camproj_input_view in = camproj_input_packed(pts, 64, 3, CAMPROJ_SCALAR_FLOAT64);
     /* Pixels overlapping the input. */
-    camproj_projection_outputs overlap = {camproj_output_packed(pts + 2, 64, 2, CAMPROJ_SCALAR_FLOAT64),
-                                          {0}, {0}};
+    camproj_projection_outputs overlap = {
+        camproj_output_packed(pts + 2, 64, 2, CAMPROJ_SCALAR_FLOAT64), {0}, {0}};
     CK_STATUS(camproj_project_points(gpu, &cam, &in, &overlap, NULL), CAMPROJ_ERROR_BUFFER_OVERLAP);
     ck_assert(pts[2] == 3.0);
-    camproj_projection_outputs small = {camproj_output_packed(uv, 63, 2, CAMPROJ_SCALAR_FLOAT64), {0},
+    camproj_projection_outputs small = {camproj_output_packed(uv, 63, 2, CAMPROJ_SCALAR_FLOAT64),
+                                        {0},
                                         camproj_output_packed(st, 64, 1, CAMPROJ_SCALAR_UINT8)};
     CK_STATUS(camproj_project_points(gpu, &cam, &in, &small, NULL), CAMPROJ_ERROR_INVALID_ARGUMENT);
     camproj_camera bad = cam;
     bad.intrinsics.fx = 0;
-    camproj_projection_outputs ok = {camproj_output_packed(uv, 64, 2, CAMPROJ_SCALAR_FLOAT64), {0},
+    camproj_projection_outputs ok = {camproj_output_packed(uv, 64, 2, CAMPROJ_SCALAR_FLOAT64),
+                                     {0},
                                      camproj_output_packed(st, 64, 1, CAMPROJ_SCALAR_UINT8)};
     CK_STATUS(camproj_project_points(gpu, &bad, &in, &ok, NULL), CAMPROJ_ERROR_INVALID_ARGUMENT);
     camproj_input_view huge = {pts, SIZE_MAX / 8, 24, CAMPROJ_SCALAR_FLOAT64};
@@ -930,9 +941,10 @@ static void *work(void *arg)
     for (int rep = 0; rep < 4 && w->ok; rep++) {
         double *uv = malloc(2 * sizeof(double) * w->n);
         unsigned char *st = malloc(w->n);
-        camproj_projection_outputs out = {camproj_output_packed(uv, w->n, 2, CAMPROJ_SCALAR_FLOAT64),
-                                          {0},
-                                          camproj_output_packed(st, w->n, 1, CAMPROJ_SCALAR_UINT8)};
+        camproj_projection_outputs out = {
+            camproj_output_packed(uv, w->n, 2, CAMPROJ_SCALAR_FLOAT64),
+            {0},
+            camproj_output_packed(st, w->n, 1, CAMPROJ_SCALAR_UINT8)};
         if (camproj_project_points(w->gpu, &w->cam, &in, &out, NULL) != CAMPROJ_OK)
             w->ok = 0;
         for (size_t i = 0; i < w->n && w->ok; i++) {
@@ -1124,7 +1136,8 @@ START_TEST(device_failures_are_reported)
     memset(uv, 0x3c, 2 * sizeof(double) * n);
     memset(st, 0x3c, n);
     camproj_input_view in = camproj_input_packed(xyz, n, 3, CAMPROJ_SCALAR_FLOAT64);
-    camproj_projection_outputs out = {camproj_output_packed(uv, n, 2, CAMPROJ_SCALAR_FLOAT64), {0},
+    camproj_projection_outputs out = {camproj_output_packed(uv, n, 2, CAMPROJ_SCALAR_FLOAT64),
+                                      {0},
                                       camproj_output_packed(st, n, 1, CAMPROJ_SCALAR_UINT8)};
     CK_STATUS(camproj_project_points(gpu, &cam, &in, &out, NULL), expect[_i]);
     fprintf(stderr, "  injected %s: %s\n", faults[_i], camproj_last_error_message());
@@ -1203,7 +1216,8 @@ START_TEST(fallback_without_driver)
     camproj_intrinsics k = {500, 500, 0, 320, 240};
     CK_OK(camproj_camera_init_perspective(&k, NULL, NULL, 640, 480, &cam));
     camproj_input_view in = camproj_input_packed(pt, 1, 3, CAMPROJ_SCALAR_FLOAT64);
-    camproj_projection_outputs out = {camproj_output_packed(uv, 1, 2, CAMPROJ_SCALAR_FLOAT64), {0}, {0}};
+    camproj_projection_outputs out = {
+        camproj_output_packed(uv, 1, 2, CAMPROJ_SCALAR_FLOAT64), {0}, {0}};
     CK_OK(camproj_project_points(ctx, &cam, &in, &out, NULL));
     ck_assert(uv[0] == 320 && uv[1] == 240);
     camproj_context_destroy(ctx);
@@ -1232,8 +1246,8 @@ static bool vulkan_available(char *name, size_t size)
         p.backend = CAMPROJ_BACKEND_VULKAN;
         camproj_context *ctx = NULL;
         camproj_status s = camproj_context_create(&p, &ctx);
-        const char *msg = s == CAMPROJ_OK ? camproj_context_device_name(ctx)
-                                          : camproj_last_error_message();
+        const char *msg =
+            s == CAMPROJ_OK ? camproj_context_device_name(ctx) : camproj_last_error_message();
         ssize_t wrote = write(fds[1], msg, strlen(msg));
         (void)wrote;
         camproj_context_destroy(ctx);
@@ -1260,8 +1274,10 @@ int main(int argc, char **argv)
     char device[512];
     if (!vulkan_available(device, sizeof device)) {
         if (require_validation()) {
-            fprintf(stderr, "test_vulkan: no Vulkan device, but CAMPROJ_TEST_REQUIRE_VULKAN is "
-                            "set: %s\n", device);
+            fprintf(stderr,
+                    "test_vulkan: no Vulkan device, but CAMPROJ_TEST_REQUIRE_VULKAN is "
+                    "set: %s\n",
+                    device);
             return EXIT_FAILURE;
         }
         fprintf(stderr, "test_vulkan: skipped, no Vulkan device (%s)\n", device);

@@ -54,10 +54,16 @@ void check(camproj_status s, const char *what)
     }
 }
 
-
 struct Scene {
-    double K[9] = {535.91573396163199, 0, 342.28315473308373, 0, 535.91573396163199,
-                   235.57082909788173, 0, 0, 1};
+    double K[9] = {535.91573396163199,
+                   0,
+                   342.28315473308373,
+                   0,
+                   535.91573396163199,
+                   235.57082909788173,
+                   0,
+                   0,
+                   1};
     double D[5] = {-0.26637260909660682, -0.038588898922304653, 0.0017831947042852964,
                    -0.00028122100441115472, 0.23839153080878486};
     double rvec[3] = {0.16866673097722978, 0.27567195383689680, 0.013463666677617407};
@@ -213,9 +219,10 @@ int main(int argc, char **argv)
         cv::Mat small = make_cloud(sc, m, use_float);
         std::vector<unsigned char> uv(2 * scalar * m), st(m);
         camproj_input_view in = camproj_input_packed(small.data, m, 3, type);
-        camproj_projection_outputs out = {camproj_output_packed(uv.data(), m, 2, type), {},
-                                          camproj_output_packed(st.data(), m, 1,
-                                                                CAMPROJ_SCALAR_UINT8)};
+        camproj_projection_outputs out = {
+            camproj_output_packed(uv.data(), m, 2, type),
+            {},
+            camproj_output_packed(st.data(), m, 1, CAMPROJ_SCALAR_UINT8)};
         cv::Mat cv_uv;
         double l_cpu = median_ms(51, [&] {
             check(camproj_project_points(cpu, &sc.cam, &in, &out, nullptr), "project");
@@ -248,15 +255,17 @@ int main(int argc, char **argv)
         double mp = static_cast<double>(n) / 1e6;
         std::vector<unsigned char> uv(2 * scalar * n), status(n);
         camproj_input_view in = camproj_input_packed(pts.data, n, 3, type);
-        camproj_projection_outputs out = {camproj_output_packed(uv.data(), n, 2, type), {},
-                                          camproj_output_packed(status.data(), n, 1,
-                                                                CAMPROJ_SCALAR_UINT8)};
+        camproj_projection_outputs out = {
+            camproj_output_packed(uv.data(), n, 2, type),
+            {},
+            camproj_output_packed(status.data(), n, 1, CAMPROJ_SCALAR_UINT8)};
         cv::Mat cv_uv;
         double t_cpu = median_ms(repeats, [&] {
             check(camproj_project_points(cpu, &sc.cam, &in, &out, nullptr), "project");
         });
         std::vector<unsigned char> uv_cpu = uv, status_cpu = status;
-        double t_cv = median_ms(repeats, [&] { cv::projectPoints(pts, cvR, cvT, cvK, cvD, cv_uv); });
+        double t_cv =
+            median_ms(repeats, [&] { cv::projectPoints(pts, cvR, cvT, cvK, cvD, cv_uv); });
 
         // The paths must agree, or the timing compares different work.
         double cv_diff = 0;
@@ -264,7 +273,8 @@ int main(int argc, char **argv)
             if (status_cpu[i] != CAMPROJ_POINT_OK)
                 continue;
             double cu = use_float ? cv_uv.at<cv::Vec2f>(int(i))[0] : cv_uv.at<cv::Vec2d>(int(i))[0];
-            double cvv = use_float ? cv_uv.at<cv::Vec2f>(int(i))[1] : cv_uv.at<cv::Vec2d>(int(i))[1];
+            double cvv =
+                use_float ? cv_uv.at<cv::Vec2f>(int(i))[1] : cv_uv.at<cv::Vec2d>(int(i))[1];
             cv_diff = std::max(cv_diff, std::hypot(value_at(uv_cpu, 2 * i, use_float) - cu,
                                                    value_at(uv_cpu, 2 * i + 1, use_float) - cvv));
         }
@@ -299,16 +309,18 @@ int main(int argc, char **argv)
                 }
                 if (status[i] != CAMPROJ_POINT_OK)
                     continue;
-                gpu_diff = std::max(
-                    gpu_diff, std::hypot(value_at(uv, 2 * i, use_float) - value_at(uv_cpu, 2 * i, use_float),
-                                         value_at(uv, 2 * i + 1, use_float) -
-                                             value_at(uv_cpu, 2 * i + 1, use_float)));
+                gpu_diff =
+                    std::max(gpu_diff, std::hypot(value_at(uv, 2 * i, use_float) -
+                                                      value_at(uv_cpu, 2 * i, use_float),
+                                                  value_at(uv, 2 * i + 1, use_float) -
+                                                      value_at(uv_cpu, 2 * i + 1, use_float)));
             }
             line("camproj vulkan end-to-end", t_vk, mp);
             if (!kernel_ms.empty() && kernel_ms[kernel_ms.size() / 2] > 0)
                 line("  of which kernels", kernel_ms[kernel_ms.size() / 2], mp);
             line("camproj vulkan resident points", t_res, mp);
-            double k_ms = resident_kernel_ms.empty() ? 0 : resident_kernel_ms[resident_kernel_ms.size() / 2];
+            double k_ms =
+                resident_kernel_ms.empty() ? 0 : resident_kernel_ms[resident_kernel_ms.size() / 2];
             if (k_ms > 0) {
                 line("camproj vulkan kernel-only", k_ms, mp);
                 if (bandwidth > 0) {

@@ -11,12 +11,13 @@ struct Vk {
 #define F(name) PFN_##name name;
     F(vkGetPhysicalDeviceMemoryProperties)
     F(vkGetPhysicalDeviceProperties)
-    F(vkCreateBuffer) F(vkDestroyBuffer) F(vkGetBufferMemoryRequirements) F(vkAllocateMemory)
-    F(vkFreeMemory) F(vkBindBufferMemory) F(vkCreateCommandPool) F(vkDestroyCommandPool)
-    F(vkAllocateCommandBuffers) F(vkBeginCommandBuffer) F(vkEndCommandBuffer)
-    F(vkCmdCopyBuffer) F(vkCmdWriteTimestamp) F(vkCmdResetQueryPool) F(vkCreateQueryPool)
-    F(vkDestroyQueryPool) F(vkGetQueryPoolResults) F(vkQueueSubmit) F(vkQueueWaitIdle)
-    F(vkResetCommandBuffer)
+    F(vkCreateBuffer)
+    F(vkDestroyBuffer) F(vkGetBufferMemoryRequirements) F(vkAllocateMemory) F(vkFreeMemory)
+        F(vkBindBufferMemory) F(vkCreateCommandPool) F(vkDestroyCommandPool)
+            F(vkAllocateCommandBuffers) F(vkBeginCommandBuffer) F(vkEndCommandBuffer)
+                F(vkCmdCopyBuffer) F(vkCmdWriteTimestamp) F(vkCmdResetQueryPool)
+                    F(vkCreateQueryPool) F(vkDestroyQueryPool) F(vkGetQueryPoolResults)
+                        F(vkQueueSubmit) F(vkQueueWaitIdle) F(vkResetCommandBuffer)
 #undef F
 };
 
@@ -27,19 +28,21 @@ double measure_copy_bandwidth(const camproj_vulkan_handles &h, size_t bytes)
     Vk vk{};
     auto gipa = h.get_instance_proc_addr;
     vk.gdpa = reinterpret_cast<PFN_vkGetDeviceProcAddr>(gipa(h.instance, "vkGetDeviceProcAddr"));
-    vk.vkGetPhysicalDeviceMemoryProperties = reinterpret_cast<PFN_vkGetPhysicalDeviceMemoryProperties>(
-        gipa(h.instance, "vkGetPhysicalDeviceMemoryProperties"));
+    vk.vkGetPhysicalDeviceMemoryProperties =
+        reinterpret_cast<PFN_vkGetPhysicalDeviceMemoryProperties>(
+            gipa(h.instance, "vkGetPhysicalDeviceMemoryProperties"));
     vk.vkGetPhysicalDeviceProperties = reinterpret_cast<PFN_vkGetPhysicalDeviceProperties>(
         gipa(h.instance, "vkGetPhysicalDeviceProperties"));
 #define D(name) vk.name = reinterpret_cast<PFN_##name>(vk.gdpa(h.device, #name));
-    D(vkCreateBuffer) D(vkDestroyBuffer) D(vkGetBufferMemoryRequirements) D(vkAllocateMemory)
-    D(vkFreeMemory) D(vkBindBufferMemory) D(vkCreateCommandPool) D(vkDestroyCommandPool)
-    D(vkAllocateCommandBuffers) D(vkBeginCommandBuffer) D(vkEndCommandBuffer)
-    D(vkCmdCopyBuffer) D(vkCmdWriteTimestamp) D(vkCmdResetQueryPool) D(vkCreateQueryPool)
-    D(vkDestroyQueryPool) D(vkGetQueryPoolResults) D(vkQueueSubmit) D(vkQueueWaitIdle)
-    D(vkResetCommandBuffer)
+    D(vkCreateBuffer)
+    D(vkDestroyBuffer) D(vkGetBufferMemoryRequirements) D(vkAllocateMemory) D(vkFreeMemory)
+        D(vkBindBufferMemory) D(vkCreateCommandPool) D(vkDestroyCommandPool)
+            D(vkAllocateCommandBuffers) D(vkBeginCommandBuffer) D(vkEndCommandBuffer)
+                D(vkCmdCopyBuffer) D(vkCmdWriteTimestamp) D(vkCmdResetQueryPool)
+                    D(vkCreateQueryPool) D(vkDestroyQueryPool) D(vkGetQueryPoolResults)
+                        D(vkQueueSubmit) D(vkQueueWaitIdle) D(vkResetCommandBuffer)
 #undef D
-    VkPhysicalDeviceMemoryProperties mem;
+                            VkPhysicalDeviceMemoryProperties mem;
     vk.vkGetPhysicalDeviceMemoryProperties(h.physical_device, &mem);
     VkPhysicalDeviceProperties props;
     vk.vkGetPhysicalDeviceProperties(h.physical_device, &props);

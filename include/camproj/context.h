@@ -112,30 +112,30 @@ CAMPROJ_API const char *camproj_context_device_name(const camproj_context *ctx);
 CAMPROJ_API unsigned camproj_context_num_threads(const camproj_context *ctx);
 
 typedef enum camproj_device_type {
-    CAMPROJ_DEVICE_HOST = 0,           /**< the CPU backend */
+    CAMPROJ_DEVICE_HOST = 0, /**< the CPU backend */
     CAMPROJ_DEVICE_DISCRETE_GPU = 1,
     CAMPROJ_DEVICE_INTEGRATED_GPU = 2,
     CAMPROJ_DEVICE_VIRTUAL_GPU = 3,
-    CAMPROJ_DEVICE_VULKAN_CPU = 4,     /**< a CPU implementation of Vulkan (lavapipe) */
+    CAMPROJ_DEVICE_VULKAN_CPU = 4, /**< a CPU implementation of Vulkan (lavapipe) */
     CAMPROJ_DEVICE_OTHER = 5,
 } camproj_device_type;
 
 /** What a context runs on. Strings are owned by the context. */
 typedef struct camproj_context_info {
-    camproj_backend backend;        /**< never AUTO */
+    camproj_backend backend; /**< never AUTO */
     camproj_device_type device_type;
     const char *device_name;
-    unsigned num_threads;           /**< CPU backend threads (0 for Vulkan) */
+    unsigned num_threads; /**< CPU backend threads (0 for Vulkan) */
     /* Vulkan only (zero for the CPU backend): */
-    uint32_t vulkan_api_version;    /**< the device's VK_MAKE_API_VERSION */
+    uint32_t vulkan_api_version; /**< the device's VK_MAKE_API_VERSION */
     uint32_t vendor_id;
     uint32_t device_id;
     uint32_t subgroup_size;
     uint64_t max_storage_buffer_range; /**< bytes; larger arrays are streamed in chunks */
-    int host_memory_import;         /**< VK_EXT_external_memory_host is used */
-    int validation_enabled;         /**< the validation layer is active */
-    int imported;                   /**< the device was adopted from the caller */
-    uint64_t validation_errors;     /**< validation error messages received so far */
+    int host_memory_import;            /**< VK_EXT_external_memory_host is used */
+    int validation_enabled;            /**< the validation layer is active */
+    int imported;                      /**< the device was adopted from the caller */
+    uint64_t validation_errors;        /**< validation error messages received so far */
 } camproj_context_info;
 
 /** Fills `info`. INVALID_ARGUMENT if either pointer is NULL. */

@@ -18,14 +18,13 @@ static void copy_counts(camproj_point_counts *counts, const cp_counts local)
 }
 
 camproj_status cp_check_projection_outputs(const camproj_projection_outputs *outputs, size_t n,
-                                          const cp_view *points, cp_project_job *job)
+                                           const cp_view *points, cp_project_job *job)
 {
     CP_TRY(
         cp_check_output_view(&outputs->pixels, 2, n, false, true, "outputs.pixels", &job->pixels));
+    CP_TRY(cp_check_output_view(&outputs->depth, 1, n, false, false, "outputs.depth", &job->depth));
     CP_TRY(
-        cp_check_output_view(&outputs->depth, 1, n, false, false, "outputs.depth", &job->depth));
-    CP_TRY(cp_check_output_view(&outputs->status, 1, n, true, false, "outputs.status",
-                                &job->status));
+        cp_check_output_view(&outputs->status, 1, n, true, false, "outputs.status", &job->status));
     cp_view outs[3] = {job->pixels, job->depth, job->status};
     static const char *const out_names[3] = {"outputs.pixels", "outputs.depth", "outputs.status"};
     static const char *const in_names[1] = {"points"};

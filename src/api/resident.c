@@ -37,8 +37,8 @@ static camproj_status resident_checked(camproj_context *ctx, const camproj_input
             free(r);
             return cp_error(CAMPROJ_ERROR_OUT_OF_MEMORY, "cannot copy %zu points", in.count);
         }
-        r->host = (cp_view){(unsigned char *)copy, in.count, 3 * sizeof(double),
-                            CAMPROJ_SCALAR_FLOAT64, 3, 3 * sizeof(double)};
+        r->host = (cp_view){(unsigned char *)copy,  in.count, 3 * sizeof(double),
+                            CAMPROJ_SCALAR_FLOAT64, 3,        3 * sizeof(double)};
         for (size_t i = 0; i < in.count; i++)
             for (unsigned c = 0; c < 3; c++)
                 cp_view_set(&r->host, i, c, cp_view_get(&in, i, c));
@@ -110,6 +110,5 @@ camproj_status camproj_project_resident_points(camproj_context *ctx, const campr
                                                camproj_point_counts *counts)
 {
     CP_CHECK_NOT_NULL(ctx, "ctx");
-    return cp_report(ctx, __func__,
-                     project_resident_checked(ctx, camera, points, outputs, counts));
+    return cp_report(ctx, __func__, project_resident_checked(ctx, camera, points, outputs, counts));
 }

@@ -8,7 +8,7 @@
 #include "vk/vk_internal.h"
 
 #define CP_VK_VALIDATION_LAYER "VK_LAYER_KHRONOS_validation"
-#define CP_VK_MIN_API VK_API_VERSION_1_1
+#define CP_VK_MIN_API          VK_API_VERSION_1_1
 
 camproj_status cp_vk_fail(cp_vk *vk, VkResult result, const char *what)
 {
@@ -110,8 +110,7 @@ static camproj_status create_instance(cp_vk *vk, bool want_validation)
     if (loader_version < CP_VK_MIN_API)
         return cp_error(CAMPROJ_ERROR_NO_DEVICE,
                         "the Vulkan loader supports version %u.%u; camproj needs 1.1",
-                        VK_API_VERSION_MAJOR(loader_version),
-                        VK_API_VERSION_MINOR(loader_version));
+                        VK_API_VERSION_MAJOR(loader_version), VK_API_VERSION_MINOR(loader_version));
     const char *layers[1];
     uint32_t n_layers = 0;
     const char *extensions[1];
@@ -122,14 +121,13 @@ static camproj_status create_instance(cp_vk *vk, bool want_validation)
             vk->validation = true;
         } else {
             cp_log(vk->ctx, CAMPROJ_LOG_WARN,
-                   "vulkan: validation requested but %s is not installed",
-                   CP_VK_VALIDATION_LAYER);
+                   "vulkan: validation requested but %s is not installed", CP_VK_VALIDATION_LAYER);
         }
     }
-    bool debug_utils = has_instance_extension(vk, NULL, VK_EXT_DEBUG_UTILS_EXTENSION_NAME) ||
-                       (vk->validation &&
-                        has_instance_extension(vk, CP_VK_VALIDATION_LAYER,
-                                               VK_EXT_DEBUG_UTILS_EXTENSION_NAME));
+    bool debug_utils =
+        has_instance_extension(vk, NULL, VK_EXT_DEBUG_UTILS_EXTENSION_NAME) ||
+        (vk->validation &&
+         has_instance_extension(vk, CP_VK_VALIDATION_LAYER, VK_EXT_DEBUG_UTILS_EXTENSION_NAME));
     if (debug_utils)
         extensions[n_extensions++] = VK_EXT_DEBUG_UTILS_EXTENSION_NAME;
 
@@ -160,8 +158,8 @@ static camproj_status create_instance(cp_vk *vk, bool want_validation)
     vk->owns_instance = true;
     CP_TRY(cp_vk_load_instance(&vk->fn, vk->instance));
     if (debug_utils && vk->fn.vkCreateDebugUtilsMessengerEXT)
-        CP_VK_CHECK(vk, vk->fn.vkCreateDebugUtilsMessengerEXT(vk->instance, &dbg, NULL,
-                                                              &vk->messenger));
+        CP_VK_CHECK(
+            vk, vk->fn.vkCreateDebugUtilsMessengerEXT(vk->instance, &dbg, NULL, &vk->messenger));
     return CAMPROJ_OK;
 }
 
@@ -278,8 +276,8 @@ static camproj_status choose_device(cp_vk *vk, const char *wanted)
             size_t len = strlen(why);
             snprintf(why + len, sizeof why - len, "%s%u \"%s\": %s", len ? "; " : "", i,
                      p.deviceName, reason);
-            cp_log(vk->ctx, CAMPROJ_LOG_INFO, "vulkan: device %u (%s) skipped: %s", i,
-                   p.deviceName, reason);
+            cp_log(vk->ctx, CAMPROJ_LOG_INFO, "vulkan: device %u (%s) skipped: %s", i, p.deviceName,
+                   reason);
             continue;
         }
         int rank = device_rank(p.deviceType);
@@ -323,8 +321,8 @@ static void query_device(cp_vk *vk)
     /* Before Vulkan 1.1 drivers reported nothing here; 1 GiB is the conservative guess. */
     vk->max_allocation = m3.maxMemoryAllocationSize ? m3.maxMemoryAllocationSize : (1u << 30);
     vk->import_alignment = vk->host_import ? host.minImportedHostPointerAlignment : 0;
-    if (vk->host_import && (vk->import_alignment == 0 ||
-                            (vk->import_alignment & (vk->import_alignment - 1)) != 0))
+    if (vk->host_import &&
+        (vk->import_alignment == 0 || (vk->import_alignment & (vk->import_alignment - 1)) != 0))
         vk->host_import = false;
     vk->fn.vkGetPhysicalDeviceMemoryProperties(vk->physical_device, &vk->memory);
     uint32_t n = 0;
@@ -427,8 +425,8 @@ camproj_status cp_vk_device_import(cp_vk *vk, const camproj_vulkan_import *im)
         return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
                         "vulkan_import: queue family %u has no compute support", im->queue_family);
     CP_TRY(cp_vk_load_device(&vk->fn, vk->device));
-    vk->host_import = im->external_memory_host_enabled &&
-                      vk->fn.vkGetMemoryHostPointerPropertiesEXT != NULL;
+    vk->host_import =
+        im->external_memory_host_enabled && vk->fn.vkGetMemoryHostPointerPropertiesEXT != NULL;
     vk->lock_queue = im->lock_queue;
     vk->unlock_queue = im->unlock_queue;
     vk->lock_user_data = im->lock_user_data;

@@ -159,9 +159,7 @@ static chunk_binding bind_array(exec_state *st, cp_vk_slot *slot, int a, size_t 
     memset(&c, 0, sizeof c);
     uint32_t unit = b->bytes ? 1u : 4u;
     switch (b->mode) {
-    case MODE_ABSENT:
-        c.info = (VkDescriptorBufferInfo){vk->dummy.buffer, 0, VK_WHOLE_SIZE};
-        break;
+    case MODE_ABSENT: c.info = (VkDescriptorBufferInfo){vk->dummy.buffer, 0, VK_WHOLE_SIZE}; break;
     case MODE_STAGED:
         c.info = (VkDescriptorBufferInfo){slot->staging[a].buffer, 0,
                                           (VkDeviceSize)(m * b->view->element_size)};
@@ -171,8 +169,8 @@ static chunk_binding bind_array(exec_state *st, cp_vk_slot *slot, int a, size_t 
         VkDeviceSize align = vk->props.limits.minStorageBufferOffsetAlignment;
         VkDeviceSize p = b->base + (VkDeviceSize)first * b->view->stride;
         VkDeviceSize start = p / align * align;
-        c.info = (VkDescriptorBufferInfo){b->imported.buffer, start,
-                                          p - start + span_bytes(b->view, m)};
+        c.info =
+            (VkDescriptorBufferInfo){b->imported.buffer, start, p - start + span_bytes(b->view, m)};
         c.offset = (uint32_t)((p - start) / unit);
         c.stride = (uint32_t)(b->view->stride / unit);
         break;
@@ -273,13 +271,13 @@ static void record(exec_state *st, int s, size_t first, size_t m)
                                  .dstAccessMask =
                                      VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT};
     vk->fn.vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT,
-                                VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 1, &fill_done, 0, NULL,
-                                0, NULL);
+                                VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 1, &fill_done, 0, NULL, 0,
+                                NULL);
     vk->fn.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, st->pipeline);
     vk->fn.vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, vk->pipeline_layout, 0, 1,
                                    &slot->set, 0, NULL);
-    vk->fn.vkCmdPushConstants(cmd, vk->pipeline_layout, VK_SHADER_STAGE_COMPUTE_BIT, 0,
-                              sizeof pc, &pc);
+    vk->fn.vkCmdPushConstants(cmd, vk->pipeline_layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof pc,
+                              &pc);
     if (stream->queries)
         vk->fn.vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, stream->queries,
                                    (uint32_t)(2 * s));
@@ -421,10 +419,9 @@ camproj_status cp_vk_execute(cp_vk *vk, const cp_vk_run *run, cp_counts counts)
     release_arrays(&st);
     cp_vk_stream_release(vk, st.stream);
     if (s == CAMPROJ_OK)
-        cp_set_last_kernel_time(
-            st.kernel_end > st.kernel_begin
-                ? (uint64_t)((double)(st.kernel_end - st.kernel_begin) *
-                             (double)vk->props.limits.timestampPeriod)
-                : 0);
+        cp_set_last_kernel_time(st.kernel_end > st.kernel_begin
+                                    ? (uint64_t)((double)(st.kernel_end - st.kernel_begin) *
+                                                 (double)vk->props.limits.timestampPeriod)
+                                    : 0);
     return s;
 }

@@ -24,11 +24,11 @@
 #include "vk/vk_shaders.h"
 
 /* Logs a failed Vulkan call and returns its status from the enclosing function. */
-#define CP_VK_CHECK(vkb, call)                                                               \
-    do {                                                                                     \
-        VkResult cp_vk_r_ = (call);                                                          \
-        if (cp_vk_r_ != VK_SUCCESS)                                                          \
-            return cp_vk_fail((vkb), cp_vk_r_, #call);                                       \
+#define CP_VK_CHECK(vkb, call)                                                                     \
+    do {                                                                                           \
+        VkResult cp_vk_r_ = (call);                                                                \
+        if (cp_vk_r_ != VK_SUCCESS)                                                                \
+            return cp_vk_fail((vkb), cp_vk_r_, #call);                                             \
     } while (0)
 
 typedef struct cp_vk_buffer {
@@ -154,11 +154,10 @@ camproj_status cp_vk_buffer_reserve(cp_vk *vk, cp_vk_buffer *buffer, VkDeviceSiz
 camproj_status cp_vk_pipelines_create(cp_vk *vk, VkPipelineCache cache);
 #define CP_VK_VARIANT(spec_id) (1u << ((spec_id)-1))
 /* The camera-kind part of a variant key. */
-#define CP_VK_VARIANT_CAMERA(model, lens, flags)                                             \
+#define CP_VK_VARIANT_CAMERA(model, lens, flags)                                                   \
     (((model)&3u) << 8 | ((lens)&3u) << 10 | ((flags)&3u) << 12)
 /* The pipeline of a kernel variant, created if this is its first use. */
-camproj_status cp_vk_pipeline_get(cp_vk *vk, cp_vk_shader_id id, uint32_t variant,
-                                  VkPipeline *out);
+camproj_status cp_vk_pipeline_get(cp_vk *vk, cp_vk_shader_id id, uint32_t variant, VkPipeline *out);
 void cp_vk_pipelines_destroy(cp_vk *vk);
 
 /* vk_stream.c */

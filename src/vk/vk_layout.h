@@ -16,10 +16,10 @@
 
 #include "camproj_gpu.h"
 
-#define CP_GPU_UINT(name) uint32_t name;
-#define CP_GPU_REAL(name) float name;
-#define CP_GPU_ARRAY(name, n) float name[n];
-#define CP_GPU_COUNT_ONE(name) +1
+#define CP_GPU_UINT(name)           uint32_t name;
+#define CP_GPU_REAL(name)           float name;
+#define CP_GPU_ARRAY(name, n)       float name[n];
+#define CP_GPU_COUNT_ONE(name)      +1
 #define CP_GPU_COUNT_ARRAY(name, n) +(n)
 
 typedef struct cp_gpu_camera {
@@ -68,8 +68,8 @@ static inline void cp_gpu_pack(const cp_camera *c, const cp_rectify *r, cp_gpu_p
 {
 #define CP_PACK_UINT(name) g->name = s->name;
 #define CP_PACK_REAL(name) g->name = cp_gpu_float(s->name);
-#define CP_PACK_ARRAY(name, n)                                                               \
-    for (int i_ = 0; i_ < (n); i_++)                                                         \
+#define CP_PACK_ARRAY(name, n)                                                                     \
+    for (int i_ = 0; i_ < (n); i_++)                                                               \
         g->name[i_] = cp_gpu_float(s->name[i_]);
     {
         cp_gpu_camera *g = &out->camera;

@@ -21,8 +21,7 @@ camproj_status cp_vk_load_global(cp_vk_functions *vk, PFN_vkGetInstanceProcAddr 
                 vk->library = dlopen("libvulkan.so", RTLD_NOW | RTLD_LOCAL);
         }
         if (vk->library == NULL)
-            return cp_error(CAMPROJ_ERROR_NO_DEVICE, "no Vulkan loader (%s): %s", name,
-                            dlerror());
+            return cp_error(CAMPROJ_ERROR_NO_DEVICE, "no Vulkan loader (%s): %s", name, dlerror());
         /* POSIX sanctions converting dlsym's object pointer to a function pointer. */
         void *sym = dlsym(vk->library, "vkGetInstanceProcAddr");
         memcpy(&gipa, &sym, sizeof gipa);
@@ -46,9 +45,9 @@ camproj_status cp_vk_load_global(cp_vk_functions *vk, PFN_vkGetInstanceProcAddr 
 
 camproj_status cp_vk_load_instance(cp_vk_functions *vk, VkInstance instance)
 {
-#define CP_VK_LOAD_INSTANCE(name)                                                            \
-    vk->name = (PFN_##name)vk->vkGetInstanceProcAddr(instance, #name);                       \
-    if (vk->name == NULL)                                                                    \
+#define CP_VK_LOAD_INSTANCE(name)                                                                  \
+    vk->name = (PFN_##name)vk->vkGetInstanceProcAddr(instance, #name);                             \
+    if (vk->name == NULL)                                                                          \
         return cp_error(CAMPROJ_ERROR_NO_DEVICE, "Vulkan instance function %s is missing", #name);
     CP_VK_INSTANCE_FUNCTIONS(CP_VK_LOAD_INSTANCE)
 #undef CP_VK_LOAD_INSTANCE
@@ -60,9 +59,9 @@ camproj_status cp_vk_load_instance(cp_vk_functions *vk, VkInstance instance)
 
 camproj_status cp_vk_load_device(cp_vk_functions *vk, VkDevice device)
 {
-#define CP_VK_LOAD_DEVICE(name)                                                              \
-    vk->name = (PFN_##name)vk->vkGetDeviceProcAddr(device, #name);                           \
-    if (vk->name == NULL)                                                                    \
+#define CP_VK_LOAD_DEVICE(name)                                                                    \
+    vk->name = (PFN_##name)vk->vkGetDeviceProcAddr(device, #name);                                 \
+    if (vk->name == NULL)                                                                          \
         return cp_error(CAMPROJ_ERROR_NO_DEVICE, "Vulkan device function %s is missing", #name);
     CP_VK_DEVICE_FUNCTIONS(CP_VK_LOAD_DEVICE)
 #undef CP_VK_LOAD_DEVICE
@@ -96,7 +95,7 @@ camproj_status cp_vk_status(VkResult result)
 const char *cp_vk_result_name(VkResult result)
 {
     switch (result) {
-#define CP_VK_RESULT(r)                                                                      \
+#define CP_VK_RESULT(r)                                                                            \
     case r: return #r;
         CP_VK_RESULT(VK_SUCCESS)
         CP_VK_RESULT(VK_NOT_READY)

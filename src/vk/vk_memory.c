@@ -75,8 +75,7 @@ static camproj_status buffer_create(cp_vk *vk, VkDeviceSize size, cp_vk_memory_u
     CP_TRY(bind_memory(vk, b, type, NULL));
     b->size = size;
     if (vk->memory.memoryTypes[type].propertyFlags & VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT)
-        CP_VK_CHECK(vk, vk->fn.vkMapMemory(vk->device, b->memory, 0, VK_WHOLE_SIZE, 0,
-                                           &b->mapped));
+        CP_VK_CHECK(vk, vk->fn.vkMapMemory(vk->device, b->memory, 0, VK_WHOLE_SIZE, 0, &b->mapped));
     return CAMPROJ_OK;
 }
 
@@ -110,8 +109,7 @@ camproj_status cp_vk_buffer_import(cp_vk *vk, const void *data, size_t size, cp_
         VK_EXTERNAL_MEMORY_HANDLE_TYPE_HOST_ALLOCATION_BIT_EXT;
     VkMemoryHostPointerPropertiesEXT host = {
         .sType = VK_STRUCTURE_TYPE_MEMORY_HOST_POINTER_PROPERTIES_EXT};
-    VkResult r = vk->fn.vkGetMemoryHostPointerPropertiesEXT(vk->device, type, (void *)begin,
-                                                             &host);
+    VkResult r = vk->fn.vkGetMemoryHostPointerPropertiesEXT(vk->device, type, (void *)begin, &host);
     if (r != VK_SUCCESS || host.memoryTypeBits == 0)
         return cp_error(CAMPROJ_ERROR_UNSUPPORTED, "host pointer cannot be imported: %s",
                         cp_vk_result_name(r));

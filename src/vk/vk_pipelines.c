@@ -39,21 +39,19 @@ static camproj_status create_layouts(cp_vk *vk)
             .descriptorCount = 1,
             .stageFlags = VK_SHADER_STAGE_COMPUTE_BIT,
         };
-    VkDescriptorSetLayoutCreateInfo set = {
-        .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO,
-        .bindingCount = CP_BINDING_COUNT,
-        .pBindings = bindings};
+    VkDescriptorSetLayoutCreateInfo set = {.sType =
+                                               VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO,
+                                           .bindingCount = CP_BINDING_COUNT,
+                                           .pBindings = bindings};
     CP_VK_CHECK(vk, vk->fn.vkCreateDescriptorSetLayout(vk->device, &set, NULL, &vk->set_layout));
-    VkPushConstantRange push = {.stageFlags = VK_SHADER_STAGE_COMPUTE_BIT,
-                                .offset = 0,
-                                .size = sizeof(cp_dispatch)};
+    VkPushConstantRange push = {
+        .stageFlags = VK_SHADER_STAGE_COMPUTE_BIT, .offset = 0, .size = sizeof(cp_dispatch)};
     VkPipelineLayoutCreateInfo layout = {.sType = VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO,
                                          .setLayoutCount = 1,
                                          .pSetLayouts = &vk->set_layout,
                                          .pushConstantRangeCount = 1,
                                          .pPushConstantRanges = &push};
-    CP_VK_CHECK(vk,
-                vk->fn.vkCreatePipelineLayout(vk->device, &layout, NULL, &vk->pipeline_layout));
+    CP_VK_CHECK(vk, vk->fn.vkCreatePipelineLayout(vk->device, &layout, NULL, &vk->pipeline_layout));
     return CAMPROJ_OK;
 }
 
@@ -64,8 +62,7 @@ static const uint32_t variant_mask[CP_VK_SHADER_COUNT] = {
                              CP_VK_VARIANT(CP_SPEC_OUT1_F64) | CP_VK_VARIANT(CP_SPEC_HAS_OUT1) |
                              CP_VK_VARIANT(CP_SPEC_HAS_STATUS),
     [CP_VK_SHADER_UNPROJECT] = CP_VK_VARIANT(CP_SPEC_IN0_F64) | CP_VK_VARIANT(CP_SPEC_IN1_F64) |
-                               CP_VK_VARIANT(CP_SPEC_OUT0_F64) |
-                               CP_VK_VARIANT(CP_SPEC_HAS_STATUS),
+                               CP_VK_VARIANT(CP_SPEC_OUT0_F64) | CP_VK_VARIANT(CP_SPEC_HAS_STATUS),
     [CP_VK_SHADER_UNDISTORT] = CP_VK_VARIANT(CP_SPEC_IN0_F64) | CP_VK_VARIANT(CP_SPEC_OUT0_F64) |
                                CP_VK_VARIANT(CP_SPEC_HAS_STATUS),
 };
@@ -115,9 +112,8 @@ static camproj_status create_pipeline(cp_vk *vk, cp_vk_shader_id id, uint32_t va
     data[CP_SPEC_CAMERA_FLAGS] = (variant >> 12) & 3u;
     data[CP_SPEC_BATCH] = vk->batch[id];
     for (uint32_t i = 0; i < CP_SPEC_COUNT; i++)
-        entries[i] = (VkSpecializationMapEntry){.constantID = i,
-                                                .offset = i * (uint32_t)sizeof(uint32_t),
-                                                .size = sizeof(uint32_t)};
+        entries[i] = (VkSpecializationMapEntry){
+            .constantID = i, .offset = i * (uint32_t)sizeof(uint32_t), .size = sizeof(uint32_t)};
     VkSpecializationInfo spec = {.mapEntryCount = CP_SPEC_COUNT,
                                  .pMapEntries = entries,
                                  .dataSize = sizeof data,
@@ -142,8 +138,7 @@ static camproj_status create_pipeline(cp_vk *vk, cp_vk_shader_id id, uint32_t va
     return CAMPROJ_OK;
 }
 
-camproj_status cp_vk_pipeline_get(cp_vk *vk, cp_vk_shader_id id, uint32_t variant,
-                                  VkPipeline *out)
+camproj_status cp_vk_pipeline_get(cp_vk *vk, cp_vk_shader_id id, uint32_t variant, VkPipeline *out)
 {
     variant = normalise_variant(id, variant);
     camproj_status s = CAMPROJ_OK;
@@ -184,12 +179,12 @@ camproj_status cp_vk_pipelines_create(cp_vk *vk, VkPipelineCache cache)
     for (int id = 0; id < CP_VK_SHADER_COUNT; id++) {
         choose_local_size(vk, (cp_vk_shader_id)id);
         VkPipeline p;
-        CP_TRY(cp_vk_pipeline_get(vk, (cp_vk_shader_id)id,
-                                  CP_VK_VARIANT(CP_SPEC_HAS_STATUS) |
-                                      CP_VK_VARIANT_CAMERA(CP_MODEL_PERSPECTIVE,
-                                                           CP_LENS_BROWN_CONRADY,
-                                                           CP_FLAG_IMAGE_BOUNDS),
-                                  &p));
+        CP_TRY(
+            cp_vk_pipeline_get(vk, (cp_vk_shader_id)id,
+                               CP_VK_VARIANT(CP_SPEC_HAS_STATUS) |
+                                   CP_VK_VARIANT_CAMERA(CP_MODEL_PERSPECTIVE, CP_LENS_BROWN_CONRADY,
+                                                        CP_FLAG_IMAGE_BOUNDS),
+                               &p));
     }
     return CAMPROJ_OK;
 }

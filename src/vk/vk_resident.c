@@ -39,8 +39,8 @@ static camproj_status upload_segment(cp_vk *vk, const cp_view *in, size_t first,
                                 .srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT,
                                 .dstAccessMask = VK_ACCESS_SHADER_READ_BIT};
         vk->fn.vkCmdPipelineBarrier(slot->cmd, VK_PIPELINE_STAGE_TRANSFER_BIT,
-                                    VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 1, &done, 0, NULL,
-                                    0, NULL);
+                                    VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 1, &done, 0, NULL, 0,
+                                    NULL);
         VkResult r = vk->fn.vkEndCommandBuffer(slot->cmd);
         s = r == VK_SUCCESS ? cp_vk_submit(vk, slot->cmd, slot->fence)
                             : cp_vk_fail(vk, r, "vkEndCommandBuffer");

@@ -116,9 +116,8 @@ void cp_vk_streams_destroy(cp_vk *vk)
 
 camproj_status cp_vk_submit(cp_vk *vk, VkCommandBuffer cmd, VkFence fence)
 {
-    VkSubmitInfo info = {.sType = VK_STRUCTURE_TYPE_SUBMIT_INFO,
-                         .commandBufferCount = 1,
-                         .pCommandBuffers = &cmd};
+    VkSubmitInfo info = {
+        .sType = VK_STRUCTURE_TYPE_SUBMIT_INFO, .commandBufferCount = 1, .pCommandBuffers = &cmd};
     if (vk->fault == CP_VK_FAULT_LOST)
         return cp_vk_fail(vk, VK_ERROR_DEVICE_LOST, "vkQueueSubmit (injected)");
     /* vkQueueSubmit needs the queue externally synchronised. */
