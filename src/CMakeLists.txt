@@ -14,6 +14,7 @@ set(CAMPROJ_SOURCES
   core/camera.c
   core/prepare.c
   core/project_point.c
+  core/new_camera.c
   api/views.c
   api/context.c
   api/points.c

@@ -104,3 +104,31 @@ extern "C" void shim_decompose_projection_matrix(const double P[12], double K[9]
     for (int i = 0; i < 4; i++)
         C[i] = c.at<double>(i);
 }
+
+extern "C" void shim_optimal_new_camera_matrix(const double K[9], const double *dist, int ndist,
+                                               int width, int height, double alpha, int new_width,
+                                               int new_height, double newK[9], int roi[4])
+{
+    cv::Mat k(3, 3, CV_64F, const_cast<double *>(K));
+    cv::Mat d = ndist ? cv::Mat(1, ndist, CV_64F, const_cast<double *>(dist)) : cv::Mat();
+    cv::Rect r;
+    cv::Mat m = cv::getOptimalNewCameraMatrix(k, d, cv::Size(width, height), alpha,
+                                              cv::Size(new_width, new_height), &r, false);
+    for (int i = 0; i < 9; i++)
+        newK[i] = m.at<double>(i / 3, i % 3);
+    roi[0] = r.x, roi[1] = r.y, roi[2] = r.width, roi[3] = r.height;
+}
+
+extern "C" void shim_fisheye_new_camera_matrix(const double K[9], const double D[4], int width,
+                                               int height, const double *R, double balance,
+                                               int new_width, int new_height, double fov_scale,
+                                               double P[9])
+{
+    cv::Mat k(3, 3, CV_64F, const_cast<double *>(K)), d(1, 4, CV_64F, const_cast<double *>(D));
+    cv::Mat rot = R ? cv::Mat(3, 3, CV_64F, const_cast<double *>(R)) : cv::Mat::eye(3, 3, CV_64F);
+    cv::Mat p;
+    cv::fisheye::estimateNewCameraMatrixForUndistortRectify(
+        k, d, cv::Size(width, height), rot, p, balance, cv::Size(new_width, new_height), fov_scale);
+    for (int i = 0; i < 9; i++)
+        P[i] = p.at<double>(i / 3, i % 3);
+}

@@ -34,6 +34,17 @@ void shim_fisheye_undistort_points(const double *uv, size_t n, const double K[9]
 /* cv::decomposeProjectionMatrix: K, R, and the homogeneous camera centre C[4]. */
 void shim_decompose_projection_matrix(const double P[12], double K[9], double R[9], double C[4]);
 
+/* cv::getOptimalNewCameraMatrix (centerPrincipalPoint false): newK[9], roi = x y w h. */
+void shim_optimal_new_camera_matrix(const double K[9], const double *dist, int ndist, int width,
+                                    int height, double alpha, int new_width, int new_height,
+                                    double newK[9], int roi[4]);
+
+/* cv::fisheye::estimateNewCameraMatrixForUndistortRectify; R may be NULL (identity);
+ * new_width = new_height = 0 for the source size. */
+void shim_fisheye_new_camera_matrix(const double K[9], const double D[4], int width, int height,
+                                    const double *R, double balance, int new_width, int new_height,
+                                    double fov_scale, double P[9]);
+
 #ifdef __cplusplus
 }
 #endif

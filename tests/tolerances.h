@@ -50,6 +50,25 @@
 /* Unprojection round trips in world units (scenes of a few metres). */
 #define TOL_UNPROJECT_WORLD 1e-9
 
+/* cv::getOptimalNewCameraMatrix vs camproj, relative. Both undistort the same 81 samples
+ * of the image, but cv::undistortPoints stops after 5 fixed-point iterations where camproj
+ * converges to 1e-10 px; that residue, not rounding, sets this bound (measured 3.1e-5). */
+#define TOL_NEW_CAMERA_RELATIVE 1e-4
+
+/* cv::fisheye::estimateNewCameraMatrixForUndistortRectify converges fully (Newton), so
+ * for square pixels (fx = fy) the two agree to rounding... */
+#define TOL_NEW_CAMERA_FISHEYE_SQUARE 1e-12
+
+/* ...but for fx != fy OpenCV 4.6 moves the edge midpoints to square pixels and not the
+ * centre of mass the same way (camproj scales both), which shifts its answer by a few
+ * 1e-4 relative per percent of aspect difference (measured 1.26e-3 at |fx/fy - 1| <= 2%).
+ * Agreement then only shows the semantics are the same otherwise. */
+#define TOL_NEW_CAMERA_FISHEYE_ANISOTROPIC 3e-3
+
+/* The valid-pixel rectangle is rounded to whole pixels from those slightly different
+ * rectangles, so a field may land one pixel apart. */
+#define TOL_NEW_CAMERA_ROI_PX 1
+
 /* Vulkan (float32) against the CPU reference (float64), pixels, for points inside a
  * 4000 x 3000 image with focal lengths of 1800-3000 px. A float carries 24 bits: a pixel
  * coordinate near 4000 is rounded to 2.4e-4 px, so the issue's 1e-3 px is 4 ulps of the

@@ -17,6 +17,7 @@
 #include "camproj/context.h"
 #include "camproj/points.h"
 #include "camproj/weak_perspective.h"
+#include "camproj/new_camera.h"
 /* camproj/vulkan.h is not included: it needs the Vulkan headers. */
 
 #endif
