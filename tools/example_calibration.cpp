@@ -120,6 +120,10 @@ int main(int argc, char **argv)
                 "undistort round trip\n");
 
     double worst_cv = 0, worst_trip = 0;
+    // Every view's camera and CPU results, to run the same work on the GPU afterwards.
+    std::vector<camproj_camera> cams;
+    std::vector<std::vector<double>> cpu_uv, cpu_ideal;
+    std::vector<std::vector<unsigned char>> cpu_status;
     for (int v = 0; v < views.rows; v++) {
         camproj_vec3 rvec = {views.at<double>(v, 0), views.at<double>(v, 1),
                              views.at<double>(v, 2)};
@@ -178,6 +182,10 @@ int main(int argc, char **argv)
         }
         worst_cv = std::max(worst_cv, dcv);
         worst_trip = std::max(worst_trip, trip);
+        cams.push_back(cam);
+        cpu_uv.push_back(uv);
+        cpu_ideal.push_back(ideal);
+        cpu_status.push_back(status);
         std::printf(
             "  %4d  %6zu of %-6zu     (%8.3f, %8.3f) %s    max %.2e px         max %.2e px\n", v,
             counts.counts[CAMPROJ_POINT_OK], n, uv[0], uv[1],
@@ -187,5 +195,53 @@ int main(int argc, char **argv)
         "\n  all views: camproj vs cv::projectPoints %.2e px, distort -> undistort %.2e px\n",
         worst_cv, worst_trip);
     camproj_context_destroy(ctx);
-    return 0;
+
+    // The same projections and undistortions on the Vulkan backend (float32 kernels), judged
+    // by the CPU reference. Skipped, with the reason, where there is no Vulkan device.
+    camproj_context_params vp = camproj_context_params_default();
+    vp.backend = CAMPROJ_BACKEND_VULKAN;
+    camproj_context *gpu = nullptr;
+    if (camproj_context_create(&vp, &gpu) != CAMPROJ_OK) {
+        std::printf("  vulkan: not run (%s)\n", camproj_last_error_message());
+        return 0;
+    }
+    double gpu_px = 0, gpu_ideal = 0;
+    size_t status_diff = 0;
+    for (size_t v = 0; v < cams.size(); v++) {
+        std::vector<double> uv(2 * n), ideal(2 * n);
+        std::vector<unsigned char> status(n), ustatus(n);
+        camproj_input_view in = camproj_input_packed(board.data(), n, 3, CAMPROJ_SCALAR_FLOAT64);
+        camproj_projection_outputs out = {
+            camproj_output_packed(uv.data(), n, 2, CAMPROJ_SCALAR_FLOAT64),
+            {},
+            camproj_output_packed(status.data(), n, 1, CAMPROJ_SCALAR_UINT8)};
+        camproj_input_view pin =
+            camproj_input_packed(cpu_uv[v].data(), n, 2, CAMPROJ_SCALAR_FLOAT64);
+        camproj_undistort_options opt = {nullptr, nullptr, &intr};
+        camproj_undistort_outputs uo = {
+            camproj_output_packed(ideal.data(), n, 2, CAMPROJ_SCALAR_FLOAT64),
+            camproj_output_packed(ustatus.data(), n, 1, CAMPROJ_SCALAR_UINT8)};
+        if (!ok(camproj_project_points(gpu, &cams[v], &in, &out, nullptr), "vulkan project") ||
+            !ok(camproj_undistort_pixels(gpu, &cams[v], &pin, &opt, &uo, nullptr),
+                "vulkan undistort"))
+            return 1;
+        for (size_t i = 0; i < n; i++) {
+            if (status[i] != cpu_status[v][i]) {
+                status_diff++;
+                continue;
+            }
+            if (status[i] == CAMPROJ_POINT_OK) {
+                gpu_px = std::max(gpu_px, std::hypot(uv[2 * i] - cpu_uv[v][2 * i],
+                                                     uv[2 * i + 1] - cpu_uv[v][2 * i + 1]));
+                gpu_ideal = std::max(gpu_ideal, std::hypot(ideal[2 * i] - cpu_ideal[v][2 * i],
+                                                           ideal[2 * i + 1] -
+                                                               cpu_ideal[v][2 * i + 1]));
+            }
+        }
+    }
+    std::printf("  vulkan on %s: projection vs cpu %.2e px, undistortion vs cpu %.2e px, "
+                "%zu status differences\n",
+                camproj_context_device_name(gpu), gpu_px, gpu_ideal, status_diff);
+    camproj_context_destroy(gpu);
+    return status_diff == 0 ? 0 : 1;
 }
