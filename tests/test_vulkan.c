@@ -880,6 +880,48 @@ START_TEST(resident_points_match_calls)
 }
 END_TEST
 
+/* Resident points in device memory the host cannot map (a discrete GPU without resizable
+ * BAR, forced with CAMPROJ_VULKAN_TEST_FAULT=unmapped): the upload goes through a staging
+ * copy, across more than one segment, and projects exactly as a normal call. */
+START_TEST(resident_points_through_staging_upload)
+{
+    setenv("CAMPROJ_VULKAN_TEST_FAULT", "unmapped", 1);
+    camproj_context *gpu = vulkan_context();
+    unsetenv("CAMPROJ_VULKAN_TEST_FAULT");
+    test_rng rng = {313};
+    camproj_camera cam = make_camera(&rng, CAM_BC5);
+    const size_t n = 12000000; /* two segments of lavapipe's 128 MiB range */
+    float *f = malloc(3 * sizeof(float) * n);
+    ck_assert_ptr_nonnull(f);
+    for (size_t i = 0; i < n; i++) {
+        double z = 1 + (double)(i % 1901) * 0.01;
+        camproj_vec3 c = {((double)(i % 2003) / 2003.0 - 0.5) * 1.6 * z,
+                          ((double)(i % 1499) / 1499.0 - 0.5) * 1.2 * z, z},
+                     w;
+        CK_OK(camproj_camera_to_world(&cam.extrinsics, c, &w));
+        f[3 * i] = (float)w.x, f[3 * i + 1] = (float)w.y, f[3 * i + 2] = (float)w.z;
+    }
+    camproj_input_view in = camproj_input_packed(f, n, 3, CAMPROJ_SCALAR_FLOAT32);
+    camproj_resident_points *res = NULL;
+    CK_OK(camproj_resident_points_create(gpu, &in, &res));
+    float *a = malloc(2 * sizeof(float) * n), *b = malloc(2 * sizeof(float) * n);
+    unsigned char *sa = malloc(n), *sb = malloc(n);
+    camproj_projection_outputs oa = {camproj_output_packed(a, n, 2, CAMPROJ_SCALAR_FLOAT32),
+                                     {0},
+                                     camproj_output_packed(sa, n, 1, CAMPROJ_SCALAR_UINT8)};
+    camproj_projection_outputs ob = {camproj_output_packed(b, n, 2, CAMPROJ_SCALAR_FLOAT32),
+                                     {0},
+                                     camproj_output_packed(sb, n, 1, CAMPROJ_SCALAR_UINT8)};
+    CK_OK(camproj_project_points(gpu, &cam, &in, &oa, NULL));
+    CK_OK(camproj_project_resident_points(gpu, &cam, res, &ob, NULL));
+    ck_assert(memcmp(sa, sb, n) == 0);
+    ck_assert(memcmp(a, b, 2 * sizeof(float) * n) == 0);
+    camproj_resident_points_destroy(res);
+    free(f), free(a), free(b), free(sa), free(sb);
+    vulkan_context_done(gpu);
+}
+END_TEST
+
 /* Bad input is refused on the Vulkan backend exactly as on the CPU, with nothing written. */
 START_TEST(bad_input_writes_nothing)
 {
@@ -1305,6 +1347,7 @@ int main(int argc, char **argv)
     tcase_add_test(bulk, every_size_every_kernel);
     tcase_add_test(bulk, input_larger_than_128_mib);
     tcase_add_test(bulk, resident_points_match_calls);
+    tcase_add_test(bulk, resident_points_through_staging_upload);
     tcase_add_test(bulk, bad_input_writes_nothing);
     tcase_add_test(bulk, concurrent_calls_on_one_context);
     tcase_set_timeout(bulk, 600);

@@ -233,9 +233,9 @@ int main(int argc, char **argv)
             if (status[i] == CAMPROJ_POINT_OK) {
                 gpu_px = std::max(gpu_px, std::hypot(uv[2 * i] - cpu_uv[v][2 * i],
                                                      uv[2 * i + 1] - cpu_uv[v][2 * i + 1]));
-                gpu_ideal = std::max(gpu_ideal, std::hypot(ideal[2 * i] - cpu_ideal[v][2 * i],
-                                                           ideal[2 * i + 1] -
-                                                               cpu_ideal[v][2 * i + 1]));
+                gpu_ideal =
+                    std::max(gpu_ideal, std::hypot(ideal[2 * i] - cpu_ideal[v][2 * i],
+                                                   ideal[2 * i + 1] - cpu_ideal[v][2 * i + 1]));
             }
         }
     }

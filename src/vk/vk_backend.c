@@ -91,6 +91,8 @@ camproj_status cp_vulkan_backend_init(camproj_context *ctx)
         vk->fault = CP_VK_FAULT_ALLOC;
     else if (fault && strcmp(fault, "lost") == 0)
         vk->fault = CP_VK_FAULT_LOST;
+    else if (fault && strcmp(fault, "unmapped") == 0)
+        vk->fault = CP_VK_FAULT_UNMAPPED;
     ctx->backend_data = vk;
     ctx->backend = CAMPROJ_BACKEND_VULKAN;
     ctx->num_threads = 0;

@@ -118,11 +118,17 @@ typedef struct cp_vk {
     atomic_bool lost;
     /* Test-only fault injection (CAMPROJ_VULKAN_TEST_FAULT, armed once the context is
      * made): "alloc" fails every later device allocation with OUT_OF_DEVICE_MEMORY,
-     * "lost" every later submission with DEVICE_LOST. */
+     * "lost" every later submission with DEVICE_LOST, "unmapped" never maps device-local
+     * buffers, as on a discrete GPU without resizable BAR (so uploads go through staging). */
     int fault;
 } cp_vk;
 
-enum { CP_VK_FAULT_NONE = 0, CP_VK_FAULT_ALLOC = 1, CP_VK_FAULT_LOST = 2 };
+enum {
+    CP_VK_FAULT_NONE = 0,
+    CP_VK_FAULT_ALLOC = 1,
+    CP_VK_FAULT_LOST = 2,
+    CP_VK_FAULT_UNMAPPED = 3
+};
 
 static inline cp_vk *cp_vk_of(const camproj_context *ctx)
 {

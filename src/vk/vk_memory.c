@@ -74,7 +74,9 @@ static camproj_status buffer_create(cp_vk *vk, VkDeviceSize size, cp_vk_memory_u
         return cp_error(CAMPROJ_ERROR_DEVICE, "no suitable Vulkan memory type for a buffer");
     CP_TRY(bind_memory(vk, b, type, NULL));
     b->size = size;
-    if (vk->memory.memoryTypes[type].propertyFlags & VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT)
+    bool unmapped = use == CP_VK_MEMORY_DEVICE && vk->fault == CP_VK_FAULT_UNMAPPED;
+    if ((vk->memory.memoryTypes[type].propertyFlags & VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT) &&
+        !unmapped)
         CP_VK_CHECK(vk, vk->fn.vkMapMemory(vk->device, b->memory, 0, VK_WHOLE_SIZE, 0, &b->mapped));
     return CAMPROJ_OK;
 }
