@@ -62,9 +62,11 @@ CP_STRUCT_BEGIN(cp_dispatch)
     cp_uint out1_stride;
     cp_uint status_offset;  /* bytes */
     cp_uint status_stride;  /* bytes */
+    cp_uint row0;           /* image kernels: the chunk's first row (chunks are whole rows) */
+    cp_uint width;          /* image kernels: elements per row */
 CP_STRUCT_END(cp_dispatch)
 /* clang-format on */
 
-#define CP_DISPATCH_WORDS 13
+#define CP_DISPATCH_WORDS 15
 
 #endif

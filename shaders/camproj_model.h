@@ -725,6 +725,20 @@ CP_FN cp_unprojection cp_unproject(cp_camera c, cp_vec2 px, cp_real depth, cp_ui
     return o;
 }
 
+/* Undistortion maps (cv::initUndistortRectifyMap): the source pixel of camera `c` that sees
+ * the ray of pixel (u, v) of the ideal camera in `r` (r.fx .. r.cy; r.rot is unused). The
+ * host folds the rectification into c's rotation (R* = R^T, no translation) and turns the
+ * image bounds off: a source outside the image is a valid map entry, for remap's border
+ * rule to handle. The ray is scaled to the reference depth and the image-plane sign, so
+ * that weak perspective and the inverted pinhole give back exactly (x, y) = n. */
+CP_FN cp_projection cp_map_source(cp_camera c, cp_rectify r, cp_real u, cp_real v)
+{
+    cp_real ny = (v - r.cy) / r.fy;
+    cp_real nx = (u - r.cx - r.skew * ny) / r.fx;
+    cp_real d = c.z_ref;
+    return cp_project(c, cp_v3(c.plane_sign * nx * d, c.plane_sign * ny * d, d));
+}
+
 /* Distorted pixel -> ideal normalised point, then the optional rectification rotation and
  * new camera matrix of cv::undistortPoints. `tol` is in pixels of the input camera. */
 CP_FN cp_solve_out cp_undistort_pixel(cp_camera c, cp_rectify r, cp_vec2 px, cp_uint max_iter,

@@ -22,13 +22,15 @@ set(CAMPROJ_SOURCES
   cpu/cpu_backend.c
   cpu/cpu_points.c
   api/resident.c
+  api/maps.c
+  cpu/cpu_maps.c
 )
 
 # ---- the Vulkan backend: kernels compiled to SPIR-V at build time and embedded ----
 if(CAMPROJ_VULKAN)
   find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
   find_program(SPIRV_VAL spirv-val REQUIRED)
-  set(CAMPROJ_SHADERS project unproject undistort) # order of cp_vk_shader_id
+  set(CAMPROJ_SHADERS project unproject undistort map) # order of cp_vk_shader_id
   set(shader_dir ${PROJECT_SOURCE_DIR}/shaders)
   set(spirv_files "")
   foreach(shader ${CAMPROJ_SHADERS})
@@ -59,6 +61,7 @@ if(CAMPROJ_VULKAN)
     vk/vk_stream.c
     vk/vk_dispatch.c
     vk/vk_points.c
+    vk/vk_maps.c
     vk/vk_resident.c
     vk/vk_backend.c
     ${embedded})

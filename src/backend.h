@@ -40,6 +40,17 @@ typedef struct cp_undistort_job {
     double tolerance; /* pixels */
 } cp_undistort_job;
 
+/* An undistortion map over width x height pixels, row-major, as packed 1D views of
+ * width * height elements. */
+typedef struct cp_map_job {
+    cp_camera camera; /* rotation R^T, no translation, no image bounds (cp_map_source) */
+    cp_rectify ideal; /* the new intrinsics in fx .. cy */
+    uint32_t width, height;
+    cp_view xy;     /* 2 components, or absent (data NULL) */
+    cp_view x, y;   /* 1 component each, used when xy is absent */
+    cp_view status; /* optional */
+} cp_map_job;
+
 /* Per-status counters every job fills (zeroed by the caller). */
 typedef size_t cp_counts[CAMPROJ_POINT_STATUS_COUNT];
 
@@ -66,6 +77,7 @@ typedef struct cp_backend_ops {
     /* job->points is unset; the points come from `resident` (count > 0). */
     camproj_status (*project_resident)(camproj_context *ctx, const cp_project_job *job,
                                        const camproj_resident_points *resident, cp_counts counts);
+    camproj_status (*undistort_map)(camproj_context *ctx, const cp_map_job *job, cp_counts counts);
     /* Optional: fills the backend-specific fields of camproj_context_info. */
     void (*fill_info)(const camproj_context *ctx, camproj_context_info *info);
     void (*destroy)(camproj_context *ctx);

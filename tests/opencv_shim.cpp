@@ -1,3 +1,4 @@
+#include <cstring>
 // The only C++ in the test suite: thin wrappers over OpenCV's calib3d.
 #include "opencv_shim.h"
 
@@ -131,4 +132,34 @@ extern "C" void shim_fisheye_new_camera_matrix(const double K[9], const double D
         k, d, cv::Size(width, height), rot, p, balance, cv::Size(new_width, new_height), fov_scale);
     for (int i = 0; i < 9; i++)
         P[i] = p.at<double>(i / 3, i % 3);
+}
+
+extern "C" void shim_init_undistort_rectify_map(const double K[9], const double *dist, int ndist,
+                                                const double *R, const double newK[9], int width,
+                                                int height, float *map_xy)
+{
+    cv::Mat k(3, 3, CV_64F, const_cast<double *>(K)), nk(3, 3, CV_64F, const_cast<double *>(newK));
+    cv::Mat d = ndist ? cv::Mat(1, ndist, CV_64F, const_cast<double *>(dist)) : cv::Mat();
+    cv::Mat r = R ? cv::Mat(3, 3, CV_64F, const_cast<double *>(R)) : cv::Mat();
+    cv::Mat m1, m2;
+    cv::initUndistortRectifyMap(k, d, r, nk, cv::Size(width, height), CV_32FC2, m1, m2);
+    for (int y = 0; y < height; y++)
+        std::memcpy(map_xy + (size_t)y * width * 2, m1.ptr<float>(y), sizeof(float) * 2 * width);
+}
+
+extern "C" void shim_fisheye_init_undistort_rectify_map(const double K[9], const double D[4],
+                                                        const double *R, const double newK[9],
+                                                        int width, int height, float *map_xy)
+{
+    cv::Mat k(3, 3, CV_64F, const_cast<double *>(K)), nk(3, 3, CV_64F, const_cast<double *>(newK));
+    cv::Mat d(1, 4, CV_64F, const_cast<double *>(D));
+    cv::Mat r = R ? cv::Mat(3, 3, CV_64F, const_cast<double *>(R)) : cv::Mat::eye(3, 3, CV_64F);
+    cv::Mat m1, m2;
+    /* The fisheye version makes planar float maps only. */
+    cv::fisheye::initUndistortRectifyMap(k, d, r, nk, cv::Size(width, height), CV_32F, m1, m2);
+    for (int y = 0; y < height; y++)
+        for (int x = 0; x < width; x++) {
+            map_xy[((size_t)y * width + x) * 2] = m1.at<float>(y, x);
+            map_xy[((size_t)y * width + x) * 2 + 1] = m2.at<float>(y, x);
+        }
 }

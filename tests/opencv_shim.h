@@ -45,6 +45,17 @@ void shim_fisheye_new_camera_matrix(const double K[9], const double D[4], int wi
                                     const double *R, double balance, int new_width, int new_height,
                                     double fov_scale, double P[9]);
 
+/* cv::initUndistortRectifyMap into an interleaved float map (CV_32FC2, w * h pairs);
+ * R may be NULL (identity). */
+void shim_init_undistort_rectify_map(const double K[9], const double *dist, int ndist,
+                                     const double *R, const double newK[9], int width, int height,
+                                     float *map_xy);
+
+/* cv::fisheye::initUndistortRectifyMap, the same way. */
+void shim_fisheye_init_undistort_rectify_map(const double K[9], const double D[4], const double *R,
+                                             const double newK[9], int width, int height,
+                                             float *map_xy);
+
 #ifdef __cplusplus
 }
 #endif

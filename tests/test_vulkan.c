@@ -922,6 +922,113 @@ START_TEST(resident_points_through_staging_upload)
 }
 END_TEST
 
+/* Undistortion maps on the GPU against the CPU reference: lens models, R and a new K,
+ * planar and interleaved, padded rows, odd sizes and a map over 128 MiB (chunked by rows).
+ * Statuses must match except for pixels whose ray lies within rounding of the lens
+ * domain's edge. */
+static void gpu_map_case(camproj_context *gpu, camproj_context *cpu, const camproj_camera *cam,
+                         const camproj_map_options *opt, uint32_t w, uint32_t h, bool planar,
+                         size_t pad, double tol, const char *what)
+{
+    size_t n = (size_t)w * h;
+    size_t stride = (planar ? 4 : 8) * (size_t)w + pad;
+    float *ref = malloc(2 * sizeof(float) * n);
+    unsigned char *sref = malloc(n), *sg = malloc(n);
+    unsigned char *a = calloc(stride, h), *b = planar ? calloc(stride, h) : NULL;
+    ck_assert(ref && sref && sg && a && (!planar || b));
+    camproj_map_outputs oc = {{ref, w, h, 8 * (size_t)w, 2, CAMPROJ_PIXEL_F32},
+                              {0},
+                              {0},
+                              {sref, w, h, w, 1, CAMPROJ_PIXEL_U8}};
+    CK_OK(camproj_undistort_map(cpu, cam, opt, &oc, NULL));
+    camproj_map_outputs og;
+    memset(&og, 0, sizeof og);
+    if (planar) {
+        og.x = (camproj_image_view){a, w, h, stride, 1, CAMPROJ_PIXEL_F32};
+        og.y = (camproj_image_view){b, w, h, stride, 1, CAMPROJ_PIXEL_F32};
+    } else {
+        og.xy = (camproj_image_view){a, w, h, stride, 2, CAMPROJ_PIXEL_F32};
+    }
+    og.status = (camproj_image_view){sg, w, h, w, 1, CAMPROJ_PIXEL_U8};
+    CK_OK(camproj_undistort_map(gpu, cam, opt, &og, NULL));
+    char label[96];
+    snprintf(label, sizeof label, "gpu vs cpu map: %s %ux%u", what, w, h);
+    err_stats e = err_begin(label);
+    size_t edge = 0;
+    const camproj_intrinsics *k = opt->new_intrinsics ? opt->new_intrinsics : &cam->intrinsics;
+    for (uint32_t y = 0; y < h; y++) {
+        const float *ra = (const float *)(a + y * stride),
+                    *rb = b ? (const float *)(b + y * stride) : NULL;
+        for (uint32_t x = 0; x < w; x++) {
+            size_t i = (size_t)y * w + x;
+            double gx = planar ? ra[x] : ra[2 * x], gy = planar ? rb[x] : ra[2 * x + 1];
+            if (sg[i] != sref[i]) {
+                double ny = (y - k->cy) / k->fy, nx = (x - k->cx - k->skew * ny) / k->fx;
+                double ray[3] = {nx, ny, 1};
+                if (opt->rectification) {
+                    camproj_mat3 inv;
+                    CK_OK(camproj_mat3_inverse(*opt->rectification, &inv));
+                    double q[3];
+                    for (int r = 0; r < 3; r++)
+                        q[r] = inv.m[r][0] * ray[0] + inv.m[r][1] * ray[1] + inv.m[r][2] * ray[2];
+                    memcpy(ray, q, sizeof q);
+                }
+                double rr = hypot(ray[0] / ray[2], ray[1] / ray[2]);
+                double vr = cam->distortion.valid_radius;
+                ck_assert_msg(fabs(rr - vr) < 1e-3 * vr,
+                              "%s: pixel (%u, %u) is %s on the GPU, %s "
+                              "on the CPU",
+                              label, x, y, camproj_point_status_name(sg[i]),
+                              camproj_point_status_name(sref[i]));
+                edge++;
+                continue;
+            }
+            /* The bound holds for sources inside the camera's image, the only ones remap
+             * reads; farther out (wide new views, strong lenses) float error grows. */
+            bool inside = ref[2 * i] >= -0.5 && ref[2 * i] < cam->image_width - 0.5 &&
+                          ref[2 * i + 1] >= -0.5 && ref[2 * i + 1] < cam->image_height - 0.5;
+            if (sref[i] == CAMPROJ_POINT_OK && inside)
+                err_add(&e, hypot(gx - ref[2 * i], gy - ref[2 * i + 1]));
+            else if (sref[i] != CAMPROJ_POINT_OK)
+                ck_assert(isnan(gx) && isnan(gy));
+        }
+        for (size_t p = (planar ? 4 : 8) * (size_t)w; p < stride; p++)
+            ck_assert_uint_eq(a[y * stride + p], 0); /* padding untouched (calloc-like below) */
+    }
+    if (e.n)
+        ERR_CHECK(e, tol);
+    ck_assert_msg(edge <= n / 1000 + 8, "%zu domain-edge differences", edge);
+    free(ref), free(sref), free(sg), free(a), free(b);
+}
+
+START_TEST(maps_match_cpu)
+{
+    camproj_context *gpu = vulkan_context();
+    camproj_context *cpu = cpu_context(2);
+    test_rng rng = {1234};
+    camproj_mat3 R;
+    CK_OK(camproj_rotation_from_rvec(rng_rvec(&rng, 0.05), &R));
+    static const camera_kind kinds[] = {CAM_BC5, CAM_BC14_TILT, CAM_KB, CAM_BC5_FOLDING, CAM_WEAK};
+    for (size_t c = 0; c < sizeof kinds / sizeof kinds[0]; c++) {
+        camproj_camera cam = make_camera(&rng, kinds[c]);
+        camproj_intrinsics nk = cam.intrinsics;
+        nk.fx *= 0.7, nk.fy *= 0.7;
+        camproj_map_options opt = {c % 2 ? &R : NULL, &nk};
+        double tol = TOL_GPU_MAP_PX;
+        gpu_map_case(gpu, cpu, &cam, &opt, 1, 1, false, 0, tol, kind_names[kinds[c]]);
+        gpu_map_case(gpu, cpu, &cam, &opt, 7, 3, true, 4, tol, kind_names[kinds[c]]);
+        gpu_map_case(gpu, cpu, &cam, &opt, 1921, 1081, c % 2 == 0, c % 2 ? 0 : 12, tol,
+                     kind_names[kinds[c]]);
+    }
+    /* 5000 x 3500 interleaved = 140 MB: more than lavapipe's 128 MiB range. */
+    camproj_camera cam = make_camera(&rng, CAM_BC5);
+    camproj_map_options opt = {&R, NULL};
+    gpu_map_case(gpu, cpu, &cam, &opt, 5000, 3500, false, 0, TOL_GPU_MAP_PX, "bc 5, large");
+    camproj_context_destroy(cpu);
+    vulkan_context_done(gpu);
+}
+END_TEST
+
 /* Bad input is refused on the Vulkan backend exactly as on the CPU, with nothing written. */
 START_TEST(bad_input_writes_nothing)
 {
@@ -1348,6 +1455,7 @@ int main(int argc, char **argv)
     tcase_add_test(bulk, input_larger_than_128_mib);
     tcase_add_test(bulk, resident_points_match_calls);
     tcase_add_test(bulk, resident_points_through_staging_upload);
+    tcase_add_test(bulk, maps_match_cpu);
     tcase_add_test(bulk, bad_input_writes_nothing);
     tcase_add_test(bulk, concurrent_calls_on_one_context);
     tcase_set_timeout(bulk, 600);

@@ -69,6 +69,11 @@
  * rectangles, so a field may land one pixel apart. */
 #define TOL_NEW_CAMERA_ROI_PX 1
 
+/* CPU maps vs cv::initUndistortRectifyMap (and the fisheye one): both compute in double
+ * and store float32, so they agree to the last float bit almost everywhere (measured
+ * 3.7e-9 px Brown-Conrady, 1.9e-6 px fisheye); the issue's bound. */
+#define TOL_MAP_VS_OPENCV_PX 1e-3
+
 /* Vulkan (float32) against the CPU reference (float64), pixels, for points inside a
  * 4000 x 3000 image with focal lengths of 1800-3000 px. A float carries 24 bits: a pixel
  * coordinate near 4000 is rounded to 2.4e-4 px, so the issue's 1e-3 px is 4 ulps of the
@@ -82,6 +87,13 @@
  * homography magnify float rounding to 1.16e-3 px (4.8 ulps). That one case is held to
  * 6 ulps of a 4000 px coordinate; see README "Precision". */
 #define TOL_GPU_PROJECT_TILT_WIDE_PX 1.5e-3
+
+/* GPU maps vs CPU maps, pixels, for sources inside the camera's image. A map is a
+ * projection of every pixel's ray, so the projection's float floor applies; a map samples
+ * every pixel up to the extreme corners (13 million at 5000 x 3500), and its worst tail
+ * reaches 1.02e-3 px (4.2 ulps at 4000 px). Remap, the map's user, needs far less: a
+ * thousandth of a pixel moves an 8-bit bilinear result by at most 0.26 levels. */
+#define TOL_GPU_MAP_PX 1.5e-3
 
 /* Depth X_c.z from float32 arithmetic, relative to max(1, |X_w|): a few float ulp. */
 #define TOL_GPU_DEPTH_RELATIVE 1e-6

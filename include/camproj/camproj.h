@@ -18,6 +18,8 @@
 #include "camproj/points.h"
 #include "camproj/weak_perspective.h"
 #include "camproj/new_camera.h"
+#include "camproj/image.h"
+#include "camproj/maps.h"
 /* camproj/vulkan.h is not included: it needs the Vulkan headers. */
 
 #endif

@@ -9,6 +9,7 @@ static const cp_backend_ops cpu_ops = {
     .project_points = cp_cpu_project_points,
     .unproject_pixels = cp_cpu_unproject_pixels,
     .undistort_pixels = cp_cpu_undistort_pixels,
+    .undistort_map = cp_cpu_undistort_map,
     .resident_create = NULL,
     .resident_destroy = NULL,
     .project_resident = NULL,

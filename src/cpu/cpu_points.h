@@ -11,4 +11,7 @@ camproj_status cp_cpu_unproject_pixels(camproj_context *ctx, const cp_unproject_
 camproj_status cp_cpu_undistort_pixels(camproj_context *ctx, const cp_undistort_job *job,
                                        cp_counts counts);
 
+/* cpu_maps.c */
+camproj_status cp_cpu_undistort_map(camproj_context *ctx, const cp_map_job *job, cp_counts counts);
+
 #endif

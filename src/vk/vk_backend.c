@@ -14,6 +14,7 @@ static const cp_backend_ops vulkan_ops = {
     .project_points = cp_vk_project_points,
     .unproject_pixels = cp_vk_unproject_pixels,
     .undistort_pixels = cp_vk_undistort_pixels,
+    .undistort_map = cp_vk_undistort_map,
     .resident_create = cp_vk_resident_create,
     .resident_destroy = cp_vk_resident_destroy,
     .project_resident = cp_vk_project_resident,

@@ -257,6 +257,8 @@ static void record(exec_state *st, int s, size_t first, size_t m)
         .out1_stride = cb[CP_VK_OUT1].stride,
         .status_offset = cb[CP_VK_STATUS].offset,
         .status_stride = cb[CP_VK_STATUS].stride,
+        .row0 = run->row_width ? (uint32_t)(first / run->row_width) : 0u,
+        .width = run->row_width ? run->row_width : 1u,
     };
 
     VkCommandBuffer cmd = slot->cmd;
@@ -364,6 +366,14 @@ static camproj_status finish_chunk(exec_state *st, int s)
 static camproj_status run_chunks(exec_state *st)
 {
     size_t limit = chunk_limit(st);
+    uint32_t row = st->run->row_width;
+    if (row) {
+        if (limit < row)
+            return cp_error(CAMPROJ_ERROR_UNSUPPORTED,
+                            "a row of %u elements exceeds what one dispatch can bind (%zu)", row,
+                            limit);
+        limit = limit / row * row;
+    }
     const cp_vk_resident *res = st->run->resident;
     size_t first = 0;
     int k = 0;

@@ -28,6 +28,8 @@ typedef struct cp_vk_run {
     const cp_vk_resident *resident;
     uint32_t max_iterations;
     float tolerance;
+    /* Image kernels: elements per row; chunks then start at whole rows. 0 otherwise. */
+    uint32_t row_width;
 } cp_vk_run;
 
 camproj_status cp_vk_execute(cp_vk *vk, const cp_vk_run *run, cp_counts counts);

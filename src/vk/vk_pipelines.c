@@ -10,8 +10,8 @@
 /* Measured on lavapipe (tools/bench_project, README "Workgroup sizes"): the projection
  * kernel is bandwidth-bound and likes wide groups; the iterative solvers diverge per point
  * and prefer narrow ones. Real GPUs are fine with either. */
-static const uint32_t default_local_size[CP_VK_SHADER_COUNT] = {256, 64, 64};
-static const uint32_t default_batch[CP_VK_SHADER_COUNT] = {4, 4, 4};
+static const uint32_t default_local_size[CP_VK_SHADER_COUNT] = {256, 64, 64, 256};
+static const uint32_t default_batch[CP_VK_SHADER_COUNT] = {4, 4, 4, 4};
 
 /* CAMPROJ_VULKAN_LOCAL_SIZE="project=128,undistort=32" and CAMPROJ_VULKAN_BATCH="project=8"
  * override the defaults (for tuning on new hardware; not needed otherwise). */
@@ -65,6 +65,8 @@ static const uint32_t variant_mask[CP_VK_SHADER_COUNT] = {
                                CP_VK_VARIANT(CP_SPEC_OUT0_F64) | CP_VK_VARIANT(CP_SPEC_HAS_STATUS),
     [CP_VK_SHADER_UNDISTORT] = CP_VK_VARIANT(CP_SPEC_IN0_F64) | CP_VK_VARIANT(CP_SPEC_OUT0_F64) |
                                CP_VK_VARIANT(CP_SPEC_HAS_STATUS),
+    /* Maps are float32: only planar or interleaved, and the status output, vary. */
+    [CP_VK_SHADER_MAP] = CP_VK_VARIANT(CP_SPEC_HAS_OUT1) | CP_VK_VARIANT(CP_SPEC_HAS_STATUS),
 };
 
 static uint32_t normalise_variant(cp_vk_shader_id id, uint32_t variant)
