@@ -327,6 +327,26 @@ START_TEST(bulk_statuses)
 }
 END_TEST
 
+/* A finite projection beyond float's range, written to float32 outputs: an infinity (with
+ * its status), never undefined behaviour or a wrapped value. */
+START_TEST(float32_output_saturates)
+{
+    camproj_context *ctx = cpu_context(1);
+    camproj_intrinsics k = {1e30, 1e30, 0, 0, 0};
+    camproj_camera cam;
+    CK_OK(camproj_camera_init_perspective(&k, NULL, NULL, 0, 0, &cam));
+    double pts[2][3] = {{1e10, -1e10, 1}, {1, 1, 1}};
+    float uv[4];
+    camproj_input_view in = camproj_input_packed(pts, 2, 3, CAMPROJ_SCALAR_FLOAT64);
+    camproj_projection_outputs out = {
+        camproj_output_packed(uv, 2, 2, CAMPROJ_SCALAR_FLOAT32), {0}, {0}};
+    CK_OK(camproj_project_points(ctx, &cam, &in, &out, NULL));
+    ck_assert(isinf(uv[0]) && uv[0] > 0 && isinf(uv[1]) && uv[1] < 0);
+    ck_assert(uv[2] == 1e30f && uv[3] == 1e30f);
+    camproj_context_destroy(ctx);
+}
+END_TEST
+
 /* A view larger than 128 MiB (the storage-buffer range of some GPUs) on the CPU path. */
 START_TEST(input_larger_than_128_mib)
 {
@@ -549,6 +569,7 @@ int main(void)
     tcase_add_test(tc, undistort_with_rectification_vs_definition);
     tcase_add_test(tc, bulk_statuses);
     tcase_add_test(tc, input_larger_than_128_mib);
+    tcase_add_test(tc, float32_output_saturates);
     tcase_add_test(tc, bad_input);
     suite_add_tcase(s, tc);
     return run_suite(s);

@@ -2,6 +2,8 @@
 #ifndef CAMPROJ_API_VIEWS_H
 #define CAMPROJ_API_VIEWS_H
 
+#include <float.h>
+#include <math.h>
 #include <stdbool.h>
 #include <stddef.h>
 #include <string.h>
@@ -58,7 +60,11 @@ static inline void cp_view_set(const cp_view *v, size_t i, unsigned c, double va
     if (v->type == CAMPROJ_SCALAR_FLOAT64) {
         memcpy(p + c * sizeof(double), &value, sizeof value);
     } else {
-        float f = (float)value;
+        /* Narrowing a double beyond float's range is undefined behaviour in C; such a
+         * value (a far point projected to 1e300 px) becomes an infinity, NaN stays NaN. */
+        float f = value > (double)FLT_MAX    ? INFINITY
+                  : value < -(double)FLT_MAX ? -INFINITY
+                                             : (float)value;
         memcpy(p + c * sizeof(float), &f, sizeof f);
     }
 }
