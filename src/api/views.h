@@ -39,6 +39,18 @@ camproj_status cp_check_no_overlap(const cp_view *outputs, const char *const *ou
                                    size_t n_outputs, const cp_view *inputs,
                                    const char *const *input_names, size_t n_inputs);
 
+/* double -> float. Narrowing a double beyond float's range is undefined behaviour in C;
+ * such a value (a far point projected to 1e300 px, an unbounded lens domain) becomes an
+ * infinity, which is also what float comparisons downstream expect. NaN stays NaN. */
+static inline float cp_float_saturated(double x)
+{
+    if (x > (double)FLT_MAX)
+        return INFINITY;
+    if (x < -(double)FLT_MAX)
+        return -INFINITY;
+    return (float)x;
+}
+
 /* Element access: memcpy keeps unaligned and strided data well defined; compilers turn it
  * into plain loads and stores. */
 static inline double cp_view_get(const cp_view *v, size_t i, unsigned c)
@@ -60,11 +72,7 @@ static inline void cp_view_set(const cp_view *v, size_t i, unsigned c, double va
     if (v->type == CAMPROJ_SCALAR_FLOAT64) {
         memcpy(p + c * sizeof(double), &value, sizeof value);
     } else {
-        /* Narrowing a double beyond float's range is undefined behaviour in C; such a
-         * value (a far point projected to 1e300 px) becomes an infinity, NaN stays NaN. */
-        float f = value > (double)FLT_MAX    ? INFINITY
-                  : value < -(double)FLT_MAX ? -INFINITY
-                                             : (float)value;
+        float f = cp_float_saturated(value);
         memcpy(p + c * sizeof(float), &f, sizeof f);
     }
 }

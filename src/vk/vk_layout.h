@@ -6,11 +6,10 @@
 #ifndef CAMPROJ_VK_LAYOUT_H
 #define CAMPROJ_VK_LAYOUT_H
 
-#include <float.h>
-#include <math.h>
 #include <stddef.h>
 #include <stdint.h>
 
+#include "api/views.h"
 #include "camproj/status.h"
 #include "core/model.h"
 
@@ -51,26 +50,14 @@ _Static_assert(sizeof(cp_dispatch) == 4 * CP_DISPATCH_WORDS, "push constants: no
 _Static_assert(sizeof(cp_dispatch) <= 128, "push constants fit the guaranteed 128 bytes");
 _Static_assert(CP_STATUS_SLOTS == CAMPROJ_POINT_STATUS_COUNT, "one counter per status");
 
-/* Rounds to float; magnitudes beyond float's range become infinities (a plain conversion
- * would be undefined behaviour), which is what the kernels' comparisons expect of an
- * unbounded lens domain. */
-static inline float cp_gpu_float(double x)
-{
-    if (x > (double)FLT_MAX)
-        return INFINITY;
-    if (x < -(double)FLT_MAX)
-        return -INFINITY;
-    return (float)x;
-}
-
 /* The double-precision prepared camera, rounded to what the kernels read. */
 static inline void cp_gpu_pack(const cp_camera *c, const cp_rectify *r, cp_gpu_params *out)
 {
 #define CP_PACK_UINT(name) g->name = s->name;
-#define CP_PACK_REAL(name) g->name = cp_gpu_float(s->name);
+#define CP_PACK_REAL(name) g->name = cp_float_saturated(s->name);
 #define CP_PACK_ARRAY(name, n)                                                                     \
     for (int i_ = 0; i_ < (n); i_++)                                                               \
-        g->name[i_] = cp_gpu_float(s->name[i_]);
+        g->name[i_] = cp_float_saturated(s->name[i_]);
     {
         cp_gpu_camera *g = &out->camera;
         const cp_camera *s = c;

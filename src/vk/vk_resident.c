@@ -11,7 +11,7 @@ static void pack_points(const cp_view *in, size_t first, size_t m, float *dst)
 {
     for (size_t i = 0; i < m; i++)
         for (unsigned c = 0; c < 3; c++)
-            dst[3 * i + c] = cp_gpu_float(cp_view_get(in, first + i, c));
+            dst[3 * i + c] = cp_float_saturated(cp_view_get(in, first + i, c));
 }
 
 /* Device-local memory the host cannot map gets its data through a staging copy. */
