@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "api/context_internal.h"
+#include "api/points_internal.h"
 #include "camproj/transform.h"
 #include "core/camera_internal.h"
 #include "core/error.h"
@@ -175,8 +176,7 @@ static camproj_status map_checked(camproj_context *ctx, const camproj_camera *ca
     for (int a = 0; a < 4; a++)
         if (out[a].view)
             unpack(&out[a]);
-    if (counts)
-        memcpy(counts->counts, local, sizeof counts->counts);
+    cp_copy_counts(counts, local);
     return CAMPROJ_OK;
 }
 

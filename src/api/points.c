@@ -11,7 +11,7 @@
 #include "core/lens.h"
 #include "core/linalg.h"
 
-static void copy_counts(camproj_point_counts *counts, const cp_counts local)
+void cp_copy_counts(camproj_point_counts *counts, const cp_counts local)
 {
     if (counts)
         memcpy(counts->counts, local, sizeof counts->counts);
@@ -48,7 +48,7 @@ static camproj_status project_checked(camproj_context *ctx, const camproj_camera
     cp_counts local = {0};
     if (n > 0)
         CP_TRY(ctx->ops->project_points(ctx, &job, local));
-    copy_counts(counts, local);
+    cp_copy_counts(counts, local);
     return CAMPROJ_OK;
 }
 
@@ -98,7 +98,7 @@ static camproj_status unproject_checked(camproj_context *ctx, const camproj_came
     cp_counts local = {0};
     if (n > 0)
         CP_TRY(ctx->ops->unproject_pixels(ctx, &job, local));
-    copy_counts(counts, local);
+    cp_copy_counts(counts, local);
     return CAMPROJ_OK;
 }
 
@@ -182,7 +182,7 @@ static camproj_status undistort_checked(camproj_context *ctx, const camproj_came
     cp_counts local = {0};
     if (n > 0)
         CP_TRY(ctx->ops->undistort_pixels(ctx, &job, local));
-    copy_counts(counts, local);
+    cp_copy_counts(counts, local);
     return CAMPROJ_OK;
 }
 

@@ -9,4 +9,7 @@
 camproj_status cp_check_projection_outputs(const camproj_projection_outputs *outputs, size_t n,
                                            const cp_view *points, cp_project_job *job);
 
+/* Hands a job's per-status totals to the caller's optional counters. */
+void cp_copy_counts(camproj_point_counts *counts, const cp_counts local);
+
 #endif

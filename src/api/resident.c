@@ -99,8 +99,7 @@ static camproj_status project_resident_checked(camproj_context *ctx, const campr
             CP_TRY(ctx->ops->project_points(ctx, &job, local));
         }
     }
-    if (counts)
-        memcpy(counts->counts, local, sizeof counts->counts);
+    cp_copy_counts(counts, local);
     return CAMPROJ_OK;
 }
 

@@ -9,8 +9,7 @@ camproj_status cp_cpu_undistort_map(camproj_context *ctx, const cp_map_job *job,
     const cp_rectify ideal = job->ideal;
     const cp_view xy = job->xy, x = job->x, y = job->y, status = job->status;
     size_t local[CAMPROJ_POINT_STATUS_COUNT] = {0};
-    int team = n >= 8192 ? (int)ctx->num_threads : 1;
-#pragma omp parallel for num_threads(team) schedule(static)                                   \
+#pragma omp parallel for num_threads(cp_cpu_team_size(ctx, n)) schedule(static)                                   \
     reduction(+ : local[:CAMPROJ_POINT_STATUS_COUNT])
     for (size_t i = 0; i < n; i++) {
         cp_projection p = cp_map_source(cam, ideal, (double)(i % w), (double)(i / w));
@@ -25,7 +24,6 @@ camproj_status cp_cpu_undistort_map(camproj_context *ctx, const cp_map_job *job,
             cp_view_set_status(&status, i, p.status);
         local[p.status]++;
     }
-    for (int s = 0; s < CAMPROJ_POINT_STATUS_COUNT; s++)
-        counts[s] += local[s];
+    cp_cpu_add_counts(counts, local);
     return CAMPROJ_OK;
 }

@@ -5,19 +5,6 @@
 
 #include "api/context_internal.h"
 
-/* Below this many points one thread is faster than waking a team. */
-#define CP_PARALLEL_MIN ((size_t)8192)
-
-static int team_size(const camproj_context *ctx, size_t n)
-{
-    return n >= CP_PARALLEL_MIN ? (int)ctx->num_threads : 1;
-}
-
-static void add_counts(cp_counts counts, const size_t *local)
-{
-    for (int s = 0; s < CAMPROJ_POINT_STATUS_COUNT; s++)
-        counts[s] += local[s];
-}
 
 camproj_status cp_cpu_project_points(camproj_context *ctx, const cp_project_job *job,
                                      cp_counts counts)
@@ -26,7 +13,7 @@ camproj_status cp_cpu_project_points(camproj_context *ctx, const cp_project_job 
     const cp_camera cam = job->camera;
     const cp_view in = job->points, px = job->pixels, depth = job->depth, status = job->status;
     size_t local[CAMPROJ_POINT_STATUS_COUNT] = {0};
-#pragma omp parallel for num_threads(team_size(ctx, n)) schedule(static)                    \
+#pragma omp parallel for num_threads(cp_cpu_team_size(ctx, n)) schedule(static)                    \
     reduction(+ : local[:CAMPROJ_POINT_STATUS_COUNT])
     for (size_t i = 0; i < n; i++) {
         cp_vec3 w = cp_v3(cp_view_get(&in, i, 0), cp_view_get(&in, i, 1), cp_view_get(&in, i, 2));
@@ -39,7 +26,7 @@ camproj_status cp_cpu_project_points(camproj_context *ctx, const cp_project_job 
             cp_view_set_status(&status, i, p.status);
         local[p.status]++;
     }
-    add_counts(counts, local);
+    cp_cpu_add_counts(counts, local);
     return CAMPROJ_OK;
 }
 
@@ -52,7 +39,7 @@ camproj_status cp_cpu_unproject_pixels(camproj_context *ctx, const cp_unproject_
     const cp_uint iters = job->max_iterations;
     const double tol = job->tolerance;
     size_t local[CAMPROJ_POINT_STATUS_COUNT] = {0};
-#pragma omp parallel for num_threads(team_size(ctx, n)) schedule(dynamic, 1024)             \
+#pragma omp parallel for num_threads(cp_cpu_team_size(ctx, n)) schedule(dynamic, 1024)             \
     reduction(+ : local[:CAMPROJ_POINT_STATUS_COUNT])
     for (size_t i = 0; i < n; i++) {
         cp_unprojection u = cp_unproject(cam, cp_v2(cp_view_get(&px, i, 0), cp_view_get(&px, i, 1)),
@@ -64,7 +51,7 @@ camproj_status cp_cpu_unproject_pixels(camproj_context *ctx, const cp_unproject_
             cp_view_set_status(&status, i, u.status);
         local[u.status]++;
     }
-    add_counts(counts, local);
+    cp_cpu_add_counts(counts, local);
     return CAMPROJ_OK;
 }
 
@@ -79,7 +66,7 @@ camproj_status cp_cpu_undistort_pixels(camproj_context *ctx, const cp_undistort_
     const double tol = job->tolerance;
     size_t local[CAMPROJ_POINT_STATUS_COUNT] = {0};
     /* Dynamic chunks: points near a fold take many more Newton steps than the rest. */
-#pragma omp parallel for num_threads(team_size(ctx, n)) schedule(dynamic, 1024)             \
+#pragma omp parallel for num_threads(cp_cpu_team_size(ctx, n)) schedule(dynamic, 1024)             \
     reduction(+ : local[:CAMPROJ_POINT_STATUS_COUNT])
     for (size_t i = 0; i < n; i++) {
         cp_solve_out s = cp_undistort_pixel(
@@ -90,6 +77,6 @@ camproj_status cp_cpu_undistort_pixels(camproj_context *ctx, const cp_undistort_
             cp_view_set_status(&status, i, s.status);
         local[s.status]++;
     }
-    add_counts(counts, local);
+    cp_cpu_add_counts(counts, local);
     return CAMPROJ_OK;
 }

@@ -2,7 +2,23 @@
 #ifndef CAMPROJ_CPU_POINTS_H
 #define CAMPROJ_CPU_POINTS_H
 
+#include "api/context_internal.h"
 #include "backend.h"
+
+/* Below this many elements one thread is faster than waking a team. */
+#define CP_PARALLEL_MIN ((size_t)8192)
+
+static inline int cp_cpu_team_size(const camproj_context *ctx, size_t n)
+{
+    return n >= CP_PARALLEL_MIN ? (int)ctx->num_threads : 1;
+}
+
+/* Adds a loop's per-status totals (an OpenMP reduction) to the job's counters. */
+static inline void cp_cpu_add_counts(cp_counts counts, const size_t *local)
+{
+    for (int s = 0; s < CAMPROJ_POINT_STATUS_COUNT; s++)
+        counts[s] += local[s];
+}
 
 camproj_status cp_cpu_project_points(camproj_context *ctx, const cp_project_job *job,
                                      cp_counts counts);
