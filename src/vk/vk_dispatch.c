@@ -40,6 +40,7 @@ typedef struct exec_state {
     bound_array arrays[CP_VK_ARRAYS];
     cp_counts *counts;
     VkPipeline pipeline;
+    size_t chunk_max; /* elements per chunk, fixed for the call (run_chunks) */
     uint64_t kernel_begin; /* timestamps of the first and last dispatch, in ticks */
     uint64_t kernel_end;
 } exec_state;
@@ -197,10 +198,8 @@ static camproj_status stage_inputs(exec_state *st, cp_vk_slot *slot, size_t firs
         size_t elem = b->view->element_size;
         cp_vk_memory_use use = b->output ? CP_VK_MEMORY_READBACK : CP_VK_MEMORY_UPLOAD;
         /* Sized for a whole chunk (not this one) so that buffers do not shrink and grow. */
-        size_t cap = chunk_limit(st);
-        if (cap > st->run->count)
-            cap = st->run->count;
-        CP_TRY(cp_vk_buffer_reserve(vk, &slot->staging[a], (VkDeviceSize)(cap * elem), use));
+        CP_TRY(cp_vk_buffer_reserve(vk, &slot->staging[a], (VkDeviceSize)(st->chunk_max * elem),
+                                    use));
         if (b->output)
             continue;
         unsigned char *dst = slot->staging[a].mapped;
@@ -374,6 +373,7 @@ static camproj_status run_chunks(exec_state *st)
                             limit);
         limit = limit / row * row;
     }
+    st->chunk_max = limit < st->run->count ? limit : st->run->count;
     const cp_vk_resident *res = st->run->resident;
     size_t first = 0;
     int k = 0;
