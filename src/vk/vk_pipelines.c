@@ -177,16 +177,17 @@ camproj_status cp_vk_pipelines_create(cp_vk *vk, VkPipelineCache cache)
     vk->pipeline_cache = cache;
     /* One pipeline per kernel now, so that a context that cannot build its kernels fails
      * at creation rather than at its first call: the most common variant (float32 arrays,
-     * status output, Brown-Conrady perspective camera with image bounds). */
+     * status output, Brown-Conrady perspective camera), with image bounds except for maps,
+     * whose camera never has them (cp_map_source), so a bounded variant would go unused. */
     for (int id = 0; id < CP_VK_SHADER_COUNT; id++) {
         choose_local_size(vk, (cp_vk_shader_id)id);
+        uint32_t flags = id == CP_VK_SHADER_MAP ? 0u : CP_FLAG_IMAGE_BOUNDS;
         VkPipeline p;
-        CP_TRY(
-            cp_vk_pipeline_get(vk, (cp_vk_shader_id)id,
-                               CP_VK_VARIANT(CP_SPEC_HAS_STATUS) |
-                                   CP_VK_VARIANT_CAMERA(CP_MODEL_PERSPECTIVE, CP_LENS_BROWN_CONRADY,
-                                                        CP_FLAG_IMAGE_BOUNDS),
-                               &p));
+        CP_TRY(cp_vk_pipeline_get(vk, (cp_vk_shader_id)id,
+                                  CP_VK_VARIANT(CP_SPEC_HAS_STATUS) |
+                                      CP_VK_VARIANT_CAMERA(CP_MODEL_PERSPECTIVE,
+                                                           CP_LENS_BROWN_CONRADY, flags),
+                                  &p));
     }
     return CAMPROJ_OK;
 }
