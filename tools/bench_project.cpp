@@ -26,33 +26,11 @@
 #include <thread>
 #include <vector>
 
+#include "bench_util.h"
 #include "vk_bandwidth.h"
 
 namespace
 {
-
-double median_ms(int repeats, const std::function<void()> &fn)
-{
-    std::vector<double> ms;
-    fn(); // warm-up: page in buffers, wake thread pools
-    for (int i = 0; i < repeats; i++) {
-        auto t0 = std::chrono::steady_clock::now();
-        fn();
-        auto t1 = std::chrono::steady_clock::now();
-        ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
-    }
-    std::sort(ms.begin(), ms.end());
-    return ms[ms.size() / 2];
-}
-
-void check(camproj_status s, const char *what)
-{
-    if (s != CAMPROJ_OK) {
-        std::fprintf(stderr, "%s: %s (%s)\n", what, camproj_status_string(s),
-                     camproj_last_error_message());
-        std::exit(1);
-    }
-}
 
 struct Scene {
     double K[9] = {535.91573396163199,
