@@ -31,6 +31,39 @@ bool ok(camproj_status s, const char *what)
 
 } // namespace
 
+// One view on one context: the board's corners projected (pixels, status, counts), and
+// the pixels `to_undistort` undistorted to ideal pixels of `intr` (with their status).
+struct ViewResult {
+    std::vector<double> uv, ideal;
+    std::vector<unsigned char> status, ustatus;
+    camproj_point_counts counts;
+};
+
+bool run_view(camproj_context *ctx, const camproj_camera &cam, const std::vector<double> &board,
+              const camproj_intrinsics &intr, const std::vector<double> *to_undistort,
+              ViewResult &r)
+{
+    const size_t n = board.size() / 3;
+    r.uv.assign(2 * n, 0);
+    r.ideal.assign(2 * n, 0);
+    r.status.assign(n, 0);
+    r.ustatus.assign(n, 0);
+    camproj_input_view in = camproj_input_packed(board.data(), n, 3, CAMPROJ_SCALAR_FLOAT64);
+    camproj_projection_outputs out = {
+        camproj_output_packed(r.uv.data(), n, 2, CAMPROJ_SCALAR_FLOAT64),
+        {},
+        camproj_output_packed(r.status.data(), n, 1, CAMPROJ_SCALAR_UINT8)};
+    if (!ok(camproj_project_points(ctx, &cam, &in, &out, &r.counts), "project"))
+        return false;
+    const std::vector<double> &px = to_undistort ? *to_undistort : r.uv;
+    camproj_input_view pin = camproj_input_packed(px.data(), n, 2, CAMPROJ_SCALAR_FLOAT64);
+    camproj_undistort_options opt = {nullptr, nullptr, &intr};
+    camproj_undistort_outputs uo = {
+        camproj_output_packed(r.ideal.data(), n, 2, CAMPROJ_SCALAR_FLOAT64),
+        camproj_output_packed(r.ustatus.data(), n, 1, CAMPROJ_SCALAR_UINT8)};
+    return ok(camproj_undistort_pixels(ctx, &cam, &pin, &opt, &uo, nullptr), "undistort");
+}
+
 int main(int argc, char **argv)
 {
     if (argc > 2 ||
@@ -122,8 +155,7 @@ int main(int argc, char **argv)
     double worst_cv = 0, worst_trip = 0;
     // Every view's camera and CPU results, to run the same work on the GPU afterwards.
     std::vector<camproj_camera> cams;
-    std::vector<std::vector<double>> cpu_uv, cpu_ideal;
-    std::vector<std::vector<unsigned char>> cpu_status;
+    std::vector<ViewResult> cpu;
     for (int v = 0; v < views.rows; v++) {
         camproj_vec3 rvec = {views.at<double>(v, 0), views.at<double>(v, 1),
                              views.at<double>(v, 2)};
@@ -136,16 +168,11 @@ int main(int argc, char **argv)
                                                 static_cast<uint32_t>(height), &cam),
                 "camera"))
             return 1;
-        std::vector<double> uv(2 * n), ideal(2 * n);
-        std::vector<unsigned char> status(n), ustatus(n);
-        camproj_input_view in = camproj_input_packed(board.data(), n, 3, CAMPROJ_SCALAR_FLOAT64);
-        camproj_projection_outputs out = {
-            camproj_output_packed(uv.data(), n, 2, CAMPROJ_SCALAR_FLOAT64),
-            {},
-            camproj_output_packed(status.data(), n, 1, CAMPROJ_SCALAR_UINT8)};
-        camproj_point_counts counts;
-        if (!ok(camproj_project_points(ctx, &cam, &in, &out, &counts), "project"))
+        // The corners projected, and those pixels undistorted again.
+        ViewResult r;
+        if (!run_view(ctx, cam, board, intr, nullptr, r))
             return 1;
+        const std::vector<double> &uv = r.uv, &ideal = r.ideal;
 
         // The same corners through OpenCV.
         cv::Mat obj(static_cast<int>(n), 1, CV_64FC3, board.data()), cv_uv;
@@ -158,14 +185,7 @@ int main(int argc, char **argv)
             dcv = std::max(dcv, std::hypot(uv[2 * i] - c[0], uv[2 * i + 1] - c[1]));
         }
 
-        // Back to ideal (distortion-free) pixels, compared with projecting without the lens.
-        camproj_input_view pin = camproj_input_packed(uv.data(), n, 2, CAMPROJ_SCALAR_FLOAT64);
-        camproj_undistort_options opt = {nullptr, nullptr, &intr};
-        camproj_undistort_outputs uo = {
-            camproj_output_packed(ideal.data(), n, 2, CAMPROJ_SCALAR_FLOAT64),
-            camproj_output_packed(ustatus.data(), n, 1, CAMPROJ_SCALAR_UINT8)};
-        if (!ok(camproj_undistort_pixels(ctx, &cam, &pin, &opt, &uo, nullptr), "undistort"))
-            return 1;
+        // The ideal (distortion-free) pixels, compared with projecting without the lens.
         camproj_camera pinhole = cam;
         pinhole.distortion = camproj_distortion_none();
         double trip = 0;
@@ -177,19 +197,17 @@ int main(int argc, char **argv)
                                           nullptr, &ps),
                     "pinhole"))
                 return 1;
-            if (ustatus[i] == CAMPROJ_POINT_OK)
+            if (r.ustatus[i] == CAMPROJ_POINT_OK)
                 trip = std::max(trip, std::hypot(ideal[2 * i] - px.x, ideal[2 * i + 1] - px.y));
         }
         worst_cv = std::max(worst_cv, dcv);
         worst_trip = std::max(worst_trip, trip);
         cams.push_back(cam);
-        cpu_uv.push_back(uv);
-        cpu_ideal.push_back(ideal);
-        cpu_status.push_back(status);
+        cpu.push_back(r);
         std::printf(
             "  %4d  %6zu of %-6zu     (%8.3f, %8.3f) %s    max %.2e px         max %.2e px\n", v,
-            counts.counts[CAMPROJ_POINT_OK], n, uv[0], uv[1],
-            camproj_point_status_name(static_cast<camproj_point_status>(status[0])), dcv, trip);
+            r.counts.counts[CAMPROJ_POINT_OK], n, uv[0], uv[1],
+            camproj_point_status_name(static_cast<camproj_point_status>(r.status[0])), dcv, trip);
     }
     std::printf(
         "\n  all views: camproj vs cv::projectPoints %.2e px, distort -> undistort %.2e px\n",
@@ -208,34 +226,22 @@ int main(int argc, char **argv)
     double gpu_px = 0, gpu_ideal = 0;
     size_t status_diff = 0;
     for (size_t v = 0; v < cams.size(); v++) {
-        std::vector<double> uv(2 * n), ideal(2 * n);
-        std::vector<unsigned char> status(n), ustatus(n);
-        camproj_input_view in = camproj_input_packed(board.data(), n, 3, CAMPROJ_SCALAR_FLOAT64);
-        camproj_projection_outputs out = {
-            camproj_output_packed(uv.data(), n, 2, CAMPROJ_SCALAR_FLOAT64),
-            {},
-            camproj_output_packed(status.data(), n, 1, CAMPROJ_SCALAR_UINT8)};
-        camproj_input_view pin =
-            camproj_input_packed(cpu_uv[v].data(), n, 2, CAMPROJ_SCALAR_FLOAT64);
-        camproj_undistort_options opt = {nullptr, nullptr, &intr};
-        camproj_undistort_outputs uo = {
-            camproj_output_packed(ideal.data(), n, 2, CAMPROJ_SCALAR_FLOAT64),
-            camproj_output_packed(ustatus.data(), n, 1, CAMPROJ_SCALAR_UINT8)};
-        if (!ok(camproj_project_points(gpu, &cams[v], &in, &out, nullptr), "vulkan project") ||
-            !ok(camproj_undistort_pixels(gpu, &cams[v], &pin, &opt, &uo, nullptr),
-                "vulkan undistort"))
+        // The GPU undistorts the CPU's pixels, so both undistortions start from the same input.
+        ViewResult g;
+        if (!run_view(gpu, cams[v], board, intr, &cpu[v].uv, g))
             return 1;
         for (size_t i = 0; i < n; i++) {
-            if (status[i] != cpu_status[v][i]) {
+            if (g.status[i] != cpu[v].status[i]) {
                 status_diff++;
                 continue;
             }
-            if (status[i] == CAMPROJ_POINT_OK) {
-                gpu_px = std::max(gpu_px, std::hypot(uv[2 * i] - cpu_uv[v][2 * i],
-                                                     uv[2 * i + 1] - cpu_uv[v][2 * i + 1]));
+            if (g.status[i] == CAMPROJ_POINT_OK) {
+                const ViewResult &c = cpu[v];
+                gpu_px = std::max(gpu_px, std::hypot(g.uv[2 * i] - c.uv[2 * i],
+                                                     g.uv[2 * i + 1] - c.uv[2 * i + 1]));
                 gpu_ideal =
-                    std::max(gpu_ideal, std::hypot(ideal[2 * i] - cpu_ideal[v][2 * i],
-                                                   ideal[2 * i + 1] - cpu_ideal[v][2 * i + 1]));
+                    std::max(gpu_ideal, std::hypot(g.ideal[2 * i] - c.ideal[2 * i],
+                                                   g.ideal[2 * i + 1] - c.ideal[2 * i + 1]));
             }
         }
     }
