@@ -33,6 +33,9 @@ find_package(OpenMP REQUIRED COMPONENTS C)
 find_package(Threads REQUIRED)
 # The Vulkan headers (libvulkan-dev): the public camproj/vulkan.h includes them.
 find_path(VULKAN_HEADERS_DIR vulkan/vulkan.h REQUIRED)
+# libyaml (libyaml-dev) reads calibration files.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(YAML REQUIRED IMPORTED_TARGET yaml-0.1)
 
 add_subdirectory(src)
 

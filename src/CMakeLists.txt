@@ -29,6 +29,12 @@ set(CAMPROJ_SOURCES
   api/remap.c
   api/undistorter.c
   cpu/cpu_remap.c
+  io/doc.c
+  io/text.c
+  io/calibration.c
+  io/calib_opencv.c
+  io/calib_ros.c
+  io/calib_colmap.c
 )
 
 # ---- the Vulkan backend: kernels compiled to SPIR-V at build time and embedded ----
@@ -85,14 +91,16 @@ target_include_directories(camproj_objects
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/shaders)
 target_compile_options(camproj_objects PRIVATE ${CAMPROJ_WARNINGS})
 target_link_libraries(camproj_objects PUBLIC OpenMP::OpenMP_C)
+# Calibration files (src/io) parse YAML and JSON with Debian's libyaml.
+target_include_directories(camproj_objects SYSTEM PRIVATE ${YAML_INCLUDE_DIRS})
 # Headers only: the loader is opened at run time (src/vk/vk_loader.h); camproj/vulkan.h
 # and the stub need them too.
 target_include_directories(camproj_objects SYSTEM PRIVATE ${VULKAN_HEADERS_DIR})
 if(CAMPROJ_VULKAN)
   target_compile_definitions(camproj_objects PRIVATE CAMPROJ_HAVE_VULKAN=1)
-  set(CAMPROJ_SYSTEM_LIBS m Threads::Threads ${CMAKE_DL_LIBS})
+  set(CAMPROJ_SYSTEM_LIBS ${YAML_LINK_LIBRARIES} m Threads::Threads ${CMAKE_DL_LIBS})
 else()
-  set(CAMPROJ_SYSTEM_LIBS m Threads::Threads)
+  set(CAMPROJ_SYSTEM_LIBS ${YAML_LINK_LIBRARIES} m Threads::Threads)
 endif()
 
 add_library(camproj SHARED $<TARGET_OBJECTS:camproj_objects>)

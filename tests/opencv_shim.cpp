@@ -206,3 +206,53 @@ unsigned char *shim_imread(const char *path, int channels, int *w, int *h)
     *h = m.rows;
     return out;
 }
+
+int shim_filestorage_read(const char *path, shim_calibration *out)
+{
+    try {
+        cv::FileStorage fs(path, cv::FileStorage::READ);
+        if (!fs.isOpened())
+            return 0;
+        *out = shim_calibration{};
+        cv::Mat k, d, e;
+        fs["camera_matrix"] >> k;
+        fs["distortion_coefficients"] >> d;
+        fs["extrinsic_parameters"] >> e;
+        fs["image_width"] >> out->width;
+        fs["image_height"] >> out->height;
+        if (!fs["fisheye_model"].empty())
+            fs["fisheye_model"] >> out->fisheye_model;
+        if (k.rows != 3 || k.cols != 3 || d.total() > 14 || e.rows > 64)
+            return 0;
+        k.convertTo(k, CV_64F);
+        std::memcpy(out->K, k.ptr<double>(), sizeof out->K);
+        if (!d.empty()) {
+            d = d.reshape(1, 1);
+            d.convertTo(d, CV_64F);
+            out->ndist = d.cols;
+            std::memcpy(out->dist, d.ptr<double>(), sizeof(double) * d.cols);
+        }
+        out->nviews = e.rows;
+        if (!e.empty()) {
+            e.convertTo(e, CV_64F);
+            for (int i = 0; i < e.rows; i++)
+                std::memcpy(out->views[i], e.ptr<double>(i), sizeof out->views[i]);
+        }
+        return 1;
+    } catch (const cv::Exception &) {
+        return 0;
+    }
+}
+
+void shim_filestorage_write(const char *path, const shim_calibration *c)
+{
+    cv::FileStorage fs(path, cv::FileStorage::WRITE);
+    fs << "image_width" << c->width << "image_height" << c->height;
+    if (c->fisheye_model)
+        fs << "fisheye_model" << 1;
+    fs << "camera_matrix" << cv::Mat(3, 3, CV_64F, const_cast<double *>(c->K));
+    fs << "distortion_coefficients" << cv::Mat(c->ndist, 1, CV_64F, const_cast<double *>(c->dist));
+    if (c->nviews)
+        fs << "extrinsic_parameters"
+           << cv::Mat(c->nviews, 6, CV_64F, const_cast<double *>(&c->views[0][0]));
+}

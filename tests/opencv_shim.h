@@ -72,6 +72,22 @@ void shim_undistort(const unsigned char *src, int w, int h, size_t stride, int c
  * the file cannot be read. */
 unsigned char *shim_imread(const char *path, int channels, int *w, int *h);
 
+/* A calibration as cv::FileStorage sees it (the keys of OpenCV's calibration sample). */
+typedef struct shim_calibration {
+    double K[9];
+    double dist[14];
+    int ndist;
+    int width, height;
+    int nviews;       /* rows of extrinsic_parameters */
+    double views[64][6];
+    int fisheye_model;
+} shim_calibration;
+
+/* Reads `path` (YAML or JSON by extension) with cv::FileStorage; 0 if it cannot. */
+int shim_filestorage_read(const char *path, shim_calibration *out);
+/* Writes `c` with cv::FileStorage (YAML or JSON by extension). */
+void shim_filestorage_write(const char *path, const shim_calibration *c);
+
 #ifdef __cplusplus
 }
 #endif

@@ -20,7 +20,8 @@ extern "C" {
 
 /**
  * Result of a call. Values are grouped by hundreds and never renumbered:
- * 1xx bad arguments, 2xx numerical outcomes, 3xx unsupported, 4xx resources, 5xx devices.
+ * 1xx bad arguments, 2xx numerical outcomes, 3xx unsupported, 4xx resources, 5xx devices,
+ * 6xx files.
  */
 typedef enum camproj_status {
     CAMPROJ_OK = 0,
@@ -40,6 +41,9 @@ typedef enum camproj_status {
     CAMPROJ_ERROR_DEVICE = 500,      /**< a GPU API call failed */
     CAMPROJ_ERROR_DEVICE_LOST = 501, /**< the GPU device was lost */
     CAMPROJ_ERROR_NO_DEVICE = 502,   /**< no usable GPU device or driver */
+
+    CAMPROJ_ERROR_IO = 600,    /**< a file could not be opened, read or written */
+    CAMPROJ_ERROR_PARSE = 601, /**< a file is malformed (the message names file and line) */
 } camproj_status;
 
 /** Short English description of a status code. Never NULL, also for unknown values. */

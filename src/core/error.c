@@ -15,6 +15,12 @@ camproj_status cp_error(camproj_status status, const char *fmt, ...)
     return status;
 }
 
+camproj_status cp_verror(camproj_status status, const char *fmt, va_list args)
+{
+    vsnprintf(last_message, sizeof last_message, fmt, args);
+    return status;
+}
+
 void cp_error_clear(void)
 {
     last_message[0] = '\0';

@@ -2,6 +2,7 @@
 #ifndef CAMPROJ_CORE_ERROR_H
 #define CAMPROJ_CORE_ERROR_H
 
+#include <stdarg.h>
 #include <stddef.h>
 
 #include "camproj/status.h"
@@ -10,6 +11,10 @@
  * validation code can write `return cp_error(CAMPROJ_ERROR_..., "...", ...);`. */
 camproj_status cp_error(camproj_status status, const char *fmt, ...)
     __attribute__((format(printf, 2, 3)));
+
+/* As cp_error() with a va_list, for helpers that prefix the message (file and line). */
+camproj_status cp_verror(camproj_status status, const char *fmt, va_list args)
+    __attribute__((format(printf, 2, 0)));
 
 /* Clears the thread's message: called by entry points that succeed after an internal
  * failure was recovered from (rare) so that stale text does not mislead. */

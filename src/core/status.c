@@ -15,6 +15,8 @@ const char *camproj_status_string(camproj_status status)
     case CAMPROJ_ERROR_DEVICE: return "device error";
     case CAMPROJ_ERROR_DEVICE_LOST: return "device lost";
     case CAMPROJ_ERROR_NO_DEVICE: return "no usable device";
+    case CAMPROJ_ERROR_IO: return "file input/output error";
+    case CAMPROJ_ERROR_PARSE: return "malformed file";
     }
     return "unknown status";
 }

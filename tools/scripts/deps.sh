@@ -21,5 +21,5 @@ camproj_install_packages() {
 # tools), the Vulkan headers and the shader compiler and validator (build), and Mesa's
 # lavapipe with the Khronos validation layer (so that the GPU suite runs without a GPU).
 # shellcheck disable=SC2034
-CAMPROJ_BUILD_PACKAGES="build-essential cmake pkg-config check libopencv-dev libvulkan-dev \
+CAMPROJ_BUILD_PACKAGES="build-essential cmake pkg-config check libopencv-dev libyaml-dev libvulkan-dev \
 glslang-tools spirv-tools mesa-vulkan-drivers vulkan-validationlayers"

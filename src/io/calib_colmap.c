@@ -1,0 +1,256 @@
+/* COLMAP's cameras.txt: "CAMERA_ID MODEL WIDTH HEIGHT PARAMS..." per line, '#' comments.
+ * The model table and the half-pixel shift are documented in camproj/calibration.h. */
+#include <errno.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "core/error.h"
+#include "io/calib_internal.h"
+
+typedef enum lens_kind { LENS_NONE, LENS_RADIAL, LENS_FISHEYE } lens_kind;
+
+typedef struct colmap_model {
+    const char *name;
+    unsigned params;  /* parameter count */
+    int single_focal; /* f instead of fx, fy */
+    lens_kind lens;
+    const char *order; /* for messages */
+} colmap_model;
+
+static const colmap_model models[] = {
+    {"SIMPLE_PINHOLE", 3, 1, LENS_NONE, "f, cx, cy"},
+    {"PINHOLE", 4, 0, LENS_NONE, "fx, fy, cx, cy"},
+    {"SIMPLE_RADIAL", 4, 1, LENS_RADIAL, "f, cx, cy, k"},
+    {"RADIAL", 5, 1, LENS_RADIAL, "f, cx, cy, k1, k2"},
+    {"OPENCV", 8, 0, LENS_RADIAL, "fx, fy, cx, cy, k1, k2, p1, p2"},
+    {"FULL_OPENCV", 12, 0, LENS_RADIAL, "fx, fy, cx, cy, k1, k2, p1, p2, k3, k4, k5, k6"},
+    {"SIMPLE_RADIAL_FISHEYE", 4, 1, LENS_FISHEYE, "f, cx, cy, k"},
+    {"RADIAL_FISHEYE", 5, 1, LENS_FISHEYE, "f, cx, cy, k1, k2"},
+    {"OPENCV_FISHEYE", 8, 0, LENS_FISHEYE, "fx, fy, cx, cy, k1, k2, k3, k4"},
+};
+#define MODEL_COUNT (sizeof models / sizeof models[0])
+#define MAX_PARAMS  12
+
+/* COLMAP models with no camproj lens, named so that the error says so rather than
+ * "unknown model". */
+static const char *const unrepresentable[] = {"FOV", "THIN_PRISM_FISHEYE",
+                                              "RAD_TAN_THIN_PRISM_FISHEYE"};
+
+/* The next whitespace-separated token of [*pos, end) on the current line into `out`. */
+static int next_token(const char **pos, const char *end, char *out, size_t cap, int *too_long)
+{
+    const char *p = *pos;
+    while (p < end && (*p == ' ' || *p == '\t' || *p == '\r'))
+        p++;
+    const char *start = p;
+    while (p < end && *p != ' ' && *p != '\t' && *p != '\r')
+        p++;
+    *pos = p;
+    size_t length = (size_t)(p - start);
+    *too_long = length >= cap;
+    if (length == 0 || *too_long)
+        return 0;
+    memcpy(out, start, length);
+    out[length] = '\0';
+    return 1;
+}
+
+static camproj_status colmap_error(const char *name, unsigned line, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+static camproj_status colmap_error(const char *name, unsigned line, const char *fmt, ...)
+{
+    cp_doc doc = {name, NULL, 0};
+    char message[300];
+    va_list args;
+    va_start(args, fmt);
+    vsnprintf(message, sizeof message, fmt, args);
+    va_end(args);
+    return cp_doc_error(&doc, line, "%s", message);
+}
+
+static int parse_number(const char *token, double *out)
+{
+    char *end = NULL;
+    errno = 0;
+    double value = strtod(token, &end);
+    if (end == token || *end != '\0' || errno == ERANGE || !isfinite(value))
+        return 0;
+    *out = value;
+    return 1;
+}
+
+static int parse_u32(const char *token, uint32_t max, uint32_t *out)
+{
+    char *end = NULL;
+    errno = 0;
+    unsigned long long value = strtoull(token, &end, 10);
+    if (end == token || *end != '\0' || errno == ERANGE || token[0] == '-' || value > max)
+        return 0;
+    *out = (uint32_t)value;
+    return 1;
+}
+
+static camproj_status read_line(const char *p, const char *end, const char *name, unsigned line,
+                                camproj_calibration *out)
+{
+    char token[64];
+    int too_long = 0;
+    char id[64], model_name[64], width[64], height[64];
+    if (!next_token(&p, end, id, sizeof id, &too_long) ||
+        !next_token(&p, end, model_name, sizeof model_name, &too_long) ||
+        !next_token(&p, end, width, sizeof width, &too_long) ||
+        !next_token(&p, end, height, sizeof height, &too_long))
+        return colmap_error(name, line, "expected CAMERA_ID MODEL WIDTH HEIGHT PARAMS...%s",
+                            too_long ? " (a column is longer than 63 characters)" : "");
+    if (!parse_u32(id, 0xffffffffu, &out->camera_id))
+        return colmap_error(name, line, "CAMERA_ID: expected an unsigned integer, found \"%s\"",
+                            id);
+    const colmap_model *model = NULL;
+    for (size_t i = 0; i < MODEL_COUNT; i++)
+        if (strcmp(models[i].name, model_name) == 0)
+            model = &models[i];
+    if (!model) {
+        for (size_t i = 0; i < sizeof unrepresentable / sizeof unrepresentable[0]; i++)
+            if (strcmp(unrepresentable[i], model_name) == 0)
+                return cp_error(CAMPROJ_ERROR_UNSUPPORTED,
+                                "%s:%u: COLMAP model %s has no camproj lens model", name, line,
+                                model_name);
+        return colmap_error(name, line,
+                            "MODEL: expected SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL, "
+                            "OPENCV, FULL_OPENCV, SIMPLE_RADIAL_FISHEYE, RADIAL_FISHEYE or "
+                            "OPENCV_FISHEYE, found \"%s\"",
+                            model_name);
+    }
+    if (!parse_u32(width, 0x7fffffff, &out->image_width) ||
+        !parse_u32(height, 0x7fffffff, &out->image_height) || out->image_width == 0 ||
+        out->image_height == 0)
+        return colmap_error(name, line, "WIDTH HEIGHT: expected two integers > 0, found \"%s %s\"",
+                            width, height);
+    double params[MAX_PARAMS];
+    unsigned n = 0;
+    while (next_token(&p, end, token, sizeof token, &too_long)) {
+        if (n == model->params)
+            return colmap_error(name, line, "%s: expected %u parameters (%s), found more",
+                                model->name, model->params, model->order);
+        if (!parse_number(token, &params[n]))
+            return colmap_error(name, line,
+                                "%s: parameter %u: expected a finite number, found \"%s\"",
+                                model->name, n + 1, token);
+        n++;
+    }
+    if (too_long)
+        return colmap_error(name, line, "a parameter is longer than 63 characters");
+    if (n != model->params)
+        return colmap_error(name, line, "%s: expected %u parameters (%s), found %u", model->name,
+                            model->params, model->order, n);
+    unsigned first_lens = model->single_focal ? 3 : 4;
+    double fx = params[0], fy = model->single_focal ? params[0] : params[1];
+    double cx = params[first_lens - 2] - 0.5, cy = params[first_lens - 1] - 0.5;
+    cp_doc doc = {name, NULL, 0};
+    double k[9] = {fx, 0.0, cx, 0.0, fy, cy, 0.0, 0.0, 1.0};
+    CP_TRY(cp_calib_set_camera_matrix(&doc, line, k, out));
+    if (model->lens != LENS_NONE) {
+        /* SIMPLE_RADIAL and RADIAL are k1 (, k2) of OpenCV's four. */
+        double lens[8] = {0};
+        unsigned count = model->params - first_lens;
+        memcpy(lens, params + first_lens, count * sizeof *lens);
+        CP_TRY(cp_calib_set_distortion(&doc, line,
+                                       model->lens == LENS_FISHEYE
+                                           ? CAMPROJ_DISTORTION_KANNALA_BRANDT
+                                           : CAMPROJ_DISTORTION_BROWN_CONRADY,
+                                       lens, count < 4 ? 4 : count, out));
+    }
+    return CAMPROJ_OK;
+}
+
+camproj_status cp_read_colmap(const char *data, size_t size, const char *name,
+                              camproj_calibration *out)
+{
+    const char *p = data, *end = data + size;
+    unsigned line = 0;
+    while (p < end) {
+        const char *eol = memchr(p, '\n', (size_t)(end - p));
+        if (!eol)
+            eol = end;
+        line++;
+        const char *q = p;
+        while (q < eol && (*q == ' ' || *q == '\t' || *q == '\r'))
+            q++;
+        if (q < eol && *q != '#')
+            return read_line(q, eol, name, line, out); /* the first camera */
+        p = eol + 1;
+    }
+    return colmap_error(name, line ? line : 1,
+                        "expected a camera line (CAMERA_ID MODEL WIDTH HEIGHT PARAMS...)");
+}
+
+camproj_status cp_write_colmap(const camproj_calibration *cal, cp_text *text)
+{
+    const camproj_intrinsics *k = &cal->intrinsics;
+    const camproj_distortion *d = &cal->distortion;
+    if (k->skew != 0.0)
+        return cp_error(CAMPROJ_ERROR_UNSUPPORTED, "COLMAP cameras have no skew (skew = %g)",
+                        k->skew);
+    if (cal->image_width == 0)
+        return cp_error(CAMPROJ_ERROR_UNSUPPORTED, "COLMAP cameras need an image size");
+    int same_f = k->fx == k->fy;
+    double lens[8] = {0};
+    unsigned lens_count = 0;
+    const char *model;
+    int single_focal = 0;
+    if (d->model == CAMPROJ_DISTORTION_NONE) {
+        model = same_f ? "SIMPLE_PINHOLE" : "PINHOLE";
+        single_focal = same_f;
+    } else if (d->model == CAMPROJ_DISTORTION_KANNALA_BRANDT) {
+        if (same_f && cp_calib_zero_from(d, 2)) {
+            model = d->coeffs[1] == 0.0 ? "SIMPLE_RADIAL_FISHEYE" : "RADIAL_FISHEYE";
+            lens_count = d->coeffs[1] == 0.0 ? 1 : 2;
+            single_focal = 1;
+        } else {
+            model = "OPENCV_FISHEYE";
+            lens_count = 4;
+        }
+    } else {
+        if (!cp_calib_zero_from(d, 8))
+            return cp_error(CAMPROJ_ERROR_UNSUPPORTED,
+                            "COLMAP has no thin-prism or tilt terms (coefficients 9 to %u are not "
+                            "all zero)",
+                            d->count);
+        if (same_f && cp_calib_zero_from(d, 2)) {
+            model = d->coeffs[1] == 0.0 ? "SIMPLE_RADIAL" : "RADIAL";
+            lens_count = d->coeffs[1] == 0.0 ? 1 : 2;
+            single_focal = 1;
+        } else if (cp_calib_zero_from(d, 4)) {
+            model = "OPENCV";
+            lens_count = 4;
+        } else {
+            model = "FULL_OPENCV";
+            lens_count = 8;
+        }
+    }
+    memcpy(lens, d->coeffs, sizeof lens);
+    cp_text_printf(text,
+                   "# Camera list with one line of data per camera:\n"
+                   "#   CAMERA_ID, MODEL, WIDTH, HEIGHT, PARAMS[]\n"
+                   "# Number of cameras: 1\n"
+                   "%u %s %u %u ",
+                   cal->camera_id, model, cal->image_width, cal->image_height);
+    cp_text_number(text, k->fx);
+    if (!single_focal) {
+        cp_text_printf(text, " ");
+        cp_text_number(text, k->fy);
+    }
+    cp_text_printf(text, " ");
+    cp_text_number(text, k->cx + 0.5);
+    cp_text_printf(text, " ");
+    cp_text_number(text, k->cy + 0.5);
+    for (unsigned i = 0; i < lens_count; i++) {
+        cp_text_printf(text, " ");
+        cp_text_number(text, lens[i]);
+    }
+    cp_text_printf(text, "\n");
+    return CAMPROJ_OK;
+}

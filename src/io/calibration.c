@@ -1,0 +1,418 @@
+/* camproj/calibration.h: reading and writing files, format recognition, and the pieces
+ * every format shares. The formats themselves are in calib_opencv.c, calib_ros.c and
+ * calib_colmap.c. */
+#define _POSIX_C_SOURCE 200809L /* newlocale / uselocale */
+
+#include "camproj/calibration.h"
+
+#include <errno.h>
+#include <locale.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "core/error.h"
+#include "io/calib_internal.h"
+
+camproj_calibration camproj_calibration_empty(void)
+{
+    camproj_calibration cal;
+    memset(&cal, 0, sizeof cal);
+    cal.distortion = camproj_distortion_none();
+    for (int i = 0; i < 3; i++)
+        cal.rectification.m[i][i] = 1.0;
+    cal.camera_id = 1;
+    return cal;
+}
+
+void camproj_calibration_clear(camproj_calibration *cal)
+{
+    if (!cal)
+        return;
+    free(cal->views);
+    *cal = camproj_calibration_empty();
+}
+
+camproj_status cp_calib_set_distortion(const cp_doc *doc, unsigned line,
+                                       camproj_distortion_model model, const double *coeffs,
+                                       size_t count, camproj_calibration *cal)
+{
+    static const unsigned bc_counts[] = {4, 5, 8, 12, 14};
+    unsigned padded = 0;
+    if (model == CAMPROJ_DISTORTION_BROWN_CONRADY) {
+        for (size_t i = 0; i < sizeof bc_counts / sizeof bc_counts[0] && !padded; i++)
+            if (count <= bc_counts[i])
+                padded = bc_counts[i];
+        if (count < 4 || !padded)
+            return cp_doc_error(doc, line,
+                                "distortion_coefficients: expected 4 to 14 values (k1, k2, p1, "
+                                "p2[, k3[, k4, k5, k6[, s1..s4[, tx, ty]]]]), found %zu",
+                                count);
+    } else if (model == CAMPROJ_DISTORTION_KANNALA_BRANDT) {
+        if (count < 1 || count > 4)
+            return cp_doc_error(doc, line,
+                                "distortion_coefficients: expected the fisheye model's 4 values "
+                                "(k1, k2, k3, k4), found %zu",
+                                count);
+        padded = 4;
+    }
+    double all[CAMPROJ_MAX_DISTORTION_COEFFS] = {0};
+    if (count)
+        memcpy(all, coeffs, count * sizeof *coeffs);
+    camproj_status status = camproj_distortion_init(model, all, padded, &cal->distortion);
+    if (status != CAMPROJ_OK) {
+        char reason[400];
+        snprintf(reason, sizeof reason, "%s", camproj_last_error_message());
+        return cp_doc_error(doc, line, "distortion_coefficients: %s", reason);
+    }
+    return CAMPROJ_OK;
+}
+
+camproj_status cp_calib_set_camera_matrix(const cp_doc *doc, unsigned line, const double *k,
+                                          camproj_calibration *cal)
+{
+    if (k[3] != 0.0 || k[6] != 0.0 || k[7] != 0.0 || k[8] != 1.0)
+        return cp_doc_error(doc, line,
+                            "camera_matrix: expected [fx s cx; 0 fy cy; 0 0 1], found a last "
+                            "row or lower triangle of %g %g %g / %g",
+                            k[6], k[7], k[8], k[3]);
+    camproj_status status =
+        camproj_intrinsics_from_pixels(k[0], k[4], k[1], k[2], k[5], &cal->intrinsics);
+    if (status != CAMPROJ_OK) {
+        char reason[400];
+        snprintf(reason, sizeof reason, "%s", camproj_last_error_message());
+        return cp_doc_error(doc, line, "camera_matrix: %s", reason);
+    }
+    return CAMPROJ_OK;
+}
+
+int cp_calib_zero_from(const camproj_distortion *d, unsigned from)
+{
+    for (unsigned i = from; i < d->count; i++)
+        if (d->coeffs[i] != 0.0)
+            return 0;
+    return 1;
+}
+
+camproj_status camproj_calibration_camera(const camproj_calibration *cal, size_t view,
+                                          camproj_camera *out)
+{
+    CP_CHECK_NOT_NULL(cal, "calibration");
+    CP_CHECK_NOT_NULL(out, "out");
+    camproj_extrinsics ext = camproj_extrinsics_identity();
+    if (view != CAMPROJ_CALIBRATION_NO_VIEW) {
+        if (view >= cal->view_count || !cal->views)
+            return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
+                            "view %zu: the calibration has %zu views (extrinsic_parameters rows)",
+                            view, cal->view_count);
+        CP_TRY(
+            camproj_extrinsics_from_rvec_tvec(cal->views[view].rvec, cal->views[view].tvec, &ext));
+    }
+    return camproj_camera_init_perspective(&cal->intrinsics, &ext, &cal->distortion,
+                                           cal->image_width, cal->image_height, out);
+}
+
+/* ---- formats by name and extension ---- */
+
+static const struct {
+    const char *name;
+    camproj_calibration_format format;
+} format_names[] = {
+    {"auto", CAMPROJ_CALIBRATION_AUTO},
+    {"opencv-yaml", CAMPROJ_CALIBRATION_OPENCV_YAML},
+    {"opencv-json", CAMPROJ_CALIBRATION_OPENCV_JSON},
+    {"ros", CAMPROJ_CALIBRATION_ROS_YAML},
+    {"colmap", CAMPROJ_CALIBRATION_COLMAP_TEXT},
+    {"yaml", CAMPROJ_CALIBRATION_OPENCV_YAML},
+    {"yml", CAMPROJ_CALIBRATION_OPENCV_YAML},
+    {"opencv", CAMPROJ_CALIBRATION_OPENCV_YAML},
+    {"json", CAMPROJ_CALIBRATION_OPENCV_JSON},
+    {"txt", CAMPROJ_CALIBRATION_COLMAP_TEXT},
+};
+
+const char *camproj_calibration_format_name(camproj_calibration_format format)
+{
+    for (size_t i = 0; i < 5; i++)
+        if (format_names[i].format == format)
+            return format_names[i].name;
+    return "unknown";
+}
+
+int camproj_calibration_format_parse(const char *name, camproj_calibration_format *out)
+{
+    if (!name || !out)
+        return 0;
+    for (size_t i = 0; i < sizeof format_names / sizeof format_names[0]; i++)
+        if (strcmp(format_names[i].name, name) == 0) {
+            *out = format_names[i].format;
+            return 1;
+        }
+    return 0;
+}
+
+camproj_calibration_format camproj_calibration_format_from_path(const char *path)
+{
+    if (!path)
+        return CAMPROJ_CALIBRATION_AUTO;
+    const char *slash = strrchr(path, '/');
+    const char *dot = strrchr(slash ? slash : path, '.');
+    if (!dot)
+        return CAMPROJ_CALIBRATION_AUTO;
+    dot++;
+    if (strcmp(dot, "yml") == 0 || strcmp(dot, "yaml") == 0)
+        return CAMPROJ_CALIBRATION_OPENCV_YAML;
+    if (strcmp(dot, "json") == 0)
+        return CAMPROJ_CALIBRATION_OPENCV_JSON;
+    if (strcmp(dot, "txt") == 0)
+        return CAMPROJ_CALIBRATION_COLMAP_TEXT;
+    return CAMPROJ_CALIBRATION_AUTO;
+}
+
+/* ---- reading ---- */
+
+/* Numbers are read and written in the "C" locale of this thread only: a host application
+ * that set a locale with a decimal comma keeps it, and other threads are not disturbed. */
+typedef struct c_numeric_locale {
+    locale_t c, previous;
+} c_numeric_locale;
+
+static int enter_c_locale(c_numeric_locale *l)
+{
+    l->c = newlocale(LC_NUMERIC_MASK, "C", (locale_t)0);
+    if (l->c == (locale_t)0)
+        return 0;
+    l->previous = uselocale(l->c);
+    return 1;
+}
+
+static void leave_c_locale(c_numeric_locale *l)
+{
+    uselocale(l->previous);
+    freelocale(l->c);
+}
+
+/* COLMAP's text is lines of columns: its first data line starts with a digit. */
+static int looks_like_colmap(const char *data, size_t size)
+{
+    size_t i = 0;
+    while (i < size) {
+        while (i < size && (data[i] == ' ' || data[i] == '\t' || data[i] == '\r'))
+            i++;
+        if (i < size && (data[i] == '#' || data[i] == '\n')) {
+            while (i < size && data[i] != '\n')
+                i++;
+            i++;
+            continue;
+        }
+        return i < size && data[i] >= '0' && data[i] <= '9';
+    }
+    return 0;
+}
+
+static camproj_status read_parsed(const char *data, size_t size, const char *name,
+                                  camproj_calibration_format format, camproj_calibration *out)
+{
+    if (format == CAMPROJ_CALIBRATION_AUTO && looks_like_colmap(data, size))
+        format = CAMPROJ_CALIBRATION_COLMAP_TEXT;
+    if (format == CAMPROJ_CALIBRATION_COLMAP_TEXT)
+        return cp_read_colmap(data, size, name, out);
+    cp_doc doc;
+    CP_TRY(cp_doc_parse(data, size, name, &doc));
+    if (doc.root->kind != CP_DOC_MAPPING) {
+        camproj_status status =
+            cp_doc_error(&doc, doc.root->line, "expected a mapping of calibration keys");
+        cp_doc_free(&doc);
+        return status;
+    }
+    size_t first = 0;
+    while (first < size && (data[first] == ' ' || data[first] == '\t' || data[first] == '\n' ||
+                            data[first] == '\r'))
+        first++;
+    /* OpenCV's FileStorage starts YAML with "%YAML" and JSON with "{"; ROS files never do. */
+    if (format == CAMPROJ_CALIBRATION_AUTO && first < size &&
+        (data[first] == '%' || data[first] == '{'))
+        format = CAMPROJ_CALIBRATION_OPENCV_YAML;
+    if (format == CAMPROJ_CALIBRATION_AUTO)
+        format =
+            (cp_doc_get(doc.root, "distortion_model") || cp_doc_get(doc.root, "camera_name")) &&
+                    !cp_doc_get(doc.root, "extrinsic_parameters")
+                ? CAMPROJ_CALIBRATION_ROS_YAML
+                : CAMPROJ_CALIBRATION_OPENCV_YAML;
+    camproj_status status =
+        format == CAMPROJ_CALIBRATION_ROS_YAML ? cp_read_ros(&doc, out) : cp_read_opencv(&doc, out);
+    cp_doc_free(&doc);
+    return status;
+}
+
+camproj_status camproj_calibration_read_memory(const void *data, size_t size, const char *name,
+                                               camproj_calibration_format format,
+                                               camproj_calibration *out)
+{
+    CP_CHECK_NOT_NULL(out, "out");
+    *out = camproj_calibration_empty();
+    if (!name)
+        name = "<memory>";
+    if (!data && size)
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "data is NULL but size is %zu", size);
+    if ((unsigned)format > CAMPROJ_CALIBRATION_COLMAP_TEXT)
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "unknown calibration format %d",
+                        (int)format);
+    if (size > CAMPROJ_CALIBRATION_MAX_FILE_BYTES)
+        return cp_error(CAMPROJ_ERROR_PARSE,
+                        "%s: %zu bytes is larger than a calibration file "
+                        "may be (%u bytes)",
+                        name, size, CAMPROJ_CALIBRATION_MAX_FILE_BYTES);
+    c_numeric_locale locale;
+    if (!enter_c_locale(&locale))
+        return cp_error(CAMPROJ_ERROR_OUT_OF_MEMORY, "%s: cannot create the C locale", name);
+    camproj_status status = read_parsed(data ? (const char *)data : "", size, name, format, out);
+    leave_c_locale(&locale);
+    if (status != CAMPROJ_OK)
+        camproj_calibration_clear(out);
+    return status;
+}
+
+camproj_status camproj_calibration_read(const char *path, camproj_calibration_format format,
+                                        camproj_calibration *out)
+{
+    CP_CHECK_NOT_NULL(out, "out");
+    *out = camproj_calibration_empty();
+    CP_CHECK_NOT_NULL(path, "path");
+    FILE *file = fopen(path, "rb");
+    if (!file)
+        return cp_error(CAMPROJ_ERROR_IO, "%s: cannot open: %s", path, strerror(errno));
+    size_t cap = 1 << 16, size = 0;
+    char *data = malloc(cap);
+    camproj_status status = CAMPROJ_OK;
+    while (data) {
+        size_t got = fread(data + size, 1, cap - size, file);
+        size += got;
+        if (got == 0)
+            break;
+        if (size > CAMPROJ_CALIBRATION_MAX_FILE_BYTES)
+            break; /* refused below, without reading a huge file to its end */
+        if (size == cap) {
+            char *bigger = realloc(data, 2 * cap);
+            if (!bigger) {
+                free(data);
+                data = NULL;
+                break;
+            }
+            data = bigger;
+            cap *= 2;
+        }
+    }
+    if (!data)
+        status = cp_error(CAMPROJ_ERROR_OUT_OF_MEMORY, "%s: out of memory reading the file", path);
+    else if (ferror(file))
+        status = cp_error(CAMPROJ_ERROR_IO, "%s: read error: %s", path, strerror(errno));
+    fclose(file);
+    if (status == CAMPROJ_OK) {
+        if (format == CAMPROJ_CALIBRATION_AUTO &&
+            camproj_calibration_format_from_path(path) == CAMPROJ_CALIBRATION_COLMAP_TEXT)
+            format = CAMPROJ_CALIBRATION_COLMAP_TEXT;
+        status = camproj_calibration_read_memory(data, size, path, format, out);
+    }
+    free(data);
+    return status;
+}
+
+/* ---- writing ---- */
+
+static camproj_status check_for_writing(const camproj_calibration *cal)
+{
+    camproj_camera camera;
+    CP_TRY(camproj_calibration_camera(cal, CAMPROJ_CALIBRATION_NO_VIEW, &camera));
+    if (cal->view_count && !cal->views)
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "view_count is %zu but views is NULL",
+                        cal->view_count);
+    for (size_t i = 0; i < cal->view_count; i++) {
+        const camproj_calibration_view *v = &cal->views[i];
+        const double row[6] = {v->rvec.x, v->rvec.y, v->rvec.z, v->tvec.x, v->tvec.y, v->tvec.z};
+        for (int j = 0; j < 6; j++)
+            if (!isfinite(row[j]))
+                return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "view %zu has a non-finite value",
+                                i);
+    }
+    if (!(isfinite(cal->square_size) && cal->square_size >= 0.0))
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "square_size %g must be finite and >= 0",
+                        cal->square_size);
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 4; j++)
+            if (!isfinite(cal->projection.m[i][j]) ||
+                (j < 3 && !isfinite(cal->rectification.m[i][j])))
+                return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
+                                "the rectification or projection matrix has a non-finite entry");
+    if (memchr(cal->camera_name, '\0', sizeof cal->camera_name) == NULL)
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "camera_name is not NUL-terminated");
+    return CAMPROJ_OK;
+}
+
+camproj_status camproj_calibration_write_memory(const camproj_calibration *cal,
+                                                camproj_calibration_format format, char **data,
+                                                size_t *size)
+{
+    CP_CHECK_NOT_NULL(data, "data");
+    *data = NULL;
+    CP_CHECK_NOT_NULL(cal, "calibration");
+    CP_CHECK_NOT_NULL(size, "size");
+    *size = 0;
+    if (format == CAMPROJ_CALIBRATION_AUTO || (unsigned)format > CAMPROJ_CALIBRATION_COLMAP_TEXT)
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
+                        "writing needs a format (opencv-yaml, opencv-json, ros or colmap), got %d",
+                        (int)format);
+    CP_TRY(check_for_writing(cal));
+    c_numeric_locale locale;
+    if (!enter_c_locale(&locale))
+        return cp_error(CAMPROJ_ERROR_OUT_OF_MEMORY, "cannot create the C locale");
+    cp_text text = {0};
+    camproj_status status;
+    switch (format) {
+    case CAMPROJ_CALIBRATION_OPENCV_JSON: status = cp_write_opencv(cal, 1, &text); break;
+    case CAMPROJ_CALIBRATION_ROS_YAML: status = cp_write_ros(cal, &text); break;
+    case CAMPROJ_CALIBRATION_COLMAP_TEXT: status = cp_write_colmap(cal, &text); break;
+    default: status = cp_write_opencv(cal, 0, &text); break;
+    }
+    leave_c_locale(&locale);
+    if (status != CAMPROJ_OK) {
+        cp_text_discard(&text);
+        return status;
+    }
+    return cp_text_finish(&text, data, size);
+}
+
+void camproj_calibration_free_buffer(char *data)
+{
+    free(data);
+}
+
+camproj_status camproj_calibration_write(const camproj_calibration *cal, const char *path,
+                                         camproj_calibration_format format)
+{
+    CP_CHECK_NOT_NULL(cal, "calibration");
+    CP_CHECK_NOT_NULL(path, "path");
+    if (format == CAMPROJ_CALIBRATION_AUTO) {
+        format = camproj_calibration_format_from_path(path);
+        if (format == CAMPROJ_CALIBRATION_AUTO)
+            return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
+                            "%s: cannot tell the format from the extension (use .yml, .yaml, "
+                            ".json or .txt, or name the format)",
+                            path);
+    }
+    char *data = NULL;
+    size_t size = 0;
+    CP_TRY(camproj_calibration_write_memory(cal, format, &data, &size));
+    camproj_status status = CAMPROJ_OK;
+    FILE *file = fopen(path, "wb");
+    if (!file) {
+        status = cp_error(CAMPROJ_ERROR_IO, "%s: cannot create: %s", path, strerror(errno));
+    } else {
+        int ok = fwrite(data, 1, size, file) == size;
+        ok = fclose(file) == 0 && ok;
+        if (!ok)
+            status = cp_error(CAMPROJ_ERROR_IO, "%s: write error: %s", path, strerror(errno));
+    }
+    free(data);
+    return status;
+}
