@@ -65,3 +65,6 @@ add_test(NAME install_consumer
     -DSCRATCH_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_consumer
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
 set_tests_properties(install_consumer PROPERTIES TIMEOUT 600 LABELS install)
+
+# The fuzz targets' regression corpus, replayed in every build.
+add_subdirectory(fuzz)

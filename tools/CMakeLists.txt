@@ -1,14 +1,21 @@
-# Benchmarks and example programs. They use OpenCV for what the library must not depend on:
-# reading calibration files and running the competitor in the same process.
-add_executable(bench_project bench_project.cpp vk_bandwidth.cpp)
-target_link_libraries(bench_project PRIVATE camproj ${OpenCV_LIBS})
-target_include_directories(bench_project SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS} ${VULKAN_HEADERS_DIR})
-
-add_executable(camproj_example example_calibration.cpp)
-target_link_libraries(camproj_example PRIVATE camproj ${OpenCV_LIBS})
-target_include_directories(camproj_example SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
-
-add_executable(bench_undistort bench_undistort.cpp)
-target_link_libraries(bench_undistort PRIVATE camproj ${OpenCV_LIBS})
-target_include_directories(bench_undistort SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
-target_compile_features(bench_undistort PRIVATE cxx_std_17)
+# The camproj command-line tool (tools/camproj) with the benchmarks it runs. OpenCV is
+# used here for what the library must not depend on: image files and the competitor timed
+# in the same process.
+add_executable(camproj_tool
+  camproj/main.cpp
+  camproj/cli.cpp
+  camproj/points_io.cpp
+  camproj/cmd_info.cpp
+  camproj/cmd_undistort.cpp
+  camproj/cmd_project.cpp
+  camproj/cmd_convert.cpp
+  camproj/cmd_bench.cpp
+  bench_project.cpp
+  bench_undistort.cpp
+  vk_bandwidth.cpp)
+set_target_properties(camproj_tool PROPERTIES OUTPUT_NAME camproj)
+target_link_libraries(camproj_tool PRIVATE camproj ${OpenCV_LIBS})
+target_include_directories(camproj_tool SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS} ${VULKAN_HEADERS_DIR})
+target_compile_features(camproj_tool PRIVATE cxx_std_17)
+target_compile_options(camproj_tool PRIVATE -Wall -Wextra -Wno-missing-field-initializers $<$<BOOL:${CAMPROJ_WERROR}>:-Werror>)
+install(TARGETS camproj_tool RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,7 +1,9 @@
-// Projection benchmark: camproj's CPU and Vulkan paths against cv::projectPoints, in one
-// run, with the same thread count, on the same points and camera. Prints medians and ratios.
+// Projection benchmark (`camproj bench projection`): camproj's CPU and Vulkan paths against
+// cv::projectPoints, in one run, with the same thread count, on the same points and camera.
+// Prints medians and ratios.
 //
-//   bench_project [--points N[,N...]] [--threads T] [--repeats R] [--float32] [--no-vulkan]
+//   camproj bench projection [--points N[,N...]] [--threads T] [--repeats R] [--float32]
+//                            [--no-vulkan] [--json]
 //
 // Vulkan figures: "end-to-end" is a camproj_project_points call from host input to host
 // output, transfers included; "kernel-only" is the device time of the compute dispatches
@@ -82,14 +84,9 @@ double value_at(const std::vector<unsigned char> &buf, size_t i, bool use_float)
     return d;
 }
 
-void line(const char *what, double ms, double mpts)
-{
-    std::printf("  %-36s %10.2f ms  %8.1f Mpts/s\n", what, ms, mpts / (ms / 1e3));
-}
-
 } // namespace
 
-int main(int argc, char **argv)
+int bench_projection(int argc, char **argv, Report &report)
 {
     std::vector<size_t> sizes = {1000000, 10000000};
     unsigned threads = std::max(1u, std::thread::hardware_concurrency());
@@ -117,8 +114,8 @@ int main(int argc, char **argv)
             want_vulkan = false;
         } else {
             std::fprintf(stderr,
-                         "usage: %s [--points N[,N...]] [--threads T] [--repeats R] [--float32] "
-                         "[--no-vulkan]\n",
+                         "usage: camproj bench %s [--points N[,N...]] [--threads T] [--repeats R] "
+                         "[--float32] [--no-vulkan] [--json]\n",
                          argv[0]);
             return 2;
         }
@@ -128,6 +125,7 @@ int main(int argc, char **argv)
         std::fprintf(stderr, "threads, repeats and point counts must be >= 1\n");
         return 2;
     }
+    report.threads = threads;
     cv::setNumThreads(static_cast<int>(threads));
     // Same thread count for lavapipe, whose compute threads are Mesa's (read when the
     // device is created); a value the user set wins. No effect on real GPUs.
@@ -168,7 +166,7 @@ int main(int argc, char **argv)
                 camproj_context_destroy(c);
             });
         } else {
-            std::printf("no Vulkan context: %s\n", camproj_last_error_message());
+            report.note("no Vulkan context: %s\n", camproj_last_error_message());
         }
     }
 
@@ -177,19 +175,19 @@ int main(int argc, char **argv)
     cv::Mat cvK(3, 3, CV_64F, sc.K), cvD(5, 1, CV_64F, sc.D);
     cv::Mat cvR(3, 1, CV_64F, sc.rvec), cvT(3, 1, CV_64F, sc.tvec);
 
-    std::printf("camproj projection benchmark: Brown-Conrady 5 coefficients, %s input and "
+    report.note("camproj projection benchmark: Brown-Conrady 5 coefficients, %s input and "
                 "output, %u thread%s, median of %d\n",
                 use_float ? "float32" : "float64", threads, threads == 1 ? "" : "s", repeats);
     camproj_context_info info{};
     if (gpu) {
         camproj_context_get_info(gpu, &info);
-        std::printf("vulkan device: %s (host memory import: %s)\n", info.device_name,
+        report.note("vulkan device: %s (host memory import: %s)\n", info.device_name,
                     info.host_memory_import ? "yes" : "no");
     }
-    std::printf("context creation: cpu %.3f ms", t_create_cpu);
+    report.note("context creation: cpu %.3f ms", t_create_cpu);
     if (gpu)
-        std::printf(", vulkan %.1f ms", t_create_vk);
-    std::printf("\n");
+        report.note(", vulkan %.1f ms", t_create_vk);
+    report.note("\n");
 
     // Latency of a small call.
     {
@@ -206,15 +204,15 @@ int main(int argc, char **argv)
             check(camproj_project_points(cpu, &sc.cam, &in, &out, nullptr), "project");
         });
         double l_cv = median_ms(51, [&] { cv::projectPoints(small, cvR, cvT, cvK, cvD, cv_uv); });
-        std::printf("1000-point call latency: camproj cpu %.1f us, cv::projectPoints %.1f us",
+        report.note("1000-point call latency: camproj cpu %.1f us, cv::projectPoints %.1f us",
                     l_cpu * 1e3, l_cv * 1e3);
         if (gpu) {
             double l_vk = median_ms(51, [&] {
                 check(camproj_project_points(gpu, &sc.cam, &in, &out, nullptr), "project");
             });
-            std::printf(", camproj vulkan %.1f us", l_vk * 1e3);
+            report.note(", camproj vulkan %.1f us", l_vk * 1e3);
         }
-        std::printf("\n");
+        report.note("\n");
     }
 
     double bandwidth = -1;
@@ -223,7 +221,7 @@ int main(int argc, char **argv)
         check(camproj_context_vulkan_handles(gpu, &h), "handles");
         bandwidth = measure_copy_bandwidth(h, size_t{256} << 20);
         if (bandwidth > 0)
-            std::printf("device memory bandwidth: %.1f GB/s (median 256 MiB device-local "
+            report.note("device memory bandwidth: %.1f GB/s (median 256 MiB device-local "
                         "vkCmdCopyBuffer, read + write, GPU timestamps)\n",
                         bandwidth);
     }
@@ -257,7 +255,11 @@ int main(int argc, char **argv)
                                                    value_at(uv_cpu, 2 * i + 1, use_float) - cvv));
         }
 
-        std::printf("%zu points:\n", n);
+        report.note("%zu points:\n", n);
+        const std::string bench_case = "projection " + std::to_string(n) + " points";
+        auto line = [&](const char *what, double ms, double mpts) {
+            report.result(bench_case, what, ms, mpts / (ms / 1e3), "Mpts/s");
+        };
         line("cv::projectPoints", t_cv, mp);
         line("camproj cpu", t_cpu, mp);
         if (gpu) {
@@ -295,7 +297,7 @@ int main(int argc, char **argv)
             }
             line("camproj vulkan end-to-end", t_vk, mp);
             if (!kernel_ms.empty() && kernel_ms[kernel_ms.size() / 2] > 0)
-                line("  of which kernels", kernel_ms[kernel_ms.size() / 2], mp);
+                line("camproj vulkan end-to-end: its kernels", kernel_ms[kernel_ms.size() / 2], mp);
             line("camproj vulkan resident points", t_res, mp);
             double k_ms =
                 resident_kernel_ms.empty() ? 0 : resident_kernel_ms[resident_kernel_ms.size() / 2];
@@ -306,18 +308,18 @@ int main(int argc, char **argv)
                     // in the output type, one status byte.
                     double bytes = 12.0 + 2.0 * double(scalar) + 1.0;
                     double gbs = bytes * double(n) / (k_ms / 1e3) / 1e9;
-                    std::printf("  kernel-only traffic %.1f GB/s = %.0f%% of the measured "
+                    report.note("  kernel-only traffic %.1f GB/s = %.0f%% of the measured "
                                 "bandwidth\n",
                                 gbs, 100.0 * gbs / bandwidth);
                 }
             }
-            std::printf("  ratio vulkan end-to-end / OpenCV throughput: %.2fx\n", t_cv / t_vk);
-            std::printf("  vulkan vs cpu: max %.3g px over points ok on both, %zu status "
+            report.note("  ratio vulkan end-to-end / OpenCV throughput: %.2fx\n", t_cv / t_vk);
+            report.note("  vulkan vs cpu: max %.3g px over points ok on both, %zu status "
                         "differences\n",
                         gpu_diff, status_diff);
         }
-        std::printf("  ratio camproj cpu / OpenCV throughput: %.2fx\n", t_cv / t_cpu);
-        std::printf("  cpu vs OpenCV on sampled points: max %.3g px\n", cv_diff);
+        report.note("  ratio camproj cpu / OpenCV throughput: %.2fx\n", t_cv / t_cpu);
+        report.note("  cpu vs OpenCV on sampled points: max %.3g px\n", cv_diff);
     }
     camproj_context_destroy(gpu);
     camproj_context_destroy(cpu);

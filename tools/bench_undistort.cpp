@@ -1,10 +1,10 @@
-// Image undistortion benchmark: camproj remap, undistorter (map and fused) and map
+// Image undistortion benchmark (`camproj bench undistortion`): camproj remap, undistorter (map and fused) and map
 // generation, on the CPU and Vulkan backends, against cv::remap (float and fixed-point
 // maps), cv::undistort and cv::initUndistortRectifyMap, in one run, same thread count,
 // medians of repeated runs: 1920x1080 and 3840x2160, 8-bit 1, 3 and 4 channels, bilinear,
 // constant border, through the quick start's camera scaled to each size.
 //
-//   bench_undistort [--threads T] [--repeats R] [--no-vulkan] [--size WxH]
+//   camproj bench undistortion [--threads T] [--repeats R] [--no-vulkan] [--size WxH] [--json]
 #include <camproj/camproj.h>
 
 #include <opencv2/calib3d.hpp>
@@ -54,9 +54,16 @@ double max_diff(const cv::Mat &a, const cv::Mat &b)
     return mx;
 }
 
+std::string fmt(const char *f, double a, double b = 0, double c = 0, double d = 0)
+{
+    char text[160];
+    std::snprintf(text, sizeof text, f, a, b, c, d);
+    return text;
+}
+
 } // namespace
 
-int main(int argc, char **argv)
+int bench_undistortion(int argc, char **argv, Report &report)
 {
     unsigned threads = std::max(1u, std::thread::hardware_concurrency());
     int repeats = 7;
@@ -72,18 +79,24 @@ int main(int argc, char **argv)
             want_vulkan = false;
         else if (a == "--size" && i + 1 < argc) {
             int w = 0, h = 0;
-            if (std::sscanf(argv[++i], "%dx%d", &w, &h) != 2 || w < 1 || h < 1)
+            if (std::sscanf(argv[++i], "%dx%d", &w, &h) != 2 || w < 1 || h < 1) {
+                std::fprintf(stderr, "--size: expected WxH, got %s\n", argv[i]);
                 return 2;
+            }
             sizes = {{w, h}};
         } else {
             std::fprintf(stderr,
-                         "usage: %s [--threads T] [--repeats R] [--no-vulkan] [--size WxH]\n",
+                         "usage: camproj bench %s [--threads T] [--repeats R] [--no-vulkan] "
+                         "[--size WxH] [--json]\n",
                          argv[0]);
             return 2;
         }
     }
-    if (threads < 1 || repeats < 1)
+    if (threads < 1 || repeats < 1) {
+        std::fprintf(stderr, "threads and repeats must be >= 1\n");
         return 2;
+    }
+    report.threads = threads;
     cv::setNumThreads(static_cast<int>(threads));
     setenv("LP_NUM_THREADS", std::to_string(threads).c_str(), 0);
 
@@ -96,9 +109,9 @@ int main(int argc, char **argv)
         camproj_context_params vp = params;
         vp.backend = CAMPROJ_BACKEND_VULKAN;
         if (camproj_context_create(&vp, &gpu) != CAMPROJ_OK)
-            std::printf("no Vulkan context: %s\n", camproj_last_error_message());
+            report.note("no Vulkan context: %s\n", camproj_last_error_message());
     }
-    std::printf("camproj undistortion benchmark: Brown-Conrady 5 coefficients, 8-bit, bilinear, "
+    report.note("camproj undistortion benchmark: Brown-Conrady 5 coefficients, 8-bit, bilinear, "
                 "%u thread%s, median of %d%s%s\n",
                 threads, threads == 1 ? "" : "s", repeats, gpu ? ", vulkan on " : "",
                 gpu ? camproj_context_device_name(gpu) : "");
@@ -116,7 +129,10 @@ int main(int argc, char **argv)
               "camera");
         cv::Matx33d K(k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1);
         cv::Mat cvD(1, 5, CV_64F, const_cast<double *>(D));
-        std::printf("%dx%d (%.1f Mpx):\n", w, h, w * h / 1e6);
+        report.note("%dx%d (%.1f Mpx):\n", w, h, w * h / 1e6);
+        const double mpx = w * h / 1e6;
+        const std::string size = std::to_string(w) + "x" + std::to_string(h);
+        const std::string map_case = "undistort map " + size;
 
         // Maps, planar (CV_32FC1 pairs) and interleaved (CV_32FC2).
         cv::Mat m1, m2, m12, unused, fixed1, fixed2;
@@ -144,12 +160,12 @@ int main(int argc, char **argv)
                 agree =
                     std::max(agree, std::hypot(double(mx.at<float>(r, c)) - m1.at<float>(r, c),
                                                double(my.at<float>(r, c)) - m2.at<float>(r, c)));
-        std::printf("  %-46s %8.2f ms\n", "cv::initUndistortRectifyMap (CV_32FC1)", t_cvmap);
-        std::printf("  %-46s %8.2f ms\n", "cv::initUndistortRectifyMap (CV_32FC2)", t_cvmap2);
-        std::printf("  %-46s %8.2f ms  %.2fx (vs OpenCV: max %.3g px)\n",
-                    "camproj map, cpu, planar", t_map, t_cvmap / t_map, agree);
-        std::printf("  %-46s %8.2f ms  %.2fx\n", "camproj map, cpu, interleaved", t_map2,
-                    t_cvmap2 / t_map2);
+        report.result(map_case, "cv::initUndistortRectifyMap (CV_32FC1)", t_cvmap, mpx / (t_cvmap / 1e3), "Mpx/s");
+        report.result(map_case, "cv::initUndistortRectifyMap (CV_32FC2)", t_cvmap2, mpx / (t_cvmap2 / 1e3), "Mpx/s");
+        report.result(map_case, "camproj map, cpu, planar", t_map, mpx / (t_map / 1e3), "Mpx/s",
+                      fmt("%.2fx OpenCV (max %.3g px from it)", t_cvmap / t_map, agree));
+        report.result(map_case, "camproj map, cpu, interleaved", t_map2, mpx / (t_map2 / 1e3), "Mpx/s",
+                      fmt("%.2fx OpenCV", t_cvmap2 / t_map2));
         if (gpu) {
             std::vector<double> kernel;
             double t_gmap = median_ms(repeats, [&] {
@@ -157,9 +173,9 @@ int main(int argc, char **argv)
                 kernel.push_back(double(camproj_last_kernel_time_ns()) / 1e6);
             });
             std::sort(kernel.begin(), kernel.end());
-            std::printf("  %-46s %8.2f ms  %.2fx (kernel %.2f ms)\n",
-                        "camproj map, vulkan, interleaved, end-to-end", t_gmap, t_cvmap2 / t_gmap,
-                        kernel[kernel.size() / 2]);
+            report.result(map_case, "camproj map, vulkan, interleaved, end-to-end", t_gmap,
+                          mpx / (t_gmap / 1e3), "Mpx/s",
+                          fmt("%.2fx OpenCV (kernel %.2f ms)", t_cvmap2 / t_gmap, kernel[kernel.size() / 2]));
         }
         camproj_map_view map = {{}, view_of(mx), view_of(my)};
 
@@ -177,13 +193,15 @@ int main(int argc, char **argv)
             double t_remap = median_ms(
                 repeats, [&] { check(camproj_remap(cpu, &sv, &map, &ov, nullptr), "remap"); });
             double d_remap = max_diff(out, cv_out);
-            std::printf(" %d channel%s:\n", channels, channels == 1 ? "" : "s");
-            std::printf("  %-46s %8.2f ms\n", "cv::remap, float maps", t_cv);
-            std::printf("  %-46s %8.2f ms\n", "cv::remap, fixed-point maps (CV_16SC2)", t_cvfixed);
-            std::printf("  %-46s %8.2f ms\n", "cv::undistort", t_cvund);
-            std::printf("  %-46s %8.2f ms  %.2fx float, %.2fx fixed (max diff %g)\n",
-                        "camproj remap, cpu", t_remap, t_cv / t_remap, t_cvfixed / t_remap,
-                        d_remap);
+            report.note(" %d channel%s:\n", channels, channels == 1 ? "" : "s");
+            const std::string remap_case = "remap " + size + " " + std::to_string(channels) + "ch u8";
+            const std::string und_case = "undistort " + size + " " + std::to_string(channels) + "ch u8";
+            auto rate = [&](double ms) { return mpx / (ms / 1e3); };
+            report.result(remap_case, "cv::remap, float maps", t_cv, rate(t_cv), "Mpx/s");
+            report.result(remap_case, "cv::remap, fixed-point maps (CV_16SC2)", t_cvfixed, rate(t_cvfixed), "Mpx/s");
+            report.result(und_case, "cv::undistort", t_cvund, rate(t_cvund), "Mpx/s");
+            report.result(remap_case, "camproj remap, cpu", t_remap, rate(t_remap), "Mpx/s",
+                          fmt("%.2fx float, %.2fx fixed (max diff %g)", t_cv / t_remap, t_cvfixed / t_remap, d_remap));
             // Undistorters: map kept, and fused; against cv::undistort.
             camproj_undistorter_params up = camproj_undistorter_params_default();
             up.channels = static_cast<unsigned>(channels);
@@ -204,9 +222,9 @@ int main(int argc, char **argv)
                         char name[64];
                         std::snprintf(name, sizeof name, "camproj remap, vulkan e2e, %s source",
                                       source);
-                        std::printf("  %-46s %8.2f ms  %.2fx float (kernel %.2f ms, max diff %g)\n",
-                                    name, t, t_cv / t, kernel[kernel.size() / 2],
-                                    max_diff(out, cv_out));
+                        report.result(remap_case, name, t, rate(t), "Mpx/s",
+                                      fmt("%.2fx float (kernel %.2f ms, max diff %g)", t_cv / t,
+                                          kernel[kernel.size() / 2], max_diff(out, cv_out)));
                     }
                     unsetenv("CAMPROJ_VULKAN_REMAP");
                 }
@@ -225,10 +243,11 @@ int main(int argc, char **argv)
                     std::snprintf(name, sizeof name, "camproj undistorter, %s, %s", backend,
                                   mode == CAMPROJ_UNDISTORT_MAP ? "map" : "fused");
                     if (ctx == gpu)
-                        std::snprintf(extra, sizeof extra, "kernel %.2f ms, ",
+                        std::snprintf(extra, sizeof extra, "kernel %.2f ms",
                                       kernel[kernel.size() / 2]);
-                    std::printf("  %-46s %8.2f ms  %.2fx cv::undistort (%smax diff %g)\n", name, t,
-                                t_cvund / t, extra, max_diff(out, cv_und));
+                    report.result(und_case, name, t, rate(t), "Mpx/s",
+                                  fmt("%.2fx cv::undistort (max diff %g)", t_cvund / t, max_diff(out, cv_und)) +
+                                      (extra[0] ? std::string(", ") + extra : ""));
                     camproj_undistorter_destroy(u);
                 }
             }

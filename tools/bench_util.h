@@ -5,7 +5,9 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdarg>
 #include <cstdio>
+#include <string>
 #include <cstdlib>
 #include <functional>
 #include <vector>
@@ -35,3 +37,42 @@ inline void check(camproj_status s, const char *what)
         std::exit(1);
     }
 }
+
+// Where a benchmark's figures go. As a table on standard output, or with `json` one JSON
+// object per line (case, implementation, threads, median_ms, throughput, unit, comment)
+// on standard output and every other line of the table on standard error, so that the
+// output can be piped into a tool as it is.
+struct Report {
+    bool json = false;
+    unsigned threads = 1;
+
+    void note(const char *fmt, ...) const __attribute__((format(printf, 2, 3)))
+    {
+        va_list args;
+        va_start(args, fmt);
+        std::vfprintf(json ? stderr : stdout, fmt, args);
+        va_end(args);
+    }
+
+    // One timed implementation of a case: `throughput` items per second in `unit`.
+    void result(const std::string &bench_case, const std::string &impl, double ms,
+                double throughput, const char *unit, const std::string &comment = "") const
+    {
+        if (!json) {
+            std::printf("  %-46s %9.2f ms %9.1f %-7s %s\n", impl.c_str(), ms, throughput, unit,
+                        comment.c_str());
+            return;
+        }
+        std::printf("{\"case\": \"%s\", \"implementation\": \"%s\", \"threads\": %u, "
+                    "\"median_ms\": %.6g, \"throughput\": %.6g, \"unit\": \"%s\", "
+                    "\"comment\": \"%s\"}\n",
+                    bench_case.c_str(), impl.c_str(), threads, ms, throughput, unit,
+                    comment.c_str());
+        std::fflush(stdout);
+    }
+};
+
+// The benchmarks `camproj bench` runs; each parses its own options (argv[0] is its name)
+// and returns an exit status.
+int bench_projection(int argc, char **argv, Report &report);
+int bench_undistortion(int argc, char **argv, Report &report);

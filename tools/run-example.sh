@@ -1,11 +1,43 @@
 #!/bin/sh
-# Quick start, command 1: installs what it needs, builds camproj, and runs the example on
-# the chessboard calibration shipped by Debian's opencv-doc package.
+# Quick start, command 1: installs what it needs, builds the camproj tool and runs it on the
+# chessboard photographs and calibration that Debian's opencv-doc package ships. It
+# undistorts every view, and projects the board's inner corners with each view's pose onto
+# the original and the undistorted photographs. Pictures go to the folder given as the
+# argument (default: camproj-example/ in the working directory).
 set -eu
-cd "$(dirname "$0")/.."
-. tools/scripts/deps.sh
+out="${1:-camproj-example}"
+root="$(cd "$(dirname "$0")/.." && pwd)"
+. "$root/tools/scripts/deps.sh"
 # shellcheck disable=SC2086
 camproj_install_packages $CAMPROJ_BUILD_PACKAGES opencv-doc
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DCAMPROJ_BUILD_TESTS=OFF >/dev/null
-cmake --build build --parallel "$(nproc)" --target camproj_example
-./build/tools/camproj_example /usr/share/doc/opencv-doc/examples/data/left_intrinsics.yml
+cmake -S "$root" -B "$root/build" -DCMAKE_BUILD_TYPE=Release -DCAMPROJ_BUILD_TESTS=OFF >/dev/null
+cmake --build "$root/build" --parallel "$(nproc)" --target camproj_tool >/dev/null
+camproj="$root/build/tools/camproj"
+data=/usr/share/doc/opencv-doc/examples/data
+calib="$data/left_intrinsics.yml"
+
+"$camproj" info
+echo
+rm -rf "$out"
+mkdir -p "$out/undistorted" "$out/corners"
+# The views in the order OpenCV's calibration sample calibrated them: its image list, whose
+# row N is row N of extrinsic_parameters.
+images=$(sed -n 's/^ *- *\(left[0-9]*\.jpg\) *$/\1/p' "$data/calibration.yml")
+set --
+for image in $images; do set -- "$@" "$data/$image"; done
+"$camproj" undistort --calib "$calib" "$@" -o "$out/undistorted"
+view=0
+for image in $images; do
+    name="${image%.jpg}"
+    "$camproj" project --calib "$calib" --view "$view" --board -o "$out/corners/$name.csv" \
+        --overlay "$data/$image" -O "$out/corners/${name}_original.png"
+    "$camproj" project --calib "$calib" --view "$view" --board --undistorted \
+        --overlay "$out/undistorted/$image" -O "$out/corners/${name}_undistorted.png" 2>/dev/null
+    view=$((view + 1))
+done
+echo
+echo "camproj: $view views of $calib"
+echo "  undistorted photographs:            $out/undistorted/left*.jpg"
+echo "  corners on the original photographs: $out/corners/left*_original.png"
+echo "  corners on the undistorted ones:     $out/corners/left*_undistorted.png"
+echo "  projected corners (u,v,depth,status): $out/corners/left*.csv"

@@ -36,6 +36,7 @@
 #ifndef CAMPROJ_CONTEXT_H
 #define CAMPROJ_CONTEXT_H
 
+#include <stddef.h>
 #include <stdint.h>
 
 #include "camproj/status.h"
@@ -137,6 +138,34 @@ typedef struct camproj_context_info {
     int imported;                      /**< the device was adopted from the caller */
     uint64_t validation_errors;        /**< validation error messages received so far */
 } camproj_context_info;
+
+/** A Vulkan device as camproj_list_devices() found it. */
+typedef struct camproj_device_desc {
+    char name[256];
+    camproj_device_type type;
+    uint32_t vulkan_api_version; /**< VK_MAKE_API_VERSION */
+    uint32_t vendor_id;
+    uint32_t device_id;
+    int usable;                 /**< camproj can run on it */
+    char unusable_reason[96];   /**< why not, when `usable` is 0 */
+    uint32_t subgroup_size;
+    uint32_t max_workgroup_invocations;
+    uint32_t max_workgroup_count_x;
+    uint32_t max_image_dimension_2d;
+    uint64_t max_storage_buffer_range; /**< bytes */
+    uint64_t max_memory_allocation;    /**< bytes (maxMemoryAllocationSize) */
+    uint64_t device_local_bytes;       /**< the largest device-local heap, bytes */
+} camproj_device_desc;
+
+/**
+ * Lists the Vulkan devices the loader reports, in its order (the index is what
+ * camproj_context_params::vulkan_device takes), without creating a context. Fills up to
+ * `capacity` entries of `out` (may be NULL when `capacity` is 0) and sets `*count` to the
+ * number of devices. NO_DEVICE when there is no Vulkan loader or driver, UNSUPPORTED in a
+ * build without the Vulkan backend. Thread-safety: safe.
+ */
+CAMPROJ_API camproj_status camproj_list_devices(camproj_device_desc *out, size_t capacity,
+                                                size_t *count);
 
 /** Fills `info`. INVALID_ARGUMENT if either pointer is NULL. */
 CAMPROJ_API camproj_status camproj_context_get_info(const camproj_context *ctx,

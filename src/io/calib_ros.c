@@ -111,7 +111,7 @@ camproj_status cp_write_ros(const camproj_calibration *cal, cp_text *text)
 {
     const camproj_distortion *d = &cal->distortion;
     const char *model = "plumb_bob";
-    size_t n = 5;
+    size_t n = d->model == CAMPROJ_DISTORTION_NONE ? 0 : 5; /* ROS: an empty D is no lens */
     if (d->model == CAMPROJ_DISTORTION_KANNALA_BRANDT) {
         model = "equidistant";
         n = 4;

@@ -444,3 +444,89 @@ void cp_vk_device_destroy(cp_vk *vk)
         vk->fn.vkDestroyInstance(vk->instance, NULL);
     cp_vk_unload(&vk->fn);
 }
+
+static camproj_device_type device_type_of(VkPhysicalDeviceType type)
+{
+    switch (type) {
+    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: return CAMPROJ_DEVICE_DISCRETE_GPU;
+    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU: return CAMPROJ_DEVICE_INTEGRATED_GPU;
+    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU: return CAMPROJ_DEVICE_VIRTUAL_GPU;
+    case VK_PHYSICAL_DEVICE_TYPE_CPU: return CAMPROJ_DEVICE_VULKAN_CPU;
+    default: return CAMPROJ_DEVICE_OTHER;
+    }
+}
+
+static void describe_device(cp_vk *vk, VkPhysicalDevice dev, camproj_device_desc *d)
+{
+    memset(d, 0, sizeof *d);
+    VkPhysicalDeviceMaintenance3Properties m3 = {
+        .sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_MAINTENANCE_3_PROPERTIES};
+    VkPhysicalDeviceSubgroupProperties sub = {
+        .sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_PROPERTIES, .pNext = &m3};
+    VkPhysicalDeviceProperties2 p2 = {.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2,
+                                      .pNext = &sub};
+    VkPhysicalDeviceProperties p;
+    vk->fn.vkGetPhysicalDeviceProperties(dev, &p);
+    if (p.apiVersion >= CP_VK_MIN_API)
+        vk->fn.vkGetPhysicalDeviceProperties2(dev, &p2);
+    snprintf(d->name, sizeof d->name, "%s", p.deviceName);
+    d->type = device_type_of(p.deviceType);
+    d->vulkan_api_version = p.apiVersion;
+    d->vendor_id = p.vendorID;
+    d->device_id = p.deviceID;
+    d->subgroup_size = sub.subgroupSize;
+    d->max_workgroup_invocations = p.limits.maxComputeWorkGroupInvocations;
+    d->max_workgroup_count_x = p.limits.maxComputeWorkGroupCount[0];
+    d->max_image_dimension_2d = p.limits.maxImageDimension2D;
+    d->max_storage_buffer_range = p.limits.maxStorageBufferRange;
+    d->max_memory_allocation = m3.maxMemoryAllocationSize;
+    VkPhysicalDeviceMemoryProperties mem;
+    vk->fn.vkGetPhysicalDeviceMemoryProperties(dev, &mem);
+    for (uint32_t h = 0; h < mem.memoryHeapCount; h++)
+        if ((mem.memoryHeaps[h].flags & VK_MEMORY_HEAP_DEVICE_LOCAL_BIT) &&
+            mem.memoryHeaps[h].size > d->device_local_bytes)
+            d->device_local_bytes = mem.memoryHeaps[h].size;
+    uint32_t family = 0;
+    const char *reason = unusable_reason(vk, dev, &family);
+    d->usable = reason == NULL;
+    if (reason)
+        snprintf(d->unusable_reason, sizeof d->unusable_reason, "%s", reason);
+}
+
+camproj_status camproj_list_devices(camproj_device_desc *out, size_t capacity, size_t *count)
+{
+    CP_CHECK_NOT_NULL(count, "count");
+    *count = 0;
+    if (capacity > 0 && out == NULL)
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "out is NULL but capacity is %zu",
+                        capacity);
+    cp_vk *vk = calloc(1, sizeof *vk);
+    if (vk == NULL)
+        return cp_error(CAMPROJ_ERROR_OUT_OF_MEMORY, "cannot list Vulkan devices");
+    camproj_status status = cp_vk_load_global(&vk->fn, NULL);
+    if (status == CAMPROJ_OK)
+        status = create_instance(vk, false);
+    uint32_t n = 0;
+    VkPhysicalDevice *devs = NULL;
+    if (status == CAMPROJ_OK) {
+        VkResult r = vk->fn.vkEnumeratePhysicalDevices(vk->instance, &n, NULL);
+        devs = r == VK_SUCCESS && n ? calloc(n, sizeof *devs) : NULL;
+        if (r != VK_SUCCESS)
+            status = cp_vk_fail(vk, r, "vkEnumeratePhysicalDevices");
+        else if (n && devs == NULL)
+            status = cp_error(CAMPROJ_ERROR_OUT_OF_MEMORY, "cannot list Vulkan devices");
+        else if (n &&
+                 (r = vk->fn.vkEnumeratePhysicalDevices(vk->instance, &n, devs)) != VK_SUCCESS &&
+                 r != VK_INCOMPLETE)
+            status = cp_vk_fail(vk, r, "vkEnumeratePhysicalDevices");
+    }
+    if (status == CAMPROJ_OK) {
+        for (uint32_t i = 0; i < n && i < capacity; i++)
+            describe_device(vk, devs[i], &out[i]);
+        *count = n;
+    }
+    free(devs);
+    cp_vk_device_destroy(vk);
+    free(vk);
+    return status;
+}

@@ -20,3 +20,12 @@ camproj_status camproj_context_vulkan_handles(const camproj_context *ctx,
         memset(out, 0, sizeof *out);
     return cp_error(CAMPROJ_ERROR_UNSUPPORTED, "camproj was built without the Vulkan backend");
 }
+
+camproj_status camproj_list_devices(camproj_device_desc *out, size_t capacity, size_t *count)
+{
+    (void)out;
+    (void)capacity;
+    if (count)
+        *count = 0;
+    return cp_error(CAMPROJ_ERROR_UNSUPPORTED, "camproj was built without the Vulkan backend");
+}

@@ -1,0 +1,19 @@
+# Fuzz targets, one per file reader. Every build compiles them with a replay driver that
+# CTest runs over the regression corpus (corpus/<target>/); -DCAMPROJ_FUZZ=ON with clang
+# also builds them as libFuzzer programs (see the README, "Fuzzing").
+set(CAMPROJ_FUZZ_TARGETS calibration_opencv calibration_ros calibration_colmap calibration_auto)
+foreach(target ${CAMPROJ_FUZZ_TARGETS})
+  set(source ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_${target}.c)
+  if(CAMPROJ_FUZZ)
+    add_executable(fuzz_${target} ${source})
+    target_link_libraries(fuzz_${target} PRIVATE camproj_static)
+    target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
+  else()
+    add_executable(fuzz_replay_${target} ${source} replay_main.c)
+    target_link_libraries(fuzz_replay_${target} PRIVATE camproj)
+    target_compile_options(fuzz_replay_${target} PRIVATE ${CAMPROJ_TEST_WARNINGS})
+    add_test(NAME fuzz_corpus_${target}
+             COMMAND fuzz_replay_${target} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${target})
+    set_tests_properties(fuzz_corpus_${target} PROPERTIES TIMEOUT 300 LABELS fuzz)
+  endif()
+endforeach()

@@ -1,0 +1,3 @@
+/* libFuzzer / AFL++ target: camproj_calibration_read_memory() as CAMPROJ_CALIBRATION_ROS_YAML. */
+#define FUZZ_FORMAT CAMPROJ_CALIBRATION_ROS_YAML
+#include "fuzz_calibration.h"

@@ -1,0 +1,174 @@
+// What the subcommands share (see cli.h).
+#include "cli.h"
+
+#include <sys/stat.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+
+namespace cli
+{
+
+Args::Args(int argc, char **argv, const std::vector<OptionSpec> &spec)
+{
+    bool options_done = false;
+    for (int i = 0; i < argc; i++) {
+        std::string a = argv[i];
+        if (options_done || a == "-" || a.size() < 2 || a[0] != '-') {
+            positional_.push_back(a);
+            continue;
+        }
+        if (a == "--") {
+            options_done = true;
+            continue;
+        }
+        if (a == "--help" || a == "-h") {
+            help_ = true;
+            continue;
+        }
+        std::string name = a, value;
+        bool inline_value = false;
+        size_t eq = a.find('=');
+        if (a.rfind("--", 0) == 0 && eq != std::string::npos) {
+            name = a.substr(0, eq);
+            value = a.substr(eq + 1);
+            inline_value = true;
+        }
+        const OptionSpec *found = nullptr;
+        for (const OptionSpec &o : spec)
+            if (name == o.name)
+                found = &o;
+        if (!found)
+            throw UsageError("unknown option " + name + " (see --help)");
+        if (found->takes_value && !inline_value) {
+            if (i + 1 >= argc)
+                throw UsageError(name + " needs a value");
+            value = argv[++i];
+        } else if (!found->takes_value && inline_value) {
+            throw UsageError(name + " takes no value");
+        }
+        if (values_.count(name))
+            throw UsageError(name + " is given twice");
+        values_[name] = value;
+    }
+}
+
+std::string Args::get(const std::string &name, const std::string &fallback) const
+{
+    auto it = values_.find(name);
+    return it == values_.end() ? fallback : it->second;
+}
+
+double parse_number(const std::string &text, const std::string &option)
+{
+    char *end = nullptr;
+    errno = 0;
+    double v = std::strtod(text.c_str(), &end);
+    if (text.empty() || *end != '\0' || errno == ERANGE || !std::isfinite(v))
+        throw UsageError(option + ": expected a number, got \"" + text + "\"");
+    return v;
+}
+
+long long parse_integer(const std::string &text, const std::string &option, long long lo,
+                        long long hi)
+{
+    char *end = nullptr;
+    errno = 0;
+    long long v = std::strtoll(text.c_str(), &end, 10);
+    if (text.empty() || *end != '\0' || errno == ERANGE || v < lo || v > hi)
+        throw UsageError(option + ": expected an integer in [" + std::to_string(lo) + ", " +
+                         std::to_string(hi) + "], got \"" + text + "\"");
+    return v;
+}
+
+camproj_vec3 parse_vec3(const std::string &text, const std::string &option)
+{
+    double v[3];
+    size_t start = 0;
+    for (int i = 0; i < 3; i++) {
+        size_t stop = text.find_first_of(", ", start);
+        if ((i < 2) != (stop != std::string::npos))
+            throw UsageError(option + ": expected X,Y,Z, got \"" + text + "\"");
+        v[i] = parse_number(
+            text.substr(start, stop == std::string::npos ? std::string::npos : stop - start),
+            option);
+        start = stop == std::string::npos ? stop : stop + 1;
+    }
+    return camproj_vec3{v[0], v[1], v[2]};
+}
+
+camproj_backend parse_backend(const std::string &text)
+{
+    if (text == "auto")
+        return CAMPROJ_BACKEND_AUTO;
+    if (text == "cpu")
+        return CAMPROJ_BACKEND_CPU;
+    if (text == "vulkan")
+        return CAMPROJ_BACKEND_VULKAN;
+    throw UsageError("--backend: expected auto, cpu or vulkan, got \"" + text + "\"");
+}
+
+void check(camproj_status s, const std::string &what)
+{
+    if (s != CAMPROJ_OK)
+        throw Failure(what + ": " + camproj_last_error_message() + " (" + camproj_status_string(s) +
+                      ")");
+}
+
+Context make_context(camproj_backend backend)
+{
+    camproj_context_params p = camproj_context_params_default();
+    p.backend = backend;
+    camproj_context *ctx = nullptr;
+    check(camproj_context_create(&p, &ctx),
+          std::string("creating the ") + camproj_backend_name(backend) + " context");
+    return Context(ctx);
+}
+
+Calibration::Calibration(const std::string &path, camproj_calibration_format format)
+    : cal_(camproj_calibration_empty()), path_(path)
+{
+    camproj_status s = camproj_calibration_read(path.c_str(), format, &cal_);
+    if (s != CAMPROJ_OK)
+        throw Failure(camproj_last_error_message());
+}
+
+NewCamera parse_new_camera(const Args &args)
+{
+    NewCamera c;
+    c.has_alpha = args.has("--alpha");
+    c.has_balance = args.has("--balance");
+    if (c.has_alpha && c.has_balance)
+        throw UsageError(
+            "--alpha (perspective lenses) and --balance (fisheye lenses) exclude each other");
+    if (c.has_alpha)
+        c.alpha = parse_number(args.get("--alpha"), "--alpha");
+    if (c.has_balance)
+        c.balance = parse_number(args.get("--balance"), "--balance");
+    if ((c.has_alpha && (c.alpha < 0 || c.alpha > 1)) ||
+        (c.has_balance && (c.balance < 0 || c.balance > 1)))
+        throw UsageError(std::string(c.has_alpha ? "--alpha" : "--balance") +
+                         " must lie in [0, 1]");
+    return c;
+}
+
+camproj_intrinsics new_intrinsics(const camproj_camera &camera, const NewCamera &choice)
+{
+    camproj_intrinsics k = camera.intrinsics;
+    if (choice.has_alpha)
+        check(camproj_new_intrinsics_alpha(&camera, choice.alpha, 0, 0, &k, nullptr), "--alpha");
+    if (choice.has_balance)
+        check(camproj_new_intrinsics_balance(&camera, nullptr, choice.balance, 1.0, 0, 0, &k),
+              "--balance");
+    return k;
+}
+
+bool is_directory(const std::string &path)
+{
+    struct stat st;
+    return stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode);
+}
+
+} // namespace cli

@@ -1,0 +1,122 @@
+// What the subcommands of the camproj tool share: option parsing, exit codes, messages,
+// the backend, the calibration and the new camera of an undistorted image.
+#pragma once
+
+#include <camproj/camproj.h>
+
+#include <map>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace cli
+{
+
+constexpr int kExitOk = 0;
+constexpr int kExitFailed = 1; // the operation failed (a file, the library)
+constexpr int kExitUsage = 2;  // the command line is wrong
+
+// Thrown for bad usage (exit 2) and failed operations (exit 1); main() prints
+// "camproj COMMAND: message" and exits with the code.
+struct UsageError : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+struct Failure : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+
+struct OptionSpec {
+    const char *name; // "--calib", "-o"
+    bool takes_value;
+};
+
+// A subcommand's command line: options (--name V, --name=V) and positional arguments.
+class Args
+{
+  public:
+    Args(int argc, char **argv, const std::vector<OptionSpec> &spec);
+    bool has(const std::string &name) const
+    {
+        return values_.count(name) != 0;
+    }
+    // The option's value, or `fallback` when it is absent.
+    std::string get(const std::string &name, const std::string &fallback = "") const;
+    const std::vector<std::string> &positional() const
+    {
+        return positional_;
+    }
+    bool help() const
+    {
+        return help_;
+    }
+
+  private:
+    std::map<std::string, std::string> values_;
+    std::vector<std::string> positional_;
+    bool help_ = false;
+};
+
+double parse_number(const std::string &text, const std::string &option);
+long long parse_integer(const std::string &text, const std::string &option, long long lo,
+                        long long hi);
+// "X,Y,Z" (commas or spaces).
+camproj_vec3 parse_vec3(const std::string &text, const std::string &option);
+camproj_backend parse_backend(const std::string &text);
+
+// Throws Failure with `what` and the library's message unless `s` is CAMPROJ_OK.
+void check(camproj_status s, const std::string &what);
+
+struct ContextDeleter {
+    void operator()(camproj_context *c) const
+    {
+        camproj_context_destroy(c);
+    }
+};
+using Context = std::unique_ptr<camproj_context, ContextDeleter>;
+Context make_context(camproj_backend backend);
+
+// A calibration file, freed with the object.
+class Calibration
+{
+  public:
+    explicit Calibration(const std::string &path,
+                         camproj_calibration_format format = CAMPROJ_CALIBRATION_AUTO);
+    Calibration(const Calibration &) = delete;
+    Calibration &operator=(const Calibration &) = delete;
+    ~Calibration()
+    {
+        camproj_calibration_clear(&cal_);
+    }
+    const camproj_calibration &get() const
+    {
+        return cal_;
+    }
+    camproj_calibration &get()
+    {
+        return cal_;
+    }
+    const std::string &path() const
+    {
+        return path_;
+    }
+
+  private:
+    camproj_calibration cal_;
+    std::string path_;
+};
+
+// The intrinsics of the undistorted image: the calibrated ones, or from --alpha
+// (cv::getOptimalNewCameraMatrix) or --balance (cv::fisheye's estimateNew...), for a
+// camera with an image size.
+struct NewCamera {
+    bool has_alpha = false, has_balance = false;
+    double alpha = 0, balance = 0;
+};
+NewCamera parse_new_camera(const Args &args);
+camproj_intrinsics new_intrinsics(const camproj_camera &camera, const NewCamera &choice);
+
+// Whether `path` names an existing folder.
+bool is_directory(const std::string &path);
+
+} // namespace cli

@@ -1,0 +1,250 @@
+// camproj project: 3D points to pixels through a calibrated camera.
+#include <camproj/camproj.h>
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <algorithm>
+#include <cstring>
+
+#include "cli.h"
+#include "commands.h"
+#include "points_io.h"
+
+namespace
+{
+
+const char *kUsage =
+    "usage: camproj project --calib FILE [--view N | --rvec X,Y,Z --tvec X,Y,Z]\n"
+    "                       [--points FILE|- | --board] [--undistorted [--alpha A | --balance B]]\n"
+    "                       [--backend auto|cpu|vulkan] [-o FILE|-]\n"
+    "                       [--overlay IMAGE -O OUT.png] [--depth OUT.png|OUT.tiff]\n\n"
+    "Projects 3D points (world frame) to pixels.\n\n"
+    "  --view N       the pose of row N (0-based) of the file's extrinsic_parameters\n"
+    "  --rvec, --tvec an OpenCV world-to-camera pose; with neither option, the identity\n"
+    "  --points FILE  PLY (ascii or binary_little_endian, x/y/z properties) or text/CSV with\n"
+    "                 one point per line, \"x y z\" or \"x,y,z\"; - reads standard input\n"
+    "  --board        the calibration target's inner corners (board_width x board_height,\n"
+    "                 square_size from the calibration file, on z = 0, OpenCV's order)\n"
+    "  --undistorted  project onto the image `camproj undistort` makes with the same\n"
+    "                 --alpha / --balance: the new camera matrix, no distortion\n"
+    "  -o FILE        u,v,depth,status per point in input order: CSV (the default, also on\n"
+    "                 standard output when no picture is asked for), .ply, or .raw (float32\n"
+    "                 u, v, depth); status is ok, behind, nonfinite, out_of_domain or\n"
+    "                 out_of_image, and u, v are nan unless ok or out_of_image\n"
+    "  --overlay IMAGE -O OUT.png  draws the points (the board's corners as OpenCV does) on IMAGE\n"
+    "  --depth OUT    a depth image of the camera's size keeping the nearest point per pixel:\n"
+    "                 .png 16-bit millimetres (world units taken as metres), .tif/.tiff float\n"
+    "                 world units; 0 where no point lands\n";
+
+bool ends_with(const std::string &s, const char *ext)
+{
+    size_t n = std::strlen(ext);
+    if (s.size() < n)
+        return false;
+    for (size_t i = 0; i < n; i++)
+        if (std::tolower((unsigned char)s[s.size() - n + i]) != ext[i])
+            return false;
+    return true;
+}
+
+std::vector<double> board_points(const camproj_calibration &c, const std::string &path)
+{
+    if (!c.board_width || !c.board_height || !(c.square_size > 0))
+        throw cli::Failure(path +
+                           ": --board needs board_width, board_height and square_size in the file");
+    std::vector<double> xyz;
+    for (uint32_t i = 0; i < c.board_height; i++)
+        for (uint32_t j = 0; j < c.board_width; j++) {
+            xyz.push_back(j * c.square_size);
+            xyz.push_back(i * c.square_size);
+            xyz.push_back(0.0);
+        }
+    return xyz;
+}
+
+void write_depth(const std::string &path, const points_io::Projected &p, int width, int height)
+{
+    bool png = ends_with(path, ".png");
+    cv::Mat nearest(height, width, CV_64F, cv::Scalar(std::numeric_limits<double>::infinity()));
+    for (size_t i = 0; i < p.status.size(); i++) {
+        if (p.status[i] != CAMPROJ_POINT_OK)
+            continue;
+        long x = std::lround(p.uv[2 * i]), y = std::lround(p.uv[2 * i + 1]);
+        if (x < 0 || y < 0 || x >= width || y >= height)
+            continue;
+        double &d = nearest.at<double>(int(y), int(x));
+        d = std::min(d, p.depth[i]);
+    }
+    cv::Mat out(height, width, png ? CV_16U : CV_32F);
+    for (int y = 0; y < height; y++)
+        for (int x = 0; x < width; x++) {
+            double d = nearest.at<double>(y, x);
+            bool empty = std::isinf(d);
+            if (png)
+                out.at<uint16_t>(y, x) =
+                    empty ? 0 : uint16_t(std::min(65535.0, std::max(1.0, std::round(d * 1000.0))));
+            else
+                out.at<float>(y, x) = empty ? 0.0f : float(d);
+        }
+    if (!cv::imwrite(path, out))
+        throw cli::Failure(path + ": cannot write the depth image");
+}
+
+void write_overlay(const std::string &image, const std::string &path, const points_io::Projected &p,
+                   const camproj_calibration &c, bool board, const camproj_camera &camera)
+{
+    cv::Mat img = cv::imread(image, cv::IMREAD_COLOR);
+    if (img.empty())
+        throw cli::Failure(image + ": cannot read the image");
+    if (camera.image_width &&
+        (uint32_t(img.cols) != camera.image_width || uint32_t(img.rows) != camera.image_height))
+        throw cli::Failure(image + ": the image is " + std::to_string(img.cols) + "x" +
+                           std::to_string(img.rows) + " but the camera's images are " +
+                           std::to_string(camera.image_width) + "x" +
+                           std::to_string(camera.image_height));
+    size_t n = p.status.size();
+    if (board) {
+        std::vector<cv::Point2f> corners;
+        bool all = true;
+        for (size_t i = 0; i < n; i++) {
+            all &= p.status[i] == CAMPROJ_POINT_OK;
+            corners.emplace_back(float(p.uv[2 * i]), float(p.uv[2 * i + 1]));
+        }
+        if (all)
+            cv::drawChessboardCorners(img, cv::Size(int(c.board_width), int(c.board_height)),
+                                      corners, true);
+    }
+    if (!board || n == 0 || std::any_of(p.status.begin(), p.status.end(), [](unsigned char s) {
+            return s != CAMPROJ_POINT_OK;
+        })) {
+        for (size_t i = 0; i < n; i++)
+            if (p.status[i] == CAMPROJ_POINT_OK)
+                cv::circle(img, cv::Point2d(p.uv[2 * i], p.uv[2 * i + 1]), 2, cv::Scalar(0, 255, 0),
+                           cv::FILLED, cv::LINE_AA);
+    }
+    if (!cv::imwrite(path, img))
+        throw cli::Failure(path + ": cannot write the image");
+}
+
+} // namespace
+
+int cmd_project(int argc, char **argv)
+{
+    cli::Args args(argc, argv,
+                   {{"--calib", true},
+                    {"--view", true},
+                    {"--rvec", true},
+                    {"--tvec", true},
+                    {"--backend", true},
+                    {"--points", true},
+                    {"--board", false},
+                    {"--undistorted", false},
+                    {"--alpha", true},
+                    {"--balance", true},
+                    {"-o", true},
+                    {"--overlay", true},
+                    {"-O", true},
+                    {"--depth", true}});
+    if (args.help()) {
+        std::fputs(kUsage, stdout);
+        return cli::kExitOk;
+    }
+    if (!args.positional().empty())
+        throw cli::UsageError("unexpected argument \"" + args.positional()[0] + "\" (see --help)");
+    if (!args.has("--calib"))
+        throw cli::UsageError("--calib FILE is required (see --help)");
+    if (args.has("--points") == args.has("--board"))
+        throw cli::UsageError("give either --points FILE (- for standard input) or --board");
+    if (args.has("--view") && (args.has("--rvec") || args.has("--tvec")))
+        throw cli::UsageError("--view and --rvec/--tvec exclude each other");
+    if (args.has("--rvec") != args.has("--tvec"))
+        throw cli::UsageError("--rvec and --tvec go together");
+    if (args.has("--overlay") != args.has("-O"))
+        throw cli::UsageError("--overlay IMAGE and -O OUT.png go together");
+    if ((args.has("--alpha") || args.has("--balance")) && !args.has("--undistorted"))
+        throw cli::UsageError("--alpha and --balance choose the camera of --undistorted");
+    if (args.has("--depth") && !ends_with(args.get("--depth"), ".png") &&
+        !ends_with(args.get("--depth"), ".tif") && !ends_with(args.get("--depth"), ".tiff"))
+        throw cli::UsageError("--depth: expected a .png or .tif/.tiff file name");
+    cli::NewCamera choice = cli::parse_new_camera(args);
+    camproj_backend backend = cli::parse_backend(args.get("--backend", "auto"));
+    long long view =
+        args.has("--view") ? cli::parse_integer(args.get("--view"), "--view", 0, 1LL << 40) : -1;
+    camproj_vec3 rvec{}, tvec{};
+    if (args.has("--rvec")) {
+        rvec = cli::parse_vec3(args.get("--rvec"), "--rvec");
+        tvec = cli::parse_vec3(args.get("--tvec"), "--tvec");
+    }
+
+    cli::Calibration cal(args.get("--calib"));
+    const camproj_calibration &c = cal.get();
+    if (view >= 0 && size_t(view) >= c.view_count)
+        throw cli::Failure(cal.path() + ": --view " + std::to_string(view) + " but the file has " +
+                           std::to_string(c.view_count) + " views (extrinsic_parameters rows)");
+    camproj_camera camera;
+    cli::check(camproj_calibration_camera(
+                   &c, view >= 0 ? size_t(view) : CAMPROJ_CALIBRATION_NO_VIEW, &camera),
+               cal.path());
+    if (args.has("--rvec"))
+        cli::check(camproj_extrinsics_from_rvec_tvec(rvec, tvec, &camera.extrinsics),
+                   "--rvec/--tvec");
+    if (args.has("--undistorted")) {
+        camera.intrinsics = cli::new_intrinsics(camera, choice);
+        camera.distortion = camproj_distortion_none();
+    }
+
+    std::vector<double> xyz;
+    bool board = args.has("--board");
+    if (board) {
+        xyz = board_points(c, cal.path());
+    } else {
+        std::string error;
+        if (!points_io::read_file(args.get("--points"), xyz, error))
+            throw cli::Failure(error);
+    }
+    size_t n = xyz.size() / 3;
+    points_io::Projected p;
+    p.uv.resize(2 * n);
+    p.depth.resize(n);
+    p.status.resize(n);
+    cli::Context ctx = cli::make_context(backend);
+    camproj_input_view in = camproj_input_packed(xyz.data(), n, 3, CAMPROJ_SCALAR_FLOAT64);
+    camproj_projection_outputs out = {
+        camproj_output_packed(p.uv.data(), n, 2, CAMPROJ_SCALAR_FLOAT64),
+        camproj_output_packed(p.depth.data(), n, 1, CAMPROJ_SCALAR_FLOAT64),
+        camproj_output_packed(p.status.data(), n, 1, CAMPROJ_SCALAR_UINT8)};
+    camproj_point_counts counts;
+    if (n > 0)
+        cli::check(camproj_project_points(ctx.get(), &camera, &in, &out, &counts), "projecting");
+    else
+        counts = camproj_point_counts{};
+
+    bool pictures = args.has("--overlay") || args.has("--depth");
+    if (args.has("-o") || !pictures) {
+        std::string path = args.get("-o", "-");
+        std::string error;
+        if (!points_io::write(path, points_io::format_from_path(path), p, error))
+            throw cli::Failure(error);
+    }
+    if (args.has("--overlay"))
+        write_overlay(args.get("--overlay"), args.get("-O"), p, c, board, camera);
+    if (args.has("--depth")) {
+        if (!camera.image_width)
+            throw cli::Failure(cal.path() + ": --depth needs the calibration's image size");
+        write_depth(args.get("--depth"), p, int(camera.image_width), int(camera.image_height));
+    }
+    std::fprintf(
+        stderr,
+        "camproj project: %zu points (%s backend): %zu ok, %zu out_of_image, %zu behind, %zu "
+        "out_of_domain, %zu nonfinite\n",
+        n, camproj_backend_name(camproj_context_backend(ctx.get())),
+        counts.counts[CAMPROJ_POINT_OK], counts.counts[CAMPROJ_POINT_OUTSIDE_IMAGE],
+        counts.counts[CAMPROJ_POINT_BEHIND_CAMERA], counts.counts[CAMPROJ_POINT_OUT_OF_DOMAIN],
+        counts.counts[CAMPROJ_POINT_NONFINITE]);
+    return cli::kExitOk;
+}

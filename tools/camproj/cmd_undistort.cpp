@@ -1,0 +1,257 @@
+// camproj undistort: images corrected for lens distortion with a calibration file.
+#include <camproj/camproj.h>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <set>
+#include <tuple>
+
+#include <unistd.h>
+
+#include "cli.h"
+#include "commands.h"
+
+namespace fs = std::filesystem;
+
+namespace
+{
+
+const char *kUsage =
+    "usage: camproj undistort --calib FILE [--alpha A | --balance B]\n"
+    "                         [--interp nearest|linear|cubic] [--border constant|replicate]\n"
+    "                         [--backend auto|cpu|vulkan] IMAGE|FOLDER... -o OUT\n\n"
+    "Undistorts one image into the file OUT, or several images (or the images of folders)\n"
+    "into the folder OUT, keeping their names. PNG, JPEG, TIFF and the other formats of\n"
+    "OpenCV's codecs; 8- and 16-bit (and float TIFF), grey, colour or with alpha.\n\n"
+    "  --calib FILE   calibration: OpenCV YAML/JSON, ROS camera_info or COLMAP cameras.txt\n"
+    "  --alpha A      new camera as cv::getOptimalNewCameraMatrix: 0 keeps only valid\n"
+    "                 pixels, 1 keeps every source pixel\n"
+    "  --balance B    fisheye lenses, as cv::fisheye::estimateNewCameraMatrixForUndistortRectify\n"
+    "                 (0 fills the image, 1 keeps the whole field of view)\n"
+    "                 Without either, the new camera matrix is the calibrated one (as "
+    "cv::undistort).\n"
+    "  --interp       interpolation (default linear; weights are exact, not 1/32-pixel steps)\n"
+    "  --border       what pixels with no source get (default constant: black)\n"
+    "  --backend      where to compute (default auto)\n"
+    "The map is built once per image size and reused; a progress bar is shown on a terminal.\n";
+
+const std::set<std::string> kImageExtensions = {".png", ".jpg", ".jpeg", ".tif",  ".tiff", ".bmp",
+                                                ".pgm", ".ppm", ".pnm",  ".webp", ".jp2",  ".exr"};
+
+bool is_image_name(const fs::path &p)
+{
+    std::string ext = p.extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return char(std::tolower(c)); });
+    return kImageExtensions.count(ext) != 0;
+}
+
+camproj_interpolation parse_interp(const std::string &s)
+{
+    if (s == "nearest")
+        return CAMPROJ_INTERPOLATION_NEAREST;
+    if (s == "linear")
+        return CAMPROJ_INTERPOLATION_BILINEAR;
+    if (s == "cubic")
+        return CAMPROJ_INTERPOLATION_BICUBIC;
+    throw cli::UsageError("--interp: expected nearest, linear or cubic, got \"" + s + "\"");
+}
+
+camproj_border parse_border(const std::string &s)
+{
+    if (s == "constant")
+        return CAMPROJ_BORDER_CONSTANT;
+    if (s == "replicate")
+        return CAMPROJ_BORDER_REPLICATE;
+    throw cli::UsageError("--border: expected constant or replicate, got \"" + s + "\"");
+}
+
+camproj_pixel_type pixel_type(const cv::Mat &m, const std::string &path)
+{
+    switch (m.depth()) {
+    case CV_8U: return CAMPROJ_PIXEL_U8;
+    case CV_16U: return CAMPROJ_PIXEL_U16;
+    case CV_32F: return CAMPROJ_PIXEL_F32;
+    default:
+        throw cli::Failure(path + ": pixels of OpenCV depth " + std::to_string(m.depth()) +
+                           " (camproj undistorts 8-bit, 16-bit and float images)");
+    }
+}
+
+camproj_image_view view_of(const cv::Mat &m, camproj_pixel_type type)
+{
+    camproj_image_view v;
+    v.data = const_cast<unsigned char *>(m.data);
+    v.width = uint32_t(m.cols);
+    v.height = uint32_t(m.rows);
+    v.stride = m.step[0];
+    v.channels = unsigned(m.channels());
+    v.type = type;
+    return v;
+}
+
+// A progress bar on stderr, drawn only when stderr is a terminal.
+class Progress
+{
+  public:
+    explicit Progress(size_t total) : total_(total), enabled_(total > 1 && isatty(fileno(stderr)))
+    {
+    }
+    void update(size_t done, const std::string &name)
+    {
+        if (!enabled_)
+            return;
+        const int width = 30;
+        int filled = int(double(done) / double(total_) * width);
+        std::fprintf(stderr, "\r[%s%s] %zu/%zu %-30.30s", std::string(size_t(filled), '#').c_str(),
+                     std::string(size_t(width - filled), ' ').c_str(), done, total_, name.c_str());
+        if (done == total_)
+            std::fputc('\n', stderr);
+        std::fflush(stderr);
+    }
+
+  private:
+    size_t total_;
+    bool enabled_;
+};
+
+struct UndistorterDeleter {
+    void operator()(camproj_undistorter *u) const
+    {
+        camproj_undistorter_destroy(u);
+    }
+};
+
+} // namespace
+
+int cmd_undistort(int argc, char **argv)
+{
+    cli::Args args(argc, argv,
+                   {{"--calib", true},
+                    {"--alpha", true},
+                    {"--balance", true},
+                    {"--interp", true},
+                    {"--border", true},
+                    {"--backend", true},
+                    {"-o", true}});
+    if (args.help()) {
+        std::fputs(kUsage, stdout);
+        return cli::kExitOk;
+    }
+    if (!args.has("--calib"))
+        throw cli::UsageError("--calib FILE is required (see --help)");
+    if (!args.has("-o"))
+        throw cli::UsageError("-o OUT is required (see --help)");
+    if (args.positional().empty())
+        throw cli::UsageError("no images given (see --help)");
+    cli::NewCamera choice = cli::parse_new_camera(args);
+    camproj_remap_options remap = camproj_remap_options_default();
+    remap.interpolation = parse_interp(args.get("--interp", "linear"));
+    remap.border = parse_border(args.get("--border", "constant"));
+    camproj_backend backend = cli::parse_backend(args.get("--backend", "auto"));
+
+    // The images, folders expanded (sorted, images only).
+    std::vector<fs::path> inputs;
+    bool had_folder = false;
+    for (const std::string &a : args.positional()) {
+        std::error_code ec;
+        if (fs::is_directory(a, ec)) {
+            had_folder = true;
+            std::vector<fs::path> found;
+            for (const auto &e : fs::directory_iterator(a, ec))
+                if (e.is_regular_file() && is_image_name(e.path()))
+                    found.push_back(e.path());
+            if (ec)
+                throw cli::Failure(a + ": cannot list the folder: " + ec.message());
+            std::sort(found.begin(), found.end());
+            if (found.empty())
+                throw cli::Failure(a + ": the folder holds no images");
+            inputs.insert(inputs.end(), found.begin(), found.end());
+        } else if (fs::exists(a, ec)) {
+            inputs.push_back(a);
+        } else {
+            throw cli::Failure(a + ": no such file or folder");
+        }
+    }
+    const std::string out = args.get("-o");
+    bool into_folder = inputs.size() > 1 || had_folder || cli::is_directory(out) ||
+                       (!out.empty() && out.back() == '/');
+    std::vector<fs::path> outputs;
+    std::set<std::string> names;
+    for (const fs::path &in : inputs) {
+        fs::path o = into_folder ? fs::path(out) / in.filename() : fs::path(out);
+        if (!names.insert(o.lexically_normal().string()).second)
+            throw cli::Failure(o.string() + ": two inputs would be written to the same file");
+        std::error_code ec;
+        if (fs::exists(o, ec) && fs::equivalent(o, in, ec))
+            throw cli::Failure(o.string() + ": refusing to overwrite an input image");
+        outputs.push_back(o);
+    }
+    if (into_folder) {
+        std::error_code ec;
+        fs::create_directories(out, ec);
+        if (ec)
+            throw cli::Failure(out + ": cannot create the folder: " + ec.message());
+    }
+
+    cli::Calibration cal(args.get("--calib"));
+    cli::Context ctx = cli::make_context(backend);
+    // One undistorter per image size and pixel format: its map is built once.
+    using Key = std::tuple<int, int, int, int>;
+    std::map<Key, std::unique_ptr<camproj_undistorter, UndistorterDeleter>> undistorters;
+    Progress progress(inputs.size());
+    for (size_t i = 0; i < inputs.size(); i++) {
+        const std::string in = inputs[i].string();
+        cv::Mat src = cv::imread(in, cv::IMREAD_UNCHANGED);
+        if (src.empty())
+            throw cli::Failure(in +
+                               ": cannot read the image (missing, or not a format OpenCV decodes)");
+        camproj_pixel_type type = pixel_type(src, in);
+        if (src.channels() != 1 && src.channels() != 3 && src.channels() != 4)
+            throw cli::Failure(in + ": " + std::to_string(src.channels()) +
+                               " channels (camproj undistorts 1, 3 or 4)");
+        const camproj_calibration &c = cal.get();
+        if (c.image_width &&
+            (uint32_t(src.cols) != c.image_width || uint32_t(src.rows) != c.image_height))
+            throw cli::Failure(in + ": the image is " + std::to_string(src.cols) + "x" +
+                               std::to_string(src.rows) + " but " + cal.path() + " calibrates " +
+                               std::to_string(c.image_width) + "x" +
+                               std::to_string(c.image_height) + " images");
+        Key key{src.cols, src.rows, int(type), src.channels()};
+        auto &u = undistorters[key];
+        if (!u) {
+            camproj_camera camera;
+            cli::check(camproj_calibration_camera(&c, CAMPROJ_CALIBRATION_NO_VIEW, &camera),
+                       cal.path());
+            camera.image_width = uint32_t(src.cols);
+            camera.image_height = uint32_t(src.rows);
+            camproj_intrinsics k = cli::new_intrinsics(camera, choice);
+            camproj_undistorter_params p = camproj_undistorter_params_default();
+            p.map.new_intrinsics = &k;
+            p.type = type;
+            p.channels = unsigned(src.channels());
+            p.remap = remap;
+            camproj_undistorter *made = nullptr;
+            cli::check(camproj_undistorter_create(ctx.get(), &camera, &p, &made),
+                       in + ": creating the undistorter");
+            u.reset(made);
+        }
+        cv::Mat dst(src.rows, src.cols, src.type());
+        camproj_image_view sv = view_of(src, type), dv = view_of(dst, type);
+        cli::check(camproj_undistorter_run(u.get(), &sv, &dv), in);
+        if (!cv::imwrite(outputs[i].string(), dst))
+            throw cli::Failure(outputs[i].string() +
+                               ": cannot write the image (unknown extension or an "
+                               "unwritable folder)");
+        progress.update(i + 1, inputs[i].filename().string());
+    }
+    std::printf("undistorted %zu image%s into %s (%s backend, %zu map%s)\n", inputs.size(),
+                inputs.size() == 1 ? "" : "s", out.c_str(),
+                camproj_backend_name(camproj_context_backend(ctx.get())), undistorters.size(),
+                undistorters.size() == 1 ? "" : "s");
+    return cli::kExitOk;
+}
