@@ -68,3 +68,10 @@ set_tests_properties(install_consumer PROPERTIES TIMEOUT 600 LABELS install)
 
 # The fuzz targets' regression corpus, replayed in every build.
 add_subdirectory(fuzz)
+
+# The camproj tool end to end, on opencv-doc's sample data.
+set(CAMPROJ_SAMPLE_DATA /usr/share/doc/opencv-doc/examples/data CACHE PATH
+    "opencv-doc's examples/data folder (chessboard photographs and their calibration)")
+if(CAMPROJ_BUILD_TOOLS)
+  add_subdirectory(cli)
+endif()

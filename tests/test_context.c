@@ -139,6 +139,49 @@ START_TEST(version_and_strings)
 }
 END_TEST
 
+/* The device list: bad arguments, and on a machine with a driver (CI installs lavapipe)
+ * plausible entries; without the Vulkan backend, UNSUPPORTED. */
+START_TEST(device_list)
+{
+    size_t count = 99;
+    camproj_device_desc one;
+    CK_STATUS(camproj_list_devices(NULL, 1, &count), CAMPROJ_ERROR_INVALID_ARGUMENT);
+    CK_STATUS(camproj_list_devices(&one, 1, NULL), CAMPROJ_ERROR_INVALID_ARGUMENT);
+    camproj_device_desc devices[8];
+    camproj_status s = camproj_list_devices(devices, 8, &count);
+    if (!CAMPROJ_TEST_HAVE_VULKAN) {
+        ck_assert_int_eq(s, CAMPROJ_ERROR_UNSUPPORTED);
+        return;
+    }
+    const char *require = getenv("CAMPROJ_TEST_REQUIRE_VULKAN");
+    if (s == CAMPROJ_ERROR_NO_DEVICE && !(require && strcmp(require, "0") != 0)) {
+        fprintf(stderr, "  skipped: no Vulkan driver (%s)\n", camproj_last_error_message());
+        return;
+    }
+    CK_OK(s);
+    ck_assert_uint_gt(count, 0);
+    size_t usable = 0;
+    for (size_t i = 0; i < count && i < 8; i++) {
+        ck_assert_uint_gt(strlen(devices[i].name), 0);
+        if (devices[i].usable) {
+            usable++;
+            ck_assert_uint_gt(devices[i].max_storage_buffer_range, 0);
+            ck_assert_uint_gt(devices[i].max_workgroup_invocations, 0);
+            ck_assert_uint_ge(devices[i].vulkan_api_version, (1u << 22) | (1u << 12));
+        } else {
+            ck_assert_uint_gt(strlen(devices[i].unusable_reason), 0);
+        }
+        fprintf(stderr, "  device %zu: %s, %s\n", i, devices[i].name,
+                devices[i].usable ? "usable" : devices[i].unusable_reason);
+    }
+    ck_assert_uint_gt(usable, 0);
+    /* A count-only query gives the same count. */
+    size_t again = 0;
+    CK_OK(camproj_list_devices(NULL, 0, &again));
+    ck_assert_uint_eq(again, count);
+}
+END_TEST
+
 int main(void)
 {
     Suite *s = suite_create("context");
@@ -148,6 +191,7 @@ int main(void)
     tcase_add_test(tc, bad_params);
     tcase_add_test(tc, errors_reach_the_log);
     tcase_add_test(tc, version_and_strings);
+    tcase_add_test(tc, device_list);
     suite_add_tcase(s, tc);
     return run_suite(s);
 }

@@ -144,4 +144,20 @@
  * affine camera, which has no lens: its inverse is a fixed linear map. */
 #define TOL_GPU_INVERSE_FORWARD_PX 3e-3
 
+/* ---- the camproj tool, end to end (tests/cli) ---- */
+/* `camproj project --view N` against cv::projectPoints on the same file: the issue's bound.
+ * Both evaluate the same double formulas; CSV prints 17 digits, so only rounding differs. */
+#define TOL_CLI_PROJECT_VS_OPENCV_PX 1e-6
+/* `camproj undistort` of a photograph against bilinear interpolation computed in double at
+ * source positions from OpenCV's model: camproj keeps positions and weights in float32
+ * and rounds once, so a value can only fall on the other side of a half level. */
+#define TOL_CLI_UNDISTORT_VS_EXACT_LEVELS 1.0
+/* ... and against cv::undistort, whose bilinear weights are quantised to 1/32 pixel: 2
+ * levels wherever that quantisation costs OpenCV at most 1 level against the exact value.
+ * At the chessboard's edges (about 200 levels per pixel) its up to 1/64 pixel of position
+ * error is worth 3 levels (measured: cv::undistort is 3.2 levels from exact there), so
+ * over every value the bound is that error plus camproj's half level. */
+#define TOL_CLI_UNDISTORT_VS_OPENCV_LEVELS 2.0
+#define TOL_CLI_UNDISTORT_VS_OPENCV_ANY_LEVELS 4.0
+
 #endif

@@ -10,7 +10,7 @@ root="$(cd "$(dirname "$0")/.." && pwd)"
 . "$root/tools/scripts/deps.sh"
 # shellcheck disable=SC2086
 camproj_install_packages $CAMPROJ_BUILD_PACKAGES opencv-doc
-cmake -S "$root" -B "$root/build" -DCMAKE_BUILD_TYPE=Release -DCAMPROJ_BUILD_TESTS=OFF >/dev/null
+cmake -S "$root" -B "$root/build" -DCMAKE_BUILD_TYPE=Release -DCAMPROJ_BUILD_TOOLS=ON >/dev/null
 cmake --build "$root/build" --parallel "$(nproc)" --target camproj_tool >/dev/null
 camproj="$root/build/tools/camproj"
 data=/usr/share/doc/opencv-doc/examples/data

@@ -15,7 +15,7 @@ export CAMPROJ_TEST_REQUIRE_VULKAN=1
 export CAMPROJ_TEST_REQUIRE_SAMPLES=1
 
 echo "== release build, -Werror"
-cmake -S . -B build-test -DCMAKE_BUILD_TYPE=Release -DCAMPROJ_WERROR=ON >/dev/null
+cmake -S . -B build-test -DCMAKE_BUILD_TYPE=Release -DCAMPROJ_WERROR=ON -DCAMPROJ_BUILD_TOOLS=ON >/dev/null
 cmake --build build-test --parallel "$jobs"
 (cd build-test && ctest --output-on-failure --parallel "$jobs")
 # Show in the log that the GPU suite really ran, and on what.
@@ -24,9 +24,10 @@ grep -h "test_vulkan: running on\|vulkan device:\|Checks:" \
 
 echo "== sanitizer build (address, undefined)"
 cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCAMPROJ_WERROR=ON \
-      -DCAMPROJ_SANITIZE=ON -DCAMPROJ_BUILD_TOOLS=OFF >/dev/null
+      -DCAMPROJ_SANITIZE=ON -DCAMPROJ_BUILD_TOOLS=ON >/dev/null
 cmake --build build-sanitize --parallel "$jobs"
 # OpenMP's runtime keeps its thread pool alive at exit; that is not a leak of camproj's.
+# The tool runs here too (its timing benchmark does not: sanitizers make it meaningless).
 (cd build-sanitize && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
-    ctest --output-on-failure --parallel "$jobs" --label-exclude install)
+    ctest --output-on-failure --parallel "$jobs" --label-exclude install --exclude-regex cli_bench)
 echo "camproj: all tests passed"

@@ -157,6 +157,11 @@ static camproj_status read_line(const char *p, const char *end, const char *name
         double lens[8] = {0};
         unsigned count = model->params - first_lens;
         memcpy(lens, params + first_lens, count * sizeof *lens);
+        /* FULL_OPENCV without the rational terms is OpenCV's 5-coefficient lens, which
+         * is what it was written from (see cp_write_colmap). */
+        if (count == 8 && model->lens == LENS_RADIAL && lens[5] == 0.0 && lens[6] == 0.0 &&
+            lens[7] == 0.0)
+            count = 5;
         CP_TRY(cp_calib_set_distortion(&doc, line,
                                        model->lens == LENS_FISHEYE
                                            ? CAMPROJ_DISTORTION_KANNALA_BRANDT

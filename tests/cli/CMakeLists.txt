@@ -1,0 +1,16 @@
+# End-to-end tests of the camproj tool (tools/camproj): every subcommand on opencv-doc's
+# photographs and calibration and on data the tests generate, checked by cli_check
+# against OpenCV and exact references. One CTest test per case of test_cli.sh.
+add_executable(cli_check cli_check.cpp)
+target_link_libraries(cli_check PRIVATE camproj ${OpenCV_LIBS})
+target_include_directories(cli_check SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_compile_features(cli_check PRIVATE cxx_std_17)
+
+foreach(case usage info convert project undistort bench)
+  add_test(NAME cli_${case} COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.sh ${case})
+  set_tests_properties(cli_${case} PROPERTIES
+    ENVIRONMENT "CAMPROJ=$<TARGET_FILE:camproj_tool>;CLI_CHECK=$<TARGET_FILE:cli_check>;DATA=${CAMPROJ_SAMPLE_DATA};VERSION=${PROJECT_VERSION};WORK=${CMAKE_CURRENT_BINARY_DIR}/work"
+    SKIP_RETURN_CODE 77
+    LABELS cli
+    TIMEOUT 600)
+endforeach()

@@ -1,0 +1,217 @@
+#!/bin/sh
+# End-to-end tests of the camproj tool, one CTest test per case:
+#   test_cli.sh CASE      CASE: usage, info, convert, project, undistort, bench
+# Environment (set by tests/cli/CMakeLists.txt): CAMPROJ (the tool), CLI_CHECK (the checker,
+# cli_check.cpp), DATA (opencv-doc's examples/data), VERSION, WORK (a scratch folder).
+# CAMPROJ_TEST_REQUIRE_SAMPLES=1 makes missing sample photographs a failure, not a skip.
+set -u
+case_name="$1"
+work="$WORK/$case_name"
+rm -rf "$work"
+mkdir -p "$work"
+cd "$work" || exit 1
+calib="$DATA/left_intrinsics.yml"
+failures=0
+
+if [ ! -f "$calib" ] || [ ! -f "$DATA/left01.jpg" ]; then
+    if [ "${CAMPROJ_TEST_REQUIRE_SAMPLES:-0}" != "0" ]; then
+        echo "FAIL: $DATA has no left_intrinsics.yml / left01.jpg (install opencv-doc)"
+        exit 1
+    fi
+    echo "skipped: $DATA has no sample photographs (install opencv-doc)"
+    exit 77
+fi
+
+fail() {
+    echo "FAIL: $*"
+    failures=$((failures + 1))
+}
+
+# expect STATUS TEXT COMMAND...: runs the command, checks its exit status and that its
+# standard error (or output) contains TEXT.
+expect() {
+    want="$1"
+    text="$2"
+    shift 2
+    "$@" >out.txt 2>err.txt
+    got=$?
+    if [ "$got" != "$want" ]; then
+        fail "exit $got (expected $want): $*"
+        sed 's/^/    /' err.txt
+    elif [ -n "$text" ] && ! grep -qF -- "$text" err.txt out.txt; then
+        fail "no \"$text\" in the messages of: $*"
+        sed 's/^/    /' err.txt
+    else
+        echo "ok ($got): $*"
+        [ -s err.txt ] && [ "$want" != 0 ] && sed 's/^/    /' err.txt
+    fi
+}
+
+# ok COMMAND...: the command must succeed.
+ok() {
+    if "$@"; then echo "ok: $*"; else fail "$*"; fi
+}
+
+case "$case_name" in
+usage)
+    expect 2 "usage: camproj COMMAND" "$CAMPROJ"
+    expect 2 'unknown command "frobnicate"' "$CAMPROJ" frobnicate
+    expect 0 "camproj $VERSION" "$CAMPROJ" --version
+    for cmd in info undistort project convert bench; do
+        expect 0 "usage: camproj $cmd" "$CAMPROJ" "$cmd" --help
+    done
+    expect 2 "unknown option --frob" "$CAMPROJ" undistort --frob
+    expect 2 "--calib FILE is required" "$CAMPROJ" undistort "$DATA/left01.jpg" -o x.png
+    expect 2 "-o OUT is required" "$CAMPROJ" undistort --calib "$calib" "$DATA/left01.jpg"
+    expect 2 "--interp: expected nearest, linear or cubic" "$CAMPROJ" undistort --calib "$calib" \
+        --interp bogus "$DATA/left01.jpg" -o x.png
+    expect 2 "--alpha must lie in [0, 1]" "$CAMPROJ" undistort --calib "$calib" --alpha 2 "$DATA/left01.jpg" -o x.png
+    expect 2 "exclude each other" "$CAMPROJ" undistort --calib "$calib" --alpha 0 --balance 0 "$DATA/left01.jpg" -o x.png
+    expect 2 "give either --points" "$CAMPROJ" project --calib "$calib"
+    expect 2 "--view and --rvec/--tvec exclude each other" "$CAMPROJ" project --calib "$calib" --board \
+        --view 1 --rvec 0,0,0 --tvec 0,0,1
+    expect 2 "--rvec: expected X,Y,Z" "$CAMPROJ" project --calib "$calib" --board --rvec 1,2 --tvec 0,0,1
+    expect 2 "--backend: expected auto, cpu or vulkan" "$CAMPROJ" project --calib "$calib" --board --backend gpu
+    expect 2 "--depth: expected a .png or .tif" "$CAMPROJ" project --calib "$calib" --board --depth d.jpg
+    expect 2 "--view: expected an integer" "$CAMPROJ" project --calib "$calib" --board --view -1
+    expect 2 "expected IN and OUT" "$CAMPROJ" convert "$calib"
+    expect 2 "--to: expected opencv-yaml" "$CAMPROJ" convert "$calib" x.xml --to xml
+    expect 2 "cannot tell the format" "$CAMPROJ" convert "$calib" x.xml
+    expect 2 "expected projection, undistortion or all" "$CAMPROJ" bench bogus
+    expect 2 "takes no arguments" "$CAMPROJ" info extra
+    # Failed operations: exit 1, and the message names the file and the problem.
+    expect 1 "nonexistent.yml: cannot open" "$CAMPROJ" project --calib nonexistent.yml --board
+    printf '%%YAML:1.0\n---\ncamera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [ 1, 0, 2, 0, 1, 2, 0, 0 ]\n' >bad.yml
+    expect 1 "bad.yml:7: camera_matrix: expected 9 numbers (3 x 3), found 8" "$CAMPROJ" project --calib bad.yml --board
+    expect 1 "bad.yml:7:" "$CAMPROJ" convert bad.yml good.json
+    expect 1 "--view 99 but the file has 13 views" "$CAMPROJ" project --calib "$calib" --view 99 --board
+    expect 1 "missing.jpg: no such file or folder" "$CAMPROJ" undistort --calib "$calib" missing.jpg -o x.png
+    echo "not an image" >fake.png
+    expect 1 "fake.png: cannot read the image" "$CAMPROJ" undistort --calib "$calib" fake.png -o x.png
+    expect 1 "calibrates 640x480 images" "$CAMPROJ" undistort --calib "$calib" "$DATA/HappyFish.jpg" -o x.png
+    expect 1 "x.png: refusing to overwrite an input" sh -c "cp '$DATA/left01.jpg' x.png && '$CAMPROJ' undistort --calib '$calib' x.png -o x.png"
+    printf 'x,y,z\n1,2,3\n1,2\n' >pts.csv
+    expect 1 "pts.csv:3: expected a point" "$CAMPROJ" project --calib "$calib" --points pts.csv
+    printf '1 FOV 640 480 500 500 320 240 0.9\n' >cameras.txt
+    expect 1 "cameras.txt:1: COLMAP model FOV has no camproj lens model" "$CAMPROJ" convert cameras.txt out.yml
+    printf '%%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\ncamera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [ 500, 1.5, 320, 0, 500, 240, 0, 0, 1 ]\n' >skew.yml
+    expect 1 "COLMAP cameras have no skew" "$CAMPROJ" convert skew.yml cameras_out.txt
+    expect 1 "skew.yml: --board needs board_width, board_height and square_size" "$CAMPROJ" project --calib skew.yml --board
+    ;;
+
+info)
+    expect 0 "camproj $VERSION" "$CAMPROJ" info
+    grep -q "^backends compiled in: cpu" out.txt || fail "info: no backends line"
+    grep -q "^auto chooses: " out.txt || fail "info: no auto line"
+    grep -q "^vulkan devices: " out.txt || fail "info: no vulkan devices line"
+    cat out.txt
+    ;;
+
+convert)
+    # Between every pair of formats and back, without loss: the files themselves come back
+    # byte for byte, and cv::FileStorage reads camproj's OpenCV files to the same bits.
+    ok "$CAMPROJ" convert "$calib" a.json
+    ok "$CAMPROJ" convert a.json b.yml
+    ok "$CAMPROJ" convert b.yml a2.json
+    ok cmp a.json a2.json
+    ok "$CLI_CHECK" same-calibration "$calib" b.yml
+    ok "$CLI_CHECK" filestorage a.json "$calib"
+    ok "$CLI_CHECK" filestorage b.yml "$calib"
+    ok "$CAMPROJ" convert b.yml c.yaml --to ros
+    ok "$CLI_CHECK" same-calibration "$calib" c.yaml camera
+    ok "$CAMPROJ" convert c.yaml e.yml
+    ok "$CAMPROJ" convert e.yml f.yaml --to ros
+    ok cmp c.yaml f.yaml
+    ok "$CAMPROJ" convert c.yaml --from ros d.txt
+    ok "$CLI_CHECK" same-calibration "$calib" d.txt camera
+    grep -q "^1 FULL_OPENCV 640 480 " d.txt || fail "d.txt: not a FULL_OPENCV camera: $(tail -1 d.txt)"
+    ok "$CAMPROJ" convert d.txt g.json
+    ok "$CAMPROJ" convert g.json h.txt
+    ok cmp d.txt h.txt
+    ok "$CAMPROJ" convert h.txt i.yaml --to ros
+    ok cmp c.yaml i.yaml
+    ;;
+
+project)
+    for view in 0 5 12; do
+        ok "$CAMPROJ" project --calib "$calib" --view "$view" --board -o "view$view.csv"
+        ok "$CLI_CHECK" project "$calib" "$view" "view$view.csv"
+    done
+    # --rvec / --tvec give the same pose as --view.
+    pose=$("$CLI_CHECK" view-pose "$calib" 5)
+    ok "$CAMPROJ" project --calib "$calib" --rvec "${pose% *}" --tvec "${pose#* }" --board -o pose5.csv
+    ok cmp view5.csv pose5.csv
+    # Clouds from CSV, PLY and standard input, written as CSV, PLY and raw float32.
+    ok "$CLI_CHECK" make-points cloud.csv 10001
+    ok "$CLI_CHECK" make-points cloud.ply 10001
+    # (The cloud is in the camera frame: the identity pose.)
+    ok "$CAMPROJ" project --calib "$calib" --points cloud.csv -o cpu.csv --backend cpu
+    ok sh -c "'$CAMPROJ' project --calib '$calib' --points - <cloud.csv >stdin.csv"
+    ok cmp cpu.csv stdin.csv
+    ok "$CAMPROJ" project --calib "$calib" --points cloud.ply -o ply.csv --backend cpu
+    ok "$CLI_CHECK" same-csv cpu.csv ply.csv 1e-3
+    for status in ok behind out_of_image; do
+        grep -q ",$status\$" cpu.csv || fail "cpu.csv: no point with status $status"
+    done
+    grep -q "^nan,nan,.*,behind\$" cpu.csv || fail "cpu.csv: points behind the camera are not nan"
+    ok "$CAMPROJ" project --calib "$calib" --points cloud.csv -o vulkan.csv --backend vulkan
+    ok "$CLI_CHECK" same-csv cpu.csv vulkan.csv 1e-3
+    ok "$CAMPROJ" project --calib "$calib" --view 0 --points cloud.csv -o cloud_uv.ply
+    ok "$CAMPROJ" project --calib "$calib" --view 0 --points cloud.csv -o cloud_uv.raw
+    [ "$(wc -c <cloud_uv.raw)" -eq $((10001 * 12)) ] || fail "cloud_uv.raw: not 12 bytes per point"
+    header=$(sed -n '/^end_header/q;p' cloud_uv.ply | wc -c)
+    [ "$(wc -c <cloud_uv.ply)" -eq $((header + 11 + 10001 * 25)) ] || fail "cloud_uv.ply: not 25 bytes per point"
+    # Pictures: the board on its photograph, and depth images.
+    ok "$CAMPROJ" project --calib "$calib" --view 0 --board --overlay "$DATA/left01.jpg" -O board.png
+    ok "$CLI_CHECK" image board.png 640 480 0 3
+    ok "$CAMPROJ" project --calib "$calib" --points cloud.csv --depth depth.png
+    ok "$CLI_CHECK" image depth.png 640 480 2 1
+    ok "$CAMPROJ" project --calib "$calib" --points cloud.ply --depth depth.tiff
+    ok "$CLI_CHECK" image depth.tiff 640 480 5 1
+    ;;
+
+undistort)
+    # One photograph to a file, on each backend: within a level of exact double bilinear.
+    ok "$CAMPROJ" undistort --calib "$calib" "$DATA/left01.jpg" -o left01.png --backend cpu
+    ok "$CLI_CHECK" undistort "$calib" "$DATA/left01.jpg" left01.png
+    ok "$CAMPROJ" undistort --calib "$calib" "$DATA/left12.jpg" -o left12.png --backend vulkan
+    ok "$CLI_CHECK" undistort "$calib" "$DATA/left12.jpg" left12.png
+    # A folder into a folder, names kept; one map for all.
+    mkdir -p in
+    cp "$DATA/left02.jpg" "$DATA/left03.jpg" "$DATA/left04.jpg" in/
+    expect 0 "undistorted 3 images into out (cpu backend, 1 map)" "$CAMPROJ" undistort --calib "$calib" in -o out --backend cpu
+    for f in left02.jpg left03.jpg left04.jpg; do
+        [ -s "out/$f" ] || fail "out/$f was not written"
+    done
+    # 16-bit grey keeps its type; --alpha 1 changes the picture; cubic and replicate run.
+    ok "$CLI_CHECK" to16 "$DATA/left01.jpg" grey16.png
+    ok "$CAMPROJ" undistort --calib "$calib" grey16.png -o grey16_out.png --interp cubic --border replicate
+    ok "$CLI_CHECK" image grey16_out.png 640 480 2 1
+    ok "$CAMPROJ" undistort --calib "$calib" "$DATA/left01.jpg" -o alpha1.png --alpha 1
+    if cmp -s alpha1.png left01.png; then fail "--alpha 1 gave the same picture as the calibrated camera"; fi
+    ;;
+
+bench)
+    expect 0 "" "$CAMPROJ" bench --quick --json
+    lines=$(wc -l <out.txt)
+    [ "$lines" -ge 20 ] || fail "bench --json printed $lines lines"
+    pattern='^{"case": "[^"]*", "implementation": "[^"]*", "threads": [0-9]*, "median_ms": [0-9.e+-]*, "throughput": [0-9.e+-]*, "unit": "[^"]*", "comment": "[^"]*"}$'
+    bad=$(grep -cv "$pattern" out.txt)
+    [ "$bad" -eq 0 ] || { fail "bench --json: $bad lines are not result objects"; grep -v "$pattern" out.txt | head -3; }
+    for impl in cv::projectPoints "camproj cpu" cv::remap "camproj remap, cpu" cv::undistort cv::initUndistortRectifyMap; do
+        grep -qF "\"implementation\": \"$impl" out.txt || fail "bench --json: no $impl"
+    done
+    head -5 out.txt
+    ;;
+
+*)
+    echo "unknown case $case_name"
+    exit 2
+    ;;
+esac
+
+if [ "$failures" -ne 0 ]; then
+    echo "$failures check(s) failed"
+    exit 1
+fi
+echo "all checks passed"
