@@ -5,7 +5,7 @@
  *
  * Formats and what is read from each:
  * - ::CAMPROJ_CALIBRATION_OPENCV_YAML / ::CAMPROJ_CALIBRATION_OPENCV_JSON: what OpenCV's
- *   calibration sample and cv::FileStorage write. `camera_matrix` (3 x 3),
+ *   calibration samples and cv::FileStorage write. `camera_matrix` (3 x 3),
  *   `distortion_coefficients` (4 to 14 values in OpenCV's order, or k1..k4 when
  *   `fisheye_model` is nonzero), `image_width`, `image_height`, `extrinsic_parameters`
  *   (N x 6 rows rvec | tvec, world to camera), and the calibration target's `board_width`,
@@ -21,22 +21,23 @@
  *   `projection_matrix`. ROS puts pixel centres at integer coordinates, like OpenCV.
  * - ::CAMPROJ_CALIBRATION_COLMAP_TEXT: COLMAP's cameras.txt, lines
  *   `CAMERA_ID MODEL WIDTH HEIGHT PARAMS...`; the first camera is read. Models and their
- *   parameters, in COLMAP's order, with camproj's meaning:
- *   | COLMAP model          | parameters                              | camproj lens |
- *   |-----------------------|-----------------------------------------|--------------------------------|
- *   | SIMPLE_PINHOLE        | f, cx, cy                               | none, fx = fy = f | |
- * PINHOLE               | fx, fy, cx, cy                          | none | | SIMPLE_RADIAL | f, cx,
- * cy, k                            | Brown-Conrady k1 = k           | | RADIAL                | f,
- * cx, cy, k1, k2                       | Brown-Conrady k1, k2           | | OPENCV                |
- * fx, fy, cx, cy, k1, k2, p1, p2          | Brown-Conrady, 4 coefficients  | | FULL_OPENCV | fx,
- * fy, cx, cy, k1, k2, p1, p2, k3..k6  | Brown-Conrady, 8 coefficients  | | SIMPLE_RADIAL_FISHEYE |
- * f, cx, cy, k                            | Kannala-Brandt k1 = k          | | RADIAL_FISHEYE | f,
- * cx, cy, k1, k2                       | Kannala-Brandt k1, k2          | | OPENCV_FISHEYE        |
- * fx, fy, cx, cy, k1, k2, k3, k4          | Kannala-Brandt k1..k4          | COLMAP puts the centre
- * of the top-left pixel at (0.5, 0.5) where OpenCV puts it at (0, 0): reading subtracts 0.5 from cx
- * and cy, writing adds it back. COLMAP's FOV and THIN_PRISM_FISHEYE models have no camproj lens and
- * give ::CAMPROJ_ERROR_UNSUPPORTED, as does writing a camera with skew, a thin-prism or tilt term,
- * or 12 or 14 coefficients. The writer picks the smallest model that holds the camera exactly.
+ *   parameters, in COLMAP's order, and camproj's lens:
+ *   - SIMPLE_PINHOLE `f cx cy`: no lens, fx = fy = f
+ *   - PINHOLE `fx fy cx cy`: no lens
+ *   - SIMPLE_RADIAL `f cx cy k`: Brown-Conrady k1 = k
+ *   - RADIAL `f cx cy k1 k2`: Brown-Conrady k1, k2
+ *   - OPENCV `fx fy cx cy k1 k2 p1 p2`: Brown-Conrady, 4 coefficients
+ *   - FULL_OPENCV `fx fy cx cy k1 k2 p1 p2 k3 k4 k5 k6`: Brown-Conrady, 8 coefficients
+ *     (5 when k4 = k5 = k6 = 0)
+ *   - SIMPLE_RADIAL_FISHEYE `f cx cy k`: Kannala-Brandt k1 = k
+ *   - RADIAL_FISHEYE `f cx cy k1 k2`: Kannala-Brandt k1, k2
+ *   - OPENCV_FISHEYE `fx fy cx cy k1 k2 k3 k4`: Kannala-Brandt k1..k4
+ *   COLMAP puts the centre of the top-left pixel at (0.5, 0.5) where OpenCV puts it at
+ *   (0, 0): reading subtracts 0.5 from cx and cy, writing adds it back (exact unless that
+ *   crosses a power of two). COLMAP's FOV and THIN_PRISM_FISHEYE models have no camproj
+ *   lens and give ::CAMPROJ_ERROR_UNSUPPORTED, as does writing a camera with skew or a
+ *   nonzero thin-prism or tilt term. The writer picks the smallest model that holds the
+ *   camera exactly.
  *
  * Numbers are read and written in the "C" locale whatever the process's locale is, and
  * written with the fewest digits that read back to the same double, so that every format
