@@ -35,30 +35,14 @@ static camproj_status read_vector(const cp_doc *doc, const cp_doc_node *node, co
     return CAMPROJ_OK;
 }
 
-static camproj_status read_fixed(const cp_doc *doc, const char *key, size_t rows, size_t cols,
-                                 double *out, int *present)
-{
-    const cp_doc_node *node = cp_doc_get(doc->root, key);
-    if (present)
-        *present = node != NULL;
-    if (!node)
-        return CAMPROJ_OK;
-    double *data = NULL;
-    size_t r = 0, c = 0;
-    CP_TRY(cp_doc_matrix(doc, node, key, rows, cols, &data, &r, &c));
-    memcpy(out, data, rows * cols * sizeof *data);
-    free(data);
-    return CAMPROJ_OK;
-}
-
-static camproj_status read_body(const cp_doc *doc, camproj_calibration *out)
+camproj_status cp_read_opencv(const cp_doc *doc, camproj_calibration *out)
 {
     const cp_doc_node *root = doc->root;
     const cp_doc_node *k_node = cp_doc_get(root, "camera_matrix");
     if (!k_node)
         return cp_doc_error(doc, root->line, "expected a camera_matrix key (3 x 3)");
     double k[9];
-    CP_TRY(read_fixed(doc, "camera_matrix", 3, 3, k, NULL));
+    CP_TRY(cp_doc_fixed_matrix(doc, "camera_matrix", 3, 3, k, NULL));
     CP_TRY(cp_calib_set_camera_matrix(doc, k_node->line, k, out));
 
     CP_TRY(read_u32(doc, "image_width", &out->image_width));
@@ -121,20 +105,16 @@ static camproj_status read_body(const cp_doc *doc, camproj_calibration *out)
                                 out->square_size);
     }
 
-    CP_TRY(read_fixed(doc, "rectification_matrix", 3, 3, &out->rectification.m[0][0],
-                      &out->has_rectification));
-    CP_TRY(
-        read_fixed(doc, "projection_matrix", 3, 4, &out->projection.m[0][0], &out->has_projection));
+    CP_TRY(cp_doc_fixed_matrix(doc, "rectification_matrix", 3, 3, &out->rectification.m[0][0],
+                               &out->has_rectification));
+    CP_TRY(cp_doc_fixed_matrix(doc, "projection_matrix", 3, 4, &out->projection.m[0][0],
+                               &out->has_projection));
     const cp_doc_node *name = cp_doc_get(root, "camera_name");
     if (name)
         CP_TRY(cp_doc_string(doc, name, "camera_name", out->camera_name, sizeof out->camera_name));
     return CAMPROJ_OK;
 }
 
-camproj_status cp_read_opencv(const cp_doc *doc, camproj_calibration *out)
-{
-    return read_body(doc, out);
-}
 
 /* ---- writing ---- */
 

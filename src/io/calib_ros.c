@@ -5,21 +5,6 @@
 #include "core/error.h"
 #include "io/calib_internal.h"
 
-static camproj_status read_matrix(const cp_doc *doc, const char *key, size_t rows, size_t cols,
-                                  double *out, int *present)
-{
-    const cp_doc_node *node = cp_doc_get(doc->root, key);
-    *present = node != NULL;
-    if (!node)
-        return CAMPROJ_OK;
-    double *data = NULL;
-    size_t r = 0, c = 0;
-    CP_TRY(cp_doc_matrix(doc, node, key, rows, cols, &data, &r, &c));
-    memcpy(out, data, rows * cols * sizeof *data);
-    free(data);
-    return CAMPROJ_OK;
-}
-
 camproj_status cp_read_ros(const cp_doc *doc, camproj_calibration *out)
 {
     const cp_doc_node *root = doc->root;
@@ -43,7 +28,7 @@ camproj_status cp_read_ros(const cp_doc *doc, camproj_calibration *out)
         return cp_doc_error(doc, root->line, "expected a camera_matrix key (rows 3, cols 3, data)");
     double k[9];
     int present = 0;
-    CP_TRY(read_matrix(doc, "camera_matrix", 3, 3, k, &present));
+    CP_TRY(cp_doc_fixed_matrix(doc, "camera_matrix", 3, 3, k, &present));
     CP_TRY(cp_calib_set_camera_matrix(doc, k_node->line, k, out));
 
     const cp_doc_node *model_node = cp_doc_get(root, "distortion_model");
@@ -90,10 +75,10 @@ camproj_status cp_read_ros(const cp_doc *doc, camproj_calibration *out)
         free(d);
         CP_TRY(status);
     }
-    CP_TRY(read_matrix(doc, "rectification_matrix", 3, 3, &out->rectification.m[0][0],
-                       &out->has_rectification));
-    CP_TRY(read_matrix(doc, "projection_matrix", 3, 4, &out->projection.m[0][0],
-                       &out->has_projection));
+    CP_TRY(cp_doc_fixed_matrix(doc, "rectification_matrix", 3, 3, &out->rectification.m[0][0],
+                               &out->has_rectification));
+    CP_TRY(cp_doc_fixed_matrix(doc, "projection_matrix", 3, 4, &out->projection.m[0][0],
+                               &out->has_projection));
     return CAMPROJ_OK;
 }
 

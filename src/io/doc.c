@@ -329,3 +329,19 @@ camproj_status cp_doc_matrix(const cp_doc *doc, const cp_doc_node *node, const c
     *cols = (size_t)c;
     return CAMPROJ_OK;
 }
+
+camproj_status cp_doc_fixed_matrix(const cp_doc *doc, const char *key, size_t rows, size_t cols,
+                                   double *out, int *present)
+{
+    const cp_doc_node *node = cp_doc_get(doc->root, key);
+    if (present)
+        *present = node != NULL;
+    if (!node)
+        return CAMPROJ_OK;
+    double *data = NULL;
+    size_t r = 0, c = 0;
+    CP_TRY(cp_doc_matrix(doc, node, key, rows, cols, &data, &r, &c));
+    memcpy(out, data, rows * cols * sizeof *data);
+    free(data);
+    return CAMPROJ_OK;
+}

@@ -65,4 +65,9 @@ camproj_status cp_doc_matrix(const cp_doc *doc, const cp_doc_node *node, const c
                              size_t expect_rows, size_t expect_cols, double **data, size_t *rows,
                              size_t *cols);
 
+/* The `rows` x `cols` matrix under `key` of the root mapping into `out` (row-major), if the
+ * key is there; `*present` (may be NULL) says whether it was. */
+camproj_status cp_doc_fixed_matrix(const cp_doc *doc, const char *key, size_t rows, size_t cols,
+                                   double *out, int *present);
+
 #endif
