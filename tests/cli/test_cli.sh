@@ -183,6 +183,12 @@ undistort)
     for f in left02.jpg left03.jpg left04.jpg; do
         [ -s "out/$f" ] || fail "out/$f was not written"
     done
+    # On a terminal (script(1) gives it one) several images get a progress bar on stderr.
+    if command -v script >/dev/null 2>&1; then
+        script -qec "'$CAMPROJ' undistort --calib '$calib' in -o out_tty --backend cpu" /dev/null >tty.txt 2>&1
+        grep -q "\[##############################\] 3/3" tty.txt || fail "no progress bar on a terminal: $(cat tty.txt)"
+        grep -q "\[#" err.txt && fail "a progress bar was drawn without a terminal"
+    fi
     # 16-bit grey keeps its type; --alpha 1 changes the picture; cubic and replicate run.
     ok "$CLI_CHECK" to16 "$DATA/left01.jpg" grey16.png
     ok "$CAMPROJ" undistort --calib "$calib" grey16.png -o grey16_out.png --interp cubic --border replicate
