@@ -503,28 +503,62 @@ START_TEST(bad_arguments_and_io_errors)
 }
 END_TEST
 
+/* A locale whose decimal separator is a comma: an installed one, or de_DE built with
+ * localedef into a private folder (LOCPATH) when the locale sources are there. */
+static char built_locale_dir[64];
+
+static const char *comma_locale(void)
+{
+    const char *names[] = {"de_DE.UTF-8", "fr_FR.UTF-8", "de_DE", "ru_RU.UTF-8"};
+    for (size_t i = 0; i < sizeof names / sizeof names[0]; i++)
+        if (setlocale(LC_ALL, names[i]))
+            return names[i];
+    char dir[] = "/tmp/camproj_locale_XXXXXX";
+    if (!mkdtemp(dir))
+        return NULL;
+    char command[256];
+    snprintf(command, sizeof command, "localedef -i de_DE -f UTF-8 %s/de_DE.UTF-8 >/dev/null 2>&1",
+             dir);
+    if (system(command) != 0)
+        return NULL;
+    snprintf(built_locale_dir, sizeof built_locale_dir, "%s", dir);
+    setenv("LOCPATH", dir, 1);
+    return setlocale(LC_ALL, "de_DE.UTF-8") ? "de_DE.UTF-8 (built with localedef)" : NULL;
+}
+
 /* A process locale with a decimal comma must not change what is read or written. */
 START_TEST(numbers_ignore_the_process_locale)
 {
-    const char *locales[] = {"de_DE.UTF-8", "fr_FR.UTF-8", "de_DE", "ru_RU.UTF-8"};
-    const char *set = NULL;
-    for (size_t i = 0; i < 4 && !set; i++)
-        set = setlocale(LC_ALL, locales[i]);
-    if (!set) {
-        fprintf(stderr, "  skipped: no locale with a decimal comma is installed\n");
+    const char *name = comma_locale();
+    if (!name || localeconv()->decimal_point[0] != ',') {
+        fprintf(stderr, "  skipped: no locale with a decimal comma (install locales)\n");
+        setlocale(LC_ALL, "C");
         return;
     }
+    char probe[16];
+    snprintf(probe, sizeof probe, "%.1f", 0.5);
+    ck_assert_str_eq(probe, "0,5"); /* the locale is really in force */
     test_rng r = {3};
     camproj_calibration c = sample_calibration(0, &r), back;
-    char *text = NULL;
-    size_t size = 0;
-    CK_OK(camproj_calibration_write_memory(&c, CAMPROJ_CALIBRATION_OPENCV_YAML, &text, &size));
-    CK_OK(camproj_calibration_read_memory(text, size, "l", CAMPROJ_CALIBRATION_AUTO, &back));
-    assert_same(&c, &back, CAMPROJ_CALIBRATION_OPENCV_YAML);
+    for (size_t f = 0; f < sizeof kFormats / sizeof kFormats[0]; f++) {
+        char *text = NULL;
+        size_t size = 0;
+        CK_OK(camproj_calibration_write_memory(&c, kFormats[f], &text, &size));
+        CK_OK(camproj_calibration_read_memory(text, size, "l", kFormats[f], &back));
+        assert_same(&c, &back, kFormats[f]);
+        camproj_calibration_free_buffer(text);
+        camproj_calibration_clear(&back);
+    }
+    /* The caller's locale is left as it was. */
+    ck_assert_int_eq(localeconv()->decimal_point[0], ',');
+    fprintf(stderr, "  locale %s: every format read and written with '.'\n", name);
     setlocale(LC_ALL, "C");
-    camproj_calibration_free_buffer(text);
+    if (built_locale_dir[0]) {
+        char command[128];
+        snprintf(command, sizeof command, "rm -rf %s", built_locale_dir);
+        ck_assert_int_eq(system(command), 0);
+    }
     camproj_calibration_clear(&c);
-    camproj_calibration_clear(&back);
 }
 END_TEST
 
