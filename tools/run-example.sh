@@ -26,13 +26,15 @@ images=$(sed -n 's/^ *- *\(left[0-9]*\.jpg\) *$/\1/p' "$data/calibration.yml")
 set --
 for image in $images; do set -- "$@" "$data/$image"; done
 "$camproj" undistort --calib "$calib" "$@" -o "$out/undistorted"
+echo "board corners projected with each view's pose (original and undistorted photograph):"
 view=0
 for image in $images; do
     name="${image%.jpg}"
-    "$camproj" project --calib "$calib" --view "$view" --board -o "$out/corners/$name.csv" \
-        --overlay "$data/$image" -O "$out/corners/${name}_original.png"
+    summary=$("$camproj" project --calib "$calib" --view "$view" --board -o "$out/corners/$name.csv" \
+        --overlay "$data/$image" -O "$out/corners/${name}_original.png" 2>&1) || { echo "$summary"; exit 1; }
     "$camproj" project --calib "$calib" --view "$view" --board --undistorted \
         --overlay "$out/undistorted/$image" -O "$out/corners/${name}_undistorted.png" 2>/dev/null
+    printf '  view %2d  %s  %s\n' "$view" "$image" "${summary#camproj project: }"
     view=$((view + 1))
 done
 echo
