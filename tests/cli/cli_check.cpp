@@ -12,6 +12,7 @@
 //   cli_check make-points OUT N               N points in front of the camera (.csv/.ply)
 //   cli_check same-csv A B TOL                two projection CSVs agree to TOL px
 //   cli_check image PATH W H DEPTH CHANNELS   an image file of that size and type
+//   cli_check pixel PATH X Y VALUE            a one-channel image has VALUE at (X, Y)
 #include <camproj/camproj.h>
 
 #include <opencv2/calib3d.hpp>
@@ -318,6 +319,18 @@ int image(const std::string &path, int w, int h, int depth, int channels)
     return ok && hi > 0 ? 0 : 1;
 }
 
+int pixel(const std::string &path, int x, int y, double expected)
+{
+    cv::Mat m = cv::imread(path, cv::IMREAD_UNCHANGED);
+    if (m.empty() || m.channels() != 1 || x < 0 || y < 0 || x >= m.cols || y >= m.rows)
+        return 1;
+    cv::Mat d;
+    m.convertTo(d, CV_64F);
+    double v = d.at<double>(y, x);
+    std::printf("%s(%d, %d) = %g (expected %g)\n", path.c_str(), x, y, v, expected);
+    return v == expected ? 0 : 1;
+}
+
 } // namespace
 
 int main(int argc, char **argv)
@@ -339,6 +352,8 @@ int main(int argc, char **argv)
         return make_points(argv[2], std::strtoull(argv[3], nullptr, 10));
     if (cmd == "same-csv" && argc == 5)
         return same_csv(argv[2], argv[3], std::atof(argv[4]));
+    if (cmd == "pixel" && argc == 6)
+        return pixel(argv[2], std::atoi(argv[3]), std::atoi(argv[4]), std::atof(argv[5]));
     if (cmd == "image" && argc == 7)
         return image(argv[2], std::atoi(argv[3]), std::atoi(argv[4]), std::atoi(argv[5]),
                      std::atoi(argv[6]));

@@ -168,6 +168,14 @@ project)
     ok "$CLI_CHECK" image depth.png 640 480 2 1
     ok "$CAMPROJ" project --calib "$calib" --points cloud.ply --depth depth.tiff
     ok "$CLI_CHECK" image depth.tiff 640 480 5 1
+    # The nearest point wins a pixel: three points on the optical axis, which lands on
+    # pixel (342, 236) (cx 342.28, cy 235.57), and one behind the camera.
+    printf '0 0 2.5\n0 0 1.25\n0 0 4\n0 0 -1\n' >axis.txt
+    ok "$CAMPROJ" project --calib "$calib" --points axis.txt --depth axis.png
+    ok "$CLI_CHECK" pixel axis.png 342 236 1250
+    ok "$CLI_CHECK" pixel axis.png 341 236 0
+    ok "$CAMPROJ" project --calib "$calib" --points axis.txt --depth axis.tif
+    ok "$CLI_CHECK" pixel axis.tif 342 236 1.25
     ;;
 
 undistort)
