@@ -58,19 +58,6 @@ static int next_token(const char **pos, const char *end, char *out, size_t cap, 
     return 1;
 }
 
-static camproj_status colmap_error(const char *name, unsigned line, const char *fmt, ...)
-    __attribute__((format(printf, 3, 4)));
-static camproj_status colmap_error(const char *name, unsigned line, const char *fmt, ...)
-{
-    cp_doc doc = {name, NULL, 0};
-    char message[300];
-    va_list args;
-    va_start(args, fmt);
-    vsnprintf(message, sizeof message, fmt, args);
-    va_end(args);
-    return cp_doc_error(&doc, line, "%s", message);
-}
-
 static int parse_number(const char *token, double *out)
 {
     char *end = NULL;
@@ -93,7 +80,8 @@ static int parse_u32(const char *token, uint32_t max, uint32_t *out)
     return 1;
 }
 
-static camproj_status read_line(const char *p, const char *end, const char *name, unsigned line,
+/* `doc` has no tree: it names the file for cp_doc_error(). */
+static camproj_status read_line(const char *p, const char *end, const cp_doc *doc, unsigned line,
                                 camproj_calibration *out)
 {
     char token[64];
@@ -103,11 +91,10 @@ static camproj_status read_line(const char *p, const char *end, const char *name
         !next_token(&p, end, model_name, sizeof model_name, &too_long) ||
         !next_token(&p, end, width, sizeof width, &too_long) ||
         !next_token(&p, end, height, sizeof height, &too_long))
-        return colmap_error(name, line, "expected CAMERA_ID MODEL WIDTH HEIGHT PARAMS...%s",
+        return cp_doc_error(doc, line, "expected CAMERA_ID MODEL WIDTH HEIGHT PARAMS...%s",
                             too_long ? " (a column is longer than 63 characters)" : "");
     if (!parse_u32(id, 0xffffffffu, &out->camera_id))
-        return colmap_error(name, line, "CAMERA_ID: expected an unsigned integer, found \"%s\"",
-                            id);
+        return cp_doc_error(doc, line, "CAMERA_ID: expected an unsigned integer, found \"%s\"", id);
     const colmap_model *model = NULL;
     for (size_t i = 0; i < MODEL_COUNT; i++)
         if (strcmp(models[i].name, model_name) == 0)
@@ -116,9 +103,9 @@ static camproj_status read_line(const char *p, const char *end, const char *name
         for (size_t i = 0; i < sizeof unrepresentable / sizeof unrepresentable[0]; i++)
             if (strcmp(unrepresentable[i], model_name) == 0)
                 return cp_error(CAMPROJ_ERROR_UNSUPPORTED,
-                                "%s:%u: COLMAP model %s has no camproj lens model", name, line,
+                                "%s:%u: COLMAP model %s has no camproj lens model", doc->name, line,
                                 model_name);
-        return colmap_error(name, line,
+        return cp_doc_error(doc, line,
                             "MODEL: expected SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL, "
                             "OPENCV, FULL_OPENCV, SIMPLE_RADIAL_FISHEYE, RADIAL_FISHEYE or "
                             "OPENCV_FISHEYE, found \"%s\"",
@@ -127,31 +114,30 @@ static camproj_status read_line(const char *p, const char *end, const char *name
     if (!parse_u32(width, 0x7fffffff, &out->image_width) ||
         !parse_u32(height, 0x7fffffff, &out->image_height) || out->image_width == 0 ||
         out->image_height == 0)
-        return colmap_error(name, line, "WIDTH HEIGHT: expected two integers > 0, found \"%s %s\"",
+        return cp_doc_error(doc, line, "WIDTH HEIGHT: expected two integers > 0, found \"%s %s\"",
                             width, height);
     double params[MAX_PARAMS];
     unsigned n = 0;
     while (next_token(&p, end, token, sizeof token, &too_long)) {
         if (n == model->params)
-            return colmap_error(name, line, "%s: expected %u parameters (%s), found more",
+            return cp_doc_error(doc, line, "%s: expected %u parameters (%s), found more",
                                 model->name, model->params, model->order);
         if (!parse_number(token, &params[n]))
-            return colmap_error(name, line,
+            return cp_doc_error(doc, line,
                                 "%s: parameter %u: expected a finite number, found \"%s\"",
                                 model->name, n + 1, token);
         n++;
     }
     if (too_long)
-        return colmap_error(name, line, "a parameter is longer than 63 characters");
+        return cp_doc_error(doc, line, "a parameter is longer than 63 characters");
     if (n != model->params)
-        return colmap_error(name, line, "%s: expected %u parameters (%s), found %u", model->name,
+        return cp_doc_error(doc, line, "%s: expected %u parameters (%s), found %u", model->name,
                             model->params, model->order, n);
     unsigned first_lens = model->single_focal ? 3 : 4;
     double fx = params[0], fy = model->single_focal ? params[0] : params[1];
     double cx = params[first_lens - 2] - 0.5, cy = params[first_lens - 1] - 0.5;
-    cp_doc doc = {name, NULL, 0};
     double k[9] = {fx, 0.0, cx, 0.0, fy, cy, 0.0, 0.0, 1.0};
-    CP_TRY(cp_calib_set_camera_matrix(&doc, line, k, out));
+    CP_TRY(cp_calib_set_camera_matrix(doc, line, k, out));
     if (model->lens != LENS_NONE) {
         /* SIMPLE_RADIAL and RADIAL are k1 (, k2) of OpenCV's four. */
         double lens[8] = {0};
@@ -162,7 +148,7 @@ static camproj_status read_line(const char *p, const char *end, const char *name
         if (count == 8 && model->lens == LENS_RADIAL && lens[5] == 0.0 && lens[6] == 0.0 &&
             lens[7] == 0.0)
             count = 5;
-        CP_TRY(cp_calib_set_distortion(&doc, line,
+        CP_TRY(cp_calib_set_distortion(doc, line,
                                        model->lens == LENS_FISHEYE
                                            ? CAMPROJ_DISTORTION_KANNALA_BRANDT
                                            : CAMPROJ_DISTORTION_BROWN_CONRADY,
@@ -174,6 +160,7 @@ static camproj_status read_line(const char *p, const char *end, const char *name
 camproj_status cp_read_colmap(const char *data, size_t size, const char *name,
                               camproj_calibration *out)
 {
+    const cp_doc doc = {name, NULL, 0};
     const char *p = data, *end = data + size;
     unsigned line = 0;
     while (p < end) {
@@ -185,10 +172,10 @@ camproj_status cp_read_colmap(const char *data, size_t size, const char *name,
         while (q < eol && (*q == ' ' || *q == '\t' || *q == '\r'))
             q++;
         if (q < eol && *q != '#')
-            return read_line(q, eol, name, line, out); /* the first camera */
+            return read_line(q, eol, &doc, line, out); /* the first camera */
         p = eol + 1;
     }
-    return colmap_error(name, line ? line : 1,
+    return cp_doc_error(&doc, line ? line : 1,
                         "expected a camera line (CAMERA_ID MODEL WIDTH HEIGHT PARAMS...)");
 }
 
