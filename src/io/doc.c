@@ -143,6 +143,7 @@ static camproj_status build(cp_doc *doc, yaml_parser_t *parser)
                 if (!node->tag)
                     status = cp_error(CAMPROJ_ERROR_OUT_OF_MEMORY, "%s: out of memory", doc->name);
             }
+            cp_doc_node *added = node; /* still valid once the tree owns it */
             if (status == CAMPROJ_OK && depth > 0) {
                 cp_doc_node *parent = stack[depth - 1];
                 /* Keys are looked up by text: a key that is a collection cannot be. */
@@ -159,13 +160,11 @@ static camproj_status build(cp_doc *doc, yaml_parser_t *parser)
                 node = NULL;
             }
             if (status == CAMPROJ_OK && event.type != YAML_SCALAR_EVENT) {
-                cp_doc_node *opened =
-                    depth > 0 ? stack[depth - 1]->items[stack[depth - 1]->count - 1] : doc->root;
                 if (depth == DOC_MAX_DEPTH)
                     status = cp_doc_error(doc, line, "values nested deeper than %d levels",
                                           DOC_MAX_DEPTH);
                 else
-                    stack[depth++] = opened;
+                    stack[depth++] = added;
             }
             break;
         }
