@@ -17,6 +17,14 @@ camproj_status cp_vk_fail(cp_vk *vk, VkResult result, const char *what)
     return cp_error(cp_vk_status(result), "%s failed: %s", what, cp_vk_result_name(result));
 }
 
+camproj_status cp_vk_check_alive(cp_vk *vk)
+{
+    if (atomic_load(&vk->lost))
+        return cp_error(CAMPROJ_ERROR_DEVICE_LOST,
+                        "the Vulkan device was lost earlier; destroy this context");
+    return CAMPROJ_OK;
+}
+
 static VKAPI_ATTR VkBool32 VKAPI_CALL debug_message(
     VkDebugUtilsMessageSeverityFlagBitsEXT severity, VkDebugUtilsMessageTypeFlagsEXT types,
     const VkDebugUtilsMessengerCallbackDataEXT *data, void *user)

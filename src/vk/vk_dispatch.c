@@ -400,9 +400,7 @@ static camproj_status run_chunks(exec_state *st)
 
 camproj_status cp_vk_execute(cp_vk *vk, const cp_vk_run *run, cp_counts counts)
 {
-    if (atomic_load(&vk->lost))
-        return cp_error(CAMPROJ_ERROR_DEVICE_LOST,
-                        "the Vulkan device was lost earlier; destroy this context");
+    CP_TRY(cp_vk_check_alive(vk));
     exec_state st;
     memset(&st, 0, sizeof st);
     st.vk = vk;

@@ -158,6 +158,9 @@ static inline cp_vk *cp_vk_of(const camproj_context *ctx)
 /* Sets the thread's error message for a failed call and returns its status; marks the
  * device lost on VK_ERROR_DEVICE_LOST, after which every call fails the same way. */
 camproj_status cp_vk_fail(cp_vk *vk, VkResult result, const char *what);
+/* DEVICE_LOST once a call has lost the device (cp_vk_fail), else OK: the first check of
+ * every entry point that submits work. */
+camproj_status cp_vk_check_alive(cp_vk *vk);
 
 /* vk_device.c */
 camproj_status cp_vk_device_create(cp_vk *vk, const camproj_context_params *params);

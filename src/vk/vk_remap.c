@@ -553,9 +553,7 @@ static camproj_status image_resources_create(exec *e, const cp_vk_remap_plan *pl
 static camproj_status execute(cp_vk *vk, const cp_remap_job *job, const cp_vk_remap_plan *plan,
                               uint32_t map_form)
 {
-    if (atomic_load(&vk->lost))
-        return cp_error(CAMPROJ_ERROR_DEVICE_LOST,
-                        "the Vulkan device was lost earlier; destroy this context");
+    CP_TRY(cp_vk_check_alive(vk));
     exec e;
     memset(&e, 0, sizeof e);
     e.vk = vk;

@@ -45,8 +45,7 @@ camproj_status cp_vk_resident_create(camproj_context *ctx, const cp_view *points
                                      camproj_resident_points *resident)
 {
     cp_vk *vk = cp_vk_of(ctx);
-    if (atomic_load(&vk->lost))
-        return cp_error(CAMPROJ_ERROR_DEVICE_LOST, "the Vulkan device was lost earlier");
+    CP_TRY(cp_vk_check_alive(vk));
     const VkPhysicalDeviceLimits *lim = &vk->props.limits;
     size_t seg = lim->maxStorageBufferRange / (3 * sizeof(float));
     size_t groups = (size_t)lim->maxComputeWorkGroupCount[0] *
