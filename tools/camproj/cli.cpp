@@ -101,13 +101,10 @@ camproj_vec3 parse_vec3(const std::string &text, const std::string &option)
 
 camproj_backend parse_backend(const std::string &text)
 {
-    if (text == "auto")
-        return CAMPROJ_BACKEND_AUTO;
-    if (text == "cpu")
-        return CAMPROJ_BACKEND_CPU;
-    if (text == "vulkan")
-        return CAMPROJ_BACKEND_VULKAN;
-    throw UsageError("--backend: expected auto, cpu or vulkan, got \"" + text + "\"");
+    return parse_choice<camproj_backend>(text, "--backend",
+                                         {{"auto", CAMPROJ_BACKEND_AUTO},
+                                          {"cpu", CAMPROJ_BACKEND_CPU},
+                                          {"vulkan", CAMPROJ_BACKEND_VULKAN}});
 }
 
 void check(camproj_status s, const std::string &what)

@@ -4,6 +4,7 @@
 
 #include <camproj/camproj.h>
 
+#include <initializer_list>
 #include <map>
 #include <memory>
 #include <stdexcept>
@@ -63,6 +64,26 @@ long long parse_integer(const std::string &text, const std::string &option, long
 // "X,Y,Z" (commas or spaces).
 camproj_vec3 parse_vec3(const std::string &text, const std::string &option);
 camproj_backend parse_backend(const std::string &text);
+
+// The value of the named choice `text` of `option`; UsageError "OPTION: expected a, b or c,
+// got "TEXT"" for any other.
+template <class T>
+T parse_choice(const std::string &text, const std::string &option,
+               std::initializer_list<std::pair<const char *, T>> choices)
+{
+    std::string names;
+    size_t i = 0;
+    for (const auto &choice : choices) {
+        if (text == choice.first)
+            return choice.second;
+        names += (i == 0                    ? ""
+                  : i + 1 == choices.size() ? " or "
+                                            : ", ") +
+                 std::string(choice.first);
+        i++;
+    }
+    throw UsageError(option + ": expected " + names + ", got \"" + text + "\"");
+}
 
 // Throws Failure with `what` and the library's message unless `s` is CAMPROJ_OK.
 void check(camproj_status s, const std::string &what);

@@ -50,26 +50,6 @@ bool is_image_name(const fs::path &p)
     return kImageExtensions.count(ext) != 0;
 }
 
-camproj_interpolation parse_interp(const std::string &s)
-{
-    if (s == "nearest")
-        return CAMPROJ_INTERPOLATION_NEAREST;
-    if (s == "linear")
-        return CAMPROJ_INTERPOLATION_BILINEAR;
-    if (s == "cubic")
-        return CAMPROJ_INTERPOLATION_BICUBIC;
-    throw cli::UsageError("--interp: expected nearest, linear or cubic, got \"" + s + "\"");
-}
-
-camproj_border parse_border(const std::string &s)
-{
-    if (s == "constant")
-        return CAMPROJ_BORDER_CONSTANT;
-    if (s == "replicate")
-        return CAMPROJ_BORDER_REPLICATE;
-    throw cli::UsageError("--border: expected constant or replicate, got \"" + s + "\"");
-}
-
 camproj_pixel_type pixel_type(const cv::Mat &m, const std::string &path)
 {
     switch (m.depth()) {
@@ -150,8 +130,14 @@ int cmd_undistort(int argc, char **argv)
         throw cli::UsageError("no images given (see --help)");
     cli::NewCamera choice = cli::parse_new_camera(args);
     camproj_remap_options remap = camproj_remap_options_default();
-    remap.interpolation = parse_interp(args.get("--interp", "linear"));
-    remap.border = parse_border(args.get("--border", "constant"));
+    remap.interpolation =
+        cli::parse_choice<camproj_interpolation>(args.get("--interp", "linear"), "--interp",
+                                                 {{"nearest", CAMPROJ_INTERPOLATION_NEAREST},
+                                                  {"linear", CAMPROJ_INTERPOLATION_BILINEAR},
+                                                  {"cubic", CAMPROJ_INTERPOLATION_BICUBIC}});
+    remap.border = cli::parse_choice<camproj_border>(
+        args.get("--border", "constant"), "--border",
+        {{"constant", CAMPROJ_BORDER_CONSTANT}, {"replicate", CAMPROJ_BORDER_REPLICATE}});
     camproj_backend backend = cli::parse_backend(args.get("--backend", "auto"));
 
     // The images, folders expanded (sorted, images only).
