@@ -1,6 +1,6 @@
-// Image undistortion benchmark (`camproj bench undistortion`): camproj remap, undistorter (map and fused) and map
-// generation, on the CPU and Vulkan backends, against cv::remap (float and fixed-point
-// maps), cv::undistort and cv::initUndistortRectifyMap, in one run, same thread count,
+// Image undistortion benchmark (`camproj bench undistortion`): camproj remap, undistorter (map and
+// fused) and map generation, on the CPU and Vulkan backends, against cv::remap (float and
+// fixed-point maps), cv::undistort and cv::initUndistortRectifyMap, in one run, same thread count,
 // medians of repeated runs: 1920x1080 and 3840x2160, 8-bit 1, 3 and 4 channels, bilinear,
 // constant border, through the quick start's camera scaled to each size.
 //
@@ -20,17 +20,19 @@
 #include <vector>
 
 #include "bench_util.h"
+#include "camproj/mat_view.h"
 
 namespace
 {
 
-camproj_image_view view_of(cv::Mat &m)
+camproj_image_view view_of(const cv::Mat &m)
 {
-    camproj_pixel_type t = m.depth() == CV_8U    ? CAMPROJ_PIXEL_U8
-                           : m.depth() == CV_16U ? CAMPROJ_PIXEL_U16
-                                                 : CAMPROJ_PIXEL_F32;
-    return {m.data,    static_cast<uint32_t>(m.cols),       static_cast<uint32_t>(m.rows),
-            m.step[0], static_cast<unsigned>(m.channels()), t};
+    camproj_pixel_type type = CAMPROJ_PIXEL_U8;
+    if (!pixel_type_of(m.depth(), &type)) {
+        std::fprintf(stderr, "bench: no camproj pixel type for OpenCV depth %d\n", m.depth());
+        std::exit(1);
+    }
+    return mat_view(m, type);
 }
 
 // A textured test frame: smooth gradients plus fine detail, so interpolation matters.
@@ -160,12 +162,14 @@ int bench_undistortion(int argc, char **argv, Report &report)
                 agree =
                     std::max(agree, std::hypot(double(mx.at<float>(r, c)) - m1.at<float>(r, c),
                                                double(my.at<float>(r, c)) - m2.at<float>(r, c)));
-        report.result(map_case, "cv::initUndistortRectifyMap (CV_32FC1)", t_cvmap, mpx / (t_cvmap / 1e3), "Mpx/s");
-        report.result(map_case, "cv::initUndistortRectifyMap (CV_32FC2)", t_cvmap2, mpx / (t_cvmap2 / 1e3), "Mpx/s");
+        report.result(map_case, "cv::initUndistortRectifyMap (CV_32FC1)", t_cvmap,
+                      mpx / (t_cvmap / 1e3), "Mpx/s");
+        report.result(map_case, "cv::initUndistortRectifyMap (CV_32FC2)", t_cvmap2,
+                      mpx / (t_cvmap2 / 1e3), "Mpx/s");
         report.result(map_case, "camproj map, cpu, planar", t_map, mpx / (t_map / 1e3), "Mpx/s",
                       fmt("%.2fx OpenCV (max %.3g px from it)", t_cvmap / t_map, agree));
-        report.result(map_case, "camproj map, cpu, interleaved", t_map2, mpx / (t_map2 / 1e3), "Mpx/s",
-                      fmt("%.2fx OpenCV", t_cvmap2 / t_map2));
+        report.result(map_case, "camproj map, cpu, interleaved", t_map2, mpx / (t_map2 / 1e3),
+                      "Mpx/s", fmt("%.2fx OpenCV", t_cvmap2 / t_map2));
         if (gpu) {
             std::vector<double> kernel;
             double t_gmap = median_ms(repeats, [&] {
@@ -173,9 +177,10 @@ int bench_undistortion(int argc, char **argv, Report &report)
                 kernel.push_back(double(camproj_last_kernel_time_ns()) / 1e6);
             });
             std::sort(kernel.begin(), kernel.end());
-            report.result(map_case, "camproj map, vulkan, interleaved, end-to-end", t_gmap,
-                          mpx / (t_gmap / 1e3), "Mpx/s",
-                          fmt("%.2fx OpenCV (kernel %.2f ms)", t_cvmap2 / t_gmap, kernel[kernel.size() / 2]));
+            report.result(
+                map_case, "camproj map, vulkan, interleaved, end-to-end", t_gmap,
+                mpx / (t_gmap / 1e3), "Mpx/s",
+                fmt("%.2fx OpenCV (kernel %.2f ms)", t_cvmap2 / t_gmap, kernel[kernel.size() / 2]));
         }
         camproj_map_view map = {{}, view_of(mx), view_of(my)};
 
@@ -194,14 +199,18 @@ int bench_undistortion(int argc, char **argv, Report &report)
                 repeats, [&] { check(camproj_remap(cpu, &sv, &map, &ov, nullptr), "remap"); });
             double d_remap = max_diff(out, cv_out);
             report.note(" %d channel%s:\n", channels, channels == 1 ? "" : "s");
-            const std::string remap_case = "remap " + size + " " + std::to_string(channels) + "ch u8";
-            const std::string und_case = "undistort " + size + " " + std::to_string(channels) + "ch u8";
+            const std::string remap_case =
+                "remap " + size + " " + std::to_string(channels) + "ch u8";
+            const std::string und_case =
+                "undistort " + size + " " + std::to_string(channels) + "ch u8";
             auto rate = [&](double ms) { return mpx / (ms / 1e3); };
             report.result(remap_case, "cv::remap, float maps", t_cv, rate(t_cv), "Mpx/s");
-            report.result(remap_case, "cv::remap, fixed-point maps (CV_16SC2)", t_cvfixed, rate(t_cvfixed), "Mpx/s");
+            report.result(remap_case, "cv::remap, fixed-point maps (CV_16SC2)", t_cvfixed,
+                          rate(t_cvfixed), "Mpx/s");
             report.result(und_case, "cv::undistort", t_cvund, rate(t_cvund), "Mpx/s");
             report.result(remap_case, "camproj remap, cpu", t_remap, rate(t_remap), "Mpx/s",
-                          fmt("%.2fx float, %.2fx fixed (max diff %g)", t_cv / t_remap, t_cvfixed / t_remap, d_remap));
+                          fmt("%.2fx float, %.2fx fixed (max diff %g)", t_cv / t_remap,
+                              t_cvfixed / t_remap, d_remap));
             // Undistorters: map kept, and fused; against cv::undistort.
             camproj_undistorter_params up = camproj_undistorter_params_default();
             up.channels = static_cast<unsigned>(channels);
@@ -246,7 +255,8 @@ int bench_undistortion(int argc, char **argv, Report &report)
                         std::snprintf(extra, sizeof extra, "kernel %.2f ms",
                                       kernel[kernel.size() / 2]);
                     report.result(und_case, name, t, rate(t), "Mpx/s",
-                                  fmt("%.2fx cv::undistort (max diff %g)", t_cvund / t, max_diff(out, cv_und)) +
+                                  fmt("%.2fx cv::undistort (max diff %g)", t_cvund / t,
+                                      max_diff(out, cv_und)) +
                                       (extra[0] ? std::string(", ") + extra : ""));
                     camproj_undistorter_destroy(u);
                 }

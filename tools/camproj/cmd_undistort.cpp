@@ -14,6 +14,7 @@
 
 #include "cli.h"
 #include "commands.h"
+#include "mat_view.h"
 
 namespace fs = std::filesystem;
 
@@ -52,26 +53,11 @@ bool is_image_name(const fs::path &p)
 
 camproj_pixel_type pixel_type(const cv::Mat &m, const std::string &path)
 {
-    switch (m.depth()) {
-    case CV_8U: return CAMPROJ_PIXEL_U8;
-    case CV_16U: return CAMPROJ_PIXEL_U16;
-    case CV_32F: return CAMPROJ_PIXEL_F32;
-    default:
+    camproj_pixel_type type;
+    if (!pixel_type_of(m.depth(), &type))
         throw cli::Failure(path + ": pixels of OpenCV depth " + std::to_string(m.depth()) +
                            " (camproj undistorts 8-bit, 16-bit and float images)");
-    }
-}
-
-camproj_image_view view_of(const cv::Mat &m, camproj_pixel_type type)
-{
-    camproj_image_view v;
-    v.data = const_cast<unsigned char *>(m.data);
-    v.width = uint32_t(m.cols);
-    v.height = uint32_t(m.rows);
-    v.stride = m.step[0];
-    v.channels = unsigned(m.channels());
-    v.type = type;
-    return v;
+    return type;
 }
 
 // A progress bar on stderr, drawn only when stderr is a terminal.
@@ -227,7 +213,7 @@ int cmd_undistort(int argc, char **argv)
             u.reset(made);
         }
         cv::Mat dst(src.rows, src.cols, src.type());
-        camproj_image_view sv = view_of(src, type), dv = view_of(dst, type);
+        camproj_image_view sv = mat_view(src, type), dv = mat_view(dst, type);
         cli::check(camproj_undistorter_run(u.get(), &sv, &dv), in);
         if (!cv::imwrite(outputs[i].string(), dst))
             throw cli::Failure(outputs[i].string() +
