@@ -13,6 +13,7 @@
 
 #include "cli.h"
 #include "commands.h"
+#include "paths.h"
 #include "points_io.h"
 
 namespace
@@ -41,17 +42,6 @@ const char *kUsage =
     "                 .png 16-bit millimetres (world units taken as metres), .tif/.tiff float\n"
     "                 world units; 0 where no point lands\n";
 
-bool ends_with(const std::string &s, const char *ext)
-{
-    size_t n = std::strlen(ext);
-    if (s.size() < n)
-        return false;
-    for (size_t i = 0; i < n; i++)
-        if (std::tolower((unsigned char)s[s.size() - n + i]) != ext[i])
-            return false;
-    return true;
-}
-
 std::vector<double> board_points(const camproj_calibration &c, const std::string &path)
 {
     if (!c.board_width || !c.board_height || !(c.square_size > 0))
@@ -69,7 +59,7 @@ std::vector<double> board_points(const camproj_calibration &c, const std::string
 
 void write_depth(const std::string &path, const points_io::Projected &p, int width, int height)
 {
-    bool png = ends_with(path, ".png");
+    bool png = has_extension(path, ".png");
     cv::Mat nearest(height, width, CV_64F, cv::Scalar(std::numeric_limits<double>::infinity()));
     for (size_t i = 0; i < p.status.size(); i++) {
         if (p.status[i] != CAMPROJ_POINT_OK)
@@ -168,8 +158,8 @@ int cmd_project(int argc, char **argv)
         throw cli::UsageError("--overlay IMAGE and -O OUT.png go together");
     if ((args.has("--alpha") || args.has("--balance")) && !args.has("--undistorted"))
         throw cli::UsageError("--alpha and --balance choose the camera of --undistorted");
-    if (args.has("--depth") && !ends_with(args.get("--depth"), ".png") &&
-        !ends_with(args.get("--depth"), ".tif") && !ends_with(args.get("--depth"), ".tiff"))
+    if (args.has("--depth") && !has_extension(args.get("--depth"), ".png") &&
+        !has_extension(args.get("--depth"), ".tif") && !has_extension(args.get("--depth"), ".tiff"))
         throw cli::UsageError("--depth: expected a .png or .tif/.tiff file name");
     cli::NewCamera choice = cli::parse_new_camera(args);
     camproj_backend backend = cli::parse_backend(args.get("--backend", "auto"));

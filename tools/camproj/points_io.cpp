@@ -1,6 +1,8 @@
 // Point files of `camproj project` (see points_io.h).
 #include "points_io.h"
 
+#include "paths.h"
+
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
@@ -419,13 +421,9 @@ bool read_file(const std::string &path, std::vector<double> &xyz, std::string &e
 
 Format format_from_path(const std::string &path)
 {
-    auto ends = [&](const char *ext) {
-        size_t n = std::strlen(ext);
-        return path.size() >= n && path.compare(path.size() - n, n, ext) == 0;
-    };
-    if (ends(".ply"))
+    if (has_extension(path, ".ply"))
         return Format::Ply;
-    if (ends(".raw") || ends(".f32") || ends(".bin"))
+    if (has_extension(path, ".raw") || has_extension(path, ".f32") || has_extension(path, ".bin"))
         return Format::RawFloat32;
     return Format::Csv;
 }

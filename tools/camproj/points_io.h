@@ -36,7 +36,7 @@ struct Projected {
 
 enum class Format { Csv, Ply, RawFloat32 };
 
-// From the extension: .ply, .raw / .f32 / .bin, anything else (and "-") CSV.
+// From the extension, in any case: .ply, .raw / .f32 / .bin, anything else (and "-") CSV.
 Format format_from_path(const std::string &path);
 
 // CSV: header "u,v,depth,status", %.17g numbers, "nan" for missing ones. PLY: binary
