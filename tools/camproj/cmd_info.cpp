@@ -1,6 +1,7 @@
 // camproj info: what this build and machine offer.
 #include <camproj/camproj.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <vector>
 
@@ -45,7 +46,14 @@ int cmd_info(int argc, char **argv)
         throw cli::UsageError("takes no arguments (see --help)");
     std::printf("camproj %s\n", camproj_version_string());
     size_t count = 0;
-    camproj_status listed = camproj_list_devices(nullptr, 0, &count);
+    // One enumeration (each creates a Vulkan instance) unless there are more than 16.
+    std::vector<camproj_device_desc> devices(16);
+    camproj_status listed = camproj_list_devices(devices.data(), devices.size(), &count);
+    if (listed == CAMPROJ_OK && count > devices.size()) {
+        devices.resize(count);
+        listed = camproj_list_devices(devices.data(), devices.size(), &count);
+    }
+    devices.resize(std::min(count, devices.size()));
     bool vulkan_built = listed != CAMPROJ_ERROR_UNSUPPORTED;
     std::printf("backends compiled in: cpu%s\n", vulkan_built ? ", vulkan" : "");
     {
@@ -53,14 +61,11 @@ int cmd_info(int argc, char **argv)
         std::printf("cpu backend: %u threads\n", camproj_context_num_threads(cpu.get()));
     }
     if (vulkan_built) {
-        std::vector<camproj_device_desc> devices(count);
-        if (listed == CAMPROJ_OK && count)
-            listed = camproj_list_devices(devices.data(), devices.size(), &count);
         if (listed != CAMPROJ_OK) {
             std::printf("vulkan devices: none (%s)\n", camproj_last_error_message());
         } else {
             std::printf("vulkan devices: %zu\n", count);
-            for (size_t i = 0; i < count; i++) {
+            for (size_t i = 0; i < devices.size(); i++) {
                 const camproj_device_desc &d = devices[i];
                 std::printf("  [%zu] %s (%s), Vulkan %u.%u.%u, vendor 0x%04x device 0x%04x\n", i,
                             d.name, device_type_name(d.type), d.vulkan_api_version >> 22,
