@@ -41,8 +41,11 @@ endif()
 
 find_package(OpenMP REQUIRED COMPONENTS C)
 find_package(Threads REQUIRED)
-# The Vulkan headers (libvulkan-dev): the public camproj/vulkan.h includes them.
-find_path(VULKAN_HEADERS_DIR vulkan/vulkan.h REQUIRED)
+# The Vulkan headers (libvulkan-dev), for the backend and the public camproj/vulkan.h; a
+# build without the backend needs none.
+if(CAMPROJ_VULKAN)
+  find_path(VULKAN_HEADERS_DIR vulkan/vulkan.h REQUIRED)
+endif()
 # libyaml (libyaml-dev) reads calibration files.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(YAML REQUIRED IMPORTED_TARGET yaml-0.1)

@@ -53,6 +53,18 @@
 #define CP_SPEC_MAP_FORM      15 /* CP_MAP_* */
 #define CP_SPEC_COUNT         16
 
+/* The remap kernel's constants' values: those of camproj_pixel_type, camproj_interpolation
+ * and camproj_border (static-asserted in src/vk/vk_layout.h). */
+#define CP_PIXEL_U8  1u
+#define CP_PIXEL_U16 2u
+#define CP_PIXEL_F32 3u
+#define CP_INTERPOLATION_BILINEAR 0u
+#define CP_INTERPOLATION_NEAREST  1u
+#define CP_INTERPOLATION_BICUBIC  2u
+#define CP_BORDER_CONSTANT    0u
+#define CP_BORDER_REPLICATE   1u
+#define CP_BORDER_TRANSPARENT 2u
+
 #define CP_MAP_INTERLEAVED 0u /* in1 holds (x, y) pairs */
 #define CP_MAP_PLANAR      1u /* in1 holds x, out1 (read) holds y */
 #define CP_MAP_FUSED       2u /* no map: cp_map_source of the Params camera */

@@ -15,10 +15,10 @@ layout(local_size_x_id = CP_SPEC_LOCAL_SIZE_X) in;
 layout(constant_id = CP_SPEC_MODEL) const uint CP_CAMERA_MODEL = 0u;
 layout(constant_id = CP_SPEC_LENS) const uint CP_CAMERA_LENS = 0u;
 layout(constant_id = CP_SPEC_CAMERA_FLAGS) const uint CP_CAMERA_FLAGS = 0u;
-layout(constant_id = CP_SPEC_PIXEL_TYPE) const uint CP_PIXEL = 1u;
+layout(constant_id = CP_SPEC_PIXEL_TYPE) const uint CP_PIXEL = CP_PIXEL_U8;
 layout(constant_id = CP_SPEC_CHANNELS) const uint CP_CN = 1u;
-layout(constant_id = CP_SPEC_INTERPOLATION) const uint CP_INTERP = 1u;
-layout(constant_id = CP_SPEC_BORDER) const uint CP_BORDER = 0u;
+layout(constant_id = CP_SPEC_INTERPOLATION) const uint CP_INTERP = CP_INTERPOLATION_BILINEAR;
+layout(constant_id = CP_SPEC_BORDER) const uint CP_BORDER = CP_BORDER_CONSTANT;
 layout(constant_id = CP_SPEC_MAP_FORM) const uint CP_MAP = 0u;
 
 layout(push_constant) uniform Dispatch { cp_remap_dispatch pc; };
@@ -40,15 +40,11 @@ layout(std430, set = 0, binding = CP_BINDING_OUT0) buffer Dst { uint w[]; } dst;
 layout(std430, set = 0, binding = CP_BINDING_OUT0) buffer DstBytes { uint8_t b[]; } dst_bytes;
 layout(std430, set = 0, binding = CP_BINDING_OUT1) readonly buffer MapY { uint w[]; } map_y;
 
-const uint SCALAR = CP_PIXEL == 1u ? 1u : (CP_PIXEL == 2u ? 2u : 4u);
+const uint SCALAR = CP_PIXEL == CP_PIXEL_U8 ? 1u : (CP_PIXEL == CP_PIXEL_U16 ? 2u : 4u);
 const uint PIXEL_BYTES = SCALAR * CP_CN;
 // 8-bit pixels: one per invocation, byte stores; 16-bit ones in pairs that fill words.
-const uint GROUP = (CP_PIXEL == 2u && CP_CN != 4u) ? 2u : 1u;
+const uint GROUP = (CP_PIXEL == CP_PIXEL_U16 && CP_CN != 4u) ? 2u : 1u;
 const uint GROUP_WORDS = GROUP * PIXEL_BYTES / 4u;
-
-const uint BORDER_CONSTANT = 0u;
-const uint BORDER_REPLICATE = 1u;
-const uint BORDER_TRANSPARENT = 2u;
 
 float border_value(uint c)
 {
@@ -62,16 +58,16 @@ float fetch_inside(int x, int y, uint c)
     ivec2 t = ivec2(clamp(x - int(pc.tile_x0), 0, int(pc.tile_width) - 1),
                     clamp(y - int(pc.tile_y0), 0, int(pc.tile_height) - 1));
     uint v = texelFetch(src_image, t, 0)[c];
-    return CP_PIXEL == 3u ? uintBitsToFloat(v) : float(v);
+    return CP_PIXEL == CP_PIXEL_F32 ? uintBitsToFloat(v) : float(v);
 }
 #else
 // The scalar at a byte offset of the tile.
 float load_scalar(uint byte_offset)
 {
     uint word = src.w[byte_offset >> 2];
-    if (CP_PIXEL == 1u)
+    if (CP_PIXEL == CP_PIXEL_U8)
         return float((word >> (8u * (byte_offset & 3u))) & 0xffu);
-    if (CP_PIXEL == 2u)
+    if (CP_PIXEL == CP_PIXEL_U16)
         return float((word >> (8u * (byte_offset & 2u))) & 0xffffu);
     return uintBitsToFloat(word);
 }
@@ -94,7 +90,7 @@ float fetch(int x, int y, uint c, inout bool outside)
     int xc = clamp(x, 0, int(pc.src_width) - 1);
     int yc = clamp(y, 0, int(pc.src_height) - 1);
     float t = fetch_inside(xc, yc, c);
-    if (CP_BORDER == BORDER_REPLICATE)
+    if (CP_BORDER == CP_BORDER_REPLICATE)
         return t;
     bool inside = x == xc && y == yc;
     outside = outside || !inside;
@@ -184,13 +180,13 @@ float bicubic(int x0, int y0, vec4 wx, vec4 wy, uint c, inout bool outside)
 // Channel c of the interpolated pixel at p (finite, clamped).
 float channel(vec2 p, uint c, inout bool outside)
 {
-    if (CP_INTERP == 0u)
+    if (CP_INTERP == CP_INTERPOLATION_NEAREST)
         return fetch(int(roundEven(p.x)), int(roundEven(p.y)), c, outside);
     float fx = floor(p.x);
     float fy = floor(p.y);
     int x0 = int(fx);
     int y0 = int(fy);
-    if (CP_INTERP == 1u)
+    if (CP_INTERP == CP_INTERPOLATION_BILINEAR)
         return bilinear(x0, y0, p.x - fx, p.y - fy, c, outside);
     return bicubic(x0, y0, cubic_weights(p.x - fx), cubic_weights(p.y - fy), c, outside);
 }
@@ -200,7 +196,7 @@ bool interpolate(vec2 p, out vec4 value)
 {
     if (!(cp_isfinite(p.x) && cp_isfinite(p.y))) {
         value = vec4(pc.border0, pc.border1, pc.border2, pc.border3);
-        return CP_BORDER != BORDER_TRANSPARENT;
+        return CP_BORDER != CP_BORDER_TRANSPARENT;
     }
     // Far outside is the same as a little outside (every tap out, or clamped to one edge),
     // and keeps the conversion to int defined.
@@ -216,19 +212,19 @@ bool interpolate(vec2 p, out vec4 value)
     }
     if (CP_CN > 3u)
         value.w = channel(p, 3u, outside);
-    return !(outside && CP_BORDER == BORDER_TRANSPARENT);
+    return !(outside && CP_BORDER == CP_BORDER_TRANSPARENT);
 }
 
 // Scalar `v` of channel c into byte `b` of the group's words, rounded and saturated.
 void put(inout uint words[4], uint b, float v)
 {
-    if (CP_PIXEL == 3u) {
+    if (CP_PIXEL == CP_PIXEL_F32) {
         words[b >> 2] = floatBitsToUint(v);
         return;
     }
-    float top = CP_PIXEL == 1u ? 255.0 : 65535.0;
+    float top = CP_PIXEL == CP_PIXEL_U8 ? 255.0 : 65535.0;
     uint q = uint(clamp(v, 0.0, top) + 0.5);
-    uint mask = CP_PIXEL == 1u ? 0xffu : 0xffffu;
+    uint mask = CP_PIXEL == CP_PIXEL_U8 ? 0xffu : 0xffffu;
     uint shift = 8u * (b & 3u);
     words[b >> 2] = (words[b >> 2] & ~(mask << shift)) | (q << shift);
 }
@@ -240,7 +236,7 @@ void main()
     uint first = g * GROUP;
     if (first >= pc.dst_width)
         return;
-    if (CP_PIXEL == 1u) {
+    if (CP_PIXEL == CP_PIXEL_U8) {
         vec4 value;
         if (!interpolate(source_position(first, row), value))
             return;
@@ -257,7 +253,7 @@ void main()
     }
     uint base = row * pc.dst_pitch + g * GROUP_WORDS;
     uint words[4] = uint[4](0u, 0u, 0u, 0u);
-    if (CP_BORDER == BORDER_TRANSPARENT)
+    if (CP_BORDER == CP_BORDER_TRANSPARENT)
         for (uint k = 0u; k < GROUP_WORDS; k++)
             words[k] = dst.w[base + k];
     for (uint k = 0u; k < GROUP; k++) {

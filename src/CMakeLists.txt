@@ -90,14 +90,15 @@ target_include_directories(camproj_objects
   PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/shaders)
 target_compile_options(camproj_objects PRIVATE ${CAMPROJ_WARNINGS})
+# The export side of CAMPROJ_API (camproj/version.h); users of the shared library get the
+# import side through the target's interface.
+target_compile_definitions(camproj_objects PRIVATE CAMPROJ_BUILDING_SHARED=1)
 target_link_libraries(camproj_objects PUBLIC OpenMP::OpenMP_C)
 # Calibration files (src/io) parse YAML and JSON with Debian's libyaml.
 target_include_directories(camproj_objects SYSTEM PRIVATE ${YAML_INCLUDE_DIRS})
-# Headers only: the loader is opened at run time (src/vk/vk_loader.h); camproj/vulkan.h
-# and the stub need them too.
-target_include_directories(camproj_objects SYSTEM PRIVATE ${VULKAN_HEADERS_DIR})
 if(CAMPROJ_VULKAN)
-  target_compile_definitions(camproj_objects PRIVATE CAMPROJ_HAVE_VULKAN=1)
+  # Headers only: the loader is opened at run time (src/vk/vk_loader.h).
+  target_include_directories(camproj_objects SYSTEM PRIVATE ${VULKAN_HEADERS_DIR})
   set(CAMPROJ_SYSTEM_LIBS ${YAML_LINK_LIBRARIES} m Threads::Threads ${CMAKE_DL_LIBS})
 else()
   set(CAMPROJ_SYSTEM_LIBS ${YAML_LINK_LIBRARIES} m Threads::Threads)
@@ -111,6 +112,9 @@ foreach(lib camproj camproj_static)
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(${lib} PRIVATE OpenMP::OpenMP_C ${CAMPROJ_SYSTEM_LIBS})
 endforeach()
+if(WIN32)
+  target_compile_definitions(camproj INTERFACE CAMPROJ_SHARED=1)
+endif()
 # A static archive's users must link its dependencies themselves.
 target_link_libraries(camproj_static INTERFACE OpenMP::OpenMP_C ${CAMPROJ_SYSTEM_LIBS})
 set_target_properties(camproj PROPERTIES

@@ -7,7 +7,7 @@ target_include_directories(camproj_opencv_shim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR
 target_link_libraries(camproj_opencv_shim PUBLIC ${OpenCV_LIBS})
 target_include_directories(camproj_opencv_shim SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
-set(CAMPROJ_TEST_WARNINGS -Wall -Wextra -Wshadow)
+set(CAMPROJ_TEST_WARNINGS -Wall -Wextra -Wpedantic -Wconversion -Wshadow -Wstrict-prototypes)
 if(CAMPROJ_WERROR)
   list(APPEND CAMPROJ_TEST_WARNINGS -Werror)
 endif()
@@ -23,35 +23,36 @@ foreach(suite ${CAMPROJ_TEST_SUITES})
     CAMPROJ_PROJECT_VERSION="${PROJECT_VERSION}" _DEFAULT_SOURCE
     CAMPROJ_TEST_HAVE_VULKAN=$<BOOL:${CAMPROJ_VULKAN}>)
   add_test(NAME ${suite} COMMAND test_${suite})
-  set_tests_properties(${suite} PROPERTIES TIMEOUT 600 LABELS cpu)
+  # TEST_SKIP_EXIT (test_util.h): a suite that could not run a check reports a skip.
+  set_tests_properties(${suite} PROPERTIES TIMEOUT 600 LABELS cpu SKIP_RETURN_CODE 77)
 endforeach()
 
-# The Vulkan backend against the CPU reference. Skips (77) only when no Vulkan device exists
-# at all; CI sets CAMPROJ_TEST_REQUIRE_VULKAN=1 so that a skip is a failure there.
+# The Vulkan backend against the CPU reference, one suite per concern (vk_test_util.h holds
+# what they share). Skips (77) only when no Vulkan device exists at all; CI sets
+# CAMPROJ_TEST_REQUIRE_VULKAN=1 so that a skip is a failure there.
 if(CAMPROJ_VULKAN)
-  add_executable(test_vulkan test_vulkan.c)
-  target_link_libraries(test_vulkan PRIVATE camproj PkgConfig::CHECK Threads::Threads m)
-  target_include_directories(test_vulkan SYSTEM PRIVATE ${VULKAN_HEADERS_DIR})
-  target_compile_options(test_vulkan PRIVATE ${CAMPROJ_TEST_WARNINGS})
-  target_compile_definitions(test_vulkan PRIVATE _DEFAULT_SOURCE)
-  if(CAMPROJ_SANITIZE)
-    # Inputs over 128 MiB are tested in the plain build; under the sanitizers the same
-    # tiling runs on small images with a small tile cap (test_vulkan.c).
-    target_compile_definitions(test_vulkan PRIVATE CAMPROJ_TEST_SANITIZED=1)
-  endif()
-  # Three CTest tests over the suite's test cases, so that they run in parallel.
-  # Mesa's drivers keep allocations alive at exit (CONVENTIONS.md: detect_leaks=0).
-  add_test(NAME vulkan COMMAND test_vulkan device models)
-  add_test(NAME vulkan_bulk COMMAND test_vulkan bulk)
-  add_test(NAME vulkan_images COMMAND test_vulkan images)
-  set_tests_properties(vulkan vulkan_bulk vulkan_images PROPERTIES TIMEOUT 900 LABELS gpu
-    SKIP_RETURN_CODE 77 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
-  # The same binary with the driver hidden: auto must fall back, vulkan must fail clearly.
-  add_test(NAME vulkan_fallback COMMAND test_vulkan fallback)
+  foreach(suite device models bulk images)
+    add_executable(test_vulkan_${suite} test_vulkan_${suite}.c)
+    target_link_libraries(test_vulkan_${suite} PRIVATE camproj PkgConfig::CHECK Threads::Threads m)
+    target_include_directories(test_vulkan_${suite} SYSTEM PRIVATE ${VULKAN_HEADERS_DIR})
+    target_compile_options(test_vulkan_${suite} PRIVATE ${CAMPROJ_TEST_WARNINGS})
+    target_compile_definitions(test_vulkan_${suite} PRIVATE _DEFAULT_SOURCE)
+    if(CAMPROJ_SANITIZE)
+      # Inputs over 128 MiB are tested in the plain build; under the sanitizers the same
+      # tiling runs on small images with a small tile cap (test_vulkan_images.c).
+      target_compile_definitions(test_vulkan_${suite} PRIVATE CAMPROJ_TEST_SANITIZED=1)
+    endif()
+    add_test(NAME vulkan_${suite} COMMAND test_vulkan_${suite})
+    # Mesa's drivers keep allocations alive at exit (CONVENTIONS.md: detect_leaks=0).
+    set_tests_properties(vulkan_${suite} PROPERTIES TIMEOUT 900 LABELS gpu
+      SKIP_RETURN_CODE 77 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+  endforeach()
+  # The device suite with the driver hidden: auto must fall back, vulkan must fail clearly.
+  add_test(NAME vulkan_fallback COMMAND test_vulkan_device fallback)
   set_tests_properties(vulkan_fallback PROPERTIES TIMEOUT 120 LABELS gpu
     ENVIRONMENT "VK_ICD_FILENAMES=/nonexistent/camproj-no-icd.json;VK_DRIVER_FILES=/nonexistent/camproj-no-icd.json;ASAN_OPTIONS=detect_leaks=0")
   # And without any loader at all.
-  add_test(NAME vulkan_no_loader COMMAND test_vulkan fallback)
+  add_test(NAME vulkan_no_loader COMMAND test_vulkan_device fallback)
   set_tests_properties(vulkan_no_loader PROPERTIES TIMEOUT 120 LABELS gpu
     ENVIRONMENT "CAMPROJ_VULKAN_LOADER=/nonexistent/libvulkan.so.1;ASAN_OPTIONS=detect_leaks=0")
 endif()

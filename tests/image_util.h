@@ -9,6 +9,17 @@
 
 #include "test_util.h"
 
+/* camproj's interpolation for OpenCV's number of it (0 nearest, 1 linear, 2 cubic): the
+ * suites loop over OpenCV's numbers, which differ from camproj's (bilinear is camproj's 0
+ * so that zeroed options are the default). */
+static inline camproj_interpolation interp_of_cv(int cv_interpolation)
+{
+    static const camproj_interpolation by_cv[3] = {CAMPROJ_INTERPOLATION_NEAREST,
+                                                   CAMPROJ_INTERPOLATION_BILINEAR,
+                                                   CAMPROJ_INTERPOLATION_BICUBIC};
+    return by_cv[cv_interpolation];
+}
+
 static inline size_t scalar_size(camproj_pixel_type t)
 {
     return t == CAMPROJ_PIXEL_U8 ? 1 : (t == CAMPROJ_PIXEL_U16 ? 2 : 4);
@@ -49,7 +60,8 @@ static inline void *make_image(test_rng *rng, uint32_t w, uint32_t h, unsigned c
     for (size_t i = 0; i < n; i++) {
         size_t p = i / cn, c = i % cn;
         double x = (double)(p % w), y = (double)(p / w);
-        double v = 0.5 + 0.35 * sin(0.3 * x + c) * cos(0.23 * y) + 0.1 * rng_uniform(rng, -1, 1);
+        double v =
+            0.5 + 0.35 * sin(0.3 * x + (double)c) * cos(0.23 * y) + 0.1 * rng_uniform(rng, -1, 1);
         set_px(data, t, i, t == CAMPROJ_PIXEL_F32 ? v * top - 0.3 * top : floor(v * top));
     }
     return data;

@@ -154,10 +154,9 @@ START_TEST(opencv_sample_file_matches_filestorage)
         const char *require = getenv("CAMPROJ_TEST_REQUIRE_SAMPLES");
         ck_assert_msg(!(require && strcmp(require, "0") != 0), "%s is missing (install opencv-doc)",
                       path);
-        fprintf(stderr, "  skipped: %s is missing (install opencv-doc)\n", path);
-        return;
+        TEST_SKIP("%s is missing (install opencv-doc)", path);
     }
-    camproj_calibration c;
+    camproj_calibration c = camproj_calibration_empty();
     CK_OK(camproj_calibration_read(path, CAMPROJ_CALIBRATION_AUTO, &c));
     double k[9];
     camproj_mat3 km;
@@ -206,7 +205,7 @@ START_TEST(round_trip_every_format)
             ck_assert_uint_eq(strlen(text), size);
             /* Once with the format named, once recognised from the content. */
             for (int automatic = 0; automatic < 2; automatic++) {
-                camproj_calibration back;
+                camproj_calibration back = camproj_calibration_empty();
                 camproj_status rs = camproj_calibration_read_memory(
                     text, size, "trip", automatic ? CAMPROJ_CALIBRATION_AUTO : kFormats[f], &back);
                 ck_assert_msg(rs == CAMPROJ_OK, "sample %d, %s: %s\n%s", which,
@@ -223,7 +222,7 @@ START_TEST(round_trip_every_format)
                                                                                    : "cameras.txt";
                 char *path = temp_path(ext);
                 CK_OK(camproj_calibration_write(&c, path, CAMPROJ_CALIBRATION_AUTO));
-                camproj_calibration back;
+                camproj_calibration back = camproj_calibration_empty();
                 CK_OK(camproj_calibration_read(path, CAMPROJ_CALIBRATION_AUTO, &back));
                 assert_same(&c, &back, kFormats[f]);
                 camproj_calibration_clear(&back);
@@ -264,7 +263,7 @@ START_TEST(filestorage_reads_camproj_and_back)
 
             /* cv::FileStorage writes, camproj reads. */
             shim_filestorage_write(path, &cv);
-            camproj_calibration back;
+            camproj_calibration back = camproj_calibration_empty();
             CK_OK(camproj_calibration_read(path, CAMPROJ_CALIBRATION_AUTO, &back));
             ck_assert(back.intrinsics.fx == c.intrinsics.fx &&
                       back.intrinsics.cy == c.intrinsics.cy);
@@ -294,7 +293,7 @@ START_TEST(ros_and_colmap_files)
         "rectification_matrix:\n  rows: 3\n  cols: 3\n  data: [1, 0, 0, 0, 1, 0, 0, 0, 1]\n"
         "projection_matrix:\n  rows: 3\n  cols: 4\n  data: [700, 0, 640, 0, 0, 700, 360, 0, 0, 0, "
         "1, 0]\n";
-    camproj_calibration c;
+    camproj_calibration c = camproj_calibration_empty();
     CK_OK(camproj_calibration_read_memory(ros, strlen(ros), "left.yaml", CAMPROJ_CALIBRATION_AUTO,
                                           &c));
     ck_assert_str_eq(c.camera_name, "narrow_stereo/left");
@@ -412,7 +411,7 @@ START_TEST(malformed_files_name_file_and_line)
         {"# only comments\n", CAMPROJ_ERROR_PARSE, "the file holds no document"},
     };
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
-        camproj_calibration c;
+        camproj_calibration c = camproj_calibration_empty();
         /* COLMAP files come by name or content; the rest are recognised from the content. */
         camproj_status s = camproj_calibration_read_memory(cases[i].text, strlen(cases[i].text),
                                                            "bad.yml", CAMPROJ_CALIBRATION_AUTO, &c);
@@ -429,7 +428,7 @@ START_TEST(malformed_files_name_file_and_line)
     char deep[400];
     memset(deep, '[', 300);
     deep[300] = '\0';
-    camproj_calibration c;
+    camproj_calibration c = camproj_calibration_empty();
     CK_STATUS(camproj_calibration_read_memory(deep, 300, "deep.json", CAMPROJ_CALIBRATION_AUTO, &c),
               CAMPROJ_ERROR_PARSE);
     ck_assert_ptr_nonnull(strstr(camproj_last_error_message(), "nested deeper than 64"));
@@ -531,15 +530,15 @@ START_TEST(numbers_ignore_the_process_locale)
 {
     const char *name = comma_locale();
     if (!name || localeconv()->decimal_point[0] != ',') {
-        fprintf(stderr, "  skipped: no locale with a decimal comma (install locales)\n");
         setlocale(LC_ALL, "C");
-        return;
+        TEST_SKIP("no locale with a decimal comma, and localedef could not build one "
+                  "(install the locales package)");
     }
     char probe[16];
     snprintf(probe, sizeof probe, "%.1f", 0.5);
     ck_assert_str_eq(probe, "0,5"); /* the locale is really in force */
     test_rng r = {3};
-    camproj_calibration c = sample_calibration(0, &r), back;
+    camproj_calibration c = sample_calibration(0, &r), back = camproj_calibration_empty();
     for (size_t f = 0; f < sizeof kFormats / sizeof kFormats[0]; f++) {
         char *text = NULL;
         size_t size = 0;

@@ -98,7 +98,7 @@ START_TEST(projection_matrix_matches_pipeline)
                             {rng_uniform(&rng, -100, 100), rng_uniform(&rng, -100, 100),
                              rng_uniform(&rng, -100, 100), 200},
                             {0, 0, 0, 1}}};
-        CK_OK(camproj_camera_init_affine(&a, 0, 0, &cams[3]));
+        CK_OK(camproj_camera_init_affine(a, 0, 0, &cams[3]));
         for (int m = 0; m < 4; m++) {
             camproj_mat34 p;
             CK_OK(camproj_camera_projection_matrix(&cams[m], &p));
@@ -137,7 +137,7 @@ START_TEST(decompose_projection_matrix)
         camproj_intrinsics k;
         camproj_extrinsics ext;
         camproj_vec3 centre;
-        CK_OK(camproj_decompose_projection_matrix(&p, &k, &ext, &centre));
+        CK_OK(camproj_decompose_projection_matrix(p, &k, &ext, &centre));
         const camproj_intrinsics *k0 = &cam.intrinsics;
         double d = fmax(rel_diff(k.fx, k0->fx, k0->fx), rel_diff(k.fy, k0->fy, k0->fy));
         d = fmax(d, fmax(rel_diff(k.skew, k0->skew, k0->fx), rel_diff(k.cx, k0->cx, k0->cx)));
@@ -170,7 +170,7 @@ START_TEST(decompose_projection_matrix)
     camproj_mat34 affine = {{{1, 0, 0, 0}, {0, 1, 0, 0}, {0, 0, 0, 1}}};
     camproj_intrinsics k;
     camproj_extrinsics ext;
-    CK_STATUS(camproj_decompose_projection_matrix(&affine, &k, &ext, NULL), CAMPROJ_ERROR_SINGULAR);
+    CK_STATUS(camproj_decompose_projection_matrix(affine, &k, &ext, NULL), CAMPROJ_ERROR_SINGULAR);
 }
 END_TEST
 
@@ -272,16 +272,16 @@ START_TEST(affine_and_orthographic)
 
     camproj_mat34 m = {{{2, 0.5, 0.1, 10}, {-0.3, 3, 0.2, 20}, {0, 0, 0, 1}}};
     camproj_camera aff;
-    CK_OK(camproj_camera_init_affine(&m, 0, 0, &aff));
+    CK_OK(camproj_camera_init_affine(m, 0, 0, &aff));
     CK_OK(camproj_project_point(&aff, (camproj_vec3){1, 2, 3}, &px, &depth, &s));
     ck_assert_double_eq_tol(px.x, 2 + 1 + 0.3 + 10, 1e-12);
     ck_assert_double_eq_tol(px.y, -0.3 + 6 + 0.6 + 20, 1e-12);
     ck_assert(depth == 3); /* identity extrinsics: world z */
     m.m[2][2] = 0.5;
-    CK_STATUS(camproj_camera_init_affine(&m, 0, 0, &aff), CAMPROJ_ERROR_INVALID_ARGUMENT);
+    CK_STATUS(camproj_camera_init_affine(m, 0, 0, &aff), CAMPROJ_ERROR_INVALID_ARGUMENT);
     /* A degenerate affine camera projects, but cannot be inverted. */
     camproj_mat34 degenerate = {{{1, 1, 0, 0}, {2, 2, 0, 0}, {0, 0, 0, 1}}};
-    CK_OK(camproj_camera_init_affine(&degenerate, 0, 0, &aff));
+    CK_OK(camproj_camera_init_affine(degenerate, 0, 0, &aff));
     CK_STATUS(camproj_unproject_pixel(&aff, px, 1.0, NULL, &back, &s),
               CAMPROJ_ERROR_INVALID_ARGUMENT);
     /* Lens distortion is meaningless for an affine camera. */
@@ -413,9 +413,8 @@ START_TEST(bad_input)
     CK_STATUS(camproj_camera_init_weak_perspective(&cam, NAN, &out), E);
     CK_STATUS(camproj_camera_init_weak_perspective(NULL, 1.0, &out), E);
     CK_STATUS(camproj_camera_init_weak_perspective(&cam, 1.0, NULL), E);
-    CK_STATUS(camproj_camera_init_affine(NULL, 0, 0, &out), E);
     camproj_mat34 nan_m = {{{NAN, 0, 0, 0}, {0, 1, 0, 0}, {0, 0, 0, 1}}};
-    CK_STATUS(camproj_camera_init_affine(&nan_m, 0, 0, &out), E);
+    CK_STATUS(camproj_camera_init_affine(nan_m, 0, 0, &out), E);
     CK_STATUS(camproj_camera_init_orthographic(0, 1, 0, 0, NULL, 0, 0, &out), E);
     CK_STATUS(camproj_camera_init_orthographic(1, NAN, 0, 0, NULL, 0, 0, &out), E);
     CK_STATUS(camproj_camera_init_orthographic(1, 1, INFINITY, 0, NULL, 0, 0, &out), E);
@@ -444,11 +443,10 @@ START_TEST(bad_input)
     CK_STATUS(camproj_camera_projection_matrix(&broken, &p), E);
     camproj_extrinsics ext;
     CK_OK(camproj_camera_projection_matrix(&cam, &p));
-    CK_STATUS(camproj_decompose_projection_matrix(NULL, &k, &ext, NULL), E);
-    CK_STATUS(camproj_decompose_projection_matrix(&p, NULL, &ext, NULL), E);
-    CK_STATUS(camproj_decompose_projection_matrix(&p, &k, NULL, NULL), E);
+    CK_STATUS(camproj_decompose_projection_matrix(p, NULL, &ext, NULL), E);
+    CK_STATUS(camproj_decompose_projection_matrix(p, &k, NULL, NULL), E);
     p.m[1][1] = NAN;
-    CK_STATUS(camproj_decompose_projection_matrix(&p, &k, &ext, NULL), E);
+    CK_STATUS(camproj_decompose_projection_matrix(p, &k, &ext, NULL), E);
 
     camproj_vec2 px = {1, 2};
     camproj_vec3 w;
@@ -462,7 +460,7 @@ START_TEST(bad_input)
     CK_STATUS(camproj_unproject_pixel(&broken, px, 1, NULL, &w, &s), E);
     CK_STATUS(camproj_unproject_pixel(&cam, px, 1, NULL, NULL, &s), E);
     CK_STATUS(camproj_unproject_pixel(&cam, px, 1, NULL, &w, NULL), E);
-    camproj_solver_criteria bad_c = {0, 1e-9};
+    camproj_solver_criteria bad_c = {1001, 1e-9};
     CK_STATUS(camproj_unproject_pixel(&cam, px, 1, &bad_c, &w, &s), E);
     /* Point-level problems are statuses, not errors. */
     CK_OK(camproj_unproject_pixel(&cam, px, -1, NULL, &w, &s));

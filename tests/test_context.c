@@ -1,4 +1,6 @@
 /* Contexts, backends, logging, version and status strings. */
+#include <signal.h>
+
 #include "test_util.h"
 
 typedef struct log_capture {
@@ -39,22 +41,28 @@ START_TEST(default_context_is_cpu)
 }
 END_TEST
 
+#if !CAMPROJ_TEST_HAVE_VULKAN
 /* The Vulkan backend itself is tested by test_vulkan; here only what a build without it
- * must do. */
+ * must do (registered in that build only). */
 START_TEST(vulkan_request_without_backend)
 {
-#if CAMPROJ_TEST_HAVE_VULKAN
-    return;
-#else
     camproj_context_params p = camproj_context_params_default();
     p.backend = CAMPROJ_BACKEND_VULKAN;
     camproj_context *ctx = (camproj_context *)&p; /* must be reset to NULL */
     CK_STATUS(camproj_context_create(&p, &ctx), CAMPROJ_ERROR_UNSUPPORTED);
     ck_assert_ptr_null(ctx);
     ck_assert(strstr(camproj_last_error_message(), "Vulkan") != NULL);
-#endif
+    size_t count = 99;
+    CK_STATUS(camproj_list_devices(NULL, 0, &count), CAMPROJ_ERROR_UNSUPPORTED);
+    ck_assert_uint_eq(count, 0);
+    /* AUTO still works, on the CPU. */
+    p.backend = CAMPROJ_BACKEND_AUTO;
+    CK_OK(camproj_context_create(&p, &ctx));
+    ck_assert_int_eq(camproj_context_backend(ctx), CAMPROJ_BACKEND_CPU);
+    camproj_context_destroy(ctx);
 }
 END_TEST
+#endif
 
 START_TEST(bad_params)
 {
@@ -106,6 +114,134 @@ START_TEST(errors_reach_the_log)
 }
 END_TEST
 
+/* The message is that of the last call that failed: a call that succeeds, also one that
+ * recovered from an internal failure (AUTO falling back to the CPU where the only Vulkan
+ * device is a CPU one, or where there is no Vulkan at all), leaves it as it was. */
+START_TEST(success_keeps_the_last_failure_message)
+{
+    camproj_context *ctx = NULL;
+    CK_STATUS(camproj_context_create(NULL, NULL), CAMPROJ_ERROR_INVALID_ARGUMENT);
+    char before[512];
+    snprintf(before, sizeof before, "%s", camproj_last_error_message());
+    ck_assert_str_eq(before, "out is NULL");
+    CK_OK(camproj_context_create(NULL, &ctx));
+    ck_assert_str_eq(camproj_last_error_message(), before);
+    camproj_context_params p = camproj_context_params_default();
+    p.backend = CAMPROJ_BACKEND_CPU;
+    camproj_context *cpu = NULL;
+    CK_OK(camproj_context_create(&p, &cpu));
+    ck_assert_str_eq(camproj_last_error_message(), before);
+    size_t count = 0;
+    (void)camproj_list_devices(NULL, 0, &count);
+    camproj_context_destroy(cpu);
+    camproj_context_destroy(ctx);
+}
+END_TEST
+
+/* status.h's example message, word for word. */
+START_TEST(documented_message)
+{
+    camproj_context *ctx = cpu_context(1);
+    camproj_camera cam;
+    camproj_intrinsics k = {500, 500, 0, 320, 240};
+    CK_OK(camproj_camera_init_perspective(&k, NULL, NULL, 640, 480, &cam));
+    double xyz[6] = {0, 0, 1, 0, 0, 2}, uv[4];
+    camproj_input_view in = {xyz, 2, 8, CAMPROJ_SCALAR_FLOAT64};
+    camproj_projection_outputs out = {
+        camproj_output_packed(uv, 2, 2, CAMPROJ_SCALAR_FLOAT64), {0}, {0}};
+    CK_STATUS(camproj_project_points(ctx, &cam, &in, &out, NULL), CAMPROJ_ERROR_INVALID_ARGUMENT);
+    ck_assert_str_eq(camproj_last_error_message(),
+                     "points.stride 8 is smaller than one element (24 bytes)");
+    camproj_context_destroy(ctx);
+}
+END_TEST
+
+/* A zero-initialised params struct is the default one, log level included: a callback
+ * set on a zeroed struct receives warnings and errors. */
+START_TEST(zeroed_params_are_the_defaults)
+{
+    camproj_context_params zero;
+    memset(&zero, 0, sizeof zero);
+    camproj_context_params d = camproj_context_params_default();
+    ck_assert_int_eq(memcmp(&zero, &d, sizeof zero), 0);
+    log_capture cap = {0};
+    zero.backend = CAMPROJ_BACKEND_CPU;
+    zero.log_callback = capture;
+    zero.log_user_data = &cap;
+    camproj_context *ctx;
+    CK_OK(camproj_context_create(&zero, &ctx));
+    camproj_camera cam;
+    memset(&cam, 0, sizeof cam);
+    double xyz[3] = {0, 0, 1}, uv[2];
+    camproj_input_view in = camproj_input_packed(xyz, 1, 3, CAMPROJ_SCALAR_FLOAT64);
+    camproj_projection_outputs out = {
+        camproj_output_packed(uv, 1, 2, CAMPROJ_SCALAR_FLOAT64), {0}, {0}};
+    int before = cap.calls;
+    CK_STATUS(camproj_project_points(ctx, &cam, &in, &out, NULL), CAMPROJ_ERROR_INVALID_ARGUMENT);
+    ck_assert_int_eq(cap.calls, before + 1);
+    ck_assert_int_eq(cap.level, CAMPROJ_LOG_ERROR);
+    camproj_context_destroy(ctx);
+    /* NONE silences the callback. */
+    zero.log_level = CAMPROJ_LOG_NONE;
+    CK_OK(camproj_context_create(&zero, &ctx));
+    before = cap.calls;
+    CK_STATUS(camproj_project_points(ctx, &cam, &in, &out, NULL), CAMPROJ_ERROR_INVALID_ARGUMENT);
+    ck_assert_int_eq(cap.calls, before);
+    camproj_context_destroy(ctx);
+}
+END_TEST
+
+/* Destroying a context under a live object that refers to it stops the process with a
+ * message (context.h) instead of leaving a dangling pointer; the right order is fine. */
+START_TEST(destroy_before_dependents_aborts)
+{
+    camproj_context *ctx = cpu_context(1);
+    double xyz[3] = {0, 0, 1};
+    camproj_input_view in = camproj_input_packed(xyz, 1, 3, CAMPROJ_SCALAR_FLOAT64);
+    camproj_resident_points *points = NULL;
+    CK_OK(camproj_resident_points_create(ctx, &in, &points));
+    camproj_context_destroy(ctx); /* aborts */
+    ck_abort_msg("camproj_context_destroy returned with resident points alive");
+}
+END_TEST
+
+START_TEST(destroy_undistorter_first_aborts)
+{
+    camproj_context *ctx = cpu_context(1);
+    camproj_intrinsics k = {50, 50, 0, 16, 12};
+    camproj_camera cam;
+    CK_OK(camproj_camera_init_perspective(&k, NULL, NULL, 32, 24, &cam));
+    camproj_undistorter_params p = camproj_undistorter_params_default();
+    camproj_undistorter *u = NULL;
+    CK_OK(camproj_undistorter_create(ctx, &cam, &p, &u));
+    camproj_context_destroy(ctx); /* aborts */
+    ck_abort_msg("camproj_context_destroy returned with an undistorter alive");
+}
+END_TEST
+
+START_TEST(dependents_then_context)
+{
+    camproj_context *ctx = cpu_context(1);
+    double xyz[3] = {0, 0, 1};
+    camproj_input_view in = camproj_input_packed(xyz, 1, 3, CAMPROJ_SCALAR_FLOAT64);
+    camproj_resident_points *points = NULL;
+    CK_OK(camproj_resident_points_create(ctx, &in, &points));
+    camproj_intrinsics k = {50, 50, 0, 16, 12};
+    camproj_camera cam;
+    CK_OK(camproj_camera_init_perspective(&k, NULL, NULL, 32, 24, &cam));
+    camproj_undistorter_params p = camproj_undistorter_params_default();
+    camproj_undistorter *u = NULL;
+    CK_OK(camproj_undistorter_create(ctx, &cam, &p, &u));
+    /* A failed creation leaves nothing counted. */
+    camproj_undistorter *none = NULL;
+    p.channels = 2;
+    CK_STATUS(camproj_undistorter_create(ctx, &cam, &p, &none), CAMPROJ_ERROR_INVALID_ARGUMENT);
+    camproj_undistorter_destroy(u);
+    camproj_resident_points_destroy(points);
+    camproj_context_destroy(ctx);
+}
+END_TEST
+
 START_TEST(version_and_strings)
 {
     ck_assert_uint_eq(camproj_version(), CAMPROJ_VERSION_NUMBER);
@@ -131,8 +267,10 @@ START_TEST(version_and_strings)
         ck_assert_str_ne(camproj_status_string(all[i]), "unknown status");
     }
     ck_assert_str_eq(camproj_status_string((camproj_status)12345), "unknown status");
-    ck_assert_str_eq(camproj_point_status_name(CAMPROJ_POINT_OUTSIDE_IMAGE), "out_of_image");
-    ck_assert_str_eq(camproj_point_status_name(CAMPROJ_POINT_BEHIND_CAMERA), "behind");
+    ck_assert_str_eq(camproj_point_status_name(CAMPROJ_POINT_OUTSIDE_IMAGE), "outside_image");
+    ck_assert_str_eq(camproj_point_status_name(CAMPROJ_POINT_BEHIND_CAMERA), "behind_camera");
+    ck_assert_str_eq(camproj_point_status_name(CAMPROJ_POINT_NOT_CONVERGED), "not_converged");
+    ck_assert_int_eq(CAMPROJ_POINT_STATUS_COUNT, 6);
     ck_assert_str_eq(camproj_point_status_name((camproj_point_status)77), "unknown");
     ck_assert_str_eq(camproj_backend_name(CAMPROJ_BACKEND_VULKAN), "vulkan");
     ck_assert_str_eq(camproj_backend_name((camproj_backend)5), "unknown");
@@ -154,10 +292,8 @@ START_TEST(device_list)
         return;
     }
     const char *require = getenv("CAMPROJ_TEST_REQUIRE_VULKAN");
-    if (s == CAMPROJ_ERROR_NO_DEVICE && !(require && strcmp(require, "0") != 0)) {
-        fprintf(stderr, "  skipped: no Vulkan driver (%s)\n", camproj_last_error_message());
-        return;
-    }
+    if (s == CAMPROJ_ERROR_NO_DEVICE && !(require && strcmp(require, "0") != 0))
+        TEST_SKIP("no Vulkan driver (%s)", camproj_last_error_message());
     CK_OK(s);
     ck_assert_uint_gt(count, 0);
     size_t usable = 0;
@@ -187,9 +323,17 @@ int main(void)
     Suite *s = suite_create("context");
     TCase *tc = tcase_create("core");
     tcase_add_test(tc, default_context_is_cpu);
+#if !CAMPROJ_TEST_HAVE_VULKAN
     tcase_add_test(tc, vulkan_request_without_backend);
+#endif
     tcase_add_test(tc, bad_params);
     tcase_add_test(tc, errors_reach_the_log);
+    tcase_add_test(tc, success_keeps_the_last_failure_message);
+    tcase_add_test(tc, documented_message);
+    tcase_add_test(tc, zeroed_params_are_the_defaults);
+    tcase_add_test_raise_signal(tc, destroy_before_dependents_aborts, SIGABRT);
+    tcase_add_test_raise_signal(tc, destroy_undistorter_first_aborts, SIGABRT);
+    tcase_add_test(tc, dependents_then_context);
     tcase_add_test(tc, version_and_strings);
     tcase_add_test(tc, device_list);
     suite_add_tcase(s, tc);

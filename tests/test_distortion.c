@@ -265,7 +265,7 @@ static void check_roundtrip(camproj_distortion_model model, unsigned ndist, cons
         camproj_intrinsics k = random_intrinsics(&rng, 2.0);
         camproj_camera cam;
         CK_OK(camproj_camera_init_perspective(&k, NULL, &d, 0, 0, &cam));
-        double rmax = fmin(0.95 * d.valid_radius, tan(60.0 * M_PI / 180.0));
+        double rmax = fmin(0.95 * test_valid_radius(&d), tan(60.0 * M_PI / 180.0));
         for (int i = 0; i < N; i++) {
             double r = rmax * sqrt(rng_uniform(&rng, 0, 1)), phi = rng_uniform(&rng, 0, 2 * M_PI);
             rays[3 * i] = r * cos(phi);
@@ -341,7 +341,7 @@ START_TEST(roundtrip_normalized)
             random_kannala_brandt(&rng, k);
         camproj_distortion d;
         CK_OK(camproj_distortion_init(model, k, n, &d));
-        double rmax = fmin(0.95 * d.valid_radius, 1.5);
+        double rmax = fmin(0.95 * test_valid_radius(&d), 1.5);
         for (int i = 0; i < 2000; i++) {
             double r = rmax * sqrt(rng_uniform(&rng, 0, 1)), phi = rng_uniform(&rng, 0, 2 * M_PI);
             camproj_vec2 p = {r * cos(phi), r * sin(phi)}, dp, back;
@@ -364,8 +364,8 @@ START_TEST(foldback_radial_exact)
     camproj_distortion d;
     CK_OK(camproj_distortion_init(CAMPROJ_DISTORTION_BROWN_CONRADY, k, 5, &d));
     double expected = 1.0 / sqrt(1.5);
-    ck_assert_double_eq_tol(d.valid_radius, expected, 1e-12);
-    ck_assert_double_eq_tol(d.valid_distorted_radius, expected * (1 - 0.5 / 1.5), 1e-12);
+    ck_assert_double_eq_tol(test_valid_radius(&d), expected, 1e-12);
+    ck_assert_double_eq_tol(test_valid_distorted_radius(&d), expected * (1 - 0.5 / 1.5), 1e-12);
 
     camproj_point_status s;
     camproj_vec2 out;
@@ -402,9 +402,9 @@ START_TEST(foldback_domain_is_tight)
                        rng_uniform(&rng, -0.05, 0.05)};
         camproj_distortion d;
         CK_OK(camproj_distortion_init(CAMPROJ_DISTORTION_BROWN_CONRADY, k, 8, &d));
-        if (isinf(d.valid_radius))
+        if (isinf(test_valid_radius(&d)))
             continue;
-        double r = d.valid_radius;
+        double r = test_valid_radius(&d);
         camproj_vec2 a, b, c1, c2;
         camproj_point_status s;
         double h = 1e-6 * r;
@@ -436,7 +436,7 @@ START_TEST(foldback_kannala_brandt)
     camproj_distortion d;
     CK_OK(camproj_distortion_init(CAMPROJ_DISTORTION_KANNALA_BRANDT, k, 4, &d));
     double theta_max = sqrt(1.0 / 0.9);
-    ck_assert_double_eq_tol(atan(d.valid_radius), theta_max, 1e-12);
+    ck_assert_double_eq_tol(atan(test_valid_radius(&d)), theta_max, 1e-12);
     camproj_vec2 out;
     camproj_point_status s;
     double r_out = tan(theta_max + 0.05);
@@ -444,13 +444,13 @@ START_TEST(foldback_kannala_brandt)
     ck_assert_int_eq(s, CAMPROJ_POINT_OUT_OF_DOMAIN);
     CK_OK(camproj_distort_normalized(&d, (camproj_vec2){tan(theta_max - 0.05), 0}, &out, &s));
     ck_assert_int_eq(s, CAMPROJ_POINT_OK);
-    CK_OK(camproj_undistort_normalized(&d, (camproj_vec2){0, d.valid_distorted_radius * 1.01}, NULL,
-                                       &out, &s, NULL));
+    CK_OK(camproj_undistort_normalized(
+        &d, (camproj_vec2){0, test_valid_distorted_radius(&d) * 1.01}, NULL, &out, &s, NULL));
     ck_assert_int_eq(s, CAMPROJ_POINT_OUT_OF_DOMAIN);
     /* Monotonic coefficients: valid up to 90 degrees. */
     double mono[4] = {0.01, 0, 0, 0};
     CK_OK(camproj_distortion_init(CAMPROJ_DISTORTION_KANNALA_BRANDT, mono, 4, &d));
-    ck_assert(isinf(d.valid_radius));
+    ck_assert(isinf(test_valid_radius(&d)));
 }
 END_TEST
 
@@ -460,7 +460,7 @@ START_TEST(foldback_rational_pole)
     double k[8] = {0, 0, 0, 0, 0, -1.0, 0, 0};
     camproj_distortion d;
     CK_OK(camproj_distortion_init(CAMPROJ_DISTORTION_BROWN_CONRADY, k, 8, &d));
-    ck_assert(d.valid_radius <= 1.0);
+    ck_assert(test_valid_radius(&d) <= 1.0);
     camproj_vec2 out;
     camproj_point_status s;
     CK_OK(camproj_distort_normalized(&d, (camproj_vec2){1.5, 0}, &out, &s));
@@ -483,15 +483,16 @@ START_TEST(domain_with_tangential_terms)
         memcpy(kr, k, sizeof kr);
         kr[2] = kr[3] = kr[8] = kr[9] = kr[10] = kr[11] = 0;
         CK_OK(camproj_distortion_init(CAMPROJ_DISTORTION_BROWN_CONRADY, kr, 12, &radial));
-        ck_assert(d.valid_radius <= radial.valid_radius);
+        ck_assert(test_valid_radius(&d) <= test_valid_radius(&radial));
         /* Up to 70 degrees off axis (r = 2.75) the bound must cost little of the domain;
          * beyond, the prism terms' r^3 growth may legitimately end it. */
-        double usable = fmin(radial.valid_radius, 2.75);
-        ck_assert_msg(d.valid_radius > 0.9 * usable, "tangential bound too conservative: %g vs %g",
-                      d.valid_radius, radial.valid_radius);
+        double usable = fmin(test_valid_radius(&radial), 2.75);
+        ck_assert_msg(test_valid_radius(&d) > 0.9 * usable,
+                      "tangential bound too conservative: %g vs %g", test_valid_radius(&d),
+                      test_valid_radius(&radial));
         /* det J > 0 by finite differences at random points of the disc. */
         for (int i = 0; i < 200; i++) {
-            double r = d.valid_radius * sqrt(rng_uniform(&rng, 0, 0.999)),
+            double r = test_valid_radius(&d) * sqrt(rng_uniform(&rng, 0, 0.999)),
                    phi = rng_uniform(&rng, 0, 2 * M_PI);
             camproj_vec2 p = {r * cos(phi), r * sin(phi)}, f0, fx, fy;
             camproj_point_status s;
@@ -512,14 +513,27 @@ START_TEST(domain_follows_coefficients)
     double k[5] = {0.0, 0, 0, 0, 0};
     camproj_distortion d;
     CK_OK(camproj_distortion_init(CAMPROJ_DISTORTION_BROWN_CONRADY, k, 5, &d));
-    ck_assert(isinf(d.valid_radius));
+    ck_assert(isinf(test_valid_radius(&d)));
     d.coeffs[0] = -0.5; /* now folds at 0.816 */
     camproj_vec2 out;
     camproj_point_status s;
     CK_OK(camproj_distort_normalized(&d, (camproj_vec2){1.2, 0}, &out, &s));
     ck_assert_int_eq(s, CAMPROJ_POINT_OUT_OF_DOMAIN);
-    CK_OK(camproj_distortion_update_domain(&d));
-    ck_assert_double_eq_tol(d.valid_radius, 1.0 / sqrt(1.5), 1e-12);
+    ck_assert_double_eq_tol(test_valid_radius(&d), 1.0 / sqrt(1.5), 1e-12);
+    /* And back: the remembered domain of the first coefficients is theirs again. */
+    d.coeffs[0] = 0.0;
+    ck_assert(isinf(test_valid_radius(&d)));
+    CK_OK(camproj_distort_normalized(&d, (camproj_vec2){1.2, 0}, &out, &s));
+    ck_assert_int_eq(s, CAMPROJ_POINT_OK);
+    /* More distortions than a thread remembers: each still gets its own domain. */
+    for (int i = 1; i <= 20; i++) {
+        d.coeffs[0] = -0.01 * i;
+        ck_assert_double_eq_tol(test_valid_radius(&d), 1.0 / sqrt(0.03 * i), 1e-9);
+    }
+    for (int i = 20; i >= 1; i--) {
+        d.coeffs[0] = -0.01 * i;
+        ck_assert_double_eq_tol(test_valid_radius(&d), 1.0 / sqrt(0.03 * i), 1e-9);
+    }
 }
 END_TEST
 
@@ -579,7 +593,13 @@ START_TEST(bad_input)
               CAMPROJ_ERROR_INVALID_ARGUMENT);
     k[12] = 0;
     CK_OK(camproj_distortion_init(CAMPROJ_DISTORTION_NONE, NULL, 0, &d));
-    CK_STATUS(camproj_distortion_update_domain(NULL), CAMPROJ_ERROR_INVALID_ARGUMENT);
+    double radius = 7;
+    CK_STATUS(camproj_distortion_valid_domain(NULL, &radius, NULL), CAMPROJ_ERROR_INVALID_ARGUMENT);
+    camproj_distortion bad_count = d;
+    bad_count.count = 3;
+    CK_STATUS(camproj_distortion_valid_domain(&bad_count, &radius, NULL),
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
+    ck_assert_double_eq(radius, 7); /* nothing written on error */
 
     CK_OK(camproj_distortion_init(CAMPROJ_DISTORTION_BROWN_CONRADY, k, 5, &d));
     camproj_vec2 out = {123, 456};
@@ -593,12 +613,20 @@ START_TEST(bad_input)
               CAMPROJ_ERROR_INVALID_ARGUMENT);
     CK_STATUS(camproj_undistort_normalized(&d, out, NULL, &out, NULL, NULL),
               CAMPROJ_ERROR_INVALID_ARGUMENT);
-    camproj_solver_criteria bad[] = {{0, 1e-9},  {1001, 1e-9}, {10, 0.0},
-                                     {10, -1.0}, {10, NAN},    {10, INFINITY}};
+    camproj_solver_criteria bad[] = {{1001, 1e-9}, {10, -1.0}, {10, NAN}, {10, INFINITY}};
     for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++)
         CK_STATUS(camproj_undistort_normalized(&d, out, &bad[i], &out, &s, NULL),
                   CAMPROJ_ERROR_INVALID_ARGUMENT);
     ck_assert(out.x == 123 && out.y == 456);
+    /* A zero field is its default: a zeroed struct is camproj_solver_criteria_default(). */
+    camproj_vec2 by_zero, by_default;
+    unsigned it_zero = 0, it_default = 1;
+    camproj_solver_criteria zero = {0, 0.0}, defaults = camproj_solver_criteria_default();
+    camproj_vec2 target = {0.1, 0.05};
+    CK_OK(camproj_undistort_normalized(&d, target, &zero, &by_zero, &s, &it_zero));
+    CK_OK(camproj_undistort_normalized(&d, target, &defaults, &by_default, &s, &it_default));
+    ck_assert(by_zero.x == by_default.x && by_zero.y == by_default.y);
+    ck_assert_uint_eq(it_zero, it_default);
     camproj_distortion broken = d;
     broken.count = 9;
     CK_STATUS(camproj_distort_normalized(&broken, out, &out, &s), CAMPROJ_ERROR_INVALID_ARGUMENT);

@@ -132,9 +132,10 @@ START_TEST(folding_lens_and_padded_rows)
         for (uint32_t x = 0; x < w; x++) {
             double r = hypot((x - 320.0) / 200, (y - 240.0) / 200);
             unsigned char s = st[(size_t)y * w + x];
-            if (fabs(r - cam.distortion.valid_radius) > 1e-3)
-                ck_assert_uint_eq(s, r < cam.distortion.valid_radius ? CAMPROJ_POINT_OK
-                                                                     : CAMPROJ_POINT_OUT_OF_DOMAIN);
+            if (fabs(r - test_valid_radius(&cam.distortion)) > 1e-3)
+                ck_assert_uint_eq(s, r < test_valid_radius(&cam.distortion)
+                                         ? CAMPROJ_POINT_OK
+                                         : CAMPROJ_POINT_OUT_OF_DOMAIN);
             if (s != CAMPROJ_POINT_OK)
                 ck_assert(isnan(row[2 * x]) && isnan(row[2 * x + 1]));
         }

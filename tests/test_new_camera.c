@@ -129,7 +129,8 @@ START_TEST(balance_vs_opencv)
         CK_OK(camproj_distortion_init(CAMPROJ_DISTORTION_KANNALA_BRANDT, D, 4, &d));
         /* A real fisheye whose lens still covers the image's edge midpoints: at most 85% of
          * the distorted radius the model is valid to (some random lenses fold early). */
-        double f = 680 / (0.85 * fmin(d.valid_distorted_radius, 1.3)) * rng_uniform(&rng, 1, 1.3);
+        double f =
+            680 / (0.85 * fmin(test_valid_distorted_radius(&d), 1.3)) * rng_uniform(&rng, 1, 1.3);
         /* Even cameras have square pixels, odd ones fx != fy (see tolerances.h). */
         bool square = c % 2 == 0;
         double aspect_jitter = square ? 1.0 : rng_uniform(&rng, 0.98, 1.02);

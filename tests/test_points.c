@@ -237,7 +237,7 @@ START_TEST(bulk_unproject_and_undistort)
         for (size_t i = 0; i < n; i++) {
             if (st[i] == CAMPROJ_POINT_OK || st[i] == CAMPROJ_POINT_OUTSIDE_IMAGE) {
                 ck_assert_int_eq(st2[i], CAMPROJ_POINT_OK);
-                for (int c = 0; c < 3; c++)
+                for (size_t c = 0; c < 3; c++)
                     ck_assert_double_eq_tol(back[3 * i + c], xyz[3 * i + c],
                                             TOL_UNPROJECT_WORLD * 10);
             } else {
@@ -320,8 +320,8 @@ START_TEST(bulk_statuses)
     camproj_vec2 folded;
     camproj_point_status ps;
     CK_OK(camproj_distort_normalized(
-        &(camproj_distortion){CAMPROJ_DISTORTION_BROWN_CONRADY, 5, {-0.5}, 0, 0, 0},
-        (camproj_vec2){1.2, 0}, &folded, &ps));
+        &(camproj_distortion){CAMPROJ_DISTORTION_BROWN_CONRADY, 5, {-0.5}}, (camproj_vec2){1.2, 0},
+        &folded, &ps));
     ck_assert_int_eq(ps, CAMPROJ_POINT_OUT_OF_DOMAIN);
     camproj_context_destroy(ctx);
 }
@@ -515,7 +515,7 @@ START_TEST(bad_input)
               CAMPROJ_ERROR_BUFFER_OVERLAP);
     camproj_mat34 degenerate = {{{1, 1, 0, 0}, {2, 2, 0, 0}, {0, 0, 0, 1}}};
     camproj_camera aff;
-    CK_OK(camproj_camera_init_affine(&degenerate, 0, 0, &aff));
+    CK_OK(camproj_camera_init_affine(degenerate, 0, 0, &aff));
     CK_STATUS(camproj_unproject_pixels(ctx, &aff, &pin, &din, NULL, &uo, NULL), E);
     ck_assert(untouched(back, 3 * N));
 

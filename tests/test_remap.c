@@ -46,7 +46,7 @@ static void remap_case(camproj_context *ctx, test_rng *rng, camproj_pixel_type t
         set_px(mine, t, i, floor(rng_uniform(rng, 0, type_max(t))));
     memcpy(cv, mine, dbytes);
     camproj_remap_options o = camproj_remap_options_default();
-    o.interpolation = (camproj_interpolation)interp;
+    o.interpolation = interp_of_cv(interp);
     o.border = (camproj_border)border;
     for (int c = 0; c < 4; c++)
         o.border_value[c] = floor(type_max(t) * (0.2 + 0.15 * c));
@@ -147,7 +147,7 @@ START_TEST(nan_and_far_positions)
             memset(dst, 0xAB, sizeof dst);
             camproj_image_view dv = view(dst, 6, 1, 3, CAMPROJ_PIXEL_U8);
             camproj_remap_options o = camproj_remap_options_default();
-            o.interpolation = (camproj_interpolation)interp;
+            o.interpolation = interp_of_cv(interp);
             o.border = (camproj_border)border;
             o.border_value[0] = 1, o.border_value[1] = 2, o.border_value[2] = 300;
             CK_OK(camproj_remap(ctx, &sv, &mv, &dv, &o));
@@ -184,7 +184,7 @@ START_TEST(wider_than_32k)
     camproj_map_view mv = {{map, dw, 1, 8 * (size_t)dw, 2, CAMPROJ_PIXEL_F32}, {0}, {0}};
     for (int interp = 0; interp < 3; interp++) {
         camproj_remap_options o = camproj_remap_options_default();
-        o.interpolation = (camproj_interpolation)interp;
+        o.interpolation = interp_of_cv(interp);
         CK_OK(camproj_remap(ctx, &sv, &mv, &dv, &o));
         for (uint32_t i = 0; i < dw; i++)
             ck_assert_uint_eq(dst[i], src[(size_t)(i % h) * w + (w - 1 - 37 * i)]);

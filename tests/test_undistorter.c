@@ -46,19 +46,18 @@ START_TEST(photograph_vs_cv_undistort)
         const char *require = getenv("CAMPROJ_TEST_REQUIRE_SAMPLES");
         ck_assert_msg(!(require && strcmp(require, "0") != 0), "%s is missing (install opencv-doc)",
                       path);
-        fprintf(stderr, "  skipped: %s is missing (install opencv-doc)\n", path);
-        return;
+        TEST_SKIP("%s is missing (install opencv-doc)", path);
     }
     camproj_context *ctx = cpu_context(2);
     camproj_camera cam = left_camera((uint32_t)w, (uint32_t)h);
-    size_t bytes = (size_t)w * h * 3;
+    size_t bytes = (size_t)w * (size_t)h * 3;
     unsigned char *cv = malloc(bytes), *mine = malloc(bytes);
     shim_undistort(src, w, h, 3 * (size_t)w, 3, kLeftK, kLeftD, 5, NULL, cv);
     camproj_image_view sv = view(src, (uint32_t)w, (uint32_t)h, 3, CAMPROJ_PIXEL_U8);
     camproj_image_view dv = view(mine, (uint32_t)w, (uint32_t)h, 3, CAMPROJ_PIXEL_U8);
     for (int mode = 0; mode < 2; mode++) {
         camproj_undistorter_params p = camproj_undistorter_params_default();
-        p.mode = (camproj_undistort_mode)mode;
+        p.mode = (camproj_undistorter_mode)mode;
         camproj_undistorter *u = NULL;
         CK_OK(camproj_undistorter_create(ctx, &cam, &p, &u));
         CK_OK(camproj_undistorter_run(u, &sv, &dv));
@@ -130,7 +129,7 @@ START_TEST(modes_match_map_and_remap)
         camproj_intrinsics nk = cam.intrinsics;
         nk.fx *= 0.7, nk.fy *= 0.7, nk.cx *= 0.5, nk.cy *= 0.5;
         camproj_undistorter_params p = camproj_undistorter_params_default();
-        p.mode = (camproj_undistort_mode)(c % 2);
+        p.mode = (camproj_undistorter_mode)(c % 2);
         p.type = (camproj_pixel_type)(1 + c % 3);
         p.channels = c % 3 == 0 ? 1 : (c % 3 == 1 ? 3 : 4);
         p.remap.interpolation = (camproj_interpolation)((c / 2) % 3);
@@ -145,7 +144,7 @@ START_TEST(modes_match_map_and_remap)
     camproj_undistorter_params p = camproj_undistorter_params_default();
     camproj_camera one = left_camera(1, 1), odd = left_camera(3, 7);
     modes_case(ctx, &rng, &one, &p);
-    p.mode = CAMPROJ_UNDISTORT_FUSED;
+    p.mode = CAMPROJ_UNDISTORTER_FUSED;
     modes_case(ctx, &rng, &odd, &p);
     camproj_camera hd = left_camera(1921, 1081);
     modes_case(ctx, &rng, &hd, &p);
@@ -183,7 +182,7 @@ START_TEST(bad_input)
     CK_OK(camproj_camera_init_orthographic(100, 100, 2, 2, NULL, 4, 4, &affine));
     BAD_CREATE(CAMPROJ_ERROR_INVALID_ARGUMENT, &affine, &p);
     camproj_undistorter_params b = p;
-    b.mode = (camproj_undistort_mode)5;
+    b.mode = (camproj_undistorter_mode)5;
     BAD_CREATE(CAMPROJ_ERROR_INVALID_ARGUMENT, &cam, &b);
     b = p, b.channels = 2;
     BAD_CREATE(CAMPROJ_ERROR_INVALID_ARGUMENT, &cam, &b);

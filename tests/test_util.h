@@ -5,10 +5,12 @@
 
 #include <check.h>
 #include <math.h>
+#include <stdarg.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "camproj/camproj.h"
 
@@ -93,6 +95,21 @@ static inline void err_add(err_stats *e, double err)
         ck_assert_msg(ck_s_ == CAMPROJ_OK || camproj_last_error_message()[0] != '\0',              \
                       "%s failed without a message", #expr);                                       \
     } while (0)
+
+/* ---- lenses ---- */
+static inline double test_valid_radius(const camproj_distortion *d)
+{
+    double r = NAN;
+    ck_assert_int_eq(camproj_distortion_valid_domain(d, &r, NULL), CAMPROJ_OK);
+    return r;
+}
+
+static inline double test_valid_distorted_radius(const camproj_distortion *d)
+{
+    double r = NAN;
+    ck_assert_int_eq(camproj_distortion_valid_domain(d, NULL, &r), CAMPROJ_OK);
+    return r;
+}
 
 /* ---- cameras ---- */
 static inline camproj_intrinsics random_intrinsics(test_rng *r, double skew_max)
@@ -196,13 +213,67 @@ static inline camproj_camera special_camera(void)
     return cam;
 }
 
+/* ---- skips ----
+ * A check that cannot run here is reported as skipped, never as a pass. Check has no skip
+ * of its own, and each test runs in a forked child, so a skip is a line appended to a
+ * file that run_suite() creates and names in CAMPROJ_TEST_SKIP_FILE. When nothing failed
+ * and something was skipped, the suite exits with TEST_SKIP_EXIT (CTest's
+ * SKIP_RETURN_CODE for every suite), so CTest shows it as skipped, and tools/run-tests.sh
+ * fails on a skip it did not expect.
+ * - test_note_skip(why): a part of this test could not run (the test goes on);
+ * - TEST_SKIP(why): the whole test cannot run (returns from it). */
+#define TEST_SKIP_EXIT 77
+
+__attribute__((format(printf, 2, 3))) static inline void test_note_skip_(const char *test,
+                                                                         const char *fmt, ...)
+{
+    char why[512];
+    va_list args;
+    va_start(args, fmt);
+    vsnprintf(why, sizeof why, fmt, args);
+    va_end(args);
+    fprintf(stderr, "  SKIPPED %s: %s\n", test, why);
+    const char *path = getenv("CAMPROJ_TEST_SKIP_FILE");
+    FILE *f = path ? fopen(path, "a") : NULL;
+    ck_assert_msg(f != NULL, "cannot record the skip of %s (CAMPROJ_TEST_SKIP_FILE)", test);
+    fprintf(f, "%s: %s\n", test, why);
+    fclose(f);
+}
+#define test_note_skip(...) test_note_skip_(__func__, __VA_ARGS__)
+#define TEST_SKIP(...)                                                                             \
+    do {                                                                                           \
+        test_note_skip_(__func__, __VA_ARGS__);                                                    \
+        return;                                                                                    \
+    } while (0)
+
 static inline int run_suite(Suite *s)
 {
+    char skip_file[] = "/tmp/camproj_test_skips_XXXXXX";
+    int fd = mkstemp(skip_file);
+    if (fd < 0) {
+        perror("mkstemp");
+        return EXIT_FAILURE;
+    }
+    close(fd);
+    setenv("CAMPROJ_TEST_SKIP_FILE", skip_file, 1);
     SRunner *sr = srunner_create(s);
     srunner_run_all(sr, CK_NORMAL);
     int failed = srunner_ntests_failed(sr);
     srunner_free(sr);
-    return failed == 0 ? EXIT_SUCCESS : EXIT_FAILURE;
+    int skipped = 0;
+    FILE *f = fopen(skip_file, "r");
+    char line[600];
+    while (f && fgets(line, sizeof line, f)) {
+        if (skipped++ == 0)
+            fprintf(stderr, "skipped (not passed):\n");
+        fprintf(stderr, "  %s", line);
+    }
+    if (f)
+        fclose(f);
+    unlink(skip_file);
+    if (failed)
+        return EXIT_FAILURE;
+    return skipped ? TEST_SKIP_EXIT : EXIT_SUCCESS;
 }
 
 #endif

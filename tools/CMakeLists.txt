@@ -11,11 +11,16 @@ add_executable(camproj_tool
   camproj/cmd_convert.cpp
   camproj/cmd_bench.cpp
   bench_project.cpp
-  bench_undistort.cpp
-  vk_bandwidth.cpp)
+  bench_undistort.cpp)
 set_target_properties(camproj_tool PROPERTIES OUTPUT_NAME camproj)
 target_link_libraries(camproj_tool PRIVATE camproj ${OpenCV_LIBS})
-target_include_directories(camproj_tool SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS} ${VULKAN_HEADERS_DIR})
+target_include_directories(camproj_tool SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+if(CAMPROJ_VULKAN)
+  # The projection benchmark measures the device's copy bandwidth (the memory bound).
+  target_sources(camproj_tool PRIVATE vk_bandwidth.cpp)
+  target_include_directories(camproj_tool SYSTEM PRIVATE ${VULKAN_HEADERS_DIR})
+  target_compile_definitions(camproj_tool PRIVATE CAMPROJ_TOOL_HAVE_VULKAN=1)
+endif()
 target_compile_features(camproj_tool PRIVATE cxx_std_17)
 target_compile_options(camproj_tool PRIVATE -Wall -Wextra -Wno-missing-field-initializers $<$<BOOL:${CAMPROJ_WERROR}>:-Werror>)
 install(TARGETS camproj_tool RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

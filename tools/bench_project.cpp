@@ -11,7 +11,8 @@
 // call are printed too. The Vulkan device is the one the library picks (override with
 // CAMPROJ_VULKAN_DEVICE); on lavapipe it shares the CPU's cores with everything else.
 #include <camproj/camproj.h>
-#include <camproj/vulkan.h>
+#define CAMPROJ_EXPERIMENTAL 1 // camproj_last_kernel_time_ns
+#include <camproj/experimental.h>
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
@@ -29,7 +30,9 @@
 #include <vector>
 
 #include "bench_util.h"
+#if CAMPROJ_TOOL_HAVE_VULKAN
 #include "vk_bandwidth.h"
+#endif
 
 namespace
 {
@@ -216,6 +219,7 @@ int bench_projection(int argc, char **argv, Report &report)
     }
 
     double bandwidth = -1;
+#if CAMPROJ_TOOL_HAVE_VULKAN
     if (gpu) {
         camproj_vulkan_handles h;
         check(camproj_context_vulkan_handles(gpu, &h), "handles");
@@ -225,6 +229,7 @@ int bench_projection(int argc, char **argv, Report &report)
                         "vkCmdCopyBuffer, read + write, GPU timestamps)\n",
                         bandwidth);
     }
+#endif
 
     for (size_t n : sizes) {
         cv::Mat pts = make_cloud(sc, n, use_float);

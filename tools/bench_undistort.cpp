@@ -6,6 +6,8 @@
 //
 //   camproj bench undistortion [--threads T] [--repeats R] [--no-vulkan] [--size WxH] [--json]
 #include <camproj/camproj.h>
+#define CAMPROJ_EXPERIMENTAL 1 // camproj_last_kernel_time_ns
+#include <camproj/experimental.h>
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
@@ -237,8 +239,8 @@ int bench_undistortion(int argc, char **argv, Report &report)
                     }
                     unsetenv("CAMPROJ_VULKAN_REMAP");
                 }
-                for (camproj_undistort_mode mode :
-                     {CAMPROJ_UNDISTORT_MAP, CAMPROJ_UNDISTORT_FUSED}) {
+                for (camproj_undistorter_mode mode :
+                     {CAMPROJ_UNDISTORTER_MAP, CAMPROJ_UNDISTORTER_FUSED}) {
                     up.mode = mode;
                     camproj_undistorter *u = nullptr;
                     check(camproj_undistorter_create(ctx, &cam, &up, &u), "undistorter");
@@ -250,7 +252,7 @@ int bench_undistortion(int argc, char **argv, Report &report)
                     std::sort(kernel.begin(), kernel.end());
                     char name[64], extra[64] = "";
                     std::snprintf(name, sizeof name, "camproj undistorter, %s, %s", backend,
-                                  mode == CAMPROJ_UNDISTORT_MAP ? "map" : "fused");
+                                  mode == CAMPROJ_UNDISTORTER_MAP ? "map" : "fused");
                     if (ctx == gpu)
                         std::snprintf(extra, sizeof extra, "kernel %.2f ms",
                                       kernel[kernel.size() / 2]);

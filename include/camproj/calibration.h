@@ -111,10 +111,12 @@ CAMPROJ_API camproj_calibration camproj_calibration_empty(void);
 CAMPROJ_API void camproj_calibration_clear(camproj_calibration *cal);
 
 /**
- * Reads a calibration file. `*out` is overwritten (not freed first: clear it yourself if
- * it held views) and is camproj_calibration_empty() on failure. `format` AUTO recognises
- * the format from the content: OpenCV's "%YAML" header, a JSON object, a ROS file by its
- * `distortion_model` / `camera_name` / `projection_matrix` keys, COLMAP's columns.
+ * Reads a calibration file into `*out`, which must not own views: pass one that is
+ * camproj_calibration_empty(), zero-initialised or cleared (camproj_calibration_clear()).
+ * One that still holds views is refused with INVALID_ARGUMENT and left as it is, so
+ * that nothing is leaked; after any other failure `*out` is camproj_calibration_empty(). `format`
+ * AUTO recognises the format from the content: OpenCV's "%YAML" header, a JSON object, a ROS file
+ * by its `distortion_model` / `camera_name` / `projection_matrix` keys, COLMAP's columns.
  */
 CAMPROJ_API camproj_status camproj_calibration_read(const char *path,
                                                     camproj_calibration_format format,

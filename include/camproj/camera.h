@@ -133,7 +133,7 @@ CAMPROJ_API camproj_status camproj_camera_init_weak_perspective(const camproj_ca
  * A general affine camera from a 3x4 matrix acting on world points, whose last row must
  * be (0 0 0 1). Its extrinsics are the identity, so the depth it reports is the world z.
  */
-CAMPROJ_API camproj_status camproj_camera_init_affine(const camproj_mat34 *m, uint32_t image_width,
+CAMPROJ_API camproj_status camproj_camera_init_affine(camproj_mat34 m, uint32_t image_width,
                                                       uint32_t image_height, camproj_camera *out);
 
 /**
@@ -163,7 +163,7 @@ CAMPROJ_API camproj_status camproj_camera_projection_matrix(const camproj_camera
  * (optional, may be NULL) receives the camera centre C = -R^T t. A singular left block
  * (an affine or degenerate P) gives SINGULAR.
  */
-CAMPROJ_API camproj_status camproj_decompose_projection_matrix(const camproj_mat34 *p,
+CAMPROJ_API camproj_status camproj_decompose_projection_matrix(camproj_mat34 p,
                                                                camproj_intrinsics *intrinsics,
                                                                camproj_extrinsics *extrinsics,
                                                                camproj_vec3 *centre);

@@ -51,12 +51,16 @@ typedef enum camproj_backend {
     CAMPROJ_BACKEND_VULKAN = 2,
 } camproj_backend;
 
+/** Severity of a message, most severe first. DEFAULT is only a setting
+ *  (camproj_context_params::log_level): it stands for WARN, so that a zero-initialised
+ *  params struct is the default one. */
 typedef enum camproj_log_level {
-    CAMPROJ_LOG_NONE = 0,
-    CAMPROJ_LOG_ERROR = 1,
-    CAMPROJ_LOG_WARN = 2,
-    CAMPROJ_LOG_INFO = 3,
-    CAMPROJ_LOG_DEBUG = 4,
+    CAMPROJ_LOG_DEFAULT = 0,
+    CAMPROJ_LOG_NONE = 1,
+    CAMPROJ_LOG_ERROR = 2,
+    CAMPROJ_LOG_WARN = 3,
+    CAMPROJ_LOG_INFO = 4,
+    CAMPROJ_LOG_DEBUG = 5,
 } camproj_log_level;
 
 /** Receives one message (a NUL-terminated line without a trailing newline). */
@@ -72,7 +76,8 @@ typedef struct camproj_context_params {
      *  camproj_last_error_message() regardless. */
     camproj_log_callback log_callback;
     void *log_user_data;
-    /** Messages above this level are not sent. Default: ::CAMPROJ_LOG_WARN. */
+    /** Messages less severe than this are not sent. ::CAMPROJ_LOG_DEFAULT (0) means
+     *  ::CAMPROJ_LOG_WARN; ::CAMPROJ_LOG_NONE sends nothing. */
     camproj_log_level log_level;
     /** Vulkan device to use: NULL to choose automatically, a decimal index, or part of
      *  the device name (see above). Ignored when importing a device. */
@@ -88,7 +93,9 @@ typedef struct camproj_context_params {
 
 typedef struct camproj_context camproj_context;
 
-/** Default parameters: AUTO backend, one thread per processor, no log callback. */
+/** Default parameters: AUTO backend, one thread per processor, no log callback, warnings
+ *  and errors logged. The same as a zero-initialised struct (every options and params
+ *  struct of camproj follows that rule, docs/architecture.md "API rules"). */
 CAMPROJ_API camproj_context_params camproj_context_params_default(void);
 
 /**
@@ -99,17 +106,22 @@ CAMPROJ_API camproj_context_params camproj_context_params_default(void);
 CAMPROJ_API camproj_status camproj_context_create(const camproj_context_params *params,
                                                   camproj_context **out);
 
-/** Destroys a context; NULL is a no-op. No call may be using it concurrently. */
+/** Destroys a context; NULL is a no-op. No call may be using it concurrently, and every
+ *  object made on it (resident points, undistorters) must have been destroyed first:
+ *  destroying a context under a live one prints which rule was broken to stderr (and to
+ *  the log callback) and calls abort(), instead of leaving that object to use freed
+ *  memory later. */
 CAMPROJ_API void camproj_context_destroy(camproj_context *ctx);
 
-/** The backend the context actually uses (never AUTO). */
+/** The backend the context actually uses: CPU or VULKAN, never AUTO for a context.
+ *  NULL gives ::CAMPROJ_BACKEND_AUTO, the one value that names no backend. */
 CAMPROJ_API camproj_backend camproj_context_backend(const camproj_context *ctx);
 
 /** A readable name of the device doing the work ("cpu (2 threads)", a GPU's name...).
- *  Owned by the context. */
+ *  Owned by the context. "" for NULL. */
 CAMPROJ_API const char *camproj_context_device_name(const camproj_context *ctx);
 
-/** Threads the CPU backend uses. */
+/** Threads the CPU backend uses; 0 for NULL. */
 CAMPROJ_API unsigned camproj_context_num_threads(const camproj_context *ctx);
 
 typedef enum camproj_device_type {
@@ -146,8 +158,8 @@ typedef struct camproj_device_desc {
     uint32_t vulkan_api_version; /**< VK_MAKE_API_VERSION */
     uint32_t vendor_id;
     uint32_t device_id;
-    int usable;                 /**< camproj can run on it */
-    char unusable_reason[96];   /**< why not, when `usable` is 0 */
+    int usable;               /**< camproj can run on it */
+    char unusable_reason[96]; /**< why not, when `usable` is 0 */
     uint32_t subgroup_size;
     uint32_t max_workgroup_invocations;
     uint32_t max_workgroup_count_x;
@@ -170,14 +182,6 @@ CAMPROJ_API camproj_status camproj_list_devices(camproj_device_desc *out, size_t
 /** Fills `info`. INVALID_ARGUMENT if either pointer is NULL. */
 CAMPROJ_API camproj_status camproj_context_get_info(const camproj_context *ctx,
                                                     camproj_context_info *info);
-
-/**
- * Device time spent in compute kernels by this thread's last successful bulk call on a
- * Vulkan context, in nanoseconds, from GPU timestamps (0 if the call ran on the CPU or
- * the queue has no timestamps). Transfers done by the host are not included; for
- * benchmarks ("kernel-only" throughput).
- */
-CAMPROJ_API uint64_t camproj_last_kernel_time_ns(void);
 
 /** "auto", "cpu", "vulkan"; "unknown" otherwise. Never NULL. */
 CAMPROJ_API const char *camproj_backend_name(camproj_backend backend);

@@ -21,14 +21,18 @@
  * beyond some radius a real lens calibration usually folds back (the distorted radius
  * shrinks again), and a point there would land on the pixel of a completely different
  * ray. camproj computes, for each set of coefficients, the largest undistorted radius
- * `valid_radius` such that the distortion map is orientation-preserving and one-to-one on
- * the whole disc below it (Jacobian determinant > 0; with tangential or prism terms, a
- * rigorous lower bound on the Jacobian's smallest singular value is used, so the radius
- * can be conservative where the radial part alone nearly folds). Points beyond it are
- * reported as ::CAMPROJ_POINT_OUT_OF_DOMAIN, by projection and by undistortion alike.
+ * (camproj_distortion_valid_domain()) such that the distortion map is orientation-preserving and
+ * one-to-one on the whole disc below it (Jacobian determinant > 0; with tangential or prism terms,
+ * a rigorous lower bound on the Jacobian's smallest singular value is used, so the radius can be
+ * conservative where the radial part alone nearly folds). Points beyond it are reported as
+ * ::CAMPROJ_POINT_OUT_OF_DOMAIN, by projection and by undistortion alike.
  *
- * Thread-safety: safe. The functions only read the distortion struct (see
- * camproj_distortion_update_domain() for the one that writes it).
+ * The domain is derived from the coefficients on use (and remembered per thread for the
+ * last few sets of coefficients, so that per-point calls do not recompute it): it cannot
+ * go stale when coefficients change, and there is no cached field for a caller to
+ * overwrite.
+ *
+ * Thread-safety: safe. The functions only read the distortion struct.
  */
 #ifndef CAMPROJ_DISTORTION_H
 #define CAMPROJ_DISTORTION_H
@@ -49,20 +53,14 @@ typedef enum camproj_distortion_model {
 } camproj_distortion_model;
 
 /**
- * Distortion parameters. Build it with camproj_distortion_init(); it is a plain value and
- * may be copied. Coefficients may be changed afterwards: the domain fields are then
- * recomputed on use (and camproj_distortion_update_domain() refreshes them in place).
+ * Distortion parameters. Build it with camproj_distortion_init() (which validates them),
+ * or fill it yourself: every function validates it again. It is a plain value and may be
+ * copied and changed freely.
  */
 typedef struct camproj_distortion {
     camproj_distortion_model model;
     unsigned count;                               /**< coefficients in use (see file doc) */
     double coeffs[CAMPROJ_MAX_DISTORTION_COEFFS]; /**< OpenCV order; unused entries 0 */
-    /** Largest valid undistorted normalised radius (INFINITY if unbounded). Output. */
-    double valid_radius;
-    /** Distorted radius reached at valid_radius along a pure radial ray. Output. */
-    double valid_distorted_radius;
-    /** Private: fingerprint of the coefficients the two fields above belong to. */
-    unsigned long long domain_key;
 } camproj_distortion;
 
 /** No distortion. */
@@ -78,15 +76,25 @@ CAMPROJ_API camproj_status camproj_distortion_init(camproj_distortion_model mode
                                                    const double *coeffs, unsigned count,
                                                    camproj_distortion *out);
 
-/** Validates `d` and recomputes valid_radius, valid_distorted_radius if its coefficients
- *  changed. Not thread-safe on the same struct (it writes it). */
-CAMPROJ_API camproj_status camproj_distortion_update_domain(camproj_distortion *d);
+/**
+ * The valid domain of `d`: `*valid_radius` receives the largest valid undistorted
+ * normalised radius (INFINITY if unbounded; for Kannala-Brandt tan of the largest valid
+ * angle), `*valid_distorted_radius` the distorted radius reached there along a pure radial
+ * ray. Either pointer may be NULL. INVALID_ARGUMENT for an invalid distortion.
+ */
+CAMPROJ_API camproj_status camproj_distortion_valid_domain(const camproj_distortion *d,
+                                                           double *valid_radius,
+                                                           double *valid_distorted_radius);
 
-/** Stopping criterion of the iterative undistortion. */
+/** Stopping criterion of the iterative undistortion. A zero field takes its default, so
+ *  a zero-initialised struct is camproj_solver_criteria_default(). */
 typedef struct camproj_solver_criteria {
-    unsigned max_iterations; /**< 1..1000 Newton steps */
-    /** Stop when the forward residual is at most this (> 0). Units: those of the call's
-     *  input, pixels for functions taking pixels, normalised units for normalised points. */
+    unsigned max_iterations; /**< 1..1000 Newton steps; 0: 50 */
+    /** Stop when the forward residual is at most this (> 0; 0: 1e-10). Units: those of
+     *  the call's input, pixels for functions taking pixels, normalised units for
+     *  normalised points. A tolerance below the rounding noise of the arithmetic is raised
+     *  to it (a few ulp of the target times the pixel scale: about 1e-12 px in double on
+     *  the CPU, 1e-3 px in float on Vulkan), so it can always be met. */
     double tolerance;
 } camproj_solver_criteria;
 

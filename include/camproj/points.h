@@ -148,8 +148,9 @@ CAMPROJ_API camproj_status camproj_undistort_pixels(camproj_context *ctx,
  *
  * Ownership: created by camproj_resident_points_create(), freed by
  * camproj_resident_points_destroy() (NULL is a no-op), which must come before the
- * context's destruction. The caller's input is copied; it need not outlive the call.
- * Thread-safety: immutable after creation; may be used by concurrent calls.
+ * context's destruction (camproj_context_destroy() aborts with a message otherwise). The caller's
+ * input is copied; it need not outlive the call. Thread-safety: immutable after creation; may be
+ * used by concurrent calls.
  */
 typedef struct camproj_resident_points camproj_resident_points;
 

@@ -35,9 +35,10 @@
 extern "C" {
 #endif
 
+/** Bilinear is 0 so that a zero-initialised camproj_remap_options is the default. */
 typedef enum camproj_interpolation {
-    CAMPROJ_INTERPOLATION_NEAREST = 0,
-    CAMPROJ_INTERPOLATION_BILINEAR = 1,
+    CAMPROJ_INTERPOLATION_BILINEAR = 0,
+    CAMPROJ_INTERPOLATION_NEAREST = 1,
     CAMPROJ_INTERPOLATION_BICUBIC = 2,
 } camproj_interpolation;
 
@@ -54,7 +55,7 @@ typedef struct camproj_remap_options {
     double border_value[4];
 } camproj_remap_options;
 
-/** Bilinear, constant border of 0. */
+/** Bilinear, constant border of 0: the same as a zero-initialised struct. */
 CAMPROJ_API camproj_remap_options camproj_remap_options_default(void);
 
 /** A map to read: interleaved (xy: F32, 2 channels) or, when xy.data is NULL, planar

@@ -51,31 +51,54 @@ CAMPROJ_API const char *camproj_status_string(camproj_status status);
 
 /**
  * Detailed message of the most recent failing call made by this thread (for example
- * "camproj_project_points: points.stride 8 is smaller than one point (24 bytes)").
- * Empty string if no call has failed in this thread. Never NULL. The text is valid until
- * the next camproj call in the same thread.
+ * "points.stride 8 is smaller than one element (24 bytes)" from camproj_project_points()
+ * given float64 points 8 bytes apart). A call that succeeds leaves the message as it was,
+ * also when it recovered from an internal failure on the way (::CAMPROJ_BACKEND_AUTO
+ * falling back to the CPU, staging instead of importing host memory): the message is
+ * always that of a call that returned an error. Empty string if no call has failed in
+ * this thread. Never NULL. The text is valid until the next camproj call in the same
+ * thread. Functions that take a context also send it to the context's log callback,
+ * prefixed with the function's name.
  */
 CAMPROJ_API const char *camproj_last_error_message(void);
 
 /**
- * Outcome for one point of a bulk or single-point operation. Stored as one byte per point.
- * The CPU and GPU backends produce identical codes for the same input.
+ * The per-point outcomes, as one list X(NAME, name, value) from which the enum, the
+ * count and camproj_point_status_name() are all generated, so that the C identifier
+ * CAMPROJ_POINT_<NAME> and the printed name <name> can never drift apart:
+ * - OK: result valid;
+ * - BEHIND_CAMERA: z <= 0 in the camera frame (perspective models), or depth <= 0 given
+ *   to an unprojection;
+ * - NONFINITE: input had NaN/Inf, or the result overflowed;
+ * - OUT_OF_DOMAIN: outside the lens model's valid (monotonic) domain;
+ * - NOT_CONVERGED: the iterative undistortion missed its criterion;
+ * - OUTSIDE_IMAGE: valid projection, but outside the image bounds.
+ */
+#define CAMPROJ_POINT_STATUS_LIST(X)                                                               \
+    X(OK, ok, 0)                                                                                   \
+    X(BEHIND_CAMERA, behind_camera, 1)                                                             \
+    X(NONFINITE, nonfinite, 2)                                                                     \
+    X(OUT_OF_DOMAIN, out_of_domain, 3)                                                             \
+    X(NOT_CONVERGED, not_converged, 4)                                                             \
+    X(OUTSIDE_IMAGE, outside_image, 5)
+
+/**
+ * Outcome for one point of a bulk or single-point operation (the list above). Stored as
+ * one byte per point. The CPU and GPU backends produce identical codes for the same input.
  */
 typedef enum camproj_point_status {
-    CAMPROJ_POINT_OK = 0,            /**< result valid */
-    CAMPROJ_POINT_BEHIND_CAMERA = 1, /**< z <= 0 in the camera frame (perspective models), or
-                                          depth <= 0 given to an unprojection */
-    CAMPROJ_POINT_NONFINITE = 2,     /**< input had NaN/Inf, or the result overflowed */
-    CAMPROJ_POINT_OUT_OF_DOMAIN = 3, /**< outside the lens model's valid (monotonic) domain */
-    CAMPROJ_POINT_NOT_CONVERGED = 4, /**< the iterative undistortion missed its criterion */
-    CAMPROJ_POINT_OUTSIDE_IMAGE = 5, /**< valid projection, but outside the image bounds */
+#define CAMPROJ_POINT_STATUS_ENUM_(NAME, name, value) CAMPROJ_POINT_##NAME = value,
+    CAMPROJ_POINT_STATUS_LIST(CAMPROJ_POINT_STATUS_ENUM_)
+#undef CAMPROJ_POINT_STATUS_ENUM_
 } camproj_point_status;
 
 /** Number of distinct camproj_point_status values (for per-status counters). */
-#define CAMPROJ_POINT_STATUS_COUNT 6
+#define CAMPROJ_POINT_STATUS_COUNT_(NAME, name, value) +1
+#define CAMPROJ_POINT_STATUS_COUNT                     (0 CAMPROJ_POINT_STATUS_LIST(CAMPROJ_POINT_STATUS_COUNT_))
 
-/** Lower-case name of a point status: "ok", "behind", "nonfinite", "out_of_domain",
- *  "not_converged", "out_of_image"; "unknown" for other values. Never NULL. */
+/** Lower-case name of a point status, the list's second column: "ok", "behind_camera",
+ *  "nonfinite", "out_of_domain", "not_converged", "outside_image"; "unknown" for other
+ *  values. Never NULL. */
 CAMPROJ_API const char *camproj_point_status_name(camproj_point_status status);
 
 #ifdef __cplusplus

@@ -8,6 +8,8 @@
  * - All values are double precision. Units are those of the caller's data (metres, say)
  *   unless a field documents pixels or radians.
  * - These are plain values: copy them freely; no function keeps a pointer to one.
+ *   Functions take them by value; only an optional matrix (one that may be absent, such
+ *   as a rectification) comes as a const pointer, NULL meaning none.
  */
 #ifndef CAMPROJ_TYPES_H
 #define CAMPROJ_TYPES_H

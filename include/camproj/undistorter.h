@@ -5,10 +5,10 @@
  * An undistorter fixes a camera, the maps.h options (rectification R, new intrinsics),
  * the output size, the pixel format and the remap.h options at creation, and then turns
  * each distorted frame into an undistorted one with nothing rebuilt:
- * - CAMPROJ_UNDISTORT_MAP computes the map once (camproj_undistort_map) and keeps it; on
+ * - CAMPROJ_UNDISTORTER_MAP computes the map once (camproj_undistort_map) and keeps it; on
  *   the Vulkan backend it stays in device memory, so a frame costs its own upload, one
  *   kernel and its download.
- * - CAMPROJ_UNDISTORT_FUSED stores no map: every frame computes each pixel's source
+ * - CAMPROJ_UNDISTORTER_FUSED stores no map: every frame computes each pixel's source
  *   position from the camera model itself (cp_map_source, in the remap loop or kernel),
  *   trading arithmetic for the memory traffic of reading a map.
  * Both give what camproj_undistort_map() followed by camproj_remap() gives (to float
@@ -19,7 +19,8 @@
  * must be set); destination frames have the output size.
  *
  * Ownership and thread-safety: the undistorter copies what it needs from its arguments
- * and refers to its context, which must outlive it. One undistorter may run frames from
+ * and refers to its context, which must outlive it (camproj_context_destroy() aborts with
+ * a message while an undistorter is alive). One undistorter may run frames from
  * several threads at once (it is never modified after creation); frames are the caller's.
  */
 #ifndef CAMPROJ_UNDISTORTER_H
@@ -35,10 +36,10 @@
 extern "C" {
 #endif
 
-typedef enum camproj_undistort_mode {
-    CAMPROJ_UNDISTORT_MAP = 0,   /**< a map computed once and kept */
-    CAMPROJ_UNDISTORT_FUSED = 1, /**< no map: source positions computed per frame */
-} camproj_undistort_mode;
+typedef enum camproj_undistorter_mode {
+    CAMPROJ_UNDISTORTER_MAP = 0,   /**< a map computed once and kept */
+    CAMPROJ_UNDISTORTER_FUSED = 1, /**< no map: source positions computed per frame */
+} camproj_undistorter_mode;
 
 typedef struct camproj_undistorter_params {
     camproj_map_options map;     /**< rectification and new intrinsics (NULL: none) */
@@ -46,7 +47,7 @@ typedef struct camproj_undistorter_params {
     camproj_pixel_type type;     /**< pixel type of every frame */
     unsigned channels;           /**< 1, 3 or 4 */
     camproj_remap_options remap; /**< interpolation and border */
-    camproj_undistort_mode mode;
+    camproj_undistorter_mode mode;
 } camproj_undistorter_params;
 
 typedef struct camproj_undistorter camproj_undistorter;

@@ -15,12 +15,26 @@
 #define CAMPROJ_VERSION_NUMBER                                                                     \
     (CAMPROJ_VERSION_MAJOR * 10000 + CAMPROJ_VERSION_MINOR * 100 + CAMPROJ_VERSION_PATCH)
 
-#if defined(_WIN32) && defined(CAMPROJ_BUILDING_SHARED)
+/* CAMPROJ_API marks every exported function. A build that needs another spelling defines
+ * it before including any camproj header. Otherwise: on Windows the library's own build
+ * exports (CAMPROJ_BUILDING_SHARED, which the build defines) and users of the DLL import
+ * (CAMPROJ_SHARED, which the CMake target camproj::camproj defines for them);
+ * elsewhere the library is built with hidden visibility and this gives its API the
+ * default visibility. */
+#ifndef CAMPROJ_API
+#if defined(_WIN32) || defined(__CYGWIN__)
+#if defined(CAMPROJ_BUILDING_SHARED)
 #define CAMPROJ_API __declspec(dllexport)
+#elif defined(CAMPROJ_SHARED)
+#define CAMPROJ_API __declspec(dllimport)
+#else
+#define CAMPROJ_API
+#endif
 #elif defined(__GNUC__) || defined(__clang__)
 #define CAMPROJ_API __attribute__((visibility("default")))
 #else
 #define CAMPROJ_API
+#endif
 #endif
 
 #ifdef __cplusplus

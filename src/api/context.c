@@ -3,7 +3,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+#define CAMPROJ_EXPERIMENTAL 1
 #include "api/context_internal.h"
+#include "camproj/experimental.h"
 #include "core/error.h"
 
 camproj_context_params camproj_context_params_default(void)
@@ -11,14 +13,14 @@ camproj_context_params camproj_context_params_default(void)
     camproj_context_params p;
     memset(&p, 0, sizeof p);
     p.backend = CAMPROJ_BACKEND_AUTO;
-    p.log_level = CAMPROJ_LOG_WARN;
+    p.log_level = CAMPROJ_LOG_DEFAULT;
     return p;
 }
 
 void cp_log(const camproj_context *ctx, camproj_log_level level, const char *fmt, ...)
 {
     if (ctx == NULL || ctx->params.log_callback == NULL || level > ctx->params.log_level ||
-        level == CAMPROJ_LOG_NONE)
+        level <= CAMPROJ_LOG_NONE)
         return;
     char line[1024];
     va_list args;
@@ -58,9 +60,11 @@ camproj_status camproj_context_create(const camproj_context_params *params, camp
     if (p.num_threads > 1024)
         return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "params.num_threads %u exceeds 1024",
                         p.num_threads);
-    if (p.log_level < CAMPROJ_LOG_NONE || p.log_level > CAMPROJ_LOG_DEBUG)
+    if (p.log_level < CAMPROJ_LOG_DEFAULT || p.log_level > CAMPROJ_LOG_DEBUG)
         return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "params.log_level %d is not a level",
                         (int)p.log_level);
+    if (p.log_level == CAMPROJ_LOG_DEFAULT)
+        p.log_level = CAMPROJ_LOG_WARN;
     camproj_context *ctx = calloc(1, sizeof *ctx);
     if (ctx == NULL)
         return cp_error(CAMPROJ_ERROR_OUT_OF_MEMORY, "cannot allocate a context");
@@ -72,17 +76,20 @@ camproj_status camproj_context_create(const camproj_context_params *params, camp
         /* Vulkan on a real GPU; a CPU implementation of Vulkan (lavapipe) is slower than
          * the native CPU path and computes in float, so the CPU backend serves then, as it
          * does without Vulkan. A device the caller hands over is used as it is. */
+        cp_error_saved before;
+        cp_error_save(&before);
         s = cp_vulkan_backend_init(ctx);
         if (s == CAMPROJ_OK && ctx->device_type == CAMPROJ_DEVICE_VULKAN_CPU &&
             p.vulkan_import == NULL) {
-            cp_log(ctx, CAMPROJ_LOG_INFO, "auto backend: %s is a CPU Vulkan device",
+            cp_log(ctx, CAMPROJ_LOG_INFO, "auto backend: %s is a CPU Vulkan device; using the CPU",
                    ctx->device_name);
             ctx->ops->destroy(ctx);
-            s = cp_error(CAMPROJ_ERROR_NO_DEVICE, "only a CPU Vulkan device");
-        }
-        if (s != CAMPROJ_OK) {
+            s = cp_cpu_backend_init(ctx);
+        } else if (s != CAMPROJ_OK) {
             cp_log(ctx, CAMPROJ_LOG_INFO, "auto backend: %s; using the CPU",
                    camproj_last_error_message());
+            /* The Vulkan attempt's failure is not this call's: AUTO falls back by design. */
+            cp_error_restore(&before);
             s = cp_cpu_backend_init(ctx);
         }
     } else {
@@ -102,10 +109,35 @@ camproj_status camproj_context_create(const camproj_context_params *params, camp
     return CAMPROJ_OK;
 }
 
+void cp_context_retain(camproj_context *ctx)
+{
+    atomic_fetch_add(&ctx->dependents, 1);
+}
+
+void cp_context_release(camproj_context *ctx)
+{
+    atomic_fetch_sub(&ctx->dependents, 1);
+}
+
 void camproj_context_destroy(camproj_context *ctx)
 {
     if (ctx == NULL)
         return;
+    size_t alive = atomic_load(&ctx->dependents);
+    if (alive != 0) {
+        /* Freeing the context now would leave those objects pointing at freed memory
+         * (and, on Vulkan, at a destroyed device): a use-after-free later, far from its
+         * cause. Stopping here, with the reason, is the documented outcome. */
+        cp_log(ctx, CAMPROJ_LOG_ERROR,
+               "camproj_context_destroy: %zu resident point sets or undistorters still use "
+               "this context; destroy them first",
+               alive);
+        fprintf(stderr,
+                "camproj: camproj_context_destroy: %zu resident point sets or undistorters "
+                "still use this context; destroy them first (aborting)\n",
+                alive);
+        abort();
+    }
     if (ctx->ops && ctx->ops->destroy)
         ctx->ops->destroy(ctx);
     free(ctx);

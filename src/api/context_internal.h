@@ -2,10 +2,15 @@
 #ifndef CAMPROJ_API_CONTEXT_INTERNAL_H
 #define CAMPROJ_API_CONTEXT_INTERNAL_H
 
+#include <stdatomic.h>
+
 #include "backend.h"
 #include "camproj/context.h"
 
 struct camproj_context {
+    /* Objects that refer to the context (resident points, undistorters) and are not yet
+     * destroyed: camproj_context_destroy() refuses to free the context under them. */
+    atomic_size_t dependents;
     camproj_context_params params;
     camproj_backend backend; /* the one in use, never AUTO */
     const cp_backend_ops *ops;
@@ -14,6 +19,10 @@ struct camproj_context {
     camproj_device_type device_type;
     char device_name[256];
 };
+
+/* Counts an object that refers to `ctx` from its creation to its destruction. */
+void cp_context_retain(camproj_context *ctx);
+void cp_context_release(camproj_context *ctx);
 
 /* Records the device time of this thread's last bulk call (camproj_last_kernel_time_ns). */
 void cp_set_last_kernel_time(uint64_t ns);

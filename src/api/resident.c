@@ -18,23 +18,24 @@ static camproj_status resident_checked(camproj_context *ctx, const camproj_input
         return cp_error(CAMPROJ_ERROR_OUT_OF_MEMORY, "cannot allocate resident points");
     r->ctx = ctx;
     r->count = in.count;
+    cp_context_retain(ctx);
     if (in.count > 0 && ctx->ops->resident_create) {
         camproj_status s = ctx->ops->resident_create(ctx, &in, r);
         if (s != CAMPROJ_OK) {
-            free(r);
+            camproj_resident_points_destroy(r);
             return s;
         }
     } else if (in.count > 0) {
         /* The caller's extent was checked for its own stride; the packed float64 copy can
          * still be larger (float32 input), so it gets its own check. */
         if (in.count > SIZE_MAX / (3 * sizeof(double))) {
-            free(r);
+            camproj_resident_points_destroy(r);
             return cp_error(CAMPROJ_ERROR_SIZE_OVERFLOW, "%zu points do not fit in memory",
                             in.count);
         }
         double *copy = malloc(in.count * 3 * sizeof(double));
         if (copy == NULL) {
-            free(r);
+            camproj_resident_points_destroy(r);
             return cp_error(CAMPROJ_ERROR_OUT_OF_MEMORY, "cannot copy %zu points", in.count);
         }
         r->host = (cp_view){(unsigned char *)copy,  in.count, 3 * sizeof(double),
@@ -65,6 +66,7 @@ void camproj_resident_points_destroy(camproj_resident_points *points)
     if (points->backend_data && ctx->ops->resident_destroy)
         ctx->ops->resident_destroy(ctx, points);
     free(points->host.data);
+    cp_context_release(ctx);
     free(points);
 }
 

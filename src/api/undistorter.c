@@ -25,7 +25,7 @@ camproj_undistorter_params camproj_undistorter_params_default(void)
     p.type = CAMPROJ_PIXEL_U8;
     p.channels = 3;
     p.remap = camproj_remap_options_default();
-    p.mode = CAMPROJ_UNDISTORT_MAP;
+    p.mode = CAMPROJ_UNDISTORTER_MAP;
     return p;
 }
 
@@ -50,9 +50,9 @@ static camproj_status create_checked(camproj_context *ctx, const camproj_camera 
 {
     CP_CHECK_NOT_NULL(camera, "camera");
     CP_CHECK_NOT_NULL(params, "params");
-    if ((unsigned)params->mode > CAMPROJ_UNDISTORT_FUSED)
+    if ((unsigned)params->mode > CAMPROJ_UNDISTORTER_FUSED)
         return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
-                        "params.mode %d is not a camproj_undistort_mode", (int)params->mode);
+                        "params.mode %d is not a camproj_undistorter_mode", (int)params->mode);
     if (camera->image_width == 0 || camera->image_height == 0)
         return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
                         "the camera needs an image size: it is the size of the source frames");
@@ -65,7 +65,7 @@ static camproj_status create_checked(camproj_context *ctx, const camproj_camera 
                           &job->src));
     CP_TRY(template_image(w, h, params, "params (output size)", &job->dst));
     CP_TRY(cp_check_remap_options(&params->remap, params->type, job));
-    const bool fused = params->mode == CAMPROJ_UNDISTORT_FUSED;
+    const bool fused = params->mode == CAMPROJ_UNDISTORTER_FUSED;
     job->source = fused ? CP_REMAP_FUSED : CP_REMAP_FROM_MAP;
 
     /* The map: kept on the host (MAP mode without backend state), or handed to the
@@ -121,6 +121,7 @@ camproj_status camproj_undistorter_create(camproj_context *ctx, const camproj_ca
         return cp_report(ctx, __func__,
                          cp_error(CAMPROJ_ERROR_OUT_OF_MEMORY, "cannot allocate an undistorter"));
     u->ctx = ctx;
+    cp_context_retain(ctx);
     camproj_status s = create_checked(ctx, camera, params, u);
     if (s != CAMPROJ_OK) {
         camproj_undistorter_destroy(u);
@@ -168,5 +169,6 @@ void camproj_undistorter_destroy(camproj_undistorter *undistorter)
     if (undistorter->backend_data && undistorter->ctx->ops->undistorter_destroy)
         undistorter->ctx->ops->undistorter_destroy(undistorter->ctx, undistorter->backend_data);
     free(undistorter->map_xy);
+    cp_context_release(undistorter->ctx);
     free(undistorter);
 }

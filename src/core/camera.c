@@ -177,8 +177,6 @@ camproj_status camproj_camera_init_perspective(const camproj_intrinsics *intrins
     if (distortion) {
         c.distortion = *distortion;
         CP_TRY(cp_check_distortion(&c.distortion, "distortion"));
-        if (c.distortion.domain_key != cp_distortion_key(&c.distortion))
-            CP_TRY(camproj_distortion_update_domain(&c.distortion));
     }
     c.image_width = image_width;
     c.image_height = image_height;
@@ -203,10 +201,10 @@ camproj_status camproj_camera_init_weak_perspective(const camproj_camera *perspe
     return CAMPROJ_OK;
 }
 
-camproj_status camproj_camera_init_affine(const camproj_mat34 *m, uint32_t image_width,
+camproj_status camproj_camera_init_affine(camproj_mat34 matrix, uint32_t image_width,
                                           uint32_t image_height, camproj_camera *out)
 {
-    CP_CHECK_NOT_NULL(m, "matrix");
+    const camproj_mat34 *m = &matrix;
     CP_CHECK_NOT_NULL(out, "out");
     if (!cp_all_finite(&m->m[0][0], 12))
         return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "matrix has a non-finite entry");
@@ -322,12 +320,12 @@ static camproj_vec3 orthogonalise(camproj_vec3 v, const camproj_vec3 *u, int n, 
     return v;
 }
 
-camproj_status camproj_decompose_projection_matrix(const camproj_mat34 *p,
+camproj_status camproj_decompose_projection_matrix(camproj_mat34 matrix,
                                                    camproj_intrinsics *intrinsics,
                                                    camproj_extrinsics *extrinsics,
                                                    camproj_vec3 *centre)
 {
-    CP_CHECK_NOT_NULL(p, "P");
+    const camproj_mat34 *p = &matrix;
     CP_CHECK_NOT_NULL(intrinsics, "intrinsics");
     CP_CHECK_NOT_NULL(extrinsics, "extrinsics");
     if (!cp_all_finite(&p->m[0][0], 12))

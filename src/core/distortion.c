@@ -49,18 +49,7 @@ camproj_distortion camproj_distortion_none(void)
     camproj_distortion d;
     memset(&d, 0, sizeof d);
     d.model = CAMPROJ_DISTORTION_NONE;
-    d.valid_radius = INFINITY;
-    d.valid_distorted_radius = INFINITY;
-    d.domain_key = cp_distortion_key(&d);
     return d;
-}
-
-static void store_domain(camproj_distortion *d)
-{
-    cp_lens_domain dom = cp_compute_lens_domain(d);
-    d->valid_radius = dom.radius;
-    d->valid_distorted_radius = dom.distorted_radius;
-    d->domain_key = cp_distortion_key(d);
 }
 
 camproj_status camproj_distortion_init(camproj_distortion_model model, const double *coeffs,
@@ -76,17 +65,20 @@ camproj_status camproj_distortion_init(camproj_distortion_model model, const dou
     if (count <= CAMPROJ_MAX_DISTORTION_COEFFS && count > 0)
         memcpy(d.coeffs, coeffs, sizeof(double) * count);
     CP_TRY(cp_check_distortion(&d, "distortion"));
-    store_domain(&d);
     *out = d;
     return CAMPROJ_OK;
 }
 
-camproj_status camproj_distortion_update_domain(camproj_distortion *d)
+camproj_status camproj_distortion_valid_domain(const camproj_distortion *d, double *valid_radius,
+                                               double *valid_distorted_radius)
 {
     CP_CHECK_NOT_NULL(d, "distortion");
     CP_TRY(cp_check_distortion(d, "distortion"));
-    if (d->domain_key != cp_distortion_key(d))
-        store_domain(d);
+    cp_lens_domain dom = cp_distortion_domain(d);
+    if (valid_radius)
+        *valid_radius = dom.radius;
+    if (valid_distorted_radius)
+        *valid_distorted_radius = dom.distorted_radius;
     return CAMPROJ_OK;
 }
 
@@ -171,8 +163,14 @@ camproj_status camproj_distort_normalized(const camproj_distortion *d, camproj_v
 camproj_status cp_check_criteria(const camproj_solver_criteria *criteria,
                                  camproj_solver_criteria *out)
 {
-    camproj_solver_criteria c = criteria ? *criteria : camproj_solver_criteria_default();
-    if (c.max_iterations < 1 || c.max_iterations > 1000)
+    const camproj_solver_criteria defaults = camproj_solver_criteria_default();
+    camproj_solver_criteria c = criteria ? *criteria : defaults;
+    /* A zero field is the default (the rule of every options struct). */
+    if (c.max_iterations == 0)
+        c.max_iterations = defaults.max_iterations;
+    if (c.tolerance == 0.0)
+        c.tolerance = defaults.tolerance;
+    if (c.max_iterations > 1000)
         return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
                         "criteria.max_iterations %u is outside 1..1000", c.max_iterations);
     if (!(c.tolerance > 0.0) || !isfinite(c.tolerance))

@@ -2,6 +2,7 @@
 
 #include <stdarg.h>
 #include <stdio.h>
+#include <string.h>
 
 /* Per thread, so that concurrent calls never read each other's messages. */
 static _Thread_local char last_message[512];
@@ -21,9 +22,17 @@ camproj_status cp_verror(camproj_status status, const char *fmt, va_list args)
     return status;
 }
 
-void cp_error_clear(void)
+_Static_assert(sizeof(((cp_error_saved *)0)->text) == sizeof last_message,
+               "a saved message holds the whole message");
+
+void cp_error_save(cp_error_saved *saved)
 {
-    last_message[0] = '\0';
+    memcpy(saved->text, last_message, sizeof last_message);
+}
+
+void cp_error_restore(const cp_error_saved *saved)
+{
+    memcpy(last_message, saved->text, sizeof last_message);
 }
 
 const char *camproj_last_error_message(void)

@@ -16,9 +16,14 @@ camproj_status cp_error(camproj_status status, const char *fmt, ...)
 camproj_status cp_verror(camproj_status status, const char *fmt, va_list args)
     __attribute__((format(printf, 2, 0)));
 
-/* Clears the thread's message: called by entry points that succeed after an internal
- * failure was recovered from (rare) so that stale text does not mislead. */
-void cp_error_clear(void);
+/* The thread's message belongs to the most recent public call that failed (status.h).
+ * Code that recovers from an internal failure (a fallback) must not leave that failure's
+ * text behind: it saves the message before the attempt and restores it after recovering. */
+typedef struct cp_error_saved {
+    char text[512];
+} cp_error_saved;
+void cp_error_save(cp_error_saved *saved);
+void cp_error_restore(const cp_error_saved *saved);
 
 #define CP_TRY(expr)                                                                               \
     do {                                                                                           \

@@ -15,15 +15,12 @@ typedef struct cp_lens_domain {
 /* OK if model, count and coefficients are usable; else INVALID_ARGUMENT naming `name`. */
 camproj_status cp_check_distortion(const camproj_distortion *d, const char *name);
 
-/* Fingerprint of what the domain depends on (model, count, coefficients); never 0. */
-unsigned long long cp_distortion_key(const camproj_distortion *d);
-
 /* Computes the domain from scratch (tens of microseconds). `d` must have passed
  * cp_check_distortion(). */
 cp_lens_domain cp_compute_lens_domain(const camproj_distortion *d);
 
-/* The domain of a checked distortion: the cached fields when their key matches, else a
- * fresh computation. */
+/* The domain of a checked distortion, computed or remembered from this thread's last few
+ * distortions (an exact match of model, count and coefficients). */
 cp_lens_domain cp_distortion_domain(const camproj_distortion *d);
 
 /* Fills the lens part of a prepared camera (lens id, k[], tilt, domain) from a checked

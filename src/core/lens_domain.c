@@ -127,31 +127,37 @@ cp_lens_domain cp_compute_lens_domain(const camproj_distortion *d)
     return out;
 }
 
-/* FNV-1a over the bytes the domain depends on. */
-unsigned long long cp_distortion_key(const camproj_distortion *d)
+/* The domains of the last few sets of coefficients of this thread: per-point calls (and
+ * bulk calls, which prepare their camera once) then pay a comparison instead of the
+ * tens of microseconds the computation takes. The whole key is compared, not a hash, so
+ * a hit is always the domain of exactly these coefficients. */
+#define CP_DOMAIN_CACHE 8
+typedef struct domain_entry {
+    camproj_distortion key;
+    cp_lens_domain domain;
+} domain_entry;
+static _Thread_local domain_entry domain_cache[CP_DOMAIN_CACHE];
+static _Thread_local unsigned domain_cache_used, domain_cache_next;
+
+static bool same_coefficients(const camproj_distortion *a, const camproj_distortion *b)
 {
-    unsigned long long h = 1469598103934665603ull;
-    unsigned char bytes[sizeof(int) + sizeof(unsigned) + sizeof d->coeffs];
-    int model = (int)d->model;
-    memset(bytes, 0, sizeof bytes);
-    memcpy(bytes, &model, sizeof model);
-    memcpy(bytes + sizeof(int), &d->count, sizeof d->count);
-    unsigned n = d->count <= CAMPROJ_MAX_DISTORTION_COEFFS ? d->count : 0;
-    memcpy(bytes + sizeof(int) + sizeof(unsigned), d->coeffs, sizeof(double) * n);
-    for (size_t i = 0; i < sizeof bytes; i++) {
-        h ^= bytes[i];
-        h *= 1099511628211ull;
-    }
-    return h | 1ull;
+    return a->model == b->model && a->count == b->count &&
+           memcmp(a->coeffs, b->coeffs, sizeof(double) * a->count) == 0;
 }
 
 cp_lens_domain cp_distortion_domain(const camproj_distortion *d)
 {
-    if (d->domain_key == cp_distortion_key(d)) {
-        cp_lens_domain cached = {d->valid_radius, d->valid_distorted_radius, CP_HALF_PI};
-        if (d->model == CAMPROJ_DISTORTION_KANNALA_BRANDT)
-            cached.theta = isinf(d->valid_radius) ? CP_HALF_PI : atan(d->valid_radius);
-        return cached;
-    }
-    return cp_compute_lens_domain(d);
+    for (unsigned i = 0; i < domain_cache_used; i++)
+        if (same_coefficients(&domain_cache[i].key, d))
+            return domain_cache[i].domain;
+    domain_entry *e = &domain_cache[domain_cache_next];
+    domain_cache_next = (domain_cache_next + 1) % CP_DOMAIN_CACHE;
+    if (domain_cache_used < CP_DOMAIN_CACHE)
+        domain_cache_used++;
+    memset(&e->key, 0, sizeof e->key);
+    e->key.model = d->model;
+    e->key.count = d->count;
+    memcpy(e->key.coeffs, d->coeffs, sizeof(double) * d->count);
+    e->domain = cp_compute_lens_domain(d);
+    return e->domain;
 }

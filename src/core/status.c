@@ -24,12 +24,10 @@ const char *camproj_status_string(camproj_status status)
 const char *camproj_point_status_name(camproj_point_status status)
 {
     switch (status) {
-    case CAMPROJ_POINT_OK: return "ok";
-    case CAMPROJ_POINT_BEHIND_CAMERA: return "behind";
-    case CAMPROJ_POINT_NONFINITE: return "nonfinite";
-    case CAMPROJ_POINT_OUT_OF_DOMAIN: return "out_of_domain";
-    case CAMPROJ_POINT_NOT_CONVERGED: return "not_converged";
-    case CAMPROJ_POINT_OUTSIDE_IMAGE: return "out_of_image";
+#define CP_STATUS_NAME_CASE(NAME, name, value)                                                     \
+    case CAMPROJ_POINT_##NAME: return #name;
+        CAMPROJ_POINT_STATUS_LIST(CP_STATUS_NAME_CASE)
+#undef CP_STATUS_NAME_CASE
     }
     return "unknown";
 }

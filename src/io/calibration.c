@@ -245,11 +245,23 @@ static camproj_status read_parsed(const char *data, size_t size, const char *nam
     return status;
 }
 
+/* A read replaces `*out` whole; one that still owns views would leak them. */
+static camproj_status check_empty(const camproj_calibration *out)
+{
+    if (out->views != NULL)
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
+                        "out still holds %zu views: camproj_calibration_clear() it first, or "
+                        "pass a camproj_calibration_empty() one",
+                        out->view_count);
+    return CAMPROJ_OK;
+}
+
 camproj_status camproj_calibration_read_memory(const void *data, size_t size, const char *name,
                                                camproj_calibration_format format,
                                                camproj_calibration *out)
 {
     CP_CHECK_NOT_NULL(out, "out");
+    CP_TRY(check_empty(out));
     *out = camproj_calibration_empty();
     if (!name)
         name = "<memory>";
@@ -277,6 +289,7 @@ camproj_status camproj_calibration_read(const char *path, camproj_calibration_fo
                                         camproj_calibration *out)
 {
     CP_CHECK_NOT_NULL(out, "out");
+    CP_TRY(check_empty(out));
     *out = camproj_calibration_empty();
     CP_CHECK_NOT_NULL(path, "path");
     FILE *file = fopen(path, "rb");

@@ -40,7 +40,7 @@ typedef struct exec_state {
     bound_array arrays[CP_VK_ARRAYS];
     cp_counts *counts;
     VkPipeline pipeline;
-    size_t chunk_max; /* elements per chunk, fixed for the call (run_chunks) */
+    size_t chunk_max;      /* elements per chunk, fixed for the call (run_chunks) */
     uint64_t kernel_begin; /* timestamps of the first and last dispatch, in ticks */
     uint64_t kernel_end;
 } exec_state;
@@ -99,12 +99,16 @@ static void resolve_arrays(exec_state *st)
         bool word_layout = b->bytes || (((uintptr_t)b->view->data | b->view->stride) & 3u) == 0;
         size_t span = span_bytes(b->view, run->count);
         if (vk->host_import && word_layout && span >= CP_VK_IMPORT_MIN) {
+            cp_error_saved before;
+            cp_error_save(&before);
             if (cp_vk_buffer_import(vk, b->view->data, span, &b->imported, &b->base) ==
                 CAMPROJ_OK) {
                 b->mode = MODE_IMPORTED;
             } else {
                 cp_log(vk->ctx, CAMPROJ_LOG_DEBUG, "vulkan: staging instead of importing: %s",
                        camproj_last_error_message());
+                /* Staging serves instead: the call has not failed. */
+                cp_error_restore(&before);
             }
         }
     }
@@ -198,8 +202,8 @@ static camproj_status stage_inputs(exec_state *st, cp_vk_slot *slot, size_t firs
         size_t elem = b->view->element_size;
         cp_vk_memory_use use = b->output ? CP_VK_MEMORY_READBACK : CP_VK_MEMORY_UPLOAD;
         /* Sized for a whole chunk (not this one) so that buffers do not shrink and grow. */
-        CP_TRY(cp_vk_buffer_reserve(vk, &slot->staging[a], (VkDeviceSize)(st->chunk_max * elem),
-                                    use));
+        CP_TRY(
+            cp_vk_buffer_reserve(vk, &slot->staging[a], (VkDeviceSize)(st->chunk_max * elem), use));
         if (b->output)
             continue;
         unsigned char *dst = slot->staging[a].mapped;

@@ -10,6 +10,8 @@
 #include <stdint.h>
 
 #include "api/views.h"
+#include "camproj/image.h"
+#include "camproj/remap.h"
 #include "camproj/status.h"
 #include "core/model.h"
 
@@ -48,9 +50,21 @@ _Static_assert(offsetof(cp_gpu_params, rectify) == sizeof(cp_gpu_camera),
                "std430: the rectify block follows the camera");
 _Static_assert(sizeof(cp_dispatch) == 4 * CP_DISPATCH_WORDS, "push constants: no padding");
 _Static_assert(sizeof(cp_dispatch) <= 128, "push constants fit the guaranteed 128 bytes");
-_Static_assert(sizeof(cp_remap_dispatch) == 4 * CP_REMAP_DISPATCH_WORDS, "push constants: no padding");
+_Static_assert(sizeof(cp_remap_dispatch) == 4 * CP_REMAP_DISPATCH_WORDS,
+               "push constants: no padding");
 _Static_assert(sizeof(cp_remap_dispatch) <= 128, "push constants fit the guaranteed 128 bytes");
 _Static_assert(CP_STATUS_SLOTS == CAMPROJ_POINT_STATUS_COUNT, "one counter per status");
+_Static_assert(CP_PIXEL_U8 == CAMPROJ_PIXEL_U8 && CP_PIXEL_U16 == CAMPROJ_PIXEL_U16 &&
+                   CP_PIXEL_F32 == CAMPROJ_PIXEL_F32,
+               "pixel type ids");
+_Static_assert(CP_INTERPOLATION_BILINEAR == CAMPROJ_INTERPOLATION_BILINEAR &&
+                   CP_INTERPOLATION_NEAREST == CAMPROJ_INTERPOLATION_NEAREST &&
+                   CP_INTERPOLATION_BICUBIC == CAMPROJ_INTERPOLATION_BICUBIC,
+               "interpolation ids");
+_Static_assert(CP_BORDER_CONSTANT == CAMPROJ_BORDER_CONSTANT &&
+                   CP_BORDER_REPLICATE == CAMPROJ_BORDER_REPLICATE &&
+                   CP_BORDER_TRANSPARENT == CAMPROJ_BORDER_TRANSPARENT,
+               "border ids");
 
 /* The double-precision prepared camera, rounded to what the kernels read. */
 static inline void cp_gpu_pack(const cp_camera *c, const cp_rectify *r, cp_gpu_params *out)

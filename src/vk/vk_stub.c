@@ -1,24 +1,28 @@
 /* Built when the Vulkan backend is not: the API still links and answers "unsupported"
- * (libplacebo's src/vulkan/stubs.c does the same). */
-#include <string.h>
-
+ * (libplacebo's src/vulkan/stubs.c does the same). It needs no Vulkan headers, so a build
+ * without the backend needs none either: camproj/vulkan.h's one entry point is declared
+ * here with its struct left incomplete, and its output is never written. */
 #include "backend.h"
-#include "camproj/vulkan.h"
 #include "core/error.h"
+
+struct camproj_vulkan_handles;
+CAMPROJ_API camproj_status camproj_context_vulkan_handles(const camproj_context *ctx,
+                                                          struct camproj_vulkan_handles *out);
+
+#define CP_NO_VULKAN "camproj was built without the Vulkan backend (-DCAMPROJ_VULKAN=OFF)"
 
 camproj_status cp_vulkan_backend_init(camproj_context *ctx)
 {
     (void)ctx;
-    return cp_error(CAMPROJ_ERROR_UNSUPPORTED, "camproj was built without the Vulkan backend");
+    return cp_error(CAMPROJ_ERROR_UNSUPPORTED, CP_NO_VULKAN);
 }
 
 camproj_status camproj_context_vulkan_handles(const camproj_context *ctx,
-                                              camproj_vulkan_handles *out)
+                                              struct camproj_vulkan_handles *out)
 {
     (void)ctx;
-    if (out)
-        memset(out, 0, sizeof *out);
-    return cp_error(CAMPROJ_ERROR_UNSUPPORTED, "camproj was built without the Vulkan backend");
+    (void)out;
+    return cp_error(CAMPROJ_ERROR_UNSUPPORTED, CP_NO_VULKAN);
 }
 
 camproj_status camproj_list_devices(camproj_device_desc *out, size_t capacity, size_t *count)
@@ -27,5 +31,5 @@ camproj_status camproj_list_devices(camproj_device_desc *out, size_t capacity, s
     (void)capacity;
     if (count)
         *count = 0;
-    return cp_error(CAMPROJ_ERROR_UNSUPPORTED, "camproj was built without the Vulkan backend");
+    return cp_error(CAMPROJ_ERROR_UNSUPPORTED, CP_NO_VULKAN);
 }

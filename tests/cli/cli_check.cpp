@@ -212,7 +212,7 @@ int filestorage(const std::string &path, const std::string &reference)
 
 int same_calibration(const std::string &a_path, const std::string &b_path, bool colmap)
 {
-    camproj_calibration a, b;
+    camproj_calibration a = camproj_calibration_empty(), b = camproj_calibration_empty();
     if (camproj_calibration_read(a_path.c_str(), CAMPROJ_CALIBRATION_AUTO, &a) != CAMPROJ_OK ||
         camproj_calibration_read(b_path.c_str(), CAMPROJ_CALIBRATION_AUTO, &b) != CAMPROJ_OK) {
         std::fprintf(stderr, "%s\n", camproj_last_error_message());

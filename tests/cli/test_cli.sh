@@ -150,10 +150,10 @@ project)
     ok cmp cpu.csv stdin.csv
     ok "$CAMPROJ" project --calib "$calib" --points cloud.ply -o ply.csv --backend cpu
     ok "$CLI_CHECK" same-csv cpu.csv ply.csv 1e-3
-    for status in ok behind out_of_image; do
+    for status in ok behind_camera outside_image; do
         grep -q ",$status\$" cpu.csv || fail "cpu.csv: no point with status $status"
     done
-    grep -q "^nan,nan,.*,behind\$" cpu.csv || fail "cpu.csv: points behind the camera are not nan"
+    grep -q "^nan,nan,.*,behind_camera\$" cpu.csv || fail "cpu.csv: points behind the camera are not nan"
     ok "$CAMPROJ" project --calib "$calib" --points cloud.csv -o vulkan.csv --backend vulkan
     ok "$CLI_CHECK" same-csv cpu.csv vulkan.csv 1e-3
     ok "$CAMPROJ" project --calib "$calib" --view 0 --points cloud.csv -o cloud_uv.ply

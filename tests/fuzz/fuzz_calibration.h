@@ -22,7 +22,7 @@ static void same_or_trap(const camproj_calibration *a, const camproj_calibration
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
-    camproj_calibration cal;
+    camproj_calibration cal = camproj_calibration_empty();
     if (camproj_calibration_read_memory(data, size, "fuzz", FUZZ_FORMAT, &cal) != CAMPROJ_OK) {
         if (cal.views != NULL || cal.view_count != 0) /* failure leaves an empty calibration */
             __builtin_trap();
@@ -35,7 +35,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     camproj_status s = camproj_calibration_write_memory(&cal, out, &text, &length);
     /* COLMAP cannot hold skew: an OpenCV or ROS file with skew may fail to convert. */
     if (s == CAMPROJ_OK) {
-        camproj_calibration back;
+        camproj_calibration back = camproj_calibration_empty();
         if (camproj_calibration_read_memory(text, length, "fuzz-rewritten", out, &back) !=
             CAMPROJ_OK)
             __builtin_trap();

@@ -35,8 +35,8 @@ const char *kUsage =
     "                 --alpha / --balance: the new camera matrix, no distortion\n"
     "  -o FILE        u,v,depth,status per point in input order: CSV (the default, also on\n"
     "                 standard output when no picture is asked for), .ply, or .raw (float32\n"
-    "                 u, v, depth); status is ok, behind, nonfinite, out_of_domain or\n"
-    "                 out_of_image, and u, v are nan unless ok or out_of_image\n"
+    "                 u, v, depth); status is ok, behind_camera, nonfinite, out_of_domain\n"
+    "                 or outside_image, and u, v are nan unless ok or outside_image\n"
     "  --overlay IMAGE -O OUT.png  draws the points (the board's corners as OpenCV does) on IMAGE\n"
     "  --depth OUT    a depth image of the camera's size keeping the nearest point per pixel:\n"
     "                 .png 16-bit millimetres (world units taken as metres), .tif/.tiff float\n"
@@ -228,13 +228,15 @@ int cmd_project(int argc, char **argv)
             throw cli::Failure(cal.path() + ": --depth needs the calibration's image size");
         write_depth(args.get("--depth"), p, int(camera.image_width), int(camera.image_height));
     }
-    std::fprintf(
-        stderr,
-        "camproj project: %zu points (%s backend): %zu ok, %zu out_of_image, %zu behind, %zu "
-        "out_of_domain, %zu nonfinite\n",
-        n, camproj_backend_name(camproj_context_backend(ctx.get())),
-        counts.counts[CAMPROJ_POINT_OK], counts.counts[CAMPROJ_POINT_OUTSIDE_IMAGE],
-        counts.counts[CAMPROJ_POINT_BEHIND_CAMERA], counts.counts[CAMPROJ_POINT_OUT_OF_DOMAIN],
-        counts.counts[CAMPROJ_POINT_NONFINITE]);
+    // Every status a projection can give, in the library's order and with its names.
+    std::string summary;
+    for (int s = 0; s < CAMPROJ_POINT_STATUS_COUNT; s++) {
+        if (s == CAMPROJ_POINT_NOT_CONVERGED)
+            continue; // only iterative solvers give it
+        summary += (summary.empty() ? "" : ", ") + std::to_string(counts.counts[s]) + " " +
+                   camproj_point_status_name(static_cast<camproj_point_status>(s));
+    }
+    std::fprintf(stderr, "camproj project: %zu points (%s backend): %s\n", n,
+                 camproj_backend_name(camproj_context_backend(ctx.get())), summary.c_str());
     return cli::kExitOk;
 }

@@ -449,8 +449,9 @@ bool write_stream(std::FILE *out, Format format, const Projected &p)
         std::fprintf(
             out,
             "ply\nformat binary_little_endian 1.0\ncomment camproj project: pixels (u, v), "
-            "camera-frame depth and status (0 ok, 1 behind, 2 nonfinite, 3 out_of_domain, "
-            "5 out_of_image)\nelement vertex %zu\nproperty double u\nproperty double v\n"
+            "camera-frame depth and status (0 ok, 1 behind_camera, 2 nonfinite, 3 "
+            "out_of_domain, 5 outside_image)\nelement vertex %zu\nproperty double u\nproperty "
+            "double v\n"
             "property double depth\nproperty uchar status\nend_header\n",
             n);
         unsigned char record[25];

@@ -29,7 +29,7 @@ bool read_file(const std::string &path, std::vector<double> &xyz, std::string &e
 
 // What a projection gave each point, in input order.
 struct Projected {
-    std::vector<double> uv;    // 2 per point, NaN where the status is not ok/out_of_image
+    std::vector<double> uv;    // 2 per point, NaN where the status is not ok/outside_image
     std::vector<double> depth; // 1 per point: z in the camera frame (NaN for non-finite input)
     std::vector<unsigned char> status;
 };

@@ -1,0 +1,250 @@
+/* The Vulkan kernels against the CPU reference, model by model: projection of every
+ * camera model (float32 and float64, packed and strided), the special points' statuses,
+ * unprojection and undistortion with their backward errors. */
+#include "vk_test_util.h"
+
+/* Every camera model, float64 and float32 arrays, packed and strided. */
+START_TEST(projection_every_model)
+{
+    camproj_context *gpu = vulkan_context();
+    camproj_context *cpu = cpu_context(2);
+    test_rng rng = {0x51ab + (uint64_t)_i};
+    camera_kind kind = (camera_kind)_i;
+    camproj_camera cam = make_camera(&rng, kind);
+    const size_t n = 20000;
+    double *xyz = generate_points(&rng, &cam, n);
+    camproj_input_view in = camproj_input_packed(xyz, n, 3, CAMPROJ_SCALAR_FLOAT64);
+    projection ref = project_with(cpu, &cam, &in, n);
+    projection got = project_with(gpu, &cam, &in, n);
+    double tol = kind == CAM_BC14_TILT ? TOL_GPU_PROJECT_TILT_WIDE_PX : TOL_GPU_PROJECT_PX;
+    compare_projections(kind_names[kind], &got, &ref, xyz, n, tol);
+    projection_free(&got);
+
+    /* float32 lidar-style records { x, y, z, intensity } in, float32 pixels out into the
+     * fields of an output record, status bytes strided too. */
+    typedef struct {
+        float x, y, z, intensity;
+    } lidar;
+    typedef struct {
+        float u, v, depth;
+        unsigned char status, pad[3];
+    } result;
+    lidar *rec = malloc(n * sizeof *rec);
+    result *res = malloc(n * sizeof *res);
+    for (size_t i = 0; i < n; i++)
+        rec[i] = (lidar){(float)xyz[3 * i], (float)xyz[3 * i + 1], (float)xyz[3 * i + 2], 1.0f};
+    camproj_input_view in32 = {rec, n, sizeof *rec, CAMPROJ_SCALAR_FLOAT32};
+    /* The CPU reference of the float32 input is the projection of those same floats. */
+    double *xyz32 = malloc(3 * sizeof(double) * n);
+    for (size_t i = 0; i < n; i++) {
+        xyz32[3 * i] = rec[i].x;
+        xyz32[3 * i + 1] = rec[i].y;
+        xyz32[3 * i + 2] = rec[i].z;
+    }
+    camproj_input_view in64 = camproj_input_packed(xyz32, n, 3, CAMPROJ_SCALAR_FLOAT64);
+    projection_free(&ref);
+    ref = project_with(cpu, &cam, &in64, n);
+    camproj_projection_outputs out = {{&res[0].u, n, sizeof *res, CAMPROJ_SCALAR_FLOAT32},
+                                      {&res[0].depth, n, sizeof *res, CAMPROJ_SCALAR_FLOAT32},
+                                      {&res[0].status, n, sizeof *res, CAMPROJ_SCALAR_UINT8}};
+    camproj_point_counts counts;
+    CK_OK(camproj_project_points(gpu, &cam, &in32, &out, &counts));
+    projection g32 = {malloc(2 * sizeof(double) * n), malloc(sizeof(double) * n), malloc(n),
+                      counts};
+    for (size_t i = 0; i < n; i++) {
+        g32.uv[2 * i] = res[i].u;
+        g32.uv[2 * i + 1] = res[i].v;
+        g32.depth[i] = res[i].depth;
+        g32.status[i] = res[i].status;
+        ck_assert(rec[i].intensity == 1.0f); /* input untouched */
+    }
+    char label[64];
+    snprintf(label, sizeof label, "%s, float32 records", kind_names[kind]);
+    compare_projections(label, &g32, &ref, xyz32, n, tol);
+    projection_free(&g32);
+    projection_free(&ref);
+    free(xyz32);
+    free(rec);
+    free(res);
+    free(xyz);
+    camproj_context_destroy(cpu);
+    vulkan_context_done(gpu);
+}
+END_TEST
+
+/* The exact special inputs of the issue, on a folding lens, status by status. */
+START_TEST(projection_special_points)
+{
+    camproj_context *gpu = vulkan_context();
+    camproj_camera cam = special_camera();
+    const unsigned char *expect = special_expect;
+    enum { N = SPECIAL_POINTS };
+    camproj_input_view in = camproj_input_packed(special_points, N, 3, CAMPROJ_SCALAR_FLOAT64);
+    projection p = project_with(gpu, &cam, &in, N);
+    for (int i = 0; i < N; i++)
+        ck_assert_msg(p.status[i] == expect[i], "point %d: %s, expected %s", i,
+                      camproj_point_status_name(p.status[i]), camproj_point_status_name(expect[i]));
+    ck_assert(p.depth[2] == -1.0 && isnan(p.uv[4]) && isnan(p.uv[10]) && isnan(p.depth[3]));
+    ck_assert_uint_eq(p.counts.counts[CAMPROJ_POINT_BEHIND_CAMERA], 2);
+    ck_assert_uint_eq(p.counts.counts[CAMPROJ_POINT_OK], 2);
+    projection_free(&p);
+    vulkan_context_done(gpu);
+}
+END_TEST
+
+/* Unprojection of pixels with depths, every model; compared as the pixel distance the
+ * world-point difference makes at that depth. */
+START_TEST(unprojection_every_model)
+{
+    camera_kind kind = (camera_kind)_i;
+    camproj_context *gpu = vulkan_context();
+    camproj_context *cpu = cpu_context(2);
+    test_rng rng = {0x77 + (uint64_t)_i};
+    camproj_camera cam = make_camera(&rng, kind);
+    const size_t n = 10000;
+    double *px = malloc(2 * sizeof(double) * n), *z = malloc(sizeof(double) * n);
+    for (size_t i = 0; i < n; i++) {
+        px[2 * i] = rng_uniform(&rng, 0, IMAGE_W - 1);
+        px[2 * i + 1] = rng_uniform(&rng, 0, IMAGE_H - 1);
+        z[i] = rng_uniform(&rng, 1, 20);
+        if (i % 31 == 4)
+            z[i] = -1;
+        if (i % 31 == 9)
+            px[2 * i] = NAN;
+    }
+    double *wg = malloc(3 * sizeof(double) * n), *wc = malloc(3 * sizeof(double) * n);
+    unsigned char *sg = malloc(n), *sc = malloc(n);
+    camproj_input_view pin = camproj_input_packed(px, n, 2, CAMPROJ_SCALAR_FLOAT64);
+    camproj_input_view zin = camproj_input_packed(z, n, 1, CAMPROJ_SCALAR_FLOAT64);
+    camproj_unprojection_outputs og = {camproj_output_packed(wg, n, 3, CAMPROJ_SCALAR_FLOAT64),
+                                       camproj_output_packed(sg, n, 1, CAMPROJ_SCALAR_UINT8)};
+    camproj_unprojection_outputs oc = {camproj_output_packed(wc, n, 3, CAMPROJ_SCALAR_FLOAT64),
+                                       camproj_output_packed(sc, n, 1, CAMPROJ_SCALAR_UINT8)};
+    CK_OK(camproj_unproject_pixels(cpu, &cam, &pin, &zin, NULL, &oc, NULL));
+    CK_OK(camproj_unproject_pixels(gpu, &cam, &pin, &zin, NULL, &og, NULL));
+    char label[96], label2[96];
+    snprintf(label, sizeof label, "gpu vs cpu unprojection / conditioned bound: %s",
+             kind_names[kind]);
+    snprintf(label2, sizeof label2, "  backward error: %s", kind_names[kind]);
+    err_stats e = err_begin(label);
+    err_stats back = err_begin(label2);
+    double f = is_projective(&cam) ? fmax(cam.intrinsics.fx, cam.intrinsics.fy) : 400;
+    for (size_t i = 0; i < n; i++) {
+        ck_assert_msg(sg[i] == sc[i], "%s: pixel %zu is %s on the GPU, %s on the CPU",
+                      kind_names[kind], i, camproj_point_status_name(sg[i]),
+                      camproj_point_status_name(sc[i]));
+        if (sc[i] != CAMPROJ_POINT_OK) {
+            ck_assert(isnan(wg[3 * i]));
+            continue;
+        }
+        double d = sqrt(pow(wg[3 * i] - wc[3 * i], 2) + pow(wg[3 * i + 1] - wc[3 * i + 1], 2) +
+                        pow(wg[3 * i + 2] - wc[3 * i + 2], 2));
+        double scale = cam.model == CAMPROJ_CAMERA_PERSPECTIVE        ? f / z[i]
+                       : cam.model == CAMPROJ_CAMERA_WEAK_PERSPECTIVE ? f / cam.reference_depth
+                                                                      : f;
+        double bound = TOL_GPU_INVERSE_FORWARD_PX;
+        if (is_projective(&cam)) {
+            double ideal[2];
+            ideal_pixel_of(&cam, wc + 3 * i, ideal);
+            bound = forward_bound_px(&cam, NULL, &cam.intrinsics, ideal);
+        }
+        err_add(&e, d * scale / bound);
+        err_add(&back, reprojection_px(&cam, wg + 3 * i, px + 2 * i));
+    }
+    ERR_CHECK(e, 1.0);
+    ERR_CHECK(back, TOL_GPU_INVERSE_BACKWARD_PX);
+    free(px), free(z), free(wg), free(wc), free(sg), free(sc);
+    camproj_context_destroy(cpu);
+    vulkan_context_done(gpu);
+}
+END_TEST
+
+/* Undistortion of pixel arrays with rectification and a new camera matrix, lens models
+ * only (an affine camera has no lens). Pixels beyond a folding lens's image must be
+ * OUT_OF_DOMAIN on both backends. */
+START_TEST(undistortion_every_lens)
+{
+    static const camera_kind kinds[] = {CAM_PINHOLE,     CAM_SKEW, CAM_BC4,  CAM_BC5,
+                                        CAM_BC5_FOLDING, CAM_BC8,  CAM_BC12, CAM_BC14_TILT,
+                                        CAM_KB,          CAM_WEAK};
+    camera_kind kind = kinds[_i];
+    camproj_context *gpu = vulkan_context();
+    camproj_context *cpu = cpu_context(2);
+    test_rng rng = {0x99 + (uint64_t)_i};
+    camproj_camera cam = make_camera(&rng, kind);
+    const size_t n = 10000;
+    double *px = malloc(2 * sizeof(double) * n);
+    double rd_edge = test_valid_distorted_radius(&cam.distortion);
+    for (size_t i = 0; i < n;) {
+        double u = rng_uniform(&rng, -400, IMAGE_W + 400),
+               v = rng_uniform(&rng, -300, IMAGE_H + 300);
+        /* Not within rounding of the distorted domain's edge (see near_boundary). */
+        double y = (v - cam.intrinsics.cy) / cam.intrinsics.fy;
+        double x = (u - cam.intrinsics.cx - cam.intrinsics.skew * y) / cam.intrinsics.fx;
+        if (isfinite(rd_edge) && fabs(hypot(x, y) - rd_edge) < 2e-3 * rd_edge)
+            continue;
+        px[2 * i] = u;
+        px[2 * i + 1] = i % 37 == 5 ? INFINITY : v;
+        i++;
+    }
+    camproj_mat3 R;
+    CK_OK(camproj_rotation_from_rvec(rng_rvec(&rng, 0.1), &R));
+    camproj_intrinsics newk = cam.intrinsics;
+    newk.fx *= 0.8;
+    newk.fy *= 0.8;
+    camproj_undistort_options opt = {NULL, &R, &newk};
+    double *og = malloc(2 * sizeof(double) * n), *oc = malloc(2 * sizeof(double) * n);
+    unsigned char *sg = malloc(n), *sc = malloc(n);
+    camproj_input_view in = camproj_input_packed(px, n, 2, CAMPROJ_SCALAR_FLOAT64);
+    camproj_undistort_outputs outg = {camproj_output_packed(og, n, 2, CAMPROJ_SCALAR_FLOAT64),
+                                      camproj_output_packed(sg, n, 1, CAMPROJ_SCALAR_UINT8)};
+    camproj_undistort_outputs outc = {camproj_output_packed(oc, n, 2, CAMPROJ_SCALAR_FLOAT64),
+                                      camproj_output_packed(sc, n, 1, CAMPROJ_SCALAR_UINT8)};
+    camproj_point_counts cg, cc;
+    CK_OK(camproj_undistort_pixels(cpu, &cam, &in, &opt, &outc, &cc));
+    CK_OK(camproj_undistort_pixels(gpu, &cam, &in, &opt, &outg, &cg));
+    char label[96], label2[96];
+    snprintf(label, sizeof label, "gpu vs cpu undistortion / conditioned bound: %s",
+             kind_names[kind]);
+    snprintf(label2, sizeof label2, "  backward error, pixels in the image: %s", kind_names[kind]);
+    err_stats e = err_begin(label);
+    err_stats back = err_begin(label2);
+    for (size_t i = 0; i < n; i++) {
+        ck_assert_msg(sg[i] == sc[i], "%s: pixel %zu (%.2f, %.2f) is %s on the GPU, %s on the CPU",
+                      kind_names[kind], i, px[2 * i], px[2 * i + 1],
+                      camproj_point_status_name(sg[i]), camproj_point_status_name(sc[i]));
+        if (sc[i] == CAMPROJ_POINT_OK) {
+            err_add(&e, hypot(og[2 * i] - oc[2 * i], og[2 * i + 1] - oc[2 * i + 1]) /
+                            forward_bound_px(&cam, &R, &newk, oc + 2 * i));
+            if (px[2 * i] >= 0 && px[2 * i] < IMAGE_W && px[2 * i + 1] >= 0 &&
+                px[2 * i + 1] < IMAGE_H)
+                err_add(&back, undistort_backward_px(&cam, &R, &newk, og + 2 * i, px + 2 * i));
+        } else {
+            ck_assert(isnan(og[2 * i]) && isnan(og[2 * i + 1]));
+        }
+    }
+    ck_assert_uint_eq(cg.counts[CAMPROJ_POINT_NOT_CONVERGED],
+                      cc.counts[CAMPROJ_POINT_NOT_CONVERGED]);
+    if (kind == CAM_BC5_FOLDING)
+        ck_assert_msg(cc.counts[CAMPROJ_POINT_OUT_OF_DOMAIN] > 0,
+                      "the folding lens test must reach beyond the fold");
+    ERR_CHECK(e, 1.0);
+    ERR_CHECK(back, TOL_GPU_INVERSE_BACKWARD_PX);
+    free(px), free(og), free(oc), free(sg), free(sc);
+    camproj_context_destroy(cpu);
+    vulkan_context_done(gpu);
+}
+END_TEST
+
+int main(void)
+{
+    Suite *s = suite_create("vulkan models");
+    TCase *models = tcase_create("models");
+    tcase_add_loop_test(models, projection_every_model, 0, CAM_KIND_COUNT);
+    tcase_add_test(models, projection_special_points);
+    tcase_add_loop_test(models, unprojection_every_model, 0, CAM_KIND_COUNT);
+    tcase_add_loop_test(models, undistortion_every_lens, 0, 10);
+    tcase_set_timeout(models, 300);
+    suite_add_tcase(s, models);
+    return vk_run_suite(s);
+}
