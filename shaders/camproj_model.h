@@ -34,11 +34,18 @@ typedef uint32_t cp_uint;
 #define CP_STRUCT_BEGIN(name) typedef struct name {
 #define CP_STRUCT_END(name) } name;
 #define cp_isfinite(x) (isfinite(x) != 0)
+#define cp_isnan(x) (isnan(x) != 0)
 #define cp_nan() ((cp_real)NAN)
 #define cp_abs(x) fabs(x)
+#define cp_max(a, b) fmax(a, b)
 #define cp_atan(x) atan(x)
 #define cp_tan(x) tan(x)
+/* A plain multiply-add in C: double precision needs no help, and a libm fma() is a slow
+ * software routine on x86-64 without FMA instructions (the baseline the CPU path is
+ * built for). This is the one place where the two languages round differently on
+ * purpose (docs/architecture.md, "Where CPU and GPU differ"). */
 #define cp_fma(a, b, c) ((a) * (b) + (c))
+#define CP_REAL_EPSILON 2.220446049250313e-16 /* DBL_EPSILON */
 #else
 #define cp_real float
 #define cp_uint uint
@@ -48,8 +55,11 @@ typedef uint32_t cp_uint;
 /* Bit tests rather than isnan/isinf: GPU compilers may assume floats are finite unless
  * told otherwise, and these checks run on raw inputs before any arithmetic. */
 #define cp_isfinite(x) ((floatBitsToUint(x) & 0x7f800000u) != 0x7f800000u)
+#define cp_isnan(x) ((floatBitsToUint(x) & 0x7fffffffu) > 0x7f800000u)
 #define cp_nan() uintBitsToFloat(0x7fc00000u)
 #define cp_abs(x) abs(x)
+#define cp_max(a, b) max(a, b)
+#define CP_REAL_EPSILON 1.1920929e-7 /* FLT_EPSILON */
 /* One rounding instead of two where float matters most (pixel coordinates near 4000 have
  * an ulp of 2.4e-4 px); in C, double precision needs no help. */
 #define cp_fma(a, b, c) fma(a, b, c)
@@ -275,7 +285,8 @@ CP_FN cp_metric cp_metric_pixels(cp_camera c)
 }
 
 /* ------------------------------------------------------------------ frames and pixels */
-/* a0 b0 + a1 b1 + a2 b2 + t, the kernel of every affine map below. In C (double) plainly;
+/* a0 b0 + a1 b1 + a2 b2 + t, the kernel of every affine map below (world <-> camera, the
+ * affine camera, the tilt homography, the rectification rotation). In C (double) plainly;
  * in GLSL (float) with error-free transformations (fma-based TwoProduct, Knuth's TwoSum),
  * so that the result is the correctly rounded exact value give or take an ulp. Plain
  * float would add ~3 ulp of the largest term, which strong lenses magnify at the image
@@ -321,9 +332,9 @@ CP_FN cp_vec3 cp_camera_to_world(cp_camera c, cp_vec3 q)
     cp_real x = q.x - c.trans[0];
     cp_real y = q.y - c.trans[1];
     cp_real z = q.z - c.trans[2];
-    return cp_v3(c.rot[0] * x + c.rot[3] * y + c.rot[6] * z,
-                 c.rot[1] * x + c.rot[4] * y + c.rot[7] * z,
-                 c.rot[2] * x + c.rot[5] * y + c.rot[8] * z);
+    return cp_v3(cp_affine_dot(c.rot[0], x, c.rot[3], y, c.rot[6], z, 0.0),
+                 cp_affine_dot(c.rot[1], x, c.rot[4], y, c.rot[7], z, 0.0),
+                 cp_affine_dot(c.rot[2], x, c.rot[5], y, c.rot[8], z, 0.0));
 }
 
 CP_FN cp_vec2 cp_distorted_to_pixel(cp_camera c, cp_vec2 d)
@@ -347,34 +358,72 @@ CP_FN cp_uint cp_image_status(cp_camera c, cp_real u, cp_real v)
 }
 
 /* ------------------------------------------------------------------ Brown-Conrady */
-CP_FN cp_vec2 cp_bc_map(cp_camera c, cp_vec2 n)
+/* The radial factor's numerator 1 + k1 r^2 + k2 r^4 + k3 r^6 and denominator
+ * 1 + k4 r^2 + k5 r^4 + k6 r^6 (the rational model), at r2 = r^2. */
+CP_FN cp_real cp_bc_radial_numerator(cp_camera c, cp_real r2)
+{
+    cp_real r4 = r2 * r2;
+    return 1.0 + c.k[0] * r2 + c.k[1] * r4 + c.k[4] * (r4 * r2);
+}
+
+CP_FN cp_real cp_bc_radial_denominator(cp_camera c, cp_real r2)
+{
+    cp_real r4 = r2 * r2;
+    return 1.0 + c.k[5] * r2 + c.k[6] * r4 + c.k[7] * (r4 * r2);
+}
+
+/* The map given its radial factor at r2 = |n|^2: n scaled by it, plus the tangential and
+ * thin-prism terms. Split from cp_bc_map so that a caller that knows the denominator is 1
+ * (the CPU map rows) skips a division and still rounds exactly as cp_bc_map does. */
+CP_FN cp_vec2 cp_bc_apply(cp_camera c, cp_vec2 n, cp_real r2, cp_real radial)
 {
     cp_real x = n.x;
     cp_real y = n.y;
-    cp_real r2 = x * x + y * y;
     cp_real r4 = r2 * r2;
-    cp_real r6 = r4 * r2;
-    cp_real radial = (1.0 + c.k[0] * r2 + c.k[1] * r4 + c.k[4] * r6) /
-                     (1.0 + c.k[5] * r2 + c.k[6] * r4 + c.k[7] * r6);
     cp_real xy2 = 2.0 * x * y;
     return cp_v2(
         x * radial + c.k[2] * xy2 + c.k[3] * (r2 + 2.0 * x * x) + c.k[8] * r2 + c.k[9] * r4,
         y * radial + c.k[2] * (r2 + 2.0 * y * y) + c.k[3] * xy2 + c.k[10] * r2 + c.k[11] * r4);
 }
 
-/* The same map with its Jacobian, for Newton's method. With s = r^2 and g = N(s) / D(s),
+CP_FN cp_vec2 cp_bc_map(cp_camera c, cp_vec2 n)
+{
+    cp_real r2 = n.x * n.x + n.y * n.y;
+    return cp_bc_apply(c, n, r2,
+                       cp_bc_radial_numerator(c, r2) / cp_bc_radial_denominator(c, r2));
+}
+
+/* The radial factor g(s) = N(s) / D(s) at s = r^2 with its derivative g'(s), in Horner
+ * form, for Newton's method and for the valid domain (src/core/lens_domain.c). */
+CP_STRUCT_BEGIN(cp_bc_radial)
+    cp_real num;
+    cp_real den;
+    cp_real g;
+    cp_real dg;
+CP_STRUCT_END(cp_bc_radial)
+
+CP_FN cp_bc_radial cp_bc_radial_factor(cp_camera c, cp_real s)
+{
+    cp_bc_radial o;
+    o.num = 1.0 + s * (c.k[0] + s * (c.k[1] + s * c.k[4]));
+    o.den = 1.0 + s * (c.k[5] + s * (c.k[6] + s * c.k[7]));
+    cp_real dnum = c.k[0] + s * (2.0 * c.k[1] + s * 3.0 * c.k[4]);
+    cp_real dden = c.k[5] + s * (2.0 * c.k[6] + s * 3.0 * c.k[7]);
+    o.g = o.num / o.den;
+    o.dg = (dnum * o.den - o.num * dden) / (o.den * o.den);
+    return o;
+}
+
+/* The map with its Jacobian, for Newton's method. With s = r^2 and g = N(s) / D(s),
  * d(x g)/dx = g + 2 x^2 g'(s), and so on. */
 CP_FN cp_lens_jacobian cp_bc_map_jacobian(cp_camera c, cp_vec2 n)
 {
     cp_real x = n.x;
     cp_real y = n.y;
     cp_real s = x * x + y * y;
-    cp_real num = 1.0 + s * (c.k[0] + s * (c.k[1] + s * c.k[4]));
-    cp_real den = 1.0 + s * (c.k[5] + s * (c.k[6] + s * c.k[7]));
-    cp_real dnum = c.k[0] + s * (2.0 * c.k[1] + s * 3.0 * c.k[4]);
-    cp_real dden = c.k[5] + s * (2.0 * c.k[6] + s * 3.0 * c.k[7]);
-    cp_real g = num / den;
-    cp_real gs = (dnum * den - num * dden) / (den * den);
+    cp_bc_radial rad = cp_bc_radial_factor(c, s);
+    cp_real g = rad.g;
+    cp_real gs = rad.dg;
     cp_real p1 = c.k[2];
     cp_real p2 = c.k[3];
     cp_real prism_x = c.k[8] + 2.0 * c.k[9] * s;
@@ -389,25 +438,28 @@ CP_FN cp_lens_jacobian cp_bc_map_jacobian(cp_camera c, cp_vec2 n)
     return o;
 }
 
-/* Tilted sensor: the homography of OpenCV's computeTiltProjectionMatrix. A point whose
- * homogeneous w is not positive would be seen from behind the sensor plane. */
+/* Tilted sensor: the homography of OpenCV's computeTiltProjectionMatrix (or its inverse),
+ * before the division by w. */
+CP_FN cp_vec3 cp_tilt_homogeneous(cp_camera c, cp_vec2 d, bool backward)
+{
+    if (backward)
+        return cp_v3(
+            cp_affine_dot(c.tilt_inv[0], d.x, c.tilt_inv[1], d.y, 0.0, 0.0, c.tilt_inv[2]),
+            cp_affine_dot(c.tilt_inv[3], d.x, c.tilt_inv[4], d.y, 0.0, 0.0, c.tilt_inv[5]),
+            cp_affine_dot(c.tilt_inv[6], d.x, c.tilt_inv[7], d.y, 0.0, 0.0, c.tilt_inv[8]));
+    return cp_v3(cp_affine_dot(c.tilt[0], d.x, c.tilt[1], d.y, 0.0, 0.0, c.tilt[2]),
+                 cp_affine_dot(c.tilt[3], d.x, c.tilt[4], d.y, 0.0, 0.0, c.tilt[5]),
+                 cp_affine_dot(c.tilt[6], d.x, c.tilt[7], d.y, 0.0, 0.0, c.tilt[8]));
+}
+
+/* The tilt applied. A point whose homogeneous w is not positive would be seen from behind
+ * the sensor plane. */
 CP_FN cp_lens_out cp_tilt_apply(cp_camera c, cp_vec2 d, bool backward)
 {
     cp_lens_out o;
-    cp_real vx;
-    cp_real vy;
-    cp_real vz;
-    if (backward) {
-        vx = cp_affine_dot(c.tilt_inv[0], d.x, c.tilt_inv[1], d.y, 0.0, 0.0, c.tilt_inv[2]);
-        vy = cp_affine_dot(c.tilt_inv[3], d.x, c.tilt_inv[4], d.y, 0.0, 0.0, c.tilt_inv[5]);
-        vz = cp_affine_dot(c.tilt_inv[6], d.x, c.tilt_inv[7], d.y, 0.0, 0.0, c.tilt_inv[8]);
-    } else {
-        vx = cp_affine_dot(c.tilt[0], d.x, c.tilt[1], d.y, 0.0, 0.0, c.tilt[2]);
-        vy = cp_affine_dot(c.tilt[3], d.x, c.tilt[4], d.y, 0.0, 0.0, c.tilt[5]);
-        vz = cp_affine_dot(c.tilt[6], d.x, c.tilt[7], d.y, 0.0, 0.0, c.tilt[8]);
-    }
-    if (vz > 0.0) {
-        o.p = cp_v2(vx / vz, vy / vz);
+    cp_vec3 v = cp_tilt_homogeneous(c, d, backward);
+    if (v.z > 0.0) {
+        o.p = cp_v2(v.x / v.z, v.y / v.z);
         o.status = CP_STATUS_OK;
     } else {
         o.p = cp_nan2();
@@ -624,8 +676,18 @@ CP_FN cp_solve_out cp_undistort_kb(cp_camera c, cp_vec2 target, cp_metric m, cp_
     return o;
 }
 
+/* The solvers' criterion cannot go below the rounding of the arithmetic: the residual of
+ * a converged point is noise of a few ulp of the target, in the caller's units (m). Below
+ * this floor a tolerance could never be met; the same formula in both precisions, so it
+ * is about 1e-12 px in double and 1e-3 px in float for a 1000 px focal length. */
+CP_FN cp_real cp_tolerance_floor(cp_vec2 target, cp_metric m)
+{
+    cp_real r = sqrt(target.x * target.x + target.y * target.y);
+    return 8.0 * CP_REAL_EPSILON * (1.0 + r) * (cp_max(m.m00, m.m11) + cp_abs(m.m01));
+}
+
 /* Distorted normalised point -> ideal normalised point. `tol` is in the units `m` maps a
- * distorted-normalised residual to. */
+ * distorted-normalised residual to (raised to cp_tolerance_floor). */
 CP_FN cp_solve_out cp_undistort(cp_camera c, cp_vec2 target, cp_metric m, cp_uint max_iter,
                                 cp_real tol)
 {
@@ -635,6 +697,7 @@ CP_FN cp_solve_out cp_undistort(cp_camera c, cp_vec2 target, cp_metric m, cp_uin
     o.status = CP_STATUS_NONFINITE;
     if (!(cp_isfinite(target.x) && cp_isfinite(target.y)))
         return o;
+    tol = cp_max(tol, cp_tolerance_floor(target, m));
     if (c.lens == CP_LENS_NONE) {
         o.p = target;
         o.status = CP_STATUS_OK;
@@ -661,8 +724,8 @@ CP_FN cp_projection cp_project(cp_camera c, cp_vec3 w)
     o.depth = q.z;
     cp_vec2 px;
     if (c.model == CP_MODEL_AFFINE) {
-        px = cp_v2(c.affine[0] * q.x + c.affine[1] * q.y + c.affine[2] * q.z + c.affine[3],
-                   c.affine[4] * q.x + c.affine[5] * q.y + c.affine[6] * q.z + c.affine[7]);
+        px = cp_v2(cp_affine_dot(c.affine[0], q.x, c.affine[1], q.y, c.affine[2], q.z, c.affine[3]),
+                   cp_affine_dot(c.affine[4], q.x, c.affine[5], q.y, c.affine[6], q.z, c.affine[7]));
     } else {
         if (!(q.z > 0.0)) {
             o.status = CP_STATUS_BEHIND;
@@ -750,9 +813,9 @@ CP_FN cp_solve_out cp_undistort_pixel(cp_camera c, cp_rectify r, cp_vec2 px, cp_
         return s;
     cp_vec2 n = s.p;
     if (r.has_rotation != 0u) {
-        cp_real x = r.rot[0] * n.x + r.rot[1] * n.y + r.rot[2];
-        cp_real y = r.rot[3] * n.x + r.rot[4] * n.y + r.rot[5];
-        cp_real z = r.rot[6] * n.x + r.rot[7] * n.y + r.rot[8];
+        cp_real x = cp_affine_dot(r.rot[0], n.x, r.rot[1], n.y, 0.0, 0.0, r.rot[2]);
+        cp_real y = cp_affine_dot(r.rot[3], n.x, r.rot[4], n.y, 0.0, 0.0, r.rot[5]);
+        cp_real z = cp_affine_dot(r.rot[6], n.x, r.rot[7], n.y, 0.0, 0.0, r.rot[8]);
         if (!(z > 0.0)) {
             s.p = cp_nan2();
             s.status = CP_STATUS_BEHIND;
@@ -761,7 +824,7 @@ CP_FN cp_solve_out cp_undistort_pixel(cp_camera c, cp_rectify r, cp_vec2 px, cp_
         n = cp_v2(x / z, y / z);
     }
     if (r.to_pixels != 0u)
-        n = cp_v2(r.fx * n.x + r.skew * n.y + r.cx, r.fy * n.y + r.cy);
+        n = cp_v2(cp_fma(r.fx, n.x, cp_fma(r.skew, n.y, r.cx)), cp_fma(r.fy, n.y, r.cy));
     s.p = n;
     return s;
 }

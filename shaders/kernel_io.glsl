@@ -1,16 +1,15 @@
-// Bindings, push constants and array access shared by every camproj kernel.
-// Include after camproj_model.h and camproj_gpu.h.
+// Bindings, push constants and array access of the kernels over arrays (project,
+// unproject, undistort, map). Include after camproj_model.h and camproj_gpu.h.
 
-layout(local_size_x_id = CP_SPEC_LOCAL_SIZE_X) in;
+#define CP_PUSH_CONSTANTS cp_dispatch
+#include "kernel_common.glsl"
+
 layout(constant_id = CP_SPEC_IN0_F64) const bool CP_IN0_F64 = false;
 layout(constant_id = CP_SPEC_IN1_F64) const bool CP_IN1_F64 = false;
 layout(constant_id = CP_SPEC_OUT0_F64) const bool CP_OUT0_F64 = false;
 layout(constant_id = CP_SPEC_OUT1_F64) const bool CP_OUT1_F64 = false;
 layout(constant_id = CP_SPEC_HAS_OUT1) const bool CP_HAS_OUT1 = false;
 layout(constant_id = CP_SPEC_HAS_STATUS) const bool CP_HAS_STATUS = false;
-layout(constant_id = CP_SPEC_MODEL) const uint CP_CAMERA_MODEL = 0u;
-layout(constant_id = CP_SPEC_LENS) const uint CP_CAMERA_LENS = 0u;
-layout(constant_id = CP_SPEC_CAMERA_FLAGS) const uint CP_CAMERA_FLAGS = 0u;
 layout(constant_id = CP_SPEC_BATCH) const uint CP_BATCH = 1u;
 
 // Element `j` of this invocation's batch: pass j covers one workgroup-wide run.
@@ -19,30 +18,12 @@ uint cp_element(uint j)
     return (gl_WorkGroupID.x * CP_BATCH + j) * gl_WorkGroupSize.x + gl_LocalInvocationID.x;
 }
 
-layout(push_constant) uniform Dispatch { cp_dispatch pc; };
-
-layout(std430, set = 0, binding = CP_BINDING_PARAMS) readonly buffer Params {
-    cp_camera camera;
-    cp_rectify rectify;
-} params;
-
 layout(std430, set = 0, binding = CP_BINDING_IN0) readonly buffer In0 { uint w[]; } in0;
 layout(std430, set = 0, binding = CP_BINDING_IN1) readonly buffer In1 { uint w[]; } in1;
 layout(std430, set = 0, binding = CP_BINDING_OUT0) writeonly buffer Out0 { uint w[]; } out0;
 layout(std430, set = 0, binding = CP_BINDING_OUT1) writeonly buffer Out1 { uint w[]; } out1;
 layout(std430, set = 0, binding = CP_BINDING_STATUS) writeonly buffer Status { uint8_t b[]; } status_out;
 layout(std430, set = 0, binding = CP_BINDING_COUNTS) buffer Counts { uint n[CP_STATUS_SLOTS]; } counts;
-
-// The call's camera, with its kind from the pipeline's constants (the host guarantees they
-// equal the buffer's fields), so that the compiler removes the other models' branches.
-cp_camera cp_load_camera()
-{
-    cp_camera c = params.camera;
-    c.model = CP_CAMERA_MODEL;
-    c.lens = CP_CAMERA_LENS;
-    c.flags = CP_CAMERA_FLAGS;
-    return c;
-}
 
 // IEEE binary64 -> binary32 with round-to-nearest-even, in integer arithmetic. Results
 // below the smallest normal float flush to signed zero, as most GPUs treat denormals.
@@ -137,12 +118,4 @@ void cp_counts_end()
         for (uint s = 1u; s < CP_STATUS_SLOTS; s++)
             if (cp_group_counts[s] != 0u)
                 atomicAdd(counts.n[s], cp_group_counts[s]);
-}
-
-// The iterative solvers' criterion cannot go below float rounding: the residual of a
-// converged point is noise of a few ulp of the target, in pixels. This floor keeps the
-// caller's (double-precision) tolerance meaningful on the GPU.
-float cp_tolerance_floor(vec2 target, float metric_scale)
-{
-    return 8.0 * 1.1920929e-7 * (1.0 + length(target)) * metric_scale;
 }

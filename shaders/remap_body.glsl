@@ -11,22 +11,15 @@
 #include "camproj_model.h"
 #include "camproj_gpu.h"
 
-layout(local_size_x_id = CP_SPEC_LOCAL_SIZE_X) in;
-layout(constant_id = CP_SPEC_MODEL) const uint CP_CAMERA_MODEL = 0u;
-layout(constant_id = CP_SPEC_LENS) const uint CP_CAMERA_LENS = 0u;
-layout(constant_id = CP_SPEC_CAMERA_FLAGS) const uint CP_CAMERA_FLAGS = 0u;
+#define CP_PUSH_CONSTANTS cp_remap_dispatch
+#include "kernel_common.glsl"
+
 layout(constant_id = CP_SPEC_PIXEL_TYPE) const uint CP_PIXEL = CP_PIXEL_U8;
 layout(constant_id = CP_SPEC_CHANNELS) const uint CP_CN = 1u;
 layout(constant_id = CP_SPEC_INTERPOLATION) const uint CP_INTERP = CP_INTERPOLATION_BILINEAR;
 layout(constant_id = CP_SPEC_BORDER) const uint CP_BORDER = CP_BORDER_CONSTANT;
 layout(constant_id = CP_SPEC_MAP_FORM) const uint CP_MAP = 0u;
 
-layout(push_constant) uniform Dispatch { cp_remap_dispatch pc; };
-
-layout(std430, set = 0, binding = CP_BINDING_PARAMS) readonly buffer Params {
-    cp_camera camera;
-    cp_rectify rectify;
-} params;
 #ifdef CP_REMAP_FROM_IMAGE
 // The tile as a sampled image of 32-bit unsigned texels (R8/R16/R32_UINT, or RGBA for 3
 // and 4 channels); read with texelFetch only, so the sampler never filters.
@@ -115,12 +108,8 @@ vec4 cubic_weights(float t)
 vec2 source_position(uint col, uint row)
 {
     if (CP_MAP == CP_MAP_FUSED) {
-        cp_camera c = params.camera;
-        c.model = CP_CAMERA_MODEL;
-        c.lens = CP_CAMERA_LENS;
-        c.flags = CP_CAMERA_FLAGS;
-        cp_projection p = cp_map_source(c, params.rectify, float(pc.dst_col0 + col),
-                                        float(pc.dst_row0 + row));
+        cp_projection p = cp_map_source(cp_load_camera(), params.rectify,
+                                        float(pc.dst_col0 + col), float(pc.dst_row0 + row));
         if (p.status != CP_STATUS_OK)
             return vec2(cp_nan(), cp_nan());
         return vec2(p.u, p.v);

@@ -11,14 +11,12 @@ void main()
 {
     cp_counts_begin();
     cp_camera cam = cp_load_camera();
-    float scale = max(cam.fx, cam.fy) + abs(cam.skew);
     for (uint j = 0u; j < CP_BATCH; j++) {
         uint i = cp_element(j);
         if (i < pc.count) {
             cp_vec2 px = cp_v2(cp_load_in0(i, 0u), cp_load_in0(i, 1u));
-            cp_vec2 t = cp_pixel_to_distorted(cam, px);
-            float tol = max(pc.tolerance, cp_tolerance_floor(vec2(t.x, t.y), scale));
-            cp_unprojection u = cp_unproject(cam, px, cp_load_in1(i, 0u), pc.max_iterations, tol);
+            cp_unprojection u =
+                cp_unproject(cam, px, cp_load_in1(i, 0u), pc.max_iterations, pc.tolerance);
             cp_store_out0(i, 0u, u.p.x);
             cp_store_out0(i, 1u, u.p.y);
             cp_store_out0(i, 2u, u.p.z);

@@ -41,7 +41,24 @@ set(CAMPROJ_SOURCES
 if(CAMPROJ_VULKAN)
   find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
   find_program(SPIRV_VAL spirv-val REQUIRED)
-  set(CAMPROJ_SHADERS project unproject undistort map remap remap_image) # order of cp_vk_shader_id
+  # The kernels come from their one list, src/vk/vk_kernels.h: one CP_VK_KERNEL(ID, file,
+  # ...) line each.
+  set(kernel_list ${CMAKE_CURRENT_SOURCE_DIR}/vk/vk_kernels.h)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${kernel_list})
+  # Only the "CP_VK_KERNEL(ID, file," start of each line is matched: the lines end in
+  # backslashes, which would escape CMake's list separators.
+  file(READ ${kernel_list} kernel_text)
+  string(REGEX MATCHALL "\n +CP_VK_KERNEL\\([A-Z_0-9]+, [a-z_0-9]+," kernel_lines "${kernel_text}")
+  set(CAMPROJ_SHADERS "")
+  set(CAMPROJ_SHADER_IDS "")
+  foreach(line ${kernel_lines})
+    string(REGEX MATCH "CP_VK_KERNEL\\(([A-Z_0-9]+), ([a-z_0-9]+)," _ "${line}")
+    list(APPEND CAMPROJ_SHADER_IDS ${CMAKE_MATCH_1})
+    list(APPEND CAMPROJ_SHADERS ${CMAKE_MATCH_2})
+  endforeach()
+  if(NOT CAMPROJ_SHADERS)
+    message(FATAL_ERROR "no CP_VK_KERNEL lines in ${kernel_list}")
+  endif()
   set(shader_dir ${PROJECT_SOURCE_DIR}/shaders)
   set(spirv_files "")
   foreach(shader ${CAMPROJ_SHADERS})
@@ -60,7 +77,8 @@ if(CAMPROJ_VULKAN)
   set(embedded ${CMAKE_CURRENT_BINARY_DIR}/vk_shaders.c)
   add_custom_command(OUTPUT ${embedded}
     COMMAND ${CMAKE_COMMAND} -DOUTPUT=${embedded} "-DNAMES=${CAMPROJ_SHADERS}"
-            "-DFILES=${spirv_files}" -P ${PROJECT_SOURCE_DIR}/cmake/embed_spirv.cmake
+            "-DIDS=${CAMPROJ_SHADER_IDS}" "-DFILES=${spirv_files}"
+            -P ${PROJECT_SOURCE_DIR}/cmake/embed_spirv.cmake
     DEPENDS ${spirv_files} ${PROJECT_SOURCE_DIR}/cmake/embed_spirv.cmake
     COMMENT "Embedding SPIR-V kernels"
     VERBATIM)

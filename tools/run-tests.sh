@@ -1,26 +1,68 @@
 #!/bin/sh
 # Quick start, command 2 (and what CI runs): installs what it needs, builds camproj with
-# warnings as errors, and runs the whole test suite; then again under AddressSanitizer and
-# UndefinedBehaviorSanitizer.
+# warnings as errors, and runs the whole test suite; again without the Vulkan backend (with
+# the Vulkan headers made unusable, to prove that build needs none); then again under
+# AddressSanitizer and UndefinedBehaviorSanitizer. A test that reports a skip fails the run
+# unless CAMPROJ_TEST_EXPECTED_SKIPS (an extended regular expression over CTest's test
+# names) expects it: CI expects none.
 set -eu
 cd "$(dirname "$0")/.."
 . tools/scripts/deps.sh
 # shellcheck disable=SC2086
 camproj_install_packages $CAMPROJ_BUILD_PACKAGES opencv-doc
 jobs="$(nproc)"
-# The Vulkan suite may skip only where no Vulkan device exists; here lavapipe is installed,
+# The Vulkan suites may skip only where no Vulkan device exists; here lavapipe is installed,
 # so a skip would hide a broken driver set-up: make it a failure.
 export CAMPROJ_TEST_REQUIRE_VULKAN=1
 # The photograph tests read opencv-doc's chessboard views: installed above, so required.
 export CAMPROJ_TEST_REQUIRE_SAMPLES=1
 
+# Runs ctest in build folder $1 with the remaining arguments, then fails on any skip that
+# CAMPROJ_TEST_EXPECTED_SKIPS does not name.
+run_ctest() {
+    dir="$1"
+    shift
+    # ctest's own exit status survives the pipe through a file.
+    { (cd "$dir" && ctest --output-on-failure --parallel "$jobs" "$@"); echo $? >"$dir/ctest.rc"; } |
+        tee "$dir/ctest.out"
+    [ "$(cat "$dir/ctest.rc")" = 0 ] || exit 1
+    skipped=$(sed -n 's/^ *[0-9]*\/[0-9]* Test *#[0-9]*: \([^ ]*\) .*\*\*\*Skipped.*/\1/p' "$dir/ctest.out")
+    unexpected=""
+    for name in $skipped; do
+        if [ -z "${CAMPROJ_TEST_EXPECTED_SKIPS:-}" ] ||
+            ! echo "$name" | grep -Eqx "$CAMPROJ_TEST_EXPECTED_SKIPS"; then
+            unexpected="$unexpected $name"
+        fi
+    done
+    if [ -n "$unexpected" ]; then
+        echo "camproj: tests skipped that were expected to run:$unexpected" >&2
+        grep -h "SKIPPED\|skipped" "$dir/Testing/Temporary/LastTest.log" >&2 || true
+        exit 1
+    fi
+}
+
 echo "== release build, -Werror"
 cmake -S . -B build-test -DCMAKE_BUILD_TYPE=Release -DCAMPROJ_WERROR=ON -DCAMPROJ_BUILD_TOOLS=ON >/dev/null
 cmake --build build-test --parallel "$jobs"
-(cd build-test && ctest --output-on-failure --parallel "$jobs")
-# Show in the log that the GPU suite really ran, and on what.
+run_ctest build-test
+# Show in the log that the GPU suites really ran, and on what.
 grep -h "test_vulkan: running on\|vulkan device:\|Checks:" \
     build-test/Testing/Temporary/LastTest.log || true
+
+echo "== build without the Vulkan backend (-DCAMPROJ_VULKAN=OFF), -Werror"
+# A <vulkan/vulkan.h> that stops the compiler, first on the include path: any file of this
+# build that still included the Vulkan headers would fail here.
+poison=build-novulkan/poisoned-include
+mkdir -p "$poison/vulkan"
+echo '#error "a build without the Vulkan backend must not need the Vulkan headers"' \
+    >"$poison/vulkan/vulkan.h"
+cmake -S . -B build-novulkan -DCMAKE_BUILD_TYPE=Release -DCAMPROJ_WERROR=ON \
+      -DCAMPROJ_VULKAN=OFF -DCAMPROJ_BUILD_TOOLS=ON \
+      "-DCMAKE_C_FLAGS=-I$PWD/$poison" "-DCMAKE_CXX_FLAGS=-I$PWD/$poison" >/dev/null
+cmake --build build-novulkan --parallel "$jobs"
+# The CPU suites (test_context checks what a build without Vulkan answers) and the
+# installed package; the tool's tests compare against the Vulkan backend, so not here.
+run_ctest build-novulkan --label-regex "cpu|install|fuzz"
 
 echo "== sanitizer build (address, undefined)"
 cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCAMPROJ_WERROR=ON \
@@ -28,6 +70,8 @@ cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCAMPROJ_WERROR=
 cmake --build build-sanitize --parallel "$jobs"
 # OpenMP's runtime keeps its thread pool alive at exit; that is not a leak of camproj's.
 # The tool runs here too (its timing benchmark does not: sanitizers make it meaningless).
-(cd build-sanitize && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
-    ctest --output-on-failure --parallel "$jobs" --label-exclude install --exclude-regex cli_bench)
+(
+    export ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1
+    run_ctest build-sanitize --label-exclude install --exclude-regex cli_bench
+)
 echo "camproj: all tests passed"

@@ -17,8 +17,8 @@ void cp_copy_counts(camproj_point_counts *counts, const cp_counts local)
         memcpy(counts->counts, local, sizeof counts->counts);
 }
 
-camproj_status cp_check_projection_outputs(const camproj_projection_outputs *outputs, size_t n,
-                                           const cp_view *points, cp_project_job *job)
+static camproj_status check_projection_outputs(const camproj_projection_outputs *outputs, size_t n,
+                                               const cp_view *points, cp_project_job *job)
 {
     CP_TRY(
         cp_check_output_view(&outputs->pixels, 2, n, false, true, "outputs.pixels", &job->pixels));
@@ -31,20 +31,30 @@ camproj_status cp_check_projection_outputs(const camproj_projection_outputs *out
     return cp_check_no_overlap(outs, out_names, 3, points, in_names, points ? 1 : 0);
 }
 
+camproj_status cp_prepare_projection(const camproj_camera *camera, size_t n, const cp_view *points,
+                                     const camproj_projection_outputs *outputs, cp_project_job *job)
+{
+    cp_set_last_kernel_time(0);
+    CP_CHECK_NOT_NULL(camera, "camera");
+    CP_CHECK_NOT_NULL(outputs, "outputs");
+    memset(job, 0, sizeof *job);
+    CP_TRY(cp_prepare_camera(camera, &job->camera));
+    if (points)
+        job->points = *points;
+    return check_projection_outputs(outputs, n, points, job);
+}
+
 static camproj_status project_checked(camproj_context *ctx, const camproj_camera *camera,
                                       const camproj_input_view *points,
                                       const camproj_projection_outputs *outputs,
                                       camproj_point_counts *counts)
 {
-    cp_set_last_kernel_time(0);
-    CP_CHECK_NOT_NULL(camera, "camera");
     CP_CHECK_NOT_NULL(points, "points");
-    CP_CHECK_NOT_NULL(outputs, "outputs");
+    cp_view in;
+    CP_TRY(cp_check_input_view(points, 3, "points", &in));
+    size_t n = in.count;
     cp_project_job job;
-    CP_TRY(cp_prepare_camera(camera, &job.camera));
-    CP_TRY(cp_check_input_view(points, 3, "points", &job.points));
-    size_t n = job.points.count;
-    CP_TRY(cp_check_projection_outputs(outputs, n, &job.points, &job));
+    CP_TRY(cp_prepare_projection(camera, n, &in, outputs, &job));
     cp_counts local = {0};
     if (n > 0)
         CP_TRY(ctx->ops->project_points(ctx, &job, local));

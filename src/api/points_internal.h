@@ -4,10 +4,13 @@
 
 #include "backend.h"
 
-/* Checks the outputs of a projection of `n` points into `job` (pixels, depth, status),
- * and that none overlaps another or `points` (NULL when the input is not the caller's). */
-camproj_status cp_check_projection_outputs(const camproj_projection_outputs *outputs, size_t n,
-                                           const cp_view *points, cp_project_job *job);
+/* The job of a projection of `n` points (camproj_project_points and its resident form):
+ * the prepared camera, the checked outputs (pixels, depth, status), none overlapping
+ * another or `points`, and `points` as the input (NULL when the input is not the
+ * caller's: resident points). */
+camproj_status cp_prepare_projection(const camproj_camera *camera, size_t n, const cp_view *points,
+                                     const camproj_projection_outputs *outputs,
+                                     cp_project_job *job);
 
 /* Hands a job's per-status totals to the caller's optional counters. */
 void cp_copy_counts(camproj_point_counts *counts, const cp_counts local);

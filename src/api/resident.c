@@ -80,18 +80,13 @@ static camproj_status project_resident_checked(camproj_context *ctx, const campr
                                                const camproj_projection_outputs *outputs,
                                                camproj_point_counts *counts)
 {
-    cp_set_last_kernel_time(0);
-    CP_CHECK_NOT_NULL(camera, "camera");
     CP_CHECK_NOT_NULL(points, "points");
-    CP_CHECK_NOT_NULL(outputs, "outputs");
     if (points->ctx != ctx)
         return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
                         "the resident points belong to another context");
-    cp_project_job job;
-    memset(&job, 0, sizeof job);
-    CP_TRY(cp_prepare_camera(camera, &job.camera));
     size_t n = points->count;
-    CP_TRY(cp_check_projection_outputs(outputs, n, NULL, &job));
+    cp_project_job job;
+    CP_TRY(cp_prepare_projection(camera, n, NULL, outputs, &job));
     cp_counts local = {0};
     if (n > 0) {
         if (points->backend_data) {

@@ -11,15 +11,14 @@
  * unbounded; s^3 with s = r^2 stays far from overflow here. */
 #define CP_DOMAIN_RADIUS_CAP 1e28
 
-typedef struct bc_coeffs {
-    double k1, k2, p1, p2, k3, k4, k5, k6, s1, s2, s3, s4;
-} bc_coeffs;
-
-static bc_coeffs bc_from(const camproj_distortion *d)
+/* A camera that holds only the lens's coefficients, for the shared lens formulas
+ * (camproj_model.h: k[] in OpenCV's order for Brown-Conrady, k1..k4 for Kannala-Brandt). */
+static cp_camera coefficients_camera(const camproj_distortion *d)
 {
-    double k[14] = {0};
-    memcpy(k, d->coeffs, sizeof(double) * d->count);
-    bc_coeffs c = {k[0], k[1], k[2], k[3], k[4], k[5], k[6], k[7], k[8], k[9], k[10], k[11]};
+    cp_camera c;
+    memset(&c, 0, sizeof c);
+    for (unsigned i = 0; i < d->count && i < 12; i++)
+        c.k[i] = d->coeffs[i];
     return c;
 }
 
@@ -31,19 +30,17 @@ static bc_coeffs bc_from(const camproj_distortion *d)
  * coefficients depending on r^2 only; so |E|_F^2 = v^T M v with M = sum a_ij a_ij^T, at most
  * lambda_max(M) r^2 on the circle |v| = r. Since sigma_min(A + E) >= sigma_min(A) - |E|_F,
  * a positive margin guarantees det J > 0 on the whole circle. */
-static double bc_margin(const bc_coeffs *c, double r)
+static double bc_margin(const cp_camera *c, double r)
 {
     double s = r * r;
-    double num = 1.0 + s * (c->k1 + s * (c->k2 + s * c->k3));
-    double den = 1.0 + s * (c->k4 + s * (c->k5 + s * c->k6));
-    if (!(den > 0.0))
+    cp_bc_radial rad = cp_bc_radial_factor(*c, s);
+    if (!(rad.den > 0.0))
         return -1.0;
-    double dnum = c->k1 + s * (2.0 * c->k2 + s * 3.0 * c->k3);
-    double dden = c->k4 + s * (2.0 * c->k5 + s * 3.0 * c->k6);
-    double g = num / den;
-    double fprime = g + 2.0 * s * (dnum * den - num * dden) / (den * den);
-    double px = 2.0 * c->s1 + 4.0 * c->s2 * s, py = 2.0 * c->s3 + 4.0 * c->s4 * s;
-    double p1 = 2.0 * c->p1, p2 = 2.0 * c->p2;
+    double g = rad.g;
+    double fprime = g + 2.0 * s * rad.dg;
+    const double *k = c->k; /* k1 k2 p1 p2 k3 k4 k5 k6 s1 s2 s3 s4 */
+    double px = 2.0 * k[8] + 4.0 * k[9] * s, py = 2.0 * k[10] + 4.0 * k[11] * s;
+    double p1 = 2.0 * k[2], p2 = 2.0 * k[3];
     /* Rows (x, y) coefficients of d(tx)/dx, d(tx)/dy, d(ty)/dx, d(ty)/dy. */
     double a[4][2] = {{3.0 * p2 + px, p1}, {p1, p2 + px}, {p1 + py, p2}, {p2, 3.0 * p1 + py}};
     double m00 = 0.0, m01 = 0.0, m11 = 0.0;
@@ -57,14 +54,6 @@ static double bc_margin(const bc_coeffs *c, double r)
     double bound = r * sqrt(lambda_max);
     double margin = fmin(g, fprime) - bound;
     return isfinite(margin) ? margin : -1.0;
-}
-
-static double bc_radial_image(const bc_coeffs *c, double r)
-{
-    double s = r * r;
-    double num = 1.0 + s * (c->k1 + s * (c->k2 + s * c->k3));
-    double den = 1.0 + s * (c->k4 + s * (c->k5 + s * c->k6));
-    return r * num / den;
 }
 
 /* Walks r outwards (fine steps up to 2, then 2% steps) until the margin stops being
@@ -94,35 +83,34 @@ static double first_failure(double (*margin)(const void *, double), const void *
 
 static double bc_margin_cb(const void *ctx, double r)
 {
-    return bc_margin((const bc_coeffs *)ctx, r);
+    return bc_margin((const cp_camera *)ctx, r);
 }
 
+/* Kannala-Brandt is valid while theta_d(theta) increases. */
 static double kb_margin_cb(const void *ctx, double theta)
 {
-    const double *k = (const double *)ctx;
-    double t2 = theta * theta;
-    double slope =
-        1.0 + t2 * (3.0 * k[0] + t2 * (5.0 * k[1] + t2 * (7.0 * k[2] + t2 * 9.0 * k[3])));
+    double slope = cp_kb_theta_d_derivative(*(const cp_camera *)ctx, theta);
     return isfinite(slope) ? slope : -1.0;
 }
 
 cp_lens_domain cp_compute_lens_domain(const camproj_distortion *d)
 {
     cp_lens_domain out = {INFINITY, INFINITY, CP_HALF_PI};
+    const cp_camera c = coefficients_camera(d);
     if (d->model == CAMPROJ_DISTORTION_BROWN_CONRADY) {
-        bc_coeffs c = bc_from(d);
         out.radius = first_failure(bc_margin_cb, &c, CP_DOMAIN_RADIUS_CAP, 2.0, 1.0 / 1024);
-        out.distorted_radius = isinf(out.radius) ? INFINITY : bc_radial_image(&c, out.radius);
+        /* The radial image of the edge: r g(r^2). */
+        out.distorted_radius = isinf(out.radius)
+                                   ? INFINITY
+                                   : out.radius * cp_bc_radial_factor(c, out.radius * out.radius).g;
     } else if (d->model == CAMPROJ_DISTORTION_KANNALA_BRANDT) {
         double half_pi = CP_HALF_PI;
-        double theta = first_failure(kb_margin_cb, d->coeffs, half_pi, half_pi, half_pi / 4096);
+        double theta = first_failure(kb_margin_cb, &c, half_pi, half_pi, half_pi / 4096);
         if (isinf(theta) || theta >= half_pi)
             theta = half_pi;
-        double t2 = theta * theta;
-        const double *k = d->coeffs;
         out.theta = theta;
         out.radius = theta >= half_pi ? INFINITY : tan(theta);
-        out.distorted_radius = theta * (1.0 + t2 * (k[0] + t2 * (k[1] + t2 * (k[2] + t2 * k[3]))));
+        out.distorted_radius = cp_kb_theta_d(c, theta);
     }
     return out;
 }

@@ -3,8 +3,10 @@
  * cp_map_source (shaders/camproj_model.h) is the reference, one pixel at a time, and it
  * stays the only formula for Kannala-Brandt lenses. Along a row the ray of a new pixel
  * is linear in u, so for the common cases (no lens, Brown-Conrady with or without tilt)
- * this file restates cp_map_source without branches: the ray as a + b u, then the shared
- * cp_bc_map, with every early return of cp_project turned into a select. The compiler
+ * this file specialises cp_map_source without branches: the ray as a + b u (the one step
+ * spelled here, so its rounding differs from cp_map_source's by an ulp), then the shared
+ * lens functions (cp_bc_apply, cp_tilt_homogeneous, cp_distorted_to_pixel), with every
+ * early return of cp_project turned into a select. The compiler
  * vectorises that loop (target_clones: AVX-512, AVX2, or the baseline), which is what
  * puts map generation ahead of OpenCV's SIMD code. tests/test_maps.c pins this path to
  * cp_map_source pixel by pixel. */
@@ -36,9 +38,9 @@ static row_ray ray_of_row(const cp_camera *c, const cp_rectify *r, double v)
     return ray;
 }
 
-/* double -> float; beyond float's range this gives an infinity, as IEEE 754 conversion
- * (C11 Annex F, which GCC and Clang follow) and cp_float_saturated do. */
-static inline float saturated(double x)
+/* double -> float as IEEE 754 converts (C11 Annex F, which GCC and Clang follow): a value
+ * beyond float's range becomes an infinity, it does not saturate. */
+static inline float to_float(double x)
 {
     return (float)x;
 }
@@ -69,29 +71,22 @@ rows_vector(const cp_camera *cp, const row_ray *ray, size_t u0, size_t n, float 
         cp_vec2 d = cp_v2(qx * s, qy * s);
         bool inside = true;
         if (lens) {
-            inside = d.x * d.x + d.y * d.y < c.domain_r2;
-            if (rational) {
-                d = cp_bc_map(c, d);
-            } else {
-                /* cp_bc_map with a denominator of exactly 1: the same rounding. */
-                cp_real x = d.x, y = d.y;
-                cp_real r2 = x * x + y * y, r4 = r2 * r2, r6 = r4 * r2;
-                cp_real radial = 1.0 + c.k[0] * r2 + c.k[1] * r4 + c.k[4] * r6;
-                cp_real xy2 = 2.0 * x * y;
-                d = cp_v2(x * radial + c.k[2] * xy2 + c.k[3] * (r2 + 2.0 * x * x) + c.k[8] * r2 +
-                              c.k[9] * r4,
-                          y * radial + c.k[2] * (r2 + 2.0 * y * y) + c.k[3] * xy2 + c.k[10] * r2 +
-                              c.k[11] * r4);
-            }
+            double r2 = d.x * d.x + d.y * d.y;
+            inside = r2 < c.domain_r2;
+            /* cp_bc_map, whose denominator is exactly 1 without the rational terms. */
+            double radial = rational
+                                ? cp_bc_radial_numerator(c, r2) / cp_bc_radial_denominator(c, r2)
+                                : cp_bc_radial_numerator(c, r2);
+            d = cp_bc_apply(c, d, r2, radial);
             if (tilt) {
-                double vx = c.tilt[0] * d.x + c.tilt[1] * d.y + c.tilt[2];
-                double vy = c.tilt[3] * d.x + c.tilt[4] * d.y + c.tilt[5];
-                double vz = c.tilt[6] * d.x + c.tilt[7] * d.y + c.tilt[8];
-                inside = inside & (vz > 0.0);
-                d = cp_v2(vx / vz, vy / vz);
+                /* cp_tilt_apply, its test of w a select. */
+                cp_vec3 h = cp_tilt_homogeneous(c, d, false);
+                inside = inside & (h.z > 0.0);
+                d = cp_v2(h.x / h.z, h.y / h.z);
             }
         }
-        double pu = c.fx * d.x + (c.skew * d.y + c.cx), pv = c.fy * d.y + c.cy;
+        cp_vec2 px = cp_distorted_to_pixel(c, d);
+        double pu = px.x, pv = px.y;
         bool finite = (fabs(pu) <= DBL_MAX) & (fabs(pv) <= DBL_MAX);
         /* cp_project's order of checks, as selects. */
         /* 64-bit like the lanes of the doubles, so the selects need no mask shuffling. */
@@ -101,7 +96,7 @@ rows_vector(const cp_camera *cp, const row_ray *ray, size_t u0, size_t n, float 
         bool ok = st == CP_STATUS_OK;
         /* Converted before the select: a conditional conversion could trap (as far as the
          * compiler knows), which would keep the branch and the loop scalar. */
-        float fu = saturated(pu), fv = saturated(pv);
+        float fu = to_float(pu), fv = to_float(pv);
         xs[i * xy_step] = ok ? fu : NAN;
         ys[i * xy_step] = ok ? fv : NAN;
         status[i] = (unsigned char)st;
@@ -138,8 +133,8 @@ size_t cp_cpu_map_row(const cp_camera *c, const cp_rectify *r, uint32_t v, size_
         size_t not_ok = 0;
         for (size_t i = 0; i < n; i++) {
             cp_projection p = cp_map_source(*c, *r, (double)(u0 + i), (double)v);
-            xs[i * xy_step] = saturated(p.u);
-            ys[i * xy_step] = saturated(p.v);
+            xs[i * xy_step] = to_float(p.u);
+            ys[i * xy_step] = to_float(p.v);
             status[i] = (unsigned char)p.status;
             not_ok += p.status != CP_STATUS_OK;
         }

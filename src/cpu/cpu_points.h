@@ -1,4 +1,5 @@
-/* Internal: the CPU backend's bulk point loops. */
+/* Internal: the CPU backend's bulk point loops (cpu_points.c) and what the CPU backend's
+ * parallel loops share (team size, thread index, per-status totals). */
 #ifndef CAMPROJ_CPU_POINTS_H
 #define CAMPROJ_CPU_POINTS_H
 
@@ -34,7 +35,5 @@ camproj_status cp_cpu_unproject_pixels(camproj_context *ctx, const cp_unproject_
                                        cp_counts counts);
 camproj_status cp_cpu_undistort_pixels(camproj_context *ctx, const cp_undistort_job *job,
                                        cp_counts counts);
-
-/* cpu_maps.c */
 
 #endif

@@ -25,17 +25,6 @@ static const cp_backend_ops vulkan_ops = {
     .destroy = vk_destroy,
 };
 
-static camproj_device_type device_type(VkPhysicalDeviceType t)
-{
-    switch (t) {
-    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: return CAMPROJ_DEVICE_DISCRETE_GPU;
-    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU: return CAMPROJ_DEVICE_INTEGRATED_GPU;
-    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU: return CAMPROJ_DEVICE_VIRTUAL_GPU;
-    case VK_PHYSICAL_DEVICE_TYPE_CPU: return CAMPROJ_DEVICE_VULKAN_CPU;
-    default: return CAMPROJ_DEVICE_OTHER;
-    }
-}
-
 static void teardown(cp_vk *vk)
 {
     /* The device's functions exist only once it was fully adopted or created. */
@@ -62,7 +51,7 @@ static camproj_status setup(camproj_context *ctx, cp_vk *vk)
         CP_TRY(cp_vk_device_create(vk, &ctx->params));
     CP_TRY(cp_vk_pipelines_create(vk, im ? im->pipeline_cache : VK_NULL_HANDLE));
     CP_TRY(cp_vk_buffer_create(vk, 16, CP_VK_MEMORY_DEVICE, &vk->dummy));
-    ctx->device_type = device_type(vk->props.deviceType);
+    ctx->device_type = cp_vk_device_type(vk->props.deviceType);
     snprintf(ctx->device_name, sizeof ctx->device_name, "%s", vk->props.deviceName);
     cp_log(ctx, CAMPROJ_LOG_INFO,
            "vulkan: %s (API %u.%u.%u), subgroup %u, storage range %u bytes, host import %s, "

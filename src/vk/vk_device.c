@@ -453,7 +453,7 @@ void cp_vk_device_destroy(cp_vk *vk)
     cp_vk_unload(&vk->fn);
 }
 
-static camproj_device_type device_type_of(VkPhysicalDeviceType type)
+camproj_device_type cp_vk_device_type(VkPhysicalDeviceType type)
 {
     switch (type) {
     case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: return CAMPROJ_DEVICE_DISCRETE_GPU;
@@ -478,7 +478,7 @@ static void describe_device(cp_vk *vk, VkPhysicalDevice dev, camproj_device_desc
     if (p.apiVersion >= CP_VK_MIN_API)
         vk->fn.vkGetPhysicalDeviceProperties2(dev, &p2);
     snprintf(d->name, sizeof d->name, "%s", p.deviceName);
-    d->type = device_type_of(p.deviceType);
+    d->type = cp_vk_device_type(p.deviceType);
     d->vulkan_api_version = p.apiVersion;
     d->vendor_id = p.vendorID;
     d->device_id = p.deviceID;

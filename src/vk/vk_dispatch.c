@@ -218,7 +218,9 @@ static camproj_status stage_inputs(exec_state *st, cp_vk_slot *slot, size_t firs
     return CAMPROJ_OK;
 }
 
-static void record(exec_state *st, int s, size_t first, size_t m)
+/* Binds the chunk's arrays to the slot's descriptor set and records fill, dispatch and
+ * read-back barrier into its command buffer. */
+static camproj_status record(exec_state *st, int s, size_t first, size_t m)
 {
     cp_vk *vk = st->vk;
     cp_vk_stream *stream = st->stream;
@@ -226,15 +228,12 @@ static void record(exec_state *st, int s, size_t first, size_t m)
     const cp_vk_run *run = st->run;
 
     chunk_binding cb[CP_VK_ARRAYS];
-    for (int a = 0; a < CP_VK_ARRAYS; a++)
-        cb[a] = bind_array(st, slot, a, first, m);
     VkDescriptorBufferInfo infos[CP_BINDING_COUNT];
+    for (int a = 0; a < CP_VK_ARRAYS; a++) {
+        cb[a] = bind_array(st, slot, a, first, m);
+        infos[cp_vk_array_binding[a]] = cb[a].info;
+    }
     infos[CP_BINDING_PARAMS] = (VkDescriptorBufferInfo){stream->params.buffer, 0, VK_WHOLE_SIZE};
-    infos[CP_BINDING_IN0] = cb[CP_VK_IN0].info;
-    infos[CP_BINDING_IN1] = cb[CP_VK_IN1].info;
-    infos[CP_BINDING_OUT0] = cb[CP_VK_OUT0].info;
-    infos[CP_BINDING_OUT1] = cb[CP_VK_OUT1].info;
-    infos[CP_BINDING_STATUS] = cb[CP_VK_STATUS].info;
     infos[CP_BINDING_COUNTS] = (VkDescriptorBufferInfo){slot->counts.buffer, 0, VK_WHOLE_SIZE};
     VkWriteDescriptorSet writes[CP_BINDING_COUNT];
     for (uint32_t i = 0; i < CP_BINDING_COUNT; i++)
@@ -264,12 +263,8 @@ static void record(exec_state *st, int s, size_t first, size_t m)
         .width = run->row_width ? run->row_width : 1u,
     };
 
+    CP_TRY(cp_vk_slot_begin(vk, stream, s));
     VkCommandBuffer cmd = slot->cmd;
-    VkCommandBufferBeginInfo begin = {.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO,
-                                      .flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT};
-    vk->fn.vkBeginCommandBuffer(cmd, &begin);
-    if (stream->queries)
-        vk->fn.vkCmdResetQueryPool(cmd, stream->queries, (uint32_t)(2 * s), 2);
     vk->fn.vkCmdFillBuffer(cmd, slot->counts.buffer, 0, VK_WHOLE_SIZE, 0);
     VkMemoryBarrier fill_done = {.sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER,
                                  .srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT,
@@ -278,35 +273,24 @@ static void record(exec_state *st, int s, size_t first, size_t m)
     vk->fn.vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT,
                                 VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 1, &fill_done, 0, NULL, 0,
                                 NULL);
-    vk->fn.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, st->pipeline);
-    vk->fn.vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, vk->pipeline_layout, 0, 1,
-                                   &slot->set, 0, NULL);
-    vk->fn.vkCmdPushConstants(cmd, vk->pipeline_layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof pc,
-                              &pc);
-    if (stream->queries)
-        vk->fn.vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, stream->queries,
-                                   (uint32_t)(2 * s));
     size_t per_group = (size_t)vk->local_size[run->kernel] * vk->batch[run->kernel];
-    vk->fn.vkCmdDispatch(cmd, (uint32_t)((m + per_group - 1) / per_group), 1, 1);
-    if (stream->queries)
-        vk->fn.vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, stream->queries,
-                                   (uint32_t)(2 * s + 1));
-    VkMemoryBarrier to_host = {.sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER,
-                               .srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT,
-                               .dstAccessMask = VK_ACCESS_HOST_READ_BIT};
-    vk->fn.vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
-                                VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &to_host, 0, NULL, 0, NULL);
+    cp_vk_dispatch_info d = {.kernel = run->kernel,
+                             .pipeline = st->pipeline,
+                             .set = slot->set,
+                             .push = &pc,
+                             .push_bytes = sizeof pc,
+                             .groups_x = (uint32_t)((m + per_group - 1) / per_group),
+                             .groups_y = 1};
+    cp_vk_slot_dispatch(vk, stream, s, &d);
+    return CAMPROJ_OK;
 }
 
 static camproj_status submit_chunk(exec_state *st, int s, size_t first, size_t m)
 {
-    cp_vk *vk = st->vk;
     cp_vk_slot *slot = &st->stream->slots[s];
     CP_TRY(stage_inputs(st, slot, first, m));
-    record(st, s, first, m);
-    CP_VK_CHECK(vk, vk->fn.vkEndCommandBuffer(slot->cmd));
-    CP_TRY(cp_vk_submit(vk, slot->cmd, slot->fence));
-    slot->pending = true;
+    CP_TRY(record(st, s, first, m));
+    CP_TRY(cp_vk_slot_submit(st->vk, st->stream, s));
     slot->first = first;
     slot->count = m;
     return CAMPROJ_OK;
@@ -315,16 +299,11 @@ static camproj_status submit_chunk(exec_state *st, int s, size_t first, size_t m
 /* Waits for a slot's chunk, then collects its counts, time and staged outputs. */
 static camproj_status finish_chunk(exec_state *st, int s)
 {
-    cp_vk *vk = st->vk;
     cp_vk_slot *slot = &st->stream->slots[s];
     if (!slot->pending)
         return CAMPROJ_OK;
-    VkResult r = vk->fn.vkWaitForFences(vk->device, 1, &slot->fence, VK_TRUE, UINT64_MAX);
-    slot->pending = false;
-    if (r != VK_SUCCESS)
-        return cp_vk_fail(vk, r, "vkWaitForFences");
-    CP_VK_CHECK(vk, vk->fn.vkResetFences(vk->device, 1, &slot->fence));
-    CP_VK_CHECK(vk, vk->fn.vkResetCommandBuffer(slot->cmd, 0));
+    cp_vk_ticks ticks;
+    CP_TRY(cp_vk_slot_wait(st->vk, st->stream, s, &ticks));
 
     const uint32_t *n = slot->counts.mapped;
     size_t not_ok = 0;
@@ -334,19 +313,13 @@ static camproj_status finish_chunk(exec_state *st, int s)
     }
     (*st->counts)[CP_STATUS_OK] += slot->count - not_ok;
 
-    if (st->stream->queries) {
-        uint64_t t[2];
-        r = vk->fn.vkGetQueryPoolResults(vk->device, st->stream->queries, (uint32_t)(2 * s), 2,
-                                         sizeof t, t, sizeof t[0],
-                                         VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT);
-        /* The span from the first dispatch's start to the last one's end: chunks in
-         * flight together overlap, so their durations must not be added up. */
-        if (r == VK_SUCCESS && t[1] >= t[0]) {
-            if (st->kernel_begin == 0 || t[0] < st->kernel_begin)
-                st->kernel_begin = t[0];
-            if (t[1] > st->kernel_end)
-                st->kernel_end = t[1];
-        }
+    /* The span from the first dispatch's start to the last one's end: chunks in flight
+     * together overlap, so their durations must not be added up. */
+    if (ticks.valid) {
+        if (st->kernel_begin == 0 || ticks.begin < st->kernel_begin)
+            st->kernel_begin = ticks.begin;
+        if (ticks.end > st->kernel_end)
+            st->kernel_end = ticks.end;
     }
 
     for (int a = CP_VK_OUT0; a < CP_VK_ARRAYS; a++) {
@@ -416,24 +389,13 @@ camproj_status cp_vk_execute(cp_vk *vk, const cp_vk_run *run, cp_counts counts)
     camproj_status s = cp_vk_pipeline_get(vk, run->kernel, variant_of(&st), &st.pipeline);
     if (s == CAMPROJ_OK)
         s = run_chunks(&st);
-    if (s != CAMPROJ_OK) {
-        /* Nothing may still use the stream or the imported memory when they go. */
-        for (int i = 0; i < CP_VK_SLOTS; i++) {
-            cp_vk_slot *slot = &st.stream->slots[i];
-            if (slot->pending) {
-                vk->fn.vkWaitForFences(vk->device, 1, &slot->fence, VK_TRUE, UINT64_MAX);
-                vk->fn.vkResetFences(vk->device, 1, &slot->fence);
-                vk->fn.vkResetCommandBuffer(slot->cmd, 0);
-                slot->pending = false;
-            }
-        }
-    }
+    /* Nothing may still use the stream or the imported memory when they go. */
+    cp_vk_stream_drain(vk, st.stream);
     release_arrays(&st);
     cp_vk_stream_release(vk, st.stream);
     if (s == CAMPROJ_OK)
         cp_set_last_kernel_time(st.kernel_end > st.kernel_begin
-                                    ? (uint64_t)((double)(st.kernel_end - st.kernel_begin) *
-                                                 (double)vk->props.limits.timestampPeriod)
+                                    ? cp_vk_ticks_to_ns(vk, st.kernel_end - st.kernel_begin)
                                     : 0);
     return s;
 }

@@ -5,9 +5,6 @@
 
 #include "vk/vk_internal.h"
 
-enum { CP_VK_IN0 = 0, CP_VK_IN1 = 1, CP_VK_OUT0 = 2, CP_VK_OUT1 = 3, CP_VK_STATUS = 4 };
-#define CP_VK_ARRAYS 5
-
 /* Points in device memory (vk_resident.c): packed float32 xyz in segments that each fit
  * one storage-buffer binding. */
 typedef struct cp_vk_resident {

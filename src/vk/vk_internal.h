@@ -1,15 +1,21 @@
 /* Internal: the Vulkan backend's state, shared by the files of src/vk/.
  *
+ *   vk_kernels.h    the list of compute kernels (ids, build list, tuning)
+ *   vk_layout.h     the data the kernels read, in C (camera block, push constants)
  *   vk_loader.c     the loader and function tables
  *   vk_device.c     instance, device choice or import, validation messages, limits
  *   vk_backend.c    the backend's ops table, context info and teardown
- *   vk_memory.c     buffers: staging, device-local, imported host memory
- *   vk_pipelines.c  shader modules and compute pipelines, created once per context
- *   vk_stream.c     per-call command buffers, descriptor sets and staging ("streams")
+ *   vk_memory.c     buffers and images: staging, device-local, imported host memory
+ *   vk_pipelines.c  descriptor-set and pipeline layouts, and the compute pipelines of
+ *                   each kernel variant, each made on its first use and kept
+ *   vk_stream.c     per-call command buffers, descriptor sets and staging ("streams"),
+ *                   and the one submission path every kernel goes through
  *   vk_dispatch.c   chunked execution of one kernel over arrays of any size
  *   vk_points.c     the bulk operations of points.h on top of vk_dispatch.c
+ *   vk_maps.c       undistortion maps on top of vk_dispatch.c
  *   vk_resident.c   points kept in device memory across calls
  *   vk_remap.c      remap and undistorters, in tiles of any image size
+ *   vk_stub.c       built instead of all of these without the backend
  */
 #ifndef CAMPROJ_VK_INTERNAL_H
 #define CAMPROJ_VK_INTERNAL_H
@@ -20,9 +26,9 @@
 
 #include "api/context_internal.h"
 #include "camproj/vulkan.h"
+#include "vk/vk_kernels.h"
 #include "vk/vk_layout.h"
 #include "vk/vk_loader.h"
-#include "vk/vk_shaders.h"
 
 /* Logs a failed Vulkan call and returns its status from the enclosing function. */
 #define CP_VK_CHECK(vkb, call)                                                                     \
@@ -53,15 +59,39 @@ typedef enum cp_vk_memory_use {
     CP_VK_MEMORY_DEVICE,   /* device-local; host-visible too when the device offers it */
 } cp_vk_memory_use;
 
-/* One chunk in flight: its command buffer, fence, descriptor set and staging. */
+/* The arrays a kernel reads and writes, each at its own binding of set 0 (camproj_gpu.h)
+ * and, when staged, through its own staging buffer of a slot. */
+#define CP_VK_ARRAY_LIST(X)                                                                        \
+    X(IN0, CP_BINDING_IN0)                                                                         \
+    X(IN1, CP_BINDING_IN1)                                                                         \
+    X(OUT0, CP_BINDING_OUT0)                                                                       \
+    X(OUT1, CP_BINDING_OUT1)                                                                       \
+    X(STATUS, CP_BINDING_STATUS)
+
+typedef enum cp_vk_array {
+#define CP_VK_ARRAY_ID(name, binding) CP_VK_##name,
+    CP_VK_ARRAY_LIST(CP_VK_ARRAY_ID)
+#undef CP_VK_ARRAY_ID
+        CP_VK_ARRAYS
+} cp_vk_array;
+
+/* The descriptor binding of each array. */
+static const uint32_t cp_vk_array_binding[CP_VK_ARRAYS] = {
+#define CP_VK_ARRAY_BINDING(name, binding) [CP_VK_##name] = binding,
+    CP_VK_ARRAY_LIST(CP_VK_ARRAY_BINDING)
+#undef CP_VK_ARRAY_BINDING
+};
+
+/* One submission in flight: its command buffer, fence, descriptor set and staging. */
 typedef struct cp_vk_slot {
     VkCommandBuffer cmd;
     VkFence fence;
     VkDescriptorSet set;
-    cp_vk_buffer staging[5]; /* in0, in1, out0, out1, status (packed) */
-    cp_vk_buffer counts;     /* CP_STATUS_SLOTS uints */
-    bool pending;
-    size_t first; /* chunk's first element */
+    cp_vk_buffer staging[CP_VK_ARRAYS]; /* by array: what that binding reads or writes */
+    cp_vk_buffer counts;                /* CP_STATUS_SLOTS uints */
+    bool pending;                       /* submitted, not yet waited for */
+    bool timed;                         /* its dispatch is between two timestamps */
+    size_t first;                       /* dispatch kernels: the chunk's first element */
     size_t count;
 } cp_vk_slot;
 
@@ -80,6 +110,9 @@ typedef struct cp_vk_stream {
     VkFormat image_format;
     VkDescriptorPool image_pool;
     VkDescriptorSet image_set;
+    /* A Vulkan call on the stream's objects failed (a wait, a reset): it is destroyed on
+     * release instead of being reused in an unknown state. */
+    bool broken;
     struct cp_vk_stream *next;
 } cp_vk_stream;
 
@@ -111,13 +144,12 @@ typedef struct cp_vk {
     VkDeviceSize max_allocation; /* maxMemoryAllocationSize */
     bool timestamps;
 
-    VkDescriptorSetLayout set_layout;
-    VkPipelineLayout pipeline_layout;
-    /* The image-source remap kernel's: binding 1 is a sampled image (with an immutable
-     * nearest sampler; texelFetch only) instead of a storage buffer. */
+    /* By cp_vk_set_layout: every binding a storage buffer, or (IMAGE, the image-source
+     * remap kernel's) binding IN0 a sampled image with an immutable nearest sampler
+     * (texelFetch only). */
+    VkDescriptorSetLayout set_layouts[CP_VK_LAYOUT_COUNT];
+    VkPipelineLayout pipeline_layouts[CP_VK_LAYOUT_COUNT];
     VkSampler sampler;
-    VkDescriptorSetLayout image_set_layout;
-    VkPipelineLayout image_pipeline_layout;
     VkPipelineCache pipeline_cache; /* the caller's, or VK_NULL_HANDLE */
     /* Pipelines per kernel and variant key (CP_VK_VARIANT bits, camera kind): each is
      * made once, on first use, and kept until the context goes. */
@@ -166,6 +198,8 @@ camproj_status cp_vk_check_alive(cp_vk *vk);
 camproj_status cp_vk_device_create(cp_vk *vk, const camproj_context_params *params);
 camproj_status cp_vk_device_import(cp_vk *vk, const camproj_vulkan_import *import);
 void cp_vk_device_destroy(cp_vk *vk);
+/* camproj's name for a Vulkan device type. */
+camproj_device_type cp_vk_device_type(VkPhysicalDeviceType type);
 
 /* vk_memory.c */
 camproj_status cp_vk_buffer_create(cp_vk *vk, VkDeviceSize size, cp_vk_memory_use use,
@@ -186,24 +220,55 @@ void cp_vk_image_destroy(cp_vk *vk, cp_vk_image *image);
 
 /* vk_pipelines.c */
 camproj_status cp_vk_pipelines_create(cp_vk *vk, VkPipelineCache cache);
-#define CP_VK_VARIANT(spec_id) (1u << ((spec_id)-1))
-/* The camera-kind part of a variant key. */
-#define CP_VK_VARIANT_CAMERA(model, lens, flags)                                                   \
-    (((model)&3u) << 8 | ((lens)&3u) << 10 | ((flags)&3u) << 12)
-/* The remap kernel's part of a variant key (camproj_gpu.h, CP_SPEC_PIXEL_TYPE ..). */
-#define CP_VK_VARIANT_REMAP(type, channels, interpolation, border, map_form)                       \
-    (((uint32_t)(type)&3u) << 14 | ((uint32_t)(channels)&7u) << 16 |                               \
-     ((uint32_t)(interpolation)&3u) << 19 | ((uint32_t)(border)&3u) << 21 |                        \
-     ((uint32_t)(map_form)&3u) << 23)
-/* The pipeline of a kernel variant, created if this is its first use. */
+/* The pipeline of a kernel variant (CP_VK_VARIANT* bits, vk_kernels.h), created if this
+ * is its first use. */
 camproj_status cp_vk_pipeline_get(cp_vk *vk, cp_vk_shader_id id, uint32_t variant, VkPipeline *out);
+/* The pipeline layout a kernel's pipelines are made with. */
+VkPipelineLayout cp_vk_pipeline_layout(const cp_vk *vk, cp_vk_shader_id id);
 void cp_vk_pipelines_destroy(cp_vk *vk);
 
 /* vk_stream.c */
 camproj_status cp_vk_stream_acquire(cp_vk *vk, cp_vk_stream **out);
-/* Waits for nothing: the caller has finished every slot. */
+/* Waits for every slot still pending (cp_vk_stream_drain), then gives the stream back
+ * for the next call, or destroys it if it is broken. */
 void cp_vk_stream_release(cp_vk *vk, cp_vk_stream *stream);
 void cp_vk_streams_destroy(cp_vk *vk);
+
+/* The one submission path of every kernel, used slot by slot:
+ *   cp_vk_slot_begin     begins the slot's command buffer (and resets its timestamps);
+ *   ...                  the caller records its transfers and barriers;
+ *   cp_vk_slot_dispatch  binds, pushes and dispatches a kernel between two timestamps,
+ *                        then makes its writes visible to the host;
+ *   cp_vk_slot_submit    ends the command buffer and submits it with the slot's fence;
+ *   cp_vk_slot_wait      waits for the fence and resets fence and command buffer.
+ * Every Vulkan result is checked; a failed wait or reset marks the stream broken. */
+typedef struct cp_vk_dispatch_info {
+    cp_vk_shader_id kernel;
+    VkPipeline pipeline;
+    VkDescriptorSet set;
+    const void *push; /* push constants */
+    uint32_t push_bytes;
+    uint32_t groups_x, groups_y;
+} cp_vk_dispatch_info;
+
+/* The device time a waited-for slot's dispatch took: its two timestamps, in ticks. */
+typedef struct cp_vk_ticks {
+    bool valid;
+    uint64_t begin, end;
+} cp_vk_ticks;
+
+camproj_status cp_vk_slot_begin(cp_vk *vk, cp_vk_stream *stream, int slot);
+void cp_vk_slot_dispatch(cp_vk *vk, cp_vk_stream *stream, int slot,
+                         const cp_vk_dispatch_info *dispatch);
+camproj_status cp_vk_slot_submit(cp_vk *vk, cp_vk_stream *stream, int slot);
+/* OK at once for a slot that is not pending; `ticks` may be NULL. */
+camproj_status cp_vk_slot_wait(cp_vk *vk, cp_vk_stream *stream, int slot, cp_vk_ticks *ticks);
+/* For error paths: waits for every pending slot, whatever went wrong before, so that
+ * nothing still uses the stream's or the caller's memory when they go. */
+void cp_vk_stream_drain(cp_vk *vk, cp_vk_stream *stream);
+/* Device ticks to nanoseconds. */
+uint64_t cp_vk_ticks_to_ns(const cp_vk *vk, uint64_t ticks);
+/* vkQueueSubmit of one command buffer, under the queue's lock (and the caller's). */
 camproj_status cp_vk_submit(cp_vk *vk, VkCommandBuffer cmd, VkFence fence);
 /* Fills device buffer `dst` with `bytes` of `data`: directly when it is mapped, otherwise
  * through staging and a copy that later kernels see. */

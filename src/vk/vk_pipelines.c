@@ -1,5 +1,7 @@
-/* Compute pipelines: one per kernel, created once per context, each with its workgroup
- * width as a specialization constant. */
+/* Compute pipelines: the layouts, made once per context, and one pipeline per kernel
+ * variant (its array formats, camera kind or remap format as specialization constants,
+ * with the workgroup width), each made on its first use and kept until the context goes.
+ * Every per-kernel table here is generated from the kernel list (vk_kernels.h). */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -8,12 +10,34 @@
 #include "camproj/remap.h"
 #include "vk/vk_internal.h"
 
-/* Measured on lavapipe (tools/bench_project, README "Workgroup sizes"): the projection
- * kernel is bandwidth-bound and likes wide groups; the iterative solvers diverge per point
- * and prefer narrow ones. Real GPUs are fine with either. */
-static const uint32_t default_local_size[CP_VK_SHADER_COUNT] = {256, 64, 64, 256, 64, 64};
-/* The remap kernels cover rows with their x axis and need no batching. */
-static const uint32_t default_batch[CP_VK_SHADER_COUNT] = {4, 4, 4, 4, 1, 1};
+static const uint32_t default_local_size[CP_VK_SHADER_COUNT] = {
+#define CP_VK_KERNEL_LOCAL(ID, file, local, batch, layout, bits, warm) [CP_VK_SHADER_##ID] = local,
+    CP_VK_KERNELS(CP_VK_KERNEL_LOCAL)
+#undef CP_VK_KERNEL_LOCAL
+};
+static const uint32_t default_batch[CP_VK_SHADER_COUNT] = {
+#define CP_VK_KERNEL_BATCH(ID, file, local, batch, layout, bits, warm) [CP_VK_SHADER_##ID] = batch,
+    CP_VK_KERNELS(CP_VK_KERNEL_BATCH)
+#undef CP_VK_KERNEL_BATCH
+};
+static const cp_vk_set_layout kernel_layout[CP_VK_SHADER_COUNT] = {
+#define CP_VK_KERNEL_LAYOUT(ID, file, local, batch, layout, bits, warm)                            \
+    [CP_VK_SHADER_##ID] = CP_VK_LAYOUT_##layout,
+    CP_VK_KERNELS(CP_VK_KERNEL_LAYOUT)
+#undef CP_VK_KERNEL_LAYOUT
+};
+/* The variant bits each kernel reads; others are cleared so that equal work shares one
+ * pipeline. */
+static const uint32_t variant_mask[CP_VK_SHADER_COUNT] = {
+#define CP_VK_KERNEL_MASK(ID, file, local, batch, layout, bits, warm) [CP_VK_SHADER_##ID] = (bits),
+    CP_VK_KERNELS(CP_VK_KERNEL_MASK)
+#undef CP_VK_KERNEL_MASK
+};
+static const uint32_t warm_variant[CP_VK_SHADER_COUNT] = {
+#define CP_VK_KERNEL_WARM(ID, file, local, batch, layout, bits, warm) [CP_VK_SHADER_##ID] = (warm),
+    CP_VK_KERNELS(CP_VK_KERNEL_WARM)
+#undef CP_VK_KERNEL_WARM
+};
 
 /* CAMPROJ_VULKAN_LOCAL_SIZE="project=128,undistort=32" and CAMPROJ_VULKAN_BATCH="project=8"
  * override the defaults (for tuning on new hardware; not needed otherwise). */
@@ -75,8 +99,6 @@ static camproj_status create_pipeline_layout(cp_vk *vk, const VkDescriptorSetLay
 
 static camproj_status create_layouts(cp_vk *vk)
 {
-    CP_TRY(create_set_layout(vk, NULL, &vk->set_layout));
-    CP_TRY(create_pipeline_layout(vk, &vk->set_layout, &vk->pipeline_layout));
     /* texelFetch ignores filtering; unnormalised coordinates need nearest and clamping. */
     VkSamplerCreateInfo sampler = {.sType = VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO,
                                    .magFilter = VK_FILTER_NEAREST,
@@ -87,35 +109,22 @@ static camproj_status create_layouts(cp_vk *vk)
                                    .addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE,
                                    .unnormalizedCoordinates = VK_TRUE};
     CP_VK_CHECK(vk, vk->fn.vkCreateSampler(vk->device, &sampler, NULL, &vk->sampler));
-    CP_TRY(create_set_layout(vk, &vk->sampler, &vk->image_set_layout));
-    CP_TRY(create_pipeline_layout(vk, &vk->image_set_layout, &vk->image_pipeline_layout));
+    for (int l = 0; l < CP_VK_LAYOUT_COUNT; l++) {
+        const VkSampler *image = l == CP_VK_LAYOUT_IMAGE ? &vk->sampler : NULL;
+        CP_TRY(create_set_layout(vk, image, &vk->set_layouts[l]));
+        CP_TRY(create_pipeline_layout(vk, &vk->set_layouts[l], &vk->pipeline_layouts[l]));
+    }
     return CAMPROJ_OK;
 }
 
-/* The variant bits each kernel reads; others are cleared so that equal work shares one
- * pipeline. */
-static const uint32_t variant_mask[CP_VK_SHADER_COUNT] = {
-    [CP_VK_SHADER_PROJECT] = CP_VK_VARIANT(CP_SPEC_IN0_F64) | CP_VK_VARIANT(CP_SPEC_OUT0_F64) |
-                             CP_VK_VARIANT(CP_SPEC_OUT1_F64) | CP_VK_VARIANT(CP_SPEC_HAS_OUT1) |
-                             CP_VK_VARIANT(CP_SPEC_HAS_STATUS),
-    [CP_VK_SHADER_UNPROJECT] = CP_VK_VARIANT(CP_SPEC_IN0_F64) | CP_VK_VARIANT(CP_SPEC_IN1_F64) |
-                               CP_VK_VARIANT(CP_SPEC_OUT0_F64) | CP_VK_VARIANT(CP_SPEC_HAS_STATUS),
-    [CP_VK_SHADER_UNDISTORT] = CP_VK_VARIANT(CP_SPEC_IN0_F64) | CP_VK_VARIANT(CP_SPEC_OUT0_F64) |
-                               CP_VK_VARIANT(CP_SPEC_HAS_STATUS),
-    /* Maps are float32: only planar or interleaved, and the status output, vary. */
-    [CP_VK_SHADER_MAP] = CP_VK_VARIANT(CP_SPEC_HAS_OUT1) | CP_VK_VARIANT(CP_SPEC_HAS_STATUS),
-    /* Remap: its pixel format, interpolation, border and map form (CP_VK_VARIANT_REMAP);
-     * the camera kind only matters to fused kernels (remap_variant in vk_remap.c). */
-    [CP_VK_SHADER_REMAP] = 0,
-    [CP_VK_SHADER_REMAP_IMAGE] = 0,
-};
+VkPipelineLayout cp_vk_pipeline_layout(const cp_vk *vk, cp_vk_shader_id id)
+{
+    return vk->pipeline_layouts[kernel_layout[id]];
+}
 
 static uint32_t normalise_variant(cp_vk_shader_id id, uint32_t variant)
 {
-    uint32_t extra = id == CP_VK_SHADER_REMAP || id == CP_VK_SHADER_REMAP_IMAGE
-                         ? CP_VK_VARIANT_REMAP(3u, 7u, 3u, 3u, 3u)
-                         : 0u;
-    variant &= variant_mask[id] | CP_VK_VARIANT_CAMERA(3u, 3u, 3u) | extra;
+    variant &= variant_mask[id] | CP_VK_VARIANT_CAMERA(3u, 3u, 3u);
     if (!(variant & CP_VK_VARIANT(CP_SPEC_HAS_OUT1)))
         variant &= ~CP_VK_VARIANT(CP_SPEC_OUT1_F64);
     return variant;
@@ -147,21 +156,17 @@ static camproj_status create_pipeline(cp_vk *vk, cp_vk_shader_id id, uint32_t va
                                     .pCode = bin->code};
     VkShaderModule module;
     CP_VK_CHECK(vk, vk->fn.vkCreateShaderModule(vk->device, &mod, NULL, &module));
-    /* Constant 0 is the width, 1..6 the variant's booleans (VkBool32), 7..9 the camera. */
+    /* Constant 0 is the width, 1..6 the variant's booleans (VkBool32), then its fields and
+     * the batch (camproj_gpu.h). */
     uint32_t data[CP_SPEC_COUNT];
     VkSpecializationMapEntry entries[CP_SPEC_COUNT];
     data[CP_SPEC_LOCAL_SIZE_X] = width;
     for (uint32_t i = 1; i <= CP_SPEC_VARIANT_BITS; i++)
         data[i] = (variant >> (i - 1)) & 1u;
-    data[CP_SPEC_MODEL] = (variant >> 8) & 3u;
-    data[CP_SPEC_LENS] = (variant >> 10) & 3u;
-    data[CP_SPEC_CAMERA_FLAGS] = (variant >> 12) & 3u;
+#define CP_VK_FIELD_DECODE(name, shift, mask) data[CP_SPEC_##name] = (variant >> (shift)) & (mask);
+    CP_VK_VARIANT_FIELDS(CP_VK_FIELD_DECODE)
+#undef CP_VK_FIELD_DECODE
     data[CP_SPEC_BATCH] = vk->batch[id];
-    data[CP_SPEC_PIXEL_TYPE] = (variant >> 14) & 3u;
-    data[CP_SPEC_CHANNELS] = (variant >> 16) & 7u;
-    data[CP_SPEC_INTERPOLATION] = (variant >> 19) & 3u;
-    data[CP_SPEC_BORDER] = (variant >> 21) & 3u;
-    data[CP_SPEC_MAP_FORM] = (variant >> 23) & 3u;
     for (uint32_t i = 0; i < CP_SPEC_COUNT; i++)
         entries[i] = (VkSpecializationMapEntry){
             .constantID = i, .offset = i * (uint32_t)sizeof(uint32_t), .size = sizeof(uint32_t)};
@@ -176,7 +181,7 @@ static camproj_status create_pipeline(cp_vk *vk, cp_vk_shader_id id, uint32_t va
                   .module = module,
                   .pName = "main",
                   .pSpecializationInfo = &spec},
-        .layout = id == CP_VK_SHADER_REMAP_IMAGE ? vk->image_pipeline_layout : vk->pipeline_layout,
+        .layout = cp_vk_pipeline_layout(vk, id),
     };
     VkResult r =
         vk->fn.vkCreateComputePipelines(vk->device, vk->pipeline_cache, 1, &info, NULL, out);
@@ -224,24 +229,12 @@ camproj_status cp_vk_pipelines_create(cp_vk *vk, VkPipelineCache cache)
     CP_TRY(create_layouts(vk));
     /* The caller's cache, if any; a private one would die with the context unused. */
     vk->pipeline_cache = cache;
-    /* One pipeline per kernel now, so that a context that cannot build its kernels fails
-     * at creation rather than at its first call: the most common variant (float32 arrays,
-     * status output, Brown-Conrady perspective camera), with image bounds except for maps,
-     * whose camera never has them (cp_map_source), so a bounded variant would go unused. */
     for (int id = 0; id < CP_VK_SHADER_COUNT; id++) {
         choose_local_size(vk, (cp_vk_shader_id)id);
-        uint32_t flags = id == CP_VK_SHADER_MAP ? 0u : CP_FLAG_IMAGE_BOUNDS;
-        /* The image-source remap is an alternative selected by environment: made on use. */
-        if (id == CP_VK_SHADER_REMAP_IMAGE)
+        if (warm_variant[id] == CP_VK_NO_WARM_VARIANT)
             continue;
-        uint32_t variant =
-            id == CP_VK_SHADER_REMAP
-                ? CP_VK_VARIANT_REMAP(CAMPROJ_PIXEL_U8, 3u, CAMPROJ_INTERPOLATION_BILINEAR,
-                                      CAMPROJ_BORDER_CONSTANT, CP_MAP_INTERLEAVED)
-                : CP_VK_VARIANT(CP_SPEC_HAS_STATUS) |
-                      CP_VK_VARIANT_CAMERA(CP_MODEL_PERSPECTIVE, CP_LENS_BROWN_CONRADY, flags);
         VkPipeline p;
-        CP_TRY(cp_vk_pipeline_get(vk, (cp_vk_shader_id)id, variant, &p));
+        CP_TRY(cp_vk_pipeline_get(vk, (cp_vk_shader_id)id, warm_variant[id], &p));
     }
     return CAMPROJ_OK;
 }
@@ -255,14 +248,12 @@ void cp_vk_pipelines_destroy(cp_vk *vk)
         vk->variants[id] = NULL;
         vk->n_variants[id] = vk->cap_variants[id] = 0;
     }
-    if (vk->pipeline_layout)
-        vk->fn.vkDestroyPipelineLayout(vk->device, vk->pipeline_layout, NULL);
-    if (vk->set_layout)
-        vk->fn.vkDestroyDescriptorSetLayout(vk->device, vk->set_layout, NULL);
-    if (vk->image_pipeline_layout)
-        vk->fn.vkDestroyPipelineLayout(vk->device, vk->image_pipeline_layout, NULL);
-    if (vk->image_set_layout)
-        vk->fn.vkDestroyDescriptorSetLayout(vk->device, vk->image_set_layout, NULL);
+    for (int l = 0; l < CP_VK_LAYOUT_COUNT; l++) {
+        if (vk->pipeline_layouts[l])
+            vk->fn.vkDestroyPipelineLayout(vk->device, vk->pipeline_layouts[l], NULL);
+        if (vk->set_layouts[l])
+            vk->fn.vkDestroyDescriptorSetLayout(vk->device, vk->set_layouts[l], NULL);
+    }
     if (vk->sampler)
         vk->fn.vkDestroySampler(vk->device, vk->sampler, NULL);
 }

@@ -7,7 +7,7 @@
 
 static float tolerance_float(double tol)
 {
-    /* The kernels raise it to their float rounding floor anyway (kernel_io.glsl). */
+    /* The kernels raise it to their float rounding floor anyway (cp_tolerance_floor). */
     return tol < 3.0e38 ? (float)tol : 3.0e38f;
 }
 

@@ -19,6 +19,15 @@
 /* Staging per binding stays below this, so that a call's memory use is bounded. */
 #define CP_VK_REMAP_TILE_BYTES ((size_t)64 << 20)
 
+/* What a tile's staging holds, named by the array (and so the binding) the remap kernel
+ * reads or writes it at (remap_body.glsl). */
+enum {
+    TILE_SOURCE = CP_VK_IN0, /* the source tile (buffer source), or the image's upload */
+    TILE_MAP = CP_VK_IN1,    /* the map: (x, y) pairs, or x of a planar map */
+    TILE_DEST = CP_VK_OUT0,  /* the destination rectangle */
+    TILE_MAP_Y = CP_VK_OUT1, /* y of a planar map */
+};
+
 typedef struct cp_vk_tile {
     uint32_t dst_c0, dst_r0, dst_w, dst_h;
     uint32_t src_x0, src_y0, src_w, src_h; /* src_w == 0: no source pixel is read */
@@ -291,6 +300,7 @@ typedef struct exec {
     geometry g;
     uint32_t map_form;
     cp_vk_stream *stream;
+    cp_vk_shader_id kernel;
     VkPipeline pipeline;
     uint64_t kernel_ticks;
     /* Image source: the stream's image (as large as the largest tile) and descriptor set. */
@@ -312,14 +322,14 @@ static camproj_status stage_tile(exec *e, cp_vk_slot *slot, const cp_vk_tile *t)
     const geometry *g = &e->g;
     size_t src_pitch = tile_pitch(g, t->src_w);
     if (t->src_w > 0) {
-        CP_TRY(
-            cp_vk_buffer_reserve(vk, &slot->staging[0], src_pitch * t->src_h, CP_VK_MEMORY_UPLOAD));
+        CP_TRY(cp_vk_buffer_reserve(vk, &slot->staging[TILE_SOURCE], src_pitch * t->src_h,
+                                    CP_VK_MEMORY_UPLOAD));
         const unsigned char *first =
             cp_image_row(&job->src, t->src_y0) + (size_t)t->src_x0 * g->pixel_bytes;
         if (g->image && job->src.channels == 3) {
             /* RGB to RGBA texels; the fourth channel is never read. */
             size_t scalar = job->src.scalar_size;
-            unsigned char *out = slot->staging[0].mapped;
+            unsigned char *out = slot->staging[TILE_SOURCE].mapped;
             for (size_t r = 0; r < t->src_h; r++) {
                 const unsigned char *in = first + r * job->src.stride;
                 unsigned char *o = out + r * src_pitch;
@@ -329,7 +339,7 @@ static camproj_status stage_tile(exec *e, cp_vk_slot *slot, const cp_vk_tile *t)
                 }
             }
         } else {
-            copy_rows(slot->staging[0].mapped, src_pitch, first, job->src.stride,
+            copy_rows(slot->staging[TILE_SOURCE].mapped, src_pitch, first, job->src.stride,
                       (size_t)t->src_w * g->pixel_bytes, t->src_h);
         }
     }
@@ -338,22 +348,23 @@ static camproj_status stage_tile(exec *e, cp_vk_slot *slot, const cp_vk_tile *t)
         size_t row = (size_t)t->dst_w * floats * sizeof(float);
         size_t stride = job->map_stride * sizeof(float);
         size_t first = (size_t)t->dst_r0 * job->map_stride + (size_t)t->dst_c0 * floats;
-        CP_TRY(cp_vk_buffer_reserve(vk, &slot->staging[1], row * t->dst_h, CP_VK_MEMORY_UPLOAD));
-        copy_rows(slot->staging[1].mapped, row, (const unsigned char *)(job->map_x + first), stride,
-                  row, t->dst_h);
+        CP_TRY(cp_vk_buffer_reserve(vk, &slot->staging[TILE_MAP], row * t->dst_h,
+                                    CP_VK_MEMORY_UPLOAD));
+        copy_rows(slot->staging[TILE_MAP].mapped, row, (const unsigned char *)(job->map_x + first),
+                  stride, row, t->dst_h);
         if (floats == 1) {
-            CP_TRY(
-                cp_vk_buffer_reserve(vk, &slot->staging[3], row * t->dst_h, CP_VK_MEMORY_UPLOAD));
-            copy_rows(slot->staging[3].mapped, row, (const unsigned char *)(job->map_y + first),
-                      stride, row, t->dst_h);
+            CP_TRY(cp_vk_buffer_reserve(vk, &slot->staging[TILE_MAP_Y], row * t->dst_h,
+                                        CP_VK_MEMORY_UPLOAD));
+            copy_rows(slot->staging[TILE_MAP_Y].mapped, row,
+                      (const unsigned char *)(job->map_y + first), stride, row, t->dst_h);
         }
     }
     size_t dst_pitch = dst_pitch_words(g, t->dst_w) * 4;
-    CP_TRY(
-        cp_vk_buffer_reserve(vk, &slot->staging[2], dst_pitch * t->dst_h, CP_VK_MEMORY_READBACK));
+    CP_TRY(cp_vk_buffer_reserve(vk, &slot->staging[TILE_DEST], dst_pitch * t->dst_h,
+                                CP_VK_MEMORY_READBACK));
     /* TRANSPARENT keeps what the destination held. */
     if (job->border == CAMPROJ_BORDER_TRANSPARENT)
-        copy_rows(slot->staging[2].mapped, dst_pitch,
+        copy_rows(slot->staging[TILE_DEST].mapped, dst_pitch,
                   cp_image_row(&job->dst, t->dst_r0) + (size_t)t->dst_c0 * g->pixel_bytes,
                   job->dst.stride, (size_t)t->dst_w * g->pixel_bytes, t->dst_h);
     return CAMPROJ_OK;
@@ -382,7 +393,7 @@ static void record_image_upload(exec *e, cp_vk_slot *slot, const cp_vk_tile *t)
                                     .imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1},
                                     .imageOffset = {0, 0, 0},
                                     .imageExtent = {t->src_w, t->src_h, 1}};
-        vk->fn.vkCmdCopyBufferToImage(slot->cmd, slot->staging[0].buffer, e->image->image,
+        vk->fn.vkCmdCopyBufferToImage(slot->cmd, slot->staging[TILE_SOURCE].buffer, e->image->image,
                                       VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
     }
     VkImageMemoryBarrier to_read = to_copy;
@@ -395,7 +406,7 @@ static void record_image_upload(exec *e, cp_vk_slot *slot, const cp_vk_tile *t)
                                 &to_read);
 }
 
-static void record_tile(exec *e, cp_vk_slot *slot, const cp_vk_tile *t)
+static camproj_status record_tile(exec *e, cp_vk_slot *slot, const cp_vk_tile *t)
 {
     cp_vk *vk = e->vk;
     const cp_remap_job *job = e->job;
@@ -406,18 +417,21 @@ static void record_tile(exec *e, cp_vk_slot *slot, const cp_vk_tile *t)
         infos[i] = dummy;
     infos[CP_BINDING_PARAMS] = (VkDescriptorBufferInfo){stream->params.buffer, 0, VK_WHOLE_SIZE};
     if (t->src_w > 0 && !e->g.image)
-        infos[CP_BINDING_IN0] = (VkDescriptorBufferInfo){
-            slot->staging[0].buffer, 0, (VkDeviceSize)(tile_pitch(&e->g, t->src_w) * t->src_h)};
+        infos[cp_vk_array_binding[TILE_SOURCE]] =
+            (VkDescriptorBufferInfo){slot->staging[TILE_SOURCE].buffer, 0,
+                                     (VkDeviceSize)(tile_pitch(&e->g, t->src_w) * t->src_h)};
     if (job->source == CP_REMAP_FROM_MAP) {
-        infos[CP_BINDING_IN1] = (VkDescriptorBufferInfo){slot->staging[1].buffer, 0, VK_WHOLE_SIZE};
+        infos[cp_vk_array_binding[TILE_MAP]] =
+            (VkDescriptorBufferInfo){slot->staging[TILE_MAP].buffer, 0, VK_WHOLE_SIZE};
         if (e->map_form == CP_MAP_PLANAR)
-            infos[CP_BINDING_OUT1] =
-                (VkDescriptorBufferInfo){slot->staging[3].buffer, 0, VK_WHOLE_SIZE};
+            infos[cp_vk_array_binding[TILE_MAP_Y]] =
+                (VkDescriptorBufferInfo){slot->staging[TILE_MAP_Y].buffer, 0, VK_WHOLE_SIZE};
     } else if (e->map_form == CP_MAP_INTERLEAVED) {
-        infos[CP_BINDING_IN1] = (VkDescriptorBufferInfo){t->map.buffer, 0, VK_WHOLE_SIZE};
+        infos[cp_vk_array_binding[TILE_MAP]] =
+            (VkDescriptorBufferInfo){t->map.buffer, 0, VK_WHOLE_SIZE};
     }
-    infos[CP_BINDING_OUT0] =
-        (VkDescriptorBufferInfo){slot->staging[2].buffer, 0,
+    infos[cp_vk_array_binding[TILE_DEST]] =
+        (VkDescriptorBufferInfo){slot->staging[TILE_DEST].buffer, 0,
                                  (VkDeviceSize)(dst_pitch_words(&e->g, t->dst_w) * 4 * t->dst_h)};
     VkDescriptorSet set = e->g.image ? e->set : slot->set;
     VkWriteDescriptorSet writes[CP_BINDING_COUNT];
@@ -432,9 +446,10 @@ static void record_tile(exec *e, cp_vk_slot *slot, const cp_vk_tile *t)
                                         e->g.image ? e->image->view : VK_NULL_HANDLE,
                                         VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
     if (e->g.image) {
-        writes[CP_BINDING_IN0].descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
-        writes[CP_BINDING_IN0].pBufferInfo = NULL;
-        writes[CP_BINDING_IN0].pImageInfo = &image_info;
+        VkWriteDescriptorSet *source = &writes[cp_vk_array_binding[TILE_SOURCE]];
+        source->descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+        source->pBufferInfo = NULL;
+        source->pImageInfo = &image_info;
     }
     vk->fn.vkUpdateDescriptorSets(vk->device, CP_BINDING_COUNT, writes, 0, NULL);
 
@@ -456,57 +471,38 @@ static void record_tile(exec *e, cp_vk_slot *slot, const cp_vk_tile *t)
         .border2 = job->border_value[2],
         .border3 = job->border_value[3],
     };
-    VkCommandBuffer cmd = slot->cmd;
-    VkCommandBufferBeginInfo begin = {.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO,
-                                      .flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT};
-    vk->fn.vkBeginCommandBuffer(cmd, &begin);
-    if (stream->queries)
-        vk->fn.vkCmdResetQueryPool(cmd, stream->queries, 0, 2);
+    CP_TRY(cp_vk_slot_begin(vk, stream, 0));
     if (e->g.image)
         record_image_upload(e, slot, t);
-    VkPipelineLayout layout = e->g.image ? vk->image_pipeline_layout : vk->pipeline_layout;
-    vk->fn.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, e->pipeline);
-    vk->fn.vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout, 0, 1, &set, 0,
-                                   NULL);
-    vk->fn.vkCmdPushConstants(cmd, layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof pc, &pc);
-    if (stream->queries)
-        vk->fn.vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, stream->queries, 0);
-    size_t local = vk->local_size[e->g.image ? CP_VK_SHADER_REMAP_IMAGE : CP_VK_SHADER_REMAP];
+    size_t local = vk->local_size[e->kernel];
     size_t groups = ((size_t)t->dst_w + e->g.group - 1) / e->g.group;
-    vk->fn.vkCmdDispatch(cmd, (uint32_t)((groups + local - 1) / local), t->dst_h, 1);
-    if (stream->queries)
-        vk->fn.vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, stream->queries, 1);
-    VkMemoryBarrier to_host = {.sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER,
-                               .srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT,
-                               .dstAccessMask = VK_ACCESS_HOST_READ_BIT};
-    vk->fn.vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
-                                VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &to_host, 0, NULL, 0, NULL);
+    cp_vk_dispatch_info d = {.kernel = e->kernel,
+                             .pipeline = e->pipeline,
+                             .set = set,
+                             .push = &pc,
+                             .push_bytes = sizeof pc,
+                             .groups_x = (uint32_t)((groups + local - 1) / local),
+                             .groups_y = t->dst_h};
+    cp_vk_slot_dispatch(vk, stream, 0, &d);
+    return CAMPROJ_OK;
 }
 
+/* One tile, start to end: stage, record, submit, wait, read back. Tiles run one after the
+ * other (an image-source call reuses one image for all of them). */
 static camproj_status run_tile(exec *e, const cp_vk_tile *t)
 {
     cp_vk *vk = e->vk;
     cp_vk_slot *slot = &e->stream->slots[0];
     CP_TRY(stage_tile(e, slot, t));
-    record_tile(e, slot, t);
-    CP_VK_CHECK(vk, vk->fn.vkEndCommandBuffer(slot->cmd));
-    CP_TRY(cp_vk_submit(vk, slot->cmd, slot->fence));
-    VkResult r = vk->fn.vkWaitForFences(vk->device, 1, &slot->fence, VK_TRUE, UINT64_MAX);
-    vk->fn.vkResetFences(vk->device, 1, &slot->fence);
-    vk->fn.vkResetCommandBuffer(slot->cmd, 0);
-    if (r != VK_SUCCESS)
-        return cp_vk_fail(vk, r, "vkWaitForFences");
-    if (e->stream->queries) {
-        uint64_t ts[2];
-        r = vk->fn.vkGetQueryPoolResults(vk->device, e->stream->queries, 0, 2, sizeof ts, ts,
-                                         sizeof ts[0],
-                                         VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT);
-        if (r == VK_SUCCESS && ts[1] >= ts[0])
-            e->kernel_ticks += ts[1] - ts[0];
-    }
+    CP_TRY(record_tile(e, slot, t));
+    CP_TRY(cp_vk_slot_submit(vk, e->stream, 0));
+    cp_vk_ticks ticks;
+    CP_TRY(cp_vk_slot_wait(vk, e->stream, 0, &ticks));
+    if (ticks.valid)
+        e->kernel_ticks += ticks.end - ticks.begin;
     const geometry *g = &e->g;
     copy_rows(cp_image_row(&e->job->dst, t->dst_r0) + (size_t)t->dst_c0 * g->pixel_bytes,
-              e->job->dst.stride, slot->staging[2].mapped, dst_pitch_words(g, t->dst_w) * 4,
+              e->job->dst.stride, slot->staging[TILE_DEST].mapped, dst_pitch_words(g, t->dst_w) * 4,
               (size_t)t->dst_w * g->pixel_bytes, t->dst_h);
     return CAMPROJ_OK;
 }
@@ -530,7 +526,7 @@ static camproj_status image_resources_create(exec *e, const cp_vk_remap_plan *pl
     }
     if (st->image_pool == VK_NULL_HANDLE) {
         VkDescriptorPoolSize sizes[2] = {
-            {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, CP_BINDING_COUNT - 1},
+            {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, CP_BINDING_COUNT - 1}, /* all but the source */
             {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1},
         };
         VkDescriptorPoolCreateInfo dp = {.sType = VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO,
@@ -542,7 +538,7 @@ static camproj_status image_resources_create(exec *e, const cp_vk_remap_plan *pl
                                                  VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO,
                                              .descriptorPool = st->image_pool,
                                              .descriptorSetCount = 1,
-                                             .pSetLayouts = &vk->image_set_layout};
+                                             .pSetLayouts = &vk->set_layouts[CP_VK_LAYOUT_IMAGE]};
         CP_VK_CHECK(vk, vk->fn.vkAllocateDescriptorSets(vk->device, &alloc, &st->image_set));
     }
     e->image = &st->image;
@@ -560,8 +556,8 @@ static camproj_status execute(cp_vk *vk, const cp_remap_job *job, const cp_vk_re
     e.job = job;
     e.g = geometry_for(vk, job, plan->image_source);
     e.map_form = map_form;
-    cp_vk_shader_id kernel = e.g.image ? CP_VK_SHADER_REMAP_IMAGE : CP_VK_SHADER_REMAP;
-    CP_TRY(cp_vk_pipeline_get(vk, kernel, remap_variant(job, map_form), &e.pipeline));
+    e.kernel = e.g.image ? CP_VK_SHADER_REMAP_IMAGE : CP_VK_SHADER_REMAP;
+    CP_TRY(cp_vk_pipeline_get(vk, e.kernel, remap_variant(job, map_form), &e.pipeline));
     CP_TRY(cp_vk_stream_acquire(vk, &e.stream));
     camproj_status s = e.g.image ? image_resources_create(&e, plan) : CAMPROJ_OK;
     if (s == CAMPROJ_OK) {
@@ -571,8 +567,7 @@ static camproj_status execute(cp_vk *vk, const cp_remap_job *job, const cp_vk_re
     }
     cp_vk_stream_release(vk, e.stream);
     if (s == CAMPROJ_OK)
-        cp_set_last_kernel_time(
-            (uint64_t)((double)e.kernel_ticks * (double)vk->props.limits.timestampPeriod));
+        cp_set_last_kernel_time(cp_vk_ticks_to_ns(vk, e.kernel_ticks));
     return s;
 }
 

@@ -1,7 +1,10 @@
 /* Streams: the per-call objects (command buffers, fences, descriptor sets, staging) of
  * the Vulkan backend. A call takes a stream from the context's free list, or makes one,
  * and gives it back at the end, so concurrent calls never share mutable state and a
- * steady workload allocates nothing after its first call. */
+ * steady workload allocates nothing after its first call.
+ *
+ * And the one submission path of every kernel (vk_internal.h): begin, dispatch, submit,
+ * wait, each result checked, slot by slot. */
 #include <stdlib.h>
 #include <string.h>
 
@@ -12,7 +15,7 @@ static void stream_destroy(cp_vk *vk, cp_vk_stream *s)
 {
     for (int i = 0; i < CP_VK_SLOTS; i++) {
         cp_vk_slot *slot = &s->slots[i];
-        for (int b = 0; b < 5; b++)
+        for (int b = 0; b < CP_VK_ARRAYS; b++)
             cp_vk_buffer_destroy(vk, &slot->staging[b]);
         cp_vk_buffer_destroy(vk, &slot->counts);
         if (slot->fence)
@@ -59,7 +62,7 @@ static camproj_status stream_init(cp_vk *vk, cp_vk_stream *s)
     CP_VK_CHECK(vk, vk->fn.vkAllocateCommandBuffers(vk->device, &ca, cmds));
     VkDescriptorSetLayout layouts[CP_VK_SLOTS];
     for (int i = 0; i < CP_VK_SLOTS; i++)
-        layouts[i] = vk->set_layout;
+        layouts[i] = vk->set_layouts[CP_VK_LAYOUT_BUFFERS];
     VkDescriptorSet sets[CP_VK_SLOTS];
     VkDescriptorSetAllocateInfo da = {.sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO,
                                       .descriptorPool = s->descriptor_pool,
@@ -102,6 +105,11 @@ camproj_status cp_vk_stream_acquire(cp_vk *vk, cp_vk_stream **out)
 
 void cp_vk_stream_release(cp_vk *vk, cp_vk_stream *s)
 {
+    cp_vk_stream_drain(vk, s);
+    if (s->broken) {
+        stream_destroy(vk, s);
+        return;
+    }
     pthread_mutex_lock(&vk->stream_mutex);
     s->next = vk->free_streams;
     vk->free_streams = s;
@@ -136,6 +144,117 @@ camproj_status cp_vk_submit(cp_vk *vk, VkCommandBuffer cmd, VkFence fence)
     return CAMPROJ_OK;
 }
 
+/* ---- the submission path ---- */
+
+camproj_status cp_vk_slot_begin(cp_vk *vk, cp_vk_stream *stream, int s)
+{
+    cp_vk_slot *slot = &stream->slots[s];
+    VkCommandBufferBeginInfo begin = {.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO,
+                                      .flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT};
+    VkResult r = vk->fn.vkBeginCommandBuffer(slot->cmd, &begin);
+    if (r != VK_SUCCESS) {
+        stream->broken = true;
+        return cp_vk_fail(vk, r, "vkBeginCommandBuffer");
+    }
+    slot->timed = false;
+    if (stream->queries)
+        vk->fn.vkCmdResetQueryPool(slot->cmd, stream->queries, (uint32_t)(2 * s), 2);
+    return CAMPROJ_OK;
+}
+
+void cp_vk_slot_dispatch(cp_vk *vk, cp_vk_stream *stream, int s, const cp_vk_dispatch_info *d)
+{
+    cp_vk_slot *slot = &stream->slots[s];
+    VkCommandBuffer cmd = slot->cmd;
+    VkPipelineLayout layout = cp_vk_pipeline_layout(vk, d->kernel);
+    vk->fn.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, d->pipeline);
+    vk->fn.vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout, 0, 1, &d->set, 0,
+                                   NULL);
+    vk->fn.vkCmdPushConstants(cmd, layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, d->push_bytes, d->push);
+    if (stream->queries)
+        vk->fn.vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, stream->queries,
+                                   (uint32_t)(2 * s));
+    vk->fn.vkCmdDispatch(cmd, d->groups_x, d->groups_y, 1);
+    if (stream->queries) {
+        vk->fn.vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, stream->queries,
+                                   (uint32_t)(2 * s + 1));
+        slot->timed = true;
+    }
+    VkMemoryBarrier to_host = {.sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER,
+                               .srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT,
+                               .dstAccessMask = VK_ACCESS_HOST_READ_BIT};
+    vk->fn.vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+                                VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &to_host, 0, NULL, 0, NULL);
+}
+
+camproj_status cp_vk_slot_submit(cp_vk *vk, cp_vk_stream *stream, int s)
+{
+    cp_vk_slot *slot = &stream->slots[s];
+    VkResult r = vk->fn.vkEndCommandBuffer(slot->cmd);
+    if (r != VK_SUCCESS) {
+        /* The buffer is in the invalid state: the stream must not be reused. */
+        stream->broken = true;
+        return cp_vk_fail(vk, r, "vkEndCommandBuffer");
+    }
+    camproj_status st = cp_vk_submit(vk, slot->cmd, slot->fence);
+    if (st != CAMPROJ_OK) {
+        stream->broken = true;
+        return st;
+    }
+    slot->pending = true;
+    return CAMPROJ_OK;
+}
+
+camproj_status cp_vk_slot_wait(cp_vk *vk, cp_vk_stream *stream, int s, cp_vk_ticks *ticks)
+{
+    cp_vk_slot *slot = &stream->slots[s];
+    if (ticks)
+        ticks->valid = false;
+    if (!slot->pending)
+        return CAMPROJ_OK;
+    slot->pending = false;
+    VkResult r = vk->fn.vkWaitForFences(vk->device, 1, &slot->fence, VK_TRUE, UINT64_MAX);
+    const char *what = "vkWaitForFences";
+    if (r == VK_SUCCESS) {
+        r = vk->fn.vkResetFences(vk->device, 1, &slot->fence);
+        what = "vkResetFences";
+    }
+    if (r == VK_SUCCESS) {
+        r = vk->fn.vkResetCommandBuffer(slot->cmd, 0);
+        what = "vkResetCommandBuffer";
+    }
+    if (r != VK_SUCCESS) {
+        stream->broken = true;
+        return cp_vk_fail(vk, r, what);
+    }
+    if (ticks && slot->timed) {
+        uint64_t t[2];
+        r = vk->fn.vkGetQueryPoolResults(vk->device, stream->queries, (uint32_t)(2 * s), 2,
+                                         sizeof t, t, sizeof t[0],
+                                         VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT);
+        /* Timestamps only inform the benchmark hook: a failed query leaves them out. */
+        if (r == VK_SUCCESS && t[1] >= t[0])
+            *ticks = (cp_vk_ticks){true, t[0], t[1]};
+    }
+    return CAMPROJ_OK;
+}
+
+void cp_vk_stream_drain(cp_vk *vk, cp_vk_stream *stream)
+{
+    for (int s = 0; s < CP_VK_SLOTS; s++) {
+        cp_error_saved saved;
+        cp_error_save(&saved);
+        /* The failure that led here is the one the caller reports. */
+        (void)cp_vk_slot_wait(vk, stream, s, NULL);
+        cp_error_restore(&saved);
+    }
+}
+
+uint64_t cp_vk_ticks_to_ns(const cp_vk *vk, uint64_t ticks)
+{
+    return (uint64_t)((double)ticks * (double)vk->props.limits.timestampPeriod);
+}
+
 camproj_status cp_vk_upload(cp_vk *vk, cp_vk_buffer *dst, const void *data, size_t bytes)
 {
     if (dst->mapped) {
@@ -145,14 +264,15 @@ camproj_status cp_vk_upload(cp_vk *vk, cp_vk_buffer *dst, const void *data, size
     cp_vk_stream *stream;
     CP_TRY(cp_vk_stream_acquire(vk, &stream));
     cp_vk_slot *slot = &stream->slots[0];
-    camproj_status s = cp_vk_buffer_reserve(vk, &slot->staging[0], bytes, CP_VK_MEMORY_UPLOAD);
+    cp_vk_buffer *staging = &slot->staging[CP_VK_IN0];
+    camproj_status s = cp_vk_buffer_reserve(vk, staging, bytes, CP_VK_MEMORY_UPLOAD);
     if (s == CAMPROJ_OK) {
-        memcpy(slot->staging[0].mapped, data, bytes);
-        VkCommandBufferBeginInfo begin = {.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO,
-                                          .flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT};
-        vk->fn.vkBeginCommandBuffer(slot->cmd, &begin);
+        memcpy(staging->mapped, data, bytes);
+        s = cp_vk_slot_begin(vk, stream, 0);
+    }
+    if (s == CAMPROJ_OK) {
         VkBufferCopy region = {0, 0, bytes};
-        vk->fn.vkCmdCopyBuffer(slot->cmd, slot->staging[0].buffer, dst->buffer, 1, &region);
+        vk->fn.vkCmdCopyBuffer(slot->cmd, staging->buffer, dst->buffer, 1, &region);
         /* Later kernels on this queue read the copy. */
         VkMemoryBarrier done = {.sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER,
                                 .srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT,
@@ -160,17 +280,10 @@ camproj_status cp_vk_upload(cp_vk *vk, cp_vk_buffer *dst, const void *data, size
         vk->fn.vkCmdPipelineBarrier(slot->cmd, VK_PIPELINE_STAGE_TRANSFER_BIT,
                                     VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 1, &done, 0, NULL, 0,
                                     NULL);
-        VkResult r = vk->fn.vkEndCommandBuffer(slot->cmd);
-        s = r == VK_SUCCESS ? cp_vk_submit(vk, slot->cmd, slot->fence)
-                            : cp_vk_fail(vk, r, "vkEndCommandBuffer");
-        if (s == CAMPROJ_OK) {
-            r = vk->fn.vkWaitForFences(vk->device, 1, &slot->fence, VK_TRUE, UINT64_MAX);
-            if (r != VK_SUCCESS)
-                s = cp_vk_fail(vk, r, "vkWaitForFences");
-            vk->fn.vkResetFences(vk->device, 1, &slot->fence);
-        }
-        vk->fn.vkResetCommandBuffer(slot->cmd, 0);
+        s = cp_vk_slot_submit(vk, stream, 0);
     }
+    if (s == CAMPROJ_OK)
+        s = cp_vk_slot_wait(vk, stream, 0, NULL);
     cp_vk_stream_release(vk, stream);
     return s;
 }
