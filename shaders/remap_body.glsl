@@ -10,6 +10,7 @@
 // border rules are selects, not branches: lavapipe runs both sides of a divergent branch.
 #include "camproj_model.h"
 #include "camproj_gpu.h"
+#include "camproj_remap.h"
 
 #define CP_PUSH_CONSTANTS cp_remap_dispatch
 #include "kernel_common.glsl"
@@ -90,18 +91,10 @@ float fetch(int x, int y, uint c, inout bool outside)
     return inside ? t : border_value(c);
 }
 
-// Keys' cubic with a = -0.75, as OpenCV's interpolateCubic.
 vec4 cubic_weights(float t)
 {
-    float a = -0.75;
-    float t1 = t + 1.0;
-    float s = 1.0 - t;
-    vec4 w;
-    w.x = ((a * t1 - 5.0 * a) * t1 + 8.0 * a) * t1 - 4.0 * a;
-    w.y = ((a + 2.0) * t - (a + 3.0)) * t * t + 1.0;
-    w.z = ((a + 2.0) * s - (a + 3.0)) * s * s + 1.0;
-    w.w = 1.0 - w.x - w.y - w.z;
-    return w;
+    cp_cubic4 w = cp_cubic_weights(t);
+    return vec4(w.w0, w.w1, w.w2, w.w3);
 }
 
 // The source position of destination pixel (col, row) of this dispatch; NaN for none.
@@ -136,9 +129,9 @@ float bilinear(int x0, int y0, float ax, float ay, uint c, inout bool outside)
     bool ox = ax != 0.0;
     bool oy = ay != 0.0;
     outside = outside || o00 || (o01 && ox) || (o10 && oy) || (o11 && ox && oy);
-    float top = t00 + ax * (t01 - t00);
-    float bottom = t10 + ax * (t11 - t10);
-    return top + ay * (bottom - top);
+    float top = cp_remap_lerp(t00, t01, ax);
+    float bottom = cp_remap_lerp(t10, t11, ax);
+    return cp_remap_lerp(top, bottom, ay);
 }
 
 float cubic_row(int x0, int y, vec4 wx, uint c, inout bool outside, bool row_weighted)
@@ -166,7 +159,7 @@ float bicubic(int x0, int y0, vec4 wx, vec4 wy, uint c, inout bool outside)
     return wy.x * r0 + wy.y * r1 + wy.z * r2 + wy.w * r3;
 }
 
-// Channel c of the interpolated pixel at p (finite, clamped).
+// Channel c of the interpolated pixel at p (clamped, cp_remap_clamp).
 float channel(vec2 p, uint c, inout bool outside)
 {
     if (CP_INTERP == CP_INTERPOLATION_NEAREST)
@@ -183,15 +176,13 @@ float channel(vec2 p, uint c, inout bool outside)
 // The interpolated pixel; false when TRANSPARENT leaves it unchanged.
 bool interpolate(vec2 p, out vec4 value)
 {
-    if (!(cp_isfinite(p.x) && cp_isfinite(p.y))) {
+    // NaN: no source. Anything else, infinities too, is a position (cp_remap_clamp).
+    if (cp_isnan(p.x) || cp_isnan(p.y)) {
         value = vec4(pc.border0, pc.border1, pc.border2, pc.border3);
         return CP_BORDER != CP_BORDER_TRANSPARENT;
     }
-    // Far outside is the same as a little outside (every tap out, or clamped to one edge),
-    // and keeps the conversion to int defined.
-    float lim = 16.0;
-    p.x = clamp(p.x, -lim, float(pc.src_width) + lim);
-    p.y = clamp(p.y, -lim, float(pc.src_height) + lim);
+    p.x = cp_remap_clamp(p.x, float(pc.src_width));
+    p.y = cp_remap_clamp(p.y, float(pc.src_height));
     bool outside = false;
     value = vec4(0.0);
     value.x = channel(p, 0u, outside);
@@ -212,7 +203,7 @@ void put(inout uint words[4], uint b, float v)
         return;
     }
     float top = CP_PIXEL == CP_PIXEL_U8 ? 255.0 : 65535.0;
-    uint q = uint(clamp(v, 0.0, top) + 0.5);
+    uint q = uint(cp_remap_round_saturate(v, top));
     uint mask = CP_PIXEL == CP_PIXEL_U8 ? 0xffu : 0xffffu;
     uint shift = 8u * (b & 3u);
     words[b >> 2] = (words[b >> 2] & ~(mask << shift)) | (q << shift);
@@ -230,14 +221,13 @@ void main()
         if (!interpolate(source_position(first, row), value))
             return;
         uint base_byte = row * pc.dst_pitch * 4u + first * CP_CN;
-        uvec4 q = uvec4(clamp(value, 0.0, 255.0) + 0.5);
-        dst_bytes.b[base_byte] = uint8_t(q.x);
+        dst_bytes.b[base_byte] = uint8_t(uint(cp_remap_round_saturate(value.x, 255.0)));
         if (CP_CN > 1u) {
-            dst_bytes.b[base_byte + 1u] = uint8_t(q.y);
-            dst_bytes.b[base_byte + 2u] = uint8_t(q.z);
+            dst_bytes.b[base_byte + 1u] = uint8_t(uint(cp_remap_round_saturate(value.y, 255.0)));
+            dst_bytes.b[base_byte + 2u] = uint8_t(uint(cp_remap_round_saturate(value.z, 255.0)));
         }
         if (CP_CN > 3u)
-            dst_bytes.b[base_byte + 3u] = uint8_t(q.w);
+            dst_bytes.b[base_byte + 3u] = uint8_t(uint(cp_remap_round_saturate(value.w, 255.0)));
         return;
     }
     uint base = row * pc.dst_pitch + g * GROUP_WORDS;

@@ -122,5 +122,8 @@ typedef struct cp_backend_ops {
 /* Backend constructors: set ctx->ops, ctx->backend, ctx->device_name (and private data). */
 camproj_status cp_cpu_backend_init(camproj_context *ctx);
 camproj_status cp_vulkan_backend_init(camproj_context *ctx);
+/* camproj_list_devices() after its arguments were checked (`*count` is 0): the Vulkan
+ * backend's enumeration, or its stub's UNSUPPORTED. */
+camproj_status cp_vulkan_list_devices(camproj_device_desc *out, size_t capacity, size_t *count);
 
 #endif

@@ -442,11 +442,58 @@ START_TEST(undistorter_frame_larger_than_128_mib)
 }
 END_TEST
 
+/* The border rule for map entries, the same on both backends (remap.h): NaN is no source
+ * (the border value, even under REPLICATE), an infinite coordinate a position far outside
+ * (REPLICATE: the edge pixel; CONSTANT: the border value), for every interpolation. */
+START_TEST(infinite_and_nan_map_entries)
+{
+    camproj_context *gpu = vulkan_context();
+    camproj_context *cpu = cpu_context(1);
+    enum { SW = 8, SH = 6, N = 6 };
+    uint8_t src[SH][SW];
+    for (int y = 0; y < SH; y++)
+        for (int x = 0; x < SW; x++)
+            src[y][x] = (uint8_t)(10 + 20 * y + 2 * x);
+    const float map[N][2] = {{-INFINITY, 2}, {INFINITY, 2}, {3, INFINITY},
+                             {3, -INFINITY}, {NAN, 2},      {3, NAN}};
+    /* REPLICATE: the edge pixel of row 2 or column 3; the border value for NaN. */
+    const double border = 77;
+    const uint8_t replicate[N] = {src[2][0], src[2][SW - 1], src[SH - 1][3], src[0][3], 77, 77};
+    camproj_image_view sv = {src, SW, SH, SW, 1, CAMPROJ_PIXEL_U8};
+    camproj_map_view mv = {{(void *)map, N, 1, sizeof map, 2, CAMPROJ_PIXEL_F32}, {0}, {0}};
+    for (int interp = 0; interp < 3; interp++)
+        for (int b = 0; b < 2; b++) {
+            camproj_remap_options o = camproj_remap_options_default();
+            o.interpolation = interp_of_cv(interp);
+            o.border = b ? CAMPROJ_BORDER_REPLICATE : CAMPROJ_BORDER_CONSTANT;
+            o.border_value[0] = border;
+            uint8_t out_gpu[N], out_cpu[N];
+            memset(out_gpu, 1, sizeof out_gpu);
+            memset(out_cpu, 2, sizeof out_cpu);
+            camproj_image_view gv = {out_gpu, N, 1, N, 1, CAMPROJ_PIXEL_U8};
+            camproj_image_view cv = {out_cpu, N, 1, N, 1, CAMPROJ_PIXEL_U8};
+            CK_OK(camproj_remap(gpu, &sv, &mv, &gv, &o));
+            CK_OK(camproj_remap(cpu, &sv, &mv, &cv, &o));
+            for (int i = 0; i < N; i++) {
+                int expect = b ? replicate[i] : (int)border;
+                ck_assert_msg(out_cpu[i] == expect && out_gpu[i] == expect,
+                              "interpolation %d, border %s, entry (%g, %g): cpu %d, vulkan %d, "
+                              "expected %d",
+                              interp, b ? "replicate" : "constant", (double)map[i][0],
+                              (double)map[i][1], out_cpu[i], out_gpu[i], expect);
+            }
+        }
+    camproj_context_destroy(cpu);
+    vulkan_context_done(gpu);
+}
+END_TEST
+
 int main(void)
 {
     Suite *s = suite_create("vulkan images");
     TCase *images = tcase_create("images");
     tcase_add_test(images, remap_matches_cpu);
+    tcase_add_test(images, infinite_and_nan_map_entries);
     tcase_add_loop_test(images, remap_other_source_matches_cpu, 0, 2);
     tcase_add_test(images, tiling_on_small_images);
     tcase_add_test(images, undistorter_from_several_threads);

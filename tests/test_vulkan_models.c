@@ -236,12 +236,70 @@ START_TEST(undistortion_every_lens)
 }
 END_TEST
 
+/* Fisheye angles up to 89 degrees off the axis, so that the projection's normalised radius
+ * r = tan(theta) crosses tan(3 pi / 8) = 2.414, where the GPU's cp_atan takes its third
+ * argument reduction (and the undistortion's cp_tan its reflection): both helpers over
+ * their whole range, against the double-precision path. */
+START_TEST(fisheye_wide_angles)
+{
+    camproj_context *gpu = vulkan_context();
+    camproj_context *cpu = cpu_context(2);
+    double k[4] = {-0.02, 0.004, -0.001, 0.0002};
+    camproj_distortion d;
+    CK_OK(camproj_distortion_init(CAMPROJ_DISTORTION_KANNALA_BRANDT, k, 4, &d));
+    camproj_intrinsics K = {400, 400, 0, 1000, 1000};
+    camproj_camera cam;
+    CK_OK(camproj_camera_init_perspective(&K, NULL, &d, 2000, 2000, &cam));
+    const size_t n = 20000;
+    test_rng rng = {0xfe};
+    double *xyz = malloc(3 * sizeof(double) * n);
+    size_t beyond = 0;
+    for (size_t i = 0; i < n; i++) {
+        double theta = rng_uniform(&rng, 0, 89.0 * M_PI / 180.0);
+        double phi = rng_uniform(&rng, 0, 2 * M_PI), z = rng_uniform(&rng, 0.5, 5);
+        double r = tan(theta);
+        xyz[3 * i] = r * z * cos(phi), xyz[3 * i + 1] = r * z * sin(phi), xyz[3 * i + 2] = z;
+        beyond += r > 2.414213562373095;
+    }
+    ck_assert_uint_gt(beyond, n / 5);
+    camproj_input_view in = camproj_input_packed(xyz, n, 3, CAMPROJ_SCALAR_FLOAT64);
+    projection pg = project_with(gpu, &cam, &in, n), pc = project_with(cpu, &cam, &in, n);
+    ck_assert_uint_eq(pc.counts.counts[CAMPROJ_POINT_OK], n);
+    compare_projections("fisheye to 89 degrees", &pg, &pc, xyz, n, TOL_GPU_PROJECT_PX);
+    /* Back: the CPU's pixels undistorted to normalised points on both backends. */
+    double *ng = malloc(2 * sizeof(double) * n), *nc = malloc(2 * sizeof(double) * n);
+    unsigned char *sg = malloc(n), *sc = malloc(n);
+    camproj_input_view pin = camproj_input_packed(pc.uv, n, 2, CAMPROJ_SCALAR_FLOAT64);
+    camproj_undistort_outputs og = {camproj_output_packed(ng, n, 2, CAMPROJ_SCALAR_FLOAT64),
+                                    camproj_output_packed(sg, n, 1, CAMPROJ_SCALAR_UINT8)};
+    camproj_undistort_outputs oc = {camproj_output_packed(nc, n, 2, CAMPROJ_SCALAR_FLOAT64),
+                                    camproj_output_packed(sc, n, 1, CAMPROJ_SCALAR_UINT8)};
+    CK_OK(camproj_undistort_pixels(gpu, &cam, &pin, NULL, &og, NULL));
+    CK_OK(camproj_undistort_pixels(cpu, &cam, &pin, NULL, &oc, NULL));
+    err_stats angle = err_begin("gpu vs cpu undistortion, angle off the axis (rad)");
+    for (size_t i = 0; i < n; i++) {
+        ck_assert_int_eq(sg[i], sc[i]);
+        if (sc[i] != CAMPROJ_POINT_OK)
+            continue;
+        double tg = atan(hypot(ng[2 * i], ng[2 * i + 1]));
+        double tc = atan(hypot(nc[2 * i], nc[2 * i + 1]));
+        err_add(&angle, fabs(tg - tc));
+    }
+    ERR_CHECK(angle, TOL_GPU_FISHEYE_ANGLE_RAD);
+    projection_free(&pg), projection_free(&pc);
+    free(xyz), free(ng), free(nc), free(sg), free(sc);
+    camproj_context_destroy(cpu);
+    vulkan_context_done(gpu);
+}
+END_TEST
+
 int main(void)
 {
     Suite *s = suite_create("vulkan models");
     TCase *models = tcase_create("models");
     tcase_add_loop_test(models, projection_every_model, 0, CAM_KIND_COUNT);
     tcase_add_test(models, projection_special_points);
+    tcase_add_test(models, fisheye_wide_angles);
     tcase_add_loop_test(models, unprojection_every_model, 0, CAM_KIND_COUNT);
     tcase_add_loop_test(models, undistortion_every_lens, 0, 10);
     tcase_set_timeout(models, 300);

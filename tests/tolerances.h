@@ -81,7 +81,7 @@
  * tables are exact): integer pixels may differ by one level (OpenCV rounds 15-bit
  * fixed-point weights, camproj rounds float32 sums), float pixels by float rounding of a
  * 16-tap sum, relative to the image's largest magnitude. */
-#define TOL_REMAP_LEVELS 1
+#define TOL_REMAP_LEVELS         1
 #define TOL_REMAP_FLOAT_RELATIVE 1e-3
 /* Bilinear interpolation reproduces a linear ramp exactly, up to float32 rounding of the
  * weights and sums (values up to 1e3: a few ulp of 1e3). */
@@ -91,7 +91,7 @@
  * a value by up to |gradient| / 64: one level, plus one for rounding, on all but the
  * sharpest edges. Bounds: the worst value and the share of values more than 1 level off
  * (measured on left01..03: 3 levels, 0.26%). */
-#define TOL_UNDISTORT_PHOTO_MAX_LEVELS 4
+#define TOL_UNDISTORT_PHOTO_MAX_LEVELS      4
 #define TOL_UNDISTORT_PHOTO_FRACTION_OVER_1 0.005
 
 /* Vulkan (float32) against the CPU reference (float64), pixels, for points inside a
@@ -101,6 +101,11 @@
  * affine maps with compensated dot products (camproj_model.h) to stay inside it: measured
  * maxima are 3.5e-4 to 9.2e-4 px for every model... */
 #define TOL_GPU_PROJECT_PX 1e-3
+/* Fisheye undistortion far off the axis, compared as the angle of the ray: near 90
+ * degrees the normalised radius tan(theta) explodes, so radii are no fair measure; a
+ * pixel of 1e-3 px at f = 400 px is 2.5e-6 rad, and float's theta near 1.5 rad has an
+ * ulp of 1.2e-7 rad, which cp_tan's few ulp and the solver's residual floor multiply. */
+#define TOL_GPU_FISHEYE_ANGLE_RAD 2e-6 /* measured 3.5e-7 on lavapipe */
 
 /* ...except the corners of a wide-angle (f = 1800 px, corner radius 1.4) lens with all 14
  * coefficients including the tilted sensor, where the 12-term polynomial and the tilt
@@ -157,7 +162,7 @@
  * At the chessboard's edges (about 200 levels per pixel) its up to 1/64 pixel of position
  * error is worth 3 levels (measured: cv::undistort is 3.2 levels from exact there), so
  * over every value the bound is that error plus camproj's half level. */
-#define TOL_CLI_UNDISTORT_VS_OPENCV_LEVELS 2.0
+#define TOL_CLI_UNDISTORT_VS_OPENCV_LEVELS     2.0
 #define TOL_CLI_UNDISTORT_VS_OPENCV_ANY_LEVELS 4.0
 
 #endif

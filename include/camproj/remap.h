@@ -15,7 +15,10 @@
  * destination pixel as it was whenever one of the source pixels its result depends on
  * (those with a nonzero weight) lies outside. A map entry that is NaN (no valid source,
  * camproj/maps.h) gives `border_value` (CONSTANT and REPLICATE) or leaves the destination
- * pixel unchanged (TRANSPARENT). Integer results are rounded to nearest and saturated.
+ * pixel unchanged (TRANSPARENT). An infinite coordinate is not "no source" but a position
+ * far outside the image: REPLICATE takes the edge pixel, CONSTANT the border value,
+ * TRANSPARENT leaves the pixel; both backends follow this rule. Integer results are rounded to
+ * nearest and saturated.
  *
  * Pixel types U8, U16 and F32 with 1, 3 or 4 interleaved channels; source and destination
  * have the same type and channel count and any row stride; the map has the destination's

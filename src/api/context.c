@@ -170,6 +170,16 @@ uint64_t camproj_last_kernel_time_ns(void)
     return last_kernel_time_ns;
 }
 
+camproj_status camproj_list_devices(camproj_device_desc *out, size_t capacity, size_t *count)
+{
+    CP_CHECK_NOT_NULL(count, "count");
+    *count = 0;
+    if (capacity > 0 && out == NULL)
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "out is NULL but capacity is %zu",
+                        capacity);
+    return cp_vulkan_list_devices(out, capacity, count);
+}
+
 camproj_status camproj_context_get_info(const camproj_context *ctx, camproj_context_info *info)
 {
     CP_CHECK_NOT_NULL(ctx, "ctx");

@@ -5,7 +5,8 @@
  * read without checks, or the border path, which applies the border rule tap by tap.
  * remap_row is written once for every pixel type, channel count and interpolation and
  * inlined with those as constants (remap_rows picks the instance), so each instance is a
- * tight loop with its channel loop unrolled. */
+ * tight loop with its channel loop unrolled. The formulas (weights, the clamp of far
+ * positions, rounding) are shaders/camproj_remap.h's, shared with the remap kernels. */
 #include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
@@ -15,6 +16,8 @@
 #include "core/error.h"
 #include "cpu/cpu_maps.h"
 #include "cpu/cpu_points.h"
+
+#include "camproj_remap.h"
 
 #define CP_INLINE static inline __attribute__((always_inline))
 
@@ -38,15 +41,10 @@ CP_INLINE float load(const unsigned char *p, size_t i, camproj_pixel_type type)
 CP_INLINE void store(unsigned char *p, size_t i, camproj_pixel_type type, float v)
 {
     switch (type) {
-    case CAMPROJ_PIXEL_U8: {
-        /* Round half up and saturate; NaN cannot occur (finite pixels, finite weights). */
-        float r = v < 0.0f ? 0.0f : (v > 255.0f ? 255.0f : v);
-        p[i] = (unsigned char)(r + 0.5f);
-        break;
-    }
+    /* NaN cannot occur: finite pixels, finite weights. */
+    case CAMPROJ_PIXEL_U8: p[i] = (unsigned char)cp_remap_round_saturate(v, 255.0f); break;
     case CAMPROJ_PIXEL_U16: {
-        float r = v < 0.0f ? 0.0f : (v > 65535.0f ? 65535.0f : v);
-        uint16_t o = (uint16_t)(r + 0.5f);
+        uint16_t o = (uint16_t)cp_remap_round_saturate(v, 65535.0f);
         memcpy(p + 2 * i, &o, sizeof o);
         break;
     }
@@ -55,7 +53,7 @@ CP_INLINE void store(unsigned char *p, size_t i, camproj_pixel_type type, float 
 }
 
 /* A convex combination of pixels cannot leave the type's range except by rounding error,
- * which the conversion absorbs: no clamp needed (nearest and bilinear). */
+ * which the conversion absorbs: cp_remap_round_saturate without its clamp (bilinear). */
 CP_INLINE void store_convex(unsigned char *p, size_t i, camproj_pixel_type type, float v)
 {
     if (type == CAMPROJ_PIXEL_U8)
@@ -67,21 +65,11 @@ CP_INLINE void store_convex(unsigned char *p, size_t i, camproj_pixel_type type,
         memcpy(p + 4 * i, &v, sizeof v);
 }
 
-/* Keys' cubic with a = -0.75, as OpenCV's interpolateCubic. */
 CP_INLINE void cubic_weights(float t, float w[4])
 {
-    const float a = -0.75f;
-    float t1 = t + 1.0f, s = 1.0f - t;
-    w[0] = ((a * t1 - 5.0f * a) * t1 + 8.0f * a) * t1 - 4.0f * a;
-    w[1] = ((a + 2.0f) * t - (a + 3.0f)) * t * t + 1.0f;
-    w[2] = ((a + 2.0f) * s - (a + 3.0f)) * s * s + 1.0f;
-    w[3] = 1.0f - w[0] - w[1] - w[2];
+    cp_cubic4 c = cp_cubic_weights(t);
+    w[0] = c.w0, w[1] = c.w1, w[2] = c.w2, w[3] = c.w3;
 }
-
-/* Coordinates beyond this are clamped before conversion to integers: far enough outside
- * that every tap is outside (CONSTANT, TRANSPARENT) or clamped to the same edge
- * (REPLICATE), so the result does not change, and the conversion stays defined. */
-#define CP_COORD_LIMIT 4.0e9f
 
 /* floor and round-half-even of a clamped coordinate, without libm calls (the baseline
  * x86-64 has no rounding instruction, and these run twice per pixel). */
@@ -162,7 +150,7 @@ CP_INLINE void remap_row(const cp_remap_job *job, size_t v, const float *xs, con
     const float wm1 = (float)(w - 1), hm1 = (float)(h - 1);
     for (size_t u = u0; u < u1; u++) {
         float x = xs[u * step], y = ys[u * step];
-        if (!(x == x && y == y)) { /* NaN: no source */
+        if (!(x == x && y == y)) { /* NaN: no source (cp_remap_clamp) */
             write_border(job, drow, u, cn, type);
             continue;
         }
@@ -176,13 +164,13 @@ CP_INLINE void remap_row(const cp_remap_job *job, size_t v, const float *xs, con
             for (unsigned c = 0; c < cn; c++) {
                 float t0 = load(p0, c, type), t1 = load(p0, cn + c, type);
                 float b0 = load(p1, c, type), b1 = load(p1, cn + c, type);
-                float top = t0 + ax * (t1 - t0), bottom = b0 + ax * (b1 - b0);
-                store_convex(drow, u * cn + c, type, top + ay * (bottom - top));
+                float top = cp_remap_lerp(t0, t1, ax), bottom = cp_remap_lerp(b0, b1, ax);
+                store_convex(drow, u * cn + c, type, cp_remap_lerp(top, bottom, ay));
             }
             continue;
         }
-        x = x < -CP_COORD_LIMIT ? -CP_COORD_LIMIT : (x > CP_COORD_LIMIT ? CP_COORD_LIMIT : x);
-        y = y < -CP_COORD_LIMIT ? -CP_COORD_LIMIT : (y > CP_COORD_LIMIT ? CP_COORD_LIMIT : y);
+        x = cp_remap_clamp(x, (float)w);
+        y = cp_remap_clamp(y, (float)h);
         if (interp == CAMPROJ_INTERPOLATION_NEAREST) {
             int64_t ix = (int64_t)rintf(x), iy = (int64_t)rintf(y);
             if (ix >= 0 && ix < w && iy >= 0 && iy < h) {

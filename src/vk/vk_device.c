@@ -501,13 +501,8 @@ static void describe_device(cp_vk *vk, VkPhysicalDevice dev, camproj_device_desc
         snprintf(d->unusable_reason, sizeof d->unusable_reason, "%s", reason);
 }
 
-camproj_status camproj_list_devices(camproj_device_desc *out, size_t capacity, size_t *count)
+camproj_status cp_vulkan_list_devices(camproj_device_desc *out, size_t capacity, size_t *count)
 {
-    CP_CHECK_NOT_NULL(count, "count");
-    *count = 0;
-    if (capacity > 0 && out == NULL)
-        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "out is NULL but capacity is %zu",
-                        capacity);
     cp_vk *vk = calloc(1, sizeof *vk);
     if (vk == NULL)
         return cp_error(CAMPROJ_ERROR_OUT_OF_MEMORY, "cannot list Vulkan devices");

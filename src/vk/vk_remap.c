@@ -155,8 +155,8 @@ static void source_box(const geometry *g, cp_vk_tile *t)
         const float *xs = g->map_x + r * g->map_stride, *ys = g->map_y + r * g->map_stride;
         for (size_t c = t->dst_c0; c < (size_t)t->dst_c0 + t->dst_w; c++) {
             float x = xs[c * g->map_step], y = ys[c * g->map_step];
-            if (!(isfinite(x) && isfinite(y)))
-                continue;
+            if (isnan(x) || isnan(y))
+                continue; /* no source; an infinity is a position far outside */
             x = fminf(fmaxf(x, -16.0f), (float)w + 16.0f);
             y = fminf(fmaxf(y, -16.0f), (float)h + 16.0f);
             int64_t ax = (int64_t)floorf(x) + lo, bx = (int64_t)floorf(x) + hi;

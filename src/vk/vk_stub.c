@@ -17,19 +17,19 @@ camproj_status cp_vulkan_backend_init(camproj_context *ctx)
     return cp_error(CAMPROJ_ERROR_UNSUPPORTED, CP_NO_VULKAN);
 }
 
+/* Bad arguments are refused as the real backend refuses them; only then "unsupported". */
 camproj_status camproj_context_vulkan_handles(const camproj_context *ctx,
                                               struct camproj_vulkan_handles *out)
 {
-    (void)ctx;
-    (void)out;
+    CP_CHECK_NOT_NULL(ctx, "ctx");
+    CP_CHECK_NOT_NULL(out, "out");
     return cp_error(CAMPROJ_ERROR_UNSUPPORTED, CP_NO_VULKAN);
 }
 
-camproj_status camproj_list_devices(camproj_device_desc *out, size_t capacity, size_t *count)
+camproj_status cp_vulkan_list_devices(camproj_device_desc *out, size_t capacity, size_t *count)
 {
     (void)out;
     (void)capacity;
-    if (count)
-        *count = 0;
+    (void)count;
     return cp_error(CAMPROJ_ERROR_UNSUPPORTED, CP_NO_VULKAN);
 }
