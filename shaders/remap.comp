@@ -1,5 +1,5 @@
 // Remap with the source tile in a storage buffer: the default for 1 and 3 channels, and for
-// all with CAMPROJ_VULKAN_REMAP=buffer (README "Remap on Vulkan").
+// all with CAMPROJ_VULKAN_REMAP=buffer (docs/architecture.md "Remap on Vulkan").
 #version 450
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_shader_8bit_storage : require

@@ -1,5 +1,5 @@
 // Remap with the source tile in a sampled image, read with texelFetch (the alternative the
-// README's "Remap on Vulkan" compares): the default for 4-channel pixels, and for all
+// docs/architecture.md's "Remap on Vulkan" compares): the default for 4-channel pixels, and for all
 // with CAMPROJ_VULKAN_REMAP=image.
 #version 450
 #extension GL_GOOGLE_include_directive : require

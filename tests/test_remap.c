@@ -123,6 +123,15 @@ START_TEST(bilinear_is_exact_on_a_ramp)
     for (size_t i = 0; i < (size_t)dw * dh; i++)
         err_add(&e, fabs(dst[i] - (3.0 * map[2 * i] - 2.0 * map[2 * i + 1] + 7.0)));
     ERR_CHECK(e, TOL_REMAP_RAMP);
+    /* Zero-initialised options are the defaults (bilinear, constant 0): the same pixels. */
+    camproj_remap_options zero, defaults = camproj_remap_options_default();
+    memset(&zero, 0, sizeof zero);
+    ck_assert_int_eq(memcmp(&zero, &defaults, sizeof zero), 0);
+    float *again = malloc(sizeof(float) * dw * dh);
+    camproj_image_view av = view(again, dw, dh, 1, CAMPROJ_PIXEL_F32);
+    CK_OK(camproj_remap(ctx, &sv, &mv, &av, &zero));
+    ck_assert_int_eq(memcmp(again, dst, sizeof(float) * dw * dh), 0);
+    free(again);
     free(src), free(map), free(dst);
     camproj_context_destroy(ctx);
 }

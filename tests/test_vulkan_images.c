@@ -119,7 +119,7 @@ static void gpu_undistorter_case(camproj_context *gpu, camproj_context *cpu, tes
                                  const camproj_camera *cam, const camproj_undistorter_params *p);
 
 /* Both sources for every format (remap.comp and remap_image.comp; by default 4-channel
- * pixels take the image and the others the buffer, README "Remap on Vulkan"): the other
+ * pixels take the image and the others the buffer, docs/architecture.md "Remap on Vulkan"): the other
  * source here, forced, gives the same results. */
 START_TEST(remap_other_source_matches_cpu)
 {

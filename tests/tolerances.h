@@ -110,7 +110,7 @@
 /* ...except the corners of a wide-angle (f = 1800 px, corner radius 1.4) lens with all 14
  * coefficients including the tilted sensor, where the 12-term polynomial and the tilt
  * homography magnify float rounding to 1.16e-3 px (4.8 ulps). That one case is held to
- * 6 ulps of a 4000 px coordinate; see README "Precision". */
+ * 6 ulps of a 4000 px coordinate; see docs/architecture.md, "Precision of the Vulkan backend". */
 #define TOL_GPU_PROJECT_TILT_WIDE_PX 1.5e-3
 
 /* GPU maps vs CPU maps, pixels, for sources inside the camera's image. A map is a

@@ -96,7 +96,7 @@ static inline camproj_camera make_camera(test_rng *rng, camera_kind kind)
     camproj_extrinsics e;
     CK_OK(camproj_rotation_from_rvec(rng_rvec(rng, 3.0), &e.R));
     /* Translations small against depths of 1-20: float32 world coordinates then keep the
-     * error well below the bound (README, "Precision"). */
+     * error well below the bound (docs/architecture.md, "Precision of the Vulkan backend"). */
     e.t = (camproj_vec3){rng_uniform(rng, -0.5, 0.5), rng_uniform(rng, -0.5, 0.5),
                          rng_uniform(rng, -0.5, 0.5)};
     double coeffs[14] = {0};

@@ -6,9 +6,10 @@
  * Bulk operations (points.h) take a context. The context chooses a backend:
  * - ::CAMPROJ_BACKEND_CPU: the double-precision reference path, multi-threaded with OpenMP.
  *   Results do not depend on the thread count (every point is computed independently).
- * - ::CAMPROJ_BACKEND_VULKAN: Vulkan compute shaders, in single precision (see README,
- *   "Precision"). The context creates its own instance and device, or adopts the caller's
- *   (camproj/vulkan.h). In builds without the Vulkan backend it fails with
+ * - ::CAMPROJ_BACKEND_VULKAN: Vulkan compute shaders, in single precision (see
+ *   docs/architecture.md, "Precision of the Vulkan backend"). The context creates its own instance
+ * and device, or adopts the caller's (camproj/vulkan.h). In builds without the Vulkan backend it
+ * fails with
  *   ::CAMPROJ_ERROR_UNSUPPORTED; without a loader, driver or usable device with
  *   ::CAMPROJ_ERROR_NO_DEVICE.
  * - ::CAMPROJ_BACKEND_AUTO: Vulkan when the chosen device is a real GPU (discrete,

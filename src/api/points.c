@@ -71,6 +71,21 @@ camproj_status camproj_project_points(camproj_context *ctx, const camproj_camera
     return cp_report(ctx, __func__, project_checked(ctx, camera, points, outputs, counts));
 }
 
+/* The outputs of the inverse operations: `components`-vector points and optional
+ * statuses for `n` inputs, overlapping neither each other nor any of the inputs. */
+static camproj_status check_inverse_outputs(const camproj_output_view *points,
+                                            const camproj_output_view *status, unsigned components,
+                                            size_t n, const cp_view *inputs,
+                                            const char *const *input_names, size_t n_inputs,
+                                            cp_view *points_out, cp_view *status_out)
+{
+    CP_TRY(cp_check_output_view(points, components, n, false, true, "outputs.points", points_out));
+    CP_TRY(cp_check_output_view(status, 1, n, true, false, "outputs.status", status_out));
+    cp_view outs[2] = {*points_out, *status_out};
+    static const char *const out_names[2] = {"outputs.points", "outputs.status"};
+    return cp_check_no_overlap(outs, out_names, 2, inputs, input_names, n_inputs);
+}
+
 static camproj_status unproject_checked(camproj_context *ctx, const camproj_camera *camera,
                                         const camproj_input_view *pixels,
                                         const camproj_input_view *depths,
@@ -96,15 +111,10 @@ static camproj_status unproject_checked(camproj_context *ctx, const camproj_came
     if (job.depths.count != n)
         return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "%zu pixels but %zu depths", n,
                         job.depths.count);
-    CP_TRY(
-        cp_check_output_view(&outputs->points, 3, n, false, true, "outputs.points", &job.points));
-    CP_TRY(
-        cp_check_output_view(&outputs->status, 1, n, true, false, "outputs.status", &job.status));
-    cp_view outs[2] = {job.points, job.status};
     cp_view ins[2] = {job.pixels, job.depths};
-    static const char *const out_names[2] = {"outputs.points", "outputs.status"};
     static const char *const in_names[2] = {"pixels", "depths"};
-    CP_TRY(cp_check_no_overlap(outs, out_names, 2, ins, in_names, 2));
+    CP_TRY(check_inverse_outputs(&outputs->points, &outputs->status, 3, n, ins, in_names, 2,
+                                 &job.points, &job.status));
     cp_counts local = {0};
     if (n > 0)
         CP_TRY(ctx->ops->unproject_pixels(ctx, &job, local));
@@ -181,14 +191,9 @@ static camproj_status undistort_checked(camproj_context *ctx, const camproj_came
     CP_TRY(prepare_rectify(options, &job.rectify));
     CP_TRY(cp_check_input_view(pixels, 2, "pixels", &job.pixels));
     size_t n = job.pixels.count;
-    CP_TRY(
-        cp_check_output_view(&outputs->points, 2, n, false, true, "outputs.points", &job.points));
-    CP_TRY(
-        cp_check_output_view(&outputs->status, 1, n, true, false, "outputs.status", &job.status));
-    cp_view outs[2] = {job.points, job.status};
-    static const char *const out_names[2] = {"outputs.points", "outputs.status"};
     static const char *const in_names[1] = {"pixels"};
-    CP_TRY(cp_check_no_overlap(outs, out_names, 2, &job.pixels, in_names, 1));
+    CP_TRY(check_inverse_outputs(&outputs->points, &outputs->status, 2, n, &job.pixels, in_names, 1,
+                                 &job.points, &job.status));
     cp_counts local = {0};
     if (n > 0)
         CP_TRY(ctx->ops->undistort_pixels(ctx, &job, local));

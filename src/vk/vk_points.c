@@ -11,44 +11,47 @@ static float tolerance_float(double tol)
     return tol < 3.0e38 ? (float)tol : 3.0e38f;
 }
 
-camproj_status cp_vk_project_points(camproj_context *ctx, const cp_project_job *job,
-                                    cp_counts counts)
+static cp_vk_run run_of(cp_vk_shader_id kernel, const cp_camera *camera, size_t count)
 {
     cp_vk_run run;
     memset(&run, 0, sizeof run);
-    run.kernel = CP_VK_SHADER_PROJECT;
-    run.camera = job->camera;
-    run.count = job->points.count;
+    run.kernel = kernel;
+    run.camera = *camera;
+    run.count = count;
+    return run;
+}
+
+/* Pixels, depth and status: a projection's outputs, from the caller's or resident points. */
+static void projection_outputs(const cp_project_job *job, cp_vk_run *run)
+{
+    run->arrays[CP_VK_OUT0] = job->pixels;
+    run->arrays[CP_VK_OUT1] = job->depth;
+    run->arrays[CP_VK_STATUS] = job->status;
+}
+
+camproj_status cp_vk_project_points(camproj_context *ctx, const cp_project_job *job,
+                                    cp_counts counts)
+{
+    cp_vk_run run = run_of(CP_VK_SHADER_PROJECT, &job->camera, job->points.count);
     run.arrays[CP_VK_IN0] = job->points;
-    run.arrays[CP_VK_OUT0] = job->pixels;
-    run.arrays[CP_VK_OUT1] = job->depth;
-    run.arrays[CP_VK_STATUS] = job->status;
+    projection_outputs(job, &run);
     return cp_vk_execute(cp_vk_of(ctx), &run, counts);
 }
 
 camproj_status cp_vk_project_resident(camproj_context *ctx, const cp_project_job *job,
                                       const camproj_resident_points *resident, cp_counts counts)
 {
-    cp_vk_run run;
-    memset(&run, 0, sizeof run);
-    run.kernel = CP_VK_SHADER_PROJECT;
-    run.camera = job->camera;
-    run.resident = resident->backend_data;
-    run.count = run.resident->count;
-    run.arrays[CP_VK_OUT0] = job->pixels;
-    run.arrays[CP_VK_OUT1] = job->depth;
-    run.arrays[CP_VK_STATUS] = job->status;
+    const cp_vk_resident *points = resident->backend_data;
+    cp_vk_run run = run_of(CP_VK_SHADER_PROJECT, &job->camera, points->count);
+    run.resident = points;
+    projection_outputs(job, &run);
     return cp_vk_execute(cp_vk_of(ctx), &run, counts);
 }
 
 camproj_status cp_vk_unproject_pixels(camproj_context *ctx, const cp_unproject_job *job,
                                       cp_counts counts)
 {
-    cp_vk_run run;
-    memset(&run, 0, sizeof run);
-    run.kernel = CP_VK_SHADER_UNPROJECT;
-    run.camera = job->camera;
-    run.count = job->pixels.count;
+    cp_vk_run run = run_of(CP_VK_SHADER_UNPROJECT, &job->camera, job->pixels.count);
     run.arrays[CP_VK_IN0] = job->pixels;
     run.arrays[CP_VK_IN1] = job->depths;
     run.arrays[CP_VK_OUT0] = job->points;
@@ -61,12 +64,8 @@ camproj_status cp_vk_unproject_pixels(camproj_context *ctx, const cp_unproject_j
 camproj_status cp_vk_undistort_pixels(camproj_context *ctx, const cp_undistort_job *job,
                                       cp_counts counts)
 {
-    cp_vk_run run;
-    memset(&run, 0, sizeof run);
-    run.kernel = CP_VK_SHADER_UNDISTORT;
-    run.camera = job->camera;
+    cp_vk_run run = run_of(CP_VK_SHADER_UNDISTORT, &job->camera, job->pixels.count);
     run.rectify = job->rectify;
-    run.count = job->pixels.count;
     run.arrays[CP_VK_IN0] = job->pixels;
     run.arrays[CP_VK_OUT0] = job->points;
     run.arrays[CP_VK_STATUS] = job->status;

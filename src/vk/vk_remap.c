@@ -78,7 +78,7 @@ static VkFormat image_format(const cp_vk *vk, camproj_pixel_type type, unsigned 
     return (props.optimalTilingFeatures & need) == need ? f : VK_FORMAT_UNDEFINED;
 }
 
-/* Which source a job's tiles use. Measured on lavapipe (README "Remap on Vulkan"): the
+/* Which source a job's tiles use. Measured on lavapipe (docs/architecture.md "Remap on Vulkan"): the
  * sampled image is faster for 4-channel pixels, whose texelFetch brings a whole pixel,
  * and slower for 1 channel and, end to end, for 3 (the host widens RGB to RGBA texels).
  * CAMPROJ_VULKAN_REMAP=buffer or =image overrides the choice (for comparisons and for
