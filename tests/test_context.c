@@ -132,7 +132,9 @@ START_TEST(success_keeps_the_last_failure_message)
     CK_OK(camproj_context_create(&p, &cpu));
     ck_assert_str_eq(camproj_last_error_message(), before);
     size_t count = 0;
-    (void)camproj_list_devices(NULL, 0, &count);
+    camproj_device_desc devices[4];
+    if (camproj_list_devices(devices, 4, &count) == CAMPROJ_OK)
+        ck_assert_str_eq(camproj_last_error_message(), before);
     camproj_context_destroy(cpu);
     camproj_context_destroy(ctx);
 }

@@ -232,11 +232,14 @@ __attribute__((format(printf, 2, 3))) static inline void test_note_skip_(const c
     va_start(args, fmt);
     vsnprintf(why, sizeof why, fmt, args);
     va_end(args);
-    fprintf(stderr, "  SKIPPED %s: %s\n", test, why);
+    /* START_TEST(name) defines name_fn: report the test's own name. */
+    size_t len = strlen(test);
+    int name_len = (int)(len > 3 && strcmp(test + len - 3, "_fn") == 0 ? len - 3 : len);
+    fprintf(stderr, "  SKIPPED %.*s: %s\n", name_len, test, why);
     const char *path = getenv("CAMPROJ_TEST_SKIP_FILE");
     FILE *f = path ? fopen(path, "a") : NULL;
     ck_assert_msg(f != NULL, "cannot record the skip of %s (CAMPROJ_TEST_SKIP_FILE)", test);
-    fprintf(f, "%s: %s\n", test, why);
+    fprintf(f, "%.*s: %s\n", name_len, test, why);
     fclose(f);
 }
 #define test_note_skip(...) test_note_skip_(__func__, __VA_ARGS__)

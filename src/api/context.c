@@ -69,6 +69,10 @@ camproj_status camproj_context_create(const camproj_context_params *params, camp
     if (ctx == NULL)
         return cp_error(CAMPROJ_ERROR_OUT_OF_MEMORY, "cannot allocate a context");
     ctx->params = p;
+    /* A creation that succeeds leaves the thread's message as it was, whatever the set-up
+     * recovered from on the way (AUTO's fallback, an optional Vulkan feature). */
+    cp_error_saved before;
+    cp_error_save(&before);
     camproj_status s;
     if (p.backend == CAMPROJ_BACKEND_VULKAN) {
         s = cp_vulkan_backend_init(ctx);
@@ -76,8 +80,6 @@ camproj_status camproj_context_create(const camproj_context_params *params, camp
         /* Vulkan on a real GPU; a CPU implementation of Vulkan (lavapipe) is slower than
          * the native CPU path and computes in float, so the CPU backend serves then, as it
          * does without Vulkan. A device the caller hands over is used as it is. */
-        cp_error_saved before;
-        cp_error_save(&before);
         s = cp_vulkan_backend_init(ctx);
         if (s == CAMPROJ_OK && ctx->device_type == CAMPROJ_DEVICE_VULKAN_CPU &&
             p.vulkan_import == NULL) {
@@ -88,8 +90,6 @@ camproj_status camproj_context_create(const camproj_context_params *params, camp
         } else if (s != CAMPROJ_OK) {
             cp_log(ctx, CAMPROJ_LOG_INFO, "auto backend: %s; using the CPU",
                    camproj_last_error_message());
-            /* The Vulkan attempt's failure is not this call's: AUTO falls back by design. */
-            cp_error_restore(&before);
             s = cp_cpu_backend_init(ctx);
         }
     } else {
@@ -100,6 +100,7 @@ camproj_status camproj_context_create(const camproj_context_params *params, camp
         free(ctx);
         return s;
     }
+    cp_error_restore(&before);
     /* Read during creation only: the context must not keep the caller's pointers. */
     ctx->params.vulkan_device = NULL;
     ctx->params.vulkan_import = NULL;
@@ -177,7 +178,12 @@ camproj_status camproj_list_devices(camproj_device_desc *out, size_t capacity, s
     if (capacity > 0 && out == NULL)
         return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "out is NULL but capacity is %zu",
                         capacity);
-    return cp_vulkan_list_devices(out, capacity, count);
+    cp_error_saved before;
+    cp_error_save(&before);
+    camproj_status s = cp_vulkan_list_devices(out, capacity, count);
+    if (s == CAMPROJ_OK) /* unusable devices are described, not failures of this call */
+        cp_error_restore(&before);
+    return s;
 }
 
 camproj_status camproj_context_get_info(const camproj_context *ctx, camproj_context_info *info)
