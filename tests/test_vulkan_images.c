@@ -267,6 +267,7 @@ START_TEST(undistorter_from_several_threads)
 }
 END_TEST
 
+#ifndef CAMPROJ_TEST_SANITIZED /* plain build only (see the file comment) */
 /* A 146 MB source, more than lavapipe's 128 MiB binding: the plan splits the destination
  * into bands whose source rows fit. A smooth map (a 4x reduction with a twist), as an
  * undistortion map is. */
@@ -302,6 +303,7 @@ START_TEST(remap_source_larger_than_128_mib)
     vulkan_context_done(gpu);
 }
 END_TEST
+#endif
 
 static camproj_camera undistort_camera(int kind, uint32_t w, uint32_t h)
 {
@@ -420,6 +422,7 @@ START_TEST(undistorters_match_cpu)
 }
 END_TEST
 
+#ifndef CAMPROJ_TEST_SANITIZED /* plain build only (see the file comment) */
 /* A frame of 7000 x 6500 x 3 bytes (137 MB) undistorted to a quarter-size view: both
  * undistorters plan tiles from the map at creation. */
 START_TEST(undistorter_frame_larger_than_128_mib)
@@ -441,6 +444,7 @@ START_TEST(undistorter_frame_larger_than_128_mib)
     vulkan_context_done(gpu);
 }
 END_TEST
+#endif
 
 /* The border rule for map entries, the same on both backends (remap.h): NaN is no source
  * (the border value, even under REPLICATE), an infinite coordinate a position far outside
