@@ -186,6 +186,9 @@ START_TEST(bad_input)
     BAD_CREATE(CAMPROJ_ERROR_INVALID_ARGUMENT, &cam, &b);
     b = p, b.channels = 2;
     BAD_CREATE(CAMPROJ_ERROR_INVALID_ARGUMENT, &cam, &b);
+    /* The frame description has no default: zero is refused (undistorter.h). */
+    b = p, b.channels = 0;
+    BAD_CREATE(CAMPROJ_ERROR_INVALID_ARGUMENT, &cam, &b);
     b = p, b.type = (camproj_pixel_type)0;
     BAD_CREATE(CAMPROJ_ERROR_INVALID_ARGUMENT, &cam, &b);
     b = p, b.remap.interpolation = (camproj_interpolation)9;

@@ -41,11 +41,14 @@ typedef enum camproj_undistorter_mode {
     CAMPROJ_UNDISTORTER_FUSED = 1, /**< no map: source positions computed per frame */
 } camproj_undistorter_mode;
 
+/** Zero fields are defaults (no rectification, the camera's size, bilinear with a
+ *  constant 0 border, MAP mode) except `type` and `channels`, which describe the caller's
+ *  frames and are required: zero is refused, never guessed. */
 typedef struct camproj_undistorter_params {
     camproj_map_options map;     /**< rectification and new intrinsics (NULL: none) */
     uint32_t width, height;      /**< output size in pixels; 0 x 0: the camera's */
-    camproj_pixel_type type;     /**< pixel type of every frame */
-    unsigned channels;           /**< 1, 3 or 4 */
+    camproj_pixel_type type;     /**< pixel type of every frame (required) */
+    unsigned channels;           /**< 1, 3 or 4 (required) */
     camproj_remap_options remap; /**< interpolation and border */
     camproj_undistorter_mode mode;
 } camproj_undistorter_params;
