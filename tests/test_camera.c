@@ -129,8 +129,10 @@ START_TEST(decompose_projection_matrix)
         camproj_camera cam = random_camera(&rng, i % 2 ? 0.0 : 3.0);
         camproj_mat34 p;
         CK_OK(camproj_camera_projection_matrix(&cam, &p));
-        /* Any non-zero scale, either sign, is the same camera. */
-        double scale = (i % 3 == 0 ? -1 : 1) * rng_uniform(&rng, 1e-3, 1e3);
+        /* Any non-zero scale, either sign, is the same camera: also scales whose determinant
+         * overflows or underflows double (issue 11). */
+        double extreme = i % 5 == 1 ? 1e200 : (i % 5 == 2 ? 1e-200 : 1.0);
+        double scale = (i % 3 == 0 ? -1 : 1) * rng_uniform(&rng, 1e-3, 1e3) * extreme;
         for (int r = 0; r < 3; r++)
             for (int c = 0; c < 4; c++)
                 p.m[r][c] *= scale;
@@ -149,7 +151,7 @@ START_TEST(decompose_projection_matrix)
                         fabs(ext.t.z - cam.extrinsics.t.z));
         err_add(&self, d);
 
-        if (scale < 0)
+        if (scale < 0 || extreme != 1.0)
             continue; /* OpenCV keeps the sign of P in R; camproj normalises it away */
         double P[12], K[9], R[9], C[4];
         memcpy(P, &p.m[0][0], sizeof P);
@@ -178,6 +180,17 @@ END_TEST
  * measured by projecting with both cameras; a thin scene far away has a small error. */
 START_TEST(weak_perspective)
 {
+    {
+        /* Finite depths have a finite mean, even where their sum overflows (issue 11). */
+        camproj_intrinsics k = {500, 500, 0, 320, 240};
+        camproj_camera cam;
+        CK_OK(camproj_camera_init_perspective(&k, NULL, NULL, 0, 0, &cam));
+        double far[6] = {0, 0, 1e308, 0, 0, 1.5e308};
+        camproj_input_view view = camproj_input_packed(far, 2, 3, CAMPROJ_SCALAR_FLOAT64);
+        double z0 = 0;
+        CK_OK(camproj_weak_perspective_reference_depth(&cam, &view, &z0));
+        ck_assert_double_eq_tol(z0, 1.25e308, 1e293);
+    }
     test_rng rng = {44};
     for (int trial = 0; trial < 50; trial++) {
         camproj_camera cam = random_camera(&rng, 3.0);

@@ -129,6 +129,37 @@ START_TEST(quaternions)
 }
 END_TEST
 
+/* Subnormal rotation vectors and axes: the rotation of a subnormal angle is the identity
+ * to double precision, and a subnormal axis is still an axis (issue 11: 1 / |v|
+ * overflowed and gave an all-NaN matrix with status OK). */
+START_TEST(subnormal_vectors)
+{
+    const double tiny[] = {1e-310, -3e-320, 5e-324, 2.2250738585072014e-308};
+    for (size_t t = 0; t < sizeof tiny / sizeof tiny[0]; t++) {
+        camproj_vec3 rvecs[3] = {
+            {tiny[t], 0, 0}, {0, tiny[t], tiny[t]}, {tiny[t], -tiny[t], tiny[t]}};
+        for (int k = 0; k < 3; k++) {
+            camproj_mat3 r;
+            CK_OK(camproj_rotation_from_rvec(rvecs[k], &r));
+            for (int i = 0; i < 3; i++)
+                for (int j = 0; j < 3; j++)
+                    ck_assert_msg(fabs(r.m[i][j] - (i == j ? 1.0 : 0.0)) <= 1e-300,
+                                  "rvec %g: R[%d][%d] = %g", tiny[t], i, j, r.m[i][j]);
+            camproj_extrinsics e;
+            CK_OK(camproj_extrinsics_from_rvec_tvec(rvecs[k], (camproj_vec3){1, 2, 3}, &e));
+            ck_assert(isfinite(e.R.m[0][0]) && fabs(e.R.m[2][2] - 1.0) <= 1e-300);
+        }
+        /* A subnormal axis: the same rotation as the unit axis. */
+        camproj_mat3 by_tiny, by_unit;
+        CK_OK(camproj_rotation_from_axis_angle((camproj_vec3){fabs(tiny[t]), 0, 0}, 0.7, &by_tiny));
+        CK_OK(camproj_rotation_x(0.7, &by_unit));
+        for (int i = 0; i < 3; i++)
+            for (int j = 0; j < 3; j++)
+                ck_assert_double_eq_tol(by_tiny.m[i][j], by_unit.m[i][j], 1e-15);
+    }
+}
+END_TEST
+
 START_TEST(bad_input)
 {
     camproj_mat3 r = camproj_mat3_identity(), out;
@@ -173,6 +204,7 @@ int main(void)
     tcase_add_test(tc, accurate_near_zero_and_pi);
     tcase_add_test(tc, axis_angle_and_elementary);
     tcase_add_test(tc, quaternions);
+    tcase_add_test(tc, subnormal_vectors);
     tcase_add_test(tc, bad_input);
     suite_add_tcase(s, tc);
     return run_suite(s);

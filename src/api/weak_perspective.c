@@ -36,19 +36,24 @@ camproj_status camproj_weak_perspective_reference_depth(const camproj_camera *pe
     cp_camera cam;
     cp_view v;
     CP_TRY(check_inputs(perspective, points, &cam, &v));
-    double sum = 0.0;
     size_t used = 0;
     for (size_t i = 0; i < v.count; i++) {
         cp_vec3 q;
-        if (point_in_front(&cam, &v, i, &q)) {
-            sum += q.z;
-            used++;
-        }
+        used += point_in_front(&cam, &v, i, &q);
     }
     if (used == 0)
         return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
                         "no finite point lies in front of the camera");
-    *reference_depth = sum / (double)used;
+    /* The mean as a sum of z / n: each term and every partial sum stay below the largest
+     * depth, so finite depths give a finite mean (a plain sum of 1e308 and 1.5e308
+     * overflows). */
+    double mean = 0.0;
+    for (size_t i = 0; i < v.count; i++) {
+        cp_vec3 q;
+        if (point_in_front(&cam, &v, i, &q))
+            mean += q.z / (double)used;
+    }
+    *reference_depth = mean;
     return CAMPROJ_OK;
 }
 

@@ -330,6 +330,20 @@ camproj_status camproj_decompose_projection_matrix(camproj_mat34 matrix,
     CP_CHECK_NOT_NULL(extrinsics, "extrinsics");
     if (!cp_all_finite(&p->m[0][0], 12))
         return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "P has a non-finite entry");
+    /* Any non-zero scale of P is the same camera (camera.h): bring its largest entry to
+     * [0.5, 1) by a power of two, exactly, so that the determinant below neither
+     * overflows (P x 1e200) nor underflows (P x 1e-200). */
+    double largest = 0.0;
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 4; j++)
+            largest = fmax(largest, fabs(matrix.m[i][j]));
+    if (largest > 0.0) {
+        int exponent = 0;
+        (void)frexp(largest, &exponent);
+        for (int i = 0; i < 3; i++)
+            for (int j = 0; j < 4; j++)
+                matrix.m[i][j] = ldexp(matrix.m[i][j], -exponent);
+    }
     camproj_mat3 m;
     double scale = 0.0;
     for (int i = 0; i < 3; i++)

@@ -57,7 +57,9 @@ static camproj_mat3 rodrigues_unit(camproj_vec3 a, double angle)
 }
 
 /* Unit vector of v, scaling first so that huge or tiny vectors neither overflow nor
- * underflow; INVALID_ARGUMENT for a zero or non-finite vector. */
+ * underflow; INVALID_ARGUMENT for a zero or non-finite vector. The scale is a power of
+ * two from the largest component's exponent: exact, and defined for subnormal vectors,
+ * where 1 / max would overflow to infinity and turn the axis into NaN. */
 static camproj_status unit_vector(camproj_vec3 v, const char *name, camproj_vec3 *out, double *norm)
 {
     if (!(isfinite(v.x) && isfinite(v.y) && isfinite(v.z)))
@@ -65,11 +67,13 @@ static camproj_status unit_vector(camproj_vec3 v, const char *name, camproj_vec3
     double big = fmax(fabs(v.x), fmax(fabs(v.y), fabs(v.z)));
     if (big == 0.0)
         return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "%s is the zero vector", name);
-    camproj_vec3 s = cp_vec3_scale(v, 1.0 / big);
+    int exponent = 0;
+    (void)frexp(big, &exponent);
+    camproj_vec3 s = {ldexp(v.x, -exponent), ldexp(v.y, -exponent), ldexp(v.z, -exponent)};
     double n = cp_vec3_norm(s);
     *out = cp_vec3_scale(s, 1.0 / n);
     if (norm)
-        *norm = n * big;
+        *norm = ldexp(n, exponent);
     return CAMPROJ_OK;
 }
 
