@@ -150,6 +150,21 @@ project)
     ok cmp cpu.csv stdin.csv
     ok "$CAMPROJ" project --calib "$calib" --points cloud.ply -o ply.csv --backend cpu
     ok "$CLI_CHECK" same-csv cpu.csv ply.csv 1e-3
+    # An ASCII PLY whose x, y, z come after 17 other properties (more than 16 properties
+    # used to be refused with a false message), against the same points as text.
+    {
+        printf 'ply\nformat ascii 1.0\nelement vertex 3\n'
+        for k in $(seq 0 16); do printf 'property float a%s\n' "$k"; done
+        printf 'property float x\nproperty float y\nproperty float z\nend_header\n'
+        for row in "0.1 0.2 2" "-0.3 0.1 3" "0 0 1.5"; do
+            for k in $(seq 0 16); do printf '%s ' "$k"; done
+            printf '%s\n' "$row"
+        done
+    } >wide.ply
+    printf '0.1 0.2 2\n-0.3 0.1 3\n0 0 1.5\n' >wide.txt
+    ok "$CAMPROJ" project --calib "$calib" --points wide.ply -o wide_ply.csv --backend cpu
+    ok "$CAMPROJ" project --calib "$calib" --points wide.txt -o wide_txt.csv --backend cpu
+    ok cmp wide_ply.csv wide_txt.csv
     for status in ok behind_camera outside_image; do
         grep -q ",$status\$" cpu.csv || fail "cpu.csv: no point with status $status"
     done

@@ -86,6 +86,23 @@ size_t tokens(const Line &line, bool commas, char (*out)[64], size_t max, bool &
     return n;
 }
 
+// How many separated tokens a line holds.
+size_t count_tokens(const Line &line, bool commas)
+{
+    size_t n = 0;
+    const char *p = line.begin;
+    while (p < line.end) {
+        while (p < line.end && is_separator(*p, commas))
+            p++;
+        if (p >= line.end)
+            break;
+        n++;
+        while (p < line.end && !is_separator(*p, commas))
+            p++;
+    }
+    return n;
+}
+
 bool parse_double(const char *token, double &out)
 {
     char *end = nullptr;
@@ -343,20 +360,23 @@ bool read_ply(const char *data, size_t size, const std::string &name, std::vecto
         } else {
             xyz.reserve(std::min<size_t>(size_t(e.count), remaining / 6) * 3);
             size_t columns = e.properties.size();
+            // Only the columns up to the last of x, y, z are kept; the rest are counted, so
+            // that x, y, z may come after any number of other properties.
+            size_t wanted = size_t(std::max({offsets[0], offsets[1], offsets[2]})) + 1;
+            std::vector<char> storage(wanted * 64);
+            char(*tok)[64] = reinterpret_cast<char(*)[64]>(storage.data());
             for (unsigned long long i = 0; i < e.count; i++) {
                 if (!lines.next(line)) {
                     error = where(name, lines.number()) + "the file ends before its " +
                             std::to_string(e.count) + " vertices";
                     return false;
                 }
-                char tok[16][64];
                 bool too_long = false;
-                size_t wanted = std::min<size_t>(columns, 16);
                 size_t n = tokens(line, false, tok, wanted, too_long);
                 double v[3];
-                bool ok = n == wanted && !too_long;
+                bool ok = n == wanted && !too_long && count_tokens(line, false) == columns;
                 for (int c = 0; ok && c < 3; c++)
-                    ok = offsets[c] < 16 && parse_double(tok[offsets[c]], v[c]);
+                    ok = parse_double(tok[offsets[c]], v[c]);
                 if (!ok) {
                     error = where(name, lines.number()) + "expected a vertex of " +
                             std::to_string(columns) + " numbers, found " + shorten(line);
