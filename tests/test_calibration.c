@@ -409,6 +409,10 @@ START_TEST(malformed_files_name_file_and_line)
         {"1 FOV 640 480 500 500 320 240 0.9\n", CAMPROJ_ERROR_UNSUPPORTED,
          "bad.yml:1: COLMAP model FOV"},
         {"# only comments\n", CAMPROJ_ERROR_PARSE, "the file holds no document"},
+        {"%YAML:1.0\n---\ncamera_matrix: [1, 0, 2, 0, 1, 2, 0, 0, 1]\nboard_width: 100000\n"
+         "board_height: 100000\n",
+         CAMPROJ_ERROR_PARSE,
+         "bad.yml:5: board_width x board_height: 100000 x 100000 = 10000000000 inner corners"},
     };
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         camproj_calibration c = camproj_calibration_empty();

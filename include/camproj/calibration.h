@@ -70,6 +70,11 @@ extern "C" {
 /** Files larger than this are refused (::CAMPROJ_ERROR_PARSE) before they are parsed. */
 #define CAMPROJ_CALIBRATION_MAX_FILE_BYTES (16u << 20)
 
+/** A board of more inner corners (board_width x board_height) is no calibration target:
+ *  such a file is refused (::CAMPROJ_ERROR_PARSE) rather than handed to code that
+ *  allocates a point per corner. */
+#define CAMPROJ_CALIBRATION_MAX_BOARD_CORNERS 1000000u
+
 typedef enum camproj_calibration_format {
     /** Reading: from the content (and the extension); writing: from the extension
      *  (.yml / .yaml: OpenCV YAML, .json: OpenCV JSON, .txt: COLMAP). */

@@ -97,6 +97,15 @@ camproj_status cp_read_opencv(const cp_doc *doc, camproj_calibration *out)
 
     CP_TRY(read_u32(doc, "board_width", &out->board_width));
     CP_TRY(read_u32(doc, "board_height", &out->board_height));
+    unsigned long long corners = (unsigned long long)out->board_width * out->board_height;
+    if (corners > CAMPROJ_CALIBRATION_MAX_BOARD_CORNERS) {
+        const cp_doc_node *h = cp_doc_get(root, "board_height");
+        return cp_doc_error(doc, h ? h->line : 1,
+                            "board_width x board_height: %u x %u = %llu inner corners; a "
+                            "calibration target has at most %u",
+                            out->board_width, out->board_height, corners,
+                            CAMPROJ_CALIBRATION_MAX_BOARD_CORNERS);
+    }
     const cp_doc_node *sq = cp_doc_get(root, "square_size");
     if (sq) {
         CP_TRY(cp_doc_number(doc, sq, "square_size", &out->square_size));
@@ -114,7 +123,6 @@ camproj_status cp_read_opencv(const cp_doc *doc, camproj_calibration *out)
         CP_TRY(cp_doc_string(doc, name, "camera_name", out->camera_name, sizeof out->camera_name));
     return CAMPROJ_OK;
 }
-
 
 /* ---- writing ---- */
 

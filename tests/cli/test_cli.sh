@@ -165,6 +165,14 @@ project)
     ok "$CAMPROJ" project --calib "$calib" --points wide.ply -o wide_ply.csv --backend cpu
     ok "$CAMPROJ" project --calib "$calib" --points wide.txt -o wide_txt.csv --backend cpu
     ok cmp wide_ply.csv wide_txt.csv
+    # Sizes a file decides are checked before anything is allocated for them: a board of
+    # 10^10 corners is refused by the reader, a 2147483647-square depth image by the tool.
+    printf '%%YAML:1.0\n---\ncamera_matrix: [500, 0, 320, 0, 500, 240, 0, 0, 1]\nboard_width: 100000\nboard_height: 100000\nsquare_size: 1\n' >huge_board.yml
+    expect 1 "huge_board.yml:5: board_width x board_height: 100000 x 100000" \
+        "$CAMPROJ" project --calib huge_board.yml --board -o huge.csv
+    printf '%%YAML:1.0\n---\nimage_width: 2147483647\nimage_height: 2147483647\ncamera_matrix: [500, 0, 320, 0, 500, 240, 0, 0, 1]\n' >huge_image.yml
+    expect 1 "huge_image.yml: --depth: the calibration's image size 2147483647x2147483647 is larger than" \
+        "$CAMPROJ" project --calib huge_image.yml --points wide.txt --depth huge.png
     for status in ok behind_camera outside_image; do
         grep -q ",$status\$" cpu.csv || fail "cpu.csv: no point with status $status"
     done

@@ -57,6 +57,9 @@ std::vector<double> board_points(const camproj_calibration &c, const std::string
     return xyz;
 }
 
+// Depth images larger than this (2^28 pixels, 1 GiB of float) are refused up front.
+constexpr unsigned long long kMaxDepthPixels = 1ull << 28;
+
 void write_depth(const std::string &path, const points_io::Projected &p, int width, int height)
 {
     bool png = has_extension(path, ".png");
@@ -226,6 +229,14 @@ int cmd_project(int argc, char **argv)
     if (args.has("--depth")) {
         if (!camera.image_width)
             throw cli::Failure(cal.path() + ": --depth needs the calibration's image size");
+        // The file decides the size: check it before anything is allocated for it.
+        const unsigned long long pixels =
+            (unsigned long long)camera.image_width * camera.image_height;
+        if (pixels > kMaxDepthPixels)
+            throw cli::Failure(cal.path() + ": --depth: the calibration's image size " +
+                               std::to_string(camera.image_width) + "x" +
+                               std::to_string(camera.image_height) + " is larger than " +
+                               std::to_string(kMaxDepthPixels) + " pixels");
         write_depth(args.get("--depth"), p, int(camera.image_width), int(camera.image_height));
     }
     // Every status a projection can give, in the library's order and with its names.
