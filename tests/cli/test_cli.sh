@@ -165,6 +165,23 @@ project)
     ok "$CAMPROJ" project --calib "$calib" --points wide.ply -o wide_ply.csv --backend cpu
     ok "$CAMPROJ" project --calib "$calib" --points wide.txt -o wide_txt.csv --backend cpu
     ok cmp wide_ply.csv wide_txt.csv
+    # No output replaces an input, however it is named, and the input is left as it was.
+    cp wide.txt keep.txt
+    cp "$calib" keep.yml
+    cp "$DATA/left01.jpg" keep.jpg
+    expect 1 "refusing to overwrite the points file" \
+        "$CAMPROJ" project --calib "$calib" --points keep.txt -o ./keep.txt
+    expect 1 "refusing to overwrite the calibration" \
+        "$CAMPROJ" project --calib keep.yml --points wide.txt -o keep.yml
+    ln -sf keep.yml keep_link.yml
+    expect 1 "refusing to overwrite the calibration" \
+        "$CAMPROJ" project --calib keep.yml --points wide.txt --depth keep_link.yml.png -o keep_link.yml
+    expect 1 "refusing to overwrite the overlay's image" \
+        "$CAMPROJ" project --calib "$calib" --board --overlay keep.jpg -O keep.jpg
+    expect 1 "refusing to overwrite the calibration it converts" "$CAMPROJ" convert keep.yml keep.yml
+    ok cmp keep.txt wide.txt
+    ok cmp keep.yml "$calib"
+    ok cmp keep.jpg "$DATA/left01.jpg"
     # Sizes a file decides are checked before anything is allocated for them: a board of
     # 10^10 corners is refused by the reader, a 2147483647-square depth image by the tool.
     printf '%%YAML:1.0\n---\ncamera_matrix: [500, 0, 320, 0, 500, 240, 0, 0, 1]\nboard_width: 100000\nboard_height: 100000\nsquare_size: 1\n' >huge_board.yml

@@ -168,4 +168,18 @@ bool is_directory(const std::string &path)
     return stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode);
 }
 
+void refuse_overwriting_inputs(const std::string &path, const std::vector<Input> &inputs)
+{
+    struct stat out;
+    if (path.empty() || path == "-" || stat(path.c_str(), &out) != 0)
+        return; // a new file cannot be an input
+    for (const Input &in : inputs) {
+        struct stat st;
+        if (in.path.empty() || in.path == "-" || stat(in.path.c_str(), &st) != 0)
+            continue;
+        if (st.st_dev == out.st_dev && st.st_ino == out.st_ino)
+            throw Failure(path + ": refusing to overwrite " + in.what + " (" + in.path + ")");
+    }
+}
+
 } // namespace cli

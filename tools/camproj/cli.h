@@ -140,4 +140,15 @@ camproj_intrinsics new_intrinsics(const camproj_camera &camera, const NewCamera 
 // Whether `path` names an existing folder.
 bool is_directory(const std::string &path);
 
+// A file the command reads, with what it is ("the calibration", "the points").
+struct Input {
+    std::string path;
+    const char *what;
+};
+
+// Throws a Failure when the output `path` is one of `inputs` (the same file: device and
+// inode, so "./a.yml", a hard link or a symbolic link to it all count), before anything
+// is written. Standard input ("-") is never a file.
+void refuse_overwriting_inputs(const std::string &path, const std::vector<Input> &inputs);
+
 } // namespace cli

@@ -44,6 +44,7 @@ int cmd_convert(int argc, char **argv)
     camproj_calibration_format from = format_option(args, "--from");
     camproj_calibration_format to = format_option(args, "--to");
     const std::string &in = args.positional()[0], &out = args.positional()[1];
+    cli::refuse_overwriting_inputs(out, {{in, "the calibration it converts"}});
     if (to == CAMPROJ_CALIBRATION_AUTO &&
         camproj_calibration_format_from_path(out.c_str()) == CAMPROJ_CALIBRATION_AUTO)
         throw cli::UsageError(out + ": cannot tell the format from the extension; use --to");

@@ -164,6 +164,15 @@ int cmd_project(int argc, char **argv)
     if (args.has("--depth") && !has_extension(args.get("--depth"), ".png") &&
         !has_extension(args.get("--depth"), ".tif") && !has_extension(args.get("--depth"), ".tiff"))
         throw cli::UsageError("--depth: expected a .png or .tif/.tiff file name");
+    // No output may replace a file the command reads (or another output).
+    const std::vector<cli::Input> inputs = {{args.get("--calib"), "the calibration"},
+                                            {args.get("--points"), "the points file"},
+                                            {args.get("--overlay"), "the overlay's image"}};
+    for (const char *output : {"-o", "-O", "--depth"})
+        if (args.has(output))
+            cli::refuse_overwriting_inputs(args.get(output), inputs);
+    if (args.has("-o") && args.has("--depth") && args.get("-o") == args.get("--depth"))
+        throw cli::UsageError("-o and --depth name the same file");
     cli::NewCamera choice = cli::parse_new_camera(args);
     camproj_backend backend = cli::parse_backend(args.get("--backend", "auto"));
     long long view =

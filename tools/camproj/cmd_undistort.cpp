@@ -158,9 +158,8 @@ int cmd_undistort(int argc, char **argv)
         fs::path o = into_folder ? fs::path(out) / in.filename() : fs::path(out);
         if (!names.insert(o.lexically_normal().string()).second)
             throw cli::Failure(o.string() + ": two inputs would be written to the same file");
-        std::error_code ec;
-        if (fs::exists(o, ec) && fs::equivalent(o, in, ec))
-            throw cli::Failure(o.string() + ": refusing to overwrite an input image");
+        cli::refuse_overwriting_inputs(o.string(), {{in.string(), "an input image"},
+                                                    {args.get("--calib"), "the calibration"}});
         outputs.push_back(o);
     }
     if (into_folder) {
