@@ -165,6 +165,17 @@ project)
     ok "$CAMPROJ" project --calib "$calib" --points wide.ply -o wide_ply.csv --backend cpu
     ok "$CAMPROJ" project --calib "$calib" --points wide.txt -o wide_txt.csv --backend cpu
     ok cmp wide_ply.csv wide_txt.csv
+    # A file without a single point is refused, with its line; raw bytes are escaped.
+    printf 'hello world\n' >words.txt
+    expect 1 'words.txt:1: the file holds no points: its only line, "hello world", is not a point' \
+        "$CAMPROJ" project --calib "$calib" --points words.txt -o none.csv
+    printf '0;0;1\n' >semicolons.txt
+    expect 1 'semicolons.txt:1: the file holds no points: its only line, "0;0;1"' \
+        "$CAMPROJ" project --calib "$calib" --points semicolons.txt -o none.csv
+    printf '1 2 3\n\001\377\033[31m 5\n' >binary.txt
+    expect 1 'binary.txt:2: expected a point "x y z" or "x,y,z" (three numbers), found "\x01\xff\x1b[31m 5"' \
+        "$CAMPROJ" project --calib "$calib" --points binary.txt -o none.csv
+    if grep -q "$(printf '\033')" err.txt; then fail "a message echoed a raw escape byte"; fi
     # No output replaces an input, however it is named, and the input is left as it was.
     cp wide.txt keep.txt
     cp "$calib" keep.yml

@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 
@@ -116,10 +117,24 @@ std::string where(const std::string &name, unsigned long long line)
     return name + ":" + std::to_string(line) + ": ";
 }
 
+// The start of a line, quoted for a message: at most 40 bytes, and every byte that is not
+// printable ASCII (binary data, control characters, quotes) escaped as \xNN, so that a
+// message never puts raw bytes on the user's terminal.
 std::string shorten(const Line &line)
 {
     size_t n = size_t(line.end - line.begin);
-    return "\"" + std::string(line.begin, n > 40 ? 40 : n) + (n > 40 ? "...\"" : "\"");
+    std::string out = "\"";
+    for (size_t i = 0; i < n && i < 40; i++) {
+        unsigned char c = static_cast<unsigned char>(line.begin[i]);
+        if (c >= 0x20 && c < 0x7f && c != '"' && c != '\\') {
+            out += char(c);
+        } else {
+            char hex[8];
+            std::snprintf(hex, sizeof hex, "\\x%02x", c);
+            out += hex;
+        }
+    }
+    return out + (n > 40 ? "...\"" : "\"");
 }
 
 bool read_text(const char *data, size_t size, const std::string &name, std::vector<double> &xyz,
@@ -128,6 +143,8 @@ bool read_text(const char *data, size_t size, const std::string &name, std::vect
     LineReader lines(data, size);
     Line line;
     bool seen_data = false;
+    std::string header; // the header line, for the message when no point follows it
+    unsigned long long header_line = 0;
     xyz.reserve(std::min<size_t>(size / 2, size_t(1) << 26));
     while (lines.next(line)) {
         const char *p = line.begin;
@@ -146,6 +163,8 @@ bool read_text(const char *data, size_t size, const std::string &name, std::vect
             double first = 0;
             if (!seen_data && !too_long && n > 0 && !parse_double(tok[0], first)) {
                 seen_data = true; // a header line such as "x,y,z"
+                header = shorten(line);
+                header_line = lines.number();
                 continue;
             }
             error = where(name, lines.number()) +
@@ -155,6 +174,16 @@ bool read_text(const char *data, size_t size, const std::string &name, std::vect
         }
         seen_data = true;
         xyz.insert(xyz.end(), v, v + 3);
+    }
+    // A file without a single point is no point cloud: most likely the wrong file, or
+    // separators camproj does not read ("0;0;1"), which would otherwise pass as a header.
+    if (xyz.empty()) {
+        if (header_line)
+            error = where(name, header_line) + "the file holds no points: its only line, " +
+                    header + ", is not a point \"x y z\" or \"x,y,z\"";
+        else
+            error = name + ": the file holds no points";
+        return false;
     }
     return true;
 }
