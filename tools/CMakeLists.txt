@@ -10,6 +10,7 @@ add_executable(camproj_tool
   camproj/cmd_project.cpp
   camproj/cmd_convert.cpp
   camproj/cmd_bench.cpp
+  camproj/image_io.cpp
   bench_project.cpp
   bench_undistort.cpp)
 set_target_properties(camproj_tool PROPERTIES OUTPUT_NAME camproj)

@@ -88,6 +88,19 @@ usage)
     expect 1 "missing.jpg: no such file or folder" "$CAMPROJ" undistort --calib "$calib" missing.jpg -o x.png
     echo "not an image" >fake.png
     expect 1 "fake.png: cannot read the image" "$CAMPROJ" undistort --calib "$calib" fake.png -o x.png
+    # Image files fail in the tool's words, never with OpenCV's exception text: a PNG whose
+    # header claims 100000 x 100000 pixels, an unknown extension, a missing folder, a full
+    # disk.
+    printf '\211\120\116\107\015\012\032\012\000\000\000\015\111\110\104\122\000\001\206\240\000\001\206\240\010\000\000\000\000\215\071\124\024' >huge.png
+    expect 1 "huge.png: cannot" "$CAMPROJ" undistort --calib "$calib" huge.png -o x.png
+    expect 1 "x.xyz: cannot write the undistorted image: unknown image extension" \
+        "$CAMPROJ" undistort --calib "$calib" "$DATA/left01.jpg" -o x.xyz
+    expect 1 "no/such/folder/x.png: cannot write the undistorted image: the folder no/such/folder does not exist" \
+        "$CAMPROJ" undistort --calib "$calib" "$DATA/left01.jpg" -o no/such/folder/x.png
+    ln -sf /dev/full full.png
+    expect 1 "full.png: cannot write the undistorted image: No space left on device" \
+        "$CAMPROJ" undistort --calib "$calib" "$DATA/left01.jpg" -o full.png
+    if grep -q "OpenCV(" err.txt; then fail "a message is OpenCV's exception text"; fi
     expect 1 "calibrates 640x480 images" "$CAMPROJ" undistort --calib "$calib" "$DATA/HappyFish.jpg" -o x.png
     expect 1 "x.png: refusing to overwrite an input" sh -c "cp '$DATA/left01.jpg' x.png && '$CAMPROJ' undistort --calib '$calib' x.png -o x.png"
     printf 'x,y,z\n1,2,3\n1,2\n' >pts.csv

@@ -13,6 +13,7 @@
 
 #include "cli.h"
 #include "commands.h"
+#include "image_io.h"
 #include "paths.h"
 #include "points_io.h"
 
@@ -84,16 +85,13 @@ void write_depth(const std::string &path, const points_io::Projected &p, int wid
             else
                 out.at<float>(y, x) = empty ? 0.0f : float(d);
         }
-    if (!cv::imwrite(path, out))
-        throw cli::Failure(path + ": cannot write the depth image");
+    image_io::write(path, out, "the depth image");
 }
 
 void write_overlay(const std::string &image, const std::string &path, const points_io::Projected &p,
                    const camproj_calibration &c, bool board, const camproj_camera &camera)
 {
-    cv::Mat img = cv::imread(image, cv::IMREAD_COLOR);
-    if (img.empty())
-        throw cli::Failure(image + ": cannot read the image");
+    cv::Mat img = image_io::read(image, cv::IMREAD_COLOR);
     if (camera.image_width &&
         (uint32_t(img.cols) != camera.image_width || uint32_t(img.rows) != camera.image_height))
         throw cli::Failure(image + ": the image is " + std::to_string(img.cols) + "x" +
@@ -120,8 +118,7 @@ void write_overlay(const std::string &image, const std::string &path, const poin
                 cv::circle(img, cv::Point2d(p.uv[2 * i], p.uv[2 * i + 1]), 2, cv::Scalar(0, 255, 0),
                            cv::FILLED, cv::LINE_AA);
     }
-    if (!cv::imwrite(path, img))
-        throw cli::Failure(path + ": cannot write the image");
+    image_io::write(path, img, "the overlay");
 }
 
 } // namespace

@@ -14,6 +14,7 @@
 
 #include "cli.h"
 #include "commands.h"
+#include "image_io.h"
 #include "mat_view.h"
 
 namespace fs = std::filesystem;
@@ -177,10 +178,7 @@ int cmd_undistort(int argc, char **argv)
     Progress progress(inputs.size());
     for (size_t i = 0; i < inputs.size(); i++) {
         const std::string in = inputs[i].string();
-        cv::Mat src = cv::imread(in, cv::IMREAD_UNCHANGED);
-        if (src.empty())
-            throw cli::Failure(in +
-                               ": cannot read the image (missing, or not a format OpenCV decodes)");
+        cv::Mat src = image_io::read(in, cv::IMREAD_UNCHANGED);
         camproj_pixel_type type = pixel_type(src, in);
         if (src.channels() != 1 && src.channels() != 3 && src.channels() != 4)
             throw cli::Failure(in + ": " + std::to_string(src.channels()) +
@@ -214,10 +212,7 @@ int cmd_undistort(int argc, char **argv)
         cv::Mat dst(src.rows, src.cols, src.type());
         camproj_image_view sv = mat_view(src, type), dv = mat_view(dst, type);
         cli::check(camproj_undistorter_run(u.get(), &sv, &dv), in);
-        if (!cv::imwrite(outputs[i].string(), dst))
-            throw cli::Failure(outputs[i].string() +
-                               ": cannot write the image (unknown extension or an "
-                               "unwritable folder)");
+        image_io::write(outputs[i].string(), dst, "the undistorted image");
         progress.update(i + 1, inputs[i].filename().string());
     }
     std::printf("undistorted %zu image%s into %s (%s backend, %zu map%s)\n", inputs.size(),
