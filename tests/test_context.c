@@ -193,15 +193,36 @@ START_TEST(zeroed_params_are_the_defaults)
 }
 END_TEST
 
+/* The objects that refer to a context: one resident point, and an undistorter of a small
+ * camera with `channels` channels (`expected`: its creation's status). */
+static camproj_resident_points *one_resident_point(camproj_context *ctx)
+{
+    double xyz[3] = {0, 0, 1};
+    camproj_input_view in = camproj_input_packed(xyz, 1, 3, CAMPROJ_SCALAR_FLOAT64);
+    camproj_resident_points *points = NULL;
+    CK_OK(camproj_resident_points_create(ctx, &in, &points));
+    return points;
+}
+
+static camproj_undistorter *small_undistorter(camproj_context *ctx, unsigned channels,
+                                              camproj_status expected)
+{
+    camproj_intrinsics k = {50, 50, 0, 16, 12};
+    camproj_camera cam;
+    CK_OK(camproj_camera_init_perspective(&k, NULL, NULL, 32, 24, &cam));
+    camproj_undistorter_params p = camproj_undistorter_params_default();
+    p.channels = channels;
+    camproj_undistorter *u = NULL;
+    CK_STATUS(camproj_undistorter_create(ctx, &cam, &p, &u), expected);
+    return u;
+}
+
 /* Destroying a context under a live object that refers to it stops the process with a
  * message (context.h) instead of leaving a dangling pointer; the right order is fine. */
 START_TEST(destroy_before_dependents_aborts)
 {
     camproj_context *ctx = cpu_context(1);
-    double xyz[3] = {0, 0, 1};
-    camproj_input_view in = camproj_input_packed(xyz, 1, 3, CAMPROJ_SCALAR_FLOAT64);
-    camproj_resident_points *points = NULL;
-    CK_OK(camproj_resident_points_create(ctx, &in, &points));
+    (void)one_resident_point(ctx);
     camproj_context_destroy(ctx); /* aborts */
     ck_abort_msg("camproj_context_destroy returned with resident points alive");
 }
@@ -210,12 +231,7 @@ END_TEST
 START_TEST(destroy_undistorter_first_aborts)
 {
     camproj_context *ctx = cpu_context(1);
-    camproj_intrinsics k = {50, 50, 0, 16, 12};
-    camproj_camera cam;
-    CK_OK(camproj_camera_init_perspective(&k, NULL, NULL, 32, 24, &cam));
-    camproj_undistorter_params p = camproj_undistorter_params_default();
-    camproj_undistorter *u = NULL;
-    CK_OK(camproj_undistorter_create(ctx, &cam, &p, &u));
+    (void)small_undistorter(ctx, 3, CAMPROJ_OK);
     camproj_context_destroy(ctx); /* aborts */
     ck_abort_msg("camproj_context_destroy returned with an undistorter alive");
 }
@@ -224,20 +240,10 @@ END_TEST
 START_TEST(dependents_then_context)
 {
     camproj_context *ctx = cpu_context(1);
-    double xyz[3] = {0, 0, 1};
-    camproj_input_view in = camproj_input_packed(xyz, 1, 3, CAMPROJ_SCALAR_FLOAT64);
-    camproj_resident_points *points = NULL;
-    CK_OK(camproj_resident_points_create(ctx, &in, &points));
-    camproj_intrinsics k = {50, 50, 0, 16, 12};
-    camproj_camera cam;
-    CK_OK(camproj_camera_init_perspective(&k, NULL, NULL, 32, 24, &cam));
-    camproj_undistorter_params p = camproj_undistorter_params_default();
-    camproj_undistorter *u = NULL;
-    CK_OK(camproj_undistorter_create(ctx, &cam, &p, &u));
+    camproj_resident_points *points = one_resident_point(ctx);
+    camproj_undistorter *u = small_undistorter(ctx, 3, CAMPROJ_OK);
     /* A failed creation leaves nothing counted. */
-    camproj_undistorter *none = NULL;
-    p.channels = 2;
-    CK_STATUS(camproj_undistorter_create(ctx, &cam, &p, &none), CAMPROJ_ERROR_INVALID_ARGUMENT);
+    ck_assert_ptr_null(small_undistorter(ctx, 2, CAMPROJ_ERROR_INVALID_ARGUMENT));
     camproj_undistorter_destroy(u);
     camproj_resident_points_destroy(points);
     camproj_context_destroy(ctx);
