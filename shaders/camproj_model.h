@@ -682,8 +682,13 @@ CP_FN cp_solve_out cp_undistort_kb(cp_camera c, cp_vec2 target, cp_metric m, cp_
  * is about 1e-12 px in double and 1e-3 px in float for a 1000 px focal length. */
 CP_FN cp_real cp_tolerance_floor(cp_vec2 target, cp_metric m)
 {
-    cp_real r = sqrt(target.x * target.x + target.y * target.y);
-    return 8.0 * CP_REAL_EPSILON * (1.0 + r) * (cp_max(m.m00, m.m11) + cp_abs(m.m01));
+    /* The target's own size in the caller's units (|m| |target|, component-wise, so that
+     * a metric scaled very differently in x and y does not inflate it), plus the unit. */
+    cp_real ay = cp_abs(target.y);
+    cp_real a = cp_abs(m.m00) * cp_abs(target.x) + cp_abs(m.m01) * ay;
+    cp_real b = cp_abs(m.m11) * ay;
+    cp_real size = sqrt(a * a + b * b);
+    return 8.0 * CP_REAL_EPSILON * (size + cp_max(m.m00, m.m11) + cp_abs(m.m01));
 }
 
 /* Distorted normalised point -> ideal normalised point. `tol` is in the units `m` maps a
@@ -695,9 +700,16 @@ CP_FN cp_solve_out cp_undistort(cp_camera c, cp_vec2 target, cp_metric m, cp_uin
     o.p = cp_nan2();
     o.iterations = 0u;
     o.status = CP_STATUS_NONFINITE;
-    if (!(cp_isfinite(target.x) && cp_isfinite(target.y)))
+    /* A target whose squared radius overflows the working precision (a normalised radius
+     * beyond 1.8e19 in float, 1.3e154 in double) cannot be solved for, and its infinite
+     * tolerance floor would accept any answer. */
+    if (!(cp_isfinite(target.x) && cp_isfinite(target.y) &&
+          cp_isfinite(target.x * target.x + target.y * target.y)))
         return o;
-    tol = cp_max(tol, cp_tolerance_floor(target, m));
+    cp_real floor_tol = cp_tolerance_floor(target, m);
+    if (!cp_isfinite(floor_tol))
+        return o; /* the target's size in the caller's units overflows */
+    tol = cp_max(tol, floor_tol);
     if (c.lens == CP_LENS_NONE) {
         o.p = target;
         o.status = CP_STATUS_OK;
@@ -825,6 +837,12 @@ CP_FN cp_solve_out cp_undistort_pixel(cp_camera c, cp_rectify r, cp_vec2 px, cp_
     }
     if (r.to_pixels != 0u)
         n = cp_v2(cp_fma(r.fx, n.x, cp_fma(r.skew, n.y, r.cx)), cp_fma(r.fy, n.y, r.cy));
+    if (!(cp_isfinite(n.x) && cp_isfinite(n.y))) {
+        /* The rotation or the new camera matrix took the point beyond the range. */
+        s.p = cp_nan2();
+        s.status = CP_STATUS_NONFINITE;
+        return s;
+    }
     s.p = n;
     return s;
 }

@@ -43,6 +43,12 @@ CP_FN cp_cubic4 cp_cubic_weights(float t)
     return w;
 }
 
+/* Bicubic sums run at half scale: Keys' weights overshoot (a row's partial sums reach
+ * 1.09 times its largest tap, and the columns' as much again), so the sums of a float
+ * image near FLT_MAX would overflow on the way to a result that fits. Both backends halve the horizontal
+ * weights (exact: a power of two) and double the sum once at the end. */
+#define CP_BICUBIC_SUM_SCALE 0.5f
+
 /* The border rule for map entries (remap.h): a NaN coordinate means no source (the
  * border value, or the destination left alone under TRANSPARENT); any other value,
  * infinities included, is a position, only clamped to CP_REMAP_MARGIN outside the image

@@ -170,7 +170,8 @@ float channel(vec2 p, uint c, inout bool outside)
     int y0 = int(fy);
     if (CP_INTERP == CP_INTERPOLATION_BILINEAR)
         return bilinear(x0, y0, p.x - fx, p.y - fy, c, outside);
-    return bicubic(x0, y0, cubic_weights(p.x - fx), cubic_weights(p.y - fy), c, outside);
+    vec4 wx = cubic_weights(p.x - fx) * CP_BICUBIC_SUM_SCALE;
+    return bicubic(x0, y0, wx, cubic_weights(p.y - fy), c, outside) / CP_BICUBIC_SUM_SCALE;
 }
 
 // The interpolated pixel; false when TRANSPARENT leaves it unchanged.

@@ -327,9 +327,10 @@ START_TEST(bulk_statuses)
 }
 END_TEST
 
-/* A finite projection beyond float's range, written to float32 outputs: an infinity (with
- * its status), never undefined behaviour or a wrapped value. */
-START_TEST(float32_output_saturates)
+/* A finite projection beyond float's range, written to float32 outputs: NaN with status
+ * NONFINITE (the status says what was written), never an infinity, undefined behaviour or a
+ * wrapped value; into float64 outputs the double result. */
+START_TEST(float32_output_beyond_range_is_nonfinite)
 {
     camproj_context *ctx = cpu_context(1);
     camproj_intrinsics k = {1e30, 1e30, 0, 0, 0};
@@ -338,11 +339,17 @@ START_TEST(float32_output_saturates)
     double pts[2][3] = {{1e10, -1e10, 1}, {1, 1, 1}};
     float uv[4];
     camproj_input_view in = camproj_input_packed(pts, 2, 3, CAMPROJ_SCALAR_FLOAT64);
-    camproj_projection_outputs out = {
-        camproj_output_packed(uv, 2, 2, CAMPROJ_SCALAR_FLOAT32), {0}, {0}};
+    unsigned char st[2];
+    camproj_projection_outputs out = {camproj_output_packed(uv, 2, 2, CAMPROJ_SCALAR_FLOAT32),
+                                      {0},
+                                      camproj_output_packed(st, 2, 1, CAMPROJ_SCALAR_UINT8)};
     CK_OK(camproj_project_points(ctx, &cam, &in, &out, NULL));
-    ck_assert(isinf(uv[0]) && uv[0] > 0 && isinf(uv[1]) && uv[1] < 0);
-    ck_assert(uv[2] == 1e30f && uv[3] == 1e30f);
+    ck_assert(isnan(uv[0]) && isnan(uv[1]) && st[0] == CAMPROJ_POINT_NONFINITE);
+    ck_assert(uv[2] == 1e30f && uv[3] == 1e30f && st[1] == CAMPROJ_POINT_OK);
+    double uv64[4];
+    out.pixels = camproj_output_packed(uv64, 2, 2, CAMPROJ_SCALAR_FLOAT64);
+    CK_OK(camproj_project_points(ctx, &cam, &in, &out, NULL));
+    ck_assert(uv64[0] == 1e40 && uv64[1] == -1e40 && st[0] == CAMPROJ_POINT_OK);
     camproj_context_destroy(ctx);
 }
 END_TEST
@@ -569,7 +576,7 @@ int main(void)
     tcase_add_test(tc, undistort_with_rectification_vs_definition);
     tcase_add_test(tc, bulk_statuses);
     tcase_add_test(tc, input_larger_than_128_mib);
-    tcase_add_test(tc, float32_output_saturates);
+    tcase_add_test(tc, float32_output_beyond_range_is_nonfinite);
     tcase_add_test(tc, bad_input);
     suite_add_tcase(s, tc);
     return run_suite(s);

@@ -3,6 +3,8 @@
  * images with a test-only cap, frames from several threads, and sources over 128 MiB
  * (plain build only: under the sanitizers their host loops take minutes, and
  * tiling_on_small_images reaches the same code). */
+#include <float.h>
+
 #include "vk_test_util.h"
 
 /* ---- images: remap and undistorters against the CPU backend ---- */
@@ -119,8 +121,8 @@ static void gpu_undistorter_case(camproj_context *gpu, camproj_context *cpu, tes
                                  const camproj_camera *cam, const camproj_undistorter_params *p);
 
 /* Both sources for every format (remap.comp and remap_image.comp; by default 4-channel
- * pixels take the image and the others the buffer, docs/architecture.md "Remap on Vulkan"): the other
- * source here, forced, gives the same results. */
+ * pixels take the image and the others the buffer, docs/architecture.md "Remap on Vulkan"): the
+ * other source here, forced, gives the same results. */
 START_TEST(remap_other_source_matches_cpu)
 {
     setenv("CAMPROJ_VULKAN_REMAP", _i == 0 ? "image" : "buffer", 1);
@@ -492,12 +494,64 @@ START_TEST(infinite_and_nan_map_entries)
 }
 END_TEST
 
+/* Float images at the top of float's range: the result of a constant image is that
+ * constant, on both backends, for every interpolation, at the border as well as inside
+ * (Keys' weights overshoot, so the bicubic sums must not overflow on the way). */
+START_TEST(float_images_near_flt_max)
+{
+    camproj_context *gpu = vulkan_context();
+    camproj_context *cpu = cpu_context(1);
+    enum { SW = 9, SH = 7, DW = 40, DH = 30 };
+    static const float levels[] = {3e38f, FLT_MAX, -FLT_MAX};
+    test_rng rng = {66};
+    float map[DH][DW][2];
+    for (int y = 0; y < DH; y++)
+        for (int x = 0; x < DW; x++) {
+            /* Inside, on the edges and up to two pixels beyond them. */
+            map[y][x][0] = (float)rng_uniform(&rng, -2.0, SW + 1.0);
+            map[y][x][1] = (float)rng_uniform(&rng, -2.0, SH + 1.0);
+        }
+    camproj_map_view mv = {{map, DW, DH, sizeof map[0], 2, CAMPROJ_PIXEL_F32}, {0}, {0}};
+    for (size_t l = 0; l < sizeof levels / sizeof levels[0]; l++) {
+        float src[SH][SW];
+        for (int y = 0; y < SH; y++)
+            for (int x = 0; x < SW; x++)
+                src[y][x] = levels[l];
+        camproj_image_view sv = {src, SW, SH, sizeof src[0], 1, CAMPROJ_PIXEL_F32};
+        for (int interp = 0; interp < 3; interp++)
+            for (int b = 0; b < 2; b++) {
+                camproj_remap_options o = camproj_remap_options_default();
+                o.interpolation = interp_of_cv(interp);
+                o.border = b ? CAMPROJ_BORDER_REPLICATE : CAMPROJ_BORDER_CONSTANT;
+                o.border_value[0] = levels[l];
+                static float out[2][DH][DW];
+                camproj_image_view gv = {out[0], DW, DH, sizeof out[0][0], 1, CAMPROJ_PIXEL_F32};
+                camproj_image_view cv = {out[1], DW, DH, sizeof out[1][0], 1, CAMPROJ_PIXEL_F32};
+                CK_OK(camproj_remap(gpu, &sv, &mv, &gv, &o));
+                CK_OK(camproj_remap(cpu, &sv, &mv, &cv, &o));
+                for (int k = 0; k < 2; k++)
+                    for (int y = 0; y < DH; y++)
+                        for (int x = 0; x < DW; x++)
+                            ck_assert_msg(fabs((double)out[k][y][x] / levels[l] - 1) <= 1e-6,
+                                          "%s, level %g, interpolation %d, %s border, at (%g, "
+                                          "%g): %g",
+                                          k ? "cpu" : "vulkan", (double)levels[l], interp,
+                                          b ? "replicate" : "constant", (double)map[y][x][0],
+                                          (double)map[y][x][1], (double)out[k][y][x]);
+            }
+    }
+    camproj_context_destroy(cpu);
+    vulkan_context_done(gpu);
+}
+END_TEST
+
 int main(void)
 {
     Suite *s = suite_create("vulkan images");
     TCase *images = tcase_create("images");
     tcase_add_test(images, remap_matches_cpu);
     tcase_add_test(images, infinite_and_nan_map_entries);
+    tcase_add_test(images, float_images_near_flt_max);
     tcase_add_loop_test(images, remap_other_source_matches_cpu, 0, 2);
     tcase_add_test(images, tiling_on_small_images);
     tcase_add_test(images, undistorter_from_several_threads);

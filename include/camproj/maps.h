@@ -13,7 +13,8 @@
  *
  * Float maps only: one 2-channel F32 image of (x, y) pairs (OpenCV's CV_32FC2), or two
  * 1-channel F32 images (a CV_32FC1 pair). A pixel whose ray has no valid source (outside
- * the lens model's valid domain, or turned behind the camera by R) gets NaN in both maps
+ * the lens model's valid domain, turned behind the camera by R, or beyond float's range:
+ * NONFINITE, never an infinity in the map) gets NaN in both maps
  * and its reason in the optional status image (one camproj_point_status byte per pixel),
  * never a wrong pixel; sources outside the distorted image are valid entries (remap's
  * border rule decides). On the Vulkan backend the map is computed in float32.

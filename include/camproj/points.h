@@ -19,7 +19,10 @@
  * There is no alignment requirement. Inputs are never modified.
  *
  * Per-point results: where a point's status is not OK (or OUTSIDE_IMAGE for projections),
- * its coordinates are written as NaN, so invalid points cannot pass for valid ones.
+ * its coordinates are written as NaN, so invalid points cannot pass for valid ones. The
+ * status describes the value written: no infinity is ever written, a result that does
+ * not fit its output (beyond +-FLT_MAX into a float32 view, for a depth as for a pixel)
+ * is NaN with status NONFINITE.
  *
  * Thread-safety: safe; concurrent calls on one context are allowed.
  */

@@ -69,7 +69,11 @@ CAMPROJ_API const char *camproj_last_error_message(void);
  * - OK: result valid;
  * - BEHIND_CAMERA: z <= 0 in the camera frame (perspective models), or depth <= 0 given
  *   to an unprojection;
- * - NONFINITE: input had NaN/Inf, or the result overflowed;
+ * - NONFINITE: input had NaN/Inf, or a result overflowed: beyond double's range, beyond
+ *   the range of the output's type (a float32 output receives no infinities: a value past
+ *   +-FLT_MAX gets this status and NaN instead), or, on the Vulkan backend, which computes
+ *   in float32, beyond float's range anywhere along the computation (docs/architecture.md,
+ *   "Precision of the Vulkan backend", says where the backends may differ);
  * - OUT_OF_DOMAIN: outside the lens model's valid (monotonic) domain;
  * - NOT_CONVERGED: the iterative undistortion missed its criterion;
  * - OUTSIDE_IMAGE: valid projection, but outside the image bounds.

@@ -51,6 +51,15 @@ static inline float cp_float_saturated(double x)
     return (float)x;
 }
 
+/* Whether cp_view_set writes `value` as itself: always into a float64 view; into a float32
+ * view, unless the value lies beyond float's range (it would become an infinity). A
+ * point whose result does not fit its output gets status NONFINITE, as the Vulkan
+ * backend, which computes in float, gives it. */
+static inline bool cp_view_fits(const cp_view *v, double value)
+{
+    return v->type == CAMPROJ_SCALAR_FLOAT64 || !(fabs(value) > (double)FLT_MAX);
+}
+
 /* Element access: memcpy keeps unaligned and strided data well defined; compilers turn it
  * into plain loads and stores. */
 static inline double cp_view_get(const cp_view *v, size_t i, unsigned c)

@@ -7,7 +7,7 @@
  * spelled here, so its rounding differs from cp_map_source's by an ulp), then the shared
  * lens functions (cp_bc_apply, cp_tilt_homogeneous, cp_distorted_to_pixel), with every
  * early return of cp_project turned into a select. The compiler
- * vectorises that loop (target_clones: AVX-512, AVX2, or the baseline), which is what
+ * vectorises that loop (for AVX-512, AVX2 and the baseline, chosen at run time), which is what
  * puts map generation ahead of OpenCV's SIMD code. tests/test_maps.c pins this path to
  * cp_map_source pixel by pixel. */
 #include <float.h>
@@ -93,10 +93,13 @@ rows_vector(const cp_camera *cp, const row_ray *ray, size_t u0, size_t n, float 
         int64_t st = finite ? CP_STATUS_OK : CP_STATUS_NONFINITE;
         st = inside ? st : CP_STATUS_OUT_OF_DOMAIN;
         st = front ? st : CP_STATUS_BEHIND;
-        bool ok = st == CP_STATUS_OK;
         /* Converted before the select: a conditional conversion could trap (as far as the
          * compiler knows), which would keep the branch and the loop scalar. */
         float fu = to_float(pu), fv = to_float(pv);
+        /* A source beyond float's range does not fit the map: NONFINITE, as on Vulkan. */
+        bool fits = (fabsf(fu) <= FLT_MAX) & (fabsf(fv) <= FLT_MAX);
+        st = (st == CP_STATUS_OK) & !fits ? CP_STATUS_NONFINITE : st;
+        bool ok = st == CP_STATUS_OK;
         xs[i * xy_step] = ok ? fu : NAN;
         ys[i * xy_step] = ok ? fv : NAN;
         status[i] = (unsigned char)st;
@@ -111,9 +114,10 @@ rows_vector(const cp_camera *cp, const row_ray *ray, size_t u0, size_t n, float 
     (xy_step == 2 ? rows_vector(c, ray, u0, n, xs, ys, 2, status, varying, lens, rational, tilt)   \
                   : rows_vector(c, ray, u0, n, xs, ys, 1, status, varying, lens, rational, tilt))
 
-__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) static size_t
-rows_vector_dispatch(const cp_camera *c, const row_ray *ray, size_t u0, size_t n, float *xs,
-                     float *ys, size_t xy_step, unsigned char *status)
+/* The instance for the camera, inlined into one function per instruction set. */
+static inline __attribute__((always_inline)) size_t
+rows_for_camera(const cp_camera *c, const row_ray *ray, size_t u0, size_t n, float *xs, float *ys,
+                size_t xy_step, unsigned char *status)
 {
     const bool varying = c->model == CP_MODEL_PERSPECTIVE && ray->step[2] != 0.0;
     if (c->lens == CP_LENS_NONE)
@@ -126,6 +130,41 @@ rows_vector_dispatch(const cp_camera *c, const row_ray *ray, size_t u0, size_t n
     return varying ? CP_ROWS(true, true, false, false) : CP_ROWS(false, true, false, false);
 }
 
+#define CP_ROWS_VARIANT(name, attributes)                                                          \
+    attributes static size_t name(const cp_camera *c, const row_ray *ray, size_t u0, size_t n,     \
+                                  float *xs, float *ys, size_t xy_step, unsigned char *status)     \
+    {                                                                                              \
+        return rows_for_camera(c, ray, u0, n, xs, ys, xy_step, status);                            \
+    }
+typedef size_t (*rows_fn)(const cp_camera *, const row_ray *, size_t, size_t, float *, float *,
+                          size_t, unsigned char *);
+
+CP_ROWS_VARIANT(rows_baseline, )
+#if defined(__x86_64__) && defined(__GNUC__)
+CP_ROWS_VARIANT(rows_x86_64_v3, __attribute__((target("arch=x86-64-v3"))))
+CP_ROWS_VARIANT(rows_x86_64_v4, __attribute__((target("arch=x86-64-v4"))))
+#endif
+
+/* The widest instruction set this CPU has, chosen at run time by a plain function rather
+ * than target_clones: an ifunc resolver runs before the sanitizers' runtimes are set up
+ * (ThreadSanitizer crashed in it). Asking the CPU is cheap and the answer constant, so
+ * every call may ask; no shared state, nothing to initialise. */
+static rows_fn rows_for_this_cpu(void)
+{
+#if defined(__x86_64__) && defined(__GNUC__)
+    __builtin_cpu_init();
+    /* The feature sets of the x86-64-v4 and -v3 levels (their AVX-512 and AVX2 parts). */
+    if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
+        __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512vl") &&
+        __builtin_cpu_supports("avx512cd"))
+        return rows_x86_64_v4;
+    if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") &&
+        __builtin_cpu_supports("bmi2"))
+        return rows_x86_64_v3;
+#endif
+    return rows_baseline;
+}
+
 size_t cp_cpu_map_row(const cp_camera *c, const cp_rectify *r, uint32_t v, size_t u0, size_t n,
                       float *xs, float *ys, size_t xy_step, unsigned char *status)
 {
@@ -133,13 +172,18 @@ size_t cp_cpu_map_row(const cp_camera *c, const cp_rectify *r, uint32_t v, size_
         size_t not_ok = 0;
         for (size_t i = 0; i < n; i++) {
             cp_projection p = cp_map_source(*c, *r, (double)(u0 + i), (double)v);
-            xs[i * xy_step] = to_float(p.u);
-            ys[i * xy_step] = to_float(p.v);
+            float fu = to_float(p.u), fv = to_float(p.v);
+            if (p.status == CP_STATUS_OK && !(fabsf(fu) <= FLT_MAX && fabsf(fv) <= FLT_MAX)) {
+                fu = fv = NAN;
+                p.status = CP_STATUS_NONFINITE;
+            }
+            xs[i * xy_step] = fu;
+            ys[i * xy_step] = fv;
             status[i] = (unsigned char)p.status;
             not_ok += p.status != CP_STATUS_OK;
         }
         return not_ok;
     }
     row_ray ray = ray_of_row(c, r, (double)v);
-    return rows_vector_dispatch(c, &ray, u0, n, xs, ys, xy_step, status);
+    return rows_for_this_cpu()(c, &ray, u0, n, xs, ys, xy_step, status);
 }

@@ -33,6 +33,9 @@ CP_INLINE void for_each_point(const camproj_context *ctx, size_t n, bool uneven,
     cp_cpu_add_counts(counts, local);
 }
 
+/* A result that does not fit its output's type (beyond float's range, into a float32
+ * view) is written as NaN with status NONFINITE, never as an infinity: see cp_view_fits. */
+
 /* The optional outputs (depth, status) are written only where the caller gave them. */
 CP_INLINE void set_status(const cp_view *status, size_t i, cp_uint s)
 {
@@ -46,6 +49,14 @@ CP_INLINE cp_uint project_one(const void *opaque, size_t i)
     const cp_view *in = &job->points;
     cp_vec3 w = cp_v3(cp_view_get(in, i, 0), cp_view_get(in, i, 1), cp_view_get(in, i, 2));
     cp_projection p = cp_project(job->camera, w);
+    bool has_pixel = p.status == CP_STATUS_OK || p.status == CP_STATUS_OUTSIDE_IMAGE;
+    bool depth_fits = !job->depth.data || cp_view_fits(&job->depth, p.depth);
+    if ((has_pixel && !(cp_view_fits(&job->pixels, p.u) && cp_view_fits(&job->pixels, p.v))) ||
+        !depth_fits) {
+        p.u = p.v = NAN;
+        p.depth = depth_fits ? p.depth : NAN;
+        p.status = CP_STATUS_NONFINITE;
+    }
     cp_view_set(&job->pixels, i, 0, p.u);
     cp_view_set(&job->pixels, i, 1, p.v);
     if (job->depth.data)
@@ -60,6 +71,12 @@ CP_INLINE cp_uint unproject_one(const void *opaque, size_t i)
     cp_vec2 px = cp_v2(cp_view_get(&job->pixels, i, 0), cp_view_get(&job->pixels, i, 1));
     cp_unprojection u = cp_unproject(job->camera, px, cp_view_get(&job->depths, i, 0),
                                      job->max_iterations, job->tolerance);
+    if (u.status == CP_STATUS_OK &&
+        !(cp_view_fits(&job->points, u.p.x) && cp_view_fits(&job->points, u.p.y) &&
+          cp_view_fits(&job->points, u.p.z))) {
+        u.p = cp_v3(NAN, NAN, NAN);
+        u.status = CP_STATUS_NONFINITE;
+    }
     cp_view_set(&job->points, i, 0, u.p.x);
     cp_view_set(&job->points, i, 1, u.p.y);
     cp_view_set(&job->points, i, 2, u.p.z);
@@ -73,6 +90,11 @@ CP_INLINE cp_uint undistort_one(const void *opaque, size_t i)
     cp_vec2 px = cp_v2(cp_view_get(&job->pixels, i, 0), cp_view_get(&job->pixels, i, 1));
     cp_solve_out s =
         cp_undistort_pixel(job->camera, job->rectify, px, job->max_iterations, job->tolerance);
+    if (s.status == CP_STATUS_OK &&
+        !(cp_view_fits(&job->points, s.p.x) && cp_view_fits(&job->points, s.p.y))) {
+        s.p = cp_v2(NAN, NAN);
+        s.status = CP_STATUS_NONFINITE;
+    }
     cp_view_set(&job->points, i, 0, s.p.x);
     cp_view_set(&job->points, i, 1, s.p.y);
     set_status(&job->status, i, s.status);

@@ -108,30 +108,41 @@ CP_INLINE void border_pixel(const cp_remap_job *job, unsigned char *drow, size_t
                     (ix0 + i < 0 || ix0 + i >= w || iy0 + j < 0 || iy0 + j >= h))
                     return;
     }
-    float acc[4] = {0, 0, 0, 0};
+    /* The taps' values (the border value where a tap is outside), then the same sums as
+     * the interior and the Vulkan kernels: lerps for bilinear, rows then columns for
+     * bicubic, so that the border is no less exact than the inside. */
+    float tap[4][4][4];
     for (int j = 0; j < taps; j++) {
         int64_t y = iy0 + j;
         bool y_in = y >= 0 && y < h;
         if (job->border == CAMPROJ_BORDER_REPLICATE)
             y = clamp_index(y, h), y_in = true;
         for (int i = 0; i < taps; i++) {
-            float wt = wx[i] * wy[j];
             int64_t x = ix0 + i;
             bool in = y_in && x >= 0 && x < w;
             if (job->border == CAMPROJ_BORDER_REPLICATE)
                 x = clamp_index(x, w), in = true;
-            if (in) {
-                const unsigned char *p = cp_image_row(s, (size_t)y);
-                for (unsigned c = 0; c < cn; c++)
-                    acc[c] += wt * load(p, (size_t)x * cn + c, type);
-            } else {
-                for (unsigned c = 0; c < cn; c++)
-                    acc[c] += wt * job->border_value[c];
-            }
+            const unsigned char *p = in ? cp_image_row(s, (size_t)y) : NULL;
+            for (unsigned c = 0; c < cn; c++)
+                tap[j][i][c] = in ? load(p, (size_t)x * cn + c, type) : job->border_value[c];
         }
     }
-    for (unsigned c = 0; c < cn; c++)
-        store(drow, u * cn + c, type, acc[c]);
+    for (unsigned c = 0; c < cn; c++) {
+        float v;
+        if (taps == 1) {
+            v = tap[0][0][c];
+        } else if (taps == 2) {
+            v = cp_remap_lerp(cp_remap_lerp(tap[0][0][c], tap[0][1][c], wx[1]),
+                              cp_remap_lerp(tap[1][0][c], tap[1][1][c], wx[1]), wy[1]);
+        } else {
+            v = 0.0f;
+            for (int j = 0; j < 4; j++)
+                v += wy[j] * (wx[0] * tap[j][0][c] + wx[1] * tap[j][1][c] + wx[2] * tap[j][2][c] +
+                              wx[3] * tap[j][3][c]);
+            v /= CP_BICUBIC_SUM_SCALE;
+        }
+        store(drow, u * cn + c, type, v);
+    }
 }
 
 /* Pixels [u0, u1) of row v. */
@@ -196,6 +207,8 @@ CP_INLINE void remap_row(const cp_remap_job *job, size_t v, const float *xs, con
         float wx[4], wy[4];
         cubic_weights(ax, wx);
         cubic_weights(ay, wy);
+        for (int k = 0; k < 4; k++)
+            wx[k] *= CP_BICUBIC_SUM_SCALE;
         if (ix >= 1 && iy >= 1 && ix < w - 2 && iy < h - 2) {
             const unsigned char *p =
                 src + (size_t)(iy - 1) * stride + (size_t)(ix - 1) * cn * s->scalar_size;
@@ -207,7 +220,7 @@ CP_INLINE void remap_row(const cp_remap_job *job, size_t v, const float *xs, con
                     acc[c] += wy[j] * r;
                 }
             for (unsigned c = 0; c < cn; c++)
-                store(drow, u * cn + c, type, acc[c]);
+                store(drow, u * cn + c, type, acc[c] / CP_BICUBIC_SUM_SCALE);
         } else {
             border_pixel(job, drow, u, cn, type, ix - 1, iy - 1, wx, wy, 4);
         }

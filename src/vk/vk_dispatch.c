@@ -378,6 +378,7 @@ static camproj_status run_chunks(exec_state *st)
 camproj_status cp_vk_execute(cp_vk *vk, const cp_vk_run *run, cp_counts counts)
 {
     CP_TRY(cp_vk_check_alive(vk));
+    CP_TRY(cp_vk_check_float_range(&run->camera, &run->rectify));
     exec_state st;
     memset(&st, 0, sizeof st);
     st.vk = vk;

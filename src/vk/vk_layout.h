@@ -13,6 +13,7 @@
 #include "camproj/image.h"
 #include "camproj/remap.h"
 #include "camproj/status.h"
+#include "core/error.h"
 #include "core/model.h"
 
 #include "camproj_gpu.h"
@@ -65,6 +66,57 @@ _Static_assert(CP_BORDER_CONSTANT == CAMPROJ_BORDER_CONSTANT &&
                    CP_BORDER_REPLICATE == CAMPROJ_BORDER_REPLICATE &&
                    CP_BORDER_TRANSPARENT == CAMPROJ_BORDER_TRANSPARENT,
                "border ids");
+
+/* The largest parameter magnitude the float32 kernels take, and the smallest nonzero
+ * scale: squares of 1e19 overflow float and squares of 1e-19 fall below its normal range,
+ * so beyond these the kernels' arithmetic is not the camera's any more (a focal length of
+ * 3e38 px makes every residual's rounding larger than the image). The CPU backend, in
+ * double, takes any finite camera. */
+#define CP_VK_PARAMETER_MAX 1e18
+#define CP_VK_SCALE_MIN     1e-18
+
+static inline camproj_status cp_vk_check_magnitude(const char *what, double x, bool is_scale)
+{
+    double a = fabs(x);
+    if (a > CP_VK_PARAMETER_MAX || (is_scale && a < CP_VK_SCALE_MIN))
+        return cp_error(CAMPROJ_ERROR_UNSUPPORTED,
+                        "%s = %g is beyond what the Vulkan backend computes in float32 (scales "
+                        "%g to %g, other parameters up to %g in magnitude); use the CPU backend",
+                        what, x, CP_VK_SCALE_MIN, CP_VK_PARAMETER_MAX, CP_VK_PARAMETER_MAX);
+    return CAMPROJ_OK;
+}
+
+/* UNSUPPORTED, naming the parameter, for a camera (and rectification / new camera matrix)
+ * outside the float32 range above. The rotation is orthonormal and the tilt and domain
+ * are derived, so they need no check. */
+static inline camproj_status cp_vk_check_float_range(const cp_camera *c, const cp_rectify *r)
+{
+    static const char *const coeffs[12] = {"k1", "k2", "p1", "p2", "k3", "k4",
+                                           "k5", "k6", "s1", "s2", "s3", "s4"};
+    if (c->model == CP_MODEL_AFFINE) {
+        for (int i = 0; i < 8; i++)
+            CP_TRY(cp_vk_check_magnitude("an affine matrix entry", c->affine[i], false));
+    } else {
+        CP_TRY(cp_vk_check_magnitude("the focal length fx", c->fx, true));
+        CP_TRY(cp_vk_check_magnitude("the focal length fy", c->fy, true));
+        CP_TRY(cp_vk_check_magnitude("the skew", c->skew, false));
+        CP_TRY(cp_vk_check_magnitude("the principal point cx", c->cx, false));
+        CP_TRY(cp_vk_check_magnitude("the principal point cy", c->cy, false));
+        CP_TRY(cp_vk_check_magnitude("the reference depth", c->z_ref, true));
+        for (int i = 0; i < 12; i++)
+            CP_TRY(cp_vk_check_magnitude(coeffs[i], c->k[i], false));
+    }
+    for (int i = 0; i < 3; i++)
+        CP_TRY(cp_vk_check_magnitude("a translation component", c->trans[i], false));
+    if (r->to_pixels != 0u || r->fx != 0.0) { /* new intrinsics, or a map's ideal camera */
+        CP_TRY(cp_vk_check_magnitude("the new focal length fx", r->fx, true));
+        CP_TRY(cp_vk_check_magnitude("the new focal length fy", r->fy, true));
+        CP_TRY(cp_vk_check_magnitude("the new skew", r->skew, false));
+        CP_TRY(cp_vk_check_magnitude("the new principal point cx", r->cx, false));
+        CP_TRY(cp_vk_check_magnitude("the new principal point cy", r->cy, false));
+    }
+    return CAMPROJ_OK;
+}
 
 /* The double-precision prepared camera, rounded to what the kernels read. */
 static inline void cp_gpu_pack(const cp_camera *c, const cp_rectify *r, cp_gpu_params *out)

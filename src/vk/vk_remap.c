@@ -78,9 +78,9 @@ static VkFormat image_format(const cp_vk *vk, camproj_pixel_type type, unsigned 
     return (props.optimalTilingFeatures & need) == need ? f : VK_FORMAT_UNDEFINED;
 }
 
-/* Which source a job's tiles use. Measured on lavapipe (docs/architecture.md "Remap on Vulkan"): the
- * sampled image is faster for 4-channel pixels, whose texelFetch brings a whole pixel,
- * and slower for 1 channel and, end to end, for 3 (the host widens RGB to RGBA texels).
+/* Which source a job's tiles use. Measured on lavapipe (docs/architecture.md "Remap on Vulkan"):
+ * the sampled image is faster for 4-channel pixels, whose texelFetch brings a whole pixel, and
+ * slower for 1 channel and, end to end, for 3 (the host widens RGB to RGBA texels).
  * CAMPROJ_VULKAN_REMAP=buffer or =image overrides the choice (for comparisons and for
  * devices whose texture caches change the balance). */
 static bool image_source_wanted(const cp_remap_job *job)
@@ -593,6 +593,8 @@ camproj_status cp_vk_undistorter_create(camproj_context *ctx, const cp_remap_job
 {
     cp_vk *vk = cp_vk_of(ctx);
     *out = NULL;
+    if (job->source == CP_REMAP_FUSED)
+        CP_TRY(cp_vk_check_float_range(&job->camera, &job->ideal));
     cp_vk_remap_plan *plan;
     size_t stride = 2 * job->dst.width;
     CP_TRY(plan_make(vk, job, map_xy, map_xy + 1, 2, stride, &plan));
