@@ -293,6 +293,96 @@ START_TEST(fisheye_wide_angles)
 }
 END_TEST
 
+/* Strong wide-angle lenses: all 14 coefficients at several times the sizes of
+ * random_brown_conrady, a tilted sensor, focal lengths of 1000-1400 px on a 4000 x 3000
+ * image (corner radius about 2 in normalised units). Points come from pixels all over the
+ * image, unprojected by the CPU, so the image's corners are reached. The float polynomial
+ * and tilt magnify rounding most where the radius is largest, so the image's outer band
+ * has a bound of its own (tolerances.h, TOL_GPU_STRONG_LENS_*). */
+START_TEST(strong_wide_angle_lenses)
+{
+    camproj_context *gpu = vulkan_context();
+    camproj_context *cpu = cpu_context(2);
+    test_rng rng = {0x5f0e};
+    err_stats inner = err_begin("strong lenses, projection, inner image (px)");
+    err_stats band = err_begin("strong lenses, projection, outer band and 2% beyond (px)");
+    err_stats back = err_begin("strong lenses, undistortion backward error (px)");
+    int cameras = 0;
+    while (cameras < 32) {
+        double f = rng_uniform(&rng, 1000, 1400);
+        camproj_intrinsics k = {f, f * rng_uniform(&rng, 0.99, 1.01), 0,
+                                rng_uniform(&rng, 1950, 2050), rng_uniform(&rng, 1450, 1550)};
+        double c[14] = {rng_uniform(&rng, -0.4, 0.3),   rng_uniform(&rng, -0.2, 0.2),
+                        rng_uniform(&rng, -5e-3, 5e-3), rng_uniform(&rng, -5e-3, 5e-3),
+                        rng_uniform(&rng, -0.1, 0.1),   rng_uniform(&rng, -0.3, 0.3),
+                        rng_uniform(&rng, -0.1, 0.1),   rng_uniform(&rng, -0.05, 0.05),
+                        rng_uniform(&rng, -5e-3, 5e-3), rng_uniform(&rng, -2e-3, 2e-3),
+                        rng_uniform(&rng, -5e-3, 5e-3), rng_uniform(&rng, -2e-3, 2e-3),
+                        rng_uniform(&rng, -0.1, 0.1),   rng_uniform(&rng, -0.1, 0.1)};
+        camproj_distortion d;
+        CK_OK(camproj_distortion_init(CAMPROJ_DISTORTION_BROWN_CONRADY, c, 14, &d));
+        camproj_extrinsics e;
+        CK_OK(camproj_rotation_from_rvec(rng_rvec(&rng, 3.0), &e.R));
+        e.t = (camproj_vec3){rng_uniform(&rng, -0.5, 0.5), rng_uniform(&rng, -0.5, 0.5),
+                             rng_uniform(&rng, -0.5, 0.5)};
+        camproj_camera cam;
+        CK_OK(camproj_camera_init_perspective(&k, &e, &d, IMAGE_W, IMAGE_H, &cam));
+        enum { N = 4000 };
+        double px[N][2], z[N], w[N][3];
+        for (int i = 0; i < N; i++) {
+            /* The image and 2% beyond its edges. */
+            px[i][0] = rng_uniform(&rng, -0.02 * IMAGE_W, 1.02 * IMAGE_W);
+            px[i][1] = rng_uniform(&rng, -0.02 * IMAGE_H, 1.02 * IMAGE_H);
+            z[i] = rng_uniform(&rng, 1, 20);
+        }
+        unsigned char st[N];
+        camproj_input_view pin = camproj_input_packed(px, N, 2, CAMPROJ_SCALAR_FLOAT64);
+        camproj_input_view zin = camproj_input_packed(z, N, 1, CAMPROJ_SCALAR_FLOAT64);
+        camproj_unprojection_outputs uo = {camproj_output_packed(w, N, 3, CAMPROJ_SCALAR_FLOAT64),
+                                           camproj_output_packed(st, N, 1, CAMPROJ_SCALAR_UINT8)};
+        CK_OK(camproj_unproject_pixels(cpu, &cam, &pin, &zin, NULL, &uo, NULL));
+        /* A lens that folds inside the image is no wide-angle calibration: draw again. */
+        size_t ok = 0;
+        for (int i = 0; i < N; i++)
+            ok += st[i] == CAMPROJ_POINT_OK;
+        if (ok < N)
+            continue;
+        cameras++;
+        camproj_input_view win = camproj_input_packed(w, N, 3, CAMPROJ_SCALAR_FLOAT64);
+        projection ref = project_with(cpu, &cam, &win, N);
+        projection got = project_with(gpu, &cam, &win, N);
+        for (int i = 0; i < N; i++) {
+            ck_assert_msg(got.status[i] == ref.status[i], "camera %d, point %d: %s vs %s",
+                          cameras, i, camproj_point_status_name(got.status[i]),
+                          camproj_point_status_name(ref.status[i]));
+            /* Pixels within rounding of the border may swap OK / OUTSIDE_IMAGE; none is
+             * drawn that close often enough to matter, and a swap fails the test above. */
+            double err = hypot(got.uv[2 * i] - ref.uv[2 * i], got.uv[2 * i + 1] - ref.uv[2 * i + 1]);
+            double bx = fmin(px[i][0], IMAGE_W - 1 - px[i][0]) / IMAGE_W;
+            double by = fmin(px[i][1], IMAGE_H - 1 - px[i][1]) / IMAGE_H;
+            err_add(fmin(bx, by) < 0.1 ? &band : &inner, err);
+        }
+        /* Undistortion of the same pixels back to ideal pixels, judged by the CPU. */
+        double out[N][2];
+        camproj_undistort_outputs o = {camproj_output_packed(out, N, 2, CAMPROJ_SCALAR_FLOAT64),
+                                       camproj_output_packed(st, N, 1, CAMPROJ_SCALAR_UINT8)};
+        camproj_undistort_options opt = {NULL, NULL, &cam.intrinsics};
+        CK_OK(camproj_undistort_pixels(gpu, &cam, &pin, &opt, &o, NULL));
+        for (int i = 0; i < N; i++) {
+            ck_assert_uint_eq(st[i], CAMPROJ_POINT_OK);
+            err_add(&back, undistort_backward_px(&cam, NULL, &cam.intrinsics, out[i], px[i]));
+        }
+        projection_free(&ref);
+        projection_free(&got);
+    }
+    ERR_CHECK(inner, TOL_GPU_STRONG_LENS_PX);
+    ERR_CHECK(band, TOL_GPU_STRONG_LENS_BAND_PX);
+    ERR_CHECK(back, TOL_GPU_STRONG_LENS_BACKWARD_PX);
+    camproj_context_destroy(cpu);
+    vulkan_context_done(gpu);
+}
+END_TEST
+
 int main(void)
 {
     Suite *s = suite_create("vulkan models");
@@ -300,6 +390,7 @@ int main(void)
     tcase_add_loop_test(models, projection_every_model, 0, CAM_KIND_COUNT);
     tcase_add_test(models, projection_special_points);
     tcase_add_test(models, fisheye_wide_angles);
+    tcase_add_test(models, strong_wide_angle_lenses);
     tcase_add_loop_test(models, unprojection_every_model, 0, CAM_KIND_COUNT);
     tcase_add_loop_test(models, undistortion_every_lens, 0, 10);
     tcase_set_timeout(models, 300);

@@ -113,6 +113,15 @@
  * 6 ulps of a 4000 px coordinate; see docs/architecture.md, "Precision of the Vulkan backend". */
 #define TOL_GPU_PROJECT_TILT_WIDE_PX 1.5e-3
 
+/* Strong wide-angle lenses (test_vulkan_models.c, strong_wide_angle_lenses): 14
+ * coefficients several times larger than typical calibrations, a tilted sensor and
+ * corner radii near 2, where the float polynomial's terms cancel. Inside the image
+ * and in its outer 10% band with 2% beyond the edges; and the undistortion's backward
+ * error over both. */
+#define TOL_GPU_STRONG_LENS_PX          4e-3 /* measured 2.65e-3 on lavapipe */
+#define TOL_GPU_STRONG_LENS_BAND_PX     6e-3 /* measured 4.29e-3 */
+#define TOL_GPU_STRONG_LENS_BACKWARD_PX 6e-3 /* measured 4.52e-3 */
+
 /* GPU maps vs CPU maps, pixels, for sources inside the camera's image. A map is a
  * projection of every pixel's ray, so the projection's float floor applies; a map samples
  * every pixel up to the extreme corners (13 million at 5000 x 3500), and its worst tail

@@ -7,7 +7,10 @@
  * - ::CAMPROJ_BACKEND_CPU: the double-precision reference path, multi-threaded with OpenMP.
  *   Results do not depend on the thread count (every point is computed independently).
  * - ::CAMPROJ_BACKEND_VULKAN: Vulkan compute shaders, in single precision (see
- *   docs/architecture.md, "Precision of the Vulkan backend"). The context creates its own instance
+ *   docs/architecture.md, "Precision of the Vulkan backend"). A camera whose parameters float32
+ *   cannot compute with (scales outside [1e-18, 1e18], other parameters above 1e18) is refused
+ *   by every call with ::CAMPROJ_ERROR_UNSUPPORTED naming the parameter; the CPU backend takes
+ *   any finite camera. The context creates its own instance
  * and device, or adopts the caller's (camproj/vulkan.h). In builds without the Vulkan backend it
  * fails with
  *   ::CAMPROJ_ERROR_UNSUPPORTED; without a loader, driver or usable device with

@@ -16,7 +16,8 @@
  * - every output view must hold at least as many elements as the input;
  * - no output may share a byte with an input or another output (BUFFER_OVERLAP);
  *   interleaved fields of one record array (same stride, disjoint fields) are fine.
- * There is no alignment requirement. Inputs are never modified.
+ * There is no alignment requirement. Inputs are never modified. On the Vulkan backend a
+ * camera beyond float32's range is refused with UNSUPPORTED (context.h).
  *
  * Per-point results: where a point's status is not OK (or OUTSIDE_IMAGE for projections),
  * its coordinates are written as NaN, so invalid points cannot pass for valid ones. The
