@@ -14,7 +14,9 @@ add_executable(camproj_tool
   bench_project.cpp
   bench_undistort.cpp)
 set_target_properties(camproj_tool PROPERTIES OUTPUT_NAME camproj)
-target_link_libraries(camproj_tool PRIVATE camproj ${OpenCV_LIBS})
+# libjpeg (libjpeg-dev) checks JPEG streams before OpenCV decodes them (image_io.cpp).
+find_package(JPEG REQUIRED)
+target_link_libraries(camproj_tool PRIVATE camproj ${OpenCV_LIBS} JPEG::JPEG)
 target_include_directories(camproj_tool SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 if(CAMPROJ_VULKAN)
   # The projection benchmark measures the device's copy bandwidth (the memory bound).

@@ -88,6 +88,22 @@ usage)
     expect 1 "missing.jpg: no such file or folder" "$CAMPROJ" undistort --calib "$calib" missing.jpg -o x.png
     echo "not an image" >fake.png
     expect 1 "fake.png: cannot read the image" "$CAMPROJ" undistort --calib "$calib" fake.png -o x.png
+    # A truncated JPEG, one with damaged entropy-coded data, a truncated PNG: errors, with
+    # nothing written (libjpeg alone would only warn and fill the picture with grey).
+    head -c 20000 "$DATA/left01.jpg" >truncated.jpg
+    expect 1 "truncated.jpg: the JPEG file is corrupt or truncated (Premature end of JPEG file)" \
+        "$CAMPROJ" undistort --calib "$calib" truncated.jpg -o damaged_out.png
+    size=$(wc -c <"$DATA/left01.jpg")
+    { head -c $((size / 2)) "$DATA/left01.jpg"; printf '\377\023%.0s' $(seq 20); tail -c $((size / 2 - 40)) "$DATA/left01.jpg"; } >corrupt.jpg
+    expect 1 "corrupt.jpg: the JPEG file is corrupt or truncated" \
+        "$CAMPROJ" undistort --calib "$calib" corrupt.jpg -o damaged_out.png
+    ok "$CAMPROJ" undistort --calib "$calib" "$DATA/left01.jpg" -o whole.png
+    head -c 30000 whole.png >truncated.png
+    expect 1 "truncated.png: cannot read the image" \
+        "$CAMPROJ" undistort --calib "$calib" truncated.png -o damaged_out.png
+    expect 1 "truncated.jpg: the JPEG file is corrupt or truncated" \
+        "$CAMPROJ" project --calib "$calib" --board --overlay truncated.jpg -O damaged_out.png
+    [ -e damaged_out.png ] && fail "a damaged image gave an output file"
     # Image files fail in the tool's words, never with OpenCV's exception text: a PNG whose
     # header claims 100000 x 100000 pixels, an unknown extension, a missing folder, a full
     # disk.
