@@ -11,6 +11,9 @@ option(CAMPROJ_VULKAN "Build the Vulkan backend (needs Vulkan headers, glslang-t
 option(CAMPROJ_BUILD_TESTS "Build the Check test suites (needs check and OpenCV)" ON)
 option(CAMPROJ_BUILD_TOOLS "Build the camproj tool and the benchmarks (needs OpenCV)" ON)
 option(CAMPROJ_FUZZ "Build the libFuzzer targets only (needs clang; see the README)" OFF)
+option(CAMPROJ_SANITIZE_THREAD
+       "Build with -fsanitize=thread (needs clang and LLVM's OpenMP, whose Archer tool tells ThreadSanitizer about OpenMP's synchronisation)"
+       OFF)
 
 set(CMAKE_C_STANDARD 11)
 set(CMAKE_C_STANDARD_REQUIRED ON)
@@ -37,6 +40,19 @@ endif()
 if(CAMPROJ_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+endif()
+
+if(CAMPROJ_SANITIZE_THREAD)
+  # GCC's libgomp synchronises in ways ThreadSanitizer cannot see; LLVM's libomp with its
+  # Archer tool (OMP_TOOL_LIBRARIES=libarcher.so, set by the tests) makes them visible.
+  if(NOT CMAKE_C_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "CAMPROJ_SANITIZE_THREAD needs clang (CC=clang-14 CXX=clang++-14)")
+  endif()
+  if(CAMPROJ_SANITIZE OR CAMPROJ_FUZZ)
+    message(FATAL_ERROR "CAMPROJ_SANITIZE_THREAD cannot be combined with the other sanitizers")
+  endif()
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=thread)
 endif()
 
 find_package(OpenMP REQUIRED COMPONENTS C)

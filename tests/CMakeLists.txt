@@ -14,10 +14,11 @@ endif()
 
 # One Check suite per module, each its own CTest test.
 set(CAMPROJ_TEST_SUITES homogeneous transform rotation pose camera distortion points context
-  new_camera maps remap undistorter calibration)
+  new_camera maps remap undistorter calibration concurrency)
 foreach(suite ${CAMPROJ_TEST_SUITES})
   add_executable(test_${suite} test_${suite}.c)
-  target_link_libraries(test_${suite} PRIVATE camproj PkgConfig::CHECK camproj_opencv_shim m)
+  target_link_libraries(test_${suite} PRIVATE camproj PkgConfig::CHECK camproj_opencv_shim
+                        Threads::Threads m)
   target_compile_options(test_${suite} PRIVATE ${CAMPROJ_TEST_WARNINGS})
   target_compile_definitions(test_${suite} PRIVATE
     CAMPROJ_PROJECT_VERSION="${PROJECT_VERSION}" _DEFAULT_SOURCE

@@ -114,7 +114,7 @@ START_TEST(bad_input)
     bad_p.R.m[0][0] = 2;
     camproj_extrinsics e = camproj_extrinsics_identity(), bad_e = e, e2;
     bad_e.t.x = NAN;
-    camproj_vec3 v;
+    camproj_vec3 v = {0, 0, 0};
     camproj_mat4 m;
     CK_STATUS(camproj_extrinsics_from_pose(NULL, &e2), E);
     CK_STATUS(camproj_extrinsics_from_pose(&p, NULL), E);

@@ -352,12 +352,13 @@ START_TEST(strong_wide_angle_lenses)
         projection ref = project_with(cpu, &cam, &win, N);
         projection got = project_with(gpu, &cam, &win, N);
         for (int i = 0; i < N; i++) {
-            ck_assert_msg(got.status[i] == ref.status[i], "camera %d, point %d: %s vs %s",
-                          cameras, i, camproj_point_status_name(got.status[i]),
+            ck_assert_msg(got.status[i] == ref.status[i], "camera %d, point %d: %s vs %s", cameras,
+                          i, camproj_point_status_name(got.status[i]),
                           camproj_point_status_name(ref.status[i]));
             /* Pixels within rounding of the border may swap OK / OUTSIDE_IMAGE; none is
              * drawn that close often enough to matter, and a swap fails the test above. */
-            double err = hypot(got.uv[2 * i] - ref.uv[2 * i], got.uv[2 * i + 1] - ref.uv[2 * i + 1]);
+            double err =
+                hypot(got.uv[2 * i] - ref.uv[2 * i], got.uv[2 * i + 1] - ref.uv[2 * i + 1]);
             double bx = fmin(px[i][0], IMAGE_W - 1 - px[i][0]) / IMAGE_W;
             double by = fmin(px[i][1], IMAGE_H - 1 - px[i][1]) / IMAGE_H;
             err_add(fmin(bx, by) < 0.1 ? &band : &inner, err);

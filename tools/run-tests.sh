@@ -1,15 +1,17 @@
 #!/bin/sh
 # Quick start, command 2 (and what CI runs): installs what it needs, builds camproj with
 # warnings as errors, and runs the whole test suite; again without the Vulkan backend (with
-# the Vulkan headers made unusable, to prove that build needs none); then again under
-# AddressSanitizer and UndefinedBehaviorSanitizer. A test that reports a skip fails the run
+# the Vulkan headers made unusable, to prove that build needs none); again under
+# AddressSanitizer and UndefinedBehaviorSanitizer; the concurrency suite and the suites of
+# the parallel CPU loops under ThreadSanitizer; and every fuzz target for 30 s (set
+# CAMPROJ_FUZZ_SECONDS to change it, 0 to skip). A test that reports a skip fails the run
 # unless CAMPROJ_TEST_EXPECTED_SKIPS (an extended regular expression over CTest's test
 # names) expects it: CI expects none.
 set -eu
 cd "$(dirname "$0")/.."
 . tools/scripts/deps.sh
 # shellcheck disable=SC2086
-camproj_install_packages $CAMPROJ_BUILD_PACKAGES opencv-doc
+camproj_install_packages $CAMPROJ_BUILD_PACKAGES $CAMPROJ_CHECK_PACKAGES opencv-doc
 jobs="$(nproc)"
 # The Vulkan suites may skip only where no Vulkan device exists; here lavapipe is installed,
 # so a skip would hide a broken driver set-up: make it a failure.
@@ -74,4 +76,24 @@ cmake --build build-sanitize --parallel "$jobs"
     export ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1
     run_ctest build-sanitize --label-exclude install --exclude-regex cli_bench
 )
+echo "== ThreadSanitizer build (clang, LLVM's OpenMP with its Archer tool)"
+# Every report fails the test (ThreadSanitizer's exit code 66). tests/tsan.supp says what is
+# left out: only what the uninstrumented OpenMP runtime, lavapipe and the Vulkan loader do.
+CC=clang-14 CXX=clang++-14 cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+      -DCAMPROJ_WERROR=ON -DCAMPROJ_SANITIZE_THREAD=ON -DCAMPROJ_BUILD_TOOLS=OFF >/dev/null
+tsan_suites="concurrency context points maps remap undistorter"
+# shellcheck disable=SC2046
+cmake --build build-tsan --parallel "$jobs" --target $(printf 'test_%s ' $tsan_suites)
+(
+    export OMP_TOOL_LIBRARIES=/usr/lib/llvm-14/lib/libarcher.so
+    export TSAN_OPTIONS="ignore_noninstrumented_modules=1 suppressions=$PWD/tests/tsan.supp"
+    # ThreadSanitizer runs the suites 5-15 times slower: Check's per-test limits with it.
+    export CK_TIMEOUT_MULTIPLIER=10
+    run_ctest build-tsan --tests-regex "^($(echo $tsan_suites | tr ' ' '|'))\$"
+)
+
+if [ "${CAMPROJ_FUZZ_SECONDS:-30}" != 0 ]; then
+    echo "== fuzzing, ${CAMPROJ_FUZZ_SECONDS:-30} s per target (libFuzzer, ASan, UBSan)"
+    ./tools/scripts/run-fuzzers.sh "${CAMPROJ_FUZZ_SECONDS:-30}"
+fi
 echo "camproj: all tests passed"

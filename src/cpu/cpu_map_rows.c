@@ -98,7 +98,7 @@ rows_vector(const cp_camera *cp, const row_ray *ray, size_t u0, size_t n, float 
         float fu = to_float(pu), fv = to_float(pv);
         /* A source beyond float's range does not fit the map: NONFINITE, as on Vulkan. */
         bool fits = (fabsf(fu) <= FLT_MAX) & (fabsf(fv) <= FLT_MAX);
-        st = (st == CP_STATUS_OK) & !fits ? CP_STATUS_NONFINITE : st;
+        st = ((st == CP_STATUS_OK) & !fits) ? CP_STATUS_NONFINITE : st;
         bool ok = st == CP_STATUS_OK;
         xs[i * xy_step] = ok ? fu : NAN;
         ys[i * xy_step] = ok ? fv : NAN;

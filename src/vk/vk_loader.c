@@ -1,10 +1,47 @@
 #include "vk/vk_loader.h"
 
 #include <dlfcn.h>
+#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "core/error.h"
+
+/* The Vulkan loader is opened once per process (and name) and never closed. Contexts come
+ * and go on any thread; closing the library while another thread's context is inside it,
+ * or opening it anew (which re-runs its constructors over its global locks), is a race that
+ * ThreadSanitizer caught in the loader's lock. Keeping it loaded is what Vulkan
+ * applications do, and it saves every context after the first the cost of loading it. */
+static pthread_mutex_t loaders_lock = PTHREAD_MUTEX_INITIALIZER;
+static struct {
+    char name[256];
+    void *handle;
+} loaders[4];
+
+static void *open_loader(const char *name)
+{
+    void *handle = NULL;
+    pthread_mutex_lock(&loaders_lock);
+    size_t free_slot = sizeof loaders / sizeof loaders[0];
+    for (size_t i = 0; i < sizeof loaders / sizeof loaders[0] && !handle; i++) {
+        if (loaders[i].handle && strcmp(loaders[i].name, name) == 0)
+            handle = loaders[i].handle;
+        else if (!loaders[i].handle && free_slot == sizeof loaders / sizeof loaders[0])
+            free_slot = i;
+    }
+    if (!handle) {
+        handle = dlopen(name, RTLD_NOW | RTLD_LOCAL);
+        /* Without a free slot (more than four loader names) the library is opened once
+         * more: dlopen counts references, and this one is simply never dropped. */
+        if (handle && free_slot < sizeof loaders / sizeof loaders[0] &&
+            strlen(name) < sizeof loaders[0].name) {
+            strcpy(loaders[free_slot].name, name);
+            loaders[free_slot].handle = handle;
+        }
+    }
+    pthread_mutex_unlock(&loaders_lock);
+    return handle;
+}
 
 camproj_status cp_vk_load_global(cp_vk_functions *vk, PFN_vkGetInstanceProcAddr gipa)
 {
@@ -13,12 +50,12 @@ camproj_status cp_vk_load_global(cp_vk_functions *vk, PFN_vkGetInstanceProcAddr 
         /* An application that ships its own loader names it here. */
         const char *name = getenv("CAMPROJ_VULKAN_LOADER");
         if (name && *name) {
-            vk->library = dlopen(name, RTLD_NOW | RTLD_LOCAL);
+            vk->library = open_loader(name);
         } else {
             name = "libvulkan.so.1";
-            vk->library = dlopen(name, RTLD_NOW | RTLD_LOCAL);
+            vk->library = open_loader(name);
             if (vk->library == NULL)
-                vk->library = dlopen("libvulkan.so", RTLD_NOW | RTLD_LOCAL);
+                vk->library = open_loader("libvulkan.so");
         }
         if (vk->library == NULL)
             return cp_error(CAMPROJ_ERROR_NO_DEVICE, "no Vulkan loader (%s): %s", name, dlerror());
@@ -73,8 +110,7 @@ camproj_status cp_vk_load_device(cp_vk_functions *vk, VkDevice device)
 
 void cp_vk_unload(cp_vk_functions *vk)
 {
-    if (vk->library)
-        dlclose(vk->library);
+    /* The library itself stays loaded (open_loader). */
     memset(vk, 0, sizeof *vk);
 }
 
