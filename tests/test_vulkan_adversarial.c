@@ -648,6 +648,74 @@ START_TEST(results_beyond_float_range)
 }
 END_TEST
 
+/* Remap with hostile map entries: every pair of extreme coordinates (non-finite, far
+ * outside, beyond int32 and float's integer range, just outside the edges, subnormal), every
+ * pixel type, interpolation and border, on both backends: the same pixels (within a level
+ * for integer types, float rounding for F32; test_vulkan_images.c documents both). */
+START_TEST(extreme_map_entries)
+{
+    camproj_context *gpu = vulkan_context();
+    camproj_context *cpu = cpu_context(2);
+    enum { SW = 7, SH = 5 };
+    static const float coords[] = {NAN,       INFINITY, -INFINITY,   1e30f,        -1e30f,
+                                   2.2e9f,    -2.2e9f,  16777217.0f, -16777217.0f, -0.5f,
+                                   -0.50001f, -1.0f,    -1.5f,       6.5f,         6.49999f,
+                                   4.5f,      1e-40f,   -0.0f,       3.25f,        FLT_MAX};
+    enum { NC = sizeof coords / sizeof coords[0] };
+    static float map[NC][NC][2];
+    for (int y = 0; y < NC; y++)
+        for (int x = 0; x < NC; x++) {
+            map[y][x][0] = coords[x];
+            map[y][x][1] = coords[y];
+        }
+    camproj_map_view mv = {{map, NC, NC, sizeof map[0], 2, CAMPROJ_PIXEL_F32}, {0}, {0}};
+    test_rng rng = {99};
+    size_t compared = 0;
+    for (int t = CAMPROJ_PIXEL_U8; t <= CAMPROJ_PIXEL_F32; t++)
+        for (unsigned cn = 1; cn <= 4; cn += (cn == 1 ? 2 : 1)) {
+            camproj_pixel_type type = (camproj_pixel_type)t;
+            void *src = make_image(&rng, SW, SH, cn, type);
+            camproj_image_view sv = {src, SW, SH, SW * cn * scalar_size(type), cn, type};
+            size_t n = (size_t)NC * NC * cn, bytes = n * scalar_size(type);
+            unsigned char *out_gpu = malloc(bytes), *out_cpu = malloc(bytes);
+            for (int interp = 0; interp < 3; interp++)
+                for (int border = 0; border < 3; border++) {
+                    camproj_remap_options o = camproj_remap_options_default();
+                    o.interpolation = interp_of_cv(interp);
+                    o.border = (camproj_border)border;
+                    for (unsigned c = 0; c < 4; c++)
+                        o.border_value[c] = 0.25 * type_max(type) * (c + 1);
+                    /* TRANSPARENT leaves pixels alone: both start from the same bytes. */
+                    memset(out_gpu, 0x5a, bytes);
+                    memset(out_cpu, 0x5a, bytes);
+                    camproj_image_view gv = {out_gpu, NC,  NC, NC * cn * scalar_size(type),
+                                             cn,      type};
+                    camproj_image_view cv = {out_cpu, NC,  NC, NC * cn * scalar_size(type),
+                                             cn,      type};
+                    CK_OK(camproj_remap(gpu, &sv, &mv, &gv, &o));
+                    CK_OK(camproj_remap(cpu, &sv, &mv, &cv, &o));
+                    for (size_t i = 0; i < n; i++) {
+                        double g = get_px(out_gpu, type, i), c = get_px(out_cpu, type, i);
+                        double tol = type == CAMPROJ_PIXEL_F32 ? 1e-5 * type_max(type) : 1.0;
+                        size_t px = i / cn;
+                        ck_assert_msg(isfinite(g) && isfinite(c) && fabs(g - c) <= tol,
+                                      "type %d, %u channels, interpolation %d, border %d, "
+                                      "entry (%g, %g): Vulkan %g, CPU %g",
+                                      t, cn, interp, border, (double)coords[px % NC],
+                                      (double)coords[px / NC], g, c);
+                        compared++;
+                    }
+                }
+            free(src);
+            free(out_gpu);
+            free(out_cpu);
+        }
+    printf("extreme map entries: %zu pixel values agree on both backends\n", compared);
+    camproj_context_destroy(cpu);
+    vulkan_context_done(gpu);
+}
+END_TEST
+
 int main(void)
 {
     Suite *s = suite_create("vulkan adversarial");
@@ -655,6 +723,7 @@ int main(void)
     tcase_add_test(tc, results_beyond_float_range);
     tcase_add_test(tc, extreme_camera_parameters);
     tcase_add_test(tc, extreme_new_intrinsics);
+    tcase_add_test(tc, extreme_map_entries);
     tcase_set_timeout(tc, 900);
     suite_add_tcase(s, tc);
     return vk_run_suite(s);

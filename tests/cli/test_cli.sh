@@ -104,6 +104,43 @@ usage)
     expect 1 "truncated.jpg: the JPEG file is corrupt or truncated" \
         "$CAMPROJ" project --calib "$calib" --board --overlay truncated.jpg -O damaged_out.png
     [ -e damaged_out.png ] && fail "a damaged image gave an output file"
+    # Hostile files of every kind the tool reads: each an error (exit 1) naming the file,
+    # never a crash, a hang or an output file. Calibrations: empty, binary bytes, a NaN or
+    # overflowing focal length, a negative or absurd image size, a camera matrix of 81 numbers.
+    : >empty.yml
+    head -c 4096 "$CAMPROJ" >binary.yml
+    for spec in "nan:[ .nan, 0, 320, 0, 500, 240, 0, 0, 1 ]:640:480" \
+        "overflow:[ 1e400, 0, 320, 0, 500, 240, 0, 0, 1 ]:640:480" \
+        "negative:[ 500, 0, 320, 0, 500, 240, 0, 0, 1 ]:-640:480" \
+        "absurd:[ 500, 0, 320, 0, 500, 240, 0, 0, 1 ]:99999999999:480" \
+        "long:[ $(seq -s ', ' 1 81) ]:640:480"; do
+        name=${spec%%:*}
+        rest=${spec#*:}
+        data=${rest%%:*}
+        rest=${rest#*:}
+        printf '%%YAML:1.0\n---\nimage_width: %s\nimage_height: %s\ncamera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: %s\n' \
+            "${rest%%:*}" "${rest#*:}" "$data" >"hostile_$name.yml"
+    done
+    for f in empty.yml binary.yml hostile_nan.yml hostile_overflow.yml hostile_negative.yml \
+        hostile_absurd.yml hostile_long.yml; do
+        expect 1 "$f" "$CAMPROJ" undistort --calib "$f" "$DATA/left01.jpg" -o hostile_out.png
+        expect 1 "$f" "$CAMPROJ" project --calib "$f" --points - -o hostile_out.csv
+        expect 1 "$f" "$CAMPROJ" convert "$f" hostile_out.json
+        if grep -q "\\$(printf '\177')" err.txt; then fail "$f: raw bytes in the message"; fi
+    done
+    # Point files: binary bytes, a PLY claiming 10^12 vertices, a binary PLY cut short,
+    # numbers beyond double, a line of 100000 digits.
+    head -c 4096 "$CAMPROJ" >binary.csv
+    printf 'ply\nformat ascii 1.0\nelement vertex 1000000000000\nproperty float x\nproperty float y\nproperty float z\nend_header\n0 0 1\n' >huge.ply
+    { printf 'ply\nformat binary_little_endian 1.0\nelement vertex 100\nproperty float x\nproperty float y\nproperty float z\nend_header\n'; head -c 100 /dev/zero; } >short.ply
+    printf '1e999,0,1\n' >overflow.csv
+    { printf '1,2,'; head -c 100000 /dev/zero | tr '\0' '7'; printf '\n'; } >digits.csv
+    for f in binary.csv huge.ply short.ply overflow.csv digits.csv; do
+        expect 1 "$f" "$CAMPROJ" project --calib "$calib" --points "$f" -o hostile_out.csv
+    done
+    for out in hostile_out.png hostile_out.csv hostile_out.json; do
+        [ -e "$out" ] && fail "a hostile input gave an output file ($out)"
+    done
     # Image files fail in the tool's words, never with OpenCV's exception text: a PNG whose
     # header claims 100000 x 100000 pixels, an unknown extension, a missing folder, a full
     # disk.

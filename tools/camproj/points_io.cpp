@@ -109,6 +109,10 @@ bool parse_double(const char *token, double &out)
     char *end = nullptr;
     errno = 0;
     out = std::strtod(token, &end);
+    // "nan" and "inf" are read as written (such points get status nonfinite), but a number
+    // too large for a double (1e999) is a malformed file, not an infinity.
+    if (errno == ERANGE && std::isinf(out))
+        return false;
     return end != token && *end == '\0';
 }
 
