@@ -128,6 +128,9 @@ float cp_tan(float x)
 
 #define CP_FLAG_TILT 1u
 #define CP_FLAG_IMAGE_BOUNDS 2u
+/* Brown-Conrady with k4..k6: without them the denominator is exactly 1, so the division
+ * is skipped (the same bits, one division less per point). */
+#define CP_FLAG_RATIONAL 4u
 
 /* Step halvings allowed per Newton step before the solver gives up on a point. */
 #define CP_MAX_BACKTRACK 40u
@@ -389,8 +392,10 @@ CP_FN cp_vec2 cp_bc_apply(cp_camera c, cp_vec2 n, cp_real r2, cp_real radial)
 CP_FN cp_vec2 cp_bc_map(cp_camera c, cp_vec2 n)
 {
     cp_real r2 = n.x * n.x + n.y * n.y;
-    return cp_bc_apply(c, n, r2,
-                       cp_bc_radial_numerator(c, r2) / cp_bc_radial_denominator(c, r2));
+    cp_real radial = cp_bc_radial_numerator(c, r2);
+    if ((c.flags & CP_FLAG_RATIONAL) != 0u)
+        radial = radial / cp_bc_radial_denominator(c, r2);
+    return cp_bc_apply(c, n, r2, radial);
 }
 
 /* The radial factor g(s) = N(s) / D(s) at s = r^2 with its derivative g'(s), in Horner

@@ -1,5 +1,7 @@
 /* Bulk operations on the CPU reference path: sizes that break tails and threading, any
  * stride and type, statuses, thread-count determinism, and bad input of every kind. */
+#include <stdbool.h>
+
 #include "opencv_shim.h"
 #include "test_util.h"
 #include "tolerances.h"
@@ -355,6 +357,114 @@ START_TEST(float32_output_beyond_range_is_nonfinite)
 END_TEST
 
 /* A view larger than 128 MiB (the storage-buffer range of some GPUs) on the CPU path. */
+/* The projection loops specialised per layout (cpu_points.c) against the generic loop
+ * (CAMPROJ_CPU_GENERIC=1): the same bytes in every output and the same counts, for every
+ * specialised layout and its neighbours (other models, mixed types), with and without
+ * image bounds, depth and status, at sizes around the block of 4096 points, with special
+ * points (NaN, infinities, behind, beyond the lens domain, results beyond float). */
+static void project_into(camproj_context *ctx, const camproj_camera *cam, const void *pts,
+                         camproj_scalar_type in_type, size_t n, camproj_scalar_type out_type,
+                         bool depth, bool status, unsigned char *buf, size_t buf_size,
+                         camproj_point_counts *counts)
+{
+    memset(buf, 0xA5, buf_size);
+    size_t es = out_type == CAMPROJ_SCALAR_FLOAT64 ? 8 : 4;
+    camproj_input_view in = camproj_input_packed(pts, n, 3, in_type);
+    camproj_projection_outputs o = {
+        camproj_output_packed(buf, n, 2, out_type),
+        depth ? camproj_output_packed(buf + 2 * es * n, n, 1, out_type) : (camproj_output_view){0},
+        status ? camproj_output_packed(buf + 3 * es * n, n, 1, CAMPROJ_SCALAR_UINT8)
+               : (camproj_output_view){0}};
+    CK_OK(camproj_project_points(ctx, cam, &in, &o, counts));
+}
+
+START_TEST(every_layout_matches_the_generic_path)
+{
+    camproj_context *ctx = cpu_context(2);
+    test_rng rng = {0x1a40};
+    enum { KINDS = 9 };
+    static const size_t block_sizes[] = {1, 7, 4095, 4096, 4097, 9000};
+    const size_t max_n = 9000;
+    double *p64 = malloc(3 * sizeof(double) * max_n);
+    float *p32 = malloc(3 * sizeof(float) * max_n);
+    size_t buf_size = (3 * 8 + 1) * max_n;
+    unsigned char *a = malloc(buf_size), *b = malloc(buf_size);
+    camproj_extrinsics identity = camproj_extrinsics_identity();
+    for (size_t i = 0; i < max_n; i++) {
+        camproj_vec3 w = random_point_in_view(&rng, &identity, 1.2, 0.5, 30);
+        switch (i % 23) {
+        case 3: w.x = NAN; break;
+        case 5: w.z = -w.z; break;
+        case 7: w.y = INFINITY; break;
+        case 11: w.x = 4 * w.z; break;                       /* beyond a folding lens's domain */
+        case 13: w = (camproj_vec3){1e300, 1, 1e-10}; break; /* beyond float */
+        case 17: w.z = 0; break;
+        default: break;
+        }
+        p64[3 * i] = w.x, p64[3 * i + 1] = w.y, p64[3 * i + 2] = w.z;
+        p32[3 * i] = (float)w.x, p32[3 * i + 1] = (float)w.y, p32[3 * i + 2] = (float)w.z;
+    }
+    size_t compared = 0;
+    for (int kind = 0; kind < KINDS; kind++) {
+        camproj_intrinsics k = random_intrinsics(&rng, 2.0);
+        /* Small rotations: most points stay in front of the camera. */
+        camproj_extrinsics e;
+        CK_OK(camproj_rotation_from_rvec(rng_rvec(&rng, 0.3), &e.R));
+        e.t = (camproj_vec3){rng_uniform(&rng, -0.2, 0.2), rng_uniform(&rng, -0.2, 0.2), 0};
+        double c[14] = {0};
+        camproj_distortion d = camproj_distortion_none();
+        unsigned count = (unsigned[]){0, 5, 8, 14, 14, 4, 5, 5, 5}[kind];
+        camproj_distortion_model model =
+            kind == 5 ? CAMPROJ_DISTORTION_KANNALA_BRANDT : CAMPROJ_DISTORTION_BROWN_CONRADY;
+        if (count) {
+            if (kind == 5)
+                random_kannala_brandt(&rng, c);
+            else
+                random_brown_conrady(&rng, count, c);
+            if (kind == 4)
+                c[5] = c[6] = c[7] = 0; /* tilt without the rational terms */
+            if (kind == 6)
+                c[0] = -0.5, c[1] = c[4] = 0; /* folds inside the view */
+            CK_OK(camproj_distortion_init(model, c, count, &d));
+        }
+        camproj_camera cam;
+        CK_OK(camproj_camera_init_perspective(&k, &e, &d, kind % 2 ? 640 : 0, kind % 2 ? 480 : 0,
+                                              &cam));
+        if (kind == 7)
+            CK_OK(camproj_camera_init_weak_perspective(&cam, 5.0, &cam)); /* generic only */
+        if (kind == 8)
+            cam.image_plane = CAMPROJ_IMAGE_PLANE_INVERTED;
+        for (size_t si = 0; si < sizeof block_sizes / sizeof block_sizes[0]; si++)
+            for (int t = 0; t < 4; t++) {
+                size_t n = block_sizes[si];
+                camproj_scalar_type in_type =
+                    t & 1 ? CAMPROJ_SCALAR_FLOAT64 : CAMPROJ_SCALAR_FLOAT32;
+                /* t = 2: mixed types, which take the generic loop either way. */
+                camproj_scalar_type out_type = t == 2 ? CAMPROJ_SCALAR_FLOAT64 : in_type;
+                bool depth = t != 3 || si % 2, status = t != 3 || si % 3;
+                const void *pts = in_type == CAMPROJ_SCALAR_FLOAT64 ? (const void *)p64 : p32;
+                camproj_point_counts ca, cb;
+                unsetenv("CAMPROJ_CPU_GENERIC");
+                project_into(ctx, &cam, pts, in_type, n, out_type, depth, status, a, buf_size, &ca);
+                setenv("CAMPROJ_CPU_GENERIC", "1", 1);
+                project_into(ctx, &cam, pts, in_type, n, out_type, depth, status, b, buf_size, &cb);
+                unsetenv("CAMPROJ_CPU_GENERIC");
+                ck_assert_msg(memcmp(a, b, buf_size) == 0 && memcmp(&ca, &cb, sizeof ca) == 0,
+                              "camera kind %d, %zu points, types %d -> %d: the specialised "
+                              "loop differs from the generic one",
+                              kind, n, in_type, out_type);
+                compared += n;
+            }
+    }
+    ck_assert_uint_gt(compared, 0);
+    free(p64);
+    free(p32);
+    free(a);
+    free(b);
+    camproj_context_destroy(ctx);
+}
+END_TEST
+
 START_TEST(input_larger_than_128_mib)
 {
     test_rng rng = {56};
@@ -576,6 +686,7 @@ int main(void)
     tcase_add_test(tc, undistort_with_rectification_vs_definition);
     tcase_add_test(tc, bulk_statuses);
     tcase_add_test(tc, input_larger_than_128_mib);
+    tcase_add_test(tc, every_layout_matches_the_generic_path);
     tcase_add_test(tc, float32_output_beyond_range_is_nonfinite);
     tcase_add_test(tc, bad_input);
     suite_add_tcase(s, tc);

@@ -86,6 +86,39 @@ static inline void cp_view_set(const cp_view *v, size_t i, unsigned c, double va
     }
 }
 
+/* cp_view_get / cp_view_set with the scalar type a constant of the caller (the bulk loops
+ * specialised per layout), so that no per-element test of the type remains. */
+static inline __attribute__((always_inline)) double
+cp_view_get_as(const cp_view *v, size_t i, unsigned c, camproj_scalar_type type)
+{
+    const unsigned char *p = v->data + i * v->stride;
+    if (type == CAMPROJ_SCALAR_FLOAT64) {
+        double d;
+        memcpy(&d, p + c * sizeof(double), sizeof d);
+        return d;
+    }
+    float f;
+    memcpy(&f, p + c * sizeof(float), sizeof f);
+    return (double)f;
+}
+
+static inline __attribute__((always_inline)) void
+cp_view_set_as(const cp_view *v, size_t i, unsigned c, double value, camproj_scalar_type type)
+{
+    unsigned char *p = v->data + i * v->stride;
+    if (type == CAMPROJ_SCALAR_FLOAT64) {
+        memcpy(p + c * sizeof(double), &value, sizeof value);
+    } else {
+        float f = cp_float_saturated(value);
+        memcpy(p + c * sizeof(float), &f, sizeof f);
+    }
+}
+
+static inline bool cp_view_fits_as(double value, camproj_scalar_type type)
+{
+    return type == CAMPROJ_SCALAR_FLOAT64 || !(fabs(value) > (double)FLT_MAX);
+}
+
 static inline void cp_view_set_status(const cp_view *v, size_t i, unsigned status)
 {
     v->data[i * v->stride] = (unsigned char)status;

@@ -111,7 +111,10 @@ void cp_prepare_lens(const camproj_distortion *d, cp_camera *c)
     static const double eye[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
     memcpy(c->tilt, eye, sizeof eye);
     memcpy(c->tilt_inv, eye, sizeof eye);
-    c->flags &= ~CP_FLAG_TILT;
+    c->flags &= ~(CP_FLAG_TILT | CP_FLAG_RATIONAL);
+    if (d->model == CAMPROJ_DISTORTION_BROWN_CONRADY &&
+        (c->k[5] != 0.0 || c->k[6] != 0.0 || c->k[7] != 0.0))
+        c->flags |= CP_FLAG_RATIONAL;
     if (d->model == CAMPROJ_DISTORTION_BROWN_CONRADY && d->count == 14 &&
         (d->coeffs[12] != 0.0 || d->coeffs[13] != 0.0)) {
         tilt_matrix(d->coeffs[12], d->coeffs[13], c->tilt);

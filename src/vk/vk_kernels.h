@@ -41,12 +41,12 @@
 #define CP_VK_VARIANT_FIELDS(X)                                                                    \
     X(MODEL, 8, 3u)                                                                                \
     X(LENS, 10, 3u)                                                                                \
-    X(CAMERA_FLAGS, 12, 3u)                                                                        \
-    X(PIXEL_TYPE, 14, 3u)                                                                          \
-    X(CHANNELS, 16, 7u)                                                                            \
-    X(INTERPOLATION, 19, 3u)                                                                       \
-    X(BORDER, 21, 3u)                                                                              \
-    X(MAP_FORM, 23, 3u)
+    X(CAMERA_FLAGS, 12, 7u)                                                                        \
+    X(PIXEL_TYPE, 15, 3u)                                                                          \
+    X(CHANNELS, 17, 7u)                                                                            \
+    X(INTERPOLATION, 20, 3u)                                                                       \
+    X(BORDER, 22, 3u)                                                                              \
+    X(MAP_FORM, 24, 3u)
 enum {
 #define CP_VK_FIELD_CONSTANTS(name, shift, mask)                                                   \
     CP_VK_SHIFT_##name = shift, CP_VK_MASK_##name = mask,
@@ -54,6 +54,8 @@ enum {
 #undef CP_VK_FIELD_CONSTANTS
 };
 _Static_assert(CP_SPEC_VARIANT_BITS <= 8, "the boolean bits end where the fields begin");
+_Static_assert(CP_VK_MASK_CAMERA_FLAGS >= (CP_FLAG_TILT | CP_FLAG_IMAGE_BOUNDS | CP_FLAG_RATIONAL),
+               "every camera flag is part of the variant key");
 #define CP_VK_FIELD(name, value) (((uint32_t)(value)&CP_VK_MASK_##name) << CP_VK_SHIFT_##name)
 /* The camera-kind part of a variant key. */
 #define CP_VK_VARIANT_CAMERA(model, lens, flags)                                                   \

@@ -124,7 +124,8 @@ VkPipelineLayout cp_vk_pipeline_layout(const cp_vk *vk, cp_vk_shader_id id)
 
 static uint32_t normalise_variant(cp_vk_shader_id id, uint32_t variant)
 {
-    variant &= variant_mask[id] | CP_VK_VARIANT_CAMERA(3u, 3u, 3u);
+    variant &= variant_mask[id] |
+               CP_VK_VARIANT_CAMERA(CP_VK_MASK_MODEL, CP_VK_MASK_LENS, CP_VK_MASK_CAMERA_FLAGS);
     if (!(variant & CP_VK_VARIANT(CP_SPEC_HAS_OUT1)))
         variant &= ~CP_VK_VARIANT(CP_SPEC_OUT1_F64);
     return variant;
