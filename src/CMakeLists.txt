@@ -87,6 +87,7 @@ if(CAMPROJ_VULKAN)
     vk/vk_device.c
     vk/vk_memory.c
     vk/vk_pipelines.c
+    vk/vk_pipeline_cache.c
     vk/vk_stream.c
     vk/vk_dispatch.c
     vk/vk_points.c

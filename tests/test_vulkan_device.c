@@ -241,6 +241,116 @@ START_TEST(vulkan_messages_reach_the_log)
 }
 END_TEST
 
+/* The on-disk pipeline cache (vk_pipeline_cache.c): written by the first context, read by
+ * the next; a corrupt, truncated or foreign file is ignored (the context works, logs why,
+ * and writes a good file again); "off" writes nothing. */
+typedef struct cache_log {
+    char last[4][512];
+    int n;
+} cache_log;
+
+static void collect_cache_messages(void *user, camproj_log_level level, const char *message)
+{
+    (void)level;
+    cache_log *l = user;
+    if (strstr(message, "pipeline cache") && l->n < 4)
+        snprintf(l->last[l->n++], sizeof l->last[0], "%s", message);
+}
+
+static bool cache_context(const char *folder, const char *expect)
+{
+    setenv("CAMPROJ_PIPELINE_CACHE", folder, 1);
+    cache_log log = {0};
+    camproj_context_params p = camproj_context_params_default();
+    p.log_callback = collect_cache_messages;
+    p.log_user_data = &log;
+    p.log_level = CAMPROJ_LOG_DEBUG;
+    camproj_context *gpu = vulkan_context_with(p);
+    /* It works whatever the file held. */
+    camproj_camera cam = special_camera();
+    double w[3] = {0.1, 0.1, 2}, uv[2];
+    camproj_input_view in = camproj_input_packed(w, 1, 3, CAMPROJ_SCALAR_FLOAT64);
+    camproj_projection_outputs o = {
+        camproj_output_packed(uv, 1, 2, CAMPROJ_SCALAR_FLOAT64), {0}, {0}};
+    CK_OK(camproj_project_points(gpu, &cam, &in, &o, NULL));
+    vulkan_context_done(gpu);
+    bool found = false;
+    for (int i = 0; i < log.n; i++) {
+        fprintf(stderr, "  %s\n", log.last[i]);
+        found = found || strstr(log.last[i], expect) != NULL;
+    }
+    return found;
+}
+
+/* The one cache file in `folder` (its path into `out`), or false. */
+static bool cache_file_in(const char *folder, char *out, size_t size)
+{
+    char cmd[600];
+    snprintf(cmd, sizeof cmd, "ls %s/pipelines-*.bin 2>/dev/null", folder);
+    FILE *ls = popen(cmd, "r");
+    bool found = ls && fgets(out, (int)size, ls) != NULL;
+    if (ls)
+        pclose(ls);
+    if (found)
+        out[strcspn(out, "\n")] = '\0';
+    return found;
+}
+
+START_TEST(pipeline_cache_on_disk)
+{
+    char folder[] = "/tmp/camproj-test-cache-XXXXXX";
+    ck_assert_ptr_nonnull(mkdtemp(folder));
+    char nested[256], file[512];
+    snprintf(nested, sizeof nested, "%s/a/b", folder); /* folders are made as needed */
+    ck_assert(cache_context(nested, "starts empty: no cache file yet"));
+    ck_assert_msg(cache_file_in(nested, file, sizeof file), "no cache file was written");
+    ck_assert(cache_context(nested, "read from"));
+    /* Damage it three ways: a flipped byte, cut short, foreign bytes. */
+    static const char *const damage[3] = {"corrupt", "truncated", "not a camproj"};
+    for (int d = 0; d < 3; d++) {
+        FILE *f = fopen(file, "r+b");
+        ck_assert_ptr_nonnull(f);
+        fseek(f, 0, SEEK_END);
+        long size = ftell(f);
+        if (d == 0) {
+            fseek(f, size / 2, SEEK_SET);
+            int c = fgetc(f);
+            fseek(f, size / 2, SEEK_SET);
+            fputc(c ^ 0x5a, f);
+            fclose(f);
+        } else if (d == 1) {
+            fclose(f);
+            ck_assert_int_eq(truncate(file, size / 2), 0);
+        } else {
+            fseek(f, 0, SEEK_SET);
+            fputs("this is not a pipeline cache, but it is long enough to look like one.", f);
+            fclose(f);
+        }
+        ck_assert_msg(cache_context(nested, damage[d]), "damage %d was not noticed", d);
+        /* ...and the context wrote a good file again. */
+        ck_assert(cache_context(nested, "read from"));
+    }
+    /* The default folder is $XDG_CACHE_HOME/camproj; "off" writes nothing there. */
+    char xdg[256], xdg_camproj[300];
+    snprintf(xdg, sizeof xdg, "%s/xdg", folder);
+    snprintf(xdg_camproj, sizeof xdg_camproj, "%s/camproj", xdg);
+    setenv("XDG_CACHE_HOME", xdg, 1);
+    setenv("CAMPROJ_PIPELINE_CACHE", "off", 1);
+    camproj_context *gpu = vulkan_context();
+    vulkan_context_done(gpu);
+    ck_assert(!cache_file_in(xdg_camproj, file, sizeof file));
+    unsetenv("CAMPROJ_PIPELINE_CACHE");
+    gpu = vulkan_context();
+    vulkan_context_done(gpu);
+    ck_assert_msg(cache_file_in(xdg_camproj, file, sizeof file),
+                  "no cache file in $XDG_CACHE_HOME/camproj");
+    char cmd[300];
+    snprintf(cmd, sizeof cmd, "rm -rf %s", folder);
+    ck_assert_int_eq(system(cmd), 0);
+    unsetenv("CAMPROJ_PIPELINE_CACHE");
+}
+END_TEST
+
 /* auto never picks a CPU Vulkan device; on a real GPU it picks Vulkan. */
 START_TEST(auto_backend_choice)
 {
@@ -303,6 +413,7 @@ int main(int argc, char **argv)
     tcase_add_test(dev, auto_backend_choice);
     tcase_add_loop_test(dev, device_failures_are_reported, 0, 2);
     tcase_add_test(dev, vulkan_messages_reach_the_log);
+    tcase_add_test(dev, pipeline_cache_on_disk);
     tcase_set_timeout(dev, 120);
     suite_add_tcase(s, dev);
     return vk_run_suite(s);

@@ -20,7 +20,16 @@
  *   implementations such as lavapipe, or when Vulkan is not available at all.
  *
  * The Vulkan loader is opened at run time (libvulkan.so.1, or the file the environment
- * variable CAMPROJ_VULKAN_LOADER names), so camproj runs without one.
+ * variable CAMPROJ_VULKAN_LOADER names), so camproj runs without one. Once opened it stays
+ * loaded until the process ends.
+ *
+ * Pipeline cache (Vulkan): the compiled kernels are kept in a file per device and driver, in
+ * the folder CAMPROJ_PIPELINE_CACHE names ("0" or "off": no file), else
+ * $XDG_CACHE_HOME/camproj, else ~/.cache/camproj; a context reads it when it is made and
+ * writes it when it made new kernels. A missing, corrupt or foreign file only costs the
+ * compilation. A cache passed with an imported device (camproj_vulkan_import) is used
+ * instead and never written. (lavapipe keeps nothing in a pipeline cache, so there the file
+ * saves no time; see docs/benchmarks.md.)
  *
  * Device choice (Vulkan): the most capable device is taken (discrete GPU, then integrated,
  * then virtual, then CPU), unless `vulkan_device` or the environment variable

@@ -150,7 +150,11 @@ typedef struct cp_vk {
     VkDescriptorSetLayout set_layouts[CP_VK_LAYOUT_COUNT];
     VkPipelineLayout pipeline_layouts[CP_VK_LAYOUT_COUNT];
     VkSampler sampler;
-    VkPipelineCache pipeline_cache; /* the caller's, or VK_NULL_HANDLE */
+    /* The caller's (never written), or camproj's own kept on disk (vk_pipeline_cache.c). */
+    VkPipelineCache pipeline_cache;
+    bool owns_pipeline_cache;
+    bool pipeline_cache_loaded; /* it started from a file */
+    size_t pipelines_unsaved;   /* pipelines made since the cache was last written */
     /* Pipelines per kernel and variant key (CP_VK_VARIANT bits, camera kind): each is
      * made once, on first use, and kept until the context goes. */
     cp_vk_pipeline_variant *variants[CP_VK_SHADER_COUNT];
@@ -220,6 +224,13 @@ void cp_vk_image_destroy(cp_vk *vk, cp_vk_image *image);
 
 /* vk_pipelines.c */
 camproj_status cp_vk_pipelines_create(cp_vk *vk, VkPipelineCache cache);
+
+/* vk_pipeline_cache.c: the on-disk pipeline cache. open makes vk->pipeline_cache (from the
+ * file when a good one exists; failures leave no cache, never an error), save writes it
+ * (atomically), close destroys it. */
+void cp_vk_pipeline_cache_open(cp_vk *vk);
+void cp_vk_pipeline_cache_save(cp_vk *vk);
+void cp_vk_pipeline_cache_close(cp_vk *vk);
 /* The pipeline of a kernel variant (CP_VK_VARIANT* bits, vk_kernels.h), created if this
  * is its first use. */
 camproj_status cp_vk_pipeline_get(cp_vk *vk, cp_vk_shader_id id, uint32_t variant, VkPipeline *out);

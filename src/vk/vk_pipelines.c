@@ -218,8 +218,10 @@ camproj_status cp_vk_pipeline_get(cp_vk *vk, cp_vk_shader_id id, uint32_t varian
         }
         if (s == CAMPROJ_OK)
             s = create_pipeline(vk, id, variant, out);
-        if (s == CAMPROJ_OK)
+        if (s == CAMPROJ_OK) {
             vk->variants[id][vk->n_variants[id]++] = (cp_vk_pipeline_variant){variant, *out};
+            vk->pipelines_unsaved++;
+        }
     }
     pthread_mutex_unlock(&vk->pipeline_mutex);
     return s;
@@ -228,8 +230,12 @@ camproj_status cp_vk_pipeline_get(cp_vk *vk, cp_vk_shader_id id, uint32_t varian
 camproj_status cp_vk_pipelines_create(cp_vk *vk, VkPipelineCache cache)
 {
     CP_TRY(create_layouts(vk));
-    /* The caller's cache, if any; a private one would die with the context unused. */
-    vk->pipeline_cache = cache;
+    /* The caller's cache, or camproj's own on disk, so that the next context (in this
+     * process or another) finds the kernels compiled. */
+    if (cache)
+        vk->pipeline_cache = cache;
+    else
+        cp_vk_pipeline_cache_open(vk);
     for (int id = 0; id < CP_VK_SHADER_COUNT; id++) {
         choose_local_size(vk, (cp_vk_shader_id)id);
         if (warm_variant[id] == CP_VK_NO_WARM_VARIANT)
@@ -237,11 +243,18 @@ camproj_status cp_vk_pipelines_create(cp_vk *vk, VkPipelineCache cache)
         VkPipeline p;
         CP_TRY(cp_vk_pipeline_get(vk, (cp_vk_shader_id)id, warm_variant[id], &p));
     }
+    /* Written now (the warm kernels) and again when the context goes, if it made more. */
+    if (vk->pipelines_unsaved > 0 && !vk->pipeline_cache_loaded)
+        cp_vk_pipeline_cache_save(vk);
+    vk->pipelines_unsaved = 0;
     return CAMPROJ_OK;
 }
 
 void cp_vk_pipelines_destroy(cp_vk *vk)
 {
+    if (vk->pipelines_unsaved > 0)
+        cp_vk_pipeline_cache_save(vk);
+    cp_vk_pipeline_cache_close(vk);
     for (int id = 0; id < CP_VK_SHADER_COUNT; id++) {
         for (size_t i = 0; i < vk->n_variants[id]; i++)
             vk->fn.vkDestroyPipeline(vk->device, vk->variants[id][i].pipeline, NULL);
