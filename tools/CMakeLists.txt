@@ -16,7 +16,9 @@ add_executable(camproj_tool
 set_target_properties(camproj_tool PROPERTIES OUTPUT_NAME camproj)
 # libjpeg (libjpeg-dev) checks JPEG streams before OpenCV decodes them (image_io.cpp).
 find_package(JPEG REQUIRED)
-target_link_libraries(camproj_tool PRIVATE camproj ${OpenCV_LIBS} JPEG::JPEG)
+# The projection benchmark's plain-loop baseline is an OpenMP loop.
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+target_link_libraries(camproj_tool PRIVATE camproj ${OpenCV_LIBS} JPEG::JPEG OpenMP::OpenMP_CXX)
 target_include_directories(camproj_tool SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 if(CAMPROJ_VULKAN)
   # The projection benchmark measures the device's copy bandwidth (the memory bound).

@@ -23,6 +23,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <functional>
 #include <random>
 #include <string>
@@ -73,6 +74,42 @@ cv::Mat make_cloud(const Scene &sc, size_t n, bool use_float)
             pts.at<cv::Vec3d>(static_cast<int>(i)) = w;
     }
     return pts;
+}
+
+// The baseline a user would write in an afternoon: the same Brown-Conrady formulas in
+// double, one OpenMP loop, no SIMD, with the statuses camproj gives (behind the camera,
+// outside the image). It does not check the lens domain or non-finite input, so it does
+// less than camproj; it is the speed camproj's general code must at least reach.
+template <typename T>
+void plain_loop(const Scene &sc, const T *xyz, size_t n, T *uv, unsigned char *status,
+                unsigned threads)
+{
+    cv::Matx33d R;
+    cv::Rodrigues(cv::Vec3d(sc.rvec[0], sc.rvec[1], sc.rvec[2]), R);
+    const double fx = sc.K[0], fy = sc.K[4], cx = sc.K[2], cy = sc.K[5];
+    const double k1 = sc.D[0], k2 = sc.D[1], p1 = sc.D[2], p2 = sc.D[3], k3 = sc.D[4];
+    const long long count = static_cast<long long>(n);
+#pragma omp parallel for num_threads(threads) schedule(static)
+    for (long long i = 0; i < count; i++) {
+        const double X = xyz[3 * i], Y = xyz[3 * i + 1], Z = xyz[3 * i + 2];
+        const double x = R(0, 0) * X + R(0, 1) * Y + R(0, 2) * Z + sc.tvec[0];
+        const double y = R(1, 0) * X + R(1, 1) * Y + R(1, 2) * Z + sc.tvec[1];
+        const double z = R(2, 0) * X + R(2, 1) * Y + R(2, 2) * Z + sc.tvec[2];
+        if (!(z > 0)) {
+            uv[2 * i] = uv[2 * i + 1] = T(NAN);
+            status[i] = CAMPROJ_POINT_BEHIND_CAMERA;
+            continue;
+        }
+        const double a = x / z, b = y / z, r2 = a * a + b * b;
+        const double radial = 1 + r2 * (k1 + r2 * (k2 + r2 * k3));
+        const double xd = a * radial + 2 * p1 * a * b + p2 * (r2 + 2 * a * a);
+        const double yd = b * radial + p1 * (r2 + 2 * b * b) + 2 * p2 * a * b;
+        const double u = fx * xd + cx, v = fy * yd + cy;
+        uv[2 * i] = T(u);
+        uv[2 * i + 1] = T(v);
+        status[i] = u >= -0.5 && u < 639.5 && v >= -0.5 && v < 479.5 ? CAMPROJ_POINT_OK
+                                                                     : CAMPROJ_POINT_OUTSIDE_IMAGE;
+    }
 }
 
 double value_at(const std::vector<unsigned char> &buf, size_t i, bool use_float)
@@ -158,16 +195,38 @@ int bench_projection(int argc, char **argv, Report &report)
         check(camproj_context_create(&params, &c), "cpu context");
         camproj_context_destroy(c);
     });
-    double t_create_vk = -1;
+    double t_create_vk = -1, t_create_cold = -1;
     if (want_vulkan) {
         camproj_context_params vp = params;
         vp.backend = CAMPROJ_BACKEND_VULKAN;
+        auto create_destroy = [&] {
+            camproj_context *c = nullptr;
+            check(camproj_context_create(&vp, &c), "vulkan context");
+            camproj_context_destroy(c);
+        };
         if (camproj_context_create(&vp, &gpu) == CAMPROJ_OK) {
-            t_create_vk = median_ms(5, [&] {
-                camproj_context *c = nullptr;
-                check(camproj_context_create(&vp, &c), "vulkan context");
-                camproj_context_destroy(c);
-            });
+            // Creation with the on-disk pipeline cache in a fresh folder: the first context
+            // compiles every kernel, the later ones read them back.
+            const char *user = std::getenv("CAMPROJ_PIPELINE_CACHE");
+            std::string saved = user ? user : "";
+            char folder[] = "/tmp/camproj-bench-cache-XXXXXX";
+            if (mkdtemp(folder)) {
+                setenv("CAMPROJ_PIPELINE_CACHE", folder, 1);
+                auto t0 = std::chrono::steady_clock::now();
+                create_destroy();
+                t_create_cold =
+                    std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                        .count();
+                t_create_vk = median_ms(5, create_destroy);
+                std::error_code ec;
+                std::filesystem::remove_all(folder, ec);
+                if (user)
+                    setenv("CAMPROJ_PIPELINE_CACHE", saved.c_str(), 1);
+                else
+                    unsetenv("CAMPROJ_PIPELINE_CACHE");
+            } else {
+                t_create_vk = median_ms(5, create_destroy);
+            }
         } else {
             report.note("no Vulkan context: %s\n", camproj_last_error_message());
         }
@@ -188,9 +247,19 @@ int bench_projection(int argc, char **argv, Report &report)
                     info.host_memory_import ? "yes" : "no");
     }
     report.note("context creation: cpu %.3f ms", t_create_cpu);
-    if (gpu)
+    if (gpu && t_create_cold >= 0)
+        report.note(", vulkan %.1f ms the first time (empty pipeline cache), %.1f ms later "
+                    "(pipeline cache on disk)",
+                    t_create_cold, t_create_vk);
+    else if (gpu)
         report.note(", vulkan %.1f ms", t_create_vk);
     report.note("\n");
+    if (gpu && t_create_cold >= 0) {
+        report.result("vulkan context creation", "first, empty pipeline cache", t_create_cold,
+                      1e3 / t_create_cold, "contexts/s");
+        report.result("vulkan context creation", "later, pipeline cache on disk", t_create_vk,
+                      1e3 / t_create_vk, "contexts/s");
+    }
 
     // Latency of a small call.
     {
@@ -245,6 +314,17 @@ int bench_projection(int argc, char **argv, Report &report)
             check(camproj_project_points(cpu, &sc.cam, &in, &out, nullptr), "project");
         });
         std::vector<unsigned char> uv_cpu = uv, status_cpu = status;
+        std::vector<unsigned char> uv_plain(uv.size()), status_plain(n);
+        double t_plain = median_ms(repeats, [&] {
+            if (use_float)
+                plain_loop(sc, reinterpret_cast<const float *>(pts.data), n,
+                           reinterpret_cast<float *>(uv_plain.data()), status_plain.data(),
+                           threads);
+            else
+                plain_loop(sc, reinterpret_cast<const double *>(pts.data), n,
+                           reinterpret_cast<double *>(uv_plain.data()), status_plain.data(),
+                           threads);
+        });
         double t_cv =
             median_ms(repeats, [&] { cv::projectPoints(pts, cvR, cvT, cvK, cvD, cv_uv); });
 
@@ -266,6 +346,7 @@ int bench_projection(int argc, char **argv, Report &report)
             report.result(bench_case, what, ms, mpts / (ms / 1e3), "Mpts/s");
         };
         line("cv::projectPoints", t_cv, mp);
+        line("plain loop (double, OpenMP)", t_plain, mp);
         line("camproj cpu", t_cpu, mp);
         if (gpu) {
             std::vector<double> kernel_ms;
@@ -323,8 +404,19 @@ int bench_projection(int argc, char **argv, Report &report)
                         "differences\n",
                         gpu_diff, status_diff);
         }
-        report.note("  ratio camproj cpu / OpenCV throughput: %.2fx\n", t_cv / t_cpu);
+        report.note("  ratio camproj cpu / OpenCV throughput: %.2fx; camproj cpu / plain loop: "
+                    "%.2fx\n",
+                    t_cv / t_cpu, t_plain / t_cpu);
         report.note("  cpu vs OpenCV on sampled points: max %.3g px\n", cv_diff);
+        double plain_diff = 0;
+        for (size_t i = 0; i < n; i += 97)
+            if (status_cpu[i] == CAMPROJ_POINT_OK)
+                plain_diff =
+                    std::max(plain_diff, std::hypot(value_at(uv_cpu, 2 * i, use_float) -
+                                                        value_at(uv_plain, 2 * i, use_float),
+                                                    value_at(uv_cpu, 2 * i + 1, use_float) -
+                                                        value_at(uv_plain, 2 * i + 1, use_float)));
+        report.note("  cpu vs the plain loop on sampled points: max %.3g px\n", plain_diff);
     }
     camproj_context_destroy(gpu);
     camproj_context_destroy(cpu);
