@@ -25,6 +25,13 @@ static const double extreme_values[] = {
     NAN,  INFINITY, -INFINITY, 0.0,   -0.0, 5e-324, 1e-310, 1e-40,   1e-20,    -1e-20,
     1e20, -1e20,    3e38,      -3e38, 1e39, 1e300,  -1e300, DBL_MAX, -DBL_MAX, -1.0};
 #define N_EXTREME (sizeof extreme_values / sizeof extreme_values[0])
+/* Under the sanitizers, whose job here is memory and undefined behaviour, every third value
+ * (the release build runs them all): the whole sweep would take minutes there. */
+#ifdef CAMPROJ_TEST_SANITIZED
+#define EXTREME_STEP 3
+#else
+#define EXTREME_STEP 1
+#endif
 
 /* A double of a camera, by offset, so that every parameter can be set to every value. */
 typedef struct camera_field {
@@ -534,7 +541,7 @@ START_TEST(extreme_camera_parameters)
         snprintf(label, sizeof label, "%s, unchanged", kind_names[base_kinds[b]]);
         run_case(cpu, gpu, &base, NULL, label, &stats);
         for (size_t f = 0; f < N_FIELDS; f++)
-            for (size_t v = 0; v < N_EXTREME; v++) {
+            for (size_t v = 0; v < N_EXTREME; v += EXTREME_STEP) {
                 camproj_camera cam = base;
                 set_field(&cam, &camera_fields[f], extreme_values[v]);
                 snprintf(label, sizeof label, "%s, %s = %g", kind_names[base_kinds[b]],
@@ -558,7 +565,7 @@ START_TEST(extreme_new_intrinsics)
     test_rng rng = {7};
     camproj_camera cam = make_camera(&rng, CAM_BC5);
     for (int field = 0; field < 5; field++)
-        for (size_t v = 0; v < N_EXTREME; v++) {
+        for (size_t v = 0; v < N_EXTREME; v += EXTREME_STEP) {
             camproj_intrinsics k = cam.intrinsics;
             double *p[5] = {&k.fx, &k.fy, &k.skew, &k.cx, &k.cy};
             *p[field] = extreme_values[v];

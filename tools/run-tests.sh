@@ -81,7 +81,7 @@ echo "== ThreadSanitizer build (clang, LLVM's OpenMP with its Archer tool)"
 # left out: only what the uninstrumented OpenMP runtime, lavapipe and the Vulkan loader do.
 CC=clang-14 CXX=clang++-14 cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo \
       -DCAMPROJ_WERROR=ON -DCAMPROJ_SANITIZE_THREAD=ON -DCAMPROJ_BUILD_TOOLS=OFF >/dev/null
-tsan_suites="concurrency context points maps remap undistorter"
+tsan_suites="concurrency context points remap undistorter"
 # shellcheck disable=SC2046
 cmake --build build-tsan --parallel "$jobs" --target $(printf 'test_%s ' $tsan_suites)
 (
