@@ -21,6 +21,8 @@ set(CAMPROJ_SOURCES
   api/weak_perspective.c
   cpu/cpu_backend.c
   cpu/cpu_points.c
+  cpu/cpu_project_simd.c
+  cpu/cpu_simd.c
   api/resident.c
   api/maps.c
   cpu/cpu_maps.c
@@ -145,4 +147,10 @@ add_library(camproj::camproj_static ALIAS camproj_static)
 
 # The row kernels of maps and remap are written as selects for the vectoriser; without
 # trapping math it may evaluate both sides of a select (IEEE results are unchanged).
-set_source_files_properties(cpu/cpu_map_rows.c cpu/cpu_remap.c PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
+# No contraction into fused multiply-adds in the AVX2 and AVX-512 variants (GCC's default in
+# ISO C, not Clang's): the vectorised projection must give the generic path's bits. (Clang
+# reports a loop its sanitizer instrumentation keeps scalar as an error under -Werror; the
+# pragma is a request, and such a build is correct, only slower.)
+set_source_files_properties(cpu/cpu_map_rows.c cpu/cpu_remap.c cpu/cpu_project_simd.c
+                            PROPERTIES COMPILE_OPTIONS
+                            "-fno-trapping-math;-ffp-contract=off;$<$<C_COMPILER_ID:Clang>:-Wno-pass-failed>")

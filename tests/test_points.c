@@ -357,8 +357,9 @@ START_TEST(float32_output_beyond_range_is_nonfinite)
 END_TEST
 
 /* A view larger than 128 MiB (the storage-buffer range of some GPUs) on the CPU path. */
-/* The projection loops specialised per layout (cpu_points.c) against the generic loop
- * (CAMPROJ_CPU_GENERIC=1): the same bytes in every output and the same counts, for every
+/* The projection loops specialised per layout (cpu_points.c) and vectorised
+ * (cpu_project_simd.c, at every instruction set level, CAMPROJ_CPU_SIMD) against the generic
+ * loop (CAMPROJ_CPU_GENERIC=1): the same bytes in every output and the same counts, for every
  * specialised layout and its neighbours (other models, mixed types), with and without
  * image bounds, depth and status, at sizes around the block of 4096 points, with special
  * points (NaN, infinities, behind, beyond the lens domain, results beyond float). */
@@ -444,15 +445,21 @@ START_TEST(every_layout_matches_the_generic_path)
                 bool depth = t != 3 || si % 2, status = t != 3 || si % 3;
                 const void *pts = in_type == CAMPROJ_SCALAR_FLOAT64 ? (const void *)p64 : p32;
                 camproj_point_counts ca, cb;
-                unsetenv("CAMPROJ_CPU_GENERIC");
-                project_into(ctx, &cam, pts, in_type, n, out_type, depth, status, a, buf_size, &ca);
                 setenv("CAMPROJ_CPU_GENERIC", "1", 1);
                 project_into(ctx, &cam, pts, in_type, n, out_type, depth, status, b, buf_size, &cb);
                 unsetenv("CAMPROJ_CPU_GENERIC");
-                ck_assert_msg(memcmp(a, b, buf_size) == 0 && memcmp(&ca, &cb, sizeof ca) == 0,
-                              "camera kind %d, %zu points, types %d -> %d: the specialised "
-                              "loop differs from the generic one",
-                              kind, n, in_type, out_type);
+                /* Every instruction set level (one the CPU lacks falls back to a lower one). */
+                static const char *const levels[] = {"baseline", "avx2", "avx512"};
+                for (int lv = 0; lv < 3; lv++) {
+                    setenv("CAMPROJ_CPU_SIMD", levels[lv], 1);
+                    project_into(ctx, &cam, pts, in_type, n, out_type, depth, status, a, buf_size,
+                                 &ca);
+                    ck_assert_msg(memcmp(a, b, buf_size) == 0 && memcmp(&ca, &cb, sizeof ca) == 0,
+                                  "camera kind %d, %zu points, types %d -> %d, level %s: the "
+                                  "specialised loop differs from the generic one",
+                                  kind, n, in_type, out_type, levels[lv]);
+                }
+                unsetenv("CAMPROJ_CPU_SIMD");
                 compared += n;
             }
     }

@@ -14,6 +14,7 @@
 #include <math.h>
 
 #include "cpu/cpu_maps.h"
+#include "cpu/cpu_simd.h"
 
 /* The ray of pixel u of row v, in the camera frame: c.rot (R^-1) times the ideal ray,
  * scaled like cp_map_source, as origin + u * step. */
@@ -145,22 +146,14 @@ CP_ROWS_VARIANT(rows_x86_64_v3, __attribute__((target("arch=x86-64-v3"))))
 CP_ROWS_VARIANT(rows_x86_64_v4, __attribute__((target("arch=x86-64-v4"))))
 #endif
 
-/* The widest instruction set this CPU has, chosen at run time by a plain function rather
- * than target_clones: an ifunc resolver runs before the sanitizers' runtimes are set up
- * (ThreadSanitizer crashed in it). Asking the CPU is cheap and the answer constant, so
- * every call may ask; no shared state, nothing to initialise. */
 static rows_fn rows_for_this_cpu(void)
 {
 #if defined(__x86_64__) && defined(__GNUC__)
-    __builtin_cpu_init();
-    /* The feature sets of the x86-64-v4 and -v3 levels (their AVX-512 and AVX2 parts). */
-    if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
-        __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512vl") &&
-        __builtin_cpu_supports("avx512cd"))
-        return rows_x86_64_v4;
-    if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") &&
-        __builtin_cpu_supports("bmi2"))
-        return rows_x86_64_v3;
+    switch (cp_cpu_simd_level()) {
+    case CP_SIMD_AVX512: return rows_x86_64_v4;
+    case CP_SIMD_AVX2: return rows_x86_64_v3;
+    default: break;
+    }
 #endif
     return rows_baseline;
 }

@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "api/context_internal.h"
+#include "cpu/cpu_project_simd.h"
 
 #define CP_INLINE static inline __attribute__((always_inline))
 
@@ -55,6 +56,13 @@ CP_INLINE void set_status(const cp_view *status, size_t i, cp_uint s)
  * camera read through the job pointer would be reloaded after every store. The formulas
  * stay cp_project's; only constants differ, so every layout gives the generic path's bits
  * (tests/test_points.c, every_layout_matches_the_generic_path). */
+/* Whether CAMPROJ_CPU_GENERIC=1 asks for the generic loops only (the tests compare). */
+static bool generic_only(void)
+{
+    const char *v = getenv("CAMPROJ_CPU_GENERIC");
+    return v && strcmp(v, "0") != 0;
+}
+
 typedef struct project_layout {
     camproj_scalar_type type; /* input and outputs alike */
     cp_uint model, lens, flags;
@@ -98,12 +106,24 @@ CP_INLINE void project_specialised(const camproj_context *ctx, const cp_project_
 {
     size_t n = job->points.count, blocks = (n + CP_PROJECT_BLOCK - 1) / CP_PROJECT_BLOCK;
     size_t local[CAMPROJ_POINT_STATUS_COUNT] = {0};
+    const bool packed = !generic_only() && cp_cpu_project_packed_takes(job);
 #pragma omp parallel for num_threads(cp_cpu_team_size(ctx, n)) schedule(static)                    \
     reduction(+ : local[:CAMPROJ_POINT_STATUS_COUNT])
     for (size_t b = 0; b < blocks; b++) {
         size_t begin = b * CP_PROJECT_BLOCK;
-        project_block(job, begin, begin + CP_PROJECT_BLOCK < n ? begin + CP_PROJECT_BLOCK : n,
-                      local, l);
+        size_t end = begin + CP_PROJECT_BLOCK < n ? begin + CP_PROJECT_BLOCK : n;
+        if (packed) {
+            /* The vectorised loop (cpu_project_simd.c); statuses through a block buffer. */
+            unsigned char st[CP_PROJECT_BLOCK];
+            cp_cpu_project_packed(job, begin, end, st);
+            for (size_t i = 0; i < end - begin; i++)
+                local[st[i]]++;
+            if (job->status.data)
+                for (size_t i = 0; i < end - begin; i++)
+                    cp_view_set_status(&job->status, begin + i, st[i]);
+        } else {
+            project_block(job, begin, end, local, l);
+        }
     }
     cp_cpu_add_counts(counts, local);
 }
@@ -159,13 +179,6 @@ static project_fn project_layout_of(const cp_project_job *job)
     if (lens_flags == CP_FLAG_RATIONAL)
         return f64 ? project_f64_bc_rational : project_f32_bc_rational;
     return f64 ? project_f64_bc : project_f32_bc;
-}
-
-/* Whether CAMPROJ_CPU_GENERIC=1 asks for the generic loops only (the tests compare). */
-static bool generic_only(void)
-{
-    const char *v = getenv("CAMPROJ_CPU_GENERIC");
-    return v && strcmp(v, "0") != 0;
 }
 
 CP_INLINE cp_uint project_one(const void *opaque, size_t i)

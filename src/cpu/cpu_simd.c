@@ -1,0 +1,35 @@
+/* The run-time choice of the CPU backend's instruction set (cpu_simd.h). A plain function
+ * rather than target_clones: an ifunc resolver runs before the sanitizers' runtimes are set
+ * up (ThreadSanitizer crashed in it). Asking the CPU is cheap and the answer constant, so
+ * every call may ask: no shared state, nothing to initialise. */
+#include "cpu/cpu_simd.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+static cp_simd_level cpu_level(void)
+{
+#if defined(__x86_64__) && defined(__GNUC__)
+    __builtin_cpu_init();
+    /* The feature sets of the x86-64-v4 and -v3 levels (their AVX-512 and AVX2 parts). */
+    if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
+        __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512vl") &&
+        __builtin_cpu_supports("avx512cd"))
+        return CP_SIMD_AVX512;
+    if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") &&
+        __builtin_cpu_supports("bmi2"))
+        return CP_SIMD_AVX2;
+#endif
+    return CP_SIMD_BASELINE;
+}
+
+cp_simd_level cp_cpu_simd_level(void)
+{
+    cp_simd_level level = cpu_level();
+    const char *forced = getenv("CAMPROJ_CPU_SIMD");
+    if (forced && strcmp(forced, "baseline") == 0)
+        return CP_SIMD_BASELINE;
+    if (forced && strcmp(forced, "avx2") == 0 && level > CP_SIMD_AVX2)
+        return CP_SIMD_AVX2;
+    return level;
+}
