@@ -110,7 +110,9 @@ set_target_properties(camproj_objects PROPERTIES
 target_include_directories(camproj_objects
   PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/shaders)
-target_compile_options(camproj_objects PRIVATE ${CAMPROJ_WARNINGS})
+# No contraction into fused multiply-adds anywhere (GCC's default in ISO C, not Clang's, and
+# on aarch64 FMA is baseline): every code path and compiler rounds the same operations.
+target_compile_options(camproj_objects PRIVATE ${CAMPROJ_WARNINGS} -ffp-contract=off)
 # The export side of CAMPROJ_API (camproj/version.h); users of the shared library get the
 # import side through the target's interface.
 target_compile_definitions(camproj_objects PRIVATE CAMPROJ_BUILDING_SHARED=1)

@@ -29,7 +29,17 @@ START_TEST(default_context_is_cpu)
         ck_assert_int_eq(info.device_type, CAMPROJ_DEVICE_HOST);
         ck_assert(camproj_context_num_threads(ctx) >= 1);
         ck_assert(strstr(camproj_context_device_name(ctx), "cpu") != NULL);
+        /* The SIMD level, and CAMPROJ_CPU_SIMD lowering it. */
+        ck_assert_msg(info.cpu_simd && (strcmp(info.cpu_simd, "baseline") == 0 ||
+                                        strcmp(info.cpu_simd, "avx2") == 0 ||
+                                        strcmp(info.cpu_simd, "avx512") == 0),
+                      "cpu_simd: %s", info.cpu_simd ? info.cpu_simd : "(null)");
+        setenv("CAMPROJ_CPU_SIMD", "baseline", 1);
+        CK_OK(camproj_context_get_info(ctx, &info));
+        ck_assert_str_eq(info.cpu_simd, "baseline");
+        unsetenv("CAMPROJ_CPU_SIMD");
     } else {
+        ck_assert_ptr_null(info.cpu_simd);
         ck_assert_int_eq(camproj_context_backend(ctx), CAMPROJ_BACKEND_VULKAN);
         ck_assert(info.device_type != CAMPROJ_DEVICE_VULKAN_CPU);
         ck_assert(info.device_type != CAMPROJ_DEVICE_HOST);

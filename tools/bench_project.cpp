@@ -241,6 +241,8 @@ int bench_projection(int argc, char **argv, Report &report)
                 "output, %u thread%s, median of %d\n",
                 use_float ? "float32" : "float64", threads, threads == 1 ? "" : "s", repeats);
     camproj_context_info info{};
+    camproj_context_get_info(cpu, &info);
+    report.note("cpu backend's vectorised loops: %s (CAMPROJ_CPU_SIMD lowers it)\n", info.cpu_simd);
     if (gpu) {
         camproj_context_get_info(gpu, &info);
         report.note("vulkan device: %s (host memory import: %s)\n", info.device_name,

@@ -152,6 +152,11 @@ typedef struct camproj_context_info {
     camproj_device_type device_type;
     const char *device_name;
     unsigned num_threads; /**< CPU backend threads (0 for Vulkan) */
+    /** CPU backend: the instruction set its vectorised loops run with, "baseline" (SSE2 on
+     *  x86-64), "avx2" or "avx512": the widest this CPU has, unless the environment
+     *  variable CAMPROJ_CPU_SIMD ("baseline" or "avx2") asks for a lower one (read on every
+     *  call). NULL for Vulkan. A static string. */
+    const char *cpu_simd;
     /* Vulkan only (zero for the CPU backend): */
     uint32_t vulkan_api_version; /**< the device's VK_MAKE_API_VERSION */
     uint32_t vendor_id;

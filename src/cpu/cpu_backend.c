@@ -5,6 +5,13 @@
 #include "api/context_internal.h"
 #include "cpu/cpu_points.h"
 #include "cpu/cpu_maps.h"
+#include "cpu/cpu_simd.h"
+
+static void cpu_fill_info(const camproj_context *ctx, camproj_context_info *info)
+{
+    (void)ctx;
+    info->cpu_simd = cp_cpu_simd_name(cp_cpu_simd_level());
+}
 
 static const cp_backend_ops cpu_ops = {
     .project_points = cp_cpu_project_points,
@@ -15,7 +22,7 @@ static const cp_backend_ops cpu_ops = {
     .resident_create = NULL,
     .resident_destroy = NULL,
     .project_resident = NULL,
-    .fill_info = NULL,
+    .fill_info = cpu_fill_info,
     .destroy = NULL,
 };
 

@@ -33,3 +33,12 @@ cp_simd_level cp_cpu_simd_level(void)
         return CP_SIMD_AVX2;
     return level;
 }
+
+const char *cp_cpu_simd_name(cp_simd_level level)
+{
+    switch (level) {
+    case CP_SIMD_AVX512: return "avx512";
+    case CP_SIMD_AVX2: return "avx2";
+    default: return "baseline";
+    }
+}

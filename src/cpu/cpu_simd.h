@@ -15,4 +15,7 @@ typedef enum cp_simd_level {
  * hit a problem with a wider one. */
 cp_simd_level cp_cpu_simd_level(void);
 
+/* "baseline", "avx2" or "avx512". */
+const char *cp_cpu_simd_name(cp_simd_level level);
+
 #endif

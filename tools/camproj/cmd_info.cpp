@@ -58,7 +58,10 @@ int cmd_info(int argc, char **argv)
     std::printf("backends compiled in: cpu%s\n", vulkan_built ? ", vulkan" : "");
     {
         cli::Context cpu = cli::make_context(CAMPROJ_BACKEND_CPU);
-        std::printf("cpu backend: %u threads\n", camproj_context_num_threads(cpu.get()));
+        camproj_context_info info{};
+        camproj_context_get_info(cpu.get(), &info);
+        std::printf("cpu backend: %u threads, vectorised loops: %s\n",
+                    camproj_context_num_threads(cpu.get()), info.cpu_simd);
     }
     if (vulkan_built) {
         if (listed != CAMPROJ_OK) {
