@@ -51,41 +51,6 @@ static inline float cp_float_saturated(double x)
     return (float)x;
 }
 
-/* Whether cp_view_set writes `value` as itself: always into a float64 view; into a float32
- * view, unless the value lies beyond float's range (it would become an infinity). A
- * point whose result does not fit its output gets status NONFINITE, as the Vulkan
- * backend, which computes in float, gives it. */
-static inline bool cp_view_fits(const cp_view *v, double value)
-{
-    return v->type == CAMPROJ_SCALAR_FLOAT64 || !(fabs(value) > (double)FLT_MAX);
-}
-
-/* Element access: memcpy keeps unaligned and strided data well defined; compilers turn it
- * into plain loads and stores. */
-static inline double cp_view_get(const cp_view *v, size_t i, unsigned c)
-{
-    const unsigned char *p = v->data + i * v->stride;
-    if (v->type == CAMPROJ_SCALAR_FLOAT64) {
-        double d;
-        memcpy(&d, p + c * sizeof(double), sizeof d);
-        return d;
-    }
-    float f;
-    memcpy(&f, p + c * sizeof(float), sizeof f);
-    return (double)f;
-}
-
-static inline void cp_view_set(const cp_view *v, size_t i, unsigned c, double value)
-{
-    unsigned char *p = v->data + i * v->stride;
-    if (v->type == CAMPROJ_SCALAR_FLOAT64) {
-        memcpy(p + c * sizeof(double), &value, sizeof value);
-    } else {
-        float f = cp_float_saturated(value);
-        memcpy(p + c * sizeof(float), &f, sizeof f);
-    }
-}
-
 /* cp_view_get / cp_view_set with the scalar type a constant of the caller (the bulk loops
  * specialised per layout), so that no per-element test of the type remains. */
 static inline __attribute__((always_inline)) double
@@ -117,6 +82,27 @@ cp_view_set_as(const cp_view *v, size_t i, unsigned c, double value, camproj_sca
 static inline bool cp_view_fits_as(double value, camproj_scalar_type type)
 {
     return type == CAMPROJ_SCALAR_FLOAT64 || !(fabs(value) > (double)FLT_MAX);
+}
+
+/* Whether cp_view_set writes `value` as itself: always into a float64 view; into a float32
+ * view, unless the value lies beyond float's range (it would become an infinity). A
+ * point whose result does not fit its output gets status NONFINITE, as the Vulkan
+ * backend, which computes in float, gives it. */
+static inline bool cp_view_fits(const cp_view *v, double value)
+{
+    return cp_view_fits_as(value, v->type);
+}
+
+/* Element access: memcpy keeps unaligned and strided data well defined; compilers turn it
+ * into plain loads and stores. */
+static inline double cp_view_get(const cp_view *v, size_t i, unsigned c)
+{
+    return cp_view_get_as(v, i, c, v->type);
+}
+
+static inline void cp_view_set(const cp_view *v, size_t i, unsigned c, double value)
+{
+    cp_view_set_as(v, i, c, value, v->type);
 }
 
 static inline void cp_view_set_status(const cp_view *v, size_t i, unsigned status)

@@ -37,14 +37,42 @@ CP_INLINE void for_each_point(const camproj_context *ctx, size_t n, bool uneven,
     cp_cpu_add_counts(counts, local);
 }
 
-/* A result that does not fit its output's type (beyond float's range, into a float32
- * view) is written as NaN with status NONFINITE, never as an infinity: see cp_view_fits. */
-
 /* The optional outputs (depth, status) are written only where the caller gave them. */
 CP_INLINE void set_status(const cp_view *status, size_t i, cp_uint s)
 {
     if (status->data)
         cp_view_set_status(status, i, s);
+}
+
+/* Writes projection p of point i and returns its status. A result that does not fit its
+ * output's type (beyond float's range, into a float32 view) is written as NaN with status
+ * NONFINITE, never as an infinity (cp_view_fits). The types are the views' own, passed
+ * separately so that the loops specialised per layout can make them constants. */
+CP_INLINE cp_uint write_projection(const cp_view *pixels, const cp_view *depth,
+                                   const cp_view *status, size_t i, cp_projection p,
+                                   camproj_scalar_type pixel_type, camproj_scalar_type depth_type)
+{
+    bool has_pixel = p.status == CP_STATUS_OK || p.status == CP_STATUS_OUTSIDE_IMAGE;
+    bool depth_fits = !depth->data || cp_view_fits_as(p.depth, depth_type);
+    if ((has_pixel && !(cp_view_fits_as(p.u, pixel_type) && cp_view_fits_as(p.v, pixel_type))) ||
+        !depth_fits) {
+        p.u = p.v = NAN;
+        p.depth = depth_fits ? p.depth : NAN;
+        p.status = CP_STATUS_NONFINITE;
+    }
+    cp_view_set_as(pixels, i, 0, p.u, pixel_type);
+    cp_view_set_as(pixels, i, 1, p.v, pixel_type);
+    if (depth->data)
+        cp_view_set_as(depth, i, 0, p.depth, depth_type);
+    set_status(status, i, p.status);
+    return p.status;
+}
+
+/* Whether CAMPROJ_CPU_GENERIC=1 asks for the generic loops only (the tests compare). */
+static bool generic_only(void)
+{
+    const char *v = getenv("CAMPROJ_CPU_GENERIC");
+    return v && strcmp(v, "0") != 0;
 }
 
 /* ---- projection, specialised per layout ----
@@ -56,13 +84,6 @@ CP_INLINE void set_status(const cp_view *status, size_t i, cp_uint s)
  * camera read through the job pointer would be reloaded after every store. The formulas
  * stay cp_project's; only constants differ, so every layout gives the generic path's bits
  * (tests/test_points.c, every_layout_matches_the_generic_path). */
-/* Whether CAMPROJ_CPU_GENERIC=1 asks for the generic loops only (the tests compare). */
-static bool generic_only(void)
-{
-    const char *v = getenv("CAMPROJ_CPU_GENERIC");
-    return v && strcmp(v, "0") != 0;
-}
-
 typedef struct project_layout {
     camproj_scalar_type type; /* input and outputs alike */
     cp_uint model, lens, flags;
@@ -79,22 +100,7 @@ CP_INLINE void project_block(const cp_project_job *job, size_t begin, size_t end
     for (size_t i = begin; i < end; i++) {
         cp_vec3 w = cp_v3(cp_view_get_as(&in, i, 0, l.type), cp_view_get_as(&in, i, 1, l.type),
                           cp_view_get_as(&in, i, 2, l.type));
-        cp_projection p = cp_project(c, w);
-        bool has_pixel = p.status == CP_STATUS_OK || p.status == CP_STATUS_OUTSIDE_IMAGE;
-        bool depth_fits = !depth.data || cp_view_fits_as(p.depth, l.type);
-        if ((has_pixel && !(cp_view_fits_as(p.u, l.type) && cp_view_fits_as(p.v, l.type))) ||
-            !depth_fits) {
-            p.u = p.v = NAN;
-            p.depth = depth_fits ? p.depth : NAN;
-            p.status = CP_STATUS_NONFINITE;
-        }
-        cp_view_set_as(&pixels, i, 0, p.u, l.type);
-        cp_view_set_as(&pixels, i, 1, p.v, l.type);
-        if (depth.data)
-            cp_view_set_as(&depth, i, 0, p.depth, l.type);
-        if (status.data)
-            cp_view_set_status(&status, i, p.status);
-        local[p.status]++;
+        local[write_projection(&pixels, &depth, &status, i, cp_project(c, w), l.type, l.type)]++;
     }
 }
 
@@ -106,7 +112,7 @@ CP_INLINE void project_specialised(const camproj_context *ctx, const cp_project_
 {
     size_t n = job->points.count, blocks = (n + CP_PROJECT_BLOCK - 1) / CP_PROJECT_BLOCK;
     size_t local[CAMPROJ_POINT_STATUS_COUNT] = {0};
-    const bool packed = !generic_only() && cp_cpu_project_packed_takes(job);
+    const bool packed = cp_cpu_project_packed_takes(job);
 #pragma omp parallel for num_threads(cp_cpu_team_size(ctx, n)) schedule(static)                    \
     reduction(+ : local[:CAMPROJ_POINT_STATUS_COUNT])
     for (size_t b = 0; b < blocks; b++) {
@@ -186,21 +192,8 @@ CP_INLINE cp_uint project_one(const void *opaque, size_t i)
     const cp_project_job *job = opaque;
     const cp_view *in = &job->points;
     cp_vec3 w = cp_v3(cp_view_get(in, i, 0), cp_view_get(in, i, 1), cp_view_get(in, i, 2));
-    cp_projection p = cp_project(job->camera, w);
-    bool has_pixel = p.status == CP_STATUS_OK || p.status == CP_STATUS_OUTSIDE_IMAGE;
-    bool depth_fits = !job->depth.data || cp_view_fits(&job->depth, p.depth);
-    if ((has_pixel && !(cp_view_fits(&job->pixels, p.u) && cp_view_fits(&job->pixels, p.v))) ||
-        !depth_fits) {
-        p.u = p.v = NAN;
-        p.depth = depth_fits ? p.depth : NAN;
-        p.status = CP_STATUS_NONFINITE;
-    }
-    cp_view_set(&job->pixels, i, 0, p.u);
-    cp_view_set(&job->pixels, i, 1, p.v);
-    if (job->depth.data)
-        cp_view_set(&job->depth, i, 0, p.depth);
-    set_status(&job->status, i, p.status);
-    return p.status;
+    return write_projection(&job->pixels, &job->depth, &job->status, i, cp_project(job->camera, w),
+                            job->pixels.type, job->depth.type);
 }
 
 CP_INLINE cp_uint unproject_one(const void *opaque, size_t i)

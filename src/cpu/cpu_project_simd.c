@@ -115,39 +115,33 @@ CP_INLINE void project_body(const cp_camera *cam, const unsigned char *restrict 
     }
 }
 
+/* The body for the lens, with the scalar type and the depth output constants of the
+ * caller (each call below is its own loop). */
+CP_INLINE void project_lens(const cp_camera *c, const unsigned char *in, unsigned char *pixels,
+                            unsigned char *depth, unsigned char *status, size_t n, bool f64,
+                            bool with_depth, cp_uint lens, bool rational)
+{
+    if (lens != CP_LENS_BROWN_CONRADY)
+        project_body(c, in, pixels, depth, status, n, f64, false, false, with_depth);
+    else if (rational)
+        project_body(c, in, pixels, depth, status, n, f64, true, true, with_depth);
+    else
+        project_body(c, in, pixels, depth, status, n, f64, true, false, with_depth);
+}
+
 #define CP_PROJECT_BODIES(attributes, suffix)                                                      \
     attributes static void project_##suffix(                                                       \
         const cp_camera *c, const unsigned char *in, unsigned char *pixels, unsigned char *depth,  \
         unsigned char *status, size_t n, bool f64, cp_uint lens, bool rational)                    \
     {                                                                                              \
-        bool bc = lens == CP_LENS_BROWN_CONRADY;                                                   \
-        if (f64) {                                                                                 \
-            if (depth)                                                                             \
-                bc ? (rational                                                                     \
-                          ? project_body(c, in, pixels, depth, status, n, true, true, true, true)  \
-                          : project_body(c, in, pixels, depth, status, n, true, true, false,       \
-                                         true))                                                    \
-                   : project_body(c, in, pixels, depth, status, n, true, false, false, true);      \
-            else                                                                                   \
-                bc ? (rational                                                                     \
-                          ? project_body(c, in, pixels, depth, status, n, true, true, true, false) \
-                          : project_body(c, in, pixels, depth, status, n, true, true, false,       \
-                                         false))                                                   \
-                   : project_body(c, in, pixels, depth, status, n, true, false, false, false);     \
-        } else {                                                                                   \
-            if (depth)                                                                             \
-                bc ? (rational                                                                     \
-                          ? project_body(c, in, pixels, depth, status, n, false, true, true, true) \
-                          : project_body(c, in, pixels, depth, status, n, false, true, false,      \
-                                         true))                                                    \
-                   : project_body(c, in, pixels, depth, status, n, false, false, false, true);     \
-            else                                                                                   \
-                bc ? (rational ? project_body(c, in, pixels, depth, status, n, false, true, true,  \
-                                              false)                                               \
-                               : project_body(c, in, pixels, depth, status, n, false, true, false, \
-                                              false))                                              \
-                   : project_body(c, in, pixels, depth, status, n, false, false, false, false);    \
-        }                                                                                          \
+        if (f64 && depth)                                                                          \
+            project_lens(c, in, pixels, depth, status, n, true, true, lens, rational);             \
+        else if (f64)                                                                              \
+            project_lens(c, in, pixels, depth, status, n, true, false, lens, rational);            \
+        else if (depth)                                                                            \
+            project_lens(c, in, pixels, depth, status, n, false, true, lens, rational);            \
+        else                                                                                       \
+            project_lens(c, in, pixels, depth, status, n, false, false, lens, rational);           \
     }
 
 CP_PROJECT_BODIES(, baseline)
