@@ -146,20 +146,23 @@ CP_ROWS_VARIANT(rows_x86_64_v3, __attribute__((target("arch=x86-64-v3"))))
 CP_ROWS_VARIANT(rows_x86_64_v4, __attribute__((target("arch=x86-64-v4"))))
 #endif
 
-static rows_fn rows_for_this_cpu(void)
+static rows_fn rows_for_level(cp_simd_level level)
 {
 #if defined(__x86_64__) && defined(__GNUC__)
-    switch (cp_cpu_simd_level()) {
+    switch (level) {
     case CP_SIMD_AVX512: return rows_x86_64_v4;
     case CP_SIMD_AVX2: return rows_x86_64_v3;
     default: break;
     }
+#else
+    (void)level;
 #endif
     return rows_baseline;
 }
 
-size_t cp_cpu_map_row(const cp_camera *c, const cp_rectify *r, uint32_t v, size_t u0, size_t n,
-                      float *xs, float *ys, size_t xy_step, unsigned char *status)
+size_t cp_cpu_map_row(const cp_camera *c, const cp_rectify *r, cp_simd_level level, uint32_t v,
+                      size_t u0, size_t n, float *xs, float *ys, size_t xy_step,
+                      unsigned char *status)
 {
     if (c->lens == CP_LENS_KANNALA_BRANDT) {
         size_t not_ok = 0;
@@ -178,5 +181,5 @@ size_t cp_cpu_map_row(const cp_camera *c, const cp_rectify *r, uint32_t v, size_
         return not_ok;
     }
     row_ray ray = ray_of_row(c, r, (double)v);
-    return rows_for_this_cpu()(c, &ray, u0, n, xs, ys, xy_step, status);
+    return rows_for_level(level)(c, &ray, u0, n, xs, ys, xy_step, status);
 }

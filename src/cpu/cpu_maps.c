@@ -16,6 +16,7 @@ camproj_status cp_cpu_undistort_map(camproj_context *ctx, const cp_map_job *job,
     const size_t step = interleaved ? 2 : 1;
     unsigned char *status = job->status.data;
     const int team = cp_cpu_team_size(ctx, w * h);
+    const cp_simd_level level = cp_cpu_simd_level();
     /* Rows without a status output count theirs in a scratch row per thread. */
     unsigned char *scratch = NULL;
     if (status == NULL) {
@@ -29,7 +30,7 @@ camproj_status cp_cpu_undistort_map(camproj_context *ctx, const cp_map_job *job,
     for (size_t v = 0; v < h; v++) {
         size_t first = v * w;
         unsigned char *st = status ? status + first : scratch + w * (size_t)cp_cpu_thread_index();
-        size_t not_ok = cp_cpu_map_row(&cam, &ideal, (uint32_t)v, 0, w, xs + first * step,
+        size_t not_ok = cp_cpu_map_row(&cam, &ideal, level, (uint32_t)v, 0, w, xs + first * step,
                                        ys + first * step, step, st);
         if (not_ok != 0)
             for (size_t i = 0; i < w; i++)

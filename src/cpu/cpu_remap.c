@@ -425,6 +425,7 @@ camproj_status cp_cpu_remap(camproj_context *ctx, const cp_remap_job *job)
     const int team = cp_cpu_team_size(ctx, w * h);
     const bool fused = job->source == CP_REMAP_FUSED;
     const bool simd = use_simd();
+    const cp_simd_level level = cp_cpu_simd_level();
     /* Fused: per thread, one row of x, y and status. */
     unsigned char *scratch = NULL;
     const size_t row_bytes = (w * (2 * sizeof(float) + 1) + 63) & ~(size_t)63;
@@ -439,7 +440,7 @@ camproj_status cp_cpu_remap(camproj_context *ctx, const cp_remap_job *job)
         if (fused) {
             unsigned char *mine = scratch + row_bytes * cp_cpu_thread_index();
             float *xs = (float *)(void *)mine, *ys = xs + w;
-            (void)cp_cpu_map_row(&job->camera, &job->ideal, (uint32_t)v, 0, w, xs, ys, 1,
+            (void)cp_cpu_map_row(&job->camera, &job->ideal, level, (uint32_t)v, 0, w, xs, ys, 1,
                                  mine + 2 * sizeof(float) * w);
             remap_rows(job, v, xs, ys, 1, simd);
         } else {
