@@ -764,9 +764,17 @@ CP_FN cp_projection cp_project(cp_camera c, cp_vec3 w)
     return o;
 }
 
-/* Pixel plus camera-frame depth -> world point. `tol` is in pixels. */
-CP_FN cp_unprojection cp_unproject(cp_camera c, cp_vec2 px, cp_real depth, cp_uint max_iter,
-                                   cp_real tol)
+/* Whether cp_unproject of a perspective or weak perspective camera solves for the pixel:
+ * its input is finite and in front of the camera. */
+CP_FN bool cp_unproject_solves(cp_vec2 px, cp_real depth)
+{
+    return cp_isfinite(px.x) && cp_isfinite(px.y) && cp_isfinite(depth) && depth > 0.0;
+}
+
+/* cp_unproject given `s`, the solver's answer for the pixel (cp_undistort of its distorted
+ * point), which is only read where cp_unproject_solves: the CPU backend solves blocks of
+ * pixels at once and finishes each point here. */
+CP_FN cp_unprojection cp_unproject_solved(cp_camera c, cp_vec2 px, cp_real depth, cp_solve_out s)
 {
     cp_unprojection o;
     o.p = cp_v3(cp_nan(), cp_nan(), cp_nan());
@@ -787,8 +795,6 @@ CP_FN cp_unprojection cp_unproject(cp_camera c, cp_vec2 px, cp_real depth, cp_ui
             o.status = CP_STATUS_BEHIND;
             return o;
         }
-        cp_solve_out s =
-            cp_undistort(c, cp_pixel_to_distorted(c, px), cp_metric_pixels(c), max_iter, tol);
         o.iterations = s.iterations;
         if (s.status != CP_STATUS_OK) {
             o.status = s.status;
@@ -805,6 +811,19 @@ CP_FN cp_unprojection cp_unproject(cp_camera c, cp_vec2 px, cp_real depth, cp_ui
     return o;
 }
 
+/* Pixel plus camera-frame depth -> world point. `tol` is in pixels. */
+CP_FN cp_unprojection cp_unproject(cp_camera c, cp_vec2 px, cp_real depth, cp_uint max_iter,
+                                   cp_real tol)
+{
+    cp_solve_out s;
+    s.p = cp_nan2();
+    s.status = CP_STATUS_NONFINITE;
+    s.iterations = 0u;
+    if (c.model != CP_MODEL_AFFINE && cp_unproject_solves(px, depth))
+        s = cp_undistort(c, cp_pixel_to_distorted(c, px), cp_metric_pixels(c), max_iter, tol);
+    return cp_unproject_solved(c, px, depth, s);
+}
+
 /* Undistortion maps (cv::initUndistortRectifyMap): the source pixel of camera `c` that sees
  * the ray of pixel (u, v) of the ideal camera in `r` (r.fx .. r.cy; r.rot is unused). The
  * host folds the rectification into c's rotation (R* = R^T, no translation) and turns the
@@ -819,13 +838,11 @@ CP_FN cp_projection cp_map_source(cp_camera c, cp_rectify r, cp_real u, cp_real 
     return cp_project(c, cp_v3(c.plane_sign * nx * d, c.plane_sign * ny * d, d));
 }
 
-/* Distorted pixel -> ideal normalised point, then the optional rectification rotation and
- * new camera matrix of cv::undistortPoints. `tol` is in pixels of the input camera. */
-CP_FN cp_solve_out cp_undistort_pixel(cp_camera c, cp_rectify r, cp_vec2 px, cp_uint max_iter,
-                                      cp_real tol)
+/* The optional rectification rotation and new camera matrix of cv::undistortPoints,
+ * applied to `s`, the solver's answer for a pixel (cp_undistort_pixel without its solve:
+ * the CPU backend solves blocks of pixels at once and finishes each point here). */
+CP_FN cp_solve_out cp_rectify_solution(cp_rectify r, cp_solve_out s)
 {
-    cp_solve_out s =
-        cp_undistort(c, cp_pixel_to_distorted(c, px), cp_metric_pixels(c), max_iter, tol);
     if (s.status != CP_STATUS_OK)
         return s;
     cp_vec2 n = s.p;
@@ -850,6 +867,15 @@ CP_FN cp_solve_out cp_undistort_pixel(cp_camera c, cp_rectify r, cp_vec2 px, cp_
     }
     s.p = n;
     return s;
+}
+
+/* Distorted pixel -> ideal normalised point, then the optional rectification rotation and
+ * new camera matrix of cv::undistortPoints. `tol` is in pixels of the input camera. */
+CP_FN cp_solve_out cp_undistort_pixel(cp_camera c, cp_rectify r, cp_vec2 px, cp_uint max_iter,
+                                      cp_real tol)
+{
+    return cp_rectify_solution(
+        r, cp_undistort(c, cp_pixel_to_distorted(c, px), cp_metric_pixels(c), max_iter, tol));
 }
 
 #endif

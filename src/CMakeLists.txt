@@ -22,6 +22,7 @@ set(CAMPROJ_SOURCES
   cpu/cpu_backend.c
   cpu/cpu_points.c
   cpu/cpu_project_simd.c
+  cpu/cpu_solve_simd.c
   cpu/cpu_simd.c
   api/resident.c
   api/maps.c
@@ -154,5 +155,6 @@ add_library(camproj::camproj_static ALIAS camproj_static)
 # reports a loop its sanitizer instrumentation keeps scalar as an error under -Werror; the
 # pragma is a request, and such a build is correct, only slower.)
 set_source_files_properties(cpu/cpu_map_rows.c cpu/cpu_remap.c cpu/cpu_project_simd.c
+                            cpu/cpu_solve_simd.c
                             PROPERTIES COMPILE_OPTIONS
-                            "-fno-trapping-math;-ffp-contract=off;$<$<C_COMPILER_ID:Clang>:-Wno-pass-failed>")
+                            "-fno-trapping-math;-fno-math-errno;-ffp-contract=off;$<$<C_COMPILER_ID:Clang>:-Wno-pass-failed>")

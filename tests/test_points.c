@@ -472,6 +472,153 @@ START_TEST(every_layout_matches_the_generic_path)
 }
 END_TEST
 
+/* The vectorised solver (cpu_solve_simd.c, at every instruction set level) against the
+ * scalar one (CAMPROJ_CPU_GENERIC=1): the same bytes in every output and the same counts,
+ * for undistortion (plain, rectified, to new pixels) and unprojection, for every lens the
+ * solver handles (folding ones, tilt with and without the rational terms, Kannala-Brandt,
+ * none) and weak perspective, at sizes around every vector width and the solver's blocks,
+ * float32 and float64, packed and strided, with special pixels in every lane position
+ * (NaN, infinities, beyond float, beyond the lens domain, depths <= 0) and with too few
+ * iterations allowed, so that every status and every exit of the Newton loop occurs. */
+static void solve_into(camproj_context *ctx, const camproj_camera *cam, bool unproject,
+                       const camproj_undistort_options *opt, const camproj_input_view *pixels,
+                       const camproj_input_view *depths, camproj_scalar_type out_type,
+                       unsigned char *buf, size_t buf_size, camproj_point_counts *counts)
+{
+    memset(buf, 0xA5, buf_size);
+    size_t n = pixels->count, es = out_type == CAMPROJ_SCALAR_FLOAT64 ? 8 : 4;
+    camproj_output_view out = camproj_output_packed(buf, n, unproject ? 3 : 2, out_type);
+    camproj_output_view st = camproj_output_packed(buf + 3 * es * n, n, 1, CAMPROJ_SCALAR_UINT8);
+    if (unproject) {
+        camproj_unprojection_outputs o = {out, st};
+        CK_OK(camproj_unproject_pixels(ctx, cam, pixels, depths, opt->criteria, &o, counts));
+    } else {
+        camproj_undistort_outputs o = {out, st};
+        CK_OK(camproj_undistort_pixels(ctx, cam, pixels, opt, &o, counts));
+    }
+}
+
+START_TEST(undistortion_matches_the_scalar_solver)
+{
+    camproj_context *ctx = cpu_context(2);
+    test_rng rng = {0x501e};
+    enum { KINDS = 10 };
+    static const size_t counts_tested[] = {0,  1,  2,  3,  7,   8,   9,   15,   16,   17,
+                                           31, 33, 63, 65, 255, 256, 257, 1023, 1025, 10001};
+    const size_t max_n = 10001;
+    /* Pixels as (u, v, depth) records: strided views read 2 of 3 components. */
+    double *p64 = malloc(3 * sizeof(double) * max_n);
+    float *p32 = malloc(3 * sizeof(float) * max_n);
+    size_t buf_size = (3 * 8 + 1) * max_n;
+    unsigned char *a = malloc(buf_size), *b = malloc(buf_size);
+    size_t compared = 0, seen[CAMPROJ_POINT_STATUS_COUNT] = {0};
+    for (int kind = 0; kind < KINDS; kind++) {
+        camproj_intrinsics k = random_intrinsics(&rng, 2.0);
+        camproj_extrinsics e;
+        CK_OK(camproj_rotation_from_rvec(rng_rvec(&rng, 0.3), &e.R));
+        e.t = (camproj_vec3){rng_uniform(&rng, -0.2, 0.2), rng_uniform(&rng, -0.2, 0.2), 0.1};
+        double c[14] = {0};
+        camproj_distortion d = camproj_distortion_none();
+        unsigned count = (unsigned[]){5, 4, 8, 12, 14, 14, 5, 4, 0, 5}[kind];
+        if (kind == 7) {
+            random_kannala_brandt(&rng, c);
+            CK_OK(camproj_distortion_init(CAMPROJ_DISTORTION_KANNALA_BRANDT, c, 4, &d));
+        } else if (count) {
+            random_brown_conrady(&rng, count, c);
+            if (kind == 5)
+                c[5] = c[6] = c[7] = 0; /* tilt without the rational terms */
+            if (kind == 6)
+                c[0] = -0.5, c[1] = c[4] = 0; /* folds inside the image */
+            CK_OK(camproj_distortion_init(CAMPROJ_DISTORTION_BROWN_CONRADY, c, count, &d));
+        }
+        camproj_camera cam;
+        CK_OK(camproj_camera_init_perspective(&k, &e, &d, 1280, 960, &cam));
+        if (kind == 9)
+            CK_OK(camproj_camera_init_weak_perspective(&cam, 5.0, &cam));
+        /* Over the image and well beyond it (beyond a folding lens's domain). */
+        for (size_t i = 0; i < max_n; i++) {
+            double u = rng_uniform(&rng, -900, 2200), v = rng_uniform(&rng, -700, 1700);
+            double z = rng_uniform(&rng, 0.5, 20);
+            switch (i % 29) {
+            case 2: u = NAN; break;
+            case 5: v = INFINITY; break;
+            case 8: u = -INFINITY, v = NAN; break;
+            case 11: u = 1e200; break; /* beyond float; its square overflows double */
+            case 13: v = 1e23; break;
+            case 17: z = -z; break;
+            case 19: z = 0; break;
+            case 23: z = NAN; break;
+            case 26: u = k.cx, v = k.cy; break; /* the centre */
+            default: break;
+            }
+            p64[3 * i] = u, p64[3 * i + 1] = v, p64[3 * i + 2] = z;
+            p32[3 * i] = (float)u, p32[3 * i + 1] = (float)v, p32[3 * i + 2] = (float)z;
+        }
+        camproj_mat3 rect;
+        CK_OK(camproj_rotation_from_rvec((camproj_vec3){0.3, -0.2, 0.1}, &rect));
+        camproj_intrinsics knew = {700, 710, 0.5, 600, 450};
+        camproj_solver_criteria few = {2, 1e-10}, loose = {0, 1e-3};
+        for (size_t si = 0; si < sizeof counts_tested / sizeof counts_tested[0]; si++)
+            for (int t = 0; t < 6; t++) {
+                size_t n = counts_tested[si];
+                bool f64 = t % 2 == 0, unproject = t >= 4, strided = t == 1 || t == 4;
+                camproj_undistort_options opt = {0};
+                if (t == 2 || t == 5)
+                    opt.criteria = si % 2 ? &few : &loose;
+                if (t == 3 && kind != 9)
+                    opt.rectification = &rect, opt.new_intrinsics = &knew;
+                const unsigned char *base = f64 ? (const void *)p64 : (const void *)p32;
+                size_t es = f64 ? 8 : 4;
+                camproj_scalar_type type = f64 ? CAMPROJ_SCALAR_FLOAT64 : CAMPROJ_SCALAR_FLOAT32;
+                camproj_input_view pixels = {base, n, strided ? 3 * es : 2 * es, type};
+                camproj_input_view depths = {base + 2 * es, n, 3 * es, type};
+                /* Packed pixels: a copy of the (u, v) pairs. */
+                unsigned char *pairs = NULL;
+                if (!strided) {
+                    pairs = malloc(2 * es * (n + 1));
+                    for (size_t i = 0; i < n; i++)
+                        memcpy(pairs + 2 * es * i, base + 3 * es * i, 2 * es);
+                    pixels.data = pairs;
+                }
+                /* float32 output for the float32 input but where rectified (t = 3). */
+                camproj_scalar_type out_type = t == 3 ? CAMPROJ_SCALAR_FLOAT64 : type;
+                camproj_point_counts ca, cb;
+                setenv("CAMPROJ_CPU_GENERIC", "1", 1);
+                solve_into(ctx, &cam, unproject, &opt, &pixels, &depths, out_type, b, buf_size,
+                           &cb);
+                unsetenv("CAMPROJ_CPU_GENERIC");
+                static const char *const levels[] = {"baseline", "avx2", "avx512"};
+                for (int lv = 0; lv < 3; lv++) {
+                    setenv("CAMPROJ_CPU_SIMD", levels[lv], 1);
+                    solve_into(ctx, &cam, unproject, &opt, &pixels, &depths, out_type, a, buf_size,
+                               &ca);
+                    ck_assert_msg(memcmp(a, b, buf_size) == 0 && memcmp(&ca, &cb, sizeof ca) == 0,
+                                  "camera kind %d, %zu pixels, case %d, level %s: the "
+                                  "vectorised solver differs from the scalar one",
+                                  kind, n, t, levels[lv]);
+                }
+                unsetenv("CAMPROJ_CPU_SIMD");
+                for (int st = 0; st < CAMPROJ_POINT_STATUS_COUNT; st++)
+                    seen[st] += cb.counts[st];
+                free(pairs);
+                compared += n;
+            }
+    }
+    ck_assert_uint_gt(compared, 0);
+    /* Every outcome of the solver occurred. */
+    ck_assert_uint_gt(seen[CAMPROJ_POINT_OK], 0);
+    ck_assert_uint_gt(seen[CAMPROJ_POINT_NONFINITE], 0);
+    ck_assert_uint_gt(seen[CAMPROJ_POINT_OUT_OF_DOMAIN], 0);
+    ck_assert_uint_gt(seen[CAMPROJ_POINT_NOT_CONVERGED], 0);
+    ck_assert_uint_gt(seen[CAMPROJ_POINT_BEHIND_CAMERA], 0);
+    free(p64);
+    free(p32);
+    free(a);
+    free(b);
+    camproj_context_destroy(ctx);
+}
+END_TEST
+
 START_TEST(input_larger_than_128_mib)
 {
     test_rng rng = {56};
@@ -694,6 +841,7 @@ int main(void)
     tcase_add_test(tc, bulk_statuses);
     tcase_add_test(tc, input_larger_than_128_mib);
     tcase_add_test(tc, every_layout_matches_the_generic_path);
+    tcase_add_test(tc, undistortion_matches_the_scalar_solver);
     tcase_add_test(tc, float32_output_beyond_range_is_nonfinite);
     tcase_add_test(tc, bad_input);
     suite_add_tcase(s, tc);

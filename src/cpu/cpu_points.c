@@ -9,6 +9,7 @@
 
 #include "api/context_internal.h"
 #include "cpu/cpu_project_simd.h"
+#include "cpu/cpu_solve_simd.h"
 
 #define CP_INLINE static inline __attribute__((always_inline))
 
@@ -196,12 +197,10 @@ CP_INLINE cp_uint project_one(const void *opaque, size_t i)
                             job->pixels.type, job->depth.type);
 }
 
-CP_INLINE cp_uint unproject_one(const void *opaque, size_t i)
+/* Writes unprojection u of point i (NaN and NONFINITE where it does not fit the output)
+ * and returns its status. */
+CP_INLINE cp_uint write_unprojection(const cp_unproject_job *job, size_t i, cp_unprojection u)
 {
-    const cp_unproject_job *job = opaque;
-    cp_vec2 px = cp_v2(cp_view_get(&job->pixels, i, 0), cp_view_get(&job->pixels, i, 1));
-    cp_unprojection u = cp_unproject(job->camera, px, cp_view_get(&job->depths, i, 0),
-                                     job->max_iterations, job->tolerance);
     if (u.status == CP_STATUS_OK &&
         !(cp_view_fits(&job->points, u.p.x) && cp_view_fits(&job->points, u.p.y) &&
           cp_view_fits(&job->points, u.p.z))) {
@@ -215,12 +214,9 @@ CP_INLINE cp_uint unproject_one(const void *opaque, size_t i)
     return u.status;
 }
 
-CP_INLINE cp_uint undistort_one(const void *opaque, size_t i)
+/* Writes undistortion s of point i, as write_unprojection. */
+CP_INLINE cp_uint write_undistortion(const cp_undistort_job *job, size_t i, cp_solve_out s)
 {
-    const cp_undistort_job *job = opaque;
-    cp_vec2 px = cp_v2(cp_view_get(&job->pixels, i, 0), cp_view_get(&job->pixels, i, 1));
-    cp_solve_out s =
-        cp_undistort_pixel(job->camera, job->rectify, px, job->max_iterations, job->tolerance);
     if (s.status == CP_STATUS_OK &&
         !(cp_view_fits(&job->points, s.p.x) && cp_view_fits(&job->points, s.p.y))) {
         s.p = cp_v2(NAN, NAN);
@@ -230,6 +226,103 @@ CP_INLINE cp_uint undistort_one(const void *opaque, size_t i)
     cp_view_set(&job->points, i, 1, s.p.y);
     set_status(&job->status, i, s.status);
     return s.status;
+}
+
+CP_INLINE cp_uint unproject_one(const void *opaque, size_t i)
+{
+    const cp_unproject_job *job = opaque;
+    cp_vec2 px = cp_v2(cp_view_get(&job->pixels, i, 0), cp_view_get(&job->pixels, i, 1));
+    return write_unprojection(job, i,
+                              cp_unproject(job->camera, px, cp_view_get(&job->depths, i, 0),
+                                           job->max_iterations, job->tolerance));
+}
+
+CP_INLINE cp_uint undistort_one(const void *opaque, size_t i)
+{
+    const cp_undistort_job *job = opaque;
+    cp_vec2 px = cp_v2(cp_view_get(&job->pixels, i, 0), cp_view_get(&job->pixels, i, 1));
+    return write_undistortion(
+        job, i,
+        cp_undistort_pixel(job->camera, job->rectify, px, job->max_iterations, job->tolerance));
+}
+
+/* ---- undistortion and unprojection: blocks through the vectorised solver ----
+ * Each block's pixels are read into arrays, solved together (cpu_solve_simd.c, the same
+ * bits as cp_undistort) and finished point by point with the shared tails of
+ * cp_undistort_pixel and cp_unproject. Blocks are handed out dynamically: the solver's
+ * work varies along the input (many more steps near a fold). */
+#define CP_SOLVE_BLOCK ((size_t)256)
+
+typedef struct solved_block {
+    double pu[CP_SOLVE_BLOCK], pv[CP_SOLVE_BLOCK], x[CP_SOLVE_BLOCK], y[CP_SOLVE_BLOCK];
+    unsigned char status[CP_SOLVE_BLOCK];
+} solved_block;
+
+/* Pixels [begin, begin + n) of `pixels`, solved into `b`. */
+CP_INLINE void solve_block(const cp_camera *c, cp_simd_level level, const cp_view *pixels,
+                           size_t begin, size_t n, cp_uint max_iter, double tol, solved_block *b)
+{
+    for (size_t k = 0; k < n; k++) {
+        b->pu[k] = cp_view_get(pixels, begin + k, 0);
+        b->pv[k] = cp_view_get(pixels, begin + k, 1);
+    }
+    cp_cpu_undistort_block(c, level, n, b->pu, b->pv, max_iter, tol, b->x, b->y, b->status);
+}
+
+CP_INLINE cp_solve_out solution(const solved_block *b, size_t k)
+{
+    cp_solve_out s;
+    s.p = cp_v2(b->x[k], b->y[k]);
+    s.status = b->status[k];
+    s.iterations = 0u;
+    return s;
+}
+
+static void undistort_blocks(const camproj_context *ctx, const cp_undistort_job *job,
+                             cp_counts counts)
+{
+    const size_t n = job->pixels.count, blocks = (n + CP_SOLVE_BLOCK - 1) / CP_SOLVE_BLOCK;
+    const cp_simd_level level = cp_cpu_simd_level();
+    size_t local[CAMPROJ_POINT_STATUS_COUNT] = {0};
+#pragma omp parallel for num_threads(cp_cpu_team_size(ctx, n)) schedule(dynamic, 4)                \
+    reduction(+ : local[:CAMPROJ_POINT_STATUS_COUNT])
+    for (size_t blk = 0; blk < blocks; blk++) {
+        const size_t begin = blk * CP_SOLVE_BLOCK;
+        const size_t m = n - begin < CP_SOLVE_BLOCK ? n - begin : CP_SOLVE_BLOCK;
+        solved_block b;
+        solve_block(&job->camera, level, &job->pixels, begin, m, job->max_iterations,
+                    job->tolerance, &b);
+        for (size_t k = 0; k < m; k++)
+            local[write_undistortion(job, begin + k,
+                                     cp_rectify_solution(job->rectify, solution(&b, k)))]++;
+    }
+    cp_cpu_add_counts(counts, local);
+}
+
+static void unproject_blocks(const camproj_context *ctx, const cp_unproject_job *job,
+                             cp_counts counts)
+{
+    const size_t n = job->pixels.count, blocks = (n + CP_SOLVE_BLOCK - 1) / CP_SOLVE_BLOCK;
+    const cp_simd_level level = cp_cpu_simd_level();
+    size_t local[CAMPROJ_POINT_STATUS_COUNT] = {0};
+#pragma omp parallel for num_threads(cp_cpu_team_size(ctx, n)) schedule(dynamic, 4)                \
+    reduction(+ : local[:CAMPROJ_POINT_STATUS_COUNT])
+    for (size_t blk = 0; blk < blocks; blk++) {
+        const size_t begin = blk * CP_SOLVE_BLOCK;
+        const size_t m = n - begin < CP_SOLVE_BLOCK ? n - begin : CP_SOLVE_BLOCK;
+        solved_block b;
+        /* Every pixel is solved; cp_unproject_solved reads the answer only where
+         * cp_unproject would have solved (finite input in front of the camera). */
+        solve_block(&job->camera, level, &job->pixels, begin, m, job->max_iterations,
+                    job->tolerance, &b);
+        for (size_t k = 0; k < m; k++) {
+            cp_vec2 px = cp_v2(b.pu[k], b.pv[k]);
+            double depth = cp_view_get(&job->depths, begin + k, 0);
+            local[write_unprojection(
+                job, begin + k, cp_unproject_solved(job->camera, px, depth, solution(&b, k)))]++;
+        }
+    }
+    cp_cpu_add_counts(counts, local);
 }
 
 camproj_status cp_cpu_project_points(camproj_context *ctx, const cp_project_job *job,
@@ -247,6 +340,10 @@ camproj_status cp_cpu_project_points(camproj_context *ctx, const cp_project_job 
 camproj_status cp_cpu_unproject_pixels(camproj_context *ctx, const cp_unproject_job *job,
                                        cp_counts counts)
 {
+    if (!generic_only() && job->camera.model != CP_MODEL_AFFINE) {
+        unproject_blocks(ctx, job, counts);
+        return CAMPROJ_OK;
+    }
     for_each_point(ctx, job->pixels.count, true, job, unproject_one, counts);
     return CAMPROJ_OK;
 }
@@ -254,6 +351,10 @@ camproj_status cp_cpu_unproject_pixels(camproj_context *ctx, const cp_unproject_
 camproj_status cp_cpu_undistort_pixels(camproj_context *ctx, const cp_undistort_job *job,
                                        cp_counts counts)
 {
+    if (!generic_only()) {
+        undistort_blocks(ctx, job, counts);
+        return CAMPROJ_OK;
+    }
     for_each_point(ctx, job->pixels.count, true, job, undistort_one, counts);
     return CAMPROJ_OK;
 }
