@@ -1,6 +1,7 @@
 // Remap (camproj/remap.h), included by remap.comp (the source tile in a storage buffer)
 // and remap_image.comp (in a sampled image, CP_REMAP_FROM_IMAGE). An invocation makes one
-// 8-bit pixel (stored byte by byte through 8-bit storage), a pair of 16-bit pixels of 1 or
+// 8-bit pixel (stored byte by byte through 8-bit storage: groups of four 8-bit pixels
+// storing whole words measured 1.4x slower on lavapipe), a pair of 16-bit pixels of 1 or
 // 3 channels, or one other pixel, so that it stores whole words and no two invocations
 // share one. The x workgroup axis runs along a row, the y axis over rows.
 //
@@ -40,55 +41,73 @@ const uint PIXEL_BYTES = SCALAR * CP_CN;
 const uint GROUP = (CP_PIXEL == CP_PIXEL_U16 && CP_CN != 4u) ? 2u : 1u;
 const uint GROUP_WORDS = GROUP * PIXEL_BYTES / 4u;
 
-float border_value(uint c)
+vec4 border_value()
 {
-    return c == 0u ? pc.border0 : (c == 1u ? pc.border1 : (c == 2u ? pc.border2 : pc.border3));
+    return vec4(pc.border0, pc.border1, pc.border2, pc.border3);
 }
 
+// Every channel of a tap is fetched at once (one texel fetch, or the tile's words read
+// once), and the interpolation runs on vec4s: channels past CP_CN are zero and fold away.
 #ifdef CP_REMAP_FROM_IMAGE
-// Channel c of the image pixel (x, y), which the host guarantees lies in the tile.
-float fetch_inside(int x, int y, uint c)
+// The image pixel (x, y), which the host guarantees lies in the tile.
+vec4 fetch_inside(int x, int y)
 {
     ivec2 t = ivec2(clamp(x - int(pc.tile_x0), 0, int(pc.tile_width) - 1),
                     clamp(y - int(pc.tile_y0), 0, int(pc.tile_height) - 1));
-    uint v = texelFetch(src_image, t, 0)[c];
-    return CP_PIXEL == CP_PIXEL_F32 ? uintBitsToFloat(v) : float(v);
+    uvec4 v = texelFetch(src_image, t, 0);
+    vec4 p = CP_PIXEL == CP_PIXEL_F32 ? uintBitsToFloat(v) : vec4(v);
+    return vec4(p.x, CP_CN > 1u ? p.y : 0.0, CP_CN > 1u ? p.z : 0.0, CP_CN > 3u ? p.w : 0.0);
 }
 #else
-// The scalar at a byte offset of the tile.
+// The scalar at a byte offset of the tile (16- and 32-bit pixels).
 float load_scalar(uint byte_offset)
 {
     uint word = src.w[byte_offset >> 2];
-    if (CP_PIXEL == CP_PIXEL_U8)
-        return float((word >> (8u * (byte_offset & 3u))) & 0xffu);
     if (CP_PIXEL == CP_PIXEL_U16)
         return float((word >> (8u * (byte_offset & 2u))) & 0xffffu);
     return uintBitsToFloat(word);
 }
 
-// Channel c of the image pixel (x, y), which the host guarantees lies in the tile; the
-// clamp only keeps a read inside the binding if that guarantee were ever broken.
-float fetch_inside(int x, int y, uint c)
+// The image pixel (x, y), which the host guarantees lies in the tile; the clamp only keeps
+// a read inside the binding if that guarantee were ever broken.
+vec4 fetch_inside(int x, int y)
 {
     uint tx = uint(clamp(x - int(pc.tile_x0), 0, int(pc.tile_width) - 1));
     uint ty = uint(clamp(y - int(pc.tile_y0), 0, int(pc.tile_height) - 1));
-    return load_scalar(ty * pc.tile_pitch + tx * PIXEL_BYTES + c * SCALAR);
+    uint at = ty * pc.tile_pitch + tx * PIXEL_BYTES;
+    if (CP_PIXEL == CP_PIXEL_U8) {
+        // An 8-bit pixel spans at most two words; the second is read only within the
+        // binding (it is needed only where the pixel's bytes reach into it).
+        uint k = at >> 2;
+        uint shift = 8u * (at & 3u);
+        uint bytes = src.w[k] >> shift;
+        if (CP_CN > 1u) {
+            uint next = src.w[min(k + 1u, uint(src.w.length()) - 1u)];
+            bytes |= shift == 0u ? 0u : next << (32u - shift);
+        }
+        return vec4(float(bytes & 0xffu), CP_CN > 1u ? float((bytes >> 8) & 0xffu) : 0.0,
+                    CP_CN > 1u ? float((bytes >> 16) & 0xffu) : 0.0,
+                    CP_CN > 3u ? float(bytes >> 24) : 0.0);
+    }
+    return vec4(load_scalar(at), CP_CN > 1u ? load_scalar(at + SCALAR) : 0.0,
+                CP_CN > 1u ? load_scalar(at + 2u * SCALAR) : 0.0,
+                CP_CN > 3u ? load_scalar(at + 3u * SCALAR) : 0.0);
 }
 #endif
 
 // A tap with the border rule; `outside` is set when it lies outside the image and the rule
 // is not REPLICATE. Branch-free (the clamped tap is always read, then selected): lavapipe
 // runs both sides of a branch its lanes disagree on, so selects are cheaper than ifs.
-float fetch(int x, int y, uint c, inout bool outside)
+vec4 fetch(int x, int y, inout bool outside)
 {
     int xc = clamp(x, 0, int(pc.src_width) - 1);
     int yc = clamp(y, 0, int(pc.src_height) - 1);
-    float t = fetch_inside(xc, yc, c);
+    vec4 t = fetch_inside(xc, yc);
     if (CP_BORDER == CP_BORDER_REPLICATE)
         return t;
     bool inside = x == xc && y == yc;
     outside = outside || !inside;
-    return inside ? t : border_value(c);
+    return inside ? t : border_value();
 }
 
 vec4 cubic_weights(float t)
@@ -113,65 +132,54 @@ vec2 source_position(uint col, uint row)
     return vec2(uintBitsToFloat(map_x.w[i]), uintBitsToFloat(map_y.w[i]));
 }
 
-// Channel c by bilinear interpolation at the taps (x0, y0) .. (x0 + 1, y0 + 1). Written
-// out tap by tap: indexing vectors with loop counters makes lavapipe spill them to memory.
-float bilinear(int x0, int y0, float ax, float ay, uint c, inout bool outside)
+// a + t (b - a) per channel, as cp_remap_lerp.
+vec4 lerp4(vec4 a, vec4 b, float t)
+{
+    return a + t * (b - a);
+}
+
+// Bilinear interpolation at the taps (x0, y0) .. (x0 + 1, y0 + 1). Written out tap by
+// tap: indexing vectors with loop counters makes lavapipe spill them to memory.
+vec4 bilinear(int x0, int y0, float ax, float ay, inout bool outside)
 {
     bool o00 = false;
     bool o01 = false;
     bool o10 = false;
     bool o11 = false;
-    float t00 = fetch(x0, y0, c, o00);
-    float t01 = fetch(x0 + 1, y0, c, o01);
-    float t10 = fetch(x0, y0 + 1, c, o10);
-    float t11 = fetch(x0 + 1, y0 + 1, c, o11);
+    vec4 t00 = fetch(x0, y0, o00);
+    vec4 t01 = fetch(x0 + 1, y0, o01);
+    vec4 t10 = fetch(x0, y0 + 1, o10);
+    vec4 t11 = fetch(x0 + 1, y0 + 1, o11);
     // Taps of zero weight are not part of the footprint (remap.h).
     bool ox = ax != 0.0;
     bool oy = ay != 0.0;
     outside = outside || o00 || (o01 && ox) || (o10 && oy) || (o11 && ox && oy);
-    float top = cp_remap_lerp(t00, t01, ax);
-    float bottom = cp_remap_lerp(t10, t11, ax);
-    return cp_remap_lerp(top, bottom, ay);
+    return lerp4(lerp4(t00, t01, ax), lerp4(t10, t11, ax), ay);
 }
 
-float cubic_row(int x0, int y, vec4 wx, uint c, inout bool outside, bool row_weighted)
+vec4 cubic_row(int x0, int y, vec4 wx, inout bool outside, bool row_weighted)
 {
     bool o0 = false;
     bool o1 = false;
     bool o2 = false;
     bool o3 = false;
-    float t0 = fetch(x0 - 1, y, c, o0);
-    float t1 = fetch(x0, y, c, o1);
-    float t2 = fetch(x0 + 1, y, c, o2);
-    float t3 = fetch(x0 + 2, y, c, o3);
+    vec4 t0 = fetch(x0 - 1, y, o0);
+    vec4 t1 = fetch(x0, y, o1);
+    vec4 t2 = fetch(x0 + 1, y, o2);
+    vec4 t3 = fetch(x0 + 2, y, o3);
     bool any = (o0 && wx.x != 0.0) || (o1 && wx.y != 0.0) || (o2 && wx.z != 0.0) ||
                (o3 && wx.w != 0.0);
     outside = outside || (row_weighted && any);
     return wx.x * t0 + wx.y * t1 + wx.z * t2 + wx.w * t3;
 }
 
-float bicubic(int x0, int y0, vec4 wx, vec4 wy, uint c, inout bool outside)
+vec4 bicubic(int x0, int y0, vec4 wx, vec4 wy, inout bool outside)
 {
-    float r0 = cubic_row(x0, y0 - 1, wx, c, outside, wy.x != 0.0);
-    float r1 = cubic_row(x0, y0, wx, c, outside, wy.y != 0.0);
-    float r2 = cubic_row(x0, y0 + 1, wx, c, outside, wy.z != 0.0);
-    float r3 = cubic_row(x0, y0 + 2, wx, c, outside, wy.w != 0.0);
+    vec4 r0 = cubic_row(x0, y0 - 1, wx, outside, wy.x != 0.0);
+    vec4 r1 = cubic_row(x0, y0, wx, outside, wy.y != 0.0);
+    vec4 r2 = cubic_row(x0, y0 + 1, wx, outside, wy.z != 0.0);
+    vec4 r3 = cubic_row(x0, y0 + 2, wx, outside, wy.w != 0.0);
     return wy.x * r0 + wy.y * r1 + wy.z * r2 + wy.w * r3;
-}
-
-// Channel c of the interpolated pixel at p (clamped, cp_remap_clamp).
-float channel(vec2 p, uint c, inout bool outside)
-{
-    if (CP_INTERP == CP_INTERPOLATION_NEAREST)
-        return fetch(int(roundEven(p.x)), int(roundEven(p.y)), c, outside);
-    float fx = floor(p.x);
-    float fy = floor(p.y);
-    int x0 = int(fx);
-    int y0 = int(fy);
-    if (CP_INTERP == CP_INTERPOLATION_BILINEAR)
-        return bilinear(x0, y0, p.x - fx, p.y - fy, c, outside);
-    vec4 wx = cubic_weights(p.x - fx) * CP_BICUBIC_SUM_SCALE;
-    return bicubic(x0, y0, wx, cubic_weights(p.y - fy), c, outside) / CP_BICUBIC_SUM_SCALE;
 }
 
 // The interpolated pixel; false when TRANSPARENT leaves it unchanged.
@@ -185,14 +193,20 @@ bool interpolate(vec2 p, out vec4 value)
     p.x = cp_remap_clamp(p.x, float(pc.src_width));
     p.y = cp_remap_clamp(p.y, float(pc.src_height));
     bool outside = false;
-    value = vec4(0.0);
-    value.x = channel(p, 0u, outside);
-    if (CP_CN > 1u) {
-        value.y = channel(p, 1u, outside);
-        value.z = channel(p, 2u, outside);
+    if (CP_INTERP == CP_INTERPOLATION_NEAREST) {
+        value = fetch(int(roundEven(p.x)), int(roundEven(p.y)), outside);
+    } else {
+        float fx = floor(p.x);
+        float fy = floor(p.y);
+        int x0 = int(fx);
+        int y0 = int(fy);
+        if (CP_INTERP == CP_INTERPOLATION_BILINEAR) {
+            value = bilinear(x0, y0, p.x - fx, p.y - fy, outside);
+        } else {
+            vec4 wx = cubic_weights(p.x - fx) * CP_BICUBIC_SUM_SCALE;
+            value = bicubic(x0, y0, wx, cubic_weights(p.y - fy), outside) / CP_BICUBIC_SUM_SCALE;
+        }
     }
-    if (CP_CN > 3u)
-        value.w = channel(p, 3u, outside);
     return !(outside && CP_BORDER == CP_BORDER_TRANSPARENT);
 }
 
