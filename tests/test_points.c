@@ -365,16 +365,21 @@ END_TEST
  * points (NaN, infinities, behind, beyond the lens domain, results beyond float). */
 static void project_into(camproj_context *ctx, const camproj_camera *cam, const void *pts,
                          camproj_scalar_type in_type, size_t n, camproj_scalar_type out_type,
-                         bool depth, bool status, unsigned char *buf, size_t buf_size,
+                         bool depth, bool status, bool strided, unsigned char *buf, size_t buf_size,
                          camproj_point_counts *counts)
 {
     memset(buf, 0xA5, buf_size);
     size_t es = out_type == CAMPROJ_SCALAR_FLOAT64 ? 8 : 4;
-    camproj_input_view in = camproj_input_packed(pts, n, 3, in_type);
+    size_t in_es = in_type == CAMPROJ_SCALAR_FLOAT64 ? 8 : 4;
+    /* Strided: every other input point; pixels, depth and status with gaps between them. */
+    camproj_input_view in = strided ? (camproj_input_view){pts, n / 2, 6 * in_es, in_type}
+                                    : camproj_input_packed(pts, n, 3, in_type);
+    size_t m = in.count, k = strided ? 2 : 1;
     camproj_projection_outputs o = {
-        camproj_output_packed(buf, n, 2, out_type),
-        depth ? camproj_output_packed(buf + 2 * es * n, n, 1, out_type) : (camproj_output_view){0},
-        status ? camproj_output_packed(buf + 3 * es * n, n, 1, CAMPROJ_SCALAR_UINT8)
+        {buf, m, (2 + k - 1) * es, out_type},
+        depth ? (camproj_output_view){buf + 3 * es * n, m, k * es, out_type}
+              : (camproj_output_view){0},
+        status ? (camproj_output_view){buf + 5 * es * n, m, k, CAMPROJ_SCALAR_UINT8}
                : (camproj_output_view){0}};
     CK_OK(camproj_project_points(ctx, cam, &in, &o, counts));
 }
@@ -383,12 +388,13 @@ START_TEST(every_layout_matches_the_generic_path)
 {
     camproj_context *ctx = cpu_context(2);
     test_rng rng = {0x1a40};
-    enum { KINDS = 9 };
-    static const size_t block_sizes[] = {1, 7, 4095, 4096, 4097, 9000};
+    enum { KINDS = 10 };
+    static const size_t block_sizes[] = {0,  1,  2,  3,   7,   8,   9,    15,   16,   17,  31,
+                                         33, 63, 65, 255, 256, 257, 4095, 4096, 4097, 9000};
     const size_t max_n = 9000;
     double *p64 = malloc(3 * sizeof(double) * max_n);
     float *p32 = malloc(3 * sizeof(float) * max_n);
-    size_t buf_size = (3 * 8 + 1) * max_n;
+    size_t buf_size = (5 * 8 + 2) * max_n;
     unsigned char *a = malloc(buf_size), *b = malloc(buf_size);
     camproj_extrinsics identity = camproj_extrinsics_identity();
     for (size_t i = 0; i < max_n; i++) {
@@ -414,7 +420,7 @@ START_TEST(every_layout_matches_the_generic_path)
         e.t = (camproj_vec3){rng_uniform(&rng, -0.2, 0.2), rng_uniform(&rng, -0.2, 0.2), 0};
         double c[14] = {0};
         camproj_distortion d = camproj_distortion_none();
-        unsigned count = (unsigned[]){0, 5, 8, 14, 14, 4, 5, 5, 5}[kind];
+        unsigned count = (unsigned[]){0, 5, 8, 14, 14, 4, 5, 5, 5, 0}[kind];
         camproj_distortion_model model =
             kind == 5 ? CAMPROJ_DISTORTION_KANNALA_BRANDT : CAMPROJ_DISTORTION_BROWN_CONRADY;
         if (count) {
@@ -432,28 +438,35 @@ START_TEST(every_layout_matches_the_generic_path)
         CK_OK(camproj_camera_init_perspective(&k, &e, &d, kind % 2 ? 640 : 0, kind % 2 ? 480 : 0,
                                               &cam));
         if (kind == 7)
-            CK_OK(camproj_camera_init_weak_perspective(&cam, 5.0, &cam)); /* generic only */
+            CK_OK(camproj_camera_init_weak_perspective(&cam, 5.0, &cam));
         if (kind == 8)
             cam.image_plane = CAMPROJ_IMAGE_PLANE_INVERTED;
+        if (kind == 9) {
+            camproj_mat34 m = {
+                {{k.fx / 3, 0.1, -0.2, k.cx}, {0.05, k.fy / 3, 0.3, k.cy}, {0, 0, 0, 1}}};
+            CK_OK(camproj_camera_init_affine(m, 640, 480, &cam));
+        }
         for (size_t si = 0; si < sizeof block_sizes / sizeof block_sizes[0]; si++)
-            for (int t = 0; t < 4; t++) {
+            for (int t = 0; t < 6; t++) {
                 size_t n = block_sizes[si];
                 camproj_scalar_type in_type =
                     t & 1 ? CAMPROJ_SCALAR_FLOAT64 : CAMPROJ_SCALAR_FLOAT32;
-                /* t = 2: mixed types, which take the generic loop either way. */
+                /* t = 2: mixed types; t = 4, 5: strided views. */
                 camproj_scalar_type out_type = t == 2 ? CAMPROJ_SCALAR_FLOAT64 : in_type;
+                bool strided = t >= 4;
                 bool depth = t != 3 || si % 2, status = t != 3 || si % 3;
                 const void *pts = in_type == CAMPROJ_SCALAR_FLOAT64 ? (const void *)p64 : p32;
                 camproj_point_counts ca, cb;
                 setenv("CAMPROJ_CPU_GENERIC", "1", 1);
-                project_into(ctx, &cam, pts, in_type, n, out_type, depth, status, b, buf_size, &cb);
+                project_into(ctx, &cam, pts, in_type, n, out_type, depth, status, strided, b,
+                             buf_size, &cb);
                 unsetenv("CAMPROJ_CPU_GENERIC");
                 /* Every instruction set level (one the CPU lacks falls back to a lower one). */
                 static const char *const levels[] = {"baseline", "avx2", "avx512"};
                 for (int lv = 0; lv < 3; lv++) {
                     setenv("CAMPROJ_CPU_SIMD", levels[lv], 1);
-                    project_into(ctx, &cam, pts, in_type, n, out_type, depth, status, a, buf_size,
-                                 &ca);
+                    project_into(ctx, &cam, pts, in_type, n, out_type, depth, status, strided, a,
+                                 buf_size, &ca);
                     ck_assert_msg(memcmp(a, b, buf_size) == 0 && memcmp(&ca, &cb, sizeof ca) == 0,
                                   "camera kind %d, %zu points, types %d -> %d, level %s: the "
                                   "specialised loop differs from the generic one",

@@ -47,25 +47,23 @@ CP_INLINE void set_status(const cp_view *status, size_t i, cp_uint s)
 
 /* Writes projection p of point i and returns its status. A result that does not fit its
  * output's type (beyond float's range, into a float32 view) is written as NaN with status
- * NONFINITE, never as an infinity (cp_view_fits). The types are the views' own, passed
- * separately so that the loops specialised per layout can make them constants. */
-CP_INLINE cp_uint write_projection(const cp_view *pixels, const cp_view *depth,
-                                   const cp_view *status, size_t i, cp_projection p,
-                                   camproj_scalar_type pixel_type, camproj_scalar_type depth_type)
+ * NONFINITE, never as an infinity (cp_view_fits); cpu_project_simd.c's store pass applies
+ * the same rule. */
+CP_INLINE cp_uint write_projection(const cp_project_job *job, size_t i, cp_projection p)
 {
     bool has_pixel = p.status == CP_STATUS_OK || p.status == CP_STATUS_OUTSIDE_IMAGE;
-    bool depth_fits = !depth->data || cp_view_fits_as(p.depth, depth_type);
-    if ((has_pixel && !(cp_view_fits_as(p.u, pixel_type) && cp_view_fits_as(p.v, pixel_type))) ||
+    bool depth_fits = !job->depth.data || cp_view_fits(&job->depth, p.depth);
+    if ((has_pixel && !(cp_view_fits(&job->pixels, p.u) && cp_view_fits(&job->pixels, p.v))) ||
         !depth_fits) {
         p.u = p.v = NAN;
         p.depth = depth_fits ? p.depth : NAN;
         p.status = CP_STATUS_NONFINITE;
     }
-    cp_view_set_as(pixels, i, 0, p.u, pixel_type);
-    cp_view_set_as(pixels, i, 1, p.v, pixel_type);
-    if (depth->data)
-        cp_view_set_as(depth, i, 0, p.depth, depth_type);
-    set_status(status, i, p.status);
+    cp_view_set(&job->pixels, i, 0, p.u);
+    cp_view_set(&job->pixels, i, 1, p.v);
+    if (job->depth.data)
+        cp_view_set(&job->depth, i, 0, p.depth);
+    set_status(&job->status, i, p.status);
     return p.status;
 }
 
@@ -76,116 +74,33 @@ static bool generic_only(void)
     return v && strcmp(v, "0") != 0;
 }
 
-/* ---- projection, specialised per layout ----
- * A projection call's layout (the arrays' scalar type; the camera's model, lens, tilt,
- * rational terms and image bounds) is decided once per call: each common layout is a loop
- * of its own in which those are constants, so cp_project's branches on them fold away and
- * the element access has no type test. The camera and the views are copied into locals
- * first: the outputs are written through byte pointers, which may alias anything, so a
- * camera read through the job pointer would be reloaded after every store. The formulas
- * stay cp_project's; only constants differ, so every layout gives the generic path's bits
- * (tests/test_points.c, every_layout_matches_the_generic_path). */
-typedef struct project_layout {
-    camproj_scalar_type type; /* input and outputs alike */
-    cp_uint model, lens, flags;
-} project_layout;
-
-CP_INLINE void project_block(const cp_project_job *job, size_t begin, size_t end, size_t *local,
-                             project_layout l)
-{
-    cp_camera c = job->camera;
-    c.model = l.model;
-    c.lens = l.lens;
-    c.flags = l.flags;
-    const cp_view in = job->points, pixels = job->pixels, depth = job->depth, status = job->status;
-    for (size_t i = begin; i < end; i++) {
-        cp_vec3 w = cp_v3(cp_view_get_as(&in, i, 0, l.type), cp_view_get_as(&in, i, 1, l.type),
-                          cp_view_get_as(&in, i, 2, l.type));
-        local[write_projection(&pixels, &depth, &status, i, cp_project(c, w), l.type, l.type)]++;
-    }
-}
-
-/* Blocks of this many points are the unit of work of the specialised loops. */
+/* ---- projection: blocks through the vectorised loops ----
+ * Every projection goes through cpu_project_simd.c (load, compute and store passes over
+ * the shared formulas, vectorised whatever the layout), in blocks of 4096 points split
+ * evenly over the team; CAMPROJ_CPU_GENERIC=1 forces the generic loop below, and
+ * tests/test_points.c (every_layout_matches_the_generic_path) requires the same bytes and
+ * counts from both. */
 #define CP_PROJECT_BLOCK ((size_t)4096)
 
-CP_INLINE void project_specialised(const camproj_context *ctx, const cp_project_job *job,
-                                   cp_counts counts, project_layout l)
+static void project_blocks(const camproj_context *ctx, const cp_project_job *job, cp_counts counts)
 {
     size_t n = job->points.count, blocks = (n + CP_PROJECT_BLOCK - 1) / CP_PROJECT_BLOCK;
+    const cp_simd_level level = cp_cpu_simd_level();
     size_t local[CAMPROJ_POINT_STATUS_COUNT] = {0};
-    const bool packed = cp_cpu_project_packed_takes(job);
 #pragma omp parallel for num_threads(cp_cpu_team_size(ctx, n)) schedule(static)                    \
     reduction(+ : local[:CAMPROJ_POINT_STATUS_COUNT])
     for (size_t b = 0; b < blocks; b++) {
         size_t begin = b * CP_PROJECT_BLOCK;
         size_t end = begin + CP_PROJECT_BLOCK < n ? begin + CP_PROJECT_BLOCK : n;
-        if (packed) {
-            /* The vectorised loop (cpu_project_simd.c); statuses through a block buffer. */
-            unsigned char st[CP_PROJECT_BLOCK];
-            cp_cpu_project_packed(job, begin, end, st);
+        unsigned char st[CP_PROJECT_BLOCK];
+        cp_cpu_project_block(job, level, begin, end, st);
+        for (size_t i = 0; i < end - begin; i++)
+            local[st[i]]++;
+        if (job->status.data)
             for (size_t i = 0; i < end - begin; i++)
-                local[st[i]]++;
-            if (job->status.data)
-                for (size_t i = 0; i < end - begin; i++)
-                    cp_view_set_status(&job->status, begin + i, st[i]);
-        } else {
-            project_block(job, begin, end, local, l);
-        }
+                cp_view_set_status(&job->status, begin + i, st[i]);
     }
     cp_cpu_add_counts(counts, local);
-}
-
-/* One function per specialised layout (always_inline above makes each its own code). */
-#define CP_PROJECT_LAYOUTS(X)                                                                      \
-    X(f32_pinhole, CAMPROJ_SCALAR_FLOAT32, CP_LENS_NONE, 0u)                                       \
-    X(f64_pinhole, CAMPROJ_SCALAR_FLOAT64, CP_LENS_NONE, 0u)                                       \
-    X(f32_bc, CAMPROJ_SCALAR_FLOAT32, CP_LENS_BROWN_CONRADY, 0u)                                   \
-    X(f64_bc, CAMPROJ_SCALAR_FLOAT64, CP_LENS_BROWN_CONRADY, 0u)                                   \
-    X(f32_bc_rational, CAMPROJ_SCALAR_FLOAT32, CP_LENS_BROWN_CONRADY, CP_FLAG_RATIONAL)            \
-    X(f64_bc_rational, CAMPROJ_SCALAR_FLOAT64, CP_LENS_BROWN_CONRADY, CP_FLAG_RATIONAL)            \
-    X(f32_bc_tilt, CAMPROJ_SCALAR_FLOAT32, CP_LENS_BROWN_CONRADY, CP_FLAG_RATIONAL | CP_FLAG_TILT) \
-    X(f64_bc_tilt, CAMPROJ_SCALAR_FLOAT64, CP_LENS_BROWN_CONRADY, CP_FLAG_RATIONAL | CP_FLAG_TILT) \
-    X(f32_kb, CAMPROJ_SCALAR_FLOAT32, CP_LENS_KANNALA_BRANDT, 0u)                                  \
-    X(f64_kb, CAMPROJ_SCALAR_FLOAT64, CP_LENS_KANNALA_BRANDT, 0u)
-
-#define CP_PROJECT_LAYOUT_FN(name, type, lens, flags)                                              \
-    static void project_##name(const camproj_context *ctx, const cp_project_job *job,              \
-                               cp_counts counts, bool bounds)                                      \
-    {                                                                                              \
-        if (bounds)                                                                                \
-            project_specialised(ctx, job, counts,                                                  \
-                                (project_layout){type, CP_MODEL_PERSPECTIVE, lens,                 \
-                                                 (flags) | CP_FLAG_IMAGE_BOUNDS});                 \
-        else                                                                                       \
-            project_specialised(ctx, job, counts,                                                  \
-                                (project_layout){type, CP_MODEL_PERSPECTIVE, lens, flags});        \
-    }
-CP_PROJECT_LAYOUTS(CP_PROJECT_LAYOUT_FN)
-#undef CP_PROJECT_LAYOUT_FN
-
-typedef void (*project_fn)(const camproj_context *, const cp_project_job *, cp_counts, bool);
-
-/* The specialised loop for this job, or NULL for the generic one: perspective cameras
- * with every array of one scalar type (the tilt instance also serves tilt without
- * rational terms: their denominator is then computed, and is exactly 1). */
-static project_fn project_layout_of(const cp_project_job *job)
-{
-    const cp_camera *c = &job->camera;
-    camproj_scalar_type t = job->points.type;
-    if (c->model != CP_MODEL_PERSPECTIVE || job->pixels.type != t ||
-        (job->depth.data && job->depth.type != t))
-        return NULL;
-    bool f64 = t == CAMPROJ_SCALAR_FLOAT64;
-    cp_uint lens_flags = c->flags & (CP_FLAG_TILT | CP_FLAG_RATIONAL);
-    if (c->lens == CP_LENS_NONE)
-        return f64 ? project_f64_pinhole : project_f32_pinhole;
-    if (c->lens == CP_LENS_KANNALA_BRANDT)
-        return f64 ? project_f64_kb : project_f32_kb;
-    if ((lens_flags & CP_FLAG_TILT) != 0u)
-        return f64 ? project_f64_bc_tilt : project_f32_bc_tilt;
-    if (lens_flags == CP_FLAG_RATIONAL)
-        return f64 ? project_f64_bc_rational : project_f32_bc_rational;
-    return f64 ? project_f64_bc : project_f32_bc;
 }
 
 CP_INLINE cp_uint project_one(const void *opaque, size_t i)
@@ -193,8 +108,7 @@ CP_INLINE cp_uint project_one(const void *opaque, size_t i)
     const cp_project_job *job = opaque;
     const cp_view *in = &job->points;
     cp_vec3 w = cp_v3(cp_view_get(in, i, 0), cp_view_get(in, i, 1), cp_view_get(in, i, 2));
-    return write_projection(&job->pixels, &job->depth, &job->status, i, cp_project(job->camera, w),
-                            job->pixels.type, job->depth.type);
+    return write_projection(job, i, cp_project(job->camera, w));
 }
 
 /* Writes unprojection u of point i (NaN and NONFINITE where it does not fit the output)
@@ -328,9 +242,8 @@ static void unproject_blocks(const camproj_context *ctx, const cp_unproject_job 
 camproj_status cp_cpu_project_points(camproj_context *ctx, const cp_project_job *job,
                                      cp_counts counts)
 {
-    project_fn specialised = generic_only() ? NULL : project_layout_of(job);
-    if (specialised) {
-        specialised(ctx, job, counts, (job->camera.flags & CP_FLAG_IMAGE_BOUNDS) != 0u);
+    if (!generic_only()) {
+        project_blocks(ctx, job, counts);
         return CAMPROJ_OK;
     }
     for_each_point(ctx, job->points.count, false, job, project_one, counts);

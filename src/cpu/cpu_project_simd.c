@@ -1,17 +1,24 @@
-/* Vectorised projection of packed points (cpu_points.c hands it the blocks it can take).
+/* Vectorised projection (cpu_points.c hands it blocks of points).
  *
- * cp_project (shaders/camproj_model.h) is the reference, and these loops are its formulas:
- * cp_world_to_camera, the shared Brown-Conrady numerator and denominator, cp_bc_apply and
- * cp_distorted_to_pixel, inlined. What differs is the control flow: every early return of
- * cp_project (and of cp_distort) becomes a select, in the same order of precedence, so
- * the loop has no branch and the compiler vectorises it (AVX-512, AVX2 or the baseline's
- * SSE2, chosen at run time, cpu_simd.h). Without FMA contraction (ISO C) the arithmetic is
- * the same IEEE operations in the same order, so every output byte equals the generic
- * path's: tests/test_points.c (every_layout_matches_the_generic_path) checks it at every
- * level the machine has.
+ * cp_project (shaders/camproj_model.h) is the reference, and the compute loop below is its
+ * formulas: cp_world_to_camera, the shared Brown-Conrady numerator and denominator,
+ * cp_bc_apply, cp_tilt_homogeneous, cp_kb_theta_d and cp_distorted_to_pixel, inlined. What
+ * differs is the control flow: every early return of cp_project (and of cp_distort)
+ * becomes a select, in the same order of precedence, so the loop has no branch and the
+ * compiler vectorises it (AVX-512, AVX2 or the baseline's SSE2, chosen at run time,
+ * cpu_simd.h). Without FMA contraction (ISO C) the arithmetic is the same IEEE operations
+ * in the same order, so every output byte equals the generic path's:
+ * tests/test_points.c (every_layout_matches_the_generic_path) checks it at every level the
+ * machine has, for every layout.
  *
- * Layouts taken: perspective cameras, no lens or Brown-Conrady without tilt, packed
- * float32 or float64 points with pixels (and depth) of the same type. */
+ * A block runs in passes over SUB points held in arrays of doubles: a load pass (any
+ * stride, float32 or float64), the compute pass (only doubles, contiguous: it vectorises
+ * whatever the caller's layout), and a store pass that applies cpu_points.c's rule for
+ * results that do not fit the output type and writes any stride and type. Kannala-Brandt's
+ * atan, which has no vector form in libm, runs as a scalar pass between two vector ones
+ * (the camera frame is computed again after it rather than stored). Every camera model and
+ * lens is taken: perspective and weak perspective with no lens, Brown-Conrady (4 to 14
+ * coefficients, tilted or not) or Kannala-Brandt, and affine cameras. */
 #include <float.h>
 #include <math.h>
 #include <stdint.h>
@@ -21,6 +28,16 @@
 #include "cpu/cpu_simd.h"
 
 #define CP_INLINE static inline __attribute__((always_inline))
+
+/* Points per pass: the arrays below stay in the L1 cache. */
+#define SUB 256
+
+typedef struct lanes {
+    double x[SUB], y[SUB], z[SUB];     /* world point */
+    double theta[SUB];                 /* Kannala-Brandt: r in, then atan(r) */
+    double u[SUB], v[SUB], depth[SUB]; /* results */
+    int64_t status[SUB];
+} lanes;
 
 CP_INLINE double load_scalar(const unsigned char *p, size_t k, bool f64)
 {
@@ -57,11 +74,54 @@ CP_INLINE int fits(double x, bool f64)
     return f64 | !(fabs(x) > (double)FLT_MAX);
 }
 
-/* Points [0, n) of a block; returns nothing: statuses go to `status` (a block buffer). */
-CP_INLINE void project_body(const cp_camera *cam, const unsigned char *restrict in,
-                            unsigned char *restrict pixels, unsigned char *restrict depth_out,
-                            unsigned char *restrict status, size_t n, bool f64, bool lens,
-                            bool rational, bool with_depth)
+/* ---- load: points [begin, begin + n) of the view into s->x, y, z ---- */
+CP_INLINE void load_points(const cp_view *in, size_t begin, size_t n, lanes *restrict s, bool f64,
+                           bool packed)
+{
+    /* A constant stride for packed points: a variable one defeats the vectoriser. */
+    const size_t stride = packed ? 3 * (f64 ? sizeof(double) : sizeof(float)) : in->stride;
+    const unsigned char *p = in->data + begin * stride;
+    for (size_t i = 0; i < n; i++) {
+        s->x[i] = load_scalar(p + i * stride, 0, f64);
+        s->y[i] = load_scalar(p + i * stride, 1, f64);
+        s->z[i] = load_scalar(p + i * stride, 2, f64);
+    }
+}
+
+/* ---- compute ---- */
+/* The model and lens of one compute instance, constants at each call site. */
+typedef struct layout {
+    cp_uint model; /* CP_MODEL_* */
+    cp_uint lens;  /* CP_LENS_* (NONE for affine cameras) */
+    bool rational, tilt;
+} layout;
+
+/* The camera-frame point and the normalised image point of cp_project. */
+CP_INLINE cp_vec3 camera_point(const cp_camera *c, const lanes *s, size_t i)
+{
+    return cp_world_to_camera(*c, cp_v3(s->x[i], s->y[i], s->z[i]));
+}
+
+CP_INLINE cp_vec2 normalised(const cp_camera *c, cp_vec3 q, layout l)
+{
+    double sc = c->plane_sign / (l.model == CP_MODEL_PERSPECTIVE ? q.z : c->z_ref);
+    return cp_v2(q.x * sc, q.y * sc);
+}
+
+/* Kannala-Brandt, first pass: the radius whose atan the scalar pass takes. */
+CP_INLINE void kb_radius(const cp_camera *cam, lanes *restrict s, size_t n, layout l)
+{
+    const cp_camera c = *cam;
+#pragma omp simd
+    for (size_t i = 0; i < SUB; i++) {
+        cp_vec2 d = normalised(&c, camera_point(&c, s, i), l);
+        s->theta[i] = sqrt(d.x * d.x + d.y * d.y);
+    }
+    for (size_t i = 0; i < n; i++)
+        s->theta[i] = cp_atan(s->theta[i]);
+}
+
+CP_INLINE void compute(const cp_camera *cam, lanes *restrict s, layout l)
 {
     const cp_camera c = *cam;
     /* No image bounds: infinite ones give cp_image_status's OK for every finite pixel. */
@@ -69,26 +129,45 @@ CP_INLINE void project_body(const cp_camera *cam, const unsigned char *restrict 
     const double left = bounds ? -0.5 : -INFINITY, top = left;
     const double right = bounds ? c.width - 0.5 : INFINITY;
     const double bottom = bounds ? c.height - 0.5 : INFINITY;
+    const bool affine = l.model == CP_MODEL_AFFINE;
 #pragma omp simd
-    for (size_t i = 0; i < n; i++) {
-        const unsigned char *p = in + i * 3 * (f64 ? sizeof(double) : sizeof(float));
-        cp_vec3 w = cp_v3(load_scalar(p, 0, f64), load_scalar(p, 1, f64), load_scalar(p, 2, f64));
-        int finite_in = finite(w.x) & finite(w.y) & finite(w.z);
-        cp_vec3 q = cp_world_to_camera(c, w);
+    for (size_t i = 0; i < SUB; i++) {
+        int finite_in = finite(s->x[i]) & finite(s->y[i]) & finite(s->z[i]);
+        cp_vec3 q = camera_point(&c, s, i);
         int finite_q = finite_in & finite(q.x) & finite(q.y) & finite(q.z);
-        int front = q.z > 0.0;
-        double s = c.plane_sign / q.z;
-        cp_vec2 d = cp_v2(q.x * s, q.y * s);
-        int inside = 1;
-        if (lens) {
-            double r2 = d.x * d.x + d.y * d.y;
-            inside = r2 < c.domain_r2;
-            double radial = cp_bc_radial_numerator(c, r2);
-            if (rational)
-                radial = radial / cp_bc_radial_denominator(c, r2);
-            d = cp_bc_apply(c, d, r2, radial);
+        int front = 1, inside = 1;
+        cp_vec2 px;
+        if (affine) {
+            px = cp_v2(
+                cp_affine_dot(c.affine[0], q.x, c.affine[1], q.y, c.affine[2], q.z, c.affine[3]),
+                cp_affine_dot(c.affine[4], q.x, c.affine[5], q.y, c.affine[6], q.z, c.affine[7]));
+        } else {
+            front = q.z > 0.0;
+            cp_vec2 d = normalised(&c, q, l);
+            if (l.lens != CP_LENS_NONE) {
+                double r2 = d.x * d.x + d.y * d.y;
+                inside = r2 < c.domain_r2;
+                if (l.lens == CP_LENS_KANNALA_BRANDT) {
+                    /* cp_distort's Kannala-Brandt branch, atan(r) from the scalar pass. */
+                    double r = sqrt(r2);
+                    double scale = cp_kb_theta_d(c, s->theta[i]) / r;
+                    scale = r > 1e-8 ? scale : 1.0;
+                    d = cp_v2(d.x * scale, d.y * scale);
+                } else {
+                    double radial = cp_bc_radial_numerator(c, r2);
+                    if (l.rational)
+                        radial = radial / cp_bc_radial_denominator(c, r2);
+                    d = cp_bc_apply(c, d, r2, radial);
+                    if (l.tilt) {
+                        /* cp_tilt_apply, its test of w a select. */
+                        cp_vec3 h = cp_tilt_homogeneous(c, d, false);
+                        inside = inside & (h.z > 0.0);
+                        d = cp_v2(h.x / h.z, h.y / h.z);
+                    }
+                }
+            }
+            px = cp_distorted_to_pixel(c, d);
         }
-        cp_vec2 px = cp_distorted_to_pixel(c, d);
         int finite_px = finite(px.x) & finite(px.y);
         int in_image = (px.x >= left) & (px.x < right) & (px.y >= top) & (px.y < bottom);
         /* cp_project's returns, last one first. */
@@ -97,96 +176,150 @@ CP_INLINE void project_body(const cp_camera *cam, const unsigned char *restrict 
         st = inside ? st : CP_STATUS_OUT_OF_DOMAIN;
         st = front ? st : CP_STATUS_BEHIND;
         st = finite_q ? st : CP_STATUS_NONFINITE;
-        double depth = finite_q ? q.z : NAN;
         int valued = (st == CP_STATUS_OK) | (st == CP_STATUS_OUTSIDE_IMAGE);
-        double u = valued ? px.x : NAN, v = valued ? px.y : NAN;
-        /* cpu_points.c's rule: what does not fit the output is NaN and NONFINITE. */
-        int depth_fits = with_depth ? fits(depth, f64) : 1;
-        int overflow = (valued & !(fits(u, f64) & fits(v, f64))) | !depth_fits;
+        s->u[i] = valued ? px.x : NAN;
+        s->v[i] = valued ? px.y : NAN;
+        s->depth[i] = finite_q ? q.z : NAN;
+        s->status[i] = st;
+    }
+}
+
+/* ---- store: cpu_points.c's rule (what does not fit the output is NaN and NONFINITE),
+ * then the pixels and depth in their types and strides, the statuses into `status` ---- */
+CP_INLINE void store_results(const cp_project_job *job, size_t begin, size_t n,
+                             const lanes *restrict s, unsigned char *restrict status,
+                             bool pixels_f64, int depth_kind, bool packed)
+{
+    /* depth_kind: 0 none, 1 float32, 2 float64. */
+    const bool depth_f64 = depth_kind == 2;
+    const size_t ps = pixels_f64 ? sizeof(double) : sizeof(float);
+    const size_t ds = depth_f64 ? sizeof(double) : sizeof(float);
+    const size_t pixel_stride = packed ? 2 * ps : job->pixels.stride;
+    const size_t depth_stride = packed ? ds : job->depth.stride;
+    unsigned char *pixels = job->pixels.data + begin * pixel_stride;
+    unsigned char *depth = depth_kind ? job->depth.data + begin * depth_stride : NULL;
+    for (size_t i = 0; i < n; i++) {
+        int64_t st = s->status[i];
+        double u = s->u[i], v = s->v[i], d = s->depth[i];
+        int valued = (st == CP_STATUS_OK) | (st == CP_STATUS_OUTSIDE_IMAGE);
+        int depth_fits = depth_kind ? fits(d, depth_f64) : 1;
+        int overflow = (valued & !(fits(u, pixels_f64) & fits(v, pixels_f64))) | !depth_fits;
         u = overflow ? NAN : u;
         v = overflow ? NAN : v;
-        depth = depth_fits ? depth : NAN;
+        d = depth_fits ? d : NAN;
         st = overflow ? CP_STATUS_NONFINITE : st;
-        store_scalar(pixels, 2 * i, u, f64);
-        store_scalar(pixels, 2 * i + 1, v, f64);
-        if (with_depth)
-            store_scalar(depth_out, i, depth, f64);
+        store_scalar(pixels + i * pixel_stride, 0, u, pixels_f64);
+        store_scalar(pixels + i * pixel_stride, 1, v, pixels_f64);
+        if (depth_kind)
+            store_scalar(depth + i * depth_stride, 0, d, depth_f64);
         status[i] = (unsigned char)st;
     }
 }
 
-/* The body for the lens, with the scalar type and the depth output constants of the
- * caller (each call below is its own loop). */
-CP_INLINE void project_lens(const cp_camera *c, const unsigned char *in, unsigned char *pixels,
-                            unsigned char *depth, unsigned char *status, size_t n, bool f64,
-                            bool with_depth, cp_uint lens, bool rational)
+/* ---- one block, every pass, with the layout's constants ---- */
+CP_INLINE bool views_packed(const cp_project_job *job)
 {
-    if (lens != CP_LENS_BROWN_CONRADY)
-        project_body(c, in, pixels, depth, status, n, f64, false, false, with_depth);
-    else if (rational)
-        project_body(c, in, pixels, depth, status, n, f64, true, true, with_depth);
-    else
-        project_body(c, in, pixels, depth, status, n, f64, true, false, with_depth);
+    size_t ps = cp_scalar_size(job->pixels.type);
+    return job->points.stride == 3 * cp_scalar_size(job->points.type) &&
+           job->pixels.stride == 2 * ps &&
+           (!job->depth.data || job->depth.stride == cp_scalar_size(job->depth.type));
 }
 
-#define CP_PROJECT_BODIES(attributes, suffix)                                                      \
-    attributes static void project_##suffix(                                                       \
-        const cp_camera *c, const unsigned char *in, unsigned char *pixels, unsigned char *depth,  \
-        unsigned char *status, size_t n, bool f64, cp_uint lens, bool rational)                    \
-    {                                                                                              \
-        if (f64 && depth)                                                                          \
-            project_lens(c, in, pixels, depth, status, n, true, true, lens, rational);             \
-        else if (f64)                                                                              \
-            project_lens(c, in, pixels, depth, status, n, true, false, lens, rational);            \
-        else if (depth)                                                                            \
-            project_lens(c, in, pixels, depth, status, n, false, true, lens, rational);            \
-        else                                                                                       \
-            project_lens(c, in, pixels, depth, status, n, false, false, lens, rational);           \
+CP_INLINE void run_block(const cp_project_job *job, size_t begin, size_t end, unsigned char *status,
+                         layout l)
+{
+    const bool packed = views_packed(job);
+    const bool in_f64 = job->points.type == CAMPROJ_SCALAR_FLOAT64;
+    const bool px_f64 = job->pixels.type == CAMPROJ_SCALAR_FLOAT64;
+    const int depth_kind = !job->depth.data ? 0 : job->depth.type == CAMPROJ_SCALAR_FLOAT64 ? 2 : 1;
+    lanes s;
+    /* Lanes past a short pass hold zeros or the previous pass's points: computed (on finite
+     * values), never stored. */
+    for (size_t i = 0; i < SUB; i++)
+        s.x[i] = s.y[i] = s.z[i] = s.theta[i] = 0.0;
+    for (size_t b = begin; b < end; b += SUB) {
+        size_t n = end - b < SUB ? end - b : SUB;
+        if (packed && in_f64)
+            load_points(&job->points, b, n, &s, true, true);
+        else if (packed)
+            load_points(&job->points, b, n, &s, false, true);
+        else if (in_f64)
+            load_points(&job->points, b, n, &s, true, false);
+        else
+            load_points(&job->points, b, n, &s, false, false);
+        if (l.lens == CP_LENS_KANNALA_BRANDT)
+            kb_radius(&job->camera, &s, n, l);
+        compute(&job->camera, &s, l);
+        unsigned char *st = status + (b - begin);
+#define CP_STORE(pf, dk)                                                                           \
+    (packed ? store_results(job, b, n, &s, st, pf, dk, true)                                       \
+            : store_results(job, b, n, &s, st, pf, dk, false))
+        if (px_f64)
+            depth_kind == 2 ? CP_STORE(true, 2)
+                            : (depth_kind ? CP_STORE(true, 1) : CP_STORE(true, 0));
+        else
+            depth_kind == 2 ? CP_STORE(false, 2)
+                            : (depth_kind ? CP_STORE(false, 1) : CP_STORE(false, 0));
+#undef CP_STORE
     }
+}
 
-CP_PROJECT_BODIES(, baseline)
-#if defined(__x86_64__) && defined(__GNUC__)
-CP_PROJECT_BODIES(__attribute__((target("arch=x86-64-v3"))), x86_64_v3)
-CP_PROJECT_BODIES(__attribute__((target("arch=x86-64-v4"))), x86_64_v4)
-#endif
-
-bool cp_cpu_project_packed_takes(const cp_project_job *job)
+/* The instance for the camera (each call its own set of loops). The tilt instance also
+ * serves tilt without the rational terms: their denominator is then computed, and is
+ * exactly 1. */
+CP_INLINE void block_for_camera(const cp_project_job *job, size_t begin, size_t end,
+                                unsigned char *status)
 {
     const cp_camera *c = &job->camera;
-    camproj_scalar_type t = job->points.type;
-    size_t scalar = t == CAMPROJ_SCALAR_FLOAT64 ? sizeof(double) : sizeof(float);
-    return c->model == CP_MODEL_PERSPECTIVE &&
-           (c->lens == CP_LENS_NONE ||
-            (c->lens == CP_LENS_BROWN_CONRADY && (c->flags & CP_FLAG_TILT) == 0u)) &&
-           job->points.stride == 3 * scalar && job->pixels.type == t &&
-           job->pixels.stride == 2 * scalar &&
-           (!job->depth.data || (job->depth.type == t && job->depth.stride == scalar));
+    const bool rational = (c->flags & CP_FLAG_RATIONAL) != 0u;
+    const bool tilt = (c->flags & CP_FLAG_TILT) != 0u;
+#define CP_LENSES(model)                                                                           \
+    do {                                                                                           \
+        if (c->lens == CP_LENS_NONE)                                                               \
+            run_block(job, begin, end, status, (layout){model, CP_LENS_NONE, false, false});       \
+        else if (c->lens == CP_LENS_KANNALA_BRANDT)                                                \
+            run_block(job, begin, end, status,                                                     \
+                      (layout){model, CP_LENS_KANNALA_BRANDT, false, false});                      \
+        else if (tilt)                                                                             \
+            run_block(job, begin, end, status,                                                     \
+                      (layout){model, CP_LENS_BROWN_CONRADY, true, true});                         \
+        else if (rational)                                                                         \
+            run_block(job, begin, end, status,                                                     \
+                      (layout){model, CP_LENS_BROWN_CONRADY, true, false});                        \
+        else                                                                                       \
+            run_block(job, begin, end, status,                                                     \
+                      (layout){model, CP_LENS_BROWN_CONRADY, false, false});                       \
+    } while (0)
+    if (c->model == CP_MODEL_AFFINE)
+        run_block(job, begin, end, status, (layout){CP_MODEL_AFFINE, CP_LENS_NONE, false, false});
+    else if (c->model == CP_MODEL_WEAK_PERSPECTIVE)
+        CP_LENSES(CP_MODEL_WEAK_PERSPECTIVE);
+    else
+        CP_LENSES(CP_MODEL_PERSPECTIVE);
+#undef CP_LENSES
 }
 
-void cp_cpu_project_packed(const cp_project_job *job, size_t begin, size_t end,
-                           unsigned char *status_block)
-{
-    const bool f64 = job->points.type == CAMPROJ_SCALAR_FLOAT64;
-    const size_t scalar = f64 ? sizeof(double) : sizeof(float);
-    const unsigned char *in = job->points.data + begin * 3 * scalar;
-    unsigned char *pixels = job->pixels.data + begin * 2 * scalar;
-    unsigned char *depth = job->depth.data ? job->depth.data + begin * scalar : NULL;
-    const bool rational = (job->camera.flags & CP_FLAG_RATIONAL) != 0u;
-    const size_t n = end - begin;
-    switch (cp_cpu_simd_level()) {
+#define CP_PROJECT_VARIANT(attributes, suffix)                                                     \
+    attributes static void project_##suffix(const cp_project_job *job, size_t begin, size_t end,   \
+                                            unsigned char *status)                                 \
+    {                                                                                              \
+        block_for_camera(job, begin, end, status);                                                 \
+    }
+
+CP_PROJECT_VARIANT(, baseline)
 #if defined(__x86_64__) && defined(__GNUC__)
-    case CP_SIMD_AVX512:
-        project_x86_64_v4(&job->camera, in, pixels, depth, status_block, n, f64, job->camera.lens,
-                          rational);
-        return;
-    case CP_SIMD_AVX2:
-        project_x86_64_v3(&job->camera, in, pixels, depth, status_block, n, f64, job->camera.lens,
-                          rational);
-        return;
+CP_PROJECT_VARIANT(__attribute__((target("arch=x86-64-v3"))), x86_64_v3)
+CP_PROJECT_VARIANT(__attribute__((target("arch=x86-64-v4"))), x86_64_v4)
 #endif
-    default:
-        project_baseline(&job->camera, in, pixels, depth, status_block, n, f64, job->camera.lens,
-                         rational);
-        return;
+
+void cp_cpu_project_block(const cp_project_job *job, cp_simd_level level, size_t begin, size_t end,
+                          unsigned char *status_block)
+{
+    switch (level) {
+#if defined(__x86_64__) && defined(__GNUC__)
+    case CP_SIMD_AVX512: project_x86_64_v4(job, begin, end, status_block); return;
+    case CP_SIMD_AVX2: project_x86_64_v3(job, begin, end, status_block); return;
+#endif
+    default: project_baseline(job, begin, end, status_block); return;
     }
 }
