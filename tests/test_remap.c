@@ -268,6 +268,87 @@ START_TEST(simd_rows_match_scalar)
 }
 END_TEST
 
+/* The chunked rows (src/cpu/cpu_remap.c: a vectorised pass of positions, taps and weights,
+ * then the interior sums) at every instruction set level, and the nearest-neighbour copy,
+ * against remap_row pixel by pixel (CAMPROJ_CPU_GENERIC=1): the same bytes for every pixel
+ * type, channel count, interpolation and border, both map forms, widths around the chunk
+ * of 64, with NaN, infinite and far entries. (8-bit bilinear's AVX2 rows, which fuse
+ * multiply-adds, are left out here: simd_rows_match_scalar bounds them.) */
+START_TEST(chunked_rows_match_the_generic_path)
+{
+    camproj_context *ctx = cpu_context(2);
+    test_rng rng = {0xc4c4};
+    static const unsigned channels[3] = {1, 3, 4};
+    static const camproj_pixel_type types[3] = {CAMPROJ_PIXEL_U8, CAMPROJ_PIXEL_U16,
+                                                CAMPROJ_PIXEL_F32};
+    static const uint32_t widths[5] = {1, 7, 63, 65, 130};
+    static const char *const levels[] = {"baseline", "avx2", "avx512"};
+    size_t compared = 0;
+    for (int ti = 0; ti < 3; ti++)
+        for (int ci = 0; ci < 3; ci++)
+            for (int wi = 0; wi < 5; wi++)
+                for (int interp = 0; interp < 3; interp++)
+                    for (int border = 0; border < 3; border++) {
+                        camproj_pixel_type t = types[ti];
+                        unsigned cn = channels[ci];
+                        uint32_t sw = 47, sh = 31, dw = widths[wi], dh = 5;
+                        void *src = make_image(&rng, sw, sh, cn, t);
+                        float *map = make_map(&rng, dw, dh, sw, sh);
+                        for (size_t i = 0; i < 2 * (size_t)dw * dh; i++) {
+                            map[i] += (float)rng_uniform(&rng, 0, 1.0 / 32);
+                            uint64_t r = rng_next(&rng) % 61;
+                            if (r == 0)
+                                map[i] = NAN;
+                            else if (r == 1)
+                                map[i] = (i % 3) ? INFINITY : -INFINITY;
+                            else if (r == 2)
+                                map[i] = (float)rng_uniform(&rng, -1e9, 1e9);
+                        }
+                        size_t bytes = (size_t)dw * dh * cn * scalar_size(t);
+                        unsigned char *a = malloc(bytes), *b = malloc(bytes);
+                        camproj_image_view sv = view(src, sw, sh, cn, t);
+                        camproj_image_view av = view(a, dw, dh, cn, t);
+                        camproj_image_view bv = view(b, dw, dh, cn, t);
+                        /* Interleaved, or planar through two strided views of the pairs. */
+                        camproj_map_view mv = {
+                            {map, dw, dh, 8 * (size_t)dw, 2, CAMPROJ_PIXEL_F32}, {0}, {0}};
+                        float *mx = malloc(sizeof(float) * dw * dh),
+                              *my = malloc(sizeof(float) * dw * dh);
+                        for (size_t i = 0; i < (size_t)dw * dh; i++)
+                            mx[i] = map[2 * i], my[i] = map[2 * i + 1];
+                        if (wi % 2)
+                            mv = (camproj_map_view){
+                                {0},
+                                {mx, dw, dh, 4 * (size_t)dw, 1, CAMPROJ_PIXEL_F32},
+                                {my, dw, dh, 4 * (size_t)dw, 1, CAMPROJ_PIXEL_F32}};
+                        camproj_remap_options o = camproj_remap_options_default();
+                        o.interpolation = (camproj_interpolation)interp;
+                        o.border = (camproj_border)border;
+                        o.border_value[0] = 200, o.border_value[1] = 3, o.border_value[2] = 77;
+                        memset(b, 0x5c, bytes);
+                        setenv("CAMPROJ_CPU_GENERIC", "1", 1);
+                        CK_OK(camproj_remap(ctx, &sv, &mv, &bv, &o));
+                        unsetenv("CAMPROJ_CPU_GENERIC");
+                        bool fused_rows =
+                            t == CAMPROJ_PIXEL_U8 && interp == CAMPROJ_INTERPOLATION_BILINEAR;
+                        for (int lv = 0; lv < 3; lv++) {
+                            setenv("CAMPROJ_CPU_SIMD", fused_rows ? "0" : levels[lv], 1);
+                            memset(a, 0x5c, bytes);
+                            CK_OK(camproj_remap(ctx, &sv, &mv, &av, &o));
+                            ck_assert_msg(memcmp(a, b, bytes) == 0,
+                                          "type %d, %u channels, width %u, interpolation %d, "
+                                          "border %d, level %s: the chunked rows differ",
+                                          t, cn, dw, interp, border, levels[lv]);
+                            compared += bytes;
+                        }
+                        unsetenv("CAMPROJ_CPU_SIMD");
+                        free(src), free(map), free(mx), free(my), free(a), free(b);
+                    }
+    ck_assert_uint_gt(compared, 0);
+    camproj_context_destroy(ctx);
+}
+END_TEST
+
 START_TEST(bad_input)
 {
     camproj_context *ctx = cpu_context(1);
@@ -366,6 +447,7 @@ int main(void)
     tcase_add_test(tc, wider_than_32k);
     tcase_add_test(tc, source_larger_than_128_mib);
     tcase_add_test(tc, simd_rows_match_scalar);
+    tcase_add_test(tc, chunked_rows_match_the_generic_path);
     tcase_add_test(tc, bad_input);
     suite_add_tcase(s, tc);
     SRunner *sr = srunner_create(s);

@@ -65,6 +65,45 @@ std::string fmt(const char *f, double a, double b = 0, double c = 0, double d = 
     return text;
 }
 
+// camproj's CPU remap against cv::remap with float maps for every pixel type, channel
+// count and interpolation (constant border), on the undistortion map.
+void remap_matrix(camproj_context *cpu, int w, int h, const cv::Mat &m1, const cv::Mat &m2,
+                  const camproj_map_view &map, int repeats, const Report &report)
+{
+    const double mpx = w * h / 1e6;
+    const std::string size = std::to_string(w) + "x" + std::to_string(h);
+    report.note(" remap, every type (camproj cpu / cv::remap with float maps):\n");
+    struct Interp {
+        const char *name;
+        camproj_interpolation camproj;
+        int cv;
+    };
+    static const Interp interps[] = {{"nearest", CAMPROJ_INTERPOLATION_NEAREST, cv::INTER_NEAREST},
+                                     {"bilinear", CAMPROJ_INTERPOLATION_BILINEAR, cv::INTER_LINEAR},
+                                     {"bicubic", CAMPROJ_INTERPOLATION_BICUBIC, cv::INTER_CUBIC}};
+    for (int depth : {CV_8U, CV_16U, CV_32F})
+        for (const Interp &in : interps)
+            for (int channels : {1, 3, 4}) {
+                cv::Mat src;
+                test_frame(w, h, channels).convertTo(src, depth, depth == CV_16U ? 257.0 : 1.0);
+                cv::Mat cv_out, out(h, w, src.type());
+                camproj_image_view sv = view_of(src), ov = view_of(out);
+                camproj_remap_options opt = camproj_remap_options_default();
+                opt.interpolation = in.camproj;
+                double t_cv = median_ms(
+                    repeats, [&] { cv::remap(src, cv_out, m1, m2, in.cv, cv::BORDER_CONSTANT); });
+                double t = median_ms(
+                    repeats, [&] { check(camproj_remap(cpu, &sv, &map, &ov, &opt), "remap"); });
+                const char *type = depth == CV_8U ? "u8" : (depth == CV_16U ? "u16" : "f32");
+                const std::string bench_case =
+                    "remap " + size + " " + std::to_string(channels) + "ch " + type + " " + in.name;
+                report.result(bench_case, "cv::remap, float maps", t_cv, mpx / (t_cv / 1e3),
+                              "Mpx/s");
+                report.result(bench_case, "camproj remap, cpu", t, mpx / (t / 1e3), "Mpx/s",
+                              fmt("%.2fx cv::remap", t_cv / t));
+            }
+}
+
 } // namespace
 
 int bench_undistortion(int argc, char **argv, Report &report)
@@ -264,6 +303,7 @@ int bench_undistortion(int argc, char **argv, Report &report)
                 }
             }
         }
+        remap_matrix(cpu, w, h, m1, m2, map, repeats, report);
     }
     camproj_context_destroy(gpu);
     camproj_context_destroy(cpu);

@@ -155,7 +155,9 @@ CP_INLINE void remap_row(const cp_remap_job *job, size_t v, const float *xs, con
     const unsigned char *src = s->data;
     const size_t stride = s->stride;
     const int64_t w = (int64_t)s->width, h = (int64_t)s->height;
-    const size_t pixel_size = cn * s->scalar_size;
+    /* A constant of each instance (s->scalar_size is not). */
+    const size_t pixel_size =
+        cn * (type == CAMPROJ_PIXEL_U8 ? 1u : (type == CAMPROJ_PIXEL_U16 ? 2u : 4u));
     /* Bilinear taps x and x + 1 are both inside for x in [0, w - 1): as floats, exact
      * (a width above 2^24 only makes the test stricter, never wrong). */
     const float wm1 = (float)(w - 1), hm1 = (float)(h - 1);
@@ -185,10 +187,10 @@ CP_INLINE void remap_row(const cp_remap_job *job, size_t v, const float *xs, con
         if (interp == CAMPROJ_INTERPOLATION_NEAREST) {
             int64_t ix = (int64_t)rintf(x), iy = (int64_t)rintf(y);
             if (ix >= 0 && ix < w && iy >= 0 && iy < h) {
-                const unsigned char *p =
-                    src + (size_t)iy * stride + (size_t)ix * cn * s->scalar_size;
-                for (unsigned c = 0; c < cn; c++)
-                    store(drow, u * cn + c, type, load(p, c, type));
+                /* The pixel itself: load and store would convert each channel to float and
+                 * back, which for a source pixel gives back the same bytes. */
+                memcpy(drow + u * pixel_size, src + (size_t)iy * stride + (size_t)ix * pixel_size,
+                       pixel_size);
             } else {
                 const float one = 1.0f;
                 border_pixel(job, drow, u, cn, type, ix, iy, &one, &one, 1);
@@ -223,6 +225,144 @@ CP_INLINE void remap_row(const cp_remap_job *job, size_t v, const float *xs, con
                 store(drow, u * cn + c, type, acc[c] / CP_BICUBIC_SUM_SCALE);
         } else {
             border_pixel(job, drow, u, cn, type, ix - 1, iy - 1, wx, wy, 4);
+        }
+    }
+}
+
+/* Nearest-neighbour pixels [u0, u1) of row v, in chunks: a branch-free pass (which the
+ * compiler vectorises) rounds the clamped positions to taps and marks those inside the
+ * source, then each marked pixel is copied and the others take remap_row's border path.
+ * The rounding and clamp are remap_row's (cp_remap_clamp, rintf), so the bytes are too. */
+#define CP_NEAREST_CHUNK 64
+CP_INLINE void remap_row_nearest(const cp_remap_job *job, size_t v, const float *xs,
+                                 const float *ys, size_t step, unsigned cn, camproj_pixel_type type,
+                                 size_t u0, size_t u1)
+{
+    const cp_image *s = &job->src;
+    /* Taps as 32-bit integers: positions are clamped to 16 pixels outside the image. */
+    if (s->width >= (1u << 30) || s->height >= (1u << 30)) {
+        remap_row(job, v, xs, ys, step, cn, type, CAMPROJ_INTERPOLATION_NEAREST, u0, u1);
+        return;
+    }
+    unsigned char *drow = cp_image_row(&job->dst, v);
+    const size_t pixel_size =
+        cn * (type == CAMPROJ_PIXEL_U8 ? 1u : (type == CAMPROJ_PIXEL_U16 ? 2u : 4u));
+    const int32_t w = (int32_t)s->width, h = (int32_t)s->height;
+    const float fw = (float)s->width, fh = (float)s->height;
+    int32_t ix[CP_NEAREST_CHUNK], iy[CP_NEAREST_CHUNK], inside[CP_NEAREST_CHUNK];
+    for (size_t u = u0; u < u1; u += CP_NEAREST_CHUNK) {
+        const size_t m = u1 - u < CP_NEAREST_CHUNK ? u1 - u : CP_NEAREST_CHUNK;
+        const float *px = xs + u * step, *py = ys + u * step;
+        for (size_t i = 0; i < m; i++) {
+            float x = px[i * step], y = py[i * step];
+            int32_t number = (x == x) & (y == y);
+            /* A NaN becomes 0 here; `number` keeps it off the fast path. */
+            x = number ? cp_remap_clamp(x, fw) : 0.0f;
+            y = number ? cp_remap_clamp(y, fh) : 0.0f;
+            int32_t cx = (int32_t)rintf(x), cy = (int32_t)rintf(y);
+            ix[i] = cx;
+            iy[i] = cy;
+            inside[i] = number & (cx >= 0) & (cx < w) & (cy >= 0) & (cy < h);
+        }
+        for (size_t i = 0; i < m; i++) {
+            if (inside[i])
+                memcpy(drow + (u + i) * pixel_size,
+                       s->data + (size_t)iy[i] * s->stride + (size_t)ix[i] * pixel_size,
+                       pixel_size);
+            else
+                remap_row(job, v, xs, ys, step, cn, type, CAMPROJ_INTERPOLATION_NEAREST, u + i,
+                          u + i + 1);
+        }
+    }
+}
+
+/* Bilinear and bicubic pixels [u0, u1) of row v, in chunks as remap_row_nearest: a
+ * branch-free pass computes each pixel's top-left tap, fractions (bicubic: Keys' weights)
+ * and whether every tap lies inside the source, then the interior pixels are summed as in
+ * remap_row's interior paths (the same operations, so the same bytes) and the others take
+ * remap_row. */
+CP_INLINE void remap_row_chunked(const cp_remap_job *job, size_t v, const float *xs,
+                                 const float *ys, size_t step, unsigned cn, camproj_pixel_type type,
+                                 unsigned interp, size_t u0, size_t u1)
+{
+    const cp_image *s = &job->src;
+    if (s->width >= (1u << 30) || s->height >= (1u << 30)) {
+        remap_row(job, v, xs, ys, step, cn, type, interp, u0, u1);
+        return;
+    }
+    const bool cubic = interp == CAMPROJ_INTERPOLATION_BICUBIC;
+    unsigned char *drow = cp_image_row(&job->dst, v);
+    const unsigned char *src = s->data;
+    const size_t stride = s->stride;
+    const size_t pixel_size =
+        cn * (type == CAMPROJ_PIXEL_U8 ? 1u : (type == CAMPROJ_PIXEL_U16 ? 2u : 4u));
+    const int32_t w = (int32_t)s->width, h = (int32_t)s->height;
+    const float fw = (float)s->width, fh = (float)s->height;
+    const float wm1 = (float)(w - 1), hm1 = (float)(h - 1);
+    int32_t ix[CP_NEAREST_CHUNK], iy[CP_NEAREST_CHUNK], inside[CP_NEAREST_CHUNK];
+    float ax[CP_NEAREST_CHUNK], ay[CP_NEAREST_CHUNK];
+    float wx[4][CP_NEAREST_CHUNK], wy[4][CP_NEAREST_CHUNK];
+    for (size_t u = u0; u < u1; u += CP_NEAREST_CHUNK) {
+        const size_t m = u1 - u < CP_NEAREST_CHUNK ? u1 - u : CP_NEAREST_CHUNK;
+        const float *px = xs + u * step, *py = ys + u * step;
+        for (size_t i = 0; i < m; i++) {
+            float x = px[i * step], y = py[i * step];
+            int32_t number = (x == x) & (y == y);
+            if (cubic) {
+                /* remap_row's bicubic: clamp, floor, weights (the horizontal ones scaled). */
+                x = number ? cp_remap_clamp(x, fw) : 0.0f;
+                y = number ? cp_remap_clamp(y, fh) : 0.0f;
+                int32_t tx = (int32_t)x, ty = (int32_t)y;
+                tx -= (float)tx > x;
+                ty -= (float)ty > y;
+                cp_cubic4 cx = cp_cubic_weights(x - (float)tx),
+                          cy = cp_cubic_weights(y - (float)ty);
+                wx[0][i] = cx.w0 * CP_BICUBIC_SUM_SCALE, wx[1][i] = cx.w1 * CP_BICUBIC_SUM_SCALE;
+                wx[2][i] = cx.w2 * CP_BICUBIC_SUM_SCALE, wx[3][i] = cx.w3 * CP_BICUBIC_SUM_SCALE;
+                wy[0][i] = cy.w0, wy[1][i] = cy.w1, wy[2][i] = cy.w2, wy[3][i] = cy.w3;
+                ix[i] = tx - 1;
+                iy[i] = ty - 1;
+                inside[i] = number & (tx >= 1) & (ty >= 1) & (tx < w - 2) & (ty < h - 2);
+            } else {
+                /* remap_row's bilinear fast path: all four taps inside, x >= 0 truncates. */
+                int32_t in = number & (x >= 0.0f) & (y >= 0.0f) & (x < wm1) & (y < hm1);
+                x = in ? x : 0.0f;
+                y = in ? y : 0.0f;
+                int32_t tx = (int32_t)x, ty = (int32_t)y;
+                ax[i] = x - (float)tx;
+                ay[i] = y - (float)ty;
+                ix[i] = tx;
+                iy[i] = ty;
+                inside[i] = in;
+            }
+        }
+        for (size_t i = 0; i < m; i++) {
+            if (!inside[i]) {
+                remap_row(job, v, xs, ys, step, cn, type, interp, u + i, u + i + 1);
+                continue;
+            }
+            const unsigned char *p = src + (size_t)iy[i] * stride + (size_t)ix[i] * pixel_size;
+            const size_t d = (u + i) * cn;
+            if (!cubic) {
+                const unsigned char *p1 = p + stride;
+                for (unsigned c = 0; c < cn; c++) {
+                    float t0 = load(p, c, type), t1 = load(p, cn + c, type);
+                    float b0 = load(p1, c, type), b1 = load(p1, cn + c, type);
+                    float top = cp_remap_lerp(t0, t1, ax[i]), bottom = cp_remap_lerp(b0, b1, ax[i]);
+                    store_convex(drow, d + c, type, cp_remap_lerp(top, bottom, ay[i]));
+                }
+                continue;
+            }
+            float acc[4] = {0, 0, 0, 0};
+            for (int j = 0; j < 4; j++, p += stride)
+                for (unsigned c = 0; c < cn; c++) {
+                    float r = wx[0][i] * load(p, c, type) + wx[1][i] * load(p, cn + c, type) +
+                              wx[2][i] * load(p, 2 * cn + c, type) +
+                              wx[3][i] * load(p, 3 * cn + c, type);
+                    acc[c] += wy[j][i] * r;
+                }
+            for (unsigned c = 0; c < cn; c++)
+                store(drow, d + c, type, acc[c] / CP_BICUBIC_SUM_SCALE);
         }
     }
 }
@@ -376,30 +516,23 @@ static bool use_simd(void)
 #endif
 }
 
-#define CP_REMAP_CASE(cn, type, interp)                                                            \
-    remap_row(job, v, xs, ys, step, cn, type, interp, 0, job->dst.width)
-
 /* One instance per channel count, pixel type and interpolation. */
-static void remap_rows(const cp_remap_job *job, size_t v, const float *xs, const float *ys,
-                       size_t step, bool simd)
+CP_INLINE void remap_rows_scalar(const cp_remap_job *job, size_t v, const float *xs,
+                                 const float *ys, size_t step)
 {
     const camproj_pixel_type type = job->src.type;
     const unsigned interp = job->interpolation;
-    (void)simd;
-#if defined(__x86_64__) && defined(__GNUC__)
-    if (type == CAMPROJ_PIXEL_U8 && interp == CAMPROJ_INTERPOLATION_BILINEAR && simd) {
-        remap_row_u8_bilinear_avx2(job, v, xs, ys, step, job->src.channels);
-        return;
-    }
-#endif
+
 #define CP_BY_INTERP(cn, type)                                                                     \
     do {                                                                                           \
         if (interp == CAMPROJ_INTERPOLATION_NEAREST)                                               \
-            CP_REMAP_CASE(cn, type, CAMPROJ_INTERPOLATION_NEAREST);                                \
+            remap_row_nearest(job, v, xs, ys, step, cn, type, 0, job->dst.width);                  \
         else if (interp == CAMPROJ_INTERPOLATION_BILINEAR)                                         \
-            CP_REMAP_CASE(cn, type, CAMPROJ_INTERPOLATION_BILINEAR);                               \
+            remap_row_chunked(job, v, xs, ys, step, cn, type, CAMPROJ_INTERPOLATION_BILINEAR, 0,   \
+                              job->dst.width);                                                     \
         else                                                                                       \
-            CP_REMAP_CASE(cn, type, CAMPROJ_INTERPOLATION_BICUBIC);                                \
+            remap_row_chunked(job, v, xs, ys, step, cn, type, CAMPROJ_INTERPOLATION_BICUBIC, 0,    \
+                              job->dst.width);                                                     \
     } while (0)
 #define CP_BY_TYPE(cn)                                                                             \
     do {                                                                                           \
@@ -419,13 +552,74 @@ static void remap_rows(const cp_remap_job *job, size_t v, const float *xs, const
 #undef CP_BY_INTERP
 }
 
+/* The scalar rows built for each instruction set level: the same operations (no FMA
+ * contraction), so the same bytes at every level, but with the wider levels' rounding
+ * and conversion instructions (the baseline's rintf and floor are library calls). */
+typedef void (*remap_rows_fn)(const cp_remap_job *, size_t, const float *, const float *, size_t);
+#define CP_REMAP_VARIANT(attributes, suffix)                                                       \
+    attributes static void remap_rows_##suffix(const cp_remap_job *job, size_t v, const float *xs, \
+                                               const float *ys, size_t step)                       \
+    {                                                                                              \
+        remap_rows_scalar(job, v, xs, ys, step);                                                   \
+    }
+CP_REMAP_VARIANT(, baseline)
+
+/* CAMPROJ_CPU_GENERIC=1: remap_row pixel by pixel, with no chunks and no SIMD rows, what
+ * tests/test_remap.c compares the others with. */
+static void remap_rows_generic(const cp_remap_job *job, size_t v, const float *xs, const float *ys,
+                               size_t step)
+{
+    const camproj_pixel_type type = job->src.type;
+    const unsigned interp = job->interpolation, cn = job->src.channels;
+    const size_t n = job->dst.width;
+    if (type == CAMPROJ_PIXEL_U8)
+        remap_row(job, v, xs, ys, step, cn, CAMPROJ_PIXEL_U8, interp, 0, n);
+    else if (type == CAMPROJ_PIXEL_U16)
+        remap_row(job, v, xs, ys, step, cn, CAMPROJ_PIXEL_U16, interp, 0, n);
+    else
+        remap_row(job, v, xs, ys, step, cn, CAMPROJ_PIXEL_F32, interp, 0, n);
+}
+#if defined(__x86_64__) && defined(__GNUC__)
+CP_REMAP_VARIANT(__attribute__((target("arch=x86-64-v3"))), x86_64_v3)
+CP_REMAP_VARIANT(__attribute__((target("arch=x86-64-v4"))), x86_64_v4)
+#endif
+
+static remap_rows_fn remap_rows_for(cp_simd_level level)
+{
+    switch (level) {
+#if defined(__x86_64__) && defined(__GNUC__)
+    case CP_SIMD_AVX512: return remap_rows_x86_64_v4;
+    case CP_SIMD_AVX2: return remap_rows_x86_64_v3;
+#endif
+    default: return remap_rows_baseline;
+    }
+}
+
+static void remap_rows(const cp_remap_job *job, size_t v, const float *xs, const float *ys,
+                       size_t step, bool simd, remap_rows_fn rows)
+{
+    (void)simd;
+#if defined(__x86_64__) && defined(__GNUC__)
+    if (job->src.type == CAMPROJ_PIXEL_U8 && job->interpolation == CAMPROJ_INTERPOLATION_BILINEAR &&
+        simd) {
+        remap_row_u8_bilinear_avx2(job, v, xs, ys, step, job->src.channels);
+        return;
+    }
+#endif
+    rows(job, v, xs, ys, step);
+}
+
 camproj_status cp_cpu_remap(camproj_context *ctx, const cp_remap_job *job)
 {
     const size_t w = job->dst.width, h = job->dst.height;
     const int team = cp_cpu_team_size(ctx, w * h);
     const bool fused = job->source == CP_REMAP_FUSED;
-    const bool simd = use_simd();
+    const char *generic_env = getenv("CAMPROJ_CPU_GENERIC");
+    const bool generic = generic_env && strcmp(generic_env, "0") != 0;
+    const bool simd = !generic && use_simd();
     const cp_simd_level level = cp_cpu_simd_level();
+    const remap_rows_fn rows =
+        generic ? remap_rows_generic : remap_rows_for(simd ? level : CP_SIMD_BASELINE);
     /* Fused: per thread, one row of x, y and status. */
     unsigned char *scratch = NULL;
     const size_t row_bytes = (w * (2 * sizeof(float) + 1) + 63) & ~(size_t)63;
@@ -442,10 +636,10 @@ camproj_status cp_cpu_remap(camproj_context *ctx, const cp_remap_job *job)
             float *xs = (float *)(void *)mine, *ys = xs + w;
             (void)cp_cpu_map_row(&job->camera, &job->ideal, level, (uint32_t)v, 0, w, xs, ys, 1,
                                  mine + 2 * sizeof(float) * w);
-            remap_rows(job, v, xs, ys, 1, simd);
+            remap_rows(job, v, xs, ys, 1, simd, rows);
         } else {
             remap_rows(job, v, job->map_x + v * job->map_stride, job->map_y + v * job->map_stride,
-                       job->map_step, simd);
+                       job->map_step, simd, rows);
         }
     }
     free(scratch);
