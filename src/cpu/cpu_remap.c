@@ -276,6 +276,35 @@ CP_INLINE void remap_row_nearest(const cp_remap_job *job, size_t v, const float 
     }
 }
 
+/* A pixel's channels as a vector of four floats (zero past cn): the interior sums run on
+ * whole pixels, each lane the scalar sum of its channel (the same IEEE operations, so the
+ * same bytes as remap_row). Loads of exactly the pixel's bytes: never past the source. */
+typedef float v4f __attribute__((vector_size(16)));
+
+CP_INLINE v4f load_pixel(const unsigned char *p, unsigned cn, camproj_pixel_type type)
+{
+    if (type == CAMPROJ_PIXEL_F32 && cn == 4) {
+        v4f f;
+        memcpy(&f, p, sizeof f);
+        return f;
+    }
+    /* Channel by channel otherwise: a copy narrower than the vector into its memory stalls
+     * the load that reads it back (store forwarding), up to 4x slower, and integer
+     * vectors' conversions measured slower than the scalar ones. */
+    v4f v = {load(p, 0, type), 0, 0, 0};
+    if (cn > 1)
+        v[1] = load(p, 1, type), v[2] = load(p, 2, type);
+    if (cn > 3)
+        v[3] = load(p, 3, type);
+    return v;
+}
+
+/* cp_remap_lerp per lane. */
+CP_INLINE v4f lerp4(v4f a, v4f b, float t)
+{
+    return a + t * (b - a);
+}
+
 /* Bilinear and bicubic pixels [u0, u1) of row v, in chunks as remap_row_nearest: a
  * branch-free pass computes each pixel's top-left tap, fractions (bicubic: Keys' weights)
  * and whether every tap lies inside the source, then the interior pixels are summed as in
@@ -345,22 +374,22 @@ CP_INLINE void remap_row_chunked(const cp_remap_job *job, size_t v, const float 
             const size_t d = (u + i) * cn;
             if (!cubic) {
                 const unsigned char *p1 = p + stride;
-                for (unsigned c = 0; c < cn; c++) {
-                    float t0 = load(p, c, type), t1 = load(p, cn + c, type);
-                    float b0 = load(p1, c, type), b1 = load(p1, cn + c, type);
-                    float top = cp_remap_lerp(t0, t1, ax[i]), bottom = cp_remap_lerp(b0, b1, ax[i]);
-                    store_convex(drow, d + c, type, cp_remap_lerp(top, bottom, ay[i]));
-                }
+                const size_t q = pixel_size;
+                v4f top = lerp4(load_pixel(p, cn, type), load_pixel(p + q, cn, type), ax[i]);
+                v4f bottom = lerp4(load_pixel(p1, cn, type), load_pixel(p1 + q, cn, type), ax[i]);
+                v4f value = lerp4(top, bottom, ay[i]);
+                for (unsigned c = 0; c < cn; c++)
+                    store_convex(drow, d + c, type, value[c]);
                 continue;
             }
-            float acc[4] = {0, 0, 0, 0};
-            for (int j = 0; j < 4; j++, p += stride)
-                for (unsigned c = 0; c < cn; c++) {
-                    float r = wx[0][i] * load(p, c, type) + wx[1][i] * load(p, cn + c, type) +
-                              wx[2][i] * load(p, 2 * cn + c, type) +
-                              wx[3][i] * load(p, 3 * cn + c, type);
-                    acc[c] += wy[j][i] * r;
-                }
+            v4f acc = {0, 0, 0, 0};
+            for (int j = 0; j < 4; j++, p += stride) {
+                v4f r = wx[0][i] * load_pixel(p, cn, type) +
+                        wx[1][i] * load_pixel(p + pixel_size, cn, type) +
+                        wx[2][i] * load_pixel(p + 2 * pixel_size, cn, type) +
+                        wx[3][i] * load_pixel(p + 3 * pixel_size, cn, type);
+                acc += wy[j][i] * r;
+            }
             for (unsigned c = 0; c < cn; c++)
                 store(drow, d + c, type, acc[c] / CP_BICUBIC_SUM_SCALE);
         }
