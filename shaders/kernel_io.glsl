@@ -92,27 +92,36 @@ void cp_store_status(uint i, uint s)
         status_out.b[pc.status_offset + i * pc.status_stride] = uint8_t(s);
 }
 
-// Per-status totals: points that are not OK are counted in shared memory and added to the
-// global counters once per workgroup (OK = count - the rest, on the host), so a cloud that
-// is mostly in view costs almost no atomics.
+// Per-status totals: each invocation counts the points of its batch that are not OK in
+// private counters (branch-free, constant indices, so they stay in registers), then adds
+// the non-zero ones to shared memory, and the workgroup's totals go to the global counters
+// once (OK = count - the rest, on the host). An atomic per point that is not OK cost 30% of
+// the projection kernel on lavapipe, which loops over its lanes for every atomic a lane
+// of the SIMD group needs.
 shared uint cp_group_counts[CP_STATUS_SLOTS];
+uint cp_own_counts[CP_STATUS_SLOTS];
 
 void cp_counts_begin()
 {
+    for (uint s = 0u; s < CP_STATUS_SLOTS; s++)
+        cp_own_counts[s] = 0u;
     if (gl_LocalInvocationIndex == 0u)
         for (uint s = 0u; s < CP_STATUS_SLOTS; s++)
             cp_group_counts[s] = 0u;
     barrier();
 }
 
-void cp_count(uint s)
+void cp_count(uint status)
 {
-    if (s != CP_STATUS_OK)
-        atomicAdd(cp_group_counts[s], 1u);
+    for (uint s = 1u; s < CP_STATUS_SLOTS; s++)
+        cp_own_counts[s] += status == s ? 1u : 0u;
 }
 
 void cp_counts_end()
 {
+    for (uint s = 1u; s < CP_STATUS_SLOTS; s++)
+        if (cp_own_counts[s] != 0u)
+            atomicAdd(cp_group_counts[s], cp_own_counts[s]);
     barrier();
     if (gl_LocalInvocationIndex == 0u)
         for (uint s = 1u; s < CP_STATUS_SLOTS; s++)
