@@ -234,9 +234,9 @@ CP_INLINE void remap_row(const cp_remap_job *job, size_t v, const float *xs, con
  * source, then each marked pixel is copied and the others take remap_row's border path.
  * The rounding and clamp are remap_row's (cp_remap_clamp, rintf), so the bytes are too. */
 #define CP_NEAREST_CHUNK 64
-CP_INLINE void remap_row_nearest(const cp_remap_job *job, size_t v, const float *xs,
-                                 const float *ys, size_t step, unsigned cn, camproj_pixel_type type,
-                                 size_t u0, size_t u1)
+CP_INLINE void remap_row_nearest_at(const cp_remap_job *job, size_t v, const float *xs,
+                                    const float *ys, size_t step, unsigned cn,
+                                    camproj_pixel_type type, size_t u0, size_t u1)
 {
     const cp_image *s = &job->src;
     /* Taps as 32-bit integers: positions are clamped to 16 pixels outside the image. */
@@ -310,9 +310,9 @@ CP_INLINE v4f lerp4(v4f a, v4f b, float t)
  * and whether every tap lies inside the source, then the interior pixels are summed as in
  * remap_row's interior paths (the same operations, so the same bytes) and the others take
  * remap_row. */
-CP_INLINE void remap_row_chunked(const cp_remap_job *job, size_t v, const float *xs,
-                                 const float *ys, size_t step, unsigned cn, camproj_pixel_type type,
-                                 unsigned interp, size_t u0, size_t u1)
+CP_INLINE void remap_row_chunked_at(const cp_remap_job *job, size_t v, const float *xs,
+                                    const float *ys, size_t step, unsigned cn,
+                                    camproj_pixel_type type, unsigned interp, size_t u0, size_t u1)
 {
     const cp_image *s = &job->src;
     if (s->width >= (1u << 30) || s->height >= (1u << 30)) {
@@ -394,6 +394,28 @@ CP_INLINE void remap_row_chunked(const cp_remap_job *job, size_t v, const float 
                 store(drow, d + c, type, acc[c] / CP_BICUBIC_SUM_SCALE);
         }
     }
+}
+
+/* The map's step (1 planar, 2 interleaved) as a constant of each instance: a variable one
+ * keeps the position pass from vectorising. */
+CP_INLINE void remap_row_nearest(const cp_remap_job *job, size_t v, const float *xs,
+                                 const float *ys, size_t step, unsigned cn, camproj_pixel_type type,
+                                 size_t u0, size_t u1)
+{
+    if (step == 2)
+        remap_row_nearest_at(job, v, xs, ys, 2, cn, type, u0, u1);
+    else
+        remap_row_nearest_at(job, v, xs, ys, 1, cn, type, u0, u1);
+}
+
+CP_INLINE void remap_row_chunked(const cp_remap_job *job, size_t v, const float *xs,
+                                 const float *ys, size_t step, unsigned cn, camproj_pixel_type type,
+                                 unsigned interp, size_t u0, size_t u1)
+{
+    if (step == 2)
+        remap_row_chunked_at(job, v, xs, ys, 2, cn, type, interp, u0, u1);
+    else
+        remap_row_chunked_at(job, v, xs, ys, 1, cn, type, interp, u0, u1);
 }
 
 #if defined(__x86_64__) && defined(__GNUC__)
