@@ -55,6 +55,21 @@ struct Scene {
     camproj_camera cam{};
 };
 
+// The scene's 640x480 camera (its K, rvec and tvec) with lens `dist`.
+camproj_camera scene_camera(const Scene &sc, const camproj_distortion &dist)
+{
+    camproj_intrinsics k;
+    check(camproj_intrinsics_from_pixels(sc.K[0], sc.K[4], sc.K[1], sc.K[2], sc.K[5], &k),
+          "intrinsics");
+    camproj_extrinsics ext;
+    check(camproj_extrinsics_from_rvec_tvec({sc.rvec[0], sc.rvec[1], sc.rvec[2]},
+                                            {sc.tvec[0], sc.tvec[1], sc.tvec[2]}, &ext),
+          "extrinsics");
+    camproj_camera cam;
+    check(camproj_camera_init_perspective(&k, &ext, &dist, 640, 480, &cam), "camera");
+    return cam;
+}
+
 // A cloud in front of the camera, spread over its field of view (world frame).
 cv::Mat make_cloud(const Scene &sc, size_t n, bool use_float)
 {
@@ -280,14 +295,7 @@ void bench_layouts(const Scene &sc, camproj_context *cpu, const cv::Mat &pts, si
             c.R = cv::Matx33d::eye();
             c.t = cv::Vec3d(0, 0, 0);
         } else {
-            camproj_intrinsics k;
-            check(camproj_intrinsics_from_pixels(sc.K[0], sc.K[4], sc.K[1], sc.K[2], sc.K[5], &k),
-                  "intrinsics");
-            camproj_extrinsics ext;
-            check(camproj_extrinsics_from_rvec_tvec({sc.rvec[0], sc.rvec[1], sc.rvec[2]},
-                                                    {sc.tvec[0], sc.tvec[1], sc.tvec[2]}, &ext),
-                  "extrinsics");
-            check(camproj_camera_init_perspective(&k, &ext, &dist, 640, 480, &cam), "camera");
+            cam = scene_camera(sc, dist);
             if (l.lens == Lens::weak) {
                 c.z_ref = 1.5;
                 check(camproj_camera_init_weak_perspective(&cam, 1.5, &cam), "weak camera");
@@ -466,16 +474,9 @@ int bench_projection(int argc, char **argv, Report &report)
     setenv("LP_NUM_THREADS", std::to_string(threads).c_str(), 0);
 
     Scene sc;
-    camproj_intrinsics k;
-    check(camproj_intrinsics_from_pixels(sc.K[0], sc.K[4], sc.K[1], sc.K[2], sc.K[5], &k),
-          "intrinsics");
-    camproj_extrinsics ext;
-    check(camproj_extrinsics_from_rvec_tvec({sc.rvec[0], sc.rvec[1], sc.rvec[2]},
-                                            {sc.tvec[0], sc.tvec[1], sc.tvec[2]}, &ext),
-          "extrinsics");
     camproj_distortion dist;
     check(camproj_distortion_init(CAMPROJ_DISTORTION_BROWN_CONRADY, sc.D, 5, &dist), "distortion");
-    check(camproj_camera_init_perspective(&k, &ext, &dist, 640, 480, &sc.cam), "camera");
+    sc.cam = scene_camera(sc, dist);
 
     camproj_context_params params = camproj_context_params_default();
     params.backend = CAMPROJ_BACKEND_CPU;

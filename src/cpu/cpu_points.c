@@ -192,10 +192,16 @@ CP_INLINE cp_solve_out solution(const solved_block *b, size_t k)
     return s;
 }
 
-static void undistort_blocks(const camproj_context *ctx, const cp_undistort_job *job,
-                             cp_counts counts)
+/* Writes point i from entry k of its solved block and returns its status. */
+typedef cp_uint (*finish_fn)(const void *job, size_t i, const solved_block *b, size_t k);
+
+/* The pixels solved block by block, each point finished by `finish` (a constant of each
+ * caller, inlined). */
+CP_INLINE void solve_blocks(const camproj_context *ctx, const cp_camera *camera,
+                            const cp_view *pixels, cp_uint max_iter, double tol, const void *job,
+                            finish_fn finish, cp_counts counts)
 {
-    const size_t n = job->pixels.count, blocks = (n + CP_SOLVE_BLOCK - 1) / CP_SOLVE_BLOCK;
+    const size_t n = pixels->count, blocks = (n + CP_SOLVE_BLOCK - 1) / CP_SOLVE_BLOCK;
     const cp_simd_level level = cp_cpu_simd_level();
     size_t local[CAMPROJ_POINT_STATUS_COUNT] = {0};
 #pragma omp parallel for num_threads(cp_cpu_team_size(ctx, n)) schedule(dynamic, 4)                \
@@ -204,39 +210,27 @@ static void undistort_blocks(const camproj_context *ctx, const cp_undistort_job 
         const size_t begin = blk * CP_SOLVE_BLOCK;
         const size_t m = n - begin < CP_SOLVE_BLOCK ? n - begin : CP_SOLVE_BLOCK;
         solved_block b;
-        solve_block(&job->camera, level, &job->pixels, begin, m, job->max_iterations,
-                    job->tolerance, &b);
+        solve_block(camera, level, pixels, begin, m, max_iter, tol, &b);
         for (size_t k = 0; k < m; k++)
-            local[write_undistortion(job, begin + k,
-                                     cp_rectify_solution(job->rectify, solution(&b, k)))]++;
+            local[finish(job, begin + k, &b, k)]++;
     }
     cp_cpu_add_counts(counts, local);
 }
 
-static void unproject_blocks(const camproj_context *ctx, const cp_unproject_job *job,
-                             cp_counts counts)
+CP_INLINE cp_uint finish_undistortion(const void *opaque, size_t i, const solved_block *b, size_t k)
 {
-    const size_t n = job->pixels.count, blocks = (n + CP_SOLVE_BLOCK - 1) / CP_SOLVE_BLOCK;
-    const cp_simd_level level = cp_cpu_simd_level();
-    size_t local[CAMPROJ_POINT_STATUS_COUNT] = {0};
-#pragma omp parallel for num_threads(cp_cpu_team_size(ctx, n)) schedule(dynamic, 4)                \
-    reduction(+ : local[:CAMPROJ_POINT_STATUS_COUNT])
-    for (size_t blk = 0; blk < blocks; blk++) {
-        const size_t begin = blk * CP_SOLVE_BLOCK;
-        const size_t m = n - begin < CP_SOLVE_BLOCK ? n - begin : CP_SOLVE_BLOCK;
-        solved_block b;
-        /* Every pixel is solved; cp_unproject_solved reads the answer only where
-         * cp_unproject would have solved (finite input in front of the camera). */
-        solve_block(&job->camera, level, &job->pixels, begin, m, job->max_iterations,
-                    job->tolerance, &b);
-        for (size_t k = 0; k < m; k++) {
-            cp_vec2 px = cp_v2(b.pu[k], b.pv[k]);
-            double depth = cp_view_get(&job->depths, begin + k, 0);
-            local[write_unprojection(
-                job, begin + k, cp_unproject_solved(job->camera, px, depth, solution(&b, k)))]++;
-        }
-    }
-    cp_cpu_add_counts(counts, local);
+    const cp_undistort_job *job = opaque;
+    return write_undistortion(job, i, cp_rectify_solution(job->rectify, solution(b, k)));
+}
+
+/* Every pixel was solved; cp_unproject_solved reads the answer only where cp_unproject
+ * would have solved (finite input in front of the camera). */
+CP_INLINE cp_uint finish_unprojection(const void *opaque, size_t i, const solved_block *b, size_t k)
+{
+    const cp_unproject_job *job = opaque;
+    cp_vec2 px = cp_v2(b->pu[k], b->pv[k]);
+    double depth = cp_view_get(&job->depths, i, 0);
+    return write_unprojection(job, i, cp_unproject_solved(job->camera, px, depth, solution(b, k)));
 }
 
 camproj_status cp_cpu_project_points(camproj_context *ctx, const cp_project_job *job,
@@ -254,7 +248,8 @@ camproj_status cp_cpu_unproject_pixels(camproj_context *ctx, const cp_unproject_
                                        cp_counts counts)
 {
     if (!generic_only() && job->camera.model != CP_MODEL_AFFINE) {
-        unproject_blocks(ctx, job, counts);
+        solve_blocks(ctx, &job->camera, &job->pixels, job->max_iterations, job->tolerance, job,
+                     finish_unprojection, counts);
         return CAMPROJ_OK;
     }
     for_each_point(ctx, job->pixels.count, true, job, unproject_one, counts);
@@ -265,7 +260,8 @@ camproj_status cp_cpu_undistort_pixels(camproj_context *ctx, const cp_undistort_
                                        cp_counts counts)
 {
     if (!generic_only()) {
-        undistort_blocks(ctx, job, counts);
+        solve_blocks(ctx, &job->camera, &job->pixels, job->max_iterations, job->tolerance, job,
+                     finish_undistortion, counts);
         return CAMPROJ_OK;
     }
     for_each_point(ctx, job->pixels.count, true, job, undistort_one, counts);

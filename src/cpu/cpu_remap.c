@@ -65,6 +65,12 @@ CP_INLINE void store_convex(unsigned char *p, size_t i, camproj_pixel_type type,
         memcpy(p + 4 * i, &v, sizeof v);
 }
 
+/* Bytes per pixel, a constant of each instance (s->scalar_size is not). */
+CP_INLINE size_t pixel_bytes(unsigned cn, camproj_pixel_type type)
+{
+    return cn * (type == CAMPROJ_PIXEL_U8 ? 1u : (type == CAMPROJ_PIXEL_U16 ? 2u : 4u));
+}
+
 CP_INLINE void cubic_weights(float t, float w[4])
 {
     cp_cubic4 c = cp_cubic_weights(t);
@@ -155,9 +161,7 @@ CP_INLINE void remap_row(const cp_remap_job *job, size_t v, const float *xs, con
     const unsigned char *src = s->data;
     const size_t stride = s->stride;
     const int64_t w = (int64_t)s->width, h = (int64_t)s->height;
-    /* A constant of each instance (s->scalar_size is not). */
-    const size_t pixel_size =
-        cn * (type == CAMPROJ_PIXEL_U8 ? 1u : (type == CAMPROJ_PIXEL_U16 ? 2u : 4u));
+    const size_t pixel_size = pixel_bytes(cn, type);
     /* Bilinear taps x and x + 1 are both inside for x in [0, w - 1): as floats, exact
      * (a width above 2^24 only makes the test stricter, never wrong). */
     const float wm1 = (float)(w - 1), hm1 = (float)(h - 1);
@@ -233,7 +237,7 @@ CP_INLINE void remap_row(const cp_remap_job *job, size_t v, const float *xs, con
  * compiler vectorises) rounds the clamped positions to taps and marks those inside the
  * source, then each marked pixel is copied and the others take remap_row's border path.
  * The rounding and clamp are remap_row's (cp_remap_clamp, rintf), so the bytes are too. */
-#define CP_NEAREST_CHUNK 64
+#define CP_REMAP_CHUNK 64
 CP_INLINE void remap_row_nearest_at(const cp_remap_job *job, size_t v, const float *xs,
                                     const float *ys, size_t step, unsigned cn,
                                     camproj_pixel_type type, size_t u0, size_t u1)
@@ -245,13 +249,12 @@ CP_INLINE void remap_row_nearest_at(const cp_remap_job *job, size_t v, const flo
         return;
     }
     unsigned char *drow = cp_image_row(&job->dst, v);
-    const size_t pixel_size =
-        cn * (type == CAMPROJ_PIXEL_U8 ? 1u : (type == CAMPROJ_PIXEL_U16 ? 2u : 4u));
+    const size_t pixel_size = pixel_bytes(cn, type);
     const int32_t w = (int32_t)s->width, h = (int32_t)s->height;
     const float fw = (float)s->width, fh = (float)s->height;
-    int32_t ix[CP_NEAREST_CHUNK], iy[CP_NEAREST_CHUNK], inside[CP_NEAREST_CHUNK];
-    for (size_t u = u0; u < u1; u += CP_NEAREST_CHUNK) {
-        const size_t m = u1 - u < CP_NEAREST_CHUNK ? u1 - u : CP_NEAREST_CHUNK;
+    int32_t ix[CP_REMAP_CHUNK], iy[CP_REMAP_CHUNK], inside[CP_REMAP_CHUNK];
+    for (size_t u = u0; u < u1; u += CP_REMAP_CHUNK) {
+        const size_t m = u1 - u < CP_REMAP_CHUNK ? u1 - u : CP_REMAP_CHUNK;
         const float *px = xs + u * step, *py = ys + u * step;
         for (size_t i = 0; i < m; i++) {
             float x = px[i * step], y = py[i * step];
@@ -323,16 +326,15 @@ CP_INLINE void remap_row_chunked_at(const cp_remap_job *job, size_t v, const flo
     unsigned char *drow = cp_image_row(&job->dst, v);
     const unsigned char *src = s->data;
     const size_t stride = s->stride;
-    const size_t pixel_size =
-        cn * (type == CAMPROJ_PIXEL_U8 ? 1u : (type == CAMPROJ_PIXEL_U16 ? 2u : 4u));
+    const size_t pixel_size = pixel_bytes(cn, type);
     const int32_t w = (int32_t)s->width, h = (int32_t)s->height;
     const float fw = (float)s->width, fh = (float)s->height;
     const float wm1 = (float)(w - 1), hm1 = (float)(h - 1);
-    int32_t ix[CP_NEAREST_CHUNK], iy[CP_NEAREST_CHUNK], inside[CP_NEAREST_CHUNK];
-    float ax[CP_NEAREST_CHUNK], ay[CP_NEAREST_CHUNK];
-    float wx[4][CP_NEAREST_CHUNK], wy[4][CP_NEAREST_CHUNK];
-    for (size_t u = u0; u < u1; u += CP_NEAREST_CHUNK) {
-        const size_t m = u1 - u < CP_NEAREST_CHUNK ? u1 - u : CP_NEAREST_CHUNK;
+    int32_t ix[CP_REMAP_CHUNK], iy[CP_REMAP_CHUNK], inside[CP_REMAP_CHUNK];
+    float ax[CP_REMAP_CHUNK], ay[CP_REMAP_CHUNK];
+    float wx[4][CP_REMAP_CHUNK], wy[4][CP_REMAP_CHUNK];
+    for (size_t u = u0; u < u1; u += CP_REMAP_CHUNK) {
+        const size_t m = u1 - u < CP_REMAP_CHUNK ? u1 - u : CP_REMAP_CHUNK;
         const float *px = xs + u * step, *py = ys + u * step;
         for (size_t i = 0; i < m; i++) {
             float x = px[i * step], y = py[i * step];
