@@ -233,31 +233,52 @@ CP_INLINE void remap_row(const cp_remap_job *job, size_t v, const float *xs, con
     }
 }
 
+/* remap_row for pixels [u0, u1) with the job's own type, channels and interpolation, not
+ * inlined: the chunked rows' path for the pixels near the border and for images too wide
+ * for their 32-bit taps. One instance instead of one inlined into every chunked instance
+ * (which made this file take minutes to compile under the sanitizers); the same
+ * operations, so the same bytes. */
+__attribute__((noinline)) static void remap_pixels_any(const cp_remap_job *job, size_t v,
+                                                       const float *xs, const float *ys,
+                                                       size_t step, size_t u0, size_t u1)
+{
+    remap_row(job, v, xs, ys, step, job->src.channels, job->src.type, job->interpolation, u0, u1);
+}
+
 /* Nearest-neighbour pixels [u0, u1) of row v, in chunks: a branch-free pass (which the
  * compiler vectorises) rounds the clamped positions to taps and marks those inside the
  * source, then each marked pixel is copied and the others take remap_row's border path.
  * The rounding and clamp are remap_row's (cp_remap_clamp, rintf), so the bytes are too. */
 #define CP_REMAP_CHUNK 64
-CP_INLINE void remap_row_nearest_at(const cp_remap_job *job, size_t v, const float *xs,
-                                    const float *ys, size_t step, unsigned cn,
-                                    camproj_pixel_type type, size_t u0, size_t u1)
+CP_INLINE void remap_row_nearest(const cp_remap_job *job, size_t v, const float *xs,
+                                 const float *ys, size_t step, unsigned cn, camproj_pixel_type type,
+                                 size_t u0, size_t u1)
 {
     const cp_image *s = &job->src;
     /* Taps as 32-bit integers: positions are clamped to 16 pixels outside the image. */
     if (s->width >= (1u << 30) || s->height >= (1u << 30)) {
-        remap_row(job, v, xs, ys, step, cn, type, CAMPROJ_INTERPOLATION_NEAREST, u0, u1);
+        remap_pixels_any(job, v, xs, ys, step, u0, u1);
         return;
     }
     unsigned char *drow = cp_image_row(&job->dst, v);
+    /* In locals: the byte stores may alias anything, so fields would be read again. */
+    const unsigned char *src = s->data;
+    const size_t stride = s->stride;
     const size_t pixel_size = pixel_bytes(cn, type);
     const int32_t w = (int32_t)s->width, h = (int32_t)s->height;
     const float fw = (float)s->width, fh = (float)s->height;
     int32_t ix[CP_REMAP_CHUNK], iy[CP_REMAP_CHUNK], inside[CP_REMAP_CHUNK];
     for (size_t u = u0; u < u1; u += CP_REMAP_CHUNK) {
         const size_t m = u1 - u < CP_REMAP_CHUNK ? u1 - u : CP_REMAP_CHUNK;
-        const float *px = xs + u * step, *py = ys + u * step;
+        /* The positions into contiguous arrays first: with the map's step (1 planar, 2
+         * interleaved) a variable, the pass below would stay scalar. */
+        float px[CP_REMAP_CHUNK], py[CP_REMAP_CHUNK];
         for (size_t i = 0; i < m; i++) {
-            float x = px[i * step], y = py[i * step];
+            px[i] = xs[(u + i) * step];
+            py[i] = ys[(u + i) * step];
+        }
+        for (size_t i = 0; i < m; i++) {
+            float x = px[i], y = py[i];
             int32_t number = (x == x) & (y == y);
             /* A NaN becomes 0 here; `number` keeps it off the fast path. */
             x = number ? cp_remap_clamp(x, fw) : 0.0f;
@@ -267,15 +288,17 @@ CP_INLINE void remap_row_nearest_at(const cp_remap_job *job, size_t v, const flo
             iy[i] = cy;
             inside[i] = number & (cx >= 0) & (cx < w) & (cy >= 0) & (cy < h);
         }
+        size_t border[CP_REMAP_CHUNK], nb = 0;
         for (size_t i = 0; i < m; i++) {
             if (inside[i])
                 memcpy(drow + (u + i) * pixel_size,
-                       s->data + (size_t)iy[i] * s->stride + (size_t)ix[i] * pixel_size,
-                       pixel_size);
+                       src + (size_t)iy[i] * stride + (size_t)ix[i] * pixel_size, pixel_size);
             else
-                remap_row(job, v, xs, ys, step, cn, type, CAMPROJ_INTERPOLATION_NEAREST, u + i,
-                          u + i + 1);
+                border[nb++] = i;
         }
+        /* After the loop: a call inside it makes the compiler keep its values in memory. */
+        for (size_t k = 0; k < nb; k++)
+            remap_pixels_any(job, v, xs, ys, step, u + border[k], u + border[k] + 1);
     }
 }
 
@@ -313,13 +336,13 @@ CP_INLINE v4f lerp4(v4f a, v4f b, float t)
  * and whether every tap lies inside the source, then the interior pixels are summed as in
  * remap_row's interior paths (the same operations, so the same bytes) and the others take
  * remap_row. */
-CP_INLINE void remap_row_chunked_at(const cp_remap_job *job, size_t v, const float *xs,
-                                    const float *ys, size_t step, unsigned cn,
-                                    camproj_pixel_type type, unsigned interp, size_t u0, size_t u1)
+CP_INLINE void remap_row_chunked(const cp_remap_job *job, size_t v, const float *xs,
+                                 const float *ys, size_t step, unsigned cn, camproj_pixel_type type,
+                                 unsigned interp, size_t u0, size_t u1)
 {
     const cp_image *s = &job->src;
     if (s->width >= (1u << 30) || s->height >= (1u << 30)) {
-        remap_row(job, v, xs, ys, step, cn, type, interp, u0, u1);
+        remap_pixels_any(job, v, xs, ys, step, u0, u1);
         return;
     }
     const bool cubic = interp == CAMPROJ_INTERPOLATION_BICUBIC;
@@ -335,9 +358,15 @@ CP_INLINE void remap_row_chunked_at(const cp_remap_job *job, size_t v, const flo
     float wx[4][CP_REMAP_CHUNK], wy[4][CP_REMAP_CHUNK];
     for (size_t u = u0; u < u1; u += CP_REMAP_CHUNK) {
         const size_t m = u1 - u < CP_REMAP_CHUNK ? u1 - u : CP_REMAP_CHUNK;
-        const float *px = xs + u * step, *py = ys + u * step;
+        /* The positions into contiguous arrays first: with the map's step (1 planar, 2
+         * interleaved) a variable, the pass below would stay scalar. */
+        float px[CP_REMAP_CHUNK], py[CP_REMAP_CHUNK];
         for (size_t i = 0; i < m; i++) {
-            float x = px[i * step], y = py[i * step];
+            px[i] = xs[(u + i) * step];
+            py[i] = ys[(u + i) * step];
+        }
+        for (size_t i = 0; i < m; i++) {
+            float x = px[i], y = py[i];
             int32_t number = (x == x) & (y == y);
             if (cubic) {
                 /* remap_row's bicubic: clamp, floor, weights (the horizontal ones scaled). */
@@ -367,9 +396,10 @@ CP_INLINE void remap_row_chunked_at(const cp_remap_job *job, size_t v, const flo
                 inside[i] = in;
             }
         }
+        size_t border[CP_REMAP_CHUNK], nb = 0;
         for (size_t i = 0; i < m; i++) {
             if (!inside[i]) {
-                remap_row(job, v, xs, ys, step, cn, type, interp, u + i, u + i + 1);
+                border[nb++] = i;
                 continue;
             }
             const unsigned char *p = src + (size_t)iy[i] * stride + (size_t)ix[i] * pixel_size;
@@ -395,29 +425,10 @@ CP_INLINE void remap_row_chunked_at(const cp_remap_job *job, size_t v, const flo
             for (unsigned c = 0; c < cn; c++)
                 store(drow, d + c, type, acc[c] / CP_BICUBIC_SUM_SCALE);
         }
+        /* After the loop, as in remap_row_nearest. */
+        for (size_t k = 0; k < nb; k++)
+            remap_row(job, v, xs, ys, step, cn, type, interp, u + border[k], u + border[k] + 1);
     }
-}
-
-/* The map's step (1 planar, 2 interleaved) as a constant of each instance: a variable one
- * keeps the position pass from vectorising. */
-CP_INLINE void remap_row_nearest(const cp_remap_job *job, size_t v, const float *xs,
-                                 const float *ys, size_t step, unsigned cn, camproj_pixel_type type,
-                                 size_t u0, size_t u1)
-{
-    if (step == 2)
-        remap_row_nearest_at(job, v, xs, ys, 2, cn, type, u0, u1);
-    else
-        remap_row_nearest_at(job, v, xs, ys, 1, cn, type, u0, u1);
-}
-
-CP_INLINE void remap_row_chunked(const cp_remap_job *job, size_t v, const float *xs,
-                                 const float *ys, size_t step, unsigned cn, camproj_pixel_type type,
-                                 unsigned interp, size_t u0, size_t u1)
-{
-    if (step == 2)
-        remap_row_chunked_at(job, v, xs, ys, 2, cn, type, interp, u0, u1);
-    else
-        remap_row_chunked_at(job, v, xs, ys, 1, cn, type, interp, u0, u1);
 }
 
 #if defined(__x86_64__) && defined(__GNUC__)

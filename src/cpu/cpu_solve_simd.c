@@ -44,14 +44,6 @@ typedef struct lanes {
     int64_t it[LANES], backtrack[LANES], active[LANES], status[LANES];
 } lanes;
 
-CP_INLINE cp_lens_jacobian jacobian_of(const lanes *s, int l)
-{
-    cp_lens_jacobian e;
-    e.p = cp_v2(s->px[l], s->py[l]);
-    e.j00 = s->j00[l], e.j01 = s->j01[l], e.j10 = s->j10[l], e.j11 = s->j11[l];
-    return e;
-}
-
 CP_INLINE void set_jacobian(lanes *s, int l, cp_lens_jacobian e)
 {
     s->px[l] = e.p.x, s->py[l] = e.p.y;
