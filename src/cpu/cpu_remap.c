@@ -234,10 +234,11 @@ CP_INLINE void remap_row(const cp_remap_job *job, size_t v, const float *xs, con
 }
 
 /* remap_row for pixels [u0, u1) with the job's own type, channels and interpolation, not
- * inlined: the chunked rows' path for the pixels near the border and for images too wide
- * for their 32-bit taps. One instance instead of one inlined into every chunked instance
- * (which made this file take minutes to compile under the sanitizers); the same
- * operations, so the same bytes. */
+ * inlined: the nearest-neighbour rows' path for pixels near the border, and both chunked
+ * rows' path for images too wide for their 32-bit taps. One instance instead of one inlined
+ * into every nearest instance (compile time under the sanitizers); the same operations,
+ * so the same bytes. The bilinear and bicubic chunks keep remap_row inlined for their
+ * border pixels: out of line, those rows measured up to 2x slower. */
 __attribute__((noinline)) static void remap_pixels_any(const cp_remap_job *job, size_t v,
                                                        const float *xs, const float *ys,
                                                        size_t step, size_t u0, size_t u1)
