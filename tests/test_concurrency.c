@@ -1,8 +1,8 @@
 /* Concurrency: what the headers promise about threads, exercised from several threads at
  * once on each backend this build has: bulk calls sharing one context (each also running
  * its own OpenMP team on the CPU), one undistorter shared by several threads, per-thread
- * error messages, the per-thread lens-domain cache, and contexts created and destroyed
- * concurrently. Every result is compared with the same call made alone, bit for bit.
+ * error messages, the per-thread lens-domain cache, contexts created and destroyed
+ * concurrently, and a new context's first calls racing its kernel warm-up. Every result is compared with the same call made alone, bit for bit.
  * tools/run-tests.sh runs this suite under ThreadSanitizer too (with OpenMP's Archer),
  * where any data race in camproj fails it. */
 #include <pthread.h>
@@ -144,6 +144,59 @@ START_TEST(bulk_calls_share_a_context)
         CK_OK(run_bulk(ctx, &cam, (const double(*)[3])points[t],
                        (const unsigned char(*)[IMG_W])src[t], &alone[t]));
     }
+    pthread_t th[THREADS];
+    bulk_work w[THREADS];
+    for (int t = 0; t < THREADS; t++) {
+        w[t] = (bulk_work){ctx,
+                           &cam,
+                           (const double(*)[3])points[t],
+                           (const unsigned char(*)[IMG_W])src[t],
+                           &together[t],
+                           CAMPROJ_OK};
+        ck_assert_int_eq(pthread_create(&th[t], NULL, bulk_thread, &w[t]), 0);
+    }
+    for (int t = 0; t < THREADS; t++)
+        ck_assert_int_eq(pthread_join(th[t], NULL), 0);
+    for (int t = 0; t < THREADS; t++) {
+        CK_OK(w[t].rc);
+        ck_assert_msg(memcmp(&alone[t], &together[t], sizeof alone[t]) == 0,
+                      "thread %d: results differ from the same calls made alone", t);
+    }
+    camproj_context_destroy(ctx);
+}
+END_TEST
+
+/* A fresh Vulkan context's first calls race its kernel warm-up thread and each other for
+ * the same kernels (a thread waits for a kernel another is compiling), and a context
+ * destroyed at once stops its warm-up: every result as made alone, nothing leaked or
+ * raced (ThreadSanitizer), with the warm-up on its thread and with
+ * vulkan_compile_on_create. */
+START_TEST(first_calls_race_the_kernel_warm_up)
+{
+    camproj_context *ref = backend_context(1);
+    if (!ref)
+        return;
+    camproj_camera cam = lens_camera();
+    static double points[THREADS][POINTS][3];
+    static unsigned char src[THREADS][IMG_H][IMG_W];
+    static bulk_results alone[THREADS], together[THREADS];
+    for (int t = 0; t < THREADS; t++) {
+        fill_inputs(points[t], src[t], 200 + (uint64_t)t);
+        CK_OK(run_bulk(ref, &cam, (const double(*)[3])points[t],
+                       (const unsigned char(*)[IMG_W])src[t], &alone[t]));
+    }
+    camproj_context_destroy(ref);
+    camproj_context_params p = camproj_context_params_default();
+    p.backend = CAMPROJ_BACKEND_VULKAN;
+    p.vulkan_compile_on_create = _i;
+    for (int n = 0; n < 3; n++) {
+        camproj_context *unused = NULL;
+        CK_OK(camproj_context_create(&p, &unused));
+        camproj_context_destroy(unused);
+    }
+    camproj_context *ctx = NULL;
+    CK_OK(camproj_context_create(&p, &ctx));
+    memset(together, 0, sizeof together);
     pthread_t th[THREADS];
     bulk_work w[THREADS];
     for (int t = 0; t < THREADS; t++) {
@@ -329,6 +382,9 @@ int main(void)
     tcase_add_loop_test(tc, undistorter_shared_by_threads, 0, 2 * BACKENDS);
     tcase_add_test(tc, per_thread_state);
     tcase_add_loop_test(tc, contexts_created_concurrently, 0, BACKENDS);
+#if CAMPROJ_TEST_HAVE_VULKAN
+    tcase_add_loop_test(tc, first_calls_race_the_kernel_warm_up, 0, 2);
+#endif
     tcase_set_timeout(tc, 600);
     suite_add_tcase(s, tc);
     return run_suite(s);

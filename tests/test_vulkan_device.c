@@ -257,6 +257,17 @@ static void collect_cache_messages(void *user, camproj_log_level level, const ch
         snprintf(l->last[l->n++], sizeof l->last[0], "%s", message);
 }
 
+/* One projection, which needs a compiled kernel. */
+static void project_one_point(camproj_context *gpu)
+{
+    camproj_camera cam = special_camera();
+    double w[3] = {0.1, 0.1, 2}, uv[2];
+    camproj_input_view in = camproj_input_packed(w, 1, 3, CAMPROJ_SCALAR_FLOAT64);
+    camproj_projection_outputs o = {
+        camproj_output_packed(uv, 1, 2, CAMPROJ_SCALAR_FLOAT64), {0}, {0}};
+    CK_OK(camproj_project_points(gpu, &cam, &in, &o, NULL));
+}
+
 static bool cache_context(const char *folder, const char *expect)
 {
     setenv("CAMPROJ_PIPELINE_CACHE", folder, 1);
@@ -267,12 +278,7 @@ static bool cache_context(const char *folder, const char *expect)
     p.log_level = CAMPROJ_LOG_DEBUG;
     camproj_context *gpu = vulkan_context_with(p);
     /* It works whatever the file held. */
-    camproj_camera cam = special_camera();
-    double w[3] = {0.1, 0.1, 2}, uv[2];
-    camproj_input_view in = camproj_input_packed(w, 1, 3, CAMPROJ_SCALAR_FLOAT64);
-    camproj_projection_outputs o = {
-        camproj_output_packed(uv, 1, 2, CAMPROJ_SCALAR_FLOAT64), {0}, {0}};
-    CK_OK(camproj_project_points(gpu, &cam, &in, &o, NULL));
+    project_one_point(gpu);
     vulkan_context_done(gpu);
     bool found = false;
     for (int i = 0; i < log.n; i++) {
@@ -337,10 +343,14 @@ START_TEST(pipeline_cache_on_disk)
     setenv("XDG_CACHE_HOME", xdg, 1);
     setenv("CAMPROJ_PIPELINE_CACHE", "off", 1);
     camproj_context *gpu = vulkan_context();
+    project_one_point(gpu);
     vulkan_context_done(gpu);
     ck_assert(!cache_file_in(xdg_camproj, file, sizeof file));
     unsetenv("CAMPROJ_PIPELINE_CACHE");
+    /* A context keeps what it compiled (a context destroyed before it compiled anything
+     * has nothing to keep). */
     gpu = vulkan_context();
+    project_one_point(gpu);
     vulkan_context_done(gpu);
     ck_assert_msg(cache_file_in(xdg_camproj, file, sizeof file),
                   "no cache file in $XDG_CACHE_HOME/camproj");

@@ -490,13 +490,33 @@ int bench_projection(int argc, char **argv, Report &report)
         check(camproj_context_create(&params, &c), "cpu context");
         camproj_context_destroy(c);
     });
-    double t_create_vk = -1, t_create_cold = -1;
+    double t_create_vk = -1, t_create_cold = -1, t_first_result = -1, t_create_compiled = -1;
     if (want_vulkan) {
         camproj_context_params vp = params;
         vp.backend = CAMPROJ_BACKEND_VULKAN;
         auto create_destroy = [&] {
             camproj_context *c = nullptr;
             check(camproj_context_create(&vp, &c), "vulkan context");
+            camproj_context_destroy(c);
+        };
+        // Creation is quick because the kernels compile on the context's own thread; what
+        // a caller waits for until its first result, and creation that compiles first
+        // (vulkan_compile_on_create), are measured too.
+        auto create_project_destroy = [&] {
+            camproj_context *c = nullptr;
+            check(camproj_context_create(&vp, &c), "vulkan context");
+            double xyz[3] = {0.1, 0.2, 3.0}, uv[2];
+            camproj_input_view in = camproj_input_packed(xyz, 1, 3, CAMPROJ_SCALAR_FLOAT64);
+            camproj_projection_outputs o{};
+            o.pixels = camproj_output_packed(uv, 1, 2, CAMPROJ_SCALAR_FLOAT64);
+            check(camproj_project_points(c, &sc.cam, &in, &o, nullptr), "first projection");
+            camproj_context_destroy(c);
+        };
+        auto create_compiled_destroy = [&] {
+            camproj_context_params eager = vp;
+            eager.vulkan_compile_on_create = 1;
+            camproj_context *c = nullptr;
+            check(camproj_context_create(&eager, &c), "vulkan context");
             camproj_context_destroy(c);
         };
         if (camproj_context_create(&vp, &gpu) == CAMPROJ_OK) {
@@ -513,6 +533,8 @@ int bench_projection(int argc, char **argv, Report &report)
                     std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
                         .count();
                 t_create_vk = median_ms(5, create_destroy);
+                t_first_result = median_ms(5, create_project_destroy);
+                t_create_compiled = median_ms(5, create_compiled_destroy);
                 std::error_code ec;
                 std::filesystem::remove_all(folder, ec);
                 if (user)
@@ -556,6 +578,10 @@ int bench_projection(int argc, char **argv, Report &report)
                       1e3 / t_create_cold, "contexts/s");
         report.result("vulkan context creation", "later, pipeline cache on disk", t_create_vk,
                       1e3 / t_create_vk, "contexts/s");
+        report.result("vulkan context creation", "later, then a first projection", t_first_result,
+                      1e3 / t_first_result, "contexts/s");
+        report.result("vulkan context creation", "later, kernels compiled on creation",
+                      t_create_compiled, 1e3 / t_create_compiled, "contexts/s");
     }
 
     // Latency of a small call.

@@ -44,7 +44,8 @@
  * Thread-safety: a context is immutable after creation, and may be used by several threads
  * at once: the Vulkan backend serialises its queue submissions internally and gives each
  * concurrent call its own command buffers and staging memory. The log callback may be
- * called from several threads at once (also from driver threads, for validation messages).
+ * called from several threads at once (also from driver threads, for validation messages,
+ * and from the Vulkan context's kernel warm-up thread, see vulkan_compile_on_create).
  */
 #ifndef CAMPROJ_CONTEXT_H
 #define CAMPROJ_CONTEXT_H
@@ -99,6 +100,14 @@ typedef struct camproj_context_params {
      *  to the log callback. The environment variable CAMPROJ_VULKAN_VALIDATION=1 does the
      *  same. Ignored when importing an instance. */
     int vulkan_validation;
+    /** Zero (the default): camproj_context_create() returns once the device is ready and
+     *  the common kernels compile on a thread of the context's own, so that a context is
+     *  made in tens of milliseconds; a call that needs a kernel before it is ready compiles
+     *  that one itself, and a driver that cannot build a kernel makes the calls that need it
+     *  fail. Non-zero: creation compiles them first (on lavapipe, 200 ms more) and fails if
+     *  the driver cannot build them. Either way compiled kernels go to the pipeline cache
+     *  (camproj/vulkan.h). */
+    int vulkan_compile_on_create;
     /** Optional: adopt the caller's Vulkan objects instead of creating them (see
      *  camproj/vulkan.h). Read during camproj_context_create() only. */
     const struct camproj_vulkan_import *vulkan_import;

@@ -15,7 +15,9 @@
  * never destroyed by camproj. Thread-safety: camproj submits to the imported queue from
  * whichever thread makes a bulk call; if the application uses the same queue, it supplies
  * lock_queue/unlock_queue, which camproj calls around every vkQueueSubmit and
- * vkQueueWaitIdle.
+ * vkQueueWaitIdle. Kernels are compiled (vkCreateComputePipelines) on the calling threads
+ * and, right after creation, on a thread of the context's own
+ * (camproj_context_params::vulkan_compile_on_create); it never touches the queue.
  */
 #ifndef CAMPROJ_VULKAN_H
 #define CAMPROJ_VULKAN_H
@@ -41,7 +43,9 @@ typedef struct camproj_vulkan_import {
     int storage_buffer_8bit_access_enabled;
     /** The caller enabled VK_EXT_external_memory_host on the device. */
     int external_memory_host_enabled;
-    /** Optional pipeline cache to create camproj's pipelines with. */
+    /** Optional pipeline cache to create camproj's pipelines with. camproj uses it from
+     *  several threads (the calls' and its kernel warm-up thread's), so it must not have
+     *  been created with VK_PIPELINE_CACHE_CREATE_EXTERNALLY_SYNCHRONIZED_BIT. */
     VkPipelineCache pipeline_cache;
     /** Optional queue lock, both or neither. */
     void (*lock_queue)(void *user_data, VkQueue queue);

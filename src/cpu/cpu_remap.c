@@ -246,18 +246,35 @@ __attribute__((noinline)) static void remap_pixels_any(const cp_remap_job *job, 
     remap_row(job, v, xs, ys, step, job->src.channels, job->src.type, job->interpolation, u0, u1);
 }
 
+/* Chunks of CP_REMAP_CHUNK pixels: their taps are 32-bit integers (positions are clamped
+ * to 16 pixels outside the image), so sources this wide or tall take remap_pixels_any. */
+#define CP_REMAP_CHUNK 64
+CP_INLINE bool taps_fit_32_bits(const cp_image *s)
+{
+    return s->width < (1u << 30) && s->height < (1u << 30);
+}
+
+/* The positions of pixels [u, u + m) of a map row into contiguous arrays: with the map's
+ * step (1 planar, 2 interleaved) a variable, the passes over them would stay scalar. */
+CP_INLINE void chunk_positions(const float *xs, const float *ys, size_t step, size_t u, size_t m,
+                               float *restrict px, float *restrict py)
+{
+    for (size_t i = 0; i < m; i++) {
+        px[i] = xs[(u + i) * step];
+        py[i] = ys[(u + i) * step];
+    }
+}
+
 /* Nearest-neighbour pixels [u0, u1) of row v, in chunks: a branch-free pass (which the
  * compiler vectorises) rounds the clamped positions to taps and marks those inside the
  * source, then each marked pixel is copied and the others take remap_row's border path.
  * The rounding and clamp are remap_row's (cp_remap_clamp, rintf), so the bytes are too. */
-#define CP_REMAP_CHUNK 64
 CP_INLINE void remap_row_nearest(const cp_remap_job *job, size_t v, const float *xs,
                                  const float *ys, size_t step, unsigned cn, camproj_pixel_type type,
                                  size_t u0, size_t u1)
 {
     const cp_image *s = &job->src;
-    /* Taps as 32-bit integers: positions are clamped to 16 pixels outside the image. */
-    if (s->width >= (1u << 30) || s->height >= (1u << 30)) {
+    if (!taps_fit_32_bits(s)) {
         remap_pixels_any(job, v, xs, ys, step, u0, u1);
         return;
     }
@@ -271,13 +288,8 @@ CP_INLINE void remap_row_nearest(const cp_remap_job *job, size_t v, const float 
     int32_t ix[CP_REMAP_CHUNK], iy[CP_REMAP_CHUNK], inside[CP_REMAP_CHUNK];
     for (size_t u = u0; u < u1; u += CP_REMAP_CHUNK) {
         const size_t m = u1 - u < CP_REMAP_CHUNK ? u1 - u : CP_REMAP_CHUNK;
-        /* The positions into contiguous arrays first: with the map's step (1 planar, 2
-         * interleaved) a variable, the pass below would stay scalar. */
         float px[CP_REMAP_CHUNK], py[CP_REMAP_CHUNK];
-        for (size_t i = 0; i < m; i++) {
-            px[i] = xs[(u + i) * step];
-            py[i] = ys[(u + i) * step];
-        }
+        chunk_positions(xs, ys, step, u, m, px, py);
         for (size_t i = 0; i < m; i++) {
             float x = px[i], y = py[i];
             int32_t number = (x == x) & (y == y);
@@ -342,7 +354,7 @@ CP_INLINE void remap_row_chunked(const cp_remap_job *job, size_t v, const float 
                                  unsigned interp, size_t u0, size_t u1)
 {
     const cp_image *s = &job->src;
-    if (s->width >= (1u << 30) || s->height >= (1u << 30)) {
+    if (!taps_fit_32_bits(s)) {
         remap_pixels_any(job, v, xs, ys, step, u0, u1);
         return;
     }
@@ -359,13 +371,8 @@ CP_INLINE void remap_row_chunked(const cp_remap_job *job, size_t v, const float 
     float wx[4][CP_REMAP_CHUNK], wy[4][CP_REMAP_CHUNK];
     for (size_t u = u0; u < u1; u += CP_REMAP_CHUNK) {
         const size_t m = u1 - u < CP_REMAP_CHUNK ? u1 - u : CP_REMAP_CHUNK;
-        /* The positions into contiguous arrays first: with the map's step (1 planar, 2
-         * interleaved) a variable, the pass below would stay scalar. */
         float px[CP_REMAP_CHUNK], py[CP_REMAP_CHUNK];
-        for (size_t i = 0; i < m; i++) {
-            px[i] = xs[(u + i) * step];
-            py[i] = ys[(u + i) * step];
-        }
+        chunk_positions(xs, ys, step, u, m, px, py);
         for (size_t i = 0; i < m; i++) {
             float x = px[i], y = py[i];
             int32_t number = (x == x) & (y == y);

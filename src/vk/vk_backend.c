@@ -27,6 +27,8 @@ static const cp_backend_ops vulkan_ops = {
 
 static void teardown(cp_vk *vk)
 {
+    /* First: the warm-up thread uses the device and the pipeline lists. */
+    cp_vk_pipelines_finish_warm(vk);
     /* The device's functions exist only once it was fully adopted or created. */
     if (vk->device && vk->fn.vkDeviceWaitIdle) {
         /* Calls are synchronous, so nothing is in flight unless a call failed midway. */
@@ -39,6 +41,7 @@ static void teardown(cp_vk *vk)
     pthread_mutex_destroy(&vk->queue_mutex);
     pthread_mutex_destroy(&vk->stream_mutex);
     pthread_mutex_destroy(&vk->pipeline_mutex);
+    pthread_cond_destroy(&vk->pipeline_ready);
     free(vk);
 }
 
@@ -49,7 +52,8 @@ static camproj_status setup(camproj_context *ctx, cp_vk *vk)
         CP_TRY(cp_vk_device_import(vk, im));
     else
         CP_TRY(cp_vk_device_create(vk, &ctx->params));
-    CP_TRY(cp_vk_pipelines_create(vk, im ? im->pipeline_cache : VK_NULL_HANDLE));
+    CP_TRY(cp_vk_pipelines_create(vk, im ? im->pipeline_cache : VK_NULL_HANDLE,
+                                   ctx->params.vulkan_compile_on_create != 0));
     CP_TRY(cp_vk_buffer_create(vk, 16, CP_VK_MEMORY_DEVICE, &vk->dummy));
     ctx->device_type = cp_vk_device_type(vk->props.deviceType);
     snprintf(ctx->device_name, sizeof ctx->device_name, "%s", vk->props.deviceName);
@@ -71,9 +75,11 @@ camproj_status cp_vulkan_backend_init(camproj_context *ctx)
     vk->ctx = ctx;
     atomic_init(&vk->validation_errors, 0);
     atomic_init(&vk->lost, false);
+    atomic_init(&vk->warm_cancel, false);
     pthread_mutex_init(&vk->queue_mutex, NULL);
     pthread_mutex_init(&vk->stream_mutex, NULL);
     pthread_mutex_init(&vk->pipeline_mutex, NULL);
+    pthread_cond_init(&vk->pipeline_ready, NULL);
     camproj_status s = setup(ctx, vk);
     if (s != CAMPROJ_OK) {
         teardown(vk);

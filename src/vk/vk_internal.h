@@ -118,7 +118,7 @@ typedef struct cp_vk_stream {
 
 typedef struct cp_vk_pipeline_variant {
     uint32_t key;
-    VkPipeline pipeline;
+    VkPipeline pipeline; /* VK_NULL_HANDLE while a thread compiles it */
 } cp_vk_pipeline_variant;
 
 typedef struct cp_vk {
@@ -163,6 +163,14 @@ typedef struct cp_vk {
     uint32_t local_size[CP_VK_SHADER_COUNT];
     uint32_t batch[CP_VK_SHADER_COUNT]; /* elements per invocation */
     pthread_mutex_t pipeline_mutex;
+    /* Signalled when a pipeline being compiled (an entry whose pipeline is still
+     * VK_NULL_HANDLE) is done or has failed. */
+    pthread_cond_t pipeline_ready;
+    /* The thread compiling the warm variants after creation (vk_pipelines.c), joined
+     * before teardown; warm_cancel asks it to stop after the kernel it is compiling. */
+    pthread_t warm_thread;
+    bool warm_thread_started;
+    atomic_bool warm_cancel;
     cp_vk_buffer dummy; /* bound where a kernel's optional array is absent */
 
     void (*lock_queue)(void *user_data, VkQueue queue);
@@ -222,8 +230,11 @@ camproj_status cp_vk_image_create(cp_vk *vk, VkFormat format, uint32_t width, ui
                                   cp_vk_image *out);
 void cp_vk_image_destroy(cp_vk *vk, cp_vk_image *image);
 
-/* vk_pipelines.c */
-camproj_status cp_vk_pipelines_create(cp_vk *vk, VkPipelineCache cache);
+/* vk_pipelines.c. create makes the layouts and starts compiling the common kernels: on a
+ * thread of its own, or before it returns when `compile_now` (then failing if the driver
+ * cannot build them). finish_warm stops and joins that thread; teardown calls it first. */
+camproj_status cp_vk_pipelines_create(cp_vk *vk, VkPipelineCache cache, bool compile_now);
+void cp_vk_pipelines_finish_warm(cp_vk *vk);
 
 /* vk_pipeline_cache.c: the on-disk pipeline cache. open makes vk->pipeline_cache (from the
  * file when a good one exists; failures leave no cache, never an error), save writes it

@@ -1,13 +1,15 @@
 /* Compute pipelines: the layouts, made once per context, and one pipeline per kernel
  * variant (its array formats, camera kind or remap format as specialization constants,
- * with the workgroup width), each made on its first use and kept until the context goes.
+ * with the workgroup width), each made on its first use and kept until the context goes;
+ * the common variants are compiled right after creation, on a thread of their own.
  * Every per-kernel table here is generated from the kernel list (vk_kernels.h). */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include "core/error.h"
 #include "camproj/remap.h"
+#include "camproj/status.h"
+#include "core/error.h"
 #include "vk/vk_internal.h"
 
 static const uint32_t default_local_size[CP_VK_SHADER_COUNT] = {
@@ -195,39 +197,104 @@ static camproj_status create_pipeline(cp_vk *vk, cp_vk_shader_id id, uint32_t va
     return CAMPROJ_OK;
 }
 
+/* The entry of (id, variant), or NULL; the caller holds the mutex. */
+static cp_vk_pipeline_variant *find_variant(cp_vk *vk, cp_vk_shader_id id, uint32_t variant)
+{
+    /* A handful of variants per kernel in practice: a linear search is enough. */
+    for (size_t i = 0; i < vk->n_variants[id]; i++)
+        if (vk->variants[id][i].key == variant)
+            return &vk->variants[id][i];
+    return NULL;
+}
+
+/* An entry for (id, variant) with no pipeline yet: the calling thread compiles it, and
+ * others that need it wait on pipeline_ready. The caller holds the mutex. */
+static camproj_status reserve_variant(cp_vk *vk, cp_vk_shader_id id, uint32_t variant)
+{
+    if (vk->n_variants[id] == vk->cap_variants[id]) {
+        size_t cap = vk->cap_variants[id] ? 2 * vk->cap_variants[id] : 8;
+        cp_vk_pipeline_variant *grown = realloc(vk->variants[id], cap * sizeof *grown);
+        if (grown == NULL)
+            return cp_error(CAMPROJ_ERROR_OUT_OF_MEMORY, "cannot grow the pipeline list");
+        vk->variants[id] = grown;
+        vk->cap_variants[id] = cap;
+    }
+    vk->variants[id][vk->n_variants[id]++] = (cp_vk_pipeline_variant){variant, VK_NULL_HANDLE};
+    return CAMPROJ_OK;
+}
+
 camproj_status cp_vk_pipeline_get(cp_vk *vk, cp_vk_shader_id id, uint32_t variant, VkPipeline *out)
 {
     variant = normalise_variant(id, variant);
-    camproj_status s = CAMPROJ_OK;
     *out = VK_NULL_HANDLE;
     pthread_mutex_lock(&vk->pipeline_mutex);
-    /* A handful of variants per kernel in practice: a linear search is enough. */
-    for (size_t i = 0; i < vk->n_variants[id] && *out == VK_NULL_HANDLE; i++)
-        if (vk->variants[id][i].key == variant)
-            *out = vk->variants[id][i].pipeline;
-    if (*out == VK_NULL_HANDLE) {
-        if (vk->n_variants[id] == vk->cap_variants[id]) {
-            size_t cap = vk->cap_variants[id] ? 2 * vk->cap_variants[id] : 8;
-            cp_vk_pipeline_variant *grown = realloc(vk->variants[id], cap * sizeof *grown);
-            if (grown == NULL) {
-                s = cp_error(CAMPROJ_ERROR_OUT_OF_MEMORY, "cannot grow the pipeline list");
-            } else {
-                vk->variants[id] = grown;
-                vk->cap_variants[id] = cap;
-            }
-        }
-        if (s == CAMPROJ_OK)
-            s = create_pipeline(vk, id, variant, out);
-        if (s == CAMPROJ_OK) {
-            vk->variants[id][vk->n_variants[id]++] = (cp_vk_pipeline_variant){variant, *out};
-            vk->pipelines_unsaved++;
-        }
+    cp_vk_pipeline_variant *entry;
+    /* Being compiled by another thread (the warm-up thread, or a concurrent call): wait
+     * for it rather than compile it twice. If that fails, the entry goes and this thread
+     * tries itself, so that it reports the failure of its own. */
+    while ((entry = find_variant(vk, id, variant)) != NULL && entry->pipeline == VK_NULL_HANDLE)
+        pthread_cond_wait(&vk->pipeline_ready, &vk->pipeline_mutex);
+    if (entry != NULL) {
+        *out = entry->pipeline;
+        pthread_mutex_unlock(&vk->pipeline_mutex);
+        return CAMPROJ_OK;
     }
+    camproj_status s = reserve_variant(vk, id, variant);
+    pthread_mutex_unlock(&vk->pipeline_mutex);
+    if (s != CAMPROJ_OK)
+        return s;
+    /* Compiled outside the lock: a call never waits for another kernel's compilation. */
+    VkPipeline made = VK_NULL_HANDLE;
+    s = create_pipeline(vk, id, variant, &made);
+    pthread_mutex_lock(&vk->pipeline_mutex);
+    entry = find_variant(vk, id, variant);
+    if (s == CAMPROJ_OK) {
+        entry->pipeline = made;
+        vk->pipelines_unsaved++;
+        *out = made;
+    } else {
+        *entry = vk->variants[id][--vk->n_variants[id]];
+    }
+    pthread_cond_broadcast(&vk->pipeline_ready);
     pthread_mutex_unlock(&vk->pipeline_mutex);
     return s;
 }
 
-camproj_status cp_vk_pipelines_create(cp_vk *vk, VkPipelineCache cache)
+/* Compiles every kernel's warm variant (until cancelled), then writes the on-disk cache
+ * if it did not start from a file. Returns the first failure, having tried them all. */
+static camproj_status warm_pipelines(cp_vk *vk)
+{
+    camproj_status first = CAMPROJ_OK;
+    for (int id = 0; id < CP_VK_SHADER_COUNT && !atomic_load(&vk->warm_cancel); id++) {
+        if (warm_variant[id] == CP_VK_NO_WARM_VARIANT)
+            continue;
+        VkPipeline p;
+        camproj_status s = cp_vk_pipeline_get(vk, (cp_vk_shader_id)id, warm_variant[id], &p);
+        if (s != CAMPROJ_OK && first == CAMPROJ_OK)
+            first = s;
+    }
+    pthread_mutex_lock(&vk->pipeline_mutex);
+    /* Written now (the warm kernels) and again when the context goes, if it made more. */
+    if (vk->pipelines_unsaved > 0 && !vk->pipeline_cache_loaded)
+        cp_vk_pipeline_cache_save(vk);
+    vk->pipelines_unsaved = 0;
+    pthread_mutex_unlock(&vk->pipeline_mutex);
+    return first;
+}
+
+static void *warm_thread_main(void *arg)
+{
+    cp_vk *vk = arg;
+    if (warm_pipelines(vk) != CAMPROJ_OK)
+        /* Nothing is lost: the first call that needs the kernel compiles it again and
+         * returns this failure itself. */
+        cp_log(vk->ctx, CAMPROJ_LOG_WARN,
+               "vulkan: compiling the kernels after context creation failed: %s",
+               camproj_last_error_message());
+    return NULL;
+}
+
+camproj_status cp_vk_pipelines_create(cp_vk *vk, VkPipelineCache cache, bool compile_now)
 {
     CP_TRY(create_layouts(vk));
     /* The caller's cache, or camproj's own on disk, so that the next context (in this
@@ -236,18 +303,29 @@ camproj_status cp_vk_pipelines_create(cp_vk *vk, VkPipelineCache cache)
         vk->pipeline_cache = cache;
     else
         cp_vk_pipeline_cache_open(vk);
-    for (int id = 0; id < CP_VK_SHADER_COUNT; id++) {
+    for (int id = 0; id < CP_VK_SHADER_COUNT; id++)
         choose_local_size(vk, (cp_vk_shader_id)id);
-        if (warm_variant[id] == CP_VK_NO_WARM_VARIANT)
-            continue;
-        VkPipeline p;
-        CP_TRY(cp_vk_pipeline_get(vk, (cp_vk_shader_id)id, warm_variant[id], &p));
+    /* Compiling the common kernels is most of a context's creation time (on lavapipe,
+     * 200 of 230 ms, and a pipeline cache does not help it: docs/architecture.md,
+     * "Context creation"). A thread of its own does it while the caller goes on; a call
+     * that needs a kernel before then compiles it itself. */
+    if (!compile_now) {
+        atomic_store(&vk->warm_cancel, false);
+        vk->warm_thread_started = pthread_create(&vk->warm_thread, NULL, warm_thread_main, vk) == 0;
+        if (vk->warm_thread_started)
+            return CAMPROJ_OK;
+        cp_log(vk->ctx, CAMPROJ_LOG_DEBUG, "vulkan: no thread for compiling kernels; compiling now");
     }
-    /* Written now (the warm kernels) and again when the context goes, if it made more. */
-    if (vk->pipelines_unsaved > 0 && !vk->pipeline_cache_loaded)
-        cp_vk_pipeline_cache_save(vk);
-    vk->pipelines_unsaved = 0;
-    return CAMPROJ_OK;
+    return warm_pipelines(vk);
+}
+
+void cp_vk_pipelines_finish_warm(cp_vk *vk)
+{
+    if (!vk->warm_thread_started)
+        return;
+    atomic_store(&vk->warm_cancel, true);
+    pthread_join(vk->warm_thread, NULL);
+    vk->warm_thread_started = false;
 }
 
 void cp_vk_pipelines_destroy(cp_vk *vk)
