@@ -97,6 +97,7 @@ void remap_matrix(camproj_context *cpu, int w, int h, const cv::Mat &m1, const c
                 const char *type = depth == CV_8U ? "u8" : (depth == CV_16U ? "u16" : "f32");
                 const std::string bench_case =
                     "remap " + size + " " + std::to_string(channels) + "ch " + type + " " + in.name;
+                report.note("  %s:\n", bench_case.c_str());
                 report.result(bench_case, "cv::remap, float maps", t_cv, mpx / (t_cv / 1e3),
                               "Mpx/s");
                 report.result(bench_case, "camproj remap, cpu", t, mpx / (t / 1e3), "Mpx/s",

@@ -63,47 +63,65 @@ rows_vector(const cp_camera *cp, const row_ray *ray, size_t u0, size_t n, float 
     /* Without a varying depth, every pixel of the row divides by the same z. */
     const double row_scale = c.plane_sign / (c.model == CP_MODEL_PERSPECTIVE ? oz : c.z_ref);
     size_t not_ok = 0;
+    /* In chunks, two passes each: the lens in doubles, then the conversion to the map's
+     * floats and the status bytes. One pass mixing the widths spilled its masks to the
+     * stack and measured 5-10% slower (1080p, one thread, AVX-512). */
+    enum { CHUNK = 256 };
+    double pus[CHUNK], pvs[CHUNK];
+    int64_t sts[CHUNK];
+    for (size_t c0 = 0; c0 < n; c0 += CHUNK) {
+        const size_t m = n - c0 < CHUNK ? n - c0 : CHUNK;
 #pragma omp simd
-    for (size_t i = 0; i < n; i++) {
-        double u = (double)(u0 + i);
-        double qx = ox + sx * u, qy = oy + sy * u, qz = oz + sz * u;
-        bool front = qz > 0.0;
-        double s = varying_depth ? c.plane_sign / qz : row_scale;
-        cp_vec2 d = cp_v2(qx * s, qy * s);
-        bool inside = true;
-        if (lens) {
-            double r2 = d.x * d.x + d.y * d.y;
-            inside = r2 < c.domain_r2;
-            /* cp_bc_map, whose denominator is exactly 1 without the rational terms. */
-            double radial = rational
-                                ? cp_bc_radial_numerator(c, r2) / cp_bc_radial_denominator(c, r2)
-                                : cp_bc_radial_numerator(c, r2);
-            d = cp_bc_apply(c, d, r2, radial);
-            if (tilt) {
-                /* cp_tilt_apply, its test of w a select. */
-                cp_vec3 h = cp_tilt_homogeneous(c, d, false);
-                inside = inside & (h.z > 0.0);
-                d = cp_v2(h.x / h.z, h.y / h.z);
+        for (size_t i = 0; i < m; i++) {
+            double u = (double)(u0 + c0 + i);
+            double qx = ox + sx * u, qy = oy + sy * u, qz = oz + sz * u;
+            bool front = qz > 0.0;
+            double s = varying_depth ? c.plane_sign / qz : row_scale;
+            cp_vec2 d = cp_v2(qx * s, qy * s);
+            bool inside = true;
+            if (lens) {
+                double r2 = d.x * d.x + d.y * d.y;
+                inside = r2 < c.domain_r2;
+                /* cp_bc_map, whose denominator is exactly 1 without the rational terms. */
+                double radial =
+                    rational ? cp_bc_radial_numerator(c, r2) / cp_bc_radial_denominator(c, r2)
+                             : cp_bc_radial_numerator(c, r2);
+                d = cp_bc_apply(c, d, r2, radial);
+                if (tilt) {
+                    /* cp_tilt_apply, its test of w a select. */
+                    cp_vec3 h = cp_tilt_homogeneous(c, d, false);
+                    inside = inside & (h.z > 0.0);
+                    d = cp_v2(h.x / h.z, h.y / h.z);
+                }
             }
+            cp_vec2 px = cp_distorted_to_pixel(c, d);
+            double pu = px.x, pv = px.y;
+            bool finite = (fabs(pu) <= DBL_MAX) & (fabs(pv) <= DBL_MAX);
+            /* cp_project's order of checks, as selects, 64-bit like the lanes of the
+             * doubles so that they need no mask shuffling. */
+            int64_t st = finite ? CP_STATUS_OK : CP_STATUS_NONFINITE;
+            st = inside ? st : CP_STATUS_OUT_OF_DOMAIN;
+            st = front ? st : CP_STATUS_BEHIND;
+            pus[i] = pu;
+            pvs[i] = pv;
+            sts[i] = st;
         }
-        cp_vec2 px = cp_distorted_to_pixel(c, d);
-        double pu = px.x, pv = px.y;
-        bool finite = (fabs(pu) <= DBL_MAX) & (fabs(pv) <= DBL_MAX);
-        /* cp_project's order of checks, as selects. */
-        /* 64-bit like the lanes of the doubles, so the selects need no mask shuffling. */
-        int64_t st = finite ? CP_STATUS_OK : CP_STATUS_NONFINITE;
-        st = inside ? st : CP_STATUS_OUT_OF_DOMAIN;
-        st = front ? st : CP_STATUS_BEHIND;
-        /* Converted before the select: a conditional conversion could trap (as far as the
-         * compiler knows), which would keep the branch and the loop scalar. */
-        float fu = to_float(pu), fv = to_float(pv);
-        /* A source beyond float's range does not fit the map: NONFINITE, as on Vulkan. */
-        bool fits = (fabsf(fu) <= FLT_MAX) & (fabsf(fv) <= FLT_MAX);
-        st = ((st == CP_STATUS_OK) & !fits) ? CP_STATUS_NONFINITE : st;
-        bool ok = st == CP_STATUS_OK;
-        xs[i * xy_step] = ok ? fu : NAN;
-        ys[i * xy_step] = ok ? fv : NAN;
-        status[i] = (unsigned char)st;
+        float *restrict xo = xs + c0 * xy_step, *restrict yo = ys + c0 * xy_step;
+        unsigned char *restrict so = status + c0;
+#pragma omp simd
+        for (size_t i = 0; i < m; i++) {
+            /* Converted before the select: a conditional conversion could trap (as far as
+             * the compiler knows), which would keep the branch and the loop scalar. */
+            float fu = to_float(pus[i]), fv = to_float(pvs[i]);
+            uint32_t st = (uint32_t)sts[i];
+            /* A source beyond float's range does not fit the map: NONFINITE, as on Vulkan. */
+            bool fits = (fabsf(fu) <= FLT_MAX) & (fabsf(fv) <= FLT_MAX);
+            st = ((st == CP_STATUS_OK) & !fits) ? CP_STATUS_NONFINITE : st;
+            bool ok = st == CP_STATUS_OK;
+            xo[i * xy_step] = ok ? fu : NAN;
+            yo[i * xy_step] = ok ? fv : NAN;
+            so[i] = (unsigned char)st;
+        }
     }
     /* Counted in a pass of its own: as a reduction in the loop above it costs more. */
     for (size_t i = 0; i < n; i++)

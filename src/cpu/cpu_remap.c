@@ -128,9 +128,16 @@ CP_INLINE void border_pixel(const cp_remap_job *job, unsigned char *drow, size_t
             bool in = y_in && x >= 0 && x < w;
             if (job->border == CAMPROJ_BORDER_REPLICATE)
                 x = clamp_index(x, w), in = true;
-            const unsigned char *p = in ? cp_image_row(s, (size_t)y) : NULL;
-            for (unsigned c = 0; c < cn; c++)
-                tap[j][i][c] = in ? load(p, (size_t)x * cn + c, type) : job->border_value[c];
+            if (in) {
+                const unsigned char *p = cp_image_row(s, (size_t)y);
+                for (unsigned c = 0; c < cn; c++)
+                    tap[j][i][c] = load(p, (size_t)x * cn + c, type);
+            } else {
+                /* All four: with cn's trip count the compiler calls memcpy here, which
+                 * cost a tenth of an undistortion whose corners fall outside the source. */
+                for (unsigned c = 0; c < 4; c++)
+                    tap[j][i][c] = job->border_value[c];
+            }
         }
     }
     for (unsigned c = 0; c < cn; c++) {
@@ -254,15 +261,25 @@ CP_INLINE bool taps_fit_32_bits(const cp_image *s)
     return s->width < (1u << 30) && s->height < (1u << 30);
 }
 
-/* The positions of pixels [u, u + m) of a map row into contiguous arrays: with the map's
- * step (1 planar, 2 interleaved) a variable, the passes over them would stay scalar. */
+/* The positions of pixels [u, u + m) of a map row as contiguous arrays: the planar map's
+ * own, or the interleaved map's copied into bx, by. With the map's step (1 planar, 2
+ * interleaved) a variable, the passes over them would stay scalar; copying planar maps
+ * too (a rep movsq per array and chunk) cost a fifth of a nearest-neighbour row. */
 CP_INLINE void chunk_positions(const float *xs, const float *ys, size_t step, size_t u, size_t m,
-                               float *restrict px, float *restrict py)
+                               float *restrict bx, float *restrict by, const float **px,
+                               const float **py)
 {
-    for (size_t i = 0; i < m; i++) {
-        px[i] = xs[(u + i) * step];
-        py[i] = ys[(u + i) * step];
+    if (step == 1) {
+        *px = xs + u;
+        *py = ys + u;
+        return;
     }
+    for (size_t i = 0; i < m; i++) {
+        bx[i] = xs[(u + i) * step];
+        by[i] = ys[(u + i) * step];
+    }
+    *px = bx;
+    *py = by;
 }
 
 /* Nearest-neighbour pixels [u0, u1) of row v, in chunks: a branch-free pass (which the
@@ -288,8 +305,9 @@ CP_INLINE void remap_row_nearest(const cp_remap_job *job, size_t v, const float 
     int32_t ix[CP_REMAP_CHUNK], iy[CP_REMAP_CHUNK], inside[CP_REMAP_CHUNK];
     for (size_t u = u0; u < u1; u += CP_REMAP_CHUNK) {
         const size_t m = u1 - u < CP_REMAP_CHUNK ? u1 - u : CP_REMAP_CHUNK;
-        float px[CP_REMAP_CHUNK], py[CP_REMAP_CHUNK];
-        chunk_positions(xs, ys, step, u, m, px, py);
+        float bx[CP_REMAP_CHUNK], by[CP_REMAP_CHUNK];
+        const float *px, *py;
+        chunk_positions(xs, ys, step, u, m, bx, by, &px, &py);
         for (size_t i = 0; i < m; i++) {
             float x = px[i], y = py[i];
             int32_t number = (x == x) & (y == y);
@@ -344,6 +362,37 @@ CP_INLINE v4f lerp4(v4f a, v4f b, float t)
     return a + t * (b - a);
 }
 
+/* One-channel 8- and 16-bit bicubic pixels of a chunk whose taps are all inside: each
+ * tap row is one word (4 pixels of 1 or 2 bytes), loaded once, then a branch-free pass
+ * over the chunk (which the compiler vectorises across pixels) takes the taps apart and
+ * sums them in remap_row's order, so the bytes are the same. Per pixel, the v4f sums of
+ * remap_row_chunked would use one lane of four and convert each tap on its own. */
+#define CP_CUBIC_ONE_CHANNEL(word_t, bits, mask)                                                    \
+    do {                                                                                           \
+        word_t words[4][CP_REMAP_CHUNK];                                                           \
+        for (size_t i = 0; i < m; i++)                                                             \
+            for (int j = 0; j < 4; j++) {                                                          \
+                word_t word = 0;                                                                   \
+                if (inside[i])                                                                     \
+                    memcpy(&word,                                                                  \
+                           src + (size_t)(iy[i] + j) * stride + (size_t)ix[i] * sizeof word / 4,   \
+                           sizeof word);                                                           \
+                words[j][i] = word;                                                                \
+            }                                                                                      \
+        for (size_t i = 0; i < m; i++) {                                                           \
+            float acc = 0.0f;                                                                      \
+            for (int j = 0; j < 4; j++) {                                                          \
+                const word_t word = words[j][i];                                                   \
+                float r = wx[0][i] * (float)(word & (mask)) +                                      \
+                          wx[1][i] * (float)((word >> (bits)) & (mask)) +                          \
+                          wx[2][i] * (float)((word >> (2 * (bits))) & (mask)) +                    \
+                          wx[3][i] * (float)((word >> (3 * (bits))) & (mask));                     \
+                acc += wy[j][i] * r;                                                               \
+            }                                                                                      \
+            values[i] = acc / CP_BICUBIC_SUM_SCALE;                                                \
+        }                                                                                          \
+    } while (0)
+
 /* Bilinear and bicubic pixels [u0, u1) of row v, in chunks as remap_row_nearest: a
  * branch-free pass computes each pixel's top-left tap, fractions (bicubic: Keys' weights)
  * and whether every tap lies inside the source, then the interior pixels are summed as in
@@ -371,8 +420,9 @@ CP_INLINE void remap_row_chunked(const cp_remap_job *job, size_t v, const float 
     float wx[4][CP_REMAP_CHUNK], wy[4][CP_REMAP_CHUNK];
     for (size_t u = u0; u < u1; u += CP_REMAP_CHUNK) {
         const size_t m = u1 - u < CP_REMAP_CHUNK ? u1 - u : CP_REMAP_CHUNK;
-        float px[CP_REMAP_CHUNK], py[CP_REMAP_CHUNK];
-        chunk_positions(xs, ys, step, u, m, px, py);
+        float bx[CP_REMAP_CHUNK], by[CP_REMAP_CHUNK];
+        const float *px, *py;
+        chunk_positions(xs, ys, step, u, m, bx, by, &px, &py);
         for (size_t i = 0; i < m; i++) {
             float x = px[i], y = py[i];
             int32_t number = (x == x) & (y == y);
@@ -405,6 +455,23 @@ CP_INLINE void remap_row_chunked(const cp_remap_job *job, size_t v, const float 
             }
         }
         size_t border[CP_REMAP_CHUNK], nb = 0;
+        if (cubic && cn == 1 && type != CAMPROJ_PIXEL_F32) {
+            float values[CP_REMAP_CHUNK];
+            if (type == CAMPROJ_PIXEL_U8)
+                CP_CUBIC_ONE_CHANNEL(uint32_t, 8, 0xffu);
+            else
+                CP_CUBIC_ONE_CHANNEL(uint64_t, 16, 0xffffu);
+            for (size_t i = 0; i < m; i++) {
+                if (inside[i])
+                    store(drow, u + i, type, values[i]);
+                else
+                    border[nb++] = i;
+            }
+            for (size_t k = 0; k < nb; k++)
+                remap_row(job, v, xs, ys, step, cn, type, interp, u + border[k],
+                          u + border[k] + 1);
+            continue;
+        }
         for (size_t i = 0; i < m; i++) {
             if (!inside[i]) {
                 border[nb++] = i;
@@ -560,13 +627,12 @@ remap_row_u8_bilinear_avx2(const cp_remap_job *job, size_t v, const float *xs, c
             _mm_storel_epi64((__m128i *)(void *)(d + 12), hi);
             tail = (uint32_t)_mm_extract_epi32(hi, 2);
             memcpy(d + 20, &tail, 4);
-        } else {
-            int32_t lanes[4][8];
-            for (unsigned c = 0; c < cn; c++)
-                _mm256_storeu_si256((__m256i *)(void *)lanes[c], q[c]);
-            for (int i = 0; i < 8; i++)
-                for (unsigned c = 0; c < cn; c++)
-                    d[(size_t)i * cn + c] = (unsigned char)lanes[c][i];
+        } else { /* one channel: the eight words (0..255) narrowed to bytes in registers; a
+                  * copy through memory became a memcpy call, a tenth of the row's time */
+            __m256i b = _mm256_packus_epi16(_mm256_packus_epi32(q[0], q[0]),
+                                            _mm256_packus_epi32(q[0], q[0]));
+            b = _mm256_permutevar8x32_epi32(b, _mm256_setr_epi32(0, 4, 0, 4, 0, 4, 0, 4));
+            _mm_storel_epi64((__m128i *)(void *)d, _mm256_castsi256_si128(b));
         }
     }
     remap_row(job, v, xs, ys, step, cn, CAMPROJ_PIXEL_U8, CAMPROJ_INTERPOLATION_BILINEAR, u, n);
