@@ -133,8 +133,8 @@ CP_INLINE void border_pixel(const cp_remap_job *job, unsigned char *drow, size_t
                 for (unsigned c = 0; c < cn; c++)
                     tap[j][i][c] = load(p, (size_t)x * cn + c, type);
             } else {
-                /* All four: with cn's trip count the compiler calls memcpy here, which
-                 * cost a tenth of an undistortion whose corners fall outside the source. */
+                /* All four: with cn's trip count the compiler made this a memcpy call
+                 * for every tap outside the source. */
                 for (unsigned c = 0; c < 4; c++)
                     tap[j][i][c] = job->border_value[c];
             }
