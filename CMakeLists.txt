@@ -71,8 +71,11 @@ add_subdirectory(src)
 if(CAMPROJ_BUILD_TESTS OR CAMPROJ_BUILD_TOOLS)
   find_package(OpenCV REQUIRED COMPONENTS core calib3d imgproc imgcodecs)
 endif()
+# The smoke check needs nothing but the library, so that cross builds run it too (under
+# CMAKE_CROSSCOMPILING_EMULATOR: tools/scripts/cross-aarch64.sh).
+enable_testing()
+add_subdirectory(tests/cross)
 if(CAMPROJ_BUILD_TESTS)
-  enable_testing()
   add_subdirectory(tests)
 endif()
 if(CAMPROJ_FUZZ)
