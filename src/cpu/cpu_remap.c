@@ -19,6 +19,10 @@
 
 #include "camproj_remap.h"
 
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#endif
+
 #define CP_INLINE static inline __attribute__((always_inline))
 
 CP_INLINE float load(const unsigned char *p, size_t i, camproj_pixel_type type)
@@ -367,7 +371,7 @@ CP_INLINE v4f lerp4(v4f a, v4f b, float t)
  * over the chunk (which the compiler vectorises across pixels) takes the taps apart and
  * sums them in remap_row's order, so the bytes are the same. Per pixel, the v4f sums of
  * remap_row_chunked would use one lane of four and convert each tap on its own. */
-#define CP_CUBIC_ONE_CHANNEL(word_t, bits, mask)                                                    \
+#define CP_CUBIC_ONE_CHANNEL(word_t, bits, mask)                                                   \
     do {                                                                                           \
         word_t words[4][CP_REMAP_CHUNK];                                                           \
         for (size_t i = 0; i < m; i++)                                                             \
@@ -393,6 +397,95 @@ CP_INLINE v4f lerp4(v4f a, v4f b, float t)
         }                                                                                          \
     } while (0)
 
+/* One-channel 8- and 16-bit bilinear pixels of a chunk whose taps are all inside, as
+ * CP_CUBIC_ONE_CHANNEL: each tap row's two taps are one word, and the lerps run across the
+ * chunk's pixels in remap_row's order. */
+#define CP_BILINEAR_ONE_CHANNEL(word_t, bits, mask)                                                \
+    do {                                                                                           \
+        word_t tops[CP_REMAP_CHUNK], bottoms[CP_REMAP_CHUNK];                                      \
+        for (size_t i = 0; i < m; i++) {                                                           \
+            word_t top = 0, bottom = 0;                                                            \
+            if (inside[i]) {                                                                       \
+                const unsigned char *p =                                                           \
+                    src + (size_t)iy[i] * stride + (size_t)ix[i] * (sizeof top / 2);               \
+                memcpy(&top, p, sizeof top);                                                       \
+                memcpy(&bottom, p + stride, sizeof bottom);                                        \
+            }                                                                                      \
+            tops[i] = top;                                                                         \
+            bottoms[i] = bottom;                                                                   \
+        }                                                                                          \
+        for (size_t i = 0; i < m; i++) {                                                           \
+            float t0 = (float)(tops[i] & (mask)), t1 = (float)((tops[i] >> (bits)) & (mask));      \
+            float b0 = (float)(bottoms[i] & (mask)),                                               \
+                  b1 = (float)((bottoms[i] >> (bits)) & (mask));                                   \
+            values[i] =                                                                            \
+                cp_remap_lerp(cp_remap_lerp(t0, t1, ax[i]), cp_remap_lerp(b0, b1, ax[i]), ay[i]);  \
+        }                                                                                          \
+    } while (0)
+
+#if defined(__x86_64__) && defined(__GNUC__)
+/* 3- and 4-channel 8-bit bicubic pixels of a chunk whose taps are all inside (inside[i]),
+ * for the levels with SSE4.1: each tap row is one load of exactly its 12 or 16 bytes, its
+ * taps widened to floats by pmovzxbd, and the sums are remap_row_chunked's (the same
+ * operations in the same order), so the bytes are too. Its v4f code loads and converts the
+ * 16 bytes one by one, which GCC 12 does not vectorise; a GCC vector shuffle of the row was
+ * lowered to scalar extracts as well. Not inlined: the baseline instance of the rows must
+ * not contain it. */
+#define CP_CUBIC_TAPS(row, s1, s2, s3)                                                             \
+    t[0] = _mm_cvtepi32_ps(_mm_cvtepu8_epi32(row));                                                \
+    t[1] = _mm_cvtepi32_ps(_mm_cvtepu8_epi32(_mm_srli_si128(row, s1)));                            \
+    t[2] = _mm_cvtepi32_ps(_mm_cvtepu8_epi32(_mm_srli_si128(row, s2)));                            \
+    t[3] = _mm_cvtepi32_ps(_mm_cvtepu8_epi32(_mm_srli_si128(row, s3)))
+__attribute__((target("sse4.1"), noinline)) static void
+cubic_u8_pixels_sse41(const unsigned char *src, size_t stride, unsigned cn, size_t m,
+                      const int32_t *ix, const int32_t *iy, const int32_t *inside,
+                      const float (*wx)[CP_REMAP_CHUNK], const float (*wy)[CP_REMAP_CHUNK],
+                      unsigned char *d)
+{
+    for (size_t i = 0; i < m; i++) {
+        if (!inside[i])
+            continue;
+        const unsigned char *p = src + (size_t)iy[i] * stride + (size_t)ix[i] * cn;
+        const __m128 w0 = _mm_set1_ps(wx[0][i]), w1 = _mm_set1_ps(wx[1][i]),
+                     w2 = _mm_set1_ps(wx[2][i]), w3 = _mm_set1_ps(wx[3][i]);
+        __m128 acc = _mm_setzero_ps();
+        for (int j = 0; j < 4; j++, p += stride) {
+            __m128 t[4];
+            if (cn == 4) {
+                __m128i row = _mm_loadu_si128((const __m128i *)(const void *)p);
+                CP_CUBIC_TAPS(row, 4, 8, 12);
+            } else {
+                uint32_t last;
+                memcpy(&last, p + 8, sizeof last);
+                __m128i row = _mm_insert_epi32(_mm_loadl_epi64((const __m128i *)(const void *)p),
+                                               (int)last, 2);
+                CP_CUBIC_TAPS(row, 3, 6, 9);
+            }
+            __m128 r = _mm_add_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(w0, t[0]), _mm_mul_ps(w1, t[1])),
+                                             _mm_mul_ps(w2, t[2])),
+                                  _mm_mul_ps(w3, t[3]));
+            acc = _mm_add_ps(acc, _mm_mul_ps(_mm_set1_ps(wy[j][i]), r));
+        }
+        /* store()'s division and cp_remap_round_saturate per lane (max and min pick as
+         * its comparisons do; no NaN can occur), then the bytes. */
+        __m128 value = _mm_div_ps(acc, _mm_set1_ps(CP_BICUBIC_SUM_SCALE));
+        value = _mm_add_ps(_mm_min_ps(_mm_max_ps(value, _mm_setzero_ps()), _mm_set1_ps(255.0f)),
+                           _mm_set1_ps(0.5f));
+        __m128i q = _mm_cvttps_epi32(value);
+        q = _mm_packus_epi16(_mm_packus_epi32(q, q), q);
+        uint32_t bytes = (uint32_t)_mm_cvtsi128_si32(q);
+        /* Constant sizes: a copy of cn bytes would be a memcpy call. */
+        if (cn == 4) {
+            memcpy(d + i * 4, &bytes, 4);
+        } else {
+            memcpy(d + i * 3, &bytes, 2);
+            d[i * 3 + 2] = (unsigned char)(bytes >> 16);
+        }
+    }
+}
+#undef CP_CUBIC_TAPS
+#endif
+
 /* Bilinear and bicubic pixels [u0, u1) of row v, in chunks as remap_row_nearest: a
  * branch-free pass computes each pixel's top-left tap, fractions (bicubic: Keys' weights)
  * and whether every tap lies inside the source, then the interior pixels are summed as in
@@ -400,7 +493,7 @@ CP_INLINE v4f lerp4(v4f a, v4f b, float t)
  * remap_row. */
 CP_INLINE void remap_row_chunked(const cp_remap_job *job, size_t v, const float *xs,
                                  const float *ys, size_t step, unsigned cn, camproj_pixel_type type,
-                                 unsigned interp, size_t u0, size_t u1)
+                                 unsigned interp, bool sse41, size_t u0, size_t u1)
 {
     const cp_image *s = &job->src;
     if (!taps_fit_32_bits(s)) {
@@ -455,21 +548,41 @@ CP_INLINE void remap_row_chunked(const cp_remap_job *job, size_t v, const float 
             }
         }
         size_t border[CP_REMAP_CHUNK], nb = 0;
-        if (cubic && cn == 1 && type != CAMPROJ_PIXEL_F32) {
+#if defined(__x86_64__) && defined(__GNUC__)
+        if (sse41 && cubic && cn > 1 && type == CAMPROJ_PIXEL_U8) {
+            cubic_u8_pixels_sse41(src, stride, cn, m, ix, iy, inside,
+                                  (const float(*)[CP_REMAP_CHUNK])wx,
+                                  (const float(*)[CP_REMAP_CHUNK])wy, drow + u * cn);
+            for (size_t i = 0; i < m; i++)
+                if (!inside[i])
+                    border[nb++] = i;
+            for (size_t k = 0; k < nb; k++)
+                remap_row(job, v, xs, ys, step, cn, type, interp, u + border[k], u + border[k] + 1);
+            continue;
+        }
+#else
+        (void)sse41;
+#endif
+        if (cn == 1 && type != CAMPROJ_PIXEL_F32) {
             float values[CP_REMAP_CHUNK];
-            if (type == CAMPROJ_PIXEL_U8)
+            if (cubic && type == CAMPROJ_PIXEL_U8)
                 CP_CUBIC_ONE_CHANNEL(uint32_t, 8, 0xffu);
-            else
+            else if (cubic)
                 CP_CUBIC_ONE_CHANNEL(uint64_t, 16, 0xffffu);
+            else if (type == CAMPROJ_PIXEL_U8)
+                CP_BILINEAR_ONE_CHANNEL(uint16_t, 8, 0xffu);
+            else
+                CP_BILINEAR_ONE_CHANNEL(uint32_t, 16, 0xffffu);
             for (size_t i = 0; i < m; i++) {
-                if (inside[i])
+                if (!inside[i])
+                    border[nb++] = i;
+                else if (cubic)
                     store(drow, u + i, type, values[i]);
                 else
-                    border[nb++] = i;
+                    store_convex(drow, u + i, type, values[i]);
             }
             for (size_t k = 0; k < nb; k++)
-                remap_row(job, v, xs, ys, step, cn, type, interp, u + border[k],
-                          u + border[k] + 1);
+                remap_row(job, v, xs, ys, step, cn, type, interp, u + border[k], u + border[k] + 1);
             continue;
         }
         for (size_t i = 0; i < m; i++) {
@@ -507,8 +620,6 @@ CP_INLINE void remap_row_chunked(const cp_remap_job *job, size_t v, const float 
 }
 
 #if defined(__x86_64__) && defined(__GNUC__)
-#include <immintrin.h>
-
 /* Eight 32-bit words at byte offsets off[i] + add. Scalar loads, not vpgatherdd: on the
  * AMD Zen cores this was measured on, a gather stalls for longer than eight loads take. */
 __attribute__((target("avx2,fma"))) static inline __m256i
@@ -656,7 +767,7 @@ static bool use_simd(void)
 
 /* One instance per channel count, pixel type and interpolation. */
 CP_INLINE void remap_rows_scalar(const cp_remap_job *job, size_t v, const float *xs,
-                                 const float *ys, size_t step)
+                                 const float *ys, size_t step, bool sse41)
 {
     const camproj_pixel_type type = job->src.type;
     const unsigned interp = job->interpolation;
@@ -666,11 +777,11 @@ CP_INLINE void remap_rows_scalar(const cp_remap_job *job, size_t v, const float 
         if (interp == CAMPROJ_INTERPOLATION_NEAREST)                                               \
             remap_row_nearest(job, v, xs, ys, step, cn, type, 0, job->dst.width);                  \
         else if (interp == CAMPROJ_INTERPOLATION_BILINEAR)                                         \
-            remap_row_chunked(job, v, xs, ys, step, cn, type, CAMPROJ_INTERPOLATION_BILINEAR, 0,   \
-                              job->dst.width);                                                     \
+            remap_row_chunked(job, v, xs, ys, step, cn, type, CAMPROJ_INTERPOLATION_BILINEAR,      \
+                              sse41, 0, job->dst.width);                                           \
         else                                                                                       \
-            remap_row_chunked(job, v, xs, ys, step, cn, type, CAMPROJ_INTERPOLATION_BICUBIC, 0,    \
-                              job->dst.width);                                                     \
+            remap_row_chunked(job, v, xs, ys, step, cn, type, CAMPROJ_INTERPOLATION_BICUBIC,       \
+                              sse41, 0, job->dst.width);                                           \
     } while (0)
 #define CP_BY_TYPE(cn)                                                                             \
     do {                                                                                           \
@@ -694,13 +805,13 @@ CP_INLINE void remap_rows_scalar(const cp_remap_job *job, size_t v, const float 
  * contraction), so the same bytes at every level, but with the wider levels' rounding
  * and conversion instructions (the baseline's rintf and floor are library calls). */
 typedef void (*remap_rows_fn)(const cp_remap_job *, size_t, const float *, const float *, size_t);
-#define CP_REMAP_VARIANT(attributes, suffix)                                                       \
+#define CP_REMAP_VARIANT(attributes, suffix, sse41)                                                \
     attributes static void remap_rows_##suffix(const cp_remap_job *job, size_t v, const float *xs, \
                                                const float *ys, size_t step)                       \
     {                                                                                              \
-        remap_rows_scalar(job, v, xs, ys, step);                                                   \
+        remap_rows_scalar(job, v, xs, ys, step, sse41);                                            \
     }
-CP_REMAP_VARIANT(, baseline)
+CP_REMAP_VARIANT(, baseline, false)
 
 /* CAMPROJ_CPU_GENERIC=1: remap_row pixel by pixel, with no chunks and no SIMD rows, what
  * tests/test_remap.c compares the others with. */
@@ -718,8 +829,8 @@ static void remap_rows_generic(const cp_remap_job *job, size_t v, const float *x
         remap_row(job, v, xs, ys, step, cn, CAMPROJ_PIXEL_F32, interp, 0, n);
 }
 #if defined(__x86_64__) && defined(__GNUC__)
-CP_REMAP_VARIANT(__attribute__((target("arch=x86-64-v3"))), x86_64_v3)
-CP_REMAP_VARIANT(__attribute__((target("arch=x86-64-v4"))), x86_64_v4)
+CP_REMAP_VARIANT(__attribute__((target("arch=x86-64-v3"))), x86_64_v3, true)
+CP_REMAP_VARIANT(__attribute__((target("arch=x86-64-v4"))), x86_64_v4, true)
 #endif
 
 static remap_rows_fn remap_rows_for(cp_simd_level level)
