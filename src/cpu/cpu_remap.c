@@ -424,66 +424,116 @@ CP_INLINE v4f lerp4(v4f a, v4f b, float t)
     } while (0)
 
 #if defined(__x86_64__) && defined(__GNUC__)
-/* 3- and 4-channel 8-bit bicubic pixels of a chunk whose taps are all inside (inside[i]),
- * for the levels with SSE4.1: each tap row is one load of exactly its 12 or 16 bytes, its
- * taps widened to floats by pmovzxbd, and the sums are remap_row_chunked's (the same
- * operations in the same order), so the bytes are too. Its v4f code loads and converts the
- * 16 bytes one by one, which GCC 12 does not vectorise; a GCC vector shuffle of the row was
- * lowered to scalar extracts as well. Not inlined: the baseline instance of the rows must
- * not contain it. */
-#define CP_CUBIC_TAPS(row, s1, s2, s3)                                                             \
+/* 3- and 4-channel 8- and 16-bit bicubic pixels of a chunk whose taps are all inside
+ * (inside[i]), for the levels with SSE4.1: each tap row is loaded once, exactly its bytes
+ * (12 or 16; 24 or 32), its taps widened to floats by pmovzxbd / pmovzxwd, the sums are
+ * remap_row_chunked's (the same operations in the same order) and so is the rounding, so
+ * the bytes are too. Its v4f code loads and converts the taps one by one, which GCC 12
+ * does not vectorise; a GCC vector shuffle of the row was lowered to scalar extracts as
+ * well. Not inlined: the baseline instance of the rows must not contain it. */
+#define CP_TAPS_U8(row, s1, s2, s3)                                                                \
     t[0] = _mm_cvtepi32_ps(_mm_cvtepu8_epi32(row));                                                \
     t[1] = _mm_cvtepi32_ps(_mm_cvtepu8_epi32(_mm_srli_si128(row, s1)));                            \
     t[2] = _mm_cvtepi32_ps(_mm_cvtepu8_epi32(_mm_srli_si128(row, s2)));                            \
     t[3] = _mm_cvtepi32_ps(_mm_cvtepu8_epi32(_mm_srli_si128(row, s3)))
-__attribute__((target("sse4.1"), noinline)) static void
-cubic_u8_pixels_sse41(const unsigned char *src, size_t stride, unsigned cn, size_t m,
-                      const int32_t *ix, const int32_t *iy, const int32_t *inside,
-                      const float (*wx)[CP_REMAP_CHUNK], const float (*wy)[CP_REMAP_CHUNK],
-                      unsigned char *d)
+__attribute__((target("sse4.1"), always_inline)) static inline void
+cubic_row_taps_sse41(const unsigned char *p, unsigned cn, camproj_pixel_type type, __m128 t[4])
 {
+    if (type == CAMPROJ_PIXEL_U8 && cn == 4) {
+        __m128i row = _mm_loadu_si128((const __m128i *)(const void *)p);
+        CP_TAPS_U8(row, 4, 8, 12);
+    } else if (type == CAMPROJ_PIXEL_U8) {
+        uint32_t last;
+        memcpy(&last, p + 8, sizeof last);
+        __m128i row =
+            _mm_insert_epi32(_mm_loadl_epi64((const __m128i *)(const void *)p), (int)last, 2);
+        CP_TAPS_U8(row, 3, 6, 9);
+    } else if (cn == 4) { /* 16-bit: taps at bytes 0, 8, 16, 24 */
+        __m128i r0 = _mm_loadu_si128((const __m128i *)(const void *)p);
+        __m128i r1 = _mm_loadu_si128((const __m128i *)(const void *)(p + 16));
+        t[0] = _mm_cvtepi32_ps(_mm_cvtepu16_epi32(r0));
+        t[1] = _mm_cvtepi32_ps(_mm_cvtepu16_epi32(_mm_srli_si128(r0, 8)));
+        t[2] = _mm_cvtepi32_ps(_mm_cvtepu16_epi32(r1));
+        t[3] = _mm_cvtepi32_ps(_mm_cvtepu16_epi32(_mm_srli_si128(r1, 8)));
+    } else { /* 16-bit, 3 channels: taps at bytes 0, 6, 12, 18 of 24 */
+        __m128i r0 = _mm_loadu_si128((const __m128i *)(const void *)p);
+        __m128i r1 = _mm_loadl_epi64((const __m128i *)(const void *)(p + 16));
+        t[0] = _mm_cvtepi32_ps(_mm_cvtepu16_epi32(r0));
+        t[1] = _mm_cvtepi32_ps(_mm_cvtepu16_epi32(_mm_srli_si128(r0, 6)));
+        t[2] = _mm_cvtepi32_ps(_mm_cvtepu16_epi32(_mm_alignr_epi8(r1, r0, 12)));
+        t[3] = _mm_cvtepi32_ps(_mm_cvtepu16_epi32(_mm_srli_si128(r1, 2)));
+    }
+}
+#undef CP_TAPS_U8
+
+__attribute__((target("sse4.1"), always_inline)) static inline void
+cubic_pixels_body(const unsigned char *src, size_t stride, unsigned cn, camproj_pixel_type type,
+                  size_t m, const int32_t *ix, const int32_t *iy, const int32_t *inside,
+                  const float (*wx)[CP_REMAP_CHUNK], const float (*wy)[CP_REMAP_CHUNK],
+                  unsigned char *d)
+{
+    const size_t pixel_size = type == CAMPROJ_PIXEL_U8 ? cn : 2 * cn;
+    const __m128 top = _mm_set1_ps(type == CAMPROJ_PIXEL_U8 ? 255.0f : 65535.0f);
     for (size_t i = 0; i < m; i++) {
         if (!inside[i])
             continue;
-        const unsigned char *p = src + (size_t)iy[i] * stride + (size_t)ix[i] * cn;
+        const unsigned char *p = src + (size_t)iy[i] * stride + (size_t)ix[i] * pixel_size;
         const __m128 w0 = _mm_set1_ps(wx[0][i]), w1 = _mm_set1_ps(wx[1][i]),
                      w2 = _mm_set1_ps(wx[2][i]), w3 = _mm_set1_ps(wx[3][i]);
         __m128 acc = _mm_setzero_ps();
         for (int j = 0; j < 4; j++, p += stride) {
             __m128 t[4];
-            if (cn == 4) {
-                __m128i row = _mm_loadu_si128((const __m128i *)(const void *)p);
-                CP_CUBIC_TAPS(row, 4, 8, 12);
-            } else {
-                uint32_t last;
-                memcpy(&last, p + 8, sizeof last);
-                __m128i row = _mm_insert_epi32(_mm_loadl_epi64((const __m128i *)(const void *)p),
-                                               (int)last, 2);
-                CP_CUBIC_TAPS(row, 3, 6, 9);
-            }
+            cubic_row_taps_sse41(p, cn, type, t);
             __m128 r = _mm_add_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(w0, t[0]), _mm_mul_ps(w1, t[1])),
                                              _mm_mul_ps(w2, t[2])),
                                   _mm_mul_ps(w3, t[3]));
             acc = _mm_add_ps(acc, _mm_mul_ps(_mm_set1_ps(wy[j][i]), r));
         }
         /* store()'s division and cp_remap_round_saturate per lane (max and min pick as
-         * its comparisons do; no NaN can occur), then the bytes. */
+         * its comparisons do; no NaN can occur), then the values, with constant sizes (a
+         * copy of a variable size would be a memcpy call). */
         __m128 value = _mm_div_ps(acc, _mm_set1_ps(CP_BICUBIC_SUM_SCALE));
-        value = _mm_add_ps(_mm_min_ps(_mm_max_ps(value, _mm_setzero_ps()), _mm_set1_ps(255.0f)),
-                           _mm_set1_ps(0.5f));
-        __m128i q = _mm_cvttps_epi32(value);
-        q = _mm_packus_epi16(_mm_packus_epi32(q, q), q);
-        uint32_t bytes = (uint32_t)_mm_cvtsi128_si32(q);
-        /* Constant sizes: a copy of cn bytes would be a memcpy call. */
-        if (cn == 4) {
-            memcpy(d + i * 4, &bytes, 4);
+        value = _mm_add_ps(_mm_min_ps(_mm_max_ps(value, _mm_setzero_ps()), top), _mm_set1_ps(0.5f));
+        __m128i q = _mm_packus_epi32(_mm_cvttps_epi32(value), _mm_setzero_si128());
+        unsigned char *out = d + i * pixel_size;
+        if (type == CAMPROJ_PIXEL_U8) {
+            uint32_t bytes = (uint32_t)_mm_cvtsi128_si32(_mm_packus_epi16(q, q));
+            if (cn == 4) {
+                memcpy(out, &bytes, 4);
+            } else {
+                memcpy(out, &bytes, 2);
+                out[2] = (unsigned char)(bytes >> 16);
+            }
         } else {
-            memcpy(d + i * 3, &bytes, 2);
-            d[i * 3 + 2] = (unsigned char)(bytes >> 16);
+            uint64_t words = (uint64_t)_mm_cvtsi128_si64(q);
+            if (cn == 4) {
+                memcpy(out, &words, 8);
+            } else {
+                uint32_t low = (uint32_t)words;
+                uint16_t third = (uint16_t)(words >> 32);
+                memcpy(out, &low, 4);
+                memcpy(out + 4, &third, 2);
+            }
         }
     }
 }
-#undef CP_CUBIC_TAPS
+
+/* One instance per type and channel count, so that no branch on them is left in the loop. */
+__attribute__((target("sse4.1"), noinline)) static void
+cubic_pixels_sse41(const unsigned char *src, size_t stride, unsigned cn, camproj_pixel_type type,
+                   size_t m, const int32_t *ix, const int32_t *iy, const int32_t *inside,
+                   const float (*wx)[CP_REMAP_CHUNK], const float (*wy)[CP_REMAP_CHUNK],
+                   unsigned char *d)
+{
+    if (type == CAMPROJ_PIXEL_U8 && cn == 4)
+        cubic_pixels_body(src, stride, 4, CAMPROJ_PIXEL_U8, m, ix, iy, inside, wx, wy, d);
+    else if (type == CAMPROJ_PIXEL_U8)
+        cubic_pixels_body(src, stride, 3, CAMPROJ_PIXEL_U8, m, ix, iy, inside, wx, wy, d);
+    else if (cn == 4)
+        cubic_pixels_body(src, stride, 4, CAMPROJ_PIXEL_U16, m, ix, iy, inside, wx, wy, d);
+    else
+        cubic_pixels_body(src, stride, 3, CAMPROJ_PIXEL_U16, m, ix, iy, inside, wx, wy, d);
+}
 #endif
 
 /* Bilinear and bicubic pixels [u0, u1) of row v, in chunks as remap_row_nearest: a
@@ -549,10 +599,10 @@ CP_INLINE void remap_row_chunked(const cp_remap_job *job, size_t v, const float 
         }
         size_t border[CP_REMAP_CHUNK], nb = 0;
 #if defined(__x86_64__) && defined(__GNUC__)
-        if (sse41 && cubic && cn > 1 && type == CAMPROJ_PIXEL_U8) {
-            cubic_u8_pixels_sse41(src, stride, cn, m, ix, iy, inside,
-                                  (const float(*)[CP_REMAP_CHUNK])wx,
-                                  (const float(*)[CP_REMAP_CHUNK])wy, drow + u * cn);
+        if (sse41 && cubic && cn > 1 && type != CAMPROJ_PIXEL_F32) {
+            cubic_pixels_sse41(src, stride, cn, type, m, ix, iy, inside,
+                               (const float(*)[CP_REMAP_CHUNK])wx,
+                               (const float(*)[CP_REMAP_CHUNK])wy, drow + u * pixel_size);
             for (size_t i = 0; i < m; i++)
                 if (!inside[i])
                     border[nb++] = i;
