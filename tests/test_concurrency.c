@@ -2,9 +2,9 @@
  * once on each backend this build has: bulk calls sharing one context (each also running
  * its own OpenMP team on the CPU), one undistorter shared by several threads, per-thread
  * error messages, the per-thread lens-domain cache, contexts created and destroyed
- * concurrently, and a new context's first calls racing its kernel warm-up. Every result is compared with the same call made alone, bit for bit.
- * tools/run-tests.sh runs this suite under ThreadSanitizer too (with OpenMP's Archer),
- * where any data race in camproj fails it. */
+ * concurrently, and a new context's first calls racing its kernel warm-up. Every result is compared
+ * with the same call made alone, bit for bit. tools/run-tests.sh runs this suite under
+ * ThreadSanitizer too (with OpenMP's Archer), where any data race in camproj fails it. */
 #include <pthread.h>
 #include <stdbool.h>
 
@@ -128,6 +128,32 @@ static void fill_inputs(double (*points)[3], unsigned char (*src)[IMG_W], uint64
             src[y][x] = (unsigned char)(rng_next(&rng) & 0xff);
 }
 
+/* THREADS threads run run_bulk on ctx at once, each with its own inputs, and each thread's
+ * results must be `alone`'s, the same calls made by one thread. */
+static void run_threads_against(camproj_context *ctx, const camproj_camera *cam,
+                                double (*points)[POINTS][3], unsigned char (*src)[IMG_H][IMG_W],
+                                const bulk_results *alone, bulk_results *together)
+{
+    pthread_t th[THREADS];
+    bulk_work w[THREADS];
+    for (int t = 0; t < THREADS; t++) {
+        w[t] = (bulk_work){ctx,
+                           cam,
+                           (const double(*)[3])points[t],
+                           (const unsigned char(*)[IMG_W])src[t],
+                           &together[t],
+                           CAMPROJ_OK};
+        ck_assert_int_eq(pthread_create(&th[t], NULL, bulk_thread, &w[t]), 0);
+    }
+    for (int t = 0; t < THREADS; t++)
+        ck_assert_int_eq(pthread_join(th[t], NULL), 0);
+    for (int t = 0; t < THREADS; t++) {
+        CK_OK(w[t].rc);
+        ck_assert_msg(memcmp(&alone[t], &together[t], sizeof alone[t]) == 0,
+                      "thread %d: results differ from the same calls made alone", t);
+    }
+}
+
 /* THREADS threads share one context, each with its own data, each round comparing with
  * the same calls made alone (results are deterministic: bit-identical). */
 START_TEST(bulk_calls_share_a_context)
@@ -144,24 +170,7 @@ START_TEST(bulk_calls_share_a_context)
         CK_OK(run_bulk(ctx, &cam, (const double(*)[3])points[t],
                        (const unsigned char(*)[IMG_W])src[t], &alone[t]));
     }
-    pthread_t th[THREADS];
-    bulk_work w[THREADS];
-    for (int t = 0; t < THREADS; t++) {
-        w[t] = (bulk_work){ctx,
-                           &cam,
-                           (const double(*)[3])points[t],
-                           (const unsigned char(*)[IMG_W])src[t],
-                           &together[t],
-                           CAMPROJ_OK};
-        ck_assert_int_eq(pthread_create(&th[t], NULL, bulk_thread, &w[t]), 0);
-    }
-    for (int t = 0; t < THREADS; t++)
-        ck_assert_int_eq(pthread_join(th[t], NULL), 0);
-    for (int t = 0; t < THREADS; t++) {
-        CK_OK(w[t].rc);
-        ck_assert_msg(memcmp(&alone[t], &together[t], sizeof alone[t]) == 0,
-                      "thread %d: results differ from the same calls made alone", t);
-    }
+    run_threads_against(ctx, &cam, points, src, alone, together);
     camproj_context_destroy(ctx);
 }
 END_TEST
@@ -197,24 +206,7 @@ START_TEST(first_calls_race_the_kernel_warm_up)
     camproj_context *ctx = NULL;
     CK_OK(camproj_context_create(&p, &ctx));
     memset(together, 0, sizeof together);
-    pthread_t th[THREADS];
-    bulk_work w[THREADS];
-    for (int t = 0; t < THREADS; t++) {
-        w[t] = (bulk_work){ctx,
-                           &cam,
-                           (const double(*)[3])points[t],
-                           (const unsigned char(*)[IMG_W])src[t],
-                           &together[t],
-                           CAMPROJ_OK};
-        ck_assert_int_eq(pthread_create(&th[t], NULL, bulk_thread, &w[t]), 0);
-    }
-    for (int t = 0; t < THREADS; t++)
-        ck_assert_int_eq(pthread_join(th[t], NULL), 0);
-    for (int t = 0; t < THREADS; t++) {
-        CK_OK(w[t].rc);
-        ck_assert_msg(memcmp(&alone[t], &together[t], sizeof alone[t]) == 0,
-                      "thread %d: results differ from the same calls made alone", t);
-    }
+    run_threads_against(ctx, &cam, points, src, alone, together);
     camproj_context_destroy(ctx);
 }
 END_TEST
