@@ -175,6 +175,7 @@ START_TEST(bulk_calls_share_a_context)
 }
 END_TEST
 
+#if CAMPROJ_TEST_HAVE_VULKAN
 /* A fresh Vulkan context's first calls race its kernel warm-up thread and each other for
  * the same kernels (a thread waits for a kernel another is compiling), and a context
  * destroyed at once stops its warm-up: every result as made alone, nothing leaked or
@@ -210,6 +211,7 @@ START_TEST(first_calls_race_the_kernel_warm_up)
     camproj_context_destroy(ctx);
 }
 END_TEST
+#endif
 
 /* ---- one undistorter, several threads ---- */
 
