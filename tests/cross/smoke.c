@@ -76,11 +76,11 @@ int main(void)
         return 1;
 
     static const size_t sizes[] = {0, 1, 3, 7, 8, 9, 15, 16, 17, 31, 33, 63, 65, 255, 257, 4097, 10001};
-    const size_t max_n = 10001;
-    float *xyz = malloc(4 * sizeof(float) * max_n);
-    float *uv[2] = {malloc(8 * max_n), malloc(8 * max_n)};
-    double *und[2] = {malloc(16 * max_n), malloc(16 * max_n)};
-    unsigned char *st[2] = {malloc(max_n), malloc(max_n)}, *ust[2] = {malloc(max_n), malloc(max_n)};
+    /* Static: nothing to free on any path (the sanitizer build checks for leaks). */
+    enum { MAX_N = 10001 };
+    static float xyz[4 * MAX_N], uv[2][2 * MAX_N];
+    static double und[2][2 * MAX_N];
+    static unsigned char st[2][MAX_N], ust[2][MAX_N];
     for (size_t s = 0; s < sizeof sizes / sizeof sizes[0]; s++) {
         const size_t n = sizes[s];
         for (size_t i = 0; i < n; i++) {
