@@ -494,11 +494,12 @@ int bench_projection(int argc, char **argv, Report &report)
     if (want_vulkan) {
         camproj_context_params vp = params;
         vp.backend = CAMPROJ_BACKEND_VULKAN;
-        auto create_destroy = [&] {
+        auto create_destroy_with = [&](const camproj_context_params &p) {
             camproj_context *c = nullptr;
-            check(camproj_context_create(&vp, &c), "vulkan context");
+            check(camproj_context_create(&p, &c), "vulkan context");
             camproj_context_destroy(c);
         };
+        auto create_destroy = [&] { create_destroy_with(vp); };
         // Creation is quick because the kernels compile on the context's own thread; what
         // a caller waits for until its first result, and creation that compiles first
         // (vulkan_compile_on_create), are measured too.
@@ -512,13 +513,9 @@ int bench_projection(int argc, char **argv, Report &report)
             check(camproj_project_points(c, &sc.cam, &in, &o, nullptr), "first projection");
             camproj_context_destroy(c);
         };
-        auto create_compiled_destroy = [&] {
-            camproj_context_params eager = vp;
-            eager.vulkan_compile_on_create = 1;
-            camproj_context *c = nullptr;
-            check(camproj_context_create(&eager, &c), "vulkan context");
-            camproj_context_destroy(c);
-        };
+        camproj_context_params eager = vp;
+        eager.vulkan_compile_on_create = 1;
+        auto create_compiled_destroy = [&] { create_destroy_with(eager); };
         if (camproj_context_create(&vp, &gpu) == CAMPROJ_OK) {
             // Creation with the on-disk pipeline cache in a fresh folder: the first context
             // compiles every kernel, the later ones read them back.
