@@ -306,7 +306,8 @@ CP_INLINE void remap_row_nearest(const cp_remap_job *job, size_t v, const float 
     const size_t pixel_size = pixel_bytes(cn, type);
     const int32_t w = (int32_t)s->width, h = (int32_t)s->height;
     const float fw = (float)s->width, fh = (float)s->height;
-    int32_t ix[CP_REMAP_CHUNK], iy[CP_REMAP_CHUNK], inside[CP_REMAP_CHUNK];
+    size_t offset[CP_REMAP_CHUNK];
+    int32_t inside[CP_REMAP_CHUNK];
     for (size_t u = u0; u < u1; u += CP_REMAP_CHUNK) {
         const size_t m = u1 - u < CP_REMAP_CHUNK ? u1 - u : CP_REMAP_CHUNK;
         float bx[CP_REMAP_CHUNK], by[CP_REMAP_CHUNK];
@@ -319,19 +320,21 @@ CP_INLINE void remap_row_nearest(const cp_remap_job *job, size_t v, const float 
             x = number ? cp_remap_clamp(x, fw) : 0.0f;
             y = number ? cp_remap_clamp(y, fh) : 0.0f;
             int32_t cx = (int32_t)rintf(x), cy = (int32_t)rintf(y);
-            ix[i] = cx;
-            iy[i] = cy;
-            inside[i] = number & (cx >= 0) & (cx < w) & (cy >= 0) & (cy < h);
+            int32_t in = number & (cx >= 0) & (cx < w) & (cy >= 0) & (cy < h);
+            inside[i] = in;
+            offset[i] = in ? (size_t)cy * stride + (size_t)cx * pixel_size : 0;
         }
+        /* A branch here, not a copy of some pixel to every position that the border pass
+         * then rewrites: the transparent border must leave those pixels as they are. */
+        unsigned char *d = drow + u * pixel_size;
         size_t border[CP_REMAP_CHUNK], nb = 0;
         for (size_t i = 0; i < m; i++) {
             if (inside[i])
-                memcpy(drow + (u + i) * pixel_size,
-                       src + (size_t)iy[i] * stride + (size_t)ix[i] * pixel_size, pixel_size);
+                memcpy(d + i * pixel_size, src + offset[i], pixel_size);
             else
                 border[nb++] = i;
         }
-        /* After the loop: a call inside it makes the compiler keep its values in memory. */
+        /* After the loops: a call inside them makes the compiler keep their values in memory. */
         for (size_t k = 0; k < nb; k++)
             remap_pixels_any(job, v, xs, ys, step, u + border[k], u + border[k] + 1);
     }
@@ -425,19 +428,21 @@ CP_INLINE v4f lerp4(v4f a, v4f b, float t)
 
 #if defined(__x86_64__) && defined(__GNUC__)
 /* 3- and 4-channel 8- and 16-bit bicubic pixels of a chunk whose taps are all inside
- * (inside[i]), for the levels with SSE4.1: each tap row is loaded once, exactly its bytes
+ * (inside[i]), at the AVX2 and AVX-512 levels: each tap row is loaded once, exactly its bytes
  * (12 or 16; 24 or 32), its taps widened to floats by pmovzxbd / pmovzxwd, the sums are
  * remap_row_chunked's (the same operations in the same order) and so is the rounding, so
  * the bytes are too. Its v4f code loads and converts the taps one by one, which GCC 12
  * does not vectorise; a GCC vector shuffle of the row was lowered to scalar extracts as
- * well. Not inlined: the baseline instance of the rows must not contain it. */
+ * well. Compiled for AVX2, so that these 128-bit instructions are VEX-encoded: legacy SSE
+ * code called between AVX-512 code ran 2x slower. Not inlined: the baseline instance of
+ * the rows must not contain it. */
 #define CP_TAPS_U8(row, s1, s2, s3)                                                                \
     t[0] = _mm_cvtepi32_ps(_mm_cvtepu8_epi32(row));                                                \
     t[1] = _mm_cvtepi32_ps(_mm_cvtepu8_epi32(_mm_srli_si128(row, s1)));                            \
     t[2] = _mm_cvtepi32_ps(_mm_cvtepu8_epi32(_mm_srli_si128(row, s2)));                            \
     t[3] = _mm_cvtepi32_ps(_mm_cvtepu8_epi32(_mm_srli_si128(row, s3)))
-__attribute__((target("sse4.1"), always_inline)) static inline void
-cubic_row_taps_sse41(const unsigned char *p, unsigned cn, camproj_pixel_type type, __m128 t[4])
+__attribute__((target("avx2"), always_inline)) static inline void
+cubic_row_taps_avx2(const unsigned char *p, unsigned cn, camproj_pixel_type type, __m128 t[4])
 {
     if (type == CAMPROJ_PIXEL_U8 && cn == 4) {
         __m128i row = _mm_loadu_si128((const __m128i *)(const void *)p);
@@ -466,7 +471,7 @@ cubic_row_taps_sse41(const unsigned char *p, unsigned cn, camproj_pixel_type typ
 }
 #undef CP_TAPS_U8
 
-__attribute__((target("sse4.1"), always_inline)) static inline void
+__attribute__((target("avx2"), always_inline)) static inline void
 cubic_pixels_body(const unsigned char *src, size_t stride, unsigned cn, camproj_pixel_type type,
                   size_t m, const int32_t *ix, const int32_t *iy, const int32_t *inside,
                   const float (*wx)[CP_REMAP_CHUNK], const float (*wy)[CP_REMAP_CHUNK],
@@ -483,7 +488,7 @@ cubic_pixels_body(const unsigned char *src, size_t stride, unsigned cn, camproj_
         __m128 acc = _mm_setzero_ps();
         for (int j = 0; j < 4; j++, p += stride) {
             __m128 t[4];
-            cubic_row_taps_sse41(p, cn, type, t);
+            cubic_row_taps_avx2(p, cn, type, t);
             __m128 r = _mm_add_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(w0, t[0]), _mm_mul_ps(w1, t[1])),
                                              _mm_mul_ps(w2, t[2])),
                                   _mm_mul_ps(w3, t[3]));
@@ -519,11 +524,11 @@ cubic_pixels_body(const unsigned char *src, size_t stride, unsigned cn, camproj_
 }
 
 /* One instance per type and channel count, so that no branch on them is left in the loop. */
-__attribute__((target("sse4.1"), noinline)) static void
-cubic_pixels_sse41(const unsigned char *src, size_t stride, unsigned cn, camproj_pixel_type type,
-                   size_t m, const int32_t *ix, const int32_t *iy, const int32_t *inside,
-                   const float (*wx)[CP_REMAP_CHUNK], const float (*wy)[CP_REMAP_CHUNK],
-                   unsigned char *d)
+__attribute__((target("avx2"), noinline)) static void
+cubic_pixels_avx2(const unsigned char *src, size_t stride, unsigned cn, camproj_pixel_type type,
+                  size_t m, const int32_t *ix, const int32_t *iy, const int32_t *inside,
+                  const float (*wx)[CP_REMAP_CHUNK], const float (*wy)[CP_REMAP_CHUNK],
+                  unsigned char *d)
 {
     if (type == CAMPROJ_PIXEL_U8 && cn == 4)
         cubic_pixels_body(src, stride, 4, CAMPROJ_PIXEL_U8, m, ix, iy, inside, wx, wy, d);
@@ -534,6 +539,66 @@ cubic_pixels_sse41(const unsigned char *src, size_t stride, unsigned cn, camproj
     else
         cubic_pixels_body(src, stride, 3, CAMPROJ_PIXEL_U16, m, ix, iy, inside, wx, wy, d);
 }
+
+/* 3- and 4-channel 16-bit bilinear pixels of a chunk whose taps are all inside, at the
+ * AVX2 and AVX-512 levels, as cubic_pixels_avx2: each tap row (two pixels, 12 or 16 bytes) is
+ * loaded once and widened by pmovzxwd, the lerps are lerp4's and the rounding
+ * store_convex's, so the bytes are remap_row_chunked's. Its v4f code converted the
+ * channels one by one: 3-channel rows ran slower than bicubic ones. (8-bit bilinear has
+ * its own AVX2 rows.) */
+__attribute__((target("avx2"), always_inline)) static inline void
+bilinear_pixels_body(const unsigned char *src, size_t stride, unsigned cn, size_t m,
+                     const int32_t *ix, const int32_t *iy, const int32_t *inside, const float *ax,
+                     const float *ay, unsigned char *d)
+{
+    const size_t pixel_size = 2 * cn;
+    for (size_t i = 0; i < m; i++) {
+        if (!inside[i])
+            continue;
+        const unsigned char *p = src + (size_t)iy[i] * stride + (size_t)ix[i] * pixel_size;
+        __m128 t[2][2];
+        for (int j = 0; j < 2; j++, p += stride) {
+            __m128i row;
+            if (cn == 4) {
+                row = _mm_loadu_si128((const __m128i *)(const void *)p);
+            } else {
+                uint32_t last;
+                memcpy(&last, p + 8, sizeof last);
+                row = _mm_insert_epi32(_mm_loadl_epi64((const __m128i *)(const void *)p), (int)last,
+                                       2);
+            }
+            t[j][0] = _mm_cvtepi32_ps(_mm_cvtepu16_epi32(row));
+            t[j][1] = _mm_cvtepi32_ps(_mm_cvtepu16_epi32(_mm_srli_si128(row, (int)pixel_size)));
+        }
+        const __m128 fx = _mm_set1_ps(ax[i]), fy = _mm_set1_ps(ay[i]);
+        __m128 top = _mm_add_ps(t[0][0], _mm_mul_ps(fx, _mm_sub_ps(t[0][1], t[0][0])));
+        __m128 bottom = _mm_add_ps(t[1][0], _mm_mul_ps(fx, _mm_sub_ps(t[1][1], t[1][0])));
+        __m128 value = _mm_add_ps(top, _mm_mul_ps(fy, _mm_sub_ps(bottom, top)));
+        __m128i q = _mm_packus_epi32(_mm_cvttps_epi32(_mm_add_ps(value, _mm_set1_ps(0.5f))),
+                                     _mm_setzero_si128());
+        uint64_t words = (uint64_t)_mm_cvtsi128_si64(q);
+        unsigned char *out = d + i * pixel_size;
+        if (cn == 4) {
+            memcpy(out, &words, 8);
+        } else {
+            uint32_t low = (uint32_t)words;
+            uint16_t third = (uint16_t)(words >> 32);
+            memcpy(out, &low, 4);
+            memcpy(out + 4, &third, 2);
+        }
+    }
+}
+
+__attribute__((target("avx2"), noinline)) static void
+bilinear_pixels_avx2(const unsigned char *src, size_t stride, unsigned cn, size_t m,
+                     const int32_t *ix, const int32_t *iy, const int32_t *inside, const float *ax,
+                     const float *ay, unsigned char *d)
+{
+    if (cn == 4)
+        bilinear_pixels_body(src, stride, 4, m, ix, iy, inside, ax, ay, d);
+    else
+        bilinear_pixels_body(src, stride, 3, m, ix, iy, inside, ax, ay, d);
+}
 #endif
 
 /* Bilinear and bicubic pixels [u0, u1) of row v, in chunks as remap_row_nearest: a
@@ -543,7 +608,7 @@ cubic_pixels_sse41(const unsigned char *src, size_t stride, unsigned cn, camproj
  * remap_row. */
 CP_INLINE void remap_row_chunked(const cp_remap_job *job, size_t v, const float *xs,
                                  const float *ys, size_t step, unsigned cn, camproj_pixel_type type,
-                                 unsigned interp, bool sse41, size_t u0, size_t u1)
+                                 unsigned interp, bool avx2_helpers, size_t u0, size_t u1)
 {
     const cp_image *s = &job->src;
     if (!taps_fit_32_bits(s)) {
@@ -599,10 +664,15 @@ CP_INLINE void remap_row_chunked(const cp_remap_job *job, size_t v, const float 
         }
         size_t border[CP_REMAP_CHUNK], nb = 0;
 #if defined(__x86_64__) && defined(__GNUC__)
-        if (sse41 && cubic && cn > 1 && type != CAMPROJ_PIXEL_F32) {
-            cubic_pixels_sse41(src, stride, cn, type, m, ix, iy, inside,
-                               (const float(*)[CP_REMAP_CHUNK])wx,
-                               (const float(*)[CP_REMAP_CHUNK])wy, drow + u * pixel_size);
+        if (avx2_helpers && cn > 1 &&
+            (type == CAMPROJ_PIXEL_U16 || (cubic && type == CAMPROJ_PIXEL_U8))) {
+            if (cubic)
+                cubic_pixels_avx2(src, stride, cn, type, m, ix, iy, inside,
+                                  (const float(*)[CP_REMAP_CHUNK])wx,
+                                  (const float(*)[CP_REMAP_CHUNK])wy, drow + u * pixel_size);
+            else
+                bilinear_pixels_avx2(src, stride, cn, m, ix, iy, inside, ax, ay,
+                                     drow + u * pixel_size);
             for (size_t i = 0; i < m; i++)
                 if (!inside[i])
                     border[nb++] = i;
@@ -611,7 +681,7 @@ CP_INLINE void remap_row_chunked(const cp_remap_job *job, size_t v, const float 
             continue;
         }
 #else
-        (void)sse41;
+        (void)avx2_helpers;
 #endif
         if (cn == 1 && type != CAMPROJ_PIXEL_F32) {
             float values[CP_REMAP_CHUNK];
@@ -689,13 +759,13 @@ gather_words(const unsigned char *base, const int32_t off[8], unsigned add)
  * go through remap_row. */
 __attribute__((target("avx2,fma"))) static void
 remap_row_u8_bilinear_avx2(const cp_remap_job *job, size_t v, const float *xs, const float *ys,
-                           size_t step, unsigned cn)
+                           size_t step, unsigned cn, size_t u0, size_t n)
 {
     const cp_image *s = &job->src;
-    const size_t n = job->dst.width;
     /* Offsets are 32-bit lanes. */
     if (s->extent > (size_t)INT32_MAX || s->extent < 8) {
-        remap_row(job, v, xs, ys, step, cn, CAMPROJ_PIXEL_U8, CAMPROJ_INTERPOLATION_BILINEAR, 0, n);
+        remap_row(job, v, xs, ys, step, cn, CAMPROJ_PIXEL_U8, CAMPROJ_INTERPOLATION_BILINEAR, u0,
+                  n);
         return;
     }
     unsigned char *drow = cp_image_row(&job->dst, v);
@@ -707,7 +777,7 @@ remap_row_u8_bilinear_avx2(const cp_remap_job *job, size_t v, const float *xs, c
     const __m256i mask8 = _mm256_set1_epi32(0xff);
     /* The last gather of a block reads 4 bytes at off1 + cn (cn > 1) or off1 (cn = 1). */
     const __m256i last = _mm256_set1_epi32((int)(s->extent - cn - 4));
-    size_t u = 0;
+    size_t u = u0;
     for (; u + 8 <= n; u += 8) {
         __m256 x, y;
         if (step == 1) {
@@ -817,7 +887,8 @@ static bool use_simd(void)
 
 /* One instance per channel count, pixel type and interpolation. */
 CP_INLINE void remap_rows_scalar(const cp_remap_job *job, size_t v, const float *xs,
-                                 const float *ys, size_t step, bool sse41)
+                                 const float *ys, size_t step, bool avx2_helpers, size_t u0,
+                                 size_t u1)
 {
     const camproj_pixel_type type = job->src.type;
     const unsigned interp = job->interpolation;
@@ -825,13 +896,13 @@ CP_INLINE void remap_rows_scalar(const cp_remap_job *job, size_t v, const float 
 #define CP_BY_INTERP(cn, type)                                                                     \
     do {                                                                                           \
         if (interp == CAMPROJ_INTERPOLATION_NEAREST)                                               \
-            remap_row_nearest(job, v, xs, ys, step, cn, type, 0, job->dst.width);                  \
+            remap_row_nearest(job, v, xs, ys, step, cn, type, u0, u1);                             \
         else if (interp == CAMPROJ_INTERPOLATION_BILINEAR)                                         \
             remap_row_chunked(job, v, xs, ys, step, cn, type, CAMPROJ_INTERPOLATION_BILINEAR,      \
-                              sse41, 0, job->dst.width);                                           \
+                              avx2_helpers, u0, u1);                                               \
         else                                                                                       \
             remap_row_chunked(job, v, xs, ys, step, cn, type, CAMPROJ_INTERPOLATION_BICUBIC,       \
-                              sse41, 0, job->dst.width);                                           \
+                              avx2_helpers, u0, u1);                                               \
     } while (0)
 #define CP_BY_TYPE(cn)                                                                             \
     do {                                                                                           \
@@ -854,29 +925,29 @@ CP_INLINE void remap_rows_scalar(const cp_remap_job *job, size_t v, const float 
 /* The scalar rows built for each instruction set level: the same operations (no FMA
  * contraction), so the same bytes at every level, but with the wider levels' rounding
  * and conversion instructions (the baseline's rintf and floor are library calls). */
-typedef void (*remap_rows_fn)(const cp_remap_job *, size_t, const float *, const float *, size_t);
-#define CP_REMAP_VARIANT(attributes, suffix, sse41)                                                \
+typedef void (*remap_rows_fn)(const cp_remap_job *, size_t, const float *, const float *, size_t,
+                              size_t, size_t);
+#define CP_REMAP_VARIANT(attributes, suffix, avx2_helpers)                                         \
     attributes static void remap_rows_##suffix(const cp_remap_job *job, size_t v, const float *xs, \
-                                               const float *ys, size_t step)                       \
+                                               const float *ys, size_t step, size_t u0, size_t u1) \
     {                                                                                              \
-        remap_rows_scalar(job, v, xs, ys, step, sse41);                                            \
+        remap_rows_scalar(job, v, xs, ys, step, avx2_helpers, u0, u1);                             \
     }
 CP_REMAP_VARIANT(, baseline, false)
 
 /* CAMPROJ_CPU_GENERIC=1: remap_row pixel by pixel, with no chunks and no SIMD rows, what
  * tests/test_remap.c compares the others with. */
 static void remap_rows_generic(const cp_remap_job *job, size_t v, const float *xs, const float *ys,
-                               size_t step)
+                               size_t step, size_t u0, size_t u1)
 {
     const camproj_pixel_type type = job->src.type;
     const unsigned interp = job->interpolation, cn = job->src.channels;
-    const size_t n = job->dst.width;
     if (type == CAMPROJ_PIXEL_U8)
-        remap_row(job, v, xs, ys, step, cn, CAMPROJ_PIXEL_U8, interp, 0, n);
+        remap_row(job, v, xs, ys, step, cn, CAMPROJ_PIXEL_U8, interp, u0, u1);
     else if (type == CAMPROJ_PIXEL_U16)
-        remap_row(job, v, xs, ys, step, cn, CAMPROJ_PIXEL_U16, interp, 0, n);
+        remap_row(job, v, xs, ys, step, cn, CAMPROJ_PIXEL_U16, interp, u0, u1);
     else
-        remap_row(job, v, xs, ys, step, cn, CAMPROJ_PIXEL_F32, interp, 0, n);
+        remap_row(job, v, xs, ys, step, cn, CAMPROJ_PIXEL_F32, interp, u0, u1);
 }
 #if defined(__x86_64__) && defined(__GNUC__)
 CP_REMAP_VARIANT(__attribute__((target("arch=x86-64-v3"))), x86_64_v3, true)
@@ -895,18 +966,26 @@ static remap_rows_fn remap_rows_for(cp_simd_level level)
 }
 
 static void remap_rows(const cp_remap_job *job, size_t v, const float *xs, const float *ys,
-                       size_t step, bool simd, remap_rows_fn rows)
+                       size_t step, bool simd, remap_rows_fn rows, size_t u0, size_t u1)
 {
     (void)simd;
 #if defined(__x86_64__) && defined(__GNUC__)
     if (job->src.type == CAMPROJ_PIXEL_U8 && job->interpolation == CAMPROJ_INTERPOLATION_BILINEAR &&
         simd) {
-        remap_row_u8_bilinear_avx2(job, v, xs, ys, step, job->src.channels);
+        remap_row_u8_bilinear_avx2(job, v, xs, ys, step, job->src.channels, u0, u1);
         return;
     }
 #endif
-    rows(job, v, xs, ys, step);
+    rows(job, v, xs, ys, step, u0, u1);
 }
+
+/* The destination is remapped in tiles of this many rows and columns (OpenCV's remap
+ * blocks are the same shape): the source pixels of a tile lie close together, so the
+ * rows of a tile find most of theirs in the cache, where whole destination rows of a
+ * lens's curved map sweep many source rows each. Measured against whole rows
+ * (docs/benchmarks.md): 1.1-2x faster for nearest and for 16-bit and bicubic. */
+#define CP_REMAP_TILE_ROWS    32
+#define CP_REMAP_TILE_COLUMNS 128
 
 camproj_status cp_cpu_remap(camproj_context *ctx, const cp_remap_job *job)
 {
@@ -919,26 +998,39 @@ camproj_status cp_cpu_remap(camproj_context *ctx, const cp_remap_job *job)
     const cp_simd_level level = cp_cpu_simd_level();
     const remap_rows_fn rows =
         generic ? remap_rows_generic : remap_rows_for(simd ? level : CP_SIMD_BASELINE);
-    /* Fused: per thread, one row of x, y and status. */
+    const size_t bands = (h + CP_REMAP_TILE_ROWS - 1) / CP_REMAP_TILE_ROWS;
+    const size_t columns = (w + CP_REMAP_TILE_COLUMNS - 1) / CP_REMAP_TILE_COLUMNS;
+    /* Fused: per thread, a band of rows of x, y and status (a tile fills its columns). */
     unsigned char *scratch = NULL;
     const size_t row_bytes = (w * (2 * sizeof(float) + 1) + 63) & ~(size_t)63;
+    const size_t band_bytes = row_bytes * CP_REMAP_TILE_ROWS;
     if (fused) {
-        scratch = malloc(row_bytes * (size_t)team);
+        scratch = malloc(band_bytes * (size_t)team);
         if (scratch == NULL)
             return cp_error(CAMPROJ_ERROR_OUT_OF_MEMORY, "cannot allocate %zu bytes of scratch",
-                            row_bytes * (size_t)team);
+                            band_bytes * (size_t)team);
     }
+    /* Tiles in row-major order, each thread a contiguous run of them (static schedule): a
+     * thread's next tile is its neighbour to the right, whose source rows are still in
+     * the cache. */
 #pragma omp parallel for num_threads(team) schedule(static)
-    for (size_t v = 0; v < h; v++) {
-        if (fused) {
-            unsigned char *mine = scratch + row_bytes * cp_cpu_thread_index();
-            float *xs = (float *)(void *)mine, *ys = xs + w;
-            (void)cp_cpu_map_row(&job->camera, &job->ideal, level, (uint32_t)v, 0, w, xs, ys, 1,
-                                 mine + 2 * sizeof(float) * w);
-            remap_rows(job, v, xs, ys, 1, simd, rows);
-        } else {
-            remap_rows(job, v, job->map_x + v * job->map_stride, job->map_y + v * job->map_stride,
-                       job->map_step, simd, rows);
+    for (size_t tile = 0; tile < bands * columns; tile++) {
+        const size_t v0 = tile / columns * CP_REMAP_TILE_ROWS;
+        const size_t v1 = v0 + CP_REMAP_TILE_ROWS < h ? v0 + CP_REMAP_TILE_ROWS : h;
+        const size_t u0 = tile % columns * CP_REMAP_TILE_COLUMNS;
+        const size_t u1 = u0 + CP_REMAP_TILE_COLUMNS < w ? u0 + CP_REMAP_TILE_COLUMNS : w;
+        unsigned char *band = fused ? scratch + band_bytes * cp_cpu_thread_index() : NULL;
+        for (size_t v = v0; v < v1; v++) {
+            if (fused) {
+                unsigned char *row = band + row_bytes * (v - v0);
+                float *xs = (float *)(void *)row, *ys = xs + w;
+                (void)cp_cpu_map_row(&job->camera, &job->ideal, level, (uint32_t)v, u0, u1 - u0,
+                                     xs + u0, ys + u0, 1, row + 2 * sizeof(float) * w + u0);
+                remap_rows(job, v, xs, ys, 1, simd, rows, u0, u1);
+            } else {
+                remap_rows(job, v, job->map_x + v * job->map_stride,
+                           job->map_y + v * job->map_stride, job->map_step, simd, rows, u0, u1);
+            }
         }
     }
     free(scratch);
