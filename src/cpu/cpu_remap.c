@@ -979,14 +979,6 @@ static void remap_rows(const cp_remap_job *job, size_t v, const float *xs, const
     rows(job, v, xs, ys, step, u0, u1);
 }
 
-/* The destination is remapped in tiles of this many rows and columns (OpenCV's remap
- * blocks are the same shape): the source pixels of a tile lie close together, so the
- * rows of a tile find most of theirs in the cache, where whole destination rows of a
- * lens's curved map sweep many source rows each. Measured against whole rows
- * (docs/benchmarks.md): 1.1-2x faster for nearest and for 16-bit and bicubic. */
-#define CP_REMAP_TILE_ROWS    32
-#define CP_REMAP_TILE_COLUMNS 128
-
 camproj_status cp_cpu_remap(camproj_context *ctx, const cp_remap_job *job)
 {
     const size_t w = job->dst.width, h = job->dst.height;
@@ -998,39 +990,30 @@ camproj_status cp_cpu_remap(camproj_context *ctx, const cp_remap_job *job)
     const cp_simd_level level = cp_cpu_simd_level();
     const remap_rows_fn rows =
         generic ? remap_rows_generic : remap_rows_for(simd ? level : CP_SIMD_BASELINE);
-    const size_t bands = (h + CP_REMAP_TILE_ROWS - 1) / CP_REMAP_TILE_ROWS;
-    const size_t columns = (w + CP_REMAP_TILE_COLUMNS - 1) / CP_REMAP_TILE_COLUMNS;
-    /* Fused: per thread, a band of rows of x, y and status (a tile fills its columns). */
+    /* Fused: per thread, one row of x, y and status. Whole rows, not tiles: tiles of
+     * 32x128, 16x256 and 8x512 pixels (OpenCV's remap blocks are 32x128) measured no
+     * faster at 1080p and 4K, and 8-bit bilinear 1.1-1.7x slower (docs/benchmarks.md,
+     * "Issue 12, fourth step"): rows already reuse the source lines their neighbours
+     * loaded, and whole map rows keep the prefetcher on long runs. */
     unsigned char *scratch = NULL;
     const size_t row_bytes = (w * (2 * sizeof(float) + 1) + 63) & ~(size_t)63;
-    const size_t band_bytes = row_bytes * CP_REMAP_TILE_ROWS;
     if (fused) {
-        scratch = malloc(band_bytes * (size_t)team);
+        scratch = malloc(row_bytes * (size_t)team);
         if (scratch == NULL)
             return cp_error(CAMPROJ_ERROR_OUT_OF_MEMORY, "cannot allocate %zu bytes of scratch",
-                            band_bytes * (size_t)team);
+                            row_bytes * (size_t)team);
     }
-    /* Tiles in row-major order, each thread a contiguous run of them (static schedule): a
-     * thread's next tile is its neighbour to the right, whose source rows are still in
-     * the cache. */
 #pragma omp parallel for num_threads(team) schedule(static)
-    for (size_t tile = 0; tile < bands * columns; tile++) {
-        const size_t v0 = tile / columns * CP_REMAP_TILE_ROWS;
-        const size_t v1 = v0 + CP_REMAP_TILE_ROWS < h ? v0 + CP_REMAP_TILE_ROWS : h;
-        const size_t u0 = tile % columns * CP_REMAP_TILE_COLUMNS;
-        const size_t u1 = u0 + CP_REMAP_TILE_COLUMNS < w ? u0 + CP_REMAP_TILE_COLUMNS : w;
-        unsigned char *band = fused ? scratch + band_bytes * cp_cpu_thread_index() : NULL;
-        for (size_t v = v0; v < v1; v++) {
-            if (fused) {
-                unsigned char *row = band + row_bytes * (v - v0);
-                float *xs = (float *)(void *)row, *ys = xs + w;
-                (void)cp_cpu_map_row(&job->camera, &job->ideal, level, (uint32_t)v, u0, u1 - u0,
-                                     xs + u0, ys + u0, 1, row + 2 * sizeof(float) * w + u0);
-                remap_rows(job, v, xs, ys, 1, simd, rows, u0, u1);
-            } else {
-                remap_rows(job, v, job->map_x + v * job->map_stride,
-                           job->map_y + v * job->map_stride, job->map_step, simd, rows, u0, u1);
-            }
+    for (size_t v = 0; v < h; v++) {
+        if (fused) {
+            unsigned char *mine = scratch + row_bytes * cp_cpu_thread_index();
+            float *xs = (float *)(void *)mine, *ys = xs + w;
+            (void)cp_cpu_map_row(&job->camera, &job->ideal, level, (uint32_t)v, 0, w, xs, ys, 1,
+                                 mine + 2 * sizeof(float) * w);
+            remap_rows(job, v, xs, ys, 1, simd, rows, 0, w);
+        } else {
+            remap_rows(job, v, job->map_x + v * job->map_stride, job->map_y + v * job->map_stride,
+                       job->map_step, simd, rows, 0, w);
         }
     }
     free(scratch);
