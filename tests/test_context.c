@@ -31,6 +31,7 @@ START_TEST(default_context_is_cpu)
         ck_assert(strstr(camproj_context_device_name(ctx), "cpu") != NULL);
         /* The SIMD level, and CAMPROJ_CPU_SIMD lowering it. */
         ck_assert_msg(info.cpu_simd && (strcmp(info.cpu_simd, "baseline") == 0 ||
+                                        strcmp(info.cpu_simd, "sse4.2") == 0 ||
                                         strcmp(info.cpu_simd, "avx2") == 0 ||
                                         strcmp(info.cpu_simd, "avx512") == 0),
                       "cpu_simd: %s", info.cpu_simd ? info.cpu_simd : "(null)");

@@ -462,8 +462,8 @@ START_TEST(every_layout_matches_the_generic_path)
                              buf_size, &cb);
                 unsetenv("CAMPROJ_CPU_GENERIC");
                 /* Every instruction set level (one the CPU lacks falls back to a lower one). */
-                static const char *const levels[] = {"baseline", "avx2", "avx512"};
-                for (int lv = 0; lv < 3; lv++) {
+                static const char *const levels[] = {"baseline", "sse4.2", "avx2", "avx512"};
+                for (int lv = 0; lv < 4; lv++) {
                     setenv("CAMPROJ_CPU_SIMD", levels[lv], 1);
                     project_into(ctx, &cam, pts, in_type, n, out_type, depth, status, strided, a,
                                  buf_size, &ca);
@@ -600,8 +600,8 @@ START_TEST(undistortion_matches_the_scalar_solver)
                 solve_into(ctx, &cam, unproject, &opt, &pixels, &depths, out_type, b, buf_size,
                            &cb);
                 unsetenv("CAMPROJ_CPU_GENERIC");
-                static const char *const levels[] = {"baseline", "avx2", "avx512"};
-                for (int lv = 0; lv < 3; lv++) {
+                static const char *const levels[] = {"baseline", "sse4.2", "avx2", "avx512"};
+                for (int lv = 0; lv < 4; lv++) {
                     setenv("CAMPROJ_CPU_SIMD", levels[lv], 1);
                     solve_into(ctx, &cam, unproject, &opt, &pixels, &depths, out_type, a, buf_size,
                                &ca);

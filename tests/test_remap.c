@@ -282,7 +282,7 @@ START_TEST(chunked_rows_match_the_generic_path)
     static const camproj_pixel_type types[3] = {CAMPROJ_PIXEL_U8, CAMPROJ_PIXEL_U16,
                                                 CAMPROJ_PIXEL_F32};
     static const uint32_t widths[5] = {1, 7, 63, 65, 130};
-    static const char *const levels[] = {"baseline", "avx2", "avx512"};
+    static const char *const levels[] = {"baseline", "sse4.2", "avx2", "avx512"};
     size_t compared = 0;
     for (int ti = 0; ti < 3; ti++)
         for (int ci = 0; ci < 3; ci++)
@@ -329,10 +329,14 @@ START_TEST(chunked_rows_match_the_generic_path)
                         setenv("CAMPROJ_CPU_GENERIC", "1", 1);
                         CK_OK(camproj_remap(ctx, &sv, &mv, &bv, &o));
                         unsetenv("CAMPROJ_CPU_GENERIC");
-                        bool fused_rows =
+                        /* 8-bit bilinear at the AVX2 levels runs the AVX2 rows, which may
+                         * differ by a level (simd_rows_match_scalar): there "0"
+                         * turns them off. */
+                        bool avx2_rows =
                             t == CAMPROJ_PIXEL_U8 && interp == CAMPROJ_INTERPOLATION_BILINEAR;
-                        for (int lv = 0; lv < 3; lv++) {
-                            setenv("CAMPROJ_CPU_SIMD", fused_rows ? "0" : levels[lv], 1);
+                        for (int lv = 0; lv < 4; lv++) {
+                            setenv("CAMPROJ_CPU_SIMD", avx2_rows && lv >= 2 ? "0" : levels[lv],
+                                   1);
                             memset(a, 0x5c, bytes);
                             CK_OK(camproj_remap(ctx, &sv, &mv, &av, &o));
                             ck_assert_msg(memcmp(a, b, bytes) == 0,

@@ -162,9 +162,10 @@ typedef struct camproj_context_info {
     const char *device_name;
     unsigned num_threads; /**< CPU backend threads (0 for Vulkan) */
     /** CPU backend: the instruction set its vectorised loops run with, "baseline" (SSE2 on
-     *  x86-64), "avx2" or "avx512": the widest this CPU has, unless the environment
-     *  variable CAMPROJ_CPU_SIMD ("baseline" or "avx2") asks for a lower one (read on every
-     *  call). NULL for Vulkan. A static string. */
+     *  x86-64), "sse4.2" (x86-64-v2), "avx2" (x86-64-v3) or "avx512" (x86-64-v4): the widest
+     *  this CPU has, unless the environment variable CAMPROJ_CPU_SIMD ("baseline", "sse4.2"
+     *  or "avx2") asks for a lower one (read on every call). NULL for Vulkan. A static
+     *  string. */
     const char *cpu_simd;
     /* Vulkan only (zero for the CPU backend): */
     uint32_t vulkan_api_version; /**< the device's VK_MAKE_API_VERSION */

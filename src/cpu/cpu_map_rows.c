@@ -13,6 +13,7 @@
 #include <float.h>
 #include <math.h>
 
+#include "cpu/cpu_lanes.h"
 #include "cpu/cpu_maps.h"
 #include "cpu/cpu_simd.h"
 
@@ -71,14 +72,18 @@ rows_vector(const cp_camera *cp, const row_ray *ray, size_t u0, size_t n, float 
     int64_t sts[CHUNK];
     for (size_t c0 = 0; c0 < n; c0 += CHUNK) {
         const size_t m = n - c0 < CHUNK ? n - c0 : CHUNK;
+        /* The column as a double: an exact sum of integers, the same value as converting
+         * u0 + c0 + i, but from a 32-bit index (a 64-bit integer has no vector conversion
+         * below AVX-512, and the loop stayed scalar). */
+        const double column0 = (double)(u0 + c0);
 #pragma omp simd
         for (size_t i = 0; i < m; i++) {
-            double u = (double)(u0 + c0 + i);
+            double u = column0 + (double)(int32_t)i;
             double qx = ox + sx * u, qy = oy + sy * u, qz = oz + sz * u;
-            bool front = qz > 0.0;
+            cp_flag front = qz > 0.0;
             double s = varying_depth ? c.plane_sign / qz : row_scale;
             cp_vec2 d = cp_v2(qx * s, qy * s);
-            bool inside = true;
+            cp_flag inside = 1;
             if (lens) {
                 double r2 = d.x * d.x + d.y * d.y;
                 inside = r2 < c.domain_r2;
@@ -96,12 +101,12 @@ rows_vector(const cp_camera *cp, const row_ray *ray, size_t u0, size_t n, float 
             }
             cp_vec2 px = cp_distorted_to_pixel(c, d);
             double pu = px.x, pv = px.y;
-            bool finite = (fabs(pu) <= DBL_MAX) & (fabs(pv) <= DBL_MAX);
-            /* cp_project's order of checks, as selects, 64-bit like the lanes of the
-             * doubles so that they need no mask shuffling. */
-            int64_t st = finite ? CP_STATUS_OK : CP_STATUS_NONFINITE;
-            st = inside ? st : CP_STATUS_OUT_OF_DOMAIN;
-            st = front ? st : CP_STATUS_BEHIND;
+            cp_flag finite = (fabs(pu) <= DBL_MAX) & (fabs(pv) <= DBL_MAX);
+            /* cp_project's order of checks, as mask selects of 64-bit flags, the lanes'
+             * width (cpu_lanes.h: with bool and ?: the loop stayed scalar below AVX2). */
+            int64_t st = cp_pick(finite, CP_STATUS_OK, CP_STATUS_NONFINITE);
+            st = cp_pick(inside, st, CP_STATUS_OUT_OF_DOMAIN);
+            st = cp_pick(front, st, CP_STATUS_BEHIND);
             pus[i] = pu;
             pvs[i] = pv;
             sts[i] = st;
@@ -160,6 +165,7 @@ typedef size_t (*rows_fn)(const cp_camera *, const row_ray *, size_t, size_t, fl
 
 CP_ROWS_VARIANT(rows_baseline, )
 #if defined(__x86_64__) && defined(__GNUC__)
+CP_ROWS_VARIANT(rows_x86_64_v2, __attribute__((target("arch=x86-64-v2"))))
 CP_ROWS_VARIANT(rows_x86_64_v3, __attribute__((target("arch=x86-64-v3"))))
 CP_ROWS_VARIANT(rows_x86_64_v4, __attribute__((target("arch=x86-64-v4"))))
 #endif
@@ -170,6 +176,7 @@ static rows_fn rows_for_level(cp_simd_level level)
     switch (level) {
     case CP_SIMD_AVX512: return rows_x86_64_v4;
     case CP_SIMD_AVX2: return rows_x86_64_v3;
+    case CP_SIMD_SSE42: return rows_x86_64_v2;
     default: break;
     }
 #else

@@ -24,6 +24,7 @@
 #include <stdint.h>
 #include <string.h>
 
+#include "cpu/cpu_lanes.h"
 #include "cpu/cpu_project_simd.h"
 #include "cpu/cpu_simd.h"
 
@@ -62,8 +63,8 @@ CP_INLINE void store_scalar(unsigned char *p, size_t k, double v, bool f64)
     }
 }
 
-/* int, not bool: the tests combine with & (no branch for the vectoriser to undo). */
-CP_INLINE int finite(double x)
+/* 64-bit flags, not int or bool: cpu_lanes.h. */
+CP_INLINE cp_flag finite(double x)
 {
     return fabs(x) <= DBL_MAX;
 }
@@ -132,10 +133,10 @@ CP_INLINE void compute(const cp_camera *cam, lanes *restrict s, layout l)
     const bool affine = l.model == CP_MODEL_AFFINE;
 #pragma omp simd
     for (size_t i = 0; i < SUB; i++) {
-        int finite_in = finite(s->x[i]) & finite(s->y[i]) & finite(s->z[i]);
+        cp_flag finite_in = finite(s->x[i]) & finite(s->y[i]) & finite(s->z[i]);
         cp_vec3 q = camera_point(&c, s, i);
-        int finite_q = finite_in & finite(q.x) & finite(q.y) & finite(q.z);
-        int front = 1, inside = 1;
+        cp_flag finite_q = finite_in & finite(q.x) & finite(q.y) & finite(q.z);
+        cp_flag front = 1, inside = 1;
         cp_vec2 px;
         if (affine) {
             px = cp_v2(
@@ -168,18 +169,19 @@ CP_INLINE void compute(const cp_camera *cam, lanes *restrict s, layout l)
             }
             px = cp_distorted_to_pixel(c, d);
         }
-        int finite_px = finite(px.x) & finite(px.y);
-        int in_image = (px.x >= left) & (px.x < right) & (px.y >= top) & (px.y < bottom);
+        cp_flag finite_px = finite(px.x) & finite(px.y);
+        cp_flag in_image = (px.x >= left) & (px.x < right) & (px.y >= top) & (px.y < bottom);
         /* cp_project's returns, last one first. */
-        int64_t st = in_image ? CP_STATUS_OK : CP_STATUS_OUTSIDE_IMAGE;
-        st = finite_px ? st : CP_STATUS_NONFINITE;
-        st = inside ? st : CP_STATUS_OUT_OF_DOMAIN;
-        st = front ? st : CP_STATUS_BEHIND;
-        st = finite_q ? st : CP_STATUS_NONFINITE;
-        int valued = (st == CP_STATUS_OK) | (st == CP_STATUS_OUTSIDE_IMAGE);
-        s->u[i] = valued ? px.x : NAN;
-        s->v[i] = valued ? px.y : NAN;
-        s->depth[i] = finite_q ? q.z : NAN;
+        int64_t st = cp_pick(in_image, CP_STATUS_OK, CP_STATUS_OUTSIDE_IMAGE);
+        st = cp_pick(finite_px, st, CP_STATUS_NONFINITE);
+        st = cp_pick(inside, st, CP_STATUS_OUT_OF_DOMAIN);
+        st = cp_pick(front, st, CP_STATUS_BEHIND);
+        st = cp_pick(finite_q, st, CP_STATUS_NONFINITE);
+        /* st is OK or OUTSIDE_IMAGE: from the flags, not st (SSE2 has no 64-bit compare). */
+        cp_flag valued = finite_q & front & inside & finite_px;
+        s->u[i] = cp_keep_or_nan(valued, px.x);
+        s->v[i] = cp_keep_or_nan(valued, px.y);
+        s->depth[i] = cp_keep_or_nan(finite_q, q.z);
         s->status[i] = st;
     }
 }
@@ -216,7 +218,7 @@ CP_INLINE void store_results(const cp_project_job *job, size_t begin, size_t n,
     }
 }
 
-/* ---- one block, every pass, with the layout's constants ---- */
+/* ---- one block: the passes chosen once per call ---- */
 CP_INLINE bool views_packed(const cp_project_job *job)
 {
     size_t ps = cp_scalar_size(job->pixels.type);
@@ -225,73 +227,81 @@ CP_INLINE bool views_packed(const cp_project_job *job)
            (!job->depth.data || job->depth.stride == cp_scalar_size(job->depth.type));
 }
 
-CP_INLINE void run_block(const cp_project_job *job, size_t begin, size_t end, unsigned char *status,
-                         layout l)
+/* What a call's views are, decided once per block. */
+typedef struct views_kind {
+    bool packed, in_f64, px_f64;
+    int depth_kind; /* 0 none, 1 float32, 2 float64 */
+} views_kind;
+
+CP_INLINE views_kind views_kind_of(const cp_project_job *job)
 {
-    const bool packed = views_packed(job);
-    const bool in_f64 = job->points.type == CAMPROJ_SCALAR_FLOAT64;
-    const bool px_f64 = job->pixels.type == CAMPROJ_SCALAR_FLOAT64;
-    const int depth_kind = !job->depth.data ? 0 : job->depth.type == CAMPROJ_SCALAR_FLOAT64 ? 2 : 1;
-    lanes s;
-    /* Lanes past a short pass hold zeros or the previous pass's points: computed (on finite
-     * values), never stored. */
-    for (size_t i = 0; i < SUB; i++)
-        s.x[i] = s.y[i] = s.z[i] = s.theta[i] = 0.0;
-    for (size_t b = begin; b < end; b += SUB) {
-        size_t n = end - b < SUB ? end - b : SUB;
-        if (packed && in_f64)
-            load_points(&job->points, b, n, &s, true, true);
-        else if (packed)
-            load_points(&job->points, b, n, &s, false, true);
-        else if (in_f64)
-            load_points(&job->points, b, n, &s, true, false);
-        else
-            load_points(&job->points, b, n, &s, false, false);
-        if (l.lens == CP_LENS_KANNALA_BRANDT)
-            kb_radius(&job->camera, &s, n, l);
-        compute(&job->camera, &s, l);
-        unsigned char *st = status + (b - begin);
-#define CP_STORE(pf, dk)                                                                           \
-    (packed ? store_results(job, b, n, &s, st, pf, dk, true)                                       \
-            : store_results(job, b, n, &s, st, pf, dk, false))
-        if (px_f64)
-            depth_kind == 2 ? CP_STORE(true, 2)
-                            : (depth_kind ? CP_STORE(true, 1) : CP_STORE(true, 0));
-        else
-            depth_kind == 2 ? CP_STORE(false, 2)
-                            : (depth_kind ? CP_STORE(false, 1) : CP_STORE(false, 0));
-#undef CP_STORE
-    }
+    views_kind k = {views_packed(job), job->points.type == CAMPROJ_SCALAR_FLOAT64,
+                    job->pixels.type == CAMPROJ_SCALAR_FLOAT64,
+                    !job->depth.data                            ? 0
+                    : job->depth.type == CAMPROJ_SCALAR_FLOAT64 ? 2
+                                                                : 1};
+    return k;
 }
 
-/* The instance for the camera (each call its own set of loops). The tilt instance also
- * serves tilt without the rational terms: their denominator is then computed, and is
- * exactly 1. */
-CP_INLINE void block_for_camera(const cp_project_job *job, size_t begin, size_t end,
-                                unsigned char *status)
+/* The load pass for the views' kind: each branch its own loop. */
+CP_INLINE void load_any(const cp_project_job *job, size_t b, size_t n, lanes *restrict s,
+                        views_kind k)
 {
-    const cp_camera *c = &job->camera;
+    if (k.packed && k.in_f64)
+        load_points(&job->points, b, n, s, true, true);
+    else if (k.packed)
+        load_points(&job->points, b, n, s, false, true);
+    else if (k.in_f64)
+        load_points(&job->points, b, n, s, true, false);
+    else
+        load_points(&job->points, b, n, s, false, false);
+}
+
+/* The store pass for the views' kind. */
+CP_INLINE void store_any(const cp_project_job *job, size_t b, size_t n, const lanes *restrict s,
+                         unsigned char *restrict st, views_kind k)
+{
+#define CP_STORE(pf, dk)                                                                           \
+    (k.packed ? store_results(job, b, n, s, st, pf, dk, true)                                      \
+              : store_results(job, b, n, s, st, pf, dk, false))
+    if (k.px_f64)
+        k.depth_kind == 2 ? CP_STORE(true, 2)
+                          : (k.depth_kind ? CP_STORE(true, 1) : CP_STORE(true, 0));
+    else
+        k.depth_kind == 2 ? CP_STORE(false, 2)
+                          : (k.depth_kind ? CP_STORE(false, 1) : CP_STORE(false, 0));
+#undef CP_STORE
+}
+
+/* The compute passes for the camera: each camera model and lens its own loop. The tilt
+ * instance also serves tilt without the rational terms: their denominator is then
+ * computed, and is exactly 1. */
+CP_INLINE void compute_layout(const cp_camera *c, lanes *restrict s, size_t n, layout l)
+{
+    if (l.lens == CP_LENS_KANNALA_BRANDT)
+        kb_radius(c, s, n, l);
+    compute(c, s, l);
+}
+
+CP_INLINE void compute_any(const cp_camera *c, lanes *restrict s, size_t n)
+{
     const bool rational = (c->flags & CP_FLAG_RATIONAL) != 0u;
     const bool tilt = (c->flags & CP_FLAG_TILT) != 0u;
 #define CP_LENSES(model)                                                                           \
     do {                                                                                           \
         if (c->lens == CP_LENS_NONE)                                                               \
-            run_block(job, begin, end, status, (layout){model, CP_LENS_NONE, false, false});       \
+            compute_layout(c, s, n, (layout){model, CP_LENS_NONE, false, false});                  \
         else if (c->lens == CP_LENS_KANNALA_BRANDT)                                                \
-            run_block(job, begin, end, status,                                                     \
-                      (layout){model, CP_LENS_KANNALA_BRANDT, false, false});                      \
+            compute_layout(c, s, n, (layout){model, CP_LENS_KANNALA_BRANDT, false, false});        \
         else if (tilt)                                                                             \
-            run_block(job, begin, end, status,                                                     \
-                      (layout){model, CP_LENS_BROWN_CONRADY, true, true});                         \
+            compute_layout(c, s, n, (layout){model, CP_LENS_BROWN_CONRADY, true, true});           \
         else if (rational)                                                                         \
-            run_block(job, begin, end, status,                                                     \
-                      (layout){model, CP_LENS_BROWN_CONRADY, true, false});                        \
+            compute_layout(c, s, n, (layout){model, CP_LENS_BROWN_CONRADY, true, false});          \
         else                                                                                       \
-            run_block(job, begin, end, status,                                                     \
-                      (layout){model, CP_LENS_BROWN_CONRADY, false, false});                       \
+            compute_layout(c, s, n, (layout){model, CP_LENS_BROWN_CONRADY, false, false});         \
     } while (0)
     if (c->model == CP_MODEL_AFFINE)
-        run_block(job, begin, end, status, (layout){CP_MODEL_AFFINE, CP_LENS_NONE, false, false});
+        compute_layout(c, s, n, (layout){CP_MODEL_AFFINE, CP_LENS_NONE, false, false});
     else if (c->model == CP_MODEL_WEAK_PERSPECTIVE)
         CP_LENSES(CP_MODEL_WEAK_PERSPECTIVE);
     else
@@ -299,15 +309,47 @@ CP_INLINE void block_for_camera(const cp_project_job *job, size_t begin, size_t 
 #undef CP_LENSES
 }
 
+/* Per instruction set level, one load, one compute and one store function (not inlined
+ * into each other): every pass is a loop of its own, so inlining them into one function
+ * per camera layout only multiplied the loops (load and store kinds times layouts), and
+ * the compile time with them (100 s for this file at three levels); a call per pass of
+ * SUB points costs nothing. Lanes past a short pass hold zeros or the previous pass's
+ * points: computed (on finite values), never stored. */
 #define CP_PROJECT_VARIANT(attributes, suffix)                                                     \
-    attributes static void project_##suffix(const cp_project_job *job, size_t begin, size_t end,   \
-                                            unsigned char *status)                                 \
+    attributes __attribute__((noinline)) static void load_##suffix(                                \
+        const cp_project_job *job, size_t b, size_t n, lanes *restrict s, views_kind k)            \
     {                                                                                              \
-        block_for_camera(job, begin, end, status);                                                 \
+        load_any(job, b, n, s, k);                                                                 \
+    }                                                                                              \
+    attributes __attribute__((noinline)) static void compute_##suffix(const cp_camera *c,          \
+                                                                      lanes *restrict s, size_t n) \
+    {                                                                                              \
+        compute_any(c, s, n);                                                                      \
+    }                                                                                              \
+    attributes __attribute__((noinline)) static void store_##suffix(                               \
+        const cp_project_job *job, size_t b, size_t n, const lanes *restrict s,                    \
+        unsigned char *restrict st, views_kind k)                                                  \
+    {                                                                                              \
+        store_any(job, b, n, s, st, k);                                                            \
+    }                                                                                              \
+    static void project_##suffix(const cp_project_job *job, size_t begin, size_t end,              \
+                                 unsigned char *status)                                            \
+    {                                                                                              \
+        const views_kind k = views_kind_of(job);                                                   \
+        lanes s;                                                                                   \
+        for (size_t i = 0; i < SUB; i++)                                                           \
+            s.x[i] = s.y[i] = s.z[i] = s.theta[i] = 0.0;                                           \
+        for (size_t b = begin; b < end; b += SUB) {                                                \
+            size_t n = end - b < SUB ? end - b : SUB;                                              \
+            load_##suffix(job, b, n, &s, k);                                                       \
+            compute_##suffix(&job->camera, &s, n);                                                 \
+            store_##suffix(job, b, n, &s, status + (b - begin), k);                                \
+        }                                                                                          \
     }
 
 CP_PROJECT_VARIANT(, baseline)
 #if defined(__x86_64__) && defined(__GNUC__)
+CP_PROJECT_VARIANT(__attribute__((target("arch=x86-64-v2"))), x86_64_v2)
 CP_PROJECT_VARIANT(__attribute__((target("arch=x86-64-v3"))), x86_64_v3)
 CP_PROJECT_VARIANT(__attribute__((target("arch=x86-64-v4"))), x86_64_v4)
 #endif
@@ -319,6 +361,7 @@ void cp_cpu_project_block(const cp_project_job *job, cp_simd_level level, size_t
 #if defined(__x86_64__) && defined(__GNUC__)
     case CP_SIMD_AVX512: project_x86_64_v4(job, begin, end, status_block); return;
     case CP_SIMD_AVX2: project_x86_64_v3(job, begin, end, status_block); return;
+    case CP_SIMD_SSE42: project_x86_64_v2(job, begin, end, status_block); return;
 #endif
     default: project_baseline(job, begin, end, status_block); return;
     }

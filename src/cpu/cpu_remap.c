@@ -871,18 +871,12 @@ remap_row_u8_bilinear_avx2(const cp_remap_job *job, size_t v, const float *xs, c
 
 #endif
 
-/* Whether this call may use the SIMD rows: the CPU has them, and CAMPROJ_CPU_SIMD=0 (for
- * tests and comparisons) does not turn them off. */
-static bool use_simd(void)
+/* CAMPROJ_CPU_SIMD=0 (for tests and comparisons) turns the SIMD rows off: the scalar
+ * rows, built for the baseline. */
+static bool simd_rows_off(void)
 {
     const char *env = getenv("CAMPROJ_CPU_SIMD");
-    if (env && strcmp(env, "0") == 0)
-        return false;
-#if defined(__x86_64__) && defined(__GNUC__)
-    return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
-#else
-    return false;
-#endif
+    return env && strcmp(env, "0") == 0;
 }
 
 /* One instance per channel count, pixel type and interpolation. */
@@ -950,6 +944,7 @@ static void remap_rows_generic(const cp_remap_job *job, size_t v, const float *x
         remap_row(job, v, xs, ys, step, cn, CAMPROJ_PIXEL_F32, interp, u0, u1);
 }
 #if defined(__x86_64__) && defined(__GNUC__)
+CP_REMAP_VARIANT(__attribute__((target("arch=x86-64-v2"))), x86_64_v2, false)
 CP_REMAP_VARIANT(__attribute__((target("arch=x86-64-v3"))), x86_64_v3, true)
 CP_REMAP_VARIANT(__attribute__((target("arch=x86-64-v4"))), x86_64_v4, true)
 #endif
@@ -960,6 +955,7 @@ static remap_rows_fn remap_rows_for(cp_simd_level level)
 #if defined(__x86_64__) && defined(__GNUC__)
     case CP_SIMD_AVX512: return remap_rows_x86_64_v4;
     case CP_SIMD_AVX2: return remap_rows_x86_64_v3;
+    case CP_SIMD_SSE42: return remap_rows_x86_64_v2;
 #endif
     default: return remap_rows_baseline;
     }
@@ -986,10 +982,13 @@ camproj_status cp_cpu_remap(camproj_context *ctx, const cp_remap_job *job)
     const bool fused = job->source == CP_REMAP_FUSED;
     const char *generic_env = getenv("CAMPROJ_CPU_GENERIC");
     const bool generic = generic_env && strcmp(generic_env, "0") != 0;
-    const bool simd = !generic && use_simd();
+    const bool off = generic || simd_rows_off();
     const cp_simd_level level = cp_cpu_simd_level();
     const remap_rows_fn rows =
-        generic ? remap_rows_generic : remap_rows_for(simd ? level : CP_SIMD_BASELINE);
+        generic ? remap_rows_generic : remap_rows_for(off ? CP_SIMD_BASELINE : level);
+    /* The AVX2 rows only where the level in use has AVX2: CAMPROJ_CPU_SIMD=baseline or
+     * sse4.2 turns them off too. */
+    const bool simd = !off && level >= CP_SIMD_AVX2;
     /* Fused: per thread, one row of x, y and status. Whole rows, not tiles: tiles of
      * 32x128, 16x256 and 8x512 pixels (OpenCV's remap blocks are 32x128) measured no
      * faster at 1080p and 4K, and 8-bit bilinear 1.1-1.7x slower (docs/benchmarks.md,

@@ -19,6 +19,10 @@ static cp_simd_level cpu_level(void)
     if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") &&
         __builtin_cpu_supports("bmi2"))
         return CP_SIMD_AVX2;
+    if (__builtin_cpu_supports("sse4.2") && __builtin_cpu_supports("sse4.1") &&
+        __builtin_cpu_supports("ssse3") && __builtin_cpu_supports("sse3") &&
+        __builtin_cpu_supports("popcnt"))
+        return CP_SIMD_SSE42;
 #endif
     return CP_SIMD_BASELINE;
 }
@@ -29,6 +33,8 @@ cp_simd_level cp_cpu_simd_level(void)
     const char *forced = getenv("CAMPROJ_CPU_SIMD");
     if (forced && strcmp(forced, "baseline") == 0)
         return CP_SIMD_BASELINE;
+    if (forced && strcmp(forced, "sse4.2") == 0 && level > CP_SIMD_SSE42)
+        return CP_SIMD_SSE42;
     if (forced && strcmp(forced, "avx2") == 0 && level > CP_SIMD_AVX2)
         return CP_SIMD_AVX2;
     return level;
@@ -39,6 +45,7 @@ const char *cp_cpu_simd_name(cp_simd_level level)
     switch (level) {
     case CP_SIMD_AVX512: return "avx512";
     case CP_SIMD_AVX2: return "avx2";
+    case CP_SIMD_SSE42: return "sse4.2";
     default: return "baseline";
     }
 }

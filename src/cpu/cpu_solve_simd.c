@@ -22,6 +22,7 @@
 #include <math.h>
 #include <stdint.h>
 
+#include "cpu/cpu_lanes.h"
 #include "cpu/cpu_solve_simd.h"
 
 #define CP_INLINE static inline __attribute__((always_inline))
@@ -146,26 +147,26 @@ CP_INLINE int64_t trial(const cp_camera *cam, lanes *s, cp_uint max_iter, bool t
         double errn = residual(cam, en.p, cp_v2(s->tx[l], s->ty[l]), m, tilt);
         double sx, sy;
         newton_step(en, goal, &sx, &sy);
-        int64_t backtrack = accept ? 0 : s->backtrack[l] + active;
+        int64_t backtrack = cp_pick(accept, 0, s->backtrack[l] + active);
         int64_t it = s->it[l] + (accept | (active & (backtrack == CP_MAX_BACKTRACK)));
-        double err = accept ? errn : s->err[l];
-        s->x[l] = accept ? xn.x : s->x[l];
-        s->y[l] = accept ? xn.y : s->y[l];
-        s->px[l] = accept ? en.p.x : s->px[l];
-        s->py[l] = accept ? en.p.y : s->py[l];
-        s->j00[l] = accept ? en.j00 : s->j00[l];
-        s->j01[l] = accept ? en.j01 : s->j01[l];
-        s->j10[l] = accept ? en.j10 : s->j10[l];
-        s->j11[l] = accept ? en.j11 : s->j11[l];
-        s->sx[l] = accept ? sx : s->sx[l];
-        s->sy[l] = accept ? sy : s->sy[l];
-        s->fit[l] = accept ? fitn : s->fit[l];
+        double err = cp_pick_double(accept, errn, s->err[l]);
+        s->x[l] = cp_pick_double(accept, xn.x, s->x[l]);
+        s->y[l] = cp_pick_double(accept, xn.y, s->y[l]);
+        s->px[l] = cp_pick_double(accept, en.p.x, s->px[l]);
+        s->py[l] = cp_pick_double(accept, en.p.y, s->py[l]);
+        s->j00[l] = cp_pick_double(accept, en.j00, s->j00[l]);
+        s->j01[l] = cp_pick_double(accept, en.j01, s->j01[l]);
+        s->j10[l] = cp_pick_double(accept, en.j10, s->j10[l]);
+        s->j11[l] = cp_pick_double(accept, en.j11, s->j11[l]);
+        s->sx[l] = cp_pick_double(accept, sx, s->sx[l]);
+        s->sy[l] = cp_pick_double(accept, sy, s->sy[l]);
+        s->fit[l] = cp_pick_double(accept, fitn, s->fit[l]);
         s->err[l] = err;
-        s->lambda[l] = accept ? 1.0 : (active ? lambda * 0.5 : lambda);
+        s->lambda[l] = cp_pick_double(accept, 1.0, cp_pick_double(active, lambda * 0.5, lambda));
         s->backtrack[l] = backtrack;
         s->it[l] = it;
-        int64_t go_on = accept ? !(err <= s->tol[l]) & (it < (int64_t)max_iter)
-                               : active & (backtrack < CP_MAX_BACKTRACK);
+        int64_t go_on = cp_pick(accept, !(err <= s->tol[l]) & (it < (int64_t)max_iter),
+                                active & (backtrack < CP_MAX_BACKTRACK));
         s->active[l] = go_on;
         remaining += go_on;
     }
@@ -189,12 +190,12 @@ CP_INLINE void finish(const cp_camera *cam, const lanes *s, double *ox, double *
         int64_t better =
             (xn.x * xn.x + xn.y * xn.y < c.domain_r2) &
             (residual(cam, cp_bc_map(c, xn), cp_v2(s->tx[l], s->ty[l]), m, tilt) <= err);
-        x[l] = converged ? (better ? xn.x : s->x[l]) : NAN;
-        y[l] = converged ? (better ? xn.y : s->y[l]) : NAN;
-        int64_t failed = s->goal_r2[l] < c.domain_rd * c.domain_rd ? CP_STATUS_NOT_CONVERGED
-                                                                   : CP_STATUS_OUT_OF_DOMAIN;
-        failed = s->status[l] == CP_STATUS_NOT_CONVERGED ? failed : s->status[l];
-        st[l] = converged ? CP_STATUS_OK : failed;
+        x[l] = cp_keep_or_nan(converged, cp_pick_double(better, xn.x, s->x[l]));
+        y[l] = cp_keep_or_nan(converged, cp_pick_double(better, xn.y, s->y[l]));
+        int64_t failed = cp_pick(s->goal_r2[l] < c.domain_rd * c.domain_rd, CP_STATUS_NOT_CONVERGED,
+                                 CP_STATUS_OUT_OF_DOMAIN);
+        failed = cp_pick(s->status[l] == CP_STATUS_NOT_CONVERGED, failed, s->status[l]);
+        st[l] = cp_pick(converged, CP_STATUS_OK, failed);
     }
     for (size_t l = 0; l < n; l++) {
         ox[l] = x[l];
@@ -248,6 +249,7 @@ CP_INLINE void solve_block(const cp_camera *c, const double *pu, const double *p
 
 CP_SOLVE_VARIANT(, baseline)
 #if defined(__x86_64__) && defined(__GNUC__)
+CP_SOLVE_VARIANT(__attribute__((target("arch=x86-64-v2"))), x86_64_v2)
 CP_SOLVE_VARIANT(__attribute__((target("arch=x86-64-v3"))), x86_64_v3)
 CP_SOLVE_VARIANT(__attribute__((target("arch=x86-64-v4"))), x86_64_v4)
 #endif
@@ -272,6 +274,7 @@ void cp_cpu_undistort_block(const cp_camera *c, cp_simd_level level, size_t n, c
 #if defined(__x86_64__) && defined(__GNUC__)
     case CP_SIMD_AVX512: solve_x86_64_v4(c, pu, pv, n, max_iter, tol, ox, oy, status); return;
     case CP_SIMD_AVX2: solve_x86_64_v3(c, pu, pv, n, max_iter, tol, ox, oy, status); return;
+    case CP_SIMD_SSE42: solve_x86_64_v2(c, pu, pv, n, max_iter, tol, ox, oy, status); return;
 #endif
     default: solve_baseline(c, pu, pv, n, max_iter, tol, ox, oy, status); return;
     }

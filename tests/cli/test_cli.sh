@@ -169,7 +169,7 @@ info)
     expect 0 "camproj $VERSION" "$CAMPROJ" info
     grep -q "^backends compiled in: cpu" out.txt || fail "info: no backends line"
     grep -q "^auto chooses: " out.txt || fail "info: no auto line"
-    grep -Eq "^cpu backend: [0-9]+ threads, vectorised loops: (baseline|avx2|avx512)$" out.txt ||
+    grep -Eq "^cpu backend: [0-9]+ threads, vectorised loops: (baseline|sse4\.2|avx2|avx512)$" out.txt ||
         fail "info: no cpu backend line with the vectorised loops' level"
     CAMPROJ_CPU_SIMD=baseline "$CAMPROJ" info | grep -q "vectorised loops: baseline$" ||
         fail "info: CAMPROJ_CPU_SIMD=baseline is not what runs"
