@@ -311,6 +311,10 @@ START_TEST(pipeline_cache_on_disk)
     ck_assert(cache_context(nested, "starts empty: no cache file yet"));
     ck_assert_msg(cache_file_in(nested, file, sizeof file), "no cache file was written");
     ck_assert(cache_context(nested, "read from"));
+    /* A context that read the file and compiled a kernel the file lacks (float64
+     * projection, not a warm-up kernel; compiled while the warm-up runs) writes it back. */
+    ck_assert_msg(cache_context(nested, "written to"),
+                  "a kernel compiled during the warm-up was not written to the cache");
     /* Damage it three ways: a flipped byte, cut short, foreign bytes. */
     static const char *const damage[3] = {"corrupt", "truncated", "not a camproj"};
     for (int d = 0; d < 3; d++) {

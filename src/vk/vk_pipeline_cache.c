@@ -203,6 +203,9 @@ void cp_vk_pipeline_cache_save(cp_vk *vk)
         remove(tmp);
         cp_log(vk->ctx, CAMPROJ_LOG_DEBUG, "vulkan: could not write the pipeline cache %s: %s",
                path, strerror(errno));
+    } else {
+        cp_log(vk->ctx, CAMPROJ_LOG_DEBUG, "vulkan: pipeline cache written to %s (%zu bytes)",
+               path, size);
     }
     free(data);
 }

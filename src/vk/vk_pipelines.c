@@ -223,7 +223,9 @@ static camproj_status reserve_variant(cp_vk *vk, cp_vk_shader_id id, uint32_t va
     return CAMPROJ_OK;
 }
 
-camproj_status cp_vk_pipeline_get(cp_vk *vk, cp_vk_shader_id id, uint32_t variant, VkPipeline *out)
+/* cp_vk_pipeline_get; `counted`: whether a pipeline it makes counts as unsaved. */
+static camproj_status get_pipeline(cp_vk *vk, cp_vk_shader_id id, uint32_t variant, VkPipeline *out,
+                                   bool counted)
 {
     variant = normalise_variant(id, variant);
     *out = VK_NULL_HANDLE;
@@ -250,7 +252,7 @@ camproj_status cp_vk_pipeline_get(cp_vk *vk, cp_vk_shader_id id, uint32_t varian
     entry = find_variant(vk, id, variant);
     if (s == CAMPROJ_OK) {
         entry->pipeline = made;
-        vk->pipelines_unsaved++;
+        vk->pipelines_unsaved += counted;
         *out = made;
     } else {
         *entry = vk->variants[id][--vk->n_variants[id]];
@@ -260,24 +262,35 @@ camproj_status cp_vk_pipeline_get(cp_vk *vk, cp_vk_shader_id id, uint32_t varian
     return s;
 }
 
+camproj_status cp_vk_pipeline_get(cp_vk *vk, cp_vk_shader_id id, uint32_t variant, VkPipeline *out)
+{
+    return get_pipeline(vk, id, variant, out, true);
+}
+
 /* Compiles every kernel's warm variant (until cancelled), then writes the on-disk cache
- * if it did not start from a file. Returns the first failure, having tried them all. */
+ * if it did not start from a file. Returns the first failure, having tried them all.
+ * With a cache from a file, the warm kernels came from it, so they do not count as
+ * unsaved; a kernel a call compiled meanwhile still does, and is written when the
+ * context goes. */
 static camproj_status warm_pipelines(cp_vk *vk)
 {
     camproj_status first = CAMPROJ_OK;
+    const bool counted = !vk->pipeline_cache_loaded;
     for (int id = 0; id < CP_VK_SHADER_COUNT && !atomic_load(&vk->warm_cancel); id++) {
         if (warm_variant[id] == CP_VK_NO_WARM_VARIANT)
             continue;
         VkPipeline p;
-        camproj_status s = cp_vk_pipeline_get(vk, (cp_vk_shader_id)id, warm_variant[id], &p);
+        camproj_status s = get_pipeline(vk, (cp_vk_shader_id)id, warm_variant[id], &p, counted);
         if (s != CAMPROJ_OK && first == CAMPROJ_OK)
             first = s;
     }
     pthread_mutex_lock(&vk->pipeline_mutex);
-    /* Written now (the warm kernels) and again when the context goes, if it made more. */
-    if (vk->pipelines_unsaved > 0 && !vk->pipeline_cache_loaded)
+    /* Written now (the warm kernels, and whatever calls made meanwhile, which the cache
+     * holds too) and again when the context goes, if it made more. */
+    if (vk->pipelines_unsaved > 0 && !vk->pipeline_cache_loaded) {
         cp_vk_pipeline_cache_save(vk);
-    vk->pipelines_unsaved = 0;
+        vk->pipelines_unsaved = 0;
+    }
     pthread_mutex_unlock(&vk->pipeline_mutex);
     return first;
 }
@@ -314,7 +327,8 @@ camproj_status cp_vk_pipelines_create(cp_vk *vk, VkPipelineCache cache, bool com
         vk->warm_thread_started = pthread_create(&vk->warm_thread, NULL, warm_thread_main, vk) == 0;
         if (vk->warm_thread_started)
             return CAMPROJ_OK;
-        cp_log(vk->ctx, CAMPROJ_LOG_DEBUG, "vulkan: no thread for compiling kernels; compiling now");
+        cp_log(vk->ctx, CAMPROJ_LOG_DEBUG,
+               "vulkan: no thread for compiling kernels; compiling now");
     }
     return warm_pipelines(vk);
 }
