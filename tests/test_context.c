@@ -35,9 +35,17 @@ START_TEST(default_context_is_cpu)
                                         strcmp(info.cpu_simd, "avx2") == 0 ||
                                         strcmp(info.cpu_simd, "avx512") == 0),
                       "cpu_simd: %s", info.cpu_simd ? info.cpu_simd : "(null)");
+        const char *widest = info.cpu_simd;
         setenv("CAMPROJ_CPU_SIMD", "baseline", 1);
         CK_OK(camproj_context_get_info(ctx, &info));
         ck_assert_str_eq(info.cpu_simd, "baseline");
+        /* sse4.2 where the CPU has it; never a level above the widest. */
+        setenv("CAMPROJ_CPU_SIMD", "sse4.2", 1);
+        CK_OK(camproj_context_get_info(ctx, &info));
+        ck_assert_str_eq(info.cpu_simd, strcmp(widest, "baseline") == 0 ? "baseline" : "sse4.2");
+        setenv("CAMPROJ_CPU_SIMD", "avx2", 1);
+        CK_OK(camproj_context_get_info(ctx, &info));
+        ck_assert(strcmp(widest, "avx512") != 0 || strcmp(info.cpu_simd, "avx2") == 0);
         unsetenv("CAMPROJ_CPU_SIMD");
     } else {
         ck_assert_ptr_null(info.cpu_simd);
