@@ -471,6 +471,22 @@ cubic_row_taps_avx2(const unsigned char *p, unsigned cn, camproj_pixel_type type
 }
 #undef CP_TAPS_U8
 
+/* The low 3 or 4 16-bit lanes of q as a pixel, with constant-size copies (a copy of a
+ * variable size would be a memcpy call). */
+__attribute__((target("avx2"), always_inline)) static inline void
+store_u16_pixel(unsigned char *out, __m128i q, unsigned cn)
+{
+    uint64_t words = (uint64_t)_mm_cvtsi128_si64(q);
+    if (cn == 4) {
+        memcpy(out, &words, 8);
+    } else {
+        uint32_t low = (uint32_t)words;
+        uint16_t third = (uint16_t)(words >> 32);
+        memcpy(out, &low, 4);
+        memcpy(out + 4, &third, 2);
+    }
+}
+
 __attribute__((target("avx2"), always_inline)) static inline void
 cubic_pixels_body(const unsigned char *src, size_t stride, unsigned cn, camproj_pixel_type type,
                   size_t m, const int32_t *ix, const int32_t *iy, const int32_t *inside,
@@ -510,15 +526,7 @@ cubic_pixels_body(const unsigned char *src, size_t stride, unsigned cn, camproj_
                 out[2] = (unsigned char)(bytes >> 16);
             }
         } else {
-            uint64_t words = (uint64_t)_mm_cvtsi128_si64(q);
-            if (cn == 4) {
-                memcpy(out, &words, 8);
-            } else {
-                uint32_t low = (uint32_t)words;
-                uint16_t third = (uint16_t)(words >> 32);
-                memcpy(out, &low, 4);
-                memcpy(out + 4, &third, 2);
-            }
+            store_u16_pixel(out, q, cn);
         }
     }
 }
@@ -576,16 +584,7 @@ bilinear_pixels_body(const unsigned char *src, size_t stride, unsigned cn, size_
         __m128 value = _mm_add_ps(top, _mm_mul_ps(fy, _mm_sub_ps(bottom, top)));
         __m128i q = _mm_packus_epi32(_mm_cvttps_epi32(_mm_add_ps(value, _mm_set1_ps(0.5f))),
                                      _mm_setzero_si128());
-        uint64_t words = (uint64_t)_mm_cvtsi128_si64(q);
-        unsigned char *out = d + i * pixel_size;
-        if (cn == 4) {
-            memcpy(out, &words, 8);
-        } else {
-            uint32_t low = (uint32_t)words;
-            uint16_t third = (uint16_t)(words >> 32);
-            memcpy(out, &low, 4);
-            memcpy(out + 4, &third, 2);
-        }
+        store_u16_pixel(d + i * pixel_size, q, cn);
     }
 }
 
