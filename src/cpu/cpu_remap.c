@@ -576,7 +576,9 @@ bilinear_pixels_body(const unsigned char *src, size_t stride, unsigned cn, size_
                                        2);
             }
             t[j][0] = _mm_cvtepi32_ps(_mm_cvtepu16_epi32(row));
-            t[j][1] = _mm_cvtepi32_ps(_mm_cvtepu16_epi32(_mm_srli_si128(row, (int)pixel_size)));
+            /* The right pixel: byte shifts are immediates (Clang requires a constant). */
+            const __m128i right = cn == 4 ? _mm_srli_si128(row, 8) : _mm_srli_si128(row, 6);
+            t[j][1] = _mm_cvtepi32_ps(_mm_cvtepu16_epi32(right));
         }
         const __m128 fx = _mm_set1_ps(ax[i]), fy = _mm_set1_ps(ay[i]);
         __m128 top = _mm_add_ps(t[0][0], _mm_mul_ps(fx, _mm_sub_ps(t[0][1], t[0][0])));
