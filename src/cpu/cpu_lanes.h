@@ -1,5 +1,5 @@
 /* Internal: selects for the CPU backend's vectorised loops (cpu_project_simd.c,
- * cpu_solve_simd.c), as bit masks on 64-bit lanes.
+ * cpu_solve_simd.c, cpu_map_rows.c), as bit masks on 64-bit lanes.
  *
  * Written as `flag ? a : b`, GCC 12 turns a select whose one side is the array element it
  * replaces (x[l] = accept ? xn : x[l]) or a constant into a conditional store; a

@@ -760,13 +760,13 @@ gather_words(const unsigned char *base, const int32_t off[8], unsigned add)
  * go through remap_row. */
 __attribute__((target("avx2,fma"))) static void
 remap_row_u8_bilinear_avx2(const cp_remap_job *job, size_t v, const float *xs, const float *ys,
-                           size_t step, unsigned cn, size_t u0, size_t n)
+                           size_t step, unsigned cn)
 {
     const cp_image *s = &job->src;
+    const size_t n = job->dst.width;
     /* Offsets are 32-bit lanes. */
     if (s->extent > (size_t)INT32_MAX || s->extent < 8) {
-        remap_row(job, v, xs, ys, step, cn, CAMPROJ_PIXEL_U8, CAMPROJ_INTERPOLATION_BILINEAR, u0,
-                  n);
+        remap_row(job, v, xs, ys, step, cn, CAMPROJ_PIXEL_U8, CAMPROJ_INTERPOLATION_BILINEAR, 0, n);
         return;
     }
     unsigned char *drow = cp_image_row(&job->dst, v);
@@ -778,7 +778,7 @@ remap_row_u8_bilinear_avx2(const cp_remap_job *job, size_t v, const float *xs, c
     const __m256i mask8 = _mm256_set1_epi32(0xff);
     /* The last gather of a block reads 4 bytes at off1 + cn (cn > 1) or off1 (cn = 1). */
     const __m256i last = _mm256_set1_epi32((int)(s->extent - cn - 4));
-    size_t u = u0;
+    size_t u = 0;
     for (; u + 8 <= n; u += 8) {
         __m256 x, y;
         if (step == 1) {
@@ -882,8 +882,7 @@ static bool simd_rows_off(void)
 
 /* One instance per channel count, pixel type and interpolation. */
 CP_INLINE void remap_rows_scalar(const cp_remap_job *job, size_t v, const float *xs,
-                                 const float *ys, size_t step, bool avx2_helpers, size_t u0,
-                                 size_t u1)
+                                 const float *ys, size_t step, bool avx2_helpers)
 {
     const camproj_pixel_type type = job->src.type;
     const unsigned interp = job->interpolation;
@@ -891,13 +890,13 @@ CP_INLINE void remap_rows_scalar(const cp_remap_job *job, size_t v, const float 
 #define CP_BY_INTERP(cn, type)                                                                     \
     do {                                                                                           \
         if (interp == CAMPROJ_INTERPOLATION_NEAREST)                                               \
-            remap_row_nearest(job, v, xs, ys, step, cn, type, u0, u1);                             \
+            remap_row_nearest(job, v, xs, ys, step, cn, type, 0, job->dst.width);                  \
         else if (interp == CAMPROJ_INTERPOLATION_BILINEAR)                                         \
             remap_row_chunked(job, v, xs, ys, step, cn, type, CAMPROJ_INTERPOLATION_BILINEAR,      \
-                              avx2_helpers, u0, u1);                                               \
+                              avx2_helpers, 0, job->dst.width);                                    \
         else                                                                                       \
             remap_row_chunked(job, v, xs, ys, step, cn, type, CAMPROJ_INTERPOLATION_BICUBIC,       \
-                              avx2_helpers, u0, u1);                                               \
+                              avx2_helpers, 0, job->dst.width);                                    \
     } while (0)
 #define CP_BY_TYPE(cn)                                                                             \
     do {                                                                                           \
@@ -920,29 +919,29 @@ CP_INLINE void remap_rows_scalar(const cp_remap_job *job, size_t v, const float 
 /* The scalar rows built for each instruction set level: the same operations (no FMA
  * contraction), so the same bytes at every level, but with the wider levels' rounding
  * and conversion instructions (the baseline's rintf and floor are library calls). */
-typedef void (*remap_rows_fn)(const cp_remap_job *, size_t, const float *, const float *, size_t,
-                              size_t, size_t);
+typedef void (*remap_rows_fn)(const cp_remap_job *, size_t, const float *, const float *, size_t);
 #define CP_REMAP_VARIANT(attributes, suffix, avx2_helpers)                                         \
     attributes static void remap_rows_##suffix(const cp_remap_job *job, size_t v, const float *xs, \
-                                               const float *ys, size_t step, size_t u0, size_t u1) \
+                                               const float *ys, size_t step)                       \
     {                                                                                              \
-        remap_rows_scalar(job, v, xs, ys, step, avx2_helpers, u0, u1);                             \
+        remap_rows_scalar(job, v, xs, ys, step, avx2_helpers);                                     \
     }
 CP_REMAP_VARIANT(, baseline, false)
 
 /* CAMPROJ_CPU_GENERIC=1: remap_row pixel by pixel, with no chunks and no SIMD rows, what
  * tests/test_remap.c compares the others with. */
 static void remap_rows_generic(const cp_remap_job *job, size_t v, const float *xs, const float *ys,
-                               size_t step, size_t u0, size_t u1)
+                               size_t step)
 {
     const camproj_pixel_type type = job->src.type;
     const unsigned interp = job->interpolation, cn = job->src.channels;
+    const size_t n = job->dst.width;
     if (type == CAMPROJ_PIXEL_U8)
-        remap_row(job, v, xs, ys, step, cn, CAMPROJ_PIXEL_U8, interp, u0, u1);
+        remap_row(job, v, xs, ys, step, cn, CAMPROJ_PIXEL_U8, interp, 0, n);
     else if (type == CAMPROJ_PIXEL_U16)
-        remap_row(job, v, xs, ys, step, cn, CAMPROJ_PIXEL_U16, interp, u0, u1);
+        remap_row(job, v, xs, ys, step, cn, CAMPROJ_PIXEL_U16, interp, 0, n);
     else
-        remap_row(job, v, xs, ys, step, cn, CAMPROJ_PIXEL_F32, interp, u0, u1);
+        remap_row(job, v, xs, ys, step, cn, CAMPROJ_PIXEL_F32, interp, 0, n);
 }
 #if defined(__x86_64__) && defined(__GNUC__)
 CP_REMAP_VARIANT(__attribute__((target("arch=x86-64-v2"))), x86_64_v2, false)
@@ -963,17 +962,17 @@ static remap_rows_fn remap_rows_for(cp_simd_level level)
 }
 
 static void remap_rows(const cp_remap_job *job, size_t v, const float *xs, const float *ys,
-                       size_t step, bool simd, remap_rows_fn rows, size_t u0, size_t u1)
+                       size_t step, bool simd, remap_rows_fn rows)
 {
     (void)simd;
 #if defined(__x86_64__) && defined(__GNUC__)
     if (job->src.type == CAMPROJ_PIXEL_U8 && job->interpolation == CAMPROJ_INTERPOLATION_BILINEAR &&
         simd) {
-        remap_row_u8_bilinear_avx2(job, v, xs, ys, step, job->src.channels, u0, u1);
+        remap_row_u8_bilinear_avx2(job, v, xs, ys, step, job->src.channels);
         return;
     }
 #endif
-    rows(job, v, xs, ys, step, u0, u1);
+    rows(job, v, xs, ys, step);
 }
 
 camproj_status cp_cpu_remap(camproj_context *ctx, const cp_remap_job *job)
@@ -1010,10 +1009,10 @@ camproj_status cp_cpu_remap(camproj_context *ctx, const cp_remap_job *job)
             float *xs = (float *)(void *)mine, *ys = xs + w;
             (void)cp_cpu_map_row(&job->camera, &job->ideal, level, (uint32_t)v, 0, w, xs, ys, 1,
                                  mine + 2 * sizeof(float) * w);
-            remap_rows(job, v, xs, ys, 1, simd, rows, 0, w);
+            remap_rows(job, v, xs, ys, 1, simd, rows);
         } else {
             remap_rows(job, v, job->map_x + v * job->map_stride, job->map_y + v * job->map_stride,
-                       job->map_step, simd, rows, 0, w);
+                       job->map_step, simd, rows);
         }
     }
     free(scratch);
