@@ -286,6 +286,31 @@ CP_INLINE void chunk_positions(const float *xs, const float *ys, size_t step, si
     *py = by;
 }
 
+/* Source lines CP_REMAP_PREFETCH_ROWS rows below each chunk's taps are prefetched, one
+ * per 64 bytes of pixels. A map that bends, as undistortion maps do, walks each dest row
+ * along a curve in the source, and the lines a row meets first are ones no earlier row
+ * loaded, met in an order the hardware prefetcher does not follow: the nearest-neighbour
+ * float rows spent half their time waiting for them. The rows below are the ones the next
+ * dest rows read when the source moves down the image with the dest row, as it does for
+ * undistortion and rectification; for a map that moves up (a vertical flip) the lines
+ * are already loaded and the prefetches cost nothing measurable (docs/benchmarks.md,
+ * "Issue 12, fifth step"). */
+#define CP_REMAP_PREFETCH_ROWS 3
+
+/* The address as an integer: a prefetch never faults, and one past the image's last row
+ * is harmless, but as pointer arithmetic it would be undefined behaviour. */
+CP_INLINE void prefetch_below(const unsigned char *src, size_t offset, size_t stride)
+{
+    __builtin_prefetch(
+        (const void *)((uintptr_t)src + offset + (size_t)CP_REMAP_PREFETCH_ROWS * stride));
+}
+
+/* One prefetch per this many pixels: a 64-byte line's worth. */
+CP_INLINE size_t prefetch_every(size_t pixel_size)
+{
+    return pixel_size >= 64 ? 1 : 64 / pixel_size;
+}
+
 /* Nearest-neighbour pixels [u0, u1) of row v, in chunks: a branch-free pass (which the
  * compiler vectorises) rounds the clamped positions to taps and marks those inside the
  * source, then each marked pixel is copied and the others take remap_row's border path.
@@ -324,6 +349,8 @@ CP_INLINE void remap_row_nearest(const cp_remap_job *job, size_t v, const float 
             inside[i] = in;
             offset[i] = in ? (size_t)cy * stride + (size_t)cx * pixel_size : 0;
         }
+        for (size_t i = 0; i < m; i += prefetch_every(pixel_size))
+            prefetch_below(src, offset[i], stride);
         /* A branch here, not a copy of some pixel to every position that the border pass
          * then rewrites: the transparent border must leave those pixels as they are. */
         unsigned char *d = drow + u * pixel_size;
@@ -663,6 +690,8 @@ CP_INLINE void remap_row_chunked(const cp_remap_job *job, size_t v, const float 
                 inside[i] = in;
             }
         }
+        for (size_t i = 0; i < m; i += prefetch_every(pixel_size))
+            prefetch_below(src, (size_t)iy[i] * stride + (size_t)ix[i] * pixel_size, stride);
         size_t border[CP_REMAP_CHUNK], nb = 0;
 #if defined(__x86_64__) && defined(__GNUC__)
         if (avx2_helpers && cn > 1 &&
@@ -816,6 +845,9 @@ remap_row_u8_bilinear_avx2(const cp_remap_job *job, size_t v, const float *xs, c
         int32_t o0[8], o1[8];
         _mm256_storeu_si256((__m256i *)(void *)o0, off0);
         _mm256_storeu_si256((__m256i *)(void *)o1, off1);
+        /* Eight pixels are 24 or 32 bytes with three or four channels, 8 with one. */
+        if (cn > 1 || (u & 63) == 0)
+            prefetch_below(bytes, (size_t)o0[0], s->stride);
         __m256i t0w = gather_words(bytes, o0, 0), b0w = gather_words(bytes, o1, 0);
         __m256i t1w, b1w;
         if (cn == 1) {
