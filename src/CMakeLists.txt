@@ -31,6 +31,7 @@ set(CAMPROJ_SOURCES
   api/images.c
   api/remap.c
   api/undistorter.c
+  api/depth.c
   cpu/cpu_remap.c
   io/doc.c
   io/text.c

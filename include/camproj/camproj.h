@@ -22,6 +22,7 @@
 #include "camproj/maps.h"
 #include "camproj/remap.h"
 #include "camproj/undistorter.h"
+#include "camproj/depth.h"
 #include "camproj/calibration.h"
 /* camproj/vulkan.h is not included: it needs the Vulkan headers. */
 

@@ -20,6 +20,9 @@ typedef enum camproj_pixel_type {
     CAMPROJ_PIXEL_U8 = 1,  /**< unsigned 8-bit */
     CAMPROJ_PIXEL_U16 = 2, /**< unsigned 16-bit, host byte order */
     CAMPROJ_PIXEL_F32 = 3, /**< 32-bit float */
+    /** unsigned 32-bit, host byte order: the index and hit-count images of
+     *  camproj_render_depth() (camproj/depth.h); maps, remap and undistorters refuse it. */
+    CAMPROJ_PIXEL_U32 = 4,
 } camproj_pixel_type;
 
 typedef struct camproj_image_view {

@@ -11,12 +11,30 @@ size_t cp_pixel_scalar_size(camproj_pixel_type type)
     case CAMPROJ_PIXEL_U8: return 1;
     case CAMPROJ_PIXEL_U16: return 2;
     case CAMPROJ_PIXEL_F32: return 4;
+    case CAMPROJ_PIXEL_U32: return 4;
     }
     return 0;
 }
 
+static camproj_status check_image(const camproj_image_view *v, unsigned channels, bool index,
+                                  const char *name, cp_image *out);
+
 camproj_status cp_check_image(const camproj_image_view *v, unsigned channels, const char *name,
                               cp_image *out)
+{
+    return check_image(v, channels, false, name, out);
+}
+
+camproj_status cp_check_index_image(const camproj_image_view *v, const char *name, cp_image *out)
+{
+    CP_TRY(check_image(v, 1, true, name, out));
+    if (v->type != CAMPROJ_PIXEL_U32)
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "%s must be CAMPROJ_PIXEL_U32", name);
+    return CAMPROJ_OK;
+}
+
+static camproj_status check_image(const camproj_image_view *v, unsigned channels, bool index,
+                                  const char *name, cp_image *out)
 {
     if (v == NULL)
         return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "%s is NULL", name);
@@ -29,6 +47,11 @@ camproj_status cp_check_image(const camproj_image_view *v, unsigned channels, co
     if (scalar == 0)
         return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "%s.type %d is not a camproj_pixel_type",
                         name, (int)v->type);
+    if (v->type == CAMPROJ_PIXEL_U32 && !index)
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
+                        "%s.type is CAMPROJ_PIXEL_U32, which only depth rendering's index and hit "
+                        "images take: U8, U16 or F32 here",
+                        name);
     if (channels != 0 ? v->channels != channels
                       : !(v->channels == 1 || v->channels == 3 || v->channels == 4)) {
         if (channels != 0)

@@ -27,6 +27,10 @@ size_t cp_pixel_scalar_size(camproj_pixel_type type);
 camproj_status cp_check_image(const camproj_image_view *v, unsigned channels, const char *name,
                               cp_image *out);
 
+/* The same for an index image: 1 channel of CAMPROJ_PIXEL_U32 (which cp_check_image
+ * refuses, so that no pixel path meets it). */
+camproj_status cp_check_index_image(const camproj_image_view *v, const char *name, cp_image *out);
+
 bool cp_images_overlap(const cp_image *a, const cp_image *b);
 
 static inline unsigned char *cp_image_row(const cp_image *im, size_t y)

@@ -1,0 +1,308 @@
+/* Depth rendering (camproj/depth.h): validation, then chunks of points projected by the
+ * context's backend and z-buffered on the host. */
+#include "camproj/depth.h"
+
+#include <float.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "api/context_internal.h"
+#include "api/images.h"
+#include "api/points_internal.h"
+#include "api/views.h"
+#include "backend.h"
+#include "core/camera_internal.h"
+#include "core/error.h"
+#include "core/zbuffer.h"
+
+/* Points per chunk: the chunk's pixels, depths and statuses (25 bytes a point) stay in the
+ * last-level cache between the projection and the z-buffer pass. */
+#define CP_DEPTH_CHUNK ((size_t)1 << 16)
+#define CP_DEPTH_MAX_RADIUS 64u
+#define CP_DEPTH_MAX_POINTS ((size_t)UINT32_MAX - 1)
+/* Below this many points one thread is faster than waking a team. */
+#define CP_DEPTH_PARALLEL_MIN ((size_t)8192)
+
+camproj_depth_options camproj_depth_options_default(void)
+{
+    camproj_depth_options o;
+    memset(&o, 0, sizeof o);
+    return o;
+}
+
+/* The options with their defaults filled in, checked against the depth image's type. */
+typedef struct depth_rules {
+    camproj_depth_measure measure;
+    double min_depth, max_depth; /* max_depth +inf for none */
+    int64_t radius;
+    double units_per_metre;
+    bool u16;
+    float empty_f32;
+    uint16_t empty_u16;
+} depth_rules;
+
+static camproj_status check_options(const camproj_depth_options *o, bool u16, depth_rules *r)
+{
+    if (o->measure != CAMPROJ_DEPTH_Z && o->measure != CAMPROJ_DEPTH_RANGE)
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
+                        "options.measure %d is not a camproj_depth_measure", (int)o->measure);
+    if (isnan(o->min_depth) || o->min_depth == INFINITY)
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
+                        "options.min_depth must be finite or -INFINITY, not %g", o->min_depth);
+    if (o->max_depth != 0.0 && !(isfinite(o->max_depth) && o->max_depth > o->min_depth))
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
+                        "options.max_depth %g must be 0 (no limit) or finite and above "
+                        "min_depth %g",
+                        o->max_depth, o->min_depth);
+    if (o->splat_radius > CP_DEPTH_MAX_RADIUS)
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "options.splat_radius %u is above %u",
+                        o->splat_radius, CP_DEPTH_MAX_RADIUS);
+    if (o->units_per_metre != 0.0 && !(isfinite(o->units_per_metre) && o->units_per_metre > 0.0))
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
+                        "options.units_per_metre must be finite and positive, not %g",
+                        o->units_per_metre);
+    r->measure = o->measure;
+    r->min_depth = o->min_depth;
+    r->max_depth = o->max_depth == 0.0 ? INFINITY : o->max_depth;
+    r->radius = (int64_t)o->splat_radius;
+    r->units_per_metre = o->units_per_metre == 0.0 ? 1000.0 : o->units_per_metre;
+    r->u16 = u16;
+    if (u16) {
+        double e = o->empty_value;
+        if (!(e >= 0.0 && e <= 65535.0 && e == floor(e)))
+            return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
+                            "options.empty_value %g must be an integer in [0, 65535] for a U16 "
+                            "depth image",
+                            e);
+        r->empty_u16 = (uint16_t)e;
+        /* What a U16 pixel can hold: 0 .. 65535 units, rounded (half-way rounds up). */
+        if (r->min_depth < 0.0)
+            r->min_depth = 0.0;
+        double top = 65535.5 / r->units_per_metre;
+        if (top < r->max_depth)
+            r->max_depth = nextafter(top, 0.0);
+    } else {
+        double e = o->empty_value;
+        if (isfinite(e) && fabs(e) > (double)FLT_MAX)
+            return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
+                            "options.empty_value %g is beyond float32's range", e);
+        r->empty_f32 = (float)e;
+    }
+    return CAMPROJ_OK;
+}
+
+/* Views of a chunk's points, pixels, depths and statuses, for the backend's projection. */
+typedef struct depth_chunk {
+    double *uv, *z;
+    unsigned char *status;
+} depth_chunk;
+
+/* One chunk: the backend projects it, then each point writes its footprint. `counts`
+ * gets each point's status (OUTSIDE_IMAGE for a footprint that misses the image). */
+static camproj_status render_chunk(camproj_context *ctx, const cp_project_job *base,
+                                   const cp_view *points, size_t first, size_t m,
+                                   const depth_chunk *c, const depth_rules *r,
+                                   const double centre[3], const cp_zbuffer *zb, cp_counts counts)
+{
+    cp_project_job job = *base;
+    job.points = *points;
+    job.points.data = points->data + first * points->stride;
+    job.points.count = m;
+    job.pixels = (cp_view){(unsigned char *)c->uv, m, 2 * sizeof(double),
+                           CAMPROJ_SCALAR_FLOAT64, 2, 2 * sizeof(double)};
+    job.depth = (cp_view){(unsigned char *)c->z, m, sizeof(double), CAMPROJ_SCALAR_FLOAT64, 1,
+                          sizeof(double)};
+    job.status = (cp_view){c->status, m, 1, CAMPROJ_SCALAR_UINT8, 1, 1};
+    cp_counts ignored = {0};
+    CP_TRY(ctx->ops->project_points(ctx, &job, ignored));
+
+    size_t local[CAMPROJ_POINT_STATUS_COUNT] = {0};
+    const int team = m >= CP_DEPTH_PARALLEL_MIN ? (int)ctx->num_threads : 1;
+#pragma omp parallel for num_threads(team) schedule(static) reduction(+ : local[:CAMPROJ_POINT_STATUS_COUNT])
+    for (size_t k = 0; k < m; k++) {
+        unsigned status = c->status[k];
+        if (status != CAMPROJ_POINT_OK) {
+            local[status]++;
+            continue;
+        }
+        int64_t x0, x1, y0, y1;
+        if (!cp_zbuffer_footprint(zb, c->uv[2 * k], c->uv[2 * k + 1], &x0, &x1, &y0, &y1)) {
+            local[CAMPROJ_POINT_OUTSIDE_IMAGE]++;
+            continue;
+        }
+        double d = c->z[k];
+        if (r->measure == CAMPROJ_DEPTH_RANGE) {
+            /* |X_c| = |X_w - C|: the rotation keeps lengths, and no cancellation with T*. */
+            double dx = cp_view_get(points, first + k, 0) - centre[0];
+            double dy = cp_view_get(points, first + k, 1) - centre[1];
+            double dz = cp_view_get(points, first + k, 2) - centre[2];
+            d = sqrt(dx * dx + dy * dy + dz * dz);
+        }
+        float df = cp_float_saturated(d);
+        if (!isfinite(df)) {
+            local[CAMPROJ_POINT_NONFINITE]++;
+            continue;
+        }
+        local[CAMPROJ_POINT_OK]++;
+        if (!(d >= r->min_depth && d <= r->max_depth) || (r->min_depth == 0.0 && d == 0.0))
+            continue;
+        cp_zbuffer_write(zb, x0, x1, y0, y1, cp_zbuffer_key(df, (uint32_t)(first + k)));
+    }
+    for (int s = 0; s < CAMPROJ_POINT_STATUS_COUNT; s++)
+        counts[s] += local[s];
+    return CAMPROJ_OK;
+}
+
+/* The z-buffer into the caller's images. */
+static void resolve(camproj_context *ctx, const cp_zbuffer *zb, const depth_rules *r,
+                    const cp_image *depth, const cp_image *index, const cp_image *hits)
+{
+    const size_t w = zb->width, h = zb->height;
+    const int team = w * h >= CP_DEPTH_PARALLEL_MIN ? (int)ctx->num_threads : 1;
+#pragma omp parallel for num_threads(team) schedule(static)
+    for (size_t y = 0; y < h; y++) {
+        const uint64_t *keys = zb->keys + y * w;
+        unsigned char *drow = cp_image_row(depth, y);
+        for (size_t x = 0; x < w; x++) {
+            uint64_t key = keys[x];
+            if (r->u16) {
+                uint16_t v = r->empty_u16;
+                if (key != CP_ZBUFFER_EMPTY)
+                    v = (uint16_t)floor((double)cp_zbuffer_depth(key) * r->units_per_metre + 0.5);
+                memcpy(drow + 2 * x, &v, sizeof v);
+            } else {
+                float v = key == CP_ZBUFFER_EMPTY ? r->empty_f32 : cp_zbuffer_depth(key);
+                memcpy(drow + 4 * x, &v, sizeof v);
+            }
+            if (index->data) {
+                uint32_t i = key == CP_ZBUFFER_EMPTY ? CAMPROJ_DEPTH_NO_POINT : (uint32_t)key;
+                memcpy(cp_image_row(index, y) + 4 * x, &i, sizeof i);
+            }
+        }
+        if (hits->data)
+            memcpy(cp_image_row(hits, y), zb->hits + y * w, 4 * w);
+    }
+}
+
+static camproj_status check_outputs(const camproj_camera *camera, const cp_view *points,
+                                    const camproj_depth_outputs *outputs, cp_image *depth,
+                                    cp_image *index, cp_image *hits)
+{
+    CP_TRY(cp_check_image(&outputs->depth, 1, "outputs.depth", depth));
+    if (depth->type != CAMPROJ_PIXEL_F32 && depth->type != CAMPROJ_PIXEL_U16)
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "outputs.depth must be F32 or U16");
+    cp_image *optional[2] = {index, hits};
+    const camproj_image_view *views[2] = {&outputs->index, &outputs->hits};
+    static const char *const names[3] = {"outputs.depth", "outputs.index", "outputs.hits"};
+    for (int i = 0; i < 2; i++) {
+        memset(optional[i], 0, sizeof *optional[i]);
+        if (views[i]->data == NULL)
+            continue;
+        CP_TRY(cp_check_index_image(views[i], names[i + 1], optional[i]));
+        if (optional[i]->width != depth->width || optional[i]->height != depth->height)
+            return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "%s is %zux%zu, outputs.depth %zux%zu",
+                            names[i + 1], optional[i]->width, optional[i]->height, depth->width,
+                            depth->height);
+    }
+    if (camera->image_width > 0 &&
+        (depth->width != camera->image_width || depth->height != camera->image_height))
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
+                        "outputs.depth is %zux%zu but the camera's image is %ux%u", depth->width,
+                        depth->height, camera->image_width, camera->image_height);
+    const cp_image *all[3] = {depth, index, hits};
+    cp_image in = {0};
+    if (points->count > 0) {
+        in.data = points->data;
+        in.extent = (points->count - 1) * points->stride + points->element_size;
+    }
+    for (int i = 0; i < 3; i++) {
+        if (all[i]->data == NULL)
+            continue;
+        if (in.data && cp_images_overlap(all[i], &in))
+            return cp_error(CAMPROJ_ERROR_BUFFER_OVERLAP, "%s overlaps points", names[i]);
+        for (int j = 0; j < i; j++)
+            if (all[j]->data && cp_images_overlap(all[i], all[j]))
+                return cp_error(CAMPROJ_ERROR_BUFFER_OVERLAP, "%s overlaps %s", names[i],
+                                names[j]);
+    }
+    return CAMPROJ_OK;
+}
+
+static camproj_status render_checked(camproj_context *ctx, const camproj_camera *camera,
+                                     const camproj_input_view *points,
+                                     const camproj_depth_options *options,
+                                     const camproj_depth_outputs *outputs,
+                                     camproj_point_counts *counts)
+{
+    CP_CHECK_NOT_NULL(camera, "camera");
+    CP_CHECK_NOT_NULL(points, "points");
+    CP_CHECK_NOT_NULL(outputs, "outputs");
+    cp_view in;
+    CP_TRY(cp_check_input_view(points, 3, "points", &in));
+    if (in.count > CP_DEPTH_MAX_POINTS)
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
+                        "%zu points: depth rendering takes at most %zu (32-bit indices)", in.count,
+                        CP_DEPTH_MAX_POINTS);
+    cp_project_job base;
+    memset(&base, 0, sizeof base);
+    CP_TRY(cp_prepare_camera(camera, &base.camera));
+    /* Footprints are clipped to the image instead: a point just outside still covers
+     * pixels inside. */
+    base.camera.flags &= ~CP_FLAG_IMAGE_BOUNDS;
+    cp_image depth, index, hits;
+    CP_TRY(check_outputs(camera, &in, outputs, &depth, &index, &hits));
+    camproj_depth_options defaults = camproj_depth_options_default();
+    depth_rules rules;
+    CP_TRY(check_options(options ? options : &defaults, depth.type == CAMPROJ_PIXEL_U16, &rules));
+
+    const size_t pixels = depth.width * depth.height;
+    if (pixels > SIZE_MAX / sizeof(uint64_t))
+        return cp_error(CAMPROJ_ERROR_SIZE_OVERFLOW, "a %zux%zu z-buffer overflows", depth.width,
+                        depth.height);
+    cp_zbuffer zb = {malloc(pixels * sizeof(uint64_t)),
+                     hits.data ? calloc(pixels, sizeof(uint32_t)) : NULL, depth.width,
+                     depth.height, rules.radius};
+    const size_t chunk = in.count < CP_DEPTH_CHUNK ? in.count : CP_DEPTH_CHUNK;
+    depth_chunk c = {malloc((chunk ? chunk : 1) * 2 * sizeof(double)),
+                     malloc((chunk ? chunk : 1) * sizeof(double)), malloc(chunk ? chunk : 1)};
+    camproj_status s = CAMPROJ_OK;
+    if (!zb.keys || (hits.data && !zb.hits) || !c.uv || !c.z || !c.status) {
+        s = cp_error(CAMPROJ_ERROR_OUT_OF_MEMORY, "cannot allocate a %zux%zu z-buffer",
+                     depth.width, depth.height);
+    } else {
+        for (size_t p = 0; p < pixels; p++)
+            zb.keys[p] = CP_ZBUFFER_EMPTY;
+        const cp_camera *cam = &base.camera;
+        const double centre[3] = {
+            -(cam->rot[0] * cam->trans[0] + cam->rot[3] * cam->trans[1] + cam->rot[6] * cam->trans[2]),
+            -(cam->rot[1] * cam->trans[0] + cam->rot[4] * cam->trans[1] + cam->rot[7] * cam->trans[2]),
+            -(cam->rot[2] * cam->trans[0] + cam->rot[5] * cam->trans[1] + cam->rot[8] * cam->trans[2])};
+        cp_counts local = {0};
+        for (size_t first = 0; first < in.count && s == CAMPROJ_OK; first += chunk) {
+            size_t m = in.count - first < chunk ? in.count - first : chunk;
+            s = render_chunk(ctx, &base, &in, first, m, &c, &rules, centre, &zb, local);
+        }
+        /* Nothing reaches the caller's images before every chunk has succeeded. */
+        if (s == CAMPROJ_OK) {
+            resolve(ctx, &zb, &rules, &depth, &index, &hits);
+            cp_copy_counts(counts, local);
+        }
+    }
+    free(zb.keys);
+    free(zb.hits);
+    free(c.uv);
+    free(c.z);
+    free(c.status);
+    return s;
+}
+
+camproj_status camproj_render_depth(camproj_context *ctx, const camproj_camera *camera,
+                                    const camproj_input_view *points,
+                                    const camproj_depth_options *options,
+                                    const camproj_depth_outputs *outputs,
+                                    camproj_point_counts *counts)
+{
+    CP_CHECK_NOT_NULL(ctx, "ctx");
+    return cp_report(ctx, __func__, render_checked(ctx, camera, points, options, outputs, counts));
+}
