@@ -493,6 +493,97 @@ START_TEST(concurrent_calls_on_one_context)
 }
 END_TEST
 
+
+/* Whether a projection lies within the GPU/CPU projection bound of a pixel edge, where
+ * the backends may put it in neighbouring pixels. */
+static bool near_pixel_edge(const double *uv)
+{
+    for (int c = 0; c < 2; c++) {
+        double f = uv[c] + 0.5 - floor(uv[c] + 0.5);
+        if (f < TOL_GPU_PROJECT_TILT_WIDE_PX || f > 1.0 - TOL_GPU_PROJECT_TILT_WIDE_PX)
+            return true;
+    }
+    return false;
+}
+
+/* Depth images on the GPU against the CPU: the same winner in every pixel, except where a
+ * winning point's projection lies within the projection bound of a pixel edge, or two
+ * candidates' depths are within the GPU's depth bound of each other. Those exceptions are
+ * counted and each one is checked, not skipped. */
+START_TEST(depth_images_match_cpu)
+{
+    camproj_context *gpu = vulkan_context();
+    camproj_context *cpu = cpu_context(2);
+    test_rng rng = {2024};
+    static const camera_kind kinds[] = {CAM_BC5, CAM_KB, CAM_BC14_TILT, CAM_WEAK};
+    const size_t n = 300000;
+    const size_t pixels = (size_t)IMAGE_W * IMAGE_H;
+    float *dc = malloc(pixels * sizeof *dc), *dg = malloc(pixels * sizeof *dg);
+    uint32_t *ic = malloc(pixels * sizeof *ic), *ig = malloc(pixels * sizeof *ig);
+    ck_assert(dc && dg && ic && ig);
+    for (size_t k = 0; k < sizeof kinds / sizeof kinds[0]; k++) {
+        camproj_camera cam = make_camera(&rng, kinds[k]);
+        double *xyz = generate_points(&rng, &cam, n);
+        camproj_input_view in = camproj_input_packed(xyz, n, 3, CAMPROJ_SCALAR_FLOAT64);
+        projection ref = project_with(cpu, &cam, &in, n);
+        for (unsigned r = 0; r <= 2; r += 2) {
+            camproj_depth_options o = camproj_depth_options_default();
+            o.splat_radius = r;
+            camproj_depth_outputs oc = {{dc, IMAGE_W, IMAGE_H, IMAGE_W * 4, 1, CAMPROJ_PIXEL_F32},
+                                        {ic, IMAGE_W, IMAGE_H, IMAGE_W * 4, 1, CAMPROJ_PIXEL_U32},
+                                        {0}};
+            camproj_depth_outputs og = oc;
+            og.depth.data = dg;
+            og.index.data = ig;
+            camproj_point_counts cc, cg;
+            CK_OK(camproj_render_depth(cpu, &cam, &in, &o, &oc, &cc));
+            CK_OK(camproj_render_depth(gpu, &cam, &in, &o, &og, &cg));
+            for (int s = 0; s < CAMPROJ_POINT_STATUS_COUNT; s++)
+                ck_assert_uint_eq(cc.counts[s], cg.counts[s]);
+            size_t filled = 0, edges = 0, ties = 0;
+            for (size_t p = 0; p < pixels; p++) {
+                filled += ic[p] != CAMPROJ_DEPTH_NO_POINT;
+                if (ic[p] == ig[p]) {
+                    if (ic[p] != CAMPROJ_DEPTH_NO_POINT)
+                        ck_assert_msg(fabs((double)dg[p] - (double)dc[p]) <=
+                                          TOL_GPU_DEPTH_RELATIVE * fabs((double)dc[p]),
+                                      "%s: pixel %zu depth %.9g on the GPU, %.9g on the CPU",
+                                      kind_names[kinds[k]], p, (double)dg[p], (double)dc[p]);
+                    continue;
+                }
+                uint32_t a = ic[p], b = ig[p];
+                if ((a != CAMPROJ_DEPTH_NO_POINT && near_pixel_edge(ref.uv + 2 * (size_t)a)) ||
+                    (b != CAMPROJ_DEPTH_NO_POINT && near_pixel_edge(ref.uv + 2 * (size_t)b))) {
+                    edges++;
+                    continue;
+                }
+                ck_assert_msg(a != CAMPROJ_DEPTH_NO_POINT && b != CAMPROJ_DEPTH_NO_POINT,
+                              "%s: pixel %zu empty on one backend only, its point far from an "
+                              "edge", kind_names[kinds[k]], p);
+                ck_assert_msg(fabs(ref.depth[a] - ref.depth[b]) <=
+                                  2 * TOL_GPU_DEPTH_RELATIVE * fabs(ref.depth[a]),
+                              "%s: pixel %zu won by point %u on the CPU, %u on the GPU",
+                              kind_names[kinds[k]], p, a, b);
+                ties++;
+            }
+            ck_assert_uint_gt(filled, n / 10);
+            ck_assert_msg(edges + ties <= filled / 100, "%s: %zu + %zu exceptions in %zu pixels",
+                          kind_names[kinds[k]], edges, ties, filled);
+            fprintf(stderr, "  depth image, %-18s radius %u: %zu pixels filled, %zu differ at pixel edges, %zu at near-ties\n",
+                    kind_names[kinds[k]], r, filled, edges, ties);
+        }
+        projection_free(&ref);
+        free(xyz);
+    }
+    free(dc);
+    free(dg);
+    free(ic);
+    free(ig);
+    camproj_context_destroy(cpu);
+    vulkan_context_done(gpu);
+}
+END_TEST
+
 int main(void)
 {
     Suite *s = suite_create("vulkan bulk");
@@ -504,6 +595,7 @@ int main(void)
     tcase_add_test(bulk, maps_match_cpu);
     tcase_add_test(bulk, bad_input_writes_nothing);
     tcase_add_test(bulk, concurrent_calls_on_one_context);
+    tcase_add_test(bulk, depth_images_match_cpu);
     tcase_set_timeout(bulk, 600);
     suite_add_tcase(s, bulk);
     return vk_run_suite(s);
