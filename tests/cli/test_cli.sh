@@ -297,6 +297,22 @@ project)
     ok "$CLI_CHECK" pixel axis.png 341 236 0
     ok "$CAMPROJ" project --calib "$calib" --points axis.txt --depth axis.tif
     ok "$CLI_CHECK" pixel axis.tif 342 236 1.25
+    # The winner's index, splats, depth limits, and the Vulkan backend.
+    ok "$CAMPROJ" project --calib "$calib" --points axis.txt --depth axis.tif --index axis_index.tif
+    ok "$CLI_CHECK" pixel axis_index.tif 342 236 1
+    ok "$CLI_CHECK" pixel axis_index.tif 341 236 -1
+    ok "$CAMPROJ" project --calib "$calib" --points axis.txt --depth axis.png --splat 2 --min-depth 1.5
+    ok "$CLI_CHECK" pixel axis.png 344 238 2500
+    ok "$CLI_CHECK" pixel axis.png 345 238 0
+    ok "$CAMPROJ" project --calib "$calib" --points axis.txt --depth axis.png --max-depth 1 --backend vulkan
+    ok "$CLI_CHECK" pixel axis.png 342 236 0
+    ok "$CAMPROJ" project --calib "$calib" --points axis.txt --depth axis.png --backend vulkan
+    ok "$CLI_CHECK" pixel axis.png 342 236 1250
+    expect 2 "--splat shapes the image of --depth" "$CAMPROJ" project --calib "$calib" --points axis.txt --splat 1
+    expect 2 "--index: expected a .tif" "$CAMPROJ" project --calib "$calib" --points axis.txt --depth a.png --index i.png
+    expect 2 "--splat: expected an integer" "$CAMPROJ" project --calib "$calib" --points axis.txt --depth a.png --splat 65
+    expect 2 "--max-depth must be above --min-depth" "$CAMPROJ" project --calib "$calib" --points axis.txt \
+        --depth a.png --min-depth 2 --max-depth 1
     ;;
 
 undistort)

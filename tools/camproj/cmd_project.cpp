@@ -24,7 +24,8 @@ const char *kUsage =
     "usage: camproj project --calib FILE [--view N | --rvec X,Y,Z --tvec X,Y,Z]\n"
     "                       [--points FILE|- | --board] [--undistorted [--alpha A | --balance B]]\n"
     "                       [--backend auto|cpu|vulkan] [-o FILE|-]\n"
-    "                       [--overlay IMAGE -O OUT.png] [--depth OUT.png|OUT.tiff]\n\n"
+    "                       [--overlay IMAGE -O OUT.png] [--depth OUT.png|OUT.tiff\n"
+    "                       [--splat R] [--min-depth D] [--max-depth D] [--index OUT.tiff]]\n\n"
     "Projects 3D points (world frame) to pixels.\n\n"
     "  --view N       the pose of row N (0-based) of the file's extrinsic_parameters\n"
     "  --rvec, --tvec an OpenCV world-to-camera pose; with neither option, the identity\n"
@@ -39,9 +40,15 @@ const char *kUsage =
     "                 u, v, depth); status is ok, behind_camera, nonfinite, out_of_domain\n"
     "                 or outside_image, and u, v are nan unless ok or outside_image\n"
     "  --overlay IMAGE -O OUT.png  draws the points (the board's corners as OpenCV does) on IMAGE\n"
-    "  --depth OUT    a depth image of the camera's size keeping the nearest point per pixel:\n"
-    "                 .png 16-bit millimetres (world units taken as metres), .tif/.tiff float\n"
-    "                 world units; 0 where no point lands\n";
+    "  --depth OUT    a depth image of the camera's size keeping the nearest point per pixel\n"
+    "                 (camproj_render_depth, on the chosen backend): .png 16-bit millimetres\n"
+    "                 (world units taken as metres; points beyond 65.535 m leave their pixel\n"
+    "                 empty), .tif/.tiff float world units; 0 where no point lands\n"
+    "  --splat R      each point fills the (2R+1)x(2R+1) pixels around its own (R <= 64)\n"
+    "  --min-depth D, --max-depth D  only points with camera-frame z in [D, D] write\n"
+    "                 (defaults: above 0, no limit)\n"
+    "  --index OUT    a .tif/.tiff of 32-bit integers: per pixel, the 0-based input index of\n"
+    "                 the point that won it, -1 where none did\n";
 
 std::vector<double> board_points(const camproj_calibration &c, const std::string &path)
 {
@@ -61,31 +68,31 @@ std::vector<double> board_points(const camproj_calibration &c, const std::string
 // Depth images larger than this (2^28 pixels, 1 GiB of float) are refused up front.
 constexpr unsigned long long kMaxDepthPixels = 1ull << 28;
 
-void write_depth(const std::string &path, const points_io::Projected &p, int width, int height)
+struct DepthRequest {
+    std::string path, index_path;
+    camproj_depth_options options = camproj_depth_options_default();
+};
+
+void write_depth(camproj_context *ctx, const camproj_camera &camera, const camproj_input_view &in,
+                 const DepthRequest &r)
 {
-    bool png = has_extension(path, ".png");
-    cv::Mat nearest(height, width, CV_64F, cv::Scalar(std::numeric_limits<double>::infinity()));
-    for (size_t i = 0; i < p.status.size(); i++) {
-        if (p.status[i] != CAMPROJ_POINT_OK)
-            continue;
-        long x = std::lround(p.uv[2 * i]), y = std::lround(p.uv[2 * i + 1]);
-        if (x < 0 || y < 0 || x >= width || y >= height)
-            continue;
-        double &d = nearest.at<double>(int(y), int(x));
-        d = std::min(d, p.depth[i]);
+    const int width = int(camera.image_width), height = int(camera.image_height);
+    bool png = has_extension(r.path, ".png");
+    cv::Mat depth(height, width, png ? CV_16U : CV_32F), index;
+    auto view = [](cv::Mat &m, camproj_pixel_type type) {
+        return camproj_image_view{m.data, uint32_t(m.cols), uint32_t(m.rows), m.step[0], 1, type};
+    };
+    camproj_depth_outputs out = {view(depth, png ? CAMPROJ_PIXEL_U16 : CAMPROJ_PIXEL_F32), {}, {}};
+    if (!r.index_path.empty()) {
+        // OpenCV writes signed 32-bit TIFFs: CAMPROJ_DEPTH_NO_POINT reads back as -1.
+        index.create(height, width, CV_32S);
+        out.index = view(index, CAMPROJ_PIXEL_U32);
     }
-    cv::Mat out(height, width, png ? CV_16U : CV_32F);
-    for (int y = 0; y < height; y++)
-        for (int x = 0; x < width; x++) {
-            double d = nearest.at<double>(y, x);
-            bool empty = std::isinf(d);
-            if (png)
-                out.at<uint16_t>(y, x) =
-                    empty ? 0 : uint16_t(std::min(65535.0, std::max(1.0, std::round(d * 1000.0))));
-            else
-                out.at<float>(y, x) = empty ? 0.0f : float(d);
-        }
-    image_io::write(path, out, "the depth image");
+    cli::check(camproj_render_depth(ctx, &camera, &in, &r.options, &out, nullptr),
+               "rendering the depth image");
+    image_io::write(r.path, depth, "the depth image");
+    if (!r.index_path.empty())
+        image_io::write(r.index_path, index, "the index image");
 }
 
 void write_overlay(const std::string &image, const std::string &path, const points_io::Projected &p,
@@ -139,7 +146,11 @@ int cmd_project(int argc, char **argv)
                     {"-o", true},
                     {"--overlay", true},
                     {"-O", true},
-                    {"--depth", true}});
+                    {"--depth", true},
+                    {"--splat", true},
+                    {"--min-depth", true},
+                    {"--max-depth", true},
+                    {"--index", true}});
     if (args.help()) {
         std::fputs(kUsage, stdout);
         return cli::kExitOk;
@@ -161,15 +172,39 @@ int cmd_project(int argc, char **argv)
     if (args.has("--depth") && !has_extension(args.get("--depth"), ".png") &&
         !has_extension(args.get("--depth"), ".tif") && !has_extension(args.get("--depth"), ".tiff"))
         throw cli::UsageError("--depth: expected a .png or .tif/.tiff file name");
+    for (const char *option : {"--splat", "--min-depth", "--max-depth", "--index"})
+        if (args.has(option) && !args.has("--depth"))
+            throw cli::UsageError(std::string(option) + " shapes the image of --depth OUT");
+    if (args.has("--index") && !has_extension(args.get("--index"), ".tif") &&
+        !has_extension(args.get("--index"), ".tiff"))
+        throw cli::UsageError("--index: expected a .tif/.tiff file name");
+    DepthRequest depth_request;
+    if (args.has("--depth")) {
+        depth_request.path = args.get("--depth");
+        depth_request.index_path = args.get("--index");
+        if (args.has("--splat"))
+            depth_request.options.splat_radius =
+                uint32_t(cli::parse_integer(args.get("--splat"), "--splat", 0, 64));
+        if (args.has("--min-depth"))
+            depth_request.options.min_depth = cli::parse_number(args.get("--min-depth"), "--min-depth");
+        if (args.has("--max-depth"))
+            depth_request.options.max_depth = cli::parse_number(args.get("--max-depth"), "--max-depth");
+        if (args.has("--max-depth") &&
+            !(depth_request.options.max_depth > depth_request.options.min_depth))
+            throw cli::UsageError("--max-depth must be above --min-depth (default 0)");
+    }
     // No output may replace a file the command reads (or another output).
     const std::vector<cli::Input> inputs = {{args.get("--calib"), "the calibration"},
                                             {args.get("--points"), "the points file"},
                                             {args.get("--overlay"), "the overlay's image"}};
-    for (const char *output : {"-o", "-O", "--depth"})
+    for (const char *output : {"-o", "-O", "--depth", "--index"})
         if (args.has(output))
             cli::refuse_overwriting_inputs(args.get(output), inputs);
     if (args.has("-o") && args.has("--depth") && args.get("-o") == args.get("--depth"))
         throw cli::UsageError("-o and --depth name the same file");
+    if (args.has("--index") && (args.get("--index") == args.get("--depth") ||
+                                args.get("--index") == args.get("-o", "")))
+        throw cli::UsageError("--index names the file of another output");
     cli::NewCamera choice = cli::parse_new_camera(args);
     camproj_backend backend = cli::parse_backend(args.get("--backend", "auto"));
     long long view =
@@ -243,7 +278,7 @@ int cmd_project(int argc, char **argv)
                                std::to_string(camera.image_width) + "x" +
                                std::to_string(camera.image_height) + " is larger than " +
                                std::to_string(kMaxDepthPixels) + " pixels");
-        write_depth(args.get("--depth"), p, int(camera.image_width), int(camera.image_height));
+        write_depth(ctx.get(), camera, in, depth_request);
     }
     // Every status a projection can give, in the library's order and with its names.
     std::string summary;
