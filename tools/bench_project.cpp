@@ -426,7 +426,96 @@ void bench_undistort_points(const Scene &sc, camproj_context *cpu, size_t n, boo
                 diff);
 }
 
+
+std::string times_the_user_code(double ratio)
+{
+    char text[64];
+    std::snprintf(text, sizeof text, "%.2fx the user code", ratio);
+    return text;
+}
+
+// Depth images: n points into a 1920x1080 camera (the scene's K scaled by 3), nearest point
+// per pixel. The usual user code, as the KITTI and nuScenes devkits do it in numpy:
+// cv::projectPoints for the pixels, the camera-frame z from R X + t, then a per-pixel
+// minimum over the points that land in the image.
+void bench_depth(const Scene &sc, camproj_context *cpu, camproj_context *gpu, const cv::Mat &pts,
+                 size_t n, bool use_float, int repeats, const Report &report)
+{
+    const int w = 1920, h = 1080;
+    camproj_intrinsics k;
+    check(camproj_intrinsics_from_pixels(sc.K[0] * 3, sc.K[4] * 3, 0, sc.K[2] * 3, sc.K[5] * 3 - 180,
+                                         &k),
+          "intrinsics");
+    camproj_camera cam = sc.cam;
+    cam.intrinsics = k;
+    cam.image_width = w;
+    cam.image_height = h;
+    cv::Matx33d K(k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1);
+    cv::Mat cvD(5, 1, CV_64F, const_cast<double *>(sc.D));
+    cv::Matx33d R;
+    cv::Rodrigues(cv::Vec3d(sc.rvec[0], sc.rvec[1], sc.rvec[2]), R);
+    const cv::Vec3d t(sc.tvec[0], sc.tvec[1], sc.tvec[2]);
+    cv::Mat cv_uv;
+    std::vector<float> user(size_t(w) * h);
+    double t_user = median_ms(repeats, [&] {
+        cv::projectPoints(pts, cv::Vec3d(sc.rvec[0], sc.rvec[1], sc.rvec[2]), t, K, cvD, cv_uv);
+        std::fill(user.begin(), user.end(), std::numeric_limits<float>::infinity());
+        for (size_t i = 0; i < n; i++) {
+            cv::Vec3d X = use_float ? cv::Vec3d(pts.at<cv::Vec3f>(int(i))) : pts.at<cv::Vec3d>(int(i));
+            double z = R(2, 0) * X[0] + R(2, 1) * X[1] + R(2, 2) * X[2] + t[2];
+            double u = use_float ? cv_uv.at<cv::Vec2f>(int(i))[0] : cv_uv.at<cv::Vec2d>(int(i))[0];
+            double v = use_float ? cv_uv.at<cv::Vec2f>(int(i))[1] : cv_uv.at<cv::Vec2d>(int(i))[1];
+            double x = std::floor(u + 0.5), y = std::floor(v + 0.5);
+            if (!(z > 0 && x >= 0 && x < w && y >= 0 && y < h))
+                continue;
+            float &d = user[size_t(y) * w + size_t(x)];
+            d = std::min(d, float(z));
+        }
+    });
+    std::vector<float> depth(size_t(w) * h);
+    camproj_depth_outputs out = {
+        {depth.data(), uint32_t(w), uint32_t(h), size_t(w) * 4, 1, CAMPROJ_PIXEL_F32}, {}, {}};
+    camproj_input_view in = camproj_input_packed(pts.data, n, 3,
+                                                 use_float ? CAMPROJ_SCALAR_FLOAT32 : CAMPROJ_SCALAR_FLOAT64);
+    double t_cpu = median_ms(repeats, [&] {
+        check(camproj_render_depth(cpu, &cam, &in, nullptr, &out, nullptr), "render depth");
+    });
+    // The same pixels as the user code (its empty pixels are +inf, camproj's 0), except
+    // where a projection lies within rounding of a pixel edge.
+    size_t same = 0, filled = 0;
+    for (size_t p = 0; p < depth.size(); p++) {
+        bool empty = std::isinf(user[p]);
+        filled += !empty;
+        same += empty ? depth[p] == 0.0f : std::fabs(depth[p] - user[p]) <= 1e-6f * user[p];
+    }
+    const std::string bench_case = "depth image " + std::to_string(n) + " points 1920x1080";
+    const double mp = double(n) / 1e6;
+    report.note("%zu points into a 1920x1080 depth image:\n", n);
+    report.result(bench_case, "cv::projectPoints + per-pixel minimum", t_user, mp / (t_user / 1e3),
+                  "Mpts/s");
+    report.result(bench_case, "camproj render_depth, cpu", t_cpu, mp / (t_cpu / 1e3), "Mpts/s",
+                  times_the_user_code(t_user / t_cpu));
+    if (gpu) {
+        std::vector<float> gdepth(depth.size());
+        camproj_depth_outputs gout = out;
+        gout.depth.data = gdepth.data();
+        double t_gpu = median_ms(repeats, [&] {
+            check(camproj_render_depth(gpu, &cam, &in, nullptr, &gout, nullptr), "render depth");
+        });
+        size_t gsame = 0;
+        for (size_t p = 0; p < depth.size(); p++)
+            gsame += gdepth[p] == depth[p] ||
+                     std::fabs(gdepth[p] - depth[p]) <= 1e-6f * std::fabs(depth[p]);
+        report.result(bench_case, "camproj render_depth, vulkan", t_gpu, mp / (t_gpu / 1e3),
+                      "Mpts/s", times_the_user_code(t_user / t_gpu));
+        report.note("  vulkan vs cpu: %zu of %zu pixels the same\n", gsame, depth.size());
+    }
+    report.note("  cpu vs the user code: %zu of %zu pixels the same (%zu filled)\n", same,
+                depth.size(), filled);
+}
+
 } // namespace
+
 
 int bench_projection(int argc, char **argv, Report &report)
 {
@@ -738,6 +827,7 @@ int bench_projection(int argc, char **argv, Report &report)
                                                         value_at(uv_plain, 2 * i + 1, use_float)));
         report.note("  cpu vs the plain loop on sampled points: max %.3g px\n", plain_diff);
         bench_undistort_points(sc, cpu, n, use_float, repeats, report);
+        bench_depth(sc, cpu, gpu, pts, n, use_float, repeats, report);
         if (n == sizes.front())
             bench_layouts(sc, cpu, pts, n, use_float, threads, repeats, report);
     }

@@ -4,6 +4,7 @@
 
 #include <float.h>
 #include <math.h>
+#include <omp.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -92,14 +93,18 @@ static camproj_status check_options(const camproj_depth_options *o, bool u16, de
     return CAMPROJ_OK;
 }
 
-/* Views of a chunk's points, pixels, depths and statuses, for the backend's projection. */
+/* A chunk's scratch: the backend's pixels, depths and statuses, then each point's key
+ * (CP_ZBUFFER_EMPTY for a point that does not write) and clipped footprint. */
 typedef struct depth_chunk {
     double *uv, *z;
     unsigned char *status;
+    uint64_t *key;
+    int32_t *box; /* x0, x1, y0, y1 per point */
 } depth_chunk;
 
-/* One chunk: the backend projects it, then each point writes its footprint. `counts`
- * gets each point's status (OUTSIDE_IMAGE for a footprint that misses the image). */
+/* One chunk: the backend projects it; a pass over the points gives each its key and
+ * footprint, and `counts` its status (OUTSIDE_IMAGE for a footprint that misses the
+ * image); then each thread writes the footprints' pixels in its own band of rows. */
 static camproj_status render_chunk(camproj_context *ctx, const cp_project_job *base,
                                    const cp_view *points, size_t first, size_t m,
                                    const depth_chunk *c, const depth_rules *r,
@@ -121,6 +126,7 @@ static camproj_status render_chunk(camproj_context *ctx, const cp_project_job *b
     const int team = m >= CP_DEPTH_PARALLEL_MIN ? (int)ctx->num_threads : 1;
 #pragma omp parallel for num_threads(team) schedule(static) reduction(+ : local[:CAMPROJ_POINT_STATUS_COUNT])
     for (size_t k = 0; k < m; k++) {
+        c->key[k] = CP_ZBUFFER_EMPTY;
         unsigned status = c->status[k];
         if (status != CAMPROJ_POINT_OK) {
             local[status]++;
@@ -147,10 +153,29 @@ static camproj_status render_chunk(camproj_context *ctx, const cp_project_job *b
         local[CAMPROJ_POINT_OK]++;
         if (!(d >= r->min_depth && d <= r->max_depth) || (r->min_depth == 0.0 && d == 0.0))
             continue;
-        cp_zbuffer_write(zb, x0, x1, y0, y1, cp_zbuffer_key(df, (uint32_t)(first + k)));
+        c->key[k] = cp_zbuffer_key(df, (uint32_t)(first + k));
+        /* The image is below 2^31 pixels a side (cp_check_image), so these fit. */
+        c->box[4 * k] = (int32_t)x0, c->box[4 * k + 1] = (int32_t)x1;
+        c->box[4 * k + 2] = (int32_t)y0, c->box[4 * k + 3] = (int32_t)y1;
     }
     for (int s = 0; s < CAMPROJ_POINT_STATUS_COUNT; s++)
         counts[s] += local[s];
+
+    /* Bands of rows, one a thread: every thread reads every key (sequentially, from the
+     * cache) and writes only its rows, so no two threads share a pixel. */
+#pragma omp parallel num_threads(team)
+    {
+        const size_t t = (size_t)omp_get_thread_num(), nt = (size_t)omp_get_num_threads();
+        const int64_t b0 = (int64_t)(zb->height * t / nt), b1 = (int64_t)(zb->height * (t + 1) / nt);
+        for (size_t k = 0; k < m; k++) {
+            if (c->key[k] == CP_ZBUFFER_EMPTY)
+                continue;
+            const int32_t *b = c->box + 4 * k;
+            int64_t y0 = b[2] > b0 ? b[2] : b0, y1 = b[3] < b1 ? b[3] : b1;
+            if (y0 < y1)
+                cp_zbuffer_write(zb, b[0], b[1], y0, y1, c->key[k]);
+        }
+    }
     return CAMPROJ_OK;
 }
 
@@ -264,10 +289,12 @@ static camproj_status render_checked(camproj_context *ctx, const camproj_camera 
                      hits.data ? calloc(pixels, sizeof(uint32_t)) : NULL, depth.width,
                      depth.height, rules.radius};
     const size_t chunk = in.count < CP_DEPTH_CHUNK ? in.count : CP_DEPTH_CHUNK;
-    depth_chunk c = {malloc((chunk ? chunk : 1) * 2 * sizeof(double)),
-                     malloc((chunk ? chunk : 1) * sizeof(double)), malloc(chunk ? chunk : 1)};
+    const size_t slots = chunk ? chunk : 1;
+    depth_chunk c = {malloc(slots * 2 * sizeof(double)), malloc(slots * sizeof(double)),
+                     malloc(slots), malloc(slots * sizeof(uint64_t)),
+                     malloc(slots * 4 * sizeof(int32_t))};
     camproj_status s = CAMPROJ_OK;
-    if (!zb.keys || (hits.data && !zb.hits) || !c.uv || !c.z || !c.status) {
+    if (!zb.keys || (hits.data && !zb.hits) || !c.uv || !c.z || !c.status || !c.key || !c.box) {
         s = cp_error(CAMPROJ_ERROR_OUT_OF_MEMORY, "cannot allocate a %zux%zu z-buffer",
                      depth.width, depth.height);
     } else {
@@ -294,6 +321,8 @@ static camproj_status render_checked(camproj_context *ctx, const camproj_camera 
     free(c.uv);
     free(c.z);
     free(c.status);
+    free(c.key);
+    free(c.box);
     return s;
 }
 

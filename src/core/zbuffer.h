@@ -11,7 +11,7 @@
 /* A pixel's key: the depth's float32 bits mapped to an unsigned order (negative depths,
  * which affine cameras give, below positive ones), then the point's index. The smallest
  * key is the nearest point, the lowest index among equal depths: one 64-bit minimum
- * decides both, so the winner does not depend on the order in which threads arrive. */
+ * decides both, so the winner does not depend on the order of the points. */
 #define CP_ZBUFFER_EMPTY UINT64_MAX
 
 static inline uint64_t cp_zbuffer_key(float depth, uint32_t index)
@@ -58,21 +58,21 @@ static inline bool cp_zbuffer_footprint(const cp_zbuffer *z, double u, double v,
     return true;
 }
 
-/* Writes `key` into the footprint's pixels: an atomic minimum per pixel (and a hit).
- * Safe from any number of threads at once. */
+/* Writes `key` into the footprint's pixels: a minimum per pixel (and a hit). The caller
+ * gives each thread its own rows, so these are plain loads and stores: an atomic
+ * compare-and-swap per point would serialise the cache misses of the random pixels, and
+ * measured 3-5x slower. */
 static inline void cp_zbuffer_write(const cp_zbuffer *z, int64_t x0, int64_t x1, int64_t y0,
                                     int64_t y1, uint64_t key)
 {
     for (int64_t y = y0; y < y1; y++) {
-        for (int64_t x = x0; x < x1; x++) {
-            size_t p = (size_t)y * z->width + (size_t)x;
-            uint64_t cur = __atomic_load_n(&z->keys[p], __ATOMIC_RELAXED);
-            while (key < cur && !__atomic_compare_exchange_n(&z->keys[p], &cur, key, true,
-                                                             __ATOMIC_RELAXED, __ATOMIC_RELAXED)) {
-            }
-            if (z->hits)
-                __atomic_fetch_add(&z->hits[p], 1u, __ATOMIC_RELAXED);
-        }
+        uint64_t *row = z->keys + (size_t)y * z->width;
+        for (int64_t x = x0; x < x1; x++)
+            if (key < row[x])
+                row[x] = key;
+        if (z->hits)
+            for (int64_t x = x0; x < x1; x++)
+                z->hits[(size_t)y * z->width + (size_t)x]++;
     }
 }
 
