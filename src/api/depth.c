@@ -24,6 +24,8 @@
 #define CP_DEPTH_MAX_POINTS ((size_t)UINT32_MAX - 1)
 /* Below this many points one thread is faster than waking a team. */
 #define CP_DEPTH_PARALLEL_MIN ((size_t)8192)
+/* Points ahead whose first pixel is prefetched (16 and 32 measured alike, 8 slower). */
+#define CP_DEPTH_PREFETCH 32
 
 camproj_depth_options camproj_depth_options_default(void)
 {
@@ -168,6 +170,13 @@ static camproj_status render_chunk(camproj_context *ctx, const cp_project_job *b
         const size_t t = (size_t)omp_get_thread_num(), nt = (size_t)omp_get_num_threads();
         const int64_t b0 = (int64_t)(zb->height * t / nt), b1 = (int64_t)(zb->height * (t + 1) / nt);
         for (size_t k = 0; k < m; k++) {
+            /* The pixels are random: prefetching a later point's first pixel keeps several
+             * cache misses in flight. */
+            if (k + CP_DEPTH_PREFETCH < m && c->key[k + CP_DEPTH_PREFETCH] != CP_ZBUFFER_EMPTY) {
+                const int32_t *a = c->box + 4 * (k + CP_DEPTH_PREFETCH);
+                int64_t y = a[2] > b0 ? a[2] : b0;
+                __builtin_prefetch(zb->keys + (size_t)y * zb->width + (size_t)a[0], 1);
+            }
             if (c->key[k] == CP_ZBUFFER_EMPTY)
                 continue;
             const int32_t *b = c->box + 4 * k;
