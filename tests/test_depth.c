@@ -388,6 +388,14 @@ START_TEST(bad_input_writes_nothing)
     for (int i = 0; i < 10; i++)
         ck_assert_msg(camproj_render_depth(ctx, &cam, &in, &bad[i], &good, NULL) == E,
                       "options %d accepted", i);
+    /* More points than 32-bit indices can name: refused before any point is read (the
+     * view's bytes past the first are never touched). */
+    if (sizeof(size_t) > 4) {
+        camproj_input_view huge = camproj_input_packed(pts, (size_t)UINT32_MAX, 3,
+                                                       CAMPROJ_SCALAR_FLOAT64);
+        ck_assert_int_eq(camproj_render_depth(ctx, &cam, &huge, NULL, &good, NULL), E);
+        ck_assert_ptr_nonnull(strstr(camproj_last_error_message(), "32-bit indices"));
+    }
     static uint16_t depth16[W * H];
     memset(depth16, 0xab, sizeof depth16);
     o = good;
