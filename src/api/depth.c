@@ -110,7 +110,7 @@ typedef struct depth_chunk {
 static camproj_status render_chunk(camproj_context *ctx, const cp_project_job *base,
                                    const cp_view *points, size_t first, size_t m,
                                    const depth_chunk *c, const depth_rules *r,
-                                   const double centre[3], const cp_zbuffer *zb, cp_counts counts)
+                                   cp_vec3 centre, const cp_zbuffer *zb, cp_counts counts)
 {
     cp_project_job job = *base;
     job.points = *points;
@@ -142,9 +142,9 @@ static camproj_status render_chunk(camproj_context *ctx, const cp_project_job *b
         double d = c->z[k];
         if (r->measure == CAMPROJ_DEPTH_RANGE) {
             /* |X_c| = |X_w - C|: the rotation keeps lengths, and no cancellation with T*. */
-            double dx = cp_view_get(points, first + k, 0) - centre[0];
-            double dy = cp_view_get(points, first + k, 1) - centre[1];
-            double dz = cp_view_get(points, first + k, 2) - centre[2];
+            double dx = cp_view_get(points, first + k, 0) - centre.x;
+            double dy = cp_view_get(points, first + k, 1) - centre.y;
+            double dz = cp_view_get(points, first + k, 2) - centre.z;
             d = sqrt(dx * dx + dy * dy + dz * dz);
         }
         float df = cp_float_saturated(d);
@@ -309,11 +309,8 @@ static camproj_status render_checked(camproj_context *ctx, const camproj_camera 
     } else {
         for (size_t p = 0; p < pixels; p++)
             zb.keys[p] = CP_ZBUFFER_EMPTY;
-        const cp_camera *cam = &base.camera;
-        const double centre[3] = {
-            -(cam->rot[0] * cam->trans[0] + cam->rot[3] * cam->trans[1] + cam->rot[6] * cam->trans[2]),
-            -(cam->rot[1] * cam->trans[0] + cam->rot[4] * cam->trans[1] + cam->rot[7] * cam->trans[2]),
-            -(cam->rot[2] * cam->trans[0] + cam->rot[5] * cam->trans[1] + cam->rot[8] * cam->trans[2])};
+        /* The camera centre: the world point at the camera frame's origin. */
+        const cp_vec3 centre = cp_camera_to_world(base.camera, cp_v3(0.0, 0.0, 0.0));
         cp_counts local = {0};
         for (size_t first = 0; first < in.count && s == CAMPROJ_OK; first += chunk) {
             size_t m = in.count - first < chunk ? in.count - first : chunk;

@@ -61,7 +61,7 @@ static inline bool cp_zbuffer_footprint(const cp_zbuffer *z, double u, double v,
 /* Writes `key` into the footprint's pixels: a minimum per pixel (and a hit). The caller
  * gives each thread its own rows, so these are plain loads and stores: an atomic
  * compare-and-swap per point would serialise the cache misses of the random pixels, and
- * measured 3-5x slower. */
+ * measured 1.5-1.9x slower (docs/architecture.md, "Depth images"). */
 static inline void cp_zbuffer_write(const cp_zbuffer *z, int64_t x0, int64_t x1, int64_t y0,
                                     int64_t y1, uint64_t key)
 {
