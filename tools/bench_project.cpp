@@ -427,13 +427,6 @@ void bench_undistort_points(const Scene &sc, camproj_context *cpu, size_t n, boo
 }
 
 
-std::string times_the_user_code(double ratio)
-{
-    char text[64];
-    std::snprintf(text, sizeof text, "%.2fx the user code", ratio);
-    return text;
-}
-
 // Depth images: n points into a 1920x1080 camera (the scene's K scaled by 3), nearest point
 // per pixel. The usual user code, as the KITTI and nuScenes devkits do it in numpy:
 // cv::projectPoints for the pixels, the camera-frame z from R X + t, then a per-pixel
@@ -494,7 +487,7 @@ void bench_depth(const Scene &sc, camproj_context *cpu, camproj_context *gpu, co
     report.result(bench_case, "cv::projectPoints + per-pixel minimum", t_user, mp / (t_user / 1e3),
                   "Mpts/s");
     report.result(bench_case, "camproj render_depth, cpu", t_cpu, mp / (t_cpu / 1e3), "Mpts/s",
-                  times_the_user_code(t_user / t_cpu));
+                  fmt("%.2fx the user code", t_user / t_cpu));
     if (gpu) {
         std::vector<float> gdepth(depth.size());
         camproj_depth_outputs gout = out;
@@ -507,7 +500,7 @@ void bench_depth(const Scene &sc, camproj_context *cpu, camproj_context *gpu, co
             gsame += gdepth[p] == depth[p] ||
                      std::fabs(gdepth[p] - depth[p]) <= 1e-6f * std::fabs(depth[p]);
         report.result(bench_case, "camproj render_depth, vulkan", t_gpu, mp / (t_gpu / 1e3),
-                      "Mpts/s", times_the_user_code(t_user / t_gpu));
+                      "Mpts/s", fmt("%.2fx the user code", t_user / t_gpu));
         report.note("  vulkan vs cpu: %zu of %zu pixels the same\n", gsame, depth.size());
     }
     report.note("  cpu vs the user code: %zu of %zu pixels the same (%zu filled)\n", same,

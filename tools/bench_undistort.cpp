@@ -58,13 +58,6 @@ double max_diff(const cv::Mat &a, const cv::Mat &b)
     return mx;
 }
 
-std::string fmt(const char *f, double a, double b = 0, double c = 0, double d = 0)
-{
-    char text[160];
-    std::snprintf(text, sizeof text, f, a, b, c, d);
-    return text;
-}
-
 // camproj's CPU remap against cv::remap with float maps for every pixel type, channel
 // count and interpolation (constant border), on the undistortion map.
 void remap_matrix(camproj_context *cpu, int w, int h, const cv::Mat &m1, const cv::Mat &m2,

@@ -28,6 +28,14 @@ inline double median_ms(int repeats, const std::function<void()> &fn)
     return ms[ms.size() / 2];
 }
 
+// A result line's comment: printf of up to four numbers.
+inline std::string fmt(const char *f, double a, double b = 0, double c = 0, double d = 0)
+{
+    char text[160];
+    std::snprintf(text, sizeof text, f, a, b, c, d);
+    return text;
+}
+
 // A benchmark that measured a failed call would report nonsense: stop with the reason.
 inline void check(camproj_status s, const char *what)
 {

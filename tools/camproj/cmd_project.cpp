@@ -14,6 +14,7 @@
 #include "cli.h"
 #include "commands.h"
 #include "image_io.h"
+#include "mat_view.h"
 #include "paths.h"
 #include "points_io.h"
 
@@ -79,14 +80,12 @@ void write_depth(camproj_context *ctx, const camproj_camera &camera, const campr
     const int width = int(camera.image_width), height = int(camera.image_height);
     bool png = has_extension(r.path, ".png");
     cv::Mat depth(height, width, png ? CV_16U : CV_32F), index;
-    auto view = [](cv::Mat &m, camproj_pixel_type type) {
-        return camproj_image_view{m.data, uint32_t(m.cols), uint32_t(m.rows), m.step[0], 1, type};
-    };
-    camproj_depth_outputs out = {view(depth, png ? CAMPROJ_PIXEL_U16 : CAMPROJ_PIXEL_F32), {}, {}};
+    camproj_depth_outputs out = {mat_view(depth, png ? CAMPROJ_PIXEL_U16 : CAMPROJ_PIXEL_F32), {},
+                                 {}};
     if (!r.index_path.empty()) {
         // OpenCV writes signed 32-bit TIFFs: CAMPROJ_DEPTH_NO_POINT reads back as -1.
         index.create(height, width, CV_32S);
-        out.index = view(index, CAMPROJ_PIXEL_U32);
+        out.index = mat_view(index, CAMPROJ_PIXEL_U32);
     }
     cli::check(camproj_render_depth(ctx, &camera, &in, &r.options, &out, nullptr),
                "rendering the depth image");
