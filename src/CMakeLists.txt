@@ -31,7 +31,10 @@ set(CAMPROJ_SOURCES
   api/images.c
   api/remap.c
   api/undistorter.c
+  api/colors.c
   api/depth.c
+  api/depth_cloud.c
+  api/visibility.c
   cpu/cpu_remap.c
   io/doc.c
   io/text.c

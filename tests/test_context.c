@@ -297,7 +297,9 @@ START_TEST(version_and_strings)
     ck_assert_str_eq(camproj_point_status_name(CAMPROJ_POINT_OUTSIDE_IMAGE), "outside_image");
     ck_assert_str_eq(camproj_point_status_name(CAMPROJ_POINT_BEHIND_CAMERA), "behind_camera");
     ck_assert_str_eq(camproj_point_status_name(CAMPROJ_POINT_NOT_CONVERGED), "not_converged");
-    ck_assert_int_eq(CAMPROJ_POINT_STATUS_COUNT, 6);
+    ck_assert_str_eq(camproj_point_status_name(CAMPROJ_POINT_OCCLUDED), "occluded");
+    ck_assert_str_eq(camproj_point_status_name(CAMPROJ_POINT_NO_DEPTH), "no_depth");
+    ck_assert_int_eq(CAMPROJ_POINT_STATUS_COUNT, 8);
     ck_assert_str_eq(camproj_point_status_name((camproj_point_status)77), "unknown");
     ck_assert_str_eq(camproj_backend_name(CAMPROJ_BACKEND_VULKAN), "vulkan");
     ck_assert_str_eq(camproj_backend_name((camproj_backend)5), "unknown");

@@ -174,4 +174,10 @@
 #define TOL_CLI_UNDISTORT_VS_OPENCV_LEVELS     2.0
 #define TOL_CLI_UNDISTORT_VS_OPENCV_ANY_LEVELS 4.0
 
+/* Depth image -> cloud (camproj/depth_cloud.h): the rays are float32, so a point comes
+ * back within float precision of its pixel centre (measured 1.7e-6 px on a 64-px wide image)
+ * and its depth within a few float ulp (measured: the same float in every pixel). */
+#define TOL_DEPTH_CLOUD_PX             1e-5
+#define TOL_DEPTH_CLOUD_DEPTH_RELATIVE 4e-7
+
 #endif

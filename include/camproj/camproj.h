@@ -22,7 +22,10 @@
 #include "camproj/maps.h"
 #include "camproj/remap.h"
 #include "camproj/undistorter.h"
+#include "camproj/colors.h"
 #include "camproj/depth.h"
+#include "camproj/depth_cloud.h"
+#include "camproj/visibility.h"
 #include "camproj/calibration.h"
 /* camproj/vulkan.h is not included: it needs the Vulkan headers. */
 

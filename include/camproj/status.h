@@ -76,7 +76,11 @@ CAMPROJ_API const char *camproj_last_error_message(void);
  *   "Precision of the Vulkan backend", says where the backends may differ);
  * - OUT_OF_DOMAIN: outside the lens model's valid (monotonic) domain;
  * - NOT_CONVERGED: the iterative undistortion missed its criterion;
- * - OUTSIDE_IMAGE: valid projection, but outside the image bounds.
+ * - OUTSIDE_IMAGE: valid projection, but outside the image bounds;
+ * - OCCLUDED: valid projection, but behind the depth image at its pixel by more than the
+ *   caller's tolerance: another surface hides the point (camproj/depth.h);
+ * - NO_DEPTH: a depth image's pixel holds no depth (its empty value, a non-finite value,
+ *   or a depth <= 0), so there is no point to unproject (camproj/depth.h).
  */
 #define CAMPROJ_POINT_STATUS_LIST(X)                                                               \
     X(OK, ok, 0)                                                                                   \
@@ -84,7 +88,9 @@ CAMPROJ_API const char *camproj_last_error_message(void);
     X(NONFINITE, nonfinite, 2)                                                                     \
     X(OUT_OF_DOMAIN, out_of_domain, 3)                                                             \
     X(NOT_CONVERGED, not_converged, 4)                                                             \
-    X(OUTSIDE_IMAGE, outside_image, 5)
+    X(OUTSIDE_IMAGE, outside_image, 5)                                                             \
+    X(OCCLUDED, occluded, 6)                                                                       \
+    X(NO_DEPTH, no_depth, 7)
 
 /**
  * Outcome for one point of a bulk or single-point operation (the list above). Stored as
@@ -101,7 +107,8 @@ typedef enum camproj_point_status {
 #define CAMPROJ_POINT_STATUS_COUNT                     (0 CAMPROJ_POINT_STATUS_LIST(CAMPROJ_POINT_STATUS_COUNT_))
 
 /** Lower-case name of a point status, the list's second column: "ok", "behind_camera",
- *  "nonfinite", "out_of_domain", "not_converged", "outside_image"; "unknown" for other
+ *  "nonfinite", "out_of_domain", "not_converged", "outside_image", "occluded", "no_depth";
+ *  "unknown" for other
  *  values. Never NULL. */
 CAMPROJ_API const char *camproj_point_status_name(camproj_point_status status);
 

@@ -10,6 +10,7 @@
 
 #include "api/context_internal.h"
 #include "api/images.h"
+#include "api/depth_internal.h"
 #include "api/points_internal.h"
 #include "api/views.h"
 #include "backend.h"
@@ -17,13 +18,8 @@
 #include "core/error.h"
 #include "core/zbuffer.h"
 
-/* Points per chunk: the chunk's pixels, depths and statuses (25 bytes a point) stay in the
- * last-level cache between the projection and the z-buffer pass. */
-#define CP_DEPTH_CHUNK ((size_t)1 << 16)
 #define CP_DEPTH_MAX_RADIUS 64u
 #define CP_DEPTH_MAX_POINTS ((size_t)UINT32_MAX - 1)
-/* Below this many points one thread is faster than waking a team. */
-#define CP_DEPTH_PARALLEL_MIN ((size_t)8192)
 /* Points ahead whose first pixel is prefetched (16 and 32 measured alike, 8 slower). */
 #define CP_DEPTH_PREFETCH 32
 
@@ -34,18 +30,7 @@ camproj_depth_options camproj_depth_options_default(void)
     return o;
 }
 
-/* The options with their defaults filled in, checked against the depth image's type. */
-typedef struct depth_rules {
-    camproj_depth_measure measure;
-    double min_depth, max_depth; /* max_depth +inf for none */
-    int64_t radius;
-    double units_per_metre;
-    bool u16;
-    float empty_f32;
-    uint16_t empty_u16;
-} depth_rules;
-
-static camproj_status check_options(const camproj_depth_options *o, bool u16, depth_rules *r)
+camproj_status cp_check_depth_options(const camproj_depth_options *o, bool u16, cp_depth_rules *r)
 {
     if (o->measure != CAMPROJ_DEPTH_Z && o->measure != CAMPROJ_DEPTH_RANGE)
         return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
@@ -109,7 +94,7 @@ typedef struct depth_chunk {
  * image); then each thread writes the footprints' pixels in its own band of rows. */
 static camproj_status render_chunk(camproj_context *ctx, const cp_project_job *base,
                                    const cp_view *points, size_t first, size_t m,
-                                   const depth_chunk *c, const depth_rules *r,
+                                   const depth_chunk *c, const cp_depth_rules *r,
                                    cp_vec3 centre, const cp_zbuffer *zb, cp_counts counts)
 {
     cp_project_job job = *base;
@@ -139,14 +124,7 @@ static camproj_status render_chunk(camproj_context *ctx, const cp_project_job *b
             local[CAMPROJ_POINT_OUTSIDE_IMAGE]++;
             continue;
         }
-        double d = c->z[k];
-        if (r->measure == CAMPROJ_DEPTH_RANGE) {
-            /* |X_c| = |X_w - C|: the rotation keeps lengths, and no cancellation with T*. */
-            double dx = cp_view_get(points, first + k, 0) - centre.x;
-            double dy = cp_view_get(points, first + k, 1) - centre.y;
-            double dz = cp_view_get(points, first + k, 2) - centre.z;
-            d = sqrt(dx * dx + dy * dy + dz * dz);
-        }
+        double d = cp_depth_measure_of(r->measure, points, first + k, c->z[k], centre);
         float df = cp_float_saturated(d);
         if (!isfinite(df)) {
             local[CAMPROJ_POINT_NONFINITE]++;
@@ -189,7 +167,7 @@ static camproj_status render_chunk(camproj_context *ctx, const cp_project_job *b
 }
 
 /* The z-buffer into the caller's images. */
-static void resolve(camproj_context *ctx, const cp_zbuffer *zb, const depth_rules *r,
+static void resolve(camproj_context *ctx, const cp_zbuffer *zb, const cp_depth_rules *r,
                     const cp_image *depth, const cp_image *index, const cp_image *hits)
 {
     const size_t w = zb->width, h = zb->height;
@@ -263,63 +241,41 @@ static camproj_status check_outputs(const camproj_camera *camera, const cp_view 
     return CAMPROJ_OK;
 }
 
-static camproj_status render_checked(camproj_context *ctx, const camproj_camera *camera,
-                                     const camproj_input_view *points,
-                                     const camproj_depth_options *options,
-                                     const camproj_depth_outputs *outputs,
-                                     camproj_point_counts *counts)
+camproj_status cp_render_depth_checked(camproj_context *ctx, const cp_project_job *base,
+                                       const cp_view *points, const cp_depth_rules *rules,
+                                       const cp_image *depth, const cp_image *index,
+                                       const cp_image *hits, cp_counts counts)
 {
-    CP_CHECK_NOT_NULL(camera, "camera");
-    CP_CHECK_NOT_NULL(points, "points");
-    CP_CHECK_NOT_NULL(outputs, "outputs");
-    cp_view in;
-    CP_TRY(cp_check_input_view(points, 3, "points", &in));
-    if (in.count > CP_DEPTH_MAX_POINTS)
-        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
-                        "%zu points: depth rendering takes at most %zu (32-bit indices)", in.count,
-                        CP_DEPTH_MAX_POINTS);
-    cp_project_job base;
-    memset(&base, 0, sizeof base);
-    CP_TRY(cp_prepare_camera(camera, &base.camera));
-    /* Footprints are clipped to the image instead: a point just outside still covers
-     * pixels inside. */
-    base.camera.flags &= ~CP_FLAG_IMAGE_BOUNDS;
-    cp_image depth, index, hits;
-    CP_TRY(check_outputs(camera, &in, outputs, &depth, &index, &hits));
-    camproj_depth_options defaults = camproj_depth_options_default();
-    depth_rules rules;
-    CP_TRY(check_options(options ? options : &defaults, depth.type == CAMPROJ_PIXEL_U16, &rules));
-
-    const size_t pixels = depth.width * depth.height;
+    const size_t pixels = depth->width * depth->height;
     if (pixels > SIZE_MAX / sizeof(uint64_t))
-        return cp_error(CAMPROJ_ERROR_SIZE_OVERFLOW, "a %zux%zu z-buffer overflows", depth.width,
-                        depth.height);
+        return cp_error(CAMPROJ_ERROR_SIZE_OVERFLOW, "a %zux%zu z-buffer overflows", depth->width,
+                        depth->height);
     cp_zbuffer zb = {malloc(pixels * sizeof(uint64_t)),
-                     hits.data ? calloc(pixels, sizeof(uint32_t)) : NULL, depth.width,
-                     depth.height, rules.radius};
-    const size_t chunk = in.count < CP_DEPTH_CHUNK ? in.count : CP_DEPTH_CHUNK;
+                     hits->data ? calloc(pixels, sizeof(uint32_t)) : NULL, depth->width,
+                     depth->height, rules->radius};
+    const size_t chunk = points->count < CP_DEPTH_CHUNK ? points->count : CP_DEPTH_CHUNK;
     const size_t slots = chunk ? chunk : 1;
     depth_chunk c = {malloc(slots * 2 * sizeof(double)), malloc(slots * sizeof(double)),
                      malloc(slots), malloc(slots * sizeof(uint64_t)),
                      malloc(slots * 4 * sizeof(int32_t))};
     camproj_status s = CAMPROJ_OK;
-    if (!zb.keys || (hits.data && !zb.hits) || !c.uv || !c.z || !c.status || !c.key || !c.box) {
+    if (!zb.keys || (hits->data && !zb.hits) || !c.uv || !c.z || !c.status || !c.key || !c.box) {
         s = cp_error(CAMPROJ_ERROR_OUT_OF_MEMORY, "cannot allocate a %zux%zu z-buffer",
-                     depth.width, depth.height);
+                     depth->width, depth->height);
     } else {
         for (size_t p = 0; p < pixels; p++)
             zb.keys[p] = CP_ZBUFFER_EMPTY;
-        /* The camera centre: the world point at the camera frame's origin. */
-        const cp_vec3 centre = cp_camera_to_world(base.camera, cp_v3(0.0, 0.0, 0.0));
+        const cp_vec3 centre = cp_camera_centre(&base->camera);
         cp_counts local = {0};
-        for (size_t first = 0; first < in.count && s == CAMPROJ_OK; first += chunk) {
-            size_t m = in.count - first < chunk ? in.count - first : chunk;
-            s = render_chunk(ctx, &base, &in, first, m, &c, &rules, centre, &zb, local);
+        for (size_t first = 0; first < points->count && s == CAMPROJ_OK; first += chunk) {
+            size_t m = points->count - first < chunk ? points->count - first : chunk;
+            s = render_chunk(ctx, base, points, first, m, &c, rules, centre, &zb, local);
         }
         /* Nothing reaches the caller's images before every chunk has succeeded. */
         if (s == CAMPROJ_OK) {
-            resolve(ctx, &zb, &rules, &depth, &index, &hits);
-            cp_copy_counts(counts, local);
+            resolve(ctx, &zb, rules, depth, index, hits);
+            for (int k = 0; k < CAMPROJ_POINT_STATUS_COUNT; k++)
+                counts[k] += local[k];
         }
     }
     free(zb.keys);
@@ -332,6 +288,47 @@ static camproj_status render_checked(camproj_context *ctx, const camproj_camera 
     return s;
 }
 
+/* The points (at most 2^32 - 1, so that indices fit) and the prepared camera without
+ * image bounds: footprints are clipped to the image instead, since a point just outside
+ * still covers pixels inside. */
+static camproj_status prepare_points(const camproj_camera *camera, const camproj_input_view *points,
+                                     cp_view *in, cp_project_job *base)
+{
+    CP_CHECK_NOT_NULL(camera, "camera");
+    CP_CHECK_NOT_NULL(points, "points");
+    CP_TRY(cp_check_input_view(points, 3, "points", in));
+    if (in->count > CP_DEPTH_MAX_POINTS)
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
+                        "%zu points: depth rendering takes at most %zu (32-bit indices)", in->count,
+                        CP_DEPTH_MAX_POINTS);
+    memset(base, 0, sizeof *base);
+    CP_TRY(cp_prepare_camera(camera, &base->camera));
+    base->camera.flags &= ~CP_FLAG_IMAGE_BOUNDS;
+    return CAMPROJ_OK;
+}
+
+static camproj_status render_checked(camproj_context *ctx, const camproj_camera *camera,
+                                     const camproj_input_view *points,
+                                     const camproj_depth_options *options,
+                                     const camproj_depth_outputs *outputs,
+                                     camproj_point_counts *counts)
+{
+    CP_CHECK_NOT_NULL(outputs, "outputs");
+    cp_view in;
+    cp_project_job base;
+    CP_TRY(prepare_points(camera, points, &in, &base));
+    cp_image depth, index, hits;
+    CP_TRY(check_outputs(camera, &in, outputs, &depth, &index, &hits));
+    camproj_depth_options defaults = camproj_depth_options_default();
+    cp_depth_rules rules;
+    CP_TRY(cp_check_depth_options(options ? options : &defaults, depth.type == CAMPROJ_PIXEL_U16,
+                                  &rules));
+    cp_counts local = {0};
+    CP_TRY(cp_render_depth_checked(ctx, &base, &in, &rules, &depth, &index, &hits, local));
+    cp_copy_counts(counts, local);
+    return CAMPROJ_OK;
+}
+
 camproj_status camproj_render_depth(camproj_context *ctx, const camproj_camera *camera,
                                     const camproj_input_view *points,
                                     const camproj_depth_options *options,
@@ -340,4 +337,76 @@ camproj_status camproj_render_depth(camproj_context *ctx, const camproj_camera *
 {
     CP_CHECK_NOT_NULL(ctx, "ctx");
     return cp_report(ctx, __func__, render_checked(ctx, camera, points, options, outputs, counts));
+}
+
+camproj_status cp_depth_reader_init(const camproj_image_view *view, const char *name,
+                                    double units_per_metre, double empty_value,
+                                    cp_depth_reader *out)
+{
+    memset(out, 0, sizeof *out);
+    CP_TRY(cp_check_image(view, 1, name, &out->image));
+    if (out->image.type != CAMPROJ_PIXEL_F32 && out->image.type != CAMPROJ_PIXEL_U16)
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "%s must be F32 or U16", name);
+    camproj_depth_options o = camproj_depth_options_default();
+    o.units_per_metre = units_per_metre;
+    o.empty_value = empty_value;
+    cp_depth_rules rules;
+    memset(&rules, 0, sizeof rules);
+    CP_TRY(cp_check_depth_options(&o, out->image.type == CAMPROJ_PIXEL_U16, &rules));
+    out->u16 = rules.u16;
+    out->metres_per_unit = 1.0 / rules.units_per_metre;
+    out->empty = empty_value;
+    out->rounding = rules.u16 ? 0.5 * out->metres_per_unit : 0.0;
+    return CAMPROJ_OK;
+}
+
+bool cp_pixel_chunk_alloc(cp_pixel_chunk *c, size_t n)
+{
+    if (n == 0)
+        n = 1;
+    c->uv = malloc(n * 2 * sizeof(double));
+    c->depth = malloc(n * sizeof(double));
+    c->status = malloc(n);
+    return c->uv && c->depth && c->status;
+}
+
+void cp_pixel_chunk_free(cp_pixel_chunk *c)
+{
+    free(c->uv);
+    free(c->depth);
+    free(c->status);
+}
+
+camproj_status cp_project_onto_pixels(camproj_context *ctx, const cp_project_job *base,
+                                      const cp_view *points, size_t first, size_t m,
+                                      camproj_depth_measure measure, cp_vec3 centre, size_t width,
+                                      size_t height, const cp_pixel_chunk *c)
+{
+    cp_project_job job = *base;
+    job.points = *points;
+    job.points.data = points->data + first * points->stride;
+    job.points.count = m;
+    job.pixels = (cp_view){(unsigned char *)c->uv, m, 2 * sizeof(double),
+                           CAMPROJ_SCALAR_FLOAT64, 2, 2 * sizeof(double)};
+    job.depth = (cp_view){(unsigned char *)c->depth, m, sizeof(double), CAMPROJ_SCALAR_FLOAT64, 1,
+                          sizeof(double)};
+    job.status = (cp_view){c->status, m, 1, CAMPROJ_SCALAR_UINT8, 1, 1};
+    cp_counts ignored = {0};
+    CP_TRY(ctx->ops->project_points(ctx, &job, ignored));
+    const int team = m >= CP_DEPTH_PARALLEL_MIN ? (int)ctx->num_threads : 1;
+#pragma omp parallel for num_threads(team) schedule(static)
+    for (size_t k = 0; k < m; k++) {
+        if (c->status[k] != CAMPROJ_POINT_OK)
+            continue;
+        size_t x, y;
+        if (!cp_pixel_of(c->uv[2 * k], c->uv[2 * k + 1], width, height, &x, &y)) {
+            c->status[k] = CAMPROJ_POINT_OUTSIDE_IMAGE;
+            continue;
+        }
+        double d = cp_depth_measure_of(measure, points, first + k, c->depth[k], centre);
+        if (!isfinite(cp_float_saturated(d)))
+            c->status[k] = CAMPROJ_POINT_NONFINITE;
+        c->depth[k] = d;
+    }
+    return CAMPROJ_OK;
 }

@@ -14,6 +14,9 @@ size_t cp_scalar_size(camproj_scalar_type type)
     return 0;
 }
 
+static camproj_status check_extent(const void *data, size_t count, size_t stride, size_t element,
+                                   const char *name);
+
 /* Common checks of data, count, stride and type. */
 static camproj_status check_layout(const void *data, size_t count, size_t stride,
                                    camproj_scalar_type type, unsigned components, bool is_status,
@@ -26,6 +29,36 @@ static camproj_status check_layout(const void *data, size_t count, size_t stride
         return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "%s.type %d is not %s", name, (int)type,
                         is_status ? "CAMPROJ_SCALAR_UINT8" : "FLOAT32 or FLOAT64");
     size_t element = scalar * components;
+    CP_TRY(check_extent(data, count, stride, element, name));
+    out->data = (unsigned char *)(uintptr_t)data;
+    out->count = count;
+    out->stride = stride;
+    out->type = type;
+    out->components = components;
+    out->element_size = element;
+    return CAMPROJ_OK;
+}
+
+camproj_status cp_check_record_view(void *data, size_t count, size_t stride, size_t element,
+                                    size_t needed, const char *name, cp_view *out)
+{
+    if (count < needed)
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "%s holds %zu elements but %zu are needed",
+                        name, count, needed);
+    CP_TRY(check_extent(data, needed, stride, element, name));
+    out->data = data;
+    out->count = needed;
+    out->stride = stride;
+    out->type = CAMPROJ_SCALAR_UINT8;
+    out->components = (unsigned)element;
+    out->element_size = element;
+    return CAMPROJ_OK;
+}
+
+/* A stride of at least one element, and an extent that fits the address space. */
+static camproj_status check_extent(const void *data, size_t count, size_t stride, size_t element,
+                                   const char *name)
+{
     if (stride == 0)
         return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
                         "%s.stride is 0; give the byte distance between elements (%zu for "
@@ -50,12 +83,6 @@ static camproj_status check_layout(const void *data, size_t count, size_t stride
                             "%s: %zu bytes from %p wrap around the address space", name, extent,
                             data);
     }
-    out->data = (unsigned char *)(uintptr_t)data;
-    out->count = count;
-    out->stride = stride;
-    out->type = type;
-    out->components = components;
-    out->element_size = element;
     return CAMPROJ_OK;
 }
 

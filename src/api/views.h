@@ -33,6 +33,12 @@ camproj_status cp_check_output_view(const camproj_output_view *v, unsigned compo
                                     size_t needed, bool is_status, bool required, const char *name,
                                     cp_view *out);
 
+/* Validates an array of `count` raw records of `element` bytes (colour values: channels x
+ * pixel size), able to hold `needed`; the view's type is UINT8 and components the element's
+ * bytes, so that cp_check_no_overlap sees its extent. */
+camproj_status cp_check_record_view(void *data, size_t count, size_t stride, size_t element,
+                                    size_t needed, const char *name, cp_view *out);
+
 /* Fails with BUFFER_OVERLAP if an output shares a byte with an input or another output.
  * Absent views are skipped. */
 camproj_status cp_check_no_overlap(const cp_view *outputs, const char *const *output_names,

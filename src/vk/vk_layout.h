@@ -54,7 +54,10 @@ _Static_assert(sizeof(cp_dispatch) <= 128, "push constants fit the guaranteed 12
 _Static_assert(sizeof(cp_remap_dispatch) == 4 * CP_REMAP_DISPATCH_WORDS,
                "push constants: no padding");
 _Static_assert(sizeof(cp_remap_dispatch) <= 128, "push constants fit the guaranteed 128 bytes");
-_Static_assert(CP_STATUS_SLOTS == CAMPROJ_POINT_STATUS_COUNT, "one counter per status");
+/* The kernels count the statuses they can give; OCCLUDED and NO_DEPTH come from the
+ * host's depth-image passes (src/api/depth*.c), after the kernels, and need no slot. */
+_Static_assert(CP_STATUS_SLOTS == CAMPROJ_POINT_OUTSIDE_IMAGE + 1, "one counter per kernel status");
+_Static_assert(CP_STATUS_SLOTS <= CAMPROJ_POINT_STATUS_COUNT, "kernel statuses are statuses");
 _Static_assert(CP_PIXEL_U8 == CAMPROJ_PIXEL_U8 && CP_PIXEL_U16 == CAMPROJ_PIXEL_U16 &&
                    CP_PIXEL_F32 == CAMPROJ_PIXEL_F32,
                "pixel type ids");

@@ -1,0 +1,290 @@
+/* Depth images to clouds (camproj/depth_cloud.h): the rays of every pixel from the
+ * backend's unprojection, once; then one multiply per pixel and frame on the host. */
+#include "camproj/depth_cloud.h"
+
+#include <math.h>
+#include <omp.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "api/context_internal.h"
+#include "api/depth_internal.h"
+#include "api/points_internal.h"
+#include "api/views.h"
+#include "core/camera_internal.h"
+#include "core/error.h"
+#include "core/lens.h"
+
+struct camproj_depth_rays {
+    cp_camera camera; /* prepared, for the world frame */
+    size_t width, height;
+    float *rays;           /* 3 per pixel, row-major */
+    unsigned char *status; /* 1 per pixel */
+};
+
+/* Rows of pixels unprojected per backend call: bounded scratch for any image size. */
+#define CP_RAY_ROWS_MAX_PIXELS ((size_t)1 << 18)
+
+static camproj_status compute_rays(camproj_context *ctx, const cp_camera *camera,
+                                   const camproj_solver_criteria *criteria,
+                                   camproj_depth_measure measure, camproj_depth_rays *r)
+{
+    cp_unproject_job job;
+    memset(&job, 0, sizeof job);
+    job.camera = *camera;
+    /* The camera frame: rays are per pixel, the pose applies per frame. */
+    for (int i = 0; i < 9; i++)
+        job.camera.rot[i] = (i % 4 == 0) ? 1.0 : 0.0;
+    job.camera.trans[0] = job.camera.trans[1] = job.camera.trans[2] = 0.0;
+    job.camera.flags &= ~CP_FLAG_IMAGE_BOUNDS;
+    job.max_iterations = criteria->max_iterations;
+    job.tolerance = criteria->tolerance;
+    size_t rows = CP_RAY_ROWS_MAX_PIXELS / r->width;
+    if (rows == 0)
+        rows = 1;
+    const size_t n = rows * r->width;
+    double *pixels = malloc(n * 2 * sizeof(double)), *ones = malloc(n * sizeof(double));
+    double *points = malloc(n * 3 * sizeof(double));
+    camproj_status s = CAMPROJ_OK;
+    if (!pixels || !ones || !points)
+        s = cp_error(CAMPROJ_ERROR_OUT_OF_MEMORY, "cannot allocate %zu rows of rays", rows);
+    for (size_t k = 0; s == CAMPROJ_OK && k < n; k++)
+        ones[k] = 1.0;
+    for (size_t y0 = 0; s == CAMPROJ_OK && y0 < r->height; y0 += rows) {
+        const size_t h = r->height - y0 < rows ? r->height - y0 : rows, m = h * r->width;
+        for (size_t k = 0; k < m; k++) {
+            pixels[2 * k] = (double)(k % r->width);
+            pixels[2 * k + 1] = (double)(y0 + k / r->width);
+        }
+        job.pixels = (cp_view){(unsigned char *)pixels, m, 2 * sizeof(double),
+                               CAMPROJ_SCALAR_FLOAT64, 2, 2 * sizeof(double)};
+        job.depths = (cp_view){(unsigned char *)ones, m, sizeof(double), CAMPROJ_SCALAR_FLOAT64, 1,
+                               sizeof(double)};
+        job.points = (cp_view){(unsigned char *)points, m, 3 * sizeof(double),
+                               CAMPROJ_SCALAR_FLOAT64, 3, 3 * sizeof(double)};
+        job.status = (cp_view){r->status + y0 * r->width, m, 1, CAMPROJ_SCALAR_UINT8, 1, 1};
+        cp_counts ignored = {0};
+        s = ctx->ops->unproject_pixels(ctx, &job, ignored);
+        for (size_t k = 0; s == CAMPROJ_OK && k < m; k++) {
+            float *ray = r->rays + 3 * (y0 * r->width + k);
+            double x = points[3 * k], yy = points[3 * k + 1], z = points[3 * k + 2];
+            /* At depth 1 the point is the ray with z = 1 (up to the solver's rounding). */
+            double scale = measure == CAMPROJ_DEPTH_RANGE ? 1.0 / sqrt(x * x + yy * yy + z * z)
+                                                          : 1.0 / z;
+            if (r->status[y0 * r->width + k] != CAMPROJ_POINT_OK || !isfinite(scale)) {
+                if (r->status[y0 * r->width + k] == CAMPROJ_POINT_OK)
+                    r->status[y0 * r->width + k] = CAMPROJ_POINT_NONFINITE;
+                ray[0] = ray[1] = ray[2] = NAN;
+                continue;
+            }
+            ray[0] = (float)(x * scale);
+            ray[1] = (float)(yy * scale);
+            ray[2] = measure == CAMPROJ_DEPTH_RANGE ? (float)(z * scale) : 1.0f;
+        }
+    }
+    free(pixels);
+    free(ones);
+    free(points);
+    return s;
+}
+
+static camproj_status rays_create_checked(camproj_context *ctx, const camproj_camera *camera,
+                                          camproj_depth_measure measure,
+                                          const camproj_solver_criteria *criteria,
+                                          camproj_depth_rays **out)
+{
+    CP_CHECK_NOT_NULL(out, "out");
+    *out = NULL;
+    CP_CHECK_NOT_NULL(camera, "camera");
+    if (measure != CAMPROJ_DEPTH_Z && measure != CAMPROJ_DEPTH_RANGE)
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "measure %d is not a camproj_depth_measure",
+                        (int)measure);
+    cp_camera prepared;
+    CP_TRY(cp_prepare_camera(camera, &prepared));
+    if (camera->model != CAMPROJ_CAMERA_PERSPECTIVE)
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
+                        "depth images turn into points through a perspective camera only: the "
+                        "rays of weak perspective and affine cameras do not scale with depth");
+    if (camera->image_width == 0)
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
+                        "camera has no image size: the rays are made per pixel of its image");
+    camproj_solver_criteria crit;
+    CP_TRY(cp_check_criteria(criteria, &crit));
+    const size_t w = camera->image_width, h = camera->image_height;
+    if (w * h > SIZE_MAX / (3 * sizeof(float)))
+        return cp_error(CAMPROJ_ERROR_SIZE_OVERFLOW, "%zux%zu rays overflow", w, h);
+    camproj_depth_rays *r = calloc(1, sizeof *r);
+    if (!r)
+        return cp_error(CAMPROJ_ERROR_OUT_OF_MEMORY, "cannot allocate depth rays");
+    r->camera = prepared;
+    r->width = w, r->height = h;
+    r->rays = malloc(w * h * 3 * sizeof(float));
+    r->status = malloc(w * h);
+    camproj_status s = (!r->rays || !r->status)
+                           ? cp_error(CAMPROJ_ERROR_OUT_OF_MEMORY,
+                                      "cannot allocate the rays of %zux%zu pixels", w, h)
+                           : compute_rays(ctx, &prepared, &crit, measure, r);
+    if (s != CAMPROJ_OK) {
+        camproj_depth_rays_destroy(r);
+        return s;
+    }
+    *out = r;
+    return CAMPROJ_OK;
+}
+
+camproj_status camproj_depth_rays_create(camproj_context *ctx, const camproj_camera *camera,
+                                         camproj_depth_measure measure,
+                                         const camproj_solver_criteria *criteria,
+                                         camproj_depth_rays **out)
+{
+    CP_CHECK_NOT_NULL(ctx, "ctx");
+    return cp_report(ctx, __func__, rays_create_checked(ctx, camera, measure, criteria, out));
+}
+
+void camproj_depth_rays_destroy(camproj_depth_rays *rays)
+{
+    if (!rays)
+        return;
+    free(rays->rays);
+    free(rays->status);
+    free(rays);
+}
+
+void camproj_depth_rays_size(const camproj_depth_rays *rays, uint32_t *width, uint32_t *height)
+{
+    if (width)
+        *width = rays ? (uint32_t)rays->width : 0;
+    if (height)
+        *height = rays ? (uint32_t)rays->height : 0;
+}
+
+camproj_cloud_options camproj_cloud_options_default(void)
+{
+    camproj_cloud_options o;
+    memset(&o, 0, sizeof o);
+    return o;
+}
+
+/* Zeros, or NaN for float images: the colour of a pixel with no point. */
+static void write_no_color(unsigned char *out, const cp_image *color)
+{
+    if (color->type == CAMPROJ_PIXEL_F32) {
+        const float nan = NAN;
+        for (unsigned ch = 0; ch < color->channels; ch++)
+            memcpy(out + ch * sizeof nan, &nan, sizeof nan);
+    } else {
+        memset(out, 0, color->channels * color->scalar_size);
+    }
+}
+
+static camproj_status to_points_checked(camproj_context *ctx, const camproj_depth_rays *rays,
+                                        const camproj_image_view *depth_view,
+                                        const camproj_image_view *color_view,
+                                        const camproj_cloud_options *options,
+                                        const camproj_cloud_outputs *outputs,
+                                        camproj_point_counts *counts)
+{
+    CP_CHECK_NOT_NULL(rays, "rays");
+    CP_CHECK_NOT_NULL(depth_view, "depth");
+    CP_CHECK_NOT_NULL(outputs, "outputs");
+    camproj_cloud_options defaults = camproj_cloud_options_default();
+    const camproj_cloud_options *o = options ? options : &defaults;
+    if (o->frame != CAMPROJ_FRAME_WORLD && o->frame != CAMPROJ_FRAME_CAMERA)
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "options.frame %d is not a camproj_cloud_frame",
+                        (int)o->frame);
+    cp_depth_reader reader;
+    memset(&reader, 0, sizeof reader);
+    CP_TRY(cp_depth_reader_init(depth_view, "depth", o->units_per_metre, o->empty_value, &reader));
+    const size_t w = rays->width, h = rays->height, n = w * h;
+    if (reader.image.width != w || reader.image.height != h)
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "depth is %zux%zu but the rays are %zux%zu",
+                        reader.image.width, reader.image.height, w, h);
+    cp_image color;
+    memset(&color, 0, sizeof color);
+    if (color_view) {
+        CP_TRY(cp_check_image(color_view, 0, "color", &color));
+        if (color.width != w || color.height != h)
+            return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "color is %zux%zu but the rays are %zux%zu",
+                            color.width, color.height, w, h);
+    } else if (outputs->colors) {
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
+                        "outputs.colors is set but there is no color image");
+    }
+    cp_view outs[3];
+    memset(&outs[2], 0, sizeof outs[2]);
+    CP_TRY(cp_check_output_view(&outputs->points, 3, n, false, true, "outputs.points", &outs[0]));
+    CP_TRY(cp_check_output_view(&outputs->status, 1, n, true, false, "outputs.status", &outs[1]));
+    if (color.data)
+        CP_TRY(cp_check_record_view(outputs->colors, outputs->colors_count, outputs->colors_stride,
+                                    color.channels * color.scalar_size, n, "outputs.colors",
+                                    &outs[2]));
+    static const char *const names[3] = {"outputs.points", "outputs.status", "outputs.colors"};
+    CP_TRY(cp_check_no_overlap(outs, names, 3, NULL, NULL, 0));
+    for (int i = 0; i < 3; i++) {
+        cp_image span = cp_view_span(&outs[i]);
+        if (!span.data)
+            continue;
+        if (cp_images_overlap(&span, &reader.image))
+            return cp_error(CAMPROJ_ERROR_BUFFER_OVERLAP, "%s overlaps depth", names[i]);
+        if (color.data && cp_images_overlap(&span, &color))
+            return cp_error(CAMPROJ_ERROR_BUFFER_OVERLAP, "%s overlaps color", names[i]);
+    }
+
+    const cp_view *points = &outs[0], *status = &outs[1], *colors = &outs[2];
+    const bool world = o->frame == CAMPROJ_FRAME_WORLD;
+    const size_t pixel = color.channels * color.scalar_size;
+    size_t local[CAMPROJ_POINT_STATUS_COUNT] = {0};
+    const int team = n >= CP_DEPTH_PARALLEL_MIN ? (int)ctx->num_threads : 1;
+#pragma omp parallel for num_threads(team) schedule(static) reduction(+ : local[:CAMPROJ_POINT_STATUS_COUNT])
+    for (size_t y = 0; y < h; y++) {
+        for (size_t x = 0; x < w; x++) {
+            const size_t i = y * w + x;
+            unsigned s = rays->status[i];
+            double d = 0.0;
+            if (s == CAMPROJ_POINT_OK && !(cp_depth_read(&reader, x, y, &d) && isfinite(d) && d > 0.0))
+                s = CAMPROJ_POINT_NO_DEPTH;
+            cp_vec3 p = cp_v3(NAN, NAN, NAN);
+            if (s == CAMPROJ_POINT_OK) {
+                const float *ray = rays->rays + 3 * i;
+                p = cp_v3(d * (double)ray[0], d * (double)ray[1], d * (double)ray[2]);
+                if (world)
+                    p = cp_camera_to_world(rays->camera, p);
+                if (!(cp_view_fits(points, p.x) && cp_view_fits(points, p.y) &&
+                      cp_view_fits(points, p.z))) {
+                    s = CAMPROJ_POINT_NONFINITE;
+                    p = cp_v3(NAN, NAN, NAN);
+                }
+            }
+            cp_view_set(points, i, 0, p.x);
+            cp_view_set(points, i, 1, p.y);
+            cp_view_set(points, i, 2, p.z);
+            if (status->data)
+                cp_view_set_status(status, i, s);
+            if (colors->data) {
+                unsigned char *out = colors->data + i * colors->stride;
+                if (s == CAMPROJ_POINT_OK)
+                    memcpy(out, cp_image_row(&color, y) + x * pixel, pixel);
+                else
+                    write_no_color(out, &color);
+            }
+            local[s]++;
+        }
+    }
+    cp_counts total = {0};
+    for (int k = 0; k < CAMPROJ_POINT_STATUS_COUNT; k++)
+        total[k] = local[k];
+    cp_copy_counts(counts, total);
+    return CAMPROJ_OK;
+}
+
+camproj_status camproj_depth_to_points(camproj_context *ctx, const camproj_depth_rays *rays,
+                                       const camproj_image_view *depth,
+                                       const camproj_image_view *color,
+                                       const camproj_cloud_options *options,
+                                       const camproj_cloud_outputs *outputs,
+                                       camproj_point_counts *counts)
+{
+    CP_CHECK_NOT_NULL(ctx, "ctx");
+    return cp_report(ctx, __func__,
+                     to_points_checked(ctx, rays, depth, color, options, outputs, counts));
+}

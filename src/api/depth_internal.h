@@ -1,0 +1,185 @@
+/* Internal: what depth rendering (depth.c), visibility (visibility.c), colour sampling
+ * (colors.c) and depth images to clouds (depth_cloud.c) share: the checked options, the
+ * render itself, the reading of a caller's depth image and the projection of a chunk of
+ * points onto the pixels of an image. */
+#ifndef CAMPROJ_API_DEPTH_INTERNAL_H
+#define CAMPROJ_API_DEPTH_INTERNAL_H
+
+#include <math.h>
+#include <stdbool.h>
+#include <stdint.h>
+#include <string.h>
+
+#include "api/images.h"
+#include "backend.h"
+#include "camproj/depth.h"
+#include "camproj/visibility.h"
+
+/* Points per chunk: the chunk's pixels, depths and statuses (25 bytes a point) stay in the
+ * last-level cache between the projection and the pass that uses them. */
+#define CP_DEPTH_CHUNK ((size_t)1 << 16)
+/* Below this many points (or pixels) one thread is faster than waking a team. */
+#define CP_DEPTH_PARALLEL_MIN ((size_t)8192)
+
+/* camproj_depth_options with their defaults filled in, checked against the image type. */
+typedef struct cp_depth_rules {
+    camproj_depth_measure measure;
+    double min_depth, max_depth; /* max_depth +inf for none */
+    int64_t radius;
+    double units_per_metre;
+    bool u16;
+    float empty_f32;
+    uint16_t empty_u16;
+} cp_depth_rules;
+
+camproj_status cp_check_depth_options(const camproj_depth_options *o, bool u16, cp_depth_rules *r);
+
+/* camproj_render_depth() after validation: `base` is the prepared camera without image
+ * bounds, `depth` F32 or U16 as `rules` says, `index` and `hits` absent (data NULL) or
+ * U32 of the same size. Nothing reaches the images unless every chunk succeeds. */
+camproj_status cp_render_depth_checked(camproj_context *ctx, const cp_project_job *base,
+                                       const cp_view *points, const cp_depth_rules *rules,
+                                       const cp_image *depth, const cp_image *index,
+                                       const cp_image *hits, cp_counts counts);
+
+/* A caller's depth image to read: F32 in world units or U16 in units of 1/units_per_metre,
+ * with its empty value. */
+typedef struct cp_depth_reader {
+    cp_image image;
+    bool u16;
+    double metres_per_unit; /* U16 */
+    double empty;           /* as read; NaN matches NaN */
+    /* Half the image's step (U16) or nothing (F32): a point on the surface the image holds
+     * is at most this far from the rounded value. */
+    double rounding;
+} cp_depth_reader;
+
+/* Checks `view` (1 channel, F32 or U16) and the units and empty value it is read with
+ * (units_per_metre 0 means 1000, as camproj_depth_options). */
+camproj_status cp_depth_reader_init(const camproj_image_view *view, const char *name,
+                                    double units_per_metre, double empty_value,
+                                    cp_depth_reader *out);
+
+/* The depth at pixel (x, y) in world units; false for an empty pixel (its empty value, or
+ * NaN). */
+static inline bool cp_depth_read(const cp_depth_reader *r, size_t x, size_t y, double *depth)
+{
+    const unsigned char *p = cp_image_row(&r->image, y);
+    double d;
+    if (r->u16) {
+        uint16_t v;
+        memcpy(&v, p + 2 * x, sizeof v);
+        if ((double)v == r->empty)
+            return false;
+        d = (double)v * r->metres_per_unit;
+    } else {
+        float v;
+        memcpy(&v, p + 4 * x, sizeof v);
+        if (isnan(v) || (double)v == r->empty)
+            return false;
+        d = (double)v;
+    }
+    *depth = d;
+    return true;
+}
+
+/* The pixel a projection lands on, (floor(u + 0.5), floor(v + 0.5)); false when it lies
+ * outside a width x height image or u, v are not finite. */
+static inline bool cp_pixel_of(double u, double v, size_t width, size_t height, size_t *x,
+                               size_t *y)
+{
+    double fu = floor(u + 0.5), fv = floor(v + 0.5);
+    if (!(fu >= 0.0 && fu < (double)width && fv >= 0.0 && fv < (double)height))
+        return false;
+    *x = (size_t)fu, *y = (size_t)fv;
+    return true;
+}
+
+/* A chunk of points projected onto an image's pixels: the backend's pixels, each point's
+ * depth in the measure asked for, and its status (OUTSIDE_IMAGE when its pixel is outside
+ * the image, NONFINITE when its depth does not fit a float). */
+typedef struct cp_pixel_chunk {
+    double *uv;    /* 2 per point */
+    double *depth; /* 1 per point */
+    unsigned char *status;
+} cp_pixel_chunk;
+
+/* Allocates room for `n` points (at least 1); false when memory ran out (then free it). */
+bool cp_pixel_chunk_alloc(cp_pixel_chunk *c, size_t n);
+void cp_pixel_chunk_free(cp_pixel_chunk *c);
+
+/* The depth measure of a point whose camera-frame z the backend gave: z itself, or the
+ * distance to the camera centre. */
+static inline double cp_depth_measure_of(camproj_depth_measure measure, const cp_view *points,
+                                         size_t i, double z, cp_vec3 centre)
+{
+    if (measure != CAMPROJ_DEPTH_RANGE)
+        return z;
+    /* |X_c| = |X_w - C|: the rotation keeps lengths, and there is no cancellation with T*. */
+    double dx = cp_view_get(points, i, 0) - centre.x;
+    double dy = cp_view_get(points, i, 1) - centre.y;
+    double dz = cp_view_get(points, i, 2) - centre.z;
+    return sqrt(dx * dx + dy * dy + dz * dz);
+}
+
+/* Projects points [first, first + m) (m <= the chunk's room) with the context's backend;
+ * `base` has no image bounds. */
+camproj_status cp_project_onto_pixels(camproj_context *ctx, const cp_project_job *base,
+                                      const cp_view *points, size_t first, size_t m,
+                                      camproj_depth_measure measure, cp_vec3 centre, size_t width,
+                                      size_t height, const cp_pixel_chunk *c);
+
+/* The bytes a view spans, as an image, for the overlap tests against images. */
+static inline cp_image cp_view_span(const cp_view *v)
+{
+    cp_image span;
+    memset(&span, 0, sizeof span);
+    if (v->data && v->count > 0) {
+        span.data = v->data;
+        span.extent = (v->count - 1) * v->stride + v->element_size;
+    }
+    return span;
+}
+
+/* The camera centre in the world frame: the world point at the camera frame's origin. */
+static inline cp_vec3 cp_camera_centre(const cp_camera *camera)
+{
+    return cp_camera_to_world(*camera, cp_v3(0.0, 0.0, 0.0));
+}
+
+/* Visibility (visibility.c), shared with occlusion-aware colour sampling. */
+typedef struct cp_visibility_rules {
+    camproj_depth_measure measure;
+    double tolerance, relative_tolerance;
+} cp_visibility_rules;
+
+camproj_status cp_check_visibility_options(const camproj_visibility_options *o,
+                                           cp_visibility_rules *out);
+
+/* The depth image visibility tests against: the caller's (`given`, not NULL), or one
+ * rendered from `points` with options->depth into `*owned` (F32, NaN where empty), which
+ * the caller frees. The camera gives the rendered image's size. */
+camproj_status cp_visibility_image(camproj_context *ctx, const camproj_camera *camera,
+                                   const cp_project_job *base, const cp_view *points,
+                                   const camproj_image_view *given, const char *given_name,
+                                   const camproj_visibility_options *options, float **owned,
+                                   cp_depth_reader *reader);
+
+/* OCCLUDED for a point whose status is OK and whose depth lies behind the image's at its
+ * pixel by more than the tolerance; the status as it was otherwise. */
+static inline unsigned cp_visibility_of(const cp_depth_reader *r, const cp_visibility_rules *v,
+                                        double u, double px_v, double depth, unsigned status)
+{
+    size_t x, y;
+    double surface;
+    if (status != CAMPROJ_POINT_OK || !cp_pixel_of(u, px_v, r->image.width, r->image.height, &x, &y) ||
+        !cp_depth_read(r, x, y, &surface))
+        return status;
+    double slack = v->tolerance + v->relative_tolerance * fabs(surface) + r->rounding;
+    /* The point's depth as the image would hold it, so that the point that won a pixel of
+     * a float32 image is never behind its own value. */
+    double mine = r->u16 ? depth : (double)(float)depth;
+    return mine > surface + slack ? CAMPROJ_POINT_OCCLUDED : CAMPROJ_POINT_OK;
+}
+
+#endif
