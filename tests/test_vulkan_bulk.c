@@ -584,6 +584,141 @@ START_TEST(depth_images_match_cpu)
 }
 END_TEST
 
+/* Visibility, colour sampling and depth images to clouds on the GPU against the CPU: the
+ * same statuses except for points within the projection bound of a pixel edge (which may
+ * land in the neighbouring pixel, or outside, on the other backend) or near the occlusion
+ * threshold; the same colours to a level of a smooth image; clouds whose points reproject
+ * to their pixel centres within the GPU's bound. */
+START_TEST(scene_products_match_cpu)
+{
+    camproj_context *gpu = vulkan_context();
+    camproj_context *cpu = cpu_context(2);
+    test_rng rng = {4242};
+    static const camera_kind kinds[] = {CAM_BC5, CAM_KB};
+    const size_t n = 200000;
+    const size_t pixels = (size_t)IMAGE_W * IMAGE_H;
+    unsigned char *rgb = malloc(pixels * 3);
+    ck_assert_ptr_nonnull(rgb);
+    for (size_t y = 0; y < IMAGE_H; y++)
+        for (size_t x = 0; x < IMAGE_W; x++)
+            for (size_t c = 0; c < 3; c++)
+                rgb[3 * (y * IMAGE_W + x) + c] =
+                    (unsigned char)(127.5 + 120.0 * sin(0.01 * (double)x + 0.013 * (double)y +
+                                                        (double)c));
+    camproj_image_view image = {rgb, IMAGE_W, IMAGE_H, IMAGE_W * 3, 3, CAMPROJ_PIXEL_U8};
+    unsigned char *vc = malloc(n), *vg = malloc(n), *cc = malloc(3 * n), *cg = malloc(3 * n);
+    ck_assert(vc && vg && cc && cg);
+    for (size_t k = 0; k < sizeof kinds / sizeof kinds[0]; k++) {
+        camproj_camera cam = make_camera(&rng, kinds[k]);
+        double *xyz = generate_points(&rng, &cam, n);
+        camproj_input_view in = camproj_input_packed(xyz, n, 3, CAMPROJ_SCALAR_FLOAT64);
+        projection ref = project_with(cpu, &cam, &in, n);
+        camproj_visibility_options o = camproj_visibility_options_default();
+        o.depth.splat_radius = 3;
+        o.relative_tolerance = 0.01;
+        camproj_output_view oc = camproj_output_packed(vc, n, 1, CAMPROJ_SCALAR_UINT8);
+        camproj_output_view og = camproj_output_packed(vg, n, 1, CAMPROJ_SCALAR_UINT8);
+        CK_OK(camproj_point_visibility(cpu, &cam, &in, NULL, &o, &oc, NULL));
+        CK_OK(camproj_point_visibility(gpu, &cam, &in, NULL, &o, &og, NULL));
+        size_t differ = 0, occluded = 0;
+        for (size_t i = 0; i < n; i++) {
+            occluded += vc[i] == CAMPROJ_POINT_OCCLUDED;
+            if (vc[i] == vg[i])
+                continue;
+            ck_assert_msg(vc[i] <= CAMPROJ_POINT_OCCLUDED && vg[i] <= CAMPROJ_POINT_OCCLUDED &&
+                              (vc[i] == CAMPROJ_POINT_OCCLUDED || vg[i] == CAMPROJ_POINT_OCCLUDED ||
+                               near_pixel_edge(ref.uv + 2 * i)),
+                          "%s: point %zu %s on the CPU, %s on the GPU", kind_names[kinds[k]], i,
+                          camproj_point_status_name(vc[i]), camproj_point_status_name(vg[i]));
+            differ++;
+        }
+        ck_assert_uint_gt(occluded, 0);
+        ck_assert_msg(differ <= n / 100, "%s: %zu visibilities differ", kind_names[kinds[k]],
+                      differ);
+
+        camproj_color_options co = camproj_color_options_default();
+        camproj_color_outputs outc = {cc, n, 3, camproj_output_packed(vc, n, 1, CAMPROJ_SCALAR_UINT8)};
+        camproj_color_outputs outg = {cg, n, 3, camproj_output_packed(vg, n, 1, CAMPROJ_SCALAR_UINT8)};
+        CK_OK(camproj_sample_colors(cpu, &cam, &in, &image, &co, &outc, NULL));
+        CK_OK(camproj_sample_colors(gpu, &cam, &in, &image, &co, &outg, NULL));
+        size_t sampled = 0, edge = 0;
+        for (size_t i = 0; i < n; i++) {
+            if (vc[i] != vg[i]) {
+                ck_assert_msg(near_pixel_edge(ref.uv + 2 * i), "%s: point %zu sampled on one backend only",
+                              kind_names[kinds[k]], i);
+                edge++;
+                continue;
+            }
+            if (vc[i] != CAMPROJ_POINT_OK)
+                continue;
+            sampled++;
+            for (size_t c = 0; c < 3; c++)
+                ck_assert_msg(abs((int)cc[3 * i + c] - (int)cg[3 * i + c]) <= 1,
+                              "%s: point %zu channel %zu: %u on the CPU, %u on the GPU",
+                              kind_names[kinds[k]], i, c, cc[3 * i + c], cg[3 * i + c]);
+        }
+        ck_assert_uint_gt(sampled, n / 4);
+        fprintf(stderr, "  scene, %-18s %zu visibilities differ, %zu occluded; %zu sampled, %zu at image edges\n",
+                kind_names[kinds[k]], differ, occluded, sampled, edge);
+        free(xyz);
+        projection_free(&ref);
+
+        /* Rays of an 800 x 600 corner of the image, made by each backend. */
+        camproj_camera corner = cam;
+        corner.image_width = 800, corner.image_height = 600;
+        const size_t m = 800 * 600;
+        camproj_depth_rays *rc = NULL, *rg = NULL;
+        CK_OK(camproj_depth_rays_create(cpu, &corner, CAMPROJ_DEPTH_Z, NULL, &rc));
+        CK_OK(camproj_depth_rays_create(gpu, &corner, CAMPROJ_DEPTH_Z, NULL, &rg));
+        float *depth = malloc(m * sizeof *depth);
+        double *pc = malloc(3 * m * sizeof *pc), *pg = malloc(3 * m * sizeof *pg);
+        unsigned char *sc = malloc(m), *sg = malloc(m);
+        ck_assert(depth && pc && pg && sc && sg);
+        for (size_t i = 0; i < m; i++)
+            depth[i] = (float)rng_uniform(&rng, 1.0, 20.0);
+        camproj_image_view dv = {depth, 800, 600, 800 * 4, 1, CAMPROJ_PIXEL_F32};
+        camproj_cloud_outputs ocl = {camproj_output_packed(pc, m, 3, CAMPROJ_SCALAR_FLOAT64),
+                                     camproj_output_packed(sc, m, 1, CAMPROJ_SCALAR_UINT8), NULL, 0, 0};
+        camproj_cloud_outputs ogl = ocl;
+        ogl.points.data = pg, ogl.status.data = sg;
+        CK_OK(camproj_depth_to_points(cpu, rc, &dv, NULL, NULL, &ocl, NULL));
+        CK_OK(camproj_depth_to_points(gpu, rg, &dv, NULL, NULL, &ogl, NULL));
+        camproj_camera unbounded = corner;
+        unbounded.image_width = unbounded.image_height = 0;
+        camproj_input_view back = camproj_input_packed(pg, m, 3, CAMPROJ_SCALAR_FLOAT64);
+        projection again = project_with(cpu, &unbounded, &back, m);
+        err_stats e = err_begin("GPU rays, back to the pixel centre");
+        size_t status_differ = 0;
+        for (size_t i = 0; i < m; i++) {
+            if (sc[i] != sg[i]) {
+                status_differ++;
+                continue;
+            }
+            if (sg[i] == CAMPROJ_POINT_OK)
+                err_add(&e, hypot(again.uv[2 * i] - (double)(i % 800), again.uv[2 * i + 1] - (double)(i / 800)));
+        }
+        ERR_CHECK(e, TOL_GPU_PROJECT_PX);
+        ck_assert_msg(status_differ <= m / 1000, "%s: %zu ray statuses differ", kind_names[kinds[k]],
+                      status_differ);
+        projection_free(&again);
+        free(depth);
+        free(pc);
+        free(pg);
+        free(sc);
+        free(sg);
+        camproj_depth_rays_destroy(rc);
+        camproj_depth_rays_destroy(rg);
+    }
+    free(rgb);
+    free(vc);
+    free(vg);
+    free(cc);
+    free(cg);
+    camproj_context_destroy(gpu);
+    camproj_context_destroy(cpu);
+}
+END_TEST
+
 int main(void)
 {
     Suite *s = suite_create("vulkan bulk");
@@ -596,6 +731,7 @@ int main(void)
     tcase_add_test(bulk, bad_input_writes_nothing);
     tcase_add_test(bulk, concurrent_calls_on_one_context);
     tcase_add_test(bulk, depth_images_match_cpu);
+    tcase_add_test(bulk, scene_products_match_cpu);
     tcase_set_timeout(bulk, 600);
     suite_add_tcase(s, bulk);
     return vk_run_suite(s);

@@ -8,6 +8,8 @@ add_executable(camproj_tool
   camproj/cmd_info.cpp
   camproj/cmd_undistort.cpp
   camproj/cmd_project.cpp
+  camproj/cmd_colorize.cpp
+  camproj/cmd_cloud.cpp
   camproj/cmd_convert.cpp
   camproj/cmd_bench.cpp
   camproj/image_io.cpp

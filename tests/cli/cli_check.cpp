@@ -13,6 +13,9 @@
 //   cli_check same-csv A B TOL                two projection CSVs agree to TOL px
 //   cli_check image PATH W H DEPTH CHANNELS   an image file of that size and type
 //   cli_check pixel PATH X Y VALUE            a one-channel image has VALUE at (X, Y)
+//   cli_check board-colors PLY SQUARE BW BH   a coloured plane cloud (camproj colorize) shows
+//                                             the board: dark and bright squares alternate
+//   cli_check on-plane PLY TOL                every point of a cloud lies on z = 0 within TOL
 #include <camproj/camproj.h>
 
 #include <opencv2/calib3d.hpp>
@@ -20,9 +23,11 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <random>
 #include <sstream>
@@ -331,6 +336,95 @@ int pixel(const std::string &path, int x, int y, double expected)
     return v == expected ? 0 : 1;
 }
 
+// The vertices of a binary PLY as `camproj colorize` and `camproj cloud` write it: double
+// x, y, z, then uchar properties (red, green, blue, ...), named in `names`.
+struct PlyCloud {
+    std::vector<std::string> names;
+    std::vector<double> xyz;
+    std::vector<unsigned char> bytes; // names.size() per vertex
+};
+
+bool read_ply(const std::string &path, PlyCloud &cloud)
+{
+    std::ifstream in(path, std::ios::binary);
+    std::string line;
+    size_t n = 0;
+    while (std::getline(in, line) && line != "end_header") {
+        std::istringstream words(line);
+        std::string a, b, c;
+        words >> a >> b >> c;
+        if (a == "element" && b == "vertex")
+            n = std::strtoull(c.c_str(), nullptr, 10);
+        if (a == "property" && b == "uchar")
+            cloud.names.push_back(c);
+    }
+    const size_t extra = cloud.names.size();
+    std::vector<unsigned char> record(24 + extra);
+    for (size_t i = 0; i < n; i++) {
+        if (!in.read(reinterpret_cast<char *>(record.data()), std::streamsize(record.size())))
+            return false;
+        double v[3];
+        std::memcpy(v, record.data(), 24);
+        cloud.xyz.insert(cloud.xyz.end(), v, v + 3);
+        cloud.bytes.insert(cloud.bytes.end(), record.begin() + 24, record.end());
+    }
+    return line == "end_header";
+}
+
+int board_colors(const std::string &path, double square, int bw, int bh)
+{
+    PlyCloud c;
+    if (!read_ply(path, c) || c.names.size() < 4 || c.names[0] != "red" || c.names[3] != "visible")
+        return 1;
+    const size_t k = c.names.size(), n = c.xyz.size() / 3;
+    // Per parity of (column + row) of the squares between the inner corners (whose four
+    // corners calibration measured: the outer ring's outer edges it never saw), well inside
+    // the squares.
+    double sum[2] = {0, 0};
+    std::vector<double> grays[2];
+    for (size_t i = 0; i < n; i++) {
+        double x = c.xyz[3 * i] / square, y = c.xyz[3 * i + 1] / square;
+        if (!c.bytes[k * i + 3] || x < 0 || x > bw - 1 || y < 0 || y > bh - 1)
+            continue;
+        double fx = x - std::floor(x), fy = y - std::floor(y);
+        if (fx < 0.25 || fx > 0.75 || fy < 0.25 || fy > 0.75)
+            continue;
+        int parity = int(std::floor(x) + std::floor(y)) & 1;
+        double gray = (c.bytes[k * i] + c.bytes[k * i + 1] + c.bytes[k * i + 2]) / 3.0;
+        sum[parity] += gray;
+        grays[parity].push_back(gray);
+    }
+    if (grays[0].empty() || grays[1].empty())
+        return 1;
+    double mean[2] = {sum[0] / double(grays[0].size()), sum[1] / double(grays[1].size())};
+    int dark = mean[0] < mean[1] ? 0 : 1;
+    double threshold = 0.5 * (mean[0] + mean[1]);
+    size_t wrong = 0;
+    for (double g : grays[dark])
+        wrong += g > threshold;
+    for (double g : grays[1 - dark])
+        wrong += g < threshold;
+    double fraction = double(wrong) / double(grays[0].size() + grays[1].size());
+    std::printf("%s: %zu + %zu points inside squares: dark squares %.1f, bright %.1f, %.3f%% on the "
+                "wrong side of %.1f\n",
+                path.c_str(), grays[dark].size(), grays[1 - dark].size(), mean[dark],
+                mean[1 - dark], 100 * fraction, threshold);
+    return mean[1 - dark] - mean[dark] > 150 && fraction < 0.002 ? 0 : 1;
+}
+
+int on_plane(const std::string &path, double tol)
+{
+    PlyCloud c;
+    if (!read_ply(path, c) || c.xyz.empty())
+        return 1;
+    double worst = 0;
+    for (size_t i = 2; i < c.xyz.size(); i += 3)
+        worst = std::max(worst, std::fabs(c.xyz[i]));
+    std::printf("%s: %zu points, largest |z| %.3g (bound %g)\n", path.c_str(), c.xyz.size() / 3,
+                worst, tol);
+    return worst <= tol ? 0 : 1;
+}
+
 } // namespace
 
 int main(int argc, char **argv)
@@ -357,6 +451,10 @@ int main(int argc, char **argv)
     if (cmd == "image" && argc == 7)
         return image(argv[2], std::atoi(argv[3]), std::atoi(argv[4]), std::atoi(argv[5]),
                      std::atoi(argv[6]));
+    if (cmd == "board-colors" && argc == 6)
+        return board_colors(argv[2], std::atof(argv[3]), std::atoi(argv[4]), std::atoi(argv[5]));
+    if (cmd == "on-plane" && argc == 4)
+        return on_plane(argv[2], std::atof(argv[3]));
     std::fprintf(stderr, "usage: see the top of tests/cli/cli_check.cpp\n");
     return 2;
 }

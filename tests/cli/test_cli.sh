@@ -57,7 +57,7 @@ usage)
     expect 2 "usage: camproj COMMAND" "$CAMPROJ"
     expect 2 'unknown command "frobnicate"' "$CAMPROJ" frobnicate
     expect 0 "camproj $VERSION" "$CAMPROJ" --version
-    for cmd in info undistort project convert bench; do
+    for cmd in info undistort project colorize cloud convert bench; do
         expect 0 "usage: camproj $cmd" "$CAMPROJ" "$cmd" --help
     done
     expect 2 "unknown option --frob" "$CAMPROJ" undistort --frob
@@ -74,6 +74,14 @@ usage)
     expect 2 "--backend: expected auto, cpu or vulkan" "$CAMPROJ" project --calib "$calib" --board --backend gpu
     expect 2 "--depth: expected a .png or .tif" "$CAMPROJ" project --calib "$calib" --board --depth d.jpg
     expect 2 "--view: expected an integer" "$CAMPROJ" project --calib "$calib" --board --view -1
+    expect 2 "--image is required" "$CAMPROJ" colorize --calib "$calib" --points p.txt -o c.ply
+    expect 2 "--tolerance shapes the occlusion test, which --all turns off" "$CAMPROJ" colorize \
+        --calib "$calib" --points p.txt --image "$DATA/left01.jpg" -o c.ply --all --tolerance 1
+    expect 2 "--view and --rvec/--tvec exclude each other" "$CAMPROJ" colorize --calib "$calib" \
+        --points p.txt --image "$DATA/left01.jpg" -o c.ply --view 1 --rvec 0,0,0 --tvec 0,0,1
+    expect 2 "--scale reads a 16-bit PNG" "$CAMPROJ" cloud --calib "$calib" --depth d.tiff --scale 1000 -o c.ply
+    expect 2 "--depth: expected a .png or .tif" "$CAMPROJ" cloud --calib "$calib" --depth d.jpg -o c.ply
+    expect 2 "--frame: expected world or camera" "$CAMPROJ" cloud --calib "$calib" --depth d.png --frame up -o c.ply
     expect 2 "expected IN and OUT" "$CAMPROJ" convert "$calib"
     expect 2 "--to: expected opencv-yaml" "$CAMPROJ" convert "$calib" x.xml --to xml
     expect 2 "cannot tell the format" "$CAMPROJ" convert "$calib" x.xml
@@ -308,6 +316,36 @@ project)
     ok "$CLI_CHECK" pixel axis.png 342 236 0
     ok "$CAMPROJ" project --calib "$calib" --points axis.txt --depth axis.png --backend vulkan
     ok "$CLI_CHECK" pixel axis.png 342 236 1250
+    # Clouds and photographs: the board's plane (1 mm apart, one square beyond the board),
+    # coloured from view 0's photograph on both backends, where its squares must come out
+    # black and white; rendered to a depth image and back to a cloud, which must lie on the
+    # plane (up to where in its pixel the winning point lay: at most 0.19 mm here, and the
+    # millimetres of a PNG).
+    awk 'BEGIN { for (y = -50; y <= 175; y++) for (x = -50; x <= 250; x++) printf "%.3f %.3f 0\n", x / 1000, y / 1000 }' >plane.txt
+    ok "$CAMPROJ" colorize --calib "$calib" --view 0 --points plane.txt --image "$DATA/left01.jpg" -o plane_rgb.ply
+    ok "$CLI_CHECK" board-colors plane_rgb.ply 0.025 9 6
+    ok "$CAMPROJ" colorize --calib "$calib" --view 0 --points plane.txt --image "$DATA/left01.jpg" \
+        -o plane_rgb_vk.ply --backend vulkan --interp cubic
+    ok "$CLI_CHECK" board-colors plane_rgb_vk.ply 0.025 9 6
+    ok "$CAMPROJ" project --calib "$calib" --view 0 --points plane_rgb.ply --depth plane.tiff
+    ok "$CAMPROJ" cloud --calib "$calib" --view 0 --depth plane.tiff -o plane_back.ply
+    ok "$CLI_CHECK" on-plane plane_back.ply 3e-4
+    ok "$CAMPROJ" project --calib "$calib" --view 0 --points plane_rgb.ply --depth plane.png --backend vulkan
+    ok "$CAMPROJ" cloud --calib "$calib" --view 0 --depth plane.png --image "$DATA/left01.jpg" \
+        --backend vulkan -o plane_back_rgb.ply
+    ok "$CLI_CHECK" on-plane plane_back_rgb.ply 1.5e-3
+    # A card 5 cm in front of the board hides part of it: those points are occluded (status
+    # 6, black) unless --all colours them from the card.
+    awk 'BEGIN { for (y = 0; y <= 50; y++) for (x = 0; x <= 50; x++) printf "%.3f %.3f -0.05\n", 0.05 + x / 1000, 0.05 + y / 1000 }' >card.txt
+    cat plane.txt card.txt >scene.txt
+    expect 0 "2601 coloured, 0 occluded" "$CAMPROJ" colorize --calib "$calib" --view 0 --points card.txt \
+        --image "$DATA/left01.jpg" -o card.ply
+    "$CAMPROJ" colorize --calib "$calib" --view 0 --points scene.txt --image "$DATA/left01.jpg" -o scene.ply 2>err.txt
+    grep -q " 0 occluded" err.txt && fail "nothing behind the card was occluded: $(cat err.txt)"
+    expect 0 " 0 occluded" "$CAMPROJ" colorize --calib "$calib" --view 0 --points scene.txt \
+        --image "$DATA/left01.jpg" -o scene_all.ply --all
+    expect 1 "board.png: expected a 16-bit single-channel PNG" "$CAMPROJ" cloud --calib "$calib" \
+        --depth board.png -o x.ply
     expect 2 "--splat shapes the image of --depth" "$CAMPROJ" project --calib "$calib" --points axis.txt --splat 1
     expect 2 "--index: expected a .tif" "$CAMPROJ" project --calib "$calib" --points axis.txt --depth a.png --index i.png
     expect 2 "--splat: expected an integer" "$CAMPROJ" project --calib "$calib" --points axis.txt --depth a.png --splat 65

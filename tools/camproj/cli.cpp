@@ -182,4 +182,37 @@ void refuse_overwriting_inputs(const std::string &path, const std::vector<Input>
     }
 }
 
+PoseChoice parse_pose(const Args &args)
+{
+    if (args.has("--view") && (args.has("--rvec") || args.has("--tvec")))
+        throw UsageError("--view and --rvec/--tvec exclude each other");
+    if (args.has("--rvec") != args.has("--tvec"))
+        throw UsageError("--rvec and --tvec go together");
+    PoseChoice pose;
+    if (args.has("--view"))
+        pose.view = parse_integer(args.get("--view"), "--view", 0, 1LL << 40);
+    if (args.has("--rvec")) {
+        pose.has_rvec = true;
+        pose.rvec = parse_vec3(args.get("--rvec"), "--rvec");
+        pose.tvec = parse_vec3(args.get("--tvec"), "--tvec");
+    }
+    return pose;
+}
+
+camproj_camera posed_camera(const Calibration &cal, const PoseChoice &pose)
+{
+    const camproj_calibration &c = cal.get();
+    if (pose.view >= 0 && size_t(pose.view) >= c.view_count)
+        throw Failure(cal.path() + ": --view " + std::to_string(pose.view) + " but the file has " +
+                      std::to_string(c.view_count) + " views (extrinsic_parameters rows)");
+    camproj_camera camera;
+    check(camproj_calibration_camera(
+              &c, pose.view >= 0 ? size_t(pose.view) : CAMPROJ_CALIBRATION_NO_VIEW, &camera),
+          cal.path());
+    if (pose.has_rvec)
+        check(camproj_extrinsics_from_rvec_tvec(pose.rvec, pose.tvec, &camera.extrinsics),
+              "--rvec/--tvec");
+    return camera;
+}
+
 } // namespace cli

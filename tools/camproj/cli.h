@@ -127,6 +127,18 @@ class Calibration
     std::string path_;
 };
 
+// The pose the command line asks for: --view N (row N of the file's extrinsic_parameters)
+// or --rvec X,Y,Z --tvec X,Y,Z (an OpenCV world-to-camera pose), or the identity with
+// neither. parse_pose checks the options (UsageError) before any file is read.
+struct PoseChoice {
+    long long view = -1;
+    bool has_rvec = false;
+    camproj_vec3 rvec{}, tvec{};
+};
+PoseChoice parse_pose(const Args &args);
+// The calibration's camera with that pose (Failure for a view the file does not have).
+camproj_camera posed_camera(const Calibration &cal, const PoseChoice &pose);
+
 // The intrinsics of the undistorted image: the calibrated ones, or from --alpha
 // (cv::getOptimalNewCameraMatrix) or --balance (cv::fisheye's estimateNew...), for a
 // camera with an image size.

@@ -160,10 +160,6 @@ int cmd_project(int argc, char **argv)
         throw cli::UsageError("--calib FILE is required (see --help)");
     if (args.has("--points") == args.has("--board"))
         throw cli::UsageError("give either --points FILE (- for standard input) or --board");
-    if (args.has("--view") && (args.has("--rvec") || args.has("--tvec")))
-        throw cli::UsageError("--view and --rvec/--tvec exclude each other");
-    if (args.has("--rvec") != args.has("--tvec"))
-        throw cli::UsageError("--rvec and --tvec go together");
     if (args.has("--overlay") != args.has("-O"))
         throw cli::UsageError("--overlay IMAGE and -O OUT.png go together");
     if ((args.has("--alpha") || args.has("--balance")) && !args.has("--undistorted"))
@@ -206,26 +202,10 @@ int cmd_project(int argc, char **argv)
         throw cli::UsageError("--index names the file of another output");
     cli::NewCamera choice = cli::parse_new_camera(args);
     camproj_backend backend = cli::parse_backend(args.get("--backend", "auto"));
-    long long view =
-        args.has("--view") ? cli::parse_integer(args.get("--view"), "--view", 0, 1LL << 40) : -1;
-    camproj_vec3 rvec{}, tvec{};
-    if (args.has("--rvec")) {
-        rvec = cli::parse_vec3(args.get("--rvec"), "--rvec");
-        tvec = cli::parse_vec3(args.get("--tvec"), "--tvec");
-    }
-
+    const cli::PoseChoice pose = cli::parse_pose(args);
     cli::Calibration cal(args.get("--calib"));
     const camproj_calibration &c = cal.get();
-    if (view >= 0 && size_t(view) >= c.view_count)
-        throw cli::Failure(cal.path() + ": --view " + std::to_string(view) + " but the file has " +
-                           std::to_string(c.view_count) + " views (extrinsic_parameters rows)");
-    camproj_camera camera;
-    cli::check(camproj_calibration_camera(
-                   &c, view >= 0 ? size_t(view) : CAMPROJ_CALIBRATION_NO_VIEW, &camera),
-               cal.path());
-    if (args.has("--rvec"))
-        cli::check(camproj_extrinsics_from_rvec_tvec(rvec, tvec, &camera.extrinsics),
-                   "--rvec/--tvec");
+    camproj_camera camera = cli::posed_camera(cal, pose);
     if (args.has("--undistorted")) {
         camera.intrinsics = cli::new_intrinsics(camera, choice);
         camera.distortion = camproj_distortion_none();
@@ -282,8 +262,9 @@ int cmd_project(int argc, char **argv)
     // Every status a projection can give, in the library's order and with its names.
     std::string summary;
     for (int s = 0; s < CAMPROJ_POINT_STATUS_COUNT; s++) {
-        if (s == CAMPROJ_POINT_NOT_CONVERGED)
-            continue; // only iterative solvers give it
+        if (s == CAMPROJ_POINT_NOT_CONVERGED || s == CAMPROJ_POINT_OCCLUDED ||
+            s == CAMPROJ_POINT_NO_DEPTH)
+            continue; // only solvers and depth images give these
         summary += (summary.empty() ? "" : ", ") + std::to_string(counts.counts[s]) + " " +
                    camproj_point_status_name(static_cast<camproj_point_status>(s));
     }

@@ -5,5 +5,7 @@
 int cmd_info(int argc, char **argv);
 int cmd_undistort(int argc, char **argv);
 int cmd_project(int argc, char **argv);
+int cmd_colorize(int argc, char **argv);
+int cmd_cloud(int argc, char **argv);
 int cmd_convert(int argc, char **argv);
 int cmd_bench(int argc, char **argv);

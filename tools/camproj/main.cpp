@@ -22,6 +22,8 @@ const Command kCommands[] = {
     {"info", cmd_info, "version, backends, Vulkan devices and their limits"},
     {"undistort", cmd_undistort, "undistort images with a calibration file"},
     {"project", cmd_project, "project 3D points (PLY, CSV, the calibration board) to pixels"},
+    {"colorize", cmd_colorize, "colour a point cloud from a photograph, occlusion-aware"},
+    {"cloud", cmd_cloud, "turn a depth image back into a point cloud through the lens"},
     {"convert", cmd_convert, "convert between calibration file formats"},
     {"bench", cmd_bench, "benchmark projection, maps and remap against OpenCV"},
 };

@@ -551,4 +551,47 @@ bool write(const std::string &path, Format format, const Projected &p, std::stri
     return ok;
 }
 
+bool write_cloud(const std::string &path, const Cloud &cloud, std::string &error)
+{
+    const size_t n = cloud.xyz.size() / 3;
+    std::FILE *f = path == "-" ? stdout : std::fopen(path.c_str(), "wb");
+    if (!f) {
+        error = path + ": cannot create: " + std::strerror(errno);
+        return false;
+    }
+    std::vector<char> buffer(size_t(1) << 16);
+    if (f != stdout)
+        std::setvbuf(f, buffer.data(), _IOFBF, buffer.size());
+    std::fprintf(f, "ply\nformat binary_little_endian 1.0\n");
+    if (!cloud.comment.empty())
+        std::fprintf(f, "comment %s\n", cloud.comment.c_str());
+    std::fprintf(f, "element vertex %zu\nproperty double x\nproperty double y\nproperty double z\n",
+                 n);
+    if (!cloud.rgb.empty())
+        std::fputs("property uchar red\nproperty uchar green\nproperty uchar blue\n", f);
+    for (const auto &extra : cloud.extras)
+        std::fprintf(f, "property uchar %s\n", extra.first.c_str());
+    std::fputs("end_header\n", f);
+    std::vector<unsigned char> record(24 + (cloud.rgb.empty() ? 0 : 3) + cloud.extras.size());
+    for (size_t i = 0; i < n; i++) {
+        for (int c = 0; c < 3; c++) {
+            uint64_t bits;
+            std::memcpy(&bits, &cloud.xyz[3 * i + size_t(c)], 8);
+            put_le(record.data() + 8 * c, bits, 8);
+        }
+        size_t at = 24;
+        if (!cloud.rgb.empty())
+            for (size_t c = 0; c < 3; c++)
+                record[at++] = cloud.rgb[3 * i + c];
+        for (const auto &extra : cloud.extras)
+            record[at++] = extra.second[i];
+        std::fwrite(record.data(), 1, record.size(), f);
+    }
+    bool ok = std::ferror(f) == 0;
+    ok = (f == stdout ? std::fflush(f) == 0 : std::fclose(f) == 0) && ok;
+    if (!ok)
+        error = path + ": write error: " + std::strerror(errno);
+    return ok;
+}
+
 } // namespace points_io

@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <cstdio>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace points_io
@@ -44,5 +45,16 @@ Format format_from_path(const std::string &path);
 // depth per point. Returns false with `error` when the file cannot be written.
 bool write(const std::string &path, Format format, const Projected &p, std::string &error);
 bool write_stream(std::FILE *out, Format format, const Projected &p);
+
+// A cloud to write as binary little-endian PLY: double x, y, z; optionally uchar red,
+// green, blue (rgb empty for none); then one uchar property per extra (name, a value per
+// point). "-" writes to standard output.
+struct Cloud {
+    std::vector<double> xyz;
+    std::vector<unsigned char> rgb;
+    std::vector<std::pair<std::string, std::vector<unsigned char>>> extras;
+    std::string comment;
+};
+bool write_cloud(const std::string &path, const Cloud &cloud, std::string &error);
 
 } // namespace points_io
