@@ -2,7 +2,10 @@
 # Quick start, command 1: installs what it needs, builds the camproj tool and runs it on the
 # chessboard photographs and calibration that Debian's opencv-doc package ships. It
 # undistorts every view, and projects the board's inner corners with each view's pose onto
-# the original and the undistorted photographs. Pictures go to the folder given as the
+# the original and the undistorted photographs. Then a point cloud: a dense cloud of the
+# board's plane, posed by view 0, is coloured from its photograph (occlusion-aware, with a
+# card in front of the board hiding part of it), rendered into a depth image, and turned
+# back into a cloud through the lens. Pictures and clouds go to the folder given as the
 # argument (default: camproj-example/ in the working directory).
 set -eu
 out="${1:-camproj-example}"
@@ -19,7 +22,7 @@ calib="$data/left_intrinsics.yml"
 "$camproj" info
 echo
 rm -rf "$out"
-mkdir -p "$out/undistorted" "$out/corners"
+mkdir -p "$out/undistorted" "$out/corners" "$out/cloud"
 # The views in the order OpenCV's calibration sample calibrated them: its image list, whose
 # row N is row N of extrinsic_parameters.
 images=$(sed -n 's/^ *- *\(left[0-9]*\.jpg\) *$/\1/p' "$data/calibration.yml")
@@ -38,8 +41,25 @@ for image in $images; do
     view=$((view + 1))
 done
 echo
+echo "a point cloud of the board's plane through view 0 (left01.jpg):"
+# The plane z = 0 of the board, a point every 0.5 mm from one square before the first inner
+# corner to one after the last, and a 5 cm card 5 cm in front of it.
+awk 'BEGIN { for (y = -100; y <= 350; y++) for (x = -100; x <= 500; x++) printf "%.4f %.4f 0\n", x / 2000, y / 2000;
+             for (y = 0; y <= 100; y++) for (x = 0; x <= 100; x++) printf "%.4f %.4f -0.05\n", 0.05 + x / 2000, 0.05 + y / 2000 }' \
+    >"$out/cloud/plane.txt"
+"$camproj" colorize --calib "$calib" --view 0 --points "$out/cloud/plane.txt" --image "$data/left01.jpg" \
+    -o "$out/cloud/coloured.ply" 2>&1 | sed 's/^camproj /  /'
+"$camproj" project --calib "$calib" --view 0 --points "$out/cloud/coloured.ply" \
+    --depth "$out/cloud/depth.png" --splat 1 2>&1 | sed 's/^camproj /  /'
+"$camproj" cloud --calib "$calib" --view 0 --depth "$out/cloud/depth.png" --image "$data/left01.jpg" \
+    -o "$out/cloud/back.ply" 2>&1 | sed 's/^camproj /  /'
+echo
 echo "camproj: $view views of $calib"
 echo "  undistorted photographs:            $out/undistorted/left*.jpg"
 echo "  corners on the original photographs: $out/corners/left*_original.png"
 echo "  corners on the undistorted ones:     $out/corners/left*_undistorted.png"
 echo "  projected corners (u,v,depth,status): $out/corners/left*.csv"
+echo "  the board's plane, coloured (PLY):    $out/cloud/coloured.ply (the squares black and"
+echo "                                        white; the points the card hides black, visible 0)"
+echo "  its depth image (16-bit millimetres): $out/cloud/depth.png"
+echo "  back to a cloud, with colours (PLY):  $out/cloud/back.ply"
