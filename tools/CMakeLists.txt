@@ -14,6 +14,7 @@ add_executable(camproj_tool
   camproj/cmd_bench.cpp
   camproj/image_io.cpp
   bench_project.cpp
+  bench_clouds.cpp
   bench_undistort.cpp)
 set_target_properties(camproj_tool PROPERTIES OUTPUT_NAME camproj)
 # libjpeg (libjpeg-dev) checks JPEG streams before OpenCV decodes them (image_io.cpp).

@@ -431,18 +431,26 @@ void bench_undistort_points(const Scene &sc, camproj_context *cpu, size_t n, boo
 // per pixel. The usual user code, as the KITTI and nuScenes devkits do it in numpy:
 // cv::projectPoints for the pixels, the camera-frame z from R X + t, then a per-pixel
 // minimum over the points that land in the image.
-void bench_depth(const Scene &sc, camproj_context *cpu, camproj_context *gpu, const cv::Mat &pts,
-                 size_t n, bool use_float, int repeats, const Report &report)
+// The scene's camera made 1920x1080: its K scaled by 3 (the lens unchanged).
+camproj_camera camera_1080p(const Scene &sc)
 {
-    const int w = 1920, h = 1080;
     camproj_intrinsics k;
     check(camproj_intrinsics_from_pixels(sc.K[0] * 3, sc.K[4] * 3, 0, sc.K[2] * 3, sc.K[5] * 3 - 180,
                                          &k),
           "intrinsics");
     camproj_camera cam = sc.cam;
     cam.intrinsics = k;
-    cam.image_width = w;
-    cam.image_height = h;
+    cam.image_width = 1920;
+    cam.image_height = 1080;
+    return cam;
+}
+
+void bench_depth(const Scene &sc, camproj_context *cpu, camproj_context *gpu, const cv::Mat &pts,
+                 size_t n, bool use_float, int repeats, const Report &report)
+{
+    const int w = 1920, h = 1080;
+    const camproj_camera cam = camera_1080p(sc);
+    const camproj_intrinsics k = cam.intrinsics;
     cv::Matx33d K(k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1);
     cv::Mat cvD(5, 1, CV_64F, const_cast<double *>(sc.D));
     cv::Matx33d R;
@@ -821,9 +829,11 @@ int bench_projection(int argc, char **argv, Report &report)
         report.note("  cpu vs the plain loop on sampled points: max %.3g px\n", plain_diff);
         bench_undistort_points(sc, cpu, n, use_float, repeats, report);
         bench_depth(sc, cpu, gpu, pts, n, use_float, repeats, report);
+        bench_color_sampling(cpu, gpu, camera_1080p(sc), pts.data, n, use_float, repeats, report);
         if (n == sizes.front())
             bench_layouts(sc, cpu, pts, n, use_float, threads, repeats, report);
     }
+    bench_depth_to_cloud(cpu, gpu, camera_1080p(sc), repeats, report);
     camproj_context_destroy(gpu);
     camproj_context_destroy(cpu);
     return 0;

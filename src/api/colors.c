@@ -4,6 +4,7 @@
 #include "camproj/colors.h"
 
 #include <math.h>
+#include <omp.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -57,6 +58,8 @@ static camproj_status sample_chunk(camproj_context *ctx, const cp_project_job *b
                                   image->width, image->height, &c->points));
     const size_t pixel = image->channels * image->scalar_size;
     const size_t rows = (m + CP_COLOR_MAP_WIDTH - 1) / CP_COLOR_MAP_WIDTH;
+    const int team = m >= CP_DEPTH_PARALLEL_MIN ? (int)ctx->num_threads : 1;
+#pragma omp parallel for num_threads(team) schedule(static)
     for (size_t k = 0; k < rows * CP_COLOR_MAP_WIDTH; k++) {
         unsigned s = k < m ? c->points.status[k] : CAMPROJ_POINT_OUTSIDE_IMAGE;
         if (k < m && o->occlusion_aware)
@@ -85,6 +88,8 @@ static camproj_status sample_chunk(camproj_context *ctx, const cp_project_job *b
     job.map_step = 2;
     job.map_stride = 2 * CP_COLOR_MAP_WIDTH;
     CP_TRY(ctx->ops->remap(ctx, &job));
+    size_t local[CAMPROJ_POINT_STATUS_COUNT] = {0};
+#pragma omp parallel for num_threads(team) schedule(static) reduction(+ : local[:CAMPROJ_POINT_STATUS_COUNT])
     for (size_t k = 0; k < m; k++) {
         unsigned s = c->points.status[k];
         unsigned char *out = values->data + (first + k) * values->stride;
@@ -94,8 +99,10 @@ static camproj_status sample_chunk(camproj_context *ctx, const cp_project_job *b
             write_unsampled(out, image);
         if (status->data)
             cp_view_set_status(status, first + k, s);
-        counts[s]++;
+        local[s]++;
     }
+    for (int s = 0; s < CAMPROJ_POINT_STATUS_COUNT; s++)
+        counts[s] += local[s];
     return CAMPROJ_OK;
 }
 

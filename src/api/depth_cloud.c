@@ -177,6 +177,69 @@ static void write_no_color(unsigned char *out, const cp_image *color)
     }
 }
 
+/* What one pass of camproj_depth_to_points() reads and writes. */
+typedef struct cp_to_points_pass {
+    const camproj_depth_rays *rays;
+    const cp_depth_reader *reader;
+    const cp_view *points, *status, *colors;
+    const cp_image *color;
+    bool world;
+} cp_to_points_pass;
+
+/* Row y of the pass, with the depth image's and the points' types constant so that each
+ * layout compiles to its own loop. */
+static inline __attribute__((always_inline)) void
+to_points_row(const cp_to_points_pass *p, size_t y, bool u16, camproj_scalar_type type,
+              size_t local[CAMPROJ_POINT_STATUS_COUNT])
+{
+    const camproj_depth_rays *rays = p->rays;
+    const size_t w = rays->width;
+    const unsigned char *drow = cp_image_row(&p->reader->image, y);
+    const size_t pixel = p->color->channels * p->color->scalar_size;
+    for (size_t x = 0; x < w; x++) {
+        const size_t i = y * w + x;
+        unsigned s = rays->status[i];
+        double d;
+        if (u16) {
+            uint16_t v;
+            memcpy(&v, drow + 2 * x, sizeof v);
+            d = (double)v == p->reader->empty ? 0.0 : (double)v * p->reader->metres_per_unit;
+        } else {
+            float v;
+            memcpy(&v, drow + 4 * x, sizeof v);
+            d = (double)v == p->reader->empty ? 0.0 : (double)v;
+        }
+        /* NaN, infinities and depths <= 0 are empty too. */
+        if (s == CAMPROJ_POINT_OK && !(d > 0.0 && d < INFINITY))
+            s = CAMPROJ_POINT_NO_DEPTH;
+        cp_vec3 q = cp_v3(NAN, NAN, NAN);
+        if (s == CAMPROJ_POINT_OK) {
+            const float *ray = rays->rays + 3 * i;
+            q = cp_v3(d * (double)ray[0], d * (double)ray[1], d * (double)ray[2]);
+            if (p->world)
+                q = cp_camera_to_world(rays->camera, q);
+            if (!(cp_view_fits_as(q.x, type) && cp_view_fits_as(q.y, type) &&
+                  cp_view_fits_as(q.z, type))) {
+                s = CAMPROJ_POINT_NONFINITE;
+                q = cp_v3(NAN, NAN, NAN);
+            }
+        }
+        cp_view_set_as(p->points, i, 0, q.x, type);
+        cp_view_set_as(p->points, i, 1, q.y, type);
+        cp_view_set_as(p->points, i, 2, q.z, type);
+        if (p->status->data)
+            cp_view_set_status(p->status, i, s);
+        if (p->colors->data) {
+            unsigned char *out = p->colors->data + i * p->colors->stride;
+            if (s == CAMPROJ_POINT_OK)
+                memcpy(out, cp_image_row(p->color, y) + x * pixel, pixel);
+            else
+                write_no_color(out, p->color);
+        }
+        local[s]++;
+    }
+}
+
 static camproj_status to_points_checked(camproj_context *ctx, const camproj_depth_rays *rays,
                                         const camproj_image_view *depth_view,
                                         const camproj_image_view *color_view,
@@ -230,45 +293,22 @@ static camproj_status to_points_checked(camproj_context *ctx, const camproj_dept
             return cp_error(CAMPROJ_ERROR_BUFFER_OVERLAP, "%s overlaps color", names[i]);
     }
 
-    const cp_view *points = &outs[0], *status = &outs[1], *colors = &outs[2];
-    const bool world = o->frame == CAMPROJ_FRAME_WORLD;
-    const size_t pixel = color.channels * color.scalar_size;
+    const cp_to_points_pass pass = {rays, &reader, &outs[0], &outs[1], &outs[2], &color,
+                                    o->frame == CAMPROJ_FRAME_WORLD};
     size_t local[CAMPROJ_POINT_STATUS_COUNT] = {0};
     const int team = n >= CP_DEPTH_PARALLEL_MIN ? (int)ctx->num_threads : 1;
+    /* The common layouts get loops of their own, with the types constant. */
+    const camproj_scalar_type type = outs[0].type;
 #pragma omp parallel for num_threads(team) schedule(static) reduction(+ : local[:CAMPROJ_POINT_STATUS_COUNT])
     for (size_t y = 0; y < h; y++) {
-        for (size_t x = 0; x < w; x++) {
-            const size_t i = y * w + x;
-            unsigned s = rays->status[i];
-            double d = 0.0;
-            if (s == CAMPROJ_POINT_OK && !(cp_depth_read(&reader, x, y, &d) && isfinite(d) && d > 0.0))
-                s = CAMPROJ_POINT_NO_DEPTH;
-            cp_vec3 p = cp_v3(NAN, NAN, NAN);
-            if (s == CAMPROJ_POINT_OK) {
-                const float *ray = rays->rays + 3 * i;
-                p = cp_v3(d * (double)ray[0], d * (double)ray[1], d * (double)ray[2]);
-                if (world)
-                    p = cp_camera_to_world(rays->camera, p);
-                if (!(cp_view_fits(points, p.x) && cp_view_fits(points, p.y) &&
-                      cp_view_fits(points, p.z))) {
-                    s = CAMPROJ_POINT_NONFINITE;
-                    p = cp_v3(NAN, NAN, NAN);
-                }
-            }
-            cp_view_set(points, i, 0, p.x);
-            cp_view_set(points, i, 1, p.y);
-            cp_view_set(points, i, 2, p.z);
-            if (status->data)
-                cp_view_set_status(status, i, s);
-            if (colors->data) {
-                unsigned char *out = colors->data + i * colors->stride;
-                if (s == CAMPROJ_POINT_OK)
-                    memcpy(out, cp_image_row(&color, y) + x * pixel, pixel);
-                else
-                    write_no_color(out, &color);
-            }
-            local[s]++;
-        }
+        if (reader.u16 && type == CAMPROJ_SCALAR_FLOAT32)
+            to_points_row(&pass, y, true, CAMPROJ_SCALAR_FLOAT32, local);
+        else if (reader.u16)
+            to_points_row(&pass, y, true, CAMPROJ_SCALAR_FLOAT64, local);
+        else if (type == CAMPROJ_SCALAR_FLOAT32)
+            to_points_row(&pass, y, false, CAMPROJ_SCALAR_FLOAT32, local);
+        else
+            to_points_row(&pass, y, false, CAMPROJ_SCALAR_FLOAT64, local);
     }
     cp_counts total = {0};
     for (int k = 0; k < CAMPROJ_POINT_STATUS_COUNT; k++)

@@ -1,0 +1,150 @@
+// Benchmarks of clouds against images (`camproj bench projection` runs them after the depth
+// image): colour sampling of n points from a 1920x1080 photograph, and a 1920x1080 depth
+// image back to a cloud, in Mpts/s and as a fraction of the host memory bandwidth measured
+// in the same run (a parallel copy: the bound a pass that reads and writes memory meets).
+#include <camproj/camproj.h>
+
+#include <omp.h>
+
+#include <cmath>
+#include <cstring>
+#include <random>
+#include <vector>
+
+#include "bench_util.h"
+
+namespace
+{
+
+// Read + write bytes per second of a parallel memcpy of 512 MiB, as the library's passes
+// use the machine: `threads` threads, each its own contiguous part.
+double host_copy_bandwidth(unsigned threads)
+{
+    const size_t bytes = size_t{512} << 20;
+    std::vector<unsigned char> a(bytes, 1), b(bytes, 2);
+    double ms = median_ms(5, [&] {
+#pragma omp parallel for num_threads(int(threads)) schedule(static)
+        for (int part = 0; part < 64; part++) {
+            size_t lo = bytes / 64 * size_t(part);
+            std::memcpy(b.data() + lo, a.data() + lo, bytes / 64);
+        }
+    });
+    return 2.0 * double(bytes) / (ms / 1e3) / 1e9;
+}
+
+} // namespace
+
+struct Backend {
+    camproj_context *ctx;
+    const char *name;
+};
+
+// Measured once per run, when first needed.
+double bandwidth_of_run(const Report &report)
+{
+    static double bandwidth = -1;
+    if (bandwidth < 0) {
+        bandwidth = host_copy_bandwidth(report.threads);
+        report.note("host memory bandwidth: %.1f GB/s (median parallel memcpy of 512 MiB, read "
+                    "+ write, %u threads)\n",
+                    bandwidth, report.threads);
+    }
+    return bandwidth;
+}
+
+void bench_color_sampling(camproj_context *cpu, camproj_context *gpu, const camproj_camera &cam,
+                          const void *points, size_t n, bool use_float, int repeats,
+                          const Report &report)
+{
+    const double bandwidth = bandwidth_of_run(report);
+    const uint32_t w = cam.image_width, h = cam.image_height;
+    std::vector<unsigned char> photo(size_t(w) * h * 3);
+    std::mt19937 rng(5);
+    for (auto &p : photo)
+        p = static_cast<unsigned char>(rng());
+    camproj_image_view image = {photo.data(), w, h, size_t(w) * 3, 3, CAMPROJ_PIXEL_U8};
+    const camproj_scalar_type type = use_float ? CAMPROJ_SCALAR_FLOAT32 : CAMPROJ_SCALAR_FLOAT64;
+    const size_t scalar = use_float ? 4 : 8;
+    camproj_input_view in = camproj_input_packed(points, n, 3, type);
+    std::vector<unsigned char> rgb(3 * n), status(n);
+    camproj_color_outputs out = {rgb.data(), n, 3,
+                                 camproj_output_packed(status.data(), n, 1, CAMPROJ_SCALAR_UINT8)};
+    const double mp = double(n) / 1e6;
+    // Points in, colours and statuses out (the photograph's lines stay in cache).
+    const double bytes_per_point = 3.0 * double(scalar) + 3 + 1;
+    const std::string sample_case = "colour sampling " + std::to_string(n) + " points 1920x1080 rgb8";
+    report.note("%zu points coloured from a 1920x1080 RGB photograph (bilinear):\n", n);
+    for (Backend b : {Backend{cpu, "cpu"}, Backend{gpu, "vulkan"}}) {
+        if (!b.ctx)
+            continue;
+        for (bool occlusion : {false, true}) {
+            camproj_color_options o = camproj_color_options_default();
+            o.occlusion_aware = occlusion;
+            o.visibility.relative_tolerance = 0.01;
+            double t = median_ms(repeats, [&] {
+                check(camproj_sample_colors(b.ctx, &cam, &in, &image, &o, &out, nullptr),
+                      "sample colours");
+            });
+            double gbs = bytes_per_point * double(n) / (t / 1e3) / 1e9;
+            report.result(sample_case,
+                          std::string("camproj sample_colors, ") + b.name +
+                              (occlusion ? ", occlusion-aware" : ""),
+                          t, mp / (t / 1e3), "Mpts/s",
+                          occlusion ? std::string("renders the depth image first")
+                                    : fmt("%.1f GB/s = %.0f%% of host bandwidth", gbs,
+                                          100.0 * gbs / bandwidth));
+        }
+    }
+
+}
+
+void bench_depth_to_cloud(camproj_context *cpu, camproj_context *gpu, const camproj_camera &cam,
+                          int repeats, const Report &report)
+{
+    const double bandwidth = bandwidth_of_run(report);
+    const uint32_t w = cam.image_width, h = cam.image_height;
+    std::mt19937 rng(7);
+    // A depth image back to a cloud: the rays once, then each frame.
+    std::vector<float> depth(size_t(w) * h);
+    std::uniform_real_distribution<float> d(0.5f, 20.0f);
+    for (auto &v : depth)
+        v = d(rng);
+    const size_t pixels = depth.size();
+    std::vector<float> cloud(3 * pixels);
+    std::vector<unsigned char> valid(pixels);
+    camproj_image_view dv = {depth.data(), w, h, size_t(w) * 4, 1, CAMPROJ_PIXEL_F32};
+    camproj_cloud_outputs cout = {
+        camproj_output_packed(cloud.data(), pixels, 3, CAMPROJ_SCALAR_FLOAT32),
+        camproj_output_packed(valid.data(), pixels, 1, CAMPROJ_SCALAR_UINT8), nullptr, 0, 0};
+    // Depth and ray in, point and status out.
+    const double bytes_per_pixel = 4 + 12 + 12 + 1;
+    const std::string cloud_case = "depth to cloud 1920x1080 float32";
+    report.note("a 1920x1080 float depth image back to a float32 cloud:\n");
+    for (Backend b : {Backend{cpu, "cpu"}, Backend{gpu, "vulkan"}}) {
+        if (!b.ctx)
+            continue;
+        camproj_depth_rays *rays = nullptr;
+        double t_rays = median_ms(3, [&] {
+            camproj_depth_rays_destroy(rays);
+            rays = nullptr;
+            check(camproj_depth_rays_create(b.ctx, &cam, CAMPROJ_DEPTH_Z, nullptr, &rays), "rays");
+        });
+        report.result(cloud_case, std::string("camproj depth_rays_create, ") + b.name, t_rays,
+                      double(pixels) / 1e6 / (t_rays / 1e3), "Mpx/s", "once per camera");
+        for (camproj_cloud_frame frame : {CAMPROJ_FRAME_CAMERA, CAMPROJ_FRAME_WORLD}) {
+            camproj_cloud_options o = camproj_cloud_options_default();
+            o.frame = frame;
+            double t = median_ms(repeats, [&] {
+                check(camproj_depth_to_points(b.ctx, rays, &dv, nullptr, &o, &cout, nullptr),
+                      "depth to points");
+            });
+            double gbs = bytes_per_pixel * double(pixels) / (t / 1e3) / 1e9;
+            report.result(cloud_case,
+                          std::string("camproj depth_to_points, ") + b.name +
+                              (frame == CAMPROJ_FRAME_WORLD ? ", world frame" : ", camera frame"),
+                          t, double(pixels) / 1e6 / (t / 1e3), "Mpts/s",
+                          fmt("%.1f GB/s = %.0f%% of host bandwidth", gbs, 100.0 * gbs / bandwidth));
+        }
+        camproj_depth_rays_destroy(rays);
+    }
+}
