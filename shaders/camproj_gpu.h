@@ -16,9 +16,9 @@
 #define CP_BINDING_PARAMS 0 /* cp_camera then cp_rectify, std430, read-only */
 #define CP_BINDING_IN0    1 /* points / pixels */
 #define CP_BINDING_IN1    2 /* depths (unproject) */
-#define CP_BINDING_OUT0   3 /* pixels / points */
-#define CP_BINDING_OUT1   4 /* depth (project) */
-#define CP_BINDING_STATUS 5 /* one byte per point */
+#define CP_BINDING_OUT0   3 /* pixels / points; the depth kernels' z-buffer band */
+#define CP_BINDING_OUT1   4 /* depth (project); depth32's index band */
+#define CP_BINDING_STATUS 5 /* one byte per point; the depth kernels' hit counts */
 #define CP_BINDING_COUNTS 6 /* CP_STATUS_SLOTS uints, per-status totals of the dispatch */
 #define CP_BINDING_COUNT  7
 
@@ -87,10 +87,27 @@ CP_STRUCT_BEGIN(cp_dispatch)
     cp_uint status_stride;  /* bytes */
     cp_uint row0;           /* image kernels: the chunk's first row (chunks are whole rows) */
     cp_uint width;          /* image kernels: elements per row */
+    /* The depth kernels (depth64.comp, depth32.comp): the z-buffer of a zb_width x
+     * zb_height image, of which rows [zb_row0, zb_row0 + zb_rows) are bound. */
+    cp_uint zb_width;
+    cp_uint zb_height;
+    cp_uint zb_row0;
+    cp_uint zb_rows;
+    cp_uint zb_radius;      /* the footprint is (2 r + 1)^2 pixels */
+    cp_uint zb_index0;      /* the index of the chunk's first point in the call */
+    float zb_min_depth;     /* points write when min <= depth <= max */
+    float zb_max_depth;
+    cp_uint zb_mode;        /* CP_ZB_* */
 CP_STRUCT_END(cp_dispatch)
 /* clang-format on */
 
-#define CP_DISPATCH_WORDS 15
+#define CP_DISPATCH_WORDS 24
+
+/* zb_mode bits. */
+#define CP_ZB_RANGE      1u /* depth is |X_c|, not X_c.z */
+#define CP_ZB_HITS       2u /* count the points that write each pixel */
+#define CP_ZB_INDEX_PASS 4u /* depth32: the second pass (index of the nearest point) */
+#define CP_ZB_SKIP_ZERO  8u /* a depth of exactly 0 does not write (min_depth 0) */
 
 /* The remap kernel's push constants: one dispatch covers a rectangle of destination
  * pixels, reading a rectangle (tile) of the source that holds every tap it needs. */

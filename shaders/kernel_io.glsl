@@ -20,9 +20,12 @@ uint cp_element(uint j)
 
 layout(std430, set = 0, binding = CP_BINDING_IN0) readonly buffer In0 { uint w[]; } in0;
 layout(std430, set = 0, binding = CP_BINDING_IN1) readonly buffer In1 { uint w[]; } in1;
+// The depth kernels bind their z-buffer there instead (CP_KERNEL_OWN_OUTPUTS).
+#ifndef CP_KERNEL_OWN_OUTPUTS
 layout(std430, set = 0, binding = CP_BINDING_OUT0) writeonly buffer Out0 { uint w[]; } out0;
 layout(std430, set = 0, binding = CP_BINDING_OUT1) writeonly buffer Out1 { uint w[]; } out1;
 layout(std430, set = 0, binding = CP_BINDING_STATUS) writeonly buffer Status { uint8_t b[]; } status_out;
+#endif
 layout(std430, set = 0, binding = CP_BINDING_COUNTS) buffer Counts { uint n[CP_STATUS_SLOTS]; } counts;
 
 // IEEE binary64 -> binary32 with round-to-nearest-even, in integer arithmetic. Results
@@ -78,6 +81,7 @@ uvec2 cp_f32_to_f64(float f)
 
 float cp_load_in0(uint i, uint c) { return CP_LOAD(in0, pc.in0_offset, pc.in0_stride, CP_IN0_F64, i, c); }
 float cp_load_in1(uint i, uint c) { return CP_LOAD(in1, pc.in1_offset, pc.in1_stride, CP_IN1_F64, i, c); }
+#ifndef CP_KERNEL_OWN_OUTPUTS
 void cp_store_out0(uint i, uint c, float v) { CP_STORE(out0, pc.out0_offset, pc.out0_stride, CP_OUT0_F64, i, c, v) }
 void cp_store_out1(uint i, uint c, float v)
 {
@@ -91,6 +95,8 @@ void cp_store_status(uint i, uint s)
     if (CP_HAS_STATUS)
         status_out.b[pc.status_offset + i * pc.status_stride] = uint8_t(s);
 }
+
+#endif
 
 // Per-status totals: each invocation counts the points of its batch that are not OK in
 // private counters (branch-free, constant indices, so they stay in registers), then adds

@@ -98,6 +98,7 @@ if(CAMPROJ_VULKAN)
     vk/vk_stream.c
     vk/vk_dispatch.c
     vk/vk_points.c
+    vk/vk_depth.c
     vk/vk_maps.c
     vk/vk_remap.c
     vk/vk_resident.c

@@ -11,6 +11,7 @@
 #include "api/images.h"
 #include "api/views.h"
 #include "camproj/context.h"
+#include "camproj/depth.h"
 #include "core/model.h"
 
 typedef struct cp_project_job {
@@ -81,6 +82,20 @@ typedef struct cp_remap_job {
 /* Per-status counters every job fills (zeroed by the caller). */
 typedef size_t cp_counts[CAMPROJ_POINT_STATUS_COUNT];
 
+/* A depth image's z-buffer (camproj/depth.h, src/core/zbuffer.h): the key of each pixel's
+ * nearest point, CP_ZBUFFER_EMPTY where none writes. */
+typedef struct cp_depth_job {
+    cp_camera camera; /* without image bounds: footprints are clipped instead */
+    cp_view points;   /* 3 components; unset when `resident` is given */
+    const struct camproj_resident_points *resident;
+    size_t width, height;
+    uint32_t radius;
+    camproj_depth_measure measure;
+    double min_depth, max_depth; /* max_depth +inf for none */
+    uint64_t *keys;              /* width * height, row-major: written whole */
+    uint32_t *hits;              /* optional (NULL), the same layout: written whole */
+} cp_depth_job;
+
 /* Resident points: a host copy (backends without resident_create) or backend memory. */
 struct camproj_resident_points {
     camproj_context *ctx;
@@ -104,6 +119,11 @@ typedef struct cp_backend_ops {
     /* job->points is unset; the points come from `resident` (count > 0). */
     camproj_status (*project_resident)(camproj_context *ctx, const cp_project_job *job,
                                        const camproj_resident_points *resident, cp_counts counts);
+    /* Optional: the z-buffer on the device (the points' statuses in `counts`, as
+     * camproj_render_depth counts them). Without it, the API projects chunks with
+     * project_points (or project_resident) and z-buffers them on the host. */
+    camproj_status (*render_depth)(camproj_context *ctx, const cp_depth_job *job,
+                                   cp_counts counts);
     camproj_status (*undistort_map)(camproj_context *ctx, const cp_map_job *job, cp_counts counts);
     camproj_status (*remap)(camproj_context *ctx, const cp_remap_job *job);
     /* Optional: an undistorter's backend state, kept until undistorter_destroy; `job` is

@@ -394,6 +394,47 @@ START_TEST(no_points)
 }
 END_TEST
 
+/* Resident points render as the same points passed in: the CPU backend reads its host
+ * copy (float64, so the images are identical); points of another context are refused. */
+START_TEST(resident_points_render_the_same)
+{
+    const size_t n = 20000;
+    double *pts = test_cloud(n, 5u);
+    camproj_camera cam = test_camera(1, true);
+    camproj_context *ctx = cpu_context(2), *other = cpu_context(1);
+    camproj_input_view in = camproj_input_packed(pts, n, 3, CAMPROJ_SCALAR_FLOAT64);
+    camproj_resident_points *res = NULL;
+    CK_OK(camproj_resident_points_create(ctx, &in, &res));
+    static float a[W * H], b[W * H];
+    static uint32_t ia[W * H], ib[W * H];
+    camproj_depth_outputs oa = {image_of(a, CAMPROJ_PIXEL_F32, 4), image_of(ia, CAMPROJ_PIXEL_U32, 4),
+                                {0}};
+    camproj_depth_outputs ob = {image_of(b, CAMPROJ_PIXEL_F32, 4), image_of(ib, CAMPROJ_PIXEL_U32, 4),
+                                {0}};
+    camproj_depth_options o = camproj_depth_options_default();
+    o.splat_radius = 1;
+    camproj_point_counts ca, cb;
+    CK_OK(camproj_render_depth(ctx, &cam, &in, &o, &oa, &ca));
+    CK_OK(camproj_render_depth_resident(ctx, &cam, res, &o, &ob, &cb));
+    ck_assert_mem_eq(a, b, sizeof a);
+    ck_assert_mem_eq(ia, ib, sizeof ia);
+    for (int s = 0; s < CAMPROJ_POINT_STATUS_COUNT; s++)
+        ck_assert_uint_eq(ca.counts[s], cb.counts[s]);
+    CK_STATUS(camproj_render_depth_resident(other, &cam, res, &o, &ob, NULL),
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
+    CK_STATUS(camproj_render_depth_resident(ctx, &cam, NULL, &o, &ob, NULL),
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
+    camproj_depth_outputs wrong = ob;
+    wrong.depth.width = W - 1;
+    CK_STATUS(camproj_render_depth_resident(ctx, &cam, res, &o, &wrong, NULL),
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
+    camproj_resident_points_destroy(res);
+    camproj_context_destroy(other);
+    camproj_context_destroy(ctx);
+    free(pts);
+}
+END_TEST
+
 int main(void)
 {
     Suite *s = suite_create("depth");
@@ -405,6 +446,7 @@ int main(void)
     tcase_add_test(tc, u16_depth_images);
     tcase_add_test(tc, bad_input_writes_nothing);
     tcase_add_test(tc, no_points);
+    tcase_add_test(tc, resident_points_render_the_same);
     suite_add_tcase(s, tc);
     return run_suite(s);
 }

@@ -584,6 +584,141 @@ START_TEST(depth_images_match_cpu)
 }
 END_TEST
 
+/* The device z-buffer's forms give the same images bit for bit: one pass with 64-bit
+ * atomics (lavapipe has them), two passes with 32-bit ones (CAMPROJ_VULKAN_NO_INT64_ATOMICS),
+ * each in one band and in bands of 7 rows, from the caller's points and from resident ones;
+ * and their hit counts are the CPU's except at pixel edges. Then an image whose z-buffer
+ * is larger than one storage-buffer binding (6000 x 4000 x 8 bytes: 183 MiB, lavapipe binds
+ * 128 MiB) renders in bands as the CPU does. */
+typedef struct depth_images {
+    float *depth;
+    uint32_t *index, *hits;
+} depth_images;
+
+static depth_images depth_images_alloc(size_t pixels)
+{
+    depth_images d = {malloc(pixels * 4), malloc(pixels * 4), malloc(pixels * 4)};
+    ck_assert(d.depth && d.index && d.hits);
+    return d;
+}
+
+static void depth_images_free(depth_images *d)
+{
+    free(d->depth);
+    free(d->index);
+    free(d->hits);
+}
+
+static void render_into(camproj_context *ctx, const camproj_camera *cam,
+                        const camproj_input_view *in, const camproj_resident_points *res,
+                        const camproj_depth_options *o, const depth_images *d,
+                        camproj_point_counts *counts)
+{
+    const uint32_t w = cam->image_width, h = cam->image_height;
+    camproj_depth_outputs out = {{d->depth, w, h, (size_t)w * 4, 1, CAMPROJ_PIXEL_F32},
+                                 {d->index, w, h, (size_t)w * 4, 1, CAMPROJ_PIXEL_U32},
+                                 {d->hits, w, h, (size_t)w * 4, 1, CAMPROJ_PIXEL_U32}};
+    if (res)
+        CK_OK(camproj_render_depth_resident(ctx, cam, res, o, &out, counts));
+    else
+        CK_OK(camproj_render_depth(ctx, cam, in, o, &out, counts));
+}
+
+START_TEST(device_zbuffer_forms_agree)
+{
+    camproj_context *cpu = cpu_context(2);
+    test_rng rng = {777};
+    camproj_camera cam = make_camera(&rng, CAM_BC5);
+    const size_t n = 300000, pixels = (size_t)IMAGE_W * IMAGE_H;
+    double *xyz = generate_points(&rng, &cam, n);
+    float *f = malloc(3 * n * sizeof *f);
+    ck_assert_ptr_nonnull(f);
+    for (size_t i = 0; i < 3 * n; i++)
+        f[i] = (float)xyz[i];
+    camproj_input_view in = camproj_input_packed(f, n, 3, CAMPROJ_SCALAR_FLOAT32);
+    camproj_depth_options o = camproj_depth_options_default();
+    o.splat_radius = 2;
+    o.measure = CAMPROJ_DEPTH_RANGE;
+    depth_images ref = depth_images_alloc(pixels), cpu_img = depth_images_alloc(pixels);
+    camproj_point_counts ref_counts, counts;
+    bool have_ref = false;
+    for (int form = 0; form < 4; form++) {
+        if (form & 1)
+            setenv("CAMPROJ_VULKAN_NO_INT64_ATOMICS", "1", 1);
+        if (form & 2)
+            setenv("CAMPROJ_VULKAN_TEST_ZBUFFER_ROWS", "7", 1);
+        camproj_context *gpu = vulkan_context();
+        unsetenv("CAMPROJ_VULKAN_NO_INT64_ATOMICS");
+        camproj_resident_points *res = NULL;
+        CK_OK(camproj_resident_points_create(gpu, &in, &res));
+        for (int resident = 0; resident < 2; resident++) {
+            depth_images got = depth_images_alloc(pixels);
+            render_into(gpu, &cam, &in, resident ? res : NULL, &o, &got, &counts);
+            if (!have_ref) {
+                memcpy(ref.depth, got.depth, pixels * 4);
+                memcpy(ref.index, got.index, pixels * 4);
+                memcpy(ref.hits, got.hits, pixels * 4);
+                ref_counts = counts;
+                have_ref = true;
+            } else {
+                ck_assert_msg(memcmp(ref.depth, got.depth, pixels * 4) == 0 &&
+                                  memcmp(ref.index, got.index, pixels * 4) == 0 &&
+                                  memcmp(ref.hits, got.hits, pixels * 4) == 0,
+                              "form %d (resident %d) differs from the one-pass image", form,
+                              resident);
+                for (int s = 0; s < CAMPROJ_POINT_STATUS_COUNT; s++)
+                    ck_assert_uint_eq(counts.counts[s], ref_counts.counts[s]);
+            }
+            depth_images_free(&got);
+        }
+        camproj_resident_points_destroy(res);
+        vulkan_context_done(gpu);
+        unsetenv("CAMPROJ_VULKAN_TEST_ZBUFFER_ROWS");
+    }
+    render_into(cpu, &cam, &in, NULL, &o, &cpu_img, &counts);
+    size_t hits_differ = 0, filled = 0;
+    for (size_t p = 0; p < pixels; p++) {
+        filled += cpu_img.hits[p] != 0;
+        hits_differ += cpu_img.hits[p] != ref.hits[p];
+    }
+    fprintf(stderr, "  device z-buffer: 4 forms x 2 inputs identical; hits differ from the CPU's in %zu of %zu filled pixels\n",
+            hits_differ, filled);
+    ck_assert_uint_gt(filled, n);
+    ck_assert_msg(hits_differ <= filled / 100, "%zu hit counts differ", hits_differ);
+    depth_images_free(&ref);
+    depth_images_free(&cpu_img);
+    free(xyz);
+    free(f);
+
+    /* Larger than one binding: 6000 x 4000, two bands of 64-bit keys on lavapipe. */
+    camproj_camera big = cam;
+    big.image_width = 6000, big.image_height = 4000;
+    const size_t m = 1000000, big_pixels = (size_t)6000 * 4000;
+    double *pts = generate_points(&rng, &big, m);
+    camproj_input_view bin = camproj_input_packed(pts, m, 3, CAMPROJ_SCALAR_FLOAT64);
+    depth_images g = depth_images_alloc(big_pixels), c = depth_images_alloc(big_pixels);
+    camproj_context *gpu = vulkan_context();
+    camproj_depth_options plain = camproj_depth_options_default();
+    camproj_point_counts cg, cc;
+    render_into(gpu, &big, &bin, NULL, &plain, &g, &cg);
+    render_into(cpu, &big, &bin, NULL, &plain, &c, &cc);
+    size_t differ = 0, big_filled = 0;
+    for (size_t p = 0; p < big_pixels; p++) {
+        big_filled += c.index[p] != CAMPROJ_DEPTH_NO_POINT;
+        differ += c.index[p] != g.index[p];
+    }
+    fprintf(stderr, "  6000x4000 depth image in bands: %zu of %zu filled pixels differ from the CPU's (pixel edges)\n",
+            differ, big_filled);
+    ck_assert_uint_gt(big_filled, m / 4);
+    ck_assert_msg(differ <= big_filled / 100, "%zu pixels differ", differ);
+    depth_images_free(&g);
+    depth_images_free(&c);
+    free(pts);
+    vulkan_context_done(gpu);
+    camproj_context_destroy(cpu);
+}
+END_TEST
+
 /* Visibility, colour sampling and depth images to clouds on the GPU against the CPU: the
  * same statuses except for points within the projection bound of a pixel edge (which may
  * land in the neighbouring pixel, or outside, on the other backend) or near the occlusion
@@ -732,6 +867,7 @@ int main(void)
     tcase_add_test(bulk, concurrent_calls_on_one_context);
     tcase_add_test(bulk, depth_images_match_cpu);
     tcase_add_test(bulk, scene_products_match_cpu);
+    tcase_add_test(bulk, device_zbuffer_forms_agree);
     tcase_set_timeout(bulk, 600);
     suite_add_tcase(s, bulk);
     return vk_run_suite(s);

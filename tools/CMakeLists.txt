@@ -23,6 +23,9 @@ find_package(JPEG REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 target_link_libraries(camproj_tool PRIVATE camproj ${OpenCV_LIBS} JPEG::JPEG OpenMP::OpenMP_CXX)
 target_include_directories(camproj_tool SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+# The benchmark against Open3D runs tools/scripts/open3d_depth_bench.py from the source tree.
+target_compile_definitions(camproj_tool PRIVATE
+  CAMPROJ_TOOL_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/tools/scripts")
 if(CAMPROJ_VULKAN)
   # The projection benchmark measures the device's copy bandwidth (the memory bound).
   target_sources(camproj_tool PRIVATE vk_bandwidth.cpp)

@@ -148,3 +148,66 @@ void bench_depth_to_cloud(camproj_context *cpu, camproj_context *gpu, const camp
         camproj_depth_rays_destroy(rays);
     }
 }
+
+void bench_rig(camproj_context *cpu, camproj_context *gpu, const camproj_camera &cam,
+               const void *points, size_t n, bool use_float, int repeats, const Report &report)
+{
+    // Three cameras of a rig: the scene's, and two turned 10 degrees left and right.
+    camproj_camera rig[3] = {cam, cam, cam};
+    for (int c = 1; c < 3; c++) {
+        camproj_mat3 turn;
+        check(camproj_rotation_from_axis_angle({0, 1, 0}, (c == 1 ? 1 : -1) * 0.1745, &turn),
+              "turn");
+        camproj_extrinsics e = cam.extrinsics;
+        for (int i = 0; i < 3; i++)
+            for (int j = 0; j < 3; j++) {
+                double s = 0;
+                for (int k = 0; k < 3; k++)
+                    s += turn.m[i][k] * cam.extrinsics.R.m[k][j];
+                e.R.m[i][j] = s;
+            }
+        e.t = {turn.m[0][0] * cam.extrinsics.t.x + turn.m[0][1] * cam.extrinsics.t.y +
+                   turn.m[0][2] * cam.extrinsics.t.z,
+               turn.m[1][0] * cam.extrinsics.t.x + turn.m[1][1] * cam.extrinsics.t.y +
+                   turn.m[1][2] * cam.extrinsics.t.z,
+               turn.m[2][0] * cam.extrinsics.t.x + turn.m[2][1] * cam.extrinsics.t.y +
+                   turn.m[2][2] * cam.extrinsics.t.z};
+        rig[c].extrinsics = e;
+    }
+    const uint32_t w = cam.image_width, h = cam.image_height;
+    std::vector<float> depth(size_t(w) * h);
+    camproj_depth_outputs out = {{depth.data(), w, h, size_t(w) * 4, 1, CAMPROJ_PIXEL_F32}, {}, {}};
+    camproj_input_view in = camproj_input_packed(
+        points, n, 3, use_float ? CAMPROJ_SCALAR_FLOAT32 : CAMPROJ_SCALAR_FLOAT64);
+    const std::string rig_case = "rig of 3 cameras, " + std::to_string(n) + " points 1920x1080";
+    const double mp = double(n) / 1e6;
+    report.note("one cloud of %zu points rendered into each camera of a 3-camera rig:\n", n);
+    for (Backend b : {Backend{cpu, "cpu"}, Backend{gpu, "vulkan"}}) {
+        if (!b.ctx)
+            continue;
+        camproj_resident_points *res = nullptr;
+        double t_upload = median_ms(repeats, [&] {
+            camproj_resident_points_destroy(res);
+            res = nullptr;
+            check(camproj_resident_points_create(b.ctx, &in, &res), "resident points");
+        });
+        double t_resident = median_ms(repeats, [&] {
+            for (const camproj_camera &c : rig)
+                check(camproj_render_depth_resident(b.ctx, &c, res, nullptr, &out, nullptr),
+                      "render resident");
+        });
+        double t_passed = median_ms(repeats, [&] {
+            for (const camproj_camera &c : rig)
+                check(camproj_render_depth(b.ctx, &c, &in, nullptr, &out, nullptr), "render");
+        });
+        report.result(rig_case, std::string("camproj resident_points_create, ") + b.name, t_upload,
+                      mp / (t_upload / 1e3), "Mpts/s", "once per cloud: the upload");
+        report.result(rig_case, std::string("camproj render_depth_resident x3, ") + b.name,
+                      t_resident, 3 * mp / (t_resident / 1e3), "Mpts/s",
+                      fmt("%.2f ms a camera, no upload", t_resident / 3));
+        report.result(rig_case, std::string("camproj render_depth x3, ") + b.name, t_passed,
+                      3 * mp / (t_passed / 1e3), "Mpts/s",
+                      fmt("%.2f ms a camera, the points passed each time", t_passed / 3));
+        camproj_resident_points_destroy(res);
+    }
+}

@@ -20,6 +20,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <unistd.h>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -445,6 +446,71 @@ camproj_camera camera_1080p(const Scene &sc)
     return cam;
 }
 
+// The same depth image against Open3D's project_to_depth_image, which has no lens: both on
+// the pinhole form of the camera, the points in its camera frame as float32 (Open3D's
+// type), Open3D timed by tools/scripts/open3d_depth_bench.py in a child process of this
+// run with the same thread count. Skipped with a note where /usr/bin/python3 has no Open3D.
+void bench_depth_open3d(const camproj_camera &lens_cam, camproj_context *cpu, const cv::Mat &pts,
+                        size_t n, bool use_float, int repeats, const Report &report)
+{
+    camproj_camera cam = lens_cam;
+    cam.distortion = camproj_distortion_none();
+    std::vector<float> local(3 * n);
+    for (size_t i = 0; i < n; i++) {
+        cv::Vec3d X = use_float ? cv::Vec3d(pts.at<cv::Vec3f>(int(i))) : pts.at<cv::Vec3d>(int(i));
+        camproj_vec3 q;
+        check(camproj_world_to_camera(&cam.extrinsics, {X[0], X[1], X[2]}, &q), "to camera");
+        local[3 * i] = float(q.x), local[3 * i + 1] = float(q.y), local[3 * i + 2] = float(q.z);
+    }
+    cam.extrinsics = camproj_extrinsics_identity();
+    char path[] = "/tmp/camproj-open3d-XXXXXX";
+    int fd = mkstemp(path);
+    if (fd < 0)
+        return;
+    bool written = write(fd, local.data(), local.size() * 4) == ssize_t(local.size() * 4);
+    close(fd);
+    const std::string script = std::string(CAMPROJ_TOOL_SCRIPTS_DIR) + "/open3d_depth_bench.py";
+    char command[1024];
+    std::snprintf(command, sizeof command,
+                  "OMP_NUM_THREADS=%u /usr/bin/python3 %s %s %u %u %.17g %.17g %.17g %.17g %d "
+                  "2>/dev/null",
+                  report.threads, script.c_str(), path, cam.image_width, cam.image_height,
+                  cam.intrinsics.fx, cam.intrinsics.fy, cam.intrinsics.cx, cam.intrinsics.cy,
+                  repeats);
+    double o3d_ms = -1;
+    size_t o3d_filled = 0;
+    if (written && access("/usr/bin/python3", X_OK) == 0 && access(script.c_str(), R_OK) == 0) {
+        if (std::FILE *p = popen(command, "r")) {
+            if (std::fscanf(p, "%lf %zu", &o3d_ms, &o3d_filled) != 2)
+                o3d_ms = -1;
+            pclose(p);
+        }
+    }
+    unlink(path);
+    if (o3d_ms < 0) {
+        report.note("  Open3D: not measured (no Open3D for /usr/bin/python3: python3-open3d)\n");
+        return;
+    }
+    const int w = int(cam.image_width), h = int(cam.image_height);
+    std::vector<float> depth(size_t(w) * h);
+    camproj_depth_outputs out = {
+        {depth.data(), uint32_t(w), uint32_t(h), size_t(w) * 4, 1, CAMPROJ_PIXEL_F32}, {}, {}};
+    camproj_input_view in = camproj_input_packed(local.data(), n, 3, CAMPROJ_SCALAR_FLOAT32);
+    double t = median_ms(repeats, [&] {
+        check(camproj_render_depth(cpu, &cam, &in, nullptr, &out, nullptr), "render depth");
+    });
+    size_t filled = 0;
+    for (float d : depth)
+        filled += d != 0.0f;
+    const std::string bench_case =
+        "depth image " + std::to_string(n) + " points 1920x1080 pinhole float32";
+    const double mp = double(n) / 1e6;
+    report.result(bench_case, "Open3D project_to_depth_image", o3d_ms, mp / (o3d_ms / 1e3),
+                  "Mpts/s", fmt("%.0f pixels filled", double(o3d_filled)));
+    report.result(bench_case, "camproj render_depth, cpu", t, mp / (t / 1e3), "Mpts/s",
+                  fmt("%.2fx Open3D; %.0f pixels filled", o3d_ms / t, double(filled)));
+}
+
 void bench_depth(const Scene &sc, camproj_context *cpu, camproj_context *gpu, const cv::Mat &pts,
                  size_t n, bool use_float, int repeats, const Report &report)
 {
@@ -513,6 +579,7 @@ void bench_depth(const Scene &sc, camproj_context *cpu, camproj_context *gpu, co
     }
     report.note("  cpu vs the user code: %zu of %zu pixels the same (%zu filled)\n", same,
                 depth.size(), filled);
+    bench_depth_open3d(cam, cpu, pts, n, use_float, repeats, report);
 }
 
 } // namespace
@@ -830,6 +897,7 @@ int bench_projection(int argc, char **argv, Report &report)
         bench_undistort_points(sc, cpu, n, use_float, repeats, report);
         bench_depth(sc, cpu, gpu, pts, n, use_float, repeats, report);
         bench_color_sampling(cpu, gpu, camera_1080p(sc), pts.data, n, use_float, repeats, report);
+        bench_rig(cpu, gpu, camera_1080p(sc), pts.data, n, use_float, repeats, report);
         if (n == sizes.front())
             bench_layouts(sc, cpu, pts, n, use_float, threads, repeats, report);
     }

@@ -89,4 +89,6 @@ void bench_color_sampling(camproj_context *cpu, camproj_context *gpu, const camp
                           const Report &report);
 void bench_depth_to_cloud(camproj_context *cpu, camproj_context *gpu, const camproj_camera &cam,
                           int repeats, const Report &report);
+void bench_rig(camproj_context *cpu, camproj_context *gpu, const camproj_camera &cam,
+               const void *points, size_t n, bool use_float, int repeats, const Report &report);
 int bench_undistortion(int argc, char **argv, Report &report);

@@ -3,9 +3,13 @@
  * @brief Depth images from point clouds: each pixel keeps the nearest point that lands on it.
  *
  * camproj_render_depth() projects a cloud through any camera and lens camproj has and
- * z-buffers it into a W x H image. The projection runs on the context's backend (CPU or
- * Vulkan); the z-buffer is kept in host memory and filled in parallel on the host, in
- * chunks of points, so memory stays bounded for clouds of any size.
+ * z-buffers it into a W x H image, on the context's backend:
+ * - CPU: chunks of points projected and z-buffered in parallel in host memory;
+ * - Vulkan: the z-buffer in device memory (in bands of rows when the image is larger than
+ *   one storage buffer), written by the kernels with a 64-bit atomic minimum per pixel
+ *   where the device has shaderBufferInt64Atomics, else in two passes (the nearest depth,
+ *   then the lowest index at it); the caller's points are streamed in chunks, so memory
+ *   stays bounded for clouds of any size, and resident points never leave the device.
  *
  * The rules, the same on every backend:
  * - Pixel centres are at integers: pixel (i, j) covers [i - 0.5, i + 0.5) x
@@ -109,6 +113,20 @@ CAMPROJ_API camproj_status camproj_render_depth(camproj_context *ctx, const camp
                                                 const camproj_depth_options *options,
                                                 const camproj_depth_outputs *outputs,
                                                 camproj_point_counts *counts);
+
+/**
+ * camproj_render_depth() of resident points (camproj/points.h), which must belong to `ctx`:
+ * a rig renders one cloud into each of its cameras without uploading it again. On Vulkan
+ * the points stay in device memory and the z-buffer is filled there too; only the image
+ * comes back. On the CPU backend it reads the host copy. Rules, outputs and errors as
+ * camproj_render_depth() (the points are float32 on Vulkan, as resident points are).
+ */
+CAMPROJ_API camproj_status camproj_render_depth_resident(camproj_context *ctx,
+                                                         const camproj_camera *camera,
+                                                         const camproj_resident_points *points,
+                                                         const camproj_depth_options *options,
+                                                         const camproj_depth_outputs *outputs,
+                                                         camproj_point_counts *counts);
 
 #ifdef __cplusplus
 }

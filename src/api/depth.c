@@ -241,10 +241,37 @@ static camproj_status check_outputs(const camproj_camera *camera, const cp_view 
     return CAMPROJ_OK;
 }
 
+/* The z-buffer on the backend's device: the backend fills the keys (and hits). */
+static camproj_status render_on_device(camproj_context *ctx, const cp_project_job *base,
+                                       const cp_view *points,
+                                       const camproj_resident_points *resident,
+                                       const cp_depth_rules *rules, const cp_zbuffer *zb,
+                                       cp_counts counts)
+{
+    cp_depth_job job;
+    memset(&job, 0, sizeof job);
+    job.camera = base->camera;
+    if (resident)
+        job.resident = resident;
+    else
+        job.points = *points;
+    job.width = zb->width;
+    job.height = zb->height;
+    job.radius = (uint32_t)rules->radius;
+    job.measure = rules->measure;
+    job.min_depth = rules->min_depth;
+    job.max_depth = rules->max_depth;
+    job.keys = zb->keys;
+    job.hits = zb->hits;
+    return ctx->ops->render_depth(ctx, &job, counts);
+}
+
 camproj_status cp_render_depth_checked(camproj_context *ctx, const cp_project_job *base,
-                                       const cp_view *points, const cp_depth_rules *rules,
-                                       const cp_image *depth, const cp_image *index,
-                                       const cp_image *hits, cp_counts counts)
+                                       const cp_view *points,
+                                       const camproj_resident_points *resident,
+                                       const cp_depth_rules *rules, const cp_image *depth,
+                                       const cp_image *index, const cp_image *hits,
+                                       cp_counts counts)
 {
     const size_t pixels = depth->width * depth->height;
     if (pixels > SIZE_MAX / sizeof(uint64_t))
@@ -253,7 +280,8 @@ camproj_status cp_render_depth_checked(camproj_context *ctx, const cp_project_jo
     cp_zbuffer zb = {malloc(pixels * sizeof(uint64_t)),
                      hits->data ? calloc(pixels, sizeof(uint32_t)) : NULL, depth->width,
                      depth->height, rules->radius};
-    const size_t chunk = points->count < CP_DEPTH_CHUNK ? points->count : CP_DEPTH_CHUNK;
+    const size_t n = resident ? resident->count : points->count;
+    const size_t chunk = n < CP_DEPTH_CHUNK ? n : CP_DEPTH_CHUNK;
     const size_t slots = chunk ? chunk : 1;
     depth_chunk c = {malloc(slots * 2 * sizeof(double)), malloc(slots * sizeof(double)),
                      malloc(slots), malloc(slots * sizeof(uint64_t)),
@@ -262,14 +290,24 @@ camproj_status cp_render_depth_checked(camproj_context *ctx, const cp_project_jo
     if (!zb.keys || (hits->data && !zb.hits) || !c.uv || !c.z || !c.status || !c.key || !c.box) {
         s = cp_error(CAMPROJ_ERROR_OUT_OF_MEMORY, "cannot allocate a %zux%zu z-buffer",
                      depth->width, depth->height);
+    } else if (ctx->ops->render_depth && (resident == NULL || resident->backend_data)) {
+        cp_counts local = {0};
+        s = render_on_device(ctx, base, points, resident, rules, &zb, local);
+        if (s == CAMPROJ_OK) {
+            resolve(ctx, &zb, rules, depth, index, hits);
+            for (int k = 0; k < CAMPROJ_POINT_STATUS_COUNT; k++)
+                counts[k] += local[k];
+        }
     } else {
+        /* Resident points the backend does not keep are a host copy. */
+        const cp_view *in = resident ? &resident->host : points;
         for (size_t p = 0; p < pixels; p++)
             zb.keys[p] = CP_ZBUFFER_EMPTY;
         const cp_vec3 centre = cp_camera_centre(&base->camera);
         cp_counts local = {0};
-        for (size_t first = 0; first < points->count && s == CAMPROJ_OK; first += chunk) {
-            size_t m = points->count - first < chunk ? points->count - first : chunk;
-            s = render_chunk(ctx, base, points, first, m, &c, rules, centre, &zb, local);
+        for (size_t first = 0; first < in->count && s == CAMPROJ_OK; first += chunk) {
+            size_t m = in->count - first < chunk ? in->count - first : chunk;
+            s = render_chunk(ctx, base, in, first, m, &c, rules, centre, &zb, local);
         }
         /* Nothing reaches the caller's images before every chunk has succeeded. */
         if (s == CAMPROJ_OK) {
@@ -324,9 +362,54 @@ static camproj_status render_checked(camproj_context *ctx, const camproj_camera 
     CP_TRY(cp_check_depth_options(options ? options : &defaults, depth.type == CAMPROJ_PIXEL_U16,
                                   &rules));
     cp_counts local = {0};
-    CP_TRY(cp_render_depth_checked(ctx, &base, &in, &rules, &depth, &index, &hits, local));
+    CP_TRY(cp_render_depth_checked(ctx, &base, &in, NULL, &rules, &depth, &index, &hits, local));
     cp_copy_counts(counts, local);
     return CAMPROJ_OK;
+}
+
+static camproj_status render_resident_checked(camproj_context *ctx, const camproj_camera *camera,
+                                              const camproj_resident_points *points,
+                                              const camproj_depth_options *options,
+                                              const camproj_depth_outputs *outputs,
+                                              camproj_point_counts *counts)
+{
+    CP_CHECK_NOT_NULL(camera, "camera");
+    CP_CHECK_NOT_NULL(points, "points");
+    CP_CHECK_NOT_NULL(outputs, "outputs");
+    if (points->ctx != ctx)
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
+                        "the resident points belong to another context");
+    if (points->count > CP_DEPTH_MAX_POINTS)
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
+                        "%zu points: depth rendering takes at most %zu (32-bit indices)",
+                        points->count, CP_DEPTH_MAX_POINTS);
+    cp_project_job base;
+    memset(&base, 0, sizeof base);
+    CP_TRY(cp_prepare_camera(camera, &base.camera));
+    base.camera.flags &= ~CP_FLAG_IMAGE_BOUNDS;
+    cp_view none;
+    memset(&none, 0, sizeof none);
+    cp_image depth, index, hits;
+    CP_TRY(check_outputs(camera, &none, outputs, &depth, &index, &hits));
+    camproj_depth_options defaults = camproj_depth_options_default();
+    cp_depth_rules rules;
+    CP_TRY(cp_check_depth_options(options ? options : &defaults, depth.type == CAMPROJ_PIXEL_U16,
+                                  &rules));
+    cp_counts local = {0};
+    CP_TRY(cp_render_depth_checked(ctx, &base, NULL, points, &rules, &depth, &index, &hits, local));
+    cp_copy_counts(counts, local);
+    return CAMPROJ_OK;
+}
+
+camproj_status camproj_render_depth_resident(camproj_context *ctx, const camproj_camera *camera,
+                                             const camproj_resident_points *points,
+                                             const camproj_depth_options *options,
+                                             const camproj_depth_outputs *outputs,
+                                             camproj_point_counts *counts)
+{
+    CP_CHECK_NOT_NULL(ctx, "ctx");
+    return cp_report(ctx, __func__,
+                     render_resident_checked(ctx, camera, points, options, outputs, counts));
 }
 
 camproj_status camproj_render_depth(camproj_context *ctx, const camproj_camera *camera,

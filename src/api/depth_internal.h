@@ -34,13 +34,16 @@ typedef struct cp_depth_rules {
 
 camproj_status cp_check_depth_options(const camproj_depth_options *o, bool u16, cp_depth_rules *r);
 
-/* camproj_render_depth() after validation: `base` is the prepared camera without image
+/* camproj_render_depth() after validation: the points are `points`, or `resident` when it
+ * is not NULL (then `points` is unused); `base` is the prepared camera without image
  * bounds, `depth` F32 or U16 as `rules` says, `index` and `hits` absent (data NULL) or
  * U32 of the same size. Nothing reaches the images unless every chunk succeeds. */
 camproj_status cp_render_depth_checked(camproj_context *ctx, const cp_project_job *base,
-                                       const cp_view *points, const cp_depth_rules *rules,
-                                       const cp_image *depth, const cp_image *index,
-                                       const cp_image *hits, cp_counts counts);
+                                       const cp_view *points,
+                                       const camproj_resident_points *resident,
+                                       const cp_depth_rules *rules, const cp_image *depth,
+                                       const cp_image *index, const cp_image *hits,
+                                       cp_counts counts);
 
 /* A caller's depth image to read: F32 in world units or U16 in units of 1/units_per_metre,
  * with its empty value. */

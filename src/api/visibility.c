@@ -86,7 +86,7 @@ camproj_status cp_visibility_image(camproj_context *ctx, const camproj_camera *c
     camproj_status s = cp_check_image(&view, 1, "the rendered depth image", &depth);
     cp_counts ignored = {0};
     if (s == CAMPROJ_OK)
-        s = cp_render_depth_checked(ctx, base, points, &rules, &depth, &none, &none, ignored);
+        s = cp_render_depth_checked(ctx, base, points, NULL, &rules, &depth, &none, &none, ignored);
     if (s == CAMPROJ_OK)
         s = cp_depth_reader_init(&view, "the rendered depth image", 0.0, NAN, reader);
     if (s != CAMPROJ_OK) {

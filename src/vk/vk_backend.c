@@ -21,6 +21,7 @@ static const cp_backend_ops vulkan_ops = {
     .resident_create = cp_vk_resident_create,
     .resident_destroy = cp_vk_resident_destroy,
     .project_resident = cp_vk_project_resident,
+    .render_depth = cp_vk_render_depth,
     .fill_info = vk_fill_info,
     .destroy = vk_destroy,
 };
@@ -33,6 +34,7 @@ static void teardown(cp_vk *vk)
     if (vk->device && vk->fn.vkDeviceWaitIdle) {
         /* Calls are synchronous, so nothing is in flight unless a call failed midway. */
         vk->fn.vkDeviceWaitIdle(vk->device);
+        cp_vk_depth_cache_destroy(vk);
         cp_vk_streams_destroy(vk);
         cp_vk_buffer_destroy(vk, &vk->dummy);
         cp_vk_pipelines_destroy(vk);

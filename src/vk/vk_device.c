@@ -357,7 +357,7 @@ camproj_status cp_vk_device_create(cp_vk *vk, const camproj_context_params *para
 
     VkPhysicalDeviceProperties p;
     vk->fn.vkGetPhysicalDeviceProperties(vk->physical_device, &p);
-    const char *extensions[3];
+    const char *extensions[4];
     uint32_t n_ext = 0;
     if (p.apiVersion < VK_API_VERSION_1_2)
         extensions[n_ext++] = VK_KHR_8BIT_STORAGE_EXTENSION_NAME;
@@ -371,11 +371,31 @@ camproj_status cp_vk_device_create(cp_vk *vk, const camproj_context_params *para
                                      .queueFamilyIndex = vk->queue_family,
                                      .queueCount = 1,
                                      .pQueuePriorities = &priority};
+    /* 64-bit atomics, when the device has them, make depth images one pass (vk_depth.c);
+     * CAMPROJ_VULKAN_NO_INT64_ATOMICS keeps them off, for testing the two-pass form. */
+    bool atomic64_ext =
+        has_device_extension(vk, vk->physical_device, VK_KHR_SHADER_ATOMIC_INT64_EXTENSION_NAME);
+    VkPhysicalDeviceShaderAtomicInt64Features a64 = {
+        .sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SHADER_ATOMIC_INT64_FEATURES};
+    VkPhysicalDeviceFeatures2 supported = {.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2,
+                                           .pNext = &a64};
+    if (p.apiVersion >= VK_API_VERSION_1_2 || atomic64_ext)
+        vk->fn.vkGetPhysicalDeviceFeatures2(vk->physical_device, &supported);
+    vk->int64_atomics = (p.apiVersion >= VK_API_VERSION_1_2 || atomic64_ext) &&
+                        supported.features.shaderInt64 && a64.shaderBufferInt64Atomics &&
+                        !env_flag("CAMPROJ_VULKAN_NO_INT64_ATOMICS");
+    if (vk->int64_atomics && p.apiVersion < VK_API_VERSION_1_2)
+        extensions[n_ext++] = VK_KHR_SHADER_ATOMIC_INT64_EXTENSION_NAME;
+    VkPhysicalDeviceShaderAtomicInt64Features a64_on = {
+        .sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SHADER_ATOMIC_INT64_FEATURES,
+        .shaderBufferInt64Atomics = VK_TRUE};
     VkPhysicalDevice8BitStorageFeatures f8 = {
         .sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_8BIT_STORAGE_FEATURES,
+        .pNext = vk->int64_atomics ? &a64_on : NULL,
         .storageBuffer8BitAccess = VK_TRUE};
     VkPhysicalDeviceFeatures2 features = {.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2,
                                           .pNext = &f8};
+    features.features.shaderInt64 = vk->int64_atomics ? VK_TRUE : VK_FALSE;
     VkDeviceCreateInfo info = {.sType = VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO,
                                .pNext = &features,
                                .queueCreateInfoCount = 1,

@@ -233,6 +233,14 @@ static camproj_status record(exec_state *st, int s, size_t first, size_t m)
         cb[a] = bind_array(st, slot, a, first, m);
         infos[cp_vk_array_binding[a]] = cb[a].info;
     }
+    if (run->zbuffer) {
+        const cp_vk_zbuffer_band *z = run->zbuffer;
+        const VkBuffer bound[3] = {z->keys, z->index, z->hits};
+        const uint32_t at[3] = {CP_BINDING_OUT0, CP_BINDING_OUT1, CP_BINDING_STATUS};
+        for (int b = 0; b < 3; b++)
+            infos[at[b]] = (VkDescriptorBufferInfo){bound[b] ? bound[b] : vk->dummy.buffer, 0,
+                                                    VK_WHOLE_SIZE};
+    }
     infos[CP_BINDING_PARAMS] = (VkDescriptorBufferInfo){stream->params.buffer, 0, VK_WHOLE_SIZE};
     infos[CP_BINDING_COUNTS] = (VkDescriptorBufferInfo){slot->counts.buffer, 0, VK_WHOLE_SIZE};
     VkWriteDescriptorSet writes[CP_BINDING_COUNT];
@@ -262,6 +270,18 @@ static camproj_status record(exec_state *st, int s, size_t first, size_t m)
         .row0 = run->row_width ? (uint32_t)(first / run->row_width) : 0u,
         .width = run->row_width ? run->row_width : 1u,
     };
+    if (run->zbuffer) {
+        const cp_vk_zbuffer_band *z = run->zbuffer;
+        pc.zb_width = z->width;
+        pc.zb_height = z->height;
+        pc.zb_row0 = z->row0;
+        pc.zb_rows = z->rows;
+        pc.zb_radius = z->radius;
+        pc.zb_index0 = (uint32_t)first; /* point indices are below 2^32 (depth.c) */
+        pc.zb_min_depth = z->min_depth;
+        pc.zb_max_depth = z->max_depth;
+        pc.zb_mode = z->mode;
+    }
 
     CP_TRY(cp_vk_slot_begin(vk, stream, s));
     VkCommandBuffer cmd = slot->cmd;

@@ -14,6 +14,14 @@ typedef struct cp_vk_resident {
     cp_vk_buffer *segments;
 } cp_vk_resident;
 
+/* The depth kernels' z-buffer band (vk_depth.c), bound at OUT0, OUT1 and STATUS in place of
+ * arrays; a VK_NULL_HANDLE buffer binds the dummy. */
+typedef struct cp_vk_zbuffer_band {
+    VkBuffer keys, index, hits;
+    uint32_t width, height, row0, rows, radius, mode; /* cp_dispatch's zb_* */
+    float min_depth, max_depth;
+} cp_vk_zbuffer_band;
+
 typedef struct cp_vk_run {
     cp_vk_shader_id kernel;
     cp_camera camera;
@@ -27,6 +35,8 @@ typedef struct cp_vk_run {
     float tolerance;
     /* Image kernels: elements per row; chunks then start at whole rows. 0 otherwise. */
     uint32_t row_width;
+    /* The depth kernels: the band they write. */
+    const cp_vk_zbuffer_band *zbuffer;
 } cp_vk_run;
 
 camproj_status cp_vk_execute(cp_vk *vk, const cp_vk_run *run, cp_counts counts);

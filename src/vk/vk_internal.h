@@ -140,6 +140,9 @@ typedef struct cp_vk {
     uint32_t api_version;
     uint32_t subgroup_size;
     bool host_import;
+    /* shaderInt64 and shaderBufferInt64Atomics enabled: depth images in one pass
+     * (depth64.comp) instead of two (depth32.comp). */
+    bool int64_atomics;
     VkDeviceSize import_alignment;
     VkDeviceSize max_allocation; /* maxMemoryAllocationSize */
     bool timestamps;
@@ -179,6 +182,9 @@ typedef struct cp_vk {
     pthread_mutex_t queue_mutex;
     pthread_mutex_t stream_mutex;
     cp_vk_stream *free_streams;
+    /* The last depth call's z-buffer (vk_depth.c), kept for the next one so that a stream
+     * of frames allocates (and faults in) no device memory; under stream_mutex. */
+    struct cp_vk_zbuffer_buffers *zbuffer_cache;
     atomic_bool lost;
     /* Test-only fault injection (CAMPROJ_VULKAN_TEST_FAULT, armed once the context is
      * made): "alloc" fails every later device allocation with OUT_OF_DEVICE_MEMORY,
@@ -255,6 +261,8 @@ camproj_status cp_vk_stream_acquire(cp_vk *vk, cp_vk_stream **out);
  * for the next call, or destroys it if it is broken. */
 void cp_vk_stream_release(cp_vk *vk, cp_vk_stream *stream);
 void cp_vk_streams_destroy(cp_vk *vk);
+/* Frees the cached z-buffer (vk_depth.c). */
+void cp_vk_depth_cache_destroy(cp_vk *vk);
 
 /* The one submission path of every kernel, used slot by slot:
  *   cp_vk_slot_begin     begins the slot's command buffer (and resets its timestamps);

@@ -14,3 +14,14 @@ foreach(case usage info convert project undistort bench)
     LABELS cli
     TIMEOUT 600)
 endforeach()
+
+# Depth images and clouds against Open3D (python3-open3d, for Debian's /usr/bin/python3),
+# through the tool; skipped (77) where Open3D is not installed.
+find_program(CAMPROJ_SYSTEM_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(CAMPROJ_SYSTEM_PYTHON3)
+  add_test(NAME open3d
+           COMMAND ${CAMPROJ_SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/../open3d/test_open3d.py
+                   $<TARGET_FILE:camproj_tool> $<TARGET_FILE:cli_check>
+                   ${CMAKE_CURRENT_BINARY_DIR}/work/open3d)
+  set_tests_properties(open3d PROPERTIES SKIP_RETURN_CODE 77 LABELS cli TIMEOUT 600)
+endif()

@@ -16,6 +16,8 @@
 //   cli_check board-colors PLY SQUARE BW BH   a coloured plane cloud (camproj colorize) shows
 //                                             the board: dark and bright squares alternate
 //   cli_check on-plane PLY TOL                every point of a cloud lies on z = 0 within TOL
+//   cli_check raw IMAGE OUT                   an image's pixels, row-major, as they are
+//                                             (for readers without TIFF: the Open3D test)
 #include <camproj/camproj.h>
 
 #include <opencv2/calib3d.hpp>
@@ -425,6 +427,19 @@ int on_plane(const std::string &path, double tol)
     return worst <= tol ? 0 : 1;
 }
 
+int raw(const std::string &path, const std::string &out)
+{
+    cv::Mat m = cv::imread(path, cv::IMREAD_UNCHANGED);
+    if (m.empty())
+        return 1;
+    std::ofstream f(out, std::ios::binary);
+    for (int y = 0; y < m.rows; y++)
+        f.write(reinterpret_cast<const char *>(m.ptr(y)), std::streamsize(m.cols * m.elemSize()));
+    std::printf("%s: %dx%d, %zu bytes a pixel, to %s\n", path.c_str(), m.cols, m.rows,
+                m.elemSize(), out.c_str());
+    return f.good() ? 0 : 1;
+}
+
 } // namespace
 
 int main(int argc, char **argv)
@@ -453,6 +468,8 @@ int main(int argc, char **argv)
                      std::atoi(argv[6]));
     if (cmd == "board-colors" && argc == 6)
         return board_colors(argv[2], std::atof(argv[3]), std::atoi(argv[4]), std::atoi(argv[5]));
+    if (cmd == "raw" && argc == 4)
+        return raw(argv[2], argv[3]);
     if (cmd == "on-plane" && argc == 4)
         return on_plane(argv[2], std::atof(argv[3]));
     std::fprintf(stderr, "usage: see the top of tests/cli/cli_check.cpp\n");

@@ -24,6 +24,8 @@ camproj_install_packages() {
 CAMPROJ_BUILD_PACKAGES="build-essential cmake pkg-config check libopencv-dev libyaml-dev libjpeg-dev libvulkan-dev \
 glslang-tools spirv-tools mesa-vulkan-drivers vulkan-validationlayers"
 # What the checks of tools/run-tests.sh need beyond that: clang with LLVM's OpenMP, whose
-# Archer tool lets ThreadSanitizer see OpenMP's synchronisation, and libFuzzer (in clang).
+# Archer tool lets ThreadSanitizer see OpenMP's synchronisation, and libFuzzer (in clang);
+# Open3D for Debian's python3, the reference of the depth-image comparison
+# (tests/open3d/test_open3d.py) and of the benchmark against project_to_depth_image.
 # shellcheck disable=SC2034
-CAMPROJ_CHECK_PACKAGES="clang-14 libomp-14-dev"
+CAMPROJ_CHECK_PACKAGES="clang-14 libomp-14-dev python3-open3d"
