@@ -92,7 +92,10 @@ typedef struct cp_depth_job {
     uint32_t radius;
     camproj_depth_measure measure;
     double min_depth, max_depth; /* max_depth +inf for none */
-    uint64_t *keys;              /* width * height, row-major: written whole */
+    /* width * height, row-major, written whole: the keys, or (keys NULL) only their depth
+     * order bits, when no index image is asked for (src/core/zbuffer.h). */
+    uint64_t *keys;
+    uint32_t *depths;
     uint32_t *hits;              /* optional (NULL), the same layout: written whole */
 } cp_depth_job;
 

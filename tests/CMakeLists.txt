@@ -32,7 +32,7 @@ endforeach()
 # what they share). Skips (77) only when no Vulkan device exists at all; CI sets
 # CAMPROJ_TEST_REQUIRE_VULKAN=1 so that a skip is a failure there.
 if(CAMPROJ_VULKAN)
-  foreach(suite device models bulk images adversarial)
+  foreach(suite device models bulk depth images adversarial)
     add_executable(test_vulkan_${suite} test_vulkan_${suite}.c)
     target_link_libraries(test_vulkan_${suite} PRIVATE camproj PkgConfig::CHECK Threads::Threads m)
     target_include_directories(test_vulkan_${suite} SYSTEM PRIVATE ${VULKAN_HEADERS_DIR})

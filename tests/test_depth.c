@@ -418,6 +418,11 @@ START_TEST(resident_points_render_the_same)
     CK_OK(camproj_render_depth_resident(ctx, &cam, res, &o, &ob, &cb));
     ck_assert_mem_eq(a, b, sizeof a);
     ck_assert_mem_eq(ia, ib, sizeof ia);
+    /* Without an index image only depths are kept (a 32-bit z-buffer): the same depths. */
+    static float c[W * H];
+    camproj_depth_outputs oc = {image_of(c, CAMPROJ_PIXEL_F32, 4), {0}, {0}};
+    CK_OK(camproj_render_depth(ctx, &cam, &in, &o, &oc, NULL));
+    ck_assert_mem_eq(a, c, sizeof a);
     for (int s = 0; s < CAMPROJ_POINT_STATUS_COUNT; s++)
         ck_assert_uint_eq(ca.counts[s], cb.counts[s]);
     CK_STATUS(camproj_render_depth_resident(other, &cam, res, &o, &ob, NULL),

@@ -12,11 +12,11 @@ START_TEST(context_reports_device)
     CK_OK(camproj_context_get_info(ctx, &info));
     fprintf(stderr,
             "  vulkan device: %s (type %d, API %u.%u, subgroup %u, range %llu, "
-            "host import %d, validation %d)\n",
+            "host import %d, 64-bit depth atomics %d, validation %d)\n",
             info.device_name, (int)info.device_type, VK_API_VERSION_MAJOR(info.vulkan_api_version),
             VK_API_VERSION_MINOR(info.vulkan_api_version), info.subgroup_size,
             (unsigned long long)info.max_storage_buffer_range, info.host_memory_import,
-            info.validation_enabled);
+            info.depth_atomics_64, info.validation_enabled);
     ck_assert(info.device_name[0] != '\0');
     ck_assert(info.device_type != CAMPROJ_DEVICE_HOST);
     ck_assert(info.vulkan_api_version >= VK_API_VERSION_1_1);

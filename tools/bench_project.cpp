@@ -716,8 +716,9 @@ int bench_projection(int argc, char **argv, Report &report)
     report.note("cpu backend's vectorised loops: %s (CAMPROJ_CPU_SIMD lowers it)\n", info.cpu_simd);
     if (gpu) {
         camproj_context_get_info(gpu, &info);
-        report.note("vulkan device: %s (host memory import: %s)\n", info.device_name,
-                    info.host_memory_import ? "yes" : "no");
+        report.note("vulkan device: %s (host memory import: %s, 64-bit depth atomics: %s)\n",
+                    info.device_name, info.host_memory_import ? "yes" : "no",
+                    info.depth_atomics_64 ? "yes" : "no");
     }
     report.note("context creation: cpu %.3f ms", t_create_cpu);
     if (gpu && t_create_cold >= 0)

@@ -174,6 +174,9 @@ typedef struct camproj_context_info {
     uint32_t subgroup_size;
     uint64_t max_storage_buffer_range; /**< bytes; larger arrays are streamed in chunks */
     int host_memory_import;            /**< VK_EXT_external_memory_host is used */
+    /** Depth images in one pass with 64-bit atomics (shaderBufferInt64Atomics, enabled
+     *  when the device has it; never for an adopted device), else two 32-bit passes. */
+    int depth_atomics_64;
     int validation_enabled;            /**< the validation layer is active */
     int imported;                      /**< the device was adopted from the caller */
     uint64_t validation_errors;        /**< validation error messages received so far */

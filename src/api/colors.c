@@ -19,6 +19,8 @@
 /* The chunk's map is this many entries wide (and CP_DEPTH_CHUNK / this high), so that a
  * backend's remap shares its rows between threads or workgroups as for an image. */
 #define CP_COLOR_MAP_WIDTH ((size_t)256)
+/* Points per chunk on a device backend (see colors_checked). */
+#define CP_COLOR_DEVICE_CHUNK ((size_t)1 << 20)
 
 camproj_color_options camproj_color_options_default(void)
 {
@@ -174,7 +176,11 @@ static camproj_status colors_checked(camproj_context *ctx, const camproj_camera 
         }
     }
 
-    const size_t chunk = in.count < CP_DEPTH_CHUNK ? in.count : CP_DEPTH_CHUNK;
+    /* The backend's remap reads the whole photograph per call: on a device that is an
+     * upload, which long chunks amortise (10M points on lavapipe: 1.24x faster with 2^20
+     * than with 2^16); the CPU keeps cache-sized chunks. */
+    const size_t longest = ctx->backend == CAMPROJ_BACKEND_CPU ? CP_DEPTH_CHUNK : CP_COLOR_DEVICE_CHUNK;
+    const size_t chunk = in.count < longest ? in.count : longest;
     const size_t entries = ((chunk ? chunk : 1) + CP_COLOR_MAP_WIDTH - 1) / CP_COLOR_MAP_WIDTH *
                            CP_COLOR_MAP_WIDTH;
     color_scratch c;

@@ -153,7 +153,11 @@ static camproj_status render_chunk(camproj_context *ctx, const cp_project_job *b
             if (k + CP_DEPTH_PREFETCH < m && c->key[k + CP_DEPTH_PREFETCH] != CP_ZBUFFER_EMPTY) {
                 const int32_t *a = c->box + 4 * (k + CP_DEPTH_PREFETCH);
                 int64_t y = a[2] > b0 ? a[2] : b0;
-                __builtin_prefetch(zb->keys + (size_t)y * zb->width + (size_t)a[0], 1);
+                size_t at = (size_t)y * zb->width + (size_t)a[0];
+                if (zb->keys)
+                    __builtin_prefetch(zb->keys + at, 1);
+                else
+                    __builtin_prefetch(zb->depths + at, 1);
             }
             if (c->key[k] == CP_ZBUFFER_EMPTY)
                 continue;
@@ -174,10 +178,9 @@ static void resolve(camproj_context *ctx, const cp_zbuffer *zb, const cp_depth_r
     const int team = w * h >= CP_DEPTH_PARALLEL_MIN ? (int)ctx->num_threads : 1;
 #pragma omp parallel for num_threads(team) schedule(static)
     for (size_t y = 0; y < h; y++) {
-        const uint64_t *keys = zb->keys + y * w;
         unsigned char *drow = cp_image_row(depth, y);
         for (size_t x = 0; x < w; x++) {
-            uint64_t key = keys[x];
+            uint64_t key = zb->keys ? zb->keys[y * w + x] : cp_zbuffer_widen(zb->depths[y * w + x]);
             if (r->u16) {
                 uint16_t v = r->empty_u16;
                 if (key != CP_ZBUFFER_EMPTY)
@@ -262,6 +265,7 @@ static camproj_status render_on_device(camproj_context *ctx, const cp_project_jo
     job.min_depth = rules->min_depth;
     job.max_depth = rules->max_depth;
     job.keys = zb->keys;
+    job.depths = zb->depths;
     job.hits = zb->hits;
     return ctx->ops->render_depth(ctx, &job, counts);
 }
@@ -277,7 +281,10 @@ camproj_status cp_render_depth_checked(camproj_context *ctx, const cp_project_jo
     if (pixels > SIZE_MAX / sizeof(uint64_t))
         return cp_error(CAMPROJ_ERROR_SIZE_OVERFLOW, "a %zux%zu z-buffer overflows", depth->width,
                         depth->height);
-    cp_zbuffer zb = {malloc(pixels * sizeof(uint64_t)),
+    /* Without an index image only the depth is kept (zbuffer.h). */
+    const bool narrow = index->data == NULL;
+    cp_zbuffer zb = {narrow ? NULL : malloc(pixels * sizeof(uint64_t)),
+                     narrow ? malloc(pixels * sizeof(uint32_t)) : NULL,
                      hits->data ? calloc(pixels, sizeof(uint32_t)) : NULL, depth->width,
                      depth->height, rules->radius};
     const size_t n = resident ? resident->count : points->count;
@@ -287,7 +294,8 @@ camproj_status cp_render_depth_checked(camproj_context *ctx, const cp_project_jo
                      malloc(slots), malloc(slots * sizeof(uint64_t)),
                      malloc(slots * 4 * sizeof(int32_t))};
     camproj_status s = CAMPROJ_OK;
-    if (!zb.keys || (hits->data && !zb.hits) || !c.uv || !c.z || !c.status || !c.key || !c.box) {
+    if ((!zb.keys && !zb.depths) || (hits->data && !zb.hits) || !c.uv || !c.z || !c.status ||
+        !c.key || !c.box) {
         s = cp_error(CAMPROJ_ERROR_OUT_OF_MEMORY, "cannot allocate a %zux%zu z-buffer",
                      depth->width, depth->height);
     } else if (ctx->ops->render_depth && (resident == NULL || resident->backend_data)) {
@@ -301,8 +309,12 @@ camproj_status cp_render_depth_checked(camproj_context *ctx, const cp_project_jo
     } else {
         /* Resident points the backend does not keep are a host copy. */
         const cp_view *in = resident ? &resident->host : points;
-        for (size_t p = 0; p < pixels; p++)
-            zb.keys[p] = CP_ZBUFFER_EMPTY;
+        for (size_t p = 0; p < pixels; p++) {
+            if (narrow)
+                zb.depths[p] = UINT32_MAX;
+            else
+                zb.keys[p] = CP_ZBUFFER_EMPTY;
+        }
         const cp_vec3 centre = cp_camera_centre(&base->camera);
         cp_counts local = {0};
         for (size_t first = 0; first < in->count && s == CAMPROJ_OK; first += chunk) {
@@ -317,6 +329,7 @@ camproj_status cp_render_depth_checked(camproj_context *ctx, const cp_project_jo
         }
     }
     free(zb.keys);
+    free(zb.depths);
     free(zb.hits);
     free(c.uv);
     free(c.z);

@@ -32,7 +32,11 @@ static inline float cp_zbuffer_depth(uint64_t key)
 }
 
 typedef struct cp_zbuffer {
-    uint64_t *keys;  /* width * height, row-major */
+    /* width * height, row-major: the keys, or, when no index image is asked for (`keys`
+     * NULL), only their upper halves, the depth order bits (`depths`): ties then do not
+     * matter, and half the memory takes half the cache misses. */
+    uint64_t *keys;
+    uint32_t *depths;
     uint32_t *hits;  /* optional (NULL), the same layout */
     size_t width, height;
     int64_t radius;  /* the footprint is (2 radius + 1)^2 pixels */
@@ -58,6 +62,17 @@ static inline bool cp_zbuffer_footprint(const cp_zbuffer *z, double u, double v,
     return true;
 }
 
+/* The narrow z-buffer's value of a key, and the key of a value (index 0: unused). */
+static inline uint32_t cp_zbuffer_narrow(uint64_t key)
+{
+    return (uint32_t)(key >> 32);
+}
+
+static inline uint64_t cp_zbuffer_widen(uint32_t depth_bits)
+{
+    return depth_bits == UINT32_MAX ? CP_ZBUFFER_EMPTY : (uint64_t)depth_bits << 32;
+}
+
 /* Writes `key` into the footprint's pixels: a minimum per pixel (and a hit). The caller
  * gives each thread its own rows, so these are plain loads and stores: an atomic
  * compare-and-swap per point would serialise the cache misses of the random pixels, and
@@ -66,10 +81,17 @@ static inline void cp_zbuffer_write(const cp_zbuffer *z, int64_t x0, int64_t x1,
                                     int64_t y1, uint64_t key)
 {
     for (int64_t y = y0; y < y1; y++) {
-        uint64_t *row = z->keys + (size_t)y * z->width;
-        for (int64_t x = x0; x < x1; x++)
-            if (key < row[x])
-                row[x] = key;
+        if (z->keys) {
+            uint64_t *row = z->keys + (size_t)y * z->width;
+            for (int64_t x = x0; x < x1; x++)
+                if (key < row[x])
+                    row[x] = key;
+        } else {
+            uint32_t *row = z->depths + (size_t)y * z->width, bits = cp_zbuffer_narrow(key);
+            for (int64_t x = x0; x < x1; x++)
+                if (bits < row[x])
+                    row[x] = bits;
+        }
         if (z->hits)
             for (int64_t x = x0; x < x1; x++)
                 z->hits[(size_t)y * z->width + (size_t)x]++;

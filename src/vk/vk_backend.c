@@ -116,6 +116,7 @@ static void vk_fill_info(const camproj_context *ctx, camproj_context_info *info)
     info->subgroup_size = vk->subgroup_size;
     info->max_storage_buffer_range = vk->props.limits.maxStorageBufferRange;
     info->host_memory_import = vk->host_import;
+    info->depth_atomics_64 = vk->int64_atomics;
     info->validation_enabled = vk->validation;
     info->imported = !vk->owns_device;
     info->validation_errors = atomic_load(&((cp_vk *)vk)->validation_errors);

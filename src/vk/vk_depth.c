@@ -6,7 +6,8 @@
  * With shaderBufferInt64Atomics a pass keeps each pixel's smallest 64-bit key (depth
  * order bits, point index) with one atomicMin (depth64.comp). Without it, two passes
  * over the points (depth32.comp): the smallest depth bits, then the smallest index among
- * the points at that depth; the pair is the same key. */
+ * the points at that depth; the pair is the same key. Without an index image only the
+ * depth bits are kept: depth32's first pass alone. */
 #include <stdlib.h>
 #include <string.h>
 
@@ -163,7 +164,7 @@ static camproj_status render_band(cp_vk *vk, const cp_depth_job *job, cp_vk_run 
                                   cp_counts counts)
 {
     const size_t pixels = (size_t)z->rows * job->width;
-    const bool two_pass = !vk->int64_atomics;
+    const bool narrow = job->keys == NULL, two_pass = !narrow && !vk->int64_atomics;
     /* Keys and indices start at all ones (no point), hit counts at zero. */
     cp_vk_buffer *fill[3];
     uint32_t values[3];
@@ -186,8 +187,11 @@ static camproj_status render_band(cp_vk *vk, const cp_depth_job *job, cp_vk_run 
         cp_counts again = {0};
         CP_TRY(cp_vk_execute(vk, run, again));
     }
-    uint64_t *keys = job->keys + (size_t)z->row0 * job->width;
-    if (two_pass) {
+    if (narrow) {
+        CP_TRY(read_buffer(vk, &b->keys, job->depths + (size_t)z->row0 * job->width,
+                           (VkDeviceSize)pixels * 4));
+    } else if (two_pass) {
+        uint64_t *keys = job->keys + (size_t)z->row0 * job->width;
         /* The depth bits and the indices, joined into keys. */
         uint32_t *bits = malloc(pixels * 2 * sizeof *bits);
         if (!bits)
@@ -201,7 +205,8 @@ static camproj_status render_band(cp_vk *vk, const cp_depth_job *job, cp_vk_run 
         free(bits);
         CP_TRY(s);
     } else {
-        CP_TRY(read_buffer(vk, &b->keys, keys, (VkDeviceSize)pixels * 8));
+        CP_TRY(read_buffer(vk, &b->keys, job->keys + (size_t)z->row0 * job->width,
+                           (VkDeviceSize)pixels * 8));
     }
     if (job->hits)
         CP_TRY(read_buffer(vk, &b->hits, job->hits + (size_t)z->row0 * job->width,
@@ -213,8 +218,8 @@ camproj_status cp_vk_render_depth(camproj_context *ctx, const cp_depth_job *job,
 {
     cp_vk *vk = cp_vk_of(ctx);
     CP_TRY(cp_vk_check_alive(vk));
-    const bool two_pass = !vk->int64_atomics;
-    const size_t key_bytes = two_pass ? 4 : 8;
+    const bool narrow = job->keys == NULL, two_pass = !narrow && !vk->int64_atomics;
+    const size_t key_bytes = narrow || two_pass ? 4 : 8;
     size_t rows = band_rows(vk, job->width, key_bytes);
     if (rows == 0)
         return cp_error(CAMPROJ_ERROR_UNSUPPORTED,
@@ -238,7 +243,7 @@ camproj_status cp_vk_render_depth(camproj_context *ctx, const cp_depth_job *job,
 
     cp_vk_run run;
     memset(&run, 0, sizeof run);
-    run.kernel = two_pass ? CP_VK_SHADER_DEPTH32 : CP_VK_SHADER_DEPTH64;
+    run.kernel = narrow || two_pass ? CP_VK_SHADER_DEPTH32 : CP_VK_SHADER_DEPTH64;
     run.camera = job->camera;
     if (job->resident) {
         run.resident = job->resident->backend_data;
@@ -263,8 +268,12 @@ camproj_status cp_vk_render_depth(camproj_context *ctx, const cp_depth_job *job,
         z.row0 = (uint32_t)y0;
         z.rows = (uint32_t)(job->height - y0 < rows ? job->height - y0 : rows);
         if (run.count == 0) { /* nothing writes: the band is empty */
-            for (size_t p = 0; p < (size_t)z.rows * job->width; p++)
-                job->keys[y0 * job->width + p] = CP_ZBUFFER_EMPTY;
+            for (size_t p = 0; p < (size_t)z.rows * job->width; p++) {
+                if (narrow)
+                    job->depths[y0 * job->width + p] = UINT32_MAX;
+                else
+                    job->keys[y0 * job->width + p] = CP_ZBUFFER_EMPTY;
+            }
             if (job->hits)
                 memset(job->hits + y0 * job->width, 0, (size_t)z.rows * job->width * 4);
             continue;
