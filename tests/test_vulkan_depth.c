@@ -157,13 +157,18 @@ START_TEST(device_zbuffer_forms_agree)
     depth_images ref = depth_images_alloc(pixels), cpu_img = depth_images_alloc(pixels);
     camproj_point_counts ref_counts, counts;
     bool have_ref = false;
-    for (int form = 0; form < 4; form++) {
+    /* Forms 0-3: 64-bit or 32-bit atomics, one band or bands of 7 rows; form 4: device
+     * memory the host cannot map (fills and read-backs through transfers). */
+    for (int form = 0; form < 5; form++) {
         if (form & 1)
             setenv("CAMPROJ_VULKAN_NO_INT64_ATOMICS", "1", 1);
         if (form & 2)
             setenv("CAMPROJ_VULKAN_TEST_ZBUFFER_ROWS", "7", 1);
+        if (form == 4)
+            setenv("CAMPROJ_VULKAN_TEST_FAULT", "unmapped", 1);
         camproj_context *gpu = vulkan_context();
         unsetenv("CAMPROJ_VULKAN_NO_INT64_ATOMICS");
+        unsetenv("CAMPROJ_VULKAN_TEST_FAULT");
         camproj_resident_points *res = NULL;
         CK_OK(camproj_resident_points_create(gpu, &in, &res));
         for (int resident = 0; resident < 2; resident++) {
@@ -211,7 +216,7 @@ START_TEST(device_zbuffer_forms_agree)
         filled += cpu_img.hits[p] != 0;
         hits_differ += cpu_img.hits[p] != ref.hits[p];
     }
-    fprintf(stderr, "  device z-buffer: 4 forms x 2 inputs identical; hits differ from the CPU's in %zu of %zu filled pixels\n",
+    fprintf(stderr, "  device z-buffer: 5 forms x 2 inputs identical; hits differ from the CPU's in %zu of %zu filled pixels\n",
             hits_differ, filled);
     ck_assert_uint_gt(filled, n / 4);
     ck_assert_msg(hits_differ <= filled / 100, "%zu hit counts differ", hits_differ);

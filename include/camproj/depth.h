@@ -106,7 +106,9 @@ typedef struct camproj_depth_outputs {
  * camera's size; a depth image other than 1-channel F32 or U16, index or hits images other
  * than 1-channel U32; outputs that share a byte with each other or with the points;
  * invalid options; more than 4294967294 points (indices are 32-bit).
- * Memory: 8 bytes per pixel of host scratch (4 more with hits), plus a bounded chunk.
+ * Memory: 8 bytes per pixel of host scratch with an index image, 4 without (4 more with
+ * hits), plus a bounded chunk; on Vulkan as much device memory again (in bands of rows no
+ * larger than one storage buffer), kept for the next call.
  */
 CAMPROJ_API camproj_status camproj_render_depth(camproj_context *ctx, const camproj_camera *camera,
                                                 const camproj_input_view *points,

@@ -89,6 +89,25 @@ typedef struct depth_chunk {
     int32_t *box; /* x0, x1, y0, y1 per point */
 } depth_chunk;
 
+/* Points [first, first + m) projected by the context's backend into packed float64 pixels
+ * and depths and a status each (the scratch of every chunked pass here). */
+static camproj_status project_chunk(camproj_context *ctx, const cp_project_job *base,
+                                    const cp_view *points, size_t first, size_t m, double *uv,
+                                    double *z, unsigned char *status)
+{
+    cp_project_job job = *base;
+    job.points = *points;
+    job.points.data = points->data + first * points->stride;
+    job.points.count = m;
+    job.pixels = (cp_view){(unsigned char *)uv, m, 2 * sizeof(double), CAMPROJ_SCALAR_FLOAT64, 2,
+                           2 * sizeof(double)};
+    job.depth = (cp_view){(unsigned char *)z, m, sizeof(double), CAMPROJ_SCALAR_FLOAT64, 1,
+                          sizeof(double)};
+    job.status = (cp_view){status, m, 1, CAMPROJ_SCALAR_UINT8, 1, 1};
+    cp_counts ignored = {0};
+    return ctx->ops->project_points(ctx, &job, ignored);
+}
+
 /* One chunk: the backend projects it; a pass over the points gives each its key and
  * footprint, and `counts` its status (OUTSIDE_IMAGE for a footprint that misses the
  * image); then each thread writes the footprints' pixels in its own band of rows. */
@@ -97,17 +116,7 @@ static camproj_status render_chunk(camproj_context *ctx, const cp_project_job *b
                                    const depth_chunk *c, const cp_depth_rules *r,
                                    cp_vec3 centre, const cp_zbuffer *zb, cp_counts counts)
 {
-    cp_project_job job = *base;
-    job.points = *points;
-    job.points.data = points->data + first * points->stride;
-    job.points.count = m;
-    job.pixels = (cp_view){(unsigned char *)c->uv, m, 2 * sizeof(double),
-                           CAMPROJ_SCALAR_FLOAT64, 2, 2 * sizeof(double)};
-    job.depth = (cp_view){(unsigned char *)c->z, m, sizeof(double), CAMPROJ_SCALAR_FLOAT64, 1,
-                          sizeof(double)};
-    job.status = (cp_view){c->status, m, 1, CAMPROJ_SCALAR_UINT8, 1, 1};
-    cp_counts ignored = {0};
-    CP_TRY(ctx->ops->project_points(ctx, &job, ignored));
+    CP_TRY(project_chunk(ctx, base, points, first, m, c->uv, c->z, c->status));
 
     size_t local[CAMPROJ_POINT_STATUS_COUNT] = {0};
     const int team = m >= CP_DEPTH_PARALLEL_MIN ? (int)ctx->num_threads : 1;
@@ -478,17 +487,7 @@ camproj_status cp_project_onto_pixels(camproj_context *ctx, const cp_project_job
                                       camproj_depth_measure measure, cp_vec3 centre, size_t width,
                                       size_t height, const cp_pixel_chunk *c)
 {
-    cp_project_job job = *base;
-    job.points = *points;
-    job.points.data = points->data + first * points->stride;
-    job.points.count = m;
-    job.pixels = (cp_view){(unsigned char *)c->uv, m, 2 * sizeof(double),
-                           CAMPROJ_SCALAR_FLOAT64, 2, 2 * sizeof(double)};
-    job.depth = (cp_view){(unsigned char *)c->depth, m, sizeof(double), CAMPROJ_SCALAR_FLOAT64, 1,
-                          sizeof(double)};
-    job.status = (cp_view){c->status, m, 1, CAMPROJ_SCALAR_UINT8, 1, 1};
-    cp_counts ignored = {0};
-    CP_TRY(ctx->ops->project_points(ctx, &job, ignored));
+    CP_TRY(project_chunk(ctx, base, points, first, m, c->uv, c->depth, c->status));
     const int team = m >= CP_DEPTH_PARALLEL_MIN ? (int)ctx->num_threads : 1;
 #pragma omp parallel for num_threads(team) schedule(static)
     for (size_t k = 0; k < m; k++) {

@@ -63,39 +63,45 @@ void cp_vk_depth_cache_destroy(cp_vk *vk)
     }
 }
 
-/* Fills `bytes` of each buffer with its value: on the host where the memory is mapped,
- * else with vkCmdFillBuffer. */
-static camproj_status fill_buffers(cp_vk *vk, cp_vk_buffer *const *buffers, const uint32_t *values,
-                                   int n, VkDeviceSize bytes)
+/* fill_buffer's and read_buffer's commands. */
+typedef struct transfer_of {
+    const cp_vk_buffer *buffer;
+    VkDeviceSize bytes;
+    uint32_t value;
+} transfer_of;
+
+static void record_fill(cp_vk *vk, VkCommandBuffer cmd, cp_vk_buffer *staging, void *data)
 {
-    bool all_mapped = true;
-    for (int i = 0; i < n; i++)
-        all_mapped &= buffers[i]->mapped != NULL;
-    if (all_mapped) {
-        for (int i = 0; i < n; i++)
-            memset(buffers[i]->mapped, values[i] ? 0xff : 0, (size_t)bytes);
+    (void)staging;
+    const transfer_of *t = data;
+    vk->fn.vkCmdFillBuffer(cmd, t->buffer->buffer, 0, t->bytes, t->value);
+    cp_vk_barrier(vk, cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
+                  VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+                  VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
+}
+
+static void record_read(cp_vk *vk, VkCommandBuffer cmd, cp_vk_buffer *staging, void *data)
+{
+    const transfer_of *t = data;
+    cp_vk_barrier(vk, cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+                  VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
+    VkBufferCopy region = {0, 0, t->bytes};
+    vk->fn.vkCmdCopyBuffer(cmd, t->buffer->buffer, staging->buffer, 1, &region);
+    cp_vk_barrier(vk, cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
+                  VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
+}
+
+/* Sets every 32-bit word of a buffer to `value` (0 or all ones): on the host where the
+ * memory is mapped, else with vkCmdFillBuffer. */
+static camproj_status fill_buffer(cp_vk *vk, const cp_vk_buffer *b, uint32_t value)
+{
+    if (b->mapped) {
+        memset(b->mapped, value ? 0xff : 0, (size_t)b->size);
         return CAMPROJ_OK;
     }
-    cp_vk_stream *stream;
-    CP_TRY(cp_vk_stream_acquire(vk, &stream));
-    cp_vk_slot *slot = &stream->slots[0];
-    camproj_status s = cp_vk_slot_begin(vk, stream, 0);
-    if (s == CAMPROJ_OK) {
-        for (int i = 0; i < n; i++)
-            vk->fn.vkCmdFillBuffer(slot->cmd, buffers[i]->buffer, 0, bytes, values[i]);
-        VkMemoryBarrier done = {.sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER,
-                                .srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT,
-                                .dstAccessMask =
-                                    VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT};
-        vk->fn.vkCmdPipelineBarrier(slot->cmd, VK_PIPELINE_STAGE_TRANSFER_BIT,
-                                    VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 1, &done, 0, NULL, 0,
-                                    NULL);
-        s = cp_vk_slot_submit(vk, stream, 0);
-    }
-    if (s == CAMPROJ_OK)
-        s = cp_vk_slot_wait(vk, stream, 0, NULL);
-    cp_vk_stream_release(vk, stream);
-    return s;
+    transfer_of t = {b, VK_WHOLE_SIZE, value};
+    cp_vk_transfer_info info = {.record = record_fill, .data = &t};
+    return cp_vk_transfer(vk, &info);
 }
 
 /* Copies `bytes` of a device buffer to `out`: directly where it is mapped, else through a
@@ -106,35 +112,13 @@ static camproj_status read_buffer(cp_vk *vk, const cp_vk_buffer *b, void *out, V
         memcpy(out, b->mapped, (size_t)bytes);
         return CAMPROJ_OK;
     }
-    cp_vk_stream *stream;
-    CP_TRY(cp_vk_stream_acquire(vk, &stream));
-    cp_vk_slot *slot = &stream->slots[0];
-    cp_vk_buffer *staging = &slot->staging[CP_VK_OUT0];
-    camproj_status s = cp_vk_buffer_reserve(vk, staging, bytes, CP_VK_MEMORY_READBACK);
-    if (s == CAMPROJ_OK)
-        s = cp_vk_slot_begin(vk, stream, 0);
-    if (s == CAMPROJ_OK) {
-        VkMemoryBarrier written = {.sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER,
-                                   .srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT,
-                                   .dstAccessMask = VK_ACCESS_TRANSFER_READ_BIT};
-        vk->fn.vkCmdPipelineBarrier(slot->cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
-                                    VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 1, &written, 0, NULL, 0,
-                                    NULL);
-        VkBufferCopy region = {0, 0, bytes};
-        vk->fn.vkCmdCopyBuffer(slot->cmd, b->buffer, staging->buffer, 1, &region);
-        VkMemoryBarrier to_host = {.sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER,
-                                   .srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT,
-                                   .dstAccessMask = VK_ACCESS_HOST_READ_BIT};
-        vk->fn.vkCmdPipelineBarrier(slot->cmd, VK_PIPELINE_STAGE_TRANSFER_BIT,
-                                    VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &to_host, 0, NULL, 0, NULL);
-        s = cp_vk_slot_submit(vk, stream, 0);
-    }
-    if (s == CAMPROJ_OK)
-        s = cp_vk_slot_wait(vk, stream, 0, NULL);
-    if (s == CAMPROJ_OK)
-        memcpy(out, staging->mapped, (size_t)bytes);
-    cp_vk_stream_release(vk, stream);
-    return s;
+    transfer_of t = {b, bytes, 0};
+    cp_vk_transfer_info info = {.staging_bytes = bytes,
+                                .staging_use = CP_VK_MEMORY_READBACK,
+                                .download = out,
+                                .record = record_read,
+                                .data = &t};
+    return cp_vk_transfer(vk, &info);
 }
 
 static void band_free(cp_vk *vk, band_buffers *b)
@@ -166,17 +150,11 @@ static camproj_status render_band(cp_vk *vk, const cp_depth_job *job, cp_vk_run 
     const size_t pixels = (size_t)z->rows * job->width;
     const bool narrow = job->keys == NULL, two_pass = !narrow && !vk->int64_atomics;
     /* Keys and indices start at all ones (no point), hit counts at zero. */
-    cp_vk_buffer *fill[3];
-    uint32_t values[3];
-    int n_fill = 0;
-    fill[n_fill] = &b->keys, values[n_fill++] = UINT32_MAX;
+    CP_TRY(fill_buffer(vk, &b->keys, UINT32_MAX));
     if (two_pass)
-        fill[n_fill] = &b->index, values[n_fill++] = UINT32_MAX;
+        CP_TRY(fill_buffer(vk, &b->index, UINT32_MAX));
     if (job->hits)
-        fill[n_fill] = &b->hits, values[n_fill++] = 0;
-    /* Every buffer holds 4 bytes per pixel but the 64-bit keys, 8: fill whole buffers. */
-    for (int i = 0; i < n_fill; i++)
-        CP_TRY(fill_buffers(vk, &fill[i], &values[i], 1, fill[i]->size));
+        CP_TRY(fill_buffer(vk, &b->hits, 0));
     /* Every band counts every point: the first band's counts are the call's. */
     cp_counts ignored = {0};
     run->zbuffer = z;

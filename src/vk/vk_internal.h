@@ -304,4 +304,22 @@ camproj_status cp_vk_submit(cp_vk *vk, VkCommandBuffer cmd, VkFence fence);
  * through staging and a copy that later kernels see. */
 camproj_status cp_vk_upload(cp_vk *vk, cp_vk_buffer *dst, const void *data, size_t bytes);
 
+/* A transfer outside the kernels (uploads, fills, read-backs), submitted on a stream of its
+ * own and waited for: `upload` (when not NULL) is copied into the slot's staging buffer,
+ * reserved to `staging_bytes` of `staging_use`, before `record` records the commands;
+ * `download` (when not NULL) gets the staging buffer's bytes after. */
+typedef struct cp_vk_transfer_info {
+    VkDeviceSize staging_bytes; /* 0: no staging */
+    cp_vk_memory_use staging_use;
+    const void *upload;
+    void *download;
+    void (*record)(cp_vk *vk, VkCommandBuffer cmd, cp_vk_buffer *staging, void *data);
+    void *data;
+} cp_vk_transfer_info;
+camproj_status cp_vk_transfer(cp_vk *vk, const cp_vk_transfer_info *t);
+
+/* One global memory barrier. */
+void cp_vk_barrier(cp_vk *vk, VkCommandBuffer cmd, VkPipelineStageFlags from,
+                   VkAccessFlags from_access, VkPipelineStageFlags to, VkAccessFlags to_access);
+
 #endif

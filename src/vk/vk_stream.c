@@ -255,35 +255,66 @@ uint64_t cp_vk_ticks_to_ns(const cp_vk *vk, uint64_t ticks)
     return (uint64_t)((double)ticks * (double)vk->props.limits.timestampPeriod);
 }
 
+camproj_status cp_vk_transfer(cp_vk *vk, const cp_vk_transfer_info *t)
+{
+    cp_vk_stream *stream;
+    CP_TRY(cp_vk_stream_acquire(vk, &stream));
+    cp_vk_slot *slot = &stream->slots[0];
+    cp_vk_buffer *staging = &slot->staging[CP_VK_IN0];
+    camproj_status s = CAMPROJ_OK;
+    if (t->staging_bytes)
+        s = cp_vk_buffer_reserve(vk, staging, t->staging_bytes, t->staging_use);
+    if (s == CAMPROJ_OK && t->upload)
+        memcpy(staging->mapped, t->upload, (size_t)t->staging_bytes);
+    if (s == CAMPROJ_OK)
+        s = cp_vk_slot_begin(vk, stream, 0);
+    if (s == CAMPROJ_OK) {
+        t->record(vk, slot->cmd, staging, t->data);
+        s = cp_vk_slot_submit(vk, stream, 0);
+    }
+    if (s == CAMPROJ_OK)
+        s = cp_vk_slot_wait(vk, stream, 0, NULL);
+    if (s == CAMPROJ_OK && t->download)
+        memcpy(t->download, staging->mapped, (size_t)t->staging_bytes);
+    cp_vk_stream_release(vk, stream);
+    return s;
+}
+
+void cp_vk_barrier(cp_vk *vk, VkCommandBuffer cmd, VkPipelineStageFlags from,
+                   VkAccessFlags from_access, VkPipelineStageFlags to, VkAccessFlags to_access)
+{
+    VkMemoryBarrier b = {.sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER,
+                         .srcAccessMask = from_access,
+                         .dstAccessMask = to_access};
+    vk->fn.vkCmdPipelineBarrier(cmd, from, to, 0, 1, &b, 0, NULL, 0, NULL);
+}
+
+/* cp_vk_upload's commands: the staging copy into the buffer, which later kernels read. */
+typedef struct upload_to {
+    const cp_vk_buffer *dst;
+    VkDeviceSize bytes;
+} upload_to;
+
+static void record_upload(cp_vk *vk, VkCommandBuffer cmd, cp_vk_buffer *staging, void *data)
+{
+    const upload_to *u = data;
+    VkBufferCopy region = {0, 0, u->bytes};
+    vk->fn.vkCmdCopyBuffer(cmd, staging->buffer, u->dst->buffer, 1, &region);
+    cp_vk_barrier(vk, cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
+                  VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
+}
+
 camproj_status cp_vk_upload(cp_vk *vk, cp_vk_buffer *dst, const void *data, size_t bytes)
 {
     if (dst->mapped) {
         memcpy(dst->mapped, data, bytes);
         return CAMPROJ_OK;
     }
-    cp_vk_stream *stream;
-    CP_TRY(cp_vk_stream_acquire(vk, &stream));
-    cp_vk_slot *slot = &stream->slots[0];
-    cp_vk_buffer *staging = &slot->staging[CP_VK_IN0];
-    camproj_status s = cp_vk_buffer_reserve(vk, staging, bytes, CP_VK_MEMORY_UPLOAD);
-    if (s == CAMPROJ_OK) {
-        memcpy(staging->mapped, data, bytes);
-        s = cp_vk_slot_begin(vk, stream, 0);
-    }
-    if (s == CAMPROJ_OK) {
-        VkBufferCopy region = {0, 0, bytes};
-        vk->fn.vkCmdCopyBuffer(slot->cmd, staging->buffer, dst->buffer, 1, &region);
-        /* Later kernels on this queue read the copy. */
-        VkMemoryBarrier done = {.sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER,
-                                .srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT,
-                                .dstAccessMask = VK_ACCESS_SHADER_READ_BIT};
-        vk->fn.vkCmdPipelineBarrier(slot->cmd, VK_PIPELINE_STAGE_TRANSFER_BIT,
-                                    VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 1, &done, 0, NULL, 0,
-                                    NULL);
-        s = cp_vk_slot_submit(vk, stream, 0);
-    }
-    if (s == CAMPROJ_OK)
-        s = cp_vk_slot_wait(vk, stream, 0, NULL);
-    cp_vk_stream_release(vk, stream);
-    return s;
+    upload_to u = {dst, bytes};
+    cp_vk_transfer_info t = {.staging_bytes = bytes,
+                             .staging_use = CP_VK_MEMORY_UPLOAD,
+                             .upload = data,
+                             .record = record_upload,
+                             .data = &u};
+    return cp_vk_transfer(vk, &t);
 }
