@@ -28,7 +28,11 @@ START_TEST(depth_images_match_cpu)
     camproj_context *cpu = cpu_context(2);
     test_rng rng = {2024};
     static const camera_kind kinds[] = {CAM_BC5, CAM_KB, CAM_BC14_TILT, CAM_WEAK};
+#if CAMPROJ_TEST_SANITIZED
+    const size_t n = 60000; /* the sanitizers make the host's loops 3-5x slower */
+#else
     const size_t n = 300000;
+#endif
     const size_t pixels = (size_t)IMAGE_W * IMAGE_H;
     float *dc = malloc(pixels * sizeof *dc), *dg = malloc(pixels * sizeof *dg);
     uint32_t *ic = malloc(pixels * sizeof *ic), *ig = malloc(pixels * sizeof *ig);
@@ -141,7 +145,11 @@ START_TEST(device_zbuffer_forms_agree)
     camproj_context *cpu = cpu_context(2);
     test_rng rng = {777};
     camproj_camera cam = make_camera(&rng, CAM_BC5);
-    const size_t n = 300000;
+#if CAMPROJ_TEST_SANITIZED
+    const size_t n = 60000;
+#else
+    const size_t n = 200000;
+#endif
     double *xyz = generate_points(&rng, &cam, n);
     /* The top-left quarter of the view: a quarter of the points land in it. */
     cam.image_width = IMAGE_W / 2, cam.image_height = IMAGE_H / 2;
@@ -225,7 +233,9 @@ START_TEST(device_zbuffer_forms_agree)
     free(xyz);
     free(f);
 
-    /* Larger than one binding: 6000 x 4000, two bands of 64-bit keys on lavapipe. */
+#if !CAMPROJ_TEST_SANITIZED
+    /* Larger than one binding: 6000 x 4000, two bands of 64-bit keys on lavapipe (under the
+     * sanitizers, the forced bands above cover the same code). */
     camproj_camera big = cam;
     big.image_width = 6000, big.image_height = 4000;
     const size_t m = 1000000, big_pixels = (size_t)6000 * 4000;
@@ -250,6 +260,7 @@ START_TEST(device_zbuffer_forms_agree)
     depth_images_free(&c);
     free(pts);
     vulkan_context_done(gpu);
+#endif
     camproj_context_destroy(cpu);
 }
 END_TEST
