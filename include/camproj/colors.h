@@ -4,8 +4,10 @@
  *
  * camproj_sample_colors() projects each point through the camera and samples the image at
  * its projection with camproj_remap()'s interpolation and border rules (camproj/remap.h):
- * the values are exactly those camproj_remap() gives at that position, on either backend,
- * since it is the backend's remap that samples. With occlusion on, a point another
+ * the values are exactly those camproj_remap() gives at that position (rounded to float32,
+ * as a remap map holds it), on either backend, since it is the backend's remap that
+ * samples. Nearest sampling therefore rounds halves to even, as remap does, while the
+ * pixel that decides OUTSIDE_IMAGE and visibility is floor(u + 0.5), floor(v + 0.5). With occlusion on, a point another
  * surface hides (camproj/visibility.h) is not sampled, so a lidar cloud takes no colour
  * from the object in front of it.
  *
