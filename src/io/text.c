@@ -67,6 +67,13 @@ void cp_text_quoted(cp_text *text, const char *value)
             cp_text_printf(text, "\\%c", *c);
         else if (*c < 0x20 || *c == 0x7f)
             cp_text_printf(text, "\\u%04x", *c);
+        /* YAML reads U+0085 (and every C1 control is non-printable to it) and U+2028,
+         * U+2029 as line breaks inside quotes, folding them to a space: escaped, they read
+         * back as themselves in YAML and in JSON. */
+        else if (c[0] == 0xc2 && c[1] >= 0x80 && c[1] <= 0x9f)
+            cp_text_printf(text, "\\u%04x", c[1]), c++;
+        else if (c[0] == 0xe2 && c[1] == 0x80 && (c[2] == 0xa8 || c[2] == 0xa9))
+            cp_text_printf(text, "\\u%04x", 0x2000 + (c[2] - 0x80)), c += 2;
         else
             cp_text_printf(text, "%c", *c);
     }
