@@ -159,9 +159,7 @@ static camproj_status colors_checked(camproj_context *ctx, const camproj_camera 
                             out_names[i]);
     }
     cp_project_job base;
-    memset(&base, 0, sizeof base);
-    CP_TRY(cp_prepare_camera(camera, &base.camera));
-    base.camera.flags &= ~CP_FLAG_IMAGE_BOUNDS;
+    CP_TRY(cp_prepare_unbounded_camera(camera, &base));
     float *owned = NULL;
     cp_depth_reader reader;
     memset(&reader, 0, sizeof reader);

@@ -361,9 +361,36 @@ static camproj_status prepare_points(const camproj_camera *camera, const camproj
         return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
                         "%zu points: depth rendering takes at most %zu (32-bit indices)", in->count,
                         CP_DEPTH_MAX_POINTS);
+    return cp_prepare_unbounded_camera(camera, base);
+}
+
+camproj_status cp_prepare_unbounded_camera(const camproj_camera *camera, cp_project_job *base)
+{
     memset(base, 0, sizeof *base);
     CP_TRY(cp_prepare_camera(camera, &base->camera));
     base->camera.flags &= ~CP_FLAG_IMAGE_BOUNDS;
+    return CAMPROJ_OK;
+}
+
+/* The outputs and options checked, then the render: the points are `in`, or `resident`
+ * when it is not NULL (`in` then holds no points, for the overlap checks). */
+static camproj_status render_prepared(camproj_context *ctx, const camproj_camera *camera,
+                                      const cp_project_job *base, const cp_view *in,
+                                      const camproj_resident_points *resident,
+                                      const camproj_depth_options *options,
+                                      const camproj_depth_outputs *outputs,
+                                      camproj_point_counts *counts)
+{
+    cp_image depth, index, hits;
+    CP_TRY(check_outputs(camera, in, outputs, &depth, &index, &hits));
+    camproj_depth_options defaults = camproj_depth_options_default();
+    cp_depth_rules rules;
+    CP_TRY(cp_check_depth_options(options ? options : &defaults, depth.type == CAMPROJ_PIXEL_U16,
+                                  &rules));
+    cp_counts local = {0};
+    CP_TRY(cp_render_depth_checked(ctx, base, resident ? NULL : in, resident, &rules, &depth,
+                                   &index, &hits, local));
+    cp_copy_counts(counts, local);
     return CAMPROJ_OK;
 }
 
@@ -377,16 +404,7 @@ static camproj_status render_checked(camproj_context *ctx, const camproj_camera 
     cp_view in;
     cp_project_job base;
     CP_TRY(prepare_points(camera, points, &in, &base));
-    cp_image depth, index, hits;
-    CP_TRY(check_outputs(camera, &in, outputs, &depth, &index, &hits));
-    camproj_depth_options defaults = camproj_depth_options_default();
-    cp_depth_rules rules;
-    CP_TRY(cp_check_depth_options(options ? options : &defaults, depth.type == CAMPROJ_PIXEL_U16,
-                                  &rules));
-    cp_counts local = {0};
-    CP_TRY(cp_render_depth_checked(ctx, &base, &in, NULL, &rules, &depth, &index, &hits, local));
-    cp_copy_counts(counts, local);
-    return CAMPROJ_OK;
+    return render_prepared(ctx, camera, &base, &in, NULL, options, outputs, counts);
 }
 
 static camproj_status render_resident_checked(camproj_context *ctx, const camproj_camera *camera,
@@ -406,21 +424,10 @@ static camproj_status render_resident_checked(camproj_context *ctx, const campro
                         "%zu points: depth rendering takes at most %zu (32-bit indices)",
                         points->count, CP_DEPTH_MAX_POINTS);
     cp_project_job base;
-    memset(&base, 0, sizeof base);
-    CP_TRY(cp_prepare_camera(camera, &base.camera));
-    base.camera.flags &= ~CP_FLAG_IMAGE_BOUNDS;
+    CP_TRY(cp_prepare_unbounded_camera(camera, &base));
     cp_view none;
     memset(&none, 0, sizeof none);
-    cp_image depth, index, hits;
-    CP_TRY(check_outputs(camera, &none, outputs, &depth, &index, &hits));
-    camproj_depth_options defaults = camproj_depth_options_default();
-    cp_depth_rules rules;
-    CP_TRY(cp_check_depth_options(options ? options : &defaults, depth.type == CAMPROJ_PIXEL_U16,
-                                  &rules));
-    cp_counts local = {0};
-    CP_TRY(cp_render_depth_checked(ctx, &base, NULL, points, &rules, &depth, &index, &hits, local));
-    cp_copy_counts(counts, local);
-    return CAMPROJ_OK;
+    return render_prepared(ctx, camera, &base, &none, points, options, outputs, counts);
 }
 
 camproj_status camproj_render_depth_resident(camproj_context *ctx, const camproj_camera *camera,

@@ -45,6 +45,10 @@ camproj_status cp_render_depth_checked(camproj_context *ctx, const cp_project_jo
                                        const cp_image *index, const cp_image *hits,
                                        cp_counts counts);
 
+/* The prepared camera without image bounds (footprints and pixels are clipped to the image
+ * instead), in an otherwise empty projection job. */
+camproj_status cp_prepare_unbounded_camera(const camproj_camera *camera, cp_project_job *base);
+
 /* A caller's depth image to read: F32 in world units or U16 in units of 1/units_per_metre,
  * with its empty value. */
 typedef struct cp_depth_reader {

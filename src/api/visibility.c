@@ -117,9 +117,7 @@ static camproj_status visibility_checked(camproj_context *ctx, const camproj_cam
     const char *const out_name = "status", *const in_name = "points";
     CP_TRY(cp_check_no_overlap(&out, &out_name, 1, &in, &in_name, 1));
     cp_project_job base;
-    memset(&base, 0, sizeof base);
-    CP_TRY(cp_prepare_camera(camera, &base.camera));
-    base.camera.flags &= ~CP_FLAG_IMAGE_BOUNDS;
+    CP_TRY(cp_prepare_unbounded_camera(camera, &base));
     if (depth) {
         cp_image image;
         CP_TRY(cp_check_image(depth, 1, "depth", &image));
