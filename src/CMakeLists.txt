@@ -34,6 +34,7 @@ set(CAMPROJ_SOURCES
   api/colors.c
   api/depth.c
   api/depth_cloud.c
+  api/zbuffer_bins.c
   api/visibility.c
   cpu/cpu_remap.c
   io/doc.c

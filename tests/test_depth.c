@@ -121,10 +121,51 @@ START_TEST(matches_brute_force)
                         ck_assert_uint_eq(counts.counts[s], ref.counts[s]);
                     ck_assert_uint_gt(counts.counts[CAMPROJ_POINT_BEHIND_CAMERA], 0);
                     ck_assert_uint_gt(counts.counts[CAMPROJ_POINT_OUTSIDE_IMAGE], 0);
+                    /* Depth alone (the narrow z-buffer; with radius 0 its compact records):
+                     * the same depths. */
+                    static float alone[W * H];
+                    camproj_depth_outputs only = {image_of(alone, CAMPROJ_PIXEL_F32, 4), {0}, {0}};
+                    ck_assert_int_eq(camproj_render_depth(ctx, &cam, &in, &o, &only, NULL),
+                                     CAMPROJ_OK);
+                    ck_assert(memcmp(alone, ref.depth, sizeof alone) == 0);
                     camproj_context_destroy(ctx);
                 }
             }
     camproj_context_destroy(one);
+    free(pts);
+}
+END_TEST
+
+/* Enough points that the z-buffer's bins are flushed many times in one call (each flush
+ * gathers at least 2^18 records), with and without an index image and a splat: still the
+ * brute force's image. */
+START_TEST(many_flushes_match_brute_force)
+{
+    const int lens = _i;
+    const size_t n = 1200000;
+    double *pts = test_cloud(n, 91u + (uint64_t)_i);
+    camproj_camera cam = test_camera(lens, true), unbounded = test_camera(lens, false);
+    static reference ref;
+    static float depth[W * H], alone[W * H];
+    static uint32_t index[W * H], hits[W * H];
+    camproj_depth_outputs out = {image_of(depth, CAMPROJ_PIXEL_F32, 4),
+                                 image_of(index, CAMPROJ_PIXEL_U32, 4),
+                                 image_of(hits, CAMPROJ_PIXEL_U32, 4)};
+    camproj_depth_outputs only = {image_of(alone, CAMPROJ_PIXEL_F32, 4), {0}, {0}};
+    camproj_input_view in = camproj_input_packed(pts, n, 3, CAMPROJ_SCALAR_FLOAT64);
+    camproj_context *ctx = cpu_context(2);
+    for (unsigned r = 0; r <= 2; r += 2) {
+        camproj_depth_options o = camproj_depth_options_default();
+        o.splat_radius = r;
+        brute_force(ctx, &unbounded, pts, n, &o, &ref);
+        CK_OK(camproj_render_depth(ctx, &cam, &in, &o, &out, NULL));
+        CK_OK(camproj_render_depth(ctx, &cam, &in, &o, &only, NULL));
+        ck_assert(memcmp(depth, ref.depth, sizeof depth) == 0);
+        ck_assert(memcmp(alone, ref.depth, sizeof alone) == 0);
+        ck_assert(memcmp(index, ref.index, sizeof index) == 0);
+        ck_assert(memcmp(hits, ref.hits, sizeof hits) == 0);
+    }
+    camproj_context_destroy(ctx);
     free(pts);
 }
 END_TEST
@@ -446,6 +487,7 @@ int main(void)
     TCase *tc = tcase_create("core");
     tcase_set_timeout(tc, 300);
     tcase_add_loop_test(tc, matches_brute_force, 0, 3);
+    tcase_add_loop_test(tc, many_flushes_match_brute_force, 0, 3);
     tcase_add_test(tc, ties_go_to_the_lowest_index);
     tcase_add_test(tc, near_surface_hides_the_far_one);
     tcase_add_test(tc, u16_depth_images);

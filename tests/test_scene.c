@@ -467,6 +467,88 @@ START_TEST(depth_cloud_u16_with_colors)
 }
 END_TEST
 
+/* The API layer's own loops (the z-buffer's keys, visibility, colour maps, depth to cloud)
+ * run at the CPU backend's SIMD level (api/host_variants.h): every level gives the same
+ * bytes and counts as the widest, on every lens, for each product. */
+typedef struct products {
+    float depth[W * H], narrow[W * H];
+    uint32_t index[W * H], hits[W * H];
+    unsigned char visible[4000], colors[3 * 4000], color_status[4000];
+    float cloud[3 * W * H];
+    unsigned char cloud_status[W * H];
+    camproj_point_counts counts[5];
+} products;
+
+static void all_products(camproj_context *ctx, const camproj_camera *cam, const double *pts,
+                         size_t n, products *out)
+{
+    camproj_input_view in = camproj_input_packed(pts, n, 3, CAMPROJ_SCALAR_FLOAT64);
+    camproj_depth_options d = camproj_depth_options_default();
+    d.splat_radius = 1;
+    camproj_depth_outputs dout = {image_of(out->depth, CAMPROJ_PIXEL_F32, 4),
+                                  image_of(out->index, CAMPROJ_PIXEL_U32, 4),
+                                  image_of(out->hits, CAMPROJ_PIXEL_U32, 4)};
+    CK_OK(camproj_render_depth(ctx, cam, &in, &d, &dout, &out->counts[0]));
+    /* Depth only, one pixel a point: the compact records. */
+    camproj_depth_outputs nout = {image_of(out->narrow, CAMPROJ_PIXEL_F32, 4), {0}, {0}};
+    CK_OK(camproj_render_depth(ctx, cam, &in, NULL, &nout, &out->counts[1]));
+    camproj_visibility_options v = camproj_visibility_options_default();
+    v.relative_tolerance = 0.01;
+    camproj_output_view vout = camproj_output_packed(out->visible, n, 1, CAMPROJ_SCALAR_UINT8);
+    CK_OK(camproj_point_visibility(ctx, cam, &in, NULL, &v, &vout, &out->counts[2]));
+    static unsigned char photo[W * H * 3];
+    for (size_t k = 0; k < sizeof photo; k++)
+        photo[k] = (unsigned char)(k * 7 + k / 97);
+    camproj_image_view pv = {photo, W, H, W * 3, 3, CAMPROJ_PIXEL_U8};
+    camproj_color_options c = camproj_color_options_default();
+    c.occlusion_aware = 1;
+    camproj_color_outputs cout = {out->colors, n, 3,
+                                  camproj_output_packed(out->color_status, n, 1,
+                                                        CAMPROJ_SCALAR_UINT8)};
+    CK_OK(camproj_sample_colors(ctx, cam, &in, &pv, &c, &cout, &out->counts[3]));
+    camproj_depth_rays *rays = NULL;
+    CK_OK(camproj_depth_rays_create(ctx, cam, CAMPROJ_DEPTH_Z, NULL, &rays));
+    camproj_cloud_options o = camproj_cloud_options_default();
+    camproj_cloud_outputs pout = {
+        camproj_output_packed(out->cloud, (size_t)W * H, 3, CAMPROJ_SCALAR_FLOAT32),
+        camproj_output_packed(out->cloud_status, (size_t)W * H, 1, CAMPROJ_SCALAR_UINT8),
+        NULL, 0, 0};
+    camproj_image_view dv = image_of(out->depth, CAMPROJ_PIXEL_F32, 4);
+    CK_OK(camproj_depth_to_points(ctx, rays, &dv, NULL, &o, &pout, &out->counts[4]));
+    camproj_depth_rays_destroy(rays);
+}
+
+START_TEST(host_loops_agree_at_every_simd_level)
+{
+    camproj_camera cam = test_camera(_i, true);
+    const size_t n = 4000;
+    double *pts = test_cloud(n, 77 + (uint64_t)_i);
+    camproj_context *ctx = cpu_context(2);
+    products *widest = malloc(sizeof *widest), *level = malloc(sizeof *level);
+    ck_assert(widest && level);
+    memset(widest, 0, sizeof *widest);
+    all_products(ctx, &cam, pts, n, widest);
+    static const char *const levels[] = {"baseline", "sse4.2", "avx2"};
+    for (int lv = 0; lv < 3; lv++) {
+        memset(level, 0, sizeof *level);
+        setenv("CAMPROJ_CPU_SIMD", levels[lv], 1);
+        all_products(ctx, &cam, pts, n, level);
+        unsetenv("CAMPROJ_CPU_SIMD");
+        ck_assert_msg(memcmp(widest, level, sizeof *level) == 0,
+                      "the products at %s differ from the widest level's", levels[lv]);
+    }
+    size_t filled = 0;
+    for (size_t p = 0; p < (size_t)W * H; p++)
+        filled += widest->index[p] != CAMPROJ_DEPTH_NO_POINT;
+    ck_assert_uint_gt(filled, 100);
+    ck_assert_uint_gt(widest->counts[2].counts[CAMPROJ_POINT_OCCLUDED], 0);
+    free(widest);
+    free(level);
+    free(pts);
+    camproj_context_destroy(ctx);
+}
+END_TEST
+
 START_TEST(bad_input_writes_nothing)
 {
     camproj_camera cam = test_camera(0, true), unsized = test_camera(0, false);
@@ -607,6 +689,7 @@ int main(void)
     tcase_add_loop_test(tc, depth_cloud_round_trip, 0, 3);
     tcase_add_test(tc, depth_cloud_u16_with_colors);
     tcase_add_test(tc, bad_input_writes_nothing);
+    tcase_add_loop_test(tc, host_loops_agree_at_every_simd_level, 0, 3);
     suite_add_tcase(s, tc);
     return run_suite(s);
 }

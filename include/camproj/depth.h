@@ -4,7 +4,8 @@
  *
  * camproj_render_depth() projects a cloud through any camera and lens camproj has and
  * z-buffers it into a W x H image, on the context's backend:
- * - CPU: chunks of points projected and z-buffered in parallel in host memory;
+ * - CPU: chunks of points projected in parallel, their writes binned by bands of rows that
+ *   fit the L2 cache, each band then z-buffered by one thread in host memory;
  * - Vulkan: the z-buffer in device memory (in bands of rows when the image is larger than
  *   one storage buffer), written by the kernels with a 64-bit atomic minimum per pixel
  *   where the device has shaderBufferInt64Atomics, else in two passes (the nearest depth,
@@ -107,8 +108,10 @@ typedef struct camproj_depth_outputs {
  * than 1-channel U32; outputs that share a byte with each other or with the points;
  * invalid options; more than 4294967294 points (indices are 32-bit).
  * Memory: 8 bytes per pixel of host scratch with an index image, 4 without (4 more with
- * hits), plus a bounded chunk; on Vulkan as much device memory again (in bands of rows no
- * larger than one storage buffer), kept for the next call.
+ * hits), plus a bounded chunk; on the CPU also the pending writes, binned by bands of rows
+ * (about half the z-buffer's size, at most 136 MiB); on Vulkan as much device memory as
+ * the z-buffer (in bands of rows no larger than one storage buffer), kept for the next
+ * call.
  */
 CAMPROJ_API camproj_status camproj_render_depth(camproj_context *ctx, const camproj_camera *camera,
                                                 const camproj_input_view *points,

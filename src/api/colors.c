@@ -10,6 +10,7 @@
 
 #include "api/context_internal.h"
 #include "api/depth_internal.h"
+#include "api/host_variants.h"
 #include "api/points_internal.h"
 #include "api/remap_internal.h"
 #include "api/views.h"
@@ -36,17 +37,55 @@ typedef struct color_scratch {
     unsigned char *samples; /* the remap's destination, one pixel per entry */
 } color_scratch;
 
-/* Writes the value of a point that is not sampled: zeros, or NaN for float images. */
-static void write_unsampled(unsigned char *out, const cp_image *image)
+/* What the pass from a projected chunk to its map reads and writes. */
+typedef struct map_pass {
+    const color_scratch *c;
+    const cp_view *points;
+    size_t first, m;
+    const camproj_color_options *o;
+    const cp_visibility_rules *vis;
+    const cp_depth_reader *reader;
+    cp_vec3 centre;
+    const cp_remap_job *sampling;
+    const cp_view *values;
+} map_pass;
+
+/* Map entries [k0, k1): the point's status, and its projection where it is sampled (NaN,
+ * which samples nothing, elsewhere and past the chunk's last point). */
+static inline __attribute__((always_inline)) void map_points(const map_pass *p, size_t k0,
+                                                             size_t k1)
 {
-    if (image->type == CAMPROJ_PIXEL_F32) {
-        const float nan = NAN;
-        for (unsigned ch = 0; ch < image->channels; ch++)
-            memcpy(out + ch * sizeof nan, &nan, sizeof nan);
-    } else {
-        memset(out, 0, image->channels * image->scalar_size);
+    const color_scratch *c = p->c;
+    const cp_image *image = &p->sampling->src;
+    const size_t pixel = image->channels * image->scalar_size, m = p->m;
+    const bool occlusion = p->o->occlusion_aware;
+    for (size_t k = k0; k < k1; k++) {
+        unsigned s = CAMPROJ_POINT_OUTSIDE_IMAGE;
+        if (k < m) {
+            s = cp_pixel_chunk_classify(&c->points, k, p->points, p->first, p->vis->measure,
+                                        p->centre, image->width, image->height);
+            if (occlusion && k + CP_VISIBILITY_PREFETCH < m)
+                cp_depth_prefetch(p->reader, c->points.uv[2 * (k + CP_VISIBILITY_PREFETCH)],
+                                  c->points.uv[2 * (k + CP_VISIBILITY_PREFETCH) + 1]);
+            if (occlusion)
+                s = cp_visibility_of(p->reader, p->vis, c->points.uv[2 * k],
+                                     c->points.uv[2 * k + 1], c->points.depth[k], s);
+            c->points.status[k] = (unsigned char)s;
+        }
+        if (s != CAMPROJ_POINT_OK) {
+            c->map[2 * k] = c->map[2 * k + 1] = NAN;
+            continue;
+        }
+        c->map[2 * k] = (float)c->points.uv[2 * k];
+        c->map[2 * k + 1] = (float)c->points.uv[2 * k + 1];
+        /* TRANSPARENT leaves the destination as it was: start from the caller's value. */
+        if (p->sampling->border == CAMPROJ_BORDER_TRANSPARENT)
+            cp_copy_pixel(c->samples + k * pixel,
+                          p->values->data + (p->first + k) * p->values->stride, pixel);
     }
 }
+
+CP_HOST_VARIANTS(map_range, map_points, (const map_pass *p, size_t k0, size_t k1), (p, k0, k1))
 
 static camproj_status sample_chunk(camproj_context *ctx, const cp_project_job *base,
                                    const cp_view *points, size_t first, size_t m,
@@ -56,28 +95,19 @@ static camproj_status sample_chunk(camproj_context *ctx, const cp_project_job *b
                                    const cp_view *status, const color_scratch *c, cp_counts counts)
 {
     const cp_image *image = &sampling->src;
-    CP_TRY(cp_project_onto_pixels(ctx, base, points, first, m, vis->measure, centre,
-                                  image->width, image->height, &c->points));
+    CP_TRY(cp_project_chunk(ctx, base, points, first, m, &c->points));
     const size_t pixel = image->channels * image->scalar_size;
     const size_t rows = (m + CP_COLOR_MAP_WIDTH - 1) / CP_COLOR_MAP_WIDTH;
     const int team = m >= CP_DEPTH_PARALLEL_MIN ? (int)ctx->num_threads : 1;
-#pragma omp parallel for num_threads(team) schedule(static)
-    for (size_t k = 0; k < rows * CP_COLOR_MAP_WIDTH; k++) {
-        unsigned s = k < m ? c->points.status[k] : CAMPROJ_POINT_OUTSIDE_IMAGE;
-        if (k < m && o->occlusion_aware)
-            s = cp_visibility_of(reader, vis, c->points.uv[2 * k], c->points.uv[2 * k + 1],
-                                 c->points.depth[k], s);
-        if (k < m)
-            c->points.status[k] = (unsigned char)s;
-        if (s != CAMPROJ_POINT_OK) {
-            c->map[2 * k] = c->map[2 * k + 1] = NAN;
-            continue;
-        }
-        c->map[2 * k] = (float)c->points.uv[2 * k];
-        c->map[2 * k + 1] = (float)c->points.uv[2 * k + 1];
-        /* TRANSPARENT leaves the destination as it was: start from the caller's value. */
-        if (sampling->border == CAMPROJ_BORDER_TRANSPARENT)
-            memcpy(c->samples + k * pixel, values->data + (first + k) * values->stride, pixel);
+    /* One pass: each point's status on the image (and against the depth image), and its
+     * map entry. */
+    const map_pass pass = {c, points, first, m, o, vis, reader, centre, sampling, values};
+    void (*const run)(const map_pass *, size_t, size_t) = map_range_for(cp_cpu_simd_level());
+    const size_t entries = rows * CP_COLOR_MAP_WIDTH;
+#pragma omp parallel num_threads(team)
+    {
+        const size_t t = (size_t)omp_get_thread_num(), nt = (size_t)omp_get_num_threads();
+        run(&pass, entries * t / nt, entries * (t + 1) / nt);
     }
     cp_remap_job job = *sampling;
     job.dst.data = c->samples;
@@ -90,18 +120,35 @@ static camproj_status sample_chunk(camproj_context *ctx, const cp_project_job *b
     job.map_step = 2;
     job.map_stride = 2 * CP_COLOR_MAP_WIDTH;
     CP_TRY(ctx->ops->remap(ctx, &job));
+    /* The value of a point that is not sampled: zeros, or NaN for float images. */
+    unsigned char unsampled[4 * sizeof(float)];
+    memset(unsampled, 0, sizeof unsampled);
+    if (image->type == CAMPROJ_PIXEL_F32) {
+        const float nan = NAN;
+        for (unsigned ch = 0; ch < image->channels; ch++)
+            memcpy(unsampled + ch * sizeof nan, &nan, sizeof nan);
+    }
     size_t local[CAMPROJ_POINT_STATUS_COUNT] = {0};
-#pragma omp parallel for num_threads(team) schedule(static) reduction(+ : local[:CAMPROJ_POINT_STATUS_COUNT])
-    for (size_t k = 0; k < m; k++) {
-        unsigned s = c->points.status[k];
-        unsigned char *out = values->data + (first + k) * values->stride;
-        if (s == CAMPROJ_POINT_OK)
-            memcpy(out, c->samples + k * pixel, pixel);
-        else
-            write_unsampled(out, image);
-        if (status->data)
-            cp_view_set_status(status, first + k, s);
-        local[s]++;
+#pragma omp parallel num_threads(team) reduction(+ : local[:CAMPROJ_POINT_STATUS_COUNT])
+    {
+        const size_t t = (size_t)omp_get_thread_num(), nt = (size_t)omp_get_num_threads();
+        const size_t k0 = m * t / nt, k1 = m * (t + 1) / nt;
+        size_t ok = 0;
+        for (size_t k = k0; k < k1; k++) {
+            const unsigned s = c->points.status[k];
+            unsigned char *out = values->data + (first + k) * values->stride;
+            cp_copy_pixel(out, s == CAMPROJ_POINT_OK ? c->samples + k * pixel : unsampled, pixel);
+            if (status->data)
+                cp_view_set_status(status, first + k, s);
+            ok += s == CAMPROJ_POINT_OK;
+        }
+        /* A count per status chains each increment on the one before: the OK ones are a
+         * sum, the others few. */
+        local[CAMPROJ_POINT_OK] += ok;
+        if (ok != k1 - k0)
+            for (size_t k = k0; k < k1; k++)
+                if (c->points.status[k] != CAMPROJ_POINT_OK)
+                    local[c->points.status[k]]++;
     }
     for (int s = 0; s < CAMPROJ_POINT_STATUS_COUNT; s++)
         counts[s] += local[s];

@@ -16,12 +16,12 @@
 #include "backend.h"
 #include "core/camera_internal.h"
 #include "core/error.h"
+#include "api/zbuffer_bins.h"
 #include "core/zbuffer.h"
+#include "api/host_variants.h"
 
 #define CP_DEPTH_MAX_RADIUS 64u
 #define CP_DEPTH_MAX_POINTS ((size_t)UINT32_MAX - 1)
-/* Points ahead whose first pixel is prefetched (16 and 32 measured alike, 8 slower). */
-#define CP_DEPTH_PREFETCH 32
 
 camproj_depth_options camproj_depth_options_default(void)
 {
@@ -80,13 +80,10 @@ camproj_status cp_check_depth_options(const camproj_depth_options *o, bool u16, 
     return CAMPROJ_OK;
 }
 
-/* A chunk's scratch: the backend's pixels, depths and statuses, then each point's key
- * (CP_ZBUFFER_EMPTY for a point that does not write) and clipped footprint. */
+/* A chunk's scratch: the backend's pixels, depths and statuses. */
 typedef struct depth_chunk {
     double *uv, *z;
     unsigned char *status;
-    uint64_t *key;
-    int32_t *box; /* x0, x1, y0, y1 per point */
 } depth_chunk;
 
 /* Points [first, first + m) projected by the context's backend into packed float64 pixels
@@ -108,21 +105,72 @@ static camproj_status project_chunk(camproj_context *ctx, const cp_project_job *
     return ctx->ops->project_points(ctx, &job, ignored);
 }
 
-/* One chunk: the backend projects it; a pass over the points gives each its key and
- * footprint, and `counts` its status (OUTSIDE_IMAGE for a footprint that misses the
- * image); then each thread writes the footprints' pixels in its own band of rows. */
-static camproj_status render_chunk(camproj_context *ctx, const cp_project_job *base,
-                                   const cp_view *points, size_t first, size_t m,
-                                   const depth_chunk *c, const cp_depth_rules *r,
-                                   cp_vec3 centre, const cp_zbuffer *zb, cp_counts counts)
-{
-    CP_TRY(project_chunk(ctx, base, points, first, m, c->uv, c->z, c->status));
 
-    size_t local[CAMPROJ_POINT_STATUS_COUNT] = {0};
-    const int team = m >= CP_DEPTH_PARALLEL_MIN ? (int)ctx->num_threads : 1;
-#pragma omp parallel for num_threads(team) schedule(static) reduction(+ : local[:CAMPROJ_POINT_STATUS_COUNT])
-    for (size_t k = 0; k < m; k++) {
-        c->key[k] = CP_ZBUFFER_EMPTY;
+/* What the pass over a projected chunk reads. */
+typedef struct key_pass {
+    const depth_chunk *c;
+    const cp_depth_rules *r;
+    const cp_view *points;
+    size_t first;
+    cp_vec3 centre;
+    cp_zbuffer_bins *bins;
+} key_pass;
+
+/* Points [k0, k1) of the chunk, by thread t: each one's status into `local`, and the
+ * footprints of those that write into the thread's bins; adds the records to `records`. The
+ * counts of the common statuses stay in registers: an increment of the table per point
+ * would wait on the one before. */
+static inline __attribute__((always_inline)) void
+key_pass_points(const key_pass *p, size_t k0, size_t k1, size_t t,
+                size_t local[CAMPROJ_POINT_STATUS_COUNT], size_t *records)
+{
+    const depth_chunk *c = p->c;
+    const cp_depth_rules *r = p->r;
+    const cp_zbuffer *zb = p->bins->zb;
+    size_t ok = 0, outside = 0, nonfinite = 0, added = 0;
+    if (p->bins->compact && r->measure == CAMPROJ_DEPTH_Z) {
+        /* The common case on its own, its constants in registers: depth only, one pixel a
+         * point, the depth the backend's z. The same rules as the general loop below. */
+        const double width = (double)zb->width, height = (double)zb->height;
+        const double lo = r->min_depth, hi = r->max_depth;
+        const bool zero_excluded = lo == 0.0;
+        cp_zbin_list *const lists = p->bins->lists + t * p->bins->lists_per_thread;
+        const unsigned log2 = p->bins->rows_log2;
+        const size_t row = zb->width, mask = ((size_t)1 << log2) - 1;
+        const unsigned char *const status = c->status;
+        const double *const uv = c->uv, *const z = c->z;
+        for (size_t k = k0; k < k1; k++) {
+            const unsigned s = status[k];
+            if (s != CAMPROJ_POINT_OK) {
+                local[s]++;
+                continue;
+            }
+            const double fu = __builtin_floor(uv[2 * k] + 0.5), fv = __builtin_floor(uv[2 * k + 1] + 0.5);
+            if (!(fu >= 0.0 && fu < width && fv >= 0.0 && fv < height)) {
+                outside++;
+                continue;
+            }
+            const double d = z[k];
+            const float df = cp_float_saturated(d);
+            if (!isfinite(df)) {
+                nonfinite++;
+                continue;
+            }
+            ok++;
+            if (!(d >= lo && d <= hi) || (zero_excluded && d == 0.0))
+                continue;
+            const size_t x = (size_t)fu, y = (size_t)fv;
+            cp_zbin_list *l = lists + (y >> log2);
+            if (l->count == l->capacity && !cp_zbin_list_grow(p->bins, t, l))
+                continue;
+            cp_zbin_point *q = (cp_zbin_point *)(void *)l->data + l->count++;
+            q->at = (uint32_t)((y & mask) * row + x);
+            q->bits = cp_zbuffer_narrow(cp_zbuffer_key(df, 0));
+            added++;
+        }
+        k1 = k0; /* done */
+    }
+    for (size_t k = k0; k < k1; k++) {
         unsigned status = c->status[k];
         if (status != CAMPROJ_POINT_OK) {
             local[status]++;
@@ -130,52 +178,69 @@ static camproj_status render_chunk(camproj_context *ctx, const cp_project_job *b
         }
         int64_t x0, x1, y0, y1;
         if (!cp_zbuffer_footprint(zb, c->uv[2 * k], c->uv[2 * k + 1], &x0, &x1, &y0, &y1)) {
-            local[CAMPROJ_POINT_OUTSIDE_IMAGE]++;
+            outside++;
             continue;
         }
-        double d = cp_depth_measure_of(r->measure, points, first + k, c->z[k], centre);
+        double d = cp_depth_measure_of(r->measure, p->points, p->first + k, c->z[k], p->centre);
         float df = cp_float_saturated(d);
         if (!isfinite(df)) {
-            local[CAMPROJ_POINT_NONFINITE]++;
+            nonfinite++;
             continue;
         }
-        local[CAMPROJ_POINT_OK]++;
+        ok++;
         if (!(d >= r->min_depth && d <= r->max_depth) || (r->min_depth == 0.0 && d == 0.0))
             continue;
-        c->key[k] = cp_zbuffer_key(df, (uint32_t)(first + k));
-        /* The image is below 2^31 pixels a side (cp_check_image), so these fit. */
-        c->box[4 * k] = (int32_t)x0, c->box[4 * k + 1] = (int32_t)x1;
-        c->box[4 * k + 2] = (int32_t)y0, c->box[4 * k + 3] = (int32_t)y1;
+        added += cp_zbuffer_bins_add(p->bins, t, x0, x1, y0, y1,
+                                     cp_zbuffer_key(df, (uint32_t)(p->first + k)));
+    }
+    local[CAMPROJ_POINT_OK] += ok;
+    local[CAMPROJ_POINT_OUTSIDE_IMAGE] += outside;
+    local[CAMPROJ_POINT_NONFINITE] += nonfinite;
+    *records += added;
+}
+
+CP_HOST_VARIANTS(key_pass, key_pass_points,
+                 (const key_pass *p, size_t k0, size_t k1, size_t t, size_t *local, size_t *added),
+                 (p, k0, k1, t, local, added))
+
+/* Points a chunk of the host render projects: fewer for wide splats, whose records (one
+ * a row of the footprint) would otherwise outgrow the bins' window. */
+static size_t render_chunk_points(const cp_zbuffer_bins *bins)
+{
+    size_t points = CP_DEPTH_CHUNK / cp_zbuffer_bins_per_point(bins);
+    return points < 1024 ? 1024 : points;
+}
+
+/* One chunk: the backend projects it; a pass over the points gives `counts` each one's
+ * status (OUTSIDE_IMAGE for a footprint that misses the image) and adds the footprints of
+ * those that write to the bins, which are flushed into the z-buffer once they hold a
+ * window of records. */
+static camproj_status render_chunk(camproj_context *ctx, const cp_project_job *base,
+                                   const cp_view *points, size_t first, size_t m,
+                                   const depth_chunk *c, const cp_depth_rules *r,
+                                   cp_vec3 centre, cp_zbuffer_bins *bins, cp_counts counts)
+{
+    CP_TRY(project_chunk(ctx, base, points, first, m, c->uv, c->z, c->status));
+
+    const key_pass pass = {c, r, points, first, centre, bins};
+    void (*const run)(const key_pass *, size_t, size_t, size_t, size_t *, size_t *) =
+        key_pass_for(cp_cpu_simd_level());
+    size_t local[CAMPROJ_POINT_STATUS_COUNT] = {0};
+    size_t added = 0;
+    const int team = m >= CP_DEPTH_PARALLEL_MIN ? (int)bins->threads : 1;
+#pragma omp parallel num_threads(team) reduction(+ : local[:CAMPROJ_POINT_STATUS_COUNT], added)
+    {
+        const size_t t = (size_t)omp_get_thread_num(), nt = (size_t)omp_get_num_threads();
+        run(&pass, m * t / nt, m * (t + 1) / nt, t, local, &added);
     }
     for (int s = 0; s < CAMPROJ_POINT_STATUS_COUNT; s++)
         counts[s] += local[s];
-
-    /* Bands of rows, one a thread: every thread reads every key (sequentially, from the
-     * cache) and writes only its rows, so no two threads share a pixel. */
-#pragma omp parallel num_threads(team)
-    {
-        const size_t t = (size_t)omp_get_thread_num(), nt = (size_t)omp_get_num_threads();
-        const int64_t b0 = (int64_t)(zb->height * t / nt), b1 = (int64_t)(zb->height * (t + 1) / nt);
-        for (size_t k = 0; k < m; k++) {
-            /* The pixels are random: prefetching a later point's first pixel keeps several
-             * cache misses in flight. */
-            if (k + CP_DEPTH_PREFETCH < m && c->key[k + CP_DEPTH_PREFETCH] != CP_ZBUFFER_EMPTY) {
-                const int32_t *a = c->box + 4 * (k + CP_DEPTH_PREFETCH);
-                int64_t y = a[2] > b0 ? a[2] : b0;
-                size_t at = (size_t)y * zb->width + (size_t)a[0];
-                if (zb->keys)
-                    __builtin_prefetch(zb->keys + at, 1);
-                else
-                    __builtin_prefetch(zb->depths + at, 1);
-            }
-            if (c->key[k] == CP_ZBUFFER_EMPTY)
-                continue;
-            const int32_t *b = c->box + 4 * k;
-            int64_t y0 = b[2] > b0 ? b[2] : b0, y1 = b[3] < b1 ? b[3] : b1;
-            if (y0 < y1)
-                cp_zbuffer_write(zb, b[0], b[1], y0, y1, c->key[k]);
-        }
-    }
+    bins->pending += added;
+    /* The next chunk must fit under the window's bound too, so that the lists' memory
+     * stays bounded whatever the splat radius. */
+    if (bins->pending + render_chunk_points(bins) * cp_zbuffer_bins_per_point(bins) >
+        bins->window)
+        return cp_zbuffer_bins_flush(bins, ctx->num_threads);
     return CAMPROJ_OK;
 }
 
@@ -279,6 +344,39 @@ static camproj_status render_on_device(camproj_context *ctx, const cp_project_jo
     return ctx->ops->render_depth(ctx, &job, counts);
 }
 
+/* The z-buffer on the host: chunks projected by the backend, binned, flushed. Resident
+ * points the backend does not keep come as their host copy. */
+static camproj_status render_on_host(camproj_context *ctx, const cp_project_job *base,
+                                     const cp_view *in, const cp_depth_rules *rules,
+                                     const cp_zbuffer *zb, const depth_chunk *c,
+                                     cp_counts counts)
+{
+    const size_t pixels = zb->width * zb->height;
+    for (size_t p = 0; p < pixels; p++) {
+        if (zb->keys)
+            zb->keys[p] = CP_ZBUFFER_EMPTY;
+        else
+            zb->depths[p] = UINT32_MAX;
+    }
+    cp_zbuffer_bins bins;
+    CP_TRY(cp_zbuffer_bins_init(&bins, zb, ctx->num_threads));
+    const cp_vec3 centre = cp_camera_centre(&base->camera);
+    cp_counts local = {0};
+    camproj_status s = CAMPROJ_OK;
+    const size_t chunk = render_chunk_points(&bins);
+    for (size_t first = 0; first < in->count && s == CAMPROJ_OK; first += chunk) {
+        size_t m = in->count - first < chunk ? in->count - first : chunk;
+        s = render_chunk(ctx, base, in, first, m, c, rules, centre, &bins, local);
+    }
+    if (s == CAMPROJ_OK)
+        s = cp_zbuffer_bins_flush(&bins, ctx->num_threads);
+    cp_zbuffer_bins_free(&bins);
+    if (s == CAMPROJ_OK)
+        for (int k = 0; k < CAMPROJ_POINT_STATUS_COUNT; k++)
+            counts[k] += local[k];
+    return s;
+}
+
 camproj_status cp_render_depth_checked(camproj_context *ctx, const cp_project_job *base,
                                        const cp_view *points,
                                        const camproj_resident_points *resident,
@@ -300,11 +398,9 @@ camproj_status cp_render_depth_checked(camproj_context *ctx, const cp_project_jo
     const size_t chunk = n < CP_DEPTH_CHUNK ? n : CP_DEPTH_CHUNK;
     const size_t slots = chunk ? chunk : 1;
     depth_chunk c = {malloc(slots * 2 * sizeof(double)), malloc(slots * sizeof(double)),
-                     malloc(slots), malloc(slots * sizeof(uint64_t)),
-                     malloc(slots * 4 * sizeof(int32_t))};
+                     malloc(slots)};
     camproj_status s = CAMPROJ_OK;
-    if ((!zb.keys && !zb.depths) || (hits->data && !zb.hits) || !c.uv || !c.z || !c.status ||
-        !c.key || !c.box) {
+    if ((!zb.keys && !zb.depths) || (hits->data && !zb.hits) || !c.uv || !c.z || !c.status) {
         s = cp_error(CAMPROJ_ERROR_OUT_OF_MEMORY, "cannot allocate a %zux%zu z-buffer",
                      depth->width, depth->height);
     } else if (ctx->ops->render_depth && (resident == NULL || resident->backend_data)) {
@@ -316,26 +412,11 @@ camproj_status cp_render_depth_checked(camproj_context *ctx, const cp_project_jo
                 counts[k] += local[k];
         }
     } else {
-        /* Resident points the backend does not keep are a host copy. */
-        const cp_view *in = resident ? &resident->host : points;
-        for (size_t p = 0; p < pixels; p++) {
-            if (narrow)
-                zb.depths[p] = UINT32_MAX;
-            else
-                zb.keys[p] = CP_ZBUFFER_EMPTY;
-        }
-        const cp_vec3 centre = cp_camera_centre(&base->camera);
-        cp_counts local = {0};
-        for (size_t first = 0; first < in->count && s == CAMPROJ_OK; first += chunk) {
-            size_t m = in->count - first < chunk ? in->count - first : chunk;
-            s = render_chunk(ctx, base, in, first, m, &c, rules, centre, &zb, local);
-        }
+        s = render_on_host(ctx, base, resident ? &resident->host : points, rules, &zb, &c,
+                           counts);
         /* Nothing reaches the caller's images before every chunk has succeeded. */
-        if (s == CAMPROJ_OK) {
+        if (s == CAMPROJ_OK)
             resolve(ctx, &zb, rules, depth, index, hits);
-            for (int k = 0; k < CAMPROJ_POINT_STATUS_COUNT; k++)
-                counts[k] += local[k];
-        }
     }
     free(zb.keys);
     free(zb.depths);
@@ -343,8 +424,6 @@ camproj_status cp_render_depth_checked(camproj_context *ctx, const cp_project_jo
     free(c.uv);
     free(c.z);
     free(c.status);
-    free(c.key);
-    free(c.box);
     return s;
 }
 
@@ -489,26 +568,46 @@ void cp_pixel_chunk_free(cp_pixel_chunk *c)
     free(c->status);
 }
 
+camproj_status cp_project_chunk(camproj_context *ctx, const cp_project_job *base,
+                                const cp_view *points, size_t first, size_t m,
+                                const cp_pixel_chunk *c)
+{
+    return project_chunk(ctx, base, points, first, m, c->uv, c->depth, c->status);
+}
+
+typedef struct classify_pass {
+    const cp_pixel_chunk *c;
+    const cp_view *points;
+    size_t first;
+    camproj_depth_measure measure;
+    cp_vec3 centre;
+    size_t width, height;
+} classify_pass;
+
+static inline __attribute__((always_inline)) void classify_points(const classify_pass *p,
+                                                                  size_t k0, size_t k1)
+{
+    for (size_t k = k0; k < k1; k++)
+        p->c->status[k] = (unsigned char)cp_pixel_chunk_classify(
+            p->c, k, p->points, p->first, p->measure, p->centre, p->width, p->height);
+}
+
+CP_HOST_VARIANTS(classify_range, classify_points, (const classify_pass *p, size_t k0, size_t k1),
+                 (p, k0, k1))
+
 camproj_status cp_project_onto_pixels(camproj_context *ctx, const cp_project_job *base,
                                       const cp_view *points, size_t first, size_t m,
                                       camproj_depth_measure measure, cp_vec3 centre, size_t width,
                                       size_t height, const cp_pixel_chunk *c)
 {
-    CP_TRY(project_chunk(ctx, base, points, first, m, c->uv, c->depth, c->status));
+    CP_TRY(cp_project_chunk(ctx, base, points, first, m, c));
+    const classify_pass pass = {c, points, first, measure, centre, width, height};
+    void (*const run)(const classify_pass *, size_t, size_t) = classify_range_for(cp_cpu_simd_level());
     const int team = m >= CP_DEPTH_PARALLEL_MIN ? (int)ctx->num_threads : 1;
-#pragma omp parallel for num_threads(team) schedule(static)
-    for (size_t k = 0; k < m; k++) {
-        if (c->status[k] != CAMPROJ_POINT_OK)
-            continue;
-        size_t x, y;
-        if (!cp_pixel_of(c->uv[2 * k], c->uv[2 * k + 1], width, height, &x, &y)) {
-            c->status[k] = CAMPROJ_POINT_OUTSIDE_IMAGE;
-            continue;
-        }
-        double d = cp_depth_measure_of(measure, points, first + k, c->depth[k], centre);
-        if (!isfinite(cp_float_saturated(d)))
-            c->status[k] = CAMPROJ_POINT_NONFINITE;
-        c->depth[k] = d;
+#pragma omp parallel num_threads(team)
+    {
+        const size_t t = (size_t)omp_get_thread_num(), nt = (size_t)omp_get_num_threads();
+        run(&pass, m * t / nt, m * (t + 1) / nt);
     }
     return CAMPROJ_OK;
 }

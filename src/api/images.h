@@ -4,6 +4,7 @@
 
 #include <stdbool.h>
 #include <stddef.h>
+#include <string.h>
 
 #include "camproj/image.h"
 #include "camproj/status.h"
@@ -36,6 +37,25 @@ bool cp_images_overlap(const cp_image *a, const cp_image *b);
 static inline unsigned char *cp_image_row(const cp_image *im, size_t y)
 {
     return im->data + y * im->stride;
+}
+
+/* One pixel's bytes (at most 16: 4 channels of 4 bytes) copied with the size a constant
+ * where it is a common one: memcpy of a size known only at run time is a call per pixel. */
+static inline __attribute__((always_inline)) void cp_copy_pixel(unsigned char *dst,
+                                                                const unsigned char *src,
+                                                                size_t bytes)
+{
+    switch (bytes) {
+    case 1: memcpy(dst, src, 1); break;
+    case 2: memcpy(dst, src, 2); break;
+    case 3: memcpy(dst, src, 3); break;
+    case 4: memcpy(dst, src, 4); break;
+    case 6: memcpy(dst, src, 6); break;
+    case 8: memcpy(dst, src, 8); break;
+    case 12: memcpy(dst, src, 12); break;
+    case 16: memcpy(dst, src, 16); break;
+    default: memcpy(dst, src, bytes); break;
+    }
 }
 
 #endif

@@ -9,6 +9,7 @@
 
 #include "api/context_internal.h"
 #include "api/depth_internal.h"
+#include "api/host_variants.h"
 #include "api/points_internal.h"
 #include "api/views.h"
 #include "core/camera_internal.h"
@@ -97,6 +98,48 @@ camproj_status cp_visibility_image(camproj_context *ctx, const camproj_camera *c
     return CAMPROJ_OK;
 }
 
+/* What the comparison of a projected chunk with the depth image reads and writes. */
+typedef struct visibility_pass {
+    const cp_depth_reader *reader;
+    const cp_visibility_rules *rules;
+    const cp_pixel_chunk *c;
+    const cp_view *out;
+    size_t first;
+} visibility_pass;
+
+/* Points [k0, k1) of the chunk: their visibility into the chunk's and the caller's
+ * statuses, and counted. */
+static inline __attribute__((always_inline)) void
+visibility_points(const visibility_pass *p, size_t k0, size_t k1,
+                  size_t local[CAMPROJ_POINT_STATUS_COUNT])
+{
+    const cp_pixel_chunk *c = p->c;
+    size_t ok = 0, occluded = 0;
+    for (size_t k = k0; k < k1; k++) {
+        if (k + CP_VISIBILITY_PREFETCH < k1)
+            cp_depth_prefetch(p->reader, c->uv[2 * (k + CP_VISIBILITY_PREFETCH)],
+                              c->uv[2 * (k + CP_VISIBILITY_PREFETCH) + 1]);
+        unsigned v = cp_visibility_of(p->reader, p->rules, c->uv[2 * k], c->uv[2 * k + 1],
+                                      c->depth[k], c->status[k]);
+        cp_view_set_status(p->out, p->first + k, v);
+        c->status[k] = (unsigned char)v;
+        ok += v == CAMPROJ_POINT_OK;
+        occluded += v == CAMPROJ_POINT_OCCLUDED;
+    }
+    /* The common statuses are sums: an increment of the table per point would wait on the
+     * one before. */
+    local[CAMPROJ_POINT_OK] += ok;
+    local[CAMPROJ_POINT_OCCLUDED] += occluded;
+    if (ok + occluded != k1 - k0)
+        for (size_t k = k0; k < k1; k++)
+            if (c->status[k] != CAMPROJ_POINT_OK && c->status[k] != CAMPROJ_POINT_OCCLUDED)
+                local[c->status[k]]++;
+}
+
+CP_HOST_VARIANTS(visibility_range, visibility_points,
+                 (const visibility_pass *p, size_t k0, size_t k1, size_t *local),
+                 (p, k0, k1, local))
+
 static camproj_status visibility_checked(camproj_context *ctx, const camproj_camera *camera,
                                          const camproj_input_view *points,
                                          const camproj_image_view *depth,
@@ -138,6 +181,8 @@ static camproj_status visibility_checked(camproj_context *ctx, const camproj_cam
     cp_counts local = {0};
     if (!cp_pixel_chunk_alloc(&c, chunk))
         s = cp_error(CAMPROJ_ERROR_OUT_OF_MEMORY, "cannot allocate a chunk of %zu points", chunk);
+    void (*const run)(const visibility_pass *, size_t, size_t, size_t *) =
+        visibility_range_for(cp_cpu_simd_level());
     /* Every argument has been checked: from here on only the backend can fail (a lost
      * device), and then, as every streamed bulk call, after writing earlier chunks. */
     for (size_t first = 0; first < in.count && s == CAMPROJ_OK; first += chunk) {
@@ -146,11 +191,12 @@ static camproj_status visibility_checked(camproj_context *ctx, const camproj_cam
                                    reader.image.width, reader.image.height, &c);
         if (s != CAMPROJ_OK)
             break;
-        for (size_t k = 0; k < m; k++) {
-            unsigned v = cp_visibility_of(&reader, &vis, c.uv[2 * k], c.uv[2 * k + 1], c.depth[k],
-                                          c.status[k]);
-            cp_view_set_status(&out, first + k, v);
-            local[v]++;
+        const visibility_pass pass = {&reader, &vis, &c, &out, first};
+        const int team = m >= CP_DEPTH_PARALLEL_MIN ? (int)ctx->num_threads : 1;
+#pragma omp parallel num_threads(team) reduction(+ : local[:CAMPROJ_POINT_STATUS_COUNT])
+        {
+            const size_t t = (size_t)omp_get_thread_num(), nt = (size_t)omp_get_num_threads();
+            run(&pass, m * t / nt, m * (t + 1) / nt, local);
         }
     }
     if (s == CAMPROJ_OK)

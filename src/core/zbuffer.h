@@ -73,29 +73,4 @@ static inline uint64_t cp_zbuffer_widen(uint32_t depth_bits)
     return depth_bits == UINT32_MAX ? CP_ZBUFFER_EMPTY : (uint64_t)depth_bits << 32;
 }
 
-/* Writes `key` into the footprint's pixels: a minimum per pixel (and a hit). The caller
- * gives each thread its own rows, so these are plain loads and stores: an atomic
- * compare-and-swap per point would serialise the cache misses of the random pixels, and
- * measured 1.5-1.9x slower (docs/architecture.md, "Depth images"). */
-static inline void cp_zbuffer_write(const cp_zbuffer *z, int64_t x0, int64_t x1, int64_t y0,
-                                    int64_t y1, uint64_t key)
-{
-    for (int64_t y = y0; y < y1; y++) {
-        if (z->keys) {
-            uint64_t *row = z->keys + (size_t)y * z->width;
-            for (int64_t x = x0; x < x1; x++)
-                if (key < row[x])
-                    row[x] = key;
-        } else {
-            uint32_t *row = z->depths + (size_t)y * z->width, bits = cp_zbuffer_narrow(key);
-            for (int64_t x = x0; x < x1; x++)
-                if (bits < row[x])
-                    row[x] = bits;
-        }
-        if (z->hits)
-            for (int64_t x = x0; x < x1; x++)
-                z->hits[(size_t)y * z->width + (size_t)x]++;
-    }
-}
-
 #endif
