@@ -2,6 +2,7 @@
 # shared and a static library.
 set(CAMPROJ_SOURCES
   core/error.c
+  core/large_alloc.c
   core/status.c
   core/version.c
   core/linalg.c

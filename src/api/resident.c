@@ -1,4 +1,5 @@
 /* Resident points: validated once here, stored by the backend (or as a host copy). */
+#include <stdbool.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -6,6 +7,10 @@
 #include "api/points_internal.h"
 #include "core/camera_internal.h"
 #include "core/error.h"
+#include "core/large_alloc.h"
+
+/* Points below which one thread copies faster than waking a team. */
+#define CP_RESIDENT_PARALLEL_MIN ((size_t)65536)
 
 static camproj_status resident_checked(camproj_context *ctx, const camproj_input_view *points,
                                        camproj_resident_points **out)
@@ -33,16 +38,23 @@ static camproj_status resident_checked(camproj_context *ctx, const camproj_input
             return cp_error(CAMPROJ_ERROR_SIZE_OVERFLOW, "%zu points do not fit in memory",
                             in.count);
         }
-        double *copy = malloc(in.count * 3 * sizeof(double));
+        double *copy = cp_large_alloc(in.count * 3 * sizeof(double));
         if (copy == NULL) {
             camproj_resident_points_destroy(r);
             return cp_error(CAMPROJ_ERROR_OUT_OF_MEMORY, "cannot copy %zu points", in.count);
         }
         r->host = (cp_view){(unsigned char *)copy,  in.count, 3 * sizeof(double),
                             CAMPROJ_SCALAR_FLOAT64, 3,        3 * sizeof(double)};
-        for (size_t i = 0; i < in.count; i++)
+        /* In parallel, so that the first touch of the fresh pages (the most of the time
+         * for a large cloud) is shared by the threads too. */
+        const size_t n = in.count;
+        const int team = n >= CP_RESIDENT_PARALLEL_MIN ? (int)ctx->num_threads : 1;
+        const bool f64 = in.type == CAMPROJ_SCALAR_FLOAT64;
+#pragma omp parallel for num_threads(team) schedule(static)
+        for (size_t i = 0; i < n; i++)
             for (unsigned c = 0; c < 3; c++)
-                cp_view_set(&r->host, i, c, cp_view_get(&in, i, c));
+                copy[3 * i + c] = f64 ? cp_view_get_as(&in, i, c, CAMPROJ_SCALAR_FLOAT64)
+                                      : cp_view_get_as(&in, i, c, CAMPROJ_SCALAR_FLOAT32);
     }
     *out = r;
     return CAMPROJ_OK;
