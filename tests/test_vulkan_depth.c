@@ -1,7 +1,7 @@
 /* Depth images and the products of clouds against images on the Vulkan backend, against the
  * CPU reference: the device z-buffer in each of its forms (64-bit atomics, two 32-bit
- * passes, bands of rows, resident points), an image larger than one binding, 50M points
- * streamed into 4K, and visibility, colours and depth-to-cloud. */
+ * passes, bands of rows, resident points), images larger than one binding and than one
+ * allocation, 50M points streamed into 4K, and visibility, colours and depth-to-cloud. */
 #include <sys/resource.h>
 
 #include "vk_test_util.h"
@@ -472,6 +472,88 @@ START_TEST(scene_products_match_cpu)
 }
 END_TEST
 
+/* A depth image whose z-buffer is larger than one Vulkan allocation
+ * (maxMemoryAllocationSize, 2 GiB on lavapipe): 64-bit keys of more pixels than that
+ * allocation holds, rendered band by band on the device, against the CPU. Plain build
+ * only: it needs about 7 GB of host memory (the sanitizer builds cover bands with the
+ * forced small ones of device_zbuffer_forms_agree). */
+START_TEST(larger_than_one_allocation)
+{
+#if CAMPROJ_TEST_SANITIZED
+    fprintf(stderr, "  larger than one allocation: plain build only\n");
+#else
+    camproj_context *gpu = vulkan_context();
+    camproj_context_info info;
+    CK_OK(camproj_context_get_info(gpu, &info));
+    camproj_device_desc devices[8];
+    size_t count = 0;
+    CK_OK(camproj_list_devices(devices, 8, &count));
+    uint64_t allocation = 0;
+    for (size_t i = 0; i < count && i < 8; i++)
+        if (strcmp(devices[i].name, info.device_name) == 0)
+            allocation = devices[i].max_memory_allocation;
+    ck_assert_uint_gt(allocation, 0);
+    const uint32_t w = 16384;
+    const uint64_t rows = allocation / 8 / w + 16; /* 16 rows more than one allocation */
+    if (rows > 24576) { /* more than 3 GiB of keys: beyond what a test should take */
+        fprintf(stderr, "  larger than one allocation: skipped, %llu bytes is one allocation here\n",
+                (unsigned long long)allocation);
+        vulkan_context_done(gpu);
+        return;
+    }
+    const uint32_t h = (uint32_t)rows;
+    const size_t pixels = (size_t)w * h;
+    ck_assert_uint_gt((uint64_t)pixels * 8, allocation);
+    camproj_context *cpu = cpu_context(2);
+    test_rng rng = {4242};
+    camproj_camera cam = make_camera(&rng, CAM_BC5);
+    /* The test camera's intrinsics scaled to the large image. */
+    const double sx = (double)w / cam.image_width, sy = (double)h / cam.image_height;
+    cam.intrinsics.fx *= sx, cam.intrinsics.cx *= sx;
+    cam.intrinsics.fy *= sy, cam.intrinsics.cy *= sy;
+    cam.image_width = w, cam.image_height = h;
+    const size_t n = 2000000;
+    double *pts = generate_points(&rng, &cam, n);
+    camproj_input_view in = camproj_input_packed(pts, n, 3, CAMPROJ_SCALAR_FLOAT64);
+    uint16_t *dg = malloc(pixels * 2), *dc = malloc(pixels * 2);
+    uint32_t *ig = malloc(pixels * 4), *ic = malloc(pixels * 4);
+    ck_assert(dg && dc && ig && ic);
+    camproj_depth_outputs og = {{dg, w, h, (size_t)w * 2, 1, CAMPROJ_PIXEL_U16},
+                                {ig, w, h, (size_t)w * 4, 1, CAMPROJ_PIXEL_U32},
+                                {0}};
+    camproj_depth_outputs oc = og;
+    oc.depth.data = dc, oc.index.data = ic;
+    camproj_point_counts cg, cc;
+    CK_OK(camproj_render_depth(gpu, &cam, &in, NULL, &og, &cg));
+    CK_OK(camproj_render_depth(cpu, &cam, &in, NULL, &oc, &cc));
+    size_t filled = 0, differ = 0, last_band_filled = 0;
+    for (size_t p = 0; p < pixels; p++) {
+        filled += ic[p] != CAMPROJ_DEPTH_NO_POINT;
+        differ += ic[p] != ig[p];
+    }
+    /* The rows past the first allocation's worth are written too. */
+    for (size_t p = (size_t)(allocation / 8); p < pixels; p++)
+        last_band_filled += ig[p] != CAMPROJ_DEPTH_NO_POINT;
+    fprintf(stderr, "  %ux%u depth image (%.3f GiB of keys, one allocation %.3f GiB): %zu of %zu "
+                    "filled pixels differ from the CPU's (pixel edges), %zu filled past the "
+                    "first allocation\n",
+            w, h, (double)pixels * 8 / (1u << 30), (double)allocation / (1u << 30), differ, filled,
+            last_band_filled);
+    ck_assert_uint_gt(filled, n / 4);
+    ck_assert_uint_gt(last_band_filled, 0);
+    ck_assert_msg(differ <= filled / 100, "%zu pixels differ", differ);
+    ck_assert_uint_eq(cg.counts[CAMPROJ_POINT_OK], cc.counts[CAMPROJ_POINT_OK]);
+    free(dg);
+    free(dc);
+    free(ig);
+    free(ic);
+    free(pts);
+    camproj_context_destroy(cpu);
+    vulkan_context_done(gpu);
+#endif
+}
+END_TEST
+
 int main(void)
 {
     Suite *s = suite_create("vulkan depth");
@@ -480,6 +562,7 @@ int main(void)
     tcase_add_test(depth, device_zbuffer_forms_agree);
     tcase_add_test(depth, fifty_million_points_into_4k);
     tcase_add_test(depth, scene_products_match_cpu);
+    tcase_add_test(depth, larger_than_one_allocation);
     tcase_set_timeout(depth, 600);
     suite_add_tcase(s, depth);
     return vk_run_suite(s);
