@@ -32,6 +32,31 @@ double host_copy_bandwidth(unsigned threads)
     return 2.0 * double(bytes) / (ms / 1e3) / 1e9;
 }
 
+// The floor of bilinear sampling at random positions: each point's four taps gathered at
+// its projection (given, in float64 pixels) and averaged into 3 bytes, in a plain OpenMP
+// loop. Any sampler of these points pays these cache misses into the photograph, so this,
+// not a sequential copy, is what colour sampling is measured against.
+double gather_floor_ms(const std::vector<double> &uv, const std::vector<unsigned char> &photo,
+                       uint32_t w, uint32_t h, std::vector<unsigned char> &rgb, int repeats,
+                       unsigned threads)
+{
+    const size_t n = uv.size() / 2, row = size_t(w) * 3;
+    return median_ms(repeats, [&] {
+#pragma omp parallel for num_threads(int(threads)) schedule(static)
+        for (size_t i = 0; i < n; i++) {
+            double x = std::floor(uv[2 * i]), y = std::floor(uv[2 * i + 1]);
+            unsigned char *out = rgb.data() + 3 * i;
+            if (!(x >= 0 && y >= 0 && x + 1 < w && y + 1 < h)) {
+                out[0] = out[1] = out[2] = 0;
+                continue;
+            }
+            const unsigned char *p = photo.data() + size_t(y) * row + size_t(x) * 3;
+            for (int c = 0; c < 3; c++)
+                out[c] = static_cast<unsigned char>((p[c] + p[c + 3] + p[row + c] + p[row + c + 3] + 2) / 4);
+        }
+    });
+}
+
 } // namespace
 
 struct Backend {
@@ -74,6 +99,13 @@ void bench_color_sampling(camproj_context *cpu, camproj_context *gpu, const camp
     const double bytes_per_point = 3.0 * double(scalar) + 3 + 1;
     const std::string sample_case = "colour sampling " + std::to_string(n) + " points 1920x1080 rgb8";
     report.note("%zu points coloured from a 1920x1080 RGB photograph (bilinear):\n", n);
+    std::vector<double> uv(2 * n);
+    camproj_projection_outputs proj = {camproj_output_packed(uv.data(), n, 2, CAMPROJ_SCALAR_FLOAT64),
+                                       {}, {}};
+    check(camproj_project_points(cpu, &cam, &in, &proj, nullptr), "project");
+    const double t_floor = gather_floor_ms(uv, photo, w, h, rgb, repeats, report.threads);
+    report.result(sample_case, "gather floor: four taps at each given pixel (plain loop)", t_floor,
+                  mp / (t_floor / 1e3), "Mpts/s", "reads no points, projects nothing");
     for (Backend b : {Backend{cpu, "cpu"}, Backend{gpu, "vulkan"}}) {
         if (!b.ctx)
             continue;
@@ -91,8 +123,9 @@ void bench_color_sampling(camproj_context *cpu, camproj_context *gpu, const camp
                               (occlusion ? ", occlusion-aware" : ""),
                           t, mp / (t / 1e3), "Mpts/s",
                           occlusion ? std::string("renders the depth image first")
-                                    : fmt("%.1f GB/s = %.0f%% of host bandwidth", gbs,
-                                          100.0 * gbs / bandwidth));
+                                    : fmt("%.1f GB/s = %.0f%% of host bandwidth; %.0f%% of the "
+                                          "gather floor's speed",
+                                          gbs, 100.0 * gbs / bandwidth, 100.0 * t_floor / t));
         }
     }
 
@@ -116,8 +149,8 @@ void bench_depth_to_cloud(camproj_context *cpu, camproj_context *gpu, const camp
     camproj_cloud_outputs cout = {
         camproj_output_packed(cloud.data(), pixels, 3, CAMPROJ_SCALAR_FLOAT32),
         camproj_output_packed(valid.data(), pixels, 1, CAMPROJ_SCALAR_UINT8), nullptr, 0, 0};
-    // Depth and ray in, point and status out.
-    const double bytes_per_pixel = 4 + 12 + 12 + 1;
+    // Depth, ray and the ray's status in, point and status out.
+    const double bytes_per_pixel = 4 + 12 + 1 + 12 + 1;
     const std::string cloud_case = "depth to cloud 1920x1080 float32";
     report.note("a 1920x1080 float depth image back to a float32 cloud:\n");
     for (Backend b : {Backend{cpu, "cpu"}, Backend{gpu, "vulkan"}}) {
