@@ -99,6 +99,19 @@ typedef struct cp_depth_job {
     uint32_t *hits;              /* optional (NULL), the same layout: written whole */
 } cp_depth_job;
 
+/* Depth images to points on the backend's device (camproj_depth_to_points): each pixel's
+ * ray, resident in the backend's memory (float32, z = 1 or unit length, NaN for a pixel
+ * whose ray failed), times its depth, then through `camera`'s pose (the identity for the
+ * camera frame). `depth` is packed float32 in world units, 0 for an empty pixel, one
+ * element per ray; `points` the caller's output; `status` packed uint8: OK, NO_DEPTH
+ * (depth not positive and finite) or NONFINITE (a failed ray, or a point beyond the
+ * output's type); the API replaces a failed ray's status with the ray's own. */
+typedef struct cp_to_points_job {
+    cp_camera camera;
+    const camproj_resident_points *rays;
+    cp_view depth, points, status;
+} cp_to_points_job;
+
 /* Resident points: a host copy (backends without resident_create) or backend memory. */
 struct camproj_resident_points {
     camproj_context *ctx;
@@ -127,6 +140,9 @@ typedef struct cp_backend_ops {
      * project_points (or project_resident) and z-buffers them on the host. */
     camproj_status (*render_depth)(camproj_context *ctx, const cp_depth_job *job,
                                    cp_counts counts);
+    /* Optional: depth images to points with the rays in backend memory (made with
+     * resident_create). Without it, the rays stay on the host and the API multiplies. */
+    camproj_status (*depth_to_points)(camproj_context *ctx, const cp_to_points_job *job);
     camproj_status (*undistort_map)(camproj_context *ctx, const cp_map_job *job, cp_counts counts);
     camproj_status (*remap)(camproj_context *ctx, const cp_remap_job *job);
     /* Optional: an undistorter's backend state, kept until undistorter_destroy; `job` is

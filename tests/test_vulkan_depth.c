@@ -454,6 +454,57 @@ START_TEST(scene_products_match_cpu)
         ck_assert_msg(status_differ <= m / 1000, "%s: %zu ray statuses differ", kind_names[kinds[k]],
                       status_differ);
         projection_free(&again);
+
+        /* The kernel against the host's multiply: U16 depths in the camera frame with the
+         * colours of an aligned image; the same statuses and colours, the points apart by
+         * float rounding and the two backends' rays. */
+        uint16_t *mm = malloc(m * sizeof *mm);
+        unsigned char *photo = malloc(3 * m), *kc = malloc(3 * m), *kg = malloc(3 * m);
+        ck_assert(mm && photo && kc && kg);
+        for (size_t i = 0; i < m; i++) {
+            mm[i] = i % 11 == 0 ? 0 : (uint16_t)(depth[i] * 1000.0f);
+            for (size_t c = 0; c < 3; c++)
+                photo[3 * i + c] = (unsigned char)(i * 5 + c);
+        }
+        camproj_image_view mv = {mm, 800, 600, 800 * 2, 1, CAMPROJ_PIXEL_U16};
+        camproj_image_view pv = {photo, 800, 600, 800 * 3, 3, CAMPROJ_PIXEL_U8};
+        camproj_cloud_options frame = camproj_cloud_options_default();
+        frame.frame = CAMPROJ_FRAME_CAMERA;
+        ocl.colors = kc, ocl.colors_count = m, ocl.colors_stride = 3;
+        ogl.colors = kg, ogl.colors_count = m, ogl.colors_stride = 3;
+        camproj_point_counts ccl, cgl;
+        CK_OK(camproj_depth_to_points(cpu, rc, &mv, &pv, &frame, &ocl, &ccl));
+        CK_OK(camproj_depth_to_points(gpu, rg, &mv, &pv, &frame, &ogl, &cgl));
+        err_stats er = err_begin("depth to points, GPU kernel vs CPU (relative)");
+        size_t kernel_status_differ = 0;
+        for (size_t i = 0; i < m; i++) {
+            if (sc[i] != sg[i]) {
+                kernel_status_differ++;
+                continue;
+            }
+            ck_assert_mem_eq(kc + 3 * i, kg + 3 * i, 3);
+            if (sg[i] != CAMPROJ_POINT_OK)
+                continue;
+            const double *a = pc + 3 * i, *b = pg + 3 * i;
+            err_add(&er, hypot(hypot(a[0] - b[0], a[1] - b[1]), a[2] - b[2]) /
+                             hypot(hypot(a[0], a[1]), a[2]));
+        }
+        ERR_CHECK(er, TOL_GPU_CLOUD_RELATIVE);
+        ck_assert_uint_eq(kernel_status_differ, status_differ);
+        ck_assert_uint_gt(ccl.counts[CAMPROJ_POINT_NO_DEPTH], m / 40);
+        /* Only where the rays' statuses differ (a ray at the lens's domain edge). */
+        const size_t no_depth_c = ccl.counts[CAMPROJ_POINT_NO_DEPTH],
+                     no_depth_g = cgl.counts[CAMPROJ_POINT_NO_DEPTH];
+        ck_assert_uint_le(no_depth_c > no_depth_g ? no_depth_c - no_depth_g : no_depth_g - no_depth_c,
+                          status_differ);
+        /* Rays in device memory belong to their context; host rays go anywhere. */
+        CK_STATUS(camproj_depth_to_points(cpu, rg, &mv, &pv, &frame, &ocl, NULL),
+                  CAMPROJ_ERROR_INVALID_ARGUMENT);
+        CK_OK(camproj_depth_to_points(gpu, rc, &mv, &pv, &frame, &ocl, NULL));
+        free(mm);
+        free(photo);
+        free(kc);
+        free(kg);
         free(depth);
         free(pc);
         free(pg);

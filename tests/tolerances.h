@@ -141,6 +141,10 @@
 
 /* Depth X_c.z from float32 arithmetic, relative to max(1, |X_w|): a few float ulp. */
 #define TOL_GPU_DEPTH_RELATIVE 1e-6
+/* Depth to points with the rays on the device against the host: the two backends' rays
+ * (each one's unprojection) and the kernel's float32 multiply, relative to the point's
+ * distance. */
+#define TOL_GPU_CLOUD_RELATIVE 2e-5
 
 /* Unprojection and undistortion on the GPU, judged by their backward error: the GPU's
  * answer reprojected by the CPU reference must land within this of the input pixel. The

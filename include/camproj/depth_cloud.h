@@ -10,11 +10,17 @@
  * (CAMPROJ_DEPTH_RANGE, the depth is |X_c|). This is the inverse of camproj_render_depth():
  * a depth image rendered from a cloud comes back as the points at the pixel centres.
  *
- * The rays live in host memory (12 bytes per pixel, float32) on either backend; the
- * per-frame multiply runs on the host's threads, as it is bound by memory.
+ * Where the rays live (12 bytes per pixel, float32, plus a status byte on the host):
+ * - CPU backend: in host memory; each frame is multiplied on the context's threads, and
+ *   the rays may be used with any context.
+ * - Vulkan: in the device's memory, uploaded once; each frame's depths go to the device,
+ *   a kernel multiplies (in float32: the points differ from the CPU's by float rounding,
+ *   the statuses and colours are the same) and the points come back. Such rays belong to
+ *   the context that made them: camproj_depth_to_points() with another context fails.
  *
  * Ownership: camproj_depth_rays_create() makes the object, camproj_depth_rays_destroy()
- * frees it (NULL is a no-op). It does not refer to the context after creation.
+ * frees it (NULL is a no-op). Rays in device memory keep their context alive until they
+ * are destroyed (as resident points do); host rays do not refer to it.
  * Thread-safety: immutable after creation; may be used by concurrent calls.
  */
 #ifndef CAMPROJ_DEPTH_CLOUD_H
@@ -100,7 +106,9 @@ typedef struct camproj_cloud_outputs {
  *
  * Fails, with nothing written, on: invalid views; images of another size than the rays;
  * outputs smaller than width * height elements; outputs that overlap each other or the
- * images; invalid options.
+ * images; invalid options; rays in the device memory of another context. On Vulkan a
+ * device failure after the kernel started may leave points partly written, as every
+ * streamed bulk call.
  */
 CAMPROJ_API camproj_status camproj_depth_to_points(camproj_context *ctx,
                                                    const camproj_depth_rays *rays,

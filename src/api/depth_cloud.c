@@ -19,8 +19,11 @@
 struct camproj_depth_rays {
     cp_camera camera; /* prepared, for the world frame */
     size_t width, height;
-    float *rays;           /* 3 per pixel, row-major */
+    float *rays;           /* 3 per pixel, row-major; NULL once they are on the device */
     unsigned char *status; /* 1 per pixel */
+    /* The rays in the backend's memory, on a backend with depth_to_points (Vulkan): each
+     * frame then reads them there. */
+    camproj_resident_points *device;
 };
 
 /* Rows of pixels unprojected per backend call: bounded scratch for any image size. */
@@ -125,6 +128,14 @@ static camproj_status rays_create_checked(camproj_context *ctx, const camproj_ca
                            ? cp_error(CAMPROJ_ERROR_OUT_OF_MEMORY,
                                       "cannot allocate the rays of %zux%zu pixels", w, h)
                            : compute_rays(ctx, &prepared, &crit, measure, r);
+    if (s == CAMPROJ_OK && ctx->ops->depth_to_points && ctx->ops->resident_create) {
+        const camproj_input_view view = camproj_input_packed(r->rays, w * h, 3, CAMPROJ_SCALAR_FLOAT32);
+        s = cp_resident_points_create(ctx, &view, &r->device);
+        if (s == CAMPROJ_OK) {
+            free(r->rays);
+            r->rays = NULL;
+        }
+    }
     if (s != CAMPROJ_OK) {
         camproj_depth_rays_destroy(r);
         return s;
@@ -146,6 +157,7 @@ void camproj_depth_rays_destroy(camproj_depth_rays *rays)
 {
     if (!rays)
         return;
+    camproj_resident_points_destroy(rays->device);
     free(rays->rays);
     free(rays->status);
     free(rays);
@@ -221,15 +233,14 @@ to_points_block(const cp_to_points_pass *p, size_t y, size_t x0, size_t m, bool 
                           d * (double)ray[3 * j + 2]);
         if (world)
             q = cp_camera_to_world(camera, q);
-        /* NaN, infinities and depths <= 0 are empty too. Selects, not branches, so that
-         * the packed layouts vectorise. */
-        const bool has_depth = (d > 0.0) & (d < INFINITY);
-        const bool fits = cp_view_fits_as(q.x, type) & cp_view_fits_as(q.y, type) &
+        /* NaN, infinities and depths <= 0 are empty too. */
+        const bool has_depth = d > 0.0 && d < INFINITY;
+        const bool fits = cp_view_fits_as(q.x, type) && cp_view_fits_as(q.y, type) &&
                           cp_view_fits_as(q.z, type);
         const unsigned s = ray_status[j];
         unsigned mine = has_depth ? (unsigned)CAMPROJ_POINT_NONFINITE
                                   : (unsigned)CAMPROJ_POINT_NO_DEPTH;
-        mine = has_depth & fits ? (unsigned)CAMPROJ_POINT_OK : mine;
+        mine = (has_depth && fits) ? (unsigned)CAMPROJ_POINT_OK : mine;
         const unsigned status = s == CAMPROJ_POINT_OK ? mine : s;
         const bool good = status == CAMPROJ_POINT_OK;
         q.x = good ? q.x : NAN;
@@ -328,6 +339,74 @@ CP_HOST_VARIANTS(rows, to_points_rows,
                   camproj_scalar_type type, size_t *local),
                  (p, y0, y1, packed, type, local))
 
+/* camproj_depth_to_points() after validation, with the rays in the backend's memory: the
+ * depth image becomes the kernel's packed float32 depths, the backend multiplies, and each
+ * pixel then gets its ray's own status where the ray failed, its colour, and is counted. */
+static camproj_status to_points_on_device(camproj_context *ctx, const camproj_depth_rays *rays,
+                                          const cp_depth_reader *reader, const cp_view *points,
+                                          const cp_view *status, const cp_view *colors,
+                                          const cp_image *color, bool world,
+                                          camproj_point_counts *counts)
+{
+    const size_t w = rays->width, h = rays->height, n = w * h;
+    float *depth = malloc(n * sizeof *depth);
+    unsigned char *from_kernel = malloc(n);
+    if (!depth || !from_kernel) {
+        free(depth);
+        free(from_kernel);
+        return cp_error(CAMPROJ_ERROR_OUT_OF_MEMORY, "cannot allocate the depths of %zux%zu pixels",
+                        w, h);
+    }
+    const int team = n >= CP_DEPTH_PARALLEL_MIN ? (int)ctx->num_threads : 1;
+#pragma omp parallel for num_threads(team) schedule(static)
+    for (size_t y = 0; y < h; y++)
+        for (size_t x = 0; x < w; x++) {
+            double d;
+            if (!cp_depth_read(reader, x, y, &d))
+                d = 0.0;
+            depth[y * w + x] = cp_float_saturated(d);
+        }
+    cp_to_points_job job;
+    memset(&job, 0, sizeof job);
+    job.camera = rays->camera;
+    if (!world) { /* the identity pose: the camera frame */
+        for (int i = 0; i < 9; i++)
+            job.camera.rot[i] = (i % 4 == 0) ? 1.0 : 0.0;
+        job.camera.trans[0] = job.camera.trans[1] = job.camera.trans[2] = 0.0;
+    }
+    job.rays = rays->device;
+    job.depth = (cp_view){(unsigned char *)depth, n, sizeof(float), CAMPROJ_SCALAR_FLOAT32, 1,
+                          sizeof(float)};
+    job.points = *points;
+    job.status = (cp_view){from_kernel, n, 1, CAMPROJ_SCALAR_UINT8, 1, 1};
+    camproj_status s = ctx->ops->depth_to_points(ctx, &job);
+    size_t local[CAMPROJ_POINT_STATUS_COUNT] = {0};
+    if (s == CAMPROJ_OK) {
+        const size_t pixel = color->channels * color->scalar_size;
+#pragma omp parallel for num_threads(team) schedule(static) reduction(+ : local[:CAMPROJ_POINT_STATUS_COUNT])
+        for (size_t i = 0; i < n; i++) {
+            const unsigned st = rays->status[i] != CAMPROJ_POINT_OK ? rays->status[i] : from_kernel[i];
+            if (status->data)
+                cp_view_set_status(status, i, st);
+            if (colors->data) {
+                unsigned char *out = colors->data + i * colors->stride;
+                if (st == CAMPROJ_POINT_OK)
+                    cp_copy_pixel(out, cp_image_row(color, i / w) + (i % w) * pixel, pixel);
+                else
+                    write_no_color(out, color);
+            }
+            local[st]++;
+        }
+        cp_counts total = {0};
+        for (int k = 0; k < CAMPROJ_POINT_STATUS_COUNT; k++)
+            total[k] = local[k];
+        cp_copy_counts(counts, total);
+    }
+    free(depth);
+    free(from_kernel);
+    return s;
+}
+
 static camproj_status to_points_checked(camproj_context *ctx, const camproj_depth_rays *rays,
                                         const camproj_image_view *depth_view,
                                         const camproj_image_view *color_view,
@@ -381,6 +460,13 @@ static camproj_status to_points_checked(camproj_context *ctx, const camproj_dept
             return cp_error(CAMPROJ_ERROR_BUFFER_OVERLAP, "%s overlaps color", names[i]);
     }
 
+    if (rays->device) {
+        if (rays->device->ctx != ctx)
+            return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
+                            "the rays are in the device memory of another context");
+        return to_points_on_device(ctx, rays, &reader, &outs[0], &outs[1], &outs[2], &color,
+                                   o->frame == CAMPROJ_FRAME_WORLD, counts);
+    }
     const cp_to_points_pass pass = {rays, &reader, &outs[0], &outs[1], &outs[2], &color,
                                     o->frame == CAMPROJ_FRAME_WORLD};
     size_t local[CAMPROJ_POINT_STATUS_COUNT] = {0};

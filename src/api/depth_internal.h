@@ -231,14 +231,14 @@ static inline unsigned cp_visibility_of(const cp_depth_reader *r, const cp_visib
     } else {
         float raw;
         memcpy(&raw, p + 4 * x, sizeof raw);
-        filled = !isnan(raw) & ((double)raw != r->empty);
+        filled = !isnan(raw) && (double)raw != r->empty;
         surface = (double)raw;
     }
     const double slack = v->tolerance + v->relative_tolerance * fabs(surface) + r->rounding;
     /* The point's depth as the image would hold it, so that the point that won a pixel of
      * a float32 image is never behind its own value. */
     const double mine = r->u16 ? depth : (double)(float)depth;
-    const bool occluded = inside & filled & (mine > surface + slack);
+    const bool occluded = inside && filled && mine > surface + slack;
     return occluded ? (unsigned)CAMPROJ_POINT_OCCLUDED : status;
 }
 

@@ -15,4 +15,9 @@ camproj_status cp_prepare_projection(const camproj_camera *camera, size_t n, con
 /* Hands a job's per-status totals to the caller's optional counters. */
 void cp_copy_counts(camproj_point_counts *counts, const cp_counts local);
 
+/* camproj_resident_points_create() without the report (for the library's own resident
+ * arrays, such as depth rays on a device). */
+camproj_status cp_resident_points_create(camproj_context *ctx, const camproj_input_view *points,
+                                        camproj_resident_points **out);
+
 #endif

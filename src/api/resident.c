@@ -12,8 +12,8 @@
 /* Points below which one thread copies faster than waking a team. */
 #define CP_RESIDENT_PARALLEL_MIN ((size_t)65536)
 
-static camproj_status resident_checked(camproj_context *ctx, const camproj_input_view *points,
-                                       camproj_resident_points **out)
+camproj_status cp_resident_points_create(camproj_context *ctx, const camproj_input_view *points,
+                                        camproj_resident_points **out)
 {
     CP_CHECK_NOT_NULL(points, "points");
     cp_view in;
@@ -67,7 +67,7 @@ camproj_status camproj_resident_points_create(camproj_context *ctx,
     CP_CHECK_NOT_NULL(out, "out");
     *out = NULL;
     CP_CHECK_NOT_NULL(ctx, "ctx");
-    return cp_report(ctx, __func__, resident_checked(ctx, points, out));
+    return cp_report(ctx, __func__, cp_resident_points_create(ctx, points, out));
 }
 
 void camproj_resident_points_destroy(camproj_resident_points *points)

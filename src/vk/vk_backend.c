@@ -22,6 +22,7 @@ static const cp_backend_ops vulkan_ops = {
     .resident_destroy = cp_vk_resident_destroy,
     .project_resident = cp_vk_project_resident,
     .render_depth = cp_vk_render_depth,
+    .depth_to_points = cp_vk_depth_to_points,
     .fill_info = vk_fill_info,
     .destroy = vk_destroy,
 };

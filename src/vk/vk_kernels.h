@@ -97,7 +97,9 @@ _Static_assert(CP_VK_MASK_CAMERA_FLAGS >= (CP_FLAG_TILT | CP_FLAG_IMAGE_BOUNDS |
     CP_VK_KERNEL(REMAP_IMAGE, remap_image, 64, 1, IMAGE, CP_VK_VARIANT_REMAP_ALL,                  \
                  CP_VK_NO_WARM_VARIANT)                                                            \
     CP_VK_KERNEL(DEPTH64, depth64, 256, 1, BUFFERS, CP_VK_F64(IN0), CP_VK_NO_WARM_VARIANT)        \
-    CP_VK_KERNEL(DEPTH32, depth32, 256, 1, BUFFERS, CP_VK_F64(IN0), CP_VK_NO_WARM_VARIANT)
+    CP_VK_KERNEL(DEPTH32, depth32, 256, 1, BUFFERS, CP_VK_F64(IN0), CP_VK_NO_WARM_VARIANT)        \
+    CP_VK_KERNEL(TO_POINTS, to_points, 256, 4, BUFFERS, CP_VK_F64(OUT0) | CP_VK_HAS(STATUS),      \
+                 CP_VK_NO_WARM_VARIANT)
 /* clang-format on */
 
 typedef enum cp_vk_shader_id {

@@ -73,3 +73,16 @@ camproj_status cp_vk_undistort_pixels(camproj_context *ctx, const cp_undistort_j
     run.tolerance = tolerance_float(job->tolerance);
     return cp_vk_execute(cp_vk_of(ctx), &run, counts);
 }
+
+_Static_assert(CAMPROJ_POINT_NO_DEPTH == 7, "shaders/to_points.comp's CP_STATUS_NO_DEPTH");
+
+camproj_status cp_vk_depth_to_points(camproj_context *ctx, const cp_to_points_job *job)
+{
+    cp_vk_run run = run_of(CP_VK_SHADER_TO_POINTS, &job->camera, job->depth.count);
+    run.resident = job->rays->backend_data;
+    run.arrays[CP_VK_IN1] = job->depth;
+    run.arrays[CP_VK_OUT0] = job->points;
+    run.arrays[CP_VK_STATUS] = job->status;
+    cp_counts ignored = {0}; /* the API counts, with the rays' own statuses */
+    return cp_vk_execute(cp_vk_of(ctx), &run, ignored);
+}

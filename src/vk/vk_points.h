@@ -12,6 +12,7 @@ camproj_status cp_vk_unproject_pixels(camproj_context *ctx, const cp_unproject_j
                                       cp_counts counts);
 camproj_status cp_vk_undistort_pixels(camproj_context *ctx, const cp_undistort_job *job,
                                       cp_counts counts);
+camproj_status cp_vk_depth_to_points(camproj_context *ctx, const cp_to_points_job *job);
 camproj_status cp_vk_render_depth(camproj_context *ctx, const cp_depth_job *job, cp_counts counts);
 camproj_status cp_vk_undistort_map(camproj_context *ctx, const cp_map_job *job, cp_counts counts);
 camproj_status cp_vk_remap(camproj_context *ctx, const cp_remap_job *job);
