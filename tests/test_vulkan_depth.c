@@ -345,6 +345,13 @@ END_TEST
 START_TEST(scene_products_match_cpu)
 {
     camproj_context *gpu = vulkan_context();
+    /* Rays in device memory whatever the device (a CPU device keeps them on the host by
+     * default), so that the kernel is tested on lavapipe too. */
+    setenv("CAMPROJ_VULKAN_DEPTH_RAYS", "device", 1);
+    camproj_context *gpu_rays = vulkan_context();
+    unsetenv("CAMPROJ_VULKAN_DEPTH_RAYS");
+    camproj_context_info gpu_info;
+    CK_OK(camproj_context_get_info(gpu, &gpu_info));
     camproj_context *cpu = cpu_context(2);
     test_rng rng = {4242};
     static const camera_kind kinds[] = {CAM_BC5, CAM_KB};
@@ -422,7 +429,7 @@ START_TEST(scene_products_match_cpu)
         const size_t m = 800 * 600;
         camproj_depth_rays *rc = NULL, *rg = NULL;
         CK_OK(camproj_depth_rays_create(cpu, &corner, CAMPROJ_DEPTH_Z, NULL, &rc));
-        CK_OK(camproj_depth_rays_create(gpu, &corner, CAMPROJ_DEPTH_Z, NULL, &rg));
+        CK_OK(camproj_depth_rays_create(gpu_rays, &corner, CAMPROJ_DEPTH_Z, NULL, &rg));
         float *depth = malloc(m * sizeof *depth);
         double *pc = malloc(3 * m * sizeof *pc), *pg = malloc(3 * m * sizeof *pg);
         unsigned char *sc = malloc(m), *sg = malloc(m);
@@ -435,7 +442,7 @@ START_TEST(scene_products_match_cpu)
         camproj_cloud_outputs ogl = ocl;
         ogl.points.data = pg, ogl.status.data = sg;
         CK_OK(camproj_depth_to_points(cpu, rc, &dv, NULL, NULL, &ocl, NULL));
-        CK_OK(camproj_depth_to_points(gpu, rg, &dv, NULL, NULL, &ogl, NULL));
+        CK_OK(camproj_depth_to_points(gpu_rays, rg, &dv, NULL, NULL, &ogl, NULL));
         camproj_camera unbounded = corner;
         unbounded.image_width = unbounded.image_height = 0;
         camproj_input_view back = camproj_input_packed(pg, m, 3, CAMPROJ_SCALAR_FLOAT64);
@@ -474,7 +481,7 @@ START_TEST(scene_products_match_cpu)
         ogl.colors = kg, ogl.colors_count = m, ogl.colors_stride = 3;
         camproj_point_counts ccl, cgl;
         CK_OK(camproj_depth_to_points(cpu, rc, &mv, &pv, &frame, &ocl, &ccl));
-        CK_OK(camproj_depth_to_points(gpu, rg, &mv, &pv, &frame, &ogl, &cgl));
+        CK_OK(camproj_depth_to_points(gpu_rays, rg, &mv, &pv, &frame, &ogl, &cgl));
         err_stats er = err_begin("depth to points, GPU kernel vs CPU (relative)");
         size_t kernel_status_differ = 0;
         for (size_t i = 0; i < m; i++) {
@@ -501,6 +508,32 @@ START_TEST(scene_products_match_cpu)
         CK_STATUS(camproj_depth_to_points(cpu, rg, &mv, &pv, &frame, &ocl, NULL),
                   CAMPROJ_ERROR_INVALID_ARGUMENT);
         CK_OK(camproj_depth_to_points(gpu, rc, &mv, &pv, &frame, &ocl, NULL));
+        CK_OK(camproj_depth_to_points(gpu_rays, rc, &mv, &pv, &frame, &ocl, NULL));
+        /* By default the rays are on the device only where it is not the host's CPU: on a
+         * CPU device they are host rays, which any context may use, with the same
+         * statuses and colours as the kernel's and the points of the host's multiply. */
+        camproj_depth_rays *rd = NULL;
+        CK_OK(camproj_depth_rays_create(gpu, &corner, CAMPROJ_DEPTH_Z, NULL, &rd));
+        const bool host_rays = gpu_info.device_type == CAMPROJ_DEVICE_VULKAN_CPU;
+        CK_STATUS(camproj_depth_to_points(cpu, rd, &mv, &pv, &frame, &ocl, NULL),
+                  host_rays ? CAMPROJ_OK : CAMPROJ_ERROR_INVALID_ARGUMENT);
+        if (host_rays) {
+            /* The same rays (this device's unprojection) as the kernel's: the same
+             * statuses and colours, the points apart by the kernel's float rounding. */
+            CK_OK(camproj_depth_to_points(gpu, rd, &mv, &pv, &frame, &ocl, NULL));
+            err_stats eh = err_begin("depth to points, kernel vs host multiply (relative)");
+            for (size_t i = 0; i < m; i++) {
+                ck_assert_uint_eq(sc[i], sg[i]);
+                ck_assert_mem_eq(kc + 3 * i, kg + 3 * i, 3);
+                if (sg[i] != CAMPROJ_POINT_OK)
+                    continue;
+                const double *a = pc + 3 * i, *b = pg + 3 * i;
+                err_add(&eh, hypot(hypot(a[0] - b[0], a[1] - b[1]), a[2] - b[2]) /
+                                 hypot(hypot(a[0], a[1]), a[2]));
+            }
+            ERR_CHECK(eh, TOL_GPU_DEPTH_RELATIVE);
+        }
+        camproj_depth_rays_destroy(rd);
         free(mm);
         free(photo);
         free(kc);
@@ -518,6 +551,7 @@ START_TEST(scene_products_match_cpu)
     free(vg);
     free(cc);
     free(cg);
+    vulkan_context_done(gpu_rays);
     camproj_context_destroy(gpu);
     camproj_context_destroy(cpu);
 }

@@ -13,10 +13,16 @@
  * Where the rays live (12 bytes per pixel, float32, plus a status byte on the host):
  * - CPU backend: in host memory; each frame is multiplied on the context's threads, and
  *   the rays may be used with any context.
- * - Vulkan: in the device's memory, uploaded once; each frame's depths go to the device,
- *   a kernel multiplies (in float32: the points differ from the CPU's by float rounding,
- *   the statuses and colours are the same) and the points come back. Such rays belong to
- *   the context that made them: camproj_depth_to_points() with another context fails.
+ * - Vulkan on a GPU: in the device's memory, uploaded once; each frame's depths go to the
+ *   device, a kernel multiplies (in float32: the points differ from the CPU's by float
+ *   rounding, the statuses and colours are the same) and the points come back. Such rays
+ *   belong to the context that made them: camproj_depth_to_points() with another context
+ *   fails.
+ * - Vulkan on a CPU device (device type CAMPROJ_DEVICE_VULKAN_CPU, such as Mesa's
+ *   lavapipe): the device's memory is the host's, so the kernel would only add two passes
+ *   over it; the rays (computed by the device) stay on the host and behave as the CPU
+ *   backend's. The environment variable CAMPROJ_VULKAN_DEPTH_RAYS=device or =host, read
+ *   when a Vulkan context is created, overrides this choice for that context.
  *
  * Ownership: camproj_depth_rays_create() makes the object, camproj_depth_rays_destroy()
  * frees it (NULL is a no-op). Rays in device memory keep their context alive until they

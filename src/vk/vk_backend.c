@@ -27,6 +27,22 @@ static const cp_backend_ops vulkan_ops = {
     .destroy = vk_destroy,
 };
 
+/* Depth rays in device memory (camproj_depth_rays_create) save each frame the rays' host
+ * read where the device has memory and arithmetic of its own. On a CPU device (lavapipe)
+ * its memory is the host's, so the packed depths and the points cross it twice more and a
+ * 1080p frame took 42-45 ms against 4.5-7 ms multiplied on the host (docs/benchmarks.md,
+ * "Issue 13"): there the rays stay on the host. CAMPROJ_VULKAN_DEPTH_RAYS=device or =host
+ * overrides the choice (for tests of the kernel, and comparisons). */
+static bool rays_on_device(const cp_vk *vk)
+{
+    const char *env = getenv("CAMPROJ_VULKAN_DEPTH_RAYS");
+    if (env && strcmp(env, "device") == 0)
+        return true;
+    if (env && strcmp(env, "host") == 0)
+        return false;
+    return vk->props.deviceType != VK_PHYSICAL_DEVICE_TYPE_CPU;
+}
+
 static void teardown(cp_vk *vk)
 {
     /* First: the warm-up thread uses the device and the pipeline lists. */
@@ -98,7 +114,10 @@ camproj_status cp_vulkan_backend_init(camproj_context *ctx)
     ctx->backend_data = vk;
     ctx->backend = CAMPROJ_BACKEND_VULKAN;
     ctx->num_threads = 0;
-    ctx->ops = &vulkan_ops;
+    vk->ops = vulkan_ops;
+    if (!rays_on_device(vk))
+        vk->ops.depth_to_points = NULL;
+    ctx->ops = &vk->ops;
     return CAMPROJ_OK;
 }
 

@@ -191,6 +191,9 @@ typedef struct cp_vk {
      * "lost" every later submission with DEVICE_LOST, "unmapped" never maps device-local
      * buffers, as on a discrete GPU without resizable BAR (so uploads go through staging). */
     int fault;
+    /* This context's operations: vulkan_ops, less depth_to_points where the device's
+     * memory is the host's (vk_backend.c, rays_on_device). */
+    cp_backend_ops ops;
 } cp_vk;
 
 enum {
