@@ -35,6 +35,7 @@ set(CAMPROJ_SOURCES
   api/colors.c
   api/depth.c
   api/depth_cloud.c
+  api/cloud_rows.c
   api/zbuffer_bins.c
   api/visibility.c
   cpu/cpu_remap.c
@@ -162,6 +163,6 @@ add_library(camproj::camproj_static ALIAS camproj_static)
 # reports a loop its sanitizer instrumentation keeps scalar as an error under -Werror; the
 # pragma is a request, and such a build is correct, only slower.)
 set_source_files_properties(cpu/cpu_map_rows.c cpu/cpu_remap.c cpu/cpu_project_simd.c
-                            cpu/cpu_solve_simd.c
+                            cpu/cpu_solve_simd.c api/cloud_rows.c
                             PROPERTIES COMPILE_OPTIONS
                             "-fno-trapping-math;-fno-math-errno;-ffp-contract=off;$<$<C_COMPILER_ID:Clang>:-Wno-pass-failed>")

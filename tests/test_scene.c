@@ -467,6 +467,153 @@ START_TEST(depth_cloud_u16_with_colors)
 }
 END_TEST
 
+/* Every layout of the points (packed and aligned: the vectorised blocks; at an odd address
+ * or strided: element by element) gives the same statuses, and the same values in the same
+ * type, in both frames, for F32 depths with every kind of empty pixel and for U16 depths
+ * with a scale that puts some points beyond float32 (whole blocks, and blocks mixing
+ * points that fit with points that do not) or beyond float64. Each value is the double
+ * product of the depth and the ray (read with a unit depth) rounded once. */
+static void cloud_in(camproj_context *ctx, const camproj_depth_rays *rays,
+                     const camproj_image_view *dv, const camproj_cloud_options *o,
+                     camproj_scalar_type type, size_t stride, size_t offset, double *values,
+                     unsigned char *status, camproj_point_counts *counts)
+{
+    const size_t n = (size_t)W * H, size = type == CAMPROJ_SCALAR_FLOAT32 ? 4 : 8;
+    unsigned char *buf = malloc(n * stride + offset);
+    ck_assert_ptr_nonnull(buf);
+    memset(buf, 0x5a, n * stride + offset);
+    camproj_cloud_outputs out = {{buf + offset, n, stride, type},
+                                 camproj_output_packed(status, n, 1, CAMPROJ_SCALAR_UINT8), NULL,
+                                 0, 0};
+    CK_OK(camproj_depth_to_points(ctx, rays, dv, NULL, o, &out, counts));
+    for (size_t k = 0; k < n; k++)
+        for (size_t c = 0; c < 3; c++) {
+            const unsigned char *at = buf + offset + k * stride + c * size;
+            if (type == CAMPROJ_SCALAR_FLOAT32) {
+                float f;
+                memcpy(&f, at, 4);
+                values[3 * k + c] = f;
+            } else {
+                memcpy(&values[3 * k + c], at, 8);
+            }
+        }
+    free(buf);
+}
+
+START_TEST(depth_cloud_layouts_agree)
+{
+    camproj_camera cam = test_camera(1, true);
+    camproj_context *ctx = cpu_context(2);
+    const size_t n = (size_t)W * H;
+    camproj_depth_rays *rays = NULL;
+    CK_OK(camproj_depth_rays_create(ctx, &cam, CAMPROJ_DEPTH_Z, NULL, &rays));
+    static float f32[W * H];
+    static uint16_t u16[W * H];
+    for (size_t k = 0; k < n; k++) {
+        static const float odd[] = {0.0f, NAN, -1.0f, INFINITY, 5.0f};
+        f32[k] = k % 13 < 5 ? odd[k % 13] : 0.25f + (float)k * 0.001f;
+        /* Rows 0-15 scale to 1e37 per unit (beyond float32 from about 34 units), rows 16-31
+         * all beyond it, rows 32-47 all within. */
+        const size_t y = k / W;
+        u16[k] = (uint16_t)(k % 17 == 0 ? 0 : y < 16 ? 1 + k % 64 : y < 32 ? 1000 + k : 1 + k % 20);
+    }
+    /* The rays, as points of a unit depth in the camera frame. */
+    static float ones[W * H];
+    for (size_t k = 0; k < n; k++)
+        ones[k] = 1.0f;
+    static double ray[3 * W * H], want[3 * W * H], got[3 * W * H];
+    static float narrow[3 * W * H];
+    static unsigned char ray_status[W * H], st_want[W * H], st_got[W * H];
+    camproj_cloud_options camera_frame = camproj_cloud_options_default();
+    camera_frame.frame = CAMPROJ_FRAME_CAMERA;
+    camproj_image_view unit = image_of(ones, CAMPROJ_PIXEL_F32, 4);
+    cloud_in(ctx, rays, &unit, &camera_frame, CAMPROJ_SCALAR_FLOAT64, 24, 0, ray, ray_status, NULL);
+    camproj_extrinsics pose = cam.extrinsics;
+    for (int image = 0; image < 3; image++)
+        for (int frame = 0; frame < 2; frame++) {
+            camproj_cloud_options o = camproj_cloud_options_default();
+            o.frame = (camproj_cloud_frame)frame;
+            camproj_image_view dv = image_of(f32, CAMPROJ_PIXEL_F32, 4);
+            if (image == 0) {
+                o.empty_value = 5.0;
+            } else {
+                dv = image_of(u16, CAMPROJ_PIXEL_U16, 2);
+                /* 1e37 metres per unit, beyond float32 from 35 units; or 1e305, beyond
+                 * float32 always, and beyond float64 from 1798 units (an empty pixel, as
+                 * an infinite depth), so that no block can be vectorised. */
+                o.units_per_metre = image == 1 ? 1e-37 : 1e-305;
+            }
+            for (int t = 0; t < 2; t++) {
+                const camproj_scalar_type type = t ? CAMPROJ_SCALAR_FLOAT64 : CAMPROJ_SCALAR_FLOAT32;
+                const size_t size = t ? 8 : 4;
+                const double limit = t ? DBL_MAX : (double)FLT_MAX;
+                /* The reference: the depth times the ray in double, then the pose. */
+                size_t beyond = 0;
+                for (size_t k = 0; k < n; k++) {
+                    double d;
+                    if (image == 0)
+                        d = f32[k] == 5.0f ? 0.0 : f32[k];
+                    else
+                        d = u16[k] * (1.0 / o.units_per_metre);
+                    double q[3] = {d * ray[3 * k], d * ray[3 * k + 1], d * ray[3 * k + 2]};
+                    if (frame == CAMPROJ_FRAME_WORLD) { /* R^T (q - t), beyond range too */
+                        const double a[3] = {q[0] - pose.t.x, q[1] - pose.t.y, q[2] - pose.t.z};
+                        for (int c = 0; c < 3; c++)
+                            q[c] = pose.R.m[0][c] * a[0] + pose.R.m[1][c] * a[1] +
+                                   pose.R.m[2][c] * a[2] + 0.0;
+                    }
+                    const bool has = d > 0.0 && d < INFINITY;
+                    const bool fits = fabs(q[0]) <= limit && fabs(q[1]) <= limit && fabs(q[2]) <= limit;
+                    st_want[k] = ray_status[k] != CAMPROJ_POINT_OK ? ray_status[k]
+                                 : !has                            ? CAMPROJ_POINT_NO_DEPTH
+                                 : !fits                           ? CAMPROJ_POINT_NONFINITE
+                                                                   : CAMPROJ_POINT_OK;
+                    beyond += has && !fits;
+                    /* Rounded through a float array: GCC 12 at -O3 vectorises a select
+                     * between q and (double)(float)q in this loop without the rounding. */
+                    for (size_t c = 0; c < 3; c++) {
+                        narrow[3 * k + c] = (float)q[c];
+                        want[3 * k + c] = st_want[k] != CAMPROJ_POINT_OK ? NAN : q[c];
+                    }
+                }
+                if (t == 0)
+                    for (size_t k = 0; k < 3 * n; k++)
+                        want[k] = isnan(want[k]) ? want[k] : (double)narrow[k];
+                if (image > 0 && t == 0)
+                    ck_assert_uint_gt(beyond, n / 4);
+                /* Packed and aligned, packed at an odd address, strided. */
+                const size_t strides[3] = {3 * size, 3 * size, 3 * size + 4};
+                const size_t offsets[3] = {0, 1, 0};
+                for (int layout = 0; layout < 3; layout++) {
+                    camproj_point_counts counts;
+                    cloud_in(ctx, rays, &dv, &o, type, strides[layout], offsets[layout], got,
+                             st_got, &counts);
+                    size_t tally[CAMPROJ_POINT_STATUS_COUNT] = {0};
+                    for (size_t k = 0; k < n; k++) {
+                        tally[st_want[k]]++;
+                        ck_assert_msg(st_got[k] == st_want[k],
+                                      "image %d frame %d type %d layout %d pixel %zu: status %u, "
+                                      "want %u",
+                                      image, frame, t, layout, k, st_got[k], st_want[k]);
+                        for (size_t c = 0; c < 3; c++)
+                            ck_assert_msg(st_want[k] == CAMPROJ_POINT_OK
+                                              ? got[3 * k + c] == want[3 * k + c]
+                                              : isnan(got[3 * k + c]),
+                                          "image %d frame %d type %d layout %d pixel %zu: %.17g, "
+                                          "want %.17g",
+                                          image, frame, t, layout, k, got[3 * k + c],
+                                          want[3 * k + c]);
+                    }
+                    for (int s = 0; s < CAMPROJ_POINT_STATUS_COUNT; s++)
+                        ck_assert_uint_eq(counts.counts[s], tally[s]);
+                }
+            }
+        }
+    camproj_depth_rays_destroy(rays);
+    camproj_context_destroy(ctx);
+}
+END_TEST
+
 /* The API layer's own loops (the z-buffer's keys, visibility, colour maps, depth to cloud)
  * run at the CPU backend's SIMD level (api/host_variants.h): every level gives the same
  * bytes and counts as the widest, on every lens, for each product. */
@@ -688,6 +835,7 @@ int main(void)
     tcase_add_test(tc, colors_skip_occluded_points);
     tcase_add_loop_test(tc, depth_cloud_round_trip, 0, 3);
     tcase_add_test(tc, depth_cloud_u16_with_colors);
+    tcase_add_test(tc, depth_cloud_layouts_agree);
     tcase_add_test(tc, bad_input_writes_nothing);
     tcase_add_loop_test(tc, host_loops_agree_at_every_simd_level, 0, 3);
     suite_add_tcase(s, tc);

@@ -94,7 +94,10 @@ typedef struct camproj_cloud_outputs {
     /** Required: 3 components, float32 or float64; NaN where the status is not OK. */
     camproj_output_view points;
     /** Optional (NULL data): OK, NO_DEPTH (an empty pixel), or the ray's OUT_OF_DOMAIN,
-     *  NOT_CONVERGED, NONFINITE; NONFINITE also for a point beyond a float32 output. */
+     *  NOT_CONVERGED, NONFINITE (also a ray beyond float32, near 90 degrees from the axis
+     *  with CAMPROJ_DEPTH_Z); NONFINITE also for a point beyond the output's type (float32,
+     *  or float64 with a U16 scale near DBL_MAX). Every layout of the outputs gets the
+     *  same statuses, and the same values in the same type. */
     camproj_output_view status;
     /** With a colour image: per pixel its channels of its type, `colors_stride` bytes
      *  apart, room for `colors_count` elements; zeros (NaN for F32) where the status is

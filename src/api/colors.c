@@ -133,22 +133,14 @@ static camproj_status sample_chunk(camproj_context *ctx, const cp_project_job *b
     {
         const size_t t = (size_t)omp_get_thread_num(), nt = (size_t)omp_get_num_threads();
         const size_t k0 = m * t / nt, k1 = m * (t + 1) / nt;
-        size_t ok = 0;
         for (size_t k = k0; k < k1; k++) {
             const unsigned s = c->points.status[k];
             unsigned char *out = values->data + (first + k) * values->stride;
             cp_copy_pixel(out, s == CAMPROJ_POINT_OK ? c->samples + k * pixel : unsampled, pixel);
             if (status->data)
                 cp_view_set_status(status, first + k, s);
-            ok += s == CAMPROJ_POINT_OK;
         }
-        /* A count per status chains each increment on the one before: the OK ones are a
-         * sum, the others few. */
-        local[CAMPROJ_POINT_OK] += ok;
-        if (ok != k1 - k0)
-            for (size_t k = k0; k < k1; k++)
-                if (c->points.status[k] != CAMPROJ_POINT_OK)
-                    local[c->points.status[k]]++;
+        cp_count_statuses(c->points.status + k0, k1 - k0, CAMPROJ_POINT_OUTSIDE_IMAGE, local);
     }
     for (int s = 0; s < CAMPROJ_POINT_STATUS_COUNT; s++)
         counts[s] += local[s];

@@ -1,15 +1,15 @@
 /* Depth images to clouds (camproj/depth_cloud.h): the rays of every pixel from the
- * backend's unprojection, once; then one multiply per pixel and frame on the host. */
+ * backend's unprojection, once; then one multiply per pixel and frame, on the host
+ * (cloud_rows.c) or on the device. */
 #include "camproj/depth_cloud.h"
 
 #include <math.h>
-#include <omp.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "api/cloud_rows.h"
 #include "api/context_internal.h"
 #include "api/depth_internal.h"
-#include "api/host_variants.h"
 #include "api/points_internal.h"
 #include "api/views.h"
 #include "core/camera_internal.h"
@@ -21,6 +21,7 @@ struct camproj_depth_rays {
     size_t width, height;
     float *rays;           /* 3 per pixel, row-major; NULL once they are on the device */
     unsigned char *status; /* 1 per pixel */
+    double ray_max;        /* the largest |component| of an OK ray (cp_to_points_pass) */
     /* The rays in the backend's memory, on a backend with depth_to_points (Vulkan): each
      * frame then reads them there. */
     camproj_resident_points *device;
@@ -84,6 +85,15 @@ static camproj_status compute_rays(camproj_context *ctx, const cp_camera *camera
             ray[0] = (float)(x * scale);
             ray[1] = (float)(yy * scale);
             ray[2] = measure == CAMPROJ_DEPTH_RANGE ? (float)(z * scale) : 1.0f;
+            /* Near 90 degrees from the axis a z = 1 ray can exceed float: every depth
+             * would give an infinite point. */
+            if (!isfinite(ray[0]) || !isfinite(ray[1])) {
+                r->status[y0 * r->width + k] = CAMPROJ_POINT_NONFINITE;
+                ray[0] = ray[1] = ray[2] = NAN;
+                continue;
+            }
+            for (int c = 0; c < 3; c++)
+                r->ray_max = fmax(r->ray_max, fabs((double)ray[c]));
         }
     }
     free(pixels);
@@ -178,167 +188,6 @@ camproj_cloud_options camproj_cloud_options_default(void)
     return o;
 }
 
-/* Zeros, or NaN for float images: the colour of a pixel with no point. */
-static void write_no_color(unsigned char *out, const cp_image *color)
-{
-    if (color->type == CAMPROJ_PIXEL_F32) {
-        const float nan = NAN;
-        for (unsigned ch = 0; ch < color->channels; ch++)
-            memcpy(out + ch * sizeof nan, &nan, sizeof nan);
-    } else {
-        memset(out, 0, color->channels * color->scalar_size);
-    }
-}
-
-/* What one pass of camproj_depth_to_points() reads and writes. */
-typedef struct cp_to_points_pass {
-    const camproj_depth_rays *rays;
-    const cp_depth_reader *reader;
-    const cp_view *points, *status, *colors;
-    const cp_image *color;
-    bool world;
-} cp_to_points_pass;
-
-/* Pixels a block of a row handles at once: its statuses sit in a buffer on the stack. */
-#define CP_CLOUD_BLOCK 512
-
-/* Pixels [x0, x0 + m) of row y into points and statuses, with the depth image's type, the
- * points' type and whether they are packed constant, so that each layout compiles to a
- * loop of its own without branches on the pixel (the packed ones vectorise). */
-static inline __attribute__((always_inline)) void
-to_points_block(const cp_to_points_pass *p, size_t y, size_t x0, size_t m, bool u16,
-                camproj_scalar_type type, bool packed, bool world, unsigned char *st,
-                size_t local[CAMPROJ_POINT_STATUS_COUNT])
-{
-    const camproj_depth_rays *rays = p->rays;
-    const size_t i0 = y * rays->width + x0;
-    const unsigned char *drow = cp_image_row(&p->reader->image, y) + x0 * (u16 ? 2u : 4u);
-    const float *ray = rays->rays + 3 * i0;
-    const unsigned char *ray_status = rays->status + i0;
-    const double empty = p->reader->empty, metres = p->reader->metres_per_unit;
-    const cp_camera camera = rays->camera;
-    size_t ok = 0;
-    for (size_t j = 0; j < m; j++) {
-        double d;
-        if (u16) {
-            uint16_t v;
-            memcpy(&v, drow + 2 * j, sizeof v);
-            d = (double)v == empty ? 0.0 : (double)v * metres;
-        } else {
-            float v;
-            memcpy(&v, drow + 4 * j, sizeof v);
-            d = (double)v == empty ? 0.0 : (double)v;
-        }
-        cp_vec3 q = cp_v3(d * (double)ray[3 * j], d * (double)ray[3 * j + 1],
-                          d * (double)ray[3 * j + 2]);
-        if (world)
-            q = cp_camera_to_world(camera, q);
-        /* NaN, infinities and depths <= 0 are empty too. */
-        const bool has_depth = d > 0.0 && d < INFINITY;
-        const bool fits = cp_view_fits_as(q.x, type) && cp_view_fits_as(q.y, type) &&
-                          cp_view_fits_as(q.z, type);
-        const unsigned s = ray_status[j];
-        unsigned mine = has_depth ? (unsigned)CAMPROJ_POINT_NONFINITE
-                                  : (unsigned)CAMPROJ_POINT_NO_DEPTH;
-        mine = (has_depth && fits) ? (unsigned)CAMPROJ_POINT_OK : mine;
-        const unsigned status = s == CAMPROJ_POINT_OK ? mine : s;
-        const bool good = status == CAMPROJ_POINT_OK;
-        q.x = good ? q.x : NAN;
-        q.y = good ? q.y : NAN;
-        q.z = good ? q.z : NAN;
-        /* memcpy, a component at a time: the caller's points need not be aligned. */
-        if (packed && type == CAMPROJ_SCALAR_FLOAT32) {
-            unsigned char *out = p->points->data + 12 * (i0 + j);
-            const float fx = (float)q.x, fy = (float)q.y, fz = (float)q.z;
-            memcpy(out, &fx, 4);
-            memcpy(out + 4, &fy, 4);
-            memcpy(out + 8, &fz, 4);
-        } else if (packed) {
-            unsigned char *out = p->points->data + 24 * (i0 + j);
-            memcpy(out, &q.x, 8);
-            memcpy(out + 8, &q.y, 8);
-            memcpy(out + 16, &q.z, 8);
-        } else {
-            cp_view_set_as(p->points, i0 + j, 0, q.x, type);
-            cp_view_set_as(p->points, i0 + j, 1, q.y, type);
-            cp_view_set_as(p->points, i0 + j, 2, q.z, type);
-        }
-        st[j] = (unsigned char)status;
-        ok += good;
-    }
-    /* Counting every pixel's status into the table would chain each increment on the one
-     * before; the OK ones are a sum, the others few. */
-    local[CAMPROJ_POINT_OK] += ok;
-    if (ok != m)
-        for (size_t j = 0; j < m; j++)
-            if (st[j] != CAMPROJ_POINT_OK)
-                local[st[j]]++;
-}
-
-/* Row y of the pass: blocks of points, then their statuses and colours. */
-static inline __attribute__((always_inline)) void
-to_points_row(const cp_to_points_pass *p, size_t y, bool u16, camproj_scalar_type type,
-              bool packed, bool world, size_t local[CAMPROJ_POINT_STATUS_COUNT])
-{
-    const size_t w = p->rays->width;
-    const size_t pixel = p->color->channels * p->color->scalar_size;
-    unsigned char st[CP_CLOUD_BLOCK];
-    for (size_t x0 = 0; x0 < w; x0 += CP_CLOUD_BLOCK) {
-        const size_t m = w - x0 < CP_CLOUD_BLOCK ? w - x0 : CP_CLOUD_BLOCK, i0 = y * w + x0;
-        to_points_block(p, y, x0, m, u16, type, packed, world, st, local);
-        if (p->status->data) {
-            if (p->status->stride == 1)
-                memcpy(p->status->data + i0, st, m);
-            else
-                for (size_t j = 0; j < m; j++)
-                    cp_view_set_status(p->status, i0 + j, st[j]);
-        }
-        if (p->colors->data) {
-            const unsigned char *crow = cp_image_row(p->color, y) + x0 * pixel;
-            for (size_t j = 0; j < m; j++) {
-                unsigned char *out = p->colors->data + (i0 + j) * p->colors->stride;
-                if (st[j] == CAMPROJ_POINT_OK)
-                    cp_copy_pixel(out, crow + j * pixel, pixel);
-                else
-                    write_no_color(out, p->color);
-            }
-        }
-    }
-}
-
-/* Rows [y0, y1): the common layouts get loops of their own, with the types constant. */
-static inline __attribute__((always_inline)) void
-to_points_rows(const cp_to_points_pass *p, size_t y0, size_t y1, bool packed,
-               camproj_scalar_type type, size_t *local)
-{
-    const bool u16 = p->reader->u16, world = p->world;
-    for (size_t y = y0; y < y1; y++) {
-        if (packed && type == CAMPROJ_SCALAR_FLOAT32 && !world && !u16)
-            to_points_row(p, y, false, CAMPROJ_SCALAR_FLOAT32, true, false, local);
-        else if (packed && type == CAMPROJ_SCALAR_FLOAT32 && !world)
-            to_points_row(p, y, true, CAMPROJ_SCALAR_FLOAT32, true, false, local);
-        else if (packed && type == CAMPROJ_SCALAR_FLOAT32 && !u16)
-            to_points_row(p, y, false, CAMPROJ_SCALAR_FLOAT32, true, true, local);
-        else if (packed && type == CAMPROJ_SCALAR_FLOAT32)
-            to_points_row(p, y, true, CAMPROJ_SCALAR_FLOAT32, true, true, local);
-        else if (packed)
-            to_points_row(p, y, u16, CAMPROJ_SCALAR_FLOAT64, true, world, local);
-        else if (u16 && type == CAMPROJ_SCALAR_FLOAT32)
-            to_points_row(p, y, true, CAMPROJ_SCALAR_FLOAT32, false, world, local);
-        else if (u16)
-            to_points_row(p, y, true, CAMPROJ_SCALAR_FLOAT64, false, world, local);
-        else if (type == CAMPROJ_SCALAR_FLOAT32)
-            to_points_row(p, y, false, CAMPROJ_SCALAR_FLOAT32, false, world, local);
-        else
-            to_points_row(p, y, false, CAMPROJ_SCALAR_FLOAT64, false, world, local);
-    }
-}
-
-CP_HOST_VARIANTS(rows, to_points_rows,
-                 (const cp_to_points_pass *p, size_t y0, size_t y1, bool packed,
-                  camproj_scalar_type type, size_t *local),
-                 (p, y0, y1, packed, type, local))
-
 /* camproj_depth_to_points() after validation, with the rays in the backend's memory: the
  * depth image becomes the kernel's packed float32 depths, the backend multiplies, and each
  * pixel then gets its ray's own status where the ray failed, its colour, and is counted. */
@@ -393,7 +242,7 @@ static camproj_status to_points_on_device(camproj_context *ctx, const camproj_de
                 if (st == CAMPROJ_POINT_OK)
                     cp_copy_pixel(out, cp_image_row(color, i / w) + (i % w) * pixel, pixel);
                 else
-                    write_no_color(out, color);
+                    cp_write_no_color(out, color);
             }
             local[st]++;
         }
@@ -467,22 +316,12 @@ static camproj_status to_points_checked(camproj_context *ctx, const camproj_dept
         return to_points_on_device(ctx, rays, &reader, &outs[0], &outs[1], &outs[2], &color,
                                    o->frame == CAMPROJ_FRAME_WORLD, counts);
     }
-    const cp_to_points_pass pass = {rays, &reader, &outs[0], &outs[1], &outs[2], &color,
-                                    o->frame == CAMPROJ_FRAME_WORLD};
-    size_t local[CAMPROJ_POINT_STATUS_COUNT] = {0};
-    const int team = n >= CP_DEPTH_PARALLEL_MIN ? (int)ctx->num_threads : 1;
-    const camproj_scalar_type type = outs[0].type;
-    const bool packed = outs[0].stride == outs[0].element_size;
-    void (*const rows)(const cp_to_points_pass *, size_t, size_t, bool, camproj_scalar_type,
-                       size_t *) = rows_for(cp_cpu_simd_level());
-#pragma omp parallel num_threads(team) reduction(+ : local[:CAMPROJ_POINT_STATUS_COUNT])
-    {
-        const size_t t = (size_t)omp_get_thread_num(), nt = (size_t)omp_get_num_threads();
-        rows(&pass, h * t / nt, h * (t + 1) / nt, packed, type, local);
-    }
+    const cp_to_points_pass pass = {rays->rays,   rays->status, w,        h,
+                                    rays->ray_max, rays->camera, o->frame == CAMPROJ_FRAME_WORLD,
+                                    &reader,       &outs[0],     &outs[1], &outs[2],
+                                    &color};
     cp_counts total = {0};
-    for (int k = 0; k < CAMPROJ_POINT_STATUS_COUNT; k++)
-        total[k] = local[k];
+    cp_to_points_on_host(&pass, n >= CP_DEPTH_PARALLEL_MIN ? (int)ctx->num_threads : 1, total);
     cp_copy_counts(counts, total);
     return CAMPROJ_OK;
 }

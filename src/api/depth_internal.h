@@ -21,6 +21,31 @@
 /* Below this many points (or pixels) one thread is faster than waking a team. */
 #define CP_DEPTH_PARALLEL_MIN ((size_t)8192)
 
+/* Adds the statuses of st[0, m) to counts. An increment of the table per point would wait
+ * on the one before, and a branch on the status mispredicts where statuses mix, so OK and
+ * `common` (the other status the caller expects most of) are sums the compiler vectorises,
+ * and a block that holds others is counted into four tables in turn, without branches. */
+static inline __attribute__((always_inline)) void
+cp_count_statuses(const unsigned char *st, size_t m, unsigned common,
+                  size_t counts[CAMPROJ_POINT_STATUS_COUNT])
+{
+    size_t ok = 0, expected = 0;
+    for (size_t j = 0; j < m; j++) {
+        ok += st[j] == CAMPROJ_POINT_OK;
+        expected += st[j] == common;
+    }
+    if (ok + expected == m) {
+        counts[CAMPROJ_POINT_OK] += ok;
+        counts[common] += expected;
+        return;
+    }
+    size_t tables[4][CAMPROJ_POINT_STATUS_COUNT] = {{0}};
+    for (size_t j = 0; j < m; j++)
+        tables[j & 3][st[j]]++;
+    for (int s = 0; s < CAMPROJ_POINT_STATUS_COUNT; s++)
+        counts[s] += tables[0][s] + tables[1][s] + tables[2][s] + tables[3][s];
+}
+
 /* camproj_depth_options with their defaults filled in, checked against the image type. */
 typedef struct cp_depth_rules {
     camproj_depth_measure measure;

@@ -114,7 +114,6 @@ visibility_points(const visibility_pass *p, size_t k0, size_t k1,
                   size_t local[CAMPROJ_POINT_STATUS_COUNT])
 {
     const cp_pixel_chunk *c = p->c;
-    size_t ok = 0, occluded = 0;
     for (size_t k = k0; k < k1; k++) {
         if (k + CP_VISIBILITY_PREFETCH < k1)
             cp_depth_prefetch(p->reader, c->uv[2 * (k + CP_VISIBILITY_PREFETCH)],
@@ -123,17 +122,8 @@ visibility_points(const visibility_pass *p, size_t k0, size_t k1,
                                       c->depth[k], c->status[k]);
         cp_view_set_status(p->out, p->first + k, v);
         c->status[k] = (unsigned char)v;
-        ok += v == CAMPROJ_POINT_OK;
-        occluded += v == CAMPROJ_POINT_OCCLUDED;
     }
-    /* The common statuses are sums: an increment of the table per point would wait on the
-     * one before. */
-    local[CAMPROJ_POINT_OK] += ok;
-    local[CAMPROJ_POINT_OCCLUDED] += occluded;
-    if (ok + occluded != k1 - k0)
-        for (size_t k = k0; k < k1; k++)
-            if (c->status[k] != CAMPROJ_POINT_OK && c->status[k] != CAMPROJ_POINT_OCCLUDED)
-                local[c->status[k]]++;
+    cp_count_statuses(c->status + k0, k1 - k0, CAMPROJ_POINT_OCCLUDED, local);
 }
 
 CP_HOST_VARIANTS(visibility_range, visibility_points,
