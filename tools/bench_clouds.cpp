@@ -57,6 +57,30 @@ double gather_floor_ms(const std::vector<double> &uv, const std::vector<unsigned
     });
 }
 
+// The floor of depth to cloud: the same bytes read and written (a float depth and a
+// float32 ray and its status byte in, a float32 point and a status byte out, per pixel) by
+// a plain OpenMP loop that multiplies and copies the status, with no empty pixels, no
+// range and no pose.
+double multiply_floor_ms(const std::vector<float> &depth, const std::vector<float> &rays,
+                         const std::vector<unsigned char> &ray_status, std::vector<float> &points,
+                         std::vector<unsigned char> &status, int repeats, unsigned threads)
+{
+    const size_t n = depth.size();
+    const float *d = depth.data(), *r = rays.data();
+    const unsigned char *rs = ray_status.data();
+    float *p = points.data();
+    unsigned char *s = status.data();
+    return median_ms(repeats, [&] {
+#pragma omp parallel for num_threads(int(threads)) schedule(static)
+        for (size_t i = 0; i < n; i++) {
+            p[3 * i] = d[i] * r[3 * i];
+            p[3 * i + 1] = d[i] * r[3 * i + 1];
+            p[3 * i + 2] = d[i] * r[3 * i + 2];
+            s[i] = rs[i];
+        }
+    });
+}
+
 } // namespace
 
 struct Backend {
@@ -153,6 +177,21 @@ void bench_depth_to_cloud(camproj_context *cpu, camproj_context *gpu, const camp
     const double bytes_per_pixel = 4 + 12 + 1 + 12 + 1;
     const std::string cloud_case = "depth to cloud 1920x1080 float32";
     report.note("a 1920x1080 float depth image back to a float32 cloud:\n");
+    double t_floor;
+    {
+        std::vector<float> rays(3 * pixels);
+        std::vector<unsigned char> ray_status(pixels, 0);
+        for (size_t i = 0; i < pixels; i++) {
+            rays[3 * i] = float(i % w) * 1e-3f - 0.9f;
+            rays[3 * i + 1] = float(i / w) * 1e-3f - 0.5f;
+            rays[3 * i + 2] = 1.0f;
+        }
+        t_floor = multiply_floor_ms(depth, rays, ray_status, cloud, valid, repeats, report.threads);
+        const double gbs = bytes_per_pixel * double(pixels) / (t_floor / 1e3) / 1e9;
+        report.result(cloud_case, "multiply floor: depth times ray, status copied (plain loop)",
+                      t_floor, double(pixels) / 1e6 / (t_floor / 1e3), "Mpts/s",
+                      fmt("%.1f GB/s = %.0f%% of host bandwidth", gbs, 100.0 * gbs / bandwidth));
+    }
     for (Backend b : {Backend{cpu, "cpu"}, Backend{gpu, "vulkan"}}) {
         if (!b.ctx)
             continue;
@@ -176,7 +215,9 @@ void bench_depth_to_cloud(camproj_context *cpu, camproj_context *gpu, const camp
                           std::string("camproj depth_to_points, ") + b.name +
                               (frame == CAMPROJ_FRAME_WORLD ? ", world frame" : ", camera frame"),
                           t, double(pixels) / 1e6 / (t / 1e3), "Mpts/s",
-                          fmt("%.1f GB/s = %.0f%% of host bandwidth", gbs, 100.0 * gbs / bandwidth));
+                          fmt("%.1f GB/s = %.0f%% of host bandwidth; %.0f%% of the multiply "
+                              "floor's speed",
+                              gbs, 100.0 * gbs / bandwidth, 100.0 * t_floor / t));
         }
         camproj_depth_rays_destroy(rays);
     }
