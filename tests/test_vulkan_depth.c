@@ -342,6 +342,42 @@ END_TEST
  * land in the neighbouring pixel, or outside, on the other backend) or near the occlusion
  * threshold; the same colours to a level of a smooth image; clouds whose points reproject
  * to their pixel centres within the GPU's bound. */
+/* One thread's frames through shared device rays: each into its own outputs, which must
+ * come out as the serial call's (the rays' host scratch is taken by one call at a time). */
+typedef struct cloud_thread {
+    camproj_context *ctx;
+    const camproj_depth_rays *rays;
+    const camproj_image_view *depth, *color;
+    const camproj_cloud_options *options;
+    size_t pixels;
+    const double *want_points;
+    const unsigned char *want_status, *want_colors;
+    bool same;
+} cloud_thread;
+
+static void *cloud_frames(void *arg)
+{
+    cloud_thread *t = arg;
+    double *pts = malloc(3 * t->pixels * sizeof *pts);
+    unsigned char *st = malloc(t->pixels), *col = malloc(3 * t->pixels);
+    t->same = pts && st && col;
+    camproj_cloud_outputs out = {camproj_output_packed(pts, t->pixels, 3, CAMPROJ_SCALAR_FLOAT64),
+                                 camproj_output_packed(st, t->pixels, 1, CAMPROJ_SCALAR_UINT8),
+                                 col, t->pixels, 3};
+    for (int frame = 0; t->same && frame < 4; frame++) {
+        t->same = camproj_depth_to_points(t->ctx, t->rays, t->depth, t->color, t->options, &out,
+                                          NULL) == CAMPROJ_OK &&
+                  memcmp(st, t->want_status, t->pixels) == 0 &&
+                  memcmp(col, t->want_colors, 3 * t->pixels) == 0;
+        for (size_t i = 0; t->same && i < 3 * t->pixels; i++)
+            t->same = st[i / 3] != CAMPROJ_POINT_OK || pts[i] == t->want_points[i];
+    }
+    free(pts);
+    free(st);
+    free(col);
+    return NULL;
+}
+
 START_TEST(scene_products_match_cpu)
 {
     camproj_context *gpu = vulkan_context();
@@ -498,6 +534,19 @@ START_TEST(scene_products_match_cpu)
         }
         ERR_CHECK(er, TOL_GPU_CLOUD_RELATIVE);
         ck_assert_uint_eq(kernel_status_differ, status_differ);
+        /* Three threads through the same device rays give the serial call's frames. */
+        {
+            cloud_thread threads[3];
+            pthread_t ids[3];
+            for (int i = 0; i < 3; i++) {
+                threads[i] = (cloud_thread){gpu_rays, rg, &mv, &pv, &frame, m, pg, sg, kg, false};
+                ck_assert_int_eq(pthread_create(&ids[i], NULL, cloud_frames, &threads[i]), 0);
+            }
+            for (int i = 0; i < 3; i++) {
+                pthread_join(ids[i], NULL);
+                ck_assert_msg(threads[i].same, "thread %d's frames differ from the serial call's", i);
+            }
+        }
         ck_assert_uint_gt(ccl.counts[CAMPROJ_POINT_NO_DEPTH], m / 40);
         /* Only where the rays' statuses differ (a ray at the lens's domain edge). */
         const size_t no_depth_c = ccl.counts[CAMPROJ_POINT_NO_DEPTH],

@@ -9,16 +9,16 @@
 #include <string.h>
 
 #include "api/context_internal.h"
-#include "api/images.h"
 #include "api/depth_internal.h"
+#include "api/host_variants.h"
+#include "api/images.h"
 #include "api/points_internal.h"
 #include "api/views.h"
+#include "api/zbuffer_bins.h"
 #include "backend.h"
 #include "core/camera_internal.h"
 #include "core/error.h"
-#include "api/zbuffer_bins.h"
 #include "core/zbuffer.h"
-#include "api/host_variants.h"
 
 #define CP_DEPTH_MAX_RADIUS 64u
 #define CP_DEPTH_MAX_POINTS ((size_t)UINT32_MAX - 1)
@@ -134,9 +134,7 @@ key_pass_points(const key_pass *p, size_t k0, size_t k1, size_t t,
         const double width = (double)zb->width, height = (double)zb->height;
         const double lo = r->min_depth, hi = r->max_depth;
         const bool zero_excluded = lo == 0.0;
-        cp_zbin_list *const lists = p->bins->lists + t * p->bins->lists_per_thread;
-        const unsigned log2 = p->bins->rows_log2;
-        const size_t row = zb->width, mask = ((size_t)1 << log2) - 1;
+        const cp_zbin_compact bins = cp_zbin_compact_of(p->bins, t);
         const unsigned char *const status = c->status;
         const double *const uv = c->uv, *const z = c->z;
         for (size_t k = k0; k < k1; k++) {
@@ -159,14 +157,8 @@ key_pass_points(const key_pass *p, size_t k0, size_t k1, size_t t,
             ok++;
             if (!(d >= lo && d <= hi) || (zero_excluded && d == 0.0))
                 continue;
-            const size_t x = (size_t)fu, y = (size_t)fv;
-            cp_zbin_list *l = lists + (y >> log2);
-            if (l->count == l->capacity && !cp_zbin_list_grow(p->bins, t, l))
-                continue;
-            cp_zbin_point *q = (cp_zbin_point *)(void *)l->data + l->count++;
-            q->at = (uint32_t)((y & mask) * row + x);
-            q->bits = cp_zbuffer_narrow(cp_zbuffer_key(df, 0));
-            added++;
+            added += cp_zbin_compact_add(&bins, (size_t)fu, (size_t)fv,
+                                         cp_zbuffer_narrow(cp_zbuffer_key(df, 0)));
         }
         k1 = k0; /* done */
     }

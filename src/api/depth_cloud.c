@@ -4,6 +4,7 @@
 #include "camproj/depth_cloud.h"
 
 #include <math.h>
+#include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -25,7 +26,27 @@ struct camproj_depth_rays {
     /* The rays in the backend's memory, on a backend with depth_to_points (Vulkan): each
      * frame then reads them there. */
     camproj_resident_points *device;
+    /* With `device`: a frame's host scratch (packed float depths, then the kernel's
+     * statuses; 5 bytes a pixel), kept between frames so that a stream of frames
+     * allocates (and faults in) none. A call takes it, or allocates its own while
+     * another call holds it (the rays may be used by concurrent calls). */
+    _Atomic(unsigned char *) scratch;
 };
+
+static unsigned char *take_scratch(const camproj_depth_rays *rays)
+{
+    camproj_depth_rays *r = (camproj_depth_rays *)rays;
+    unsigned char *s = atomic_exchange(&r->scratch, NULL);
+    return s ? s : malloc(rays->width * rays->height * (sizeof(float) + 1));
+}
+
+static void give_back_scratch(const camproj_depth_rays *rays, unsigned char *s)
+{
+    camproj_depth_rays *r = (camproj_depth_rays *)rays;
+    unsigned char *none = NULL;
+    if (!atomic_compare_exchange_strong(&r->scratch, &none, s))
+        free(s);
+}
 
 /* Rows of pixels unprojected per backend call: bounded scratch for any image size. */
 #define CP_RAY_ROWS_MAX_PIXELS ((size_t)1 << 18)
@@ -131,6 +152,7 @@ static camproj_status rays_create_checked(camproj_context *ctx, const camproj_ca
     if (!r)
         return cp_error(CAMPROJ_ERROR_OUT_OF_MEMORY, "cannot allocate depth rays");
     r->camera = prepared;
+    atomic_init(&r->scratch, NULL);
     r->width = w, r->height = h;
     r->rays = malloc(w * h * 3 * sizeof(float));
     r->status = malloc(w * h);
@@ -168,6 +190,7 @@ void camproj_depth_rays_destroy(camproj_depth_rays *rays)
     if (!rays)
         return;
     camproj_resident_points_destroy(rays->device);
+    free(atomic_load(&rays->scratch));
     free(rays->rays);
     free(rays->status);
     free(rays);
@@ -198,14 +221,12 @@ static camproj_status to_points_on_device(camproj_context *ctx, const camproj_de
                                           camproj_point_counts *counts)
 {
     const size_t w = rays->width, h = rays->height, n = w * h;
-    float *depth = malloc(n * sizeof *depth);
-    unsigned char *from_kernel = malloc(n);
-    if (!depth || !from_kernel) {
-        free(depth);
-        free(from_kernel);
+    unsigned char *scratch = take_scratch(rays);
+    if (!scratch)
         return cp_error(CAMPROJ_ERROR_OUT_OF_MEMORY, "cannot allocate the depths of %zux%zu pixels",
                         w, h);
-    }
+    float *depth = (float *)(void *)scratch;
+    unsigned char *from_kernel = scratch + n * sizeof(float);
     const int team = n >= CP_DEPTH_PARALLEL_MIN ? (int)ctx->num_threads : 1;
 #pragma omp parallel for num_threads(team) schedule(static)
     for (size_t y = 0; y < h; y++)
@@ -251,8 +272,7 @@ static camproj_status to_points_on_device(camproj_context *ctx, const camproj_de
             total[k] = local[k];
         cp_copy_counts(counts, total);
     }
-    free(depth);
-    free(from_kernel);
+    give_back_scratch(rays, scratch);
     return s;
 }
 

@@ -54,6 +54,38 @@ void cp_zbuffer_bins_free(cp_zbuffer_bins *b);
  * and the record is dropped; cp_zbuffer_bins_flush reports it). */
 bool cp_zbin_list_grow(cp_zbuffer_bins *b, size_t thread, cp_zbin_list *list);
 
+/* A thread's appends of compact records (depth only, one pixel a point), with the bins'
+ * geometry copied out: a caller's loop keeps it in registers, where the fields of `bins`
+ * would be reloaded after every store through a list's data. */
+typedef struct cp_zbin_compact {
+    cp_zbuffer_bins *bins;
+    size_t thread;
+    cp_zbin_list *lists; /* the thread's */
+    unsigned rows_log2;
+    size_t row_mask, width;
+} cp_zbin_compact;
+
+static inline cp_zbin_compact cp_zbin_compact_of(cp_zbuffer_bins *b, size_t thread)
+{
+    const cp_zbin_compact c = {b,           thread, b->lists + thread * b->lists_per_thread,
+                               b->rows_log2, ((size_t)1 << b->rows_log2) - 1, b->zb->width};
+    return c;
+}
+
+/* Pixel (x, y) takes `bits` (cp_zbuffer_narrow's); false when the list could not grow (the
+ * record is dropped, and the flush reports it). */
+static inline __attribute__((always_inline)) bool
+cp_zbin_compact_add(const cp_zbin_compact *c, size_t x, size_t y, uint32_t bits)
+{
+    cp_zbin_list *l = c->lists + (y >> c->rows_log2);
+    if (l->count == l->capacity && !cp_zbin_list_grow(c->bins, c->thread, l))
+        return false;
+    cp_zbin_point *p = (cp_zbin_point *)(void *)l->data + l->count++;
+    p->at = (uint32_t)((y & c->row_mask) * c->width + x);
+    p->bits = bits;
+    return true;
+}
+
 /* Thread `thread` adds a point that writes `key` over the clipped footprint [x0, x1) x
  * [y0, y1) (non-empty); returns the records it added. */
 static inline size_t cp_zbuffer_bins_add(cp_zbuffer_bins *b, size_t thread, int64_t x0,
@@ -62,13 +94,8 @@ static inline size_t cp_zbuffer_bins_add(cp_zbuffer_bins *b, size_t thread, int6
     const size_t width = b->zb->width, mask = ((size_t)1 << b->rows_log2) - 1;
     cp_zbin_list *lists = b->lists + thread * b->lists_per_thread;
     if (b->compact) {
-        cp_zbin_list *l = lists + ((size_t)y0 >> b->rows_log2);
-        if (l->count == l->capacity && !cp_zbin_list_grow(b, thread, l))
-            return 0;
-        cp_zbin_point *p = (cp_zbin_point *)(void *)l->data + l->count++;
-        p->at = (uint32_t)(((size_t)y0 & mask) * width + (size_t)x0);
-        p->bits = cp_zbuffer_narrow(key);
-        return 1;
+        const cp_zbin_compact c = cp_zbin_compact_of(b, thread);
+        return cp_zbin_compact_add(&c, (size_t)x0, (size_t)y0, cp_zbuffer_narrow(key)) ? 1 : 0;
     }
     for (int64_t y = y0; y < y1; y++) {
         cp_zbin_list *l = lists + ((size_t)y >> b->rows_log2);
