@@ -367,7 +367,23 @@ START_TEST(malformed_files_name_file_and_line)
          "   data: [ 1, 0, 2, 0, 1, 2, 0, 0 ]\n",
          CAMPROJ_ERROR_PARSE, "bad.yml:7: camera_matrix: expected 9 numbers (3 x 3), found 8"},
         {"camera_matrix: [1, 0, 2, 0, 1, 2, 0, 0, 1]\ndistortion_coefficients: [0.1, 0.2]\n",
-         CAMPROJ_ERROR_PARSE, "bad.yml:2: distortion_coefficients: expected 4 to 14 values"},
+         CAMPROJ_ERROR_PARSE,
+         "bad.yml:2: distortion_coefficients: 2 values; Brown-Conrady (OpenCV's model) takes 4, "
+         "5, 8, 12 or 14"},
+        /* Counts between OpenCV's are errors, not padded with zeros. */
+        {"camera_matrix: [1, 0, 2, 0, 1, 2, 0, 0, 1]\n\ndistortion_coefficients: [0.1, 0.2, 0, 0, "
+         "0.01, 0.02]\n",
+         CAMPROJ_ERROR_PARSE, "bad.yml:3: distortion_coefficients: 6 values; Brown-Conrady"},
+        {"camera_matrix: [1, 0, 2, 0, 1, 2, 0, 0, 1]\ndistortion_coefficients: [0, 0, 0, 0, 0, 0, "
+         "0, 0, 0, 0, 0, 0, 0]\n",
+         CAMPROJ_ERROR_PARSE, "bad.yml:2: distortion_coefficients: 13 values"},
+        {"camera_matrix: [1, 0, 2, 0, 1, 2, 0, 0, 1]\ndistortion_coefficients: [0, 0, 0, 0, 0, 0, "
+         "0, 0, 0, 0, 0, 0, 0, 0, 0]\n",
+         CAMPROJ_ERROR_PARSE, "bad.yml:2: distortion_coefficients: 15 values"},
+        {"camera_matrix: [1, 0, 2, 0, 1, 2, 0, 0, 1]\nfisheye_model: 1\ndistortion_coefficients: "
+         "[0.1, 0.2, 0.3]\n",
+         CAMPROJ_ERROR_PARSE,
+         "bad.yml:3: distortion_coefficients: 3 values; the fisheye model takes 4"},
         {"camera_matrix: [1, 0, 2, 0, 1, 2, 0, 0, 1]\ndistortion_coefficients: [0.1, x, 0, 0]\n",
          CAMPROJ_ERROR_PARSE,
          "bad.yml:2: distortion_coefficients: expected a finite number, found \"x\""},
@@ -386,7 +402,7 @@ START_TEST(malformed_files_name_file_and_line)
         {"{\"camera_matrix\": {\"rows\": 3, \"cols\": 3, \"data\": [1, 0, 2, 0, 1, 2, 0, 0, 1]},\n"
          " \"fisheye_model\": 1,\n \"distortion_coefficients\": [0.1, 0.2, 0.3, 0.4, 0.5]}\n",
          CAMPROJ_ERROR_PARSE,
-         "bad.yml:3: distortion_coefficients: expected the fisheye model's 4 values"},
+         "bad.yml:3: distortion_coefficients: 5 values; the fisheye model takes 4"},
         {"image_width: 640\nimage_height: 480\ncamera_name: c\ncamera_matrix: {rows: 3, cols: 3, "
          "data: [1, 0, 2, 0, 1, 2, 0, 0, 1]}\n"
          "distortion_model: kb\ndistortion_coefficients: {rows: 1, cols: 4, data: [0, 0, 0, 0]}\n",

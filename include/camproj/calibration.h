@@ -6,8 +6,8 @@
  * Formats and what is read from each:
  * - ::CAMPROJ_CALIBRATION_OPENCV_YAML / ::CAMPROJ_CALIBRATION_OPENCV_JSON: what OpenCV's
  *   calibration samples and cv::FileStorage write. `camera_matrix` (3 x 3),
- *   `distortion_coefficients` (4 to 14 values in OpenCV's order, or k1..k4 when
- *   `fisheye_model` is nonzero), `image_width`, `image_height`, `extrinsic_parameters`
+ *   `distortion_coefficients` (4, 5, 8, 12 or 14 values in OpenCV's order, or k1..k4
+ *   when `fisheye_model` is nonzero; any other count is an error that names it), `image_width`, `image_height`, `extrinsic_parameters`
  *   (N x 6 rows rvec | tvec, world to camera), and the calibration target's `board_width`,
  *   `board_height`, `square_size` where present. The "%YAML:1.0" header and the
  *   `!!opencv-matrix` tag (JSON: `"type_id": "opencv-matrix"`) are accepted; matrices may

@@ -17,8 +17,10 @@ camproj_status cp_write_opencv(const camproj_calibration *cal, int json, cp_text
 camproj_status cp_write_ros(const camproj_calibration *cal, cp_text *text);
 camproj_status cp_write_colmap(const camproj_calibration *cal, cp_text *text);
 
-/* Sets `cal->distortion` from `count` coefficients read at `line`, padding a
- * Brown-Conrady count to the next one OpenCV defines (4, 5, 8, 12, 14) with zeros. */
+/* Sets `cal->distortion` from `count` coefficients read at `line`: exactly a count OpenCV
+ * defines (Brown-Conrady 4, 5, 8, 12 or 14; fisheye 4), else an error naming the count.
+ * (COLMAP's models with fewer coefficients are padded by their reader: they are defined
+ * as OpenCV's lens with the rest zero.) */
 camproj_status cp_calib_set_distortion(const cp_doc *doc, unsigned line,
                                        camproj_distortion_model model, const double *coeffs,
                                        size_t count, camproj_calibration *cal);

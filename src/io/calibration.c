@@ -38,29 +38,22 @@ camproj_status cp_calib_set_distortion(const cp_doc *doc, unsigned line,
                                        camproj_distortion_model model, const double *coeffs,
                                        size_t count, camproj_calibration *cal)
 {
-    static const unsigned bc_counts[] = {4, 5, 8, 12, 14};
-    unsigned padded = 0;
-    if (model == CAMPROJ_DISTORTION_BROWN_CONRADY) {
-        for (size_t i = 0; i < sizeof bc_counts / sizeof bc_counts[0] && !padded; i++)
-            if (count <= bc_counts[i])
-                padded = bc_counts[i];
-        if (count < 4 || !padded)
-            return cp_doc_error(doc, line,
-                                "distortion_coefficients: expected 4 to 14 values (k1, k2, p1, "
-                                "p2[, k3[, k4, k5, k6[, s1..s4[, tx, ty]]]]), found %zu",
-                                count);
-    } else if (model == CAMPROJ_DISTORTION_KANNALA_BRANDT) {
-        if (count < 1 || count > 4)
-            return cp_doc_error(doc, line,
-                                "distortion_coefficients: expected the fisheye model's 4 values "
-                                "(k1, k2, k3, k4), found %zu",
-                                count);
-        padded = 4;
-    }
-    double all[CAMPROJ_MAX_DISTORTION_COEFFS] = {0};
-    if (count)
-        memcpy(all, coeffs, count * sizeof *coeffs);
-    camproj_status status = camproj_distortion_init(model, all, padded, &cal->distortion);
+    /* OpenCV's own functions take exactly these counts; a file with another one was not
+     * written by them, and guessing which coefficients it lacks would be a different lens. */
+    if (model == CAMPROJ_DISTORTION_BROWN_CONRADY && count != 4 && count != 5 && count != 8 &&
+        count != 12 && count != 14)
+        return cp_doc_error(doc, line,
+                            "distortion_coefficients: %zu values; Brown-Conrady (OpenCV's "
+                            "model) takes 4, 5, 8, 12 or 14 (k1, k2, p1, p2[, k3[, k4, k5, "
+                            "k6[, s1..s4[, tx, ty]]]])",
+                            count);
+    if (model == CAMPROJ_DISTORTION_KANNALA_BRANDT && count != 4)
+        return cp_doc_error(doc, line,
+                            "distortion_coefficients: %zu values; the fisheye model takes 4 "
+                            "(k1, k2, k3, k4)",
+                            count);
+    camproj_status status =
+        camproj_distortion_init(model, coeffs, (unsigned)count, &cal->distortion);
     if (status != CAMPROJ_OK) {
         char reason[400];
         snprintf(reason, sizeof reason, "%s", camproj_last_error_message());
