@@ -15,6 +15,7 @@ set(CAMPROJ_SOURCES
   core/camera.c
   core/prepare.c
   core/project_point.c
+  core/project_jacobian.c
   core/new_camera.c
   api/views.c
   api/context.c
@@ -36,6 +37,7 @@ set(CAMPROJ_SOURCES
   api/depth.c
   api/depth_cloud.c
   api/cloud_rows.c
+  api/jacobians.c
   api/zbuffer_bins.c
   api/visibility.c
   cpu/cpu_remap.c

@@ -54,6 +54,39 @@ extern "C" void shim_fisheye_project_points(const double *xyz, size_t n, const d
     copy_points(out, uv, n);
 }
 
+extern "C" int shim_project_points_jacobian(const double *xyz, size_t n, const double rvec[3],
+                                            const double tvec[3], const double K[9],
+                                            const double *dist, int ndist, double *uv,
+                                            double *jacobian, int max_cols)
+{
+    cv::Mat pts(static_cast<int>(n), 1, CV_64FC3, const_cast<double *>(xyz));
+    cv::Mat out, jac;
+    cv::Mat d = ndist > 0 ? column(dist, ndist) : cv::Mat();
+    cv::projectPoints(pts, column(rvec, 3), column(tvec, 3), mat33(K), d, out, jac);
+    copy_points(out, uv, n);
+    const int cols = jac.cols < max_cols ? jac.cols : max_cols;
+    for (int r = 0; r < jac.rows; r++)
+        for (int c = 0; c < cols; c++)
+            jacobian[static_cast<size_t>(r) * static_cast<size_t>(max_cols) + static_cast<size_t>(c)] =
+                jac.at<double>(r, c);
+    return jac.cols;
+}
+
+extern "C" void shim_fisheye_project_points_jacobian(const double *xyz, size_t n,
+                                                     const double rvec[3], const double tvec[3],
+                                                     const double K[9], const double D[4],
+                                                     double alpha, double *uv, double *jacobian)
+{
+    cv::Mat pts(static_cast<int>(n), 1, CV_64FC3, const_cast<double *>(xyz));
+    cv::Mat out, jac;
+    cv::fisheye::projectPoints(pts, out, column(rvec, 3), column(tvec, 3), mat33(K), column(D, 4),
+                               alpha, jac);
+    copy_points(out, uv, n);
+    for (int r = 0; r < jac.rows; r++)
+        for (int c = 0; c < 15; c++)
+            jacobian[static_cast<size_t>(r) * 15 + static_cast<size_t>(c)] = jac.at<double>(r, c);
+}
+
 extern "C" void shim_rodrigues_to_matrix(const double rvec[3], double R[9])
 {
     cv::Mat r;

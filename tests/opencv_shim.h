@@ -18,6 +18,19 @@ void shim_fisheye_project_points(const double *xyz, size_t n, const double rvec[
                                  const double tvec[3], const double K[9], const double D[4],
                                  double alpha, double *uv);
 
+/* cv::projectPoints with its Jacobian (2n rows of its columns, 10 + ndist, written into
+ * rows of `max_cols` doubles); returns OpenCV's column count. */
+int shim_project_points_jacobian(const double *xyz, size_t n, const double rvec[3],
+                                 const double tvec[3], const double K[9], const double *dist,
+                                 int ndist, double *uv, double *jacobian, int max_cols);
+
+/* cv::fisheye::projectPoints with its Jacobian: 2n x 15 (fx fy, cx cy, k1..k4, alpha,
+ * rvec, tvec). */
+void shim_fisheye_project_points_jacobian(const double *xyz, size_t n, const double rvec[3],
+                                          const double tvec[3], const double K[9],
+                                          const double D[4], double alpha, double *uv,
+                                          double *jacobian);
+
 /* cv::Rodrigues in both directions. */
 void shim_rodrigues_to_matrix(const double rvec[3], double R[9]);
 void shim_rodrigues_to_vector(const double R[9], double rvec[3]);

@@ -184,4 +184,15 @@
 #define TOL_DEPTH_CLOUD_PX             1e-5
 #define TOL_DEPTH_CLOUD_DEPTH_RELATIVE 4e-7
 
+/* Projection Jacobians (camproj/jacobians.h). Against central differences of
+ * camproj_project_points, relative to the larger of the parameter's two entries (u and v
+ * rows; at least 1% of the parameter's largest entry): the truncation error h^2 f''' / 6
+ * and the rounding 1e-16 |u| / h of the steps (1e-7 rad, 1e-6 lens and world units,
+ * 1e-4 px) stay below this. */
+#define TOL_JACOBIAN_FD_RELATIVE 1e-5
+/* Against OpenCV's analytic Jacobians (cv::projectPoints, cv::fisheye::projectPoints),
+ * both in double: rounding in different orders of the same formulas, relative to the
+ * entry (or to 1e-6 of its row's largest, for entries near zero). */
+#define TOL_JACOBIAN_OPENCV_RELATIVE 1e-8
+
 #endif

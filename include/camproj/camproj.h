@@ -16,6 +16,7 @@
 #include "camproj/camera.h"
 #include "camproj/context.h"
 #include "camproj/points.h"
+#include "camproj/jacobians.h"
 #include "camproj/weak_perspective.h"
 #include "camproj/new_camera.h"
 #include "camproj/image.h"

@@ -89,17 +89,48 @@ camproj_solver_criteria camproj_solver_criteria_default(void)
 }
 
 /* OpenCV's computeTiltProjectionMatrix: rotate the sensor by tau_x about x and tau_y about
- * y, then project back onto it along the optical axis. */
-static void tilt_matrix(double tau_x, double tau_y, double *tilt)
+ * y (R = Ry Rx), then project back onto it along the optical axis (P(R) R). With
+ * `derivatives`, also d/dtau_x and d/dtau_y of that matrix (P is linear in R's entries). */
+static camproj_mat3 tilt_projection(camproj_mat3 r, double corner)
+{
+    camproj_mat3 p = {{{r.m[2][2], 0, -r.m[0][2]}, {0, r.m[2][2], -r.m[1][2]}, {0, 0, corner}}};
+    return p;
+}
+
+static void tilt_matrix_with(double tau_x, double tau_y, double *tilt, double *d_tau_x,
+                             double *d_tau_y)
 {
     double cx = cos(tau_x), sx = sin(tau_x), cy = cos(tau_y), sy = sin(tau_y);
     camproj_mat3 rot_x = {{{1, 0, 0}, {0, cx, sx}, {0, -sx, cx}}};
     camproj_mat3 rot_y = {{{cy, 0, -sy}, {0, 1, 0}, {sy, 0, cy}}};
     camproj_mat3 rxy = cp_mat3_mul(rot_y, rot_x);
-    camproj_mat3 proj_z = {
-        {{rxy.m[2][2], 0, -rxy.m[0][2]}, {0, rxy.m[2][2], -rxy.m[1][2]}, {0, 0, 1}}};
+    camproj_mat3 proj_z = tilt_projection(rxy, 1.0);
     camproj_mat3 t = cp_mat3_mul(proj_z, rxy);
     memcpy(tilt, &t.m[0][0], sizeof(double) * 9);
+    if (!d_tau_x)
+        return;
+    camproj_mat3 drot_x = {{{0, 0, 0}, {0, -sx, cx}, {0, -cx, -sx}}};
+    camproj_mat3 drot_y = {{{-sy, 0, -cy}, {0, 0, 0}, {cy, 0, -sy}}};
+    const camproj_mat3 drxy[2] = {cp_mat3_mul(rot_y, drot_x), cp_mat3_mul(drot_y, rot_x)};
+    double *out[2] = {d_tau_x, d_tau_y};
+    for (int i = 0; i < 2; i++) {
+        camproj_mat3 a = cp_mat3_mul(tilt_projection(drxy[i], 0.0), rxy);
+        camproj_mat3 b = cp_mat3_mul(proj_z, drxy[i]);
+        for (int r = 0; r < 3; r++)
+            for (int c = 0; c < 3; c++)
+                out[i][3 * r + c] = a.m[r][c] + b.m[r][c];
+    }
+}
+
+static void tilt_matrix(double tau_x, double tau_y, double *tilt)
+{
+    tilt_matrix_with(tau_x, tau_y, tilt, NULL, NULL);
+}
+
+void cp_tilt_matrix_derivatives(double tau_x, double tau_y, double tilt[9], double d_tau_x[9],
+                                double d_tau_y[9])
+{
+    tilt_matrix_with(tau_x, tau_y, tilt, d_tau_x, d_tau_y);
 }
 
 void cp_prepare_lens(const camproj_distortion *d, cp_camera *c)

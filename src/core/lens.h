@@ -27,6 +27,11 @@ cp_lens_domain cp_distortion_domain(const camproj_distortion *d);
  * distortion. */
 void cp_prepare_lens(const camproj_distortion *d, cp_camera *c);
 
+/* The tilted sensor's homography (OpenCV's matTilt, row-major) for tau_x, tau_y (radians)
+ * and its derivatives with respect to each. */
+void cp_tilt_matrix_derivatives(double tau_x, double tau_y, double tilt[9], double d_tau_x[9],
+                                double d_tau_y[9]);
+
 /* Copies `criteria` (or the defaults if NULL) into `out` after checking its ranges. */
 camproj_status cp_check_criteria(const camproj_solver_criteria *criteria,
                                  camproj_solver_criteria *out);

@@ -1,0 +1,38 @@
+/* Internal: the derivatives of a projected pixel (camproj/jacobians.h), per point. */
+#ifndef CAMPROJ_CORE_JACOBIAN_H
+#define CAMPROJ_CORE_JACOBIAN_H
+
+#include "camproj/camera.h"
+#include "core/model.h"
+
+#define CP_JACOBIAN_MAX_LENS 14
+
+/* What every point of one call shares: the prepared camera, the pose's rotation vector
+ * and the right Jacobian of its exponential, and the tilt's derivatives. */
+typedef struct cp_jacobian_setup {
+    cp_camera camera;
+    unsigned lens_count; /* the distortion's coefficients (0 for none) */
+    /* d(R p)/d rvec = -R [p]x Jr(rvec): Jr row-major. */
+    double right_jacobian[9];
+    /* 14-coefficient Brown-Conrady: the homography and its derivatives by tau_x, tau_y. */
+    double tilt[9], tilt_d[2][9];
+} cp_jacobian_setup;
+
+/* Checks and prepares `camera` (any model; an affine camera has no intrinsics or lens). */
+camproj_status cp_jacobian_setup_init(const camproj_camera *camera, cp_jacobian_setup *out);
+
+/* One point's pixel, status and derivatives, each a 2-row block (u, then v) in
+ * row-major order. The derivatives are NaN unless the status is OK or OUTSIDE_IMAGE. */
+typedef struct cp_point_jacobian {
+    double u, v;
+    unsigned status;
+    double point[2][3];       /* by the world point */
+    double rotation[2][3];    /* by the pose's rotation vector (rvec) */
+    double translation[2][3]; /* by the pose's translation (tvec) */
+    double intrinsics[2][5];  /* fx, fy, cx, cy, skew */
+    double lens[2][CP_JACOBIAN_MAX_LENS];
+} cp_point_jacobian;
+
+void cp_project_jacobian(const cp_jacobian_setup *s, cp_vec3 world, cp_point_jacobian *out);
+
+#endif
