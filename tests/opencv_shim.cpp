@@ -87,6 +87,34 @@ extern "C" void shim_fisheye_project_points_jacobian(const double *xyz, size_t n
             jacobian[static_cast<size_t>(r) * 15 + static_cast<size_t>(c)] = jac.at<double>(r, c);
 }
 
+extern "C" void shim_stereo_rectify(const double K1[9], const double *D1, int n1, const double K2[9],
+                                    const double *D2, int n2, int width, int height,
+                                    const double R[9], const double T[3], int zero_disparity,
+                                    double alpha, int new_width, int new_height, double R1[9],
+                                    double R2[9], double P1[12], double P2[12], double Q[16],
+                                    int roi1[4], int roi2[4])
+{
+    cv::Mat r1, r2, p1, p2, q;
+    cv::Rect v1, v2;
+    cv::stereoRectify(mat33(K1), n1 > 0 ? column(D1, n1) : cv::Mat(), mat33(K2),
+                      n2 > 0 ? column(D2, n2) : cv::Mat(), cv::Size(width, height), mat33(R),
+                      column(T, 3), r1, r2, p1, p2, q, zero_disparity ? cv::CALIB_ZERO_DISPARITY : 0,
+                      alpha, cv::Size(new_width, new_height), &v1, &v2);
+    for (int i = 0; i < 9; i++) {
+        R1[i] = r1.at<double>(i / 3, i % 3);
+        R2[i] = r2.at<double>(i / 3, i % 3);
+    }
+    for (int i = 0; i < 12; i++) {
+        P1[i] = p1.at<double>(i / 4, i % 4);
+        P2[i] = p2.at<double>(i / 4, i % 4);
+    }
+    for (int i = 0; i < 16; i++)
+        Q[i] = q.at<double>(i / 4, i % 4);
+    const int a[4] = {v1.x, v1.y, v1.width, v1.height}, b[4] = {v2.x, v2.y, v2.width, v2.height};
+    for (int i = 0; i < 4; i++)
+        roi1[i] = a[i], roi2[i] = b[i];
+}
+
 extern "C" void shim_rodrigues_to_matrix(const double rvec[3], double R[9])
 {
     cv::Mat r;

@@ -31,6 +31,14 @@ void shim_fisheye_project_points_jacobian(const double *xyz, size_t n, const dou
                                           const double D[4], double alpha, double *uv,
                                           double *jacobian);
 
+/* cv::stereoRectify (flags CALIB_ZERO_DISPARITY or 0); new_width x new_height 0 x 0 for
+ * the source size. Matrices row-major; ROIs x y w h. */
+void shim_stereo_rectify(const double K1[9], const double *D1, int n1, const double K2[9],
+                         const double *D2, int n2, int width, int height, const double R[9],
+                         const double T[3], int zero_disparity, double alpha, int new_width,
+                         int new_height, double R1[9], double R2[9], double P1[12], double P2[12],
+                         double Q[16], int roi1[4], int roi2[4]);
+
 /* cv::Rodrigues in both directions. */
 void shim_rodrigues_to_matrix(const double rvec[3], double R[9]);
 void shim_rodrigues_to_vector(const double R[9], double rvec[3]);

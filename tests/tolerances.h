@@ -195,4 +195,18 @@
  * entry (or to 1e-6 of its row's largest, for entries near zero). */
 #define TOL_JACOBIAN_OPENCV_RELATIVE 1e-8
 
+/* Stereo rectification against cv::stereoRectify: the rotations are the same formulas in
+ * double; the focal length and principal points come from undistorted corners and border
+ * samples, which OpenCV undistorts as float points with 5 fixed-point iterations (camproj:
+ * double, converged), so they differ by that undistortion's error (measured up to 0.013 px
+ * with k1 down to -0.15 at 1000 px focal length); the regions' integer corners by one
+ * pixel where a bound falls near an integer. */
+#define TOL_STEREO_ROTATION  1e-12
+#define TOL_STEREO_MATRIX_PX 0.05
+#define TOL_STEREO_ROI_PX    1
+/* Rectified correspondences: rows (or columns) equal to the solver's tolerance through
+ * the new focal length; Q's reprojection to the points' relative rounding. */
+#define TOL_STEREO_ROWS_PX    1e-6
+#define TOL_STEREO_Q_RELATIVE 1e-8
+
 #endif

@@ -10,6 +10,7 @@
 #include "core/error.h"
 #include "core/linalg.h"
 #include "core/model.h"
+#include "core/rectangles.h"
 
 /* Source pixel -> ideal normalised point (optionally rotated), or an error naming it. */
 static camproj_status undistort_sample(const cp_camera *c, const cp_rectify *r, double u, double v,
@@ -45,28 +46,19 @@ static camproj_status check_common(const camproj_camera *camera, uint32_t new_wi
     return CAMPROJ_OK;
 }
 
-/* The rectangles of OpenCV's getUndistortRectangles in normalised coordinates: the
- * bounding box of the undistorted 9 x 9 grid (outer) and the largest box inside its
- * border (inner). */
-typedef struct rect {
-    double x0, y0, x1, y1;
-} rect;
-
-static camproj_status undistort_rectangles(const cp_camera *c, uint32_t w, uint32_t h, rect *inner,
-                                           rect *outer)
+camproj_status cp_undistort_rectangles(const cp_camera *c, const cp_rectify *r, uint32_t w,
+                                       uint32_t h, cp_rect *inner, cp_rect *outer)
 {
     enum { N = 9 };
-    cp_rectify none;
-    memset(&none, 0, sizeof none);
-    *inner = (rect){-DBL_MAX, -DBL_MAX, DBL_MAX, DBL_MAX};
-    *outer = (rect){DBL_MAX, DBL_MAX, -DBL_MAX, -DBL_MAX};
+    *inner = (cp_rect){-DBL_MAX, -DBL_MAX, DBL_MAX, DBL_MAX};
+    *outer = (cp_rect){DBL_MAX, DBL_MAX, -DBL_MAX, -DBL_MAX};
     for (int iy = 0; iy < N; iy++) {
         for (int ix = 0; ix < N; ix++) {
             double x, y;
             /* OpenCV 4 samples the closed range [0, w] x [0, h] (the outer edges of
              * the last pixels' centres plus half a pixel), and so does camproj. */
-            CP_TRY(undistort_sample(c, &none, (double)ix * w / (N - 1), (double)iy * h / (N - 1),
-                                    &x, &y));
+            CP_TRY(undistort_sample(c, r, (double)ix * w / (N - 1), (double)iy * h / (N - 1), &x,
+                                    &y));
             outer->x0 = fmin(outer->x0, x);
             outer->x1 = fmax(outer->x1, x);
             outer->y0 = fmin(outer->y0, y);
@@ -109,8 +101,10 @@ camproj_status camproj_new_intrinsics_alpha(const camproj_camera *camera, double
     CP_TRY(check_common(camera, new_width, new_height, &c));
     uint32_t w = camera->image_width, h = camera->image_height;
     double nw = new_width ? new_width : w, nh = new_height ? new_height : h;
-    rect in, outr;
-    CP_TRY(undistort_rectangles(&c, w, h, &in, &outr));
+    cp_rect in, outr;
+    cp_rectify none;
+    memset(&none, 0, sizeof none);
+    CP_TRY(cp_undistort_rectangles(&c, &none, w, h, &in, &outr));
     /* The projections that map each rectangle onto the new image, then their blend. */
     double fx0 = (nw - 1) / (in.x1 - in.x0), fy0 = (nh - 1) / (in.y1 - in.y0);
     double fx1 = (nw - 1) / (outr.x1 - outr.x0), fy1 = (nh - 1) / (outr.y1 - outr.y0);

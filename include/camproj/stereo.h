@@ -1,0 +1,97 @@
+/**
+ * @file camproj/stereo.h
+ * @brief Stereo rectification, as cv::stereoRectify computes it (Bouguet's method): the
+ *        rotations that make two cameras' image rows (or columns) line up, their new
+ *        projection matrices, the disparity-to-depth matrix and the valid regions.
+ *
+ * The two cameras are perspective pinhole cameras (image plane in front) with no or
+ * Brown-Conrady distortion and the same image size; only their intrinsics, lens and size
+ * are used. `relative` is the pose of the second camera relative to the first, as
+ * cv::stereoRectify's R and T: X_2 = R X_1 + T (world units of T). Each camera is turned
+ * half of R, then both about the axis that aligns the baseline with x (horizontal stereo,
+ * |T_x| >= |T_y| after the half turn) or y (vertical stereo).
+ *
+ * The choices are OpenCV 4.6's: the new focal length is the mean of the two cameras' focal
+ * lengths across the baseline (fy for horizontal stereo), scaled by the new size; each
+ * principal point puts the mean of the undistorted, rotated corner pixel centres at the
+ * image centre ((w - 1) / 2, (h - 1) / 2); alpha's scale and the valid regions come from
+ * a 9 x 9 grid over the source border.
+ *
+ * The rectified images come from the existing maps and undistorters: camera k with
+ * rectification R_k and the new intrinsics K_k (P_k's left 3x3, zero skew). Source points
+ * are undistorted with camproj's converged solver, where OpenCV stops after a fixed number
+ * of iterations, so the new matrices agree with OpenCV's to the precision OpenCV's
+ * undistortion reaches. A sample the lens model cannot undistort (a lens that folds back
+ * inside the image) is an INVALID_ARGUMENT naming it.
+ *
+ * Thread-safety: a pure function, safe from any thread.
+ */
+#ifndef CAMPROJ_STEREO_H
+#define CAMPROJ_STEREO_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "camproj/camera.h"
+#include "camproj/new_camera.h"
+#include "camproj/pose.h"
+#include "camproj/status.h"
+#include "camproj/types.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/** Options of camproj_stereo_rectify() (zero-initialised: see each field). */
+typedef struct camproj_stereo_options {
+    /** Give both cameras the same principal point, so that a point at infinity has zero
+     *  disparity (cv::CALIB_ZERO_DISPARITY, OpenCV's default flag). False moves only the
+     *  coordinate across the baseline. Default (0): false; camproj_stereo_options_default()
+     *  sets it true, as OpenCV. */
+    bool zero_disparity;
+    /** Scaling: -1 for none (OpenCV's default: the focal length above as it is); 0 keeps
+     *  only valid pixels in both rectified images, 1 keeps every source pixel, values
+     *  between blend the two. */
+    double alpha;
+    /** The rectified images' size; 0 x 0 for the source size. */
+    uint32_t new_width, new_height;
+} camproj_stereo_options;
+
+/** OpenCV's defaults: zero disparity, alpha -1, the source size. */
+CAMPROJ_API camproj_stereo_options camproj_stereo_options_default(void);
+
+typedef struct camproj_stereo_rectification {
+    /** Rectification rotations: a ray of camera k in its own frame to the rectified one. */
+    camproj_mat3 R1, R2;
+    /** New projection matrices in the first camera's rectified frame: P_k = K_k [I | b_k],
+     *  with P2's baseline term f * T_rect in column 3 of row 0 (horizontal) or 1. */
+    camproj_mat34 P1, P2;
+    /** The new intrinsics (P_k's left 3x3: fx = fy, zero skew), for the maps. */
+    camproj_intrinsics K1, K2;
+    /** Disparity-to-depth: [x y d 1] -> homogeneous 3D point in the first rectified frame
+     *  (cv::reprojectImageTo3D's Q). */
+    camproj_mat4 Q;
+    /** Each rectified image's rectangle of valid pixels (computed for every alpha). */
+    camproj_roi roi1, roi2;
+    /** True when the baseline is vertical (rows of the first camera are columns). */
+    bool vertical;
+} camproj_stereo_rectification;
+
+/**
+ * Rectifies the pair `first`, `second` with `relative` (the second camera's pose from the
+ * first's frame; T must not be zero). `options` may be NULL for the defaults. Fails with
+ * INVALID_ARGUMENT (nothing written) on: invalid cameras, models or sizes other than the
+ * above, a non-rigid or zero-baseline `relative`, invalid options; UNSUPPORTED for a
+ * Kannala-Brandt lens (cv::fisheye::stereoRectify's method, not implemented yet).
+ */
+CAMPROJ_API camproj_status camproj_stereo_rectify(const camproj_camera *first,
+                                                  const camproj_camera *second,
+                                                  const camproj_extrinsics *relative,
+                                                  const camproj_stereo_options *options,
+                                                  camproj_stereo_rectification *out);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif

@@ -1,0 +1,243 @@
+/* Stereo rectification (camproj/stereo.h): against cv::stereoRectify for horizontal and
+ * vertical pairs, every alpha, both principal-point rules and a new size; corresponding
+ * points on the same rows after rectification and back to 3D through Q; bad input. */
+#include <math.h>
+#include <stdbool.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "opencv_shim.h"
+#include "test_util.h"
+#include "tolerances.h"
+
+enum { W = 1280, H = 960 };
+
+typedef struct pair {
+    camproj_camera cam[2];
+    camproj_extrinsics relative;
+} pair;
+
+static pair make_pair(test_rng *rng, bool vertical)
+{
+    pair p;
+    for (int k = 0; k < 2; k++) {
+        /* Lenses whose valid domain covers the 1280 x 960 image's corners. */
+        camproj_intrinsics K = random_intrinsics(rng, 0.0);
+        K.fx = rng_uniform(rng, 1000, 1400);
+        K.fy = K.fx * rng_uniform(rng, 0.99, 1.01);
+        double d[5] = {rng_uniform(rng, -0.15, 0.03), rng_uniform(rng, -0.02, 0.04),
+                       rng_uniform(rng, -1e-3, 1e-3), rng_uniform(rng, -1e-3, 1e-3), 0.0};
+        camproj_distortion dist;
+        CK_OK(camproj_distortion_init(CAMPROJ_DISTORTION_BROWN_CONRADY, d, 5, &dist));
+        CK_OK(camproj_camera_init_perspective(&K, NULL, &dist, W, H, &p.cam[k]));
+    }
+    camproj_vec3 rv = {rng_uniform(rng, -0.05, 0.05), rng_uniform(rng, -0.05, 0.05),
+                       rng_uniform(rng, -0.05, 0.05)};
+    CK_OK(camproj_rotation_from_rvec(rv, &p.relative.R));
+    const double b = rng_uniform(rng, 0.08, 0.3) * (rng_uniform(rng, 0, 1) < 0.5 ? -1 : 1);
+    const double side = rng_uniform(rng, -0.01, 0.01), depth = rng_uniform(rng, -0.01, 0.01);
+    p.relative.t = vertical ? (camproj_vec3){side, b, depth} : (camproj_vec3){b, side, depth};
+    return p;
+}
+
+static void dist_of(const camproj_camera *c, double *d)
+{
+    memcpy(d, c->distortion.coeffs, 5 * sizeof *d);
+}
+
+/* Every option against OpenCV: the rotations exactly (the same formulas in double), the
+ * matrices and regions to what OpenCV's 5-iteration undistortion of float corners leaves. */
+START_TEST(matches_opencv)
+{
+    const bool vertical = _i % 2 == 1;
+    test_rng rng = {300u + (uint64_t)_i};
+    pair p = make_pair(&rng, vertical);
+    static const double alphas[4] = {-1.0, 0.0, 0.5, 1.0};
+    err_stats er =
+        err_begin(vertical ? "vertical: R1, R2 vs OpenCV" : "horizontal: R1, R2 vs OpenCV");
+    err_stats ep = err_begin(vertical ? "vertical: P1, P2, Q vs OpenCV (px)"
+                                      : "horizontal: P1, P2, Q vs OpenCV (px)");
+    for (int a = 0; a < 4; a++)
+        for (int zero = 0; zero < 2; zero++)
+            for (int resize = 0; resize < 2; resize++) {
+                camproj_stereo_options o = camproj_stereo_options_default();
+                o.alpha = alphas[a];
+                o.zero_disparity = zero != 0;
+                if (resize)
+                    o.new_width = 1600, o.new_height = 1000;
+                camproj_stereo_rectification r;
+                CK_OK(camproj_stereo_rectify(&p.cam[0], &p.cam[1], &p.relative, &o, &r));
+                ck_assert(r.vertical == vertical);
+                double K1[9], K2[9], D1[5], D2[5], R[9],
+                    T[3] = {p.relative.t.x, p.relative.t.y, p.relative.t.z};
+                intrinsics_to_array(&p.cam[0].intrinsics, K1);
+                intrinsics_to_array(&p.cam[1].intrinsics, K2);
+                dist_of(&p.cam[0], D1);
+                dist_of(&p.cam[1], D2);
+                mat3_to_array(&p.relative.R, R);
+                double R1[9], R2[9], P1[12], P2[12], Q[16];
+                int roi1[4], roi2[4];
+                shim_stereo_rectify(K1, D1, 5, K2, D2, 5, W, H, R, T, zero, alphas[a],
+                                    (int)o.new_width, (int)o.new_height, R1, R2, P1, P2, Q, roi1,
+                                    roi2);
+                for (int i = 0; i < 9; i++) {
+                    err_add(&er, fabs(r.R1.m[i / 3][i % 3] - R1[i]));
+                    err_add(&er, fabs(r.R2.m[i / 3][i % 3] - R2[i]));
+                }
+                /* Focal lengths and principal points in pixels; P2's baseline term and
+                 * Q's entries relative to their size. */
+                for (int i = 0; i < 12; i++) {
+                    const double scale = i % 4 == 3 ? fmax(1.0, fabs(P2[i]) / 1000.0) : 1.0;
+                    err_add(&ep, fabs(r.P1.m[i / 4][i % 4] - P1[i]));
+                    err_add(&ep, fabs(r.P2.m[i / 4][i % 4] - P2[i]) / scale);
+                }
+                for (int i = 0; i < 16; i++)
+                    err_add(&ep, fabs(r.Q.m[i / 4][i % 4] - Q[i]) / fmax(1.0, fabs(Q[i]) / 1000.0));
+                const camproj_roi *mine[2] = {&r.roi1, &r.roi2};
+                const int *theirs[2] = {roi1, roi2};
+                for (int k = 0; k < 2; k++) {
+                    const int32_t got[4] = {mine[k]->x, mine[k]->y, mine[k]->width,
+                                            mine[k]->height};
+                    for (int c = 0; c < 4; c++)
+                        ck_assert_msg(abs(got[c] - theirs[k][c]) <= TOL_STEREO_ROI_PX,
+                                      "alpha %g zero %d resize %d roi%d[%d]: %d, OpenCV %d",
+                                      alphas[a], zero, resize, k + 1, c, got[c], theirs[k][c]);
+                }
+            }
+    ERR_CHECK(er, TOL_STEREO_ROTATION);
+    ERR_CHECK(ep, TOL_STEREO_MATRIX_PX);
+}
+END_TEST
+
+/* What rectification is for: a scene point's two rectified pixels share a row (column,
+ * vertically), their disparity through Q gives the point back in the first rectified
+ * frame, and at infinity the disparity is zero with zero_disparity. */
+START_TEST(rows_align_and_q_reprojects)
+{
+    const bool vertical = _i == 1;
+    test_rng rng = {900u + (uint64_t)_i};
+    pair p = make_pair(&rng, vertical);
+    camproj_stereo_rectification r;
+    camproj_stereo_options o = camproj_stereo_options_default();
+    o.alpha = 0.0;
+    CK_OK(camproj_stereo_rectify(&p.cam[0], &p.cam[1], &p.relative, &o, &r));
+    camproj_context *ctx = cpu_context(1);
+    enum { N = 400 };
+    static double world[N][3], px[2][N][2], rect[2][N][2];
+    for (int i = 0; i < N; i++) {
+        const double z = rng_uniform(&rng, 1.0, 10.0);
+        world[i][0] = rng_uniform(&rng, -0.3, 0.3) * z;
+        world[i][1] = rng_uniform(&rng, -0.25, 0.25) * z;
+        world[i][2] = z;
+    }
+    camproj_camera second = p.cam[1];
+    second.extrinsics = p.relative; /* the first camera's frame is the world */
+    const camproj_camera *cams[2] = {&p.cam[0], &second};
+    const camproj_mat3 *rots[2] = {&r.R1, &r.R2};
+    const camproj_intrinsics *ks[2] = {&r.K1, &r.K2};
+    camproj_input_view in = camproj_input_packed(world, N, 3, CAMPROJ_SCALAR_FLOAT64);
+    for (int k = 0; k < 2; k++) {
+        camproj_camera unbounded = *cams[k];
+        unbounded.image_width = unbounded.image_height = 0;
+        camproj_projection_outputs po = {
+            camproj_output_packed(px[k], N, 2, CAMPROJ_SCALAR_FLOAT64), {0}, {0}};
+        CK_OK(camproj_project_points(ctx, &unbounded, &in, &po, NULL));
+        camproj_undistort_options uo = {NULL, rots[k], ks[k]};
+        camproj_input_view pin = camproj_input_packed(px[k], N, 2, CAMPROJ_SCALAR_FLOAT64);
+        camproj_undistort_outputs uout = {
+            camproj_output_packed(rect[k], N, 2, CAMPROJ_SCALAR_FLOAT64), {0}};
+        camproj_point_counts counts;
+        CK_OK(camproj_undistort_pixels(ctx, &unbounded, &pin, &uo, &uout, &counts));
+        ck_assert_uint_eq(counts.counts[CAMPROJ_POINT_OK], N);
+    }
+    const int along = vertical ? 1 : 0, across = 1 - along;
+    err_stats row = err_begin(vertical ? "same column after rectification (px)"
+                                       : "same row after rectification (px)");
+    err_stats back = err_begin("Q reprojection (relative)");
+    for (int i = 0; i < N; i++) {
+        err_add(&row, fabs(rect[0][i][across] - rect[1][i][across]));
+        const double d = rect[0][i][along] - rect[1][i][along];
+        const double v[4] = {rect[0][i][0], rect[0][i][1], d, 1.0};
+        double h[4] = {0};
+        for (int a = 0; a < 4; a++)
+            for (int b = 0; b < 4; b++)
+                h[a] += r.Q.m[a][b] * v[b];
+        camproj_vec3 want = {0};
+        const double *w = world[i];
+        want.x = r.R1.m[0][0] * w[0] + r.R1.m[0][1] * w[1] + r.R1.m[0][2] * w[2];
+        want.y = r.R1.m[1][0] * w[0] + r.R1.m[1][1] * w[1] + r.R1.m[1][2] * w[2];
+        want.z = r.R1.m[2][0] * w[0] + r.R1.m[2][1] * w[1] + r.R1.m[2][2] * w[2];
+        const double err =
+            hypot(hypot(h[0] / h[3] - want.x, h[1] / h[3] - want.y), h[2] / h[3] - want.z);
+        err_add(&back, err / hypot(hypot(want.x, want.y), want.z));
+    }
+    ERR_CHECK(row, TOL_STEREO_ROWS_PX);
+    ERR_CHECK(back, TOL_STEREO_Q_RELATIVE);
+    camproj_context_destroy(ctx);
+}
+END_TEST
+
+START_TEST(bad_input_writes_nothing)
+{
+    test_rng rng = {17u};
+    pair p = make_pair(&rng, false);
+    camproj_stereo_rectification r, untouched;
+    memset(&r, 0x5a, sizeof r);
+    untouched = r;
+    camproj_stereo_options o = camproj_stereo_options_default();
+    CK_STATUS(camproj_stereo_rectify(NULL, &p.cam[1], &p.relative, &o, &r),
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
+    CK_STATUS(camproj_stereo_rectify(&p.cam[0], NULL, &p.relative, &o, &r),
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
+    CK_STATUS(camproj_stereo_rectify(&p.cam[0], &p.cam[1], NULL, &o, &r),
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
+    CK_STATUS(camproj_stereo_rectify(&p.cam[0], &p.cam[1], &p.relative, &o, NULL),
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
+    camproj_extrinsics same_centre = p.relative;
+    same_centre.t = (camproj_vec3){0, 0, 0};
+    CK_STATUS(camproj_stereo_rectify(&p.cam[0], &p.cam[1], &same_centre, &o, &r),
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
+    camproj_extrinsics skewed = p.relative;
+    skewed.R.m[0][0] *= 1.5;
+    CK_STATUS(camproj_stereo_rectify(&p.cam[0], &p.cam[1], &skewed, &o, &r),
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
+    camproj_stereo_options bad = o;
+    bad.alpha = 1.5;
+    CK_STATUS(camproj_stereo_rectify(&p.cam[0], &p.cam[1], &p.relative, &bad, &r),
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
+    bad = o;
+    bad.new_width = 100;
+    CK_STATUS(camproj_stereo_rectify(&p.cam[0], &p.cam[1], &p.relative, &bad, &r),
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
+    camproj_camera smaller = p.cam[1];
+    smaller.image_width = 640;
+    CK_STATUS(camproj_stereo_rectify(&p.cam[0], &smaller, &p.relative, &o, &r),
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
+    camproj_camera fisheye = p.cam[1];
+    double kb[4] = {0.01, 0, 0, 0};
+    CK_OK(camproj_distortion_init(CAMPROJ_DISTORTION_KANNALA_BRANDT, kb, 4, &fisheye.distortion));
+    CK_STATUS(camproj_stereo_rectify(&p.cam[0], &fisheye, &p.relative, &o, &r),
+              CAMPROJ_ERROR_UNSUPPORTED);
+    camproj_camera inverted = p.cam[0];
+    inverted.image_plane = CAMPROJ_IMAGE_PLANE_INVERTED;
+    CK_STATUS(camproj_stereo_rectify(&inverted, &p.cam[1], &p.relative, &o, &r),
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
+    camproj_camera broken = p.cam[0];
+    broken.intrinsics.fx = NAN;
+    CK_STATUS(camproj_stereo_rectify(&broken, &p.cam[1], &p.relative, &o, &r),
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
+    ck_assert_mem_eq(&r, &untouched, sizeof r);
+}
+END_TEST
+
+int main(void)
+{
+    Suite *s = suite_create("stereo");
+    TCase *tc = tcase_create("core");
+    tcase_set_timeout(tc, 120);
+    tcase_add_loop_test(tc, matches_opencv, 0, 6);
+    tcase_add_loop_test(tc, rows_align_and_q_reprojects, 0, 2);
+    tcase_add_test(tc, bad_input_writes_nothing);
+    suite_add_tcase(s, tc);
+    return run_suite(s);
+}
