@@ -115,6 +115,92 @@ extern "C" void shim_stereo_rectify(const double K1[9], const double *D1, int n1
         roi1[i] = a[i], roi2[i] = b[i];
 }
 
+extern "C" int shim_stereo_calibrate_samples(const char *dir, int board_w, int board_h,
+                                             double K1[9], double D1[5], double K2[9],
+                                             double D2[5], double R[9], double T[3], int *width,
+                                             int *height, double **corners1, double **corners2,
+                                             double *rms)
+{
+    const cv::Size board(board_w, board_h);
+    std::vector<std::vector<cv::Point3f>> object;
+    std::vector<std::vector<cv::Point2f>> found[2];
+    static const int views[] = {1, 2, 3, 4, 5, 6, 7, 8, 9, 11, 12, 13, 14};
+    cv::Size size;
+    for (int v : views) {
+        std::vector<cv::Point2f> pts[2];
+        bool ok = true;
+        for (int k = 0; k < 2 && ok; k++) {
+            char path[600];
+            std::snprintf(path, sizeof path, "%s/%s%02d.jpg", dir, k ? "right" : "left", v);
+            cv::Mat grey = cv::imread(path, cv::IMREAD_GRAYSCALE);
+            if (grey.empty())
+                return -1;
+            size = grey.size();
+            ok = cv::findChessboardCorners(grey, board, pts[k],
+                                           cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
+            if (ok)
+                cv::cornerSubPix(grey, pts[k], cv::Size(11, 11), cv::Size(-1, -1),
+                                 cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 30, 0.01));
+        }
+        if (!ok)
+            continue;
+        std::vector<cv::Point3f> obj;
+        for (int y = 0; y < board_h; y++)
+            for (int x = 0; x < board_w; x++)
+                obj.emplace_back(float(x), float(y), 0.0f);
+        object.push_back(obj);
+        found[0].push_back(pts[0]);
+        found[1].push_back(pts[1]);
+    }
+    const int pairs = int(object.size());
+    if (pairs < 3)
+        return pairs;
+    cv::Mat k[2], d[2];
+    for (int c = 0; c < 2; c++) {
+        std::vector<cv::Mat> rv, tv;
+        cv::calibrateCamera(object, found[c], size, k[c], d[c], rv, tv);
+    }
+    cv::Mat r, t, e, f;
+    *rms = cv::stereoCalibrate(object, found[0], found[1], k[0], d[0], k[1], d[1], size, r, t, e, f,
+                               cv::CALIB_FIX_INTRINSIC);
+    for (int i = 0; i < 9; i++) {
+        K1[i] = k[0].at<double>(i / 3, i % 3);
+        K2[i] = k[1].at<double>(i / 3, i % 3);
+        R[i] = r.at<double>(i / 3, i % 3);
+    }
+    for (int i = 0; i < 5; i++) {
+        D1[i] = d[0].at<double>(i);
+        D2[i] = d[1].at<double>(i);
+    }
+    for (int i = 0; i < 3; i++)
+        T[i] = t.at<double>(i);
+    *width = size.width;
+    *height = size.height;
+    const size_t n = size_t(pairs) * size_t(board_w) * size_t(board_h);
+    *corners1 = static_cast<double *>(std::malloc(2 * n * sizeof(double)));
+    *corners2 = static_cast<double *>(std::malloc(2 * n * sizeof(double)));
+    size_t at = 0;
+    for (int p = 0; p < pairs; p++)
+        for (size_t i = 0; i < found[0][size_t(p)].size(); i++, at++) {
+            (*corners1)[2 * at] = found[0][size_t(p)][i].x;
+            (*corners1)[2 * at + 1] = found[0][size_t(p)][i].y;
+            (*corners2)[2 * at] = found[1][size_t(p)][i].x;
+            (*corners2)[2 * at + 1] = found[1][size_t(p)][i].y;
+        }
+    return pairs;
+}
+
+extern "C" void shim_undistort_points_rectified(const double *uv, size_t n, const double K[9],
+                                                const double *dist, int ndist, const double R[9],
+                                                const double P[12], double *out_uv)
+{
+    cv::Mat in(static_cast<int>(n), 1, CV_64FC2, const_cast<double *>(uv)), out;
+    cv::Mat p(3, 4, CV_64F, const_cast<double *>(P));
+    cv::undistortPoints(in, out, mat33(K), ndist > 0 ? column(dist, ndist) : cv::Mat(), mat33(R),
+                        p);
+    copy_points(out, out_uv, n);
+}
+
 extern "C" void shim_rodrigues_to_matrix(const double rvec[3], double R[9])
 {
     cv::Mat r;

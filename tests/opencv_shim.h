@@ -39,6 +39,21 @@ void shim_stereo_rectify(const double K1[9], const double *D1, int n1, const dou
                          int new_height, double R1[9], double R2[9], double P1[12], double P2[12],
                          double Q[16], int roi1[4], int roi2[4]);
 
+/* Calibrates opencv-doc's stereo pair (left/rightNN.jpg in `dir`, a board of board_w x
+ * board_h inner corners): each camera by cv::calibrateCamera, then R and T by
+ * cv::stereoCalibrate with the intrinsics fixed. Returns the pairs whose corners were found
+ * in both images (-1 if an image is missing); their corners, 2 doubles a corner in the
+ * board's order, pair after pair, in malloc'd arrays the caller frees. */
+int shim_stereo_calibrate_samples(const char *dir, int board_w, int board_h, double K1[9],
+                                  double D1[5], double K2[9], double D2[5], double R[9],
+                                  double T[3], int *width, int *height, double **corners1,
+                                  double **corners2, double *rms);
+
+/* cv::undistortPoints with R and P (3 x 4), its default criteria. */
+void shim_undistort_points_rectified(const double *uv, size_t n, const double K[9],
+                                     const double *dist, int ndist, const double R[9],
+                                     const double P[12], double *out_uv);
+
 /* cv::Rodrigues in both directions. */
 void shim_rodrigues_to_matrix(const double rvec[3], double R[9]);
 void shim_rodrigues_to_vector(const double R[9], double rvec[3]);

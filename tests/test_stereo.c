@@ -10,6 +10,10 @@
 #include "test_util.h"
 #include "tolerances.h"
 
+#ifndef CAMPROJ_SAMPLE_DATA
+#define CAMPROJ_SAMPLE_DATA "/usr/share/doc/opencv-doc/examples/data"
+#endif
+
 enum { W = 1280, H = 960 };
 
 typedef struct pair {
@@ -177,6 +181,101 @@ START_TEST(rows_align_and_q_reprojects)
 }
 END_TEST
 
+/* Real data: opencv-doc's stereo pair (13 views of a 9 x 6 board, 640 x 480), calibrated
+ * by OpenCV in the test. camproj's rectification against OpenCV's, and every detected
+ * board corner on the same row in both rectified images, to the calibration's accuracy. */
+START_TEST(real_pair_rows_align)
+{
+    double K1[9], D1[5], K2[9], D2[5], R[9], T[3], rms = 0, *c1 = NULL, *c2 = NULL;
+    int w = 0, h = 0;
+    const int pairs = shim_stereo_calibrate_samples(CAMPROJ_SAMPLE_DATA, 9, 6, K1, D1, K2, D2, R, T,
+                                                    &w, &h, &c1, &c2, &rms);
+    if (pairs < 0) {
+        const char *require = getenv("CAMPROJ_TEST_REQUIRE_SAMPLES");
+        ck_assert_msg(!(require && strcmp(require, "0") != 0),
+                      "opencv-doc's stereo pair is missing (install opencv-doc)");
+        TEST_SKIP("opencv-doc's stereo pair is missing (install opencv-doc)");
+    }
+    ck_assert_int_ge(pairs, 10);
+    fprintf(stderr,
+            "  opencv-doc stereo pair: %d pairs, stereoCalibrate RMS %.3f px, baseline %.3f "
+            "squares, k1 %.3f and %.3f\n",
+            pairs, rms, sqrt(T[0] * T[0] + T[1] * T[1] + T[2] * T[2]), D1[0], D2[0]);
+    camproj_camera cam[2];
+    const double *Ks[2] = {K1, K2}, *Ds[2] = {D1, D2};
+    for (int k = 0; k < 2; k++) {
+        camproj_intrinsics K = {Ks[k][0], Ks[k][4], Ks[k][1], Ks[k][2], Ks[k][5]};
+        camproj_distortion d;
+        CK_OK(camproj_distortion_init(CAMPROJ_DISTORTION_BROWN_CONRADY, Ds[k], 5, &d));
+        CK_OK(camproj_camera_init_perspective(&K, NULL, &d, (uint32_t)w, (uint32_t)h, &cam[k]));
+    }
+    camproj_extrinsics relative;
+    memcpy(&relative.R.m[0][0], R, sizeof R);
+    relative.t = (camproj_vec3){T[0], T[1], T[2]};
+    camproj_context *ctx = cpu_context(1);
+    for (int alpha = -1; alpha <= 1; alpha++) {
+        camproj_stereo_options o = camproj_stereo_options_default();
+        o.alpha = alpha;
+        camproj_stereo_rectification r;
+        CK_OK(camproj_stereo_rectify(&cam[0], &cam[1], &relative, &o, &r));
+        ck_assert(!r.vertical);
+        double R1[9], R2[9], P1[12], P2[12], Q[16];
+        int roi1[4], roi2[4];
+        shim_stereo_rectify(K1, D1, 5, K2, D2, 5, w, h, R, T, 1, o.alpha, 0, 0, R1, R2, P1, P2, Q,
+                            roi1, roi2);
+        /* alpha 1 keeps the whole source image: its scale comes from the image's corners,
+         * where these lenses (k1 = -0.27, -0.28) leave OpenCV's 5 iterations furthest from the
+         * answer. */
+        const double tol =
+            alpha == 1 ? TOL_STEREO_REAL_OUTER_RELATIVE * P1[0] : TOL_STEREO_MATRIX_PX;
+        for (int i = 0; i < 12; i++) {
+            ck_assert_double_eq_tol(r.P1.m[i / 4][i % 4], P1[i], i % 4 == 3 ? 1e-6 : tol);
+            ck_assert_double_eq_tol(r.P2.m[i / 4][i % 4], P2[i],
+                                    i % 4 == 3 ? tol * fabs(P2[3]) / fabs(P2[0]) : tol);
+        }
+        const size_t n = (size_t)pairs * 54;
+        double *rect[2] = {malloc(2 * n * sizeof(double)), malloc(2 * n * sizeof(double))};
+        const double *corners[2] = {c1, c2};
+        const camproj_mat3 *rots[2] = {&r.R1, &r.R2};
+        const camproj_intrinsics *ks[2] = {&r.K1, &r.K2};
+        for (int k = 0; k < 2; k++) {
+            camproj_undistort_options uo = {NULL, rots[k], ks[k]};
+            camproj_input_view in = camproj_input_packed(corners[k], n, 2, CAMPROJ_SCALAR_FLOAT64);
+            camproj_undistort_outputs out = {
+                camproj_output_packed(rect[k], n, 2, CAMPROJ_SCALAR_FLOAT64), {0}};
+            CK_OK(camproj_undistort_pixels(ctx, &cam[k], &in, &uo, &out, NULL));
+        }
+        /* OpenCV's rectification of the same corners (cv::undistortPoints with R_k, P_k). */
+        double *theirs[2] = {malloc(2 * n * sizeof(double)), malloc(2 * n * sizeof(double))};
+        shim_undistort_points_rectified(c1, n, K1, D1, 5, R1, P1, theirs[0]);
+        shim_undistort_points_rectified(c2, n, K2, D2, 5, R2, P2, theirs[1]);
+        err_stats e = err_begin("board corners, row difference after rectification (px)");
+        err_stats eo = err_begin("... against OpenCV's row difference (px)");
+        for (size_t i = 0; i < n; i++) {
+            const double mine = rect[0][2 * i + 1] - rect[1][2 * i + 1];
+            err_add(&e, fabs(mine));
+            err_add(&eo, fabs(mine - (theirs[0][2 * i + 1] - theirs[1][2 * i + 1])));
+            ck_assert(rect[0][2 * i] > rect[1][2 * i]); /* positive disparity: the left is left */
+        }
+        /* A few detected corners are off by pixels (the calibration's outliers, the same in
+         * OpenCV's rectification): the mean is the calibration's accuracy, the agreement
+         * with OpenCV per corner is the rectification's. */
+        ck_assert_msg(e.sum / (double)e.n <= TOL_STEREO_REAL_ROWS_MEAN_PX,
+                      "mean row difference %g px", e.sum / (double)e.n);
+        fprintf(stderr, "  %-58s n=%-6zu max=%.3e mean=%.3e\n", e.what, e.n, e.max,
+                e.sum / (double)e.n);
+        ERR_CHECK(eo, TOL_STEREO_MATRIX_PX);
+        free(theirs[0]);
+        free(theirs[1]);
+        free(rect[0]);
+        free(rect[1]);
+    }
+    camproj_context_destroy(ctx);
+    free(c1);
+    free(c2);
+}
+END_TEST
+
 START_TEST(bad_input_writes_nothing)
 {
     test_rng rng = {17u};
@@ -237,6 +336,7 @@ int main(void)
     tcase_set_timeout(tc, 120);
     tcase_add_loop_test(tc, matches_opencv, 0, 6);
     tcase_add_loop_test(tc, rows_align_and_q_reprojects, 0, 2);
+    tcase_add_test(tc, real_pair_rows_align);
     tcase_add_test(tc, bad_input_writes_nothing);
     suite_add_tcase(s, tc);
     return run_suite(s);

@@ -208,5 +208,13 @@
  * the new focal length; Q's reprojection to the points' relative rounding. */
 #define TOL_STEREO_ROWS_PX    1e-6
 #define TOL_STEREO_Q_RELATIVE 1e-8
+/* opencv-doc's stereo pair calibrated by OpenCV in the test (stereoCalibrate's RMS 0.45 px
+ * there): the rectified board corners' mean row difference, the calibration's accuracy
+ * (measured 0.15 px). */
+#define TOL_STEREO_REAL_ROWS_MEAN_PX 0.5
+/* ... and its alpha = 1 matrices, scaled from the undistorted image corners, where that lens
+ * (k1 = -0.27, -0.28) leaves OpenCV's 5 fixed-point iterations 0.25 px (6e-4 of the focal length)
+ * from the converged answer. */
+#define TOL_STEREO_REAL_OUTER_RELATIVE 1e-3
 
 #endif
