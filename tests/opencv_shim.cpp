@@ -201,6 +201,31 @@ extern "C" void shim_undistort_points_rectified(const double *uv, size_t n, cons
     copy_points(out, out_uv, n);
 }
 
+extern "C" void shim_fisheye_stereo_rectify(const double K1[9], const double D1[4],
+                                            const double K2[9], const double D2[4], int width,
+                                            int height, const double R[9], const double T[3],
+                                            int zero_disparity, int new_width, int new_height,
+                                            double balance, double fov_scale, double R1[9],
+                                            double R2[9], double P1[12], double P2[12],
+                                            double Q[16])
+{
+    cv::Mat r1, r2, p1, p2, q;
+    cv::fisheye::stereoRectify(mat33(K1), column(D1, 4), mat33(K2), column(D2, 4),
+                               cv::Size(width, height), mat33(R), column(T, 3), r1, r2, p1, p2, q,
+                               zero_disparity ? cv::CALIB_ZERO_DISPARITY : 0,
+                               cv::Size(new_width, new_height), balance, fov_scale);
+    for (int i = 0; i < 9; i++) {
+        R1[i] = r1.at<double>(i / 3, i % 3);
+        R2[i] = r2.at<double>(i / 3, i % 3);
+    }
+    for (int i = 0; i < 12; i++) {
+        P1[i] = p1.at<double>(i / 4, i % 4);
+        P2[i] = p2.at<double>(i / 4, i % 4);
+    }
+    for (int i = 0; i < 16; i++)
+        Q[i] = q.at<double>(i / 4, i % 4);
+}
+
 extern "C" void shim_rodrigues_to_matrix(const double rvec[3], double R[9])
 {
     cv::Mat r;

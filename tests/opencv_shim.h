@@ -54,6 +54,13 @@ void shim_undistort_points_rectified(const double *uv, size_t n, const double K[
                                      const double *dist, int ndist, const double R[9],
                                      const double P[12], double *out_uv);
 
+/* cv::fisheye::stereoRectify, the same way. */
+void shim_fisheye_stereo_rectify(const double K1[9], const double D1[4], const double K2[9],
+                                 const double D2[4], int width, int height, const double R[9],
+                                 const double T[3], int zero_disparity, int new_width,
+                                 int new_height, double balance, double fov_scale, double R1[9],
+                                 double R2[9], double P1[12], double P2[12], double Q[16]);
+
 /* cv::Rodrigues in both directions. */
 void shim_rodrigues_to_matrix(const double rvec[3], double R[9]);
 void shim_rodrigues_to_vector(const double R[9], double rvec[3]);

@@ -113,14 +113,95 @@ START_TEST(matches_opencv)
 }
 END_TEST
 
+/* A fisheye pair against cv::fisheye::stereoRectify: balance, fov scale, both
+ * principal-point rules and a new size; then its rectified correspondences on one row. */
+START_TEST(fisheye_matches_opencv)
+{
+    test_rng rng = {555u};
+    camproj_camera cam[2];
+    double K[2][9], D[2][4];
+    for (int k = 0; k < 2; k++) {
+        /* Image corners inside the lens's image circle, so that the regions are known. */
+        camproj_intrinsics in = {rng_uniform(&rng, 560, 600), 0, 0, rng_uniform(&rng, 630, 650),
+                                 rng_uniform(&rng, 470, 490)};
+        in.fy = in.fx; /* OpenCV 4.6 handles fx != fy differently (new_camera.h) */
+        random_kannala_brandt(&rng, D[k]);
+        camproj_distortion d;
+        CK_OK(camproj_distortion_init(CAMPROJ_DISTORTION_KANNALA_BRANDT, D[k], 4, &d));
+        CK_OK(camproj_camera_init_perspective(&in, NULL, &d, W, H, &cam[k]));
+        intrinsics_to_array(&in, K[k]);
+    }
+    camproj_extrinsics relative;
+    CK_OK(camproj_rotation_from_rvec((camproj_vec3){0.02, -0.03, 0.01}, &relative.R));
+    relative.t = (camproj_vec3){-0.12, 0.004, -0.003};
+    double R[9], T[3] = {relative.t.x, relative.t.y, relative.t.z};
+    mat3_to_array(&relative.R, R);
+    err_stats er = err_begin("fisheye: R1, R2 vs OpenCV");
+    err_stats ep = err_begin("fisheye: P1, P2, Q vs OpenCV (px)");
+    static const double balances[3] = {0.0, 0.5, 1.0}, scales[2] = {1.0, 1.3};
+    for (int b = 0; b < 3; b++)
+        for (int f = 0; f < 2; f++)
+            for (int zero = 0; zero < 2; zero++)
+                for (int resize = 0; resize < 2; resize++) {
+                    camproj_stereo_options o = camproj_stereo_options_default();
+                    o.balance = balances[b];
+                    o.fov_scale = scales[f];
+                    o.zero_disparity = zero != 0;
+                    if (resize)
+                        o.new_width = 1600, o.new_height = 1000;
+                    camproj_stereo_rectification r;
+                    CK_OK(camproj_stereo_rectify(&cam[0], &cam[1], &relative, &o, &r));
+                    double R1[9], R2[9], P1[12], P2[12], Q[16];
+                    shim_fisheye_stereo_rectify(K[0], D[0], K[1], D[1], W, H, R, T, zero,
+                                                (int)o.new_width, (int)o.new_height, o.balance,
+                                                o.fov_scale, R1, R2, P1, P2, Q);
+                    for (int i = 0; i < 9; i++) {
+                        err_add(&er, fabs(r.R1.m[i / 3][i % 3] - R1[i]));
+                        err_add(&er, fabs(r.R2.m[i / 3][i % 3] - R2[i]));
+                    }
+                    for (int i = 0; i < 12; i++) {
+                        const double scale = i % 4 == 3 ? fmax(1.0, fabs(P2[i]) / 1000.0) : 1.0;
+                        err_add(&ep, fabs(r.P1.m[i / 4][i % 4] - P1[i]));
+                        err_add(&ep, fabs(r.P2.m[i / 4][i % 4] - P2[i]) / scale);
+                    }
+                    for (int i = 0; i < 16; i++)
+                        err_add(&ep,
+                                fabs(r.Q.m[i / 4][i % 4] - Q[i]) / fmax(1.0, fabs(Q[i]) / 1000.0));
+                    ck_assert_int_gt(r.roi1.width, 0);
+                    ck_assert_int_gt(r.roi2.height, 0);
+                }
+    ERR_CHECK(er, TOL_STEREO_ROTATION);
+    ERR_CHECK(ep, TOL_STEREO_MATRIX_PX);
+    /* An equidistant lens (theta_d = theta) whose image corners, 1.67 from the axis in
+     * normalised units, lie outside its circle (pi / 2): rectified, with no region. */
+    const double equidistant[4] = {0, 0, 0, 0};
+    for (int k = 0; k < 2; k++) {
+        cam[k].intrinsics.fx = cam[k].intrinsics.fy = 480;
+        CK_OK(camproj_distortion_init(CAMPROJ_DISTORTION_KANNALA_BRANDT, equidistant, 4,
+                                      &cam[k].distortion));
+    }
+    camproj_stereo_rectification wide;
+    CK_OK(camproj_stereo_rectify(&cam[0], &cam[1], &relative, NULL, &wide));
+    ck_assert(wide.roi1.width == 0 && wide.roi1.height == 0 && wide.roi2.width == 0);
+    ck_assert(wide.P1.m[0][0] > 0.0);
+}
+END_TEST
+
 /* What rectification is for: a scene point's two rectified pixels share a row (column,
  * vertically), their disparity through Q gives the point back in the first rectified
  * frame, and at infinity the disparity is zero with zero_disparity. */
 START_TEST(rows_align_and_q_reprojects)
 {
-    const bool vertical = _i == 1;
+    const bool vertical = _i == 1, fisheye = _i == 2;
     test_rng rng = {900u + (uint64_t)_i};
     pair p = make_pair(&rng, vertical);
+    if (fisheye)
+        for (int k = 0; k < 2; k++) {
+            double kb[4];
+            random_kannala_brandt(&rng, kb);
+            CK_OK(camproj_distortion_init(CAMPROJ_DISTORTION_KANNALA_BRANDT, kb, 4,
+                                          &p.cam[k].distortion));
+        }
     camproj_stereo_rectification r;
     camproj_stereo_options o = camproj_stereo_options_default();
     o.alpha = 0.0;
@@ -316,7 +397,17 @@ START_TEST(bad_input_writes_nothing)
     double kb[4] = {0.01, 0, 0, 0};
     CK_OK(camproj_distortion_init(CAMPROJ_DISTORTION_KANNALA_BRANDT, kb, 4, &fisheye.distortion));
     CK_STATUS(camproj_stereo_rectify(&p.cam[0], &fisheye, &p.relative, &o, &r),
-              CAMPROJ_ERROR_UNSUPPORTED);
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
+    camproj_camera fisheye0 = p.cam[0];
+    fisheye0.distortion = fisheye.distortion;
+    bad = o;
+    bad.balance = -0.5;
+    CK_STATUS(camproj_stereo_rectify(&fisheye0, &fisheye, &p.relative, &bad, &r),
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
+    camproj_extrinsics upright = p.relative;
+    upright.t = (camproj_vec3){0.001, 0.2, 0.0};
+    CK_STATUS(camproj_stereo_rectify(&fisheye0, &fisheye, &upright, &o, &r),
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
     camproj_camera inverted = p.cam[0];
     inverted.image_plane = CAMPROJ_IMAGE_PLANE_INVERTED;
     CK_STATUS(camproj_stereo_rectify(&inverted, &p.cam[1], &p.relative, &o, &r),
@@ -335,7 +426,8 @@ int main(void)
     TCase *tc = tcase_create("core");
     tcase_set_timeout(tc, 120);
     tcase_add_loop_test(tc, matches_opencv, 0, 6);
-    tcase_add_loop_test(tc, rows_align_and_q_reprojects, 0, 2);
+    tcase_add_test(tc, fisheye_matches_opencv);
+    tcase_add_loop_test(tc, rows_align_and_q_reprojects, 0, 3);
     tcase_add_test(tc, real_pair_rows_align);
     tcase_add_test(tc, bad_input_writes_nothing);
     suite_add_tcase(s, tc);

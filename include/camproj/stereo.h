@@ -4,11 +4,13 @@
  *        rotations that make two cameras' image rows (or columns) line up, their new
  *        projection matrices, the disparity-to-depth matrix and the valid regions.
  *
- * The two cameras are perspective pinhole cameras (image plane in front) with no or
- * Brown-Conrady distortion and the same image size; only their intrinsics, lens and size
- * are used. `relative` is the pose of the second camera relative to the first, as
- * cv::stereoRectify's R and T: X_2 = R X_1 + T (world units of T). Each camera is turned
- * half of R, then both about the axis that aligns the baseline with x (horizontal stereo,
+ * The two cameras are perspective cameras (image plane in front) with the same image size,
+ * both with no or Brown-Conrady distortion (cv::stereoRectify) or both Kannala-Brandt
+ * (cv::fisheye::stereoRectify: the new intrinsics of each from
+ * camproj_new_intrinsics_balance, the smaller focal length, horizontal pairs only); only
+ * their intrinsics, lens and size are used. `relative` is the pose of the second camera relative to
+ * the first, as cv::stereoRectify's R and T: X_2 = R X_1 + T (world units of T). Each camera is
+ * turned half of R, then both about the axis that aligns the baseline with x (horizontal stereo,
  * |T_x| >= |T_y| after the half turn) or y (vertical stereo).
  *
  * The choices are OpenCV 4.6's: the new focal length is the mean of the two cameras' focal
@@ -55,6 +57,10 @@ typedef struct camproj_stereo_options {
     double alpha;
     /** The rectified images' size; 0 x 0 for the source size. */
     uint32_t new_width, new_height;
+    /** Kannala-Brandt pairs (cv::fisheye::stereoRectify; alpha is not used): `balance` in
+     *  [0, 1] as camproj_new_intrinsics_balance (0, the default, fills the image), and
+     *  `fov_scale` > 0 (0 means 1). */
+    double balance, fov_scale;
 } camproj_stereo_options;
 
 /** OpenCV's defaults: zero disparity, alpha -1, the source size. */
@@ -71,7 +77,9 @@ typedef struct camproj_stereo_rectification {
     /** Disparity-to-depth: [x y d 1] -> homogeneous 3D point in the first rectified frame
      *  (cv::reprojectImageTo3D's Q). */
     camproj_mat4 Q;
-    /** Each rectified image's rectangle of valid pixels (computed for every alpha). */
+    /** Each rectified image's rectangle of valid pixels (computed for every alpha); for a
+     *  fisheye pair whose source border leaves the lens's valid domain (corners outside
+     *  the image circle), empty (0 x 0): no such rectangle is known. */
     camproj_roi roi1, roi2;
     /** True when the baseline is vertical (rows of the first camera are columns). */
     bool vertical;
@@ -81,8 +89,8 @@ typedef struct camproj_stereo_rectification {
  * Rectifies the pair `first`, `second` with `relative` (the second camera's pose from the
  * first's frame; T must not be zero). `options` may be NULL for the defaults. Fails with
  * INVALID_ARGUMENT (nothing written) on: invalid cameras, models or sizes other than the
- * above, a non-rigid or zero-baseline `relative`, invalid options; UNSUPPORTED for a
- * Kannala-Brandt lens (cv::fisheye::stereoRectify's method, not implemented yet).
+ * above (a Kannala-Brandt camera with another lens, a vertical fisheye pair), a non-rigid
+ * or zero-baseline `relative`, invalid options.
  */
 CAMPROJ_API camproj_status camproj_stereo_rectify(const camproj_camera *first,
                                                   const camproj_camera *second,

@@ -10,6 +10,7 @@
 #include "core/camera_internal.h"
 #include "core/error.h"
 #include "core/linalg.h"
+#include "camproj/new_camera.h"
 #include "core/rectangles.h"
 
 camproj_stereo_options camproj_stereo_options_default(void)
@@ -30,11 +31,6 @@ static camproj_status check_camera(const camproj_camera *c, const char *name, cp
         return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
                         "%s: stereo rectification needs perspective cameras with the image "
                         "plane in front",
-                        name);
-    if (c->distortion.model == CAMPROJ_DISTORTION_KANNALA_BRANDT)
-        return cp_error(CAMPROJ_ERROR_UNSUPPORTED,
-                        "%s: Kannala-Brandt lenses rectify by cv::fisheye::stereoRectify's "
-                        "method, which camproj does not implement yet",
                         name);
     if (c->image_width == 0 || c->image_height == 0)
         return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "%s has no image size", name);
@@ -80,6 +76,86 @@ static camproj_roi valid_region(const cp_rect *in, double c0x, double c0y, doubl
     return (camproj_roi){(int32_t)x0, (int32_t)y0, (int32_t)(x1 - x0), (int32_t)(y1 - y0)};
 }
 
+/* The rectified matrices and Q from the focal length, the principal points and the
+ * baseline term (the rectified second camera's offset along the baseline). */
+static void fill_matrices(double f, const double cx[2], const double cy[2], double baseline,
+                          int idx, camproj_stereo_rectification *r)
+{
+    camproj_mat34 *P[2] = {&r->P1, &r->P2};
+    camproj_intrinsics *K[2] = {&r->K1, &r->K2};
+    for (int k = 0; k < 2; k++) {
+        memset(P[k], 0, sizeof *P[k]);
+        P[k]->m[0][0] = P[k]->m[1][1] = f;
+        P[k]->m[0][2] = cx[k];
+        P[k]->m[1][2] = cy[k];
+        P[k]->m[2][2] = 1.0;
+        *K[k] = (camproj_intrinsics){f, f, 0.0, cx[k], cy[k]};
+    }
+    r->P2.m[idx][3] = baseline * f;
+    const double q[4][4] = {
+        {1, 0, 0, -cx[0]},
+        {0, 1, 0, -cy[0]},
+        {0, 0, 0, f},
+        {0, 0, -1.0 / baseline, (idx == 0 ? cx[0] - cx[1] : cy[0] - cy[1]) / baseline}};
+    memcpy(r->Q.m, q, sizeof q);
+    r->vertical = idx == 1;
+}
+
+/* cv::fisheye::stereoRectify from the rotations: each camera's new intrinsics by
+ * estimateNewCameraMatrixForUndistortRectify's rule (camproj_new_intrinsics_balance), the
+ * smaller of their focal lengths, the principal points averaged; the valid regions (which
+ * OpenCV's fisheye function does not give) from the border grid, as for pinhole pairs. */
+static camproj_status fisheye_rectified(const camproj_camera *first, const camproj_camera *second,
+                                        const cp_camera cam[2], const camproj_mat3 rot[2],
+                                        camproj_vec3 t2, int idx, const camproj_stereo_options *o,
+                                        double new_w, double new_h,
+                                        camproj_stereo_rectification *out)
+{
+    if (idx != 0)
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
+                        "a vertical fisheye pair: cv::fisheye::stereoRectify's method lays the "
+                        "baseline on x only");
+    const camproj_camera *cams[2] = {first, second};
+    camproj_intrinsics k[2];
+    const double fov_scale = o->fov_scale > 0.0 ? o->fov_scale : 1.0;
+    for (int c = 0; c < 2; c++)
+        CP_TRY(camproj_new_intrinsics_balance(cams[c], &rot[c], o->balance, fov_scale, o->new_width,
+                                              o->new_height, &k[c]));
+    const double f = fmin(k[0].fy, k[1].fy);
+    double cx[2] = {k[0].cx, k[1].cx}, cy[2] = {k[0].cy, k[1].cy};
+    cy[0] = cy[1] = (cy[0] + cy[1]) * 0.5;
+    if (o->zero_disparity)
+        cx[0] = cx[1] = (cx[0] + cx[1]) * 0.5;
+    if (!(f > 0.0) || !isfinite(f) || !(t2.x != 0.0))
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
+                        "the rectified cameras are degenerate (focal length %g, baseline %g)", f,
+                        t2.x);
+    camproj_stereo_rectification r;
+    memset(&r, 0, sizeof r);
+    r.R1 = rot[0];
+    r.R2 = rot[1];
+    fill_matrices(f, cx, cy, t2.x, 0, &r);
+    camproj_roi *roi[2] = {&r.roi1, &r.roi2};
+    for (int c = 0; c < 2; c++) {
+        cp_rectify rr;
+        memset(&rr, 0, sizeof rr);
+        rr.has_rotation = 1u;
+        memcpy(rr.rot, &rot[c].m[0][0], sizeof rr.rot);
+        rr.to_pixels = 1u;
+        rr.fx = rr.fy = f;
+        rr.cx = cx[c];
+        rr.cy = cy[c];
+        /* A fisheye image's corners often lie outside the lens's image circle: then no
+         * rectangle of the border is known, and the region is empty. */
+        cp_rect inner, outer;
+        if (cp_undistort_rectangles(&cam[c], &rr, cams[c]->image_width, cams[c]->image_height,
+                                    &inner, &outer) == CAMPROJ_OK)
+            *roi[c] = valid_region(&inner, cx[c], cy[c], 1.0, cx[c], cy[c], new_w, new_h);
+    }
+    *out = r;
+    return CAMPROJ_OK;
+}
+
 static camproj_status rectify_checked(const camproj_camera *first, const camproj_camera *second,
                                       const camproj_extrinsics *relative,
                                       const camproj_stereo_options *options,
@@ -98,6 +174,17 @@ static camproj_status rectify_checked(const camproj_camera *first, const camproj
                         "one size",
                         first->image_width, first->image_height, second->image_width,
                         second->image_height);
+    const bool fisheye = first->distortion.model == CAMPROJ_DISTORTION_KANNALA_BRANDT;
+    if (fisheye != (second->distortion.model == CAMPROJ_DISTORTION_KANNALA_BRANDT))
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
+                        "one camera is Kannala-Brandt and the other not: a fisheye pair "
+                        "(cv::fisheye::stereoRectify) needs two");
+    if (!(o->balance >= 0.0 && o->balance <= 1.0))
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "options.balance %g is not in [0, 1]",
+                        o->balance);
+    if (!(o->fov_scale >= 0.0) || !isfinite(o->fov_scale))
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
+                        "options.fov_scale %g must be positive (or 0 for 1)", o->fov_scale);
     if (!(o->alpha == -1.0 || (o->alpha >= 0.0 && o->alpha <= 1.0)))
         return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
                         "options.alpha %g is neither -1 nor in [0, 1]", o->alpha);
@@ -138,6 +225,9 @@ static camproj_status rectify_checked(const camproj_camera *first, const camproj
     camproj_mat3 rot[2] = {cp_mat3_mul(turn, cp_mat3_t(half)), cp_mat3_mul(turn, half)};
     const camproj_vec3 t2 = cp_mat3_apply(rot[1], T);
     const double baseline = idx == 0 ? t2.x : t2.y;
+
+    if (fisheye)
+        return fisheye_rectified(first, second, cam, rot, t2, idx, o, new_w, new_h, out);
 
     /* The focal length across the baseline: the mean of the two cameras', scaled by the new
      * size across it (OpenCV 4.6; its older code took the smaller one, reduced for barrel
@@ -201,25 +291,9 @@ static camproj_status rectify_checked(const camproj_camera *first, const camproj
     memset(&r, 0, sizeof r);
     r.R1 = rot[0];
     r.R2 = rot[1];
-    camproj_mat34 *P[2] = {&r.P1, &r.P2};
-    camproj_intrinsics *K[2] = {&r.K1, &r.K2};
-    for (int k = 0; k < 2; k++) {
-        P[k]->m[0][0] = P[k]->m[1][1] = fs;
-        P[k]->m[0][2] = cx[k];
-        P[k]->m[1][2] = cy[k];
-        P[k]->m[2][2] = 1.0;
-        *K[k] = (camproj_intrinsics){fs, fs, 0.0, cx[k], cy[k]};
-    }
-    r.P2.m[idx][3] = baseline * fs;
-    const double q[4][4] = {
-        {1, 0, 0, -cx[0]},
-        {0, 1, 0, -cy[0]},
-        {0, 0, 0, fs},
-        {0, 0, -1.0 / baseline, (idx == 0 ? cx[0] - cx[1] : cy[0] - cy[1]) / baseline}};
-    memcpy(r.Q.m, q, sizeof q);
+    fill_matrices(fs, cx, cy, baseline, idx, &r);
     r.roi1 = valid_region(&inner[0], ccx[0], ccy[0], s, cx[0], cy[0], new_w, new_h);
     r.roi2 = valid_region(&inner[1], ccx[1], ccy[1], s, cx[1], cy[1], new_w, new_h);
-    r.vertical = idx == 1;
     *out = r;
     return CAMPROJ_OK;
 }
