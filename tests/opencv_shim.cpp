@@ -21,6 +21,14 @@ cv::Mat column(const double *v, int n)
     return cv::Mat(n, 1, CV_64F, const_cast<double *>(v)).clone();
 }
 
+// A float64 matrix's entries, row after row.
+void to_row_major(const cv::Mat &m, double *dst)
+{
+    for (int r = 0; r < m.rows; r++)
+        for (int c = 0; c < m.cols; c++)
+            dst[r * m.cols + c] = m.at<double>(r, c);
+}
+
 void copy_points(const cv::Mat &src, double *dst, size_t n)
 {
     cv::Mat m = src.reshape(1, static_cast<int>(n));
@@ -100,16 +108,11 @@ extern "C" void shim_stereo_rectify(const double K1[9], const double *D1, int n1
                       n2 > 0 ? column(D2, n2) : cv::Mat(), cv::Size(width, height), mat33(R),
                       column(T, 3), r1, r2, p1, p2, q, zero_disparity ? cv::CALIB_ZERO_DISPARITY : 0,
                       alpha, cv::Size(new_width, new_height), &v1, &v2);
-    for (int i = 0; i < 9; i++) {
-        R1[i] = r1.at<double>(i / 3, i % 3);
-        R2[i] = r2.at<double>(i / 3, i % 3);
-    }
-    for (int i = 0; i < 12; i++) {
-        P1[i] = p1.at<double>(i / 4, i % 4);
-        P2[i] = p2.at<double>(i / 4, i % 4);
-    }
-    for (int i = 0; i < 16; i++)
-        Q[i] = q.at<double>(i / 4, i % 4);
+    to_row_major(r1, R1);
+    to_row_major(r2, R2);
+    to_row_major(p1, P1);
+    to_row_major(p2, P2);
+    to_row_major(q, Q);
     const int a[4] = {v1.x, v1.y, v1.width, v1.height}, b[4] = {v2.x, v2.y, v2.width, v2.height};
     for (int i = 0; i < 4; i++)
         roi1[i] = a[i], roi2[i] = b[i];
@@ -163,11 +166,9 @@ extern "C" int shim_stereo_calibrate_samples(const char *dir, int board_w, int b
     cv::Mat r, t, e, f;
     *rms = cv::stereoCalibrate(object, found[0], found[1], k[0], d[0], k[1], d[1], size, r, t, e, f,
                                cv::CALIB_FIX_INTRINSIC);
-    for (int i = 0; i < 9; i++) {
-        K1[i] = k[0].at<double>(i / 3, i % 3);
-        K2[i] = k[1].at<double>(i / 3, i % 3);
-        R[i] = r.at<double>(i / 3, i % 3);
-    }
+    to_row_major(k[0], K1);
+    to_row_major(k[1], K2);
+    to_row_major(r, R);
     for (int i = 0; i < 5; i++) {
         D1[i] = d[0].at<double>(i);
         D2[i] = d[1].at<double>(i);
@@ -214,24 +215,18 @@ extern "C" void shim_fisheye_stereo_rectify(const double K1[9], const double D1[
                                cv::Size(width, height), mat33(R), column(T, 3), r1, r2, p1, p2, q,
                                zero_disparity ? cv::CALIB_ZERO_DISPARITY : 0,
                                cv::Size(new_width, new_height), balance, fov_scale);
-    for (int i = 0; i < 9; i++) {
-        R1[i] = r1.at<double>(i / 3, i % 3);
-        R2[i] = r2.at<double>(i / 3, i % 3);
-    }
-    for (int i = 0; i < 12; i++) {
-        P1[i] = p1.at<double>(i / 4, i % 4);
-        P2[i] = p2.at<double>(i / 4, i % 4);
-    }
-    for (int i = 0; i < 16; i++)
-        Q[i] = q.at<double>(i / 4, i % 4);
+    to_row_major(r1, R1);
+    to_row_major(r2, R2);
+    to_row_major(p1, P1);
+    to_row_major(p2, P2);
+    to_row_major(q, Q);
 }
 
 extern "C" void shim_rodrigues_to_matrix(const double rvec[3], double R[9])
 {
     cv::Mat r;
     cv::Rodrigues(column(rvec, 3), r);
-    for (int i = 0; i < 9; i++)
-        R[i] = r.at<double>(i / 3, i % 3);
+    to_row_major(r, R);
 }
 
 extern "C" void shim_rodrigues_to_vector(const double R[9], double rvec[3])
@@ -273,10 +268,8 @@ extern "C" void shim_decompose_projection_matrix(const double P[12], double K[9]
     cv::Mat p(3, 4, CV_64F, const_cast<double *>(P));
     cv::Mat k, r, c;
     cv::decomposeProjectionMatrix(p.clone(), k, r, c);
-    for (int i = 0; i < 9; i++) {
-        K[i] = k.at<double>(i / 3, i % 3);
-        R[i] = r.at<double>(i / 3, i % 3);
-    }
+    to_row_major(k, K);
+    to_row_major(r, R);
     for (int i = 0; i < 4; i++)
         C[i] = c.at<double>(i);
 }
@@ -290,8 +283,7 @@ extern "C" void shim_optimal_new_camera_matrix(const double K[9], const double *
     cv::Rect r;
     cv::Mat m = cv::getOptimalNewCameraMatrix(k, d, cv::Size(width, height), alpha,
                                               cv::Size(new_width, new_height), &r, false);
-    for (int i = 0; i < 9; i++)
-        newK[i] = m.at<double>(i / 3, i % 3);
+    to_row_major(m, newK);
     roi[0] = r.x, roi[1] = r.y, roi[2] = r.width, roi[3] = r.height;
 }
 
@@ -305,8 +297,7 @@ extern "C" void shim_fisheye_new_camera_matrix(const double K[9], const double D
     cv::Mat p;
     cv::fisheye::estimateNewCameraMatrixForUndistortRectify(
         k, d, cv::Size(width, height), rot, p, balance, cv::Size(new_width, new_height), fov_scale);
-    for (int i = 0; i < 9; i++)
-        P[i] = p.at<double>(i / 3, i % 3);
+    to_row_major(p, P);
 }
 
 extern "C" void shim_init_undistort_rectify_map(const double K[9], const double *dist, int ndist,

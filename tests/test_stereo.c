@@ -49,6 +49,26 @@ static void dist_of(const camproj_camera *c, double *d)
     memcpy(d, c->distortion.coeffs, 5 * sizeof *d);
 }
 
+/* OpenCV's rectification against camproj's: the rotations' entries into `er`; the focal
+ * lengths and principal points in pixels, P2's baseline term and Q's entries relative to
+ * their size (per 1000), into `ep`. */
+static void add_differences(const camproj_stereo_rectification *r, const double R1[9],
+                            const double R2[9], const double P1[12], const double P2[12],
+                            const double Q[16], err_stats *er, err_stats *ep)
+{
+    for (int i = 0; i < 9; i++) {
+        err_add(er, fabs(r->R1.m[i / 3][i % 3] - R1[i]));
+        err_add(er, fabs(r->R2.m[i / 3][i % 3] - R2[i]));
+    }
+    for (int i = 0; i < 12; i++) {
+        const double scale = i % 4 == 3 ? fmax(1.0, fabs(P2[i]) / 1000.0) : 1.0;
+        err_add(ep, fabs(r->P1.m[i / 4][i % 4] - P1[i]));
+        err_add(ep, fabs(r->P2.m[i / 4][i % 4] - P2[i]) / scale);
+    }
+    for (int i = 0; i < 16; i++)
+        err_add(ep, fabs(r->Q.m[i / 4][i % 4] - Q[i]) / fmax(1.0, fabs(Q[i]) / 1000.0));
+}
+
 /* Every option against OpenCV: the rotations exactly (the same formulas in double), the
  * matrices and regions to what OpenCV's 5-iteration undistortion of float corners leaves. */
 START_TEST(matches_opencv)
@@ -84,19 +104,7 @@ START_TEST(matches_opencv)
                 shim_stereo_rectify(K1, D1, 5, K2, D2, 5, W, H, R, T, zero, alphas[a],
                                     (int)o.new_width, (int)o.new_height, R1, R2, P1, P2, Q, roi1,
                                     roi2);
-                for (int i = 0; i < 9; i++) {
-                    err_add(&er, fabs(r.R1.m[i / 3][i % 3] - R1[i]));
-                    err_add(&er, fabs(r.R2.m[i / 3][i % 3] - R2[i]));
-                }
-                /* Focal lengths and principal points in pixels; P2's baseline term and
-                 * Q's entries relative to their size. */
-                for (int i = 0; i < 12; i++) {
-                    const double scale = i % 4 == 3 ? fmax(1.0, fabs(P2[i]) / 1000.0) : 1.0;
-                    err_add(&ep, fabs(r.P1.m[i / 4][i % 4] - P1[i]));
-                    err_add(&ep, fabs(r.P2.m[i / 4][i % 4] - P2[i]) / scale);
-                }
-                for (int i = 0; i < 16; i++)
-                    err_add(&ep, fabs(r.Q.m[i / 4][i % 4] - Q[i]) / fmax(1.0, fabs(Q[i]) / 1000.0));
+                add_differences(&r, R1, R2, P1, P2, Q, &er, &ep);
                 const camproj_roi *mine[2] = {&r.roi1, &r.roi2};
                 const int *theirs[2] = {roi1, roi2};
                 for (int k = 0; k < 2; k++) {
@@ -155,18 +163,7 @@ START_TEST(fisheye_matches_opencv)
                     shim_fisheye_stereo_rectify(K[0], D[0], K[1], D[1], W, H, R, T, zero,
                                                 (int)o.new_width, (int)o.new_height, o.balance,
                                                 o.fov_scale, R1, R2, P1, P2, Q);
-                    for (int i = 0; i < 9; i++) {
-                        err_add(&er, fabs(r.R1.m[i / 3][i % 3] - R1[i]));
-                        err_add(&er, fabs(r.R2.m[i / 3][i % 3] - R2[i]));
-                    }
-                    for (int i = 0; i < 12; i++) {
-                        const double scale = i % 4 == 3 ? fmax(1.0, fabs(P2[i]) / 1000.0) : 1.0;
-                        err_add(&ep, fabs(r.P1.m[i / 4][i % 4] - P1[i]));
-                        err_add(&ep, fabs(r.P2.m[i / 4][i % 4] - P2[i]) / scale);
-                    }
-                    for (int i = 0; i < 16; i++)
-                        err_add(&ep,
-                                fabs(r.Q.m[i / 4][i % 4] - Q[i]) / fmax(1.0, fabs(Q[i]) / 1000.0));
+                    add_differences(&r, R1, R2, P1, P2, Q, &er, &ep);
                     ck_assert_int_gt(r.roi1.width, 0);
                     ck_assert_int_gt(r.roi2.height, 0);
                 }

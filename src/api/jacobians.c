@@ -94,10 +94,8 @@ static void jacobian_points(const jacobian_pass *p, size_t k0, size_t k1, size_t
             cp_project_jacobian(&p->setup, w, &jac);
             const bool has_pixel =
                 jac.status == CAMPROJ_POINT_OK || jac.status == CAMPROJ_POINT_OUTSIDE_IMAGE;
-            if (has_pixel && !writable(p, &jac)) {
-                cp_project_jacobian(&p->setup, cp_v3(NAN, NAN, NAN), &jac); /* all NaN */
-                jac.status = CAMPROJ_POINT_NONFINITE;
-            }
+            if (has_pixel && !writable(p, &jac))
+                cp_point_jacobian_invalidate(&jac, CAMPROJ_POINT_NONFINITE);
             for (int k = 0; k < OUT_COUNT; k++) {
                 if (!p->out[k].data)
                     continue;
@@ -135,10 +133,9 @@ static camproj_status run(camproj_context *ctx, const jacobian_pass *p,
 static camproj_status prepare(const camproj_camera *camera, const camproj_input_view *points,
                               jacobian_pass *p)
 {
-    CP_CHECK_NOT_NULL(camera, "camera");
     CP_CHECK_NOT_NULL(points, "points");
     memset(p, 0, sizeof *p);
-    CP_TRY(cp_jacobian_setup_init(camera, &p->setup));
+    CP_TRY(cp_jacobian_setup_init(camera, &p->setup)); /* checks the camera, NULL included */
     return cp_check_input_view(points, 3, "points", &p->points);
 }
 

@@ -35,4 +35,7 @@ typedef struct cp_point_jacobian {
 
 void cp_project_jacobian(const cp_jacobian_setup *s, cp_vec3 world, cp_point_jacobian *out);
 
+/* A point without derivatives: its pixel and every derivative NaN, with `status`. */
+void cp_point_jacobian_invalidate(cp_point_jacobian *o, unsigned status);
+
 #endif

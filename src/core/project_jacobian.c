@@ -142,9 +142,11 @@ static void lens_derivatives(const cp_jacobian_setup *s, cp_vec2 n, cp_vec2 *d, 
     }
 }
 
-static void set_nan(cp_point_jacobian *o)
+void cp_point_jacobian_invalidate(cp_point_jacobian *o, unsigned status)
 {
     const double nan = NAN;
+    o->u = o->v = nan;
+    o->status = status;
     double *all[5] = {&o->point[0][0], &o->rotation[0][0], &o->translation[0][0],
                       &o->intrinsics[0][0], &o->lens[0][0]};
     const size_t sizes[5] = {6, 6, 6, 10, 2 * CP_JACOBIAN_MAX_LENS};
@@ -157,10 +159,9 @@ void cp_project_jacobian(const cp_jacobian_setup *s, cp_vec3 world, cp_point_jac
 {
     const cp_camera *c = &s->camera;
     const cp_projection pr = cp_project(*c, world);
+    cp_point_jacobian_invalidate(o, pr.status);
     o->u = pr.u;
     o->v = pr.v;
-    o->status = pr.status;
-    set_nan(o);
     /* As projections give OUTSIDE_IMAGE points their pixel, they get their derivatives. */
     if (pr.status != CP_STATUS_OK && pr.status != CP_STATUS_OUTSIDE_IMAGE)
         return;

@@ -37,10 +37,9 @@ static camproj_status check_camera(const camproj_camera *c, const char *name, cp
     return CAMPROJ_OK;
 }
 
-/* The mean of the four corner pixels' centres ((0, 0) to (w - 1, h - 1)), undistorted,
- * rotated by `rot` and mapped to pixels of focal length f with the principal point at 0. */
-static camproj_status corner_mean(const cp_camera *c, const camproj_mat3 *rot, double f, double w,
-                                  double h, double *x, double *y)
+/* cv::undistortPoints' R and P for a rectified camera: rotation `rot`, then pixels of focal
+ * length f (both axes) with the principal point at (cx, cy). */
+static cp_rectify rectified_pixels(const camproj_mat3 *rot, double f, double cx, double cy)
 {
     cp_rectify r;
     memset(&r, 0, sizeof r);
@@ -48,6 +47,17 @@ static camproj_status corner_mean(const cp_camera *c, const camproj_mat3 *rot, d
     memcpy(r.rot, &rot->m[0][0], sizeof r.rot);
     r.to_pixels = 1u;
     r.fx = r.fy = f;
+    r.cx = cx;
+    r.cy = cy;
+    return r;
+}
+
+/* The mean of the four corner pixels' centres ((0, 0) to (w - 1, h - 1)), undistorted,
+ * rotated by `rot` and mapped to pixels of focal length f with the principal point at 0. */
+static camproj_status corner_mean(const cp_camera *c, const camproj_mat3 *rot, double f, double w,
+                                  double h, double *x, double *y)
+{
+    const cp_rectify r = rectified_pixels(rot, f, 0.0, 0.0);
     camproj_solver_criteria crit = camproj_solver_criteria_default();
     *x = *y = 0.0;
     for (int i = 0; i < 4; i++) {
@@ -137,14 +147,7 @@ static camproj_status fisheye_rectified(const camproj_camera *first, const campr
     fill_matrices(f, cx, cy, t2.x, 0, &r);
     camproj_roi *roi[2] = {&r.roi1, &r.roi2};
     for (int c = 0; c < 2; c++) {
-        cp_rectify rr;
-        memset(&rr, 0, sizeof rr);
-        rr.has_rotation = 1u;
-        memcpy(rr.rot, &rot[c].m[0][0], sizeof rr.rot);
-        rr.to_pixels = 1u;
-        rr.fx = rr.fy = f;
-        rr.cx = cx[c];
-        rr.cy = cy[c];
+        const cp_rectify rr = rectified_pixels(&rot[c], f, cx[c], cy[c]);
         /* A fisheye image's corners often lie outside the lens's image circle: then no
          * rectangle of the border is known, and the region is empty. */
         cp_rect inner, outer;
@@ -251,14 +254,7 @@ static camproj_status rectify_checked(const camproj_camera *first, const camproj
     /* Rectangles of each rectified image before scaling, then alpha's scale. */
     cp_rect inner[2], outer[2];
     for (int k = 0; k < 2; k++) {
-        cp_rectify r;
-        memset(&r, 0, sizeof r);
-        r.has_rotation = 1u;
-        memcpy(r.rot, &rot[k].m[0][0], sizeof r.rot);
-        r.to_pixels = 1u;
-        r.fx = r.fy = f;
-        r.cx = ccx[k];
-        r.cy = ccy[k];
+        const cp_rectify r = rectified_pixels(&rot[k], f, ccx[k], ccy[k]);
         CP_TRY(cp_undistort_rectangles(&cam[k], &r, first->image_width, first->image_height,
                                        &inner[k], &outer[k]));
     }
