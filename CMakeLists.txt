@@ -69,7 +69,9 @@ pkg_check_modules(YAML REQUIRED IMPORTED_TARGET yaml-0.1)
 add_subdirectory(src)
 
 if(CAMPROJ_BUILD_TESTS OR CAMPROJ_BUILD_TOOLS)
-  find_package(OpenCV REQUIRED COMPONENTS core calib3d imgproc imgcodecs)
+  # ccalib (libopencv-contrib-dev) for cv::omnidir, the reference of Mei's model in the
+  # tests and the benchmark.
+  find_package(OpenCV REQUIRED COMPONENTS core calib3d imgproc imgcodecs ccalib)
 endif()
 # The smoke check needs nothing but the library, so that cross builds run it too (under
 # CMAKE_CROSSCOMPILING_EMULATOR: tools/scripts/cross-aarch64.sh).

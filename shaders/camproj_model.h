@@ -125,6 +125,14 @@ float cp_tan(float x)
 #define CP_LENS_NONE 0u
 #define CP_LENS_BROWN_CONRADY 1u
 #define CP_LENS_KANNALA_BRANDT 2u
+/* Lenses that map a ray rather than a normalised point (they see 180 degrees and more). */
+#define CP_LENS_UNIFIED 3u
+#define CP_LENS_EXTENDED_UNIFIED 4u
+#define CP_LENS_DOUBLE_SPHERE 5u
+#define CP_LENS_FOV 6u
+#define CP_LENS_MEI 7u
+#define CP_LENS_FISHEYE624 8u
+#define CP_LENS_THIN_PRISM_FISHEYE 9u
 
 #define CP_FLAG_TILT 1u
 #define CP_FLAG_IMAGE_BOUNDS 2u
@@ -168,12 +176,15 @@ CP_STRUCT_END(cp_vec3)
     R(z_ref)          /* weak perspective reference depth */                                \
     A(affine, 8)      /* affine camera: rows u and v of [A | a] acting on X_c */            \
     A(k, 12)          /* Brown-Conrady k1 k2 p1 p2 k3 k4 k5 k6 s1 s2 s3 s4 (OpenCV 0..11); \
-                         Kannala-Brandt k1 k2 k3 k4 in 0..3 */                              \
+                         Kannala-Brandt k1 k2 k3 k4 in 0..3; the ray lenses as            \
+                         cp_prepare_lens lays them out (src/core/distortion.c) */           \
+    R(xi)             /* Mei: the unit sphere's offset */                                   \
     A(tilt, 9)        /* tilted-sensor homography, row-major (OpenCV's matTilt) */          \
     A(tilt_inv, 9)    /* its inverse */                                                     \
     R(domain_r2)      /* undistorted normalised radius^2 must be below this */             \
     R(domain_rd)      /* distorted radius reached at the domain's edge */                   \
-    R(domain_theta)   /* Kannala-Brandt: largest valid angle from the axis */               \
+    R(domain_theta)   /* Kannala-Brandt and ray lenses: largest valid angle from the axis */\
+    R(domain_cos)     /* ray lenses: cos(domain_theta); a ray is valid if z > this |ray| */ \
     R(width)          /* image size when CP_FLAG_IMAGE_BOUNDS is set */                     \
     R(height)
 
@@ -487,6 +498,251 @@ CP_FN cp_real cp_kb_theta_d_derivative(cp_camera c, cp_real t)
            t2 * (3.0 * c.k[0] + t2 * (5.0 * c.k[1] + t2 * (7.0 * c.k[2] + t2 * 9.0 * c.k[3])));
 }
 
+/* ------------------------------------------------------------------ ray lenses */
+/* The unified family (UCM, EUCM, double sphere), FOV, Mei's omnidirectional camera and the
+ * fisheye models with tangential and thin-prism terms map a ray, not a normalised point:
+ * they see 180 degrees and more. Each projection is homogeneous of degree 0 in the ray,
+ * so the ray is first scaled by its largest component (no overflow, any units). Their
+ * valid domain is a cone about the optical axis: the ray's angle from the axis must stay
+ * below domain_theta, i.e. z > cos(domain_theta) |ray| (src/core/lens_domain.c derives
+ * the angle from each model's closed-form condition). Coefficients in k[] as
+ * cp_prepare_lens lays them out:
+ *   UNIFIED, EXTENDED_UNIFIED  k[0] alpha, k[1] beta (1 for UCM)
+ *   DOUBLE_SPHERE              k[0] xi, k[1] alpha
+ *   FOV                        k[0] w, k[1] 2 tan(w / 2)
+ *   MEI                        xi; k[0..3] k1 k2 p1 p2 in Brown-Conrady's slots
+ *   FISHEYE624, THIN_PRISM     radial k[0] k[1] k[4] k[5] k[6] k[7] (theta^2 .. theta^12),
+ *                              tangential k[2] k[3] and prism k[8..11] in Brown-Conrady's
+ *                              slots (cp_bc_apply). */
+CP_FN bool cp_lens_takes_ray(cp_uint lens)
+{
+    return lens >= CP_LENS_UNIFIED;
+}
+
+CP_FN bool cp_lens_is_fisheye_prism(cp_uint lens)
+{
+    return lens == CP_LENS_FISHEYE624 || lens == CP_LENS_THIN_PRISM_FISHEYE;
+}
+
+/* atan2(y, x) for y >= 0: the angle in [0, pi] (GLSL's atan(y, x) has no accuracy bound). */
+CP_FN cp_real cp_angle_of(cp_real y, cp_real x)
+{
+    if (x > 0.0)
+        return cp_atan(y / x);
+    if (y > 0.0)
+        return 1.5707963267948966 + cp_atan(-x / y);
+    return x < 0.0 ? 3.141592653589793 : 0.0;
+}
+
+/* The fisheye models' radial factor g(s) = 1 + k0 s + .. + k5 s^6 at s = theta^2, and g'. */
+CP_FN cp_real cp_fp_radial(cp_camera c, cp_real s)
+{
+    return 1.0 +
+           s * (c.k[0] + s * (c.k[1] + s * (c.k[4] + s * (c.k[5] + s * (c.k[6] + s * c.k[7])))));
+}
+
+CP_FN cp_real cp_fp_radial_derivative(cp_camera c, cp_real s)
+{
+    return c.k[0] +
+           s * (2.0 * c.k[1] +
+                s * (3.0 * c.k[4] + s * (4.0 * c.k[5] + s * (5.0 * c.k[6] + s * 6.0 * c.k[7]))));
+}
+
+/* The fisheye models on the equidistant point e = theta (x, y) / r: FISHEYE624 scales e by
+ * g and adds the tangential and prism terms of the scaled point (Project Aria, COLMAP's
+ * RAD_TAN_THIN_PRISM_FISHEYE); THIN_PRISM_FISHEYE adds those of e itself (COLMAP). */
+CP_FN cp_vec2 cp_fp_map(cp_camera c, cp_vec2 e)
+{
+    cp_real s = e.x * e.x + e.y * e.y;
+    cp_real g = cp_fp_radial(c, s);
+    if (c.lens == CP_LENS_THIN_PRISM_FISHEYE)
+        return cp_bc_apply(c, e, s, g);
+    cp_vec2 p = cp_v2(e.x * g, e.y * g);
+    return cp_bc_apply(c, p, p.x * p.x + p.y * p.y, 1.0);
+}
+
+/* The Jacobian of cp_bc_apply's tangential and prism terms alone, at p with r2 = |p|^2. */
+CP_FN cp_lens_jacobian cp_bc_terms_jacobian(cp_camera c, cp_vec2 p, cp_real r2)
+{
+    cp_real prism_x = c.k[8] + 2.0 * c.k[9] * r2;
+    cp_real prism_y = c.k[10] + 2.0 * c.k[11] * r2;
+    cp_lens_jacobian o;
+    o.p = p;
+    o.j00 = 2.0 * c.k[2] * p.y + 6.0 * c.k[3] * p.x + 2.0 * p.x * prism_x;
+    o.j01 = 2.0 * c.k[2] * p.x + 2.0 * c.k[3] * p.y + 2.0 * p.y * prism_x;
+    o.j10 = 2.0 * c.k[2] * p.x + 2.0 * c.k[3] * p.y + 2.0 * p.x * prism_y;
+    o.j11 = 6.0 * c.k[2] * p.y + 2.0 * c.k[3] * p.x + 2.0 * p.y * prism_y;
+    return o;
+}
+
+CP_FN cp_lens_jacobian cp_fp_map_jacobian(cp_camera c, cp_vec2 e)
+{
+    cp_real s = e.x * e.x + e.y * e.y;
+    cp_real g = cp_fp_radial(c, s);
+    cp_real gs = cp_fp_radial_derivative(c, s);
+    /* The radial part e g(|e|^2): g I + 2 g' e e^T. */
+    cp_real a00 = g + 2.0 * e.x * e.x * gs;
+    cp_real a01 = 2.0 * e.x * e.y * gs;
+    cp_real a11 = g + 2.0 * e.y * e.y * gs;
+    cp_lens_jacobian o;
+    if (c.lens == CP_LENS_THIN_PRISM_FISHEYE) {
+        cp_lens_jacobian t = cp_bc_terms_jacobian(c, e, s);
+        o.p = cp_bc_apply(c, e, s, g);
+        o.j00 = a00 + t.j00;
+        o.j01 = a01 + t.j01;
+        o.j10 = a01 + t.j10;
+        o.j11 = a11 + t.j11;
+        return o;
+    }
+    cp_vec2 p = cp_v2(e.x * g, e.y * g);
+    cp_real r2 = p.x * p.x + p.y * p.y;
+    cp_lens_jacobian t = cp_bc_terms_jacobian(c, p, r2);
+    o.p = cp_bc_apply(c, p, r2, 1.0);
+    /* (I + T) A */
+    o.j00 = (1.0 + t.j00) * a00 + t.j01 * a01;
+    o.j01 = (1.0 + t.j00) * a01 + t.j01 * a11;
+    o.j10 = t.j10 * a00 + (1.0 + t.j11) * a01;
+    o.j11 = t.j10 * a01 + (1.0 + t.j11) * a11;
+    return o;
+}
+
+/* A ray inside the domain -> its distorted normalised point. */
+CP_FN cp_vec2 cp_ray_lens_map(cp_camera c, cp_vec3 q)
+{
+    cp_real x = q.x;
+    cp_real y = q.y;
+    cp_real z = q.z;
+    cp_real r2 = x * x + y * y;
+    if (c.lens == CP_LENS_UNIFIED || c.lens == CP_LENS_EXTENDED_UNIFIED) {
+        /* Khomutenko et al. 2016: (x, y) / (alpha rho + (1 - alpha) z), rho^2 = beta r^2 + z^2 */
+        cp_real rho = sqrt(c.k[1] * r2 + z * z);
+        cp_real den = c.k[0] * rho + (1.0 - c.k[0]) * z;
+        return cp_v2(x / den, y / den);
+    }
+    if (c.lens == CP_LENS_DOUBLE_SPHERE) {
+        /* Usenko et al. 2018: shift by xi along z on the first sphere, then UCM(alpha). */
+        cp_real d1 = sqrt(r2 + z * z);
+        cp_real zs = c.k[0] * d1 + z;
+        cp_real d2 = sqrt(r2 + zs * zs);
+        cp_real den = c.k[1] * d2 + (1.0 - c.k[1]) * zs;
+        return cp_v2(x / den, y / den);
+    }
+    if (c.lens == CP_LENS_MEI) {
+        /* Mei and Rives 2007 (cv::omnidir): the unit sphere seen from xi above its centre,
+         * then Brown-Conrady k1 k2 p1 p2. */
+        cp_real den = z + c.xi * sqrt(r2 + z * z);
+        return cp_bc_map(c, cp_v2(x / den, y / den));
+    }
+    cp_real r = sqrt(r2);
+    if (c.lens == CP_LENS_FOV) {
+        /* Devernay and Faugeras 2001: r_d = atan(2 r_u tan(w / 2)) / w, continued beyond 90
+         * degrees as atan2 (Basalt). */
+        cp_real scale = r > 1e-8 * z ? cp_angle_of(c.k[1] * r, z) / (c.k[0] * r)
+                                     : c.k[1] / (c.k[0] * z);
+        return cp_v2(x * scale, y * scale);
+    }
+    cp_real scale = r > 1e-8 * z ? cp_angle_of(r, z) / r : 1.0 / z;
+    return cp_fp_map(c, cp_v2(x * scale, y * scale));
+}
+
+/* A ray -> distorted normalised point, with the domain check. */
+CP_FN cp_lens_out cp_distort_ray(cp_camera c, cp_vec3 q)
+{
+    cp_lens_out o;
+    cp_real big = cp_max(cp_abs(q.x), cp_max(cp_abs(q.y), cp_abs(q.z)));
+    cp_vec3 u = cp_v3(q.x / big, q.y / big, q.z / big);
+    if (!(u.z > c.domain_cos * sqrt(u.x * u.x + u.y * u.y + u.z * u.z))) {
+        o.p = cp_nan2();
+        o.status = CP_STATUS_OUT_OF_DOMAIN;
+        return o;
+    }
+    o.p = cp_ray_lens_map(c, u);
+    o.status = CP_STATUS_OK;
+    return o;
+}
+
+/* A ray found by unprojection -> its normalised point, which exists only in front of the
+ * camera's plane (z > 0): a pixel of a wide-angle lens can see a ray behind it. */
+CP_FN cp_solve_out cp_ray_solution(cp_vec3 ray, cp_uint iterations)
+{
+    cp_solve_out o;
+    o.iterations = iterations;
+    o.p = cp_nan2();
+    o.status = CP_STATUS_BEHIND;
+    if (!(ray.z > 0.0))
+        return o;
+    cp_vec2 n = cp_v2(ray.x / ray.z, ray.y / ray.z);
+    o.status = CP_STATUS_NONFINITE;
+    if (!(cp_isfinite(n.x) && cp_isfinite(n.y)))
+        return o;
+    o.p = n;
+    o.status = CP_STATUS_OK;
+    return o;
+}
+
+/* The closed-form unprojections (UCM, EUCM, double sphere, FOV) of a distorted normalised
+ * point; beyond the image of the domain's edge (domain_rd) the point is OUT_OF_DOMAIN. */
+CP_FN cp_solve_out cp_undistort_closed(cp_camera c, cp_vec2 t)
+{
+    cp_solve_out o;
+    o.p = cp_nan2();
+    o.iterations = 0u;
+    o.status = CP_STATUS_OUT_OF_DOMAIN;
+    cp_real r2 = t.x * t.x + t.y * t.y;
+    if (!(sqrt(r2) < c.domain_rd))
+        return o;
+    if (c.lens == CP_LENS_FOV) {
+        cp_real rd = sqrt(r2);
+        cp_real angle = c.k[0] * rd;
+        if (!(angle < 1.5707963267948966)) {
+            o.status = CP_STATUS_BEHIND;
+            return o;
+        }
+        cp_real scale = rd > 0.0 ? cp_tan(angle) / (c.k[1] * rd) : c.k[0] / c.k[1];
+        return cp_ray_solution(cp_v3(t.x * scale, t.y * scale, 1.0), 0u);
+    }
+    cp_real alpha = c.lens == CP_LENS_DOUBLE_SPHERE ? c.k[1] : c.k[0];
+    cp_real beta = c.lens == CP_LENS_DOUBLE_SPHERE ? 1.0 : c.k[1];
+    /* The unified model's inverse: the height of (t, mz) on its (ellipsoid) surface. */
+    cp_real mz = (1.0 - beta * alpha * alpha * r2) /
+                 (alpha * sqrt(1.0 - (2.0 * alpha - 1.0) * beta * r2) + 1.0 - alpha);
+    if (c.lens != CP_LENS_DOUBLE_SPHERE)
+        return cp_ray_solution(cp_v3(t.x, t.y, mz), 0u);
+    /* The double sphere's second step: back from the shifted sphere by xi. */
+    cp_real xi = c.k[0];
+    cp_real disc = mz * mz + (1.0 - xi * xi) * r2;
+    if (!(disc >= 0.0))
+        return o;
+    cp_real s = (mz * xi + sqrt(disc)) / (mz * mz + r2);
+    return cp_ray_solution(cp_v3(s * t.x, s * t.y, s * mz - xi), 0u);
+}
+
+/* The solution of the iterative ray lenses, found on their intermediate plane (Mei's
+ * sphere-projected point, the fisheye models' equidistant point) -> normalised point. */
+CP_FN cp_solve_out cp_lift_solution(cp_camera c, cp_solve_out s)
+{
+    if (s.status != CP_STATUS_OK)
+        return s;
+    cp_vec2 m = s.p;
+    cp_real r2 = m.x * m.x + m.y * m.y;
+    if (c.lens == CP_LENS_MEI) {
+        /* The point of the unit sphere seen at m from (0, 0, -xi). */
+        cp_real disc = 1.0 + (1.0 - c.xi * c.xi) * r2;
+        if (!(disc >= 0.0)) {
+            s.p = cp_nan2();
+            s.status = CP_STATUS_OUT_OF_DOMAIN;
+            return s;
+        }
+        cp_real f = (c.xi + sqrt(disc)) / (1.0 + r2);
+        return cp_ray_solution(cp_v3(f * m.x, f * m.y, f - c.xi), s.iterations);
+    }
+    cp_real theta = sqrt(r2);
+    if (!(theta < 1.5707963267948966))
+        return cp_ray_solution(cp_v3(m.x, m.y, 0.0), s.iterations);
+    cp_real scale = theta > 0.0 ? cp_tan(theta) / theta : 1.0;
+    return cp_ray_solution(cp_v3(m.x * scale, m.y * scale, 1.0), s.iterations);
+}
+
 /* ------------------------------------------------------------------ distortion */
 /* Ideal normalised point -> distorted normalised point, with the domain check. */
 CP_FN cp_lens_out cp_distort(cp_camera c, cp_vec2 n)
@@ -496,6 +752,8 @@ CP_FN cp_lens_out cp_distort(cp_camera c, cp_vec2 n)
     o.status = CP_STATUS_OK;
     if (c.lens == CP_LENS_NONE)
         return o;
+    if (cp_lens_takes_ray(c.lens))
+        return cp_distort_ray(c, cp_v3(n.x, n.y, 1.0));
     cp_real r2 = n.x * n.x + n.y * n.y;
     if (!(r2 < c.domain_r2)) {
         o.p = cp_nan2();
@@ -542,11 +800,28 @@ CP_FN cp_vec2 cp_bc_newton_step(cp_lens_jacobian e, cp_vec2 goal)
     return cp_v2((e.j11 * fx - e.j01 * fy) / det, (e.j00 * fy - e.j10 * fx) / det);
 }
 
+/* The map the two-dimensional solver inverts, with and without its Jacobian. */
+CP_FN cp_lens_jacobian cp_plane_map_jacobian(cp_camera c, cp_vec2 x)
+{
+    if (cp_lens_is_fisheye_prism(c.lens))
+        return cp_fp_map_jacobian(c, x);
+    return cp_bc_map_jacobian(c, x);
+}
+
+CP_FN cp_vec2 cp_plane_map(cp_camera c, cp_vec2 x)
+{
+    if (cp_lens_is_fisheye_prism(c.lens))
+        return cp_fp_map(c, x);
+    return cp_bc_map(c, x);
+}
+
 /* Newton's method on D(x) = goal, kept inside the valid disc so that it can never settle
  * on the far side of a fold; each step is halved until it lowers |D(x) - goal|, for which
  * the Newton direction is always a descent direction. The caller's criterion is checked
- * on `err`, the residual after the tilt, in the caller's units. */
-CP_FN cp_solve_out cp_undistort_bc(cp_camera c, cp_vec2 target, cp_metric m, cp_uint max_iter,
+ * on `err`, the residual after the tilt, in the caller's units. D is Brown-Conrady's map
+ * (also Mei's, on its sphere-projected point) or the fisheye models' (on the equidistant
+ * point); x is in that plane, which the valid disc (domain_r2) is in too. */
+CP_FN cp_solve_out cp_undistort_plane(cp_camera c, cp_vec2 target, cp_metric m, cp_uint max_iter,
                                    cp_real tol)
 {
     cp_solve_out o;
@@ -568,7 +843,7 @@ CP_FN cp_solve_out cp_undistort_bc(cp_camera c, cp_vec2 target, cp_metric m, cp_
         cp_real shrink = 0.5 * sqrt(c.domain_r2 / goal_r2);
         x = cp_v2(goal.x * shrink, goal.y * shrink);
     }
-    cp_lens_jacobian e = cp_bc_map_jacobian(c, x);
+    cp_lens_jacobian e = cp_plane_map_jacobian(c, x);
     cp_real fit = cp_metric_norm(m, e.p.x - goal.x, e.p.y - goal.y);
     cp_real err = cp_bc_residual(c, e.p, target, m);
     cp_uint it = 0u;
@@ -579,7 +854,7 @@ CP_FN cp_solve_out cp_undistort_bc(cp_camera c, cp_vec2 target, cp_metric m, cp_
         for (cp_uint b = 0u; b < CP_MAX_BACKTRACK && !accepted; b++) {
             cp_vec2 xn = cp_v2(x.x - lambda * step.x, x.y - lambda * step.y);
             if (xn.x * xn.x + xn.y * xn.y < c.domain_r2) {
-                cp_lens_jacobian en = cp_bc_map_jacobian(c, xn);
+                cp_lens_jacobian en = cp_plane_map_jacobian(c, xn);
                 cp_real fitn = cp_metric_norm(m, en.p.x - goal.x, en.p.y - goal.y);
                 if (fitn < fit) {
                     x = xn;
@@ -602,7 +877,7 @@ CP_FN cp_solve_out cp_undistort_bc(cp_camera c, cp_vec2 target, cp_metric m, cp_
         cp_vec2 step = cp_bc_newton_step(e, goal);
         cp_vec2 xn = cp_v2(x.x - step.x, x.y - step.y);
         if (xn.x * xn.x + xn.y * xn.y < c.domain_r2 &&
-            cp_bc_residual(c, cp_bc_map(c, xn), target, m) <= err)
+            cp_bc_residual(c, cp_plane_map(c, xn), target, m) <= err)
             x = xn;
         o.p = x;
         o.status = CP_STATUS_OK;
@@ -666,7 +941,7 @@ CP_FN cp_solve_out cp_undistort_kb(cp_camera c, cp_vec2 target, cp_metric m, cp_
     }
     o.iterations = it;
     if (err <= tol) {
-        /* Polish as in cp_undistort_bc. */
+        /* Polish as in cp_undistort_plane. */
         cp_real slope = cp_kb_theta_d_derivative(c, theta);
         if (slope > 0.0) {
             cp_real tn = theta - f / slope;
@@ -722,7 +997,11 @@ CP_FN cp_solve_out cp_undistort(cp_camera c, cp_vec2 target, cp_metric m, cp_uin
     }
     if (c.lens == CP_LENS_KANNALA_BRANDT)
         return cp_undistort_kb(c, target, m, max_iter, tol);
-    return cp_undistort_bc(c, target, m, max_iter, tol);
+    if (c.lens == CP_LENS_BROWN_CONRADY)
+        return cp_undistort_plane(c, target, m, max_iter, tol);
+    if (c.lens == CP_LENS_MEI || cp_lens_is_fisheye_prism(c.lens))
+        return cp_lift_solution(c, cp_undistort_plane(c, target, m, max_iter, tol));
+    return cp_undistort_closed(c, target);
 }
 
 /* ------------------------------------------------------------------ whole cameras */
@@ -744,12 +1023,19 @@ CP_FN cp_projection cp_project(cp_camera c, cp_vec3 w)
         px = cp_v2(cp_affine_dot(c.affine[0], q.x, c.affine[1], q.y, c.affine[2], q.z, c.affine[3]),
                    cp_affine_dot(c.affine[4], q.x, c.affine[5], q.y, c.affine[6], q.z, c.affine[7]));
     } else {
-        if (!(q.z > 0.0)) {
+        /* A ray lens on a perspective camera sees behind its plane; otherwise (and under
+         * weak perspective, which is for points in front) z must be positive. */
+        bool ray = cp_lens_takes_ray(c.lens) && c.model == CP_MODEL_PERSPECTIVE;
+        if (!(q.z > 0.0) && !ray) {
             o.status = CP_STATUS_BEHIND;
             return o;
         }
         cp_real s = c.plane_sign / (c.model == CP_MODEL_PERSPECTIVE ? q.z : c.z_ref);
-        cp_lens_out l = cp_distort(c, cp_v2(q.x * s, q.y * s));
+        cp_lens_out l;
+        if (ray)
+            l = cp_distort_ray(c, cp_v3(c.plane_sign * q.x, c.plane_sign * q.y, q.z));
+        else
+            l = cp_distort(c, cp_v2(q.x * s, q.y * s));
         if (l.status != CP_STATUS_OK) {
             o.status = l.status;
             return o;

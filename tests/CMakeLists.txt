@@ -1,7 +1,8 @@
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CHECK REQUIRED IMPORTED_TARGET check)
 
-# The OpenCV reference shim: the only C++ (and the only OpenCV) in the test suite.
+# The OpenCV reference shim: the only C++ (and the only OpenCV) in the test suite; with
+# cv::omnidir (ccalib, found by the top level) for Mei's omnidirectional model.
 add_library(camproj_opencv_shim STATIC opencv_shim.cpp)
 target_include_directories(camproj_opencv_shim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(camproj_opencv_shim PUBLIC ${OpenCV_LIBS})
@@ -14,7 +15,8 @@ endif()
 
 # One Check suite per module, each its own CTest test.
 set(CAMPROJ_TEST_SUITES homogeneous transform rotation pose camera distortion points context
-  new_camera maps remap undistorter calibration concurrency depth scene jacobians stereo)
+  new_camera maps remap undistorter calibration concurrency depth scene jacobians stereo
+  wide_angle)
 foreach(suite ${CAMPROJ_TEST_SUITES})
   add_executable(test_${suite} test_${suite}.c)
   target_link_libraries(test_${suite} PRIVATE camproj PkgConfig::CHECK camproj_opencv_shim

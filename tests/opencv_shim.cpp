@@ -4,6 +4,7 @@
 #include "opencv_shim.h"
 
 #include <opencv2/calib3d.hpp>
+#include <opencv2/ccalib/omnidir.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -418,4 +419,41 @@ void shim_filestorage_write(const char *path, const shim_calibration *c)
     if (c->nviews)
         fs << "extrinsic_parameters"
            << cv::Mat(c->nviews, 6, CV_64F, const_cast<double *>(&c->views[0][0]));
+}
+
+extern "C" void shim_omnidir_project_points(const double *xyz, size_t n, const double rvec[3],
+                                            const double tvec[3], const double K[9], double xi,
+                                            const double D[4], double *uv)
+{
+    cv::Mat pts(1, static_cast<int>(n), CV_64FC3, const_cast<double *>(xyz));
+    cv::Mat out;
+    cv::omnidir::projectPoints(pts, out, column(rvec, 3), column(tvec, 3), mat33(K), xi,
+                               cv::Mat(1, 4, CV_64F, const_cast<double *>(D)));
+    copy_points(out, uv, n);
+}
+
+extern "C" void shim_omnidir_undistort_points(const double *uv, size_t n, const double K[9],
+                                              double xi, const double D[4], double *xy)
+{
+    cv::Mat in(1, static_cast<int>(n), CV_64FC2, const_cast<double *>(uv));
+    cv::Mat out;
+    cv::Mat xi_m(1, 1, CV_64F, &xi);
+    cv::omnidir::undistortPoints(in, out, mat33(K), cv::Mat(1, 4, CV_64F, const_cast<double *>(D)),
+                                 xi_m, cv::Mat::eye(3, 3, CV_64F));
+    copy_points(out, xy, n);
+}
+
+extern "C" void shim_omnidir_undistort_map(const double K[9], double xi, const double D[4],
+                                           const double R[9], const double new_K[9], int width,
+                                           int height, int flags, float *map_x, float *map_y)
+{
+    cv::Mat mx, my;
+    cv::omnidir::initUndistortRectifyMap(mat33(K), cv::Mat(1, 4, CV_64F, const_cast<double *>(D)),
+                                         cv::Mat(1, 1, CV_64F, &xi), mat33(R), mat33(new_K),
+                                         cv::Size(width, height), CV_32FC1, mx, my, flags);
+    for (int v = 0; v < height; v++)
+        for (int u = 0; u < width; u++) {
+            map_x[static_cast<size_t>(v) * static_cast<size_t>(width) + static_cast<size_t>(u)] = mx.at<float>(v, u);
+            map_y[static_cast<size_t>(v) * static_cast<size_t>(width) + static_cast<size_t>(u)] = my.at<float>(v, u);
+        }
 }

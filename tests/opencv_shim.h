@@ -18,6 +18,22 @@ void shim_fisheye_project_points(const double *xyz, size_t n, const double rvec[
                                  const double tvec[3], const double K[9], const double D[4],
                                  double alpha, double *uv);
 
+/* cv::omnidir::projectPoints (Mei's model): K[9] with its skew K[1], D = k1 k2 p1 p2. */
+void shim_omnidir_project_points(const double *xyz, size_t n, const double rvec[3],
+                                 const double tvec[3], const double K[9], double xi,
+                                 const double D[4], double *uv);
+
+/* cv::omnidir::undistortPoints with R = I: normalised points (x/z, y/z), 2n doubles. */
+void shim_omnidir_undistort_points(const double *uv, size_t n, const double K[9], double xi,
+                                   const double D[4], double *xy);
+
+/* cv::omnidir::initUndistortRectifyMap into two float maps of width x height, row-major;
+ * flags one of cv::omnidir's RECTIFY_PERSPECTIVE (1), CYLINDRICAL (2), LONGLATI (3),
+ * STEREOGRAPHIC (4). */
+void shim_omnidir_undistort_map(const double K[9], double xi, const double D[4],
+                                const double R[9], const double new_K[9], int width, int height,
+                                int flags, float *map_x, float *map_y);
+
 /* cv::projectPoints with its Jacobian (2n rows of its columns, 10 + ndist, written into
  * rows of `max_cols` doubles); returns OpenCV's column count. */
 int shim_project_points_jacobian(const double *xyz, size_t n, const double rvec[3],

@@ -2,6 +2,7 @@
  * camera model (float32 and float64, packed and strided), the special points' statuses,
  * unprojection and undistortion with their backward errors. */
 #include "vk_test_util.h"
+#include "wide_angle_lenses.h"
 
 /* Every camera model, float64 and float32 arrays, packed and strided. */
 START_TEST(projection_every_model)
@@ -384,6 +385,123 @@ START_TEST(strong_wide_angle_lenses)
 }
 END_TEST
 
+/* The wide-angle lenses on the GPU against the CPU: projection of rays all around the
+ * domain (behind the camera's plane too) with the same statuses, unprojection and
+ * undistortion of their pixels (the same statuses: OK in front, BEHIND_CAMERA behind),
+ * and a map. Rays are kept off the decision boundaries float and double may see on either
+ * side: the domain's edge, the camera's plane, and 20 focal lengths out. Errors relative
+ * to 1 + |pixel| (the kernels' float32 rounds the pixel coordinates themselves). */
+START_TEST(wide_angle_lenses)
+{
+    const lens_case *l = &wide_lenses[_i];
+    camproj_context *gpu = vulkan_context();
+    camproj_context *cpu = cpu_context(2);
+    test_rng rng = {0xa11 + (uint64_t)_i};
+    camproj_intrinsics k = {500, 505, 0.8, 2000, 1500};
+    camproj_extrinsics e;
+    CK_OK(camproj_rotation_from_rvec(rng_rvec(&rng, 3.0), &e.R));
+    e.t = (camproj_vec3){rng_uniform(&rng, -0.5, 0.5), rng_uniform(&rng, -0.5, 0.5),
+                         rng_uniform(&rng, -0.5, 0.5)};
+    camproj_distortion d = lens_of(l);
+    camproj_camera cam;
+    CK_OK(camproj_camera_init_perspective(&k, &e, &d, IMAGE_W, IMAGE_H, &cam));
+    double edge = valid_angle(&d);
+    enum { N = 6000 };
+    double *xyz = malloc(3 * sizeof(double) * N);
+    camproj_vec3 *rays = malloc(sizeof(camproj_vec3) * N);
+    for (size_t i = 0; i < N;) {
+        double theta = rng_uniform(&rng, 0, fmin(M_PI, 1.1 * edge));
+        if (fabs(theta - edge) < 2e-3 || fabs(theta - M_PI / 2) < 2e-3)
+            continue;
+        camproj_vec3 c = ray_at(theta, rng_uniform(&rng, -M_PI, M_PI), rng_uniform(&rng, 1, 20));
+        camproj_vec3 w;
+        CK_OK(camproj_camera_to_world(&e, c, &w));
+        camproj_vec2 px;
+        camproj_point_status st;
+        CK_OK(camproj_project_point(&cam, w, &px, NULL, &st));
+        bool valued = st == CAMPROJ_POINT_OK || st == CAMPROJ_POINT_OUTSIDE_IMAGE;
+        if (valued && (hypot(px.x - k.cx, px.y - k.cy) > 20 * k.fx ||
+                       fabs(px.x + 0.5) < 0.05 || fabs(px.x - IMAGE_W + 0.5) < 0.05 ||
+                       fabs(px.y + 0.5) < 0.05 || fabs(px.y - IMAGE_H + 0.5) < 0.05))
+            continue;
+        xyz[3 * i] = w.x, xyz[3 * i + 1] = w.y, xyz[3 * i + 2] = w.z;
+        rays[i++] = c;
+    }
+    camproj_input_view in = camproj_input_packed(xyz, N, 3, CAMPROJ_SCALAR_FLOAT64);
+    projection ref = project_with(cpu, &cam, &in, N);
+    projection got = project_with(gpu, &cam, &in, N);
+    char label[128];
+    snprintf(label, sizeof label, "%s: projection (relative)", l->name);
+    err_stats proj = err_begin(label);
+    double *px = malloc(2 * sizeof(double) * N), *z = malloc(sizeof(double) * N);
+    size_t valued = 0;
+    for (size_t i = 0; i < N; i++) {
+        ck_assert_msg(got.status[i] == ref.status[i], "%s: point %zu is %s on the GPU, %s on the CPU",
+                      l->name, i, camproj_point_status_name(got.status[i]),
+                      camproj_point_status_name(ref.status[i]));
+        bool ok = ref.status[i] == CAMPROJ_POINT_OK || ref.status[i] == CAMPROJ_POINT_OUTSIDE_IMAGE;
+        if (ok)
+            err_add(&proj, hypot(got.uv[2 * i] - ref.uv[2 * i], got.uv[2 * i + 1] - ref.uv[2 * i + 1]) /
+                               (1 + hypot(ref.uv[2 * i], ref.uv[2 * i + 1])));
+        /* The valued pixels, for the inverse operations; depth 1 for rays behind. */
+        px[2 * valued] = ref.uv[2 * i], px[2 * valued + 1] = ref.uv[2 * i + 1];
+        z[valued] = rays[i].z > 0 ? ref.depth[i] : 1.0;
+        valued += ok;
+    }
+    ERR_CHECK(proj, TOL_GPU_WIDE_ANGLE_PROJECT_RELATIVE);
+    ck_assert(valued > N / 2);
+    /* Unprojection: the same statuses; the GPU's points reproject onto their pixels. */
+    double *wg = malloc(3 * sizeof(double) * valued), *wc = malloc(3 * sizeof(double) * valued);
+    unsigned char *sg = malloc(valued), *sc = malloc(valued);
+    camproj_input_view pin = camproj_input_packed(px, valued, 2, CAMPROJ_SCALAR_FLOAT64);
+    camproj_input_view zin = camproj_input_packed(z, valued, 1, CAMPROJ_SCALAR_FLOAT64);
+    camproj_unprojection_outputs og = {camproj_output_packed(wg, valued, 3, CAMPROJ_SCALAR_FLOAT64),
+                                       camproj_output_packed(sg, valued, 1, CAMPROJ_SCALAR_UINT8)};
+    camproj_unprojection_outputs oc = {camproj_output_packed(wc, valued, 3, CAMPROJ_SCALAR_FLOAT64),
+                                       camproj_output_packed(sc, valued, 1, CAMPROJ_SCALAR_UINT8)};
+    CK_OK(camproj_unproject_pixels(cpu, &cam, &pin, &zin, NULL, &oc, NULL));
+    CK_OK(camproj_unproject_pixels(gpu, &cam, &pin, &zin, NULL, &og, NULL));
+    snprintf(label, sizeof label, "%s: unprojection backward error (relative)", l->name);
+    err_stats back = err_begin(label);
+    for (size_t i = 0; i < valued; i++) {
+        ck_assert_msg(sg[i] == sc[i], "%s: pixel %zu is %s on the GPU, %s on the CPU", l->name, i,
+                      camproj_point_status_name(sg[i]), camproj_point_status_name(sc[i]));
+        ck_assert(sc[i] == CAMPROJ_POINT_OK || sc[i] == CAMPROJ_POINT_BEHIND_CAMERA);
+        if (sc[i] == CAMPROJ_POINT_OK)
+            err_add(&back, reprojection_px(&cam, wg + 3 * i, px + 2 * i) /
+                               (1 + hypot(px[2 * i], px[2 * i + 1])));
+    }
+    ERR_CHECK(back, TOL_GPU_WIDE_ANGLE_INVERSE_RELATIVE);
+    /* A pinhole view of the lens's middle, as the undistorter would make it. */
+    enum { W = 400, H = 300 };
+    float *mg = malloc(2 * sizeof(float) * W * H), *mc = malloc(2 * sizeof(float) * W * H);
+    unsigned char *msg = malloc(W * H), *msc = malloc(W * H);
+    camproj_intrinsics nk = {150, 150, 0, 199.5, 149.5};
+    camproj_map_options mo = {NULL, &nk};
+    camproj_map_outputs mog = {{mg, W, H, W * 8, 2, CAMPROJ_PIXEL_F32}, {0}, {0},
+                               {msg, W, H, W, 1, CAMPROJ_PIXEL_U8}};
+    camproj_map_outputs moc = {{mc, W, H, W * 8, 2, CAMPROJ_PIXEL_F32}, {0}, {0},
+                               {msc, W, H, W, 1, CAMPROJ_PIXEL_U8}};
+    CK_OK(camproj_undistort_map(gpu, &cam, &mo, &mog, NULL));
+    CK_OK(camproj_undistort_map(cpu, &cam, &mo, &moc, NULL));
+    snprintf(label, sizeof label, "%s: map (relative)", l->name);
+    err_stats map = err_begin(label);
+    for (size_t i = 0; i < (size_t)W * H; i++) {
+        ck_assert_int_eq(msg[i], msc[i]);
+        if (msc[i] == CAMPROJ_POINT_OK)
+            err_add(&map, hypot(mg[2 * i] - mc[2 * i], mg[2 * i + 1] - mc[2 * i + 1]) /
+                              (1 + hypot(mc[2 * i], mc[2 * i + 1])));
+    }
+    ERR_CHECK(map, TOL_GPU_WIDE_ANGLE_INVERSE_RELATIVE);
+    free(mg), free(mc), free(msg), free(msc);
+    free(wg), free(wc), free(sg), free(sc), free(px), free(z), free(xyz), free(rays);
+    projection_free(&ref);
+    projection_free(&got);
+    camproj_context_destroy(cpu);
+    vulkan_context_done(gpu);
+}
+END_TEST
+
 int main(void)
 {
     Suite *s = suite_create("vulkan models");
@@ -394,6 +512,7 @@ int main(void)
     tcase_add_test(models, strong_wide_angle_lenses);
     tcase_add_loop_test(models, unprojection_every_model, 0, CAM_KIND_COUNT);
     tcase_add_loop_test(models, undistortion_every_lens, 0, 10);
+    tcase_add_loop_test(models, wide_angle_lenses, 0, WIDE_LENSES);
     tcase_set_timeout(models, 300);
     suite_add_tcase(s, models);
     return vk_run_suite(s);

@@ -217,4 +217,24 @@
  * from the converged answer. */
 #define TOL_STEREO_REAL_OUTER_RELATIVE 1e-3
 
+/* Wide-angle lenses (test_wide_angle.c): camproj's pixels against the publications'
+ * formulas written in the test, relative to 1 + |pixel| (both double, arranged
+ * differently; near a pole or a fold the radius amplifies their rounding: measured up to
+ * 6e-13). */
+#define TOL_WIDE_ANGLE_VS_PUBLICATION_RELATIVE 2e-12
+/* world -> pixel -> world, relative to the point's distance. */
+#define TOL_WIDE_ANGLE_ROUNDTRIP_RELATIVE 1e-10
+/* Mei's undistortion against cv::omnidir::undistortPoints (normalised units): OpenCV stops
+ * after 20 fixed-point iterations, which for the test's lenses is converged (measured
+ * 1.4e-14); camproj's answer is also checked against the truth to 1e-9. */
+#define TOL_MEI_UNDISTORT_VS_OMNIDIR 1e-12
+
+/* Wide-angle lenses, Vulkan against the CPU (test_vulkan_models.c, wide_angle_lenses):
+ * pixel differences relative to 1 + |pixel|. Projection: up to 6e-6 measured on
+ * lavapipe, and 1.8e-5 for Mei's xi < 1 near its pole, where z + xi |ray| cancels in float
+ * (pixels 20 focal lengths out). The reprojection of unprojected points and maps:
+ * measured up to 1.5e-7. */
+#define TOL_GPU_WIDE_ANGLE_PROJECT_RELATIVE 4e-5
+#define TOL_GPU_WIDE_ANGLE_INVERSE_RELATIVE 1e-6
+
 #endif

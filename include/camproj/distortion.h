@@ -17,6 +17,47 @@
  *   theta_d = theta (1 + k1 theta^2 + k2 theta^4 + k3 theta^6 + k4 theta^8), theta the
  *   angle from the optical axis (so valid up to 90 degrees off axis, like cv::fisheye).
  *
+ * Wide-angle models, which map the camera-frame ray (X, Y, Z) itself, so that a
+ * perspective camera with one of them sees points beyond 90 degrees off axis (Z <= 0)
+ * inside its valid domain. Each gives the distorted normalised point (x_d, y_d) that the
+ * intrinsics turn into pixels (u = fx x_d + skew y_d + cx, v = fy y_d + cy), with
+ * r^2 = X^2 + Y^2 and d = |(X, Y, Z)|:
+ * - ::CAMPROJ_DISTORTION_UNIFIED (UCM, Basalt's "ucm"), 1 coefficient alpha in [0, 1]:
+ *   (X, Y) / (alpha d + (1 - alpha) Z). Valid where Z > -w d, w = alpha / (1 - alpha) for
+ *   alpha <= 1/2, (1 - alpha) / alpha above. (The xi form of Mei and Kalibr is alpha =
+ *   xi / (1 + xi) with focal lengths divided by 1 + xi, or ::CAMPROJ_DISTORTION_MEI.)
+ * - ::CAMPROJ_DISTORTION_EXTENDED_UNIFIED (EUCM, Khomutenko et al. 2016), alpha in
+ *   [0, 1], beta > 0: (X, Y) / (alpha rho + (1 - alpha) Z), rho^2 = beta r^2 + Z^2. Valid
+ *   where Z > -w rho (w as UCM's).
+ * - ::CAMPROJ_DISTORTION_DOUBLE_SPHERE (Usenko et al. 2018), xi in (-1, 1), alpha in
+ *   [0, 1]: with Z' = xi d + Z and d2 = |(X, Y, Z')|, (X, Y) / (alpha d2 + (1 - alpha) Z').
+ *   Valid where Z > -w2 d, w2 = (w1 + xi) / sqrt(2 w1 xi + xi^2 + 1), w1 as UCM's w.
+ * - ::CAMPROJ_DISTORTION_FOV (Devernay and Faugeras 2001), w in (0, pi) radians: the
+ *   distorted radius atan2(2 tan(w/2) r, Z) / w along (X, Y) / r (for Z > 0 the classic
+ *   atan(2 r_u tan(w/2)) / w of the normalised radius r_u). Valid for every ray but the
+ *   one straight back.
+ * - ::CAMPROJ_DISTORTION_MEI (Mei and Rives 2007, cv::omnidir, Kalibr's "omni"), 5
+ *   coefficients xi, k1, k2, p1, p2 with xi >= 0: m = (X, Y) / (Z + xi d), then
+ *   Brown-Conrady's k1 k2 p1 p2 on m. Valid where Z > -min(xi, 1/xi) d and m lies in
+ *   Brown-Conrady's own valid disc.
+ * - ::CAMPROJ_DISTORTION_FISHEYE624 (Project Aria's Fisheye624, COLMAP's
+ *   RAD_TAN_THIN_PRISM_FISHEYE), 12 coefficients k0..k5, p0, p1, s0..s3: with theta the
+ *   angle from the axis, e = theta (X, Y) / r, p = e (1 + k0 theta^2 + .. + k5 theta^12),
+ *   then x_d = p_x + 2 p1 p_x p_y + p0 (s + 2 p_x^2) + s0 s + s1 s^2 and y_d = p_y +
+ *   2 p0 p_x p_y + p1 (s + 2 p_y^2) + s2 s + s3 s^2, s = |p|^2.
+ * - ::CAMPROJ_DISTORTION_THIN_PRISM_FISHEYE (COLMAP's THIN_PRISM_FISHEYE), 8 coefficients
+ *   k1, k2, p1, p2, k3, k4, sx1, sy1: with e as above and s = theta^2,
+ *   x_d = e_x (1 + k1 s + k2 s^2 + k3 s^3 + k4 s^4) + 2 p1 e_x e_y + p2 (s + 2 e_x^2) +
+ *   sx1 s, and y_d likewise with p1 (s + 2 e_y^2) + 2 p2 e_x e_y + sy1 s.
+ * The two fisheye models are valid up to the first angle (at most 180 degrees) where their
+ * map stops being one-to-one, found as for Brown-Conrady below.
+ *
+ * A pixel of a wide-angle lens may see a ray behind the camera's plane (Z <= 0): it has
+ * no normalised coordinates and no point at a positive depth Z, so undistortion and
+ * unprojection (which work in those) report it as ::CAMPROJ_POINT_BEHIND_CAMERA. Under
+ * weak perspective the ray is (x, y, 1) of the flattened point, and points with Z <= 0
+ * are behind the camera as for every lens.
+ *
  * Valid domain. A polynomial distortion model is only physical where it is one-to-one:
  * beyond some radius a real lens calibration usually folds back (the distorted radius
  * shrinks again), and a point there would land on the pixel of a completely different
@@ -50,6 +91,13 @@ typedef enum camproj_distortion_model {
     CAMPROJ_DISTORTION_NONE = 0,
     CAMPROJ_DISTORTION_BROWN_CONRADY = 1,  /**< OpenCV's default model (cv::projectPoints) */
     CAMPROJ_DISTORTION_KANNALA_BRANDT = 2, /**< OpenCV's fisheye model (cv::fisheye) */
+    CAMPROJ_DISTORTION_UNIFIED = 3,            /**< UCM: alpha */
+    CAMPROJ_DISTORTION_EXTENDED_UNIFIED = 4,   /**< EUCM: alpha, beta */
+    CAMPROJ_DISTORTION_DOUBLE_SPHERE = 5,      /**< double sphere: xi, alpha */
+    CAMPROJ_DISTORTION_FOV = 6,                /**< field of view: w (radians) */
+    CAMPROJ_DISTORTION_MEI = 7,                /**< Mei / cv::omnidir: xi, k1, k2, p1, p2 */
+    CAMPROJ_DISTORTION_FISHEYE624 = 8,         /**< k0..k5, p0, p1, s0..s3 */
+    CAMPROJ_DISTORTION_THIN_PRISM_FISHEYE = 9, /**< k1 k2 p1 p2 k3 k4 sx1 sy1 */
 } camproj_distortion_model;
 
 /**
@@ -69,8 +117,10 @@ CAMPROJ_API camproj_distortion camproj_distortion_none(void);
 /**
  * Builds a distortion from OpenCV-ordered coefficients and computes its valid domain.
  * `count` must be 4, 5, 8, 12 or 14 for Brown-Conrady, 4 for Kannala-Brandt, 0 for none
- * (`coeffs` may be NULL when count is 0). Non-finite coefficients or |tau| >= pi/2 give
- * INVALID_ARGUMENT.
+ * (`coeffs` may be NULL when count is 0), and for the wide-angle models the count listed
+ * above (UCM 1, EUCM 2, double sphere 2, FOV 1, Mei 5, Fisheye624 12, thin-prism fisheye
+ * 8). Non-finite coefficients, |tau| >= pi/2 or a wide-angle parameter outside its range
+ * give INVALID_ARGUMENT naming the coefficient.
  */
 CAMPROJ_API camproj_status camproj_distortion_init(camproj_distortion_model model,
                                                    const double *coeffs, unsigned count,
@@ -78,13 +128,23 @@ CAMPROJ_API camproj_status camproj_distortion_init(camproj_distortion_model mode
 
 /**
  * The valid domain of `d`: `*valid_radius` receives the largest valid undistorted
- * normalised radius (INFINITY if unbounded; for Kannala-Brandt tan of the largest valid
- * angle), `*valid_distorted_radius` the distorted radius reached there along a pure radial
- * ray. Either pointer may be NULL. INVALID_ARGUMENT for an invalid distortion.
+ * normalised radius (INFINITY if unbounded or if the domain reaches 90 degrees; for
+ * Kannala-Brandt and the wide-angle models tan of the largest valid angle),
+ * `*valid_distorted_radius` the distorted radius reached at the domain's edge along a pure
+ * radial ray (INFINITY if unbounded). Either pointer may be NULL. INVALID_ARGUMENT for an invalid distortion.
  */
 CAMPROJ_API camproj_status camproj_distortion_valid_domain(const camproj_distortion *d,
                                                            double *valid_radius,
                                                            double *valid_distorted_radius);
+
+/**
+ * The largest angle from the optical axis (radians, in (0, pi]) of a ray inside the valid
+ * domain of `d`: pi/2 without distortion and for Brown-Conrady (which work on normalised
+ * points; its disc of valid_radius lies inside), the edge of the domain for the others.
+ * A ray at exactly this angle is outside. INVALID_ARGUMENT for an invalid distortion.
+ */
+CAMPROJ_API camproj_status camproj_distortion_valid_angle(const camproj_distortion *d,
+                                                          double *max_angle);
 
 /** Stopping criterion of the iterative undistortion. A zero field takes its default, so
  *  a zero-initialised struct is camproj_solver_criteria_default(). */

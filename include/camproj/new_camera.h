@@ -10,7 +10,10 @@
  * results agree with OpenCV's to the precision OpenCV's undistortion reaches. A sample
  * point that falls outside the lens model's valid domain (a lens that folds back inside
  * the image) or does not converge makes the call fail with INVALID_ARGUMENT naming it,
- * rather than return a matrix built from garbage. The new matrices have zero skew.
+ * rather than return a matrix built from garbage. So does a sample point of a wide-angle
+ * lens (distortion.h) that sees a ray behind the camera's plane: no pinhole image holds
+ * it, so such a lens needs a smaller source region than its whole image circle (or an
+ * explicit new camera for the maps). The new matrices have zero skew.
  *
  * Thread-safety: pure functions, safe from any thread.
  */

@@ -8,28 +8,88 @@
 #include "core/linalg.h"
 
 #define CP_HALF_PI 1.57079632679489661923
+#define CP_PI      3.14159265358979323846
+
+/* Coefficients each model takes, 0 for a model camproj does not know. */
+static unsigned model_count(camproj_distortion_model model)
+{
+    switch (model) {
+    case CAMPROJ_DISTORTION_KANNALA_BRANDT: return 4;
+    case CAMPROJ_DISTORTION_UNIFIED: return 1;
+    case CAMPROJ_DISTORTION_EXTENDED_UNIFIED: return 2;
+    case CAMPROJ_DISTORTION_DOUBLE_SPHERE: return 2;
+    case CAMPROJ_DISTORTION_FOV: return 1;
+    case CAMPROJ_DISTORTION_MEI: return 5;
+    case CAMPROJ_DISTORTION_FISHEYE624: return 12;
+    case CAMPROJ_DISTORTION_THIN_PRISM_FISHEYE: return 8;
+    default: return 0;
+    }
+}
+
+static bool known_model(camproj_distortion_model model)
+{
+    return model == CAMPROJ_DISTORTION_NONE || model == CAMPROJ_DISTORTION_BROWN_CONRADY ||
+           model_count(model) > 0;
+}
 
 static bool valid_count(camproj_distortion_model model, unsigned count)
 {
-    switch (model) {
-    case CAMPROJ_DISTORTION_NONE: return count == 0;
-    case CAMPROJ_DISTORTION_BROWN_CONRADY:
+    if (model == CAMPROJ_DISTORTION_NONE)
+        return count == 0;
+    if (model == CAMPROJ_DISTORTION_BROWN_CONRADY)
         return count == 4 || count == 5 || count == 8 || count == 12 || count == 14;
-    case CAMPROJ_DISTORTION_KANNALA_BRANDT: return count == 4;
+    return count == model_count(model);
+}
+
+/* The parameter ranges of the ray lenses, where their formulas hold (distortion.h). */
+static camproj_status check_ranges(const camproj_distortion *d, const char *name)
+{
+    const double *k = d->coeffs;
+    const char *what = NULL;
+    unsigned i = 0;
+    switch (d->model) {
+    case CAMPROJ_DISTORTION_UNIFIED:
+        if (!(k[0] >= 0.0 && k[0] <= 1.0))
+            what = "alpha must lie in [0, 1]";
+        break;
+    case CAMPROJ_DISTORTION_EXTENDED_UNIFIED:
+        if (!(k[0] >= 0.0 && k[0] <= 1.0))
+            what = "alpha must lie in [0, 1]";
+        else if (!(k[1] > 0.0))
+            what = "beta must be > 0", i = 1;
+        break;
+    case CAMPROJ_DISTORTION_DOUBLE_SPHERE:
+        if (!(k[0] > -1.0 && k[0] < 1.0))
+            what = "xi must lie in (-1, 1)";
+        else if (!(k[1] >= 0.0 && k[1] <= 1.0))
+            what = "alpha must lie in [0, 1]", i = 1;
+        break;
+    case CAMPROJ_DISTORTION_FOV:
+        if (!(k[0] > 0.0 && k[0] < CP_PI))
+            what = "w must lie in (0, pi) radians";
+        break;
+    case CAMPROJ_DISTORTION_MEI:
+        if (!(k[0] >= 0.0))
+            what = "xi must be >= 0";
+        break;
+    default: break;
     }
-    return false;
+    if (what)
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "%s.coeffs[%u] = %g: %s", name, i, k[i],
+                        what);
+    return CAMPROJ_OK;
 }
 
 camproj_status cp_check_distortion(const camproj_distortion *d, const char *name)
 {
-    if (d->model != CAMPROJ_DISTORTION_NONE && d->model != CAMPROJ_DISTORTION_BROWN_CONRADY &&
-        d->model != CAMPROJ_DISTORTION_KANNALA_BRANDT)
+    if (!known_model(d->model))
         return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "%s.model %d is not a distortion model",
                         name, (int)d->model);
     if (!valid_count(d->model, d->count))
         return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
                         "%s.count %u is wrong for this model (Brown-Conrady takes 4, 5, 8, "
-                        "12 or 14 coefficients, Kannala-Brandt 4, none 0)",
+                        "12 or 14 coefficients, none 0, every other model a fixed count: "
+                        "distortion.h)",
                         name, d->count);
     for (unsigned i = 0; i < d->count; i++)
         if (!isfinite(d->coeffs[i]))
@@ -41,7 +101,7 @@ camproj_status cp_check_distortion(const camproj_distortion *d, const char *name
                                 "%s.coeffs[%u] (tau) = %g rad tilts the sensor by 90 degrees "
                                 "or more",
                                 name, i, d->coeffs[i]);
-    return CAMPROJ_OK;
+    return check_ranges(d, name);
 }
 
 camproj_distortion camproj_distortion_none(void)
@@ -79,6 +139,15 @@ camproj_status camproj_distortion_valid_domain(const camproj_distortion *d, doub
         *valid_radius = dom.radius;
     if (valid_distorted_radius)
         *valid_distorted_radius = dom.distorted_radius;
+    return CAMPROJ_OK;
+}
+
+camproj_status camproj_distortion_valid_angle(const camproj_distortion *d, double *max_angle)
+{
+    CP_CHECK_NOT_NULL(d, "distortion");
+    CP_CHECK_NOT_NULL(max_angle, "max_angle");
+    CP_TRY(cp_check_distortion(d, "distortion"));
+    *max_angle = cp_distortion_domain(d).theta;
     return CAMPROJ_OK;
 }
 
@@ -133,12 +202,59 @@ void cp_tilt_matrix_derivatives(double tau_x, double tau_y, double tilt[9], doub
     tilt_matrix_with(tau_x, tau_y, tilt, d_tau_x, d_tau_y);
 }
 
+/* The prepared k[] of a lens: OpenCV's order for Brown-Conrady and Kannala-Brandt, the
+ * layouts camproj_model.h lists ("ray lenses") for the others. */
+void cp_lens_coefficients(const camproj_distortion *d, cp_camera *c)
+{
+    const double *k = d->coeffs;
+    memset(c->k, 0, sizeof c->k);
+    c->xi = 0.0;
+    switch (d->model) {
+    case CAMPROJ_DISTORTION_UNIFIED:
+        c->k[0] = k[0];
+        c->k[1] = 1.0;
+        break;
+    case CAMPROJ_DISTORTION_FOV:
+        c->k[0] = k[0];
+        c->k[1] = 2.0 * tan(0.5 * k[0]);
+        break;
+    case CAMPROJ_DISTORTION_MEI:
+        c->xi = k[0];
+        memcpy(c->k, k + 1, 4 * sizeof(double));
+        break;
+    case CAMPROJ_DISTORTION_FISHEYE624: {
+        /* k0..k5, p0, p1, s0..s3; Aria's p0 multiplies r^2 + 2 x^2, OpenCV's p2 does. */
+        const int radial[6] = {0, 1, 4, 5, 6, 7};
+        for (int i = 0; i < 6; i++)
+            c->k[radial[i]] = k[i];
+        c->k[3] = k[6];
+        c->k[2] = k[7];
+        memcpy(c->k + 8, k + 8, 4 * sizeof(double));
+        break;
+    }
+    case CAMPROJ_DISTORTION_THIN_PRISM_FISHEYE:
+        /* COLMAP's k1, k2, p1, p2, k3, k4, sx1, sy1. */
+        c->k[0] = k[0];
+        c->k[1] = k[1];
+        c->k[2] = k[2];
+        c->k[3] = k[3];
+        c->k[4] = k[4];
+        c->k[5] = k[5];
+        c->k[8] = k[6];
+        c->k[10] = k[7];
+        break;
+    default: {
+        unsigned n = d->count < 12 ? d->count : 12;
+        memcpy(c->k, k, sizeof(double) * n);
+        break;
+    }
+    }
+}
+
 void cp_prepare_lens(const camproj_distortion *d, cp_camera *c)
 {
     c->lens = (cp_uint)d->model;
-    memset(c->k, 0, sizeof c->k);
-    unsigned n = d->count < 12 ? d->count : 12;
-    memcpy(c->k, d->coeffs, sizeof(double) * n);
+    cp_lens_coefficients(d, c);
     static const double eye[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
     memcpy(c->tilt, eye, sizeof eye);
     memcpy(c->tilt_inv, eye, sizeof eye);
@@ -154,9 +270,10 @@ void cp_prepare_lens(const camproj_distortion *d, cp_camera *c)
         c->flags |= CP_FLAG_TILT;
     }
     cp_lens_domain dom = cp_distortion_domain(d);
-    c->domain_r2 = isinf(dom.radius) ? INFINITY : dom.radius * dom.radius;
+    c->domain_r2 = isinf(dom.plane_radius) ? INFINITY : dom.plane_radius * dom.plane_radius;
     c->domain_rd = dom.distorted_radius;
     c->domain_theta = dom.theta;
+    c->domain_cos = cos(dom.theta);
 }
 
 /* A camera that is only a lens: identity pose and intrinsics. */

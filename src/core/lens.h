@@ -8,8 +8,12 @@
 /* The valid domain of a lens (see distortion.h). */
 typedef struct cp_lens_domain {
     double radius;           /* undistorted normalised radius; INFINITY if unbounded */
-    double distorted_radius; /* radial image of `radius` */
-    double theta;            /* Kannala-Brandt: angle from the axis; pi/2 otherwise */
+    double distorted_radius; /* radial image of the edge */
+    double theta;            /* largest angle from the axis (up to pi for ray lenses) */
+    /* The edge in the plane the two-dimensional solver works in (cp_undistort_plane):
+     * `radius` for Brown-Conrady, Mei's sphere-projected radius, the fisheye models'
+     * equidistant radius (the angle); INFINITY if unbounded. */
+    double plane_radius;
 } cp_lens_domain;
 
 /* OK if model, count and coefficients are usable; else INVALID_ARGUMENT naming `name`. */
@@ -22,6 +26,10 @@ cp_lens_domain cp_compute_lens_domain(const camproj_distortion *d);
 /* The domain of a checked distortion, computed or remembered from this thread's last few
  * distortions (an exact match of model, count and coefficients). */
 cp_lens_domain cp_distortion_domain(const camproj_distortion *d);
+
+/* The prepared k[] and xi of a lens (camproj_model.h, "ray lenses"), from a checked
+ * distortion. */
+void cp_lens_coefficients(const camproj_distortion *d, cp_camera *c);
 
 /* Fills the lens part of a prepared camera (lens id, k[], tilt, domain) from a checked
  * distortion. */

@@ -41,6 +41,11 @@ camproj_status cp_jacobian_setup_init(const camproj_camera *camera, cp_jacobian_
     CP_CHECK_NOT_NULL(camera, "camera");
     memset(out, 0, sizeof *out);
     CP_TRY(cp_prepare_camera(camera, &out->camera));
+    if (cp_lens_takes_ray(out->camera.lens))
+        return cp_error(CAMPROJ_ERROR_UNSUPPORTED,
+                        "camera.distortion: Jacobians are implemented for Brown-Conrady and "
+                        "Kannala-Brandt lenses, not yet for model %d",
+                        (int)camera->distortion.model);
     camproj_vec3 rvec;
     CP_TRY(camproj_rotation_to_rvec(camera->extrinsics.R, &rvec));
     right_jacobian(rvec, out->right_jacobian);

@@ -18,7 +18,9 @@
  * atan, which has no vector form in libm, runs as a scalar pass between two vector ones
  * (the camera frame is computed again after it rather than stored). Every camera model and
  * lens is taken: perspective and weak perspective with no lens, Brown-Conrady (4 to 14
- * coefficients, tilted or not) or Kannala-Brandt, and affine cameras. */
+ * coefficients, tilted or not) or Kannala-Brandt, and affine cameras, each vectorised; the
+ * wide-angle lenses run cp_project itself per point between the same load and store
+ * passes (compute_reference). */
 #include <float.h>
 #include <math.h>
 #include <stdint.h>
@@ -283,8 +285,26 @@ CP_INLINE void compute_layout(const cp_camera *c, lanes *restrict s, size_t n, l
     compute(c, s, l);
 }
 
+/* The wide-angle lenses: cp_project itself, point by point (their square roots, angles
+ * and, for Mei, Brown-Conrady's terms are not specialised here yet). */
+CP_INLINE void compute_reference(const cp_camera *cam, lanes *restrict s, size_t n)
+{
+    const cp_camera c = *cam;
+    for (size_t i = 0; i < n; i++) {
+        cp_projection p = cp_project(c, cp_v3(s->x[i], s->y[i], s->z[i]));
+        s->u[i] = p.u;
+        s->v[i] = p.v;
+        s->depth[i] = p.depth;
+        s->status[i] = p.status;
+    }
+}
+
 CP_INLINE void compute_any(const cp_camera *c, lanes *restrict s, size_t n)
 {
+    if (c->model != CP_MODEL_AFFINE && cp_lens_takes_ray(c->lens)) {
+        compute_reference(c, s, n);
+        return;
+    }
     const bool rational = (c->flags & CP_FLAG_RATIONAL) != 0u;
     const bool tilt = (c->flags & CP_FLAG_TILT) != 0u;
 #define CP_LENSES(model)                                                                           \

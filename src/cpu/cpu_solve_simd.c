@@ -2,7 +2,7 @@
  * camproj_undistort_pixels and camproj_unproject_pixels (cpu_points.c finishes each point
  * with cp_rectify_solution or cp_unproject_solved).
  *
- * cp_undistort_bc (shaders/camproj_model.h) is the reference, and this is its algorithm
+ * cp_undistort_plane (shaders/camproj_model.h) is the reference, and this is its algorithm
  * on lanes: its Newton loop with step halving is a small state machine that every lane
  * advances by one trial per round (a trial is one candidate step: accepted, it starts the
  * next Newton step; rejected, it halves the step), so that a round is one branch-free loop
@@ -16,8 +16,8 @@
  * (undistortion_matches_the_scalar_solver) checks it at every level the machine has.
  *
  * Brown-Conrady lenses (with or without tilt and rational terms) take the lanes; the
- * one-dimensional Kannala-Brandt solver and the lens-free identity run cp_undistort per
- * point. */
+ * one-dimensional Kannala-Brandt solver, the wide-angle lenses and the lens-free identity
+ * run cp_undistort per point. */
 #include <float.h>
 #include <math.h>
 #include <stdint.h>
@@ -32,7 +32,7 @@
  * fastest of 8, 16 and 32 on the AVX-512 machine this was measured on. */
 #define LANES 16
 
-/* The solver's state per lane, cp_undistort_bc's locals. */
+/* The solver's state per lane, cp_undistort_plane's locals. */
 typedef struct lanes {
     double tx[LANES], ty[LANES]; /* target: the distorted point, before the tilt's inverse */
     double gx[LANES], gy[LANES]; /* goal: the target with the tilt undone */
@@ -82,7 +82,7 @@ CP_INLINE void newton_step(cp_lens_jacobian e, cp_vec2 goal, double *sx, double 
     *sy = regular ? y : 0.0;
 }
 
-/* cp_undistort's checks and cp_undistort_bc up to its loop. */
+/* cp_undistort's checks and cp_undistort_plane up to its loop. */
 CP_INLINE void start(const cp_camera *cam, lanes *s, const double *pu, const double *pv,
                      cp_uint max_iter, double tol_in, bool tilt)
 {
@@ -173,7 +173,7 @@ CP_INLINE int64_t trial(const cp_camera *cam, lanes *s, cp_uint max_iter, bool t
     return remaining;
 }
 
-/* cp_undistort_bc after its loop: the polishing step and the status. */
+/* cp_undistort_plane after its loop: the polishing step and the status. */
 CP_INLINE void finish(const cp_camera *cam, const lanes *s, double *ox, double *oy,
                       unsigned char *status, size_t n, bool tilt)
 {

@@ -40,13 +40,13 @@
 #define CP_VK_VARIANT(spec_id) (1u << ((spec_id)-1))
 #define CP_VK_VARIANT_FIELDS(X)                                                                    \
     X(MODEL, 8, 3u)                                                                                \
-    X(LENS, 10, 3u)                                                                                \
-    X(CAMERA_FLAGS, 12, 7u)                                                                        \
-    X(PIXEL_TYPE, 15, 3u)                                                                          \
-    X(CHANNELS, 17, 7u)                                                                            \
-    X(INTERPOLATION, 20, 3u)                                                                       \
-    X(BORDER, 22, 3u)                                                                              \
-    X(MAP_FORM, 24, 3u)
+    X(LENS, 10, 15u)                                                                               \
+    X(CAMERA_FLAGS, 14, 7u)                                                                        \
+    X(PIXEL_TYPE, 17, 3u)                                                                          \
+    X(CHANNELS, 19, 7u)                                                                            \
+    X(INTERPOLATION, 22, 3u)                                                                       \
+    X(BORDER, 24, 3u)                                                                              \
+    X(MAP_FORM, 26, 3u)
 enum {
 #define CP_VK_FIELD_CONSTANTS(name, shift, mask)                                                   \
     CP_VK_SHIFT_##name = shift, CP_VK_MASK_##name = mask,
@@ -56,6 +56,7 @@ enum {
 _Static_assert(CP_SPEC_VARIANT_BITS <= 8, "the boolean bits end where the fields begin");
 _Static_assert(CP_VK_MASK_CAMERA_FLAGS >= (CP_FLAG_TILT | CP_FLAG_IMAGE_BOUNDS | CP_FLAG_RATIONAL),
                "every camera flag is part of the variant key");
+_Static_assert(CP_VK_MASK_LENS >= CP_LENS_THIN_PRISM_FISHEYE, "every lens is part of the key");
 #define CP_VK_FIELD(name, value) (((uint32_t)(value)&CP_VK_MASK_##name) << CP_VK_SHIFT_##name)
 /* The camera-kind part of a variant key. */
 #define CP_VK_VARIANT_CAMERA(model, lens, flags)                                                   \

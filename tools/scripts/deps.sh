@@ -18,10 +18,10 @@ camproj_install_packages() {
 }
 
 # What building and testing camproj needs: the toolchain, Check and OpenCV (tests and
-# tools), libjpeg (the tool checks JPEG files with it), the Vulkan headers and the shader compiler and validator (build), and Mesa's
+# tools; its contrib modules for cv::omnidir, the tests' reference of Mei's model), libjpeg (the tool checks JPEG files with it), the Vulkan headers and the shader compiler and validator (build), and Mesa's
 # lavapipe with the Khronos validation layer (so that the GPU suite runs without a GPU).
 # shellcheck disable=SC2034
-CAMPROJ_BUILD_PACKAGES="build-essential cmake pkg-config check libopencv-dev libyaml-dev libjpeg-dev libvulkan-dev \
+CAMPROJ_BUILD_PACKAGES="build-essential cmake pkg-config check libopencv-dev libopencv-contrib-dev libyaml-dev libjpeg-dev libvulkan-dev \
 glslang-tools spirv-tools mesa-vulkan-drivers vulkan-validationlayers"
 # What the checks of tools/run-tests.sh need beyond that: clang with LLVM's OpenMP, whose
 # Archer tool lets ThreadSanitizer see OpenMP's synchronisation, and libFuzzer (in clang);
