@@ -16,6 +16,7 @@ set(CAMPROJ_SOURCES
   core/prepare.c
   core/project_point.c
   core/project_jacobian.c
+  core/ray_lens_jacobian.c
   core/stereo.c
   core/new_camera.c
   api/views.c

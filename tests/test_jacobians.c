@@ -10,6 +10,7 @@
 #include "opencv_shim.h"
 #include "test_util.h"
 #include "tolerances.h"
+#include "wide_angle_lenses.h"
 
 enum { N_POINTS = 300 };
 
@@ -154,14 +155,13 @@ static void perturbed(const camproj_camera *cam, const double *pts, size_t n, pa
     }
 }
 
-START_TEST(matches_finite_differences)
+/* Every derivative of `cam` at `pts` (all of which project OK) against central
+ * differences of camproj_project_points; frees `pts`. */
+static void check_finite_differences(const char *name, const camproj_camera *camera, double *pts,
+                                     size_t n)
 {
-    const camera_kind kind = (camera_kind)_i;
-    test_rng rng = {1000u + (uint64_t)_i};
     camproj_context *ctx = cpu_context(2);
-    camproj_camera cam = make_camera(&rng, kind);
-    const size_t n = N_POINTS;
-    double *pts = points_in_view(&rng, &cam, n);
+    const camproj_camera cam = *camera;
     blocks *b = malloc(sizeof *b);
     ck_assert_ptr_nonnull(b);
     camproj_point_counts counts;
@@ -173,7 +173,7 @@ START_TEST(matches_finite_differences)
     ck_assert(uv && plus && minus && moved);
     project_uv(ctx, &cam, pts, n, uv);
     ck_assert_mem_eq(uv, b->uv, 2 * n * sizeof *uv);
-    const bool affine = kind == KIND_AFFINE;
+    const bool affine = cam.model == CAMPROJ_CAMERA_AFFINE;
     const unsigned lens =
         cam.distortion.model == CAMPROJ_DISTORTION_NONE ? 0 : cam.distortion.count;
     const struct {
@@ -188,7 +188,7 @@ START_TEST(matches_finite_differences)
                    {P_TRANSLATION, 3, 1e-6, b->translation, 6, "translation"},
                    {P_INTRINSIC, affine ? 0 : 5, 1e-4, b->intrinsics, 10, "intrinsics"},
                    {P_LENS, lens, 1e-6, b->lens, 2 * lens, "lens"}};
-    err_stats e = err_begin(kind_names[kind]);
+    err_stats e = err_begin(name);
     for (int g = 0; g < 5; g++)
         for (unsigned p = 0; p < groups[g].params; p++) {
             camproj_camera cp, cm;
@@ -213,15 +213,15 @@ START_TEST(matches_finite_differences)
                     const double fd =
                         (plus[2 * i + (size_t)r] - minus[2 * i + (size_t)r]) / (2.0 * h);
                     const double an = row[(size_t)r * half + p];
-                    ck_assert_msg(isfinite(an), "%s: %s %u of point %zu is not finite",
-                                  kind_names[kind], groups[g].name, p, i);
+                    ck_assert_msg(isfinite(an), "%s: %s %u of point %zu is not finite", name,
+                                  groups[g].name, p, i);
                     /* An entry that is zero everywhere (weak perspective's depth) must
                      * come out zero. */
                     const double rel = scale > 0.0 ? fabs(fd - an) / scale : fabs(fd - an);
                     ck_assert_msg(rel <= TOL_JACOBIAN_FD_RELATIVE,
                                   "%s: d%c/d %s %u at point %zu: %.12g analytic, %.12g central "
                                   "difference",
-                                  kind_names[kind], r ? 'v' : 'u', groups[g].name, p, i, an, fd);
+                                  name, r ? 'v' : 'u', groups[g].name, p, i, an, fd);
                     err_add(&e, rel);
                 }
             }
@@ -234,6 +234,64 @@ START_TEST(matches_finite_differences)
     free(pts);
     free(b);
     camproj_context_destroy(ctx);
+}
+
+START_TEST(matches_finite_differences)
+{
+    const camera_kind kind = (camera_kind)_i;
+    test_rng rng = {1000u + (uint64_t)_i};
+    camproj_camera cam = make_camera(&rng, kind);
+    check_finite_differences(kind_names[kind], &cam, points_in_view(&rng, &cam, N_POINTS),
+                             N_POINTS);
+}
+END_TEST
+
+/* The wide-angle lenses: points all over their domain (behind the camera's plane too, 15%
+ * inside the edge: a high-order fisheye term's fold moves a long way when the difference
+ * steps nudge it), and three more cameras: inverted, weak perspective, skew. */
+START_TEST(wide_angle_matches_finite_differences)
+{
+    const int lens_index = _i % WIDE_LENSES, variant = _i / WIDE_LENSES;
+    const lens_case *l = &wide_lenses[lens_index];
+    test_rng rng = {2000u + (uint64_t)_i};
+    camproj_intrinsics k = random_intrinsics(&rng, variant == 3 ? 5.0 : 0.0);
+    camproj_extrinsics e = random_extrinsics(&rng);
+    camproj_distortion d = lens_of(l);
+    camproj_camera cam;
+    CK_OK(camproj_camera_init_perspective(&k, &e, &d, 0, 0, &cam));
+    if (variant == 1)
+        cam.image_plane = CAMPROJ_IMAGE_PLANE_INVERTED;
+    if (variant == 2) {
+        camproj_camera weak;
+        CK_OK(camproj_camera_init_weak_perspective(&cam, 3.0, &weak));
+        cam = weak;
+    }
+    double edge = valid_angle(&d);
+    double *pts = malloc(3 * N_POINTS * sizeof *pts);
+    ck_assert_ptr_nonnull(pts);
+    for (size_t i = 0; i < N_POINTS;) {
+        /* Weak perspective flattens points at z0 = 3: rays up to 1.2 there, in front. */
+        camproj_vec3 c = variant == 2 ? (camproj_vec3){rng_uniform(&rng, -1.2, 1.2) * 3,
+                                                        rng_uniform(&rng, -1.2, 1.2) * 3,
+                                                        rng_uniform(&rng, 1, 5)}
+                                      : ray_at(rng_uniform(&rng, 0, 0.85 * edge),
+                                               rng_uniform(&rng, -M_PI, M_PI),
+                                               rng_uniform(&rng, 0.5, 6));
+        camproj_vec3 w;
+        CK_OK(camproj_camera_to_world(&e, c, &w));
+        camproj_vec2 px;
+        camproj_point_status st;
+        CK_OK(camproj_project_point(&cam, w, &px, NULL, &st));
+        /* Near a pole the pixel (and every derivative) runs off: keep to 20 focal lengths. */
+        if (st != CAMPROJ_POINT_OK || hypot(px.x - k.cx, px.y - k.cy) > 20 * k.fx)
+            continue;
+        pts[3 * i] = w.x, pts[3 * i + 1] = w.y, pts[3 * i + 2] = w.z;
+        i++;
+    }
+    static const char *const variants[4] = {"", ", inverted", ", weak perspective", ", skew"};
+    char name[128];
+    snprintf(name, sizeof name, "%s%s", l->name, variants[variant]);
+    check_finite_differences(name, &cam, pts, N_POINTS);
 }
 END_TEST
 
@@ -520,6 +578,7 @@ int main(void)
     TCase *tc = tcase_create("core");
     tcase_set_timeout(tc, 120);
     tcase_add_loop_test(tc, matches_finite_differences, 0, KIND_COUNT);
+    tcase_add_loop_test(tc, wide_angle_matches_finite_differences, 0, 4 * WIDE_LENSES);
     tcase_add_loop_test(tc, matches_opencv_project_points, 0, 6);
     tcase_add_test(tc, matches_opencv_fisheye);
     tcase_add_test(tc, statuses_and_float32);

@@ -512,15 +512,14 @@ START_TEST(bad_input)
     double angle;
     CK_STATUS(camproj_distortion_valid_angle(&d, &angle), CAMPROJ_ERROR_INVALID_ARGUMENT);
     CK_STATUS(camproj_distortion_valid_angle(NULL, &angle), CAMPROJ_ERROR_INVALID_ARGUMENT);
-    /* Jacobians are not implemented for these lenses yet: said, not wrong. */
+    /* cv::projectPoints' Jacobian layout has no columns for these lenses. */
     camproj_camera cam = camera_of(&wide_lenses[0], NULL);
     camproj_context *ctx = cpu_context(1);
-    double xyz[3] = {0.1, 0.2, 1};
-    double jp[6];
-    camproj_jacobian_outputs jo = {0};
-    jo.point = camproj_output_packed(jp, 1, 6, CAMPROJ_SCALAR_FLOAT64);
+    double xyz[3] = {0.1, 0.2, 1}, jac[22];
     camproj_input_view in = camproj_input_packed(xyz, 1, 3, CAMPROJ_SCALAR_FLOAT64);
-    CK_STATUS(camproj_project_jacobians(ctx, &cam, &in, &jo, NULL), CAMPROJ_ERROR_UNSUPPORTED);
+    CK_STATUS(camproj_project_jacobian_opencv(ctx, &cam, &in, jac, 22, NULL, NULL),
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
+    ck_assert_ptr_nonnull(strstr(camproj_last_error_message(), "no layout"));
     camproj_context_destroy(ctx);
     /* The valid angles of the plain models. */
     camproj_distortion none = camproj_distortion_none();

@@ -4,8 +4,8 @@
  *        intrinsics and the lens parameters, for bundle adjustment and calibration.
  *
  * The pixel is camproj_project_points()' u = fx d_x + skew d_y + cx, v = fy d_y + cy,
- * with d the lens's image of the normalised point and the point X_c = R X_w + t in the
- * camera frame. Derivatives are exact (the chain rule through each stage, in double), in
+ * with d the lens's image of the normalised point (or, for the wide-angle models of
+ * distortion.h, of the ray) and the point X_c = R X_w + t in the camera frame. Derivatives are exact (the chain rule through each stage, in double), in
  * pixels per unit of the parameter:
  * - by the world point X_w (pixels per world unit);
  * - by the pose's rotation vector rvec (OpenCV's, R = exp([rvec]x), pixels per radian)
@@ -14,7 +14,8 @@
  *   units: by the pixel values they give);
  * - by the lens coefficients in the distortion's own order and count (Brown-Conrady as
  *   OpenCV: k1 k2 p1 p2 [k3 [k4 k5 k6 [s1 s2 s3 s4 [tau_x tau_y]]]], tau in radians;
- *   Kannala-Brandt k1..k4).
+ *   Kannala-Brandt k1..k4; the wide-angle models in distortion.h's order, e.g. the double
+ *   sphere's xi, alpha or Mei's xi, k1, k2, p1, p2).
  * Weak perspective cameras have the same parameters (with z_ref fixed); affine cameras
  * have only the point and pose derivatives (their matrix is their intrinsics).
  *
@@ -67,7 +68,8 @@ CAMPROJ_API camproj_status camproj_project_jacobians(camproj_context *ctx,
  * `capacity` doubles, at least 2N (10 + ndist). A camera's skew has no column (OpenCV's
  * cameras have none). Only perspective cameras with no or Brown-Conrady distortion; a
  * Kannala-Brandt camera is refused (cv::fisheye::projectPoints has another layout: use
- * camproj_project_jacobians()). `status` may have NULL data; `counts` may be NULL.
+ * camproj_project_jacobians()), and so are the wide-angle models (OpenCV has no layout for
+ * them). `status` may have NULL data; `counts` may be NULL.
  */
 CAMPROJ_API camproj_status camproj_project_jacobian_opencv(camproj_context *ctx,
                                                            const camproj_camera *camera,

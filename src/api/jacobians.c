@@ -203,6 +203,12 @@ static camproj_status opencv_checked(camproj_context *ctx, const camproj_camera 
         return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
                         "a Kannala-Brandt camera has cv::fisheye::projectPoints' layout, not "
                         "cv::projectPoints': use camproj_project_jacobians()");
+    if (camera->distortion.model != CAMPROJ_DISTORTION_NONE &&
+        camera->distortion.model != CAMPROJ_DISTORTION_BROWN_CONRADY)
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
+                        "cv::projectPoints has no layout for distortion model %d: use "
+                        "camproj_project_jacobians()",
+                        (int)camera->distortion.model);
     const size_t n = p.points.count;
     p.opencv_columns = 10 + p.setup.lens_count;
     const size_t row_bytes = 2 * p.opencv_columns * sizeof(double);

@@ -33,6 +33,11 @@ typedef struct cp_point_jacobian {
     double lens[2][CP_JACOBIAN_MAX_LENS];
 } cp_point_jacobian;
 
+/* A wide-angle lens (cp_lens_takes_ray) at the ray it is handed: its distorted normalised
+ * point, d/d ray (2x3) and d/d coefficient (2 rows, distortion.h's order). */
+void cp_ray_lens_derivatives(const cp_camera *c, cp_vec3 ray, cp_vec2 *d, double dray[2][3],
+                             double dk[2][CP_JACOBIAN_MAX_LENS]);
+
 void cp_project_jacobian(const cp_jacobian_setup *s, cp_vec3 world, cp_point_jacobian *out);
 
 /* A point without derivatives: its pixel and every derivative NaN, with `status`. */

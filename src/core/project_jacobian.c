@@ -1,6 +1,7 @@
 /* The derivatives of a projected pixel by the point, the pose, the intrinsics and the lens,
  * by the chain rule through the stages of cp_project (shaders/camproj_model.h): the pose,
- * the division onto the normalised plane, the lens (and its tilt), and the pixel. The
+ * the division onto the normalised plane (or, for the wide-angle lenses, the ray itself:
+ * ray_lens_jacobian.c), the lens (and its tilt), and the pixel. The
  * pixel and status themselves are cp_project's, so a point has derivatives exactly where
  * it has a pixel (status OK or OUTSIDE_IMAGE). */
 #include "core/jacobian.h"
@@ -41,11 +42,6 @@ camproj_status cp_jacobian_setup_init(const camproj_camera *camera, cp_jacobian_
     CP_CHECK_NOT_NULL(camera, "camera");
     memset(out, 0, sizeof *out);
     CP_TRY(cp_prepare_camera(camera, &out->camera));
-    if (cp_lens_takes_ray(out->camera.lens))
-        return cp_error(CAMPROJ_ERROR_UNSUPPORTED,
-                        "camera.distortion: Jacobians are implemented for Brown-Conrady and "
-                        "Kannala-Brandt lenses, not yet for model %d",
-                        (int)camera->distortion.model);
     camproj_vec3 rvec;
     CP_TRY(camproj_rotation_to_rvec(camera->extrinsics.R, &rvec));
     right_jacobian(rvec, out->right_jacobian);
@@ -177,29 +173,39 @@ void cp_project_jacobian(const cp_jacobian_setup *s, cp_vec3 world, cp_point_jac
         for (int j = 0; j < 3; j++)
             dq[0][j] = c->affine[j], dq[1][j] = c->affine[4 + j];
     } else {
-        /* n = sign * (x, y) / z (perspective) or sign * (x, y) / z_ref (weak). */
-        double nq[2][3];
-        cp_vec2 n;
-        if (c->model == CP_MODEL_PERSPECTIVE) {
-            const double a = c->plane_sign / q.z;
-            n = cp_v2(q.x * a, q.y * a);
-            const double nq0[2][3] = {{a, 0.0, -n.x / q.z}, {0.0, a, -n.y / q.z}};
-            memcpy(nq, nq0, sizeof nq);
-        } else {
-            const double a = c->plane_sign / c->z_ref;
-            n = cp_v2(q.x * a, q.y * a);
-            const double nq0[2][3] = {{a, 0.0, 0.0}, {0.0, a, 0.0}};
-            memcpy(nq, nq0, sizeof nq);
-        }
+        /* dd/dq, d the distorted normalised point: through the normalised point
+         * n = sign * (x, y) / z (perspective) or sign * (x, y) / z_ref (weak), or for a
+         * wide-angle lens through the ray cp_project hands it. */
         cp_vec2 d;
-        double dn[4], dk[2][CP_JACOBIAN_MAX_LENS];
-        lens_derivatives(s, n, &d, dn, dk);
+        double dd[2][3], dk[2][CP_JACOBIAN_MAX_LENS];
+        const bool perspective = c->model == CP_MODEL_PERSPECTIVE;
+        const double a = c->plane_sign / (perspective ? q.z : c->z_ref);
+        if (cp_lens_takes_ray(c->lens)) {
+            const cp_vec3 ray = perspective ? cp_v3(c->plane_sign * q.x, c->plane_sign * q.y, q.z)
+                                            : cp_v3(q.x * a, q.y * a, 1.0);
+            const double scale = perspective ? c->plane_sign : a; /* d ray_xy / d q_xy */
+            double dray[2][3];
+            cp_ray_lens_derivatives(c, ray, &d, dray, dk);
+            for (int r = 0; r < 2; r++) {
+                dd[r][0] = dray[r][0] * scale;
+                dd[r][1] = dray[r][1] * scale;
+                dd[r][2] = perspective ? dray[r][2] : 0.0;
+            }
+        } else {
+            const cp_vec2 n = cp_v2(q.x * a, q.y * a);
+            const double nq[2][3] = {{a, 0.0, perspective ? -n.x / q.z : 0.0},
+                                     {0.0, a, perspective ? -n.y / q.z : 0.0}};
+            double dn[4];
+            lens_derivatives(s, n, &d, dn, dk);
+            for (int r = 0; r < 2; r++)
+                for (int j = 0; j < 3; j++)
+                    dd[r][j] = dn[2 * r] * nq[0][j] + dn[2 * r + 1] * nq[1][j];
+        }
         /* pixel = [fx skew; 0 fy] d + (cx, cy) */
-        const double kd[4] = {c->fx * dn[0] + c->skew * dn[2], c->fx * dn[1] + c->skew * dn[3],
-                              c->fy * dn[2], c->fy * dn[3]};
-        for (int r = 0; r < 2; r++)
-            for (int j = 0; j < 3; j++)
-                dq[r][j] = kd[2 * r] * nq[0][j] + kd[2 * r + 1] * nq[1][j];
+        for (int j = 0; j < 3; j++) {
+            dq[0][j] = c->fx * dd[0][j] + c->skew * dd[1][j];
+            dq[1][j] = c->fy * dd[1][j];
+        }
         const double intr[2][5] = {{d.x, 0.0, 1.0, 0.0, d.y}, {0.0, d.y, 0.0, 1.0, 0.0}};
         memcpy(o->intrinsics, intr, sizeof intr);
         for (unsigned i = 0; i < s->lens_count; i++) {
