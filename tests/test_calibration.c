@@ -350,6 +350,75 @@ START_TEST(ros_and_colmap_files)
         camproj_calibration_free_buffer(out);
         camproj_calibration_clear(&c);
     }
+    /* COLMAP's wide-angle models: every parameter in camproj's order, written back as the
+     * same model and read again to the same bits. */
+    static const struct {
+        const char *line;
+        camproj_distortion_model model;
+        unsigned count;
+    } wide[] = {
+        {"1 FOV 640 480 500 510 320.5 240.5 0.9", CAMPROJ_DISTORTION_FOV, 1},
+        {"2 THIN_PRISM_FISHEYE 640 480 500 510 320.5 240.5 0.01 -0.002 0.0003 -0.0002 0.0004 "
+         "-3e-05 0.0002 -0.0001",
+         CAMPROJ_DISTORTION_THIN_PRISM_FISHEYE, 8},
+        {"3 RAD_TAN_THIN_PRISM_FISHEYE 640 480 500 510 320.5 240.5 0.02 -0.004 0.001 -0.0002 "
+         "3e-05 -2e-06 0.0004 -0.0003 0.0002 -1e-05 -0.0001 2e-05",
+         CAMPROJ_DISTORTION_FISHEYE624, 12},
+    };
+    for (size_t i = 0; i < sizeof wide / sizeof wide[0]; i++) {
+        CK_OK(camproj_calibration_read_memory(wide[i].line, strlen(wide[i].line), "cameras.txt",
+                                              CAMPROJ_CALIBRATION_AUTO, &c));
+        ck_assert_int_eq(c.distortion.model, wide[i].model);
+        ck_assert_uint_eq(c.distortion.count, wide[i].count);
+        const char *p = wide[i].line;
+        for (int skip = 0; skip < 8; skip++)
+            p = strchr(p, ' ') + 1;
+        for (unsigned k = 0; k < wide[i].count; k++) {
+            char *next;
+            ck_assert(c.distortion.coeffs[k] == strtod(p, &next));
+            p = next;
+        }
+        char *out = NULL;
+        size_t size = 0;
+        CK_OK(camproj_calibration_write_memory(&c, CAMPROJ_CALIBRATION_COLMAP_TEXT, &out, &size));
+        char model[40] = {0};
+        const char *start = strchr(wide[i].line, ' ') + 1;
+        memcpy(model, start, (size_t)(strchr(start, ' ') - start) + 1);
+        ck_assert_msg(strstr(out, model) != NULL, "wrote %s for %s", out, wide[i].line);
+        camproj_calibration again = camproj_calibration_empty();
+        CK_OK(camproj_calibration_read_memory(out, size, "cameras.txt", CAMPROJ_CALIBRATION_AUTO,
+                                              &again));
+        ck_assert_int_eq(again.distortion.model, c.distortion.model);
+        ck_assert_mem_eq(again.distortion.coeffs, c.distortion.coeffs, sizeof c.distortion.coeffs);
+        ck_assert_mem_eq(&again.intrinsics, &c.intrinsics, sizeof c.intrinsics);
+        camproj_calibration_clear(&again);
+        camproj_calibration_free_buffer(out);
+        /* OpenCV's files and ROS camera_info have no such lenses. */
+        CK_STATUS(camproj_calibration_write_memory(&c, CAMPROJ_CALIBRATION_OPENCV_YAML, &out,
+                                                   &size),
+                  CAMPROJ_ERROR_UNSUPPORTED);
+        CK_STATUS(camproj_calibration_write_memory(&c, CAMPROJ_CALIBRATION_ROS_YAML, &out, &size),
+                  CAMPROJ_ERROR_UNSUPPORTED);
+        camproj_calibration_clear(&c);
+    }
+    /* omega = 0 is COLMAP's pinhole limit. */
+    const char *flat = "1 FOV 640 480 500 500 320.5 240.5 0";
+    CK_OK(camproj_calibration_read_memory(flat, strlen(flat), "cameras.txt",
+                                          CAMPROJ_CALIBRATION_AUTO, &c));
+    ck_assert_int_eq(c.distortion.model, CAMPROJ_DISTORTION_NONE);
+    camproj_calibration_clear(&c);
+    /* A lens COLMAP has no model for. */
+    c = camproj_calibration_empty();
+    c.image_width = 640, c.image_height = 480;
+    CK_OK(camproj_intrinsics_from_pixels(500, 500, 0, 320, 240, &c.intrinsics));
+    const double ds[2] = {-0.2, 0.59};
+    CK_OK(camproj_distortion_init(CAMPROJ_DISTORTION_DOUBLE_SPHERE, ds, 2, &c.distortion));
+    char *out = NULL;
+    size_t size = 0;
+    CK_STATUS(camproj_calibration_write_memory(&c, CAMPROJ_CALIBRATION_COLMAP_TEXT, &out, &size),
+              CAMPROJ_ERROR_UNSUPPORTED);
+    ck_assert_ptr_nonnull(strstr(camproj_last_error_message(), "COLMAP has no model"));
+    ck_assert_ptr_null(out);
 }
 END_TEST
 
@@ -422,8 +491,11 @@ START_TEST(malformed_files_name_file_and_line)
          "bad.yml:1: PINHOLE: parameter 4: expected a finite number"},
         {"1 SPHERE 640 480 500\n", CAMPROJ_ERROR_PARSE,
          "bad.yml:1: MODEL: expected SIMPLE_PINHOLE"},
-        {"1 FOV 640 480 500 500 320 240 0.9\n", CAMPROJ_ERROR_UNSUPPORTED,
-         "bad.yml:1: COLMAP model FOV"},
+        {"1 FOV 640 480 500 500 320 240 -0.9\n", CAMPROJ_ERROR_PARSE,
+         "bad.yml:1: distortion_coefficients: distortion.coeffs[0] = -0.9: w must lie in (0, pi)"},
+        {"1 THIN_PRISM_FISHEYE 640 480 500 500 320 240 0.1 0.2\n", CAMPROJ_ERROR_PARSE,
+         "bad.yml:1: THIN_PRISM_FISHEYE: expected 12 parameters (fx, fy, cx, cy, k1, k2, p1, p2, "
+         "k3, k4, sx1, sy1), found 6"},
         {"# only comments\n", CAMPROJ_ERROR_PARSE, "the file holds no document"},
         {"%YAML:1.0\n---\ncamera_matrix: [1, 0, 2, 0, 1, 2, 0, 0, 1]\nboard_width: 100000\n"
          "board_height: 100000\n",

@@ -32,12 +32,21 @@
  *   - SIMPLE_RADIAL_FISHEYE `f cx cy k`: Kannala-Brandt k1 = k
  *   - RADIAL_FISHEYE `f cx cy k1 k2`: Kannala-Brandt k1, k2
  *   - OPENCV_FISHEYE `fx fy cx cy k1 k2 k3 k4`: Kannala-Brandt k1..k4
+ *   - FOV `fx fy cx cy omega`: ::CAMPROJ_DISTORTION_FOV (omega = 0: no lens)
+ *   - THIN_PRISM_FISHEYE `fx fy cx cy k1 k2 p1 p2 k3 k4 sx1 sy1`:
+ *     ::CAMPROJ_DISTORTION_THIN_PRISM_FISHEYE, the same order
+ *   - RAD_TAN_THIN_PRISM_FISHEYE `fx fy cx cy k0..k5 p0 p1 s0..s3`:
+ *     ::CAMPROJ_DISTORTION_FISHEYE624, the same order
  *   COLMAP puts the centre of the top-left pixel at (0.5, 0.5) where OpenCV puts it at
  *   (0, 0): reading subtracts 0.5 from cx and cy, writing adds it back (exact unless that
- *   crosses a power of two). COLMAP's FOV and THIN_PRISM_FISHEYE models have no camproj
- *   lens and give ::CAMPROJ_ERROR_UNSUPPORTED, as does writing a camera with skew or a
- *   nonzero thin-prism or tilt term. The writer picks the smallest model that holds the
- *   camera exactly.
+ *   crosses a power of two). Writing a camera with skew, a nonzero Brown-Conrady
+ *   thin-prism or tilt term, or a lens COLMAP has no model for (UCM, EUCM, double sphere,
+ *   Mei) gives ::CAMPROJ_ERROR_UNSUPPORTED. The writer picks the smallest model that holds
+ *   the camera exactly. (COLMAP evaluates FOV near omega = 0 and near the image centre by
+ *   truncated series; camproj uses the formula itself, which those approximate to about
+ *   3e-9 relative.)
+ * OpenCV's files and ROS camera_info hold Brown-Conrady and Kannala-Brandt lenses only:
+ * writing another lens to them gives ::CAMPROJ_ERROR_UNSUPPORTED.
  *
  * Numbers are read and written in the "C" locale whatever the process's locale is, and
  * written with the fewest digits that read back to the same double, so that every format

@@ -10,7 +10,19 @@
 #include "core/error.h"
 #include "io/calib_internal.h"
 
-typedef enum lens_kind { LENS_NONE, LENS_RADIAL, LENS_FISHEYE } lens_kind;
+typedef enum lens_kind {
+    LENS_NONE,
+    LENS_RADIAL,
+    LENS_FISHEYE,
+    LENS_FOV,
+    LENS_THIN_PRISM,
+    LENS_RAD_TAN_THIN_PRISM
+} lens_kind;
+
+static const camproj_distortion_model lens_models[] = {
+    CAMPROJ_DISTORTION_NONE,       CAMPROJ_DISTORTION_BROWN_CONRADY,
+    CAMPROJ_DISTORTION_KANNALA_BRANDT, CAMPROJ_DISTORTION_FOV,
+    CAMPROJ_DISTORTION_THIN_PRISM_FISHEYE, CAMPROJ_DISTORTION_FISHEYE624};
 
 typedef struct colmap_model {
     const char *name;
@@ -30,16 +42,15 @@ static const colmap_model models[] = {
     {"SIMPLE_RADIAL_FISHEYE", 4, 1, LENS_FISHEYE, "f, cx, cy, k"},
     {"RADIAL_FISHEYE", 5, 1, LENS_FISHEYE, "f, cx, cy, k1, k2"},
     {"OPENCV_FISHEYE", 8, 0, LENS_FISHEYE, "fx, fy, cx, cy, k1, k2, k3, k4"},
+    {"FOV", 5, 0, LENS_FOV, "fx, fy, cx, cy, omega"},
+    {"THIN_PRISM_FISHEYE", 12, 0, LENS_THIN_PRISM,
+     "fx, fy, cx, cy, k1, k2, p1, p2, k3, k4, sx1, sy1"},
+    {"RAD_TAN_THIN_PRISM_FISHEYE", 16, 0, LENS_RAD_TAN_THIN_PRISM,
+     "fx, fy, cx, cy, k0, k1, k2, k3, k4, k5, p0, p1, s0, s1, s2, s3"},
 };
 #define MODEL_COUNT (sizeof models / sizeof models[0])
 #define MAX_PARAMS  12
 
-/* COLMAP models with no camproj lens, named so that the error says so rather than
- * "unknown model". */
-static const char *const unrepresentable[] = {"FOV", "THIN_PRISM_FISHEYE",
-                                              "RAD_TAN_THIN_PRISM_FISHEYE"};
-
-/* The next whitespace-separated token of [*pos, end) on the current line into `out`. */
 static int next_token(const char **pos, const char *end, char *out, size_t cap, int *too_long)
 {
     const char *p = *pos;
@@ -99,18 +110,13 @@ static camproj_status read_line(const char *p, const char *end, const cp_doc *do
     for (size_t i = 0; i < MODEL_COUNT; i++)
         if (strcmp(models[i].name, model_name) == 0)
             model = &models[i];
-    if (!model) {
-        for (size_t i = 0; i < sizeof unrepresentable / sizeof unrepresentable[0]; i++)
-            if (strcmp(unrepresentable[i], model_name) == 0)
-                return cp_error(CAMPROJ_ERROR_UNSUPPORTED,
-                                "%s:%u: COLMAP model %s has no camproj lens model", doc->name, line,
-                                model_name);
+    if (!model)
         return cp_doc_error(doc, line,
                             "MODEL: expected SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL, "
-                            "OPENCV, FULL_OPENCV, SIMPLE_RADIAL_FISHEYE, RADIAL_FISHEYE or "
-                            "OPENCV_FISHEYE, found \"%s\"",
+                            "OPENCV, FULL_OPENCV, SIMPLE_RADIAL_FISHEYE, RADIAL_FISHEYE, "
+                            "OPENCV_FISHEYE, FOV, THIN_PRISM_FISHEYE or "
+                            "RAD_TAN_THIN_PRISM_FISHEYE, found \"%s\"",
                             model_name);
-    }
     if (!parse_u32(width, 0x7fffffff, &out->image_width) ||
         !parse_u32(height, 0x7fffffff, &out->image_height) || out->image_width == 0 ||
         out->image_height == 0)
@@ -138,21 +144,23 @@ static camproj_status read_line(const char *p, const char *end, const cp_doc *do
     double cx = params[first_lens - 2] - 0.5, cy = params[first_lens - 1] - 0.5;
     double k[9] = {fx, 0.0, cx, 0.0, fy, cy, 0.0, 0.0, 1.0};
     CP_TRY(cp_calib_set_camera_matrix(doc, line, k, out));
+    unsigned count = model->params - first_lens;
+    if (model->lens == LENS_FOV && params[first_lens] == 0.0)
+        return CAMPROJ_OK; /* COLMAP's omega = 0 is the pinhole limit */
+    if (model->lens >= LENS_FOV)
+        return cp_calib_set_distortion(doc, line, lens_models[model->lens], params + first_lens,
+                                       count, out);
     if (model->lens != LENS_NONE) {
         /* SIMPLE_RADIAL and RADIAL are k1 (, k2) of OpenCV's four. */
         double lens[8] = {0};
-        unsigned count = model->params - first_lens;
         memcpy(lens, params + first_lens, count * sizeof *lens);
         /* FULL_OPENCV without the rational terms is OpenCV's 5-coefficient lens, which
          * is what it was written from (see cp_write_colmap). */
         if (count == 8 && model->lens == LENS_RADIAL && lens[5] == 0.0 && lens[6] == 0.0 &&
             lens[7] == 0.0)
             count = 5;
-        CP_TRY(cp_calib_set_distortion(doc, line,
-                                       model->lens == LENS_FISHEYE
-                                           ? CAMPROJ_DISTORTION_KANNALA_BRANDT
-                                           : CAMPROJ_DISTORTION_BROWN_CONRADY,
-                                       lens, count < 4 ? 4 : count, out));
+        CP_TRY(cp_calib_set_distortion(doc, line, lens_models[model->lens], lens,
+                                       count < 4 ? 4 : count, out));
     }
     return CAMPROJ_OK;
 }
@@ -189,11 +197,26 @@ camproj_status cp_write_colmap(const camproj_calibration *cal, cp_text *text)
     if (cal->image_width == 0)
         return cp_error(CAMPROJ_ERROR_UNSUPPORTED, "COLMAP cameras need an image size");
     int same_f = k->fx == k->fy;
-    double lens[8] = {0};
+    double lens[CAMPROJ_MAX_DISTORTION_COEFFS] = {0};
     unsigned lens_count = 0;
     const char *model;
     int single_focal = 0;
-    if (d->model == CAMPROJ_DISTORTION_NONE) {
+    if (d->model == CAMPROJ_DISTORTION_FOV || d->model == CAMPROJ_DISTORTION_THIN_PRISM_FISHEYE ||
+        d->model == CAMPROJ_DISTORTION_FISHEYE624) {
+        /* The same parameters in the same order. */
+        size_t m = 0;
+        while (lens_models[models[m].lens] != d->model)
+            m++;
+        model = models[m].name;
+        lens_count = d->count;
+    } else if (d->model != CAMPROJ_DISTORTION_NONE &&
+               d->model != CAMPROJ_DISTORTION_BROWN_CONRADY &&
+               d->model != CAMPROJ_DISTORTION_KANNALA_BRANDT) {
+        return cp_error(CAMPROJ_ERROR_UNSUPPORTED,
+                        "COLMAP has no model for distortion model %d (UCM, EUCM, double sphere "
+                        "and Mei's model are in Kalibr's and Basalt's files)",
+                        (int)d->model);
+    } else if (d->model == CAMPROJ_DISTORTION_NONE) {
         model = same_f ? "SIMPLE_PINHOLE" : "PINHOLE";
         single_focal = same_f;
     } else if (d->model == CAMPROJ_DISTORTION_KANNALA_BRANDT) {

@@ -192,6 +192,13 @@ static void matrix(writer *w, const char *name, const double *data, size_t rows,
 
 camproj_status cp_write_opencv(const camproj_calibration *cal, int json, cp_text *text)
 {
+    const camproj_distortion_model lens = cal->distortion.model;
+    if (lens != CAMPROJ_DISTORTION_NONE && lens != CAMPROJ_DISTORTION_BROWN_CONRADY &&
+        lens != CAMPROJ_DISTORTION_KANNALA_BRANDT)
+        return cp_error(CAMPROJ_ERROR_UNSUPPORTED,
+                        "OpenCV's calibration files hold Brown-Conrady and fisheye lenses, not "
+                        "distortion model %d",
+                        (int)lens);
     writer w = {text, json, 1};
     cp_text_printf(text, json ? "{" : "%%YAML:1.0\n---\n");
     if (cal->image_width) {

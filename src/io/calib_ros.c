@@ -95,6 +95,12 @@ static void matrix(cp_text *text, const char *key, const double *data, size_t ro
 camproj_status cp_write_ros(const camproj_calibration *cal, cp_text *text)
 {
     const camproj_distortion *d = &cal->distortion;
+    if (d->model != CAMPROJ_DISTORTION_NONE && d->model != CAMPROJ_DISTORTION_BROWN_CONRADY &&
+        d->model != CAMPROJ_DISTORTION_KANNALA_BRANDT)
+        return cp_error(CAMPROJ_ERROR_UNSUPPORTED,
+                        "ROS camera_info holds plumb_bob, rational_polynomial and equidistant "
+                        "lenses, not distortion model %d",
+                        (int)d->model);
     const char *model = "plumb_bob";
     size_t n = d->model == CAMPROJ_DISTORTION_NONE ? 0 : 5; /* ROS: an empty D is no lens */
     if (d->model == CAMPROJ_DISTORTION_KANNALA_BRANDT) {

@@ -167,7 +167,7 @@ usage)
     printf 'x,y,z\n1,2,3\n1,2\n' >pts.csv
     expect 1 "pts.csv:3: expected a point" "$CAMPROJ" project --calib "$calib" --points pts.csv
     printf '1 FOV 640 480 500 500 320 240 0.9\n' >cameras.txt
-    expect 1 "cameras.txt:1: COLMAP model FOV has no camproj lens model" "$CAMPROJ" convert cameras.txt out.yml
+    expect 1 "OpenCV's calibration files hold Brown-Conrady and fisheye lenses" "$CAMPROJ" convert cameras.txt out.yml
     printf '%%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\ncamera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [ 500, 1.5, 320, 0, 500, 240, 0, 0, 1 ]\n' >skew.yml
     expect 1 "COLMAP cameras have no skew" "$CAMPROJ" convert skew.yml cameras_out.txt
     expect 1 "skew.yml: --board needs board_width, board_height and square_size" "$CAMPROJ" project --calib skew.yml --board
