@@ -40,6 +40,8 @@ typedef uint32_t cp_uint;
 #define cp_max(a, b) fmax(a, b)
 #define cp_atan(x) atan(x)
 #define cp_tan(x) tan(x)
+#define cp_sin(x) sin(x)
+#define cp_cos(x) cos(x)
 /* A plain multiply-add in C: double precision needs no help, and a libm fma() is a slow
  * software routine on x86-64 without FMA instructions (the baseline the CPU path is
  * built for). This is the one place where the two languages round differently on
@@ -106,6 +108,37 @@ float cp_tan(float x)
               a;
     return reflect ? 1.0 / t : t;
 }
+
+/* (sin x, cos x) to a few ulp for |x| up to a few thousand (Vulkan promises sin and cos
+ * only to 2^-11 absolute): x reduced by multiples of pi/2 in three parts (Cody-Waite), then
+ * Cephes' sinf and cosf polynomials on [-pi/4, pi/4]. */
+vec2 cp_sin_cos(float x)
+{
+    float j = round(x * 0.63661977236758134);
+    float r = ((x - j * 1.5703125) - j * 4.837512969970703125e-4) - j * 7.54978995489188216e-8;
+    float z = r * r;
+    float sr = ((-1.9515295891e-4 * z + 8.3321608736e-3) * z - 1.6666654611e-1) * z * r + r;
+    float cr = ((2.443315711809948e-5 * z - 1.388731625493765e-3) * z + 4.166664568298827e-2) * z * z -
+               0.5 * z + 1.0;
+    int q = int(j) & 3;
+    if (q == 0)
+        return vec2(sr, cr);
+    if (q == 1)
+        return vec2(cr, -sr);
+    if (q == 2)
+        return vec2(-sr, -cr);
+    return vec2(-cr, sr);
+}
+
+float cp_sin(float x)
+{
+    return cp_sin_cos(x).x;
+}
+
+float cp_cos(float x)
+{
+    return cp_sin_cos(x).y;
+}
 #endif
 /* clang-format off */
 
@@ -133,6 +166,12 @@ float cp_tan(float x)
 #define CP_LENS_MEI 7u
 #define CP_LENS_FISHEYE624 8u
 #define CP_LENS_THIN_PRISM_FISHEYE 9u
+
+/* Projections of a map's new image (camproj_view_projection). */
+#define CP_VIEW_PINHOLE 0u
+#define CP_VIEW_CYLINDRICAL 1u
+#define CP_VIEW_EQUIRECTANGULAR 2u
+#define CP_VIEW_STEREOGRAPHIC 3u
 
 #define CP_FLAG_TILT 1u
 #define CP_FLAG_IMAGE_BOUNDS 2u
@@ -188,10 +227,12 @@ CP_STRUCT_END(cp_vec3)
     R(width)          /* image size when CP_FLAG_IMAGE_BOUNDS is set */                     \
     R(height)
 
-/* Optional stage after undistortion (cv::undistortPoints' R and P). */
+/* Optional stage after undistortion (cv::undistortPoints' R and P), and the new image of
+ * a map (its intrinsics, and its projection: CP_VIEW_*). */
 #define CP_RECTIFY_FIELDS(U, R, A)                                                         \
     U(has_rotation)                                                                         \
     U(to_pixels)                                                                            \
+    U(view)                                                                                 \
     A(rot, 9)                                                                               \
     R(fx)                                                                                   \
     R(fy)                                                                                   \
@@ -1111,17 +1152,37 @@ CP_FN cp_unprojection cp_unproject(cp_camera c, cp_vec2 px, cp_real depth, cp_ui
 }
 
 /* Undistortion maps (cv::initUndistortRectifyMap): the source pixel of camera `c` that sees
- * the ray of pixel (u, v) of the ideal camera in `r` (r.fx .. r.cy; r.rot is unused). The
+ * the ray of pixel (u, v) of the ideal camera in `r` (r.fx .. r.cy and r.view; r.rot is
+ * unused). The
  * host folds the rectification into c's rotation (R* = R^T, no translation) and turns the
  * image bounds off: a source outside the image is a valid map entry, for remap's border
  * rule to handle. The ray is scaled to the reference depth and the image-plane sign, so
  * that weak perspective and the inverted pinhole give back exactly (x, y) = n. */
+/* The ray of view coordinates (a, b) = K^-1 (u, v, 1) of a map's new image (maps.h): the
+ * pinhole's (a, b, 1); cylindrical, a the longitude and b the height on the unit cylinder
+ * about the y axis; equirectangular, a the longitude and b the latitude; stereographic,
+ * (a, b) the projection from the back pole onto the plane tangent at the front. Not
+ * normalised (cp_project does not need it). */
+CP_FN cp_vec3 cp_view_ray(cp_rectify r, cp_real a, cp_real b)
+{
+    if (r.view == CP_VIEW_CYLINDRICAL)
+        return cp_v3(cp_sin(a), b, cp_cos(a));
+    if (r.view == CP_VIEW_EQUIRECTANGULAR) {
+        cp_real cb = cp_cos(b);
+        return cp_v3(cb * cp_sin(a), cp_sin(b), cb * cp_cos(a));
+    }
+    if (r.view == CP_VIEW_STEREOGRAPHIC)
+        return cp_v3(4.0 * a, 4.0 * b, 4.0 - (a * a + b * b));
+    return cp_v3(a, b, 1.0);
+}
+
 CP_FN cp_projection cp_map_source(cp_camera c, cp_rectify r, cp_real u, cp_real v)
 {
     cp_real ny = (v - r.cy) / r.fy;
     cp_real nx = (u - r.cx - r.skew * ny) / r.fx;
     cp_real d = c.z_ref;
-    return cp_project(c, cp_v3(c.plane_sign * nx * d, c.plane_sign * ny * d, d));
+    cp_vec3 ray = cp_view_ray(r, nx, ny);
+    return cp_project(c, cp_v3(c.plane_sign * ray.x * d, c.plane_sign * ray.y * d, ray.z * d));
 }
 
 /* The optional rectification rotation and new camera matrix of cv::undistortPoints,

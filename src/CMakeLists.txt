@@ -17,6 +17,7 @@ set(CAMPROJ_SOURCES
   core/project_point.c
   core/project_jacobian.c
   core/ray_lens_jacobian.c
+  core/view.c
   core/stereo.c
   core/new_camera.c
   api/views.c

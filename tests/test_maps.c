@@ -57,7 +57,7 @@ static void map_case(camproj_context *ctx, test_rng *rng, camproj_distortion_mod
     float *mine = malloc(2 * sizeof(float) * n), *cv = malloc(2 * sizeof(float) * n);
     float *px = malloc(sizeof(float) * n), *py = malloc(sizeof(float) * n);
     unsigned char *st = malloc(n);
-    camproj_map_options opt = {with_r ? &R : NULL, new_k ? &nk : NULL};
+    camproj_map_options opt = {with_r ? &R : NULL, new_k ? &nk : NULL, CAMPROJ_VIEW_PINHOLE};
     camproj_map_outputs out = {
         f32_view(mine, w, h, 2, 8 * (size_t)w), {0}, {0}, {st, w, h, w, 1, CAMPROJ_PIXEL_U8}};
     CK_OK(camproj_undistort_map(ctx, &cam, &opt, &out, NULL));
@@ -118,7 +118,7 @@ START_TEST(folding_lens_and_padded_rows)
     unsigned char *buf = malloc(stride * h);
     memset(buf, 0x77, stride * h);
     unsigned char *st = malloc((size_t)w * h);
-    camproj_map_options opt = {NULL, &wide};
+    camproj_map_options opt = {NULL, &wide, CAMPROJ_VIEW_PINHOLE};
     camproj_map_outputs out = {
         f32_view((float *)buf, w, h, 2, stride), {0}, {0}, {st, w, h, w, 1, CAMPROJ_PIXEL_U8}};
     camproj_point_counts counts;
@@ -160,7 +160,7 @@ static void rows_case(camproj_context *ctx, camproj_camera cam, const camproj_in
     float *map = malloc(2 * sizeof(float) * n);
     unsigned char *st = malloc(n), *pst = malloc(n);
     double *rays = malloc(3 * sizeof(double) * n), *px = malloc(2 * sizeof(double) * n);
-    camproj_map_options opt = {R, nk};
+    camproj_map_options opt = {R, nk, CAMPROJ_VIEW_PINHOLE};
     camproj_map_outputs out = {
         f32_view(map, w, h, 2, 8 * (size_t)w), {0}, {0}, {st, w, h, w, 1, CAMPROJ_PIXEL_U8}};
     CK_OK(camproj_undistort_map(ctx, &cam, &opt, &out, NULL));
@@ -276,10 +276,10 @@ START_TEST(bad_input)
         {0}, f32_view(other, 4, 4, 1, 16), f32_view(other, 4, 4, 1, 16), {0}};
     CK_STATUS(camproj_undistort_map(ctx, &cam, NULL, &same, NULL), CAMPROJ_ERROR_BUFFER_OVERLAP);
     camproj_mat3 singular = {{{1, 0, 0}, {0, 1, 0}, {0, 0, 0}}};
-    camproj_map_options so = {&singular, NULL};
+    camproj_map_options so = {&singular, NULL, CAMPROJ_VIEW_PINHOLE};
     CK_STATUS(camproj_undistort_map(ctx, &cam, &so, &ok, NULL), CAMPROJ_ERROR_INVALID_ARGUMENT);
     camproj_intrinsics badk = {0, 100, 0, 2, 2};
-    camproj_map_options ko = {NULL, &badk};
+    camproj_map_options ko = {NULL, &badk, CAMPROJ_VIEW_PINHOLE};
     CK_STATUS(camproj_undistort_map(ctx, &cam, &ko, &ok, NULL), CAMPROJ_ERROR_INVALID_ARGUMENT);
     camproj_camera affine;
     CK_OK(camproj_camera_init_orthographic(100, 100, 2, 2, NULL, 4, 4, &affine));

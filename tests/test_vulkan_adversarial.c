@@ -224,7 +224,7 @@ static op_result run_op(camproj_context *ctx, op_kind op, const camproj_camera *
         /* Maps are float32 only. */
         n = MAP_W * MAP_H;
         es = sizeof(float);
-        camproj_map_options opt = {NULL, input->new_intrinsics};
+        camproj_map_options opt = {NULL, input->new_intrinsics, CAMPROJ_VIEW_PINHOLE};
         camproj_map_outputs o = {
             {values, MAP_W, MAP_H, MAP_W * 2 * sizeof(float), 2, CAMPROJ_PIXEL_F32},
             {0},

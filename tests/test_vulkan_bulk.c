@@ -364,7 +364,7 @@ START_TEST(maps_match_cpu)
         camproj_camera cam = make_camera(&rng, kinds[c]);
         camproj_intrinsics nk = cam.intrinsics;
         nk.fx *= 0.7, nk.fy *= 0.7;
-        camproj_map_options opt = {c % 2 ? &R : NULL, &nk};
+        camproj_map_options opt = {c % 2 ? &R : NULL, &nk, CAMPROJ_VIEW_PINHOLE};
         double tol = TOL_GPU_MAP_PX;
         gpu_map_case(gpu, cpu, &cam, &opt, 1, 1, false, 0, tol, kind_names[kinds[c]]);
         gpu_map_case(gpu, cpu, &cam, &opt, 7, 3, true, 4, tol, kind_names[kinds[c]]);
@@ -373,7 +373,7 @@ START_TEST(maps_match_cpu)
     }
     /* 5000 x 3500 interleaved = 140 MB: more than lavapipe's 128 MiB range. */
     camproj_camera cam = make_camera(&rng, CAM_BC5);
-    camproj_map_options opt = {&R, NULL};
+    camproj_map_options opt = {&R, NULL, CAMPROJ_VIEW_PINHOLE};
     gpu_map_case(gpu, cpu, &cam, &opt, 5000, 3500, false, 0, TOL_GPU_MAP_PX, "bc 5, large");
     camproj_context_destroy(cpu);
     vulkan_context_done(gpu);

@@ -385,12 +385,30 @@ START_TEST(strong_wide_angle_lenses)
 }
 END_TEST
 
+/* The scale float32 rounds a wide-angle pixel at: the pixel's own coordinates and its
+ * offset from the principal point, fx d_x and fy d_y (both reach thousands of pixels). */
+static double wide_scale(double u, double v, const camproj_intrinsics *k)
+{
+    return 1 + hypot(u, v) + hypot(u - k->cx, v - k->cy);
+}
+
+static double wide_error(const double *ref, const double *got, const camproj_intrinsics *k)
+{
+    return hypot(got[0] - ref[0], got[1] - ref[1]) / wide_scale(ref[0], ref[1], k);
+}
+
+static double wide_error_f(const float *ref, const float *got, const camproj_intrinsics *k)
+{
+    const double r[2] = {ref[0], ref[1]}, g[2] = {got[0], got[1]};
+    return wide_error(r, g, k);
+}
+
 /* The wide-angle lenses on the GPU against the CPU: projection of rays all around the
  * domain (behind the camera's plane too) with the same statuses, unprojection and
  * undistortion of their pixels (the same statuses: OK in front, BEHIND_CAMERA behind),
  * and a map. Rays are kept off the decision boundaries float and double may see on either
  * side: the domain's edge, the camera's plane, and 20 focal lengths out. Errors relative
- * to 1 + |pixel| (the kernels' float32 rounds the pixel coordinates themselves). */
+ * to wide_scale. */
 START_TEST(wide_angle_lenses)
 {
     const lens_case *l = &wide_lenses[_i];
@@ -441,8 +459,7 @@ START_TEST(wide_angle_lenses)
                       camproj_point_status_name(ref.status[i]));
         bool ok = ref.status[i] == CAMPROJ_POINT_OK || ref.status[i] == CAMPROJ_POINT_OUTSIDE_IMAGE;
         if (ok)
-            err_add(&proj, hypot(got.uv[2 * i] - ref.uv[2 * i], got.uv[2 * i + 1] - ref.uv[2 * i + 1]) /
-                               (1 + hypot(ref.uv[2 * i], ref.uv[2 * i + 1])));
+            err_add(&proj, wide_error(ref.uv + 2 * i, got.uv + 2 * i, &k));
         /* The valued pixels, for the inverse operations; depth 1 for rays behind. */
         px[2 * valued] = ref.uv[2 * i], px[2 * valued + 1] = ref.uv[2 * i + 1];
         z[valued] = rays[i].z > 0 ? ref.depth[i] : 1.0;
@@ -469,7 +486,7 @@ START_TEST(wide_angle_lenses)
         ck_assert(sc[i] == CAMPROJ_POINT_OK || sc[i] == CAMPROJ_POINT_BEHIND_CAMERA);
         if (sc[i] == CAMPROJ_POINT_OK)
             err_add(&back, reprojection_px(&cam, wg + 3 * i, px + 2 * i) /
-                               (1 + hypot(px[2 * i], px[2 * i + 1])));
+                               wide_scale(px[2 * i], px[2 * i + 1], &k));
     }
     ERR_CHECK(back, TOL_GPU_WIDE_ANGLE_INVERSE_RELATIVE);
     /* A pinhole view of the lens's middle, as the undistorter would make it. */
@@ -477,7 +494,7 @@ START_TEST(wide_angle_lenses)
     float *mg = malloc(2 * sizeof(float) * W * H), *mc = malloc(2 * sizeof(float) * W * H);
     unsigned char *msg = malloc(W * H), *msc = malloc(W * H);
     camproj_intrinsics nk = {150, 150, 0, 199.5, 149.5};
-    camproj_map_options mo = {NULL, &nk};
+    camproj_map_options mo = {NULL, &nk, CAMPROJ_VIEW_PINHOLE};
     camproj_map_outputs mog = {{mg, W, H, W * 8, 2, CAMPROJ_PIXEL_F32}, {0}, {0},
                                {msg, W, H, W, 1, CAMPROJ_PIXEL_U8}};
     camproj_map_outputs moc = {{mc, W, H, W * 8, 2, CAMPROJ_PIXEL_F32}, {0}, {0},
@@ -489,10 +506,29 @@ START_TEST(wide_angle_lenses)
     for (size_t i = 0; i < (size_t)W * H; i++) {
         ck_assert_int_eq(msg[i], msc[i]);
         if (msc[i] == CAMPROJ_POINT_OK)
-            err_add(&map, hypot(mg[2 * i] - mc[2 * i], mg[2 * i + 1] - mc[2 * i + 1]) /
-                              (1 + hypot(mc[2 * i], mc[2 * i + 1])));
+            err_add(&map, wide_error_f(mc + 2 * i, mg + 2 * i, &k));
     }
     ERR_CHECK(map, TOL_GPU_WIDE_ANGLE_INVERSE_RELATIVE);
+    /* The whole sphere as an equirectangular view (the kernels' own sine and cosine);
+     * pixels within rounding of the domain's edge may fall either side. */
+    CK_OK(camproj_view_intrinsics(CAMPROJ_VIEW_EQUIRECTANGULAR, W, H, 2 * M_PI, M_PI, &nk));
+    mo.projection = CAMPROJ_VIEW_EQUIRECTANGULAR;
+    CK_OK(camproj_undistort_map(gpu, &cam, &mo, &mog, NULL));
+    CK_OK(camproj_undistort_map(cpu, &cam, &mo, &moc, NULL));
+    snprintf(label, sizeof label, "%s: equirectangular map (relative)", l->name);
+    err_stats pano = err_begin(label);
+    for (size_t i = 0; i < (size_t)W * H; i++) {
+        double a = ((double)(i % W) - nk.cx) / nk.fx, b = ((double)(i / W) - nk.cy) / nk.fy;
+        if (fabs(acos(cos(a) * cos(b)) - edge) < 2e-3)
+            continue;
+        ck_assert_msg(msg[i] == msc[i], "%s: equirectangular pixel %zu is %s on the GPU, %s on "
+                      "the CPU", l->name, i, camproj_point_status_name(msg[i]),
+                      camproj_point_status_name(msc[i]));
+        /* As for the points: near a pole, no farther than 20 focal lengths out. */
+        if (msc[i] == CAMPROJ_POINT_OK && hypot(mc[2 * i] - k.cx, mc[2 * i + 1] - k.cy) <= 20 * k.fx)
+            err_add(&pano, wide_error_f(mc + 2 * i, mg + 2 * i, &k));
+    }
+    ERR_CHECK(pano, TOL_GPU_WIDE_ANGLE_PROJECT_RELATIVE);
     free(mg), free(mc), free(msg), free(msc);
     free(wg), free(wc), free(sg), free(sc), free(px), free(z), free(xyz), free(rays);
     projection_free(&ref);

@@ -387,7 +387,7 @@ START_TEST(mei_vs_omnidir)
         camproj_intrinsics nk = {150, 150, 0, 160, 120};
         double NK[9] = {nk.fx, 0, nk.cx, 0, nk.fy, nk.cy, 0, 0, 1};
         shim_omnidir_undistort_map(K, l->k[0], l->k + 1, R, NK, W, H, 1, mx, my);
-        camproj_map_options mo = {NULL, &nk};
+        camproj_map_options mo = {NULL, &nk, CAMPROJ_VIEW_PINHOLE};
         camproj_map_outputs mout = {{0}, f32_plane(cx, W, H), f32_plane(cy, W, H), {0}};
         CK_OK(camproj_undistort_map(ctx, &cam, &mo, &mout, NULL));
         err_stats map = err_begin("Mei map vs cv::omnidir::initUndistortRectifyMap (px)");
@@ -460,7 +460,7 @@ START_TEST(bulk_paths_agree)
     static float mx[W * H], my[W * H];
     unsigned char ms[W * H];
     camproj_intrinsics nk = {30, 30, 0, 31.5, 23.5};
-    camproj_map_options mo = {NULL, &nk};
+    camproj_map_options mo = {NULL, &nk, CAMPROJ_VIEW_PINHOLE};
     camproj_map_outputs mout = {{0}, f32_plane(mx, W, H), f32_plane(my, W, H),
                                 {ms, W, H, W, 1, CAMPROJ_PIXEL_U8}};
     CK_OK(camproj_undistort_map(ctx, &cam, &mo, &mout, NULL));
@@ -547,7 +547,7 @@ START_TEST(new_camera_helpers)
     enum { W = 640, H = 480 };
     static float mx[W * H], my[W * H];
     camproj_context *ctx = cpu_context(2);
-    camproj_map_options mo = {NULL, &nk};
+    camproj_map_options mo = {NULL, &nk, CAMPROJ_VIEW_PINHOLE};
     camproj_map_outputs out = {{0}, f32_plane(mx, W, H), f32_plane(my, W, H), {0}};
     CK_OK(camproj_undistort_map(ctx, &cam, &mo, &out, NULL));
     for (int v = roi.y; v < roi.y + roi.height; v++)
@@ -589,6 +589,148 @@ START_TEST(new_camera_helpers)
 }
 END_TEST
 
+/* The map's target projections against cv::omnidir::initUndistortRectifyMap for a Mei
+ * camera that sees 290 degrees. omnidir's views have axes of their own (its cylinder is
+ * about the optical axis, its longitude-latitude image transposed, its stereographic view
+ * looks along -y), so each test finds the omnidir rotation Q^T R and matrix P that ask for
+ * the same rays: Q takes omnidir's view frame to camproj's. */
+START_TEST(views_vs_omnidir)
+{
+    const lens_case mei = {"Mei xi 1.2", CAMPROJ_DISTORTION_MEI, 5, {1.2, -0.05, 0.004, -2e-4, 3e-4}};
+    camproj_distortion d = lens_of(&mei);
+    camproj_intrinsics k = {600 * 2.2, 605 * 2.2, 0.7, 639.5, 479.5};
+    camproj_camera cam;
+    CK_OK(camproj_camera_init_perspective(&k, NULL, &d, 1280, 960, &cam));
+    double K[9] = {k.fx, k.skew, k.cx, 0, k.fy, k.cy, 0, 0, 1};
+    camproj_context *ctx = cpu_context(2);
+    enum { W = 360, H = 180 };
+    static float cx[W * H], cy[W * H], ox[W * H], oy[W * H];
+    unsigned char st[W * H];
+    camproj_mat3 R;
+    CK_OK(camproj_view_rotation(0.3, -0.2, 0.1, &R));
+    static const struct {
+        camproj_view_projection view;
+        int omnidir_flag;
+        double q[9]; /* Q, row-major: omnidir's view frame -> camproj's */
+        double fov_x, fov_y;
+        const char *name;
+    } views[] = {
+        {CAMPROJ_VIEW_PINHOLE, 1, {1, 0, 0, 0, 1, 0, 0, 0, 1}, 2.0, 1.5, "pinhole"},
+        {CAMPROJ_VIEW_CYLINDRICAL, 2, {0, 1, 0, 0, 0, 1, 1, 0, 0}, 4.0, 2.0, "cylindrical"},
+        {CAMPROJ_VIEW_EQUIRECTANGULAR, 3, {0, -1, 0, 1, 0, 0, 0, 0, 1}, 4.5, 2.5, "equirectangular"},
+        {CAMPROJ_VIEW_STEREOGRAPHIC, 4, {1, 0, 0, 0, 0, 1, 0, -1, 0}, 4.0, 3.0, "stereographic"},
+    };
+    for (size_t v = 0; v < sizeof views / sizeof views[0]; v++) {
+        camproj_intrinsics nk;
+        CK_OK(camproj_view_intrinsics(views[v].view, W, H, views[v].fov_x, views[v].fov_y, &nk));
+        camproj_map_options mo = {&R, &nk, views[v].view};
+        camproj_map_outputs out = {{0}, f32_plane(cx, W, H), f32_plane(cy, W, H),
+                                   {st, W, H, W, 1, CAMPROJ_PIXEL_U8}};
+        CK_OK(camproj_undistort_map(ctx, &cam, &mo, &out, NULL));
+        /* omnidir's R = Q^T R; its P asks for the same view coordinates. */
+        double Ro[9], P[9] = {nk.fx, 0, nk.cx, 0, nk.fy, nk.cy, 0, 0, 1};
+        for (int i = 0; i < 3; i++)
+            for (int j = 0; j < 3; j++) {
+                double sum = 0;
+                for (int m = 0; m < 3; m++)
+                    sum += views[v].q[3 * m + i] * R.m[m][j];
+                Ro[3 * i + j] = sum;
+            }
+        if (views[v].view == CAMPROJ_VIEW_EQUIRECTANGULAR) {
+            /* omnidir's rows are its polar angle b + pi/2, its columns the azimuth
+             * pi/2 - a: P^-1 = [0, 1/fy, pi/2 - cy/fy; -1/fx, 0, pi/2 + cx/fx; 0 0 1]. */
+            camproj_mat3 pinv = {{{0, 1 / nk.fy, M_PI / 2 - nk.cy / nk.fy},
+                                  {-1 / nk.fx, 0, M_PI / 2 + nk.cx / nk.fx},
+                                  {0, 0, 1}}},
+                         pm;
+            CK_OK(camproj_mat3_inverse(pinv, &pm));
+            memcpy(P, &pm.m[0][0], sizeof P);
+        }
+        shim_omnidir_undistort_map(K, mei.k[0], mei.k + 1, Ro, P, W, H, views[v].omnidir_flag,
+                                   ox, oy);
+        char label[96];
+        snprintf(label, sizeof label, "%s view vs cv::omnidir (px)", views[v].name);
+        err_stats e = err_begin(label);
+        size_t valid = 0;
+        for (int i = 0; i < W * H; i++) {
+            if (st[i] != CAMPROJ_POINT_OK) {
+                ck_assert(isnan(cx[i]) && st[i] == CAMPROJ_POINT_OUT_OF_DOMAIN);
+                continue;
+            }
+            valid++;
+            err_add(&e, hypot(cx[i] - ox[i], cy[i] - oy[i]));
+        }
+        ERR_CHECK(e, TOL_MAP_VS_OPENCV_PX);
+        ck_assert_msg(valid > W * H / 2, "%s: %zu valid pixels", views[v].name, valid);
+    }
+    camproj_context_destroy(ctx);
+}
+END_TEST
+
+/* camproj_view_intrinsics puts the field of view on the image's outer pixel edges, and
+ * camproj_view_rotation turns the view's axis by yaw and pitch as documented. */
+START_TEST(view_helpers)
+{
+    static const camproj_view_projection views[4] = {
+        CAMPROJ_VIEW_PINHOLE, CAMPROJ_VIEW_CYLINDRICAL, CAMPROJ_VIEW_EQUIRECTANGULAR,
+        CAMPROJ_VIEW_STEREOGRAPHIC};
+    const double fov[4][2] = {{2.0, 1.2}, {5.0, 1.5}, {2 * M_PI, M_PI}, {4.0, 3.5}};
+    camproj_distortion none = camproj_distortion_none();
+    camproj_intrinsics unit = {1, 1, 0, 0, 0};
+    camproj_camera cam;
+    CK_OK(camproj_camera_init_perspective(&unit, NULL, &none, 0, 0, &cam));
+    camproj_context *ctx = cpu_context(1);
+    for (int v = 0; v < 4; v++) {
+        enum { W = 41, H = 31 };
+        camproj_intrinsics nk;
+        CK_OK(camproj_view_intrinsics(views[v], W, H, fov[v][0], fov[v][1], &nk));
+        ck_assert(nk.cx == 20 && nk.cy == 15 && nk.skew == 0);
+        /* The rays of the left edge's middle and the top edge's middle, as the map sees
+         * them: the angle off the axis of a point of the identity camera's image plane. */
+        double a = (-0.5 - nk.cx) / nk.fx, b = (-0.5 - nk.cy) / nk.fy;
+        double ang_x, ang_y;
+        switch (views[v]) {
+        case CAMPROJ_VIEW_PINHOLE: ang_x = atan(-a), ang_y = atan(-b); break;
+        case CAMPROJ_VIEW_CYLINDRICAL: ang_x = -a, ang_y = atan(-b); break;
+        case CAMPROJ_VIEW_EQUIRECTANGULAR: ang_x = -a, ang_y = -b; break;
+        default: ang_x = 2 * atan(-a / 2), ang_y = 2 * atan(-b / 2); break;
+        }
+        ck_assert_msg(fabs(ang_x - fov[v][0] / 2) < 1e-14 && fabs(ang_y - fov[v][1] / 2) < 1e-14,
+                      "view %d: %g %g", v, ang_x, ang_y);
+        /* The map of the identity camera through a view: the centre pixel sees the axis. */
+        float mx[W * H], my[W * H];
+        camproj_map_options mo = {NULL, &nk, views[v]};
+        camproj_map_outputs out = {{0}, f32_plane(mx, W, H), f32_plane(my, W, H), {0}};
+        CK_OK(camproj_undistort_map(ctx, &cam, &mo, &out, NULL));
+        ck_assert(fabs(mx[15 * W + 20]) < 1e-6 && fabs(my[15 * W + 20]) < 1e-6);
+    }
+    camproj_mat3 R;
+    CK_OK(camproj_view_rotation(0.4, 0.25, 0.3, &R));
+    /* R^T z is the view's axis in the camera's frame: yaw to the right, pitch up. */
+    const double axis[3] = {cos(0.25) * sin(0.4), -sin(0.25), cos(0.25) * cos(0.4)};
+    for (int i = 0; i < 3; i++)
+        ck_assert(fabs(R.m[2][i] - axis[i]) < 1e-15);
+    camproj_intrinsics nk;
+    CK_STATUS(camproj_view_intrinsics(CAMPROJ_VIEW_PINHOLE, 10, 10, M_PI, 1, &nk),
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
+    CK_STATUS(camproj_view_intrinsics(CAMPROJ_VIEW_EQUIRECTANGULAR, 10, 0, 1, 1, &nk),
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
+    CK_STATUS(camproj_view_intrinsics((camproj_view_projection)7, 10, 10, 1, 1, &nk),
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
+    CK_STATUS(camproj_view_rotation(NAN, 0, 0, &R), CAMPROJ_ERROR_INVALID_ARGUMENT);
+    /* A weak perspective camera has only the pinhole view; unknown views are refused. */
+    camproj_camera weak;
+    CK_OK(camproj_camera_init_weak_perspective(&cam, 2.0, &weak));
+    float m1[4], m2[4];
+    camproj_map_options mo = {NULL, &unit, CAMPROJ_VIEW_EQUIRECTANGULAR};
+    camproj_map_outputs out = {{0}, f32_plane(m1, 2, 2), f32_plane(m2, 2, 2), {0}};
+    CK_STATUS(camproj_undistort_map(ctx, &weak, &mo, &out, NULL), CAMPROJ_ERROR_INVALID_ARGUMENT);
+    mo.projection = (camproj_view_projection)9;
+    CK_STATUS(camproj_undistort_map(ctx, &cam, &mo, &out, NULL), CAMPROJ_ERROR_INVALID_ARGUMENT);
+    camproj_context_destroy(ctx);
+}
+END_TEST
+
 int main(void)
 {
     Suite *s = suite_create("wide angle");
@@ -601,6 +743,8 @@ int main(void)
     tcase_add_test(t, mei_vs_omnidir);
     tcase_add_loop_test(t, bulk_paths_agree, 0, WIDE_LENSES);
     tcase_add_loop_test(t, new_camera_helpers, 0, WIDE_LENSES);
+    tcase_add_test(t, views_vs_omnidir);
+    tcase_add_test(t, view_helpers);
     tcase_add_test(t, bad_input);
     tcase_set_timeout(t, 120);
     suite_add_tcase(s, t);

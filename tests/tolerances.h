@@ -230,11 +230,10 @@
 #define TOL_MEI_UNDISTORT_VS_OMNIDIR 1e-12
 
 /* Wide-angle lenses, Vulkan against the CPU (test_vulkan_models.c, wide_angle_lenses):
- * pixel differences relative to 1 + |pixel|. Projection: up to 6e-6 measured on
- * lavapipe, and 1.8e-5 for Mei's xi < 1 near its pole, where z + xi |ray| cancels in float
- * (pixels 20 focal lengths out). The reprojection of unprojected points and maps:
- * measured up to 1.5e-7. */
-#define TOL_GPU_WIDE_ANGLE_PROJECT_RELATIVE 4e-5
+ * pixel differences relative to the scale float32 rounds them at (1 + |pixel| +
+ * |pixel - principal point|). Projection and the equirectangular map: measured up to
+ * 4e-6 on lavapipe; the reprojection of unprojected points and pinhole maps: 1.5e-7. */
+#define TOL_GPU_WIDE_ANGLE_PROJECT_RELATIVE 1e-5
 #define TOL_GPU_WIDE_ANGLE_INVERSE_RELATIVE 1e-6
 
 #endif

@@ -33,12 +33,61 @@
 extern "C" {
 #endif
 
+/**
+ * The projection of a map's new image. A lens that sees 180 degrees or more cannot be
+ * undistorted into one pinhole image; these target projections can hold it, as
+ * cv::omnidir's rectification types do. Each pixel (u, v) of the new image has view
+ * coordinates (a, b) = K^-1 (u, v, 1), K the new intrinsics, and sees the ray (in the frame
+ * of the view, x right, y down, z forward, then turned by R^-1 as for the pinhole):
+ * - ::CAMPROJ_VIEW_PINHOLE: (a, b, 1), cv::initUndistortRectifyMap's;
+ * - ::CAMPROJ_VIEW_CYLINDRICAL: (sin a, b, cos a): a the longitude about the y axis
+ *   (radians, positive to the right), b the height on the unit cylinder (down positive);
+ * - ::CAMPROJ_VIEW_EQUIRECTANGULAR: (cos b sin a, sin b, cos b cos a): longitude a and
+ *   latitude b (radians, down positive), a longitude-latitude panorama;
+ * - ::CAMPROJ_VIEW_STEREOGRAPHIC: the point of the unit sphere that the stereographic
+ *   projection from its back pole takes to (a, b) on the plane tangent at the front pole:
+ *   (4a, 4b, 4 - a^2 - b^2) / (4 + a^2 + b^2).
+ * camproj_view_intrinsics() makes K for a field of view, camproj_view_rotation() R for a
+ * yaw, pitch and roll. The views other than the pinhole need a perspective camera.
+ */
+typedef enum camproj_view_projection {
+    CAMPROJ_VIEW_PINHOLE = 0,
+    CAMPROJ_VIEW_CYLINDRICAL = 1,
+    CAMPROJ_VIEW_EQUIRECTANGULAR = 2,
+    CAMPROJ_VIEW_STEREOGRAPHIC = 3,
+} camproj_view_projection;
+
 typedef struct camproj_map_options {
     /** Rectification rotation R (NULL: none), as cv::initUndistortRectifyMap's R. */
     const camproj_mat3 *rectification;
-    /** Intrinsics of the new image (NULL: the camera's own, as cv::undistort). */
+    /** Intrinsics of the new image (NULL: the camera's own, as cv::undistort); for the
+     *  views other than the pinhole, K of their view coordinates (see above). */
     const camproj_intrinsics *new_intrinsics;
+    /** The new image's projection (0: the pinhole). */
+    camproj_view_projection projection;
 } camproj_map_options;
+
+/**
+ * K for a new image of `width` x `height` pixels whose `projection` spans the field of
+ * view `fov_x` x `fov_y` (radians, across the image's outer pixel edges) centred on the
+ * view's axis: the pinhole's (0, pi) x (0, pi); cylindrical (0, 2 pi] x (0, pi) (fov_y the
+ * vertical angle at the centre column); equirectangular (0, 2 pi] x (0, pi];
+ * stereographic (0, 2 pi) x (0, 2 pi). Zero skew, centre ((width - 1) / 2,
+ * (height - 1) / 2). INVALID_ARGUMENT outside those ranges or for a zero size.
+ */
+CAMPROJ_API camproj_status camproj_view_intrinsics(camproj_view_projection projection,
+                                                   uint32_t width, uint32_t height, double fov_x,
+                                                   double fov_y, camproj_intrinsics *out);
+
+/**
+ * The rectification R (camproj_map_options) of a view turned by `yaw` (about the camera's
+ * y axis, positive to the right), then `pitch` (about the turned x axis, positive up) and
+ * `roll` (about the view's own axis, positive clockwise as seen along it), radians: the
+ * view's axes in the camera's frame are M = Ry(yaw) Rx(pitch) Rz(roll), and R = M^T.
+ * INVALID_ARGUMENT for non-finite angles.
+ */
+CAMPROJ_API camproj_status camproj_view_rotation(double yaw, double pitch, double roll,
+                                                 camproj_mat3 *out);
 
 typedef struct camproj_map_outputs {
     /** Interleaved map: F32, 2 channels. Leave data NULL to use `x` and `y` instead. */

@@ -98,6 +98,15 @@ camproj_status cp_prepare_map_camera(const camproj_camera *camera,
     ideal->skew = k->skew;
     ideal->cx = k->cx;
     ideal->cy = k->cy;
+    const camproj_view_projection view = options ? options->projection : CAMPROJ_VIEW_PINHOLE;
+    if ((unsigned)view > CAMPROJ_VIEW_STEREOGRAPHIC)
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
+                        "options.projection %d is not a view projection", (int)view);
+    if (view != CAMPROJ_VIEW_PINHOLE && camera->model != CAMPROJ_CAMERA_PERSPECTIVE)
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
+                        "options.projection: a weak perspective camera has only the pinhole "
+                        "view (its rays are all parallel)");
+    ideal->view = (cp_uint)view;
     camproj_mat3 rinv = cp_mat3_eye();
     if (options && options->rectification) {
         if (!cp_all_finite(&options->rectification->m[0][0], 9))

@@ -5,6 +5,7 @@
 
 #include "camproj/camera.h"
 #include "camproj/distortion.h"
+#include "camproj/maps.h"
 #include "camproj/status.h"
 
 #include "camproj_model.h"
@@ -19,6 +20,10 @@ _Static_assert(CP_MODEL_PERSPECTIVE == CAMPROJ_CAMERA_PERSPECTIVE, "model ids");
 _Static_assert(CP_MODEL_WEAK_PERSPECTIVE == CAMPROJ_CAMERA_WEAK_PERSPECTIVE, "model ids");
 _Static_assert(CP_MODEL_AFFINE == CAMPROJ_CAMERA_AFFINE, "model ids");
 _Static_assert(CP_LENS_NONE == CAMPROJ_DISTORTION_NONE, "lens ids");
+_Static_assert(CP_VIEW_PINHOLE == CAMPROJ_VIEW_PINHOLE, "view ids");
+_Static_assert(CP_VIEW_CYLINDRICAL == CAMPROJ_VIEW_CYLINDRICAL, "view ids");
+_Static_assert(CP_VIEW_EQUIRECTANGULAR == CAMPROJ_VIEW_EQUIRECTANGULAR, "view ids");
+_Static_assert(CP_VIEW_STEREOGRAPHIC == CAMPROJ_VIEW_STEREOGRAPHIC, "view ids");
 _Static_assert(CP_LENS_BROWN_CONRADY == CAMPROJ_DISTORTION_BROWN_CONRADY, "lens ids");
 _Static_assert(CP_LENS_KANNALA_BRANDT == CAMPROJ_DISTORTION_KANNALA_BRANDT, "lens ids");
 _Static_assert(CP_LENS_UNIFIED == CAMPROJ_DISTORTION_UNIFIED, "lens ids");

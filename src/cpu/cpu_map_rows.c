@@ -1,7 +1,8 @@
 /* Map rows on the CPU: the source pixels of a run of pixels of one row of the new image.
  *
  * cp_map_source (shaders/camproj_model.h) is the reference, one pixel at a time, and it
- * stays the only formula for Kannala-Brandt and the wide-angle lenses. Along a row the ray of a new pixel
+ * stays the only formula for Kannala-Brandt and the wide-angle lenses, and for the views
+ * other than the pinhole (whose rays are not linear along a row). Along a row the ray of a new pixel
  * is linear in u, so for the common cases (no lens, Brown-Conrady with or without tilt)
  * this file specialises cp_map_source without branches: the ray as a + b u (the one step
  * spelled here, so its rounding differs from cp_map_source's by an ulp), then the shared
@@ -189,7 +190,7 @@ size_t cp_cpu_map_row(const cp_camera *c, const cp_rectify *r, cp_simd_level lev
                       size_t u0, size_t n, float *xs, float *ys, size_t xy_step,
                       unsigned char *status)
 {
-    if (c->lens != CP_LENS_NONE && c->lens != CP_LENS_BROWN_CONRADY) {
+    if ((c->lens != CP_LENS_NONE && c->lens != CP_LENS_BROWN_CONRADY) || r->view != CP_VIEW_PINHOLE) {
         size_t not_ok = 0;
         for (size_t i = 0; i < n; i++) {
             cp_projection p = cp_map_source(*c, *r, (double)(u0 + i), (double)v);

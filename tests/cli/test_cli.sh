@@ -378,6 +378,22 @@ undistort)
     ok "$CLI_CHECK" image grey16_out.png 640 480 2 1
     ok "$CAMPROJ" undistort --calib "$calib" "$DATA/left01.jpg" -o alpha1.png --alpha 1
     if cmp -s alpha1.png left01.png; then fail "--alpha 1 gave the same picture as the calibrated camera"; fi
+    # A wide-angle lens (COLMAP's FOV model) into an equirectangular view of the size asked
+    # for, turned, on both backends; a turned view differs from the straight one.
+    printf '1 FOV 640 480 250 250 320.5 240.5 1.6\n' >fov.txt
+    for b in cpu vulkan; do
+        ok "$CAMPROJ" undistort --calib fov.txt "$DATA/left01.jpg" -o "pano_$b.png" --view equirectangular \
+            --fov 200x150 --size 400x300 --yaw 10 --backend "$b"
+        ok "$CLI_CHECK" image "pano_$b.png" 400 300 0 1
+    done
+    ok "$CAMPROJ" undistort --calib fov.txt "$DATA/left01.jpg" -o pano_straight.png --view equirectangular \
+        --fov 200x150 --size 400x300
+    if cmp -s pano_cpu.png pano_straight.png; then fail "--yaw 10 gave the same panorama"; fi
+    expect 2 "--view: expected pinhole, cylindrical, equirectangular or stereographic" \
+        "$CAMPROJ" undistort --calib fov.txt "$DATA/left01.jpg" -o x.png --view fisheye
+    expect 2 "--alpha and --balance choose a pinhole camera" \
+        "$CAMPROJ" undistort --calib fov.txt "$DATA/left01.jpg" -o x.png --view cylindrical --alpha 1
+    expect 1 "--fov" "$CAMPROJ" undistort --calib fov.txt "$DATA/left01.jpg" -o x.png --view stereographic --fov 360x90
     ;;
 
 bench)

@@ -4,11 +4,13 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <map>
 #include <set>
 #include <tuple>
+#include <utility>
 
 #include <unistd.h>
 
@@ -24,6 +26,8 @@ namespace
 
 const char *kUsage =
     "usage: camproj undistort --calib FILE [--alpha A | --balance B]\n"
+    "                         [--view pinhole|cylindrical|equirectangular|stereographic]\n"
+    "                         [--fov HxV] [--size WxH] [--yaw Y] [--pitch P] [--roll R]\n"
     "                         [--interp nearest|linear|cubic] [--border constant|replicate]\n"
     "                         [--backend auto|cpu|vulkan] IMAGE|FOLDER... -o OUT\n\n"
     "Undistorts one image into the file OUT, or several images (or the images of folders)\n"
@@ -36,6 +40,12 @@ const char *kUsage =
     "                 (0 fills the image, 1 keeps the whole field of view)\n"
     "                 Without either, the new camera matrix is the calibrated one (as "
     "cv::undistort).\n"
+    "  --view V       the output's projection, for lenses that see 180 degrees and more\n"
+    "                 (default pinhole); with --fov, the output spans that field of view\n"
+    "  --fov HxV      the output's field of view in degrees (defaults: cylindrical 360x120,\n"
+    "                 equirectangular 360x180, stereographic 180x180)\n"
+    "  --size WxH     the output's size in pixels (default: the input's)\n"
+    "  --yaw, --pitch, --roll   turn the output's view, degrees (right, up, clockwise)\n"
     "  --interp       interpolation (default linear; weights are exact, not 1/32-pixel steps)\n"
     "  --border       what pixels with no source get (default constant: black)\n"
     "  --backend      where to compute (default auto)\n"
@@ -93,6 +103,65 @@ struct UndistorterDeleter {
     }
 };
 
+// The output's view (--view, --fov, --size, --yaw, --pitch, --roll): explicit when any is
+// given; otherwise the new camera of --alpha / --balance or the calibrated one.
+struct View {
+    bool explicit_view = false;
+    camproj_view_projection projection = CAMPROJ_VIEW_PINHOLE;
+    double fov_x = 0, fov_y = 0; // radians
+    uint32_t width = 0, height = 0;
+    camproj_mat3 rotation{};
+};
+
+// "AxB" as two numbers.
+std::pair<double, double> parse_pair(const std::string &text, const std::string &option)
+{
+    size_t x = text.find('x');
+    if (x == std::string::npos)
+        throw cli::UsageError(option + " expects AxB, got \"" + text + "\"");
+    return {cli::parse_number(text.substr(0, x), option), cli::parse_number(text.substr(x + 1), option)};
+}
+
+View parse_view(const cli::Args &args)
+{
+    View v;
+    for (const char *o : {"--view", "--fov", "--size", "--yaw", "--pitch", "--roll"})
+        v.explicit_view = v.explicit_view || args.has(o);
+    if (!v.explicit_view)
+        return v;
+    if (args.has("--alpha") || args.has("--balance"))
+        throw cli::UsageError("--alpha and --balance choose a pinhole camera; with --view, "
+                              "--fov, --size or a turn, the field of view chooses it");
+    v.projection = cli::parse_choice<camproj_view_projection>(
+        args.get("--view", "pinhole"), "--view",
+        {{"pinhole", CAMPROJ_VIEW_PINHOLE},
+         {"cylindrical", CAMPROJ_VIEW_CYLINDRICAL},
+         {"equirectangular", CAMPROJ_VIEW_EQUIRECTANGULAR},
+         {"stereographic", CAMPROJ_VIEW_STEREOGRAPHIC}});
+    const char *fallback = v.projection == CAMPROJ_VIEW_CYLINDRICAL       ? "360x120"
+                           : v.projection == CAMPROJ_VIEW_EQUIRECTANGULAR ? "360x180"
+                           : v.projection == CAMPROJ_VIEW_STEREOGRAPHIC   ? "180x180"
+                                                                          : "90x70";
+    const double degree = 3.14159265358979323846 / 180.0;
+    auto fov = parse_pair(args.get("--fov", fallback), "--fov");
+    v.fov_x = fov.first * degree;
+    v.fov_y = fov.second * degree;
+    if (args.has("--size")) {
+        auto size = parse_pair(args.get("--size"), "--size");
+        if (!(size.first >= 1 && size.second >= 1 && size.first <= 65535 && size.second <= 65535) ||
+            size.first != std::floor(size.first) || size.second != std::floor(size.second))
+            throw cli::UsageError("--size expects whole pixels from 1 to 65535, got " +
+                                  args.get("--size"));
+        v.width = uint32_t(size.first);
+        v.height = uint32_t(size.second);
+    }
+    const double yaw = cli::parse_number(args.get("--yaw", "0"), "--yaw") * degree,
+                 pitch = cli::parse_number(args.get("--pitch", "0"), "--pitch") * degree,
+                 roll = cli::parse_number(args.get("--roll", "0"), "--roll") * degree;
+    cli::check(camproj_view_rotation(yaw, pitch, roll, &v.rotation), "--yaw, --pitch, --roll");
+    return v;
+}
+
 } // namespace
 
 int cmd_undistort(int argc, char **argv)
@@ -104,6 +173,12 @@ int cmd_undistort(int argc, char **argv)
                     {"--interp", true},
                     {"--border", true},
                     {"--backend", true},
+                    {"--view", true},
+                    {"--fov", true},
+                    {"--size", true},
+                    {"--yaw", true},
+                    {"--pitch", true},
+                    {"--roll", true},
                     {"-o", true}});
     if (args.help()) {
         std::fputs(kUsage, stdout);
@@ -126,6 +201,7 @@ int cmd_undistort(int argc, char **argv)
         args.get("--border", "constant"), "--border",
         {{"constant", CAMPROJ_BORDER_CONSTANT}, {"replicate", CAMPROJ_BORDER_REPLICATE}});
     camproj_backend backend = cli::parse_backend(args.get("--backend", "auto"));
+    const View view = parse_view(args);
 
     // The images, folders expanded (sorted, images only).
     std::vector<fs::path> inputs;
@@ -198,8 +274,19 @@ int cmd_undistort(int argc, char **argv)
                        cal.path());
             camera.image_width = uint32_t(src.cols);
             camera.image_height = uint32_t(src.rows);
-            camproj_intrinsics k = cli::new_intrinsics(camera, choice);
             camproj_undistorter_params p = camproj_undistorter_params_default();
+            camproj_intrinsics k;
+            if (view.explicit_view) {
+                p.width = view.width ? view.width : uint32_t(src.cols);
+                p.height = view.height ? view.height : uint32_t(src.rows);
+                cli::check(camproj_view_intrinsics(view.projection, p.width, p.height, view.fov_x,
+                                                   view.fov_y, &k),
+                           "--fov");
+                p.map.projection = view.projection;
+                p.map.rectification = &view.rotation;
+            } else {
+                k = cli::new_intrinsics(camera, choice);
+            }
             p.map.new_intrinsics = &k;
             p.type = type;
             p.channels = unsigned(src.channels());
@@ -209,7 +296,8 @@ int cmd_undistort(int argc, char **argv)
                        in + ": creating the undistorter");
             u.reset(made);
         }
-        cv::Mat dst(src.rows, src.cols, src.type());
+        cv::Mat dst(view.height ? int(view.height) : src.rows, view.width ? int(view.width) : src.cols,
+                    src.type());
         camproj_image_view sv = mat_view(src, type), dv = mat_view(dst, type);
         cli::check(camproj_undistorter_run(u.get(), &sv, &dv), in);
         image_io::write(outputs[i].string(), dst, "the undistorted image");
