@@ -15,7 +15,8 @@ add_executable(camproj_tool
   camproj/image_io.cpp
   bench_project.cpp
   bench_clouds.cpp
-  bench_undistort.cpp)
+  bench_undistort.cpp
+  bench_wide_angle.cpp)
 set_target_properties(camproj_tool PROPERTIES OUTPUT_NAME camproj)
 # libjpeg (libjpeg-dev) checks JPEG streams before OpenCV decodes them (image_io.cpp).
 find_package(JPEG REQUIRED)

@@ -83,6 +83,8 @@ struct Report {
 // The benchmarks `camproj bench` runs; each parses its own options (argv[0] is its name)
 // and returns an exit status.
 int bench_projection(int argc, char **argv, Report &report);
+// Every lens model's projection and maps, Mei's against cv::omnidir (bench_wide_angle.cpp).
+int bench_models(int argc, char **argv, Report &report);
 // Clouds against images (bench_clouds.cpp), run by bench_projection.
 void bench_color_sampling(camproj_context *cpu, camproj_context *gpu, const camproj_camera &cam,
                           const void *points, size_t n, bool use_float, int repeats,

@@ -85,7 +85,7 @@ usage)
     expect 2 "expected IN and OUT" "$CAMPROJ" convert "$calib"
     expect 2 "--to: expected opencv-yaml" "$CAMPROJ" convert "$calib" x.xml --to xml
     expect 2 "cannot tell the format" "$CAMPROJ" convert "$calib" x.xml
-    expect 2 "expected projection, undistortion or all" "$CAMPROJ" bench bogus
+    expect 2 "expected projection, undistortion, models or all" "$CAMPROJ" bench bogus
     expect 2 "takes no arguments" "$CAMPROJ" info extra
     # Failed operations: exit 1, and the message names the file and the problem.
     expect 1 "nonexistent.yml: cannot open" "$CAMPROJ" project --calib nonexistent.yml --board
@@ -403,7 +403,7 @@ bench)
     pattern='^{"case": "[^"]*", "implementation": "[^"]*", "threads": [0-9]*, "median_ms": [0-9.e+-]*, "throughput": [0-9.e+-]*, "unit": "[^"]*", "comment": "[^"]*"}$'
     bad=$(grep -cv "$pattern" out.txt)
     [ "$bad" -eq 0 ] || { fail "bench --json: $bad lines are not result objects"; grep -v "$pattern" out.txt | head -3; }
-    for impl in cv::projectPoints "camproj cpu" cv::remap "camproj remap, cpu" cv::undistort cv::initUndistortRectifyMap; do
+    for impl in cv::projectPoints "camproj cpu" cv::remap "camproj remap, cpu" cv::undistort cv::initUndistortRectifyMap cv::omnidir::projectPoints "Mei: map, cpu"; do
         grep -qF "\"implementation\": \"$impl" out.txt || fail "bench --json: no $impl"
     done
     head -5 out.txt

@@ -12,18 +12,20 @@ namespace
 {
 
 const char *kUsage =
-    "usage: camproj bench [projection|undistortion|all] [--json] [--quick] [OPTIONS...]\n\n"
+    "usage: camproj bench [projection|undistortion|models|all] [--json] [--quick] [OPTIONS...]\n\n"
     "Times camproj against OpenCV in one process with the same thread count and prints medians\n"
-    "and ratios: projection (camproj_project_points vs cv::projectPoints, 1M and 10M points)\n"
-    "and undistortion (maps vs cv::initUndistortRectifyMap, remap vs cv::remap, the\n"
-    "undistorter vs cv::undistort, 1080p and 4K). Without a name, both.\n\n"
+    "and ratios: projection (camproj_project_points vs cv::projectPoints, 1M and 10M points),\n"
+    "undistortion (maps vs cv::initUndistortRectifyMap, remap vs cv::remap, the\n"
+    "undistorter vs cv::undistort, 1080p and 4K) and models (every lens model's projection of\n"
+    "1M points and 1080p map against Brown-Conrady's, Mei's against cv::omnidir). Without a\n"
+    "name, all three.\n\n"
     "  --json          one JSON object per result line on standard output: case,\n"
     "                  implementation, threads, median_ms, throughput, unit, comment\n"
     "  --quick         small inputs and 3 repeats (a smoke run, not a measurement)\n"
     "  --threads T     threads for camproj and OpenCV (default: all processors)\n"
     "  --repeats R     timed runs per figure, after one warm-up (default 7)\n"
     "  --no-vulkan     CPU only\n"
-    "  projection only: --points N[,N...], --float32\n"
+    "  projection only: --points N[,N...], --float32; models only: --points N\n"
     "  undistortion only: --size WxH\n";
 
 } // namespace
@@ -36,8 +38,9 @@ int cmd_bench(int argc, char **argv)
         which = argv[0];
         first = 1;
     }
-    if (which != "all" && which != "projection" && which != "undistortion")
-        throw cli::UsageError("expected projection, undistortion or all, got \"" + which + "\"");
+    if (which != "all" && which != "projection" && which != "undistortion" && which != "models")
+        throw cli::UsageError("expected projection, undistortion, models or all, got \"" + which +
+                              "\"");
     Report report;
     bool quick = false;
     std::vector<std::string> common; // options every benchmark takes
@@ -59,7 +62,7 @@ int cmd_bench(int argc, char **argv)
             bool mine = a == "--points" || a == "--size";
             if (mine && which == "all")
                 throw cli::UsageError(
-                    a + " belongs to one benchmark: name it (projection or undistortion)");
+                    a + " belongs to one benchmark: name it (projection, undistortion or models)");
             (mine ? own : common).push_back(a);
             (mine ? own : common).push_back(argv[++i]);
         } else if (a == "--float32") {
@@ -90,9 +93,11 @@ int cmd_bench(int argc, char **argv)
         return status;
     };
     int status = 0;
-    if (which != "undistortion")
+    if (which == "all" || which == "projection")
         status |= run("projection", bench_projection, {"--points", "100000"});
-    if (which != "projection")
+    if (which == "all" || which == "undistortion")
         status |= run("undistortion", bench_undistortion, {"--size", "640x480"});
+    if (which == "all" || which == "models")
+        status |= run("models", bench_models, {"--points", "100000"});
     return status ? cli::kExitFailed : cli::kExitOk;
 }
