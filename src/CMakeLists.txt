@@ -50,6 +50,10 @@ set(CAMPROJ_SOURCES
   io/calib_opencv.c
   io/calib_ros.c
   io/calib_colmap.c
+  io/file.c
+  io/rig.c
+  io/rig_kalibr.c
+  io/rig_basalt.c
 )
 
 # ---- the Vulkan backend: kernels compiled to SPIR-V at build time and embedded ----

@@ -28,6 +28,7 @@
 #include "camproj/depth_cloud.h"
 #include "camproj/visibility.h"
 #include "camproj/calibration.h"
+#include "camproj/rig.h"
 #include "camproj/stereo.h"
 /* camproj/vulkan.h is not included: it needs the Vulkan headers. */
 

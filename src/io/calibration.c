@@ -14,6 +14,7 @@
 
 #include "core/error.h"
 #include "io/calib_internal.h"
+#include "io/file.h"
 
 camproj_calibration camproj_calibration_empty(void)
 {
@@ -164,27 +165,6 @@ camproj_calibration_format camproj_calibration_format_from_path(const char *path
 
 /* ---- reading ---- */
 
-/* Numbers are read and written in the "C" locale of this thread only: a host application
- * that set a locale with a decimal comma keeps it, and other threads are not disturbed. */
-typedef struct c_numeric_locale {
-    locale_t c, previous;
-} c_numeric_locale;
-
-static int enter_c_locale(c_numeric_locale *l)
-{
-    l->c = newlocale(LC_NUMERIC_MASK, "C", (locale_t)0);
-    if (l->c == (locale_t)0)
-        return 0;
-    l->previous = uselocale(l->c);
-    return 1;
-}
-
-static void leave_c_locale(c_numeric_locale *l)
-{
-    uselocale(l->previous);
-    freelocale(l->c);
-}
-
 /* COLMAP's text is lines of columns: its first data line starts with a digit. */
 static int looks_like_colmap(const char *data, size_t size)
 {
@@ -268,11 +248,11 @@ camproj_status camproj_calibration_read_memory(const void *data, size_t size, co
                         "%s: %zu bytes is larger than a calibration file "
                         "may be (%u bytes)",
                         name, size, CAMPROJ_CALIBRATION_MAX_FILE_BYTES);
-    c_numeric_locale locale;
-    if (!enter_c_locale(&locale))
+    cp_c_locale locale;
+    if (!cp_c_locale_enter(&locale))
         return cp_error(CAMPROJ_ERROR_OUT_OF_MEMORY, "%s: cannot create the C locale", name);
     camproj_status status = read_parsed(data ? (const char *)data : "", size, name, format, out);
-    leave_c_locale(&locale);
+    cp_c_locale_leave(&locale);
     if (status != CAMPROJ_OK)
         camproj_calibration_clear(out);
     return status;
@@ -285,35 +265,9 @@ camproj_status camproj_calibration_read(const char *path, camproj_calibration_fo
     CP_TRY(check_empty(out));
     *out = camproj_calibration_empty();
     CP_CHECK_NOT_NULL(path, "path");
-    FILE *file = fopen(path, "rb");
-    if (!file)
-        return cp_error(CAMPROJ_ERROR_IO, "%s: cannot open: %s", path, strerror(errno));
-    size_t cap = 1 << 16, size = 0;
-    char *data = malloc(cap);
-    camproj_status status = CAMPROJ_OK;
-    while (data) {
-        size_t got = fread(data + size, 1, cap - size, file);
-        size += got;
-        if (got == 0)
-            break;
-        if (size > CAMPROJ_CALIBRATION_MAX_FILE_BYTES)
-            break; /* refused below, without reading a huge file to its end */
-        if (size == cap) {
-            char *bigger = realloc(data, 2 * cap);
-            if (!bigger) {
-                free(data);
-                data = NULL;
-                break;
-            }
-            data = bigger;
-            cap *= 2;
-        }
-    }
-    if (!data)
-        status = cp_error(CAMPROJ_ERROR_OUT_OF_MEMORY, "%s: out of memory reading the file", path);
-    else if (ferror(file))
-        status = cp_error(CAMPROJ_ERROR_IO, "%s: read error: %s", path, strerror(errno));
-    fclose(file);
+    char *data = NULL;
+    size_t size = 0;
+    camproj_status status = cp_read_file(path, CAMPROJ_CALIBRATION_MAX_FILE_BYTES, &data, &size);
     if (status == CAMPROJ_OK) {
         if (format == CAMPROJ_CALIBRATION_AUTO &&
             camproj_calibration_format_from_path(path) == CAMPROJ_CALIBRATION_COLMAP_TEXT)
@@ -369,8 +323,8 @@ camproj_status camproj_calibration_write_memory(const camproj_calibration *cal,
                         "writing needs a format (opencv-yaml, opencv-json, ros or colmap), got %d",
                         (int)format);
     CP_TRY(check_for_writing(cal));
-    c_numeric_locale locale;
-    if (!enter_c_locale(&locale))
+    cp_c_locale locale;
+    if (!cp_c_locale_enter(&locale))
         return cp_error(CAMPROJ_ERROR_OUT_OF_MEMORY, "cannot create the C locale");
     cp_text text = {0};
     camproj_status status;
@@ -380,7 +334,7 @@ camproj_status camproj_calibration_write_memory(const camproj_calibration *cal,
     case CAMPROJ_CALIBRATION_COLMAP_TEXT: status = cp_write_colmap(cal, &text); break;
     default: status = cp_write_opencv(cal, 0, &text); break;
     }
-    leave_c_locale(&locale);
+    cp_c_locale_leave(&locale);
     if (status != CAMPROJ_OK) {
         cp_text_discard(&text);
         return status;
@@ -409,16 +363,7 @@ camproj_status camproj_calibration_write(const camproj_calibration *cal, const c
     char *data = NULL;
     size_t size = 0;
     CP_TRY(camproj_calibration_write_memory(cal, format, &data, &size));
-    camproj_status status = CAMPROJ_OK;
-    FILE *file = fopen(path, "wb");
-    if (!file) {
-        status = cp_error(CAMPROJ_ERROR_IO, "%s: cannot create: %s", path, strerror(errno));
-    } else {
-        int ok = fwrite(data, 1, size, file) == size;
-        ok = fclose(file) == 0 && ok;
-        if (!ok)
-            status = cp_error(CAMPROJ_ERROR_IO, "%s: write error: %s", path, strerror(errno));
-    }
+    camproj_status status = cp_write_file(path, data, size);
     free(data);
     return status;
 }

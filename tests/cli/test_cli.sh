@@ -208,6 +208,22 @@ convert)
     ok cmp d.txt h.txt
     ok "$CAMPROJ" convert h.txt i.yaml --to ros
     ok cmp c.yaml i.yaml
+    # Rigs: a Basalt calibration (IMU frame) to a Kalibr camchain and back to the same
+    # cameras; one camera of it into COLMAP; a one-camera file into a camchain.
+    printf '{"value0": {"T_imu_cam": [{"px": -0.05, "py": 0.004, "pz": 0.01, "qx": 0.0, "qy": 0.0, "qz": 0.0, "qw": 1.0}, {"px": 0.05, "py": 0.0, "pz": 0.0, "qx": 0.0, "qy": 0.0, "qz": 0.0, "qw": 1.0}], "intrinsics": [{"camera_type": "ds", "intrinsics": {"fx": 349.7, "fy": 349.6, "cx": 365.8, "cy": 250.1, "xi": -0.2, "alpha": 0.59}}, {"camera_type": "kb4", "intrinsics": {"fx": 380.1, "fy": 380.2, "cx": 324.3, "cy": 245.6, "k1": 0.003, "k2": 0.001, "k3": -0.002, "k4": 0.0004}}], "resolution": [[752, 480], [640, 480]]}}\n' >basalt.json
+    ok "$CAMPROJ" convert basalt.json camchain.yaml
+    grep -q "camera_model: ds" camchain.yaml || fail "camchain.yaml: no ds camera"
+    grep -q "T_cam_imu:" camchain.yaml || fail "camchain.yaml: the IMU frame was lost"
+    ok "$CAMPROJ" convert camchain.yaml basalt2.json
+    ok "$CAMPROJ" convert basalt2.json camchain2.yaml
+    ok cmp camchain.yaml camchain2.yaml
+    ok "$CAMPROJ" convert camchain.yaml cam1.txt --camera 1
+    grep -q "^1 OPENCV_FISHEYE 640 480 " cam1.txt || fail "cam1.txt: $(tail -1 cam1.txt)"
+    expect 1 "the rig has 2 cameras" "$CAMPROJ" convert camchain.yaml x.txt --camera 5
+    expect 1 "COLMAP has no model for distortion model 5" "$CAMPROJ" convert basalt.json cam0.txt
+    ok "$CAMPROJ" convert cam1.txt single.yaml --to kalibr
+    grep -q "distortion_model: equidistant" single.yaml || fail "single.yaml: not a camchain"
+    expect 1 "Kalibr's radtan has k1 k2 p1 p2 only" "$CAMPROJ" convert d.txt bad.yaml --to kalibr
     ;;
 
 project)

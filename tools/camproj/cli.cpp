@@ -5,6 +5,7 @@
 
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 
@@ -124,9 +125,38 @@ Context make_context(camproj_backend backend)
     return Context(ctx);
 }
 
-Calibration::Calibration(const std::string &path, camproj_calibration_format format)
+bool looks_like_rig(const std::string &path)
+{
+    FILE *f = std::fopen(path.c_str(), "rb");
+    if (!f)
+        return false;
+    char head[4096];
+    size_t n = std::fread(head, 1, sizeof head - 1, f);
+    std::fclose(f);
+    head[n] = '\0';
+    const std::string text(head, n);
+    return text.rfind("cam0:", 0) == 0 || text.find("\ncam0:") != std::string::npos ||
+           text.find("\"value0\"") != std::string::npos;
+}
+
+Calibration::Calibration(const std::string &path, camproj_calibration_format format,
+                         size_t rig_camera)
     : cal_(camproj_calibration_empty()), path_(path)
 {
+    if (format == CAMPROJ_CALIBRATION_AUTO && looks_like_rig(path)) {
+        camproj_rig rig;
+        if (camproj_rig_read(path.c_str(), CAMPROJ_RIG_AUTO, &rig) != CAMPROJ_OK)
+            throw Failure(camproj_last_error_message());
+        if (rig_camera >= rig.camera_count)
+            throw Failure(path + ": camera " + std::to_string(rig_camera) + ": the rig has " +
+                          std::to_string(rig.camera_count) + " cameras");
+        const camproj_rig_camera &c = rig.cameras[rig_camera];
+        cal_.intrinsics = c.intrinsics;
+        cal_.distortion = c.distortion;
+        cal_.image_width = c.image_width;
+        cal_.image_height = c.image_height;
+        return;
+    }
     camproj_status s = camproj_calibration_read(path.c_str(), format, &cal_);
     if (s != CAMPROJ_OK)
         throw Failure(camproj_last_error_message());

@@ -98,11 +98,18 @@ using Context = std::unique_ptr<camproj_context, ContextDeleter>;
 Context make_context(camproj_backend backend);
 
 // A calibration file, freed with the object.
+// Whether the file at `path` is a rig (a Kalibr camchain or a Basalt calibration), from
+// its first bytes: a top-level "cam0:" or a "value0" key.
+bool looks_like_rig(const std::string &path);
+
 class Calibration
 {
   public:
+    // A rig file (Kalibr camchain, Basalt calibration: camproj/rig.h) gives its camera
+    // `rig_camera` (when `format` is AUTO).
     explicit Calibration(const std::string &path,
-                         camproj_calibration_format format = CAMPROJ_CALIBRATION_AUTO);
+                         camproj_calibration_format format = CAMPROJ_CALIBRATION_AUTO,
+                         size_t rig_camera = 0);
     Calibration(const Calibration &) = delete;
     Calibration &operator=(const Calibration &) = delete;
     ~Calibration()

@@ -2,6 +2,8 @@
 #include <camproj/camproj.h>
 
 #include <cstdio>
+#include <cstring>
+#include <string>
 
 #include "cli.h"
 #include "commands.h"
@@ -10,46 +12,105 @@ namespace
 {
 
 const char *kUsage =
-    "usage: camproj convert IN OUT [--from FORMAT] [--to FORMAT]\n\n"
-    "Converts a calibration file. FORMAT is opencv-yaml, opencv-json, ros or colmap; without\n"
-    "--from the input's format is recognised from its content, without --to the output's\n"
-    "comes from its extension (.yml / .yaml: OpenCV YAML, .json: OpenCV JSON, .txt: COLMAP;\n"
-    "ROS needs --to ros). Values are copied bit for bit; a camera the output format cannot\n"
-    "hold (COLMAP: skew, thin-prism or tilt terms) is an error, never an approximation.\n";
+    "usage: camproj convert IN OUT [--from FORMAT] [--to FORMAT] [--camera N]\n\n"
+    "Converts a calibration file. FORMAT is opencv-yaml, opencv-json, ros or colmap (one\n"
+    "camera), or kalibr or basalt (rigs of cameras); without --from the input's format is\n"
+    "recognised from its content, without --to the output's comes from its extension (.yml /\n"
+    ".yaml: OpenCV YAML, .json: OpenCV JSON, .txt: COLMAP; from a rig, .yaml / .yml: Kalibr\n"
+    "and .json: Basalt; ROS needs --to ros). A rig into a one-camera format takes its camera\n"
+    "N (--camera, default 0); one camera into a rig format makes a rig of it. Values are\n"
+    "copied bit for bit (rig poses to rounding); a camera the output format cannot hold\n"
+    "(skew, a lens the format has no model for) is an error, never an approximation.\n";
 
-camproj_calibration_format format_option(const cli::Args &args, const char *option)
+// A format option: a one-camera format, or (in *rig) a rig format.
+camproj_calibration_format format_option(const cli::Args &args, const char *option,
+                                         camproj_rig_format *rig)
 {
+    *rig = CAMPROJ_RIG_AUTO;
     if (!args.has(option))
         return CAMPROJ_CALIBRATION_AUTO;
+    const std::string name = args.get(option);
+    if (name == "kalibr" || name == "basalt") {
+        *rig = name == "kalibr" ? CAMPROJ_RIG_KALIBR : CAMPROJ_RIG_BASALT;
+        return CAMPROJ_CALIBRATION_AUTO;
+    }
     camproj_calibration_format f = CAMPROJ_CALIBRATION_AUTO;
-    if (!camproj_calibration_format_parse(args.get(option).c_str(), &f) ||
-        f == CAMPROJ_CALIBRATION_AUTO)
+    if (!camproj_calibration_format_parse(name.c_str(), &f) || f == CAMPROJ_CALIBRATION_AUTO)
         throw cli::UsageError(std::string(option) +
-                              ": expected opencv-yaml, opencv-json, ros or colmap, got \"" +
-                              args.get(option) + "\"");
+                              ": expected opencv-yaml, opencv-json, ros, colmap, kalibr or "
+                              "basalt, got \"" +
+                              name + "\"");
     return f;
+}
+
+bool ends_with(const std::string &s, const char *suffix)
+{
+    const size_t n = std::strlen(suffix);
+    return s.size() >= n && s.compare(s.size() - n, n, suffix) == 0;
 }
 
 } // namespace
 
 int cmd_convert(int argc, char **argv)
 {
-    cli::Args args(argc, argv, {{"--from", true}, {"--to", true}});
+    cli::Args args(argc, argv, {{"--from", true}, {"--to", true}, {"--camera", true}});
     if (args.help()) {
         std::fputs(kUsage, stdout);
         return cli::kExitOk;
     }
     if (args.positional().size() != 2)
         throw cli::UsageError("expected IN and OUT (see --help)");
-    camproj_calibration_format from = format_option(args, "--from");
-    camproj_calibration_format to = format_option(args, "--to");
+    camproj_rig_format rig_from, rig_to;
+    camproj_calibration_format from = format_option(args, "--from", &rig_from);
+    camproj_calibration_format to = format_option(args, "--to", &rig_to);
+    const size_t camera =
+        size_t(cli::parse_integer(args.get("--camera", "0"), "--camera", 0, CAMPROJ_RIG_MAX_CAMERAS - 1));
     const std::string &in = args.positional()[0], &out = args.positional()[1];
     cli::refuse_overwriting_inputs(out, {{in, "the calibration it converts"}});
-    if (to == CAMPROJ_CALIBRATION_AUTO &&
+    const bool rig_in =
+        rig_from != CAMPROJ_RIG_AUTO || (from == CAMPROJ_CALIBRATION_AUTO && cli::looks_like_rig(in));
+    // From a rig, .yaml and .json mean the rig formats; otherwise the one-camera ones.
+    if (rig_in && rig_to == CAMPROJ_RIG_AUTO && to == CAMPROJ_CALIBRATION_AUTO) {
+        if (ends_with(out, ".yaml") || ends_with(out, ".yml"))
+            rig_to = CAMPROJ_RIG_KALIBR;
+        else if (ends_with(out, ".json"))
+            rig_to = CAMPROJ_RIG_BASALT;
+    }
+    if (rig_to == CAMPROJ_RIG_AUTO && to == CAMPROJ_CALIBRATION_AUTO &&
         camproj_calibration_format_from_path(out.c_str()) == CAMPROJ_CALIBRATION_AUTO)
         throw cli::UsageError(out + ": cannot tell the format from the extension; use --to");
-    cli::Calibration cal(in, from);
-    camproj_status s = camproj_calibration_write(&cal.get(), out.c_str(), to);
+    camproj_rig rig{};
+    if (rig_in) {
+        if (camproj_rig_read(in.c_str(), rig_from, &rig) != CAMPROJ_OK)
+            throw cli::Failure(camproj_last_error_message());
+    }
+    camproj_status s;
+    if (rig_to != CAMPROJ_RIG_AUTO) {
+        if (!rig_in) { // one camera: a rig of it, at the rig's origin
+            cli::Calibration cal(in, from);
+            rig.camera_count = 1;
+            rig.cameras[0].intrinsics = cal.get().intrinsics;
+            rig.cameras[0].distortion = cal.get().distortion;
+            rig.cameras[0].image_width = cal.get().image_width;
+            rig.cameras[0].image_height = cal.get().image_height;
+            rig.cameras[0].from_rig = camproj_extrinsics_identity();
+        }
+        s = camproj_rig_write(&rig, out.c_str(), rig_to);
+    } else if (rig_in) {
+        if (camera >= rig.camera_count)
+            throw cli::Failure(in + ": --camera " + std::to_string(camera) + ": the rig has " +
+                               std::to_string(rig.camera_count) + " cameras");
+        camproj_calibration cal = camproj_calibration_empty();
+        const camproj_rig_camera &c = rig.cameras[camera];
+        cal.intrinsics = c.intrinsics;
+        cal.distortion = c.distortion;
+        cal.image_width = c.image_width;
+        cal.image_height = c.image_height;
+        s = camproj_calibration_write(&cal, out.c_str(), to);
+    } else {
+        cli::Calibration cal(in, from);
+        s = camproj_calibration_write(&cal.get(), out.c_str(), to);
+    }
     if (s != CAMPROJ_OK)
         throw cli::Failure(out + ": " + camproj_last_error_message());
     return cli::kExitOk;

@@ -15,7 +15,7 @@ mkdir -p build-fuzz/artifacts
 fuzz_one() {
     target="$1"
     dict=""
-    case "$target" in calibration_*) dict="-dict=tests/fuzz/calibration.dict" ;; esac
+    case "$target" in calibration_* | rig_*) dict="-dict=tests/fuzz/calibration.dict" ;; esac
     rm -rf "build-fuzz/corpus-$target"
     mkdir -p "build-fuzz/corpus-$target"
     # shellcheck disable=SC2086
@@ -33,7 +33,7 @@ fuzz_one() {
     fi
 }
 failed=0
-set -- calibration_opencv calibration_ros calibration_colmap calibration_auto points
+set -- calibration_opencv calibration_ros calibration_colmap calibration_auto rig_kalibr rig_basalt points
 while [ $# -gt 0 ]; do
     fuzz_one "$1" & first=$!
     second=""
