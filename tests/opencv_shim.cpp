@@ -457,3 +457,19 @@ extern "C" void shim_omnidir_undistort_map(const double K[9], double xi, const d
             map_y[static_cast<size_t>(v) * static_cast<size_t>(width) + static_cast<size_t>(u)] = my.at<float>(v, u);
         }
 }
+
+extern "C" void shim_omnidir_project_points_jacobian(const double *xyz, size_t n,
+                                                     const double rvec[3], const double tvec[3],
+                                                     const double K[9], double xi,
+                                                     const double D[4], double *uv,
+                                                     double *jacobian)
+{
+    cv::Mat pts(1, static_cast<int>(n), CV_64FC3, const_cast<double *>(xyz));
+    cv::Mat out, jac;
+    cv::omnidir::projectPoints(pts, out, column(rvec, 3), column(tvec, 3), mat33(K), xi,
+                               cv::Mat(1, 4, CV_64F, const_cast<double *>(D)), jac);
+    copy_points(out, uv, n);
+    for (int r = 0; r < jac.rows; r++)
+        for (int c = 0; c < 16; c++)
+            jacobian[static_cast<size_t>(r) * 16 + static_cast<size_t>(c)] = jac.at<double>(r, c);
+}

@@ -23,6 +23,12 @@ void shim_omnidir_project_points(const double *xyz, size_t n, const double rvec[
                                  const double tvec[3], const double K[9], double xi,
                                  const double D[4], double *uv);
 
+/* cv::omnidir::projectPoints with its Jacobian, 2n x 16 in OpenCV 4.6's column order: rvec
+ * (3), tvec (3), fx fy, s, cx cy, xi, k1 k2, p1 p2 (its documentation lists another). */
+void shim_omnidir_project_points_jacobian(const double *xyz, size_t n, const double rvec[3],
+                                          const double tvec[3], const double K[9], double xi,
+                                          const double D[4], double *uv, double *jacobian);
+
 /* cv::omnidir::undistortPoints with R = I: normalised points (x/z, y/z), 2n doubles. */
 void shim_omnidir_undistort_points(const double *uv, size_t n, const double K[9], double xi,
                                    const double D[4], double *xy);

@@ -295,6 +295,73 @@ START_TEST(wide_angle_matches_finite_differences)
 }
 END_TEST
 
+/* Mei's model against cv::omnidir::projectPoints' Jacobian (its columns rvec, tvec, fx fy,
+ * skew, cx cy, xi, k1 k2, p1 p2), points in front and beyond 90 degrees. */
+START_TEST(mei_matches_omnidir)
+{
+    test_rng rng = {0x3e1};
+    camproj_intrinsics k = {880, 884, 1.5, 320, 240};
+    camproj_extrinsics e = random_extrinsics(&rng);
+    const double coeffs[5] = {1.2, -0.05, 0.004, -2e-4, 3e-4};
+    camproj_distortion d;
+    CK_OK(camproj_distortion_init(CAMPROJ_DISTORTION_MEI, coeffs, 5, &d));
+    camproj_camera cam;
+    CK_OK(camproj_camera_init_perspective(&k, &e, &d, 0, 0, &cam));
+    enum { N = 200 };
+    static double pts[N][3], uv[N][2], cv_jac[2 * N][16];
+    const double edge = valid_angle(&d);
+    for (int i = 0; i < N; i++) {
+        camproj_vec3 c = ray_at(rng_uniform(&rng, 0, 0.9 * edge), rng_uniform(&rng, -M_PI, M_PI),
+                                rng_uniform(&rng, 0.5, 6));
+        camproj_vec3 w;
+        CK_OK(camproj_camera_to_world(&e, c, &w));
+        pts[i][0] = w.x, pts[i][1] = w.y, pts[i][2] = w.z;
+    }
+    camproj_vec3 rvec;
+    CK_OK(camproj_rotation_to_rvec(e.R, &rvec));
+    const double rv[3] = {rvec.x, rvec.y, rvec.z}, tv[3] = {e.t.x, e.t.y, e.t.z};
+    const double K[9] = {k.fx, k.skew, k.cx, 0, k.fy, k.cy, 0, 0, 1};
+    shim_omnidir_project_points_jacobian(&pts[0][0], N, rv, tv, K, coeffs[0], coeffs + 1,
+                                         &uv[0][0], &cv_jac[0][0]);
+    camproj_context *ctx = cpu_context(2);
+    blocks *b = malloc(sizeof *b);
+    ck_assert_ptr_nonnull(b);
+    camproj_point_counts counts;
+    all_blocks(ctx, &cam, &pts[0][0], N, b, &counts);
+    ck_assert_uint_eq(counts.counts[CAMPROJ_POINT_OK], N);
+    err_stats err = err_begin("Mei vs cv::omnidir::projectPoints' Jacobian (relative)");
+    for (int i = 0; i < N; i++)
+        for (int r = 0; r < 2; r++) {
+            const double *row = cv_jac[2 * i + r];
+            /* camproj's blocks in omnidir's column order */
+            const double ours[16] = {b->rotation[6 * i + 3 * r], b->rotation[6 * i + 3 * r + 1],
+                                     b->rotation[6 * i + 3 * r + 2],
+                                     b->translation[6 * i + 3 * r],
+                                     b->translation[6 * i + 3 * r + 1],
+                                     b->translation[6 * i + 3 * r + 2],
+                                     b->intrinsics[10 * i + 5 * r + 0],
+                                     b->intrinsics[10 * i + 5 * r + 1],
+                                     b->intrinsics[10 * i + 5 * r + 4],
+                                     b->intrinsics[10 * i + 5 * r + 2],
+                                     b->intrinsics[10 * i + 5 * r + 3],
+                                     b->lens[10 * i + 5 * r + 0],
+                                     b->lens[10 * i + 5 * r + 1],
+                                     b->lens[10 * i + 5 * r + 2],
+                                     b->lens[10 * i + 5 * r + 3],
+                                     b->lens[10 * i + 5 * r + 4]};
+            double scale = 0;
+            for (int c = 0; c < 16; c++)
+                scale = fmax(scale, fabs(row[c]));
+            for (int c = 0; c < 16; c++) {
+                err_add(&err, fabs(ours[c] - row[c]) / scale);
+            }
+        }
+    ERR_CHECK(err, TOL_JACOBIAN_OPENCV_RELATIVE);
+    free(b);
+    camproj_context_destroy(ctx);
+}
+END_TEST
+
 /* cv::projectPoints' Jacobian, in its own layout, for every coefficient count. */
 START_TEST(matches_opencv_project_points)
 {
@@ -579,6 +646,7 @@ int main(void)
     tcase_set_timeout(tc, 120);
     tcase_add_loop_test(tc, matches_finite_differences, 0, KIND_COUNT);
     tcase_add_loop_test(tc, wide_angle_matches_finite_differences, 0, 4 * WIDE_LENSES);
+    tcase_add_test(tc, mei_matches_omnidir);
     tcase_add_loop_test(tc, matches_opencv_project_points, 0, 6);
     tcase_add_test(tc, matches_opencv_fisheye);
     tcase_add_test(tc, statuses_and_float32);

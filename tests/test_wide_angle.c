@@ -235,9 +235,8 @@ START_TEST(fisheye_polynomials_fold_at_the_edge)
 END_TEST
 
 /* Points in front: world -> pixel -> world with the depth. Points behind the camera's plane
- * inside the domain: a pixel, which unprojects as BEHIND_CAMERA (no positive depth z sees
- * it); its undistorted ray is checked through the projection of its normalised point's
- * opposite instead... it has none, so only the status. */
+ * inside the domain get a pixel, which unprojects as BEHIND_CAMERA: no positive depth z
+ * sees it (and it has no normalised point to compare). */
 START_TEST(round_trips)
 {
     const lens_case *l = &wide_lenses[_i];

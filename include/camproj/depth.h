@@ -48,7 +48,8 @@ typedef enum camproj_depth_measure {
     CAMPROJ_DEPTH_Z = 0,
     /** The distance from the camera centre to the point (|X_c|): what lidar range images
      *  store, and the nearer-surface test for wide fisheye lenses, where z shrinks
-     *  towards the edge of the view. */
+     *  towards the edge of the view. A wide-angle lens (distortion.h) also sees points
+     *  with z <= 0, which a z image leaves out with the default min_depth: use the range. */
     CAMPROJ_DEPTH_RANGE = 1,
 } camproj_depth_measure;
 
