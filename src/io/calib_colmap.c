@@ -49,7 +49,7 @@ static const colmap_model models[] = {
      "fx, fy, cx, cy, k0, k1, k2, k3, k4, k5, p0, p1, s0, s1, s2, s3"},
 };
 #define MODEL_COUNT (sizeof models / sizeof models[0])
-#define MAX_PARAMS  12
+#define MAX_PARAMS  16 /* RAD_TAN_THIN_PRISM_FISHEYE's, the most of any model above */
 
 static int next_token(const char **pos, const char *end, char *out, size_t cap, int *too_long)
 {
@@ -123,6 +123,9 @@ static camproj_status read_line(const char *p, const char *end, const cp_doc *do
         return cp_doc_error(doc, line, "WIDTH HEIGHT: expected two integers > 0, found \"%s %s\"",
                             width, height);
     double params[MAX_PARAMS];
+    if (model->params > MAX_PARAMS) /* a model added to the table without room for it */
+        return cp_error(CAMPROJ_ERROR_UNSUPPORTED, "%s: %u parameters, at most %u are read",
+                        model->name, model->params, MAX_PARAMS);
     unsigned n = 0;
     while (next_token(&p, end, token, sizeof token, &too_long)) {
         if (n == model->params)
