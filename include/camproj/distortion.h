@@ -174,7 +174,8 @@ CAMPROJ_API camproj_status camproj_distort_normalized(const camproj_distortion *
  * Undistorts one distorted normalised point by Newton's method, staying inside the valid
  * domain. `criteria` may be NULL for camproj_solver_criteria_default(); its tolerance is
  * in normalised units here. `*status`: OK, NONFINITE, OUT_OF_DOMAIN (the point lies beyond
- * the image of the valid domain) or NOT_CONVERGED. `iterations` may be NULL.
+ * the image of the valid domain), NOT_CONVERGED, or for a wide-angle lens BEHIND_CAMERA
+ * (the point's ray has no normalised point: see above). `iterations` may be NULL.
  */
 CAMPROJ_API camproj_status camproj_undistort_normalized(const camproj_distortion *d, camproj_vec2 p,
                                                         const camproj_solver_criteria *criteria,
