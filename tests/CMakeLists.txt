@@ -25,6 +25,11 @@ foreach(suite ${CAMPROJ_TEST_SUITES})
   target_compile_definitions(test_${suite} PRIVATE
     CAMPROJ_PROJECT_VERSION="${PROJECT_VERSION}" _DEFAULT_SOURCE
     CAMPROJ_TEST_HAVE_VULKAN=$<BOOL:${CAMPROJ_VULKAN}>)
+  if(CAMPROJ_SANITIZE)
+    # The sanitizers make loops 3-5x slower: the suites that draw many random cases draw
+    # fewer there (TEST_SANITIZED_SHARE, test_util.h); memory errors show on few as on many.
+    target_compile_definitions(test_${suite} PRIVATE CAMPROJ_TEST_SANITIZED=1)
+  endif()
   add_test(NAME ${suite} COMMAND test_${suite})
   # TEST_SKIP_EXIT (test_util.h): a suite that could not run a check reports a skip.
   set_tests_properties(${suite} PROPERTIES TIMEOUT 600 LABELS cpu SKIP_RETURN_CODE 77)

@@ -291,7 +291,7 @@ START_TEST(wide_angle_matches_finite_differences)
     static const char *const variants[4] = {"", ", inverted", ", weak perspective", ", skew"};
     char name[128];
     snprintf(name, sizeof name, "%s%s", l->name, variants[variant]);
-    check_finite_differences(name, &cam, pts, N_POINTS);
+    check_finite_differences(name, &cam, pts, N_POINTS / TEST_SANITIZED_SHARE);
 }
 END_TEST
 

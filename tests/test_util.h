@@ -19,6 +19,13 @@
 #endif
 
 /* ---- random numbers: splitmix64, reproducible on every platform ---- */
+/* How many of a suite's random cases a sanitizer build draws: one in this many. */
+#if defined(CAMPROJ_TEST_SANITIZED) && CAMPROJ_TEST_SANITIZED
+#define TEST_SANITIZED_SHARE 4
+#else
+#define TEST_SANITIZED_SHARE 1
+#endif
+
 typedef struct test_rng {
     uint64_t state;
 } test_rng;

@@ -424,7 +424,11 @@ START_TEST(wide_angle_lenses)
     camproj_camera cam;
     CK_OK(camproj_camera_init_perspective(&k, &e, &d, IMAGE_W, IMAGE_H, &cam));
     double edge = valid_angle(&d);
+#if CAMPROJ_TEST_SANITIZED
+    enum { N = 1000 };
+#else
     enum { N = 4000 };
+#endif
     double *xyz = malloc(3 * sizeof(double) * N);
     camproj_vec3 *rays = malloc(sizeof(camproj_vec3) * N);
     for (size_t i = 0; i < N;) {
@@ -490,10 +494,14 @@ START_TEST(wide_angle_lenses)
     }
     ERR_CHECK(back, TOL_GPU_WIDE_ANGLE_INVERSE_RELATIVE);
     /* A pinhole view of the lens's middle, as the undistorter would make it. */
+#if CAMPROJ_TEST_SANITIZED
+    enum { W = 120, H = 90 };
+#else
     enum { W = 240, H = 180 };
+#endif
     float *mg = malloc(2 * sizeof(float) * W * H), *mc = malloc(2 * sizeof(float) * W * H);
     unsigned char *msg = malloc(W * H), *msc = malloc(W * H);
-    camproj_intrinsics nk = {90, 90, 0, 119.5, 89.5};
+    camproj_intrinsics nk = {0.375 * W, 0.375 * W, 0, 0.5 * (W - 1), 0.5 * (H - 1)};
     camproj_map_options mo = {NULL, &nk, CAMPROJ_VIEW_PINHOLE};
     camproj_map_outputs mog = {{mg, W, H, W * 8, 2, CAMPROJ_PIXEL_F32}, {0}, {0},
                                {msg, W, H, W, 1, CAMPROJ_PIXEL_U8}};

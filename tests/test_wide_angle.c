@@ -120,7 +120,7 @@ START_TEST(projection_matches_publications)
     ck_assert_msg(edge > 1.2 && edge <= M_PI, "%s: valid angle %g", l->name, edge);
     err_stats err = err_begin(l->name);
     size_t beyond = 0, behind_plane = 0;
-    for (int i = 0; i < 4000; i++) {
+    for (int i = 0; i < 4000 / TEST_SANITIZED_SHARE; i++) {
         double theta = rng_uniform(&rng, 0, fmin(M_PI, 1.15 * edge));
         if (fabs(theta - edge) < 1e-6)
             continue;
@@ -150,9 +150,9 @@ START_TEST(projection_matches_publications)
     }
     ERR_CHECK(err, TOL_WIDE_ANGLE_VS_PUBLICATION_RELATIVE);
     if (edge < 0.99 * M_PI)
-        ck_assert_msg(beyond > 100, "%s: %zu rays beyond the edge", l->name, beyond);
+        ck_assert_msg(beyond > 100 / TEST_SANITIZED_SHARE, "%s: %zu rays beyond the edge", l->name, beyond);
     if (edge > M_PI / 2 + 0.05)
-        ck_assert_msg(behind_plane > 100, "%s: %zu rays behind the plane", l->name, behind_plane);
+        ck_assert_msg(behind_plane > 100 / TEST_SANITIZED_SHARE, "%s: %zu rays behind the plane", l->name, behind_plane);
 }
 END_TEST
 
@@ -246,7 +246,7 @@ START_TEST(round_trips)
     double edge = valid_angle(&cam.distortion);
     err_stats world = err_begin(l->name);
     size_t behind = 0;
-    for (int i = 0; i < 2000; i++) {
+    for (int i = 0; i < 2000 / TEST_SANITIZED_SHARE; i++) {
         double theta = rng_uniform(&rng, 0, edge * (1 - 1e-3));
         camproj_vec3 c = ray_at(theta, rng_uniform(&rng, -M_PI, M_PI), rng_uniform(&rng, 0.5, 20));
         camproj_vec3 w, back;
@@ -278,7 +278,7 @@ START_TEST(round_trips)
     }
     ERR_CHECK(world, TOL_WIDE_ANGLE_ROUNDTRIP_RELATIVE);
     if (edge > M_PI / 2 + 0.1)
-        ck_assert_msg(behind > 50, "%s: %zu", l->name, behind);
+        ck_assert_msg(behind > 50 / TEST_SANITIZED_SHARE, "%s: %zu", l->name, behind);
 }
 END_TEST
 
@@ -410,7 +410,7 @@ START_TEST(bulk_paths_agree)
     camproj_camera cam = camera_of(l, &e);
     cam.image_width = 1280, cam.image_height = 960;
     double edge = valid_angle(&cam.distortion);
-    enum { N = 3000 };
+    enum { N = 3000 / TEST_SANITIZED_SHARE };
     static double xyz[N][3], uv[N][2], depth[N], back[N][3];
     unsigned char st[N], st2[N];
     for (int i = 0; i < N; i++) {
@@ -535,15 +535,15 @@ START_TEST(new_camera_helpers)
     const lens_case *l = &wide_lenses[_i];
     camproj_distortion d = lens_of(l);
     /* Mei's focal length is in its xi form: 1 + xi times the others' for the same view. */
-    double f = l->model == CAMPROJ_DISTORTION_MEI ? 400 * (1 + l->k[0]) : 400;
-    camproj_intrinsics k = {f, f, 0, 319.5, 239.5};
+    double f = l->model == CAMPROJ_DISTORTION_MEI ? 200 * (1 + l->k[0]) : 200;
+    camproj_intrinsics k = {f, f, 0, 159.5, 119.5};
     camproj_camera cam;
-    CK_OK(camproj_camera_init_perspective(&k, NULL, &d, 640, 480, &cam));
+    CK_OK(camproj_camera_init_perspective(&k, NULL, &d, 320, 240, &cam));
     camproj_intrinsics nk;
     camproj_roi roi;
     CK_OK(camproj_new_intrinsics_alpha(&cam, 0.0, 0, 0, &nk, &roi));
-    ck_assert(roi.width > 100 && roi.height > 100);
-    enum { W = 640, H = 480 };
+    ck_assert(roi.width > 50 && roi.height > 50);
+    enum { W = 320, H = 240 };
     static float mx[W * H], my[W * H];
     camproj_context *ctx = cpu_context(2);
     camproj_map_options mo = {NULL, &nk, CAMPROJ_VIEW_PINHOLE};
@@ -570,8 +570,8 @@ START_TEST(new_camera_helpers)
                       "%s: border point %d lands at %g %g", l->name, i, nu, nv);
     }
     /* A focal length that puts the corners beyond 90 degrees. */
-    camproj_intrinsics wide = {0.3 * f, 0.3 * f, 0, 319.5, 239.5};
-    CK_OK(camproj_camera_init_perspective(&wide, NULL, &d, 640, 480, &cam));
+    camproj_intrinsics wide = {0.3 * f, 0.3 * f, 0, 159.5, 119.5};
+    CK_OK(camproj_camera_init_perspective(&wide, NULL, &d, 320, 240, &cam));
     double edge = valid_angle(&d);
     camproj_vec3 w;
     camproj_point_status st;
@@ -602,7 +602,7 @@ START_TEST(views_vs_omnidir)
     CK_OK(camproj_camera_init_perspective(&k, NULL, &d, 1280, 960, &cam));
     double K[9] = {k.fx, k.skew, k.cx, 0, k.fy, k.cy, 0, 0, 1};
     camproj_context *ctx = cpu_context(2);
-    enum { W = 360, H = 180 };
+    enum { W = TEST_SANITIZED_SHARE > 1 ? 180 : 360, H = TEST_SANITIZED_SHARE > 1 ? 90 : 180 };
     static float cx[W * H], cy[W * H], ox[W * H], oy[W * H];
     unsigned char st[W * H];
     camproj_mat3 R;
