@@ -1,6 +1,6 @@
 // The lens models benchmark (`camproj bench models`): each model's projection of a cloud
 // all around a 1080p camera (rays up to 110 degrees off axis) and its 1080p pinhole
-// undistortion map, on the CPU and Vulkan, against Brown-Conrady's on the same work, and
+// undistortion map, on the CPU and Vulkan, against Kannala-Brandt's on the same work, and
 // Mei's against cv::omnidir (projectPoints and initUndistortRectifyMap) in the same run
 // with the same threads.
 //
@@ -30,7 +30,7 @@ struct Model {
 };
 
 const Model models[] = {
-    {"Brown-Conrady 5 (reference)", CAMPROJ_DISTORTION_BROWN_CONRADY, {-0.05, 0.01, 1e-4, -1e-4, 0}, 1},
+    {"Brown-Conrady 5", CAMPROJ_DISTORTION_BROWN_CONRADY, {-0.05, 0.01, 1e-4, -1e-4, 0}, 1},
     {"Kannala-Brandt", CAMPROJ_DISTORTION_KANNALA_BRANDT, {0.02, -0.004, 1e-3, -2e-4}, 1},
     {"UCM", CAMPROJ_DISTORTION_UNIFIED, {0.6}, 1},
     {"EUCM", CAMPROJ_DISTORTION_EXTENDED_UNIFIED, {0.63, 1.1}, 1},
@@ -139,6 +139,13 @@ void bench_wide_angle(camproj_context *cpu, camproj_context *gpu, size_t n, int 
                 n);
     const double mp = double(n) / 1e6, mpix = double(W) * H / 1e6;
     double ref_project = 0, ref_map = 0;
+    {
+        // The first timed case must not pay for the outputs' first touch and the thread
+        // pool's start: one untimed round on the reference camera.
+        camproj_camera warm = model_camera(models[0]);
+        check(camproj_project_points(cpu, &warm, &in, &out, nullptr), "project");
+        check(camproj_undistort_map(cpu, &warm, &mo, &mout, nullptr), "map");
+    }
     for (const Model &m : models) {
         camproj_camera cam = model_camera(m);
         const std::string project_case = std::string("wide-angle projection ") + m.name;
@@ -146,17 +153,20 @@ void bench_wide_angle(camproj_context *cpu, camproj_context *gpu, size_t n, int 
         double t = median_ms(repeats, [&] {
             check(camproj_project_points(cpu, &cam, &in, &out, nullptr), "project");
         });
-        if (ref_project == 0)
+        // Against Kannala-Brandt, the fisheye camproj had before; Brown-Conrady's rows show
+        // the pinhole lens on the same (for it mostly out-of-domain) cloud.
+        if (m.model == CAMPROJ_DISTORTION_KANNALA_BRANDT)
             ref_project = t;
         report.result(project_case, std::string(m.name) + ": projection, cpu", t, mp / (t / 1e3),
-                      "Mpts/s", fmt("%.2fx the Brown-Conrady time", t / ref_project));
+                      "Mpts/s",
+                      ref_project > 0 ? fmt("%.2fx the Kannala-Brandt time", t / ref_project) : "");
         double tm = median_ms(repeats, [&] {
             check(camproj_undistort_map(cpu, &cam, &mo, &mout, nullptr), "map");
         });
-        if (ref_map == 0)
+        if (m.model == CAMPROJ_DISTORTION_KANNALA_BRANDT)
             ref_map = tm;
         report.result(map_case, std::string(m.name) + ": map, cpu", tm, mpix / (tm / 1e3), "Mpix/s",
-                      fmt("%.2fx the Brown-Conrady time", tm / ref_map));
+                      ref_map > 0 ? fmt("%.2fx the Kannala-Brandt time", tm / ref_map) : "");
         if (gpu) {
             double tg = median_ms(repeats, [&] {
                 check(camproj_project_points(gpu, &cam, &in, &out, nullptr), "project");

@@ -17,7 +17,7 @@ const char *kUsage =
     "and ratios: projection (camproj_project_points vs cv::projectPoints, 1M and 10M points),\n"
     "undistortion (maps vs cv::initUndistortRectifyMap, remap vs cv::remap, the\n"
     "undistorter vs cv::undistort, 1080p and 4K) and models (every lens model's projection of\n"
-    "1M points and 1080p map against Brown-Conrady's, Mei's against cv::omnidir). Without a\n"
+    "1M points and 1080p map against Kannala-Brandt's, Mei's against cv::omnidir). Without a\n"
     "name, all three.\n\n"
     "  --json          one JSON object per result line on standard output: case,\n"
     "                  implementation, threads, median_ms, throughput, unit, comment\n"
