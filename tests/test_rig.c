@@ -269,10 +269,10 @@ START_TEST(errors_name_file_and_line)
         {"cam0:\n  camera_model: pinhole-radtan\n", CAMPROJ_ERROR_PARSE,
          "rig.yaml:2: camera_model: expected pinhole, omni, ds or eucm"},
         {"cam0:\n  camera_model: omni\n  intrinsics: [400, 400, 320, 240]\n", CAMPROJ_ERROR_PARSE,
-         "rig.yaml:3: intrinsics: a omni camera has 5, found 4"},
+         "rig.yaml:3: intrinsics: camera_model omni has 5, found 4"},
         {"cam0:\n  camera_model: ds\n  intrinsics: [0.1, 0.6, 400, 400, 320, 240]\n"
          "  distortion_model: radtan\n  distortion_coeffs: [0, 0, 0, 0]\n",
-         CAMPROJ_ERROR_PARSE, "rig.yaml:4: a ds camera with radtan distortion is not one of"},
+         CAMPROJ_ERROR_PARSE, "rig.yaml:4: camera_model ds with distortion_model radtan is not one of"},
         {"cam0:\n  camera_model: pinhole\n  intrinsics: [400, 400, 320, 240]\n"
          "  distortion_model: radtan\n  distortion_coeffs: [0, 0, 0]\n",
          CAMPROJ_ERROR_PARSE, "rig.yaml:5: distortion_coeffs: radtan takes 4, found 3"},

@@ -412,6 +412,11 @@ static double wide_error_f(const float *ref, const float *got, const camproj_int
 START_TEST(wide_angle_lenses)
 {
     const lens_case *l = &wide_lenses[_i];
+#if CAMPROJ_TEST_SANITIZED
+    /* Under the sanitizers one lens of each model (each is its own kernel variants). */
+    if (_i > 0 && wide_lenses[_i - 1].model == l->model)
+        return;
+#endif
     camproj_context *gpu = vulkan_context();
     camproj_context *cpu = cpu_context(2);
     test_rng rng = {0xa11 + (uint64_t)_i};

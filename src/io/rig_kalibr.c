@@ -75,7 +75,7 @@ static camproj_status read_camera(const cp_doc *doc, const cp_doc_node *cam, siz
     const cp_doc_node *intr_node = cp_doc_get(cam, "intrinsics");
     CP_TRY(cp_rig_numbers(doc, intr_node, cam->line, "intrinsics", intr, 6, &n));
     if (n != model->intrinsics)
-        return cp_doc_error(doc, intr_node->line, "intrinsics: a %s camera has %zu, found %zu",
+        return cp_doc_error(doc, intr_node->line, "intrinsics: camera_model %s has %zu, found %zu",
                             model->name, model->intrinsics, n);
     CP_TRY(read_string(doc, cam, "distortion_model", lens_name, sizeof lens_name));
     const cp_doc_node *lens_node = cp_doc_get(cam, "distortion_model");
@@ -101,7 +101,8 @@ static camproj_status read_camera(const cp_doc *doc, const cp_doc_node *cam, siz
     const bool pinhole = model == &models[0], omni = model == &models[1];
     if (!(pinhole || (omni && lens <= 1) || lens == 0))
         return cp_doc_error(doc, lens_node->line,
-                            "a %s camera with %s distortion is not one of camproj's lenses",
+                            "camera_model %s with distortion_model %s is not one of camproj's "
+                            "lenses",
                             model->name, lens_name);
     const double *k = intr + model->focal;
     double coeffs[5] = {0};

@@ -18,14 +18,17 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
             __builtin_trap();                                                                      \
     } while (0)
 
+/* Rotations to 1e-9; translations to 1e-9 of their largest component (the rotation mixes
+ * them, so a zero component of a huge translation comes back as rounding of the others). */
 static int close_poses(const camproj_extrinsics *a, const camproj_extrinsics *b)
 {
+    const double size = fmax(fabs(a->t.x), fmax(fabs(a->t.y), fabs(a->t.z)));
     for (int i = 0; i < 3; i++) {
         for (int j = 0; j < 3; j++)
             if (!(fabs(a->R.m[i][j] - b->R.m[i][j]) <= 1e-9))
                 return 0;
         const double x = (&a->t.x)[i], y = (&b->t.x)[i];
-        if (!(fabs(x - y) <= 1e-9 * (1.0 + fabs(x))))
+        if (!(fabs(x - y) <= 1e-9 * (1.0 + size)))
             return 0;
     }
     return 1;
