@@ -14,6 +14,18 @@
 
 #include "camproj/camproj.h"
 
+/* Check's ck_assert_msg (which every ck_assert_* expands to) records each passing assertion
+ * as the test's last location: a message written to Check's pipe, a system call per
+ * assertion. The suites assert per point over millions of points, so that bookkeeping was
+ * most of their time (perf: 55% of vulkan_bulk under ASan went to write() and the copies
+ * behind it). Here a passing assertion costs its comparison; a failing one reports as
+ * before. What is lost is the location of a crash (Check's "last checkpoint"), which the
+ * sanitizers' stack traces give in full; mark_point() still records one where wanted. */
+#undef ck_assert_msg
+#define ck_assert_msg(expr, ...)                                                                  \
+    ((expr) ? (void)0                                                                              \
+            : _ck_assert_failed(__FILE__, __LINE__, "Assertion '" #expr "' failed", ##__VA_ARGS__))
+
 #ifndef M_PI
 #define M_PI 3.14159265358979323846
 #endif

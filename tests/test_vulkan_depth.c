@@ -163,7 +163,7 @@ START_TEST(device_zbuffer_forms_agree)
     o.splat_radius = 2;
     o.measure = CAMPROJ_DEPTH_RANGE;
     depth_images ref = depth_images_alloc(pixels), cpu_img = depth_images_alloc(pixels);
-    camproj_point_counts ref_counts, counts;
+    camproj_point_counts ref_counts = {{0}}, counts;
     bool have_ref = false;
     /* Forms 0-3: 64-bit or 32-bit atomics, one band or bands of 7 rows; form 4: device
      * memory the host cannot map (fills and read-backs through transfers). */
@@ -326,9 +326,13 @@ START_TEST(fifty_million_points_into_4k)
     ck_assert_uint_gt(filled, pixels / 8);
     ck_assert_msg(differ <= filled / 1000, "%zu pixels differ", differ);
     /* Bounded: the z-buffer (4 bytes a pixel without an index image), chunk scratch and the
-     * backends' staging, not anything per point. */
+     * backends' staging, not anything per point. Plain build only: AddressSanitizer keeps
+     * freed blocks in its quarantine (256 MiB by default) and maps shadow memory, so there
+     * the peak measures the sanitizer (a CI run saw 260 MiB for the CPU's call). */
+#if !CAMPROJ_TEST_SANITIZED
     ck_assert_uint_lt((after_cpu - before) / 1024, 256);
     ck_assert_uint_lt((after_gpu - after_cpu) / 1024, 256);
+#endif
     free(dc);
     free(dg);
     free(f);

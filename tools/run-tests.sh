@@ -24,8 +24,9 @@ export CAMPROJ_TEST_REQUIRE_SAMPLES=1
 run_ctest() {
     dir="$1"
     shift
-    # ctest's own exit status survives the pipe through a file.
-    { (cd "$dir" && ctest --output-on-failure --parallel "$jobs" "$@"); echo $? >"$dir/ctest.rc"; } |
+    # ctest's own exit status survives the pipe through a file (|| keeps set -e from
+    # ending the group before it is written).
+    { rc=0; (cd "$dir" && ctest --output-on-failure --parallel "$jobs" "$@") || rc=$?; echo "$rc" >"$dir/ctest.rc"; } |
         tee "$dir/ctest.out"
     [ "$(cat "$dir/ctest.rc")" = 0 ] || exit 1
     skipped=$(sed -n 's/^ *[0-9]*\/[0-9]* Test *#[0-9]*: \([^ ]*\) .*\*\*\*Skipped.*/\1/p' "$dir/ctest.out")
