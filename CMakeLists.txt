@@ -11,6 +11,7 @@ option(CAMPROJ_VULKAN "Build the Vulkan backend (needs Vulkan headers, glslang-t
 option(CAMPROJ_BUILD_TESTS "Build the Check test suites (needs check and OpenCV)" ON)
 option(CAMPROJ_BUILD_TOOLS "Build the camproj tool and the benchmarks (needs OpenCV)" ON)
 option(CAMPROJ_FUZZ "Build the libFuzzer targets only (needs clang; see the README)" OFF)
+option(CAMPROJ_PYTHON "Build the Python module camproj where Python's headers are found (python3-dev)" ON)
 option(CAMPROJ_SANITIZE_THREAD
        "Build with -fsanitize=thread (needs clang and LLVM's OpenMP, whose Archer tool tells ThreadSanitizer about OpenMP's synchronisation)"
        OFF)
@@ -85,6 +86,9 @@ if(CAMPROJ_FUZZ)
 endif()
 if(CAMPROJ_BUILD_TOOLS)
   add_subdirectory(tools)
+endif()
+if(CAMPROJ_PYTHON AND NOT CAMPROJ_FUZZ AND NOT CAMPROJ_SANITIZE_THREAD)
+  add_subdirectory(python)
 endif()
 
 # ---- install: headers, libraries, CMake package and pkg-config file ----

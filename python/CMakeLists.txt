@@ -1,0 +1,41 @@
+# The Python module camproj: the C extension camproj._camproj (python/src, linked with the
+# static library so that it is one self-contained file) and the package's Python files,
+# laid out in ${CMAKE_BINARY_DIR}/python so that PYTHONPATH=<build>/python imports it from
+# the build tree. setup.py builds the same target for pip.
+#
+# Debian's python3 (/usr/bin/python3) is the default interpreter: python3-numpy,
+# python3-opencv and python3-pytest are installed for it, not for another python3 that may
+# come first on PATH. -DPython3_EXECUTABLE=... picks another.
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)
+endif()
+find_package(Python3 COMPONENTS Interpreter Development.Module)
+if(NOT Python3_Development.Module_FOUND)
+  message(STATUS "camproj: Python's headers not found (python3-dev): no Python module")
+  return()
+endif()
+
+set(CAMPROJ_PYTHON_SOURCES
+  src/arrays.c src/calibration.c src/camera.c src/context.c src/depth.c src/errors.c
+  src/images.c src/module.c src/points.c src/resident.c)
+Python3_add_library(camproj_python MODULE WITH_SOABI ${CAMPROJ_PYTHON_SOURCES})
+set_target_properties(camproj_python PROPERTIES
+  OUTPUT_NAME _camproj
+  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/camproj
+  C_VISIBILITY_PRESET hidden)
+target_link_libraries(camproj_python PRIVATE camproj_static)
+# Python's headers are not -Wconversion / -Wpedantic clean; the project's other warnings hold.
+target_compile_options(camproj_python PRIVATE -Wall -Wextra -Wshadow -Wstrict-prototypes
+                       -Wno-missing-field-initializers -Wno-unused-parameter
+                       $<$<BOOL:${CAMPROJ_WERROR}>:-Werror>)
+
+set(CAMPROJ_PYTHON_FILES __init__.py __init__.pyi py.typed bench.py)
+foreach(file ${CAMPROJ_PYTHON_FILES})
+  add_custom_command(TARGET camproj_python POST_BUILD
+    COMMAND ${CMAKE_COMMAND} -E copy_if_different
+            ${CMAKE_CURRENT_SOURCE_DIR}/camproj/${file} ${CMAKE_BINARY_DIR}/python/camproj/${file})
+endforeach()
+
+if(CAMPROJ_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()

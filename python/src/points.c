@@ -1,0 +1,433 @@
+/* The per-point bulk calls of Camera: project, unproject, undistort_points, jacobians.
+ * Each checks its arrays with the GIL held, then runs without it (cpy_run_points). */
+#include <string.h>
+
+#include "camproj_python.h"
+
+#define FLOATS ((1u << CAMPROJ_SCALAR_FLOAT32) | (1u << CAMPROJ_SCALAR_FLOAT64))
+#define UINT8S (1u << CAMPROJ_SCALAR_UINT8)
+
+typedef struct point_call {
+    camproj_context *ctx;
+    camproj_camera cam;
+    const camproj_solver_criteria *criteria;
+    camproj_undistort_options undistort;
+    size_t opencv_columns;
+} point_call;
+
+/* One output argument: `given` an array (checked against count, components and types), or
+ * None/absent, then a new array when `make`, else no output. */
+static int output(PyObject *given, const char *arg, size_t count, unsigned components,
+                  unsigned types, camproj_scalar_type make_type, bool make, cpy_array *a,
+                  cpy_array **slot)
+{
+    *slot = NULL;
+    if (given && given != Py_None) {
+        if (cpy_array_get(given, arg, true, count, components, types, a) < 0)
+            return -1;
+    } else if (make) {
+        if (cpy_array_new(count, components, make_type, a) < 0)
+            return -1;
+    } else {
+        return 0;
+    }
+    *slot = a;
+    return 0;
+}
+
+/* out= as a tuple of `n` entries (arrays or None); NULL/None: every output made. */
+static int out_tuple(PyObject *out, size_t n, PyObject **items, bool *make)
+{
+    for (size_t i = 0; i < n; i++)
+        items[i] = NULL;
+    *make = !out || out == Py_None;
+    if (*make)
+        return 0;
+    PyObject *seq = PySequence_Fast(out, "out must be a tuple of arrays (or None entries)");
+    if (!seq)
+        return -1;
+    if ((size_t)PySequence_Fast_GET_SIZE(seq) != n) {
+        Py_DECREF(seq);
+        PyErr_Format(PyExc_ValueError, "out must have %zu entries (arrays or None)", n);
+        return -1;
+    }
+    for (size_t i = 0; i < n; i++)
+        items[i] = PySequence_Fast_GET_ITEM(seq, i);
+    Py_DECREF(seq); /* the items stay owned by `out`, which the caller holds */
+    return 0;
+}
+
+static PyObject *result_of(cpy_array *a)
+{
+    return a ? Py_NewRef(a->owner) : Py_NewRef(Py_None);
+}
+
+/* Checks overlap, runs `fn` without the GIL, raises on failure. */
+static int run(cpy_context *c, cpy_point_op fn, point_call *op, size_t count, cpy_array **in,
+               size_t n_in, cpy_array **out, size_t n_out, camproj_point_counts *counts)
+{
+    if (cpy_arrays_disjoint(in, n_in, out, n_out) < 0)
+        return -1;
+    op->ctx = c->ctx;
+    camproj_status s;
+    Py_BEGIN_ALLOW_THREADS
+    s = cpy_run_points(fn, op, count, in, n_in, out, n_out, counts);
+    Py_END_ALLOW_THREADS
+    if (s != CAMPROJ_OK) {
+        cpy_raise(s);
+        return -1;
+    }
+    return 0;
+}
+
+static void release_all(cpy_array *a, size_t n)
+{
+    for (size_t i = 0; i < n; i++)
+        cpy_array_release(&a[i]);
+}
+
+static PyObject *make_result(PyTypeObject *type, PyObject **items, int n,
+                             const camproj_point_counts *counts)
+{
+    PyObject *r = PyStructSequence_New(type);
+    if (!r) {
+        for (int i = 0; i < n; i++)
+            Py_DECREF(items[i]);
+        return NULL;
+    }
+    for (int i = 0; i < n; i++)
+        PyStructSequence_SET_ITEM(r, i, items[i]);
+    PyObject *d = cpy_counts_dict(counts);
+    if (!d) {
+        Py_DECREF(r);
+        return NULL;
+    }
+    PyStructSequence_SET_ITEM(r, n, d);
+    return r;
+}
+
+/* ---- project ---- */
+
+static camproj_status project_fn(void *p, const camproj_input_view *in,
+                                 const camproj_output_view *out, camproj_point_counts *c)
+{
+    point_call *op = p;
+    camproj_projection_outputs o = {out[0], out[1], out[2]};
+    return camproj_project_points(op->ctx, &op->cam, &in[0], &o, c);
+}
+
+static PyObject *project_resident(cpy_context *c, point_call *op, const camproj_resident_points *res,
+                                  PyObject *out)
+{
+    PyObject *items[3];
+    bool make;
+    if (out_tuple(out, 3, items, &make) < 0)
+        return NULL;
+    size_t n = camproj_resident_points_count(res);
+    cpy_array arrays[3];
+    cpy_array *outs[3];
+    memset(arrays, 0, sizeof arrays);
+    PyObject *result = NULL;
+    if (output(items[0], "out[0] (uv)", n, 2, FLOATS, CAMPROJ_SCALAR_FLOAT32, true, &arrays[0], &outs[0]) < 0 ||
+        output(items[1], "out[1] (depth)", n, 0, FLOATS, CAMPROJ_SCALAR_FLOAT32, make, &arrays[1], &outs[1]) < 0 ||
+        output(items[2], "out[2] (status)", n, 0, UINT8S, CAMPROJ_SCALAR_UINT8, make, &arrays[2], &outs[2]) < 0)
+        goto done;
+    for (int i = 0; i < 3; i++)
+        if (outs[i] && !outs[i]->direct) {
+            PyErr_Format(PyExc_ValueError, "out[%d]: results of resident points need arrays whose "
+                                           "components are adjacent (C order)", i);
+            goto done;
+        }
+    if (cpy_arrays_disjoint(NULL, 0, outs, 3) < 0)
+        goto done;
+    camproj_projection_outputs o = {cpy_output_view(outs[0]), cpy_output_view(outs[1]),
+                                    cpy_output_view(outs[2])};
+    camproj_point_counts counts;
+    camproj_status s;
+    Py_BEGIN_ALLOW_THREADS
+    s = camproj_project_resident_points(c->ctx, &op->cam, res, &o, &counts);
+    Py_END_ALLOW_THREADS
+    if (s != CAMPROJ_OK) {
+        cpy_raise(s);
+        goto done;
+    }
+    PyObject *r[3] = {result_of(outs[0]), result_of(outs[1]), result_of(outs[2])};
+    result = make_result(cpy_projection_type, r, 3, &counts);
+done:
+    release_all(arrays, 3);
+    return result;
+}
+
+PyObject *cpy_camera_project(PyObject *self, PyObject *args, PyObject *kw)
+{
+    static char *names[] = {"points", "out", "ctx", NULL};
+    PyObject *points, *out = Py_None, *ctx = Py_None;
+    if (!PyArg_ParseTupleAndKeywords(args, kw, "O|OO:project", names, &points, &out, &ctx))
+        return NULL;
+    point_call op = {.cam = ((cpy_camera *)self)->cam};
+    cpy_context *c = cpy_context_use(ctx);
+    if (!c)
+        return NULL;
+    PyObject *result = NULL;
+    if (PyObject_TypeCheck(points, cpy_resident_type)) {
+        cpy_resident *res = (cpy_resident *)points;
+        const camproj_resident_points *rp = cpy_resident_begin(res, c);
+        if (rp) {
+            result = project_resident(c, &op, rp, out);
+            cpy_resident_end(res);
+        }
+        cpy_context_done(c);
+        return result;
+    }
+    PyObject *items[3];
+    bool make;
+    cpy_array arrays[4];
+    memset(arrays, 0, sizeof arrays);
+    cpy_array *in[1] = {&arrays[0]}, *outs[3] = {NULL, NULL, NULL};
+    if (out_tuple(out, 3, items, &make) < 0 ||
+        cpy_array_get(points, "points", false, SIZE_MAX, 3, FLOATS, &arrays[0]) < 0)
+        goto done;
+    size_t n = arrays[0].count;
+    camproj_scalar_type t = arrays[0].type;
+    if (output(items[0], "out[0] (uv)", n, 2, FLOATS, t, true, &arrays[1], &outs[0]) < 0 ||
+        output(items[1], "out[1] (depth)", n, 0, FLOATS, t, make, &arrays[2], &outs[1]) < 0 ||
+        output(items[2], "out[2] (status)", n, 0, UINT8S, CAMPROJ_SCALAR_UINT8, make, &arrays[3], &outs[2]) < 0)
+        goto done;
+    camproj_point_counts counts;
+    if (run(c, project_fn, &op, n, in, 1, outs, 3, &counts) < 0)
+        goto done;
+    PyObject *r[3] = {result_of(outs[0]), result_of(outs[1]), result_of(outs[2])};
+    result = make_result(cpy_projection_type, r, 3, &counts);
+done:
+    release_all(arrays, 4);
+    cpy_context_done(c);
+    return result;
+}
+
+/* ---- unproject and undistort_points ---- */
+
+static int criteria_from(unsigned long iterations, double tolerance, camproj_solver_criteria *out)
+{
+    *out = camproj_solver_criteria_default();
+    if (iterations)
+        out->max_iterations = (unsigned)(iterations > 100000 ? 100000 : iterations);
+    if (tolerance)
+        out->tolerance = tolerance;
+    return 0;
+}
+
+static camproj_status unproject_fn(void *p, const camproj_input_view *in,
+                                   const camproj_output_view *out, camproj_point_counts *c)
+{
+    point_call *op = p;
+    camproj_unprojection_outputs o = {out[0], out[1]};
+    return camproj_unproject_pixels(op->ctx, &op->cam, &in[0], &in[1], op->criteria, &o, c);
+}
+
+PyObject *cpy_camera_unproject(PyObject *self, PyObject *args, PyObject *kw)
+{
+    static char *names[] = {"pixels", "depth", "out", "ctx", "max_iterations", "tolerance", NULL};
+    PyObject *pixels, *depth, *out = Py_None, *ctx = Py_None;
+    unsigned long iterations = 0;
+    double tolerance = 0;
+    if (!PyArg_ParseTupleAndKeywords(args, kw, "OO|OO$kd:unproject", names, &pixels, &depth, &out,
+                                     &ctx, &iterations, &tolerance))
+        return NULL;
+    camproj_solver_criteria crit;
+    criteria_from(iterations, tolerance, &crit);
+    point_call op = {.cam = ((cpy_camera *)self)->cam, .criteria = &crit};
+    cpy_context *c = cpy_context_use(ctx);
+    if (!c)
+        return NULL;
+    PyObject *items[2], *result = NULL;
+    bool make;
+    cpy_array arrays[4];
+    memset(arrays, 0, sizeof arrays);
+    cpy_array *in[2] = {&arrays[0], &arrays[1]}, *outs[2] = {NULL, NULL};
+    if (out_tuple(out, 2, items, &make) < 0 ||
+        cpy_array_get(pixels, "pixels", false, SIZE_MAX, 2, FLOATS, &arrays[0]) < 0 ||
+        cpy_array_get(depth, "depth", false, arrays[0].count, 0, FLOATS, &arrays[1]) < 0)
+        goto done;
+    size_t n = arrays[0].count;
+    if (output(items[0], "out[0] (points)", n, 3, FLOATS, arrays[0].type, true, &arrays[2], &outs[0]) < 0 ||
+        output(items[1], "out[1] (status)", n, 0, UINT8S, CAMPROJ_SCALAR_UINT8, make, &arrays[3], &outs[1]) < 0)
+        goto done;
+    camproj_point_counts counts;
+    if (run(c, unproject_fn, &op, n, in, 2, outs, 2, &counts) < 0)
+        goto done;
+    PyObject *r[2] = {result_of(outs[0]), result_of(outs[1])};
+    result = make_result(cpy_points_result_type, r, 2, &counts);
+done:
+    release_all(arrays, 4);
+    cpy_context_done(c);
+    return result;
+}
+
+static camproj_status undistort_fn(void *p, const camproj_input_view *in,
+                                   const camproj_output_view *out, camproj_point_counts *c)
+{
+    point_call *op = p;
+    camproj_undistort_outputs o = {out[0], out[1]};
+    return camproj_undistort_pixels(op->ctx, &op->cam, &in[0], &op->undistort, &o, c);
+}
+
+/* P as cv2.undistortPoints takes it: 3x3, or 3x4 whose left block is used. */
+static int new_camera_from_P(PyObject *p, camproj_intrinsics *out)
+{
+    double m[12];
+    if (cpy_matrix(p, "P", 3, 4, m) == 0) {
+        double k[9] = {m[0], m[1], m[2], m[4], m[5], m[6], m[8], m[9], m[10]};
+        PyObject *kk = cpy_matrix_new(k, 3, 3);
+        if (!kk)
+            return -1;
+        int r = cpy_intrinsics_from_K(kk, "P", out);
+        Py_DECREF(kk);
+        return r;
+    }
+    PyErr_Clear();
+    return cpy_intrinsics_from_K(p, "P", out);
+}
+
+PyObject *cpy_camera_undistort_points(PyObject *self, PyObject *args, PyObject *kw)
+{
+    static char *names[] = {"pixels", "R", "P", "out", "ctx", "max_iterations", "tolerance", NULL};
+    PyObject *pixels, *r = Py_None, *p = Py_None, *out = Py_None, *ctx = Py_None;
+    unsigned long iterations = 0;
+    double tolerance = 0;
+    if (!PyArg_ParseTupleAndKeywords(args, kw, "O|OOOO$kd:undistort_points", names, &pixels, &r, &p,
+                                     &out, &ctx, &iterations, &tolerance))
+        return NULL;
+    camproj_solver_criteria crit;
+    criteria_from(iterations, tolerance, &crit);
+    camproj_mat3 rm;
+    camproj_intrinsics k;
+    point_call op = {.cam = ((cpy_camera *)self)->cam};
+    op.undistort.criteria = &crit;
+    if (r != Py_None) {
+        if (cpy_matrix(r, "R", 3, 3, &rm.m[0][0]) < 0)
+            return NULL;
+        op.undistort.rectification = &rm;
+    }
+    if (p != Py_None) {
+        if (new_camera_from_P(p, &k) < 0)
+            return NULL;
+        op.undistort.new_intrinsics = &k;
+    }
+    cpy_context *c = cpy_context_use(ctx);
+    if (!c)
+        return NULL;
+    PyObject *items[2], *result = NULL;
+    bool make;
+    cpy_array arrays[3];
+    memset(arrays, 0, sizeof arrays);
+    cpy_array *in[1] = {&arrays[0]}, *outs[2] = {NULL, NULL};
+    if (out_tuple(out, 2, items, &make) < 0 ||
+        cpy_array_get(pixels, "pixels", false, SIZE_MAX, 2, FLOATS, &arrays[0]) < 0)
+        goto done;
+    size_t n = arrays[0].count;
+    if (output(items[0], "out[0] (points)", n, 2, FLOATS, arrays[0].type, true, &arrays[1], &outs[0]) < 0 ||
+        output(items[1], "out[1] (status)", n, 0, UINT8S, CAMPROJ_SCALAR_UINT8, make, &arrays[2], &outs[1]) < 0)
+        goto done;
+    camproj_point_counts counts;
+    if (run(c, undistort_fn, &op, n, in, 1, outs, 2, &counts) < 0)
+        goto done;
+    PyObject *res[2] = {result_of(outs[0]), result_of(outs[1])};
+    result = make_result(cpy_points_result_type, res, 2, &counts);
+done:
+    release_all(arrays, 3);
+    cpy_context_done(c);
+    return result;
+}
+
+/* ---- jacobians ---- */
+
+static camproj_status jacobians_fn(void *p, const camproj_input_view *in,
+                                   const camproj_output_view *out, camproj_point_counts *c)
+{
+    point_call *op = p;
+    camproj_jacobian_outputs o = {out[0], out[1], out[2], out[3], out[4], out[5], out[6]};
+    return camproj_project_jacobians(op->ctx, &op->cam, &in[0], &o, c);
+}
+
+static camproj_status opencv_fn(void *p, const camproj_input_view *in,
+                                const camproj_output_view *out, camproj_point_counts *c)
+{
+    point_call *op = p;
+    /* The chunk's rows of J are contiguous: point i's two rows are one row of out[0]. */
+    return camproj_project_jacobian_opencv(op->ctx, &op->cam, &in[0], out[0].data,
+                                           in[0].count * 2 * op->opencv_columns, &out[1], c);
+}
+
+/* (n, 2 k) -> (n, 2, k) (a view). */
+static PyObject *split_rows(PyObject *a, size_t n, size_t k)
+{
+    if (a == Py_None)
+        return a;
+    PyObject *v = PyObject_CallMethod(a, "reshape", "(nnn)", (Py_ssize_t)n, (Py_ssize_t)2, (Py_ssize_t)k);
+    Py_DECREF(a);
+    return v;
+}
+
+PyObject *cpy_camera_jacobians(PyObject *self, PyObject *args, PyObject *kw)
+{
+    static char *names[] = {"points", "ctx", "opencv", NULL};
+    PyObject *points, *ctx = Py_None;
+    int opencv = 0;
+    if (!PyArg_ParseTupleAndKeywords(args, kw, "O|O$p:jacobians", names, &points, &ctx, &opencv))
+        return NULL;
+    point_call op = {.cam = ((cpy_camera *)self)->cam};
+    cpy_context *c = cpy_context_use(ctx);
+    if (!c)
+        return NULL;
+    PyObject *result = NULL;
+    cpy_array arrays[8];
+    memset(arrays, 0, sizeof arrays);
+    cpy_array *in[1] = {&arrays[0]}, *outs[7] = {NULL};
+    if (cpy_array_get(points, "points", false, SIZE_MAX, 3, FLOATS, &arrays[0]) < 0)
+        goto done;
+    size_t n = arrays[0].count;
+    size_t lens = op.cam.distortion.count;
+    bool affine = op.cam.model == CAMPROJ_CAMERA_AFFINE;
+    camproj_point_counts counts;
+    if (opencv) {
+        op.opencv_columns = 10 + lens;
+        if (output(NULL, "", n, (unsigned)(2 * op.opencv_columns), FLOATS, CAMPROJ_SCALAR_FLOAT64, true,
+                   &arrays[1], &outs[0]) < 0 ||
+            output(NULL, "", n, 0, UINT8S, CAMPROJ_SCALAR_UINT8, true, &arrays[2], &outs[1]) < 0)
+            goto done;
+        if (run(c, opencv_fn, &op, n, in, 1, outs, 2, &counts) < 0)
+            goto done;
+        PyObject *j = PyObject_CallMethod(outs[0]->owner, "reshape", "(nn)", (Py_ssize_t)(2 * n),
+                                          (Py_ssize_t)op.opencv_columns);
+        if (!j)
+            goto done;
+        result = Py_BuildValue("(NN)", j, result_of(outs[1]));
+        goto done;
+    }
+    static const unsigned width[7] = {2, 6, 6, 6, 10, 0, 0};
+    for (int k = 0; k < 7; k++) {
+        unsigned comps = k == 5 ? (unsigned)(2 * lens) : width[k];
+        bool wanted = k == 6 || (k == 4 ? !affine : k == 5 ? (!affine && lens > 0) : true);
+        if (wanted && output(NULL, "", n, comps, FLOATS,
+                             k == 6 ? CAMPROJ_SCALAR_UINT8 : CAMPROJ_SCALAR_FLOAT64, true,
+                             &arrays[1 + k], &outs[k]) < 0)
+            goto done;
+    }
+    if (run(c, jacobians_fn, &op, n, in, 1, outs, 7, &counts) < 0)
+        goto done;
+    PyObject *r[7] = {result_of(outs[0]), split_rows(result_of(outs[1]), n, 3),
+                      split_rows(result_of(outs[2]), n, 3), split_rows(result_of(outs[3]), n, 3),
+                      split_rows(result_of(outs[4]), n, 5), split_rows(result_of(outs[5]), n, lens),
+                      result_of(outs[6])};
+    for (int k = 0; k < 7; k++)
+        if (!r[k]) {
+            for (int j = 0; j < 7; j++)
+                Py_XDECREF(r[j]);
+            goto done;
+        }
+    result = make_result(cpy_jacobians_type, r, 7, &counts);
+done:
+    release_all(arrays, 8);
+    cpy_context_done(c);
+    return result;
+}
