@@ -1,7 +1,8 @@
 /* The caller's arrays, through the buffer protocol: checked with the GIL held, read and
  * written in place when the library can address them, and otherwise streamed through
  * packed buffers of at most CHUNK_ROWS rows, so that no layout costs a temporary the size
- * of the input. New output arrays come from numpy (imported when first needed), so the
+ * of the input. The buffers come from PyMem_RawMalloc (safe without the GIL), so that
+ * tracemalloc sees them. New output arrays come from numpy (imported when first needed), so the
  * module builds without numpy's headers. */
 #include <stdint.h>
 #include <stdlib.h>
@@ -329,7 +330,7 @@ camproj_status cpy_run_points(cpy_point_op fn, void *op, size_t count, cpy_array
     size_t rows_max = count < CHUNK_ROWS ? count : CHUNK_ROWS;
     for (size_t k = 0; k < n_in + n_out; k++) {
         const cpy_array *a = k < n_in ? in[k] : out[k - n_in];
-        if (a && !a->direct && !(scratch[k] = malloc(rows_max * a->components * a->itemsize + 1))) {
+        if (a && !a->direct && !(scratch[k] = PyMem_RawMalloc(rows_max * a->components * a->itemsize + 1))) {
             cpy_binding_error = "no memory for the packed rows of a streamed array";
             s = CAMPROJ_ERROR_OUT_OF_MEMORY;
         }
@@ -368,7 +369,7 @@ camproj_status cpy_run_points(cpy_point_op fn, void *op, size_t count, cpy_array
                 scatter(out[o], first, rows, scratch[n_in + o]);
     }
     for (size_t k = 0; k < n_in + n_out; k++)
-        free(scratch[k]);
+        PyMem_RawFree(scratch[k]);
     return s;
 }
 

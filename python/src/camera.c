@@ -541,8 +541,9 @@ static PyMethodDef camera_methods[] = {
      "Derivatives of the projection at each point. Returns Jacobians(uv, point, rotation, "
      "translation, intrinsics, lens, status): uv (n, 2); point, rotation (by rvec), "
      "translation (by tvec) (n, 2, 3); intrinsics (n, 2, 5) by fx fy cx cy skew; lens "
-     "(n, 2, count). opencv=True returns (uv, J, status) with J (2n, 10 + count) in "
-     "cv2.projectPoints' layout (rvec, tvec, fx fy cx cy, the coefficients)."},
+     "(n, 2, count); all float64. opencv=True returns (J, status) with J (2n, 10 + count) "
+     "in cv2.projectPoints' layout (rvec, tvec, fx fy cx cy, the coefficients; "
+     "Brown-Conrady or no lens)."},
     {"undistort_map", (PyCFunction)(void (*)(void))cpy_camera_undistort_map, METH_VARARGS | METH_KEYWORDS,
      "undistort_map(size=None, R=None, new_K=None, projection='pinhole', out=None, ctx=None)\n--\n\n"
      "cv2.initUndistortRectifyMap: for each pixel of the new image (size (w, h), None: the "
