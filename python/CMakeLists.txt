@@ -16,7 +16,7 @@ if(NOT Python3_Development.Module_FOUND)
 endif()
 
 set(CAMPROJ_PYTHON_SOURCES
-  src/arrays.c src/calibration.c src/camera.c src/context.c src/depth.c src/errors.c
+  src/arrays.c src/calibration.c src/camera.c src/colors.c src/context.c src/depth.c src/errors.c
   src/images.c src/module.c src/points.c src/resident.c)
 Python3_add_library(camproj_python MODULE WITH_SOABI ${CAMPROJ_PYTHON_SOURCES})
 set_target_properties(camproj_python PROPERTIES
@@ -29,12 +29,18 @@ target_compile_options(camproj_python PRIVATE -Wall -Wextra -Wshadow -Wstrict-pr
                        -Wno-missing-field-initializers -Wno-unused-parameter
                        $<$<BOOL:${CAMPROJ_WERROR}>:-Werror>)
 
+# The package's Python files next to the module, copied again whenever one changes.
 set(CAMPROJ_PYTHON_FILES __init__.py __init__.pyi py.typed bench.py)
+set(CAMPROJ_PYTHON_COPIES)
 foreach(file ${CAMPROJ_PYTHON_FILES})
-  add_custom_command(TARGET camproj_python POST_BUILD
-    COMMAND ${CMAKE_COMMAND} -E copy_if_different
-            ${CMAKE_CURRENT_SOURCE_DIR}/camproj/${file} ${CMAKE_BINARY_DIR}/python/camproj/${file})
+  set(copy ${CMAKE_BINARY_DIR}/python/camproj/${file})
+  add_custom_command(OUTPUT ${copy}
+    COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/camproj/${file} ${copy}
+    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/camproj/${file})
+  list(APPEND CAMPROJ_PYTHON_COPIES ${copy})
 endforeach()
+add_custom_target(camproj_python_files ALL DEPENDS ${CAMPROJ_PYTHON_COPIES})
+add_dependencies(camproj_python camproj_python_files)
 
 if(CAMPROJ_BUILD_TESTS)
   add_subdirectory(tests)

@@ -26,6 +26,7 @@ from ._camproj import (  # noqa: F401  (the public API)
     AtInfinityError,
     BufferOverlapError,
     Camera,
+    ColorsResult,
     Context,
     DepthResult,
     DeviceError,
@@ -47,6 +48,7 @@ from ._camproj import (  # noqa: F401  (the public API)
     Status,
     Undistorter,
     UnsupportedError,
+    VisibilityResult,
     default_context,
     library_version,
     list_devices,
@@ -61,6 +63,7 @@ __version__ = library_version
 __all__ = [
     "Camera", "Context", "ResidentPoints", "Undistorter", "Status",
     "Projection", "PointsResult", "MapResult", "DepthResult", "Jacobians",
+    "ColorsResult", "VisibilityResult",
     "Error", "InvalidArgumentError", "SizeOverflowError", "BufferOverlapError",
     "SingularError", "AtInfinityError", "UnsupportedError", "OutOfMemoryError",
     "DeviceOutOfMemoryError", "DeviceError", "DeviceLostError", "NoDeviceError",

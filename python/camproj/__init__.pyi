@@ -88,6 +88,17 @@ class Jacobians(NamedTuple):
     @property
     def counts(self) -> Counts: ...
 
+class ColorsResult(NamedTuple):
+    colors: np.ndarray
+    status: npt.NDArray[np.uint8]
+    @property
+    def counts(self) -> Counts: ...
+
+class VisibilityResult(NamedTuple):
+    status: npt.NDArray[np.uint8]
+    @property
+    def counts(self) -> Counts: ...
+
 class Context:
     def __init__(self, backend: Backend = "auto", *, threads: Optional[int] = None,
                  device: Union[int, str, None] = None, validation: bool = False) -> None: ...
@@ -164,6 +175,17 @@ class Camera:
                      index: bool = False, hits: bool = False,
                      out: Optional[Sequence[Optional[np.ndarray]]] = None,
                      ctx: Optional[Context] = None) -> DepthResult: ...
+    def sample_colors(self, points: ArrayLike, image: np.ndarray, *, interpolation: Interpolation = "bilinear",
+                      border: Border = "constant", border_value: float = 0.0, occlusion_aware: bool = False,
+                      depth: Optional[np.ndarray] = None, tolerance: float = 0.0,
+                      relative_tolerance: float = 0.0, splat_radius: int = 0,
+                      measure: Literal["z", "range"] = "z",
+                      out: Optional[Tuple[Optional[np.ndarray], Optional[np.ndarray]]] = None,
+                      ctx: Optional[Context] = None) -> ColorsResult: ...
+    def visibility(self, points: ArrayLike, depth: Optional[np.ndarray] = None, *, tolerance: float = 0.0,
+                   relative_tolerance: float = 0.0, splat_radius: int = 0,
+                   measure: Literal["z", "range"] = "z", out: Optional[np.ndarray] = None,
+                   ctx: Optional[Context] = None) -> VisibilityResult: ...
     model: str
     image_plane: str
     K: npt.NDArray[np.float64]

@@ -560,6 +560,24 @@ static PyMethodDef camera_methods[] = {
      "(camera-frame z) or 'range' (distance). Returns DepthResult(depth, index, hits) "
      "(index: uint32 point per pixel, 0xFFFFFFFF where none; hits: points per pixel) with "
      ".counts. The GIL is released."},
+    {"sample_colors", (PyCFunction)(void (*)(void))cpy_camera_sample_colors, METH_VARARGS | METH_KEYWORDS,
+     "sample_colors(points, image, *, interpolation='bilinear', border='constant', "
+     "border_value=0, occlusion_aware=False, depth=None, tolerance=0, "
+     "relative_tolerance=0, splat_radius=0, measure='z', out=None, ctx=None)\n--\n\n"
+     "Colours points (n, 3) from an image of this camera (h, w[, c]) uint8, uint16 or "
+     "float32, sampled at their projections as camproj.remap samples (exact bilinear, "
+     "OpenCV's pixel centres). occlusion_aware: only points the depth image (given, or "
+     "rendered from the points with splat_radius) does not hide by more than tolerance "
+     "(world units) + relative_tolerance x depth; the others get Status.OCCLUDED. Returns "
+     "ColorsResult(colors (n, c) of the image's dtype, zeros / NaN where not sampled, "
+     "status) with .counts. The GIL is released."},
+    {"visibility", (PyCFunction)(void (*)(void))cpy_camera_visibility, METH_VARARGS | METH_KEYWORDS,
+     "visibility(points, depth=None, *, tolerance=0, relative_tolerance=0, "
+     "splat_radius=0, measure='z', out=None, ctx=None)\n--\n\n"
+     "Which points (n, 3) the camera sees: Status.OK, OCCLUDED behind the depth image "
+     "(float32 in world units or uint16 millimetres; None: rendered from the points), or "
+     "the projection's status. Returns VisibilityResult(status) with .counts. The GIL is "
+     "released."},
     {NULL},
 };
 

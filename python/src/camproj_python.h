@@ -5,7 +5,7 @@
  * arrays, and the bounded streaming of layouts the library cannot read in place),
  * context.c (Context and the default context), camera.c (Camera and its constructors),
  * points.c (the per-point bulk calls), images.c (maps, remap, Undistorter), depth.c
- * (depth images), resident.c (ResidentPoints), calibration.c (calibration files).
+ * (depth images), colors.c (colour sampling and visibility), resident.c (ResidentPoints), calibration.c (calibration files).
  *
  * Every bulk call holds the Py_buffer of each array it reads or writes, checks them with
  * the GIL held, then releases the GIL for the library's work: the buffers keep the arrays
@@ -33,7 +33,7 @@ PyObject *cpy_raise_msg(camproj_status status, const char *fmt, ...);
 /* The Status IntEnum and the result types (struct sequences). */
 extern PyObject *cpy_status_enum;
 extern PyTypeObject *cpy_projection_type, *cpy_points_result_type, *cpy_map_result_type,
-    *cpy_depth_result_type, *cpy_jacobians_type;
+    *cpy_depth_result_type, *cpy_jacobians_type, *cpy_colors_type, *cpy_visibility_type;
 /* A dict {Status: count} of the statuses that occurred, or NULL with an exception. */
 PyObject *cpy_counts_dict(const camproj_point_counts *c);
 void cpy_counts_add(camproj_point_counts *sum, const camproj_point_counts *c);
@@ -148,6 +148,8 @@ PyObject *cpy_camera_undistort_points(PyObject *self, PyObject *args, PyObject *
 PyObject *cpy_camera_jacobians(PyObject *self, PyObject *args, PyObject *kw);
 PyObject *cpy_camera_undistort_map(PyObject *self, PyObject *args, PyObject *kw);
 PyObject *cpy_camera_render_depth(PyObject *self, PyObject *args, PyObject *kw);
+PyObject *cpy_camera_sample_colors(PyObject *self, PyObject *args, PyObject *kw);
+PyObject *cpy_camera_visibility(PyObject *self, PyObject *args, PyObject *kw);
 PyObject *cpy_remap(PyObject *module, PyObject *args, PyObject *kw);
 int cpy_images_init_types(PyObject *module);
 /* Map options from keyword values (R, new_K, projection); `storage` holds what they point to. */

@@ -1,6 +1,7 @@
 /* The module camproj._camproj: its types, the Status enum, the result types and the
  * module-level functions. camproj/__init__.py re-exports it. */
 #include <string.h>
+#include <time.h>
 
 #include "camproj_python.h"
 
@@ -8,7 +9,7 @@ PyObject *cpy_status_enum;
 /* Status's members by value, looked up once: calling the enum per call costs microseconds. */
 static PyObject *status_members[CAMPROJ_POINT_STATUS_COUNT];
 PyTypeObject *cpy_projection_type, *cpy_points_result_type, *cpy_map_result_type,
-    *cpy_depth_result_type, *cpy_jacobians_type;
+    *cpy_depth_result_type, *cpy_jacobians_type, *cpy_colors_type, *cpy_visibility_type;
 
 int cpy_parse_choice(PyObject *value, const char *arg, const char *const *names, int fallback)
 {
@@ -111,7 +112,7 @@ static int make_status_enum(PyObject *module)
 static int make_result(PyObject *module, PyTypeObject **out, const char *name, const char *doc,
                        const char *const *fields, int visible)
 {
-    static PyStructSequence_Field storage[5][10];
+    static PyStructSequence_Field storage[7][10];
     static int used;
     PyStructSequence_Field *f = storage[used++];
     int n = 0;
@@ -134,6 +135,8 @@ static int make_results(PyObject *module)
     static const char *const depth[] = {"depth", "index", "hits", "counts", NULL};
     static const char *const jac[] = {"uv", "point", "rotation", "translation", "intrinsics",
                                       "lens", "status", "counts", NULL};
+    static const char *const colors[] = {"colors", "status", "counts", NULL};
+    static const char *const visibility[] = {"status", "counts", NULL};
     return make_result(module, &cpy_projection_type, "camproj.Projection",
                        "(uv, depth, status) of Camera.project; .counts {Status: n}", projection, 3) < 0 ||
                    make_result(module, &cpy_points_result_type, "camproj.PointsResult",
@@ -143,7 +146,11 @@ static int make_results(PyObject *module)
                    make_result(module, &cpy_depth_result_type, "camproj.DepthResult",
                                "(depth, index, hits) of Camera.render_depth; .counts", depth, 3) < 0 ||
                    make_result(module, &cpy_jacobians_type, "camproj.Jacobians",
-                               "Camera.jacobians' arrays; .counts", jac, 7) < 0
+                               "Camera.jacobians' arrays; .counts", jac, 7) < 0 ||
+                   make_result(module, &cpy_colors_type, "camproj.ColorsResult",
+                               "(colors, status) of Camera.sample_colors; .counts", colors, 2) < 0 ||
+                   make_result(module, &cpy_visibility_type, "camproj.VisibilityResult",
+                               "(status,) of Camera.visibility; .counts", visibility, 1) < 0
                ? -1
                : 0;
 }
@@ -183,7 +190,59 @@ static PyObject *list_devices(PyObject *module, PyObject *unused)
     return list;
 }
 
+/* For camproj.bench only: the seconds of the fastest of `repeats` calls of
+ * camproj_project_points on the same views, made from C, so that the binding's overhead is
+ * measured against the C API itself in the same process, on the same arrays. */
+static PyObject *c_api_project_seconds(PyObject *module, PyObject *args)
+{
+    PyObject *cam_obj, *points, *uv, *status, *ctx;
+    int repeats;
+    if (!PyArg_ParseTuple(args, "OOOOiO:_c_api_project_seconds", &cam_obj, &points, &uv, &status,
+                          &repeats, &ctx))
+        return NULL;
+    camproj_camera cam;
+    if (cpy_camera_of(cam_obj, "camera", &cam) < 0)
+        return NULL;
+    cpy_array a[3];
+    memset(a, 0, sizeof a);
+    PyObject *result = NULL;
+    const unsigned floats = (1u << CAMPROJ_SCALAR_FLOAT32) | (1u << CAMPROJ_SCALAR_FLOAT64);
+    if (cpy_array_get(points, "points", false, SIZE_MAX, 3, floats, &a[0]) < 0 ||
+        cpy_array_get(uv, "uv", true, a[0].count, 2, floats, &a[1]) < 0 ||
+        cpy_array_get(status, "status", true, a[0].count, 0, 1u << CAMPROJ_SCALAR_UINT8, &a[2]) < 0)
+        goto done;
+    if (!a[0].direct || !a[1].direct || !a[2].direct) {
+        PyErr_SetString(PyExc_ValueError, "C-ordered arrays only");
+        goto done;
+    }
+    cpy_context *c = cpy_context_use(ctx);
+    if (!c)
+        goto done;
+    camproj_input_view in = cpy_input_view(&a[0]);
+    camproj_projection_outputs o = {cpy_output_view(&a[1]), {0}, cpy_output_view(&a[2])};
+    double best = 1e300;
+    camproj_status s = CAMPROJ_OK;
+    Py_BEGIN_ALLOW_THREADS
+    for (int r = 0; r < repeats && s == CAMPROJ_OK; r++) {
+        struct timespec t0, t1;
+        camproj_point_counts counts;
+        clock_gettime(CLOCK_MONOTONIC, &t0);
+        s = camproj_project_points(c->ctx, &cam, &in, &o, &counts);
+        clock_gettime(CLOCK_MONOTONIC, &t1);
+        double dt = (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec);
+        best = dt < best ? dt : best;
+    }
+    Py_END_ALLOW_THREADS
+    cpy_context_done(c);
+    result = s == CAMPROJ_OK ? PyFloat_FromDouble(best) : cpy_raise(s);
+done:
+    for (int k = 0; k < 3; k++)
+        cpy_array_release(&a[k]);
+    return result;
+}
+
 static PyMethodDef module_methods[] = {
+    {"_c_api_project_seconds", c_api_project_seconds, METH_VARARGS, NULL},
     {"remap", (PyCFunction)(void (*)(void))cpy_remap, METH_VARARGS | METH_KEYWORDS,
      "remap(src, map, out=None, interpolation='bilinear', border='constant', border_value=0, "
      "ctx=None)\n--\n\n"

@@ -11,11 +11,19 @@ if(CAMPROJ_SANITIZE)
   execute_process(COMMAND ${CMAKE_C_COMPILER} -print-file-name=libasan.so
                   OUTPUT_VARIABLE CAMPROJ_LIBASAN OUTPUT_STRIP_TRAILING_WHITESPACE)
   list(APPEND CAMPROJ_PYTHON_TEST_ENV LD_PRELOAD=${CAMPROJ_LIBASAN}
-       ASAN_OPTIONS=detect_leaks=0 CAMPROJ_TEST_SANITIZED=1)
+       ASAN_OPTIONS=detect_leaks=0)
 endif()
 add_test(NAME python
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/run_pytest.py
                  ${CMAKE_CURRENT_SOURCE_DIR})
 set_tests_properties(python PROPERTIES
   ENVIRONMENT "${CAMPROJ_PYTHON_TEST_ENV}"
-  SKIP_RETURN_CODE 77 LABELS python TIMEOUT 900)
+  SKIP_RETURN_CODE 77 LABELS python TIMEOUT 900 COST 30)
+
+# pip install from the source tree into a virtual environment: the whole library is built
+# again by setup.py, so this runs in the release stage only (label install).
+add_test(NAME python_pip_install
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_pip_install.py
+                 ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/pip_install)
+set_tests_properties(python_pip_install PROPERTIES
+  SKIP_RETURN_CODE 77 LABELS install TIMEOUT 900 COST 90)

@@ -11,7 +11,6 @@ import camproj
 
 SOURCE = os.environ.get("CAMPROJ_SOURCE_DIR",
                         os.path.join(os.path.dirname(__file__), "..", ".."))
-SANITIZED = os.environ.get("CAMPROJ_TEST_SANITIZED") == "1"
 
 
 def _tolerances():

@@ -148,3 +148,51 @@ def test_stubs_name_every_public_object():
     for name in dir(camproj.Camera):
         if not name.startswith("_"):
             assert f"def {name}" in stub or f"{name}:" in stub, name
+
+
+def bilinear(image, uv):
+    """Exact bilinear sampling with OpenCV's pixel centres (reference)."""
+    x, y = uv[:, 0], uv[:, 1]
+    x0, y0 = np.floor(x).astype(int), np.floor(y).astype(int)
+    fx, fy = (x - x0)[:, None], (y - y0)[:, None]
+    im = image.astype(np.float64).reshape(image.shape[0], image.shape[1], -1)
+    return ((1 - fy) * ((1 - fx) * im[y0, x0] + fx * im[y0, x0 + 1]) +
+            fy * ((1 - fx) * im[y0 + 1, x0] + fx * im[y0 + 1, x0 + 1]))
+
+
+def test_sample_colors_and_visibility(ctx):
+    cam = opencv_camera(5)
+    rng = np.random.default_rng(12)
+    yy, xx = np.mgrid[0:SIZE[1], 0:SIZE[0]]
+    image = np.dstack([np.sin(xx / 13.0) * 100, np.cos(yy / 7.0) * 50, xx * 0.1 + yy]).astype(np.float32)
+    pts = points_in_view(20000, seed=13)
+    uv, _, st = cam.project(pts, ctx=camproj.Context("cpu"))
+    inner = (st == camproj.Status.OK) & (uv[:, 0] > 1) & (uv[:, 0] < SIZE[0] - 2) & \
+            (uv[:, 1] > 1) & (uv[:, 1] < SIZE[1] - 2)
+    colors, status = cam.sample_colors(pts, image, ctx=ctx)
+    assert colors.shape == (len(pts), 3) and colors.dtype == np.float32
+    assert np.all(status[inner] == camproj.Status.OK)
+    ref = bilinear(image, uv[inner])
+    tol = 1e-4 if ctx.backend == "cpu" else 0.5  # the GPU's pixel is within 1e-3 px
+    assert np.abs(colors[inner] - ref).max() < tol * np.abs(ref).max()
+    # Occlusion: a card at 2 m in front of a wall at 6 m hides the wall's middle.
+    K_ = cam.K
+    plain = camproj.Camera.opencv(K_, None, size=SIZE)
+    u, v = np.meshgrid(np.linspace(5, 630, 300), np.linspace(5, 470, 220))
+    rays = np.stack([(u.ravel() - K_[0, 2]) / K_[0, 0], (v.ravel() - K_[1, 2]) / K_[1, 1], np.ones(u.size)], 1)
+    wall = rays * 6.0
+    mid = (np.abs(u.ravel() - 320) < 80) & (np.abs(v.ravel() - 240) < 60)
+    card = rays[mid] * 2.0
+    cloud = np.vstack([wall, card])
+    vis = plain.visibility(cloud, splat_radius=2, relative_tolerance=0.01, ctx=ctx)
+    s = vis.status
+    assert np.all(s[len(wall):] == camproj.Status.OK)  # the card is in front
+    hidden = mid.copy()
+    edge = (np.abs(np.abs(u.ravel() - 320) - 80) < 4) | (np.abs(np.abs(v.ravel() - 240) - 60) < 4)
+    assert np.all(s[:len(wall)][hidden & ~edge] == camproj.Status.OCCLUDED)
+    assert np.all(s[:len(wall)][~mid & ~edge] == camproj.Status.OK)
+    assert vis.counts[camproj.Status.OCCLUDED] == int((s == camproj.Status.OCCLUDED).sum())
+    col = plain.sample_colors(cloud, image, occlusion_aware=True, splat_radius=2,
+                              relative_tolerance=0.01, ctx=ctx)
+    assert np.array_equal(col.status == camproj.Status.OCCLUDED, s == camproj.Status.OCCLUDED)
+    assert np.all(np.isnan(col.colors[s == camproj.Status.OCCLUDED]))

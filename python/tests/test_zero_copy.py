@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import camproj
-from conftest import SANITIZED, opencv_camera, points_in_view
+from conftest import opencv_camera, points_in_view
 
 
 def reference(cam, pts, cpu):
@@ -63,7 +63,7 @@ def test_every_layout_gives_the_same_results(ctx, cpu, layout, dtype):
 @pytest.mark.parametrize("layout", ["c_order", "every_second_row", "fortran", "column_slice"])
 def test_no_temporary_the_size_of_the_input(cpu, layout):
     cam = opencv_camera()
-    n = 500_000 if SANITIZED else 2_000_000
+    n = 2_000_000  # 48 MB of float64: eight streaming chunks
     pts = LAYOUTS[layout](points_in_view(n, seed=4))
     uv = np.empty((n, 2))
     status = np.empty(n, np.uint8)

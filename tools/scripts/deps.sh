@@ -19,13 +19,17 @@ camproj_install_packages() {
 
 # What building and testing camproj needs: the toolchain, Check and OpenCV (tests and
 # tools; its contrib modules for cv::omnidir, the tests' reference of Mei's model), libjpeg (the tool checks JPEG files with it), the Vulkan headers and the shader compiler and validator (build), and Mesa's
-# lavapipe with the Khronos validation layer (so that the GPU suite runs without a GPU).
+# lavapipe with the Khronos validation layer (so that the GPU suite runs without a GPU);
+# python3-dev for the Python module (python/), which the build makes where it is found.
 # shellcheck disable=SC2034
 CAMPROJ_BUILD_PACKAGES="build-essential cmake pkg-config check libopencv-dev libopencv-contrib-dev libyaml-dev libjpeg-dev libvulkan-dev \
-glslang-tools spirv-tools mesa-vulkan-drivers vulkan-validationlayers"
+glslang-tools spirv-tools mesa-vulkan-drivers vulkan-validationlayers python3-dev"
 # What the checks of tools/run-tests.sh need beyond that: clang with LLVM's OpenMP, whose
 # Archer tool lets ThreadSanitizer see OpenMP's synchronisation, and libFuzzer (in clang);
 # Open3D for Debian's python3, the reference of the depth-image comparison
-# (tests/open3d/test_open3d.py) and of the benchmark against project_to_depth_image.
+# (tests/open3d/test_open3d.py) and of the benchmark against project_to_depth_image; the
+# Python suite's numpy, OpenCV (cv2) and pytest for that python3, and venv, pip and
+# setuptools for its pip-install check (python/tests).
 # shellcheck disable=SC2034
-CAMPROJ_CHECK_PACKAGES="clang-14 libomp-14-dev python3-open3d"
+CAMPROJ_CHECK_PACKAGES="clang-14 libomp-14-dev python3-open3d python3-numpy python3-opencv python3-pytest \
+python3-venv python3-pip python3-setuptools"
