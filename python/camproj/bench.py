@@ -7,7 +7,8 @@ cv2.setNumThreads; cv2.projectPoints itself is single-threaded):
 - Camera.project against cv2.projectPoints at 1M and 10M points;
 - Undistorter against cv2.remap with cached maps (float maps and OpenCV's fixed-point
   CV_16SC2 maps) on 1080p frames.
-Each figure is the fastest of several rounds. Options: --threads 1,2 --quick.
+Each figure is the fastest of several rounds (the overhead: medians of interleaved rounds).
+Options: --threads 1,2 --quick.
 """
 import argparse
 import os
@@ -42,19 +43,24 @@ def cloud(n, seed=1):
 
 
 def overhead(cam, ctx, rounds):
-    print("binding vs C API (camproj_project_points from C on the same arrays, float64):")
-    for n, reps in ((1000, 2000), (10_000_000, 7)):
+    print("binding vs C API (camproj_project_points from C on the same arrays, float64; medians):")
+    for n, reps in ((1000, 2000), (10_000_000, 12)):
         pts = cloud(n)
         uv = np.empty((n, 2))
         st = np.empty(n, np.uint8)
-        # Interleaved rounds, the fastest of each side: the machine's noise hits both alike.
-        c_best = py_best = float("inf")
+        # Interleaved rounds in alternating order, so that the machine's noise and any
+        # order effect hit both sides alike; the median of each side is compared.
+        c_times, py_times = [], []
         out = (uv, None, st)
-        for _ in range(reps):
-            c_best = min(c_best, _camproj._c_api_project_seconds(cam, pts, uv, st, 1, ctx))
-            t0 = time.perf_counter()
-            cam.project(pts, out=out, ctx=ctx)
-            py_best = min(py_best, time.perf_counter() - t0)
+        for r in range(reps):
+            for side in ((0, 1) if r % 2 else (1, 0)):
+                if side == 0:
+                    c_times.append(_camproj._c_api_project_seconds(cam, pts, uv, st, 1, ctx))
+                else:
+                    t0 = time.perf_counter()
+                    cam.project(pts, out=out, ctx=ctx)
+                    py_times.append(time.perf_counter() - t0)
+        c_best, py_best = float(np.median(c_times)), float(np.median(py_times))
         # The allocation of results is part of a call without out=; report it too.
         alloc_best = best_seconds(lambda: cam.project(pts, ctx=ctx), min(reps, 200))
         if n == 1000:
