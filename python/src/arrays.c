@@ -10,6 +10,8 @@
 
 #include "camproj_python.h"
 
+static void gather(const cpy_array *a, size_t first, size_t rows, char *dst);
+
 /* Rows a chunk of a streamed call holds: 262144 points of float64 xyz are 6 MiB, large
  * enough that a Vulkan dispatch per chunk costs little, small enough to stay in memory. */
 #define CHUNK_ROWS ((size_t)1 << 18)
@@ -88,23 +90,30 @@ static size_t scalar_size(camproj_scalar_type t)
     return t == CAMPROJ_SCALAR_FLOAT64 ? 8 : t == CAMPROJ_SCALAR_FLOAT32 ? 4 : 1;
 }
 
+/* The buffer of `obj` with strides and format; a read-only array asked to be written and
+ * an object without the buffer protocol get errors naming `arg`. */
+static int acquire(PyObject *obj, const char *arg, bool writable, Py_buffer *buf)
+{
+    if (PyObject_GetBuffer(obj, buf, writable ? PyBUF_RECORDS : PyBUF_RECORDS_RO) == 0)
+        return 0;
+    PyErr_Clear();
+    if (writable && PyObject_GetBuffer(obj, buf, PyBUF_RECORDS_RO) == 0) {
+        PyBuffer_Release(buf);
+        PyErr_Format(PyExc_ValueError, "%s is read-only: it cannot receive results", arg);
+        return -1;
+    }
+    PyErr_Clear();
+    PyErr_Format(PyExc_TypeError, "%s must be an array (an object with the buffer protocol), not %.80s",
+                 arg, Py_TYPE(obj)->tp_name);
+    return -1;
+}
+
 int cpy_array_get(PyObject *obj, const char *arg, bool writable, size_t count,
                   unsigned components, unsigned types, cpy_array *out)
 {
     memset(out, 0, sizeof *out);
-    int flags = writable ? PyBUF_RECORDS : PyBUF_RECORDS_RO;
-    if (PyObject_GetBuffer(obj, &out->buf, flags) < 0) {
-        if (writable && PyObject_GetBuffer(obj, &out->buf, PyBUF_RECORDS_RO) == 0) {
-            PyBuffer_Release(&out->buf);
-            PyErr_Clear();
-            PyErr_Format(PyExc_ValueError, "%s is read-only: it cannot receive results", arg);
-            return -1;
-        }
-        PyErr_Clear();
-        PyErr_Format(PyExc_TypeError, "%s must be an array (an object with the buffer protocol), not %.80s",
-                     arg, Py_TYPE(obj)->tp_name);
+    if (acquire(obj, arg, writable, &out->buf) < 0)
         return -1;
-    }
     out->held = true;
     out->writable = writable;
     camproj_scalar_type t;
@@ -171,6 +180,25 @@ void cpy_array_release(cpy_array *a)
         PyBuffer_Release(&a->buf);
     a->held = false;
     Py_CLEAR(a->owner);
+}
+
+int cpy_array_whole_view(const cpy_array *a, void **packed, camproj_input_view *view)
+{
+    *packed = NULL;
+    if (a->direct) {
+        *view = cpy_input_view(a);
+        return 0;
+    }
+    size_t row = a->components * a->itemsize;
+    char *p = PyMem_RawMalloc(a->count * row + 1);
+    if (!p) {
+        PyErr_NoMemory();
+        return -1;
+    }
+    gather(a, 0, a->count, p);
+    *packed = p;
+    *view = (camproj_input_view){p, a->count, row, a->type};
+    return 0;
 }
 
 static const char *scalar_dtype(camproj_scalar_type t)
@@ -412,18 +440,8 @@ static const char *pixel_types_text(unsigned types)
 int cpy_image_get(PyObject *obj, const char *arg, bool writable, unsigned types, cpy_image *out)
 {
     memset(out, 0, sizeof *out);
-    if (PyObject_GetBuffer(obj, &out->buf, writable ? PyBUF_RECORDS : PyBUF_RECORDS_RO) < 0) {
-        if (writable && PyObject_GetBuffer(obj, &out->buf, PyBUF_RECORDS_RO) == 0) {
-            PyBuffer_Release(&out->buf);
-            PyErr_Clear();
-            PyErr_Format(PyExc_ValueError, "%s is read-only: it cannot receive results", arg);
-            return -1;
-        }
-        PyErr_Clear();
-        PyErr_Format(PyExc_TypeError, "%s must be an image array, not %.80s", arg,
-                     Py_TYPE(obj)->tp_name);
+    if (acquire(obj, arg, writable, &out->buf) < 0)
         return -1;
-    }
     out->held = true;
     Py_buffer *b = &out->buf;
     camproj_pixel_type t;

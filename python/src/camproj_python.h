@@ -65,6 +65,9 @@ typedef struct cpy_array {
 int cpy_array_get(PyObject *obj, const char *arg, bool writable, size_t count,
                   unsigned components, unsigned types, cpy_array *out);
 void cpy_array_release(cpy_array *a);
+/* One view of the whole array for calls that take every point at once: the array itself
+ * when direct, else a packed copy in `*packed` (PyMem_RawFree it); -1 with MemoryError. */
+int cpy_array_whole_view(const cpy_array *a, void **packed, camproj_input_view *view);
 /* A new numpy array of shape (count, components) (components 0: (count,)) and `type`,
  * acquired writable into `out`. */
 int cpy_array_new(size_t count, unsigned components, camproj_scalar_type type, cpy_array *out);

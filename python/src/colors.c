@@ -13,30 +13,13 @@ static const char *const border_names[] = {"constant", "replicate", "transparent
 #define FLOATS ((1u << CAMPROJ_SCALAR_FLOAT32) | (1u << CAMPROJ_SCALAR_FLOAT64))
 #define DEPTH_IMAGES ((1u << CAMPROJ_PIXEL_F32) | (1u << CAMPROJ_PIXEL_U16))
 
-/* The points as one view: the array itself, or a packed copy (`*packed`, PyMem_Raw). */
+/* The points as one view: the array itself, or a packed copy (`*packed`). */
 static int whole_points(PyObject *obj, cpy_array *a, void **packed, camproj_input_view *view)
 {
     *packed = NULL;
     if (cpy_array_get(obj, "points", false, SIZE_MAX, 3, FLOATS, a) < 0)
         return -1;
-    if (a->direct) {
-        *view = cpy_input_view(a);
-        return 0;
-    }
-    size_t row = 3 * a->itemsize;
-    char *p = PyMem_RawMalloc(a->count * row + 1);
-    if (!p) {
-        PyErr_NoMemory();
-        return -1;
-    }
-    for (size_t i = 0; i < a->count; i++)
-        for (int c = 0; c < 3; c++)
-            memcpy(p + i * row + (size_t)c * a->itemsize,
-                   (const char *)a->buf.buf + (Py_ssize_t)i * a->row_stride + c * a->item_stride,
-                   a->itemsize);
-    *packed = p;
-    *view = (camproj_input_view){p, a->count, row, a->type};
-    return 0;
+    return cpy_array_whole_view(a, packed, view);
 }
 
 /* The occlusion options both calls share. */

@@ -8,24 +8,6 @@
 
 static const char *const measure_names[] = {"z", "range", NULL};
 
-static int pack_points(const cpy_array *a, void **out, camproj_input_view *view)
-{
-    size_t row = 3 * a->itemsize;
-    char *p = PyMem_RawMalloc(a->count * row + 1);
-    if (!p) {
-        PyErr_NoMemory();
-        return -1;
-    }
-    for (size_t i = 0; i < a->count; i++)
-        for (int c = 0; c < 3; c++)
-            memcpy(p + i * row + (size_t)c * a->itemsize,
-                   (const char *)a->buf.buf + (Py_ssize_t)i * a->row_stride + c * a->item_stride,
-                   a->itemsize);
-    *out = p;
-    *view = (camproj_input_view){p, a->count, row, a->type};
-    return 0;
-}
-
 PyObject *cpy_camera_render_depth(PyObject *self, PyObject *args, PyObject *kw)
 {
     static char *names[] = {"points", "size", "dtype", "measure", "min_depth", "max_depth",
@@ -88,9 +70,7 @@ PyObject *cpy_camera_render_depth(PyObject *self, PyObject *args, PyObject *kw)
         if (cpy_array_get(points, "points", false, SIZE_MAX, 3,
                           (1u << CAMPROJ_SCALAR_FLOAT32) | (1u << CAMPROJ_SCALAR_FLOAT64), &pts) < 0)
             goto done;
-        if (pts.direct)
-            view = cpy_input_view(&pts);
-        else if (pack_points(&pts, &packed, &view) < 0)
+        if (cpy_array_whole_view(&pts, &packed, &view) < 0)
             goto done;
     }
     const camproj_pixel_type types[3] = {type, CAMPROJ_PIXEL_U32, CAMPROJ_PIXEL_U32};
