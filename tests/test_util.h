@@ -20,11 +20,12 @@
  * most of their time (perf: 55% of vulkan_bulk under ASan went to write() and the copies
  * behind it). Here a passing assertion costs its comparison; a failing one reports as
  * before. What is lost is the location of a crash (Check's "last checkpoint"), which the
- * sanitizers' stack traces give in full; mark_point() still records one where wanted. */
+ * sanitizers' stack traces give in full; mark_point() still records one where wanted.
+ * Every use passes a message (ck_assert passes NULL), so no GNU comma pasting is needed. */
 #undef ck_assert_msg
 #define ck_assert_msg(expr, ...)                                                                  \
     ((expr) ? (void)0                                                                              \
-            : _ck_assert_failed(__FILE__, __LINE__, "Assertion '" #expr "' failed", ##__VA_ARGS__))
+            : _ck_assert_failed(__FILE__, __LINE__, "Assertion '" #expr "' failed", __VA_ARGS__))
 
 #ifndef M_PI
 #define M_PI 3.14159265358979323846
