@@ -93,6 +93,23 @@ static inline camproj_mat3 cp_mat3_eye(void)
     return r;
 }
 
+/* The rigid map x -> R x + t: its inverse (R^T, -R^T t), and `a` after `b`
+ * (Ra Rb, Ra tb + ta). Poses, extrinsics and rigs all convert through these two. */
+static inline void cp_rigid_inverse(camproj_mat3 r, camproj_vec3 t, camproj_mat3 *ri,
+                                    camproj_vec3 *ti)
+{
+    *ri = cp_mat3_t(r);
+    *ti = cp_vec3_scale(cp_mat3_apply(*ri, t), -1.0);
+}
+
+static inline void cp_rigid_compose(camproj_mat3 ra, camproj_vec3 ta, camproj_mat3 rb,
+                                    camproj_vec3 tb, camproj_mat3 *r, camproj_vec3 *t)
+{
+    const camproj_vec3 moved = cp_mat3_apply(ra, tb);
+    *r = cp_mat3_mul(ra, rb);
+    *t = (camproj_vec3){moved.x + ta.x, moved.y + ta.y, moved.z + ta.z};
+}
+
 /* Gauss-Jordan inverse with partial pivoting of an n x n row-major matrix (n <= 4). */
 camproj_status cp_invert(const double *a, double *inverse, int n);
 

@@ -16,13 +16,6 @@ static camproj_status check_rigid(camproj_mat3 r, camproj_vec3 t, const char *na
     return CAMPROJ_OK;
 }
 
-/* The inverse rigid map [R^T | -R^T t], the conversion in both directions. */
-static void invert_rigid(camproj_mat3 r, camproj_vec3 t, camproj_mat3 *ri, camproj_vec3 *ti)
-{
-    *ri = cp_mat3_t(r);
-    *ti = cp_vec3_scale(cp_mat3_apply(*ri, t), -1.0);
-}
-
 camproj_extrinsics camproj_extrinsics_identity(void)
 {
     camproj_extrinsics e = {cp_mat3_eye(), {0, 0, 0}};
@@ -35,7 +28,7 @@ camproj_status camproj_extrinsics_from_pose(const camproj_pose *pose, camproj_ex
     CP_CHECK_NOT_NULL(out, "out");
     CP_TRY(check_rigid(pose->R, pose->t, "pose.R"));
     camproj_extrinsics e;
-    invert_rigid(pose->R, pose->t, &e.R, &e.t);
+    cp_rigid_inverse(pose->R, pose->t, &e.R, &e.t);
     *out = e;
     return CAMPROJ_OK;
 }
@@ -46,7 +39,7 @@ camproj_status camproj_pose_from_extrinsics(const camproj_extrinsics *ext, campr
     CP_CHECK_NOT_NULL(out, "out");
     CP_TRY(check_rigid(ext->R, ext->t, "extrinsics.R"));
     camproj_pose p;
-    invert_rigid(ext->R, ext->t, &p.R, &p.t);
+    cp_rigid_inverse(ext->R, ext->t, &p.R, &p.t);
     *out = p;
     return CAMPROJ_OK;
 }

@@ -17,27 +17,28 @@
 camproj_extrinsics cp_extrinsics_compose(const camproj_extrinsics *a, const camproj_extrinsics *b)
 {
     camproj_extrinsics out;
-    out.R = cp_mat3_mul(a->R, b->R);
-    const double *t = &b->t.x;
-    double r[3];
-    for (int i = 0; i < 3; i++)
-        r[i] = a->R.m[i][0] * t[0] + a->R.m[i][1] * t[1] + a->R.m[i][2] * t[2];
-    out.t = (camproj_vec3){r[0] + a->t.x, r[1] + a->t.y, r[2] + a->t.z};
+    cp_rigid_compose(a->R, a->t, b->R, b->t, &out.R, &out.t);
     return out;
 }
 
 camproj_extrinsics cp_extrinsics_inverse(const camproj_extrinsics *e)
 {
     camproj_extrinsics out;
-    for (int i = 0; i < 3; i++)
-        for (int j = 0; j < 3; j++)
-            out.R.m[i][j] = e->R.m[j][i];
-    const double *t = &e->t.x;
-    double r[3];
-    for (int i = 0; i < 3; i++)
-        r[i] = -(out.R.m[i][0] * t[0] + out.R.m[i][1] * t[1] + out.R.m[i][2] * t[2]);
-    out.t = (camproj_vec3){r[0], r[1], r[2]};
+    cp_rigid_inverse(e->R, e->t, &out.R, &out.t);
     return out;
+}
+
+camproj_status cp_rig_resolution(const cp_doc *doc, const cp_doc_node *node, unsigned line,
+                                 uint32_t *width, uint32_t *height)
+{
+    double wh[2];
+    size_t n = 0;
+    CP_TRY(cp_rig_numbers(doc, node, line, "resolution", wh, 2, &n));
+    if (n != 2 || !(wh[0] >= 1 && wh[1] >= 1 && wh[0] <= 0x7fffffff && wh[1] <= 0x7fffffff) ||
+        wh[0] != floor(wh[0]) || wh[1] != floor(wh[1]))
+        return cp_doc_error(doc, node->line, "resolution: expected [width, height], whole pixels from 1");
+    *width = (uint32_t)wh[0], *height = (uint32_t)wh[1];
+    return CAMPROJ_OK;
 }
 
 camproj_status cp_rig_numbers(const cp_doc *doc, const cp_doc_node *node, unsigned line,

@@ -121,14 +121,7 @@ camproj_status cp_read_basalt(const cp_doc *doc, camproj_rig *out)
         if (type->lens == CAMPROJ_DISTORTION_BROWN_CONRADY)
             count = 8; /* rpmax: camproj's own domain stands for it (rig.h) */
         CP_TRY(cp_rig_set_camera(doc, p->line, k, type->lens, coeffs, count, cam));
-        double wh[2];
-        size_t got = 0;
-        CP_TRY(cp_rig_numbers(doc, res->items[i], res->line, "resolution", wh, 2, &got));
-        if (got != 2 || !(wh[0] >= 1 && wh[1] >= 1 && wh[0] <= 0x7fffffff && wh[1] <= 0x7fffffff) ||
-            wh[0] != floor(wh[0]) || wh[1] != floor(wh[1]))
-            return cp_doc_error(doc, res->items[i]->line,
-                                "resolution: expected [width, height], whole pixels from 1");
-        cam->image_width = (uint32_t)wh[0], cam->image_height = (uint32_t)wh[1];
+        CP_TRY(cp_rig_resolution(doc, res->items[i], res->line, &cam->image_width, &cam->image_height));
         CP_TRY(read_pose(doc, poses->items[i], &cam->from_rig));
         out->camera_count = i + 1;
         camproj_camera check;

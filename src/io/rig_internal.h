@@ -15,6 +15,10 @@ camproj_status cp_write_basalt(const camproj_rig *rig, cp_text *text);
 /* Up to `max` numbers of a sequence node; PARSE errors name `what` and the line. */
 camproj_status cp_rig_numbers(const cp_doc *doc, const cp_doc_node *node, unsigned line,
                               const char *what, double *out, size_t max, size_t *count);
+/* The image size a [width, height] list gives (`node` NULL: missing, reported at `line`):
+ * whole pixels from 1 to 2^31 - 1, else a parse error at the list's line. */
+camproj_status cp_rig_resolution(const cp_doc *doc, const cp_doc_node *node, unsigned line,
+                                 uint32_t *width, uint32_t *height);
 
 /* A camera from its pixel intrinsics and lens, read at `line`: the library's own checks,
  * as PARSE errors with the file and line. */

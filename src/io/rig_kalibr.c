@@ -125,14 +125,8 @@ static camproj_status read_camera(const cp_doc *doc, const cp_doc_node *cam, siz
         memcpy(coeffs, d, sizeof d);
     }
     CP_TRY(cp_rig_set_camera(doc, intr_node->line, k, lens_model, coeffs, count, out));
-    double res[2];
-    const cp_doc_node *res_node = cp_doc_get(cam, "resolution");
-    CP_TRY(cp_rig_numbers(doc, res_node, cam->line, "resolution", res, 2, &n));
-    if (n != 2 || !(res[0] >= 1 && res[1] >= 1 && res[0] <= 0x7fffffff && res[1] <= 0x7fffffff) ||
-        res[0] != floor(res[0]) || res[1] != floor(res[1]))
-        return cp_doc_error(doc, res_node->line, "resolution: expected [width, height], whole "
-                                                 "pixels from 1");
-    out->image_width = (uint32_t)res[0], out->image_height = (uint32_t)res[1];
+    CP_TRY(cp_rig_resolution(doc, cp_doc_get(cam, "resolution"), cam->line, &out->image_width,
+                             &out->image_height));
     const cp_doc_node *t = cp_doc_get(cam, "T_cn_cnm1");
     if (index == 0) {
         /* A camchain-imucam's cam0 says where the IMU is: then the IMU's frame is the rig's. */
