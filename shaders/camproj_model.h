@@ -216,7 +216,7 @@ CP_STRUCT_END(cp_vec3)
     A(affine, 8)      /* affine camera: rows u and v of [A | a] acting on X_c */            \
     A(k, 12)          /* Brown-Conrady k1 k2 p1 p2 k3 k4 k5 k6 s1 s2 s3 s4 (OpenCV 0..11); \
                          Kannala-Brandt k1 k2 k3 k4 in 0..3; the ray lenses as            \
-                         cp_prepare_lens lays them out (src/core/distortion.c) */           \
+                         cp_lens_coefficients lays them out (core/distortion.c) */        \
     R(xi)             /* Mei: the unit sphere's offset */                                   \
     A(tilt, 9)        /* tilted-sensor homography, row-major (OpenCV's matTilt) */          \
     A(tilt_inv, 9)    /* its inverse */                                                     \
@@ -547,7 +547,7 @@ CP_FN cp_real cp_kb_theta_d_derivative(cp_camera c, cp_real t)
  * valid domain is a cone about the optical axis: the ray's angle from the axis must stay
  * below domain_theta, i.e. z > cos(domain_theta) |ray| (src/core/lens_domain.c derives
  * the angle from each model's closed-form condition). Coefficients in k[] as
- * cp_prepare_lens lays them out:
+ * cp_lens_coefficients (src/core/distortion.c) lays them out:
  *   UNIFIED, EXTENDED_UNIFIED  k[0] alpha, k[1] beta (1 for UCM)
  *   DOUBLE_SPHERE              k[0] xi, k[1] alpha
  *   FOV                        k[0] w, k[1] 2 tan(w / 2)

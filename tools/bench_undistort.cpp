@@ -135,19 +135,9 @@ int bench_undistortion(int argc, char **argv, Report &report)
     }
     report.threads = threads;
     cv::setNumThreads(static_cast<int>(threads));
-    setenv("LP_NUM_THREADS", std::to_string(threads).c_str(), 0);
 
-    camproj_context_params params = camproj_context_params_default();
-    params.backend = CAMPROJ_BACKEND_CPU;
-    params.num_threads = threads;
     camproj_context *cpu = nullptr, *gpu = nullptr;
-    check(camproj_context_create(&params, &cpu), "cpu context");
-    if (want_vulkan) {
-        camproj_context_params vp = params;
-        vp.backend = CAMPROJ_BACKEND_VULKAN;
-        if (camproj_context_create(&vp, &gpu) != CAMPROJ_OK)
-            report.note("no Vulkan context: %s\n", camproj_last_error_message());
-    }
+    bench_contexts(threads, want_vulkan, report, &cpu, &gpu);
     report.note("camproj undistortion benchmark: Brown-Conrady 5 coefficients, 8-bit, bilinear, "
                 "%u thread%s, median of %d%s%s\n",
                 threads, threads == 1 ? "" : "s", repeats, gpu ? ", vulkan on " : "",

@@ -80,6 +80,28 @@ struct Report {
     }
 };
 
+// The benchmarks' CPU context of `threads` threads and, with `want_vulkan`, a Vulkan one
+// (nullptr, with a note, where none can be made; `gpu` may be NULL when not wanted). Sets
+// LP_NUM_THREADS (unless the user did) so that lavapipe's compute threads match: it is read
+// when the device is made. The caller destroys both.
+inline void bench_contexts(unsigned threads, bool want_vulkan, const Report &report,
+                           camproj_context **cpu, camproj_context **gpu)
+{
+    setenv("LP_NUM_THREADS", std::to_string(threads).c_str(), 0);
+    camproj_context_params params = camproj_context_params_default();
+    params.backend = CAMPROJ_BACKEND_CPU;
+    params.num_threads = threads;
+    check(camproj_context_create(&params, cpu), "cpu context");
+    if (!gpu)
+        return;
+    *gpu = nullptr;
+    if (want_vulkan) {
+        params.backend = CAMPROJ_BACKEND_VULKAN;
+        if (camproj_context_create(&params, gpu) != CAMPROJ_OK)
+            report.note("no Vulkan context: %s\n", camproj_last_error_message());
+    }
+}
+
 // The benchmarks `camproj bench` runs; each parses its own options (argv[0] is its name)
 // and returns an exit status.
 int bench_projection(int argc, char **argv, Report &report);

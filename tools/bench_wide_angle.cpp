@@ -87,17 +87,8 @@ int bench_models(int argc, char **argv, Report &report)
         return 2;
     report.threads = threads;
     cv::setNumThreads(int(threads));
-    setenv("LP_NUM_THREADS", std::to_string(threads).c_str(), 0);
-    camproj_context_params params = camproj_context_params_default();
-    params.backend = CAMPROJ_BACKEND_CPU;
-    params.num_threads = threads;
     camproj_context *cpu = nullptr, *gpu = nullptr;
-    check(camproj_context_create(&params, &cpu), "cpu context");
-    if (want_vulkan) {
-        params.backend = CAMPROJ_BACKEND_VULKAN;
-        if (camproj_context_create(&params, &gpu) != CAMPROJ_OK)
-            report.note("no Vulkan context: %s\n", camproj_last_error_message());
-    }
+    bench_contexts(threads, want_vulkan, report, &cpu, &gpu);
     report.note("camproj lens models benchmark: %u thread%s, median of %d\n", threads,
                 threads == 1 ? "" : "s", repeats);
     bench_wide_angle(cpu, gpu, n, repeats, report);

@@ -1,6 +1,7 @@
 #!/bin/sh
 # Quick start, command 2 (and what CI runs): installs what it needs, builds camproj with
-# warnings as errors, and runs the whole test suite; again without the Vulkan backend (with
+# warnings as errors, and runs the whole test suite (the Python module's pytest suite and
+# its pip install among them); again without the Vulkan backend (with
 # the Vulkan headers made unusable, to prove that build needs none); again under
 # AddressSanitizer and UndefinedBehaviorSanitizer; the concurrency suite and the suites of
 # the parallel CPU loops under ThreadSanitizer; and every fuzz target for 30 s (set

@@ -139,6 +139,16 @@ bool looks_like_rig(const std::string &path)
            text.find("\"value0\"") != std::string::npos;
 }
 
+camproj_calibration calibration_of(const camproj_rig_camera &camera)
+{
+    camproj_calibration cal = camproj_calibration_empty();
+    cal.intrinsics = camera.intrinsics;
+    cal.distortion = camera.distortion;
+    cal.image_width = camera.image_width;
+    cal.image_height = camera.image_height;
+    return cal;
+}
+
 Calibration::Calibration(const std::string &path, camproj_calibration_format format,
                          size_t rig_camera)
     : cal_(camproj_calibration_empty()), path_(path)
@@ -150,11 +160,7 @@ Calibration::Calibration(const std::string &path, camproj_calibration_format for
         if (rig_camera >= rig.camera_count)
             throw Failure(path + ": camera " + std::to_string(rig_camera) + ": the rig has " +
                           std::to_string(rig.camera_count) + " cameras");
-        const camproj_rig_camera &c = rig.cameras[rig_camera];
-        cal_.intrinsics = c.intrinsics;
-        cal_.distortion = c.distortion;
-        cal_.image_width = c.image_width;
-        cal_.image_height = c.image_height;
+        cal_ = calibration_of(rig.cameras[rig_camera]);
         return;
     }
     camproj_status s = camproj_calibration_read(path.c_str(), format, &cal_);

@@ -101,6 +101,8 @@ Context make_context(camproj_backend backend);
 // Whether the file at `path` is a rig (a Kalibr camchain or a Basalt calibration), from
 // its first bytes: a top-level "cam0:" or a "value0" key.
 bool looks_like_rig(const std::string &path);
+// The one-camera calibration of a rig's camera: its intrinsics, lens and size (no views).
+camproj_calibration calibration_of(const camproj_rig_camera &camera);
 
 class Calibration
 {

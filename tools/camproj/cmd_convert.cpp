@@ -100,12 +100,7 @@ int cmd_convert(int argc, char **argv)
         if (camera >= rig.camera_count)
             throw cli::Failure(in + ": --camera " + std::to_string(camera) + ": the rig has " +
                                std::to_string(rig.camera_count) + " cameras");
-        camproj_calibration cal = camproj_calibration_empty();
-        const camproj_rig_camera &c = rig.cameras[camera];
-        cal.intrinsics = c.intrinsics;
-        cal.distortion = c.distortion;
-        cal.image_width = c.image_width;
-        cal.image_height = c.image_height;
+        const camproj_calibration cal = cli::calibration_of(rig.cameras[camera]);
         s = camproj_calibration_write(&cal, out.c_str(), to);
     } else {
         cli::Calibration cal(in, from);
