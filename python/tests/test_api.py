@@ -196,3 +196,23 @@ def test_sample_colors_and_visibility(ctx):
                               relative_tolerance=0.01, ctx=ctx)
     assert np.array_equal(col.status == camproj.Status.OCCLUDED, s == camproj.Status.OCCLUDED)
     assert np.all(np.isnan(col.colors[s == camproj.Status.OCCLUDED]))
+
+
+def test_context_options_and_info(vulkan):
+    info = vulkan.info
+    assert info["backend"] == "vulkan" and info["max_storage_buffer_range"] > 0
+    assert info["device_name"] in [d["name"] for d in camproj.list_devices()]
+    with camproj.Context("vulkan", device=0, validation=True) as v:
+        assert v.info["validation_enabled"] is True
+        cam = opencv_camera()
+        cam.project(points_in_view(1000).astype(np.float32), ctx=v)
+        cam.undistort_map(ctx=v)
+        assert v.info["validation_errors"] == 0
+    with camproj.Context("cpu", threads=1) as c:
+        assert c.info["threads"] == 1 and c.info["cpu_simd"]
+    with pytest.raises(ValueError, match="threads must be"):
+        camproj.Context("cpu", threads=0)
+    with pytest.raises(ValueError, match="backend must be one of"):
+        camproj.Context("cuda")
+    with pytest.raises(camproj.NoDeviceError):
+        camproj.Context("vulkan", device="no such device")
