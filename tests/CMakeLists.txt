@@ -35,8 +35,8 @@ foreach(suite ${CAMPROJ_TEST_SUITES})
   set_tests_properties(${suite} PROPERTIES TIMEOUT 600 LABELS cpu SKIP_RETURN_CODE 77)
 endforeach()
 # The longest CPU suites start early too (see the Vulkan suites' COST below).
-set_tests_properties(maps PROPERTIES COST 120)
-set_tests_properties(wide_angle jacobians PROPERTIES COST 40)
+set_tests_properties(maps PROPERTIES COST 20)
+set_tests_properties(wide_angle jacobians concurrency points PROPERTIES COST 30)
 
 # The Vulkan backend against the CPU reference, one suite per concern (vk_test_util.h holds
 # what they share). Skips (77) only when no Vulkan device exists at all; CI sets
@@ -60,12 +60,12 @@ if(CAMPROJ_VULKAN)
   endforeach()
   # A fresh clone has no timings for ctest -j to order by, and would start the longest
   # suites last: their COST (seconds under the sanitizers, measured) starts them first.
-  set_tests_properties(vulkan_bulk PROPERTIES COST 290)
-  set_tests_properties(vulkan_models PROPERTIES COST 260)
-  set_tests_properties(vulkan_depth PROPERTIES COST 180)
-  set_tests_properties(vulkan_images PROPERTIES COST 120)
-  set_tests_properties(vulkan_adversarial PROPERTIES COST 105)
-  set_tests_properties(vulkan_device PROPERTIES COST 40)
+  set_tests_properties(vulkan_bulk PROPERTIES COST 40)
+  set_tests_properties(vulkan_models PROPERTIES COST 130)
+  set_tests_properties(vulkan_depth PROPERTIES COST 90)
+  set_tests_properties(vulkan_images PROPERTIES COST 115)
+  set_tests_properties(vulkan_adversarial PROPERTIES COST 70)
+  set_tests_properties(vulkan_device PROPERTIES COST 25)
   # The device suite with the driver hidden: auto must fall back, vulkan must fail clearly.
   add_test(NAME vulkan_fallback COMMAND test_vulkan_device fallback)
   set_tests_properties(vulkan_fallback PROPERTIES TIMEOUT 120 LABELS gpu

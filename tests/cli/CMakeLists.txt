@@ -14,6 +14,9 @@ foreach(case usage info convert project undistort bench)
     LABELS cli
     TIMEOUT 600)
 endforeach()
+# The longest start first (seconds under the sanitizers, measured): see tests/CMakeLists.txt.
+set_tests_properties(cli_project PROPERTIES COST 60)
+set_tests_properties(cli_usage PROPERTIES COST 45)
 
 # Depth images and clouds against Open3D (python3-open3d, for Debian's /usr/bin/python3),
 # through the tool; skipped (77) where Open3D is not installed.
