@@ -133,7 +133,7 @@ static int extrinsics_from(PyObject *rvec, PyObject *tvec, PyObject *r, PyObject
     return s == CAMPROJ_OK ? 0 : (cpy_raise(s), -1);
 }
 
-static int size_from(PyObject *size, uint32_t *w, uint32_t *h)
+int cpy_size_from(PyObject *size, uint32_t *w, uint32_t *h)
 {
     *w = *h = 0;
     if (!size || size == Py_None)
@@ -179,7 +179,7 @@ static PyObject *make_perspective(PyObject *k, int model, PyObject *d, PyObject 
     unsigned n;
     uint32_t w, h;
     if (cpy_intrinsics_from_K(k, "K", &in) < 0 || coefficients(d, "D", coeffs, &n) < 0 ||
-        extrinsics_from(rvec, tvec, r, t, &ex) < 0 || size_from(size, &w, &h) < 0)
+        extrinsics_from(rvec, tvec, r, t, &ex) < 0 || cpy_size_from(size, &w, &h) < 0)
         return NULL;
     if (model != CAMPROJ_DISTORTION_NONE || n) {
         camproj_status s = camproj_distortion_init((camproj_distortion_model)model, coeffs, n, &dist);
@@ -263,7 +263,7 @@ static PyObject *camera_affine(PyObject *cls, PyObject *args, PyObject *kw)
         return NULL;
     camproj_mat34 m;
     uint32_t w, h;
-    if (cpy_matrix(mo, "M", 3, 4, &m.m[0][0]) < 0 || size_from(size, &w, &h) < 0)
+    if (cpy_matrix(mo, "M", 3, 4, &m.m[0][0]) < 0 || cpy_size_from(size, &w, &h) < 0)
         return NULL;
     camproj_camera cam;
     camproj_status s = camproj_camera_init_affine(m, w, h, &cam);
@@ -280,7 +280,7 @@ static PyObject *camera_orthographic(PyObject *cls, PyObject *args, PyObject *kw
         return NULL;
     camproj_extrinsics ex;
     uint32_t w, h;
-    if (extrinsics_from(rvec, tvec, r, t, &ex) < 0 || size_from(size, &w, &h) < 0)
+    if (extrinsics_from(rvec, tvec, r, t, &ex) < 0 || cpy_size_from(size, &w, &h) < 0)
         return NULL;
     camproj_camera cam;
     camproj_status s = camproj_camera_init_orthographic(sx, sy, cx, cy, &ex, w, h, &cam);
@@ -303,7 +303,7 @@ static PyObject *camera_with_size(PyObject *self, PyObject *args)
     if (PyTuple_GET_SIZE(args) == 1)
         size = PyTuple_GET_ITEM(args, 0);
     camproj_camera cam = ((cpy_camera *)self)->cam;
-    if (size_from(size, &cam.image_width, &cam.image_height) < 0)
+    if (cpy_size_from(size, &cam.image_width, &cam.image_height) < 0)
         return NULL;
     return finish(&cam);
 }
@@ -340,7 +340,7 @@ static PyObject *camera_optimal_new_K(PyObject *self, PyObject *args, PyObject *
     if (!PyArg_ParseTupleAndKeywords(args, kw, "d|O:optimal_new_K", names, &alpha, &size))
         return NULL;
     uint32_t w, h;
-    if (size_from(size, &w, &h) < 0)
+    if (cpy_size_from(size, &w, &h) < 0)
         return NULL;
     camproj_intrinsics k;
     camproj_roi roi;
@@ -360,7 +360,7 @@ static PyObject *camera_balanced_new_K(PyObject *self, PyObject *args, PyObject 
         return NULL;
     uint32_t w, h;
     camproj_mat3 rm;
-    if (size_from(size, &w, &h) < 0 || (r != Py_None && cpy_matrix(r, "R", 3, 3, &rm.m[0][0]) < 0))
+    if (cpy_size_from(size, &w, &h) < 0 || (r != Py_None && cpy_matrix(r, "R", 3, 3, &rm.m[0][0]) < 0))
         return NULL;
     camproj_intrinsics k;
     camproj_status s = camproj_new_intrinsics_balance(&((cpy_camera *)self)->cam,
@@ -556,7 +556,7 @@ static PyMethodDef camera_methods[] = {
      "max_depth=0, splat_radius=0, units_per_metre=1000, empty_value=0, index=False, "
      "hits=False, out=None, ctx=None)\n--\n\n"
      "A z-buffered depth image of points (n, 3) or ResidentPoints: the nearest point per "
-     "pixel. dtype float32 (world units) or uint16 (depth x units_per_metre). measure 'z' "
+     "pixel. size (w, h): for a camera without an image size (else the camera's). dtype float32 (world units) or uint16 (depth x units_per_metre). measure 'z' "
      "(camera-frame z) or 'range' (distance). Returns DepthResult(depth, index, hits) "
      "(index: uint32 point per pixel, 0xFFFFFFFF where none; hits: points per pixel) with "
      ".counts. The GIL is released."},

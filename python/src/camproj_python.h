@@ -143,6 +143,12 @@ int cpy_camera_of(PyObject *obj, const char *arg, camproj_camera *out);
 extern const char *const cpy_distortion_names[];
 int cpy_intrinsics_from_K(PyObject *k, const char *arg, camproj_intrinsics *out);
 PyObject *cpy_intrinsics_to_K(const camproj_intrinsics *k);
+/* An image size (width, height) from any 2-sequence of integers below 2^32; None: 0 x 0.
+ * -1 with ValueError / TypeError. */
+int cpy_size_from(PyObject *size, uint32_t *w, uint32_t *h);
+/* `out` as a tuple (or list) of 1 to `n` entries into items[] (the rest NULL; `min`
+ * required); -1 with TypeError / ValueError naming `what`. */
+int cpy_out_items(PyObject *out, size_t min, size_t n, const char *what, PyObject **items);
 
 /* ---- points.c, images.c, depth.c (Camera methods) ---- */
 PyObject *cpy_camera_project(PyObject *self, PyObject *args, PyObject *kw);

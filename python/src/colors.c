@@ -166,7 +166,7 @@ PyObject *cpy_camera_sample_colors(PyObject *self, PyObject *args, PyObject *kw)
     }
     /* Colours as an (n, channels) array: an "image" `channels` wide and n high. */
     PyObject *given[2] = {NULL, NULL};
-    if (out != Py_None && !PyArg_ParseTuple(out, "OO;out must be (colors, status)", &given[0], &given[1]))
+    if (out != Py_None && cpy_out_items(out, 2, 2, "(colors, status)", given) < 0)
         goto done;
     if (given[0] && given[0] != Py_None) {
         colors_obj = Py_NewRef(given[0]);

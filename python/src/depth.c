@@ -37,16 +37,8 @@ PyObject *cpy_camera_render_depth(PyObject *self, PyObject *args, PyObject *kw)
         return NULL;
     }
     uint32_t w = cam->image_width, h = cam->image_height;
-    if (size != Py_None) {
-        unsigned long long a, b;
-        if (!PyArg_ParseTuple(size, "KK;size must be (width, height)", &a, &b))
-            return NULL;
-        if (a > UINT32_MAX || b > UINT32_MAX) {
-            PyErr_SetString(PyExc_ValueError, "size must be (width, height) below 2^32");
-            return NULL;
-        }
-        w = (uint32_t)a, h = (uint32_t)b;
-    }
+    if (size != Py_None && cpy_size_from(size, &w, &h) < 0)
+        return NULL;
     if (!w || !h) {
         PyErr_SetString(PyExc_ValueError, "size is needed: the camera has no image size");
         return NULL;
@@ -76,8 +68,7 @@ PyObject *cpy_camera_render_depth(PyObject *self, PyObject *args, PyObject *kw)
     const camproj_pixel_type types[3] = {type, CAMPROJ_PIXEL_U32, CAMPROJ_PIXEL_U32};
     const bool wanted[3] = {true, want_index != 0, want_hits != 0};
     PyObject *given[3] = {NULL, NULL, NULL};
-    if (out != Py_None && !PyArg_ParseTuple(out, "O|OO;out must be (depth[, index[, hits]])", &given[0],
-                                            &given[1], &given[2]))
+    if (out != Py_None && cpy_out_items(out, 1, 3, "(depth[, index[, hits]])", given) < 0)
         goto done;
     for (int k = 0; k < 3; k++) {
         static const char *const arg[3] = {"out[0] (depth)", "out[1] (index)", "out[2] (hits)"};

@@ -40,16 +40,8 @@ int cpy_map_options(PyObject *r, PyObject *new_k, PyObject *projection, cpy_map_
 static int size_arg(PyObject *size, const camproj_camera *cam, uint32_t *w, uint32_t *h)
 {
     *w = cam->image_width, *h = cam->image_height;
-    if (size && size != Py_None) {
-        unsigned long long a, b;
-        if (!PyArg_ParseTuple(size, "KK;size must be (width, height)", &a, &b))
-            return -1;
-        if (a > UINT32_MAX || b > UINT32_MAX) {
-            PyErr_SetString(PyExc_ValueError, "size must be (width, height) below 2^32");
-            return -1;
-        }
-        *w = (uint32_t)a, *h = (uint32_t)b;
-    }
+    if (size && size != Py_None && cpy_size_from(size, w, h) < 0)
+        return -1;
     if (!*w || !*h) {
         PyErr_SetString(PyExc_ValueError, "size is needed: the camera has no image size");
         return -1;
@@ -74,10 +66,11 @@ PyObject *cpy_camera_undistort_map(PyObject *self, PyObject *args, PyObject *kw)
     PyObject *map_obj = NULL, *status_obj = NULL, *result = NULL;
     cpy_image map = {0}, status = {0};
     if (out != Py_None) {
-        if (!PyArg_ParseTuple(out, "OO;out must be (map, status)", &map_obj, &status_obj))
+        PyObject *given[2];
+        if (cpy_out_items(out, 2, 2, "(map, status)", given) < 0)
             return NULL;
-        Py_INCREF(map_obj);
-        Py_INCREF(status_obj);
+        map_obj = Py_NewRef(given[0]);
+        status_obj = Py_NewRef(given[1]);
         if (cpy_image_get(map_obj, "out[0] (map)", true, F32_IMAGES, &map) < 0)
             goto done;
         if (status_obj != Py_None &&

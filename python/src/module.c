@@ -32,6 +32,25 @@ int cpy_parse_choice(PyObject *value, const char *arg, const char *const *names,
     return -1;
 }
 
+int cpy_out_items(PyObject *out, size_t min, size_t n, const char *what, PyObject **items)
+{
+    for (size_t i = 0; i < n; i++)
+        items[i] = NULL;
+    /* A tuple or a list: its items are owned by `out`, which the call's arguments hold. */
+    if (!PyTuple_Check(out) && !PyList_Check(out)) {
+        PyErr_Format(PyExc_TypeError, "out must be a tuple %s, not %.80s", what, Py_TYPE(out)->tp_name);
+        return -1;
+    }
+    size_t got = (size_t)PySequence_Fast_GET_SIZE(out);
+    if (got < min || got > n) {
+        PyErr_Format(PyExc_ValueError, "out must be a tuple %s, not of %zu entries", what, got);
+        return -1;
+    }
+    for (size_t i = 0; i < got; i++)
+        items[i] = PySequence_Fast_GET_ITEM(out, i);
+    return 0;
+}
+
 void cpy_counts_add(camproj_point_counts *sum, const camproj_point_counts *c)
 {
     for (int s = 0; s < CAMPROJ_POINT_STATUS_COUNT; s++)

@@ -43,18 +43,9 @@ static int out_tuple(PyObject *out, size_t n, PyObject **items, bool *make)
     *make = !out || out == Py_None;
     if (*make)
         return 0;
-    PyObject *seq = PySequence_Fast(out, "out must be a tuple of arrays (or None entries)");
-    if (!seq)
-        return -1;
-    if ((size_t)PySequence_Fast_GET_SIZE(seq) != n) {
-        Py_DECREF(seq);
-        PyErr_Format(PyExc_ValueError, "out must have %zu entries (arrays or None)", n);
-        return -1;
-    }
-    for (size_t i = 0; i < n; i++)
-        items[i] = PySequence_Fast_GET_ITEM(seq, i);
-    Py_DECREF(seq); /* the items stay owned by `out`, which the caller holds */
-    return 0;
+    char what[64];
+    snprintf(what, sizeof what, "of %zu arrays (or None entries)", n);
+    return cpy_out_items(out, n, n, what, items);
 }
 
 static PyObject *result_of(cpy_array *a)

@@ -143,7 +143,7 @@ def test_huge_declared_sizes(ctx):
     cam = opencv_camera()
     with pytest.raises((MemoryError, ValueError)):
         cam.undistort_map(size=(2**31, 2**31), ctx=ctx)
-    with pytest.raises(ValueError, match="below 2"):
+    with pytest.raises(ValueError, match=r"\[0, 2\^32\)"):
         cam.undistort_map(size=(2**33, 10), ctx=ctx)
     with pytest.raises((camproj.Error, MemoryError)):
         camproj.Undistorter(cam, np.uint8, 3, size=(2**31 - 1, 2**31 - 1), ctx=ctx)
@@ -166,3 +166,23 @@ def test_calibration_file_errors(tmp_path):
     bad.write_text("%YAML:1.0\n---\ncamera_matrix: !!opencv-matrix\n  rows: 3\n  cols: 3\n  dt: d\n  data: [1, 2]\n")
     with pytest.raises(camproj.ParseError, match="bad.yml"):
         camproj.read_calibration(bad)
+
+
+def test_out_and_size_argument_kinds(ctx):
+    cam = opencv_camera()
+    pts = points_in_view(50)
+    uv = np.empty((50, 2))
+    # A list works as a tuple does; other iterables are refused (their items would not be
+    # kept alive by the arguments).
+    assert cam.project(pts, out=[uv, None, None], ctx=ctx).uv is uv
+    with pytest.raises(TypeError, match="out must be a tuple"):
+        cam.project(pts, out=(a for a in (uv, None, None)), ctx=ctx)
+    with pytest.raises(TypeError, match="out must be a tuple"):
+        cam.undistort_map(out=iter([None, None]), ctx=ctx)
+    with pytest.raises(ValueError, match="out must be a tuple"):
+        cam.render_depth(pts, out=(), ctx=ctx)
+    m, _ = cam.undistort_map(size=[64, 48], ctx=ctx)
+    assert m.shape == (48, 64, 2)
+    assert cam.with_size(None).render_depth(pts, size=[64, 48], ctx=ctx).depth.shape == (48, 64)
+    with pytest.raises(ValueError, match="size must be"):
+        cam.undistort_map(size=(1, 2, 3), ctx=ctx)
