@@ -417,7 +417,7 @@ START_TEST(ros_and_colmap_files)
     size_t size = 0;
     CK_STATUS(camproj_calibration_write_memory(&c, CAMPROJ_CALIBRATION_COLMAP_TEXT, &out, &size),
               CAMPROJ_ERROR_UNSUPPORTED);
-    ck_assert_ptr_nonnull(strstr(camproj_last_error_message(), "COLMAP has no model"));
+    ck_assert_ptr_nonnull(strstr(camproj_last_error_message(), "COLMAP has no model for the lens double_sphere"));
     ck_assert_ptr_null(out);
 }
 END_TEST
@@ -497,6 +497,30 @@ START_TEST(malformed_files_name_file_and_line)
          "bad.yml:1: THIN_PRISM_FISHEYE: expected 12 parameters (fx, fy, cx, cy, k1, k2, p1, p2, "
          "k3, k4, sx1, sy1), found 6"},
         {"# only comments\n", CAMPROJ_ERROR_PARSE, "the file holds no document"},
+        /* One key twice: readers disagree on which wins (PyYAML and OpenCV keep the last). */
+        {"camera_matrix: [1, 0, 2, 0, 1, 2, 0, 0, 1]\nimage_width: 640\nimage_width: 320\n",
+         CAMPROJ_ERROR_PARSE,
+         "bad.yml:3: the key \"image_width\" appears twice in one mapping (also at line 2)"},
+        {"{\"camera_matrix\": {\"rows\": 3, \"cols\": 3,\n \"rows\": 3, \"data\": [1, 0, 2, 0, 1, "
+         "2, 0, 0, 1]}}",
+         CAMPROJ_ERROR_PARSE, "bad.yml:2: the key \"rows\" appears twice"},
+        {"image_width: 640\nimage_height: 480\ncamera_name: c\ncamera_matrix: {rows: 3, cols: 3, "
+         "data: [1, 0, 2, 0, 1, 2, 0, 0, 1]}\ndistortion_model: plumb_bob\n"
+         "distortion_model: equidistant\n",
+         CAMPROJ_ERROR_PARSE, "bad.yml:6: the key \"distortion_model\" appears twice"},
+        /* Text after the document, and a second document. */
+        {"{\"camera_matrix\": [1, 0, 2, 0, 1, 2, 0, 0, 1]}\ngarbage\n", CAMPROJ_ERROR_PARSE,
+         "bad.yml:"},
+        {"{\"camera_matrix\": [1, 0, 2, 0, 1, 2, 0, 0, 1]}garbage", CAMPROJ_ERROR_PARSE,
+         "bad.yml:1:"},
+        {"camera_matrix: [1, 0, 2, 0, 1, 2, 0, 0, 1]\n---\ncamera_matrix: [2, 0, 2, 0, 2, 2, 0, 0, "
+         "1]\n",
+         CAMPROJ_ERROR_PARSE, "bad.yml:2: text after the end of the document"},
+        /* A NUL inside a name: "distortion_model\0x" is not distortion_model. */
+        {"{\"camera_matrix\": [1, 0, 2, 0, 1, 2, 0, 0, 1],\n \"image_width\\u0000x\": 640}",
+         CAMPROJ_ERROR_PARSE, "bad.yml:2: a NUL character inside \"image_width\""},
+        {"camera_matrix: [1, 0, 2, 0, 1, 2, 0, 0, 1]\ndistortion_model: \"plumb_bob\\0\"\n",
+         CAMPROJ_ERROR_PARSE, "bad.yml:2: a NUL character inside \"plumb_bob\""},
         {"%YAML:1.0\n---\ncamera_matrix: [1, 0, 2, 0, 1, 2, 0, 0, 1]\nboard_width: 100000\n"
          "board_height: 100000\n",
          CAMPROJ_ERROR_PARSE,

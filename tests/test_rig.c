@@ -309,6 +309,27 @@ START_TEST(errors_name_file_and_line)
          "\"intrinsics\": {\"fx\": 1, \"fy\": 1, \"cx\": 0, \"cy\": 0, \"xi\": 0.1}}],\n"
          " \"resolution\": [[2, 2]]}}",
          CAMPROJ_ERROR_PARSE, "rig.yaml:3: expected a \"alpha\" value"},
+        /* Kalibr's reader (PyYAML) keeps the last of a duplicated key, camproj read the
+         * first: a duplicate is an error, at the camera and inside one. */
+        {"cam0:\n  camera_model: pinhole\n  intrinsics: [400, 400, 320, 240]\n"
+         "  distortion_model: none\n  distortion_coeffs: []\n  resolution: [640, 480]\n"
+         "cam0:\n  camera_model: pinhole\n  intrinsics: [500, 500, 320, 240]\n"
+         "  distortion_model: none\n  distortion_coeffs: []\n  resolution: [640, 480]\n",
+         CAMPROJ_ERROR_PARSE, "rig.yaml:7: the key \"cam0\" appears twice in one mapping (also "
+                              "at line 1)"},
+        {"cam0:\n  camera_model: pinhole\n  intrinsics: [400, 400, 320, 240]\n"
+         "  distortion_model: none\n  intrinsics: [500, 500, 320, 240]\n"
+         "  distortion_coeffs: []\n  resolution: [640, 480]\n",
+         CAMPROJ_ERROR_PARSE, "rig.yaml:5: the key \"intrinsics\" appears twice"},
+        /* Basalt: text after the closing brace; a NUL inside camera_type. */
+        {"{\"value0\": {\"T_imu_cam\": [{\"px\": 0, \"py\": 0, \"pz\": 0, \"qx\": 0, \"qy\": 0, "
+         "\"qz\": 0, \"qw\": 1}],\n \"intrinsics\": [{\"camera_type\": \"pinhole\", "
+         "\"intrinsics\": {\"fx\": 1, \"fy\": 1, \"cx\": 0, \"cy\": 0}}],\n \"resolution\": "
+         "[[2, 2]]}}garbage",
+         CAMPROJ_ERROR_PARSE, "rig.yaml:3:"},
+        {"{\"value0\": {\"T_imu_cam\": [{}],\n \"intrinsics\": [{\"camera_type\":\n "
+         "\"pinhole-radtan8\\u0000x\", \"intrinsics\": {}}],\n \"resolution\": [[2, 2]]}}",
+         CAMPROJ_ERROR_PARSE, "rig.yaml:3: a NUL character inside \"pinhole-radtan8\""},
     };
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         camproj_rig rig;
@@ -346,14 +367,18 @@ START_TEST(unsupported_writes)
     size_t size = 0;
     CK_STATUS(camproj_rig_write_memory(&rig, CAMPROJ_RIG_KALIBR, &out, &size),
               CAMPROJ_ERROR_UNSUPPORTED);
-    ck_assert_ptr_nonnull(strstr(camproj_last_error_message(), "Kalibr has no camera"));
+    ck_assert_ptr_nonnull(
+        strstr(camproj_last_error_message(), "Kalibr has no camera for the lens fisheye624"));
     CK_STATUS(camproj_rig_write_memory(&rig, CAMPROJ_RIG_BASALT, &out, &size),
               CAMPROJ_ERROR_UNSUPPORTED);
     ck_assert_ptr_null(out);
+    ck_assert_ptr_nonnull(
+        strstr(camproj_last_error_message(), "Basalt has no camera for the lens fisheye624"));
     const double mei[5] = {1.0, 0.1, 0, 0, 0};
     CK_OK(camproj_distortion_init(CAMPROJ_DISTORTION_MEI, mei, 5, &c->distortion));
     CK_STATUS(camproj_rig_write_memory(&rig, CAMPROJ_RIG_BASALT, &out, &size),
               CAMPROJ_ERROR_UNSUPPORTED);
+    ck_assert_ptr_nonnull(strstr(camproj_last_error_message(), "Basalt has no camera for the lens mei"));
     const double bc[5] = {0.1, 0, 0, 0, 0.01};
     CK_OK(camproj_distortion_init(CAMPROJ_DISTORTION_BROWN_CONRADY, bc, 5, &c->distortion));
     CK_STATUS(camproj_rig_write_memory(&rig, CAMPROJ_RIG_KALIBR, &out, &size),

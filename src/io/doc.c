@@ -4,6 +4,7 @@
 #include <errno.h>
 #include <math.h>
 #include <stdarg.h>
+#include <stdbool.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -83,6 +84,60 @@ static camproj_status syntax_error(const cp_doc *doc, const yaml_parser_t *parse
     return cp_doc_error(doc, line, "%s", parser->problem ? parser->problem : "syntax error");
 }
 
+/* Keys in a mapping's order, for sorting by text. */
+static int compare_keys(const void *a, const void *b)
+{
+    const cp_doc_node *ka = *(const cp_doc_node *const *)a, *kb = *(const cp_doc_node *const *)b;
+    size_t n = ka->length < kb->length ? ka->length : kb->length;
+    int c = memcmp(ka->text, kb->text, n);
+    if (c != 0)
+        return c;
+    if (ka->length != kb->length)
+        return ka->length < kb->length ? -1 : 1;
+    return ka->line < kb->line ? -1 : ka->line > kb->line; /* the first one first */
+}
+
+/* A key given twice in one mapping is an error at its second line. Sorting a copy of the
+ * keys keeps a hostile mapping of 10^6 keys at n log n. */
+static camproj_status check_unique_keys(const cp_doc *doc, const cp_doc_node *map)
+{
+    const size_t n = map->count / 2;
+    if (n < 2)
+        return CAMPROJ_OK;
+    const cp_doc_node **keys = malloc(n * sizeof *keys);
+    if (!keys)
+        return cp_error(CAMPROJ_ERROR_OUT_OF_MEMORY, "%s: out of memory", doc->name);
+    for (size_t i = 0; i < n; i++)
+        keys[i] = map->items[2 * i];
+    qsort(keys, n, sizeof *keys, compare_keys);
+    camproj_status status = CAMPROJ_OK;
+    for (size_t i = 1; i < n && status == CAMPROJ_OK; i++)
+        if (keys[i]->length == keys[i - 1]->length &&
+            memcmp(keys[i]->text, keys[i - 1]->text, keys[i]->length) == 0)
+            status = cp_doc_error(doc, keys[i]->line,
+                                  "the key \"%.60s\" appears twice in one mapping (also at line "
+                                  "%u)",
+                                  keys[i]->text, keys[i - 1]->line);
+    free(keys);
+    return status;
+}
+
+/* After the first document only the stream's end may come: JSON's `}garbage` and a second
+ * YAML document are errors where they begin. */
+static camproj_status check_nothing_follows(const cp_doc *doc, yaml_parser_t *parser)
+{
+    yaml_event_t event;
+    if (!yaml_parser_parse(parser, &event))
+        return syntax_error(doc, parser);
+    const unsigned line = (unsigned)event.start_mark.line + 1;
+    const bool end = event.type == YAML_STREAM_END_EVENT;
+    yaml_event_delete(&event);
+    if (!end)
+        return cp_doc_error(doc, line,
+                            "text after the end of the document (a calibration file holds one)");
+    return CAMPROJ_OK;
+}
+
 static camproj_status build(cp_doc *doc, yaml_parser_t *parser)
 {
     cp_doc_node *stack[DOC_MAX_DEPTH];
@@ -104,7 +159,9 @@ static camproj_status build(cp_doc *doc, yaml_parser_t *parser)
             break;
         case YAML_DOCUMENT_START_EVENT: in_document = 1; break;
         case YAML_DOCUMENT_END_EVENT:
-            done = 1; /* a calibration is the first document; later ones are not read */
+            /* A calibration is one document: what follows must be nothing. */
+            status = check_nothing_follows(doc, parser);
+            done = 1;
             break;
         case YAML_ALIAS_EVENT:
             status = cp_doc_error(doc, line, "YAML aliases are not supported in calibration files");
@@ -127,10 +184,16 @@ static camproj_status build(cp_doc *doc, yaml_parser_t *parser)
                 node->kind = CP_DOC_SCALAR;
                 tag = event.data.scalar.tag;
                 node->text = copy_string(event.data.scalar.value, event.data.scalar.length);
+                node->length = event.data.scalar.length;
                 node->quoted = event.data.scalar.style == YAML_SINGLE_QUOTED_SCALAR_STYLE ||
                                event.data.scalar.style == YAML_DOUBLE_QUOTED_SCALAR_STYLE;
                 if (!node->text)
                     status = cp_error(CAMPROJ_ERROR_OUT_OF_MEMORY, "%s: out of memory", doc->name);
+                else if (memchr(node->text, '\0', node->length))
+                    status = cp_doc_error(doc, line,
+                                          "a NUL character inside \"%.40s\": keys and values "
+                                          "hold text only",
+                                          node->text);
             } else if (event.type == YAML_SEQUENCE_START_EVENT) {
                 node->kind = CP_DOC_SEQUENCE;
                 tag = event.data.sequence_start.tag;
@@ -168,8 +231,11 @@ static camproj_status build(cp_doc *doc, yaml_parser_t *parser)
             }
             break;
         }
-        case YAML_SEQUENCE_END_EVENT:
         case YAML_MAPPING_END_EVENT:
+            if (depth > 0)
+                status = check_unique_keys(doc, stack[--depth]);
+            break;
+        case YAML_SEQUENCE_END_EVENT:
             if (depth > 0)
                 depth--;
             break;
@@ -217,8 +283,9 @@ const cp_doc_node *cp_doc_get(const cp_doc_node *map, const char *key)
 {
     if (!map || map->kind != CP_DOC_MAPPING)
         return NULL;
+    const size_t length = strlen(key);
     for (size_t i = 0; i + 1 < map->count; i += 2)
-        if (strcmp(map->items[i]->text, key) == 0)
+        if (map->items[i]->length == length && memcmp(map->items[i]->text, key, length) == 0)
             return map->items[i + 1];
     return NULL;
 }
@@ -271,7 +338,7 @@ camproj_status cp_doc_string(const cp_doc *doc, const cp_doc_node *node, const c
     if (node->kind != CP_DOC_SCALAR)
         return cp_doc_error(doc, node->line, "%s: expected a string, found %s", what,
                             kind_name(node->kind));
-    size_t length = strlen(node->text);
+    size_t length = node->length;
     if (length >= cap)
         return cp_doc_error(doc, node->line, "%s: longer than %zu characters", what, cap - 1);
     memcpy(out, node->text, length + 1);

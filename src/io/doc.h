@@ -22,7 +22,8 @@ typedef struct cp_doc_node {
     cp_doc_kind kind;
     unsigned line; /* 1-based */
     char *tag;     /* as libyaml resolved it ("tag:yaml.org,2002:opencv-matrix"), or NULL */
-    char *text;    /* scalars: the value, NUL-terminated */
+    char *text;    /* scalars: the value, NUL-terminated (a NUL inside is refused) */
+    size_t length; /* scalars: strlen(text) */
     int quoted;    /* scalars: written in quotes (so a string, never a number) */
     /* Sequences: `count` items. Mappings: `count` entries, keys at 2i, values at 2i + 1. */
     size_t count;
@@ -36,8 +37,12 @@ typedef struct cp_doc {
 } cp_doc;
 
 /* Parses `size` bytes. A first line starting with "%YAML" (OpenCV writes "%YAML:1.0",
- * which is not YAML) is blanked first. Aliases, documents nested deeper than 64 or
- * holding more than 2^21 nodes are refused. PARSE errors name the file and the line. */
+ * which is not YAML) is blanked first. Refused, as PARSE errors naming the file and the
+ * line: aliases; documents nested deeper than 64 or holding more than 2^21 nodes; a key
+ * that appears twice in one mapping (readers disagree on which one wins: PyYAML and
+ * OpenCV keep the last, others the first); a NUL character inside any key or value (it
+ * would cut the name short where C compares it); anything but whitespace and comments
+ * after the first document (JSON's `}garbage`, a second YAML document). */
 camproj_status cp_doc_parse(const char *data, size_t size, const char *name, cp_doc *out);
 void cp_doc_free(cp_doc *doc);
 
