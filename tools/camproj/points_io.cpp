@@ -198,12 +198,14 @@ struct Property {
     std::string name;
     int type_size = 0; // bytes; 0 for a list
     char kind = 'f';   // 'i' signed, 'u' unsigned, 'f' float
+    unsigned long long line = 0; // of its header line, for messages
 };
 
 struct Element {
     std::string name;
     unsigned long long count = 0;
     std::vector<Property> properties;
+    unsigned long long line = 0;
 };
 
 bool scalar_type(const std::string &t, int &size, char &kind)
@@ -301,6 +303,14 @@ bool read_ply(const char *data, size_t size, const std::string &name, std::vecto
                 return false;
             }
             e.name = tok[1];
+            e.line = lines.number();
+            // Two elements of one name (a second "element vertex") would leave one unread.
+            for (const Element &other : elements)
+                if (other.name == e.name) {
+                    error = err + "a second element \"" + e.name + "\" (the first at line " +
+                            std::to_string(other.line) + ")";
+                    return false;
+                }
             elements.push_back(e);
         } else if (key == "property") {
             if (elements.empty()) {
@@ -314,7 +324,7 @@ bool read_ply(const char *data, size_t size, const std::string &name, std::vecto
                     return false;
                 }
                 prop.type_size = 0;
-                prop.name = "(list)";
+                prop.name = "(list)"; // its name may be past the words kept
             } else if (n == 3 && scalar_type(tok[1], prop.type_size, prop.kind)) {
                 prop.name = tok[2];
             } else {
@@ -323,6 +333,15 @@ bool read_ply(const char *data, size_t size, const std::string &name, std::vecto
                         "int, uint, float or double (or int8 ... float64)";
                 return false;
             }
+            prop.line = lines.number();
+            // A property twice in one element: which column would x be?
+            for (const Property &other : elements.back().properties)
+                if (prop.type_size != 0 && other.name == prop.name) {
+                    error = err + "property \"" + prop.name + "\" appears twice in element \"" +
+                            elements.back().name + "\" (the first at line " +
+                            std::to_string(other.line) + ")";
+                    return false;
+                }
             elements.back().properties.push_back(prop);
         } else {
             error = err + "unexpected header line " + shorten(line);
