@@ -24,6 +24,8 @@
 #ifndef CAMPROJ_MAPS_H
 #define CAMPROJ_MAPS_H
 
+#include <stdbool.h>
+
 #include "camproj/camera.h"
 #include "camproj/context.h"
 #include "camproj/image.h"
@@ -66,6 +68,17 @@ typedef struct camproj_map_options {
     /** The new image's projection (0: the pinhole). */
     camproj_view_projection projection;
 } camproj_map_options;
+
+/** The fields of view a view projection holds (camproj_view_intrinsics()): each axis in
+ *  (0, max), or (0, max] where `*_included` is true. Radians. */
+typedef struct camproj_view_fov_limits {
+    double max_x, max_y;
+    bool max_x_included, max_y_included;
+} camproj_view_fov_limits;
+
+/** The limits of `projection`; INVALID_ARGUMENT for an unknown projection. */
+CAMPROJ_API camproj_status camproj_view_fov_limits_of(camproj_view_projection projection,
+                                                      camproj_view_fov_limits *out);
 
 /**
  * K for a new image of `width` x `height` pixels whose `projection` spans the field of

@@ -8,6 +8,26 @@
 
 #define CP_PI 3.14159265358979323846
 
+camproj_status camproj_view_fov_limits_of(camproj_view_projection projection,
+                                          camproj_view_fov_limits *out)
+{
+    CP_CHECK_NOT_NULL(out, "out");
+    camproj_view_fov_limits l = {CP_PI, CP_PI, false, false};
+    switch (projection) {
+    case CAMPROJ_VIEW_PINHOLE: break;
+    case CAMPROJ_VIEW_CYLINDRICAL: l.max_x = 2 * CP_PI, l.max_x_included = true; break;
+    case CAMPROJ_VIEW_EQUIRECTANGULAR:
+        l.max_x = 2 * CP_PI, l.max_x_included = l.max_y_included = true;
+        break;
+    case CAMPROJ_VIEW_STEREOGRAPHIC: l.max_x = l.max_y = 2 * CP_PI; break;
+    default:
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "projection %d is not a view projection",
+                        (int)projection);
+    }
+    *out = l;
+    return CAMPROJ_OK;
+}
+
 camproj_status camproj_view_intrinsics(camproj_view_projection projection, uint32_t width,
                                        uint32_t height, double fov_x, double fov_y,
                                        camproj_intrinsics *out)
@@ -16,26 +36,17 @@ camproj_status camproj_view_intrinsics(camproj_view_projection projection, uint3
     if (width == 0 || height == 0)
         return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "the view's size %u x %u is empty", width,
                         height);
-    /* The largest field of view each projection can hold, across x and y. */
-    double max_x, max_y;
-    bool closed_x = false, closed_y = false;
-    switch (projection) {
-    case CAMPROJ_VIEW_PINHOLE: max_x = max_y = CP_PI; break;
-    case CAMPROJ_VIEW_CYLINDRICAL: max_x = 2 * CP_PI, max_y = CP_PI, closed_x = true; break;
-    case CAMPROJ_VIEW_EQUIRECTANGULAR:
-        max_x = 2 * CP_PI, max_y = CP_PI, closed_x = closed_y = true;
-        break;
-    case CAMPROJ_VIEW_STEREOGRAPHIC: max_x = max_y = 2 * CP_PI; break;
-    default:
-        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "projection %d is not a view projection",
-                        (int)projection);
-    }
-    if (!(fov_x > 0.0 && (closed_x ? fov_x <= max_x : fov_x < max_x)) ||
-        !(fov_y > 0.0 && (closed_y ? fov_y <= max_y : fov_y < max_y)))
-        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
-                        "field of view %g x %g rad is outside what this projection holds "
-                        "(up to %g x %g)",
-                        fov_x, fov_y, max_x, max_y);
+    camproj_view_fov_limits lim;
+    CP_TRY(camproj_view_fov_limits_of(projection, &lim));
+    const double fov[2] = {fov_x, fov_y}, max[2] = {lim.max_x, lim.max_y};
+    const bool included[2] = {lim.max_x_included, lim.max_y_included};
+    for (int a = 0; a < 2; a++)
+        if (!(fov[a] > 0.0 && (included[a] ? fov[a] <= max[a] : fov[a] < max[a])))
+            return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
+                            "the %s field of view %g rad must be greater than 0 and %s %g rad "
+                            "for this projection",
+                            a == 0 ? "horizontal" : "vertical", fov[a],
+                            included[a] ? "at most" : "less than", max[a]);
     /* The view coordinate at half the field of view, across half the image. */
     double half_x = 0.5 * fov_x, half_y = 0.5 * fov_y;
     double ax, ay;

@@ -2,12 +2,14 @@
 #include "cli.h"
 
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 
 namespace cli
 {
@@ -215,6 +217,46 @@ void refuse_overwriting_inputs(const std::string &path, const std::vector<Input>
             continue;
         if (st.st_dev == out.st_dev && st.st_ino == out.st_ino)
             throw Failure(path + ": refusing to overwrite " + in.what + " (" + in.path + ")");
+    }
+}
+
+std::string output_identity(std::string path)
+{
+    namespace fs = std::filesystem;
+    struct stat st;
+    if (stat(path.c_str(), &st) == 0)
+        return "inode " + std::to_string(st.st_dev) + ":" + std::to_string(st.st_ino);
+    // A dangling symbolic link creates its target when written: follow it by hand (at
+    // most as deep as the kernel would).
+    for (int depth = 0; depth < 40 && lstat(path.c_str(), &st) == 0 && S_ISLNK(st.st_mode);
+         depth++) {
+        std::error_code ec;
+        fs::path target = fs::read_symlink(path, ec);
+        if (ec)
+            break;
+        path = (target.is_absolute() ? target : fs::path(path).parent_path() / target).string();
+    }
+    std::error_code ec;
+    fs::path p(path);
+    fs::path folder = p.parent_path().empty() ? fs::path(".") : p.parent_path();
+    fs::path resolved = fs::weakly_canonical(fs::absolute(folder, ec), ec);
+    if (ec)
+        resolved = fs::absolute(folder).lexically_normal();
+    return "path " + (resolved / p.filename()).string();
+}
+
+void refuse_shared_outputs(const std::vector<Output> &outputs)
+{
+    std::vector<std::string> ids(outputs.size());
+    for (size_t i = 0; i < outputs.size(); i++) {
+        if (outputs[i].path.empty() || outputs[i].path == "-")
+            continue;
+        ids[i] = output_identity(outputs[i].path);
+        for (size_t j = 0; j < i; j++)
+            if (!ids[j].empty() && ids[j] == ids[i])
+                throw UsageError(std::string(outputs[j].option) + " " + outputs[j].path + " and " +
+                                 outputs[i].option + " " + outputs[i].path +
+                                 " name the same file");
     }
 }
 

@@ -172,4 +172,21 @@ struct Input {
 // is written. Standard input ("-") is never a file.
 void refuse_overwriting_inputs(const std::string &path, const std::vector<Input> &inputs);
 
+// A file a command writes, with the option that names it ("-o", "--depth").
+struct Output {
+    std::string path;
+    const char *option;
+};
+
+// Throws a UsageError when two of `outputs` name one file, before anything is written:
+// compared by what they name, not how they are spelled. An existing file is its device and
+// inode (so "./d.tiff", "x/../d.tiff", a hard link and a symbolic link to it all match); a
+// file not yet there is its resolved folder plus its name, after following any symbolic
+// link that the name already is. Empty paths and standard output ("-") are skipped.
+void refuse_shared_outputs(const std::vector<Output> &outputs);
+
+// What an output path names, by that rule: two paths name one file when their identities
+// are equal.
+std::string output_identity(std::string path);
+
 } // namespace cli

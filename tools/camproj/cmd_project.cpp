@@ -195,11 +195,11 @@ int cmd_project(int argc, char **argv)
     for (const char *output : {"-o", "-O", "--depth", "--index"})
         if (args.has(output))
             cli::refuse_overwriting_inputs(args.get(output), inputs);
-    if (args.has("-o") && args.has("--depth") && args.get("-o") == args.get("--depth"))
-        throw cli::UsageError("-o and --depth name the same file");
-    if (args.has("--index") && (args.get("--index") == args.get("--depth") ||
-                                args.get("--index") == args.get("-o", "")))
-        throw cli::UsageError("--index names the file of another output");
+    std::vector<cli::Output> outputs;
+    for (const char *output : {"-o", "-O", "--depth", "--index"})
+        if (args.has(output))
+            outputs.push_back({args.get(output), output});
+    cli::refuse_shared_outputs(outputs);
     cli::NewCamera choice = cli::parse_new_camera(args);
     camproj_backend backend = cli::parse_backend(args.get("--backend", "auto"));
     const cli::PoseChoice pose = cli::parse_pose(args);

@@ -143,7 +143,25 @@ View parse_view(const cli::Args &args)
                            : v.projection == CAMPROJ_VIEW_STEREOGRAPHIC   ? "180x180"
                                                                           : "90x70";
     const double degree = 3.14159265358979323846 / 180.0;
-    auto fov = parse_pair(args.get("--fov", fallback), "--fov");
+    const std::string fov_text = args.get("--fov", fallback);
+    auto fov = parse_pair(fov_text, "--fov");
+    // The projection's limits, checked in the degrees the user typed.
+    camproj_view_fov_limits limits;
+    cli::check(camproj_view_fov_limits_of(v.projection, &limits), "--view");
+    const double given[2] = {fov.first, fov.second};
+    const double max_rad[2] = {limits.max_x, limits.max_y};
+    const bool included[2] = {limits.max_x_included, limits.max_y_included};
+    for (int a = 0; a < 2; a++) {
+        const double max = std::round(max_rad[a] / degree * 1e9) / 1e9; // 180, 360
+        if (!(given[a] > 0 && (included[a] ? given[a] <= max : given[a] < max))) {
+            char bound[32];
+            std::snprintf(bound, sizeof bound, "%g", max);
+            throw cli::UsageError("--fov " + fov_text + ": the " + args.get("--view", "pinhole") +
+                                  " view's " + (a == 0 ? "horizontal" : "vertical") +
+                                  " field of view must be more than 0 and " +
+                                  (included[a] ? "at most " : "less than ") + bound + " degrees");
+        }
+    }
     v.fov_x = fov.first * degree;
     v.fov_y = fov.second * degree;
     if (args.has("--size")) {
@@ -233,7 +251,7 @@ int cmd_undistort(int argc, char **argv)
     std::set<std::string> names;
     for (const fs::path &in : inputs) {
         fs::path o = into_folder ? fs::path(out) / in.filename() : fs::path(out);
-        if (!names.insert(o.lexically_normal().string()).second)
+        if (!names.insert(cli::output_identity(o.string())).second)
             throw cli::Failure(o.string() + ": two inputs would be written to the same file");
         cli::refuse_overwriting_inputs(o.string(), {{in.string(), "an input image"},
                                                     {args.get("--calib"), "the calibration"}});
