@@ -155,6 +155,10 @@ typedef enum camproj_device_type {
     CAMPROJ_DEVICE_OTHER = 5,
 } camproj_device_type;
 
+/** "host", "discrete_gpu", "integrated_gpu", "virtual_gpu", "vulkan_cpu", "other";
+ *  "unknown" for another value. Never NULL; static storage. */
+CAMPROJ_API const char *camproj_device_type_name(camproj_device_type type);
+
 /** What a context runs on. Strings are owned by the context. */
 typedef struct camproj_context_info {
     camproj_backend backend; /**< never AUTO */

@@ -111,6 +111,20 @@ typedef struct camproj_distortion {
     double coeffs[CAMPROJ_MAX_DISTORTION_COEFFS]; /**< OpenCV order; unused entries 0 */
 } camproj_distortion;
 
+/** The model's name as the tool, the Python module, the calibration readers and every
+ *  message spell it: "none", "brown_conrady", "kannala_brandt", "unified",
+ *  "extended_unified", "double_sphere", "fov", "mei", "fisheye624", "thin_prism_fisheye";
+ *  "unknown" for another value. Never NULL; static storage. */
+CAMPROJ_API const char *camproj_distortion_model_name(camproj_distortion_model model);
+
+/** The model named `name` (camproj_distortion_model_name()'s spelling) into `*out`:
+ *  1 if known, else 0 and `*out` untouched. */
+CAMPROJ_API int camproj_distortion_model_parse(const char *name, camproj_distortion_model *out);
+
+/** The fixed coefficient count of `model`: 0 for none, for Brown-Conrady (whose count is
+ *  4, 5, 8, 12 or 14) and for an unknown value. */
+CAMPROJ_API unsigned camproj_distortion_model_count(camproj_distortion_model model);
+
 /** No distortion. */
 CAMPROJ_API camproj_distortion camproj_distortion_none(void);
 

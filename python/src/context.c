@@ -177,17 +177,6 @@ static int set_item(PyObject *d, const char *key, PyObject *value)
     return r;
 }
 
-static const char *device_type_name(camproj_device_type t)
-{
-    switch (t) {
-    case CAMPROJ_DEVICE_HOST: return "host";
-    case CAMPROJ_DEVICE_DISCRETE_GPU: return "discrete_gpu";
-    case CAMPROJ_DEVICE_INTEGRATED_GPU: return "integrated_gpu";
-    case CAMPROJ_DEVICE_VIRTUAL_GPU: return "virtual_gpu";
-    case CAMPROJ_DEVICE_VULKAN_CPU: return "vulkan_cpu";
-    default: return "other";
-    }
-}
 
 static PyObject *context_info(PyObject *self, void *unused)
 {
@@ -204,7 +193,7 @@ static PyObject *context_info(PyObject *self, void *unused)
     if (!d)
         return NULL;
     if (set_item(d, "backend", PyUnicode_FromString(camproj_backend_name(i.backend))) < 0 ||
-        set_item(d, "device_type", PyUnicode_FromString(device_type_name(i.device_type))) < 0 ||
+        set_item(d, "device_type", PyUnicode_FromString(camproj_device_type_name(i.device_type))) < 0 ||
         set_item(d, "device_name", PyUnicode_FromString(i.device_name ? i.device_name : "")) < 0 ||
         set_item(d, "threads", PyLong_FromUnsignedLong(i.num_threads)) < 0 ||
         set_item(d, "cpu_simd", i.cpu_simd ? PyUnicode_FromString(i.cpu_simd) : Py_NewRef(Py_None)) < 0 ||

@@ -195,7 +195,7 @@ static PyObject *list_devices(PyObject *module, PyObject *unused)
     PyObject *list = PyList_New(0);
     for (size_t i = 0; list && s == CAMPROJ_OK && i < count && i < 16; i++) {
         const camproj_device_desc *d = &devices[i];
-        PyObject *e = Py_BuildValue("{sssisKsKsNss}", "name", d->name, "type", (int)d->type,
+        PyObject *e = Py_BuildValue("{sssssKsKsNss}", "name", d->name, "type", camproj_device_type_name(d->type),
                                     "max_storage_buffer_range", (unsigned long long)d->max_storage_buffer_range,
                                     "device_local_bytes", (unsigned long long)d->device_local_bytes,
                                     "usable", PyBool_FromLong(d->usable), "unusable_reason",

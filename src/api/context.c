@@ -48,6 +48,19 @@ const char *camproj_backend_name(camproj_backend backend)
     return "unknown";
 }
 
+const char *camproj_device_type_name(camproj_device_type type)
+{
+    switch (type) {
+    case CAMPROJ_DEVICE_HOST: return "host";
+    case CAMPROJ_DEVICE_DISCRETE_GPU: return "discrete_gpu";
+    case CAMPROJ_DEVICE_INTEGRATED_GPU: return "integrated_gpu";
+    case CAMPROJ_DEVICE_VIRTUAL_GPU: return "virtual_gpu";
+    case CAMPROJ_DEVICE_VULKAN_CPU: return "vulkan_cpu";
+    case CAMPROJ_DEVICE_OTHER: return "other";
+    }
+    return "unknown";
+}
+
 camproj_status camproj_context_create(const camproj_context_params *params, camproj_context **out)
 {
     CP_CHECK_NOT_NULL(out, "out");

@@ -206,9 +206,9 @@ static camproj_status opencv_checked(camproj_context *ctx, const camproj_camera 
     if (camera->distortion.model != CAMPROJ_DISTORTION_NONE &&
         camera->distortion.model != CAMPROJ_DISTORTION_BROWN_CONRADY)
         return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
-                        "cv::projectPoints has no layout for distortion model %d: use "
+                        "cv::projectPoints has no layout for the lens %s: use "
                         "camproj_project_jacobians()",
-                        (int)camera->distortion.model);
+                        camproj_distortion_model_name(camera->distortion.model));
     const size_t n = p.points.count;
     p.opencv_columns = 10 + p.setup.lens_count;
     const size_t row_bytes = 2 * p.opencv_columns * sizeof(double);

@@ -10,26 +10,66 @@
 #define CP_HALF_PI 1.57079632679489661923
 #define CP_PI      3.14159265358979323846
 
-/* Coefficients each model takes, 0 for a model camproj does not know. */
+#include "core/lens_models.h"
+
+/* Coefficients each model takes (0 for none, Brown-Conrady's variable count and a model
+ * camproj does not know). */
 static unsigned model_count(camproj_distortion_model model)
 {
     switch (model) {
-    case CAMPROJ_DISTORTION_KANNALA_BRANDT: return 4;
-    case CAMPROJ_DISTORTION_UNIFIED: return 1;
-    case CAMPROJ_DISTORTION_EXTENDED_UNIFIED: return 2;
-    case CAMPROJ_DISTORTION_DOUBLE_SPHERE: return 2;
-    case CAMPROJ_DISTORTION_FOV: return 1;
-    case CAMPROJ_DISTORTION_MEI: return 5;
-    case CAMPROJ_DISTORTION_FISHEYE624: return 12;
-    case CAMPROJ_DISTORTION_THIN_PRISM_FISHEYE: return 8;
-    default: return 0;
+#define CP_COUNT_CASE(id, name, count)                                                             \
+    case CAMPROJ_DISTORTION_##id: return count;
+        CP_LENS_MODELS(CP_COUNT_CASE)
+#undef CP_COUNT_CASE
     }
+    return 0;
 }
 
 static bool known_model(camproj_distortion_model model)
 {
-    return model == CAMPROJ_DISTORTION_NONE || model == CAMPROJ_DISTORTION_BROWN_CONRADY ||
-           model_count(model) > 0;
+    switch (model) {
+#define CP_KNOWN_CASE(id, name, count)                                                             \
+    case CAMPROJ_DISTORTION_##id: return true;
+        CP_LENS_MODELS(CP_KNOWN_CASE)
+#undef CP_KNOWN_CASE
+    }
+    return false;
+}
+
+const char *camproj_distortion_model_name(camproj_distortion_model model)
+{
+    switch (model) {
+#define CP_NAME_CASE(id, name, count)                                                              \
+    case CAMPROJ_DISTORTION_##id: return name;
+        CP_LENS_MODELS(CP_NAME_CASE)
+#undef CP_NAME_CASE
+    }
+    return "unknown";
+}
+
+int camproj_distortion_model_parse(const char *name, camproj_distortion_model *out)
+{
+    static const struct {
+        const char *name;
+        camproj_distortion_model model;
+    } models[] = {
+#define CP_PARSE_ROW(id, text, count) {text, CAMPROJ_DISTORTION_##id},
+        CP_LENS_MODELS(CP_PARSE_ROW)
+#undef CP_PARSE_ROW
+    };
+    if (!name || !out)
+        return 0;
+    for (size_t i = 0; i < sizeof models / sizeof models[0]; i++)
+        if (strcmp(models[i].name, name) == 0) {
+            *out = models[i].model;
+            return 1;
+        }
+    return 0;
+}
+
+unsigned camproj_distortion_model_count(camproj_distortion_model model)
+{
+    return model_count(model);
 }
 
 static bool valid_count(camproj_distortion_model model, unsigned count)
@@ -86,11 +126,15 @@ camproj_status cp_check_distortion(const camproj_distortion *d, const char *name
         return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "%s.model %d is not a distortion model",
                         name, (int)d->model);
     if (!valid_count(d->model, d->count))
-        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
-                        "%s.count %u is wrong for this model (Brown-Conrady takes 4, 5, 8, "
-                        "12 or 14 coefficients, none 0, every other model a fixed count: "
-                        "distortion.h)",
-                        name, d->count);
+        return d->model == CAMPROJ_DISTORTION_BROWN_CONRADY
+                   ? cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
+                              "%s.count %u is wrong for brown_conrady, which takes 4, 5, 8, 12 "
+                              "or 14 coefficients",
+                              name, d->count)
+                   : cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
+                              "%s.count %u is wrong for %s, which takes %u coefficients", name,
+                              d->count, camproj_distortion_model_name(d->model),
+                              model_count(d->model));
     for (unsigned i = 0; i < d->count; i++)
         if (!isfinite(d->coeffs[i]))
             return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "%s.coeffs[%u] is not finite", name, i);

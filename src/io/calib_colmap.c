@@ -216,9 +216,9 @@ camproj_status cp_write_colmap(const camproj_calibration *cal, cp_text *text)
                d->model != CAMPROJ_DISTORTION_BROWN_CONRADY &&
                d->model != CAMPROJ_DISTORTION_KANNALA_BRANDT) {
         return cp_error(CAMPROJ_ERROR_UNSUPPORTED,
-                        "COLMAP has no model for distortion model %d (UCM, EUCM, double sphere "
-                        "and Mei's model are in Kalibr's and Basalt's files)",
-                        (int)d->model);
+                        "COLMAP has no model for the lens %s (unified, extended_unified, "
+                        "double_sphere and mei are in Kalibr's and Basalt's files)",
+                        camproj_distortion_model_name(d->model));
     } else if (d->model == CAMPROJ_DISTORTION_NONE) {
         model = same_f ? "SIMPLE_PINHOLE" : "PINHOLE";
         single_focal = same_f;

@@ -196,9 +196,9 @@ camproj_status cp_write_opencv(const camproj_calibration *cal, int json, cp_text
     if (lens != CAMPROJ_DISTORTION_NONE && lens != CAMPROJ_DISTORTION_BROWN_CONRADY &&
         lens != CAMPROJ_DISTORTION_KANNALA_BRANDT)
         return cp_error(CAMPROJ_ERROR_UNSUPPORTED,
-                        "OpenCV's calibration files hold Brown-Conrady and fisheye lenses, not "
-                        "distortion model %d",
-                        (int)lens);
+                        "OpenCV's calibration files hold brown_conrady and kannala_brandt "
+                        "(fisheye) lenses, not %s",
+                        camproj_distortion_model_name(lens));
     writer w = {text, json, 1};
     cp_text_printf(text, json ? "{" : "%%YAML:1.0\n---\n");
     if (cal->image_width) {

@@ -99,8 +99,8 @@ camproj_status cp_write_ros(const camproj_calibration *cal, cp_text *text)
         d->model != CAMPROJ_DISTORTION_KANNALA_BRANDT)
         return cp_error(CAMPROJ_ERROR_UNSUPPORTED,
                         "ROS camera_info holds plumb_bob, rational_polynomial and equidistant "
-                        "lenses, not distortion model %d",
-                        (int)d->model);
+                        "lenses, not %s",
+                        camproj_distortion_model_name(d->model));
     const char *model = "plumb_bob";
     size_t n = d->model == CAMPROJ_DISTORTION_NONE ? 0 : 5; /* ROS: an empty D is no lens */
     if (d->model == CAMPROJ_DISTORTION_KANNALA_BRANDT) {

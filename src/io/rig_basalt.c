@@ -152,8 +152,8 @@ camproj_status cp_write_basalt(const camproj_rig *rig, cp_text *text)
                 chosen[i] = &types[t];
         if (!chosen[i])
             return cp_error(CAMPROJ_ERROR_UNSUPPORTED,
-                            "camera %zu: Basalt has no camera for distortion model %d", i,
-                            (int)d->model);
+                            "camera %zu: Basalt has no camera for the lens %s", i,
+                            camproj_distortion_model_name(d->model));
         if (d->model == CAMPROJ_DISTORTION_BROWN_CONRADY && !cp_calib_zero_from(d, 8))
             return cp_error(CAMPROJ_ERROR_UNSUPPORTED,
                             "camera %zu: Basalt's pinhole-radtan8 has 8 coefficients (9 to %u are "

@@ -242,8 +242,8 @@ camproj_status cp_write_kalibr(const camproj_rig *rig, cp_text *text)
             break;
         default:
             return cp_error(CAMPROJ_ERROR_UNSUPPORTED,
-                            "camera %zu: Kalibr has no camera for distortion model %d", i,
-                            (int)d->model);
+                            "camera %zu: Kalibr has no camera for the lens %s", i,
+                            camproj_distortion_model_name(d->model));
         }
         memcpy(intr + (n_intr - 4), focal, sizeof focal);
         cp_text_printf(text, "cam%zu:\n  camera_model: %s\n  intrinsics: ", i, model);

@@ -146,6 +146,14 @@ usage)
     for f in binary.csv huge.ply short.ply overflow.csv digits.csv; do
         expect 1 "$f" "$CAMPROJ" project --calib "$calib" --points "$f" -o hostile_out.csv
     done
+    # Ambiguous PLY headers: a property twice (which column is x?), a second vertex element
+    # (which one holds the points?). Each names the file and the header line.
+    printf 'ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float x\nproperty float z\nend_header\n1 2 3 4\n' >twice_x.ply
+    expect 1 'twice_x.ply:6: property "x" appears twice in element "vertex" (the first at line 4)' \
+        "$CAMPROJ" project --calib "$calib" --points twice_x.ply -o hostile_out.csv
+    printf 'ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\nend_header\n0 0 1\n0 0 2\n' >two_vertex.ply
+    expect 1 'two_vertex.ply:7: a second element "vertex" (the first at line 3)' \
+        "$CAMPROJ" project --calib "$calib" --points two_vertex.ply -o hostile_out.csv
     for out in hostile_out.png hostile_out.csv hostile_out.json; do
         [ -e "$out" ] && fail "a hostile input gave an output file ($out)"
     done
@@ -167,7 +175,7 @@ usage)
     printf 'x,y,z\n1,2,3\n1,2\n' >pts.csv
     expect 1 "pts.csv:3: expected a point" "$CAMPROJ" project --calib "$calib" --points pts.csv
     printf '1 FOV 640 480 500 500 320 240 0.9\n' >cameras.txt
-    expect 1 "OpenCV's calibration files hold Brown-Conrady and fisheye lenses" "$CAMPROJ" convert cameras.txt out.yml
+    expect 1 "OpenCV's calibration files hold brown_conrady and kannala_brandt (fisheye) lenses, not fov" "$CAMPROJ" convert cameras.txt out.yml
     printf '%%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\ncamera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [ 500, 1.5, 320, 0, 500, 240, 0, 0, 1 ]\n' >skew.yml
     expect 1 "COLMAP cameras have no skew" "$CAMPROJ" convert skew.yml cameras_out.txt
     expect 1 "skew.yml: --board needs board_width, board_height and square_size" "$CAMPROJ" project --calib skew.yml --board
@@ -220,10 +228,14 @@ convert)
     ok "$CAMPROJ" convert camchain.yaml cam1.txt --camera 1
     grep -q "^1 OPENCV_FISHEYE 640 480 " cam1.txt || fail "cam1.txt: $(tail -1 cam1.txt)"
     expect 1 "the rig has 2 cameras" "$CAMPROJ" convert camchain.yaml x.txt --camera 5
-    expect 1 "COLMAP has no model for distortion model 5" "$CAMPROJ" convert basalt.json cam0.txt
+    expect 1 "COLMAP has no model for the lens double_sphere" "$CAMPROJ" convert basalt.json cam0.txt
     ok "$CAMPROJ" convert cam1.txt single.yaml --to kalibr
     grep -q "distortion_model: equidistant" single.yaml || fail "single.yaml: not a camchain"
     expect 1 "Kalibr's radtan has k1 k2 p1 p2 only" "$CAMPROJ" convert d.txt bad.yaml --to kalibr
+    # A lens a format cannot hold is named by its name, never its enum number.
+    printf 'cam0:\n  camera_model: omni\n  intrinsics: [0.8, 400, 400, 320, 240]\n  distortion_model: radtan\n  distortion_coeffs: [0.01, 0, 0, 0]\n  resolution: [640, 480]\n' >omni.yaml
+    expect 1 "Basalt has no camera for the lens mei" "$CAMPROJ" convert omni.yaml omni.json
+    grep -q "model [0-9]" err.txt && fail "a lens named by its number: $(cat err.txt)"
     ;;
 
 project)
@@ -235,6 +247,26 @@ project)
     pose=$("$CLI_CHECK" view-pose "$calib" 5)
     ok "$CAMPROJ" project --calib "$calib" --rvec "${pose% *}" --tvec "${pose#* }" --board -o pose5.csv
     ok cmp view5.csv pose5.csv
+    # Two outputs that are one file, however spelled: refused before anything is written,
+    # whether the file exists yet or not.
+    mkdir -p sub
+    ln -s sub linkdir
+    for pair in "d.tiff ./d.tiff" "d.tiff sub/../d.tiff" "sub/d.tiff linkdir/d.tiff"; do
+        expect 2 "name the same file" "$CAMPROJ" project --calib "$calib" --board \
+            --depth "${pair% *}" --index "${pair#* }"
+        [ -e "${pair% *}" ] && fail "an output was written: ${pair% *}"
+    done
+    expect 2 "-o o.tiff and --depth ./o.tiff name the same file" "$CAMPROJ" project --calib "$calib" \
+        --board -o o.tiff --depth ./o.tiff
+    : >existing.tiff
+    ln existing.tiff hard.tiff
+    ln -s existing.tiff soft.tiff
+    ln -s not_yet.tiff dangling.tiff
+    expect 2 "name the same file" "$CAMPROJ" project --calib "$calib" --board --depth existing.tiff --index hard.tiff
+    expect 2 "name the same file" "$CAMPROJ" project --calib "$calib" --board --depth soft.tiff --index existing.tiff
+    expect 2 "name the same file" "$CAMPROJ" project --calib "$calib" --board --depth dangling.tiff --index not_yet.tiff
+    [ -s existing.tiff ] && fail "existing.tiff was written"
+    [ -e not_yet.tiff ] && fail "not_yet.tiff was written"
     # Clouds from CSV, PLY and standard input, written as CSV, PLY and raw float32.
     ok "$CLI_CHECK" make-points cloud.csv 10001
     ok "$CLI_CHECK" make-points cloud.ply 10001
@@ -409,7 +441,13 @@ undistort)
         "$CAMPROJ" undistort --calib fov.txt "$DATA/left01.jpg" -o x.png --view fisheye
     expect 2 "--alpha and --balance choose a pinhole camera" \
         "$CAMPROJ" undistort --calib fov.txt "$DATA/left01.jpg" -o x.png --view cylindrical --alpha 1
-    expect 1 "--fov" "$CAMPROJ" undistort --calib fov.txt "$DATA/left01.jpg" -o x.png --view stereographic --fov 360x90
+    # The refusal speaks the degrees typed, and whether the bound itself is allowed.
+    expect 2 "--fov 360x90: the stereographic view's horizontal field of view must be more than 0 and less than 360 degrees" \
+        "$CAMPROJ" undistort --calib fov.txt "$DATA/left01.jpg" -o x.png --view stereographic --fov 360x90
+    expect 2 "--fov 180x70: the pinhole view's horizontal field of view must be more than 0 and less than 180 degrees" \
+        "$CAMPROJ" undistort --calib fov.txt "$DATA/left01.jpg" -o x.png --fov 180x70
+    expect 2 "--fov 360x181: the equirectangular view's vertical field of view must be more than 0 and at most 180 degrees" \
+        "$CAMPROJ" undistort --calib fov.txt "$DATA/left01.jpg" -o x.png --view equirectangular --fov 360x181
     ;;
 
 bench)
