@@ -7,7 +7,8 @@
  * The two cameras are perspective cameras (image plane in front) with the same image size,
  * both with no or Brown-Conrady distortion (cv::stereoRectify) or both Kannala-Brandt
  * (cv::fisheye::stereoRectify: the new intrinsics of each from
- * camproj_new_intrinsics_balance, the smaller focal length, horizontal pairs only); only
+ * camproj_new_intrinsics_balance, the smaller focal length, horizontal pairs only; the
+ * wide-angle lenses are refused, see camproj_stereo_rectify()); only
  * their intrinsics, lens and size are used. `relative` is the pose of the second camera relative to
  * the first, as cv::stereoRectify's R and T: X_2 = R X_1 + T (world units of T). Each camera is
  * turned half of R, then both about the axis that aligns the baseline with x (horizontal stereo,
@@ -87,10 +88,27 @@ typedef struct camproj_stereo_rectification {
 
 /**
  * Rectifies the pair `first`, `second` with `relative` (the second camera's pose from the
- * first's frame; T must not be zero). `options` may be NULL for the defaults. Fails with
- * INVALID_ARGUMENT (nothing written) on: invalid cameras, models or sizes other than the
- * above (a Kannala-Brandt camera with another lens, a vertical fisheye pair), a non-rigid
- * or zero-baseline `relative`, invalid options.
+ * first's frame; T must not be zero). `options` may be NULL for the defaults. R1 and R2
+ * depend on T's direction only, whatever its length; P2 and Q carry its length.
+ *
+ * Every pair cv::stereoRectify rectifies is rectified, an in-plane roll of 180 degrees (a
+ * camera mounted upside down) and a baseline far off the x axis included; where the
+ * rectified border encloses no rectangle (rolls of about 45 degrees or more), the valid
+ * regions are empty (0 x 0), as OpenCV's are.
+ *
+ * Fails with INVALID_ARGUMENT (nothing written) on, and only on:
+ * - invalid cameras, cameras that are not perspective with the image plane in front, or
+ *   without an image size, or of two sizes;
+ * - a lens other than none or brown_conrady for both (cv::stereoRectify) or kannala_brandt
+ *   for both (cv::fisheye::stereoRectify): the wide-angle lenses (unified,
+ *   extended_unified, double_sphere, fov, mei, fisheye624, thin_prism_fisheye) are refused,
+ *   as are mixed pairs;
+ * - a vertical fisheye pair (OpenCV's fisheye method lays the baseline on x only);
+ * - a corner pixel the lens cannot undistort (a lens that folds back inside the image);
+ * - a non-rigid `relative`, a non-finite or zero T, or a T so short that the rectified
+ *   baseline has no finite inverse (Q), or so long that it overflows P2;
+ * - rectified cameras of no positive focal length (an alpha scale that collapses);
+ * - invalid options, and a new size above INT32_MAX (the regions are int32).
  */
 CAMPROJ_API camproj_status camproj_stereo_rectify(const camproj_camera *first,
                                                   const camproj_camera *second,

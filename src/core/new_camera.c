@@ -73,10 +73,6 @@ camproj_status cp_undistort_rectangles(const cp_camera *c, const cp_rectify *r, 
                 inner->y1 = fmin(inner->y1, y);
         }
     }
-    if (!(inner->x1 > inner->x0 && inner->y1 > inner->y0))
-        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
-                        "the undistorted image border encloses no rectangle (the image plane "
-                        "convention or the distortion turns it inside out)");
     return CAMPROJ_OK;
 }
 
@@ -105,6 +101,10 @@ camproj_status camproj_new_intrinsics_alpha(const camproj_camera *camera, double
     cp_rectify none;
     memset(&none, 0, sizeof none);
     CP_TRY(cp_undistort_rectangles(&c, &none, w, h, &in, &outr));
+    if (cp_rect_empty(&in))
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
+                        "the undistorted image border encloses no rectangle (the image plane "
+                        "convention or the distortion turns it inside out)");
     /* The projections that map each rectangle onto the new image, then their blend. */
     double fx0 = (nw - 1) / (in.x1 - in.x0), fy0 = (nh - 1) / (in.y1 - in.y0);
     double fx1 = (nw - 1) / (outr.x1 - outr.x0), fy1 = (nh - 1) / (outr.y1 - outr.y0);

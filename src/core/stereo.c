@@ -4,6 +4,7 @@
 
 #include <float.h>
 #include <math.h>
+#include <stdint.h>
 #include <string.h>
 
 #include "camproj/rotation.h"
@@ -34,6 +35,15 @@ static camproj_status check_camera(const camproj_camera *c, const char *name, cp
                         name);
     if (c->image_width == 0 || c->image_height == 0)
         return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "%s has no image size", name);
+    /* Bouguet's method rectifies through normalised points: the wide-angle lenses, whose
+     * rays may lie behind the camera's plane, have no such points for all of theirs. */
+    const camproj_distortion_model lens = c->distortion.model;
+    if (lens != CAMPROJ_DISTORTION_NONE && lens != CAMPROJ_DISTORTION_BROWN_CONRADY &&
+        lens != CAMPROJ_DISTORTION_KANNALA_BRANDT)
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
+                        "%s has the lens %s: stereo rectification takes none or brown_conrady "
+                        "(cv::stereoRectify) and kannala_brandt (cv::fisheye::stereoRectify)",
+                        name, camproj_distortion_model_name(lens));
     return CAMPROJ_OK;
 }
 
@@ -81,7 +91,8 @@ static camproj_roi valid_region(const cp_rect *in, double c0x, double c0y, doubl
     const double x = ceil((in->x0 - c0x) * s + cx), y = ceil((in->y0 - c0y) * s + cy);
     const double rw = floor((in->x1 - in->x0) * s), rh = floor((in->y1 - in->y0) * s);
     const double x0 = fmax(x, 0.0), y0 = fmax(y, 0.0), x1 = fmin(x + rw, w), y1 = fmin(y + rh, h);
-    if (!(x1 > x0 && y1 > y0))
+    /* w and h are at most INT32_MAX (checked), so a non-empty region fits int32. */
+    if (!(x1 > x0 && y1 > y0) || !isfinite(x0 + y0 + x1 + y1))
         return (camproj_roi){0, 0, 0, 0};
     return (camproj_roi){(int32_t)x0, (int32_t)y0, (int32_t)(x1 - x0), (int32_t)(y1 - y0)};
 }
@@ -140,6 +151,9 @@ static camproj_status fisheye_rectified(const camproj_camera *first, const campr
         return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
                         "the rectified cameras are degenerate (focal length %g, baseline %g)", f,
                         t2.x);
+    if (!isfinite(t2.x * f))
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
+                        "the baseline %g times the focal length %g overflows P2", t2.x, f);
     camproj_stereo_rectification r;
     memset(&r, 0, sizeof r);
     r.R1 = rot[0];
@@ -195,6 +209,11 @@ static camproj_status rectify_checked(const camproj_camera *first, const camproj
         return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
                         "options.new_width x new_height %ux%u: give both, or 0 x 0", o->new_width,
                         o->new_height);
+    if (o->new_width > INT32_MAX || o->new_height > INT32_MAX)
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
+                        "options.new_width x new_height %ux%u: the valid regions (int32) hold "
+                        "sizes up to %d",
+                        o->new_width, o->new_height, INT32_MAX);
     CP_TRY(cp_check_rotation(relative->R, "relative.R"));
     const camproj_vec3 T = relative->t;
     if (!(isfinite(T.x) && isfinite(T.y) && isfinite(T.z)))
@@ -212,7 +231,11 @@ static camproj_status rectify_checked(const camproj_camera *first, const camproj
     camproj_mat3 half;
     CP_TRY(
         camproj_rotation_from_rvec((camproj_vec3){-0.5 * om.x, -0.5 * om.y, -0.5 * om.z}, &half));
-    const camproj_vec3 t = cp_mat3_apply(half, T);
+    /* The rotations depend on T's direction only: work on T scaled to a largest component
+     * of 1, so that no square under- or overflows whatever T's size (1e-300 to 1e300). */
+    const double t_scale = fmax(fabs(T.x), fmax(fabs(T.y), fabs(T.z)));
+    const camproj_vec3 T_unit = {T.x / t_scale, T.y / t_scale, T.z / t_scale};
+    const camproj_vec3 t = cp_mat3_apply(half, T_unit);
     const int idx = fabs(t.x) > fabs(t.y) ? 0 : 1;
     const double c = idx == 0 ? t.x : t.y, nt = sqrt(t.x * t.x + t.y * t.y + t.z * t.z);
     const camproj_vec3 uu = {idx == 0 ? (c > 0 ? 1.0 : -1.0) : 0.0,
@@ -226,8 +249,14 @@ static camproj_status rectify_checked(const camproj_camera *first, const camproj
     camproj_mat3 turn;
     CP_TRY(camproj_rotation_from_rvec(ww, &turn));
     camproj_mat3 rot[2] = {cp_mat3_mul(turn, cp_mat3_t(half)), cp_mat3_mul(turn, half)};
+    /* The baseline keeps T's scale: P2 and Q carry it, or the pair is refused. */
     const camproj_vec3 t2 = cp_mat3_apply(rot[1], T);
     const double baseline = idx == 0 ? t2.x : t2.y;
+    if (!isfinite(1.0 / baseline))
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
+                        "relative.t of length about %g: the rectified baseline %g has no finite "
+                        "inverse for Q",
+                        t_scale, baseline);
 
     if (fisheye)
         return fisheye_rectified(first, second, cam, rot, t2, idx, o, new_w, new_h, out);
@@ -282,6 +311,9 @@ static camproj_status rectify_checked(const camproj_camera *first, const camproj
         return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
                         "the rectified cameras are degenerate (focal length %g, baseline %g)", fs,
                         baseline);
+    if (!isfinite(baseline * fs))
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
+                        "the baseline %g times the focal length %g overflows P2", baseline, fs);
 
     camproj_stereo_rectification r;
     memset(&r, 0, sizeof r);
