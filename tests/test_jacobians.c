@@ -385,7 +385,7 @@ START_TEST(matches_opencv_project_points)
            *theirs = malloc(2 * n * 24 * sizeof *theirs), *uv = malloc(2 * n * sizeof *uv);
     ck_assert(ours && theirs && uv);
     camproj_input_view in = camproj_input_packed(pts, n, 3, CAMPROJ_SCALAR_FLOAT64);
-    CK_OK(camproj_project_jacobian_opencv(ctx, &cam, &in, ours, 2 * n * cols, NULL, NULL));
+    CK_OK(camproj_project_jacobian_opencv(ctx, &cam, NULL, &in, ours, 2 * n * cols, NULL, NULL));
     camproj_vec3 rv, tv;
     CK_OK(camproj_extrinsics_to_rvec_tvec(&e, &rv, &tv));
     double rvec[3] = {rv.x, rv.y, rv.z}, tvec[3] = {tv.x, tv.y, tv.z}, K[9];
@@ -548,8 +548,8 @@ START_TEST(same_on_every_backend)
     ck_assert(a && b);
     camproj_input_view in = camproj_input_packed(pts, n, 3, CAMPROJ_SCALAR_FLOAT64);
     camproj_point_counts ca, cb;
-    CK_OK(camproj_project_jacobian_opencv(cpu, &cam, &in, a, 2 * n * cols, NULL, &ca));
-    CK_OK(camproj_project_jacobian_opencv(gpu, &cam, &in, b, 2 * n * cols, NULL, &cb));
+    CK_OK(camproj_project_jacobian_opencv(cpu, &cam, NULL, &in, a, 2 * n * cols, NULL, &ca));
+    CK_OK(camproj_project_jacobian_opencv(gpu, &cam, NULL, &in, b, 2 * n * cols, NULL, &cb));
     ck_assert_mem_eq(a, b, 2 * n * cols * sizeof *a);
     ck_assert_mem_eq(ca.counts, cb.counts, sizeof ca.counts);
     ck_assert_uint_eq(ca.counts[CAMPROJ_POINT_OK], n);
@@ -613,27 +613,27 @@ START_TEST(bad_input_writes_nothing)
               CAMPROJ_ERROR_INVALID_ARGUMENT);
     CK_STATUS(camproj_project_jacobians(NULL, &cam, &in, &o, NULL), CAMPROJ_ERROR_INVALID_ARGUMENT);
     /* OpenCV's layout: too small, the wrong models, overlapping the points. */
-    CK_STATUS(camproj_project_jacobian_opencv(ctx, &cam, &in, buf, 2 * n * 15 - 1, NULL, NULL),
+    CK_STATUS(camproj_project_jacobian_opencv(ctx, &cam, NULL, &in, buf, 2 * n * 15 - 1, NULL, NULL),
               CAMPROJ_ERROR_INVALID_ARGUMENT);
-    CK_STATUS(camproj_project_jacobian_opencv(ctx, &cam, &in, NULL, 0, NULL, NULL),
+    CK_STATUS(camproj_project_jacobian_opencv(ctx, &cam, NULL, &in, NULL, 0, NULL, NULL),
               CAMPROJ_ERROR_INVALID_ARGUMENT);
     camproj_camera kb = make_camera(&rng, KIND_KB), weak = make_camera(&rng, KIND_WEAK_BC5);
     CK_STATUS(
-        camproj_project_jacobian_opencv(ctx, &kb, &in, buf, sizeof buf / sizeof buf[0], NULL, NULL),
+        camproj_project_jacobian_opencv(ctx, &kb, NULL, &in, buf, sizeof buf / sizeof buf[0], NULL, NULL),
         CAMPROJ_ERROR_INVALID_ARGUMENT);
-    CK_STATUS(camproj_project_jacobian_opencv(ctx, &weak, &in, buf, sizeof buf / sizeof buf[0],
+    CK_STATUS(camproj_project_jacobian_opencv(ctx, &weak, NULL, &in, buf, sizeof buf / sizeof buf[0],
                                               NULL, NULL),
               CAMPROJ_ERROR_INVALID_ARGUMENT);
-    CK_STATUS(camproj_project_jacobian_opencv(ctx, &affine, &in, buf, sizeof buf / sizeof buf[0],
+    CK_STATUS(camproj_project_jacobian_opencv(ctx, &affine, NULL, &in, buf, sizeof buf / sizeof buf[0],
                                               NULL, NULL),
               CAMPROJ_ERROR_INVALID_ARGUMENT);
-    CK_STATUS(camproj_project_jacobian_opencv(ctx, &cam, &in, pts, 2 * n * 15, NULL, NULL),
+    CK_STATUS(camproj_project_jacobian_opencv(ctx, &cam, NULL, &in, pts, 2 * n * 15, NULL, NULL),
               CAMPROJ_ERROR_BUFFER_OVERLAP);
     for (size_t i = 0; i < sizeof buf / sizeof buf[0]; i++)
         ck_assert(buf[i] == sentinel);
     /* No points: nothing to do, nothing written, and OK. */
     camproj_input_view none = camproj_input_packed(pts, 0, 3, CAMPROJ_SCALAR_FLOAT64);
-    CK_OK(camproj_project_jacobian_opencv(ctx, &cam, &none, NULL, 0, NULL, NULL));
+    CK_OK(camproj_project_jacobian_opencv(ctx, &cam, NULL, &none, NULL, 0, NULL, NULL));
     free(pts);
     camproj_context_destroy(ctx);
 }

@@ -516,7 +516,7 @@ START_TEST(bad_input)
     camproj_context *ctx = cpu_context(1);
     double xyz[3] = {0.1, 0.2, 1}, jac[22];
     camproj_input_view in = camproj_input_packed(xyz, 1, 3, CAMPROJ_SCALAR_FLOAT64);
-    CK_STATUS(camproj_project_jacobian_opencv(ctx, &cam, &in, jac, 22, NULL, NULL),
+    CK_STATUS(camproj_project_jacobian_opencv(ctx, &cam, NULL, &in, jac, 22, NULL, NULL),
               CAMPROJ_ERROR_INVALID_ARGUMENT);
     ck_assert_ptr_nonnull(strstr(camproj_last_error_message(), "no layout"));
     camproj_context_destroy(ctx);

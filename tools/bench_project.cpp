@@ -398,7 +398,7 @@ void bench_jacobians(const Scene &sc, camproj_context *cpu, const cv::Mat &pts, 
     camproj_input_view in = camproj_input_packed(pts.data, n, 3, type);
     camproj_output_view st = camproj_output_packed(status.data(), n, 1, CAMPROJ_SCALAR_UINT8);
     double t_cpu = median_ms(repeats, [&] {
-        check(camproj_project_jacobian_opencv(cpu, &sc.cam, &in, ours.data(), ours.size(), &st,
+        check(camproj_project_jacobian_opencv(cpu, &sc.cam, nullptr, &in, ours.data(), ours.size(), &st,
                                               nullptr),
               "jacobian");
     });

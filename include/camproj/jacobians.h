@@ -9,7 +9,11 @@
  * pixels per unit of the parameter:
  * - by the world point X_w (pixels per world unit);
  * - by the pose's rotation vector rvec (OpenCV's, R = exp([rvec]x), pixels per radian)
- *   and translation tvec (the extrinsics' t, world units), at the camera's extrinsics;
+ *   and translation tvec (the extrinsics' t, world units), at the camera's extrinsics. A
+ *   camera holds R, not the vector it came from: camproj_project_jacobians() takes the
+ *   derivatives by R's own rotation vector, camproj_rotation_to_rvec(R) (|rvec| <= pi).
+ *   Two vectors of one R (rvec and rvec (1 - 2 pi / |rvec|)) have different derivatives,
+ *   so camproj_project_jacobian_opencv() takes the caller's rvec, as cv::projectPoints;
  * - by the intrinsics fx, fy, cx, cy, skew in pixels (for intrinsics made from physical
  *   units: by the pixel values they give);
  * - by the lens coefficients in the distortion's own order and count (Brown-Conrady as
@@ -19,9 +23,11 @@
  * Weak perspective cameras have the same parameters (with z_ref fixed); affine cameras
  * have only the point and pose derivatives (their matrix is their intrinsics).
  *
- * Statuses are camproj_project_points()': a point gets derivatives where it gets a pixel
- * (OK, or OUTSIDE_IMAGE when the camera has an image size); every other point's
- * derivatives are NaN, never a value that could pass for one.
+ * Statuses and pixels are camproj_project_points()': a point gets derivatives where it
+ * gets a pixel (OK, or OUTSIDE_IMAGE when the camera has an image size); every other
+ * point's derivatives are NaN, never a value that could pass for one. A derivative that
+ * overflows its output (a point at 1e300, or at a depth of 1e-160) is written as the
+ * infinity or NaN it evaluates to; it never changes the point's status.
  *
  * Computed on the host on every backend (the work is a few hundred flops a point; on
  * Vulkan the points would cross to the device and back for no gain). The rules of
@@ -61,7 +67,10 @@ CAMPROJ_API camproj_status camproj_project_jacobians(camproj_context *ctx,
                                                      camproj_point_counts *counts);
 
 /**
- * The Jacobian in cv::projectPoints' layout, so that OpenCV code can swap it in: a
+ * The Jacobian in cv::projectPoints' layout, so that OpenCV code can swap it in, `rvec`
+ * being the rotation vector cv::projectPoints was given (any length; the camera's R must
+ * be its rotation, exp([rvec]x), to 1e-9 in every entry, else INVALID_ARGUMENT), or NULL
+ * for camproj_rotation_to_rvec(R) as camproj_project_jacobians() takes. The result is a
  * row-major float64 matrix of 2N rows (u of point i in row 2i, v in row 2i + 1) and
  * 10 + ndist columns: rvec (3), tvec (3), fx, fy, cx, cy, then the ndist distortion
  * coefficients (the camera's Brown-Conrady count, 0 without distortion). `jacobian` holds
@@ -73,6 +82,7 @@ CAMPROJ_API camproj_status camproj_project_jacobians(camproj_context *ctx,
  */
 CAMPROJ_API camproj_status camproj_project_jacobian_opencv(camproj_context *ctx,
                                                            const camproj_camera *camera,
+                                                           const camproj_vec3 *rvec,
                                                            const camproj_input_view *points,
                                                            double *jacobian, size_t capacity,
                                                            const camproj_output_view *status,

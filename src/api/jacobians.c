@@ -46,22 +46,16 @@ static unsigned values_of(const cp_point_jacobian *j, int k, unsigned lens_count
     }
 }
 
-/* A pixel or derivative that is not finite, or beyond a float32 output: the point is
- * NONFINITE, as camproj_project_points makes a pixel beyond its output. */
-static bool writable(const jacobian_pass *p, const cp_point_jacobian *j)
+/* The pixel decides the status, exactly as camproj_project_points decides it: a pixel
+ * that is not finite or lies beyond a float32 output makes the point NONFINITE. The
+ * derivatives do not: one that overflows (a point at 1e300, or at z = 1e-160) is written
+ * as the infinity (or NaN) it is, beside the projection's status and pixel. */
+static bool pixel_writable(const jacobian_pass *p, const cp_point_jacobian *j)
 {
-    double values[2 * CP_JACOBIAN_MAX_LENS];
-    for (int k = OUT_PIXELS; k < OUT_COUNT; k++) {
-        const bool wanted = p->out[k].data || (p->opencv && k != OUT_PIXELS && k != OUT_POINT);
-        if (!wanted)
-            continue;
-        const unsigned n = values_of(j, k, p->setup.lens_count, values);
-        const camproj_scalar_type type = p->out[k].data ? p->out[k].type : CAMPROJ_SCALAR_FLOAT64;
-        for (unsigned c = 0; c < n; c++)
-            if (!isfinite(values[c]) || !cp_view_fits_as(values[c], type))
-                return false;
-    }
-    return true;
+    if (!isfinite(j->u) || !isfinite(j->v))
+        return false;
+    const cp_view *px = &p->out[OUT_PIXELS];
+    return !px->data || (cp_view_fits_as(j->u, px->type) && cp_view_fits_as(j->v, px->type));
 }
 
 static void write_opencv_rows(const jacobian_pass *p, size_t i, const cp_point_jacobian *j)
@@ -94,7 +88,7 @@ static void jacobian_points(const jacobian_pass *p, size_t k0, size_t k1, size_t
             cp_project_jacobian(&p->setup, w, &jac);
             const bool has_pixel =
                 jac.status == CAMPROJ_POINT_OK || jac.status == CAMPROJ_POINT_OUTSIDE_IMAGE;
-            if (has_pixel && !writable(p, &jac))
+            if (has_pixel && !pixel_writable(p, &jac))
                 cp_point_jacobian_invalidate(&jac, CAMPROJ_POINT_NONFINITE);
             for (int k = 0; k < OUT_COUNT; k++) {
                 if (!p->out[k].data)
@@ -130,12 +124,13 @@ static camproj_status run(camproj_context *ctx, const jacobian_pass *p,
     return CAMPROJ_OK;
 }
 
-static camproj_status prepare(const camproj_camera *camera, const camproj_input_view *points,
-                              jacobian_pass *p)
+static camproj_status prepare(const camproj_camera *camera, const camproj_vec3 *rvec,
+                              const camproj_input_view *points, jacobian_pass *p)
 {
     CP_CHECK_NOT_NULL(points, "points");
     memset(p, 0, sizeof *p);
-    CP_TRY(cp_jacobian_setup_init(camera, &p->setup)); /* checks the camera, NULL included */
+    /* checks the camera, NULL included */
+    CP_TRY(cp_jacobian_setup_init(camera, rvec, &p->setup));
     return cp_check_input_view(points, 3, "points", &p->points);
 }
 
@@ -146,7 +141,7 @@ static camproj_status jacobians_checked(camproj_context *ctx, const camproj_came
 {
     CP_CHECK_NOT_NULL(outputs, "outputs");
     jacobian_pass p;
-    CP_TRY(prepare(camera, points, &p));
+    CP_TRY(prepare(camera, NULL, points, &p));
     const size_t n = p.points.count;
     const camproj_output_view *views[OUT_COUNT] = {&outputs->pixels,     &outputs->point,
                                                    &outputs->rotation,   &outputs->translation,
@@ -190,12 +185,13 @@ camproj_status camproj_project_jacobians(camproj_context *ctx, const camproj_cam
 }
 
 static camproj_status opencv_checked(camproj_context *ctx, const camproj_camera *camera,
+                                     const camproj_vec3 *rvec,
                                      const camproj_input_view *points, double *jacobian,
                                      size_t capacity, const camproj_output_view *status,
                                      camproj_point_counts *counts)
 {
     jacobian_pass p;
-    CP_TRY(prepare(camera, points, &p));
+    CP_TRY(prepare(camera, rvec, points, &p));
     if (camera->model != CAMPROJ_CAMERA_PERSPECTIVE)
         return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
                         "cv::projectPoints' layout is for perspective cameras");
@@ -234,11 +230,12 @@ static camproj_status opencv_checked(camproj_context *ctx, const camproj_camera 
 }
 
 camproj_status camproj_project_jacobian_opencv(camproj_context *ctx, const camproj_camera *camera,
+                                               const camproj_vec3 *rvec,
                                                const camproj_input_view *points, double *jacobian,
                                                size_t capacity, const camproj_output_view *status,
                                                camproj_point_counts *counts)
 {
     CP_CHECK_NOT_NULL(ctx, "ctx");
     return cp_report(ctx, __func__,
-                     opencv_checked(ctx, camera, points, jacobian, capacity, status, counts));
+                     opencv_checked(ctx, camera, rvec, points, jacobian, capacity, status, counts));
 }

@@ -18,8 +18,11 @@ typedef struct cp_jacobian_setup {
     double tilt[9], tilt_d[2][9];
 } cp_jacobian_setup;
 
-/* Checks and prepares `camera` (any model; an affine camera has no intrinsics or lens). */
-camproj_status cp_jacobian_setup_init(const camproj_camera *camera, cp_jacobian_setup *out);
+/* Checks and prepares `camera` (any model; an affine camera has no intrinsics or lens).
+ * The rotation derivatives are by `rvec` (which must give the camera's R), or by R's own
+ * rotation vector when it is NULL. */
+camproj_status cp_jacobian_setup_init(const camproj_camera *camera, const camproj_vec3 *rvec,
+                                      cp_jacobian_setup *out);
 
 /* One point's pixel, status and derivatives, each a 2-row block (u, then v) in
  * row-major order. The derivatives are NaN unless the status is OK or OUTSIDE_IMAGE. */

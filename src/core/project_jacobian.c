@@ -37,14 +37,40 @@ static void right_jacobian(camproj_vec3 r, double out[9])
         }
 }
 
-camproj_status cp_jacobian_setup_init(const camproj_camera *camera, cp_jacobian_setup *out)
+/* The caller's rvec must be the rotation the camera holds: exp([rvec]x) = R to 1e-9. */
+static camproj_status check_rvec(const camproj_camera *camera, camproj_vec3 rvec)
+{
+    if (!(isfinite(rvec.x) && isfinite(rvec.y) && isfinite(rvec.z)))
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "rvec (%g, %g, %g) is not finite", rvec.x,
+                        rvec.y, rvec.z);
+    camproj_mat3 r;
+    CP_TRY(camproj_rotation_from_rvec(rvec, &r));
+    double worst = 0.0;
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++)
+            worst = fmax(worst, fabs(r.m[i][j] - camera->extrinsics.R.m[i][j]));
+    if (!(worst <= 1e-9))
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
+                        "rvec (%.17g, %.17g, %.17g) is not the camera's rotation (its matrix "
+                        "differs from the camera's R by %g)",
+                        rvec.x, rvec.y, rvec.z, worst);
+    return CAMPROJ_OK;
+}
+
+camproj_status cp_jacobian_setup_init(const camproj_camera *camera, const camproj_vec3 *rvec,
+                                      cp_jacobian_setup *out)
 {
     CP_CHECK_NOT_NULL(camera, "camera");
     memset(out, 0, sizeof *out);
     CP_TRY(cp_prepare_camera(camera, &out->camera));
-    camproj_vec3 rvec;
-    CP_TRY(camproj_rotation_to_rvec(camera->extrinsics.R, &rvec));
-    right_jacobian(rvec, out->right_jacobian);
+    camproj_vec3 r;
+    if (rvec) {
+        CP_TRY(check_rvec(camera, *rvec));
+        r = *rvec;
+    } else {
+        CP_TRY(camproj_rotation_to_rvec(camera->extrinsics.R, &r));
+    }
+    right_jacobian(r, out->right_jacobian);
     const camproj_distortion *d = &camera->distortion;
     out->lens_count = d->model == CAMPROJ_DISTORTION_NONE ? 0 : d->count;
     static const double eye[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
