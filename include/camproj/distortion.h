@@ -31,7 +31,13 @@
  *   where Z > -w rho (w as UCM's).
  * - ::CAMPROJ_DISTORTION_DOUBLE_SPHERE (Usenko et al. 2018), xi in (-1, 1), alpha in
  *   [0, 1]: with Z' = xi d + Z and d2 = |(X, Y, Z')|, (X, Y) / (alpha d2 + (1 - alpha) Z').
- *   Valid where Z > -w2 d, w2 = (w1 + xi) / sqrt(2 w1 xi + xi^2 + 1), w1 as UCM's w.
+ *   Valid where the second sphere's point (X, Y, Z') lies inside UCM's cone, that is for
+ *   rays at an angle theta from the axis with cos(theta) > -xi (1 - w1^2) -
+ *   w1 sqrt(1 - xi^2 (1 - w1^2)), w1 as UCM's w (camproj_distortion_valid_angle()). The
+ *   cone Z > -w2 d, w2 = (w1 + xi) / sqrt(2 w1 xi + xi^2 + 1), that Usenko et al. 2018
+ *   publish is this edge only at xi = 0: for xi = -0.9, alpha = 0.1 it admits a ray 45
+ *   degrees off axis that lies outside; for xi = 0.9, alpha = 0.9 it excludes a ray at 150
+ *   degrees that camproj projects.
  * - ::CAMPROJ_DISTORTION_FOV (Devernay and Faugeras 2001), w in (0, pi) radians: the
  *   distorted radius atan2(2 tan(w/2) r, Z) / w along (X, Y) / r (for Z > 0 the classic
  *   atan(2 r_u tan(w/2)) / w of the normalised radius r_u). Valid for every ray but the

@@ -156,14 +156,14 @@ class Camera:
                 ctx: Optional[Context] = None) -> Projection: ...
     def unproject(self, pixels: ArrayLike, depth: ArrayLike,
                   out: Optional[Sequence[Optional[np.ndarray]]] = None, ctx: Optional[Context] = None,
-                  *, max_iterations: int = 0, tolerance: float = 0.0) -> PointsResult: ...
+                  *, max_iterations: Optional[int] = None, tolerance: Optional[float] = None) -> PointsResult: ...
     def undistort_points(self, pixels: ArrayLike, R: Optional[ArrayLike] = None,
                          P: Optional[ArrayLike] = None,
                          out: Optional[Sequence[Optional[np.ndarray]]] = None,
-                         ctx: Optional[Context] = None, *, max_iterations: int = 0,
-                         tolerance: float = 0.0) -> PointsResult: ...
+                         ctx: Optional[Context] = None, *, max_iterations: Optional[int] = None,
+                         tolerance: Optional[float] = None) -> PointsResult: ...
     def jacobians(self, points: ArrayLike, ctx: Optional[Context] = None, *,
-                  opencv: bool = False) -> Any: ...
+                  opencv: bool = False, rvec: Optional[ArrayLike] = None) -> Any: ...
     def undistort_map(self, size: Optional[Size] = None, R: Optional[ArrayLike] = None,
                       new_K: Optional[ArrayLike] = None, projection: ViewProjection = "pinhole",
                       out: Optional[Tuple[np.ndarray, Optional[np.ndarray]]] = None,
@@ -177,13 +177,13 @@ class Camera:
                      ctx: Optional[Context] = None) -> DepthResult: ...
     def sample_colors(self, points: ArrayLike, image: np.ndarray, *, interpolation: Interpolation = "bilinear",
                       border: Border = "constant", border_value: float = 0.0, occlusion_aware: bool = False,
-                      depth: Optional[np.ndarray] = None, tolerance: float = 0.0,
-                      relative_tolerance: float = 0.0, splat_radius: int = 0,
+                      depth: Optional[np.ndarray] = None, tolerance: Optional[float] = None,
+                      relative_tolerance: Optional[float] = None, splat_radius: int = 0,
                       measure: Literal["z", "range"] = "z",
                       out: Optional[Tuple[Optional[np.ndarray], Optional[np.ndarray]]] = None,
                       ctx: Optional[Context] = None) -> ColorsResult: ...
-    def visibility(self, points: ArrayLike, depth: Optional[np.ndarray] = None, *, tolerance: float = 0.0,
-                   relative_tolerance: float = 0.0, splat_radius: int = 0,
+    def visibility(self, points: ArrayLike, depth: Optional[np.ndarray] = None, *, tolerance: Optional[float] = None,
+                   relative_tolerance: Optional[float] = None, splat_radius: int = 0,
                    measure: Literal["z", "range"] = "z", out: Optional[np.ndarray] = None,
                    ctx: Optional[Context] = None) -> VisibilityResult: ...
     model: str

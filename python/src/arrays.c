@@ -108,6 +108,28 @@ static int acquire(PyObject *obj, const char *arg, bool writable, Py_buffer *buf
     return -1;
 }
 
+/* Whether an array's elements are distinct bytes, as an output's must be: ordered by the
+ * size of their strides, each dimension's step must clear the whole span of the dimensions
+ * inside it (numpy's as_strided can make rows of 16 bytes 8 bytes apart). Conservative: a
+ * layout whose dimensions interleave without sharing a byte is refused too. */
+static bool elements_disjoint(const cpy_array *a)
+{
+    Py_ssize_t step[2] = {a->item_stride, a->row_stride};
+    size_t n[2] = {a->components, a->count};
+    for (int d = 0; d < 2; d++)
+        if (step[d] < 0)
+            step[d] = -step[d];
+    int inner = (n[1] > 1 && (n[0] <= 1 || step[1] < step[0])) ? 1 : 0;
+    int outer = 1 - inner;
+    size_t span = a->itemsize; /* bytes one element spans */
+    if (n[inner] > 1) {
+        if ((size_t)step[inner] < span)
+            return false;
+        span += (size_t)step[inner] * (n[inner] - 1);
+    }
+    return n[outer] <= 1 || (size_t)step[outer] >= span;
+}
+
 int cpy_array_get(PyObject *obj, const char *arg, bool writable, size_t count,
                   unsigned components, unsigned types, cpy_array *out)
 {
@@ -161,9 +183,12 @@ int cpy_array_get(PyObject *obj, const char *arg, bool writable, size_t count,
                    (size_t)out->row_stride >= row_bytes);
     if (out->count <= 1 && out->components > 1 && out->item_stride != (Py_ssize_t)out->itemsize)
         out->direct = false;
-    if (writable && out->count > 1 && out->row_stride == 0) {
-        PyErr_Format(PyExc_ValueError, "%s repeats one row (a stride of 0): it cannot receive results",
-                     arg);
+    if (writable && !elements_disjoint(out)) {
+        PyErr_Format(PyExc_ValueError,
+                     "%s has elements that overlap each other (strides (%zd, %zd) bytes for %zu x %u "
+                     "items of %zu bytes): it cannot receive results",
+                     arg, out->row_stride, out->item_stride, out->count, out->components,
+                     out->itemsize);
         goto fail;
     }
     out->owner = Py_NewRef(obj);
@@ -588,7 +613,12 @@ int cpy_matrix(PyObject *obj, const char *arg, int rows, int cols, double *out)
     Py_XDECREF(np);
     if (!a) {
         PyErr_Clear();
-        PyErr_Format(PyExc_TypeError, "%s must be a %dx%d matrix of numbers", arg, rows, cols);
+        if (cols)
+            PyErr_Format(PyExc_TypeError, "%s must be a %dx%d matrix of numbers, not %.80s", arg,
+                         rows, cols, Py_TYPE(obj)->tp_name);
+        else
+            PyErr_Format(PyExc_TypeError, "%s must be a sequence of %d numbers, not %.80s", arg,
+                         rows, Py_TYPE(obj)->tp_name);
         return -1;
     }
     Py_buffer b;

@@ -12,9 +12,20 @@
 
 PyTypeObject *cpy_camera_type;
 
-const char *const cpy_distortion_names[] = {
-    "none", "brown_conrady", "kannala_brandt", "unified", "extended_unified", "double_sphere",
-    "fov", "mei", "fisheye624", "thin_prism_fisheye", NULL};
+/* From the library's list of lens models, so that a model added there is known here. */
+#define CPY_MAX_LENS_MODELS 64
+const char *cpy_distortion_names[CPY_MAX_LENS_MODELS + 1];
+
+static void distortion_names_init(void)
+{
+    int n = 0;
+    while (n < CPY_MAX_LENS_MODELS &&
+           strcmp(camproj_distortion_model_name((camproj_distortion_model)n), "unknown") != 0) {
+        cpy_distortion_names[n] = camproj_distortion_model_name((camproj_distortion_model)n);
+        n++;
+    }
+    cpy_distortion_names[n] = NULL;
+}
 static const char *const model_names[] = {"perspective", "weak_perspective", "affine", NULL};
 static const char *const plane_names[] = {"front", "inverted", NULL};
 
@@ -58,33 +69,45 @@ PyObject *cpy_intrinsics_to_K(const camproj_intrinsics *k)
     return cpy_matrix_new(m, 3, 3);
 }
 
-/* A coefficient vector of any shape with one dimension (n,), (1, n), (n, 1); None: none. */
-static int coefficients(PyObject *obj, const char *arg, double *out, unsigned *count)
+/* A coefficient vector of any shape with one dimension (n,), (1, n), (n, 1); None: none.
+ * Errors say what `model` takes ("a sequence of 4, 5, 8, 12 or 14 numbers"). */
+static int coefficients(PyObject *obj, const char *arg, camproj_distortion_model model,
+                        double *out, unsigned *count)
 {
     *count = 0;
     if (!obj || obj == Py_None)
         return 0;
+    char expected[64];
+    if (model == CAMPROJ_DISTORTION_BROWN_CONRADY)
+        snprintf(expected, sizeof expected, "4, 5, 8, 12 or 14");
+    else
+        snprintf(expected, sizeof expected, "%u", camproj_distortion_model_count(model));
     PyObject *np = PyImport_ImportModule("numpy");
     PyObject *a = np ? PyObject_CallMethod(np, "ravel", "(O)", obj) : NULL;
     Py_XDECREF(np);
     if (!a)
-        return -1;
+        goto not_numbers;
     Py_ssize_t n = PyObject_Length(a);
     Py_DECREF(a);
     if (n < 0)
-        return -1;
+        goto not_numbers;
     if (n > CAMPROJ_MAX_DISTORTION_COEFFS + 2) {
         /* The library names the count it refuses; the binding only bounds its buffer. */
-        PyErr_Format(PyExc_ValueError, "%s has %zd coefficients; no lens model takes more than %d",
-                     arg, n, CAMPROJ_MAX_DISTORTION_COEFFS + 2);
+        PyErr_Format(PyExc_ValueError, "%s has %zd coefficients; %s takes %s", arg, n,
+                     camproj_distortion_model_name(model), expected);
         return -1;
     }
     if (n == 0)
         return 0;
     if (cpy_matrix(obj, arg, (int)n, 0, out) < 0)
-        return -1;
+        goto not_numbers;
     *count = (unsigned)n;
     return 0;
+not_numbers:
+    PyErr_Clear();
+    PyErr_Format(PyExc_TypeError, "%s must be a sequence of %s numbers (the %s lens), not %.80s",
+                 arg, expected, camproj_distortion_model_name(model), Py_TYPE(obj)->tp_name);
+    return -1;
 }
 
 /* Extrinsics from rvec/tvec (OpenCV) or R/t; both None: the identity. */
@@ -178,7 +201,7 @@ static PyObject *make_perspective(PyObject *k, int model, PyObject *d, PyObject 
     double coeffs[CAMPROJ_MAX_DISTORTION_COEFFS + 2];
     unsigned n;
     uint32_t w, h;
-    if (cpy_intrinsics_from_K(k, "K", &in) < 0 || coefficients(d, "D", coeffs, &n) < 0 ||
+    if (cpy_intrinsics_from_K(k, "K", &in) < 0 || coefficients(d, "D", (camproj_distortion_model)model, coeffs, &n) < 0 ||
         extrinsics_from(rvec, tvec, r, t, &ex) < 0 || cpy_size_from(size, &w, &h) < 0)
         return NULL;
     if (model != CAMPROJ_DISTORTION_NONE || n) {
@@ -392,7 +415,7 @@ static PyObject *get_intrinsic(PyObject *self, void *which)
 }
 static PyObject *get_distortion(PyObject *self, void *u)
 {
-    return PyUnicode_FromString(cpy_distortion_names[CAM(self)->distortion.model]);
+    return PyUnicode_FromString(camproj_distortion_model_name(CAM(self)->distortion.model));
 }
 static PyObject *get_D(PyObject *self, void *u)
 {
@@ -449,7 +472,7 @@ static PyObject *camera_repr(PyObject *self)
         snprintf(text, sizeof text,
                  "<camproj.Camera %s, fx %.6g fy %.6g cx %.6g cy %.6g, lens %s (%u), size %ux%u>",
                  model_names[c->model], c->intrinsics.fx, c->intrinsics.fy, c->intrinsics.cx,
-                 c->intrinsics.cy, cpy_distortion_names[c->distortion.model], c->distortion.count,
+                 c->intrinsics.cy, camproj_distortion_model_name(c->distortion.model), c->distortion.count,
                  c->image_width, c->image_height);
     return PyUnicode_FromString(text);
 }
@@ -526,24 +549,29 @@ static PyMethodDef camera_methods[] = {
      "out: (uv, depth, status) arrays to write into (entries None: not computed); the same "
      "arrays are returned. Nothing is written when the call fails. The GIL is released."},
     {"unproject", (PyCFunction)(void (*)(void))cpy_camera_unproject, METH_VARARGS | METH_KEYWORDS,
-     "unproject(pixels, depth, out=None, ctx=None, max_iterations=0, tolerance=0)\n--\n\n"
+     "unproject(pixels, depth, out=None, ctx=None, *, max_iterations=None, tolerance=None)\n--\n\n"
      "Pixels (n, 2) and their camera-frame depths (n,) back to world points (n, 3).\n"
      "Returns PointsResult(points, status) with .counts. The lens is inverted by Newton "
-     "steps (tolerance in pixels; 0: the library's defaults). The GIL is released."},
+     "steps: max_iterations in 1..1000 (None: 50), tolerance in pixels, > 0 (None: 1e-10). "
+     "The GIL is released."},
     {"undistort_points", (PyCFunction)(void (*)(void))cpy_camera_undistort_points, METH_VARARGS | METH_KEYWORDS,
-     "undistort_points(pixels, R=None, P=None, out=None, ctx=None, max_iterations=0, tolerance=0)\n--\n\n"
+     "undistort_points(pixels, R=None, P=None, out=None, ctx=None, *, max_iterations=None, "
+     "tolerance=None)\n--\n\n"
      "cv2.undistortPoints: distorted pixels (n, 2) to ideal ones, normalised (P None) or in "
      "the camera P (3x3 or 3x4, its left 3x3 used), after the rectification R. Returns "
      "PointsResult(points, status) with .counts; NOT_CONVERGED and OUT_OF_DOMAIN mark "
-     "pixels the lens cannot invert. The GIL is released."},
+     "pixels the lens cannot invert. max_iterations and tolerance as unproject's. The GIL is "
+     "released."},
     {"jacobians", (PyCFunction)(void (*)(void))cpy_camera_jacobians, METH_VARARGS | METH_KEYWORDS,
-     "jacobians(points, ctx=None, opencv=False)\n--\n\n"
+     "jacobians(points, ctx=None, *, opencv=False, rvec=None)\n--\n\n"
      "Derivatives of the projection at each point. Returns Jacobians(uv, point, rotation, "
      "translation, intrinsics, lens, status): uv (n, 2); point, rotation (by rvec), "
      "translation (by tvec) (n, 2, 3); intrinsics (n, 2, 5) by fx fy cx cy skew; lens "
      "(n, 2, count); all float64. opencv=True returns (J, status) with J (2n, 10 + count) "
      "in cv2.projectPoints' layout (rvec, tvec, fx fy cx cy, the coefficients; "
-     "Brown-Conrady or no lens)."},
+     "Brown-Conrady or no lens). The rotation columns are by rvec: the one given to "
+     "cv2.projectPoints (any length; it must give the camera's R), or None for R's own "
+     "(|rvec| <= pi), the one `rotation` is always by."},
     {"undistort_map", (PyCFunction)(void (*)(void))cpy_camera_undistort_map, METH_VARARGS | METH_KEYWORDS,
      "undistort_map(size=None, R=None, new_K=None, projection='pinhole', out=None, ctx=None)\n--\n\n"
      "cv2.initUndistortRectifyMap: for each pixel of the new image (size (w, h), None: the "
@@ -562,22 +590,23 @@ static PyMethodDef camera_methods[] = {
      ".counts. The GIL is released."},
     {"sample_colors", (PyCFunction)(void (*)(void))cpy_camera_sample_colors, METH_VARARGS | METH_KEYWORDS,
      "sample_colors(points, image, *, interpolation='bilinear', border='constant', "
-     "border_value=0, occlusion_aware=False, depth=None, tolerance=0, "
-     "relative_tolerance=0, splat_radius=0, measure='z', out=None, ctx=None)\n--\n\n"
+     "border_value=0, occlusion_aware=False, depth=None, tolerance=None, "
+     "relative_tolerance=None, splat_radius=0, measure='z', out=None, ctx=None)\n--\n\n"
      "Colours points (n, 3) from an image of this camera (h, w[, c]) uint8, uint16 or "
      "float32, sampled at their projections as camproj.remap samples (exact bilinear, "
      "OpenCV's pixel centres). occlusion_aware: only points the depth image (given, or "
      "rendered from the points with splat_radius) does not hide by more than tolerance "
-     "(world units) + relative_tolerance x depth; the others get Status.OCCLUDED. Returns "
+     "(world units) + relative_tolerance x depth (each finite and >= 0; None: 0); the others "
+     "get Status.OCCLUDED. Returns "
      "ColorsResult(colors (n, c) of the image's dtype, zeros / NaN where not sampled, "
      "status) with .counts. The GIL is released."},
     {"visibility", (PyCFunction)(void (*)(void))cpy_camera_visibility, METH_VARARGS | METH_KEYWORDS,
-     "visibility(points, depth=None, *, tolerance=0, relative_tolerance=0, "
+     "visibility(points, depth=None, *, tolerance=None, relative_tolerance=None, "
      "splat_radius=0, measure='z', out=None, ctx=None)\n--\n\n"
      "Which points (n, 3) the camera sees: Status.OK, OCCLUDED behind the depth image "
      "(float32 in world units or uint16 millimetres; None: rendered from the points), or "
-     "the projection's status. Returns VisibilityResult(status) with .counts. The GIL is "
-     "released."},
+     "the projection's status; tolerances as sample_colors'. Returns VisibilityResult(status) "
+     "with .counts. The GIL is released."},
     {NULL},
 };
 
@@ -630,6 +659,7 @@ int cpy_camera_init_type(PyObject *module)
 {
     static PyType_Spec spec = {"camproj.Camera", sizeof(cpy_camera), 0, Py_TPFLAGS_DEFAULT,
                                camera_slots};
+    distortion_names_init();
     cpy_camera_type = (PyTypeObject *)PyType_FromSpec(&spec);
     if (!cpy_camera_type)
         return -1;

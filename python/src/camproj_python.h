@@ -139,8 +139,9 @@ int cpy_camera_init_type(PyObject *module);
 PyObject *cpy_camera_wrap(const camproj_camera *cam);
 /* The camera of a Camera argument; -1 with TypeError. */
 int cpy_camera_of(PyObject *obj, const char *arg, camproj_camera *out);
-/* Model names, index = the C enum. */
-extern const char *const cpy_distortion_names[];
+/* Lens model names (camproj_distortion_model_name()), index = the C enum, NULL-terminated;
+ * filled by cpy_camera_init_type. */
+extern const char *cpy_distortion_names[];
 int cpy_intrinsics_from_K(PyObject *k, const char *arg, camproj_intrinsics *out);
 PyObject *cpy_intrinsics_to_K(const camproj_intrinsics *k);
 /* An image size (width, height) from any 2-sequence of integers below 2^32; None: 0 x 0.
@@ -176,6 +177,7 @@ typedef struct cpy_resident {
     cpy_context *context; /* counted in its users while alive */
     Py_ssize_t running;   /* calls in flight (GIL held to count) */
     bool closed;
+    bool initialised; /* __init__ succeeded once: a second call raises, closed or not */
 } cpy_resident;
 extern PyTypeObject *cpy_resident_type;
 int cpy_resident_init_type(PyObject *module);

@@ -22,8 +22,21 @@ static int whole_points(PyObject *obj, cpy_array *a, void **packed, camproj_inpu
     return cpy_array_whole_view(a, packed, view);
 }
 
+/* A float option as given, or untouched when None: the library refuses what is outside its
+ * range (naming the value), so no value is ever replaced by a default. */
+static int optional_double(PyObject *value, double *out)
+{
+    if (value == Py_None)
+        return 0;
+    double v = PyFloat_AsDouble(value);
+    if (v == -1.0 && PyErr_Occurred())
+        return -1;
+    *out = v;
+    return 0;
+}
+
 /* The occlusion options both calls share. */
-static int visibility_options(PyObject *measure, double tolerance, double relative,
+static int visibility_options(PyObject *measure, PyObject *tolerance, PyObject *relative,
                               unsigned radius, camproj_visibility_options *o)
 {
     *o = camproj_visibility_options_default();
@@ -32,10 +45,9 @@ static int visibility_options(PyObject *measure, double tolerance, double relati
         return -1;
     o->depth.measure = (camproj_depth_measure)m;
     o->depth.splat_radius = radius;
-    if (tolerance >= 0)
-        o->tolerance = tolerance;
-    if (relative >= 0)
-        o->relative_tolerance = relative;
+    if (optional_double(tolerance, &o->tolerance) < 0 ||
+        optional_double(relative, &o->relative_tolerance) < 0)
+        return -1;
     return 0;
 }
 
@@ -59,10 +71,10 @@ PyObject *cpy_camera_visibility(PyObject *self, PyObject *args, PyObject *kw)
 {
     static char *names[] = {"points", "depth", "tolerance", "relative_tolerance", "splat_radius",
                             "measure", "out", "ctx", NULL};
-    PyObject *points, *depth_obj = Py_None, *measure = Py_None, *out = Py_None, *ctx = Py_None;
-    double tolerance = -1, relative = -1;
+    PyObject *points, *depth_obj = Py_None, *measure = Py_None, *out = Py_None, *ctx = Py_None,
+                      *tolerance = Py_None, *relative = Py_None;
     unsigned radius = 0;
-    if (!PyArg_ParseTupleAndKeywords(args, kw, "O|O$ddIOOO:visibility", names, &points, &depth_obj,
+    if (!PyArg_ParseTupleAndKeywords(args, kw, "O|O$OOIOOO:visibility", names, &points, &depth_obj,
                                      &tolerance, &relative, &radius, &measure, &out, &ctx))
         return NULL;
     camproj_visibility_options o;
@@ -120,9 +132,9 @@ PyObject *cpy_camera_sample_colors(PyObject *self, PyObject *args, PyObject *kw)
                                   *depth_obj = Py_None, *measure = Py_None, *out = Py_None,
                                   *ctx = Py_None;
     int occlusion = 0;
-    double tolerance = -1, relative = -1;
+    PyObject *tolerance = Py_None, *relative = Py_None;
     unsigned radius = 0;
-    if (!PyArg_ParseTupleAndKeywords(args, kw, "OO|$OOOpOddIOOO:sample_colors", names, &points,
+    if (!PyArg_ParseTupleAndKeywords(args, kw, "OO|$OOOpOOOIOOO:sample_colors", names, &points,
                                      &image_obj, &interp, &border, &value, &occlusion, &depth_obj,
                                      &tolerance, &relative, &radius, &measure, &out, &ctx))
         return NULL;

@@ -258,6 +258,7 @@ typedef struct cpy_undistorter {
     uint32_t width, height;
     Py_ssize_t running; /* frames in flight (GIL held to count) */
     bool closed;
+    bool initialised; /* __init__ succeeded once: a second call raises, closed or not */
 } cpy_undistorter;
 
 static void undistorter_free_now(cpy_undistorter *u)
@@ -289,8 +290,11 @@ static int undistorter_init(PyObject *self, PyObject *args, PyObject *kw)
                                      &channels, &size, &r, &nk, &proj, &interp, &border, &value,
                                      &mode, &ctx))
         return -1;
-    if (u->u) {
-        PyErr_SetString(PyExc_RuntimeError, "Undistorter.__init__ called twice");
+    if (u->initialised) {
+        PyErr_SetString(PyExc_RuntimeError,
+                        u->closed ? "Undistorter.__init__ called on a closed undistorter: make a "
+                                    "new one"
+                                  : "Undistorter.__init__ called twice");
         return -1;
     }
     camproj_camera cam;
@@ -321,6 +325,7 @@ static int undistorter_init(PyObject *self, PyObject *args, PyObject *kw)
         return -1;
     }
     u->u = made;
+    u->initialised = true;
     u->context = c; /* keeps the use */
     u->type = p.type;
     u->channels = channels;

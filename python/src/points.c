@@ -2,6 +2,9 @@
  * Each checks its arrays with the GIL held, then runs without it (cpy_run_points). */
 #include <string.h>
 
+#include <limits.h>
+#include <math.h>
+
 #include "camproj_python.h"
 
 #define FLOATS ((1u << CAMPROJ_SCALAR_FLOAT32) | (1u << CAMPROJ_SCALAR_FLOAT64))
@@ -13,6 +16,7 @@ typedef struct point_call {
     const camproj_solver_criteria *criteria;
     camproj_undistort_options undistort;
     size_t opencv_columns;
+    const camproj_vec3 *rvec; /* the OpenCV layout's rotation vector, or NULL */
 } point_call;
 
 /* One output argument: `given` an array (checked against count, components and types), or
@@ -197,13 +201,45 @@ done:
 
 /* ---- unproject and undistort_points ---- */
 
-static int criteria_from(unsigned long iterations, double tolerance, camproj_solver_criteria *out)
+/* The solver's criteria from max_iterations and tolerance as given: None is the library's
+ * default (the C struct's 0, which the binding never passes for a value); any other value
+ * must lie in the library's range and is refused naming it, never clamped, wrapped or
+ * replaced. */
+static int criteria_from(PyObject *iterations, PyObject *tolerance, camproj_solver_criteria *out)
 {
-    *out = camproj_solver_criteria_default();
-    if (iterations)
-        out->max_iterations = (unsigned)(iterations > 100000 ? 100000 : iterations);
-    if (tolerance)
-        out->tolerance = tolerance;
+    memset(out, 0, sizeof *out); /* zero: the library's defaults */
+    if (iterations != Py_None) {
+        if (!PyLong_Check(iterations) || PyBool_Check(iterations)) {
+            PyErr_Format(PyExc_TypeError, "max_iterations must be an int or None, not %.80s",
+                         Py_TYPE(iterations)->tp_name);
+            return -1;
+        }
+        int overflow = 0;
+        long long v = PyLong_AsLongLongAndOverflow(iterations, &overflow);
+        if (v == -1 && PyErr_Occurred())
+            return -1;
+        if (overflow || v < 1 || v > (long long)UINT_MAX) {
+            PyObject *text = PyObject_Str(iterations);
+            const char *t = text ? PyUnicode_AsUTF8(text) : NULL;
+            if (t)
+                cpy_raise_msg(CAMPROJ_ERROR_INVALID_ARGUMENT,
+                              "max_iterations %s is outside 1..1000 (None: the default, 50)", t);
+            Py_XDECREF(text);
+            return -1;
+        }
+        out->max_iterations = (unsigned)v;
+    }
+    if (tolerance != Py_None) {
+        double t = PyFloat_AsDouble(tolerance);
+        if (t == -1.0 && PyErr_Occurred())
+            return -1;
+        if (!(t > 0.0) || !isfinite(t)) {
+            cpy_raise_msg(CAMPROJ_ERROR_INVALID_ARGUMENT,
+                          "tolerance %g must be finite and > 0 (None: the default, 1e-10)", t);
+            return -1;
+        }
+        out->tolerance = t;
+    }
     return 0;
 }
 
@@ -218,14 +254,14 @@ static camproj_status unproject_fn(void *p, const camproj_input_view *in,
 PyObject *cpy_camera_unproject(PyObject *self, PyObject *args, PyObject *kw)
 {
     static char *names[] = {"pixels", "depth", "out", "ctx", "max_iterations", "tolerance", NULL};
-    PyObject *pixels, *depth, *out = Py_None, *ctx = Py_None;
-    unsigned long iterations = 0;
-    double tolerance = 0;
-    if (!PyArg_ParseTupleAndKeywords(args, kw, "OO|OO$kd:unproject", names, &pixels, &depth, &out,
+    PyObject *pixels, *depth, *out = Py_None, *ctx = Py_None, *iterations = Py_None,
+                               *tolerance = Py_None;
+    if (!PyArg_ParseTupleAndKeywords(args, kw, "OO|OO$OO:unproject", names, &pixels, &depth, &out,
                                      &ctx, &iterations, &tolerance))
         return NULL;
     camproj_solver_criteria crit;
-    criteria_from(iterations, tolerance, &crit);
+    if (criteria_from(iterations, tolerance, &crit) < 0)
+        return NULL;
     point_call op = {.cam = ((cpy_camera *)self)->cam, .criteria = &crit};
     cpy_context *c = cpy_context_use(ctx);
     if (!c)
@@ -282,14 +318,14 @@ static int new_camera_from_P(PyObject *p, camproj_intrinsics *out)
 PyObject *cpy_camera_undistort_points(PyObject *self, PyObject *args, PyObject *kw)
 {
     static char *names[] = {"pixels", "R", "P", "out", "ctx", "max_iterations", "tolerance", NULL};
-    PyObject *pixels, *r = Py_None, *p = Py_None, *out = Py_None, *ctx = Py_None;
-    unsigned long iterations = 0;
-    double tolerance = 0;
-    if (!PyArg_ParseTupleAndKeywords(args, kw, "O|OOOO$kd:undistort_points", names, &pixels, &r, &p,
-                                     &out, &ctx, &iterations, &tolerance))
+    PyObject *pixels, *r = Py_None, *p = Py_None, *out = Py_None, *ctx = Py_None,
+                      *iterations = Py_None, *tolerance = Py_None;
+    if (!PyArg_ParseTupleAndKeywords(args, kw, "O|OOOO$OO:undistort_points", names, &pixels, &r,
+                                     &p, &out, &ctx, &iterations, &tolerance))
         return NULL;
     camproj_solver_criteria crit;
-    criteria_from(iterations, tolerance, &crit);
+    if (criteria_from(iterations, tolerance, &crit) < 0)
+        return NULL;
     camproj_mat3 rm;
     camproj_intrinsics k;
     point_call op = {.cam = ((cpy_camera *)self)->cam};
@@ -345,7 +381,7 @@ static camproj_status opencv_fn(void *p, const camproj_input_view *in,
 {
     point_call *op = p;
     /* The chunk's rows of J are contiguous: point i's two rows are one row of out[0]. */
-    return camproj_project_jacobian_opencv(op->ctx, &op->cam, &in[0], out[0].data,
+    return camproj_project_jacobian_opencv(op->ctx, &op->cam, op->rvec, &in[0], out[0].data,
                                            in[0].count * 2 * op->opencv_columns, &out[1], c);
 }
 
@@ -361,12 +397,25 @@ static PyObject *split_rows(PyObject *a, size_t n, size_t k)
 
 PyObject *cpy_camera_jacobians(PyObject *self, PyObject *args, PyObject *kw)
 {
-    static char *names[] = {"points", "ctx", "opencv", NULL};
-    PyObject *points, *ctx = Py_None;
+    static char *names[] = {"points", "ctx", "opencv", "rvec", NULL};
+    PyObject *points, *ctx = Py_None, *rvec_obj = Py_None;
     int opencv = 0;
-    if (!PyArg_ParseTupleAndKeywords(args, kw, "O|O$p:jacobians", names, &points, &ctx, &opencv))
+    if (!PyArg_ParseTupleAndKeywords(args, kw, "O|O$pO:jacobians", names, &points, &ctx, &opencv,
+                                     &rvec_obj))
         return NULL;
     point_call op = {.cam = ((cpy_camera *)self)->cam};
+    camproj_vec3 rvec;
+    if (rvec_obj != Py_None) {
+        if (!opencv) {
+            PyErr_SetString(PyExc_ValueError,
+                            "rvec is the rotation vector of cv::projectPoints' layout: give it "
+                            "with opencv=True");
+            return NULL;
+        }
+        if (cpy_matrix(rvec_obj, "rvec", 3, 0, &rvec.x) < 0)
+            return NULL;
+        op.rvec = &rvec;
+    }
     cpy_context *c = cpy_context_use(ctx);
     if (!c)
         return NULL;

@@ -28,8 +28,11 @@ static int resident_init(PyObject *self, PyObject *args, PyObject *kw)
     PyObject *points, *ctx = Py_None;
     if (!PyArg_ParseTupleAndKeywords(args, kw, "O|O:ResidentPoints", names, &points, &ctx))
         return -1;
-    if (r->points) {
-        PyErr_SetString(PyExc_RuntimeError, "ResidentPoints.__init__ called twice");
+    if (r->initialised) {
+        PyErr_SetString(PyExc_RuntimeError,
+                        r->closed ? "ResidentPoints.__init__ called on closed resident points: "
+                                    "make new ones"
+                                  : "ResidentPoints.__init__ called twice");
         return -1;
     }
     cpy_array a;
@@ -61,6 +64,7 @@ static int resident_init(PyObject *self, PyObject *args, PyObject *kw)
     }
     r->points = made;
     r->context = c;
+    r->initialised = true;
     return 0;
 }
 

@@ -45,15 +45,18 @@ def test_gil_released_during_bulk_calls(cpu):
             time.sleep(0.001)
 
     one = camproj.Context("cpu", threads=1)
-    t0 = time.perf_counter()
     import threading
     th = threading.Thread(target=counter)
     th.start()
+    while not ticks:  # the counter runs before the window opens
+        time.sleep(0.001)
+    t0 = time.perf_counter()
     cam.project(pts, ctx=one)
     t1 = time.perf_counter()
     stop.append(1)
     th.join()
     inside = [t for t in ticks if t0 < t < t1]
-    # Holding the GIL for the call would leave the counter no tick inside it.
-    assert t1 - t0 > 0.02 and len(inside) >= 5, (t1 - t0, len(inside))
+    # Holding the GIL for the call would leave the counter no tick inside it (one at most,
+    # from before the call took the GIL); five ticks of 1 ms sleeps need the call released.
+    assert len(inside) >= 5, (t1 - t0, len(inside))
     one.close()
