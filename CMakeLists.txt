@@ -6,7 +6,7 @@ include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
 option(CAMPROJ_WERROR "Treat compiler warnings as errors (CI builds with this on)" OFF)
-option(CAMPROJ_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+option(CAMPROJ_SANITIZE "Build with -fsanitize=address,undefined,float-cast-overflow" OFF)
 option(CAMPROJ_VULKAN "Build the Vulkan backend (needs Vulkan headers, glslang-tools, spirv-tools)" ON)
 option(CAMPROJ_BUILD_TESTS "Build the Check test suites (needs check and OpenCV)" ON)
 option(CAMPROJ_BUILD_TOOLS "Build the camproj tool and the benchmarks (needs OpenCV)" ON)
@@ -39,8 +39,11 @@ if(CAMPROJ_FUZZ)
   add_link_options(-fsanitize=address,undefined)
 endif()
 if(CAMPROJ_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
-  add_link_options(-fsanitize=address,undefined)
+  # float-cast-overflow is outside GCC's "undefined" group: a double beyond int's range cast
+  # to int (a region, a pixel index) is undefined behaviour too, and fails the run.
+  add_compile_options(-fsanitize=address,undefined,float-cast-overflow -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined,float-cast-overflow)
+  add_link_options(-fsanitize=address,undefined,float-cast-overflow)
 endif()
 
 if(CAMPROJ_SANITIZE_THREAD)

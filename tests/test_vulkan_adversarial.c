@@ -723,6 +723,110 @@ START_TEST(extreme_map_entries)
 }
 END_TEST
 
+/* Ray lenses near their domain's edge: the division by the lens's denominator (Mei's
+ * z + xi d, UCM's alpha d + (1 - alpha) z, EUCM's and the double sphere's likewise) loses
+ * float's digits as it nears 0, so the backends agree to 1e-5 of the pixel's magnitude
+ * times that division's conditioning d / |denominator| (docs/architecture.md, "Where the
+ * backends may differ"), however large the pixels (Mei at xi near 1 reaches 1e20 px). */
+static double ray_lens_conditioning(const camproj_distortion *d, const double *p)
+{
+    const double x = p[0], y = p[1], z = p[2], r2 = x * x + y * y, n = sqrt(r2 + z * z);
+    const double *k = d->coeffs;
+    double den = n;
+    switch (d->model) {
+    case CAMPROJ_DISTORTION_MEI: den = z + k[0] * n; break;
+    case CAMPROJ_DISTORTION_UNIFIED: den = k[0] * n + (1 - k[0]) * z; break;
+    case CAMPROJ_DISTORTION_EXTENDED_UNIFIED:
+        den = k[0] * sqrt(k[1] * r2 + z * z) + (1 - k[0]) * z;
+        break;
+    case CAMPROJ_DISTORTION_DOUBLE_SPHERE: {
+        const double zs = k[0] * n + z;
+        den = k[1] * sqrt(r2 + zs * zs) + (1 - k[1]) * zs;
+        break;
+    }
+    default: break;
+    }
+    return fmax(1.0, n / fabs(den));
+}
+
+START_TEST(ray_lenses_near_their_domain_edge)
+{
+    camproj_context *gpu = vulkan_context();
+    camproj_context *cpu = cpu_context(1);
+    static const struct {
+        camproj_distortion_model model;
+        double k[5];
+        unsigned n;
+    } lenses[] = {
+        {CAMPROJ_DISTORTION_MEI, {0.9999, 0.01, 0, 0, 0}, 5},
+        {CAMPROJ_DISTORTION_MEI, {1.0, 0, 0, 0, 0}, 5},
+        {CAMPROJ_DISTORTION_MEI, {0.5, -0.02, 0.001, 0, 0}, 5},
+        {CAMPROJ_DISTORTION_UNIFIED, {0.6}, 1},
+        {CAMPROJ_DISTORTION_UNIFIED, {0.3}, 1},
+        {CAMPROJ_DISTORTION_EXTENDED_UNIFIED, {0.6, 1.1}, 2},
+        {CAMPROJ_DISTORTION_DOUBLE_SPHERE, {-0.2, 0.59}, 2},
+        {CAMPROJ_DISTORTION_DOUBLE_SPHERE, {0.9, 0.9}, 2},
+        {CAMPROJ_DISTORTION_FOV, {0.9}, 1},
+    };
+    enum { STEPS = 8, AZIMUTHS = 3, N = STEPS * AZIMUTHS * 2 };
+    double worst = 0.0, largest_px = 0.0;
+    size_t compared = 0;
+    for (size_t l = 0; l < sizeof lenses / sizeof lenses[0]; l++) {
+        camproj_camera cam;
+        camproj_intrinsics K;
+        CK_OK(camproj_intrinsics_from_pixels(400, 410, 0, 320, 240, &K));
+        camproj_distortion d;
+        CK_OK(camproj_distortion_init(lenses[l].model, lenses[l].k, lenses[l].n, &d));
+        CK_OK(camproj_camera_init_perspective(&K, NULL, &d, 640, 480, &cam));
+        double edge;
+        CK_OK(camproj_distortion_valid_angle(&d, &edge));
+        double xyz[3 * N];
+        size_t m = 0;
+        for (int s = 0; s < STEPS; s++)
+            for (int a = 0; a < AZIMUTHS; a++)
+                for (int scale = 0; scale < 2; scale++) {
+                    const double theta = edge * (1.0 - pow(10.0, -1.0 - s)), phi = 0.3 + 2.0 * a;
+                    const double len = scale ? 250.0 : 1.0;
+                    xyz[3 * m] = len * sin(theta) * cos(phi);
+                    xyz[3 * m + 1] = len * sin(theta) * sin(phi);
+                    xyz[3 * m + 2] = len * cos(theta);
+                    m++;
+                }
+        camproj_input_view in = camproj_input_packed(xyz, m, 3, CAMPROJ_SCALAR_FLOAT64);
+        projection c = project_with(cpu, &cam, &in, m), g = project_with(gpu, &cam, &in, m);
+        for (size_t i = 0; i < m; i++) {
+            const bool c_px = c.status[i] == CAMPROJ_POINT_OK ||
+                              c.status[i] == CAMPROJ_POINT_OUTSIDE_IMAGE;
+            const bool g_px = g.status[i] == CAMPROJ_POINT_OK ||
+                              g.status[i] == CAMPROJ_POINT_OUTSIDE_IMAGE;
+            if (!c_px || !g_px)
+                continue; /* within rounding of the edge a status may differ (rule 4) */
+            const double cond = ray_lens_conditioning(&d, &xyz[3 * i]);
+            for (int k = 0; k < 2; k++) {
+                const double ref = c.uv[2 * i + (size_t)k], got = g.uv[2 * i + (size_t)k];
+                const double rel = fabs(got - ref) / fmax(fabs(ref), 1e3) / cond;
+                worst = fmax(worst, rel);
+                largest_px = fmax(largest_px, fabs(ref));
+                ck_assert_msg(rel <= 1e-5,
+                              "%s %g: point (%g, %g, %g) component %d: %.9g on the CPU, %.9g on "
+                              "Vulkan (conditioning %g)",
+                              camproj_distortion_model_name(d.model), d.coeffs[0], xyz[3 * i],
+                              xyz[3 * i + 1], xyz[3 * i + 2], k, ref, got, cond);
+            }
+            compared++;
+        }
+        projection_free(&c);
+        projection_free(&g);
+    }
+    ck_assert_uint_gt(compared, 100);
+    printf("ray lenses near the edge: %zu points, largest pixel %g, worst error %.3g of the "
+           "bound's unit (1e-5 allowed)\n",
+           compared, largest_px, worst);
+    camproj_context_destroy(cpu);
+    vulkan_context_done(gpu);
+}
+END_TEST
+
 int main(void)
 {
     Suite *s = suite_create("vulkan adversarial");
@@ -731,6 +835,7 @@ int main(void)
     tcase_add_test(tc, extreme_camera_parameters);
     tcase_add_test(tc, extreme_new_intrinsics);
     tcase_add_test(tc, extreme_map_entries);
+    tcase_add_test(tc, ray_lenses_near_their_domain_edge);
     tcase_set_timeout(tc, 900);
     suite_add_tcase(s, tc);
     return vk_run_suite(s);
