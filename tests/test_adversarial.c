@@ -486,6 +486,46 @@ START_TEST(names_and_units_in_messages)
 }
 END_TEST
 
+/* The C library's views refuse outputs whose elements overlap each other (a stride smaller
+ * than an element, an image stride smaller than a row), writing nothing. */
+START_TEST(views_whose_elements_overlap)
+{
+    camproj_context *ctx = cpu_context(1);
+    const camproj_camera cam = pinhole(-0.1);
+    const double xyz[9] = {0, 0, 1, 0.1, 0, 1, 0, 0.1, 2};
+    double uv[8] = {7, 7, 7, 7, 7, 7, 7, 7};
+    unsigned char st[4] = {9, 9, 9, 9};
+    camproj_input_view in = camproj_input_packed(xyz, 3, 3, CAMPROJ_SCALAR_FLOAT64);
+    camproj_projection_outputs o = {{uv, 3, 8, CAMPROJ_SCALAR_FLOAT64}, {0}, {st, 3, 1,
+                                                                            CAMPROJ_SCALAR_UINT8}};
+    CK_STATUS(camproj_project_points(ctx, &cam, &in, &o, NULL), CAMPROJ_ERROR_INVALID_ARGUMENT);
+    ck_assert(message_has("stride 8 is smaller than one element (16 bytes)"));
+    o.pixels.stride = 16;
+    o.status.stride = 0;
+    CK_STATUS(camproj_project_points(ctx, &cam, &in, &o, NULL), CAMPROJ_ERROR_INVALID_ARGUMENT);
+    for (int i = 0; i < 8; i++)
+        ck_assert(uv[i] == 7);
+    for (int i = 0; i < 4; i++)
+        ck_assert_uint_eq(st[i], 9);
+    /* An image whose rows overlap. */
+    unsigned char src[64] = {0}, dst[64];
+    memset(dst, 5, sizeof dst);
+    float mx[16] = {0}, my[16] = {0};
+    camproj_image_view s = {src, 4, 4, 4, 1, CAMPROJ_PIXEL_U8};
+    camproj_image_view d = {dst, 4, 4, 3, 1, CAMPROJ_PIXEL_U8};
+    camproj_map_view map;
+    memset(&map, 0, sizeof map);
+    map.x = (camproj_image_view){mx, 4, 4, 16, 1, CAMPROJ_PIXEL_F32};
+    map.y = (camproj_image_view){my, 4, 4, 16, 1, CAMPROJ_PIXEL_F32};
+    camproj_status st_remap = camproj_remap(ctx, &s, &map, &d, NULL);
+    ck_assert_int_eq(st_remap, CAMPROJ_ERROR_INVALID_ARGUMENT);
+    ck_assert(message_has("stride 3 is smaller than a row (4 bytes)"));
+    for (int i = 0; i < 64; i++)
+        ck_assert_uint_eq(dst[i], 5);
+    camproj_context_destroy(ctx);
+}
+END_TEST
+
 int main(void)
 {
     Suite *s = suite_create("adversarial");
@@ -499,6 +539,7 @@ int main(void)
     tcase_add_test(tc, opencv_jacobian_takes_the_callers_rvec);
     tcase_add_test(tc, double_sphere_domain_is_the_headers);
     tcase_add_test(tc, names_and_units_in_messages);
+    tcase_add_test(tc, views_whose_elements_overlap);
     suite_add_tcase(s, tc);
     return run_suite(s);
 }

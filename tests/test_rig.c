@@ -321,6 +321,12 @@ START_TEST(errors_name_file_and_line)
          "  distortion_model: none\n  intrinsics: [500, 500, 320, 240]\n"
          "  distortion_coeffs: []\n  resolution: [640, 480]\n",
          CAMPROJ_ERROR_PARSE, "rig.yaml:5: the key \"intrinsics\" appears twice"},
+        /* Basalt: a key twice inside a camera's intrinsics. */
+        {"{\"value0\": {\"T_imu_cam\": [{}],\n \"intrinsics\": [{\"camera_type\": \"pinhole\", "
+         "\"intrinsics\": {\"fx\": 1,\n \"fy\": 1, \"fx\": 2, \"cx\": 0, \"cy\": 0}}],\n "
+         "\"resolution\": [[2, 2]]}}",
+         CAMPROJ_ERROR_PARSE, "rig.yaml:3: the key \"fx\" appears twice in one mapping (also at "
+                              "line 2)"},
         /* Basalt: text after the closing brace; a NUL inside camera_type. */
         {"{\"value0\": {\"T_imu_cam\": [{\"px\": 0, \"py\": 0, \"pz\": 0, \"qx\": 0, \"qy\": 0, "
          "\"qz\": 0, \"qw\": 1}],\n \"intrinsics\": [{\"camera_type\": \"pinhole\", "
