@@ -56,7 +56,7 @@ if(CAMPROJ_VULKAN)
     add_test(NAME vulkan_${suite} COMMAND test_vulkan_${suite})
     # Mesa's drivers keep allocations alive at exit (CONVENTIONS.md: detect_leaks=0).
     set_tests_properties(vulkan_${suite} PROPERTIES TIMEOUT 900 LABELS gpu
-      SKIP_RETURN_CODE 77 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+      SKIP_RETURN_CODE 77 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:verify_asan_link_order=0")
   endforeach()
   # A fresh clone has no timings for ctest -j to order by, and would start the longest
   # suites last: their COST (seconds under the sanitizers, measured) starts them first.
@@ -69,11 +69,11 @@ if(CAMPROJ_VULKAN)
   # The device suite with the driver hidden: auto must fall back, vulkan must fail clearly.
   add_test(NAME vulkan_fallback COMMAND test_vulkan_device fallback)
   set_tests_properties(vulkan_fallback PROPERTIES TIMEOUT 120 LABELS gpu
-    ENVIRONMENT "VK_ICD_FILENAMES=/nonexistent/camproj-no-icd.json;VK_DRIVER_FILES=/nonexistent/camproj-no-icd.json;ASAN_OPTIONS=detect_leaks=0")
+    ENVIRONMENT "VK_ICD_FILENAMES=/nonexistent/camproj-no-icd.json;VK_DRIVER_FILES=/nonexistent/camproj-no-icd.json;ASAN_OPTIONS=detect_leaks=0:verify_asan_link_order=0")
   # And without any loader at all.
   add_test(NAME vulkan_no_loader COMMAND test_vulkan_device fallback)
   set_tests_properties(vulkan_no_loader PROPERTIES TIMEOUT 120 LABELS gpu
-    ENVIRONMENT "CAMPROJ_VULKAN_LOADER=/nonexistent/libvulkan.so.1;ASAN_OPTIONS=detect_leaks=0")
+    ENVIRONMENT "CAMPROJ_VULKAN_LOADER=/nonexistent/libvulkan.so.1;ASAN_OPTIONS=detect_leaks=0:verify_asan_link_order=0")
 endif()
 
 # Installation: install into a scratch prefix and build a consumer with find_package and

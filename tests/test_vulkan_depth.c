@@ -509,7 +509,7 @@ START_TEST(scene_products_match_cpu)
         unsigned char *photo = malloc(3 * m), *kc = malloc(3 * m), *kg = malloc(3 * m);
         ck_assert(mm && photo && kc && kg);
         for (size_t i = 0; i < m; i++) {
-            mm[i] = i % 11 == 0 ? 0 : (uint16_t)(depth[i] * 1000.0f);
+            mm[i] = (uint16_t)(i % 11 == 0 ? 0.0f : depth[i] * 1000.0f);
             for (size_t c = 0; c < 3; c++)
                 photo[3 * i + c] = (unsigned char)(i * 5 + c);
         }

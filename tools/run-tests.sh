@@ -76,6 +76,18 @@ cmake --build build-sanitize --parallel "$jobs"
 # The tool runs here too (its timing benchmark does not: sanitizers make it meaningless).
 (
     export ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1
+    # Mesa's lavapipe keeps one-time state, allocated under vkEnumeratePhysicalDevices, in a
+    # static of the driver; when vkDestroyInstance unloads the driver, LeakSanitizer no longer
+    # sees that static and reports the block as a leak of "<unknown module>". Preloading the
+    # driver keeps it mapped to the end, so the leak check still covers all that camproj and
+    # the tests allocate. ASan's runtime then is not first in the list, which it accepts
+    # when told (tests/CMakeLists.txt tells it too where a test sets ASAN_OPTIONS itself).
+    lvp=$(sed -n 's/.*"library_path": *"\([^"]*\)".*/\1/p' /usr/share/vulkan/icd.d/lvp_icd.*.json 2>/dev/null | head -n 1)
+    if [ -n "$lvp" ] && [ -e "$lvp" ]; then
+        LD_PRELOAD="$lvp"
+        ASAN_OPTIONS="$ASAN_OPTIONS:verify_asan_link_order=0"
+        export LD_PRELOAD
+    fi
     run_ctest build-sanitize --label-exclude install --exclude-regex cli_bench
 )
 echo "== ThreadSanitizer build (clang, LLVM's OpenMP with its Archer tool)"
