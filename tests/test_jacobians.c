@@ -527,8 +527,8 @@ START_TEST(statuses_and_float32)
 END_TEST
 
 #if CAMPROJ_TEST_HAVE_VULKAN
-/* The derivatives are the host's on every backend: a Vulkan context, with no host threads
- * of its own, gives the CPU context's bytes. (Not in a build without Vulkan, where there
+/* The derivatives are the host's on every backend: a Vulkan context, whose host team runs
+ * them, gives the CPU context's bytes. (Not in a build without Vulkan, where there
  * is no other backend.) */
 START_TEST(same_on_every_backend)
 {

@@ -3,6 +3,8 @@
  * and (run as `test_vulkan_device fallback` with the driver or the loader hidden, see
  * tests/CMakeLists.txt) the fallback without a driver. Every context runs with
  * VK_LAYER_KHRONOS_validation and must end with zero validation errors. */
+#include <dirent.h>
+
 #include "vk_test_util.h"
 
 START_TEST(context_reports_device)
@@ -43,6 +45,56 @@ START_TEST(context_reports_device)
     projection_free(&p);
     free(xyz);
     camproj_context_destroy(cpu);
+    vulkan_context_done(ctx);
+}
+END_TEST
+
+/* A Vulkan context has a host team for the work that stays on the host (it had none, and
+ * those loops passed num_threads(0) to OpenMP): the requested count, reported, and used by
+ * a host loop (the Jacobians), whose team shows as new threads of the process. */
+static size_t process_threads(void)
+{
+    DIR *d = opendir("/proc/self/task");
+    if (!d)
+        return 0;
+    size_t n = 0;
+    for (struct dirent *e; (e = readdir(d)) != NULL;)
+        n += e->d_name[0] != '.';
+    closedir(d);
+    return n;
+}
+
+START_TEST(host_loops_have_a_team)
+{
+    camproj_context_params params = camproj_context_params_default();
+    params.num_threads = 3;
+    camproj_context *ctx = vulkan_context_with(params);
+    ck_assert_uint_eq(camproj_context_num_threads(ctx), 3);
+    camproj_context_info info;
+    CK_OK(camproj_context_get_info(ctx, &info));
+    ck_assert_uint_eq(info.num_threads, 3);
+    camproj_context *defaults = vulkan_context();
+    ck_assert_uint_ge(camproj_context_num_threads(defaults), 1);
+    vulkan_context_done(defaults);
+    if (process_threads() == 0)
+        TEST_SKIP("no /proc/self/task to count the team's threads");
+    test_rng rng = {5};
+    camproj_camera cam = make_camera(&rng, CAM_BC5);
+    const size_t n = 100000;
+    double *xyz = generate_points(&rng, &cam, n), *uv = malloc(2 * n * sizeof *uv);
+    ck_assert_ptr_nonnull(uv);
+    camproj_input_view in = camproj_input_packed(xyz, n, 3, CAMPROJ_SCALAR_FLOAT64);
+    camproj_jacobian_outputs out;
+    memset(&out, 0, sizeof out);
+    out.pixels = camproj_output_packed(uv, n, 2, CAMPROJ_SCALAR_FLOAT64);
+    const size_t before = process_threads();
+    CK_OK(camproj_project_jacobians(ctx, &cam, &in, &out, NULL));
+    const size_t after = process_threads();
+    /* OpenMP keeps its team's two workers alive after the region. */
+    ck_assert_msg(after >= before + 2, "%zu threads before the host loop, %zu after", before,
+                  after);
+    free(xyz);
+    free(uv);
     vulkan_context_done(ctx);
 }
 END_TEST
@@ -422,6 +474,7 @@ int main(int argc, char **argv)
     Suite *s = suite_create("vulkan device");
     TCase *dev = tcase_create("device");
     tcase_add_test(dev, context_reports_device);
+    tcase_add_test(dev, host_loops_have_a_team);
     tcase_add_test(dev, device_selection);
     tcase_add_test(dev, imported_device);
     tcase_add_test(dev, auto_backend_choice);

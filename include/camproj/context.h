@@ -84,7 +84,9 @@ struct camproj_vulkan_import;
 
 typedef struct camproj_context_params {
     camproj_backend backend;
-    /** Threads of the CPU backend; 0 means one per processor. At most 1024. */
+    /** Threads of the host work: every loop of the CPU backend, and on Vulkan what stays
+     *  on the host (the z-buffer resolve, colours, visibility, Jacobians); 0 means one per
+     *  processor. At most 1024. */
     unsigned num_threads;
     /** Optional; NULL for no logging. Error messages are also available from
      *  camproj_last_error_message() regardless. */
@@ -143,7 +145,8 @@ CAMPROJ_API camproj_backend camproj_context_backend(const camproj_context *ctx);
  *  Owned by the context. "" for NULL. */
 CAMPROJ_API const char *camproj_context_device_name(const camproj_context *ctx);
 
-/** Threads the CPU backend uses; 0 for NULL. */
+/** Threads the context's host work uses (camproj_context_params.num_threads, or one per
+ *  processor), on every backend; 0 for NULL. */
 CAMPROJ_API unsigned camproj_context_num_threads(const camproj_context *ctx);
 
 typedef enum camproj_device_type {
@@ -164,7 +167,7 @@ typedef struct camproj_context_info {
     camproj_backend backend; /**< never AUTO */
     camproj_device_type device_type;
     const char *device_name;
-    unsigned num_threads; /**< CPU backend threads (0 for Vulkan) */
+    unsigned num_threads; /**< host threads, on every backend (see the params) */
     /** CPU backend: the instruction set its vectorised loops run with, "baseline" (SSE2 on
      *  x86-64), "sse4.2" (x86-64-v2), "avx2" (x86-64-v3) or "avx512" (x86-64-v4): the widest
      *  this CPU has, unless the environment variable CAMPROJ_CPU_SIMD ("baseline", "sse4.2"

@@ -250,7 +250,8 @@ static PyMethodDef context_methods[] = {
 
 static PyGetSetDef context_getset[] = {
     {"info", context_info, NULL,
-     "dict: backend ('cpu' or 'vulkan'), device_type, device_name, threads (CPU backend), "
+     "dict: backend ('cpu' or 'vulkan'), device_type, device_name, threads (host threads, "
+     "every backend), "
      "cpu_simd, and for Vulkan vulkan_api_version, vendor_id, device_id, subgroup_size, "
      "max_storage_buffer_range (bytes), host_memory_import, depth_atomics_64, "
      "validation_enabled, imported, validation_errors.",
@@ -270,8 +271,8 @@ static PyType_Slot context_slots[] = {
      "Context(backend='auto', *, threads=None, device=None, validation=False)\n--\n\n"
      "Where bulk calls run. backend: 'cpu' (double precision, OpenMP threads), 'vulkan' "
      "(compute shaders in float32) or 'auto' (Vulkan on a real GPU, else the CPU). threads: "
-     "CPU threads (None: one per processor). device: Vulkan device index or part of its "
-     "name. validation: enable the Khronos validation layer.\n\n"
+     "host threads, the CPU backend's and those of Vulkan's host-side work (None: one per "
+     "processor). device: Vulkan device index or part of its name. validation: enable the Khronos validation layer.\n\n"
      "Thread-safe: any number of threads may call with one context at once. Calls without "
      "ctx= use camproj.default_context()."},
     {Py_tp_init, context_init},

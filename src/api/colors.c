@@ -98,7 +98,7 @@ static camproj_status sample_chunk(camproj_context *ctx, const cp_project_job *b
     CP_TRY(cp_project_chunk(ctx, base, points, first, m, &c->points));
     const size_t pixel = image->channels * image->scalar_size;
     const size_t rows = (m + CP_COLOR_MAP_WIDTH - 1) / CP_COLOR_MAP_WIDTH;
-    const int team = m >= CP_DEPTH_PARALLEL_MIN ? (int)ctx->num_threads : 1;
+    const int team = cp_host_team(ctx, m, CP_DEPTH_PARALLEL_MIN);
     /* One pass: each point's status on the image (and against the depth image), and its
      * map entry. */
     const map_pass pass = {c, points, first, m, o, vis, reader, centre, sampling, values};

@@ -1,5 +1,6 @@
 #include <stdarg.h>
 #include <stdio.h>
+#include <omp.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -82,6 +83,14 @@ camproj_status camproj_context_create(const camproj_context_params *params, camp
     if (ctx == NULL)
         return cp_error(CAMPROJ_ERROR_OUT_OF_MEMORY, "cannot allocate a context");
     ctx->params = p;
+    /* Every backend has a host team: Vulkan contexts run the z-buffer resolve, colours,
+     * visibility and Jacobians on the host too. */
+    if (p.num_threads > 0) {
+        ctx->num_threads = p.num_threads;
+    } else {
+        const int procs = omp_get_num_procs();
+        ctx->num_threads = procs > 0 ? (unsigned)procs : 1u;
+    }
     /* A creation that succeeds leaves the thread's message as it was, whatever the set-up
      * recovered from on the way (AUTO's fallback, an optional Vulkan feature). */
     cp_error_saved before;
@@ -207,7 +216,7 @@ camproj_status camproj_context_get_info(const camproj_context *ctx, camproj_cont
     info->backend = ctx->backend;
     info->device_type = ctx->device_type;
     info->device_name = ctx->device_name;
-    info->num_threads = ctx->backend == CAMPROJ_BACKEND_CPU ? ctx->num_threads : 0;
+    info->num_threads = ctx->num_threads;
     if (ctx->ops->fill_info)
         ctx->ops->fill_info(ctx, info);
     return CAMPROJ_OK;

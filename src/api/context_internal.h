@@ -3,6 +3,7 @@
 #define CAMPROJ_API_CONTEXT_INTERNAL_H
 
 #include <stdatomic.h>
+#include <stddef.h>
 
 #include "backend.h"
 #include "camproj/context.h"
@@ -15,10 +16,20 @@ struct camproj_context {
     camproj_backend backend; /* the one in use, never AUTO */
     const cp_backend_ops *ops;
     void *backend_data;
+    /* The host team of every backend (never 0): the CPU backend's loops, and on Vulkan the
+     * work that stays on the host (z-buffer resolve, colours, visibility, Jacobians). */
     unsigned num_threads;
     camproj_device_type device_type;
     char device_name[256];
 };
+
+/* The OpenMP team a host loop over `n` items runs with: the context's host threads once
+ * n reaches `parallel_min` (below it waking a team costs more than it saves), else 1.
+ * Never 0, which OpenMP's num_threads() does not allow. */
+static inline int cp_host_team(const camproj_context *ctx, size_t n, size_t parallel_min)
+{
+    return n >= parallel_min && ctx->num_threads > 1 ? (int)ctx->num_threads : 1;
+}
 
 /* Counts an object that refers to `ctx` from its creation to its destruction. */
 void cp_context_retain(camproj_context *ctx);

@@ -241,7 +241,7 @@ static void resolve(camproj_context *ctx, const cp_zbuffer *zb, const cp_depth_r
                     const cp_image *depth, const cp_image *index, const cp_image *hits)
 {
     const size_t w = zb->width, h = zb->height;
-    const int team = w * h >= CP_DEPTH_PARALLEL_MIN ? (int)ctx->num_threads : 1;
+    const int team = cp_host_team(ctx, w * h, CP_DEPTH_PARALLEL_MIN);
 #pragma omp parallel for num_threads(team) schedule(static)
     for (size_t y = 0; y < h; y++) {
         unsigned char *drow = cp_image_row(depth, y);
@@ -595,7 +595,7 @@ camproj_status cp_project_onto_pixels(camproj_context *ctx, const cp_project_job
     CP_TRY(cp_project_chunk(ctx, base, points, first, m, c));
     const classify_pass pass = {c, points, first, measure, centre, width, height};
     void (*const run)(const classify_pass *, size_t, size_t) = classify_range_for(cp_cpu_simd_level());
-    const int team = m >= CP_DEPTH_PARALLEL_MIN ? (int)ctx->num_threads : 1;
+    const int team = cp_host_team(ctx, m, CP_DEPTH_PARALLEL_MIN);
 #pragma omp parallel num_threads(team)
     {
         const size_t t = (size_t)omp_get_thread_num(), nt = (size_t)omp_get_num_threads();

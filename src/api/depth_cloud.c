@@ -227,7 +227,7 @@ static camproj_status to_points_on_device(camproj_context *ctx, const camproj_de
                         w, h);
     float *depth = (float *)(void *)scratch;
     unsigned char *from_kernel = scratch + n * sizeof(float);
-    const int team = n >= CP_DEPTH_PARALLEL_MIN ? (int)ctx->num_threads : 1;
+    const int team = cp_host_team(ctx, n, CP_DEPTH_PARALLEL_MIN);
 #pragma omp parallel for num_threads(team) schedule(static)
     for (size_t y = 0; y < h; y++)
         for (size_t x = 0; x < w; x++) {
@@ -341,7 +341,7 @@ static camproj_status to_points_checked(camproj_context *ctx, const camproj_dept
                                     &reader,       &outs[0],     &outs[1], &outs[2],
                                     &color};
     cp_counts total = {0};
-    cp_to_points_on_host(&pass, n >= CP_DEPTH_PARALLEL_MIN ? (int)ctx->num_threads : 1, total);
+    cp_to_points_on_host(&pass, cp_host_team(ctx, n, CP_DEPTH_PARALLEL_MIN), total);
     cp_copy_counts(counts, total);
     return CAMPROJ_OK;
 }

@@ -112,9 +112,7 @@ static camproj_status run(camproj_context *ctx, const jacobian_pass *p,
 {
     const size_t n = p->points.count;
     size_t local[CAMPROJ_POINT_STATUS_COUNT] = {0};
-    /* A device backend has no host threads of its own: OpenMP's default team. */
-    const int threads = ctx->num_threads > 0 ? (int)ctx->num_threads : omp_get_max_threads();
-    const int team = n >= CP_DEPTH_PARALLEL_MIN ? threads : 1;
+    const int team = cp_host_team(ctx, n, CP_DEPTH_PARALLEL_MIN);
 #pragma omp parallel num_threads(team) reduction(+ : local[:CAMPROJ_POINT_STATUS_COUNT])
     {
         const size_t t = (size_t)omp_get_thread_num(), nt = (size_t)omp_get_num_threads();

@@ -48,7 +48,7 @@ camproj_status cp_resident_points_create(camproj_context *ctx, const camproj_inp
         /* In parallel, so that the first touch of the fresh pages (the most of the time
          * for a large cloud) is shared by the threads too. */
         const size_t n = in.count;
-        const int team = n >= CP_RESIDENT_PARALLEL_MIN ? (int)ctx->num_threads : 1;
+        const int team = cp_host_team(ctx, n, CP_RESIDENT_PARALLEL_MIN);
         const bool f64 = in.type == CAMPROJ_SCALAR_FLOAT64;
 #pragma omp parallel for num_threads(team) schedule(static)
         for (size_t i = 0; i < n; i++)

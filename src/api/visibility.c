@@ -182,7 +182,7 @@ static camproj_status visibility_checked(camproj_context *ctx, const camproj_cam
         if (s != CAMPROJ_OK)
             break;
         const visibility_pass pass = {&reader, &vis, &c, &out, first};
-        const int team = m >= CP_DEPTH_PARALLEL_MIN ? (int)ctx->num_threads : 1;
+        const int team = cp_host_team(ctx, m, CP_DEPTH_PARALLEL_MIN);
 #pragma omp parallel num_threads(team) reduction(+ : local[:CAMPROJ_POINT_STATUS_COUNT])
         {
             const size_t t = (size_t)omp_get_thread_num(), nt = (size_t)omp_get_num_threads();

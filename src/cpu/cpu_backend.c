@@ -1,5 +1,4 @@
 /* The CPU backend: the double-precision reference path, always compiled in. */
-#include <omp.h>
 #include <stdio.h>
 
 #include "api/context_internal.h"
@@ -28,12 +27,7 @@ static const cp_backend_ops cpu_ops = {
 
 camproj_status cp_cpu_backend_init(camproj_context *ctx)
 {
-    unsigned threads = ctx->params.num_threads;
-    if (threads == 0) {
-        int procs = omp_get_num_procs();
-        threads = procs > 0 ? (unsigned)procs : 1u;
-    }
-    ctx->num_threads = threads;
+    const unsigned threads = ctx->num_threads; /* chosen by camproj_context_create */
     ctx->backend = CAMPROJ_BACKEND_CPU;
     ctx->device_type = CAMPROJ_DEVICE_HOST;
     ctx->ops = &cpu_ops;

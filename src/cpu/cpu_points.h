@@ -13,7 +13,7 @@
 
 static inline int cp_cpu_team_size(const camproj_context *ctx, size_t n)
 {
-    return n >= CP_PARALLEL_MIN ? (int)ctx->num_threads : 1;
+    return cp_host_team(ctx, n, CP_PARALLEL_MIN);
 }
 
 /* The calling thread's index in its team, for per-thread scratch memory. */

@@ -113,7 +113,6 @@ camproj_status cp_vulkan_backend_init(camproj_context *ctx)
         vk->fault = CP_VK_FAULT_UNMAPPED;
     ctx->backend_data = vk;
     ctx->backend = CAMPROJ_BACKEND_VULKAN;
-    ctx->num_threads = 0;
     vk->ops = vulkan_ops;
     if (!rays_on_device(vk))
         vk->ops.depth_to_points = NULL;
