@@ -122,6 +122,20 @@ static void fill_matrices(double f, const double cx[2], const double cy[2], doub
     r->vertical = idx == 1;
 }
 
+/* The rectified cameras' focal length and baseline term: a positive finite focal length, a
+ * finite nonzero baseline, and P2's product of the two within double. */
+static camproj_status check_rectified(double f, double baseline)
+{
+    if (!(f > 0.0) || !isfinite(f) || !isfinite(baseline) || baseline == 0.0)
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
+                        "the rectified cameras are degenerate (focal length %g, baseline %g)", f,
+                        baseline);
+    if (!isfinite(baseline * f))
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
+                        "the baseline %g times the focal length %g overflows P2", baseline, f);
+    return CAMPROJ_OK;
+}
+
 /* cv::fisheye::stereoRectify from the rotations: each camera's new intrinsics by
  * estimateNewCameraMatrixForUndistortRectify's rule (camproj_new_intrinsics_balance), the
  * smaller of their focal lengths, the principal points averaged; the valid regions (which
@@ -147,13 +161,7 @@ static camproj_status fisheye_rectified(const camproj_camera *first, const campr
     cy[0] = cy[1] = (cy[0] + cy[1]) * 0.5;
     if (o->zero_disparity)
         cx[0] = cx[1] = (cx[0] + cx[1]) * 0.5;
-    if (!(f > 0.0) || !isfinite(f) || !(t2.x != 0.0))
-        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
-                        "the rectified cameras are degenerate (focal length %g, baseline %g)", f,
-                        t2.x);
-    if (!isfinite(t2.x * f))
-        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
-                        "the baseline %g times the focal length %g overflows P2", t2.x, f);
+    CP_TRY(check_rectified(f, t2.x));
     camproj_stereo_rectification r;
     memset(&r, 0, sizeof r);
     r.R1 = rot[0];
@@ -307,13 +315,7 @@ static camproj_status rectify_checked(const camproj_camera *first, const camproj
         s = s0 * (1.0 - o->alpha) + s1 * o->alpha;
     }
     const double fs = f * s;
-    if (!(fs > 0.0) || !isfinite(fs) || !isfinite(baseline) || baseline == 0.0)
-        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
-                        "the rectified cameras are degenerate (focal length %g, baseline %g)", fs,
-                        baseline);
-    if (!isfinite(baseline * fs))
-        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
-                        "the baseline %g times the focal length %g overflows P2", baseline, fs);
+    CP_TRY(check_rectified(fs, baseline));
 
     camproj_stereo_rectification r;
     memset(&r, 0, sizeof r);
