@@ -1,9 +1,8 @@
 /* The per-point bulk calls of Camera: project, unproject, undistort_points, jacobians.
  * Each checks its arrays with the GIL held, then runs without it (cpy_run_points). */
-#include <string.h>
-
 #include <limits.h>
 #include <math.h>
+#include <string.h>
 
 #include "camproj_python.h"
 

@@ -236,12 +236,16 @@ std::string output_identity(std::string path)
             break;
         path = (target.is_absolute() ? target : fs::path(path).parent_path() / target).string();
     }
+    // The folder resolved as far as it exists (weakly_canonical); where even that fails,
+    // its lexical form, so that this never throws.
     std::error_code ec;
-    fs::path p(path);
-    fs::path folder = p.parent_path().empty() ? fs::path(".") : p.parent_path();
-    fs::path resolved = fs::weakly_canonical(fs::absolute(folder, ec), ec);
+    const fs::path p(path);
+    fs::path folder = fs::absolute(p.parent_path().empty() ? fs::path(".") : p.parent_path(), ec);
     if (ec)
-        resolved = fs::absolute(folder).lexically_normal();
+        folder = p.parent_path();
+    fs::path resolved = fs::weakly_canonical(folder, ec);
+    if (ec)
+        resolved = folder.lexically_normal();
     return "path " + (resolved / p.filename()).string();
 }
 
