@@ -82,6 +82,7 @@ cmake --build build-sanitize --parallel "$jobs"
     # driver keeps it mapped to the end, so the leak check still covers all that camproj and
     # the tests allocate. ASan's runtime then is not first in the list, which it accepts
     # when told (tests/CMakeLists.txt tells it too where a test sets ASAN_OPTIONS itself).
+    # Why not a suppression: docs/decisions/0001-sanitizer-run-preloads-lavapipe.md.
     lvp=$(sed -n 's/.*"library_path": *"\([^"]*\)".*/\1/p' /usr/share/vulkan/icd.d/lvp_icd.*.json 2>/dev/null | head -n 1)
     if [ -n "$lvp" ] && [ -e "$lvp" ]; then
         LD_PRELOAD="$lvp"
