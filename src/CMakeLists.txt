@@ -28,7 +28,6 @@ set(CAMPROJ_SOURCES
   cpu/cpu_points.c
   cpu/cpu_project_simd.c
   cpu/cpu_solve_simd.c
-  cpu/cpu_simd.c
   api/resident.c
   api/maps.c
   cpu/cpu_maps.c
@@ -39,11 +38,20 @@ set(CAMPROJ_SOURCES
   api/colors.c
   api/depth.c
   api/depth_cloud.c
-  api/cloud_rows.c
   api/jacobians.c
-  api/zbuffer_bins.c
   api/visibility.c
+  host/simd.c
+  host/team.c
+  host/pixel_chunks.c
+  host/zbuffer_bins.c
+  host/zbuffer_render.c
+  host/visibility.c
+  host/color_maps.c
+  host/cloud_rows.c
+  host/jacobian_rows.c
   cpu/cpu_remap.c
+  cpu/cpu_remap_rows.c
+  cpu/cpu_remap_avx2.c
   io/doc.c
   io/text.c
   io/calibration.c
@@ -171,7 +179,8 @@ add_library(camproj::camproj_static ALIAS camproj_static)
 # ISO C, not Clang's): the vectorised projection must give the generic path's bits. (Clang
 # reports a loop its sanitizer instrumentation keeps scalar as an error under -Werror; the
 # pragma is a request, and such a build is correct, only slower.)
-set_source_files_properties(cpu/cpu_map_rows.c cpu/cpu_remap.c cpu/cpu_project_simd.c
-                            cpu/cpu_solve_simd.c api/cloud_rows.c
+set_source_files_properties(cpu/cpu_map_rows.c cpu/cpu_remap.c cpu/cpu_remap_rows.c
+                            cpu/cpu_remap_avx2.c cpu/cpu_project_simd.c
+                            cpu/cpu_solve_simd.c host/cloud_rows.c
                             PROPERTIES COMPILE_OPTIONS
                             "-fno-trapping-math;-fno-math-errno;-ffp-contract=off;$<$<C_COMPILER_ID:Clang>:-Wno-pass-failed>")

@@ -615,7 +615,7 @@ START_TEST(depth_cloud_layouts_agree)
 END_TEST
 
 /* The API layer's own loops (the z-buffer's keys, visibility, colour maps, depth to cloud)
- * run at the CPU backend's SIMD level (api/host_variants.h): every level gives the same
+ * run at the CPU backend's SIMD level (host/simd.h): every level gives the same
  * bytes and counts as the widest, on every lens, for each product. */
 typedef struct products {
     float depth[W * H], narrow[W * H];

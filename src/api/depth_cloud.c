@@ -8,7 +8,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "api/cloud_rows.h"
 #include "api/context_internal.h"
 #include "api/depth_internal.h"
 #include "api/points_internal.h"
@@ -16,6 +15,7 @@
 #include "core/camera_internal.h"
 #include "core/error.h"
 #include "core/lens.h"
+#include "host/cloud_rows.h"
 
 struct camproj_depth_rays {
     cp_camera camera; /* prepared, for the world frame */
@@ -227,15 +227,8 @@ static camproj_status to_points_on_device(camproj_context *ctx, const camproj_de
                         w, h);
     float *depth = (float *)(void *)scratch;
     unsigned char *from_kernel = scratch + n * sizeof(float);
-    const int team = cp_host_team(ctx, n, CP_DEPTH_PARALLEL_MIN);
-#pragma omp parallel for num_threads(team) schedule(static)
-    for (size_t y = 0; y < h; y++)
-        for (size_t x = 0; x < w; x++) {
-            double d;
-            if (!cp_depth_read(reader, x, y, &d))
-                d = 0.0;
-            depth[y * w + x] = cp_float_saturated(d);
-        }
+    const int team = cp_host_team(ctx, n, CP_HOST_PARALLEL_MIN);
+    cp_host_packed_depths(reader, depth, team);
     cp_to_points_job job;
     memset(&job, 0, sizeof job);
     job.camera = rays->camera;
@@ -250,26 +243,10 @@ static camproj_status to_points_on_device(camproj_context *ctx, const camproj_de
     job.points = *points;
     job.status = (cp_view){from_kernel, n, 1, CAMPROJ_SCALAR_UINT8, 1, 1};
     camproj_status s = ctx->ops->depth_to_points(ctx, &job);
-    size_t local[CAMPROJ_POINT_STATUS_COUNT] = {0};
     if (s == CAMPROJ_OK) {
-        const size_t pixel = color->channels * color->scalar_size;
-#pragma omp parallel for num_threads(team) schedule(static) reduction(+ : local[:CAMPROJ_POINT_STATUS_COUNT])
-        for (size_t i = 0; i < n; i++) {
-            const unsigned st = rays->status[i] != CAMPROJ_POINT_OK ? rays->status[i] : from_kernel[i];
-            if (status->data)
-                cp_view_set_status(status, i, st);
-            if (colors->data) {
-                unsigned char *out = colors->data + i * colors->stride;
-                if (st == CAMPROJ_POINT_OK)
-                    cp_copy_pixel(out, cp_image_row(color, i / w) + (i % w) * pixel, pixel);
-                else
-                    cp_write_no_color(out, color);
-            }
-            local[st]++;
-        }
         cp_counts total = {0};
-        for (int k = 0; k < CAMPROJ_POINT_STATUS_COUNT; k++)
-            total[k] = local[k];
+        cp_host_device_cloud_finish(rays->status, from_kernel, w, h, status, colors, color, team,
+                                    total);
         cp_copy_counts(counts, total);
     }
     give_back_scratch(rays, scratch);
@@ -341,7 +318,7 @@ static camproj_status to_points_checked(camproj_context *ctx, const camproj_dept
                                     &reader,       &outs[0],     &outs[1], &outs[2],
                                     &color};
     cp_counts total = {0};
-    cp_to_points_on_host(&pass, cp_host_team(ctx, n, CP_DEPTH_PARALLEL_MIN), total);
+    cp_to_points_on_host(&pass, cp_host_team(ctx, n, CP_HOST_PARALLEL_MIN), total);
     cp_copy_counts(counts, total);
     return CAMPROJ_OK;
 }

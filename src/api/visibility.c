@@ -1,19 +1,18 @@
-/* Visibility (camproj/visibility.h): a depth image, the caller's or rendered from the cloud,
- * then chunks of points projected by the context's backend and compared on the host. */
+/* Visibility (camproj/visibility.h): validation and the depth image, the caller's or
+ * rendered from the cloud; the comparison runs on the host (host/visibility.c). */
 #include "camproj/visibility.h"
 
 #include <math.h>
-#include <omp.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "api/context_internal.h"
 #include "api/depth_internal.h"
-#include "api/host_variants.h"
 #include "api/points_internal.h"
 #include "api/views.h"
 #include "core/camera_internal.h"
 #include "core/error.h"
+#include "host/visibility.h"
 
 camproj_visibility_options camproj_visibility_options_default(void)
 {
@@ -98,38 +97,6 @@ camproj_status cp_visibility_image(camproj_context *ctx, const camproj_camera *c
     return CAMPROJ_OK;
 }
 
-/* What the comparison of a projected chunk with the depth image reads and writes. */
-typedef struct visibility_pass {
-    const cp_depth_reader *reader;
-    const cp_visibility_rules *rules;
-    const cp_pixel_chunk *c;
-    const cp_view *out;
-    size_t first;
-} visibility_pass;
-
-/* Points [k0, k1) of the chunk: their visibility into the chunk's and the caller's
- * statuses, and counted. */
-static inline __attribute__((always_inline)) void
-visibility_points(const visibility_pass *p, size_t k0, size_t k1,
-                  size_t local[CAMPROJ_POINT_STATUS_COUNT])
-{
-    const cp_pixel_chunk *c = p->c;
-    for (size_t k = k0; k < k1; k++) {
-        if (k + CP_VISIBILITY_PREFETCH < k1)
-            cp_depth_prefetch(p->reader, c->uv[2 * (k + CP_VISIBILITY_PREFETCH)],
-                              c->uv[2 * (k + CP_VISIBILITY_PREFETCH) + 1]);
-        unsigned v = cp_visibility_of(p->reader, p->rules, c->uv[2 * k], c->uv[2 * k + 1],
-                                      c->depth[k], c->status[k]);
-        cp_view_set_status(p->out, p->first + k, v);
-        c->status[k] = (unsigned char)v;
-    }
-    cp_count_statuses(c->status + k0, k1 - k0, CAMPROJ_POINT_OCCLUDED, local);
-}
-
-CP_HOST_VARIANTS(visibility_range, visibility_points,
-                 (const visibility_pass *p, size_t k0, size_t k1, size_t *local),
-                 (p, k0, k1, local))
-
 static camproj_status visibility_checked(camproj_context *ctx, const camproj_camera *camera,
                                          const camproj_input_view *points,
                                          const camproj_image_view *depth,
@@ -164,34 +131,12 @@ static camproj_status visibility_checked(camproj_context *ctx, const camproj_cam
     memset(&reader, 0, sizeof reader);
     CP_TRY(cp_visibility_image(ctx, camera, &base, &in, depth, "depth", o, &owned, &reader));
 
-    const cp_vec3 centre = cp_camera_centre(&base.camera);
-    const size_t chunk = in.count < CP_DEPTH_CHUNK ? in.count : CP_DEPTH_CHUNK;
-    cp_pixel_chunk c;
-    camproj_status s = CAMPROJ_OK;
-    cp_counts local = {0};
-    if (!cp_pixel_chunk_alloc(&c, chunk))
-        s = cp_error(CAMPROJ_ERROR_OUT_OF_MEMORY, "cannot allocate a chunk of %zu points", chunk);
-    void (*const run)(const visibility_pass *, size_t, size_t, size_t *) =
-        visibility_range_for(cp_cpu_simd_level());
     /* Every argument has been checked: from here on only the backend can fail (a lost
      * device), and then, as every streamed bulk call, after writing earlier chunks. */
-    for (size_t first = 0; first < in.count && s == CAMPROJ_OK; first += chunk) {
-        size_t m = in.count - first < chunk ? in.count - first : chunk;
-        s = cp_project_onto_pixels(ctx, &base, &in, first, m, vis.measure, centre,
-                                   reader.image.width, reader.image.height, &c);
-        if (s != CAMPROJ_OK)
-            break;
-        const visibility_pass pass = {&reader, &vis, &c, &out, first};
-        const int team = cp_host_team(ctx, m, CP_DEPTH_PARALLEL_MIN);
-#pragma omp parallel num_threads(team) reduction(+ : local[:CAMPROJ_POINT_STATUS_COUNT])
-        {
-            const size_t t = (size_t)omp_get_thread_num(), nt = (size_t)omp_get_num_threads();
-            run(&pass, m * t / nt, m * (t + 1) / nt, local);
-        }
-    }
+    cp_counts local = {0};
+    camproj_status s = cp_host_visibility(ctx, &base, &in, &reader, &vis, &out, local);
     if (s == CAMPROJ_OK)
         cp_copy_counts(counts, local);
-    cp_pixel_chunk_free(&c);
     free(owned);
     return s;
 }

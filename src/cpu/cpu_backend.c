@@ -4,7 +4,7 @@
 #include "api/context_internal.h"
 #include "cpu/cpu_points.h"
 #include "cpu/cpu_maps.h"
-#include "cpu/cpu_simd.h"
+#include "host/simd.h"
 
 static void cpu_fill_info(const camproj_context *ctx, camproj_context_info *info)
 {

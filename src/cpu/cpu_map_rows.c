@@ -16,7 +16,7 @@
 
 #include "cpu/cpu_lanes.h"
 #include "cpu/cpu_maps.h"
-#include "cpu/cpu_simd.h"
+#include "host/simd.h"
 
 /* The ray of pixel u of row v, in the camera frame: c.rot (R^-1) times the ideal ray,
  * scaled like cp_map_source, as origin + u * step. */
@@ -155,36 +155,14 @@ rows_for_camera(const cp_camera *c, const row_ray *ray, size_t u0, size_t n, flo
     return varying ? CP_ROWS(true, true, false, false) : CP_ROWS(false, true, false, false);
 }
 
-#define CP_ROWS_VARIANT(name, attributes)                                                          \
-    attributes static size_t name(const cp_camera *c, const row_ray *ray, size_t u0, size_t n,     \
-                                  float *xs, float *ys, size_t xy_step, unsigned char *status)     \
+#define CP_ROWS_VARIANT(suffix, attributes, name)                                                  \
+    attributes static size_t name##_##suffix(const cp_camera *c, const row_ray *ray, size_t u0,    \
+                                             size_t n, float *xs, float *ys, size_t xy_step,       \
+                                             unsigned char *status)                                \
     {                                                                                              \
         return rows_for_camera(c, ray, u0, n, xs, ys, xy_step, status);                            \
     }
-typedef size_t (*rows_fn)(const cp_camera *, const row_ray *, size_t, size_t, float *, float *,
-                          size_t, unsigned char *);
-
-CP_ROWS_VARIANT(rows_baseline, )
-#if defined(__x86_64__) && defined(__GNUC__)
-CP_ROWS_VARIANT(rows_x86_64_v2, __attribute__((target("arch=x86-64-v2"))))
-CP_ROWS_VARIANT(rows_x86_64_v3, __attribute__((target("arch=x86-64-v3"))))
-CP_ROWS_VARIANT(rows_x86_64_v4, __attribute__((target("arch=x86-64-v4"))))
-#endif
-
-static rows_fn rows_for_level(cp_simd_level level)
-{
-#if defined(__x86_64__) && defined(__GNUC__)
-    switch (level) {
-    case CP_SIMD_AVX512: return rows_x86_64_v4;
-    case CP_SIMD_AVX2: return rows_x86_64_v3;
-    case CP_SIMD_SSE42: return rows_x86_64_v2;
-    default: break;
-    }
-#else
-    (void)level;
-#endif
-    return rows_baseline;
-}
+CP_SIMD_EACH_LEVEL(CP_ROWS_VARIANT, rows)
 
 size_t cp_cpu_map_row(const cp_camera *c, const cp_rectify *r, cp_simd_level level, uint32_t v,
                       size_t u0, size_t n, float *xs, float *ys, size_t xy_step,
@@ -207,5 +185,5 @@ size_t cp_cpu_map_row(const cp_camera *c, const cp_rectify *r, cp_simd_level lev
         return not_ok;
     }
     row_ray ray = ray_of_row(c, r, (double)v);
-    return rows_for_level(level)(c, &ray, u0, n, xs, ys, xy_step, status);
+    return CP_SIMD_PICK(rows, level)(c, &ray, u0, n, xs, ys, xy_step, status);
 }

@@ -4,7 +4,7 @@
 
 #include "api/context_internal.h"
 #include "backend.h"
-#include "cpu/cpu_simd.h"
+#include "host/simd.h"
 
 /* Source pixels of pixels u0 .. u0 + n - 1 of row v of the new image (cp_map_source):
  * x into xs[i * xy_step], y into ys[i * xy_step], a status byte into status[i]. Returns

@@ -28,7 +28,7 @@
 
 #include "cpu/cpu_lanes.h"
 #include "cpu/cpu_project_simd.h"
-#include "cpu/cpu_simd.h"
+#include "host/simd.h"
 
 #define CP_INLINE static inline __attribute__((always_inline))
 
@@ -335,7 +335,7 @@ CP_INLINE void compute_any(const cp_camera *c, lanes *restrict s, size_t n)
  * the compile time with them (100 s for this file at three levels); a call per pass of
  * SUB points costs nothing. Lanes past a short pass hold zeros or the previous pass's
  * points: computed (on finite values), never stored. */
-#define CP_PROJECT_VARIANT(attributes, suffix)                                                     \
+#define CP_PROJECT_VARIANT(suffix, attributes, name)                                               \
     attributes __attribute__((noinline)) static void load_##suffix(                                \
         const cp_project_job *job, size_t b, size_t n, lanes *restrict s, views_kind k)            \
     {                                                                                              \
@@ -352,7 +352,7 @@ CP_INLINE void compute_any(const cp_camera *c, lanes *restrict s, size_t n)
     {                                                                                              \
         store_any(job, b, n, s, st, k);                                                            \
     }                                                                                              \
-    static void project_##suffix(const cp_project_job *job, size_t begin, size_t end,              \
+    static void name##_##suffix(const cp_project_job *job, size_t begin, size_t end,              \
                                  unsigned char *status)                                            \
     {                                                                                              \
         const views_kind k = views_kind_of(job);                                                   \
@@ -367,22 +367,10 @@ CP_INLINE void compute_any(const cp_camera *c, lanes *restrict s, size_t n)
         }                                                                                          \
     }
 
-CP_PROJECT_VARIANT(, baseline)
-#if defined(__x86_64__) && defined(__GNUC__)
-CP_PROJECT_VARIANT(__attribute__((target("arch=x86-64-v2"))), x86_64_v2)
-CP_PROJECT_VARIANT(__attribute__((target("arch=x86-64-v3"))), x86_64_v3)
-CP_PROJECT_VARIANT(__attribute__((target("arch=x86-64-v4"))), x86_64_v4)
-#endif
+CP_SIMD_EACH_LEVEL(CP_PROJECT_VARIANT, project)
 
 void cp_cpu_project_block(const cp_project_job *job, cp_simd_level level, size_t begin, size_t end,
                           unsigned char *status_block)
 {
-    switch (level) {
-#if defined(__x86_64__) && defined(__GNUC__)
-    case CP_SIMD_AVX512: project_x86_64_v4(job, begin, end, status_block); return;
-    case CP_SIMD_AVX2: project_x86_64_v3(job, begin, end, status_block); return;
-    case CP_SIMD_SSE42: project_x86_64_v2(job, begin, end, status_block); return;
-#endif
-    default: project_baseline(job, begin, end, status_block); return;
-    }
+    CP_SIMD_PICK(project, level)(job, begin, end, status_block);
 }

@@ -6,7 +6,7 @@
 #include <stddef.h>
 
 #include "backend.h"
-#include "cpu/cpu_simd.h"
+#include "host/simd.h"
 
 /* Projects points [begin, end) of the job into its pixels (and depth), with the instruction
  * set `level` (cp_cpu_simd_level(), asked once by the caller), and their statuses into

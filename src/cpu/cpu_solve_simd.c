@@ -239,20 +239,14 @@ CP_INLINE void solve_block(const cp_camera *c, const double *pu, const double *p
     }
 }
 
-#define CP_SOLVE_VARIANT(attributes, suffix)                                                       \
-    attributes static void solve_##suffix(const cp_camera *c, const double *pu, const double *pv,  \
-                                          size_t n, cp_uint max_iter, double tol, double *ox,      \
-                                          double *oy, unsigned char *status)                       \
+#define CP_SOLVE_VARIANT(suffix, attributes, name)                                                 \
+    attributes static void name##_##suffix(const cp_camera *c, const double *pu, const double *pv, \
+                                           size_t n, cp_uint max_iter, double tol, double *ox,     \
+                                           double *oy, unsigned char *status)                      \
     {                                                                                              \
         solve_block(c, pu, pv, n, max_iter, tol, ox, oy, status);                                  \
     }
-
-CP_SOLVE_VARIANT(, baseline)
-#if defined(__x86_64__) && defined(__GNUC__)
-CP_SOLVE_VARIANT(__attribute__((target("arch=x86-64-v2"))), x86_64_v2)
-CP_SOLVE_VARIANT(__attribute__((target("arch=x86-64-v3"))), x86_64_v3)
-CP_SOLVE_VARIANT(__attribute__((target("arch=x86-64-v4"))), x86_64_v4)
-#endif
+CP_SIMD_EACH_LEVEL(CP_SOLVE_VARIANT, solve)
 
 void cp_cpu_undistort_block(const cp_camera *c, cp_simd_level level, size_t n, const double *pu,
                             const double *pv, cp_uint max_iter, double tol, double *ox, double *oy,
@@ -270,12 +264,5 @@ void cp_cpu_undistort_block(const cp_camera *c, cp_simd_level level, size_t n, c
         }
         return;
     }
-    switch (level) {
-#if defined(__x86_64__) && defined(__GNUC__)
-    case CP_SIMD_AVX512: solve_x86_64_v4(c, pu, pv, n, max_iter, tol, ox, oy, status); return;
-    case CP_SIMD_AVX2: solve_x86_64_v3(c, pu, pv, n, max_iter, tol, ox, oy, status); return;
-    case CP_SIMD_SSE42: solve_x86_64_v2(c, pu, pv, n, max_iter, tol, ox, oy, status); return;
-#endif
-    default: solve_baseline(c, pu, pv, n, max_iter, tol, ox, oy, status); return;
-    }
+    CP_SIMD_PICK(solve, level)(c, pu, pv, n, max_iter, tol, ox, oy, status);
 }

@@ -5,7 +5,7 @@
 #include <stddef.h>
 
 #include "backend.h"
-#include "cpu/cpu_simd.h"
+#include "host/simd.h"
 
 /* cp_undistort(*c, cp_pixel_to_distorted(*c, (pu[i], pv[i])), cp_metric_pixels(*c),
  * max_iter, tol) for i in [0, n): the ideal normalised point into (ox[i], oy[i]) (NaN

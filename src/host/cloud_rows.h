@@ -1,12 +1,14 @@
-/* Internal: depth images times host rays (camproj_depth_to_points on the host), row by row
- * on the context's threads. */
-#ifndef CAMPROJ_API_CLOUD_ROWS_H
-#define CAMPROJ_API_CLOUD_ROWS_H
+/* Internal: the host's part of camproj_depth_to_points(): depth images times host rays,
+ * row by row on the context's threads, and, where the rays live on a device, the depths
+ * packed for its kernel and its results finished (statuses, colours, counts). */
+#ifndef CAMPROJ_HOST_CLOUD_ROWS_H
+#define CAMPROJ_HOST_CLOUD_ROWS_H
 
 #include <stdbool.h>
 #include <stddef.h>
 
-#include "api/depth_internal.h"
+#include "backend.h"
+#include "host/depth_reader.h"
 
 /* What one camproj_depth_to_points() reads and writes, validated: `points` (3 components),
  * `status` and `colors` (records of the colour image's pixel) have one element per pixel;
@@ -28,6 +30,17 @@ typedef struct cp_to_points_pass {
 /* Writes every pixel's point, status and colour, and adds each status's count to `counts`.
  * `team` threads (1 for small images). */
 void cp_to_points_on_host(const cp_to_points_pass *pass, int team, cp_counts counts);
+
+/* The depth image as packed float32 world units (0 where empty), row-major, for a device
+ * kernel. */
+void cp_host_packed_depths(const cp_depth_reader *reader, float *out, int team);
+
+/* After a device kernel multiplied depths by rays: each pixel's status (the ray's own
+ * where the ray failed, else the kernel's), its colour, and the counts. */
+void cp_host_device_cloud_finish(const unsigned char *ray_status,
+                                 const unsigned char *kernel_status, size_t width, size_t height,
+                                 const cp_view *status, const cp_view *colors,
+                                 const cp_image *color, int team, cp_counts counts);
 
 /* Zeros, or NaN for float images: the colour of a pixel with no point. */
 void cp_write_no_color(unsigned char *out, const cp_image *color);

@@ -1,8 +1,8 @@
-/* The run-time choice of the CPU backend's instruction set (cpu_simd.h). A plain function
+/* The run-time choice of the host loops' instruction set (simd.h). A plain function
  * rather than target_clones: an ifunc resolver runs before the sanitizers' runtimes are set
  * up (ThreadSanitizer crashed in it). Asking the CPU is cheap and the answer constant, so
  * every call may ask: no shared state, nothing to initialise. */
-#include "cpu/cpu_simd.h"
+#include "host/simd.h"
 
 #include <stdlib.h>
 #include <string.h>

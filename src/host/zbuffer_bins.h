@@ -4,8 +4,8 @@
  * band's records with its pixels in cache. Writing each point's random pixel directly
  * costs a cache miss into a z-buffer of several MB a point; binned, a band's lines are
  * loaded once a flush (docs/architecture.md, "Depth images"). */
-#ifndef CAMPROJ_API_ZBUFFER_BINS_H
-#define CAMPROJ_API_ZBUFFER_BINS_H
+#ifndef CAMPROJ_HOST_ZBUFFER_BINS_H
+#define CAMPROJ_HOST_ZBUFFER_BINS_H
 
 #include <stdbool.h>
 #include <stddef.h>

@@ -2,16 +2,16 @@
  * row is cut into blocks; a block whose points are packed floats (the common output) runs
  * as a few loops the compiler vectorises, the others as one scalar loop per layout. Both
  * give the same bytes: the same double products, rounded once into the output. */
-#include "api/cloud_rows.h"
+#include "host/cloud_rows.h"
 
 #include <float.h>
 #include <math.h>
-#include <omp.h>
 #include <stdint.h>
 #include <string.h>
 
-#include "api/host_variants.h"
 #include "api/views.h"
+#include "host/simd.h"
+#include "host/team.h"
 
 /* Pixels a block handles at once: its scratch sits on the stack, in L1. */
 #define CP_CLOUD_BLOCK 512
@@ -272,8 +272,9 @@ static inline __attribute__((always_inline)) void strided_row(const cp_to_points
  * Packed points whose address suits their type take the vectorised blocks (U16 depths
  * where their scale cannot overflow). */
 static inline __attribute__((always_inline)) void
-to_points_rows(const cp_to_points_pass *p, size_t y0, size_t y1, size_t *local)
+to_points_rows(const void *pass, size_t y0, size_t y1, size_t *local)
 {
+    const cp_to_points_pass *p = pass;
     const bool u16 = p->reader->u16, world = p->world;
     const camproj_scalar_type type = p->points->type;
     const bool packed = p->points->stride == p->points->element_size;
@@ -302,21 +303,72 @@ to_points_rows(const cp_to_points_pass *p, size_t y0, size_t y1, size_t *local)
     }
 }
 
-CP_HOST_VARIANTS(rows, to_points_rows,
-                 (const cp_to_points_pass *p, size_t y0, size_t y1, size_t *local),
+CP_SIMD_VARIANTS(rows, to_points_rows, (const void *p, size_t y0, size_t y1, size_t *local),
                  (p, y0, y1, local))
 
 void cp_to_points_on_host(const cp_to_points_pass *pass, int team, cp_counts counts)
 {
-    size_t local[CAMPROJ_POINT_STATUS_COUNT] = {0};
-    void (*const rows)(const cp_to_points_pass *, size_t, size_t, size_t *) =
-        rows_for(cp_cpu_simd_level());
-    const size_t h = pass->height;
-#pragma omp parallel num_threads(team) reduction(+ : local[:CAMPROJ_POINT_STATUS_COUNT])
-    {
-        const size_t t = (size_t)omp_get_thread_num(), nt = (size_t)omp_get_num_threads();
-        rows(pass, h * t / nt, h * (t + 1) / nt, local);
+    cp_host_run(team, pass->height, rows_for(cp_cpu_simd_level()), pass, counts);
+}
+
+typedef struct packed_depths_pass {
+    const cp_depth_reader *reader;
+    float *out;
+} packed_depths_pass;
+
+static void packed_depth_rows(const void *pass, size_t y0, size_t y1, size_t *local)
+{
+    const packed_depths_pass *p = pass;
+    const size_t w = p->reader->image.width;
+    (void)local;
+    for (size_t y = y0; y < y1; y++)
+        for (size_t x = 0; x < w; x++) {
+            double d;
+            if (!cp_depth_read(p->reader, x, y, &d))
+                d = 0.0;
+            p->out[y * w + x] = cp_float_saturated(d);
+        }
+}
+
+void cp_host_packed_depths(const cp_depth_reader *reader, float *out, int team)
+{
+    const packed_depths_pass pass = {reader, out};
+    cp_counts unused = {0};
+    cp_host_run(team, reader->image.height, packed_depth_rows, &pass, unused);
+}
+
+typedef struct device_cloud_pass {
+    const unsigned char *ray_status, *kernel_status;
+    size_t width;
+    const cp_view *status, *colors;
+    const cp_image *color;
+} device_cloud_pass;
+
+static void device_cloud_pixels(const void *pass, size_t i0, size_t i1, size_t *local)
+{
+    const device_cloud_pass *p = pass;
+    const size_t pixel = p->color->channels * p->color->scalar_size, w = p->width;
+    for (size_t i = i0; i < i1; i++) {
+        const unsigned st =
+            p->ray_status[i] != CAMPROJ_POINT_OK ? p->ray_status[i] : p->kernel_status[i];
+        if (p->status->data)
+            cp_view_set_status(p->status, i, st);
+        if (p->colors->data) {
+            unsigned char *out = p->colors->data + i * p->colors->stride;
+            if (st == CAMPROJ_POINT_OK)
+                cp_copy_pixel(out, cp_image_row(p->color, i / w) + (i % w) * pixel, pixel);
+            else
+                cp_write_no_color(out, p->color);
+        }
+        local[st]++;
     }
-    for (int k = 0; k < CAMPROJ_POINT_STATUS_COUNT; k++)
-        counts[k] += local[k];
+}
+
+void cp_host_device_cloud_finish(const unsigned char *ray_status,
+                                 const unsigned char *kernel_status, size_t width, size_t height,
+                                 const cp_view *status, const cp_view *colors,
+                                 const cp_image *color, int team, cp_counts counts)
+{
+    const device_cloud_pass pass = {ray_status, kernel_status, width, status, colors, color};
+    cp_host_run(team, width * height, device_cloud_pixels, &pass, counts);
 }

@@ -1,5 +1,5 @@
 /* The host z-buffer's bins (zbuffer_bins.h). */
-#include "api/zbuffer_bins.h"
+#include "host/zbuffer_bins.h"
 
 #include <stdlib.h>
 #include <string.h>
