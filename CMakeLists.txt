@@ -8,6 +8,7 @@ include(CMakePackageConfigHelpers)
 option(CAMPROJ_WERROR "Treat compiler warnings as errors (CI builds with this on)" OFF)
 option(CAMPROJ_SANITIZE "Build with -fsanitize=address,undefined,float-cast-overflow" OFF)
 option(CAMPROJ_VULKAN "Build the Vulkan backend (needs Vulkan headers, glslang-tools, spirv-tools)" ON)
+option(CAMPROJ_TEST_HOOKS "Compile the test hooks (CAMPROJ_TEST_* variables) into the library: the suites' comparisons of code paths and fault injection; off for a shipped build" OFF)
 option(CAMPROJ_BUILD_TESTS "Build the Check test suites (needs check and OpenCV)" ON)
 option(CAMPROJ_BUILD_TOOLS "Build the camproj tool and the benchmarks (needs OpenCV)" ON)
 option(CAMPROJ_FUZZ "Build the libFuzzer targets only (needs clang; see the README)" OFF)
@@ -78,9 +79,12 @@ if(CAMPROJ_BUILD_TESTS OR CAMPROJ_BUILD_TOOLS)
   find_package(OpenCV REQUIRED COMPONENTS core calib3d imgproc imgcodecs ccalib)
 endif()
 # The smoke check needs nothing but the library, so that cross builds run it too (under
-# CMAKE_CROSSCOMPILING_EMULATOR: tools/scripts/cross-aarch64.sh).
+# CMAKE_CROSSCOMPILING_EMULATOR: tools/scripts/cross-aarch64.sh); it compares the CPU's
+# paths through the test hooks.
 enable_testing()
-add_subdirectory(tests/cross)
+if(CAMPROJ_TEST_HOOKS)
+  add_subdirectory(tests/cross)
+endif()
 if(CAMPROJ_BUILD_TESTS)
   add_subdirectory(tests)
 endif()

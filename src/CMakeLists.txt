@@ -4,6 +4,7 @@ set(CAMPROJ_SOURCES
   core/error.c
   core/large_alloc.c
   core/status.c
+  core/settings.c
   core/version.c
   core/linalg.c
   core/homogeneous.c
@@ -142,6 +143,10 @@ target_compile_options(camproj_objects PRIVATE ${CAMPROJ_WARNINGS} -ffp-contract
 # The export side of CAMPROJ_API (camproj/version.h); users of the shared library get the
 # import side through the target's interface.
 target_compile_definitions(camproj_objects PRIVATE CAMPROJ_BUILDING_SHARED=1)
+# The test hooks (core/settings.h): only in a build made for the test suites.
+if(CAMPROJ_TEST_HOOKS)
+  target_compile_definitions(camproj_objects PRIVATE CAMPROJ_TEST_HOOKS=1)
+endif()
 target_link_libraries(camproj_objects PUBLIC OpenMP::OpenMP_C)
 # Calibration files (src/io) parse YAML and JSON with Debian's libyaml.
 target_include_directories(camproj_objects SYSTEM PRIVATE ${YAML_INCLUDE_DIRS})

@@ -24,7 +24,8 @@ foreach(suite ${CAMPROJ_TEST_SUITES})
   target_compile_options(test_${suite} PRIVATE ${CAMPROJ_TEST_WARNINGS})
   target_compile_definitions(test_${suite} PRIVATE
     CAMPROJ_PROJECT_VERSION="${PROJECT_VERSION}" _DEFAULT_SOURCE
-    CAMPROJ_TEST_HAVE_VULKAN=$<BOOL:${CAMPROJ_VULKAN}>)
+    CAMPROJ_TEST_HAVE_VULKAN=$<BOOL:${CAMPROJ_VULKAN}>
+    $<$<BOOL:${CAMPROJ_TEST_HOOKS}>:CAMPROJ_TEST_HOOKS=1>)
   if(CAMPROJ_SANITIZE)
     # The sanitizers make loops 3-5x slower: the suites that draw many random cases draw
     # fewer there (TEST_SANITIZED_SHARE, test_util.h); memory errors show on few as on many.
@@ -47,7 +48,8 @@ if(CAMPROJ_VULKAN)
     target_link_libraries(test_vulkan_${suite} PRIVATE camproj PkgConfig::CHECK Threads::Threads m)
     target_include_directories(test_vulkan_${suite} SYSTEM PRIVATE ${VULKAN_HEADERS_DIR})
     target_compile_options(test_vulkan_${suite} PRIVATE ${CAMPROJ_TEST_WARNINGS})
-    target_compile_definitions(test_vulkan_${suite} PRIVATE _DEFAULT_SOURCE)
+    target_compile_definitions(test_vulkan_${suite} PRIVATE _DEFAULT_SOURCE
+      $<$<BOOL:${CAMPROJ_TEST_HOOKS}>:CAMPROJ_TEST_HOOKS=1>)
     if(CAMPROJ_SANITIZE)
       # Inputs over 128 MiB are tested in the plain build; under the sanitizers the same
       # tiling runs on small images with a small tile cap (test_vulkan_images.c).

@@ -359,7 +359,7 @@ END_TEST
 /* A view larger than 128 MiB (the storage-buffer range of some GPUs) on the CPU path. */
 /* The projection loops specialised per layout (cpu_points.c) and vectorised
  * (cpu_project_simd.c, at every instruction set level, CAMPROJ_CPU_SIMD) against the generic
- * loop (CAMPROJ_CPU_GENERIC=1): the same bytes in every output and the same counts, for every
+ * loop (CAMPROJ_TEST_CPU_GENERIC=1): the same bytes in every output and the same counts, for every
  * specialised layout and its neighbours (other models, mixed types), with and without
  * image bounds, depth and status, at sizes around the block of 4096 points, with special
  * points (NaN, infinities, behind, beyond the lens domain, results beyond float). */
@@ -457,10 +457,10 @@ START_TEST(every_layout_matches_the_generic_path)
                 bool depth = t != 3 || si % 2, status = t != 3 || si % 3;
                 const void *pts = in_type == CAMPROJ_SCALAR_FLOAT64 ? (const void *)p64 : p32;
                 camproj_point_counts ca, cb;
-                setenv("CAMPROJ_CPU_GENERIC", "1", 1);
+                setenv("CAMPROJ_TEST_CPU_GENERIC", "1", 1);
                 project_into(ctx, &cam, pts, in_type, n, out_type, depth, status, strided, b,
                              buf_size, &cb);
-                unsetenv("CAMPROJ_CPU_GENERIC");
+                unsetenv("CAMPROJ_TEST_CPU_GENERIC");
                 /* Every instruction set level (one the CPU lacks falls back to a lower one). */
                 static const char *const levels[] = {"baseline", "sse4.2", "avx2", "avx512"};
                 for (int lv = 0; lv < 4; lv++) {
@@ -486,7 +486,7 @@ START_TEST(every_layout_matches_the_generic_path)
 END_TEST
 
 /* The vectorised solver (cpu_solve_simd.c, at every instruction set level) against the
- * scalar one (CAMPROJ_CPU_GENERIC=1): the same bytes in every output and the same counts,
+ * scalar one (CAMPROJ_TEST_CPU_GENERIC=1): the same bytes in every output and the same counts,
  * for undistortion (plain, rectified, to new pixels) and unprojection, for every lens the
  * solver handles (folding ones, tilt with and without the rational terms, Kannala-Brandt,
  * none) and weak perspective, at sizes around every vector width and the solver's blocks,
@@ -596,10 +596,10 @@ START_TEST(undistortion_matches_the_scalar_solver)
                 /* float32 output for the float32 input but where rectified (t = 3). */
                 camproj_scalar_type out_type = t == 3 ? CAMPROJ_SCALAR_FLOAT64 : type;
                 camproj_point_counts ca, cb;
-                setenv("CAMPROJ_CPU_GENERIC", "1", 1);
+                setenv("CAMPROJ_TEST_CPU_GENERIC", "1", 1);
                 solve_into(ctx, &cam, unproject, &opt, &pixels, &depths, out_type, b, buf_size,
                            &cb);
-                unsetenv("CAMPROJ_CPU_GENERIC");
+                unsetenv("CAMPROJ_TEST_CPU_GENERIC");
                 static const char *const levels[] = {"baseline", "sse4.2", "avx2", "avx512"};
                 for (int lv = 0; lv < 4; lv++) {
                     setenv("CAMPROJ_CPU_SIMD", levels[lv], 1);
@@ -853,8 +853,8 @@ int main(void)
     tcase_add_test(tc, undistort_with_rectification_vs_definition);
     tcase_add_test(tc, bulk_statuses);
     tcase_add_test(tc, input_larger_than_128_mib);
-    tcase_add_test(tc, every_layout_matches_the_generic_path);
-    tcase_add_test(tc, undistortion_matches_the_scalar_solver);
+    TEST_ADD_HOOKED(tc, every_layout_matches_the_generic_path);
+    TEST_ADD_HOOKED(tc, undistortion_matches_the_scalar_solver);
     tcase_add_test(tc, float32_output_beyond_range_is_nonfinite);
     tcase_add_test(tc, bad_input);
     suite_add_tcase(s, tc);

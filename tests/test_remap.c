@@ -250,9 +250,9 @@ START_TEST(simd_rows_match_scalar)
                 o.border = (camproj_border)border;
                 o.border_value[0] = 200;
                 CK_OK(camproj_remap(ctx, &sv, &mv, &av, &o));
-                setenv("CAMPROJ_CPU_SIMD", "0", 1);
+                setenv("CAMPROJ_TEST_CPU_SCALAR_ROWS", "1", 1);
                 CK_OK(camproj_remap(ctx, &sv, &mv, &bv, &o));
-                unsetenv("CAMPROJ_CPU_SIMD");
+                unsetenv("CAMPROJ_TEST_CPU_SCALAR_ROWS");
                 for (size_t i = 0; i < bytes; i++) {
                     int d = abs((int)a[i] - (int)b[i]);
                     ck_assert_int_le(d, TOL_REMAP_LEVELS);
@@ -270,7 +270,7 @@ END_TEST
 
 /* The chunked rows (src/cpu/cpu_remap.c: a vectorised pass of positions, taps and weights,
  * then the interior sums) at every instruction set level, and the nearest-neighbour copy,
- * against remap_row pixel by pixel (CAMPROJ_CPU_GENERIC=1): the same bytes for every pixel
+ * against remap_row pixel by pixel (CAMPROJ_TEST_CPU_GENERIC=1): the same bytes for every pixel
  * type, channel count, interpolation and border, both map forms, widths around the chunk
  * of 64, with NaN, infinite and far entries. (8-bit bilinear's AVX2 rows, which fuse
  * multiply-adds, are left out here: simd_rows_match_scalar bounds them.) */
@@ -326,17 +326,15 @@ START_TEST(chunked_rows_match_the_generic_path)
                         o.border = (camproj_border)border;
                         o.border_value[0] = 200, o.border_value[1] = 3, o.border_value[2] = 77;
                         memset(b, 0x5c, bytes);
-                        setenv("CAMPROJ_CPU_GENERIC", "1", 1);
+                        setenv("CAMPROJ_TEST_CPU_GENERIC", "1", 1);
                         CK_OK(camproj_remap(ctx, &sv, &mv, &bv, &o));
-                        unsetenv("CAMPROJ_CPU_GENERIC");
+                        unsetenv("CAMPROJ_TEST_CPU_GENERIC");
                         /* 8-bit bilinear at the AVX2 levels runs the AVX2 rows, which may
-                         * differ by a level (simd_rows_match_scalar): there "0"
-                         * turns them off. */
-                        bool avx2_rows =
-                            t == CAMPROJ_PIXEL_U8 && interp == CAMPROJ_INTERPOLATION_BILINEAR;
+                         * differ by a level (simd_rows_match_scalar): the chunked rows of
+                         * every level are compared here, without them. */
+                        setenv("CAMPROJ_TEST_CPU_SCALAR_ROWS", "1", 1);
                         for (int lv = 0; lv < 4; lv++) {
-                            setenv("CAMPROJ_CPU_SIMD", avx2_rows && lv >= 2 ? "0" : levels[lv],
-                                   1);
+                            setenv("CAMPROJ_CPU_SIMD", levels[lv], 1);
                             memset(a, 0x5c, bytes);
                             CK_OK(camproj_remap(ctx, &sv, &mv, &av, &o));
                             ck_assert_msg(memcmp(a, b, bytes) == 0,
@@ -346,6 +344,7 @@ START_TEST(chunked_rows_match_the_generic_path)
                             compared += bytes;
                         }
                         unsetenv("CAMPROJ_CPU_SIMD");
+                        unsetenv("CAMPROJ_TEST_CPU_SCALAR_ROWS");
                         free(src), free(map), free(mx), free(my), free(a), free(b);
                     }
     ck_assert_uint_gt(compared, 0);
@@ -450,8 +449,8 @@ int main(void)
     tcase_add_test(tc, nan_and_far_positions);
     tcase_add_test(tc, wider_than_32k);
     tcase_add_test(tc, source_larger_than_128_mib);
-    tcase_add_test(tc, simd_rows_match_scalar);
-    tcase_add_test(tc, chunked_rows_match_the_generic_path);
+    TEST_ADD_HOOKED(tc, simd_rows_match_scalar);
+    TEST_ADD_HOOKED(tc, chunked_rows_match_the_generic_path);
     tcase_add_test(tc, bad_input);
     suite_add_tcase(s, tc);
     SRunner *sr = srunner_create(s);

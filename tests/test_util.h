@@ -39,6 +39,18 @@
 #define TEST_SANITIZED_SHARE 1
 #endif
 
+/* A test that needs the library's test hooks (CAMPROJ_TEST_* variables, compiled in with
+ * -DCAMPROJ_TEST_HOOKS=ON, as tools/run-tests.sh and CI build it): without them the paths
+ * it compares are one path, so it is left out of the suite, and the suite says so. */
+#ifdef CAMPROJ_TEST_HOOKS
+#define TEST_ADD_HOOKED(tc, fn) tcase_add_test(tc, fn)
+#define TEST_ADD_HOOKED_LOOP(tc, fn, start, end) tcase_add_loop_test(tc, fn, start, end)
+#else
+#define TEST_ADD_HOOKED(tc, fn)                                                                    \
+    fprintf(stderr, "%s: left out, the library has no test hooks (CAMPROJ_TEST_HOOKS)\n", #fn)
+#define TEST_ADD_HOOKED_LOOP(tc, fn, start, end) TEST_ADD_HOOKED(tc, fn)
+#endif
+
 typedef struct test_rng {
     uint64_t state;
 } test_rng;

@@ -232,13 +232,13 @@ START_TEST(resident_points_match_calls)
 END_TEST
 
 /* Resident points in device memory the host cannot map (a discrete GPU without resizable
- * BAR, forced with CAMPROJ_VULKAN_TEST_FAULT=unmapped): the upload goes through a staging
+ * BAR, forced with CAMPROJ_TEST_VULKAN_FAULT=unmapped): the upload goes through a staging
  * copy, across more than one segment, and projects exactly as a normal call. */
 START_TEST(resident_points_through_staging_upload)
 {
-    setenv("CAMPROJ_VULKAN_TEST_FAULT", "unmapped", 1);
+    setenv("CAMPROJ_TEST_VULKAN_FAULT", "unmapped", 1);
     camproj_context *gpu = vulkan_context();
-    unsetenv("CAMPROJ_VULKAN_TEST_FAULT");
+    unsetenv("CAMPROJ_TEST_VULKAN_FAULT");
     test_rng rng = {313};
     camproj_camera cam = make_camera(&rng, CAM_BC5);
     const size_t n = 12000000; /* two segments of lavapipe's 128 MiB range */
@@ -501,7 +501,7 @@ int main(void)
     tcase_add_test(bulk, every_size_every_kernel);
     tcase_add_test(bulk, input_larger_than_128_mib);
     tcase_add_test(bulk, resident_points_match_calls);
-    tcase_add_test(bulk, resident_points_through_staging_upload);
+    TEST_ADD_HOOKED(bulk, resident_points_through_staging_upload);
     tcase_add_test(bulk, maps_match_cpu);
     tcase_add_test(bulk, bad_input_writes_nothing);
     tcase_add_test(bulk, concurrent_calls_on_one_context);

@@ -101,7 +101,7 @@ START_TEST(depth_images_match_cpu)
 END_TEST
 
 /* The device z-buffer's forms give the same images bit for bit: one pass with 64-bit
- * atomics (lavapipe has them), two passes with 32-bit ones (CAMPROJ_VULKAN_NO_INT64_ATOMICS),
+ * atomics (lavapipe has them), two passes with 32-bit ones (CAMPROJ_TEST_VULKAN_NO_INT64_ATOMICS),
  * each in one band and in bands of 7 rows, from the caller's points and from resident ones;
  * and their hit counts are the CPU's except at pixel edges. Then an image whose z-buffer
  * is larger than one storage-buffer binding (6000 x 4000 x 8 bytes: 183 MiB, lavapipe binds
@@ -169,14 +169,14 @@ START_TEST(device_zbuffer_forms_agree)
      * memory the host cannot map (fills and read-backs through transfers). */
     for (int form = 0; form < 5; form++) {
         if (form & 1)
-            setenv("CAMPROJ_VULKAN_NO_INT64_ATOMICS", "1", 1);
+            setenv("CAMPROJ_TEST_VULKAN_NO_INT64_ATOMICS", "1", 1);
         if (form & 2)
-            setenv("CAMPROJ_VULKAN_TEST_ZBUFFER_ROWS", "7", 1);
+            setenv("CAMPROJ_TEST_VULKAN_ZBUFFER_ROWS", "7", 1);
         if (form == 4)
-            setenv("CAMPROJ_VULKAN_TEST_FAULT", "unmapped", 1);
+            setenv("CAMPROJ_TEST_VULKAN_FAULT", "unmapped", 1);
         camproj_context *gpu = vulkan_context();
-        unsetenv("CAMPROJ_VULKAN_NO_INT64_ATOMICS");
-        unsetenv("CAMPROJ_VULKAN_TEST_FAULT");
+        unsetenv("CAMPROJ_TEST_VULKAN_NO_INT64_ATOMICS");
+        unsetenv("CAMPROJ_TEST_VULKAN_FAULT");
         camproj_resident_points *res = NULL;
         CK_OK(camproj_resident_points_create(gpu, &in, &res));
         for (int resident = 0; resident < 2; resident++) {
@@ -216,7 +216,7 @@ START_TEST(device_zbuffer_forms_agree)
         }
         camproj_resident_points_destroy(res);
         vulkan_context_done(gpu);
-        unsetenv("CAMPROJ_VULKAN_TEST_ZBUFFER_ROWS");
+        unsetenv("CAMPROJ_TEST_VULKAN_ZBUFFER_ROWS");
     }
     render_into(cpu, &cam, &in, NULL, &o, &cpu_img, &counts);
     size_t hits_differ = 0, filled = 0;
@@ -697,7 +697,7 @@ int main(void)
     Suite *s = suite_create("vulkan depth");
     TCase *depth = tcase_create("depth");
     tcase_add_test(depth, depth_images_match_cpu);
-    tcase_add_test(depth, device_zbuffer_forms_agree);
+    TEST_ADD_HOOKED(depth, device_zbuffer_forms_agree);
     tcase_add_test(depth, fifty_million_points_into_4k);
     tcase_add_test(depth, scene_products_match_cpu);
     tcase_add_test(depth, larger_than_one_allocation);

@@ -221,16 +221,16 @@ START_TEST(imported_device)
 }
 END_TEST
 
-/* Out of device memory and a lost device (injected, CAMPROJ_VULKAN_TEST_FAULT): reported
+/* Out of device memory and a lost device (injected, CAMPROJ_TEST_VULKAN_FAULT): reported
  * as such, the caller's arrays untouched, and the context still destroys cleanly. */
 START_TEST(device_failures_are_reported)
 {
     static const char *const faults[2] = {"alloc", "lost"};
     static const camproj_status expect[2] = {CAMPROJ_ERROR_DEVICE_OUT_OF_MEMORY,
                                              CAMPROJ_ERROR_DEVICE_LOST};
-    setenv("CAMPROJ_VULKAN_TEST_FAULT", faults[_i], 1);
+    setenv("CAMPROJ_TEST_VULKAN_FAULT", faults[_i], 1);
     camproj_context *gpu = vulkan_context();
-    unsetenv("CAMPROJ_VULKAN_TEST_FAULT");
+    unsetenv("CAMPROJ_TEST_VULKAN_FAULT");
     test_rng rng = {8};
     camproj_camera cam = make_camera(&rng, CAM_BC5);
     const size_t n = 100000; /* large enough for host import where it exists */
@@ -478,7 +478,7 @@ int main(int argc, char **argv)
     tcase_add_test(dev, device_selection);
     tcase_add_test(dev, imported_device);
     tcase_add_test(dev, auto_backend_choice);
-    tcase_add_loop_test(dev, device_failures_are_reported, 0, 2);
+    TEST_ADD_HOOKED_LOOP(dev, device_failures_are_reported, 0, 2);
     tcase_add_test(dev, vulkan_messages_reach_the_log);
     tcase_add_test(dev, pipeline_cache_on_disk);
     tcase_set_timeout(dev, 120);

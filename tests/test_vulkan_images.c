@@ -150,11 +150,11 @@ START_TEST(remap_other_source_matches_cpu)
 END_TEST
 
 /* The tiling of remap and undistorters on small images: a test-only cap of 64 KiB per
- * binding (CAMPROJ_VULKAN_TEST_TILE_BYTES) splits a 301 x 207 x 4 source into many tiles,
+ * binding (CAMPROJ_TEST_VULKAN_TILE_BYTES) splits a 301 x 207 x 4 source into many tiles,
  * for both sources, every border and both undistorter modes. */
 START_TEST(tiling_on_small_images)
 {
-    setenv("CAMPROJ_VULKAN_TEST_TILE_BYTES", "65536", 1);
+    setenv("CAMPROJ_TEST_VULKAN_TILE_BYTES", "65536", 1);
     camproj_context *gpu = vulkan_context();
     camproj_context *cpu = cpu_context(2);
     test_rng rng = {8181};
@@ -198,7 +198,7 @@ START_TEST(tiling_on_small_images)
         }
     }
     unsetenv("CAMPROJ_VULKAN_REMAP");
-    unsetenv("CAMPROJ_VULKAN_TEST_TILE_BYTES");
+    unsetenv("CAMPROJ_TEST_VULKAN_TILE_BYTES");
     camproj_context_destroy(cpu);
     vulkan_context_done(gpu);
 }
@@ -411,14 +411,16 @@ START_TEST(undistorters_match_cpu)
             p.width = 481, p.height = 361;
             gpu_undistorter_case(gpu, cpu, &rng, &cam, &p);
         }
+#ifdef CAMPROJ_TEST_HOOKS
     /* A device whose memory the host cannot map: the kept map goes through staging. */
-    setenv("CAMPROJ_VULKAN_TEST_FAULT", "unmapped", 1);
+    setenv("CAMPROJ_TEST_VULKAN_FAULT", "unmapped", 1);
     camproj_context *unmapped = vulkan_context();
-    unsetenv("CAMPROJ_VULKAN_TEST_FAULT");
+    unsetenv("CAMPROJ_TEST_VULKAN_FAULT");
     camproj_camera cam = undistort_camera(0, 320, 240);
     camproj_undistorter_params p = camproj_undistorter_params_default();
     gpu_undistorter_case(unmapped, cpu, &rng, &cam, &p);
     vulkan_context_done(unmapped);
+#endif
     camproj_context_destroy(cpu);
     vulkan_context_done(gpu);
 }
@@ -553,7 +555,7 @@ int main(void)
     tcase_add_test(images, infinite_and_nan_map_entries);
     tcase_add_test(images, float_images_near_flt_max);
     tcase_add_loop_test(images, remap_other_source_matches_cpu, 0, 2);
-    tcase_add_test(images, tiling_on_small_images);
+    TEST_ADD_HOOKED(images, tiling_on_small_images);
     tcase_add_test(images, undistorter_from_several_threads);
     tcase_add_test(images, undistorters_match_cpu);
 #ifndef CAMPROJ_TEST_SANITIZED

@@ -46,7 +46,8 @@ run_ctest() {
 }
 
 echo "== release build, -Werror"
-cmake -S . -B build-test -DCMAKE_BUILD_TYPE=Release -DCAMPROJ_WERROR=ON -DCAMPROJ_BUILD_TOOLS=ON >/dev/null
+cmake -S . -B build-test -DCMAKE_BUILD_TYPE=Release -DCAMPROJ_WERROR=ON -DCAMPROJ_BUILD_TOOLS=ON \
+      -DCAMPROJ_TEST_HOOKS=ON >/dev/null
 cmake --build build-test --parallel "$jobs"
 run_ctest build-test
 # Show in the log that the GPU suites really ran, and on what.
@@ -61,7 +62,7 @@ mkdir -p "$poison/vulkan"
 echo '#error "a build without the Vulkan backend must not need the Vulkan headers"' \
     >"$poison/vulkan/vulkan.h"
 cmake -S . -B build-novulkan -DCMAKE_BUILD_TYPE=Release -DCAMPROJ_WERROR=ON \
-      -DCAMPROJ_VULKAN=OFF -DCAMPROJ_BUILD_TOOLS=ON \
+      -DCAMPROJ_VULKAN=OFF -DCAMPROJ_BUILD_TOOLS=ON -DCAMPROJ_TEST_HOOKS=ON \
       "-DCMAKE_C_FLAGS=-I$PWD/$poison" "-DCMAKE_CXX_FLAGS=-I$PWD/$poison" >/dev/null
 cmake --build build-novulkan --parallel "$jobs"
 # The CPU suites (test_context checks what a build without Vulkan answers) and the
@@ -70,7 +71,7 @@ run_ctest build-novulkan --label-regex "cpu|install|fuzz"
 
 echo "== sanitizer build (address, undefined)"
 cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCAMPROJ_WERROR=ON \
-      -DCAMPROJ_SANITIZE=ON -DCAMPROJ_BUILD_TOOLS=ON >/dev/null
+      -DCAMPROJ_SANITIZE=ON -DCAMPROJ_BUILD_TOOLS=ON -DCAMPROJ_TEST_HOOKS=ON >/dev/null
 cmake --build build-sanitize --parallel "$jobs"
 # OpenMP's runtime keeps its thread pool alive at exit; that is not a leak of camproj's.
 # The tool runs here too (its timing benchmark does not: sanitizers make it meaningless).
@@ -95,7 +96,8 @@ echo "== ThreadSanitizer build (clang, LLVM's OpenMP with its Archer tool)"
 # Every report fails the test (ThreadSanitizer's exit code 66). tests/tsan.supp says what is
 # left out: only what the uninstrumented OpenMP runtime, lavapipe and the Vulkan loader do.
 CC=clang-14 CXX=clang++-14 cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-      -DCAMPROJ_WERROR=ON -DCAMPROJ_SANITIZE_THREAD=ON -DCAMPROJ_BUILD_TOOLS=OFF >/dev/null
+      -DCAMPROJ_WERROR=ON -DCAMPROJ_SANITIZE_THREAD=ON -DCAMPROJ_BUILD_TOOLS=OFF \
+      -DCAMPROJ_TEST_HOOKS=ON >/dev/null
 tsan_suites="concurrency context points remap undistorter"
 # shellcheck disable=SC2046
 cmake --build build-tsan --parallel "$jobs" --target $(printf 'test_%s ' $tsan_suites)

@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "api/context_internal.h"
+#include "core/settings.h"
 #include "cpu/cpu_project_simd.h"
 #include "cpu/cpu_solve_simd.h"
 
@@ -67,17 +68,17 @@ CP_INLINE cp_uint write_projection(const cp_project_job *job, size_t i, cp_proje
     return p.status;
 }
 
-/* Whether CAMPROJ_CPU_GENERIC=1 asks for the generic loops only (the tests compare). */
+/* Whether the test hook CAMPROJ_TEST_CPU_GENERIC=1 asks for the generic loops only (the
+ * tests compare). */
 static bool generic_only(void)
 {
-    const char *v = getenv("CAMPROJ_CPU_GENERIC");
-    return v && strcmp(v, "0") != 0;
+    return cp_test_hook_on(CP_SETTING_TEST_CPU_GENERIC);
 }
 
 /* ---- projection: blocks through the vectorised loops ----
  * Every projection goes through cpu_project_simd.c (load, compute and store passes over
  * the shared formulas, vectorised whatever the layout), in blocks of 4096 points split
- * evenly over the team; CAMPROJ_CPU_GENERIC=1 forces the generic loop below, and
+ * evenly over the team; CAMPROJ_TEST_CPU_GENERIC=1 forces the generic loop below, and
  * tests/test_points.c (every_layout_matches_the_generic_path) requires the same bytes and
  * counts from both. */
 #define CP_PROJECT_BLOCK ((size_t)4096)

@@ -10,17 +10,10 @@
 
 #include "camproj/remap.h"
 #include "core/error.h"
+#include "core/settings.h"
 #include "cpu/cpu_maps.h"
 #include "cpu/cpu_points.h"
 #include "cpu/cpu_remap.h"
-
-/* CAMPROJ_CPU_SIMD=0 (for tests and comparisons) turns the SIMD rows off: the scalar
- * rows, built for the baseline. */
-static bool simd_rows_off(void)
-{
-    const char *env = getenv("CAMPROJ_CPU_SIMD");
-    return env && strcmp(env, "0") == 0;
-}
 
 static void remap_rows(const cp_remap_job *job, size_t v, const float *xs, const float *ys,
                        size_t step, bool simd, cp_remap_rows_fn rows)
@@ -41,15 +34,17 @@ camproj_status cp_cpu_remap(camproj_context *ctx, const cp_remap_job *job)
     const size_t w = job->dst.width, h = job->dst.height;
     const int team = cp_cpu_team_size(ctx, w * h);
     const bool fused = job->source == CP_REMAP_FUSED;
-    const char *generic_env = getenv("CAMPROJ_CPU_GENERIC");
-    const bool generic = generic_env && strcmp(generic_env, "0") != 0;
-    const bool off = generic || simd_rows_off();
+    /* Test hooks: CAMPROJ_TEST_CPU_GENERIC=1, remap_row pixel by pixel (what the chunked
+     * rows are compared with); CAMPROJ_TEST_CPU_SCALAR_ROWS=1, the chunked rows without the
+     * hand-written AVX2 ones (what those are compared with). */
+    const bool generic = cp_test_hook_on(CP_SETTING_TEST_CPU_GENERIC);
+    const bool scalar_rows = generic || cp_test_hook_on(CP_SETTING_TEST_CPU_SCALAR_ROWS);
     const cp_simd_level level = cp_cpu_simd_level();
-    const cp_remap_rows_fn rows = generic ? cp_cpu_remap_rows_generic
-                                          : cp_cpu_remap_rows_for(off ? CP_SIMD_BASELINE : level);
+    const cp_remap_rows_fn rows =
+        generic ? cp_cpu_remap_rows_generic : cp_cpu_remap_rows_for(level);
     /* The AVX2 rows only where the level in use has AVX2: CAMPROJ_CPU_SIMD=baseline or
      * sse4.2 turns them off too. */
-    const bool simd = !off && level >= CP_SIMD_AVX2;
+    const bool simd = !scalar_rows && level >= CP_SIMD_AVX2;
     /* Fused: per thread, one row of x, y and status. Whole rows, not tiles: tiles of
      * 32x128, 16x256 and 8x512 pixels (OpenCV's remap blocks are 32x128) measured no
      * faster at 1080p and 4K, and 8-bit bilinear 1.1-1.7x slower (docs/benchmarks.md,

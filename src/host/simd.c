@@ -4,8 +4,9 @@
  * every call may ask: no shared state, nothing to initialise. */
 #include "host/simd.h"
 
-#include <stdlib.h>
 #include <string.h>
+
+#include "core/settings.h"
 
 static cp_simd_level cpu_level(void)
 {
@@ -30,7 +31,7 @@ static cp_simd_level cpu_level(void)
 cp_simd_level cp_cpu_simd_level(void)
 {
     cp_simd_level level = cpu_level();
-    const char *forced = getenv("CAMPROJ_CPU_SIMD");
+    const char *forced = cp_setting(CP_SETTING_CPU_SIMD);
     if (forced && strcmp(forced, "baseline") == 0)
         return CP_SIMD_BASELINE;
     if (forced && strcmp(forced, "sse4.2") == 0 && level > CP_SIMD_SSE42)

@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "core/error.h"
+#include "core/settings.h"
 #include "vk/vk_internal.h"
 #include "vk/vk_points.h"
 
@@ -35,7 +36,7 @@ static const cp_backend_ops vulkan_ops = {
  * overrides the choice (for tests of the kernel, and comparisons). */
 static bool rays_on_device(const cp_vk *vk)
 {
-    const char *env = getenv("CAMPROJ_VULKAN_DEPTH_RAYS");
+    const char *env = cp_setting(CP_SETTING_VULKAN_DEPTH_RAYS);
     if (env && strcmp(env, "device") == 0)
         return true;
     if (env && strcmp(env, "host") == 0)
@@ -104,7 +105,7 @@ camproj_status cp_vulkan_backend_init(camproj_context *ctx)
         teardown(vk);
         return s;
     }
-    const char *fault = getenv("CAMPROJ_VULKAN_TEST_FAULT");
+    const char *fault = cp_test_hook(CP_SETTING_TEST_VULKAN_FAULT);
     if (fault && strcmp(fault, "alloc") == 0)
         vk->fault = CP_VK_FAULT_ALLOC;
     else if (fault && strcmp(fault, "lost") == 0)

@@ -12,6 +12,7 @@
 #include <string.h>
 
 #include "core/error.h"
+#include "core/settings.h"
 #include "core/zbuffer.h"
 #include "vk/vk_dispatch.h"
 #include "vk/vk_points.h"
@@ -129,14 +130,14 @@ static void band_free(cp_vk *vk, band_buffers *b)
 }
 
 /* Rows per band: as many as one binding (and one allocation) holds.
- * CAMPROJ_VULKAN_TEST_ZBUFFER_ROWS=N lowers it, so that tests cover bands on small images. */
+ * The test hook CAMPROJ_TEST_VULKAN_ZBUFFER_ROWS=N lowers it, so that tests cover bands on small images. */
 static size_t band_rows(const cp_vk *vk, size_t width, size_t bytes_per_pixel)
 {
     VkDeviceSize limit = vk->props.limits.maxStorageBufferRange;
     if (vk->max_allocation < limit)
         limit = vk->max_allocation;
     size_t rows = (size_t)(limit / ((VkDeviceSize)width * bytes_per_pixel));
-    const char *test = getenv("CAMPROJ_VULKAN_TEST_ZBUFFER_ROWS");
+    const char *test = cp_test_hook(CP_SETTING_TEST_VULKAN_ZBUFFER_ROWS);
     if (test && strtoul(test, NULL, 10) > 0 && strtoul(test, NULL, 10) < rows)
         rows = strtoul(test, NULL, 10);
     return rows;

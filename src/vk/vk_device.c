@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "core/error.h"
+#include "core/settings.h"
 #include "vk/vk_internal.h"
 
 #define CP_VK_VALIDATION_LAYER "VK_LAYER_KHRONOS_validation"
@@ -102,12 +103,6 @@ static void messenger_info(cp_vk *vk, VkDebugUtilsMessengerCreateInfoEXT *info)
                         VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
     info->pfnUserCallback = debug_message;
     info->pUserData = vk;
-}
-
-static bool env_flag(const char *name)
-{
-    const char *v = getenv(name);
-    return v && *v && strcmp(v, "0") != 0;
 }
 
 static camproj_status create_instance(cp_vk *vk, bool want_validation)
@@ -348,9 +343,9 @@ static void query_device(cp_vk *vk)
 camproj_status cp_vk_device_create(cp_vk *vk, const camproj_context_params *params)
 {
     CP_TRY(cp_vk_load_global(&vk->fn, NULL));
-    bool validation = params->vulkan_validation != 0 || env_flag("CAMPROJ_VULKAN_VALIDATION");
+    bool validation = params->vulkan_validation != 0 || cp_setting_on(CP_SETTING_VULKAN_VALIDATION);
     CP_TRY(create_instance(vk, validation));
-    const char *wanted = getenv("CAMPROJ_VULKAN_DEVICE");
+    const char *wanted = cp_setting(CP_SETTING_VULKAN_DEVICE);
     if (wanted == NULL || *wanted == '\0')
         wanted = params->vulkan_device;
     CP_TRY(choose_device(vk, wanted));
@@ -372,7 +367,7 @@ camproj_status cp_vk_device_create(cp_vk *vk, const camproj_context_params *para
                                      .queueCount = 1,
                                      .pQueuePriorities = &priority};
     /* 64-bit atomics, when the device has them, make depth images one pass (vk_depth.c);
-     * CAMPROJ_VULKAN_NO_INT64_ATOMICS keeps them off, for testing the two-pass form. */
+     * the test hook CAMPROJ_TEST_VULKAN_NO_INT64_ATOMICS=1 keeps them off, for testing the two-pass form. */
     bool atomic64_ext =
         has_device_extension(vk, vk->physical_device, VK_KHR_SHADER_ATOMIC_INT64_EXTENSION_NAME);
     VkPhysicalDeviceShaderAtomicInt64Features a64 = {
@@ -383,7 +378,7 @@ camproj_status cp_vk_device_create(cp_vk *vk, const camproj_context_params *para
         vk->fn.vkGetPhysicalDeviceFeatures2(vk->physical_device, &supported);
     vk->int64_atomics = (p.apiVersion >= VK_API_VERSION_1_2 || atomic64_ext) &&
                         supported.features.shaderInt64 && a64.shaderBufferInt64Atomics &&
-                        !env_flag("CAMPROJ_VULKAN_NO_INT64_ATOMICS");
+                        !cp_test_hook_on(CP_SETTING_TEST_VULKAN_NO_INT64_ATOMICS);
     if (vk->int64_atomics && p.apiVersion < VK_API_VERSION_1_2)
         extensions[n_ext++] = VK_KHR_SHADER_ATOMIC_INT64_EXTENSION_NAME;
     VkPhysicalDeviceShaderAtomicInt64Features a64_on = {

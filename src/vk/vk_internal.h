@@ -186,7 +186,7 @@ typedef struct cp_vk {
      * of frames allocates (and faults in) no device memory; under stream_mutex. */
     struct cp_vk_zbuffer_buffers *zbuffer_cache;
     atomic_bool lost;
-    /* Test-only fault injection (CAMPROJ_VULKAN_TEST_FAULT, armed once the context is
+    /* Test-only fault injection (CAMPROJ_TEST_VULKAN_FAULT, armed once the context is
      * made): "alloc" fails every later device allocation with OUT_OF_DEVICE_MEMORY,
      * "lost" every later submission with DEVICE_LOST, "unmapped" never maps device-local
      * buffers, as on a discrete GPU without resizable BAR (so uploads go through staging). */

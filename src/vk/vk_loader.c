@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "core/error.h"
+#include "core/settings.h"
 
 /* The Vulkan loader is opened once per process (and name) and never closed. Contexts come
  * and go on any thread; closing the library while another thread's context is inside it,
@@ -48,7 +49,7 @@ camproj_status cp_vk_load_global(cp_vk_functions *vk, PFN_vkGetInstanceProcAddr 
     memset(vk, 0, sizeof *vk);
     if (gipa == NULL) {
         /* An application that ships its own loader names it here. */
-        const char *name = getenv("CAMPROJ_VULKAN_LOADER");
+        const char *name = cp_setting(CP_SETTING_VULKAN_LOADER);
         if (name && *name) {
             vk->library = open_loader(name);
         } else {

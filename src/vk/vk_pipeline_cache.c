@@ -25,6 +25,7 @@
 #include <unistd.h>
 
 #include "camproj/version.h"
+#include "core/settings.h"
 #include "vk/vk_internal.h"
 
 #define CACHE_MAGIC   0x43505043u /* "CPPC" */
@@ -50,7 +51,7 @@ static uint64_t fnv1a(const unsigned char *p, size_t n)
 /* The cache folder, or false when caching is off or there is nowhere to put it. */
 static bool cache_folder(char *out, size_t size)
 {
-    const char *dir = getenv("CAMPROJ_PIPELINE_CACHE");
+    const char *dir = cp_setting(CP_SETTING_PIPELINE_CACHE);
     int n;
     if (dir && *dir) {
         if (strcmp(dir, "0") == 0 || strcmp(dir, "off") == 0)

@@ -10,6 +10,7 @@
 #include "camproj/remap.h"
 #include "camproj/status.h"
 #include "core/error.h"
+#include "core/settings.h"
 #include "vk/vk_internal.h"
 
 static const uint32_t default_local_size[CP_VK_SHADER_COUNT] = {
@@ -43,9 +44,9 @@ static const uint32_t warm_variant[CP_VK_SHADER_COUNT] = {
 
 /* CAMPROJ_VULKAN_LOCAL_SIZE="project=128,undistort=32" and CAMPROJ_VULKAN_BATCH="project=8"
  * override the defaults (for tuning on new hardware; not needed otherwise). */
-static uint32_t tuning_override(const char *variable, const char *kernel)
+static uint32_t tuning_override(cp_setting_id variable, const char *kernel)
 {
-    const char *env = getenv(variable);
+    const char *env = cp_setting(variable);
     if (env == NULL)
         return 0;
     size_t len = strlen(kernel);
@@ -135,10 +136,10 @@ static uint32_t normalise_variant(cp_vk_shader_id id, uint32_t variant)
 
 static void choose_local_size(cp_vk *vk, cp_vk_shader_id id)
 {
-    uint32_t width = tuning_override("CAMPROJ_VULKAN_LOCAL_SIZE", cp_vk_shader_binaries[id].name);
+    uint32_t width = tuning_override(CP_SETTING_VULKAN_LOCAL_SIZE, cp_vk_shader_binaries[id].name);
     if (width == 0)
         width = default_local_size[id];
-    uint32_t batch = tuning_override("CAMPROJ_VULKAN_BATCH", cp_vk_shader_binaries[id].name);
+    uint32_t batch = tuning_override(CP_SETTING_VULKAN_BATCH, cp_vk_shader_binaries[id].name);
     vk->batch[id] = batch == 0 ? default_batch[id] : (batch > 64 ? 64 : batch);
     uint32_t max = vk->props.limits.maxComputeWorkGroupSize[0];
     if (vk->props.limits.maxComputeWorkGroupInvocations < max)

@@ -13,6 +13,7 @@
 
 #include "camproj/remap.h"
 #include "core/error.h"
+#include "core/settings.h"
 #include "vk/vk_internal.h"
 #include "vk/vk_points.h"
 
@@ -85,7 +86,7 @@ static VkFormat image_format(const cp_vk *vk, camproj_pixel_type type, unsigned 
  * devices whose texture caches change the balance). */
 static bool image_source_wanted(const cp_remap_job *job)
 {
-    const char *env = getenv("CAMPROJ_VULKAN_REMAP");
+    const char *env = cp_setting(CP_SETTING_VULKAN_REMAP);
     if (env && strcmp(env, "image") == 0)
         return true;
     if (env && strcmp(env, "buffer") == 0)
@@ -110,9 +111,9 @@ static geometry geometry_of(const cp_vk *vk, const cp_remap_job *job)
     if (vk->max_allocation && limit > vk->max_allocation)
         limit = (size_t)vk->max_allocation;
     g.limit = limit < CP_VK_REMAP_TILE_BYTES ? limit : CP_VK_REMAP_TILE_BYTES;
-    /* Test-only: a smaller cap (at least a few pixels' taps), so that tests reach the
-     * tiling paths with small images. */
-    const char *cap = getenv("CAMPROJ_VULKAN_TEST_TILE_BYTES");
+    /* Test hook CAMPROJ_TEST_VULKAN_TILE_BYTES: a smaller cap (at least a few pixels'
+     * taps), so that tests reach the tiling paths with small images. */
+    const char *cap = cp_test_hook(CP_SETTING_TEST_VULKAN_TILE_BYTES);
     if (cap) {
         size_t bytes = (size_t)strtoull(cap, NULL, 10);
         if (bytes >= 4096 && bytes < g.limit)

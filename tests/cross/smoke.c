@@ -3,7 +3,7 @@
  * cross-aarch64.sh runs it under qemu-aarch64). Projection, undistortion and remap of
  * awkward inputs (NaN and infinities in every lane position, points behind the camera,
  * sizes around vector widths, strided float32 views) must give the same bytes and counts
- * as the generic loops (CAMPROJ_CPU_GENERIC=1), as tests/test_points.c and
+ * as the generic loops (CAMPROJ_TEST_CPU_GENERIC=1), as tests/test_points.c and
  * tests/test_remap.c require on x86-64. Exit status 0 when they do. */
 #define _POSIX_C_SOURCE 200809L /* setenv */
 #include <camproj/camproj.h>
@@ -32,7 +32,7 @@ static int run(camproj_context *ctx, const camproj_camera *cam, size_t n, int ge
                float *uv, double *und, unsigned char *st, unsigned char *ust,
                camproj_point_counts *counts)
 {
-    setenv("CAMPROJ_CPU_GENERIC", generic ? "1" : "0", 1);
+    setenv("CAMPROJ_TEST_CPU_GENERIC", generic ? "1" : "0", 1);
     /* float32 points with a stride of 4 floats: strided loads and a narrowing store. */
     camproj_input_view in = camproj_input_packed(xyz, n, 3, CAMPROJ_SCALAR_FLOAT32);
     in.stride = 4 * sizeof(float);
@@ -124,7 +124,7 @@ int main(void)
             ro.interpolation = (camproj_interpolation)interp;
             camproj_image_view sv = {src, W, H, sizeof src[0], cn, CAMPROJ_PIXEL_U8};
             for (int g = 0; g < 2; g++) {
-                setenv("CAMPROJ_CPU_GENERIC", g ? "1" : "0", 1);
+                setenv("CAMPROJ_TEST_CPU_GENERIC", g ? "1" : "0", 1);
                 camproj_image_view dv = {dst[g], W, H, sizeof dst[g][0], cn, CAMPROJ_PIXEL_U8};
                 if (camproj_remap(ctx, &sv, &mv, &dv, &ro) != CAMPROJ_OK)
                     return 1;

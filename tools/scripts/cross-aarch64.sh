@@ -20,7 +20,7 @@ if ! dpkg-query -W -f='${Status}' libyaml-dev:arm64 2>/dev/null | grep -q "insta
 fi
 cmake -S . -B "$build" -DCMAKE_TOOLCHAIN_FILE="$PWD/cmake/toolchains/aarch64-linux-gnu.cmake" \
       -DCMAKE_BUILD_TYPE=Release -DCAMPROJ_WERROR=ON -DCAMPROJ_BUILD_TESTS=OFF \
-      -DCAMPROJ_BUILD_TOOLS=OFF >/dev/null
+      -DCAMPROJ_BUILD_TOOLS=OFF -DCAMPROJ_TEST_HOOKS=ON >/dev/null
 cmake --build "$build" --parallel "$(nproc)"
 file -L "$build/src/libcamproj.so" | sed 's/^/camproj: /'
 # ctest runs the smoke check through CMAKE_CROSSCOMPILING_EMULATOR (qemu-aarch64), with
