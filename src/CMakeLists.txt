@@ -3,6 +3,7 @@
 set(CAMPROJ_SOURCES
   core/error.c
   core/large_alloc.c
+  core/memory.c
   core/status.c
   core/settings.c
   core/version.c

@@ -9,6 +9,24 @@
 
 #include "test_util.h"
 
+/* An undistorter case as the suites draw it: its frames' type and channels (arguments of
+ * camproj_undistorter_create) beside its options. */
+typedef struct undistorter_case {
+    camproj_pixel_type type;
+    unsigned channels;
+    camproj_undistorter_options o;
+} undistorter_case;
+
+/* U8 frames of 3 channels, the default options. */
+static inline undistorter_case undistorter_case_default(void)
+{
+    undistorter_case c;
+    memset(&c, 0, sizeof c);
+    c.type = CAMPROJ_PIXEL_U8;
+    c.channels = 3;
+    return c;
+}
+
 /* camproj's interpolation for OpenCV's number of it (0 nearest, 1 linear, 2 cubic): the
  * suites loop over OpenCV's numbers, which differ from camproj's (bilinear is camproj's 0
  * so that zeroed options are the default). */

@@ -51,7 +51,8 @@ static void check_against_opencv(const camproj_camera *a, const camproj_camera *
                                  const camproj_extrinsics *rel, double alpha, const char *what)
 {
     camproj_stereo_options o = camproj_stereo_options_default();
-    o.alpha = alpha;
+    o.use_alpha = alpha >= 0.0;
+    o.alpha = o.use_alpha ? alpha : 0.0;
     camproj_stereo_rectification r;
     camproj_status s = camproj_stereo_rectify(a, b, rel, &o, &r);
     ck_assert_msg(s == CAMPROJ_OK, "%s: %s (%s)", what, camproj_status_string(s),

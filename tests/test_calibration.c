@@ -228,7 +228,7 @@ START_TEST(round_trip_every_format)
                 camproj_calibration_clear(&back);
                 unlink(path);
             }
-            camproj_calibration_free_buffer(text);
+            camproj_free(text);
         }
         camproj_calibration_clear(&c);
     }
@@ -347,7 +347,7 @@ START_TEST(ros_and_colmap_files)
         memcpy(model, start, (size_t)(strchr(start, ' ') - start));
         strcat(model, " 640 480 ");
         ck_assert_msg(strstr(out, model) != NULL, "wrote %s for %s", out, colmap[i].line);
-        camproj_calibration_free_buffer(out);
+        camproj_free(out);
         camproj_calibration_clear(&c);
     }
     /* COLMAP's wide-angle models: every parameter in camproj's order, written back as the
@@ -392,7 +392,7 @@ START_TEST(ros_and_colmap_files)
         ck_assert_mem_eq(again.distortion.coeffs, c.distortion.coeffs, sizeof c.distortion.coeffs);
         ck_assert_mem_eq(&again.intrinsics, &c.intrinsics, sizeof c.intrinsics);
         camproj_calibration_clear(&again);
-        camproj_calibration_free_buffer(out);
+        camproj_free(out);
         /* OpenCV's files and ROS camera_info have no such lenses. */
         CK_STATUS(camproj_calibration_write_memory(&c, CAMPROJ_CALIBRATION_OPENCV_YAML, &out,
                                                    &size),
@@ -600,8 +600,8 @@ START_TEST(bad_arguments_and_io_errors)
     ck_assert_ptr_nonnull(strstr(camproj_last_error_message(), "skew"));
 
     camproj_camera cam;
-    CK_OK(camproj_calibration_camera(&good, 2, &cam));
-    CK_STATUS(camproj_calibration_camera(&good, good.view_count, &cam),
+    CK_OK(camproj_calibration_get_camera(&good, 2, &cam));
+    CK_STATUS(camproj_calibration_get_camera(&good, good.view_count, &cam),
               CAMPROJ_ERROR_INVALID_ARGUMENT);
     camproj_calibration_clear(&good);
     camproj_calibration_clear(NULL);
@@ -661,7 +661,7 @@ START_TEST(numbers_ignore_the_process_locale)
         CK_OK(camproj_calibration_write_memory(&c, kFormats[f], &text, &size));
         CK_OK(camproj_calibration_read_memory(text, size, "l", kFormats[f], &back));
         assert_same(&c, &back, kFormats[f]);
-        camproj_calibration_free_buffer(text);
+        camproj_free(text);
         camproj_calibration_clear(&back);
     }
     /* The caller's locale is left as it was. */

@@ -473,7 +473,7 @@ START_TEST(bad_input)
     CK_STATUS(camproj_unproject_pixel(&broken, px, 1, NULL, &w, &s), E);
     CK_STATUS(camproj_unproject_pixel(&cam, px, 1, NULL, NULL, &s), E);
     CK_STATUS(camproj_unproject_pixel(&cam, px, 1, NULL, &w, NULL), E);
-    camproj_solver_criteria bad_c = {1001, 1e-9};
+    camproj_solver_options bad_c = {1001, 1e-9};
     CK_STATUS(camproj_unproject_pixel(&cam, px, 1, &bad_c, &w, &s), E);
     /* Point-level problems are statuses, not errors. */
     CK_OK(camproj_unproject_pixel(&cam, px, -1, NULL, &w, &s));

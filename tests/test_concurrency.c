@@ -33,7 +33,7 @@ static camproj_context *backend_context(int backend)
 {
     if (backend == 0)
         return cpu_context(2);
-    camproj_context_params p = camproj_context_params_default();
+    camproj_context_options p = camproj_context_options_default();
     p.backend = CAMPROJ_BACKEND_VULKAN;
     camproj_context *ctx = NULL;
     camproj_status s = camproj_context_create(&p, &ctx);
@@ -196,7 +196,7 @@ START_TEST(first_calls_race_the_kernel_warm_up)
                        (const unsigned char(*)[IMG_W])src[t], &alone[t]));
     }
     camproj_context_destroy(ref);
-    camproj_context_params p = camproj_context_params_default();
+    camproj_context_options p = camproj_context_options_default();
     p.backend = CAMPROJ_BACKEND_VULKAN;
     p.vulkan_compile_on_create = _i;
     for (int n = 0; n < 3; n++) {
@@ -238,12 +238,10 @@ START_TEST(undistorter_shared_by_threads)
     if (!ctx)
         return;
     camproj_camera cam = lens_camera();
-    camproj_undistorter_params p = camproj_undistorter_params_default();
-    p.type = CAMPROJ_PIXEL_U8;
-    p.channels = 1;
+    camproj_undistorter_options p = camproj_undistorter_options_default();
     p.mode = _i % 2 ? CAMPROJ_UNDISTORTER_FUSED : CAMPROJ_UNDISTORTER_MAP;
     camproj_undistorter *u = NULL;
-    CK_OK(camproj_undistorter_create(ctx, &cam, &p, &u));
+    CK_OK(camproj_undistorter_create(ctx, &cam, CAMPROJ_PIXEL_U8, 1, &p, &u));
     static double unused[POINTS][3];
     static unsigned char src[THREADS][IMG_H][IMG_W], alone[THREADS][IMG_H][IMG_W],
         together[THREADS][IMG_H][IMG_W];
@@ -332,7 +330,7 @@ static void *lifecycle_thread(void *arg)
 {
     int *backend = arg;
     for (int round = 0; round < 3; round++) {
-        camproj_context_params p = camproj_context_params_default();
+        camproj_context_options p = camproj_context_options_default();
         p.backend = *backend ? CAMPROJ_BACKEND_VULKAN : CAMPROJ_BACKEND_CPU;
         camproj_context *ctx = NULL;
         if (camproj_context_create(&p, &ctx) != CAMPROJ_OK)

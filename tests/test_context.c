@@ -65,7 +65,7 @@ END_TEST
  * must do (registered in that build only). */
 START_TEST(vulkan_request_without_backend)
 {
-    camproj_context_params p = camproj_context_params_default();
+    camproj_context_options p = camproj_context_options_default();
     p.backend = CAMPROJ_BACKEND_VULKAN;
     camproj_context *ctx = (camproj_context *)&p; /* must be reset to NULL */
     CK_STATUS(camproj_context_create(&p, &ctx), CAMPROJ_ERROR_UNSUPPORTED);
@@ -86,14 +86,14 @@ END_TEST
 START_TEST(bad_params)
 {
     camproj_context *ctx = (camproj_context *)1;
-    camproj_context_params p = camproj_context_params_default();
+    camproj_context_options p = camproj_context_options_default();
     p.backend = (camproj_backend)9;
     CK_STATUS(camproj_context_create(&p, &ctx), CAMPROJ_ERROR_INVALID_ARGUMENT);
     ck_assert_ptr_null(ctx);
-    p = camproj_context_params_default();
+    p = camproj_context_options_default();
     p.num_threads = 5000;
     CK_STATUS(camproj_context_create(&p, &ctx), CAMPROJ_ERROR_INVALID_ARGUMENT);
-    p = camproj_context_params_default();
+    p = camproj_context_options_default();
     p.log_level = (camproj_log_level)17;
     CK_STATUS(camproj_context_create(&p, &ctx), CAMPROJ_ERROR_INVALID_ARGUMENT);
     CK_STATUS(camproj_context_create(NULL, NULL), CAMPROJ_ERROR_INVALID_ARGUMENT);
@@ -106,7 +106,7 @@ END_TEST
 START_TEST(errors_reach_the_log)
 {
     log_capture cap = {0};
-    camproj_context_params p = camproj_context_params_default();
+    camproj_context_options p = camproj_context_options_default();
     p.backend = CAMPROJ_BACKEND_CPU;
     p.log_callback = capture;
     p.log_user_data = &cap;
@@ -145,7 +145,7 @@ START_TEST(success_keeps_the_last_failure_message)
     ck_assert_str_eq(before, "out is NULL");
     CK_OK(camproj_context_create(NULL, &ctx));
     ck_assert_str_eq(camproj_last_error_message(), before);
-    camproj_context_params p = camproj_context_params_default();
+    camproj_context_options p = camproj_context_options_default();
     p.backend = CAMPROJ_BACKEND_CPU;
     camproj_context *cpu = NULL;
     CK_OK(camproj_context_create(&p, &cpu));
@@ -181,9 +181,9 @@ END_TEST
  * set on a zeroed struct receives warnings and errors. */
 START_TEST(zeroed_params_are_the_defaults)
 {
-    camproj_context_params zero;
+    camproj_context_options zero;
     memset(&zero, 0, sizeof zero);
-    camproj_context_params d = camproj_context_params_default();
+    camproj_context_options d = camproj_context_options_default();
     ck_assert_int_eq(memcmp(&zero, &d, sizeof zero), 0);
     log_capture cap = {0};
     zero.backend = CAMPROJ_BACKEND_CPU;
@@ -229,10 +229,9 @@ static camproj_undistorter *small_undistorter(camproj_context *ctx, unsigned cha
     camproj_intrinsics k = {50, 50, 0, 16, 12};
     camproj_camera cam;
     CK_OK(camproj_camera_init_perspective(&k, NULL, NULL, 32, 24, &cam));
-    camproj_undistorter_params p = camproj_undistorter_params_default();
-    p.channels = channels;
     camproj_undistorter *u = NULL;
-    CK_STATUS(camproj_undistorter_create(ctx, &cam, &p, &u), expected);
+    CK_STATUS(camproj_undistorter_create(ctx, &cam, CAMPROJ_PIXEL_U8, channels, NULL, &u),
+              expected);
     return u;
 }
 

@@ -549,7 +549,7 @@ START_TEST(nonfinite_and_not_converged)
     CK_OK(camproj_undistort_normalized(&d, (camproj_vec2){INFINITY, 0}, NULL, &out, &s, NULL));
     ck_assert_int_eq(s, CAMPROJ_POINT_NONFINITE);
     /* One Newton step cannot reach 1e-15 from far away. */
-    camproj_solver_criteria one = {1, 1e-15};
+    camproj_solver_options one = {1, 1e-15};
     unsigned iters = 99;
     CK_OK(camproj_undistort_normalized(&d, (camproj_vec2){0.4, 0.3}, &one, &out, &s, &iters));
     ck_assert_int_eq(s, CAMPROJ_POINT_NOT_CONVERGED);
@@ -613,15 +613,15 @@ START_TEST(bad_input)
               CAMPROJ_ERROR_INVALID_ARGUMENT);
     CK_STATUS(camproj_undistort_normalized(&d, out, NULL, &out, NULL, NULL),
               CAMPROJ_ERROR_INVALID_ARGUMENT);
-    camproj_solver_criteria bad[] = {{1001, 1e-9}, {10, -1.0}, {10, NAN}, {10, INFINITY}};
+    camproj_solver_options bad[] = {{1001, 1e-9}, {10, -1.0}, {10, NAN}, {10, INFINITY}};
     for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++)
         CK_STATUS(camproj_undistort_normalized(&d, out, &bad[i], &out, &s, NULL),
                   CAMPROJ_ERROR_INVALID_ARGUMENT);
     ck_assert(out.x == 123 && out.y == 456);
-    /* A zero field is its default: a zeroed struct is camproj_solver_criteria_default(). */
+    /* A zero field is its default: a zeroed struct is camproj_solver_options_default(). */
     camproj_vec2 by_zero, by_default;
     unsigned it_zero = 0, it_default = 1;
-    camproj_solver_criteria zero = {0, 0.0}, defaults = camproj_solver_criteria_default();
+    camproj_solver_options zero = {0, 0.0}, defaults = camproj_solver_options_default();
     camproj_vec2 target = {0.1, 0.05};
     CK_OK(camproj_undistort_normalized(&d, target, &zero, &by_zero, &s, &it_zero));
     CK_OK(camproj_undistort_normalized(&d, target, &defaults, &by_default, &s, &it_default));

@@ -532,7 +532,7 @@ END_TEST
  * is no other backend.) */
 START_TEST(same_on_every_backend)
 {
-    camproj_context_params params = camproj_context_params_default();
+    camproj_context_options params = camproj_context_options_default();
     params.backend = CAMPROJ_BACKEND_VULKAN;
     camproj_context *gpu = NULL;
     if (camproj_context_create(&params, &gpu) != CAMPROJ_OK)

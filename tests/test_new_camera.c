@@ -152,7 +152,8 @@ START_TEST(balance_vs_opencv)
                 shim_fisheye_new_camera_matrix(K, D, 1280, 960, rot ? Ra : NULL, balances[b],
                                                (int)nw, (int)nh, fov, P);
                 camproj_intrinsics n;
-                CK_OK(camproj_new_intrinsics_balance(&cam, rot, balances[b], fov, nw, nh, &n));
+                const camproj_balance_options o = {rot, balances[b], fov, nw, nh};
+                CK_OK(camproj_new_intrinsics_balance(&cam, &o, &n));
                 err_stats *t = square ? &e : &ea;
                 err_add(t, rel(n.fx, P[0]));
                 err_add(t, rel(n.fy, P[4]));
@@ -181,15 +182,26 @@ START_TEST(bad_input)
               CAMPROJ_ERROR_INVALID_ARGUMENT);
     CK_STATUS(camproj_new_intrinsics_alpha(&cam, 0.5, 800, 0, &k, &r),
               CAMPROJ_ERROR_INVALID_ARGUMENT);
-    CK_STATUS(camproj_new_intrinsics_balance(&cam, NULL, -0.1, 1, 0, 0, &k),
-              CAMPROJ_ERROR_INVALID_ARGUMENT);
-    CK_STATUS(camproj_new_intrinsics_balance(&cam, NULL, 0.5, 0, 0, 0, &k),
-              CAMPROJ_ERROR_INVALID_ARGUMENT);
-    CK_STATUS(camproj_new_intrinsics_balance(&cam, NULL, 0.5, INFINITY, 0, 0, &k),
-              CAMPROJ_ERROR_INVALID_ARGUMENT);
+    const camproj_balance_options negative = {NULL, -0.1, 1, 0, 0};
+    CK_STATUS(camproj_new_intrinsics_balance(&cam, &negative, &k), CAMPROJ_ERROR_INVALID_ARGUMENT);
+    const camproj_balance_options below = {NULL, 0.5, -1, 0, 0};
+    CK_STATUS(camproj_new_intrinsics_balance(&cam, &below, &k), CAMPROJ_ERROR_INVALID_ARGUMENT);
+    const camproj_balance_options infinite = {NULL, 0.5, INFINITY, 0, 0};
+    CK_STATUS(camproj_new_intrinsics_balance(&cam, &infinite, &k), CAMPROJ_ERROR_INVALID_ARGUMENT);
     camproj_mat3 bad = {{{1, 0, 0}, {0, NAN, 0}, {0, 0, 1}}};
-    CK_STATUS(camproj_new_intrinsics_balance(&cam, &bad, 0.5, 1, 0, 0, &k),
+    const camproj_balance_options nan_rotation = {&bad, 0.5, 1, 0, 0};
+    CK_STATUS(camproj_new_intrinsics_balance(&cam, &nan_rotation, &k),
               CAMPROJ_ERROR_INVALID_ARGUMENT);
+    /* fov_scale 0 is 1 (zero-initialised is the default), as NULL options are. */
+    camproj_intrinsics k0, k1, knull;
+    const camproj_balance_options zero_scale = {NULL, 0.5, 0, 0, 0}, one_scale = {NULL, 0.5, 1, 0, 0};
+    CK_OK(camproj_new_intrinsics_balance(&cam, &zero_scale, &k0));
+    CK_OK(camproj_new_intrinsics_balance(&cam, &one_scale, &k1));
+    ck_assert(memcmp(&k0, &k1, sizeof k0) == 0);
+    const camproj_balance_options zeroed = {0};
+    CK_OK(camproj_new_intrinsics_balance(&cam, &zeroed, &k0));
+    CK_OK(camproj_new_intrinsics_balance(&cam, NULL, &knull));
+    ck_assert(memcmp(&k0, &knull, sizeof k0) == 0);
     camproj_camera nosize = cam;
     nosize.image_width = 0;
     CK_STATUS(camproj_new_intrinsics_alpha(&nosize, 0.5, 0, 0, &k, &r),

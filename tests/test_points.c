@@ -504,7 +504,7 @@ static void solve_into(camproj_context *ctx, const camproj_camera *cam, bool unp
     camproj_output_view st = camproj_output_packed(buf + 3 * es * n, n, 1, CAMPROJ_SCALAR_UINT8);
     if (unproject) {
         camproj_unprojection_outputs o = {out, st};
-        CK_OK(camproj_unproject_pixels(ctx, cam, pixels, depths, opt->criteria, &o, counts));
+        CK_OK(camproj_unproject_pixels(ctx, cam, pixels, depths, opt->solver, &o, counts));
     } else {
         camproj_undistort_outputs o = {out, st};
         CK_OK(camproj_undistort_pixels(ctx, cam, pixels, opt, &o, counts));
@@ -570,14 +570,14 @@ START_TEST(undistortion_matches_the_scalar_solver)
         camproj_mat3 rect;
         CK_OK(camproj_rotation_from_rvec((camproj_vec3){0.3, -0.2, 0.1}, &rect));
         camproj_intrinsics knew = {700, 710, 0.5, 600, 450};
-        camproj_solver_criteria few = {2, 1e-10}, loose = {0, 1e-3};
+        camproj_solver_options few = {2, 1e-10}, loose = {0, 1e-3};
         for (size_t si = 0; si < sizeof counts_tested / sizeof counts_tested[0]; si++)
             for (int t = 0; t < 6; t++) {
                 size_t n = counts_tested[si];
                 bool f64 = t % 2 == 0, unproject = t >= 4, strided = t == 1 || t == 4;
                 camproj_undistort_options opt = {0};
                 if (t == 2 || t == 5)
-                    opt.criteria = si % 2 ? &few : &loose;
+                    opt.solver = si % 2 ? &few : &loose;
                 if (t == 3 && kind != 9)
                     opt.rectification = &rect, opt.new_intrinsics = &knew;
                 const unsigned char *base = f64 ? (const void *)p64 : (const void *)p32;
@@ -787,7 +787,7 @@ START_TEST(bad_input)
     camproj_input_view short_d = din;
     short_d.count = N - 2;
     CK_STATUS(camproj_unproject_pixels(ctx, &cam, &pin, &short_d, NULL, &uo, NULL), E);
-    camproj_solver_criteria bad_c = {5, -1};
+    camproj_solver_options bad_c = {5, -1};
     CK_STATUS(camproj_unproject_pixels(ctx, &cam, &pin, &din, &bad_c, &uo, NULL), E);
     camproj_unprojection_outputs uo_bad = uo;
     uo_bad.points.data = depth;

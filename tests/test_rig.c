@@ -81,8 +81,8 @@ START_TEST(kalibr_stereo_pair)
     ck_assert(pose_difference(&rel, &t01) < 1e-16);
     /* Straight into stereo rectification: the pair's rows align. */
     camproj_camera a, b;
-    CK_OK(camproj_rig_camera_get(&rig, 0, &a));
-    CK_OK(camproj_rig_camera_get(&rig, 1, &b));
+    CK_OK(camproj_rig_get_camera(&rig, 0, &a));
+    CK_OK(camproj_rig_get_camera(&rig, 1, &b));
     camproj_stereo_rectification out;
     CK_OK(camproj_stereo_rectify(&a, &b, &rel, NULL, &out));
     camproj_vec3 w = {0.3, -0.2, 4.0};
@@ -91,7 +91,7 @@ START_TEST(kalibr_stereo_pair)
     CK_OK(camproj_project_point(&a, w, &pa, NULL, &sa));
     CK_OK(camproj_project_point(&b, w, &pb, NULL, &sb));
     ck_assert(sa == CAMPROJ_POINT_OK && sb == CAMPROJ_POINT_OK);
-    ck_assert_uint_eq(camproj_rig_camera_get(&rig, 2, &a), CAMPROJ_ERROR_INVALID_ARGUMENT);
+    ck_assert_uint_eq(camproj_rig_get_camera(&rig, 2, &a), CAMPROJ_ERROR_INVALID_ARGUMENT);
 }
 END_TEST
 
@@ -137,7 +137,7 @@ START_TEST(kalibr_models)
         CK_OK(camproj_rig_read_memory(out, size, "again.yaml", CAMPROJ_RIG_KALIBR, &again));
         ck_assert_mem_eq(&again.cameras[0], c, sizeof *c);
         ck_assert_ptr_nonnull(strstr(out, cases[i].model));
-        camproj_calibration_free_buffer(out);
+        camproj_free(out);
     }
 }
 END_TEST
@@ -197,7 +197,7 @@ START_TEST(basalt_file)
                          sizeof rig.cameras[i].distortion);
         ck_assert(pose_difference(&again.cameras[i].from_rig, &rig.cameras[i].from_rig) < 1e-15);
     }
-    camproj_calibration_free_buffer(out);
+    camproj_free(out);
 }
 END_TEST
 
@@ -246,8 +246,8 @@ START_TEST(across_formats)
     CK_OK(camproj_rig_read(kalibr, CAMPROJ_RIG_KALIBR, &k));
     ck_assert_int_eq(k.cameras[1].distortion.model, CAMPROJ_DISTORTION_EXTENDED_UNIFIED);
     camproj_camera ucm, eucm;
-    CK_OK(camproj_rig_camera_get(&rig, 1, &ucm));
-    CK_OK(camproj_rig_camera_get(&k, 1, &eucm));
+    CK_OK(camproj_rig_get_camera(&rig, 1, &ucm));
+    CK_OK(camproj_rig_get_camera(&k, 1, &eucm));
     camproj_vec2 p1, p2;
     camproj_point_status s1, s2;
     CK_OK(camproj_project_point(&ucm, (camproj_vec3){2, -1, -0.5}, &p1, NULL, &s1));
@@ -391,7 +391,7 @@ START_TEST(unsupported_writes)
               CAMPROJ_ERROR_UNSUPPORTED);
     ck_assert_ptr_nonnull(strstr(camproj_last_error_message(), "radtan has k1 k2 p1 p2 only"));
     CK_OK(camproj_rig_write_memory(&rig, CAMPROJ_RIG_BASALT, &out, &size)); /* radtan8 holds it */
-    camproj_calibration_free_buffer(out);
+    camproj_free(out);
     c->intrinsics.skew = 1.0;
     CK_STATUS(camproj_rig_write_memory(&rig, CAMPROJ_RIG_BASALT, &out, &size),
               CAMPROJ_ERROR_UNSUPPORTED);

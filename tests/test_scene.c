@@ -363,9 +363,11 @@ START_TEST(depth_cloud_round_trip)
     for (int measure = 0; measure < 2; measure++)
         for (int frame = 0; frame < 2; frame++) {
             camproj_depth_rays *rays = NULL;
-            CK_OK(camproj_depth_rays_create(ctx, &cam, (camproj_depth_measure)measure, NULL, &rays));
+            camproj_depth_rays_options ro = camproj_depth_rays_options_default();
+            ro.measure = (camproj_depth_measure)measure;
+            CK_OK(camproj_depth_rays_create(ctx, &cam, &ro, &rays));
             uint32_t rw, rh;
-            camproj_depth_rays_size(rays, &rw, &rh);
+            camproj_depth_rays_get_size(rays, &rw, &rh);
             ck_assert_uint_eq(rw, W);
             ck_assert_uint_eq(rh, H);
             static double pts[W * H * 3];
@@ -435,7 +437,7 @@ START_TEST(depth_cloud_u16_with_colors)
             rgb[3 * k + c] = (unsigned char)(k * 3 + c);
     }
     camproj_depth_rays *rays = NULL;
-    CK_OK(camproj_depth_rays_create(ctx, &cam, CAMPROJ_DEPTH_Z, NULL, &rays));
+    CK_OK(camproj_depth_rays_create(ctx, &cam, NULL, &rays));
     typedef struct record {
         float x, y, z;
         unsigned char r, g, b, a;
@@ -506,7 +508,7 @@ START_TEST(depth_cloud_layouts_agree)
     camproj_context *ctx = cpu_context(2);
     const size_t n = (size_t)W * H;
     camproj_depth_rays *rays = NULL;
-    CK_OK(camproj_depth_rays_create(ctx, &cam, CAMPROJ_DEPTH_Z, NULL, &rays));
+    CK_OK(camproj_depth_rays_create(ctx, &cam, NULL, &rays));
     static float f32[W * H];
     static uint16_t u16[W * H];
     for (size_t k = 0; k < n; k++) {
@@ -654,7 +656,7 @@ static void all_products(camproj_context *ctx, const camproj_camera *cam, const 
                                                         CAMPROJ_SCALAR_UINT8)};
     CK_OK(camproj_sample_colors(ctx, cam, &in, &pv, &c, &cout, &out->counts[3]));
     camproj_depth_rays *rays = NULL;
-    CK_OK(camproj_depth_rays_create(ctx, cam, CAMPROJ_DEPTH_Z, NULL, &rays));
+    CK_OK(camproj_depth_rays_create(ctx, cam, NULL, &rays));
     camproj_cloud_options o = camproj_cloud_options_default();
     camproj_cloud_outputs pout = {
         camproj_output_packed(out->cloud, (size_t)W * H, 3, CAMPROJ_SCALAR_FLOAT32),
@@ -776,17 +778,18 @@ START_TEST(bad_input_writes_nothing)
 
     /* depth to points */
     camproj_depth_rays *rays = (camproj_depth_rays *)&rays;
-    CK_STATUS(camproj_depth_rays_create(ctx, &unsized, CAMPROJ_DEPTH_Z, NULL, &rays),
+    CK_STATUS(camproj_depth_rays_create(ctx, &unsized, NULL, &rays),
               CAMPROJ_ERROR_INVALID_ARGUMENT);
     ck_assert_ptr_null(rays);
     camproj_camera affine;
     CK_OK(camproj_camera_init_affine((camproj_mat34){{{1, 0, 0, 0}, {0, 1, 0, 0}, {0, 0, 0, 1}}},
                                      W, H, &affine));
-    CK_STATUS(camproj_depth_rays_create(ctx, &affine, CAMPROJ_DEPTH_Z, NULL, &rays),
+    CK_STATUS(camproj_depth_rays_create(ctx, &affine, NULL, &rays),
               CAMPROJ_ERROR_INVALID_ARGUMENT);
-    CK_STATUS(camproj_depth_rays_create(ctx, &cam, (camproj_depth_measure)5, NULL, &rays),
+    camproj_depth_rays_options bad_measure = {(camproj_depth_measure)5, {0, 0}};
+    CK_STATUS(camproj_depth_rays_create(ctx, &cam, &bad_measure, &rays),
               CAMPROJ_ERROR_INVALID_ARGUMENT);
-    CK_OK(camproj_depth_rays_create(ctx, &cam, CAMPROJ_DEPTH_Z, NULL, &rays));
+    CK_OK(camproj_depth_rays_create(ctx, &cam, NULL, &rays));
     static double cloud[W * H * 3];
     memset(cloud, 0, sizeof cloud);
     camproj_cloud_outputs cl = {camproj_output_packed(cloud, W * H, 3, CAMPROJ_SCALAR_FLOAT64),

@@ -85,8 +85,9 @@ START_TEST(matches_opencv)
         for (int zero = 0; zero < 2; zero++)
             for (int resize = 0; resize < 2; resize++) {
                 camproj_stereo_options o = camproj_stereo_options_default();
-                o.alpha = alphas[a];
-                o.zero_disparity = zero != 0;
+                o.use_alpha = alphas[a] >= 0.0;
+                o.alpha = o.use_alpha ? alphas[a] : 0.0;
+                o.nonzero_disparity = zero == 0;
                 if (resize)
                     o.new_width = 1600, o.new_height = 1000;
                 camproj_stereo_rectification r;
@@ -154,7 +155,7 @@ START_TEST(fisheye_matches_opencv)
                     camproj_stereo_options o = camproj_stereo_options_default();
                     o.balance = balances[b];
                     o.fov_scale = scales[f];
-                    o.zero_disparity = zero != 0;
+                    o.nonzero_disparity = zero == 0;
                     if (resize)
                         o.new_width = 1600, o.new_height = 1000;
                     camproj_stereo_rectification r;
@@ -186,7 +187,7 @@ END_TEST
 
 /* What rectification is for: a scene point's two rectified pixels share a row (column,
  * vertically), their disparity through Q gives the point back in the first rectified
- * frame, and at infinity the disparity is zero with zero_disparity. */
+ * frame, and at infinity the disparity is zero with zero disparity (the default). */
 START_TEST(rows_align_and_q_reprojects)
 {
     const bool vertical = _i == 1, fisheye = _i == 2;
@@ -201,6 +202,7 @@ START_TEST(rows_align_and_q_reprojects)
         }
     camproj_stereo_rectification r;
     camproj_stereo_options o = camproj_stereo_options_default();
+    o.use_alpha = true;
     o.alpha = 0.0;
     CK_OK(camproj_stereo_rectify(&p.cam[0], &p.cam[1], &p.relative, &o, &r));
     camproj_context *ctx = cpu_context(1);
@@ -293,13 +295,14 @@ START_TEST(real_pair_rows_align)
     camproj_context *ctx = cpu_context(1);
     for (int alpha = -1; alpha <= 1; alpha++) {
         camproj_stereo_options o = camproj_stereo_options_default();
-        o.alpha = alpha;
+        o.use_alpha = alpha >= 0;
+        o.alpha = o.use_alpha ? alpha : 0.0;
         camproj_stereo_rectification r;
         CK_OK(camproj_stereo_rectify(&cam[0], &cam[1], &relative, &o, &r));
         ck_assert(!r.vertical);
         double R1[9], R2[9], P1[12], P2[12], Q[16];
         int roi1[4], roi2[4];
-        shim_stereo_rectify(K1, D1, 5, K2, D2, 5, w, h, R, T, 1, o.alpha, 0, 0, R1, R2, P1, P2, Q,
+        shim_stereo_rectify(K1, D1, 5, K2, D2, 5, w, h, R, T, 1, (double)alpha, 0, 0, R1, R2, P1, P2, Q,
                             roi1, roi2);
         /* alpha 1 keeps the whole source image: its scale comes from the image's corners,
          * where these lenses (k1 = -0.27, -0.28) leave OpenCV's 5 iterations furthest from the
@@ -379,7 +382,13 @@ START_TEST(bad_input_writes_nothing)
     CK_STATUS(camproj_stereo_rectify(&p.cam[0], &p.cam[1], &skewed, &o, &r),
               CAMPROJ_ERROR_INVALID_ARGUMENT);
     camproj_stereo_options bad = o;
+    bad.use_alpha = true;
     bad.alpha = 1.5;
+    CK_STATUS(camproj_stereo_rectify(&p.cam[0], &p.cam[1], &p.relative, &bad, &r),
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
+    bad = o; /* an alpha that would be ignored */
+    bad.use_alpha = false;
+    bad.alpha = 0.5;
     CK_STATUS(camproj_stereo_rectify(&p.cam[0], &p.cam[1], &p.relative, &bad, &r),
               CAMPROJ_ERROR_INVALID_ARGUMENT);
     bad = o;

@@ -56,10 +56,10 @@ START_TEST(photograph_vs_cv_undistort)
     camproj_image_view sv = view(src, (uint32_t)w, (uint32_t)h, 3, CAMPROJ_PIXEL_U8);
     camproj_image_view dv = view(mine, (uint32_t)w, (uint32_t)h, 3, CAMPROJ_PIXEL_U8);
     for (int mode = 0; mode < 2; mode++) {
-        camproj_undistorter_params p = camproj_undistorter_params_default();
-        p.mode = (camproj_undistorter_mode)mode;
+        undistorter_case p = undistorter_case_default();
+        p.o.mode = (camproj_undistorter_mode)mode;
         camproj_undistorter *u = NULL;
-        CK_OK(camproj_undistorter_create(ctx, &cam, &p, &u));
+        CK_OK(camproj_undistorter_create(ctx, &cam, p.type, p.channels, &p.o, &u));
         CK_OK(camproj_undistorter_run(u, &sv, &dv));
         camproj_undistorter_destroy(u);
         err_stats e = err_begin(mode ? "left photo, fused vs cv::undistort (levels)"
@@ -84,29 +84,29 @@ END_TEST
 /* Both modes give exactly what camproj_undistort_map + camproj_remap give (on the CPU the
  * fused loop computes the same positions with the same row kernel), frame after frame. */
 static void modes_case(camproj_context *ctx, test_rng *rng, const camproj_camera *cam,
-                       const camproj_undistorter_params *p)
+                       const undistorter_case *p)
 {
     uint32_t sw = cam->image_width, sh = cam->image_height;
-    uint32_t dw = p->width ? p->width : sw, dh = p->height ? p->height : sh;
+    uint32_t dw = p->o.width ? p->o.width : sw, dh = p->o.height ? p->o.height : sh;
     void *src = make_image(rng, sw, sh, p->channels, p->type);
     size_t n = (size_t)dw * dh, bytes = n * p->channels * scalar_size(p->type);
     float *map = malloc(8 * n);
     void *want = malloc(bytes), *got = malloc(bytes);
     memset(want, 0x3C, bytes);
     camproj_map_outputs mo = {{map, dw, dh, 8 * (size_t)dw, 2, CAMPROJ_PIXEL_F32}, {0}, {0}, {0}};
-    CK_OK(camproj_undistort_map(ctx, cam, &p->map, &mo, NULL));
+    CK_OK(camproj_undistort_map(ctx, cam, &p->o.map, &mo, NULL));
     camproj_image_view sv = view(src, sw, sh, p->channels, p->type);
     camproj_image_view wv = view(want, dw, dh, p->channels, p->type);
     camproj_image_view gv = view(got, dw, dh, p->channels, p->type);
     camproj_map_view mv = {mo.xy, {0}, {0}};
-    CK_OK(camproj_remap(ctx, &sv, &mv, &wv, &p->remap));
+    CK_OK(camproj_remap(ctx, &sv, &mv, &wv, &p->o.remap));
     camproj_undistorter *u = NULL;
-    CK_OK(camproj_undistorter_create(ctx, cam, p, &u));
+    CK_OK(camproj_undistorter_create(ctx, cam, p->type, p->channels, &p->o, &u));
     for (int frame = 0; frame < 3; frame++) {
         memset(got, 0x3C, bytes); /* TRANSPARENT keeps this */
         CK_OK(camproj_undistorter_run(u, &sv, &gv));
         ck_assert_msg(memcmp(want, got, bytes) == 0, "mode %d, frame %d differs from map + remap",
-                      (int)p->mode, frame);
+                      (int)p->o.mode, frame);
     }
     camproj_undistorter_destroy(u);
     free(src), free(map), free(want), free(got);
@@ -128,23 +128,23 @@ START_TEST(modes_match_map_and_remap)
         }
         camproj_intrinsics nk = cam.intrinsics;
         nk.fx *= 0.7, nk.fy *= 0.7, nk.cx *= 0.5, nk.cy *= 0.5;
-        camproj_undistorter_params p = camproj_undistorter_params_default();
-        p.mode = (camproj_undistorter_mode)(c % 2);
+        undistorter_case p = undistorter_case_default();
+        p.o.mode = (camproj_undistorter_mode)(c % 2);
         p.type = (camproj_pixel_type)(1 + c % 3);
         p.channels = c % 3 == 0 ? 1 : (c % 3 == 1 ? 3 : 4);
-        p.remap.interpolation = (camproj_interpolation)((c / 2) % 3);
-        p.remap.border = (camproj_border)((c / 3) % 3);
-        p.remap.border_value[0] = 17, p.remap.border_value[1] = 99;
+        p.o.remap.interpolation = (camproj_interpolation)((c / 2) % 3);
+        p.o.remap.border = (camproj_border)((c / 3) % 3);
+        p.o.remap.border_value[0] = 17, p.o.remap.border_value[1] = 99;
         modes_case(ctx, &rng, &cam, &p);
-        p.map.rectification = &R, p.map.new_intrinsics = &nk;
-        p.width = 321, p.height = 241;
+        p.o.map.rectification = &R, p.o.map.new_intrinsics = &nk;
+        p.o.width = 321, p.o.height = 241;
         modes_case(ctx, &rng, &cam, &p);
     }
     /* Odd sizes. */
-    camproj_undistorter_params p = camproj_undistorter_params_default();
+    undistorter_case p = undistorter_case_default();
     camproj_camera one = left_camera(1, 1), odd = left_camera(3, 7);
     modes_case(ctx, &rng, &one, &p);
-    p.mode = CAMPROJ_UNDISTORTER_FUSED;
+    p.o.mode = CAMPROJ_UNDISTORTER_FUSED;
     modes_case(ctx, &rng, &odd, &p);
     camproj_camera hd = left_camera(1921, 1081);
     modes_case(ctx, &rng, &hd, &p);
@@ -156,22 +156,23 @@ START_TEST(bad_input)
 {
     camproj_context *ctx = cpu_context(1);
     camproj_camera cam = left_camera(8, 6);
-    camproj_undistorter_params p = camproj_undistorter_params_default();
+    undistorter_case p = undistorter_case_default();
     camproj_undistorter *u = (camproj_undistorter *)&cam; /* must become NULL */
 #define BAD_CREATE(expected, c, params)                                                            \
     do {                                                                                           \
         u = (camproj_undistorter *)&cam;                                                           \
-        ck_assert_int_eq(camproj_undistorter_create(ctx, c, params, &u), expected);                \
+        ck_assert_int_eq(camproj_undistorter_create(ctx, c, (params)->type, (params)->channels,    \
+                                                    &(params)->o, &u),                             \
+                         expected);                                                                \
         ck_assert_ptr_null(u);                                                                     \
         ck_assert_str_ne(camproj_last_error_message(), "");                                        \
     } while (0)
-    ck_assert_int_eq(camproj_undistorter_create(NULL, &cam, &p, &u),
+    ck_assert_int_eq(camproj_undistorter_create(NULL, &cam, p.type, p.channels, &p.o, &u),
                      CAMPROJ_ERROR_INVALID_ARGUMENT);
     ck_assert_ptr_null(u);
-    ck_assert_int_eq(camproj_undistorter_create(ctx, &cam, &p, NULL),
+    ck_assert_int_eq(camproj_undistorter_create(ctx, &cam, p.type, p.channels, &p.o, NULL),
                      CAMPROJ_ERROR_INVALID_ARGUMENT);
     BAD_CREATE(CAMPROJ_ERROR_INVALID_ARGUMENT, NULL, &p);
-    BAD_CREATE(CAMPROJ_ERROR_INVALID_ARGUMENT, &cam, NULL);
     camproj_camera no_size = cam;
     no_size.image_width = no_size.image_height = 0;
     BAD_CREATE(CAMPROJ_ERROR_INVALID_ARGUMENT, &no_size, &p);
@@ -181,34 +182,34 @@ START_TEST(bad_input)
     camproj_camera affine;
     CK_OK(camproj_camera_init_orthographic(100, 100, 2, 2, NULL, 4, 4, &affine));
     BAD_CREATE(CAMPROJ_ERROR_INVALID_ARGUMENT, &affine, &p);
-    camproj_undistorter_params b = p;
-    b.mode = (camproj_undistorter_mode)5;
+    undistorter_case b = p;
+    b.o.mode = (camproj_undistorter_mode)5;
     BAD_CREATE(CAMPROJ_ERROR_INVALID_ARGUMENT, &cam, &b);
     b = p, b.channels = 2;
     BAD_CREATE(CAMPROJ_ERROR_INVALID_ARGUMENT, &cam, &b);
-    /* The frame description has no default: zero is refused (undistorter.h). */
+    /* The frames' type and channels have no default: zero is refused (undistorter.h). */
     b = p, b.channels = 0;
     BAD_CREATE(CAMPROJ_ERROR_INVALID_ARGUMENT, &cam, &b);
     b = p, b.type = (camproj_pixel_type)0;
     BAD_CREATE(CAMPROJ_ERROR_INVALID_ARGUMENT, &cam, &b);
-    b = p, b.remap.interpolation = (camproj_interpolation)9;
+    b = p, b.o.remap.interpolation = (camproj_interpolation)9;
     BAD_CREATE(CAMPROJ_ERROR_INVALID_ARGUMENT, &cam, &b);
-    b = p, b.remap.border_value[3] = NAN;
+    b = p, b.o.remap.border_value[3] = NAN;
     BAD_CREATE(CAMPROJ_ERROR_INVALID_ARGUMENT, &cam, &b);
     camproj_mat3 singular = {{{1, 0, 0}, {0, 1, 0}, {0, 0, 0}}};
-    b = p, b.map.rectification = &singular;
+    b = p, b.o.map.rectification = &singular;
     BAD_CREATE(CAMPROJ_ERROR_INVALID_ARGUMENT, &cam, &b);
     camproj_intrinsics zero = {0, 0, 0, 0, 0};
-    b = p, b.map.new_intrinsics = &zero;
+    b = p, b.o.map.new_intrinsics = &zero;
     BAD_CREATE(CAMPROJ_ERROR_INVALID_ARGUMENT, &cam, &b);
-    b = p, b.width = UINT32_MAX, b.height = UINT32_MAX;
+    b = p, b.o.width = UINT32_MAX, b.o.height = UINT32_MAX;
     BAD_CREATE(CAMPROJ_ERROR_SIZE_OVERFLOW, &cam, &b);
-    b = p, b.width = 10, b.height = 0;
+    b = p, b.o.width = 10, b.o.height = 0;
     BAD_CREATE(CAMPROJ_ERROR_INVALID_ARGUMENT, &cam, &b);
 #undef BAD_CREATE
 
     /* Runs: frames of the wrong size, type, channels; overlap; NULL. Nothing is written. */
-    CK_OK(camproj_undistorter_create(ctx, &cam, &p, &u));
+    CK_OK(camproj_undistorter_create(ctx, &cam, p.type, p.channels, &p.o, &u));
     uint8_t src[8 * 6 * 4], dst[8 * 6 * 4], before[sizeof dst];
     memset(src, 1, sizeof src);
     memset(dst, 0x5A, sizeof dst);

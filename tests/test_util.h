@@ -210,7 +210,7 @@ static inline void intrinsics_to_array(const camproj_intrinsics *k, double *a)
 
 static inline camproj_context *cpu_context(unsigned threads)
 {
-    camproj_context_params p = camproj_context_params_default();
+    camproj_context_options p = camproj_context_options_default();
     p.backend = CAMPROJ_BACKEND_CPU;
     p.num_threads = threads;
     camproj_context *ctx = NULL;

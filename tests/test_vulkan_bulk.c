@@ -143,7 +143,7 @@ START_TEST(input_larger_than_128_mib)
         else if (path == 1)
             CK_OK(camproj_project_points(gpu, &cam, &in_staged, &og, &cg));
         else
-            CK_OK(camproj_project_resident_points(gpu, &cam, res, &og, &cg));
+            CK_OK(camproj_project_points_resident(gpu, &cam, res, &og, &cg));
         err_stats e = err_begin(paths[path]);
         size_t near_edge = 0;
         for (size_t i = 0; i < n; i++) {
@@ -200,7 +200,7 @@ START_TEST(resident_points_match_calls)
                                          {0},
                                          camproj_output_packed(sb, n, 1, CAMPROJ_SCALAR_UINT8)};
         CK_OK(camproj_project_points(gpu, &c, &in, &oa, NULL));
-        CK_OK(camproj_project_resident_points(gpu, &c, res, &ob, NULL));
+        CK_OK(camproj_project_points_resident(gpu, &c, res, &ob, NULL));
         ck_assert(memcmp(sa, sb, n) == 0);
         for (size_t i = 0; i < 2 * n; i++)
             ck_assert((isnan(a[i]) && isnan(b[i])) || a[i] == b[i]);
@@ -211,10 +211,10 @@ START_TEST(resident_points_match_calls)
     float uv[2];
     camproj_projection_outputs o1 = {
         camproj_output_packed(uv, 1, 2, CAMPROJ_SCALAR_FLOAT32), {0}, {0}};
-    CK_STATUS(camproj_project_resident_points(cpu, &cam, res, &o1, NULL),
+    CK_STATUS(camproj_project_points_resident(cpu, &cam, res, &o1, NULL),
               CAMPROJ_ERROR_INVALID_ARGUMENT);
     /* Too small an output is refused before anything runs. */
-    CK_STATUS(camproj_project_resident_points(gpu, &cam, res, &o1, NULL),
+    CK_STATUS(camproj_project_points_resident(gpu, &cam, res, &o1, NULL),
               CAMPROJ_ERROR_INVALID_ARGUMENT);
     camproj_resident_points_destroy(res);
     camproj_resident_points_destroy(NULL);
@@ -223,7 +223,7 @@ START_TEST(resident_points_match_calls)
     camproj_input_view none = {NULL, 0, 12, CAMPROJ_SCALAR_FLOAT32};
     CK_OK(camproj_resident_points_create(gpu, &none, &empty));
     camproj_projection_outputs o0 = {{NULL, 0, 8, CAMPROJ_SCALAR_FLOAT32}, {0}, {0}};
-    CK_OK(camproj_project_resident_points(gpu, &cam, empty, &o0, NULL));
+    CK_OK(camproj_project_points_resident(gpu, &cam, empty, &o0, NULL));
     camproj_resident_points_destroy(empty);
     camproj_context_destroy(cpu);
     free(f), free(xyz);
@@ -264,7 +264,7 @@ START_TEST(resident_points_through_staging_upload)
                                      {0},
                                      camproj_output_packed(sb, n, 1, CAMPROJ_SCALAR_UINT8)};
     CK_OK(camproj_project_points(gpu, &cam, &in, &oa, NULL));
-    CK_OK(camproj_project_resident_points(gpu, &cam, res, &ob, NULL));
+    CK_OK(camproj_project_points_resident(gpu, &cam, res, &ob, NULL));
     ck_assert(memcmp(sa, sb, n) == 0);
     ck_assert(memcmp(a, b, 2 * sizeof(float) * n) == 0);
     camproj_resident_points_destroy(res);

@@ -468,8 +468,8 @@ START_TEST(scene_products_match_cpu)
         corner.image_width = 800, corner.image_height = 600;
         const size_t m = 800 * 600;
         camproj_depth_rays *rc = NULL, *rg = NULL;
-        CK_OK(camproj_depth_rays_create(cpu, &corner, CAMPROJ_DEPTH_Z, NULL, &rc));
-        CK_OK(camproj_depth_rays_create(gpu_rays, &corner, CAMPROJ_DEPTH_Z, NULL, &rg));
+        CK_OK(camproj_depth_rays_create(cpu, &corner, NULL, &rc));
+        CK_OK(camproj_depth_rays_create(gpu_rays, &corner, NULL, &rg));
         float *depth = malloc(m * sizeof *depth);
         double *pc = malloc(3 * m * sizeof *pc), *pg = malloc(3 * m * sizeof *pg);
         unsigned char *sc = malloc(m), *sg = malloc(m);
@@ -566,7 +566,7 @@ START_TEST(scene_products_match_cpu)
          * CPU device they are host rays, which any context may use, with the same
          * statuses and colours as the kernel's and the points of the host's multiply. */
         camproj_depth_rays *rd = NULL;
-        CK_OK(camproj_depth_rays_create(gpu, &corner, CAMPROJ_DEPTH_Z, NULL, &rd));
+        CK_OK(camproj_depth_rays_create(gpu, &corner, NULL, &rd));
         const bool host_rays = gpu_info.device_type == CAMPROJ_DEVICE_VULKAN_CPU;
         CK_STATUS(camproj_depth_to_points(cpu, rd, &mv, &pv, &frame, &ocl, NULL),
                   host_rays ? CAMPROJ_OK : CAMPROJ_ERROR_INVALID_ARGUMENT);

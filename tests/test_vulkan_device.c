@@ -26,11 +26,11 @@ START_TEST(context_reports_device)
     ck_assert_int_eq(info.imported, 0);
     ck_assert_str_eq(camproj_context_device_name(ctx), info.device_name);
     camproj_vulkan_handles h;
-    CK_OK(camproj_context_vulkan_handles(ctx, &h));
+    CK_OK(camproj_context_get_vulkan_handles(ctx, &h));
     ck_assert(h.instance && h.physical_device && h.device && h.queue && h.get_instance_proc_addr);
-    CK_STATUS(camproj_context_vulkan_handles(ctx, NULL), CAMPROJ_ERROR_INVALID_ARGUMENT);
+    CK_STATUS(camproj_context_get_vulkan_handles(ctx, NULL), CAMPROJ_ERROR_INVALID_ARGUMENT);
     camproj_context *cpu = cpu_context(1);
-    CK_STATUS(camproj_context_vulkan_handles(cpu, &h), CAMPROJ_ERROR_UNSUPPORTED);
+    CK_STATUS(camproj_context_get_vulkan_handles(cpu, &h), CAMPROJ_ERROR_UNSUPPORTED);
     /* Kernel time: from GPU timestamps after a Vulkan call, 0 after a CPU call. */
     test_rng rng = {3};
     camproj_camera cam = make_camera(&rng, CAM_BC5);
@@ -66,7 +66,7 @@ static size_t process_threads(void)
 
 START_TEST(host_loops_have_a_team)
 {
-    camproj_context_params params = camproj_context_params_default();
+    camproj_context_options params = camproj_context_options_default();
     params.num_threads = 3;
     camproj_context *ctx = vulkan_context_with(params);
     ck_assert_uint_eq(camproj_context_num_threads(ctx), 3);
@@ -107,7 +107,7 @@ START_TEST(device_selection)
     snprintf(name, sizeof name, "%s", camproj_context_device_name(first));
     vulkan_context_done(first);
 
-    camproj_context_params p = camproj_context_params_default();
+    camproj_context_options p = camproj_context_options_default();
     char part[8] = {0};
     memcpy(part, name, strlen(name) < 6 ? strlen(name) : 6);
     p.vulkan_device = part;
@@ -159,7 +159,7 @@ START_TEST(imported_device)
 {
     camproj_context *owner = vulkan_context();
     camproj_vulkan_handles h;
-    CK_OK(camproj_context_vulkan_handles(owner, &h));
+    CK_OK(camproj_context_get_vulkan_handles(owner, &h));
     camproj_context_info oinfo;
     CK_OK(camproj_context_get_info(owner, &oinfo));
     camproj_vulkan_import im = {h.get_instance_proc_addr,
@@ -174,7 +174,7 @@ START_TEST(imported_device)
                                 lock_queue,
                                 unlock_queue,
                                 &locks};
-    camproj_context_params p = camproj_context_params_default();
+    camproj_context_options p = camproj_context_options_default();
     p.backend = CAMPROJ_BACKEND_VULKAN;
     p.vulkan_import = &im;
     camproj_context *ctx = NULL;
@@ -277,7 +277,7 @@ static void count_vulkan_messages(void *user, camproj_log_level level, const cha
 START_TEST(vulkan_messages_reach_the_log)
 {
     message_log log = {0};
-    camproj_context_params p = camproj_context_params_default();
+    camproj_context_options p = camproj_context_options_default();
     p.log_callback = count_vulkan_messages;
     p.log_user_data = &log;
     p.log_level = CAMPROJ_LOG_DEBUG;
@@ -324,7 +324,7 @@ static bool cache_context(const char *folder, const char *expect)
 {
     setenv("CAMPROJ_PIPELINE_CACHE", folder, 1);
     cache_log log = {0};
-    camproj_context_params p = camproj_context_params_default();
+    camproj_context_options p = camproj_context_options_default();
     p.log_callback = collect_cache_messages;
     p.log_user_data = &log;
     p.log_level = CAMPROJ_LOG_DEBUG;
@@ -437,7 +437,7 @@ END_TEST
 /* Run with the driver hidden: auto falls back to the CPU, vulkan fails clearly. */
 START_TEST(fallback_without_driver)
 {
-    camproj_context_params p = camproj_context_params_default();
+    camproj_context_options p = camproj_context_options_default();
     camproj_context *ctx = NULL;
     CK_OK(camproj_context_create(&p, &ctx));
     ck_assert_int_eq(camproj_context_backend(ctx), CAMPROJ_BACKEND_CPU);

@@ -118,7 +118,7 @@ END_TEST
 
 static camproj_camera undistort_camera(int kind, uint32_t w, uint32_t h);
 static void gpu_undistorter_case(camproj_context *gpu, camproj_context *cpu, test_rng *rng,
-                                 const camproj_camera *cam, const camproj_undistorter_params *p);
+                                 const camproj_camera *cam, const undistorter_case *p);
 
 /* Both sources for every format (remap.comp and remap_image.comp; by default 4-channel
  * pixels take the image and the others the buffer, docs/architecture.md "Remap on Vulkan"): the
@@ -139,9 +139,9 @@ START_TEST(remap_other_source_matches_cpu)
                                (ti + ci + interp) % 3, interp == 1, 37, 23, 29, 31);
     gpu_remap_case(gpu, cpu, &rng, CAMPROJ_PIXEL_U8, 3, 1, 0, false, 1921, 1081, 1921, 1081);
     camproj_camera cam = undistort_camera(0, 640, 480);
-    camproj_undistorter_params p = camproj_undistorter_params_default();
+    undistorter_case p = undistorter_case_default();
     gpu_undistorter_case(gpu, cpu, &rng, &cam, &p);
-    p.mode = CAMPROJ_UNDISTORTER_FUSED;
+    p.o.mode = CAMPROJ_UNDISTORTER_FUSED;
     gpu_undistorter_case(gpu, cpu, &rng, &cam, &p);
     unsetenv("CAMPROJ_VULKAN_REMAP");
     camproj_context_destroy(cpu);
@@ -189,11 +189,11 @@ START_TEST(tiling_on_small_images)
         camproj_intrinsics nk = cam.intrinsics;
         nk.fx /= 2, nk.fy /= 2, nk.cx /= 2, nk.cy /= 2;
         for (int mode = 0; mode < 2; mode++) {
-            camproj_undistorter_params p = camproj_undistorter_params_default();
-            p.mode = (camproj_undistorter_mode)mode;
+            undistorter_case p = undistorter_case_default();
+            p.o.mode = (camproj_undistorter_mode)mode;
             p.channels = 4;
-            p.map.new_intrinsics = &nk;
-            p.width = 320, p.height = 240;
+            p.o.map.new_intrinsics = &nk;
+            p.o.width = 320, p.o.height = 240;
             gpu_undistorter_case(gpu, cpu, &rng, &cam, &p);
         }
     }
@@ -244,10 +244,10 @@ START_TEST(undistorter_from_several_threads)
     camproj_context *ctxs[2] = {gpu, cpu};
     for (int c = 0; c < 2; c++)
         for (int mode = 0; mode < 2; mode++) {
-            camproj_undistorter_params p = camproj_undistorter_params_default();
-            p.mode = (camproj_undistorter_mode)mode;
+            undistorter_case p = undistorter_case_default();
+            p.o.mode = (camproj_undistorter_mode)mode;
             camproj_undistorter *u = NULL;
-            CK_OK(camproj_undistorter_create(ctxs[c], &cam, &p, &u));
+            CK_OK(camproj_undistorter_create(ctxs[c], &cam, p.type, p.channels, &p.o, &u));
             CK_OK(camproj_undistorter_run(u, &sv, &wv)); /* the single-threaded answer */
             enum { T = 4 };
             frame_worker w[T];
@@ -330,13 +330,13 @@ static camproj_camera undistort_camera(int kind, uint32_t w, uint32_t h)
  * the GPU's float error (TOL_GPU_MAP_PX) of a tie, the two may rightly pick neighbouring
  * pixels. Those pixels are made equal before the comparison. */
 static void mask_nearest_ties(camproj_context *cpu, const camproj_camera *cam,
-                              const camproj_undistorter_params *p, void *g, const void *c)
+                              const undistorter_case *p, void *g, const void *c)
 {
-    uint32_t dw = p->width ? p->width : cam->image_width;
-    uint32_t dh = p->height ? p->height : cam->image_height;
+    uint32_t dw = p->o.width ? p->o.width : cam->image_width;
+    uint32_t dh = p->o.height ? p->o.height : cam->image_height;
     float *m = malloc(8 * (size_t)dw * dh);
     camproj_map_outputs mo = {{m, dw, dh, 8 * (size_t)dw, 2, CAMPROJ_PIXEL_F32}, {0}, {0}, {0}};
-    CK_OK(camproj_undistort_map(cpu, cam, &p->map, &mo, NULL));
+    CK_OK(camproj_undistort_map(cpu, cam, &p->o.map, &mo, NULL));
     size_t masked = 0;
     for (size_t i = 0; i < (size_t)dw * dh; i++) {
         bool tie = false;
@@ -357,10 +357,10 @@ static void mask_nearest_ties(camproj_context *cpu, const camproj_camera *cam,
 /* Undistorters on the GPU against the CPU: the kept map (device memory, also through a
  * staging upload) and the fused kernel, which computes positions in float32. */
 static void gpu_undistorter_case(camproj_context *gpu, camproj_context *cpu, test_rng *rng,
-                                 const camproj_camera *cam, const camproj_undistorter_params *p)
+                                 const camproj_camera *cam, const undistorter_case *p)
 {
     uint32_t sw = cam->image_width, sh = cam->image_height;
-    uint32_t dw = p->width ? p->width : sw, dh = p->height ? p->height : sh;
+    uint32_t dw = p->o.width ? p->o.width : sw, dh = p->o.height ? p->o.height : sh;
     void *src = make_image(rng, sw, sh, p->channels, p->type);
     size_t dn = (size_t)dw * dh * p->channels, bytes = dn * scalar_size(p->type);
     void *g = calloc(1, bytes), *c = calloc(1, bytes);
@@ -368,14 +368,14 @@ static void gpu_undistorter_case(camproj_context *gpu, camproj_context *cpu, tes
     camproj_image_view gv = view(g, dw, dh, p->channels, p->type);
     camproj_image_view cv = view(c, dw, dh, p->channels, p->type);
     camproj_undistorter *ug = NULL, *uc = NULL;
-    CK_OK(camproj_undistorter_create(gpu, cam, p, &ug));
-    CK_OK(camproj_undistorter_create(cpu, cam, p, &uc));
+    CK_OK(camproj_undistorter_create(gpu, cam, p->type, p->channels, &p->o, &ug));
+    CK_OK(camproj_undistorter_create(cpu, cam, p->type, p->channels, &p->o, &uc));
     for (int frame = 0; frame < 2; frame++) { /* nothing is rebuilt or lost between frames */
         CK_OK(camproj_undistorter_run(ug, &sv, &gv));
         CK_OK(camproj_undistorter_run(uc, &sv, &cv));
-        if (p->remap.interpolation == CAMPROJ_INTERPOLATION_NEAREST)
+        if (p->o.remap.interpolation == CAMPROJ_INTERPOLATION_NEAREST)
             mask_nearest_ties(cpu, cam, p, g, c);
-        compare_images_within(p->mode == CAMPROJ_UNDISTORTER_MAP ? "undistorter, map"
+        compare_images_within(p->o.mode == CAMPROJ_UNDISTORTER_MAP ? "undistorter, map"
                                                                  : "undistorter, fused",
                               g, c, dn, p->type,
                               p->type == CAMPROJ_PIXEL_U16   ? TOL_GPU_UNDISTORT_U16_LEVELS
@@ -399,16 +399,16 @@ START_TEST(undistorters_match_cpu)
             camproj_camera cam = undistort_camera(kind, 641, 479);
             camproj_intrinsics nk = cam.intrinsics;
             nk.fx *= 0.6, nk.fy *= 0.6, nk.cx *= 0.75, nk.cy *= 0.75;
-            camproj_undistorter_params p = camproj_undistorter_params_default();
-            p.mode = (camproj_undistorter_mode)mode;
+            undistorter_case p = undistorter_case_default();
+            p.o.mode = (camproj_undistorter_mode)mode;
             p.channels = kind == 2 ? 1 : 3;
             p.type = kind == 1 ? CAMPROJ_PIXEL_U16 : CAMPROJ_PIXEL_U8;
-            p.remap.interpolation = (camproj_interpolation)(kind % 3);
-            p.remap.border = (camproj_border)((kind + mode) % 3);
+            p.o.remap.interpolation = (camproj_interpolation)(kind % 3);
+            p.o.remap.border = (camproj_border)((kind + mode) % 3);
             gpu_undistorter_case(gpu, cpu, &rng, &cam, &p);
-            p.map.rectification = &R;
-            p.map.new_intrinsics = &nk;
-            p.width = 481, p.height = 361;
+            p.o.map.rectification = &R;
+            p.o.map.new_intrinsics = &nk;
+            p.o.width = 481, p.o.height = 361;
             gpu_undistorter_case(gpu, cpu, &rng, &cam, &p);
         }
 #ifdef CAMPROJ_TEST_HOOKS
@@ -417,7 +417,7 @@ START_TEST(undistorters_match_cpu)
     camproj_context *unmapped = vulkan_context();
     unsetenv("CAMPROJ_TEST_VULKAN_FAULT");
     camproj_camera cam = undistort_camera(0, 320, 240);
-    camproj_undistorter_params p = camproj_undistorter_params_default();
+    undistorter_case p = undistorter_case_default();
     gpu_undistorter_case(unmapped, cpu, &rng, &cam, &p);
     vulkan_context_done(unmapped);
 #endif
@@ -438,10 +438,10 @@ START_TEST(undistorter_frame_larger_than_128_mib)
     camproj_intrinsics nk = cam.intrinsics;
     nk.fx /= 4, nk.fy /= 4, nk.cx /= 4, nk.cy /= 4;
     for (int mode = 0; mode < 2; mode++) {
-        camproj_undistorter_params p = camproj_undistorter_params_default();
-        p.mode = (camproj_undistorter_mode)mode;
-        p.map.new_intrinsics = &nk;
-        p.width = 1750, p.height = 1625;
+        undistorter_case p = undistorter_case_default();
+        p.o.mode = (camproj_undistorter_mode)mode;
+        p.o.map.new_intrinsics = &nk;
+        p.o.width = 1750, p.o.height = 1625;
         gpu_undistorter_case(gpu, cpu, &rng, &cam, &p);
     }
     camproj_context_destroy(cpu);

@@ -27,7 +27,7 @@ static inline bool require_validation(void)
     return v && strcmp(v, "0") != 0;
 }
 
-static inline camproj_context *vulkan_context_with(camproj_context_params p)
+static inline camproj_context *vulkan_context_with(camproj_context_options p)
 {
     p.backend = CAMPROJ_BACKEND_VULKAN;
     p.vulkan_validation = 1;
@@ -48,7 +48,7 @@ static inline camproj_context *vulkan_context_with(camproj_context_params p)
 
 static inline camproj_context *vulkan_context(void)
 {
-    return vulkan_context_with(camproj_context_params_default());
+    return vulkan_context_with(camproj_context_options_default());
 }
 
 /* Destroys a Vulkan context after checking that validation saw no error. */
@@ -389,7 +389,7 @@ static inline bool vulkan_available(char *name, size_t size)
     pid_t pid = fork();
     if (pid == 0) {
         close(fds[0]);
-        camproj_context_params p = camproj_context_params_default();
+        camproj_context_options p = camproj_context_options_default();
         p.backend = CAMPROJ_BACKEND_VULKAN;
         camproj_context *ctx = NULL;
         camproj_status s = camproj_context_create(&p, &ctx);

@@ -199,7 +199,7 @@ void bench_depth_to_cloud(camproj_context *cpu, camproj_context *gpu, const camp
         double t_rays = median_ms(3, [&] {
             camproj_depth_rays_destroy(rays);
             rays = nullptr;
-            check(camproj_depth_rays_create(b.ctx, &cam, CAMPROJ_DEPTH_Z, nullptr, &rays), "rays");
+            check(camproj_depth_rays_create(b.ctx, &cam, nullptr, &rays), "rays");
         });
         report.result(cloud_case, std::string("camproj depth_rays_create, ") + b.name, t_rays,
                       double(pixels) / 1e6 / (t_rays / 1e3), "Mpx/s", "once per camera");

@@ -673,7 +673,7 @@ int bench_projection(int argc, char **argv, Report &report)
     check(camproj_distortion_init(CAMPROJ_DISTORTION_BROWN_CONRADY, sc.D, 5, &dist), "distortion");
     sc.cam = scene_camera(sc, dist);
 
-    camproj_context_params params = camproj_context_params_default();
+    camproj_context_options params = camproj_context_options_default();
     params.backend = CAMPROJ_BACKEND_CPU;
     params.num_threads = threads;
     camproj_context *cpu = nullptr;
@@ -687,9 +687,9 @@ int bench_projection(int argc, char **argv, Report &report)
     });
     double t_create_vk = -1, t_create_cold = -1, t_first_result = -1, t_create_compiled = -1;
     if (want_vulkan) {
-        camproj_context_params vp = params;
+        camproj_context_options vp = params;
         vp.backend = CAMPROJ_BACKEND_VULKAN;
-        auto create_destroy_with = [&](const camproj_context_params &p) {
+        auto create_destroy_with = [&](const camproj_context_options &p) {
             camproj_context *c = nullptr;
             check(camproj_context_create(&p, &c), "vulkan context");
             camproj_context_destroy(c);
@@ -708,7 +708,7 @@ int bench_projection(int argc, char **argv, Report &report)
             check(camproj_project_points(c, &sc.cam, &in, &o, nullptr), "first projection");
             camproj_context_destroy(c);
         };
-        camproj_context_params eager = vp;
+        camproj_context_options eager = vp;
         eager.vulkan_compile_on_create = 1;
         auto create_compiled_destroy = [&] { create_destroy_with(eager); };
         if (camproj_context_create(&vp, &gpu) == CAMPROJ_OK) {
@@ -807,7 +807,7 @@ int bench_projection(int argc, char **argv, Report &report)
 #if CAMPROJ_TOOL_HAVE_VULKAN
     if (gpu) {
         camproj_vulkan_handles h;
-        check(camproj_context_vulkan_handles(gpu, &h), "handles");
+        check(camproj_context_get_vulkan_handles(gpu, &h), "handles");
         bandwidth = measure_copy_bandwidth(h, size_t{256} << 20);
         if (bandwidth > 0)
             report.note("device memory bandwidth: %.1f GB/s (median 256 MiB device-local "
@@ -875,7 +875,7 @@ int bench_projection(int argc, char **argv, Report &report)
             check(camproj_resident_points_create(gpu, &in, &res), "resident points");
             std::vector<double> resident_kernel_ms;
             double t_res = median_ms(repeats, [&] {
-                check(camproj_project_resident_points(gpu, &sc.cam, res, &out, nullptr),
+                check(camproj_project_points_resident(gpu, &sc.cam, res, &out, nullptr),
                       "project resident");
                 resident_kernel_ms.push_back(double(camproj_last_kernel_time_ns()) / 1e6);
             });

@@ -237,8 +237,7 @@ int bench_undistortion(int argc, char **argv, Report &report)
                           fmt("%.2fx float, %.2fx fixed (max diff %g)", t_cv / t_remap,
                               t_cvfixed / t_remap, d_remap));
             // Undistorters: map kept, and fused; against cv::undistort.
-            camproj_undistorter_params up = camproj_undistorter_params_default();
-            up.channels = static_cast<unsigned>(channels);
+            camproj_undistorter_options up = camproj_undistorter_options_default();
             for (camproj_context *ctx : {cpu, gpu}) {
                 if (!ctx)
                     continue;
@@ -266,7 +265,9 @@ int bench_undistortion(int argc, char **argv, Report &report)
                      {CAMPROJ_UNDISTORTER_MAP, CAMPROJ_UNDISTORTER_FUSED}) {
                     up.mode = mode;
                     camproj_undistorter *u = nullptr;
-                    check(camproj_undistorter_create(ctx, &cam, &up, &u), "undistorter");
+                    check(camproj_undistorter_create(ctx, &cam, CAMPROJ_PIXEL_U8,
+                                                     static_cast<unsigned>(channels), &up, &u),
+                          "undistorter");
                     std::vector<double> kernel;
                     double t = median_ms(repeats, [&] {
                         check(camproj_undistorter_run(u, &sv, &ov), "undistort");

@@ -88,7 +88,7 @@ inline void bench_contexts(unsigned threads, bool want_vulkan, const Report &rep
                            camproj_context **cpu, camproj_context **gpu)
 {
     setenv("LP_NUM_THREADS", std::to_string(threads).c_str(), 0);
-    camproj_context_params params = camproj_context_params_default();
+    camproj_context_options params = camproj_context_options_default();
     params.backend = CAMPROJ_BACKEND_CPU;
     params.num_threads = threads;
     check(camproj_context_create(&params, cpu), "cpu context");

@@ -65,10 +65,12 @@
 #ifndef CAMPROJ_CALIBRATION_H
 #define CAMPROJ_CALIBRATION_H
 
+#include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
 
 #include "camproj/camera.h"
+#include "camproj/memory.h"
 #include "camproj/status.h"
 #include "camproj/types.h"
 
@@ -105,9 +107,9 @@ typedef struct camproj_calibration {
     camproj_distortion distortion;   /**< OpenCV coefficient order */
     uint32_t image_width;            /**< pixels; 0 when the file has none */
     uint32_t image_height;           /**< pixels; 0 when the file has none */
-    int has_rectification;           /**< nonzero when `rectification` came from the file */
+    bool has_rectification;           /**< true when `rectification` came from the file */
     camproj_mat3 rectification;      /**< ROS R (identity when absent) */
-    int has_projection;              /**< nonzero when `projection` came from the file */
+    bool has_projection;              /**< true when `projection` came from the file */
     camproj_mat34 projection;        /**< ROS P, pixels (zero when absent) */
     size_t view_count;               /**< rows of extrinsic_parameters */
     camproj_calibration_view *views; /**< owned, `view_count` entries, or NULL */
@@ -149,7 +151,7 @@ CAMPROJ_API camproj_status camproj_calibration_read_memory(const void *data, siz
  * Writes `cal` to `path` (replacing it) in `format` (AUTO: by the extension).
  * UNSUPPORTED where the format cannot hold the camera exactly (COLMAP, see above; ROS
  * has no tilt or thin-prism terms); INVALID_ARGUMENT for a calibration that does not
- * validate (camproj_calibration_camera()); ERROR_IO when the file cannot be written.
+ * validate (camproj_calibration_get_camera()); ERROR_IO when the file cannot be written.
  */
 CAMPROJ_API camproj_status camproj_calibration_write(const camproj_calibration *cal,
                                                      const char *path,
@@ -157,14 +159,11 @@ CAMPROJ_API camproj_status camproj_calibration_write(const camproj_calibration *
 
 /**
  * Writes `cal` into a buffer the library allocates: `*data` (NUL-terminated, `*size`
- * bytes without the NUL) is freed with camproj_calibration_free_buffer().
+ * bytes without the NUL) is freed with camproj_free().
  */
 CAMPROJ_API camproj_status camproj_calibration_write_memory(const camproj_calibration *cal,
                                                             camproj_calibration_format format,
                                                             char **data, size_t *size);
-
-/** Frees a buffer from camproj_calibration_write_memory(); NULL is a no-op. */
-CAMPROJ_API void camproj_calibration_free_buffer(char *data);
 
 /**
  * The perspective camera of the calibration: its intrinsics, distortion and image size,
@@ -173,7 +172,7 @@ CAMPROJ_API void camproj_calibration_free_buffer(char *data);
  * calibration whose intrinsics or distortion do not validate.
  */
 #define CAMPROJ_CALIBRATION_NO_VIEW ((size_t)-1)
-CAMPROJ_API camproj_status camproj_calibration_camera(const camproj_calibration *cal, size_t view,
+CAMPROJ_API camproj_status camproj_calibration_get_camera(const camproj_calibration *cal, size_t view,
                                                       camproj_camera *out);
 
 /** The format AUTO would write `path` in, from its extension; AUTO when unknown. */

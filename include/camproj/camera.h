@@ -187,7 +187,7 @@ CAMPROJ_API camproj_status camproj_project_point(const camproj_camera *camera, c
  */
 CAMPROJ_API camproj_status camproj_unproject_pixel(const camproj_camera *camera, camproj_vec2 pixel,
                                                    double depth,
-                                                   const camproj_solver_criteria *criteria,
+                                                   const camproj_solver_options *criteria,
                                                    camproj_vec3 *world,
                                                    camproj_point_status *status);
 

@@ -7,6 +7,7 @@
 
 #include "camproj/version.h"
 #include "camproj/status.h"
+#include "camproj/memory.h"
 #include "camproj/types.h"
 #include "camproj/homogeneous.h"
 #include "camproj/transform.h"

@@ -50,6 +50,7 @@
 #ifndef CAMPROJ_CONTEXT_H
 #define CAMPROJ_CONTEXT_H
 
+#include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
 
@@ -66,7 +67,7 @@ typedef enum camproj_backend {
 } camproj_backend;
 
 /** Severity of a message, most severe first. DEFAULT is only a setting
- *  (camproj_context_params::log_level): it stands for WARN, so that a zero-initialised
+ *  (camproj_context_options::log_level): it stands for WARN, so that a zero-initialised
  *  params struct is the default one. */
 typedef enum camproj_log_level {
     CAMPROJ_LOG_DEFAULT = 0,
@@ -82,7 +83,7 @@ typedef void (*camproj_log_callback)(void *user_data, camproj_log_level level, c
 
 struct camproj_vulkan_import;
 
-typedef struct camproj_context_params {
+typedef struct camproj_context_options {
     camproj_backend backend;
     /** Threads of the host work: every loop of the CPU backend, and on Vulkan what stays
      *  on the host (the z-buffer resolve, colours, visibility, Jacobians); 0 means one per
@@ -98,36 +99,36 @@ typedef struct camproj_context_params {
     /** Vulkan device to use: NULL to choose automatically, a decimal index, or part of
      *  the device name (see above). Ignored when importing a device. */
     const char *vulkan_device;
-    /** Non-zero: enable VK_LAYER_KHRONOS_validation (if installed) and route its messages
+    /** True: enable VK_LAYER_KHRONOS_validation (if installed) and route its messages
      *  to the log callback. The environment variable CAMPROJ_VULKAN_VALIDATION=1 does the
      *  same. Ignored when importing an instance. */
-    int vulkan_validation;
-    /** Zero (the default): camproj_context_create() returns once the device is ready and
+    bool vulkan_validation;
+    /** False (the default): camproj_context_create() returns once the device is ready and
      *  the common kernels compile on a thread of the context's own, so that a context is
      *  made in tens of milliseconds; a call that needs a kernel before it is ready compiles
      *  that one itself, and a driver that cannot build a kernel makes the calls that need it
-     *  fail. Non-zero: creation compiles them first (on lavapipe, 200 ms more) and fails if
+     *  fail. True: creation compiles them first (on lavapipe, 200 ms more) and fails if
      *  the driver cannot build them. Either way compiled kernels go to the pipeline cache
      *  (camproj/vulkan.h). */
-    int vulkan_compile_on_create;
+    bool vulkan_compile_on_create;
     /** Optional: adopt the caller's Vulkan objects instead of creating them (see
      *  camproj/vulkan.h). Read during camproj_context_create() only. */
     const struct camproj_vulkan_import *vulkan_import;
-} camproj_context_params;
+} camproj_context_options;
 
 typedef struct camproj_context camproj_context;
 
 /** Default parameters: AUTO backend, one thread per processor, no log callback, warnings
  *  and errors logged. The same as a zero-initialised struct (every options and params
  *  struct of camproj follows that rule, docs/architecture.md "API rules"). */
-CAMPROJ_API camproj_context_params camproj_context_params_default(void);
+CAMPROJ_API camproj_context_options camproj_context_options_default(void);
 
 /**
  * Creates a context. `params` may be NULL for the defaults. On failure `*out` is set to
  * NULL and the status says why (INVALID_ARGUMENT for bad parameters, UNSUPPORTED for a
  * backend not compiled in, OUT_OF_MEMORY).
  */
-CAMPROJ_API camproj_status camproj_context_create(const camproj_context_params *params,
+CAMPROJ_API camproj_status camproj_context_create(const camproj_context_options *params,
                                                   camproj_context **out);
 
 /** Destroys a context; NULL is a no-op. No call may be using it concurrently, and every
@@ -145,7 +146,7 @@ CAMPROJ_API camproj_backend camproj_context_backend(const camproj_context *ctx);
  *  Owned by the context. "" for NULL. */
 CAMPROJ_API const char *camproj_context_device_name(const camproj_context *ctx);
 
-/** Threads the context's host work uses (camproj_context_params.num_threads, or one per
+/** Threads the context's host work uses (camproj_context_options.num_threads, or one per
  *  processor), on every backend; 0 for NULL. */
 CAMPROJ_API unsigned camproj_context_num_threads(const camproj_context *ctx);
 
@@ -180,12 +181,12 @@ typedef struct camproj_context_info {
     uint32_t device_id;
     uint32_t subgroup_size;
     uint64_t max_storage_buffer_range; /**< bytes; larger arrays are streamed in chunks */
-    int host_memory_import;            /**< VK_EXT_external_memory_host is used */
+    bool host_memory_import;            /**< VK_EXT_external_memory_host is used */
     /** Depth images in one pass with 64-bit atomics (shaderBufferInt64Atomics, enabled
      *  when the device has it; never for an adopted device), else two 32-bit passes. */
     int depth_atomics_64;
-    int validation_enabled;            /**< the validation layer is active */
-    int imported;                      /**< the device was adopted from the caller */
+    bool validation_enabled;            /**< the validation layer is active */
+    bool imported;                      /**< the device was adopted from the caller */
     uint64_t validation_errors;        /**< validation error messages received so far */
 } camproj_context_info;
 
@@ -196,7 +197,7 @@ typedef struct camproj_device_desc {
     uint32_t vulkan_api_version; /**< VK_MAKE_API_VERSION */
     uint32_t vendor_id;
     uint32_t device_id;
-    int usable;               /**< camproj can run on it */
+    bool usable;               /**< camproj can run on it */
     char unusable_reason[96]; /**< why not, when `usable` is 0 */
     uint32_t subgroup_size;
     uint32_t max_workgroup_invocations;
@@ -209,7 +210,7 @@ typedef struct camproj_device_desc {
 
 /**
  * Lists the Vulkan devices the loader reports, in its order (the index is what
- * camproj_context_params::vulkan_device takes), without creating a context. Fills up to
+ * camproj_context_options::vulkan_device takes), without creating a context. Fills up to
  * `capacity` entries of `out` (may be NULL when `capacity` is 0) and sets `*count` to the
  * number of devices. NO_DEVICE when there is no Vulkan loader or driver, UNSUPPORTED in a
  * build without the Vulkan backend. Thread-safety: safe.

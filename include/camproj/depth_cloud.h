@@ -48,24 +48,35 @@ extern "C" {
 
 typedef struct camproj_depth_rays camproj_depth_rays;
 
+/** Options of camproj_depth_rays_create(); a zero-initialised struct (or NULL) is the
+ *  default: depth images that hold z, the solver's defaults. */
+typedef struct camproj_depth_rays_options {
+    /** What the depth images hold: camera-frame z (CAMPROJ_DEPTH_Z, the default) or the
+     *  distance to the camera centre (CAMPROJ_DEPTH_RANGE). */
+    camproj_depth_measure measure;
+    /** Stops the undistortion solver; tolerance in pixels. */
+    camproj_solver_options solver;
+} camproj_depth_rays_options;
+
+/** A zero-initialised struct: the defaults above. */
+CAMPROJ_API camproj_depth_rays_options camproj_depth_rays_options_default(void);
+
 /**
  * Computes the rays of every pixel of `camera`'s image (the camera must have an image
- * size and be a perspective camera: only its rays scale with depth). `measure` says what
- * the depth images hold; `criteria` (may be NULL) stops the undistortion solver, tolerance
- * in pixels. Pixels outside the lens's valid domain get OUT_OF_DOMAIN, those the solver
- * missed NOT_CONVERGED; their points are always NaN. `*out` is NULL on failure.
+ * size and be a perspective camera: only its rays scale with depth). `options` may be
+ * NULL (the defaults). Pixels outside the lens's valid domain get OUT_OF_DOMAIN, those the
+ * solver missed NOT_CONVERGED; their points are always NaN. `*out` is NULL on failure.
  * Memory: 13 bytes per pixel.
  */
 CAMPROJ_API camproj_status camproj_depth_rays_create(camproj_context *ctx,
                                                      const camproj_camera *camera,
-                                                     camproj_depth_measure measure,
-                                                     const camproj_solver_criteria *criteria,
+                                                     const camproj_depth_rays_options *options,
                                                      camproj_depth_rays **out);
 
 CAMPROJ_API void camproj_depth_rays_destroy(camproj_depth_rays *rays);
 
 /** The image size the rays were made for (0 x 0 for NULL). */
-CAMPROJ_API void camproj_depth_rays_size(const camproj_depth_rays *rays, uint32_t *width,
+CAMPROJ_API void camproj_depth_rays_get_size(const camproj_depth_rays *rays, uint32_t *width,
                                          uint32_t *height);
 
 /** Which frame camproj_depth_to_points() writes points in. */

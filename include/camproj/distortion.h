@@ -167,8 +167,8 @@ CAMPROJ_API camproj_status camproj_distortion_valid_angle(const camproj_distorti
                                                           double *max_angle);
 
 /** Stopping criterion of the iterative undistortion. A zero field takes its default, so
- *  a zero-initialised struct is camproj_solver_criteria_default(). */
-typedef struct camproj_solver_criteria {
+ *  a zero-initialised struct is camproj_solver_options_default(). */
+typedef struct camproj_solver_options {
     unsigned max_iterations; /**< 1..1000 Newton steps; 0: 50 */
     /** Stop when the forward residual is at most this (> 0; 0: 1e-10). Units: those of
      *  the call's input, pixels for functions taking pixels, normalised units for
@@ -176,10 +176,10 @@ typedef struct camproj_solver_criteria {
      *  to it (a few ulp of the target times the pixel scale: about 1e-12 px in double on
      *  the CPU, 1e-3 px in float on Vulkan), so it can always be met. */
     double tolerance;
-} camproj_solver_criteria;
+} camproj_solver_options;
 
 /** { 50 iterations, 1e-10 }: converges to full double precision for real calibrations. */
-CAMPROJ_API camproj_solver_criteria camproj_solver_criteria_default(void);
+CAMPROJ_API camproj_solver_options camproj_solver_options_default(void);
 
 /**
  * Distorts one normalised point. `*status` receives the point's outcome (OK, NONFINITE,
@@ -192,13 +192,13 @@ CAMPROJ_API camproj_status camproj_distort_normalized(const camproj_distortion *
 
 /**
  * Undistorts one distorted normalised point by Newton's method, staying inside the valid
- * domain. `criteria` may be NULL for camproj_solver_criteria_default(); its tolerance is
+ * domain. `criteria` may be NULL for camproj_solver_options_default(); its tolerance is
  * in normalised units here. `*status`: OK, NONFINITE, OUT_OF_DOMAIN (the point lies beyond
  * the image of the valid domain), NOT_CONVERGED, or for a wide-angle lens BEHIND_CAMERA
  * (the point's ray has no normalised point: see above). `iterations` may be NULL.
  */
 CAMPROJ_API camproj_status camproj_undistort_normalized(const camproj_distortion *d, camproj_vec2 p,
-                                                        const camproj_solver_criteria *criteria,
+                                                        const camproj_solver_options *criteria,
                                                         camproj_vec2 *out,
                                                         camproj_point_status *status,
                                                         unsigned *iterations);

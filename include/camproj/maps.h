@@ -59,6 +59,8 @@ typedef enum camproj_view_projection {
     CAMPROJ_VIEW_STEREOGRAPHIC = 3,
 } camproj_view_projection;
 
+/** Options of camproj_undistort_map() and of undistorters; a zero-initialised struct (or
+ *  NULL) is the default: no rectification, the camera's own intrinsics, a pinhole view. */
 typedef struct camproj_map_options {
     /** Rectification rotation R (NULL: none), as cv::initUndistortRectifyMap's R. */
     const camproj_mat3 *rectification;
@@ -68,6 +70,9 @@ typedef struct camproj_map_options {
     /** The new image's projection (0: the pinhole). */
     camproj_view_projection projection;
 } camproj_map_options;
+
+/** A zero-initialised struct: the defaults above. */
+CAMPROJ_API camproj_map_options camproj_map_options_default(void);
 
 /** The fields of view a view projection holds (camproj_view_intrinsics()): each axis in
  *  (0, max), or (0, max] where `*_included` is true. Radians. */

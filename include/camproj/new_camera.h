@@ -50,21 +50,35 @@ CAMPROJ_API camproj_status camproj_new_intrinsics_alpha(const camproj_camera *ca
                                                         camproj_intrinsics *out,
                                                         camproj_roi *valid_roi);
 
+/** Options of camproj_new_intrinsics_balance(); a zero-initialised struct (or NULL) is
+ *  the default, cv::fisheye's: no rectification, balance 0, fov_scale 1, the source size. */
+typedef struct camproj_balance_options {
+    /** A rotation applied after undistortion (a stereo rectification); NULL for none. */
+    const camproj_mat3 *rectification;
+    /** In [0, 1]: the focal length between the one that fills the new image (0, the
+     *  default) and the one that keeps the four edge midpoints inside it (1). */
+    double balance;
+    /** > 0 divides the focal length (a wider view above 1); 0 means 1. */
+    double fov_scale;
+    /** A non-zero size rescales the result to it; 0 x 0 keeps the source size. */
+    uint32_t new_width, new_height;
+} camproj_balance_options;
+
+/** A zero-initialised struct: the defaults above. */
+CAMPROJ_API camproj_balance_options camproj_balance_options_default(void);
+
 /**
  * cv::fisheye::estimateNewCameraMatrixForUndistortRectify: the midpoints of the source
- * image's four edges are undistorted (then rotated by `rectification`, which may be NULL);
- * `balance` in [0, 1] chooses the focal length between the one that keeps all four inside
- * the new image (1) and the one that fills it (0), `fov_scale` > 0 divides it (1 keeps
- * it), and a non-zero `new_width` x `new_height` rescales the result to that size. The
- * aspect ratio fx / fy of the camera is kept. For fx = fy the result equals OpenCV's to
- * rounding; for fx != fy OpenCV 4.6 converts the edge midpoints to square pixels but not
- * their centre of mass, camproj converts both, so the two differ by ~1e-4 relative per
- * percent of aspect difference.
+ * image's four edges are undistorted (then rotated by the options' rectification); the
+ * focal length is chosen between the one that keeps all four inside the new image and the
+ * one that fills it by `balance`, divided by `fov_scale`, and rescaled to the new size.
+ * The aspect ratio fx / fy of the camera is kept. For fx = fy the result equals OpenCV's
+ * to rounding; for fx != fy OpenCV 4.6 converts the edge midpoints to square pixels but
+ * not their centre of mass, camproj converts both, so the two differ by ~1e-4 relative
+ * per percent of aspect difference. `options` may be NULL (the defaults).
  */
 CAMPROJ_API camproj_status camproj_new_intrinsics_balance(const camproj_camera *camera,
-                                                          const camproj_mat3 *rectification,
-                                                          double balance, double fov_scale,
-                                                          uint32_t new_width, uint32_t new_height,
+                                                          const camproj_balance_options *options,
                                                           camproj_intrinsics *out);
 
 #ifdef __cplusplus

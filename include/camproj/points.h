@@ -102,26 +102,30 @@ typedef struct camproj_unprojection_outputs {
 
 /**
  * Back-projects pixels (2 components) with depths (1 component, X_c.z in world units, the
- * same count) to world points. `criteria` may be NULL (tolerance in pixels). Status per
+ * same count) to world points. `solver` may be NULL (tolerance in pixels). Status per
  * point: OK, NONFINITE, BEHIND_CAMERA (depth <= 0), OUT_OF_DOMAIN, NOT_CONVERGED.
  */
 CAMPROJ_API camproj_status camproj_unproject_pixels(
     camproj_context *ctx, const camproj_camera *camera, const camproj_input_view *pixels,
-    const camproj_input_view *depths, const camproj_solver_criteria *criteria,
+    const camproj_input_view *depths, const camproj_solver_options *solver,
     const camproj_unprojection_outputs *outputs, camproj_point_counts *counts);
 
 /**
- * Options of camproj_undistort_pixels(), as cv::undistortPoints' R and P arguments.
- * Zero-initialise for: default criteria, no rectification, normalised output.
+ * Options of camproj_undistort_pixels(), as cv::undistortPoints' R and P arguments. A
+ * zero-initialised struct (or NULL) is the default: the solver's defaults, no
+ * rectification, normalised output.
  */
 typedef struct camproj_undistort_options {
-    /** Iteration criterion, tolerance in pixels; NULL for camproj_solver_criteria_default(). */
-    const camproj_solver_criteria *criteria;
+    /** Stops the solver, tolerance in pixels; NULL for camproj_solver_options_default(). */
+    const camproj_solver_options *solver;
     /** Optional rectification rotation applied to the ideal ray (NULL for none). */
     const camproj_mat3 *rectification;
     /** Output pixels in this ideal (distortion-free) camera; NULL for normalised output. */
     const camproj_intrinsics *new_intrinsics;
 } camproj_undistort_options;
+
+/** A zero-initialised struct: the defaults above. */
+CAMPROJ_API camproj_undistort_options camproj_undistort_options_default(void);
 
 /** Outputs of camproj_undistort_pixels(). */
 typedef struct camproj_undistort_outputs {
@@ -171,7 +175,7 @@ CAMPROJ_API void camproj_resident_points_destroy(camproj_resident_points *points
 CAMPROJ_API size_t camproj_resident_points_count(const camproj_resident_points *points);
 
 /** camproj_project_points() on resident points; they must belong to `ctx`. */
-CAMPROJ_API camproj_status camproj_project_resident_points(
+CAMPROJ_API camproj_status camproj_project_points_resident(
     camproj_context *ctx, const camproj_camera *camera, const camproj_resident_points *points,
     const camproj_projection_outputs *outputs, camproj_point_counts *counts);
 

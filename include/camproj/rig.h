@@ -46,6 +46,7 @@
 #include <stdint.h>
 
 #include "camproj/camera.h"
+#include "camproj/memory.h"
 #include "camproj/status.h"
 
 #ifdef __cplusplus
@@ -83,7 +84,7 @@ CAMPROJ_API camproj_status camproj_rig_read(const char *path, camproj_rig_format
 CAMPROJ_API camproj_status camproj_rig_read_memory(const void *data, size_t size, const char *name,
                                                    camproj_rig_format format, camproj_rig *out);
 
-/** Writes `rig` into a buffer freed with camproj_calibration_free_buffer() (`*size`
+/** Writes `rig` into a buffer freed with camproj_free() (`*size`
  *  bytes, NUL-terminated). INVALID_ARGUMENT for a rig whose cameras do not validate;
  *  UNSUPPORTED for a camera the format cannot hold. */
 CAMPROJ_API camproj_status camproj_rig_write_memory(const camproj_rig *rig,
@@ -95,7 +96,7 @@ CAMPROJ_API camproj_status camproj_rig_write(const camproj_rig *rig, const char 
                                              camproj_rig_format format);
 
 /** Camera `index` of the rig as a perspective camera whose world frame is the rig's. */
-CAMPROJ_API camproj_status camproj_rig_camera_get(const camproj_rig *rig, size_t index,
+CAMPROJ_API camproj_status camproj_rig_get_camera(const camproj_rig *rig, size_t index,
                                                   camproj_camera *out);
 
 /** The pose of camera `to` relative to camera `from` (X_to = R X_from + t), as

@@ -45,16 +45,18 @@
 extern "C" {
 #endif
 
-/** Options of camproj_stereo_rectify() (zero-initialised: see each field). */
+/** Options of camproj_stereo_rectify(). A zero-initialised struct is the default, and
+ *  the default is OpenCV's: zero disparity, no alpha scaling, the source size. */
 typedef struct camproj_stereo_options {
-    /** Give both cameras the same principal point, so that a point at infinity has zero
-     *  disparity (cv::CALIB_ZERO_DISPARITY, OpenCV's default flag). False moves only the
-     *  coordinate across the baseline. Default (0): false; camproj_stereo_options_default()
-     *  sets it true, as OpenCV. */
-    bool zero_disparity;
-    /** Scaling: -1 for none (OpenCV's default: the focal length above as it is); 0 keeps
-     *  only valid pixels in both rectified images, 1 keeps every source pixel, values
-     *  between blend the two. */
+    /** False (the default): both cameras get the same principal point, so that a point at
+     *  infinity has zero disparity (cv::CALIB_ZERO_DISPARITY, OpenCV's default flag).
+     *  True: only the coordinate along the baseline is shared (OpenCV without the flag). */
+    bool nonzero_disparity;
+    /** False (the default): no scaling, the focal length as it is (OpenCV's alpha = -1).
+     *  True: scale by `alpha`, which must then be in [0, 1]: 0 keeps only valid pixels in
+     *  both rectified images, 1 keeps every source pixel, values between blend the two.
+     *  A non-zero alpha without use_alpha is refused (it would be ignored). */
+    bool use_alpha;
     double alpha;
     /** The rectified images' size; 0 x 0 for the source size. */
     uint32_t new_width, new_height;
@@ -64,7 +66,7 @@ typedef struct camproj_stereo_options {
     double balance, fov_scale;
 } camproj_stereo_options;
 
-/** OpenCV's defaults: zero disparity, alpha -1, the source size. */
+/** A zero-initialised struct: OpenCV's defaults. */
 CAMPROJ_API camproj_stereo_options camproj_stereo_options_default(void);
 
 typedef struct camproj_stereo_rectification {

@@ -41,32 +41,33 @@ typedef enum camproj_undistorter_mode {
     CAMPROJ_UNDISTORTER_FUSED = 1, /**< no map: source positions computed per frame */
 } camproj_undistorter_mode;
 
-/** Zero fields are defaults (no rectification, the camera's size, bilinear with a
- *  constant 0 border, MAP mode) except `type` and `channels`, which describe the caller's
- *  frames and are required: zero is refused, never guessed. */
-typedef struct camproj_undistorter_params {
+/** Options of camproj_undistorter_create(). A zero-initialised struct is the default (no
+ *  rectification, the camera's size, bilinear with a constant 0 border, MAP mode), as is
+ *  NULL. */
+typedef struct camproj_undistorter_options {
     camproj_map_options map;     /**< rectification and new intrinsics (NULL: none) */
     uint32_t width, height;      /**< output size in pixels; 0 x 0: the camera's */
-    camproj_pixel_type type;     /**< pixel type of every frame (required) */
-    unsigned channels;           /**< 1, 3 or 4 (required) */
     camproj_remap_options remap; /**< interpolation and border */
     camproj_undistorter_mode mode;
-} camproj_undistorter_params;
+} camproj_undistorter_options;
 
 typedef struct camproj_undistorter camproj_undistorter;
 
-/** MAP mode, the camera's size, U8 with 3 channels, camproj_remap_options_default(). */
-CAMPROJ_API camproj_undistorter_params camproj_undistorter_params_default(void);
+/** A zero-initialised struct: the defaults above. */
+CAMPROJ_API camproj_undistorter_options camproj_undistorter_options_default(void);
 
 /**
- * Creates an undistorter; `*out` is NULL on failure. INVALID_ARGUMENT for NULL arguments,
- * an affine camera or one without an image size, bad options (as camproj_undistort_map()
- * and camproj_remap()), an unknown mode, type or channel count; SIZE_OVERFLOW for sizes
- * that do not fit; OUT_OF_MEMORY / DEVICE_OUT_OF_MEMORY when the map cannot be kept.
+ * Creates an undistorter for frames of `type` and `channels` (1, 3 or 4): what the
+ * caller's frames are, so required, never guessed. `options` may be NULL (the defaults).
+ * `*out` is NULL on failure. INVALID_ARGUMENT for NULL arguments, an affine camera or one
+ * without an image size, bad options (as camproj_undistort_map() and camproj_remap()), an
+ * unknown mode, type or channel count; SIZE_OVERFLOW for sizes that do not fit;
+ * OUT_OF_MEMORY / DEVICE_OUT_OF_MEMORY when the map cannot be kept.
  */
 CAMPROJ_API camproj_status camproj_undistorter_create(camproj_context *ctx,
                                                       const camproj_camera *camera,
-                                                      const camproj_undistorter_params *params,
+                                                      camproj_pixel_type type, unsigned channels,
+                                                      const camproj_undistorter_options *options,
                                                       camproj_undistorter **out);
 
 /**

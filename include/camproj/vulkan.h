@@ -17,11 +17,12 @@
  * lock_queue/unlock_queue, which camproj calls around every vkQueueSubmit and
  * vkQueueWaitIdle. Kernels are compiled (vkCreateComputePipelines) on the calling threads
  * and, right after creation, on a thread of the context's own
- * (camproj_context_params::vulkan_compile_on_create); it never touches the queue.
+ * (camproj_context_options::vulkan_compile_on_create); it never touches the queue.
  */
 #ifndef CAMPROJ_VULKAN_H
 #define CAMPROJ_VULKAN_H
 
+#include <stdbool.h>
 #include <vulkan/vulkan.h>
 
 #include "camproj/context.h"
@@ -30,7 +31,7 @@
 extern "C" {
 #endif
 
-/** The caller's Vulkan objects for camproj_context_params::vulkan_import. */
+/** The caller's Vulkan objects for camproj_context_options::vulkan_import. */
 typedef struct camproj_vulkan_import {
     PFN_vkGetInstanceProcAddr get_instance_proc_addr; /**< required */
     VkInstance instance;                              /**< required */
@@ -42,7 +43,7 @@ typedef struct camproj_vulkan_import {
      *  cannot query what was enabled). */
     int storage_buffer_8bit_access_enabled;
     /** The caller enabled VK_EXT_external_memory_host on the device. */
-    int external_memory_host_enabled;
+    bool external_memory_host_enabled;
     /** Optional pipeline cache to create camproj's pipelines with. camproj uses it from
      *  several threads (the calls' and its kernel warm-up thread's), so it must not have
      *  been created with VK_PIPELINE_CACHE_CREATE_EXTERNALLY_SYNCHRONIZED_BIT. */
@@ -68,7 +69,7 @@ typedef struct camproj_vulkan_handles {
  * objects stay owned by the context. An application submitting to the returned queue
  * must not do so while a camproj call on this context is running.
  */
-CAMPROJ_API camproj_status camproj_context_vulkan_handles(const camproj_context *ctx,
+CAMPROJ_API camproj_status camproj_context_get_vulkan_handles(const camproj_context *ctx,
                                                           camproj_vulkan_handles *out);
 
 #ifdef __cplusplus

@@ -43,14 +43,14 @@ PyObject *cpy_read_calibration(PyObject *module, PyObject *args, PyObject *kw)
         return cpy_raise(s);
     PyObject *result = NULL, *views = NULL, *camera = NULL;
     camproj_camera cam;
-    if ((s = camproj_calibration_camera(&cal, CAMPROJ_CALIBRATION_NO_VIEW, &cam)) != CAMPROJ_OK) {
+    if ((s = camproj_calibration_get_camera(&cal, CAMPROJ_CALIBRATION_NO_VIEW, &cam)) != CAMPROJ_OK) {
         cpy_raise(s);
         goto done;
     }
     if (!(camera = cpy_camera_wrap(&cam)) || !(views = PyList_New(0)))
         goto done;
     for (size_t v = 0; v < cal.view_count; v++) {
-        if ((s = camproj_calibration_camera(&cal, v, &cam)) != CAMPROJ_OK) {
+        if ((s = camproj_calibration_get_camera(&cal, v, &cam)) != CAMPROJ_OK) {
             cpy_raise(s);
             goto done;
         }

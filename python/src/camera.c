@@ -386,9 +386,8 @@ static PyObject *camera_balanced_new_K(PyObject *self, PyObject *args, PyObject 
     if (cpy_size_from(size, &w, &h) < 0 || (r != Py_None && cpy_matrix(r, "R", 3, 3, &rm.m[0][0]) < 0))
         return NULL;
     camproj_intrinsics k;
-    camproj_status s = camproj_new_intrinsics_balance(&((cpy_camera *)self)->cam,
-                                                      r != Py_None ? &rm : NULL, balance,
-                                                      fov_scale, w, h, &k);
+    const camproj_balance_options o = {r != Py_None ? &rm : NULL, balance, fov_scale, w, h};
+    camproj_status s = camproj_new_intrinsics_balance(&((cpy_camera *)self)->cam, &o, &k);
     return s == CAMPROJ_OK ? cpy_intrinsics_to_K(&k) : cpy_raise(s);
 }
 

@@ -39,7 +39,7 @@ static int context_init(PyObject *self, PyObject *args, PyObject *kw)
         PyErr_SetString(PyExc_RuntimeError, "Context.__init__ called twice");
         return -1;
     }
-    camproj_context_params p = camproj_context_params_default();
+    camproj_context_options p = camproj_context_options_default();
     int b = cpy_parse_choice(backend, "backend", backend_names, 0);
     if (b < 0)
         return -1;

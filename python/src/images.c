@@ -298,10 +298,11 @@ static int undistorter_init(PyObject *self, PyObject *args, PyObject *kw)
         return -1;
     }
     camproj_camera cam;
-    camproj_undistorter_params p = camproj_undistorter_params_default();
+    camproj_undistorter_options p = camproj_undistorter_options_default();
+    camproj_pixel_type type = CAMPROJ_PIXEL_U8;
     cpy_map_storage st;
     uint32_t w, h;
-    if (cpy_camera_of(cam_obj, "camera", &cam) < 0 || cpy_pixel_type_from(dtype, "dtype", &p.type) < 0 ||
+    if (cpy_camera_of(cam_obj, "camera", &cam) < 0 || cpy_pixel_type_from(dtype, "dtype", &type) < 0 ||
         cpy_map_options(r, nk, proj, &st, &p.map) < 0 || size_arg(size, &cam, &w, &h) < 0 ||
         remap_options(interp, border, value, &p.remap) < 0)
         return -1;
@@ -309,7 +310,6 @@ static int undistorter_init(PyObject *self, PyObject *args, PyObject *kw)
     if (m < 0)
         return -1;
     p.mode = (camproj_undistorter_mode)m;
-    p.channels = channels;
     p.width = w, p.height = h;
     cpy_context *c = cpy_context_use(ctx);
     if (!c)
@@ -317,7 +317,7 @@ static int undistorter_init(PyObject *self, PyObject *args, PyObject *kw)
     camproj_status s;
     camproj_undistorter *made = NULL;
     Py_BEGIN_ALLOW_THREADS
-    s = camproj_undistorter_create(c->ctx, &cam, &p, &made);
+    s = camproj_undistorter_create(c->ctx, &cam, type, channels, &p, &made);
     Py_END_ALLOW_THREADS
     if (s != CAMPROJ_OK) {
         cpy_context_done(c);
@@ -327,7 +327,7 @@ static int undistorter_init(PyObject *self, PyObject *args, PyObject *kw)
     u->u = made;
     u->initialised = true;
     u->context = c; /* keeps the use */
-    u->type = p.type;
+    u->type = type;
     u->channels = channels;
     u->width = w, u->height = h;
     return 0;

@@ -12,7 +12,7 @@
 typedef struct point_call {
     camproj_context *ctx;
     camproj_camera cam;
-    const camproj_solver_criteria *criteria;
+    const camproj_solver_options *criteria;
     camproj_undistort_options undistort;
     size_t opencv_columns;
     const camproj_vec3 *rvec; /* the OpenCV layout's rotation vector, or NULL */
@@ -139,7 +139,7 @@ static PyObject *project_resident(cpy_context *c, point_call *op, const camproj_
     camproj_point_counts counts;
     camproj_status s;
     Py_BEGIN_ALLOW_THREADS
-    s = camproj_project_resident_points(c->ctx, &op->cam, res, &o, &counts);
+    s = camproj_project_points_resident(c->ctx, &op->cam, res, &o, &counts);
     Py_END_ALLOW_THREADS
     if (s != CAMPROJ_OK) {
         cpy_raise(s);
@@ -204,7 +204,7 @@ done:
  * default (the C struct's 0, which the binding never passes for a value); any other value
  * must lie in the library's range and is refused naming it, never clamped, wrapped or
  * replaced. */
-static int criteria_from(PyObject *iterations, PyObject *tolerance, camproj_solver_criteria *out)
+static int criteria_from(PyObject *iterations, PyObject *tolerance, camproj_solver_options *out)
 {
     memset(out, 0, sizeof *out); /* zero: the library's defaults */
     if (iterations != Py_None) {
@@ -258,7 +258,7 @@ PyObject *cpy_camera_unproject(PyObject *self, PyObject *args, PyObject *kw)
     if (!PyArg_ParseTupleAndKeywords(args, kw, "OO|OO$OO:unproject", names, &pixels, &depth, &out,
                                      &ctx, &iterations, &tolerance))
         return NULL;
-    camproj_solver_criteria crit;
+    camproj_solver_options crit;
     if (criteria_from(iterations, tolerance, &crit) < 0)
         return NULL;
     point_call op = {.cam = ((cpy_camera *)self)->cam, .criteria = &crit};
@@ -322,13 +322,13 @@ PyObject *cpy_camera_undistort_points(PyObject *self, PyObject *args, PyObject *
     if (!PyArg_ParseTupleAndKeywords(args, kw, "O|OOOO$OO:undistort_points", names, &pixels, &r,
                                      &p, &out, &ctx, &iterations, &tolerance))
         return NULL;
-    camproj_solver_criteria crit;
+    camproj_solver_options crit;
     if (criteria_from(iterations, tolerance, &crit) < 0)
         return NULL;
     camproj_mat3 rm;
     camproj_intrinsics k;
     point_call op = {.cam = ((cpy_camera *)self)->cam};
-    op.undistort.criteria = &crit;
+    op.undistort.solver = &crit;
     if (r != Py_None) {
         if (cpy_matrix(r, "R", 3, 3, &rm.m[0][0]) < 0)
             return NULL;

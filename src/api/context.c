@@ -9,9 +9,9 @@
 #include "camproj/experimental.h"
 #include "core/error.h"
 
-camproj_context_params camproj_context_params_default(void)
+camproj_context_options camproj_context_options_default(void)
 {
-    camproj_context_params p;
+    camproj_context_options p;
     memset(&p, 0, sizeof p);
     p.backend = CAMPROJ_BACKEND_AUTO;
     p.log_level = CAMPROJ_LOG_DEFAULT;
@@ -62,11 +62,11 @@ const char *camproj_device_type_name(camproj_device_type type)
     return "unknown";
 }
 
-camproj_status camproj_context_create(const camproj_context_params *params, camproj_context **out)
+camproj_status camproj_context_create(const camproj_context_options *params, camproj_context **out)
 {
     CP_CHECK_NOT_NULL(out, "out");
     *out = NULL;
-    camproj_context_params p = params ? *params : camproj_context_params_default();
+    camproj_context_options p = params ? *params : camproj_context_options_default();
     if (p.backend != CAMPROJ_BACKEND_AUTO && p.backend != CAMPROJ_BACKEND_CPU &&
         p.backend != CAMPROJ_BACKEND_VULKAN)
         return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "params.backend %d is not a backend",

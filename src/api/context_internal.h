@@ -12,7 +12,7 @@ struct camproj_context {
     /* Objects that refer to the context (resident points, undistorters) and are not yet
      * destroyed: camproj_context_destroy() refuses to free the context under them. */
     atomic_size_t dependents;
-    camproj_context_params params;
+    camproj_context_options params;
     camproj_backend backend; /* the one in use, never AUTO */
     const cp_backend_ops *ops;
     void *backend_data;

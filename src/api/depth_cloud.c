@@ -52,7 +52,7 @@ static void give_back_scratch(const camproj_depth_rays *rays, unsigned char *s)
 #define CP_RAY_ROWS_MAX_PIXELS ((size_t)1 << 18)
 
 static camproj_status compute_rays(camproj_context *ctx, const cp_camera *camera,
-                                   const camproj_solver_criteria *criteria,
+                                   const camproj_solver_options *criteria,
                                    camproj_depth_measure measure, camproj_depth_rays *r)
 {
     cp_unproject_job job;
@@ -123,17 +123,26 @@ static camproj_status compute_rays(camproj_context *ctx, const cp_camera *camera
     return s;
 }
 
+camproj_depth_rays_options camproj_depth_rays_options_default(void)
+{
+    camproj_depth_rays_options o;
+    memset(&o, 0, sizeof o);
+    return o;
+}
+
 static camproj_status rays_create_checked(camproj_context *ctx, const camproj_camera *camera,
-                                          camproj_depth_measure measure,
-                                          const camproj_solver_criteria *criteria,
+                                          const camproj_depth_rays_options *options,
                                           camproj_depth_rays **out)
 {
     CP_CHECK_NOT_NULL(out, "out");
     *out = NULL;
     CP_CHECK_NOT_NULL(camera, "camera");
+    const camproj_depth_rays_options defaults = camproj_depth_rays_options_default();
+    const camproj_depth_rays_options *o = options ? options : &defaults;
+    const camproj_depth_measure measure = o->measure;
     if (measure != CAMPROJ_DEPTH_Z && measure != CAMPROJ_DEPTH_RANGE)
-        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "measure %d is not a camproj_depth_measure",
-                        (int)measure);
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
+                        "options.measure %d is not a camproj_depth_measure", (int)measure);
     cp_camera prepared;
     CP_TRY(cp_prepare_camera(camera, &prepared));
     if (camera->model != CAMPROJ_CAMERA_PERSPECTIVE)
@@ -143,8 +152,8 @@ static camproj_status rays_create_checked(camproj_context *ctx, const camproj_ca
     if (camera->image_width == 0)
         return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
                         "camera has no image size: the rays are made per pixel of its image");
-    camproj_solver_criteria crit;
-    CP_TRY(cp_check_criteria(criteria, &crit));
+    camproj_solver_options crit;
+    CP_TRY(cp_check_criteria(&o->solver, &crit));
     const size_t w = camera->image_width, h = camera->image_height;
     if (w * h > SIZE_MAX / (3 * sizeof(float)))
         return cp_error(CAMPROJ_ERROR_SIZE_OVERFLOW, "%zux%zu rays overflow", w, h);
@@ -177,12 +186,11 @@ static camproj_status rays_create_checked(camproj_context *ctx, const camproj_ca
 }
 
 camproj_status camproj_depth_rays_create(camproj_context *ctx, const camproj_camera *camera,
-                                         camproj_depth_measure measure,
-                                         const camproj_solver_criteria *criteria,
+                                         const camproj_depth_rays_options *options,
                                          camproj_depth_rays **out)
 {
     CP_CHECK_NOT_NULL(ctx, "ctx");
-    return cp_report(ctx, __func__, rays_create_checked(ctx, camera, measure, criteria, out));
+    return cp_report(ctx, __func__, rays_create_checked(ctx, camera, options, out));
 }
 
 void camproj_depth_rays_destroy(camproj_depth_rays *rays)
@@ -196,7 +204,7 @@ void camproj_depth_rays_destroy(camproj_depth_rays *rays)
     free(rays);
 }
 
-void camproj_depth_rays_size(const camproj_depth_rays *rays, uint32_t *width, uint32_t *height)
+void camproj_depth_rays_get_size(const camproj_depth_rays *rays, uint32_t *width, uint32_t *height)
 {
     if (width)
         *width = rays ? (uint32_t)rays->width : 0;

@@ -183,6 +183,13 @@ static camproj_status map_checked(camproj_context *ctx, const camproj_camera *ca
     return CAMPROJ_OK;
 }
 
+camproj_map_options camproj_map_options_default(void)
+{
+    camproj_map_options o;
+    memset(&o, 0, sizeof o);
+    return o;
+}
+
 camproj_status camproj_undistort_map(camproj_context *ctx, const camproj_camera *camera,
                                      const camproj_map_options *options,
                                      const camproj_map_outputs *outputs,

@@ -89,7 +89,7 @@ static camproj_status check_inverse_outputs(const camproj_output_view *points,
 static camproj_status unproject_checked(camproj_context *ctx, const camproj_camera *camera,
                                         const camproj_input_view *pixels,
                                         const camproj_input_view *depths,
-                                        const camproj_solver_criteria *criteria,
+                                        const camproj_solver_options *criteria,
                                         const camproj_unprojection_outputs *outputs,
                                         camproj_point_counts *counts)
 {
@@ -101,7 +101,7 @@ static camproj_status unproject_checked(camproj_context *ctx, const camproj_came
     cp_unproject_job job;
     CP_TRY(cp_prepare_camera(camera, &job.camera));
     CP_TRY(cp_check_unprojectable(camera));
-    camproj_solver_criteria crit = {0, 0.0};
+    camproj_solver_options crit = {0, 0.0};
     CP_TRY(cp_check_criteria(criteria, &crit));
     job.max_iterations = crit.max_iterations;
     job.tolerance = crit.tolerance;
@@ -125,7 +125,7 @@ static camproj_status unproject_checked(camproj_context *ctx, const camproj_came
 camproj_status camproj_unproject_pixels(camproj_context *ctx, const camproj_camera *camera,
                                         const camproj_input_view *pixels,
                                         const camproj_input_view *depths,
-                                        const camproj_solver_criteria *criteria,
+                                        const camproj_solver_options *criteria,
                                         const camproj_unprojection_outputs *outputs,
                                         camproj_point_counts *counts)
 {
@@ -184,8 +184,8 @@ static camproj_status undistort_checked(camproj_context *ctx, const camproj_came
         return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
                         "an affine camera has no lens and no normalised image plane to "
                         "undistort to");
-    camproj_solver_criteria crit = {0, 0.0};
-    CP_TRY(cp_check_criteria(options ? options->criteria : NULL, &crit));
+    camproj_solver_options crit = {0, 0.0};
+    CP_TRY(cp_check_criteria(options ? options->solver : NULL, &crit));
     job.max_iterations = crit.max_iterations;
     job.tolerance = crit.tolerance;
     CP_TRY(prepare_rectify(options, &job.rectify));
@@ -199,6 +199,13 @@ static camproj_status undistort_checked(camproj_context *ctx, const camproj_came
         CP_TRY(ctx->ops->undistort_pixels(ctx, &job, local));
     cp_copy_counts(counts, local);
     return CAMPROJ_OK;
+}
+
+camproj_undistort_options camproj_undistort_options_default(void)
+{
+    camproj_undistort_options o;
+    memset(&o, 0, sizeof o);
+    return o;
 }
 
 camproj_status camproj_undistort_pixels(camproj_context *ctx, const camproj_camera *camera,

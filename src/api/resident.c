@@ -112,7 +112,7 @@ static camproj_status project_resident_checked(camproj_context *ctx, const campr
     return CAMPROJ_OK;
 }
 
-camproj_status camproj_project_resident_points(camproj_context *ctx, const camproj_camera *camera,
+camproj_status camproj_project_points_resident(camproj_context *ctx, const camproj_camera *camera,
                                                const camproj_resident_points *points,
                                                const camproj_projection_outputs *outputs,
                                                camproj_point_counts *counts)

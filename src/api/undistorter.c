@@ -18,41 +18,38 @@ struct camproj_undistorter {
     void *backend_data;
 };
 
-camproj_undistorter_params camproj_undistorter_params_default(void)
+camproj_undistorter_options camproj_undistorter_options_default(void)
 {
-    camproj_undistorter_params p;
-    memset(&p, 0, sizeof p);
-    p.type = CAMPROJ_PIXEL_U8;
-    p.channels = 3;
-    p.remap = camproj_remap_options_default();
-    p.mode = CAMPROJ_UNDISTORTER_MAP;
-    return p;
+    camproj_undistorter_options o;
+    memset(&o, 0, sizeof o);
+    return o;
 }
 
 /* A frame's geometry without pixels, for the job template. */
-static camproj_status template_image(uint32_t w, uint32_t h, const camproj_undistorter_params *p,
-                                     const char *name, cp_image *out)
+static camproj_status template_image(uint32_t w, uint32_t h, camproj_pixel_type type,
+                                     unsigned channels, const char *name, cp_image *out)
 {
     /* A stand-in pointer: cp_check_image wants data, which the template never reads. A
      * bad type or channel count is refused there before the (then meaningless) stride. */
     static unsigned char stand_in;
-    camproj_image_view v = {&stand_in,   w,
-                            h,           (size_t)w * p->channels * cp_pixel_scalar_size(p->type),
-                            p->channels, p->type};
+    camproj_image_view v = {&stand_in, w, h, (size_t)w * channels * cp_pixel_scalar_size(type),
+                            channels,  type};
     CP_TRY(cp_check_image(&v, 0, name, out));
     out->data = NULL;
     return CAMPROJ_OK;
 }
 
 static camproj_status create_checked(camproj_context *ctx, const camproj_camera *camera,
-                                     const camproj_undistorter_params *params,
+                                     camproj_pixel_type type, unsigned channels,
+                                     const camproj_undistorter_options *options,
                                      camproj_undistorter *u)
 {
     CP_CHECK_NOT_NULL(camera, "camera");
-    CP_CHECK_NOT_NULL(params, "params");
+    const camproj_undistorter_options defaults = camproj_undistorter_options_default();
+    const camproj_undistorter_options *params = options ? options : &defaults;
     if ((unsigned)params->mode > CAMPROJ_UNDISTORTER_FUSED)
         return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
-                        "params.mode %d is not a camproj_undistorter_mode", (int)params->mode);
+                        "options.mode %d is not a camproj_undistorter_mode", (int)params->mode);
     if (camera->image_width == 0 || camera->image_height == 0)
         return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
                         "the camera needs an image size: it is the size of the source frames");
@@ -61,10 +58,10 @@ static camproj_status create_checked(camproj_context *ctx, const camproj_camera 
     uint32_t w = params->width, h = params->height;
     if (w == 0 && h == 0)
         w = camera->image_width, h = camera->image_height;
-    CP_TRY(template_image(camera->image_width, camera->image_height, params, "source frames",
-                          &job->src));
-    CP_TRY(template_image(w, h, params, "params (output size)", &job->dst));
-    CP_TRY(cp_check_remap_options(&params->remap, params->type, job));
+    CP_TRY(template_image(camera->image_width, camera->image_height, type, channels,
+                          "source frames", &job->src));
+    CP_TRY(template_image(w, h, type, channels, "options (output size)", &job->dst));
+    CP_TRY(cp_check_remap_options(&params->remap, type, job));
     const bool fused = params->mode == CAMPROJ_UNDISTORTER_FUSED;
     job->source = fused ? CP_REMAP_FUSED : CP_REMAP_FROM_MAP;
 
@@ -110,7 +107,8 @@ static camproj_status create_checked(camproj_context *ctx, const camproj_camera 
 }
 
 camproj_status camproj_undistorter_create(camproj_context *ctx, const camproj_camera *camera,
-                                          const camproj_undistorter_params *params,
+                                          camproj_pixel_type type, unsigned channels,
+                                          const camproj_undistorter_options *options,
                                           camproj_undistorter **out)
 {
     CP_CHECK_NOT_NULL(out, "out");
@@ -122,7 +120,7 @@ camproj_status camproj_undistorter_create(camproj_context *ctx, const camproj_ca
                          cp_error(CAMPROJ_ERROR_OUT_OF_MEMORY, "cannot allocate an undistorter"));
     u->ctx = ctx;
     cp_context_retain(ctx);
-    camproj_status s = create_checked(ctx, camera, params, u);
+    camproj_status s = create_checked(ctx, camera, type, channels, options, u);
     if (s != CAMPROJ_OK) {
         camproj_undistorter_destroy(u);
         return cp_report(ctx, __func__, s);

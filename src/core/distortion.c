@@ -195,9 +195,9 @@ camproj_status camproj_distortion_valid_angle(const camproj_distortion *d, doubl
     return CAMPROJ_OK;
 }
 
-camproj_solver_criteria camproj_solver_criteria_default(void)
+camproj_solver_options camproj_solver_options_default(void)
 {
-    camproj_solver_criteria c = {50, 1e-10};
+    camproj_solver_options c = {50, 1e-10};
     return c;
 }
 
@@ -355,11 +355,11 @@ camproj_status camproj_distort_normalized(const camproj_distortion *d, camproj_v
     return CAMPROJ_OK;
 }
 
-camproj_status cp_check_criteria(const camproj_solver_criteria *criteria,
-                                 camproj_solver_criteria *out)
+camproj_status cp_check_criteria(const camproj_solver_options *criteria,
+                                 camproj_solver_options *out)
 {
-    const camproj_solver_criteria defaults = camproj_solver_criteria_default();
-    camproj_solver_criteria c = criteria ? *criteria : defaults;
+    const camproj_solver_options defaults = camproj_solver_options_default();
+    camproj_solver_options c = criteria ? *criteria : defaults;
     /* A zero field is the default (the rule of every options struct). */
     if (c.max_iterations == 0)
         c.max_iterations = defaults.max_iterations;
@@ -376,7 +376,7 @@ camproj_status cp_check_criteria(const camproj_solver_criteria *criteria,
 }
 
 camproj_status camproj_undistort_normalized(const camproj_distortion *d, camproj_vec2 p,
-                                            const camproj_solver_criteria *criteria,
+                                            const camproj_solver_options *criteria,
                                             camproj_vec2 *out, camproj_point_status *status,
                                             unsigned *iterations)
 {
@@ -384,7 +384,7 @@ camproj_status camproj_undistort_normalized(const camproj_distortion *d, camproj
     CP_CHECK_NOT_NULL(out, "out");
     CP_CHECK_NOT_NULL(status, "status");
     CP_TRY(cp_check_distortion(d, "distortion"));
-    camproj_solver_criteria crit = {0, 0.0};
+    camproj_solver_options crit = {0, 0.0};
     CP_TRY(cp_check_criteria(criteria, &crit));
     cp_camera c = lens_only_camera(d);
     cp_solve_out r = cp_undistort(c, cp_v2(p.x, p.y), cp_metric_make(1.0, 0.0, 1.0),

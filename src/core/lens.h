@@ -41,7 +41,7 @@ void cp_tilt_matrix_derivatives(double tau_x, double tau_y, double tilt[9], doub
                                 double d_tau_y[9]);
 
 /* Copies `criteria` (or the defaults if NULL) into `out` after checking its ranges. */
-camproj_status cp_check_criteria(const camproj_solver_criteria *criteria,
-                                 camproj_solver_criteria *out);
+camproj_status cp_check_criteria(const camproj_solver_options *criteria,
+                                 camproj_solver_options *out);
 
 #endif

@@ -16,7 +16,7 @@
 static camproj_status undistort_sample(const cp_camera *c, const cp_rectify *r, double u, double v,
                                        double *x, double *y)
 {
-    camproj_solver_criteria crit = camproj_solver_criteria_default();
+    camproj_solver_options crit = camproj_solver_options_default();
     cp_solve_out s = cp_undistort_pixel(*c, *r, cp_v2(u, v), crit.max_iterations, crit.tolerance);
     if (s.status != CP_STATUS_OK)
         return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
@@ -138,16 +138,30 @@ camproj_status camproj_new_intrinsics_alpha(const camproj_camera *camera, double
     return CAMPROJ_OK;
 }
 
+camproj_balance_options camproj_balance_options_default(void)
+{
+    camproj_balance_options o;
+    memset(&o, 0, sizeof o);
+    return o;
+}
+
 camproj_status camproj_new_intrinsics_balance(const camproj_camera *camera,
-                                              const camproj_mat3 *rectification, double balance,
-                                              double fov_scale, uint32_t new_width,
-                                              uint32_t new_height, camproj_intrinsics *out)
+                                              const camproj_balance_options *options,
+                                              camproj_intrinsics *out)
 {
     CP_CHECK_NOT_NULL(out, "out");
+    const camproj_balance_options defaults = camproj_balance_options_default();
+    const camproj_balance_options *o = options ? options : &defaults;
+    const camproj_mat3 *rectification = o->rectification;
+    const double balance = o->balance;
+    const uint32_t new_width = o->new_width, new_height = o->new_height;
     if (!(balance >= 0.0 && balance <= 1.0))
-        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "balance %g is not in [0, 1]", balance);
-    if (!(fov_scale > 0.0) || !isfinite(fov_scale))
-        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "fov_scale %g must be positive", fov_scale);
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "options.balance %g is not in [0, 1]",
+                        balance);
+    if (!(o->fov_scale >= 0.0) || !isfinite(o->fov_scale))
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
+                        "options.fov_scale %g must be positive (or 0 for 1)", o->fov_scale);
+    const double fov_scale = o->fov_scale > 0.0 ? o->fov_scale : 1.0;
     cp_camera c;
     CP_TRY(check_common(camera, new_width, new_height, &c));
     cp_rectify r;

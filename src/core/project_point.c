@@ -24,13 +24,13 @@ camproj_status camproj_project_point(const camproj_camera *camera, camproj_vec3 
 }
 
 camproj_status camproj_unproject_pixel(const camproj_camera *camera, camproj_vec2 pixel,
-                                       double depth, const camproj_solver_criteria *criteria,
+                                       double depth, const camproj_solver_options *criteria,
                                        camproj_vec3 *world, camproj_point_status *status)
 {
     CP_CHECK_NOT_NULL(camera, "camera");
     CP_CHECK_NOT_NULL(world, "world");
     CP_CHECK_NOT_NULL(status, "status");
-    camproj_solver_criteria crit = {0, 0.0};
+    camproj_solver_options crit = {0, 0.0};
     CP_TRY(cp_check_criteria(criteria, &crit));
     cp_camera c;
     CP_TRY(cp_prepare_camera(camera, &c));

@@ -18,8 +18,6 @@ camproj_stereo_options camproj_stereo_options_default(void)
 {
     camproj_stereo_options o;
     memset(&o, 0, sizeof o);
-    o.zero_disparity = true;
-    o.alpha = -1.0;
     return o;
 }
 
@@ -68,7 +66,7 @@ static camproj_status corner_mean(const cp_camera *c, const camproj_mat3 *rot, d
                                   double h, double *x, double *y)
 {
     const cp_rectify r = rectified_pixels(rot, f, 0.0, 0.0);
-    camproj_solver_criteria crit = camproj_solver_criteria_default();
+    camproj_solver_options crit = camproj_solver_options_default();
     *x = *y = 0.0;
     for (int i = 0; i < 4; i++) {
         const double u = (i % 2) * (w - 1), v = (i / 2) * (h - 1);
@@ -152,14 +150,15 @@ static camproj_status fisheye_rectified(const camproj_camera *first, const campr
                         "baseline on x only");
     const camproj_camera *cams[2] = {first, second};
     camproj_intrinsics k[2];
-    const double fov_scale = o->fov_scale > 0.0 ? o->fov_scale : 1.0;
-    for (int c = 0; c < 2; c++)
-        CP_TRY(camproj_new_intrinsics_balance(cams[c], &rot[c], o->balance, fov_scale, o->new_width,
-                                              o->new_height, &k[c]));
+    for (int c = 0; c < 2; c++) {
+        const camproj_balance_options b = {&rot[c], o->balance, o->fov_scale, o->new_width,
+                                           o->new_height};
+        CP_TRY(camproj_new_intrinsics_balance(cams[c], &b, &k[c]));
+    }
     const double f = fmin(k[0].fy, k[1].fy);
     double cx[2] = {k[0].cx, k[1].cx}, cy[2] = {k[0].cy, k[1].cy};
     cy[0] = cy[1] = (cy[0] + cy[1]) * 0.5;
-    if (o->zero_disparity)
+    if (!o->nonzero_disparity)
         cx[0] = cx[1] = (cx[0] + cx[1]) * 0.5;
     CP_TRY(check_rectified(f, t2.x));
     camproj_stereo_rectification r;
@@ -210,9 +209,14 @@ static camproj_status rectify_checked(const camproj_camera *first, const camproj
     if (!(o->fov_scale >= 0.0) || !isfinite(o->fov_scale))
         return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
                         "options.fov_scale %g must be positive (or 0 for 1)", o->fov_scale);
-    if (!(o->alpha == -1.0 || (o->alpha >= 0.0 && o->alpha <= 1.0)))
+    if (o->use_alpha && !(o->alpha >= 0.0 && o->alpha <= 1.0))
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "options.alpha %g is not in [0, 1]",
+                        o->alpha);
+    if (!o->use_alpha && o->alpha != 0.0)
         return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
-                        "options.alpha %g is neither -1 nor in [0, 1]", o->alpha);
+                        "options.alpha is %g but options.use_alpha is false: set use_alpha to "
+                        "scale by alpha",
+                        o->alpha);
     if ((o->new_width == 0) != (o->new_height == 0))
         return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
                         "options.new_width x new_height %ux%u: give both, or 0 x 0", o->new_width,
@@ -283,9 +287,9 @@ static camproj_status rectify_checked(const camproj_camera *first, const camproj
         ccx[k] = (nx - 1) / 2 - mx;
         ccy[k] = (ny - 1) / 2 - my;
     }
-    if (o->zero_disparity || idx == 0)
+    if (!o->nonzero_disparity || idx == 0)
         ccy[0] = ccy[1] = (ccy[0] + ccy[1]) * 0.5;
-    if (o->zero_disparity || idx == 1)
+    if (!o->nonzero_disparity || idx == 1)
         ccx[0] = ccx[1] = (ccx[0] + ccx[1]) * 0.5;
 
     /* Rectangles of each rectified image before scaling, then alpha's scale. */
@@ -301,7 +305,7 @@ static camproj_status rectify_checked(const camproj_camera *first, const camproj
         cy[k] = new_h * ccy[k] / ny;
     }
     double s = 1.0;
-    if (o->alpha >= 0.0) {
+    if (o->use_alpha) {
         double s0 = -DBL_MAX, s1 = DBL_MAX;
         for (int k = 0; k < 2; k++) {
             const cp_rect *in = &inner[k], *ou = &outer[k];

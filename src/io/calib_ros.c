@@ -27,7 +27,7 @@ camproj_status cp_read_ros(const cp_doc *doc, camproj_calibration *out)
     if (!k_node)
         return cp_doc_error(doc, root->line, "expected a camera_matrix key (rows 3, cols 3, data)");
     double k[9];
-    int present = 0;
+    bool present = false;
     CP_TRY(cp_doc_fixed_matrix(doc, "camera_matrix", 3, 3, k, &present));
     CP_TRY(cp_calib_set_camera_matrix(doc, k_node->line, k, out));
 

@@ -89,7 +89,7 @@ int cp_calib_zero_from(const camproj_distortion *d, unsigned from)
     return 1;
 }
 
-camproj_status camproj_calibration_camera(const camproj_calibration *cal, size_t view,
+camproj_status camproj_calibration_get_camera(const camproj_calibration *cal, size_t view,
                                           camproj_camera *out)
 {
     CP_CHECK_NOT_NULL(cal, "calibration");
@@ -283,7 +283,7 @@ camproj_status camproj_calibration_read(const char *path, camproj_calibration_fo
 static camproj_status check_for_writing(const camproj_calibration *cal)
 {
     camproj_camera camera;
-    CP_TRY(camproj_calibration_camera(cal, CAMPROJ_CALIBRATION_NO_VIEW, &camera));
+    CP_TRY(camproj_calibration_get_camera(cal, CAMPROJ_CALIBRATION_NO_VIEW, &camera));
     if (cal->view_count && !cal->views)
         return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "view_count is %zu but views is NULL",
                         cal->view_count);
@@ -340,11 +340,6 @@ camproj_status camproj_calibration_write_memory(const camproj_calibration *cal,
         return status;
     }
     return cp_text_finish(&text, data, size);
-}
-
-void camproj_calibration_free_buffer(char *data)
-{
-    free(data);
 }
 
 camproj_status camproj_calibration_write(const camproj_calibration *cal, const char *path,

@@ -397,7 +397,7 @@ camproj_status cp_doc_matrix(const cp_doc *doc, const cp_doc_node *node, const c
 }
 
 camproj_status cp_doc_fixed_matrix(const cp_doc *doc, const char *key, size_t rows, size_t cols,
-                                   double *out, int *present)
+                                   double *out, bool *present)
 {
     const cp_doc_node *node = cp_doc_get(doc->root, key);
     if (present)

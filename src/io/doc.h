@@ -7,6 +7,7 @@
 #ifndef CAMPROJ_IO_DOC_H
 #define CAMPROJ_IO_DOC_H
 
+#include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
 
@@ -73,6 +74,6 @@ camproj_status cp_doc_matrix(const cp_doc *doc, const cp_doc_node *node, const c
 /* The `rows` x `cols` matrix under `key` of the root mapping into `out` (row-major), if the
  * key is there; `*present` (may be NULL) says whether it was. */
 camproj_status cp_doc_fixed_matrix(const cp_doc *doc, const char *key, size_t rows, size_t cols,
-                                   double *out, int *present);
+                                   double *out, bool *present);
 
 #endif

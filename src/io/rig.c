@@ -133,7 +133,7 @@ camproj_status camproj_rig_read(const char *path, camproj_rig_format format, cam
     return status;
 }
 
-camproj_status camproj_rig_camera_get(const camproj_rig *rig, size_t index, camproj_camera *out)
+camproj_status camproj_rig_get_camera(const camproj_rig *rig, size_t index, camproj_camera *out)
 {
     CP_CHECK_NOT_NULL(rig, "rig");
     CP_CHECK_NOT_NULL(out, "out");
@@ -150,8 +150,8 @@ camproj_status camproj_rig_relative_pose(const camproj_rig *rig, size_t from, si
 {
     CP_CHECK_NOT_NULL(out, "out");
     camproj_camera a, b;
-    CP_TRY(camproj_rig_camera_get(rig, from, &a));
-    CP_TRY(camproj_rig_camera_get(rig, to, &b));
+    CP_TRY(camproj_rig_get_camera(rig, from, &a));
+    CP_TRY(camproj_rig_get_camera(rig, to, &b));
     const camproj_extrinsics inv = cp_extrinsics_inverse(&a.extrinsics);
     *out = cp_extrinsics_compose(&b.extrinsics, &inv);
     return CAMPROJ_OK;
@@ -173,7 +173,7 @@ camproj_status camproj_rig_write_memory(const camproj_rig *rig, camproj_rig_form
                         rig->camera_count, CAMPROJ_RIG_MAX_CAMERAS);
     for (size_t i = 0; i < rig->camera_count; i++) {
         camproj_camera cam;
-        camproj_status s = camproj_rig_camera_get(rig, i, &cam);
+        camproj_status s = camproj_rig_get_camera(rig, i, &cam);
         if (s != CAMPROJ_OK) {
             char reason[400];
             snprintf(reason, sizeof reason, "%s", camproj_last_error_message());

@@ -125,7 +125,7 @@ camproj_status cp_read_basalt(const cp_doc *doc, camproj_rig *out)
         CP_TRY(read_pose(doc, poses->items[i], &cam->from_rig));
         out->camera_count = i + 1;
         camproj_camera check;
-        if (camproj_rig_camera_get(out, i, &check) != CAMPROJ_OK) {
+        if (camproj_rig_get_camera(out, i, &check) != CAMPROJ_OK) {
             char reason[400];
             snprintf(reason, sizeof reason, "%s", camproj_last_error_message());
             return cp_doc_error(doc, poses->items[i]->line, "camera %zu: %s", i, reason);

@@ -147,7 +147,7 @@ static camproj_status read_camera(const cp_doc *doc, const cp_doc_node *cam, siz
     /* The chain composed: still a camera (finite, rigid) after every step. */
     rig->camera_count = index + 1;
     camproj_camera check;
-    if (camproj_rig_camera_get(rig, index, &check) != CAMPROJ_OK) {
+    if (camproj_rig_get_camera(rig, index, &check) != CAMPROJ_OK) {
         char reason[400];
         snprintf(reason, sizeof reason, "%s", camproj_last_error_message());
         return cp_doc_error(doc, t ? t->line : cam->line, "cam%zu: %s", index, reason);

@@ -142,7 +142,7 @@ static void vk_fill_info(const camproj_context *ctx, camproj_context_info *info)
     info->validation_errors = atomic_load(&((cp_vk *)vk)->validation_errors);
 }
 
-camproj_status camproj_context_vulkan_handles(const camproj_context *ctx,
+camproj_status camproj_context_get_vulkan_handles(const camproj_context *ctx,
                                               camproj_vulkan_handles *out)
 {
     CP_CHECK_NOT_NULL(ctx, "ctx");

@@ -340,7 +340,7 @@ static void query_device(cp_vk *vk)
     }
 }
 
-camproj_status cp_vk_device_create(cp_vk *vk, const camproj_context_params *params)
+camproj_status cp_vk_device_create(cp_vk *vk, const camproj_context_options *params)
 {
     CP_TRY(cp_vk_load_global(&vk->fn, NULL));
     bool validation = params->vulkan_validation != 0 || cp_setting_on(CP_SETTING_VULKAN_VALIDATION);

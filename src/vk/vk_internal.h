@@ -216,7 +216,7 @@ camproj_status cp_vk_fail(cp_vk *vk, VkResult result, const char *what);
 camproj_status cp_vk_check_alive(cp_vk *vk);
 
 /* vk_device.c */
-camproj_status cp_vk_device_create(cp_vk *vk, const camproj_context_params *params);
+camproj_status cp_vk_device_create(cp_vk *vk, const camproj_context_options *params);
 camproj_status cp_vk_device_import(cp_vk *vk, const camproj_vulkan_import *import);
 void cp_vk_device_destroy(cp_vk *vk);
 /* camproj's name for a Vulkan device type. */

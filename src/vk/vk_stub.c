@@ -6,7 +6,7 @@
 #include "core/error.h"
 
 struct camproj_vulkan_handles;
-CAMPROJ_API camproj_status camproj_context_vulkan_handles(const camproj_context *ctx,
+CAMPROJ_API camproj_status camproj_context_get_vulkan_handles(const camproj_context *ctx,
                                                           struct camproj_vulkan_handles *out);
 
 #define CP_NO_VULKAN "camproj was built without the Vulkan backend (-DCAMPROJ_VULKAN=OFF)"
@@ -18,7 +18,7 @@ camproj_status cp_vulkan_backend_init(camproj_context *ctx)
 }
 
 /* Bad arguments are refused as the real backend refuses them; only then "unsupported". */
-camproj_status camproj_context_vulkan_handles(const camproj_context *ctx,
+camproj_status camproj_context_get_vulkan_handles(const camproj_context *ctx,
                                               struct camproj_vulkan_handles *out)
 {
     CP_CHECK_NOT_NULL(ctx, "ctx");

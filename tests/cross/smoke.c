@@ -50,7 +50,7 @@ static int run(camproj_context *ctx, const camproj_camera *cam, size_t n, int ge
 
 int main(void)
 {
-    camproj_context_params p = camproj_context_params_default();
+    camproj_context_options p = camproj_context_options_default();
     p.backend = CAMPROJ_BACKEND_CPU;
     /* Two threads, so that blocks split over a team; CAMPROJ_SMOKE_THREADS overrides it
      * (qemu-aarch64 7.2 hangs in libgomp's barriers with more than one). */

@@ -93,15 +93,15 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         FUZZ_CHECK(camproj_calibration_write_memory(&back, out, &again, &again_length) ==
                    CAMPROJ_OK);
         FUZZ_CHECK(again_length == length && memcmp(again, text, length) == 0);
-        camproj_calibration_free_buffer(again);
+        camproj_free(again);
         camproj_calibration_clear(&back);
     } else if (s != CAMPROJ_ERROR_UNSUPPORTED) {
         __builtin_trap();
     }
-    camproj_calibration_free_buffer(text);
+    camproj_free(text);
     camproj_camera camera;
     for (size_t v = 0; v < cal.view_count && v < 4; v++)
-        (void)camproj_calibration_camera(&cal, v, &camera);
+        (void)camproj_calibration_get_camera(&cal, v, &camera);
     camproj_calibration_clear(&cal);
     return 0;
 }

@@ -65,9 +65,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     } else {
         FUZZ_CHECK(s == CAMPROJ_ERROR_UNSUPPORTED && text == NULL);
     }
-    camproj_calibration_free_buffer(text);
+    camproj_free(text);
     camproj_camera camera;
     for (size_t i = 0; i < rig.camera_count; i++)
-        FUZZ_CHECK(camproj_rig_camera_get(&rig, i, &camera) == CAMPROJ_OK);
+        FUZZ_CHECK(camproj_rig_get_camera(&rig, i, &camera) == CAMPROJ_OK);
     return 0;
 }

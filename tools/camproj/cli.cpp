@@ -119,7 +119,7 @@ void check(camproj_status s, const std::string &what)
 
 Context make_context(camproj_backend backend)
 {
-    camproj_context_params p = camproj_context_params_default();
+    camproj_context_options p = camproj_context_options_default();
     p.backend = backend;
     camproj_context *ctx = nullptr;
     check(camproj_context_create(&p, &ctx),
@@ -194,9 +194,11 @@ camproj_intrinsics new_intrinsics(const camproj_camera &camera, const NewCamera 
     camproj_intrinsics k = camera.intrinsics;
     if (choice.has_alpha)
         check(camproj_new_intrinsics_alpha(&camera, choice.alpha, 0, 0, &k, nullptr), "--alpha");
-    if (choice.has_balance)
-        check(camproj_new_intrinsics_balance(&camera, nullptr, choice.balance, 1.0, 0, 0, &k),
-              "--balance");
+    if (choice.has_balance) {
+        camproj_balance_options o = camproj_balance_options_default();
+        o.balance = choice.balance;
+        check(camproj_new_intrinsics_balance(&camera, &o, &k), "--balance");
+    }
     return k;
 }
 
@@ -288,7 +290,7 @@ camproj_camera posed_camera(const Calibration &cal, const PoseChoice &pose)
         throw Failure(cal.path() + ": --view " + std::to_string(pose.view) + " but the file has " +
                       std::to_string(c.view_count) + " views (extrinsic_parameters rows)");
     camproj_camera camera;
-    check(camproj_calibration_camera(
+    check(camproj_calibration_get_camera(
               &c, pose.view >= 0 ? size_t(pose.view) : CAMPROJ_CALIBRATION_NO_VIEW, &camera),
           cal.path());
     if (pose.has_rvec)

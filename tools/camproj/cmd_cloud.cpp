@@ -110,7 +110,7 @@ int cmd_cloud(int argc, char **argv)
 
     cli::Context ctx = cli::make_context(backend);
     camproj_depth_rays *raw = nullptr;
-    cli::check(camproj_depth_rays_create(ctx.get(), &camera, CAMPROJ_DEPTH_Z, nullptr, &raw),
+    cli::check(camproj_depth_rays_create(ctx.get(), &camera, nullptr, &raw),
                "computing the pixels' rays");
     std::unique_ptr<camproj_depth_rays, RaysDeleter> rays(raw);
     const size_t n = size_t(depth.cols) * size_t(depth.rows);

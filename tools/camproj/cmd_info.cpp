@@ -89,7 +89,7 @@ int cmd_info(int argc, char **argv)
             }
         }
     }
-    camproj_context_params p = camproj_context_params_default();
+    camproj_context_options p = camproj_context_options_default();
     camproj_context *ctx = nullptr;
     cli::check(camproj_context_create(&p, &ctx), "creating the auto context");
     cli::Context automatic(ctx);

@@ -288,11 +288,11 @@ int cmd_undistort(int argc, char **argv)
         auto &u = undistorters[key];
         if (!u) {
             camproj_camera camera;
-            cli::check(camproj_calibration_camera(&c, CAMPROJ_CALIBRATION_NO_VIEW, &camera),
+            cli::check(camproj_calibration_get_camera(&c, CAMPROJ_CALIBRATION_NO_VIEW, &camera),
                        cal.path());
             camera.image_width = uint32_t(src.cols);
             camera.image_height = uint32_t(src.rows);
-            camproj_undistorter_params p = camproj_undistorter_params_default();
+            camproj_undistorter_options p = camproj_undistorter_options_default();
             camproj_intrinsics k;
             if (view.explicit_view) {
                 p.width = view.width ? view.width : uint32_t(src.cols);
@@ -306,11 +306,10 @@ int cmd_undistort(int argc, char **argv)
                 k = cli::new_intrinsics(camera, choice);
             }
             p.map.new_intrinsics = &k;
-            p.type = type;
-            p.channels = unsigned(src.channels());
             p.remap = remap;
             camproj_undistorter *made = nullptr;
-            cli::check(camproj_undistorter_create(ctx.get(), &camera, &p, &made),
+            cli::check(camproj_undistorter_create(ctx.get(), &camera, type,
+                                                  unsigned(src.channels()), &p, &made),
                        in + ": creating the undistorter");
             u.reset(made);
         }
