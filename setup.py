@@ -41,12 +41,15 @@ class CMakeBuild(build_ext):
         target = self.get_ext_fullpath(ext.name)
         os.makedirs(os.path.dirname(target), exist_ok=True)
         shutil.copyfile(built, target)
+        # The stubs the build generated from the module (python/gen_stubs.py).
+        shutil.copyfile(os.path.join(os.path.dirname(built), "__init__.pyi"),
+                        os.path.join(os.path.dirname(target), "__init__.pyi"))
 
 
 setup(
     packages=["camproj"],
     package_dir={"": "python"},
-    package_data={"camproj": ["__init__.pyi", "py.typed"]},
+    package_data={"camproj": ["py.typed"]},
     ext_modules=[CMakeExtension()],
     cmdclass={"build_ext": CMakeBuild},
     zip_safe=False,

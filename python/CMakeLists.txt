@@ -17,7 +17,7 @@ endif()
 
 set(CAMPROJ_PYTHON_SOURCES
   src/arrays.c src/calibration.c src/camera.c src/colors.c src/context.c src/depth.c src/errors.c
-  src/images.c src/module.c src/points.c src/resident.c)
+  src/images.c src/module.c src/names.c src/points.c src/resident.c)
 Python3_add_library(camproj_python MODULE WITH_SOABI ${CAMPROJ_PYTHON_SOURCES})
 set_target_properties(camproj_python PROPERTIES
   OUTPUT_NAME _camproj
@@ -30,7 +30,7 @@ target_compile_options(camproj_python PRIVATE -Wall -Wextra -Wshadow -Wstrict-pr
                        $<$<BOOL:${CAMPROJ_WERROR}>:-Werror>)
 
 # The package's Python files next to the module, copied again whenever one changes.
-set(CAMPROJ_PYTHON_FILES __init__.py __init__.pyi py.typed bench.py)
+set(CAMPROJ_PYTHON_FILES __init__.py py.typed bench.py)
 set(CAMPROJ_PYTHON_COPIES)
 foreach(file ${CAMPROJ_PYTHON_FILES})
   set(copy ${CMAKE_BINARY_DIR}/python/camproj/${file})
@@ -41,6 +41,17 @@ foreach(file ${CAMPROJ_PYTHON_FILES})
 endforeach()
 add_custom_target(camproj_python_files ALL DEPENDS ${CAMPROJ_PYTHON_COPIES})
 add_dependencies(camproj_python camproj_python_files)
+
+# The type stubs, generated from the module just linked: their enumerations are the
+# module's, which come from the library's lists (python/gen_stubs.py).
+add_custom_command(TARGET camproj_python POST_BUILD
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/gen_stubs.py
+          ${CMAKE_CURRENT_SOURCE_DIR}/camproj/__init__.pyi.in $<TARGET_FILE:camproj_python>
+          ${CMAKE_BINARY_DIR}/python/camproj/__init__.pyi
+  COMMENT "Python stubs from the module's lists"
+  VERBATIM)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
+             ${CMAKE_CURRENT_SOURCE_DIR}/camproj/__init__.pyi.in)
 
 if(CAMPROJ_BUILD_TESTS)
   add_subdirectory(tests)

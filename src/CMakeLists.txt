@@ -6,6 +6,7 @@ set(CAMPROJ_SOURCES
   core/memory.c
   core/status.c
   core/settings.c
+  core/names.c
   core/version.c
   core/linalg.c
   core/homogeneous.c
@@ -56,6 +57,7 @@ set(CAMPROJ_SOURCES
   cpu/cpu_remap_avx2.c
   io/doc.c
   io/text.c
+  io/formats.c
   io/calibration.c
   io/calib_opencv.c
   io/calib_ros.c

@@ -417,7 +417,7 @@ START_TEST(ros_and_colmap_files)
     size_t size = 0;
     CK_STATUS(camproj_calibration_write_memory(&c, CAMPROJ_CALIBRATION_COLMAP_TEXT, &out, &size),
               CAMPROJ_ERROR_UNSUPPORTED);
-    ck_assert_ptr_nonnull(strstr(camproj_last_error_message(), "COLMAP has no model for the lens double_sphere"));
+    ck_assert_ptr_nonnull(strstr(camproj_last_error_message(), "COLMAP has no camera for the lens double_sphere (it holds none, brown_conrady, kannala_brandt, fov, fisheye624, thin_prism_fisheye)"));
     ck_assert_ptr_null(out);
 }
 END_TEST

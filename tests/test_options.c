@@ -1,7 +1,8 @@
-/* The options rule (docs/architecture.md, "API rules"): for every options struct, a
+/* Two API rules (docs/architecture.md, "API rules"). Options: for every options struct, a
  * zero-initialised struct, the struct from its _default() function and NULL give the same
- * result, byte for byte, and the same counts. Each case runs the call three times on the
- * CPU backend and compares the outputs. */
+ * result, byte for byte, and the same counts; each case runs the call three times on the
+ * CPU backend and compares the outputs. Names: every enumeration's _name() and _parse()
+ * are inverses. */
 #include <check.h>
 #include <math.h>
 #include <stdlib.h>
@@ -282,6 +283,46 @@ START_TEST(new_camera_and_stereo_options)
 }
 END_TEST
 
+/* The other API rule of this suite: every enumeration's name parses back to its value, an
+ * unknown value is "unknown", and a name of no value is refused, leaving *out alone. */
+#define NAMES_ROUND_TRIP(type, prefix, first)                                                     \
+    do {                                                                                           \
+        int n_ = 0;                                                                                \
+        for (int v = (first); strcmp(camproj_##prefix##_name((type)v), "unknown") != 0; v++) {    \
+            type back = (type)-1;                                                                  \
+            ck_assert_msg(camproj_##prefix##_parse(camproj_##prefix##_name((type)v), &back),       \
+                          #prefix " %d", v);                                                       \
+            ck_assert_int_eq((int)back, v);                                                        \
+            n_++;                                                                                  \
+        }                                                                                          \
+        ck_assert_int_gt(n_, 1);                                                                   \
+        type kept = (type)(first);                                                                 \
+        ck_assert(!camproj_##prefix##_parse("no such name", &kept));                              \
+        ck_assert(!camproj_##prefix##_parse(NULL, &kept));                                        \
+        ck_assert_int_eq((int)kept, (first));                                                      \
+        ck_assert_str_eq(camproj_##prefix##_name((type)999), "unknown");                           \
+    } while (0)
+
+START_TEST(names_round_trip)
+{
+    NAMES_ROUND_TRIP(camproj_backend, backend, 0);
+    NAMES_ROUND_TRIP(camproj_device_type, device_type, 0);
+    NAMES_ROUND_TRIP(camproj_interpolation, interpolation, 0);
+    NAMES_ROUND_TRIP(camproj_border, border, 0);
+    NAMES_ROUND_TRIP(camproj_view_projection, view_projection, 0);
+    NAMES_ROUND_TRIP(camproj_depth_measure, depth_measure, 0);
+    NAMES_ROUND_TRIP(camproj_undistorter_mode, undistorter_mode, 0);
+    NAMES_ROUND_TRIP(camproj_camera_model, camera_model, 0);
+    NAMES_ROUND_TRIP(camproj_distortion_model, distortion_model, 0);
+    NAMES_ROUND_TRIP(camproj_calibration_format, calibration_format, 0);
+    NAMES_ROUND_TRIP(camproj_rig_format, rig_format, 0);
+    /* Every lens has its name in the list, and the list's count is the coefficients'. */
+    ck_assert_uint_eq(camproj_distortion_model_count(CAMPROJ_DISTORTION_MEI), 5);
+    ck_assert_str_eq(camproj_distortion_model_name(CAMPROJ_DISTORTION_THIN_PRISM_FISHEYE),
+                     "thin_prism_fisheye");
+}
+END_TEST
+
 int main(void)
 {
     Suite *s = suite_create("options");
@@ -294,5 +335,8 @@ int main(void)
     tcase_add_test(tc, rays_and_cloud_options);
     tcase_add_test(tc, new_camera_and_stereo_options);
     suite_add_tcase(s, tc);
+    TCase *names = tcase_create("names");
+    tcase_add_test(names, names_round_trip);
+    suite_add_tcase(s, names);
     return run_suite(s);
 }

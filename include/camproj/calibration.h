@@ -182,8 +182,8 @@ CAMPROJ_API camproj_calibration_format camproj_calibration_format_from_path(cons
 CAMPROJ_API const char *camproj_calibration_format_name(camproj_calibration_format format);
 
 /** The inverse of camproj_calibration_format_name() (also "yaml", "yml", "json", "txt");
- *  returns 0 and leaves `*out` alone for an unknown name. */
-CAMPROJ_API int camproj_calibration_format_parse(const char *name, camproj_calibration_format *out);
+ *  returns false and leaves `*out` alone for an unknown name. */
+CAMPROJ_API bool camproj_calibration_format_parse(const char *name, camproj_calibration_format *out);
 
 #ifdef __cplusplus
 }

@@ -24,6 +24,7 @@
 #ifndef CAMPROJ_CAMERA_H
 #define CAMPROJ_CAMERA_H
 
+#include <stdbool.h>
 #include <stdint.h>
 
 #include "camproj/distortion.h"
@@ -79,6 +80,11 @@ typedef enum camproj_camera_model {
     CAMPROJ_CAMERA_WEAK_PERSPECTIVE = 1, /**< scaled orthographic at a reference depth */
     CAMPROJ_CAMERA_AFFINE = 2,           /**< general affine, last row (0 0 0 1) */
 } camproj_camera_model;
+
+/** "perspective", "weak_perspective", "affine"; "unknown" otherwise. Never NULL. */
+CAMPROJ_API const char *camproj_camera_model_name(camproj_camera_model model);
+/** The model a name of camproj_camera_model_name() names; false otherwise. */
+CAMPROJ_API bool camproj_camera_model_parse(const char *name, camproj_camera_model *out);
 
 typedef enum camproj_image_plane {
     /** Virtual image plane in front of the centre: u = f x / z (OpenCV, the default). */

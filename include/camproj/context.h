@@ -162,6 +162,9 @@ typedef enum camproj_device_type {
 /** "host", "discrete_gpu", "integrated_gpu", "virtual_gpu", "vulkan_cpu", "other";
  *  "unknown" for another value. Never NULL; static storage. */
 CAMPROJ_API const char *camproj_device_type_name(camproj_device_type type);
+/** The type a name of camproj_device_type_name() names; false (and *out untouched) for
+ *  any other string or NULL. */
+CAMPROJ_API bool camproj_device_type_parse(const char *name, camproj_device_type *out);
 
 /** What a context runs on. Strings are owned by the context. */
 typedef struct camproj_context_info {
@@ -224,6 +227,8 @@ CAMPROJ_API camproj_status camproj_context_get_info(const camproj_context *ctx,
 
 /** "auto", "cpu", "vulkan"; "unknown" otherwise. Never NULL. */
 CAMPROJ_API const char *camproj_backend_name(camproj_backend backend);
+/** The backend "auto", "cpu" or "vulkan" names; false (and *out untouched) otherwise. */
+CAMPROJ_API bool camproj_backend_parse(const char *name, camproj_backend *out);
 
 #ifdef __cplusplus
 }

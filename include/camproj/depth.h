@@ -28,6 +28,7 @@
 #ifndef CAMPROJ_DEPTH_H
 #define CAMPROJ_DEPTH_H
 
+#include <stdbool.h>
 #include <stdint.h>
 
 #include "camproj/camera.h"
@@ -52,6 +53,11 @@ typedef enum camproj_depth_measure {
      *  with z <= 0, which a z image leaves out with the default min_depth: use the range. */
     CAMPROJ_DEPTH_RANGE = 1,
 } camproj_depth_measure;
+
+/** "z", "range"; "unknown" otherwise. Never NULL. */
+CAMPROJ_API const char *camproj_depth_measure_name(camproj_depth_measure measure);
+/** The measure a name of camproj_depth_measure_name() names; false otherwise. */
+CAMPROJ_API bool camproj_depth_measure_parse(const char *name, camproj_depth_measure *out);
 
 /**
  * Options of camproj_render_depth(). Zero-initialised it is the default: z, every depth

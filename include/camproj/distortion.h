@@ -84,6 +84,8 @@
 #ifndef CAMPROJ_DISTORTION_H
 #define CAMPROJ_DISTORTION_H
 
+#include <stdbool.h>
+
 #include "camproj/status.h"
 #include "camproj/types.h"
 
@@ -124,8 +126,8 @@ typedef struct camproj_distortion {
 CAMPROJ_API const char *camproj_distortion_model_name(camproj_distortion_model model);
 
 /** The model named `name` (camproj_distortion_model_name()'s spelling) into `*out`:
- *  1 if known, else 0 and `*out` untouched. */
-CAMPROJ_API int camproj_distortion_model_parse(const char *name, camproj_distortion_model *out);
+ *  true if known, else false and `*out` untouched. */
+CAMPROJ_API bool camproj_distortion_model_parse(const char *name, camproj_distortion_model *out);
 
 /** The fixed coefficient count of `model`: 0 for none, for Brown-Conrady (whose count is
  *  4, 5, 8, 12 or 14) and for an unknown value. */

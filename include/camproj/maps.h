@@ -59,6 +59,11 @@ typedef enum camproj_view_projection {
     CAMPROJ_VIEW_STEREOGRAPHIC = 3,
 } camproj_view_projection;
 
+/** "pinhole", "cylindrical", "equirectangular", "stereographic"; "unknown" otherwise. */
+CAMPROJ_API const char *camproj_view_projection_name(camproj_view_projection projection);
+/** The projection a name of camproj_view_projection_name() names; false otherwise. */
+CAMPROJ_API bool camproj_view_projection_parse(const char *name, camproj_view_projection *out);
+
 /** Options of camproj_undistort_map() and of undistorters; a zero-initialised struct (or
  *  NULL) is the default: no rectification, the camera's own intrinsics, a pinhole view. */
 typedef struct camproj_map_options {

@@ -30,6 +30,8 @@
 #ifndef CAMPROJ_REMAP_H
 #define CAMPROJ_REMAP_H
 
+#include <stdbool.h>
+
 #include "camproj/context.h"
 #include "camproj/image.h"
 #include "camproj/status.h"
@@ -50,6 +52,15 @@ typedef enum camproj_border {
     CAMPROJ_BORDER_REPLICATE = 1,
     CAMPROJ_BORDER_TRANSPARENT = 2,
 } camproj_border;
+
+/** "bilinear", "nearest", "bicubic"; "unknown" otherwise. Never NULL. */
+CAMPROJ_API const char *camproj_interpolation_name(camproj_interpolation interpolation);
+/** The interpolation a name of camproj_interpolation_name() names; false otherwise. */
+CAMPROJ_API bool camproj_interpolation_parse(const char *name, camproj_interpolation *out);
+/** "constant", "replicate", "transparent"; "unknown" otherwise. Never NULL. */
+CAMPROJ_API const char *camproj_border_name(camproj_border border);
+/** The border a name of camproj_border_name() names; false otherwise. */
+CAMPROJ_API bool camproj_border_parse(const char *name, camproj_border *out);
 
 typedef struct camproj_remap_options {
     camproj_interpolation interpolation;

@@ -42,6 +42,7 @@
 #ifndef CAMPROJ_RIG_H
 #define CAMPROJ_RIG_H
 
+#include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
 
@@ -60,6 +61,11 @@ typedef enum camproj_rig_format {
     CAMPROJ_RIG_KALIBR = 1, /**< camchain.yaml (.yaml, .yml) */
     CAMPROJ_RIG_BASALT = 2, /**< calibration JSON (.json) */
 } camproj_rig_format;
+
+/** "kalibr", "basalt", "auto"; "unknown" otherwise. Never NULL. */
+CAMPROJ_API const char *camproj_rig_format_name(camproj_rig_format format);
+/** The inverse of camproj_rig_format_name(); false (and *out untouched) otherwise. */
+CAMPROJ_API bool camproj_rig_format_parse(const char *name, camproj_rig_format *out);
 
 typedef struct camproj_rig_camera {
     camproj_intrinsics intrinsics; /**< pixels, zero skew */

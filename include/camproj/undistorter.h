@@ -26,6 +26,8 @@
 #ifndef CAMPROJ_UNDISTORTER_H
 #define CAMPROJ_UNDISTORTER_H
 
+#include <stdbool.h>
+
 #include "camproj/camera.h"
 #include "camproj/context.h"
 #include "camproj/image.h"
@@ -40,6 +42,11 @@ typedef enum camproj_undistorter_mode {
     CAMPROJ_UNDISTORTER_MAP = 0,   /**< a map computed once and kept */
     CAMPROJ_UNDISTORTER_FUSED = 1, /**< no map: source positions computed per frame */
 } camproj_undistorter_mode;
+
+/** "map", "fused"; "unknown" otherwise. Never NULL. */
+CAMPROJ_API const char *camproj_undistorter_mode_name(camproj_undistorter_mode mode);
+/** The mode a name of camproj_undistorter_mode_name() names; false otherwise. */
+CAMPROJ_API bool camproj_undistorter_mode_parse(const char *name, camproj_undistorter_mode *out);
 
 /** Options of camproj_undistorter_create(). A zero-initialised struct is the default (no
  *  rectification, the camera's size, bilinear with a constant 0 border, MAP mode), as is

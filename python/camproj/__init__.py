@@ -21,8 +21,18 @@ arguments are also ``ValueError``, missing files ``OSError``...).
 """
 
 from ._camproj import (  # noqa: F401  (the public API)
+    BACKENDS,
+    BORDERS,
+    CALIBRATION_FORMATS,
+    CAMERA_MODELS,
+    DEPTH_MEASURES,
     DEPTH_NO_POINT,
+    DEVICE_TYPES,
     DISTORTION_MODELS,
+    INTERPOLATIONS,
+    RIG_FORMATS,
+    UNDISTORTER_MODES,
+    VIEW_PROJECTIONS,
     AtInfinityError,
     BufferOverlapError,
     Camera,
@@ -70,5 +80,8 @@ __all__ = [
     "FileError", "ParseError",
     "default_context", "read_calibration", "write_calibration", "remap",
     "status_name", "list_devices", "DISTORTION_MODELS", "DEPTH_NO_POINT",
+    "BACKENDS", "DEVICE_TYPES", "INTERPOLATIONS", "BORDERS", "VIEW_PROJECTIONS",
+    "DEPTH_MEASURES", "UNDISTORTER_MODES", "CAMERA_MODELS", "CALIBRATION_FORMATS",
+    "RIG_FORMATS",
     "library_version",
 ]

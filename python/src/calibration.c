@@ -13,9 +13,7 @@ static int format_arg(PyObject *obj, camproj_calibration_format *out)
     const char *s = PyUnicode_Check(obj) ? PyUnicode_AsUTF8(obj) : NULL;
     if (!s || (strcmp(s, "auto") != 0 && !camproj_calibration_format_parse(s, out))) {
         PyErr_Clear();
-        PyErr_Format(PyExc_ValueError, "format must be 'auto', 'opencv-yaml', 'opencv-json', "
-                                       "'ros-yaml' or 'colmap-text', not %R", obj);
-        return -1;
+        return cpy_parse_choice(obj, "format", cpy_calibration_format_names.names, 0);
     }
     return 0;
 }

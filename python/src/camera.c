@@ -12,21 +12,6 @@
 
 PyTypeObject *cpy_camera_type;
 
-/* From the library's list of lens models, so that a model added there is known here. */
-#define CPY_MAX_LENS_MODELS 64
-const char *cpy_distortion_names[CPY_MAX_LENS_MODELS + 1];
-
-static void distortion_names_init(void)
-{
-    int n = 0;
-    while (n < CPY_MAX_LENS_MODELS &&
-           strcmp(camproj_distortion_model_name((camproj_distortion_model)n), "unknown") != 0) {
-        cpy_distortion_names[n] = camproj_distortion_model_name((camproj_distortion_model)n);
-        n++;
-    }
-    cpy_distortion_names[n] = NULL;
-}
-static const char *const model_names[] = {"perspective", "weak_perspective", "affine", NULL};
 static const char *const plane_names[] = {"front", "inverted", NULL};
 
 PyObject *cpy_camera_wrap(const camproj_camera *cam)
@@ -249,7 +234,7 @@ static PyObject *camera_perspective(PyObject *cls, PyObject *args, PyObject *kw)
     if (!PyArg_ParseTupleAndKeywords(args, kw, "O|OO$OOOOOO:Camera.perspective", names, &k, &model,
                                      &d, &rvec, &tvec, &r, &t, &size, &plane))
         return NULL;
-    int m = cpy_parse_choice(model, "distortion", cpy_distortion_names, 0);
+    int m = cpy_parse_choice(model, "distortion", cpy_distortion_names.names, 0);
     if (m < 0)
         return NULL;
     return make_perspective(k, m, d, rvec, tvec, r, t, size, plane);
@@ -396,7 +381,7 @@ static PyObject *camera_balanced_new_K(PyObject *self, PyObject *args, PyObject 
 
 static PyObject *get_model(PyObject *self, void *u)
 {
-    return PyUnicode_FromString(model_names[CAM(self)->model]);
+    return PyUnicode_FromString(cpy_camera_model_names.names[CAM(self)->model]);
 }
 static PyObject *get_plane(PyObject *self, void *u)
 {
@@ -470,7 +455,7 @@ static PyObject *camera_repr(PyObject *self)
     else
         snprintf(text, sizeof text,
                  "<camproj.Camera %s, fx %.6g fy %.6g cx %.6g cy %.6g, lens %s (%u), size %ux%u>",
-                 model_names[c->model], c->intrinsics.fx, c->intrinsics.fy, c->intrinsics.cx,
+                 cpy_camera_model_names.names[c->model], c->intrinsics.fx, c->intrinsics.fy, c->intrinsics.cx,
                  c->intrinsics.cy, camproj_distortion_model_name(c->distortion.model), c->distortion.count,
                  c->image_width, c->image_height);
     return PyUnicode_FromString(text);
@@ -658,7 +643,6 @@ int cpy_camera_init_type(PyObject *module)
 {
     static PyType_Spec spec = {"camproj.Camera", sizeof(cpy_camera), 0, Py_TPFLAGS_DEFAULT,
                                camera_slots};
-    distortion_names_init();
     cpy_camera_type = (PyTypeObject *)PyType_FromSpec(&spec);
     if (!cpy_camera_type)
         return -1;

@@ -139,9 +139,19 @@ int cpy_camera_init_type(PyObject *module);
 PyObject *cpy_camera_wrap(const camproj_camera *cam);
 /* The camera of a Camera argument; -1 with TypeError. */
 int cpy_camera_of(PyObject *obj, const char *arg, camproj_camera *out);
-/* Lens model names (camproj_distortion_model_name()), index = the C enum, NULL-terminated;
- * filled by cpy_camera_init_type. */
-extern const char *cpy_distortion_names[];
+/* The names of a library enumeration (names.c), index = the C enum value (the formats' from
+ * 1: 0 is "auto"), NULL-terminated for cpy_parse_choice. Filled by cpy_names_init, which
+ * also adds them to the module as tuples (camproj.BACKENDS, ...). */
+#define CPY_MAX_NAMES 32
+typedef struct cpy_names {
+    const char *names[CPY_MAX_NAMES + 1];
+    int count;
+} cpy_names;
+extern cpy_names cpy_backend_names, cpy_device_type_names, cpy_interpolation_names,
+    cpy_border_names, cpy_view_projection_names, cpy_depth_measure_names,
+    cpy_undistorter_mode_names, cpy_camera_model_names, cpy_distortion_names,
+    cpy_calibration_format_names, cpy_rig_format_names;
+int cpy_names_init(PyObject *module);
 int cpy_intrinsics_from_K(PyObject *k, const char *arg, camproj_intrinsics *out);
 PyObject *cpy_intrinsics_to_K(const camproj_intrinsics *k);
 /* An image size (width, height) from any 2-sequence of integers below 2^32; None: 0 x 0.

@@ -6,9 +6,6 @@
 
 #include "camproj_python.h"
 
-static const char *const measure_names[] = {"z", "range", NULL};
-static const char *const interpolation_names[] = {"bilinear", "nearest", "bicubic", NULL};
-static const char *const border_names[] = {"constant", "replicate", "transparent", NULL};
 
 #define FLOATS ((1u << CAMPROJ_SCALAR_FLOAT32) | (1u << CAMPROJ_SCALAR_FLOAT64))
 #define DEPTH_IMAGES ((1u << CAMPROJ_PIXEL_F32) | (1u << CAMPROJ_PIXEL_U16))
@@ -40,7 +37,7 @@ static int visibility_options(PyObject *measure, PyObject *tolerance, PyObject *
                               unsigned radius, camproj_visibility_options *o)
 {
     *o = camproj_visibility_options_default();
-    int m = cpy_parse_choice(measure, "measure", measure_names, 0);
+    int m = cpy_parse_choice(measure, "measure", cpy_depth_measure_names.names, 0);
     if (m < 0)
         return -1;
     o->depth.measure = (camproj_depth_measure)m;
@@ -139,8 +136,8 @@ PyObject *cpy_camera_sample_colors(PyObject *self, PyObject *args, PyObject *kw)
                                      &tolerance, &relative, &radius, &measure, &out, &ctx))
         return NULL;
     camproj_color_options o = camproj_color_options_default();
-    int i = cpy_parse_choice(interp, "interpolation", interpolation_names, 0);
-    int b = cpy_parse_choice(border, "border", border_names, 0);
+    int i = cpy_parse_choice(interp, "interpolation", cpy_interpolation_names.names, 0);
+    int b = cpy_parse_choice(border, "border", cpy_border_names.names, 0);
     if (i < 0 || b < 0 || visibility_options(measure, tolerance, relative, radius, &o.visibility) < 0)
         return NULL;
     o.sampling.interpolation = (camproj_interpolation)i;

@@ -24,7 +24,6 @@ static void destroy_now(cpy_context *c)
     }
 }
 
-static const char *const backend_names[] = {"auto", "cpu", "vulkan", NULL};
 
 static int context_init(PyObject *self, PyObject *args, PyObject *kw)
 {
@@ -40,7 +39,7 @@ static int context_init(PyObject *self, PyObject *args, PyObject *kw)
         return -1;
     }
     camproj_context_options p = camproj_context_options_default();
-    int b = cpy_parse_choice(backend, "backend", backend_names, 0);
+    int b = cpy_parse_choice(backend, "backend", cpy_backend_names.names, 0);
     if (b < 0)
         return -1;
     p.backend = (camproj_backend)b;

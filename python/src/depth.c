@@ -6,7 +6,6 @@
 
 #include "camproj_python.h"
 
-static const char *const measure_names[] = {"z", "range", NULL};
 
 PyObject *cpy_camera_render_depth(PyObject *self, PyObject *args, PyObject *kw)
 {
@@ -24,7 +23,7 @@ PyObject *cpy_camera_render_depth(PyObject *self, PyObject *args, PyObject *kw)
                                      &out, &ctx))
         return NULL;
     o.splat_radius = radius;
-    int m = cpy_parse_choice(measure, "measure", measure_names, 0);
+    int m = cpy_parse_choice(measure, "measure", cpy_depth_measure_names.names, 0);
     if (m < 0)
         return NULL;
     o.measure = (camproj_depth_measure)m;

@@ -8,11 +8,6 @@
 #define IMAGE_TYPES ((1u << CAMPROJ_PIXEL_U8) | (1u << CAMPROJ_PIXEL_U16) | (1u << CAMPROJ_PIXEL_F32))
 #define F32_IMAGES (1u << CAMPROJ_PIXEL_F32)
 
-static const char *const projection_names[] = {"pinhole", "cylindrical", "equirectangular",
-                                               "stereographic", NULL};
-static const char *const interpolation_names[] = {"bilinear", "nearest", "bicubic", NULL};
-static const char *const border_names[] = {"constant", "replicate", "transparent", NULL};
-static const char *const mode_names[] = {"map", "fused", NULL};
 
 PyTypeObject *cpy_undistorter_type;
 
@@ -30,7 +25,7 @@ int cpy_map_options(PyObject *r, PyObject *new_k, PyObject *projection, cpy_map_
             return -1;
         out->new_intrinsics = &st->k;
     }
-    int p = cpy_parse_choice(projection, "projection", projection_names, 0);
+    int p = cpy_parse_choice(projection, "projection", cpy_view_projection_names.names, 0);
     if (p < 0)
         return -1;
     out->projection = (camproj_view_projection)p;
@@ -125,8 +120,8 @@ static int remap_options(PyObject *interp, PyObject *border, PyObject *value,
                          camproj_remap_options *o)
 {
     *o = camproj_remap_options_default();
-    int i = cpy_parse_choice(interp, "interpolation", interpolation_names, 0);
-    int b = cpy_parse_choice(border, "border", border_names, 0);
+    int i = cpy_parse_choice(interp, "interpolation", cpy_interpolation_names.names, 0);
+    int b = cpy_parse_choice(border, "border", cpy_border_names.names, 0);
     if (i < 0 || b < 0)
         return -1;
     o->interpolation = (camproj_interpolation)i;
@@ -306,7 +301,7 @@ static int undistorter_init(PyObject *self, PyObject *args, PyObject *kw)
         cpy_map_options(r, nk, proj, &st, &p.map) < 0 || size_arg(size, &cam, &w, &h) < 0 ||
         remap_options(interp, border, value, &p.remap) < 0)
         return -1;
-    int m = cpy_parse_choice(mode, "mode", mode_names, 0);
+    int m = cpy_parse_choice(mode, "mode", cpy_undistorter_mode_names.names, 0);
     if (m < 0)
         return -1;
     p.mode = (camproj_undistorter_mode)m;

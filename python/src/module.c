@@ -294,20 +294,9 @@ static PyMethodDef module_methods[] = {
 
 static int module_exec(PyObject *m)
 {
-    if (cpy_errors_init(m) < 0 || make_status_enum(m) < 0 || make_results(m) < 0 ||
+    if (cpy_names_init(m) < 0 || cpy_errors_init(m) < 0 || make_status_enum(m) < 0 || make_results(m) < 0 ||
         cpy_context_init_type(m) < 0 || cpy_camera_init_type(m) < 0 ||
         cpy_images_init_types(m) < 0 || cpy_resident_init_type(m) < 0)
-        return -1;
-    PyObject *models = PyTuple_New(0);
-    for (int i = 0; models && cpy_distortion_names[i]; i++) {
-        PyObject *name = PyUnicode_FromString(cpy_distortion_names[i]);
-        if (!name || _PyTuple_Resize(&models, i + 1) < 0) {
-            Py_XDECREF(name);
-            return -1;
-        }
-        PyTuple_SET_ITEM(models, i, name);
-    }
-    if (!models || PyModule_AddObject(m, "DISTORTION_MODELS", models) < 0)
         return -1;
     if (PyModule_AddStringConstant(m, "library_version", camproj_version_string()) < 0)
         return -1;

@@ -31,6 +31,8 @@ assert camproj.__file__.startswith(sys.prefix), camproj.__file__
 cam = camproj.Camera.opencv(np.array([[500., 0, 320], [0, 500, 240], [0, 0, 1]]), size=(640, 480))
 uv, depth, status = cam.project(np.array([[0.0, 0.0, 2.0], [0.1, 0.2, 1.0]]), ctx=camproj.Context("cpu"))
 assert np.allclose(uv, [[320, 240], [370, 340]]) and (status == camproj.Status.OK).all()
+stub = open(os.path.join(os.path.dirname(camproj.__file__), "__init__.pyi")).read()
+assert "@STATUS@" not in stub and '"brown_conrady"' in stub, "the installed stubs were not generated"
 print("installed:", camproj.__file__)
 """
 subprocess.check_call([python, "-c", check], env=env, cwd=scratch)

@@ -142,7 +142,7 @@ def test_help_tells_units_shapes_and_statuses():
 
 
 def test_stubs_name_every_public_object():
-    stub = open(os.path.join(SOURCE, "python", "camproj", "__init__.pyi")).read()
+    stub = open(os.path.join(os.path.dirname(camproj.__file__), "__init__.pyi")).read()
     for name in camproj.__all__:
         assert name in stub, name
     for name in dir(camproj.Camera):

@@ -39,29 +39,6 @@ camproj_status cp_report(const camproj_context *ctx, const char *function, campr
     return status;
 }
 
-const char *camproj_backend_name(camproj_backend backend)
-{
-    switch (backend) {
-    case CAMPROJ_BACKEND_AUTO: return "auto";
-    case CAMPROJ_BACKEND_CPU: return "cpu";
-    case CAMPROJ_BACKEND_VULKAN: return "vulkan";
-    }
-    return "unknown";
-}
-
-const char *camproj_device_type_name(camproj_device_type type)
-{
-    switch (type) {
-    case CAMPROJ_DEVICE_HOST: return "host";
-    case CAMPROJ_DEVICE_DISCRETE_GPU: return "discrete_gpu";
-    case CAMPROJ_DEVICE_INTEGRATED_GPU: return "integrated_gpu";
-    case CAMPROJ_DEVICE_VIRTUAL_GPU: return "virtual_gpu";
-    case CAMPROJ_DEVICE_VULKAN_CPU: return "vulkan_cpu";
-    case CAMPROJ_DEVICE_OTHER: return "other";
-    }
-    return "unknown";
-}
-
 camproj_status camproj_context_create(const camproj_context_options *params, camproj_context **out)
 {
     CP_CHECK_NOT_NULL(out, "out");

@@ -17,7 +17,7 @@
 static unsigned model_count(camproj_distortion_model model)
 {
     switch (model) {
-#define CP_COUNT_CASE(id, name, count)                                                             \
+#define CP_COUNT_CASE(id, name, count, kind, formats)                                                             \
     case CAMPROJ_DISTORTION_##id: return count;
         CP_LENS_MODELS(CP_COUNT_CASE)
 #undef CP_COUNT_CASE
@@ -28,7 +28,7 @@ static unsigned model_count(camproj_distortion_model model)
 static bool known_model(camproj_distortion_model model)
 {
     switch (model) {
-#define CP_KNOWN_CASE(id, name, count)                                                             \
+#define CP_KNOWN_CASE(id, name, count, kind, formats)                                                             \
     case CAMPROJ_DISTORTION_##id: return true;
         CP_LENS_MODELS(CP_KNOWN_CASE)
 #undef CP_KNOWN_CASE
@@ -39,7 +39,7 @@ static bool known_model(camproj_distortion_model model)
 const char *camproj_distortion_model_name(camproj_distortion_model model)
 {
     switch (model) {
-#define CP_NAME_CASE(id, name, count)                                                              \
+#define CP_NAME_CASE(id, name, count, kind, formats)                                                              \
     case CAMPROJ_DISTORTION_##id: return name;
         CP_LENS_MODELS(CP_NAME_CASE)
 #undef CP_NAME_CASE
@@ -47,24 +47,24 @@ const char *camproj_distortion_model_name(camproj_distortion_model model)
     return "unknown";
 }
 
-int camproj_distortion_model_parse(const char *name, camproj_distortion_model *out)
+bool camproj_distortion_model_parse(const char *name, camproj_distortion_model *out)
 {
     static const struct {
         const char *name;
         camproj_distortion_model model;
     } models[] = {
-#define CP_PARSE_ROW(id, text, count) {text, CAMPROJ_DISTORTION_##id},
+#define CP_PARSE_ROW(id, text, count, kind, formats) {text, CAMPROJ_DISTORTION_##id},
         CP_LENS_MODELS(CP_PARSE_ROW)
 #undef CP_PARSE_ROW
     };
     if (!name || !out)
-        return 0;
+        return false;
     for (size_t i = 0; i < sizeof models / sizeof models[0]; i++)
         if (strcmp(models[i].name, name) == 0) {
             *out = models[i].model;
-            return 1;
+            return true;
         }
-    return 0;
+    return false;
 }
 
 unsigned camproj_distortion_model_count(camproj_distortion_model model)

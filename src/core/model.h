@@ -7,6 +7,7 @@
 #include "camproj/distortion.h"
 #include "camproj/maps.h"
 #include "camproj/status.h"
+#include "core/lens_models.h"
 
 #include "camproj_model.h"
 
@@ -19,19 +20,20 @@ _Static_assert(CP_STATUS_OUTSIDE_IMAGE == CAMPROJ_POINT_OUTSIDE_IMAGE, "status i
 _Static_assert(CP_MODEL_PERSPECTIVE == CAMPROJ_CAMERA_PERSPECTIVE, "model ids");
 _Static_assert(CP_MODEL_WEAK_PERSPECTIVE == CAMPROJ_CAMERA_WEAK_PERSPECTIVE, "model ids");
 _Static_assert(CP_MODEL_AFFINE == CAMPROJ_CAMERA_AFFINE, "model ids");
-_Static_assert(CP_LENS_NONE == CAMPROJ_DISTORTION_NONE, "lens ids");
 _Static_assert(CP_VIEW_PINHOLE == CAMPROJ_VIEW_PINHOLE, "view ids");
 _Static_assert(CP_VIEW_CYLINDRICAL == CAMPROJ_VIEW_CYLINDRICAL, "view ids");
 _Static_assert(CP_VIEW_EQUIRECTANGULAR == CAMPROJ_VIEW_EQUIRECTANGULAR, "view ids");
 _Static_assert(CP_VIEW_STEREOGRAPHIC == CAMPROJ_VIEW_STEREOGRAPHIC, "view ids");
-_Static_assert(CP_LENS_BROWN_CONRADY == CAMPROJ_DISTORTION_BROWN_CONRADY, "lens ids");
-_Static_assert(CP_LENS_KANNALA_BRANDT == CAMPROJ_DISTORTION_KANNALA_BRANDT, "lens ids");
-_Static_assert(CP_LENS_UNIFIED == CAMPROJ_DISTORTION_UNIFIED, "lens ids");
-_Static_assert(CP_LENS_EXTENDED_UNIFIED == CAMPROJ_DISTORTION_EXTENDED_UNIFIED, "lens ids");
-_Static_assert(CP_LENS_DOUBLE_SPHERE == CAMPROJ_DISTORTION_DOUBLE_SPHERE, "lens ids");
-_Static_assert(CP_LENS_FOV == CAMPROJ_DISTORTION_FOV, "lens ids");
-_Static_assert(CP_LENS_MEI == CAMPROJ_DISTORTION_MEI, "lens ids");
-_Static_assert(CP_LENS_FISHEYE624 == CAMPROJ_DISTORTION_FISHEYE624, "lens ids");
-_Static_assert(CP_LENS_THIN_PRISM_FISHEYE == CAMPROJ_DISTORTION_THIN_PRISM_FISHEYE, "lens ids");
+
+/* Every lens of the list (core/lens_models.h) has the public enum's value in the shaders,
+ * and the ids' order keeps cp_lens_takes_ray() one comparison: RAY lenses come last. */
+#define CP_LENS_ID_ASSERTS(id, name, count, kind, formats)                                         \
+    _Static_assert(CP_LENS_##id == CAMPROJ_DISTORTION_##id, "lens id of " name);                   \
+    _Static_assert((CP_LENS_KIND_##kind == CP_LENS_KIND_RAY) == (CP_LENS_##id >= CP_LENS_UNIFIED), \
+                   "cp_lens_takes_ray() of " name);
+CP_LENS_MODELS(CP_LENS_ID_ASSERTS)
+#undef CP_LENS_ID_ASSERTS
+_Static_assert(CP_LENS_MODEL_COUNT == CP_LENS_THIN_PRISM_FISHEYE + 1,
+               "the shaders' CP_LENS_* ids are the list's, in its order");
 
 #endif

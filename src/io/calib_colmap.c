@@ -9,6 +9,7 @@
 
 #include "core/error.h"
 #include "io/calib_internal.h"
+#include "io/formats.h"
 
 typedef enum lens_kind {
     LENS_NONE,
@@ -204,6 +205,7 @@ camproj_status cp_write_colmap(const camproj_calibration *cal, cp_text *text)
     unsigned lens_count = 0;
     const char *model;
     int single_focal = 0;
+    CP_TRY(cp_format_check_lens(CP_IN_COLMAP, NULL, d->model));
     if (d->model == CAMPROJ_DISTORTION_FOV || d->model == CAMPROJ_DISTORTION_THIN_PRISM_FISHEYE ||
         d->model == CAMPROJ_DISTORTION_FISHEYE624) {
         /* The same parameters in the same order. */
@@ -212,13 +214,6 @@ camproj_status cp_write_colmap(const camproj_calibration *cal, cp_text *text)
             m++;
         model = models[m].name;
         lens_count = d->count;
-    } else if (d->model != CAMPROJ_DISTORTION_NONE &&
-               d->model != CAMPROJ_DISTORTION_BROWN_CONRADY &&
-               d->model != CAMPROJ_DISTORTION_KANNALA_BRANDT) {
-        return cp_error(CAMPROJ_ERROR_UNSUPPORTED,
-                        "COLMAP has no model for the lens %s (unified, extended_unified, "
-                        "double_sphere and mei are in Kalibr's and Basalt's files)",
-                        camproj_distortion_model_name(d->model));
     } else if (d->model == CAMPROJ_DISTORTION_NONE) {
         model = same_f ? "SIMPLE_PINHOLE" : "PINHOLE";
         single_focal = same_f;

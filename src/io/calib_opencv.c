@@ -6,6 +6,7 @@
 
 #include "core/error.h"
 #include "io/calib_internal.h"
+#include "io/formats.h"
 
 static camproj_status read_u32(const cp_doc *doc, const char *key, uint32_t *out)
 {
@@ -193,12 +194,7 @@ static void matrix(writer *w, const char *name, const double *data, size_t rows,
 camproj_status cp_write_opencv(const camproj_calibration *cal, int json, cp_text *text)
 {
     const camproj_distortion_model lens = cal->distortion.model;
-    if (lens != CAMPROJ_DISTORTION_NONE && lens != CAMPROJ_DISTORTION_BROWN_CONRADY &&
-        lens != CAMPROJ_DISTORTION_KANNALA_BRANDT)
-        return cp_error(CAMPROJ_ERROR_UNSUPPORTED,
-                        "OpenCV's calibration files hold brown_conrady and kannala_brandt "
-                        "(fisheye) lenses, not %s",
-                        camproj_distortion_model_name(lens));
+    CP_TRY(cp_format_check_lens(CP_IN_OPENCV, NULL, lens));
     writer w = {text, json, 1};
     cp_text_printf(text, json ? "{" : "%%YAML:1.0\n---\n");
     if (cal->image_width) {

@@ -4,6 +4,7 @@
 
 #include "core/error.h"
 #include "io/calib_internal.h"
+#include "io/formats.h"
 
 camproj_status cp_read_ros(const cp_doc *doc, camproj_calibration *out)
 {
@@ -95,12 +96,7 @@ static void matrix(cp_text *text, const char *key, const double *data, size_t ro
 camproj_status cp_write_ros(const camproj_calibration *cal, cp_text *text)
 {
     const camproj_distortion *d = &cal->distortion;
-    if (d->model != CAMPROJ_DISTORTION_NONE && d->model != CAMPROJ_DISTORTION_BROWN_CONRADY &&
-        d->model != CAMPROJ_DISTORTION_KANNALA_BRANDT)
-        return cp_error(CAMPROJ_ERROR_UNSUPPORTED,
-                        "ROS camera_info holds plumb_bob, rational_polynomial and equidistant "
-                        "lenses, not %s",
-                        camproj_distortion_model_name(d->model));
+    CP_TRY(cp_format_check_lens(CP_IN_ROS, NULL, d->model));
     const char *model = "plumb_bob";
     size_t n = d->model == CAMPROJ_DISTORTION_NONE ? 0 : 5; /* ROS: an empty D is no lens */
     if (d->model == CAMPROJ_DISTORTION_KANNALA_BRANDT) {

@@ -107,43 +107,7 @@ camproj_status camproj_calibration_get_camera(const camproj_calibration *cal, si
                                            cal->image_width, cal->image_height, out);
 }
 
-/* ---- formats by name and extension ---- */
-
-static const struct {
-    const char *name;
-    camproj_calibration_format format;
-} format_names[] = {
-    {"auto", CAMPROJ_CALIBRATION_AUTO},
-    {"opencv-yaml", CAMPROJ_CALIBRATION_OPENCV_YAML},
-    {"opencv-json", CAMPROJ_CALIBRATION_OPENCV_JSON},
-    {"ros", CAMPROJ_CALIBRATION_ROS_YAML},
-    {"colmap", CAMPROJ_CALIBRATION_COLMAP_TEXT},
-    {"yaml", CAMPROJ_CALIBRATION_OPENCV_YAML},
-    {"yml", CAMPROJ_CALIBRATION_OPENCV_YAML},
-    {"opencv", CAMPROJ_CALIBRATION_OPENCV_YAML},
-    {"json", CAMPROJ_CALIBRATION_OPENCV_JSON},
-    {"txt", CAMPROJ_CALIBRATION_COLMAP_TEXT},
-};
-
-const char *camproj_calibration_format_name(camproj_calibration_format format)
-{
-    for (size_t i = 0; i < 5; i++)
-        if (format_names[i].format == format)
-            return format_names[i].name;
-    return "unknown";
-}
-
-int camproj_calibration_format_parse(const char *name, camproj_calibration_format *out)
-{
-    if (!name || !out)
-        return 0;
-    for (size_t i = 0; i < sizeof format_names / sizeof format_names[0]; i++)
-        if (strcmp(format_names[i].name, name) == 0) {
-            *out = format_names[i].format;
-            return 1;
-        }
-    return 0;
-}
+/* ---- formats by extension ---- */
 
 camproj_calibration_format camproj_calibration_format_from_path(const char *path)
 {

@@ -8,6 +8,7 @@
 #include "camproj/rotation.h"
 #include "core/error.h"
 #include "io/calib_internal.h"
+#include "io/formats.h"
 #include "io/rig_internal.h"
 
 /* A Basalt camera_type: its lens and the names of its parameters after fx fy cx cy. */
@@ -150,10 +151,12 @@ camproj_status cp_write_basalt(const camproj_rig *rig, cp_text *text)
         for (size_t t = 0; t < TYPE_COUNT; t++)
             if (types[t].lens == d->model)
                 chosen[i] = &types[t];
-        if (!chosen[i])
-            return cp_error(CAMPROJ_ERROR_UNSUPPORTED,
-                            "camera %zu: Basalt has no camera for the lens %s", i,
-                            camproj_distortion_model_name(d->model));
+        char what[32];
+        snprintf(what, sizeof what, "camera %zu", i);
+        CP_TRY(cp_format_check_lens(CP_IN_BASALT, what, d->model));
+        if (!chosen[i]) /* the list and the table above disagree */
+            return cp_error(CAMPROJ_ERROR_UNSUPPORTED, "camera %zu: no Basalt type for the lens %s",
+                            i, camproj_distortion_model_name(d->model));
         if (d->model == CAMPROJ_DISTORTION_BROWN_CONRADY && !cp_calib_zero_from(d, 8))
             return cp_error(CAMPROJ_ERROR_UNSUPPORTED,
                             "camera %zu: Basalt's pinhole-radtan8 has 8 coefficients (9 to %u are "

@@ -8,6 +8,7 @@
 
 #include "core/error.h"
 #include "io/calib_internal.h"
+#include "io/formats.h"
 #include "io/rig_internal.h"
 
 /* A Kalibr camera model: its intrinsics' count, and where fu fv pu pv start. */
@@ -204,6 +205,9 @@ camproj_status cp_write_kalibr(const camproj_rig *rig, cp_text *text)
     for (size_t i = 0; i < rig->camera_count; i++) {
         const camproj_rig_camera *c = &rig->cameras[i];
         const camproj_distortion *d = &c->distortion;
+        char what[32];
+        snprintf(what, sizeof what, "camera %zu", i);
+        CP_TRY(cp_format_check_lens(CP_IN_KALIBR, what, d->model));
         const double focal[4] = {c->intrinsics.fx, c->intrinsics.fy, c->intrinsics.cx,
                                  c->intrinsics.cy};
         double intr[6], coeffs[4] = {0};
@@ -240,10 +244,9 @@ camproj_status cp_write_kalibr(const camproj_rig *rig, cp_text *text)
             intr[0] = d->coeffs[0];
             intr[1] = d->model == CAMPROJ_DISTORTION_UNIFIED ? 1.0 : d->coeffs[1];
             break;
-        default:
-            return cp_error(CAMPROJ_ERROR_UNSUPPORTED,
-                            "camera %zu: Kalibr has no camera for the lens %s", i,
-                            camproj_distortion_model_name(d->model));
+        default: /* the list and this switch disagree */
+            return cp_error(CAMPROJ_ERROR_UNSUPPORTED, "camera %zu: no Kalibr model for the lens %s",
+                            i, camproj_distortion_model_name(d->model));
         }
         memcpy(intr + (n_intr - 4), focal, sizeof focal);
         cp_text_printf(text, "cam%zu:\n  camera_model: %s\n  intrinsics: ", i, model);

@@ -30,6 +30,7 @@
 
 #include "camproj/image.h"
 #include "camproj/remap.h"
+#include "core/lens_models.h"
 #include "core/model.h"
 
 #include "camproj_gpu.h"
@@ -56,7 +57,7 @@ enum {
 _Static_assert(CP_SPEC_VARIANT_BITS <= 8, "the boolean bits end where the fields begin");
 _Static_assert(CP_VK_MASK_CAMERA_FLAGS >= (CP_FLAG_TILT | CP_FLAG_IMAGE_BOUNDS | CP_FLAG_RATIONAL),
                "every camera flag is part of the variant key");
-_Static_assert(CP_VK_MASK_LENS >= CP_LENS_THIN_PRISM_FISHEYE, "every lens is part of the key");
+_Static_assert(CP_VK_MASK_LENS >= CP_LENS_MODEL_COUNT - 1, "every lens is part of the key");
 #define CP_VK_FIELD(name, value) (((uint32_t)(value)&CP_VK_MASK_##name) << CP_VK_SHIFT_##name)
 /* The camera-kind part of a variant key. */
 #define CP_VK_VARIANT_CAMERA(model, lens, flags)                                                   \

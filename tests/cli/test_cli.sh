@@ -83,7 +83,7 @@ usage)
     expect 2 "--depth: expected a .png or .tif" "$CAMPROJ" cloud --calib "$calib" --depth d.jpg -o c.ply
     expect 2 "--frame: expected world or camera" "$CAMPROJ" cloud --calib "$calib" --depth d.png --frame up -o c.ply
     expect 2 "expected IN and OUT" "$CAMPROJ" convert "$calib"
-    expect 2 "--to: expected opencv-yaml" "$CAMPROJ" convert "$calib" x.xml --to xml
+    expect 2 "--to: expected one of opencv-yaml, opencv-json, ros, colmap, kalibr, basalt, got \"xml\"" "$CAMPROJ" convert "$calib" x.xml --to xml
     expect 2 "cannot tell the format" "$CAMPROJ" convert "$calib" x.xml
     expect 2 "expected projection, undistortion, models or all" "$CAMPROJ" bench bogus
     expect 2 "takes no arguments" "$CAMPROJ" info extra
@@ -175,7 +175,7 @@ usage)
     printf 'x,y,z\n1,2,3\n1,2\n' >pts.csv
     expect 1 "pts.csv:3: expected a point" "$CAMPROJ" project --calib "$calib" --points pts.csv
     printf '1 FOV 640 480 500 500 320 240 0.9\n' >cameras.txt
-    expect 1 "OpenCV's calibration files hold brown_conrady and kannala_brandt (fisheye) lenses, not fov" "$CAMPROJ" convert cameras.txt out.yml
+    expect 1 "OpenCV YAML/JSON has no camera for the lens fov (it holds none, brown_conrady, kannala_brandt)" "$CAMPROJ" convert cameras.txt out.yml
     printf '%%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\ncamera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [ 500, 1.5, 320, 0, 500, 240, 0, 0, 1 ]\n' >skew.yml
     expect 1 "COLMAP cameras have no skew" "$CAMPROJ" convert skew.yml cameras_out.txt
     expect 1 "skew.yml: --board needs board_width, board_height and square_size" "$CAMPROJ" project --calib skew.yml --board
@@ -228,7 +228,7 @@ convert)
     ok "$CAMPROJ" convert camchain.yaml cam1.txt --camera 1
     grep -q "^1 OPENCV_FISHEYE 640 480 " cam1.txt || fail "cam1.txt: $(tail -1 cam1.txt)"
     expect 1 "the rig has 2 cameras" "$CAMPROJ" convert camchain.yaml x.txt --camera 5
-    expect 1 "COLMAP has no model for the lens double_sphere" "$CAMPROJ" convert basalt.json cam0.txt
+    expect 1 "COLMAP has no camera for the lens double_sphere" "$CAMPROJ" convert basalt.json cam0.txt
     ok "$CAMPROJ" convert cam1.txt single.yaml --to kalibr
     grep -q "distortion_model: equidistant" single.yaml || fail "single.yaml: not a camchain"
     expect 1 "Kalibr's radtan has k1 k2 p1 p2 only" "$CAMPROJ" convert d.txt bad.yaml --to kalibr

@@ -30,16 +30,25 @@ camproj_calibration_format format_option(const cli::Args &args, const char *opti
     if (!args.has(option))
         return CAMPROJ_CALIBRATION_AUTO;
     const std::string name = args.get(option);
-    if (name == "kalibr" || name == "basalt") {
-        *rig = name == "kalibr" ? CAMPROJ_RIG_KALIBR : CAMPROJ_RIG_BASALT;
+    camproj_rig_format r = CAMPROJ_RIG_AUTO;
+    if (camproj_rig_format_parse(name.c_str(), &r) && r != CAMPROJ_RIG_AUTO) {
+        *rig = r;
         return CAMPROJ_CALIBRATION_AUTO;
     }
     camproj_calibration_format f = CAMPROJ_CALIBRATION_AUTO;
-    if (!camproj_calibration_format_parse(name.c_str(), &f) || f == CAMPROJ_CALIBRATION_AUTO)
-        throw cli::UsageError(std::string(option) +
-                              ": expected opencv-yaml, opencv-json, ros, colmap, kalibr or "
-                              "basalt, got \"" +
+    if (!camproj_calibration_format_parse(name.c_str(), &f) || f == CAMPROJ_CALIBRATION_AUTO) {
+        // The formats' own names, from the library's lists.
+        std::string expected;
+        for (int i = 1; std::strcmp(camproj_calibration_format_name(camproj_calibration_format(i)),
+                                    "unknown") != 0;
+             i++)
+            expected += std::string(camproj_calibration_format_name(camproj_calibration_format(i))) + ", ";
+        for (int i = 1; std::strcmp(camproj_rig_format_name(camproj_rig_format(i)), "unknown") != 0; i++)
+            expected += std::string(camproj_rig_format_name(camproj_rig_format(i))) + ", ";
+        expected.resize(expected.size() - 2);
+        throw cli::UsageError(std::string(option) + ": expected one of " + expected + ", got \"" +
                               name + "\"");
+    }
     return f;
 }
 
