@@ -16,8 +16,8 @@ if(NOT Python3_Development.Module_FOUND)
 endif()
 
 set(CAMPROJ_PYTHON_SOURCES
-  src/arrays.c src/calibration.c src/camera.c src/colors.c src/context.c src/depth.c src/errors.c
-  src/images.c src/module.c src/names.c src/points.c src/resident.c)
+  src/arguments.c src/arrays.c src/calibration.c src/camera.c src/colors.c src/context.c src/depth.c src/errors.c
+  src/images.c src/module.c src/names.c src/points.c src/resident.c src/results.c)
 Python3_add_library(camproj_python MODULE WITH_SOABI ${CAMPROJ_PYTHON_SOURCES})
 set_target_properties(camproj_python PROPERTIES
   OUTPUT_NAME _camproj

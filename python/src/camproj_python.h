@@ -1,7 +1,8 @@
 /* The CPython extension camproj._camproj: what its files share.
  *
- * One job per file: module.c (the module, its constants and functions), errors.c (the
- * exception hierarchy over camproj_status), arrays.c (buffer-protocol views of the caller's
+ * One job per file: module.c (the module and its functions), results.c (Status, counts,
+ * the result types), arguments.c (choices and out= tuples), names.c (the library's
+ * enumerations' names), errors.c (the exception hierarchy over camproj_status), arrays.c (buffer-protocol views of the caller's
  * arrays, and the bounded streaming of layouts the library cannot read in place),
  * context.c (Context and the default context), camera.c (Camera and its constructors),
  * points.c (the per-point bulk calls), images.c (maps, remap, Undistorter), depth.c
@@ -29,16 +30,23 @@ extern _Thread_local const char *cpy_binding_error;
 /* Raises `status` with a message of the binding's own; NULL. */
 PyObject *cpy_raise_msg(camproj_status status, const char *fmt, ...);
 
-/* ---- module.c ---- */
-/* The Status IntEnum and the result types (struct sequences). */
+/* ---- results.c ---- */
+/* The Status IntEnum and the result types (struct sequences), added to the module. */
 extern PyObject *cpy_status_enum;
 extern PyTypeObject *cpy_projection_type, *cpy_points_result_type, *cpy_map_result_type,
     *cpy_depth_result_type, *cpy_jacobians_type, *cpy_colors_type, *cpy_visibility_type;
+int cpy_status_enum_init(PyObject *module);
+int cpy_results_init(PyObject *module);
 /* A dict {Status: count} of the statuses that occurred, or NULL with an exception. */
 PyObject *cpy_counts_dict(const camproj_point_counts *c);
 void cpy_counts_add(camproj_point_counts *sum, const camproj_point_counts *c);
+
+/* ---- arguments.c ---- */
 /* Parses a name among `names` (NULL-terminated) for argument `arg`; -1 with ValueError. */
 int cpy_parse_choice(PyObject *value, const char *arg, const char *const *names, int fallback);
+/* `out` as a tuple (or list) of 1 to `n` entries into items[] (the rest NULL; `min`
+ * required); -1 with TypeError / ValueError naming `what`. */
+int cpy_out_items(PyObject *out, size_t min, size_t n, const char *what, PyObject **items);
 
 /* ---- arrays.c ---- */
 /* A caller's array of `count` elements of `components` float32 / float64 (or uint8)
@@ -157,9 +165,6 @@ PyObject *cpy_intrinsics_to_K(const camproj_intrinsics *k);
 /* An image size (width, height) from any 2-sequence of integers below 2^32; None: 0 x 0.
  * -1 with ValueError / TypeError. */
 int cpy_size_from(PyObject *size, uint32_t *w, uint32_t *h);
-/* `out` as a tuple (or list) of 1 to `n` entries into items[] (the rest NULL; `min`
- * required); -1 with TypeError / ValueError naming `what`. */
-int cpy_out_items(PyObject *out, size_t min, size_t n, const char *what, PyObject **items);
 
 /* ---- points.c, images.c, depth.c (Camera methods) ---- */
 PyObject *cpy_camera_project(PyObject *self, PyObject *args, PyObject *kw);
