@@ -13,10 +13,15 @@ add_executable(camproj_tool
   camproj/cmd_convert.cpp
   camproj/cmd_bench.cpp
   camproj/image_io.cpp
-  bench_project.cpp
-  bench_clouds.cpp
-  bench_undistort.cpp
-  bench_wide_angle.cpp)
+  bench/bench_projection.cpp
+  bench/bench_contexts.cpp
+  bench/bench_layouts.cpp
+  bench/bench_jacobians.cpp
+  bench/bench_points.cpp
+  bench/bench_depth.cpp
+  bench/bench_clouds.cpp
+  bench/bench_undistortion.cpp
+  bench/bench_models.cpp)
 set_target_properties(camproj_tool PROPERTIES OUTPUT_NAME camproj)
 # libjpeg (libjpeg-dev) checks JPEG streams before OpenCV decodes them (image_io.cpp).
 find_package(JPEG REQUIRED)
@@ -29,7 +34,7 @@ target_compile_definitions(camproj_tool PRIVATE
   CAMPROJ_TOOL_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/tools/scripts")
 if(CAMPROJ_VULKAN)
   # The projection benchmark measures the device's copy bandwidth (the memory bound).
-  target_sources(camproj_tool PRIVATE vk_bandwidth.cpp)
+  target_sources(camproj_tool PRIVATE bench/vk_bandwidth.cpp)
   target_include_directories(camproj_tool SYSTEM PRIVATE ${VULKAN_HEADERS_DIR})
   target_compile_definitions(camproj_tool PRIVATE CAMPROJ_TOOL_HAVE_VULKAN=1)
 endif()

@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "../bench_util.h"
+#include "../bench/harness.h"
 #include "cli.h"
 #include "commands.h"
 

@@ -11,7 +11,7 @@
 #include <random>
 #include <vector>
 
-#include "bench_util.h"
+#include "harness.h"
 
 namespace
 {

@@ -21,8 +21,8 @@
 #include <thread>
 #include <vector>
 
-#include "bench_util.h"
-#include "camproj/mat_view.h"
+#include "harness.h"
+#include "../camproj/mat_view.h"
 
 namespace
 {
@@ -102,37 +102,14 @@ void remap_matrix(camproj_context *cpu, int w, int h, const cv::Mat &m1, const c
 
 int bench_undistortion(int argc, char **argv, Report &report)
 {
-    unsigned threads = std::max(1u, std::thread::hardware_concurrency());
-    int repeats = 7;
-    bool want_vulkan = true;
-    std::vector<std::pair<int, int>> sizes = {{1920, 1080}, {3840, 2160}};
-    for (int i = 1; i < argc; i++) {
-        std::string a = argv[i];
-        if (a == "--threads" && i + 1 < argc)
-            threads = static_cast<unsigned>(std::atoi(argv[++i]));
-        else if (a == "--repeats" && i + 1 < argc)
-            repeats = std::atoi(argv[++i]);
-        else if (a == "--no-vulkan")
-            want_vulkan = false;
-        else if (a == "--size" && i + 1 < argc) {
-            int w = 0, h = 0;
-            if (std::sscanf(argv[++i], "%dx%d", &w, &h) != 2 || w < 1 || h < 1) {
-                std::fprintf(stderr, "--size: expected WxH, got %s\n", argv[i]);
-                return 2;
-            }
-            sizes = {{w, h}};
-        } else {
-            std::fprintf(stderr,
-                         "usage: camproj bench %s [--threads T] [--repeats R] [--no-vulkan] "
-                         "[--size WxH] [--json]\n",
-                         argv[0]);
-            return 2;
-        }
-    }
-    if (threads < 1 || repeats < 1) {
-        std::fprintf(stderr, "threads and repeats must be >= 1\n");
+    BenchOptions o;
+    o.sizes = {{1920, 1080}, {3840, 2160}};
+    if (!parse_bench_options(argc, argv, TAKES_SIZE, o))
         return 2;
-    }
+    const unsigned threads = o.threads;
+    const int repeats = o.repeats;
+    const bool want_vulkan = o.want_vulkan;
+    const std::vector<std::pair<int, int>> &sizes = o.sizes;
     report.threads = threads;
     cv::setNumThreads(static_cast<int>(threads));
 

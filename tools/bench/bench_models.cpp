@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-#include "bench_util.h"
+#include "harness.h"
 
 namespace
 {
@@ -66,25 +66,14 @@ void bench_wide_angle(camproj_context *cpu, camproj_context *gpu, size_t n, int 
 
 int bench_models(int argc, char **argv, Report &report)
 {
-    size_t n = 1000000;
-    unsigned threads = std::max(1u, std::thread::hardware_concurrency());
-    int repeats = 7;
-    bool want_vulkan = true;
-    for (int i = 1; i < argc; i++) {
-        std::string a = argv[i];
-        if (a == "--points" && i + 1 < argc)
-            n = std::strtoull(argv[++i], nullptr, 10);
-        else if (a == "--threads" && i + 1 < argc)
-            threads = unsigned(std::atoi(argv[++i]));
-        else if (a == "--repeats" && i + 1 < argc)
-            repeats = std::atoi(argv[++i]);
-        else if (a == "--no-vulkan")
-            want_vulkan = false;
-        else
-            return 2;
-    }
-    if (n == 0 || threads < 1 || repeats < 1)
+    BenchOptions o;
+    o.points = {1000000};
+    if (!parse_bench_options(argc, argv, TAKES_POINTS, o))
         return 2;
+    const size_t n = o.points.front();
+    const unsigned threads = o.threads;
+    const int repeats = o.repeats;
+    const bool want_vulkan = o.want_vulkan;
     report.threads = threads;
     cv::setNumThreads(int(threads));
     camproj_context *cpu = nullptr, *gpu = nullptr;

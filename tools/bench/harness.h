@@ -1,4 +1,5 @@
-// Helpers shared by the benchmark programs: medians of timed runs, and failing loudly.
+// The harness every benchmark of `camproj bench` shares: its options, medians of timed
+// runs, failing loudly, the report (a table or JSON lines) and the contexts it times.
 #pragma once
 
 #include <camproj/camproj.h>
@@ -10,7 +11,80 @@
 #include <string>
 #include <cstdlib>
 #include <functional>
+#include <string>
+#include <thread>
+#include <utility>
 #include <vector>
+
+// The options of one benchmark. Every benchmark takes --threads T (default: all
+// processors), --repeats R (timed runs per figure, default 7) and --no-vulkan; the ones in
+// `takes` also --points N (TAKES_POINTS) or N[,N...] (TAKES_POINT_LIST), --float32 and
+// --size WxH. The fields hold the defaults when parsing starts.
+enum BenchTakes : unsigned { TAKES_POINTS = 1, TAKES_POINT_LIST = 2, TAKES_FLOAT32 = 4, TAKES_SIZE = 8 };
+struct BenchOptions {
+    unsigned threads = std::max(1u, std::thread::hardware_concurrency());
+    int repeats = 7;
+    bool want_vulkan = true;
+    bool use_float = false;
+    std::vector<size_t> points;
+    std::vector<std::pair<int, int>> sizes;
+};
+
+// Parses argv[1..] (argv[0] is the benchmark's name) into `o`; false after a message on
+// standard error, for an unknown option, a malformed value or a count below 1.
+inline bool parse_bench_options(int argc, char **argv, unsigned takes, BenchOptions &o)
+{
+    for (int i = 1; i < argc; i++) {
+        const std::string a = argv[i];
+        const bool has_value = i + 1 < argc;
+        if (a == "--threads" && has_value) {
+            o.threads = static_cast<unsigned>(std::atoi(argv[++i]));
+        } else if (a == "--repeats" && has_value) {
+            o.repeats = std::atoi(argv[++i]);
+        } else if (a == "--no-vulkan") {
+            o.want_vulkan = false;
+        } else if (a == "--float32" && (takes & TAKES_FLOAT32)) {
+            o.use_float = true;
+        } else if (a == "--points" && has_value && (takes & (TAKES_POINTS | TAKES_POINT_LIST))) {
+            o.points.clear();
+            const std::string list = argv[++i];
+            for (size_t pos = 0; pos <= list.size();) {
+                size_t end = list.find(',', pos);
+                if (end == std::string::npos)
+                    end = list.size();
+                o.points.push_back(std::strtoull(list.substr(pos, end - pos).c_str(), nullptr, 10));
+                pos = end + 1;
+            }
+            if (!(takes & TAKES_POINT_LIST) && o.points.size() != 1) {
+                std::fprintf(stderr, "--points: one count, got %s\n", list.c_str());
+                return false;
+            }
+        } else if (a == "--size" && has_value && (takes & TAKES_SIZE)) {
+            int w = 0, h = 0;
+            if (std::sscanf(argv[++i], "%dx%d", &w, &h) != 2 || w < 1 || h < 1) {
+                std::fprintf(stderr, "--size: expected WxH, got %s\n", argv[i]);
+                return false;
+            }
+            o.sizes = {{w, h}};
+        } else {
+            std::fprintf(stderr, "usage: camproj bench %s [--threads T] [--repeats R] [--no-vulkan]%s%s%s "
+                                 "[--json]\n",
+                         argv[0],
+                         (takes & TAKES_POINT_LIST) ? " [--points N[,N...]]"
+                         : (takes & TAKES_POINTS)   ? " [--points N]"
+                                                    : "",
+                         (takes & TAKES_FLOAT32) ? " [--float32]" : "",
+                         (takes & TAKES_SIZE) ? " [--size WxH]" : "");
+            return false;
+        }
+    }
+    if (o.threads < 1 || o.repeats < 1 ||
+        std::find(o.points.begin(), o.points.end(), size_t{0}) != o.points.end()) {
+        std::fprintf(stderr, "threads, repeats and point counts must be >= 1\n");
+        return false;
+    }
+    return true;
+}
 
 // Median wall time of `repeats` runs of `fn`, after one warm-up run that pages in buffers
 // and wakes thread pools.
