@@ -107,26 +107,6 @@ camproj_status camproj_calibration_get_camera(const camproj_calibration *cal, si
                                            cal->image_width, cal->image_height, out);
 }
 
-/* ---- formats by extension ---- */
-
-camproj_calibration_format camproj_calibration_format_from_path(const char *path)
-{
-    if (!path)
-        return CAMPROJ_CALIBRATION_AUTO;
-    const char *slash = strrchr(path, '/');
-    const char *dot = strrchr(slash ? slash : path, '.');
-    if (!dot)
-        return CAMPROJ_CALIBRATION_AUTO;
-    dot++;
-    if (strcmp(dot, "yml") == 0 || strcmp(dot, "yaml") == 0)
-        return CAMPROJ_CALIBRATION_OPENCV_YAML;
-    if (strcmp(dot, "json") == 0)
-        return CAMPROJ_CALIBRATION_OPENCV_JSON;
-    if (strcmp(dot, "txt") == 0)
-        return CAMPROJ_CALIBRATION_COLMAP_TEXT;
-    return CAMPROJ_CALIBRATION_AUTO;
-}
-
 /* ---- reading ---- */
 
 /* COLMAP's text is lines of columns: its first data line starts with a digit. */
@@ -244,8 +224,25 @@ camproj_status camproj_calibration_read(const char *path, camproj_calibration_fo
 
 /* ---- writing ---- */
 
-static camproj_status check_for_writing(const camproj_calibration *cal)
+/* The writer of each one-camera format (formats checked by the caller). */
+static camproj_status write_calibration_text(const void *object, int format, cp_text *text)
 {
+    const camproj_calibration *cal = object;
+    switch ((camproj_calibration_format)format) {
+    case CAMPROJ_CALIBRATION_OPENCV_JSON: return cp_write_opencv(cal, 1, text);
+    case CAMPROJ_CALIBRATION_ROS_YAML: return cp_write_ros(cal, text);
+    case CAMPROJ_CALIBRATION_COLMAP_TEXT: return cp_write_colmap(cal, text);
+    default: return cp_write_opencv(cal, 0, text);
+    }
+}
+
+static camproj_status check_for_writing(const camproj_calibration *cal,
+                                        camproj_calibration_format format)
+{
+    if (format == CAMPROJ_CALIBRATION_AUTO || (unsigned)format > CAMPROJ_CALIBRATION_COLMAP_TEXT)
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
+                        "writing needs a format (opencv-yaml, opencv-json, ros or colmap), got %d",
+                        (int)format);
     camproj_camera camera;
     CP_TRY(camproj_calibration_get_camera(cal, CAMPROJ_CALIBRATION_NO_VIEW, &camera));
     if (cal->view_count && !cal->views)
@@ -282,28 +279,8 @@ camproj_status camproj_calibration_write_memory(const camproj_calibration *cal,
     CP_CHECK_NOT_NULL(cal, "calibration");
     CP_CHECK_NOT_NULL(size, "size");
     *size = 0;
-    if (format == CAMPROJ_CALIBRATION_AUTO || (unsigned)format > CAMPROJ_CALIBRATION_COLMAP_TEXT)
-        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
-                        "writing needs a format (opencv-yaml, opencv-json, ros or colmap), got %d",
-                        (int)format);
-    CP_TRY(check_for_writing(cal));
-    cp_c_locale locale;
-    if (!cp_c_locale_enter(&locale))
-        return cp_error(CAMPROJ_ERROR_OUT_OF_MEMORY, "cannot create the C locale");
-    cp_text text = {0};
-    camproj_status status;
-    switch (format) {
-    case CAMPROJ_CALIBRATION_OPENCV_JSON: status = cp_write_opencv(cal, 1, &text); break;
-    case CAMPROJ_CALIBRATION_ROS_YAML: status = cp_write_ros(cal, &text); break;
-    case CAMPROJ_CALIBRATION_COLMAP_TEXT: status = cp_write_colmap(cal, &text); break;
-    default: status = cp_write_opencv(cal, 0, &text); break;
-    }
-    cp_c_locale_leave(&locale);
-    if (status != CAMPROJ_OK) {
-        cp_text_discard(&text);
-        return status;
-    }
-    return cp_text_finish(&text, data, size);
+    CP_TRY(check_for_writing(cal, format));
+    return cp_text_render(write_calibration_text, cal, (int)format, data, size);
 }
 
 camproj_status camproj_calibration_write(const camproj_calibration *cal, const char *path,
@@ -319,10 +296,6 @@ camproj_status camproj_calibration_write(const camproj_calibration *cal, const c
                             ".json or .txt, or name the format)",
                             path);
     }
-    char *data = NULL;
-    size_t size = 0;
-    CP_TRY(camproj_calibration_write_memory(cal, format, &data, &size));
-    camproj_status status = cp_write_file(path, data, size);
-    free(data);
-    return status;
+    CP_TRY(check_for_writing(cal, format));
+    return cp_text_render_file(write_calibration_text, cal, (int)format, path);
 }

@@ -7,16 +7,65 @@
 
 #include "core/error.h"
 
-const char *camproj_calibration_format_name(camproj_calibration_format format)
-{
-    switch (format) {
-    case CAMPROJ_CALIBRATION_AUTO: return "auto";
+#define CP_PASTE_(a, b) a##b
+#define CP_PASTE(a, b) CP_PASTE_(a, b)
+
+/* A list's name function, and the format a file name's extension says (yml and yaml are
+ * one), for camproj_calibration_format and camproj_rig_format alike. */
 #define CP_FORMAT_NAME_CASE(id, bit, what, name, extension)                                        \
-    case CAMPROJ_CALIBRATION_##id: return name;
-        CP_CALIBRATION_FORMATS(CP_FORMAT_NAME_CASE)
-#undef CP_FORMAT_NAME_CASE
+    case CP_PASTE(PREFIX, id): return name;
+#define CP_FORMAT_FUNCTIONS(LIST, type, prefix, PREFIX_)                                           \
+    const char *camproj_##prefix##_name(type format)                                               \
+    {                                                                                              \
+        switch (format) {                                                                          \
+        case PREFIX_##AUTO: return "auto";                                                         \
+            LIST(CP_FORMAT_NAME_CASE)                                                              \
+        }                                                                                          \
+        return "unknown";                                                                          \
+    }                                                                                              \
+    static type prefix##_of_extension(const char *ext)                                             \
+    {                                                                                              \
+        LIST(CP_FORMAT_EXTENSION_IF)                                                               \
+        return PREFIX_##AUTO;                                                                      \
     }
-    return "unknown";
+#define CP_FORMAT_EXTENSION_IF(id, bit, what, name, extension)                                     \
+    if (same_extension(ext, extension))                                                            \
+        return CP_PASTE(PREFIX, id);
+
+/* yml and yaml are one extension. */
+static bool same_extension(const char *ext, const char *wanted)
+{
+    if (!wanted)
+        return false;
+    const bool yaml = strcmp(ext, "yml") == 0 || strcmp(ext, "yaml") == 0;
+    const bool wanted_yaml = strcmp(wanted, "yml") == 0 || strcmp(wanted, "yaml") == 0;
+    return yaml ? wanted_yaml : strcmp(ext, wanted) == 0;
+}
+
+#define PREFIX CAMPROJ_CALIBRATION_
+CP_FORMAT_FUNCTIONS(CP_CALIBRATION_FORMATS, camproj_calibration_format, calibration_format,
+                    CAMPROJ_CALIBRATION_)
+#undef PREFIX
+#define PREFIX CAMPROJ_RIG_
+CP_FORMAT_FUNCTIONS(CP_RIG_FORMATS, camproj_rig_format, rig_format, CAMPROJ_RIG_)
+#undef PREFIX
+
+/* The extension of `path` (after the last dot of its last component), or "". */
+static const char *extension_of(const char *path)
+{
+    const char *slash = strrchr(path, '/');
+    const char *dot = strrchr(slash ? slash : path, '.');
+    return dot ? dot + 1 : "";
+}
+
+camproj_calibration_format camproj_calibration_format_from_path(const char *path)
+{
+    return path ? calibration_format_of_extension(extension_of(path)) : CAMPROJ_CALIBRATION_AUTO;
+}
+
+camproj_rig_format cp_rig_format_from_path(const char *path)
+{
+    return path ? rig_format_of_extension(extension_of(path)) : CAMPROJ_RIG_AUTO;
 }
 
 bool camproj_calibration_format_parse(const char *name, camproj_calibration_format *out)
@@ -44,18 +93,6 @@ bool camproj_calibration_format_parse(const char *name, camproj_calibration_form
             return true;
         }
     return false;
-}
-
-const char *camproj_rig_format_name(camproj_rig_format format)
-{
-    switch (format) {
-    case CAMPROJ_RIG_AUTO: return "auto";
-#define CP_RIG_NAME_CASE(id, bit, what, name, extension)                                           \
-    case CAMPROJ_RIG_##id: return name;
-        CP_RIG_FORMATS(CP_RIG_NAME_CASE)
-#undef CP_RIG_NAME_CASE
-    }
-    return "unknown";
 }
 
 bool camproj_rig_format_parse(const char *name, camproj_rig_format *out)

@@ -5,7 +5,8 @@
  *
  *   X(id, lens bit, what messages call it, the name users type, extension or NULL)
  *
- * The extension is the one writing with AUTO chooses the format by. */
+ * The extension is the one writing with AUTO chooses the format by (yml and yaml are one);
+ * OpenCV JSON owns .json among the one-camera formats, Basalt among the rig formats. */
 #ifndef CAMPROJ_IO_FORMATS_H
 #define CAMPROJ_IO_FORMATS_H
 
@@ -23,6 +24,10 @@
 #define CP_RIG_FORMATS(X)                                                                          \
     X(KALIBR, CP_IN_KALIBR, "Kalibr", "kalibr", "yaml")                                            \
     X(BASALT, CP_IN_BASALT, "Basalt", "basalt", "json")
+
+/* The rig format AUTO writes `path` in, from its extension (.yaml / .yml: Kalibr, .json:
+ * Basalt); AUTO when the extension says none. */
+camproj_rig_format cp_rig_format_from_path(const char *path);
 
 /* UNSUPPORTED, "<what>: <format> has no camera for the lens <name> (it holds ...)", unless
  * the format (a CP_IN_* bit) holds `model`. `what` may be NULL. */

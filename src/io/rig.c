@@ -12,6 +12,7 @@
 #include "core/error.h"
 #include "core/linalg.h"
 #include "io/file.h"
+#include "io/formats.h"
 #include "io/rig_internal.h"
 
 camproj_extrinsics cp_extrinsics_compose(const camproj_extrinsics *a, const camproj_extrinsics *b)
@@ -157,6 +158,12 @@ camproj_status camproj_rig_relative_pose(const camproj_rig *rig, size_t from, si
     return CAMPROJ_OK;
 }
 
+static camproj_status write_rig_text(const void *object, int format, cp_text *text)
+{
+    return format == CAMPROJ_RIG_KALIBR ? cp_write_kalibr(object, text)
+                                        : cp_write_basalt(object, text);
+}
+
 camproj_status camproj_rig_write_memory(const camproj_rig *rig, camproj_rig_format format,
                                         char **data, size_t *size)
 {
@@ -187,18 +194,7 @@ camproj_status camproj_rig_write_memory(const camproj_rig *rig, camproj_rig_form
                             "camera %zu: Kalibr and Basalt cameras have no skew (skew = %g)", i,
                             rig->cameras[i].intrinsics.skew);
     }
-    cp_c_locale locale;
-    if (!cp_c_locale_enter(&locale))
-        return cp_error(CAMPROJ_ERROR_OUT_OF_MEMORY, "cannot create the C locale");
-    cp_text text = {0};
-    camproj_status status =
-        format == CAMPROJ_RIG_KALIBR ? cp_write_kalibr(rig, &text) : cp_write_basalt(rig, &text);
-    cp_c_locale_leave(&locale);
-    if (status != CAMPROJ_OK) {
-        cp_text_discard(&text);
-        return status;
-    }
-    return cp_text_finish(&text, data, size);
+    return cp_text_render(write_rig_text, rig, (int)format, data, size);
 }
 
 camproj_status camproj_rig_write(const camproj_rig *rig, const char *path,
@@ -206,13 +202,8 @@ camproj_status camproj_rig_write(const camproj_rig *rig, const char *path,
 {
     CP_CHECK_NOT_NULL(path, "path");
     if (format == CAMPROJ_RIG_AUTO) {
-        const char *dot = strrchr(path, '.');
-        const char *slash = strrchr(path, '/');
-        if (dot && (!slash || dot > slash) && (strcmp(dot, ".yaml") == 0 || strcmp(dot, ".yml") == 0))
-            format = CAMPROJ_RIG_KALIBR;
-        else if (dot && (!slash || dot > slash) && strcmp(dot, ".json") == 0)
-            format = CAMPROJ_RIG_BASALT;
-        else
+        format = cp_rig_format_from_path(path);
+        if (format == CAMPROJ_RIG_AUTO)
             return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
                             "%s: cannot tell the format from the extension (.yaml for Kalibr, "
                             ".json for Basalt)",
@@ -222,6 +213,6 @@ camproj_status camproj_rig_write(const camproj_rig *rig, const char *path,
     size_t size = 0;
     CP_TRY(camproj_rig_write_memory(rig, format, &data, &size));
     camproj_status status = cp_write_file(path, data, size);
-    free(data);
+    camproj_free(data);
     return status;
 }

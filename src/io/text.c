@@ -1,4 +1,5 @@
 /* Text output of the calibration writers (see text.h). */
+#define _POSIX_C_SOURCE 200809L /* locale_t (io/file.h) */
 #include "io/text.h"
 
 #include <math.h>
@@ -8,6 +9,7 @@
 #include <string.h>
 
 #include "core/error.h"
+#include "io/file.h"
 
 static int reserve(cp_text *text, size_t extra)
 {
@@ -99,4 +101,31 @@ void cp_text_discard(cp_text *text)
     free(text->data);
     text->data = NULL;
     text->size = text->cap = 0;
+}
+
+camproj_status cp_text_render(cp_text_writer writer, const void *object, int format,
+                              char **data, size_t *size)
+{
+    cp_c_locale locale;
+    if (!cp_c_locale_enter(&locale))
+        return cp_error(CAMPROJ_ERROR_OUT_OF_MEMORY, "cannot create the C locale");
+    cp_text text = {0};
+    camproj_status status = writer(object, format, &text);
+    cp_c_locale_leave(&locale);
+    if (status != CAMPROJ_OK) {
+        cp_text_discard(&text);
+        return status;
+    }
+    return cp_text_finish(&text, data, size);
+}
+
+camproj_status cp_text_render_file(cp_text_writer writer, const void *object, int format,
+                                   const char *path)
+{
+    char *data = NULL;
+    size_t size = 0;
+    CP_TRY(cp_text_render(writer, object, format, &data, &size));
+    camproj_status status = cp_write_file(path, data, size);
+    free(data);
+    return status;
 }

@@ -23,4 +23,16 @@ void cp_text_quoted(cp_text *text, const char *value);
 camproj_status cp_text_finish(cp_text *text, char **data, size_t *size);
 void cp_text_discard(cp_text *text);
 
+/* One document's writer: `object` (a calibration, a rig) in `format` into `text`. */
+typedef camproj_status (*cp_text_writer)(const void *object, int format, cp_text *text);
+
+/* Runs `writer` in this thread's C locale and hands its NUL-terminated text to the caller
+ * (*data, *size; nothing on failure). */
+camproj_status cp_text_render(cp_text_writer writer, const void *object, int format,
+                              char **data, size_t *size);
+
+/* cp_text_render, then the text into the file at `path` (replacing it). */
+camproj_status cp_text_render_file(cp_text_writer writer, const void *object, int format,
+                                   const char *path);
+
 #endif
