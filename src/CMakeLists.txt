@@ -51,6 +51,7 @@ set(CAMPROJ_SOURCES
   host/visibility.c
   host/color_maps.c
   host/cloud_rows.c
+  host/cloud_rays.c
   host/jacobian_rows.c
   cpu/cpu_remap.c
   cpu/cpu_remap_rows.c

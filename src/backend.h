@@ -2,7 +2,9 @@
  *
  * Public entry points (src/api/) validate every argument once, prepare the camera and turn
  * the caller's views into a job; a backend only executes jobs. Backends therefore never
- * see invalid input, and the public API does not change with the backend. */
+ * see invalid input, and the public API does not change with the backend. The host layer
+ * (src/host/), which runs the same work for every backend, reaches the backend only
+ * through this table too. */
 #ifndef CAMPROJ_BACKEND_H
 #define CAMPROJ_BACKEND_H
 
@@ -136,12 +138,13 @@ typedef struct cp_backend_ops {
     camproj_status (*project_resident)(camproj_context *ctx, const cp_project_job *job,
                                        const camproj_resident_points *resident, cp_counts counts);
     /* Optional: the z-buffer on the device (the points' statuses in `counts`, as
-     * camproj_render_depth counts them). Without it, the API projects chunks with
-     * project_points (or project_resident) and z-buffers them on the host. */
+     * camproj_render_depth counts them). Without it, the host layer projects chunks
+     * with project_points and z-buffers them (host/zbuffer_render.c). */
     camproj_status (*render_depth)(camproj_context *ctx, const cp_depth_job *job,
                                    cp_counts counts);
     /* Optional: depth images to points with the rays in backend memory (made with
-     * resident_create). Without it, the rays stay on the host and the API multiplies. */
+     * resident_create). Without it, the rays stay on the host and the host layer multiplies
+     * (host/cloud_rows.c). */
     camproj_status (*depth_to_points)(camproj_context *ctx, const cp_to_points_job *job);
     camproj_status (*undistort_map)(camproj_context *ctx, const cp_map_job *job, cp_counts counts);
     camproj_status (*remap)(camproj_context *ctx, const cp_remap_job *job);

@@ -130,7 +130,7 @@ START_TEST(decompose_projection_matrix)
         camproj_mat34 p;
         CK_OK(camproj_camera_projection_matrix(&cam, &p));
         /* Any non-zero scale, either sign, is the same camera: also scales whose determinant
-         * overflows or underflows double (issue 11). */
+         * overflows or underflows double. */
         double extreme = i % 5 == 1 ? 1e200 : (i % 5 == 2 ? 1e-200 : 1.0);
         double scale = (i % 3 == 0 ? -1 : 1) * rng_uniform(&rng, 1e-3, 1e3) * extreme;
         for (int r = 0; r < 3; r++)
@@ -181,7 +181,7 @@ END_TEST
 START_TEST(weak_perspective)
 {
     {
-        /* Finite depths have a finite mean, even where their sum overflows (issue 11). */
+        /* Finite depths have a finite mean, even where their sum overflows. */
         camproj_intrinsics k = {500, 500, 0, 320, 240};
         camproj_camera cam;
         CK_OK(camproj_camera_init_perspective(&k, NULL, NULL, 0, 0, &cam));

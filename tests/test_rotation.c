@@ -130,7 +130,7 @@ START_TEST(quaternions)
 END_TEST
 
 /* Subnormal rotation vectors and axes: the rotation of a subnormal angle is the identity
- * to double precision, and a subnormal axis is still an axis (issue 11: 1 / |v|
+ * to double precision, and a subnormal axis is still an axis (1 / |v|
  * overflowed and gave an all-NaN matrix with status OK). */
 START_TEST(subnormal_vectors)
 {

@@ -579,7 +579,7 @@ START_TEST(extreme_new_intrinsics)
 }
 END_TEST
 
-/* The cases of results that do not fit the output (issue 11, item 2): the status says what
+/* The cases of results that do not fit the output: the status says what
  * was written, NONFINITE with NaN where a value would have been an infinity. */
 START_TEST(results_beyond_float_range)
 {

@@ -2,6 +2,7 @@
  * CPU reference: the device z-buffer in each of its forms (64-bit atomics, two 32-bit
  * passes, bands of rows, resident points), images larger than one binding and than one
  * allocation, 50M points streamed into 4K, and visibility, colours and depth-to-cloud. */
+#include <signal.h>
 #include <sys/resource.h>
 
 #include "vk_test_util.h"
@@ -692,6 +693,40 @@ START_TEST(larger_than_one_allocation)
 }
 END_TEST
 
+/* depth_cloud.h's ownership rule: rays in device memory are counted by their context, so
+ * destroying the context first stops the process with a message (context.h); host rays
+ * refer to no context and outlive it. */
+START_TEST(device_rays_before_their_context_abort)
+{
+    setenv("CAMPROJ_VULKAN_DEPTH_RAYS", "device", 1);
+    camproj_context *gpu = vulkan_context();
+    unsetenv("CAMPROJ_VULKAN_DEPTH_RAYS");
+    test_rng rng = {5150};
+    camproj_camera cam = make_camera(&rng, CAM_BC5);
+    camproj_depth_rays *rays = NULL;
+    CK_OK(camproj_depth_rays_create(gpu, &cam, NULL, &rays));
+    camproj_context_destroy(gpu); /* aborts */
+    ck_abort_msg("camproj_context_destroy returned with device rays alive");
+}
+END_TEST
+
+START_TEST(host_rays_outlive_their_context)
+{
+    setenv("CAMPROJ_VULKAN_DEPTH_RAYS", "host", 1);
+    camproj_context *gpu = vulkan_context();
+    unsetenv("CAMPROJ_VULKAN_DEPTH_RAYS");
+    test_rng rng = {5151};
+    camproj_camera cam = make_camera(&rng, CAM_BC5);
+    camproj_depth_rays *rays = NULL;
+    CK_OK(camproj_depth_rays_create(gpu, &cam, NULL, &rays));
+    vulkan_context_done(gpu);
+    uint32_t w = 0, h = 0;
+    camproj_depth_rays_get_size(rays, &w, &h);
+    ck_assert_uint_eq(w, cam.image_width);
+    camproj_depth_rays_destroy(rays);
+}
+END_TEST
+
 int main(void)
 {
     Suite *s = suite_create("vulkan depth");
@@ -701,6 +736,8 @@ int main(void)
     tcase_add_test(depth, fifty_million_points_into_4k);
     tcase_add_test(depth, scene_products_match_cpu);
     tcase_add_test(depth, larger_than_one_allocation);
+    tcase_add_test_raise_signal(depth, device_rays_before_their_context_abort, SIGABRT);
+    tcase_add_test(depth, host_rays_outlive_their_context);
     tcase_set_timeout(depth, 600);
     suite_add_tcase(s, depth);
     return vk_run_suite(s);

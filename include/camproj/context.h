@@ -29,7 +29,7 @@
  * writes it when it made new kernels. A missing, corrupt or foreign file only costs the
  * compilation. A cache passed with an imported device (camproj_vulkan_import) is used
  * instead and never written. (lavapipe keeps nothing in a pipeline cache, so there the file
- * saves no time; see docs/benchmarks.md.)
+ * saves no time; see docs/decisions/0013-lavapipe-kernel-costs.md.)
  *
  * Device choice (Vulkan): the most capable device is taken (discrete GPU, then integrated,
  * then virtual, then CPU), unless `vulkan_device` or the environment variable

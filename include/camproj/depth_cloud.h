@@ -25,8 +25,9 @@
  *   when a Vulkan context is created, overrides this choice for that context.
  *
  * Ownership: camproj_depth_rays_create() makes the object, camproj_depth_rays_destroy()
- * frees it (NULL is a no-op). Rays in device memory keep their context alive until they
- * are destroyed (as resident points do); host rays do not refer to it.
+ * frees it (NULL is a no-op). Rays in device memory are counted by their context, as
+ * resident points are: destroy them before it, or camproj_context_destroy() stops the
+ * process with a message (context.h). Host rays refer to no context and may outlive it.
  * Thread-safety: immutable after creation; may be used by concurrent calls.
  */
 #ifndef CAMPROJ_DEPTH_CLOUD_H

@@ -73,7 +73,7 @@ CAMPROJ_API const char *camproj_last_error_message(void);
  *   the range of the output's type (a float32 output receives no infinities: a value past
  *   +-FLT_MAX gets this status and NaN instead), or, on the Vulkan backend, which computes
  *   in float32, beyond float's range anywhere along the computation (docs/architecture.md,
- *   "Precision of the Vulkan backend", says where the backends may differ);
+ *   "Rules", says where the backends may differ);
  * - OUT_OF_DOMAIN: outside the lens model's valid (monotonic) domain;
  * - NOT_CONVERGED: the iterative undistortion missed its criterion;
  * - OUTSIDE_IMAGE: valid projection, but outside the image bounds;
@@ -94,7 +94,10 @@ CAMPROJ_API const char *camproj_last_error_message(void);
 
 /**
  * Outcome for one point of a bulk or single-point operation (the list above). Stored as
- * one byte per point. The CPU and GPU backends produce identical codes for the same input.
+ * one byte per point. The CPU and Vulkan backends give the same code for the same input
+ * except in the cases docs/architecture.md lists ("Where the backends may differ": cameras
+ * and values beyond float32, the solver far outside any image, thresholds within float
+ * rounding, ray lenses at their domain's edge), each asserted by the adversarial suites.
  */
 typedef enum camproj_point_status {
 #define CAMPROJ_POINT_STATUS_ENUM_(NAME, name, value) CAMPROJ_POINT_##NAME = value,

@@ -47,8 +47,8 @@ camproj_status cp_cpu_remap(camproj_context *ctx, const cp_remap_job *job)
     const bool simd = !scalar_rows && level >= CP_SIMD_AVX2;
     /* Fused: per thread, one row of x, y and status. Whole rows, not tiles: tiles of
      * 32x128, 16x256 and 8x512 pixels (OpenCV's remap blocks are 32x128) measured no
-     * faster at 1080p and 4K, and 8-bit bilinear 1.1-1.7x slower (docs/benchmarks.md,
-     * "Issue 12, fourth step"): rows already reuse the source lines their neighbours
+     * faster at 1080p and 4K, and 8-bit bilinear 1.1-1.7x slower (decision record
+     * 0007): rows already reuse the source lines their neighbours
      * loaded, and whole map rows keep the prefetcher on long runs. */
     unsigned char *scratch = NULL;
     const size_t row_bytes = (w * (2 * sizeof(float) + 1) + 63) & ~(size_t)63;

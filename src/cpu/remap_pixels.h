@@ -275,8 +275,8 @@ CP_INLINE void chunk_positions(const float *xs, const float *ys, size_t step, si
  * float rows spent half their time waiting for them. The rows below are the ones the next
  * dest rows read when the source moves down the image with the dest row, as it does for
  * undistortion and rectification; for a map that moves up (a vertical flip) the lines
- * are already loaded and the prefetches cost nothing measurable (docs/benchmarks.md,
- * "Issue 12, fifth step"). */
+ * are already loaded and the prefetches cost nothing measurable (decision record
+ * 0007). */
 #define CP_REMAP_PREFETCH_ROWS 3
 
 /* The address as an integer: a prefetch never faults, and one past the image's last row

@@ -31,8 +31,8 @@ static const cp_backend_ops vulkan_ops = {
 /* Depth rays in device memory (camproj_depth_rays_create) save each frame the rays' host
  * read where the device has memory and arithmetic of its own. On a CPU device (lavapipe)
  * its memory is the host's, so the packed depths and the points cross it twice more and a
- * 1080p frame took 42-45 ms against 4.5-7 ms multiplied on the host (docs/benchmarks.md,
- * "Issue 13"): there the rays stay on the host. CAMPROJ_VULKAN_DEPTH_RAYS=device or =host
+ * 1080p frame took 42-45 ms against 4.5-7 ms multiplied on the host (decision record
+ * 0006): there the rays stay on the host. CAMPROJ_VULKAN_DEPTH_RAYS=device or =host
  * overrides the choice (for tests of the kernel, and comparisons). */
 static bool rays_on_device(const cp_vk *vk)
 {

@@ -9,8 +9,8 @@
  * CP_VK_KERNEL(ID, file, local_size, batch, layout, variant_bits, warm_variant):
  *   ID            CP_VK_SHADER_<ID>
  *   file          shaders/<file>.comp
- *   local_size    default workgroup width. Measured on lavapipe (docs/benchmarks.md,
- *                 "Workgroup sizes"): projection and maps are bandwidth-bound and like
+ *   local_size    default workgroup width. Measured on lavapipe (decision record 0013):
+ *                 projection and maps are bandwidth-bound and like
  *                 wide groups; the iterative solvers diverge per point and prefer narrow
  *                 ones; real GPUs are fine with either. CAMPROJ_VULKAN_LOCAL_SIZE
  *                 overrides it (vk_pipelines.c).
