@@ -11,7 +11,7 @@ option(CAMPROJ_VULKAN "Build the Vulkan backend (needs Vulkan headers, glslang-t
 option(CAMPROJ_TEST_HOOKS "Compile the test hooks (CAMPROJ_TEST_* variables) into the library: the suites' comparisons of code paths and fault injection; off for a shipped build" OFF)
 option(CAMPROJ_BUILD_TESTS "Build the Check test suites (needs check and OpenCV)" ON)
 option(CAMPROJ_BUILD_TOOLS "Build the camproj tool and the benchmarks (needs OpenCV)" ON)
-option(CAMPROJ_FUZZ "Build the libFuzzer targets only (needs clang; see the README)" OFF)
+option(CAMPROJ_FUZZ "Build the libFuzzer targets only (needs clang; see the README, \"Fuzzing\")" OFF)
 option(CAMPROJ_PYTHON "Build the Python module camproj where Python's headers are found (python3-dev)" ON)
 option(CAMPROJ_SANITIZE_THREAD
        "Build with -fsanitize=thread (needs clang and LLVM's OpenMP, whose Archer tool tells ThreadSanitizer about OpenMP's synchronisation)"

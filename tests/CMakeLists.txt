@@ -97,3 +97,12 @@ set(CAMPROJ_SAMPLE_DATA /usr/share/doc/opencv-doc/examples/data CACHE PATH
 if(CAMPROJ_BUILD_TOOLS)
   add_subdirectory(cli)
 endif()
+
+# The documents' promises about the tree: the layout names every file, the environment
+# table every variable the library reads, and no document speaks of issues or steps.
+find_program(CAMPROJ_DOCS_PYTHON NAMES python3)
+if(CAMPROJ_DOCS_PYTHON)
+  add_test(NAME docs COMMAND ${CAMPROJ_DOCS_PYTHON}
+           ${PROJECT_SOURCE_DIR}/tools/scripts/check-docs.py ${PROJECT_SOURCE_DIR})
+  set_tests_properties(docs PROPERTIES LABELS cpu TIMEOUT 60)
+endif()
