@@ -44,8 +44,18 @@ add_dependencies(camproj_python camproj_python_files)
 
 # The type stubs, generated from the module just linked: their enumerations are the
 # module's, which come from the library's lists (python/gen_stubs.py).
+# Under AddressSanitizer the module needs ASan's runtime loaded first in the interpreter
+# that imports it (as the Python suite runs it), and Python's objects kept at exit are not
+# leaks of the module's.
+set(CAMPROJ_STUB_ENV "")
+if(CAMPROJ_SANITIZE)
+  execute_process(COMMAND ${CMAKE_C_COMPILER} -print-file-name=libasan.so
+                  OUTPUT_VARIABLE CAMPROJ_STUB_LIBASAN OUTPUT_STRIP_TRAILING_WHITESPACE)
+  set(CAMPROJ_STUB_ENV ${CMAKE_COMMAND} -E env LD_PRELOAD=${CAMPROJ_STUB_LIBASAN}
+      ASAN_OPTIONS=detect_leaks=0:verify_asan_link_order=0)
+endif()
 add_custom_command(TARGET camproj_python POST_BUILD
-  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/gen_stubs.py
+  COMMAND ${CAMPROJ_STUB_ENV} ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/gen_stubs.py
           ${CMAKE_CURRENT_SOURCE_DIR}/camproj/__init__.pyi.in $<TARGET_FILE:camproj_python>
           ${CMAKE_BINARY_DIR}/python/camproj/__init__.pyi
   COMMENT "Python stubs from the module's lists"

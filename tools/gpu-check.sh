@@ -28,7 +28,7 @@ if [ "${CAMPROJ_GPU_CHECK_INSTALL:-1}" != 0 ] && [ "$(id -u)" = 0 ] && command -
 fi
 
 echo "== build (Release)"
-cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DCAMPROJ_BUILD_TOOLS=ON >/dev/null
+cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DCAMPROJ_BUILD_TOOLS=ON -DCAMPROJ_TEST_HOOKS=ON >/dev/null
 cmake --build "$build" --parallel "$jobs" >/dev/null
 
 echo "== Vulkan devices"

@@ -125,7 +125,7 @@ static camproj_status render_chunk(camproj_context *ctx, const cp_project_job *b
         key_pass_for(cp_cpu_simd_level());
     size_t local[CAMPROJ_POINT_STATUS_COUNT] = {0};
     size_t added = 0;
-    const int team = m >= CP_HOST_PARALLEL_MIN ? (int)bins->threads : 1;
+    const int team = cp_host_team(ctx, m, CP_HOST_PARALLEL_MIN);
 #pragma omp parallel num_threads(team) reduction(+ : local[:CAMPROJ_POINT_STATUS_COUNT], added)
     {
         const size_t t = (size_t)omp_get_thread_num(), nt = (size_t)omp_get_num_threads();
