@@ -12,6 +12,16 @@
 #include "core/jacobian.h"
 #include "host/jacobian_rows.h"
 
+/* The derivatives on the host, and their counts into the caller's (which may be NULL). */
+static camproj_status host_jacobians(camproj_context *ctx, const cp_jacobian_pass *p,
+                                     camproj_point_counts *counts)
+{
+    cp_counts local = {0};
+    cp_host_jacobians(ctx, p, local);
+    cp_copy_counts(counts, local);
+    return CAMPROJ_OK;
+}
+
 static camproj_status prepare(const camproj_camera *camera, const camproj_vec3 *rvec,
                               const camproj_input_view *points, cp_jacobian_pass *p)
 {
@@ -60,7 +70,7 @@ static camproj_status jacobians_checked(camproj_context *ctx, const camproj_came
     all[CP_JAC_COUNT] = p.status;
     static const char *const in_names[1] = {"points"};
     CP_TRY(cp_check_no_overlap(all, names, CP_JAC_COUNT + 1, &p.points, in_names, 1));
-    return cp_host_jacobians(ctx, &p, counts);
+    return host_jacobians(ctx, &p, counts);
 }
 
 camproj_status camproj_project_jacobians(camproj_context *ctx, const camproj_camera *camera,
@@ -114,7 +124,7 @@ static camproj_status opencv_checked(camproj_context *ctx, const camproj_camera 
     CP_TRY(cp_check_no_overlap(outs, names, 2, &p.points, in_names, 1));
     p.opencv = n > 0 ? jacobian : NULL;
     p.status = outs[1];
-    return cp_host_jacobians(ctx, &p, counts);
+    return host_jacobians(ctx, &p, counts);
 }
 
 camproj_status camproj_project_jacobian_opencv(camproj_context *ctx, const camproj_camera *camera,

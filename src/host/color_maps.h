@@ -3,7 +3,6 @@
 #ifndef CAMPROJ_HOST_COLOR_MAPS_H
 #define CAMPROJ_HOST_COLOR_MAPS_H
 
-#include "api/remap_internal.h"
 #include "backend.h"
 #include "camproj/colors.h"
 #include "host/depth_reader.h"

@@ -7,7 +7,6 @@
 #include <string.h>
 
 #include "api/context_internal.h"
-#include "api/points_internal.h"
 #include "host/pixel_chunks.h"
 #include "host/team.h"
 
@@ -93,12 +92,8 @@ static void jacobian_points(const void *pass, size_t k0, size_t k1, size_t *loca
     }
 }
 
-camproj_status cp_host_jacobians(camproj_context *ctx, const cp_jacobian_pass *p,
-                                 camproj_point_counts *counts)
+void cp_host_jacobians(camproj_context *ctx, const cp_jacobian_pass *p, cp_counts counts)
 {
     const size_t n = p->points.count;
-    cp_counts local = {0};
-    cp_host_run(cp_host_team(ctx, n, CP_HOST_PARALLEL_MIN), n, jacobian_points, p, local);
-    cp_copy_counts(counts, local);
-    return CAMPROJ_OK;
+    cp_host_run(cp_host_team(ctx, n, CP_HOST_PARALLEL_MIN), n, jacobian_points, p, counts);
 }

@@ -6,6 +6,7 @@
 #include <stddef.h>
 
 #include "api/views.h"
+#include "backend.h"
 #include "camproj/jacobians.h"
 #include "core/jacobian.h"
 
@@ -32,8 +33,7 @@ typedef struct cp_jacobian_pass {
 } cp_jacobian_pass;
 
 /* Every point's derivatives into the pass's outputs, its status into p->status (when set),
- * the counts into `counts` (may be NULL). */
-camproj_status cp_host_jacobians(camproj_context *ctx, const cp_jacobian_pass *p,
-                                 camproj_point_counts *counts);
+ * each status counted into `counts`. */
+void cp_host_jacobians(camproj_context *ctx, const cp_jacobian_pass *p, cp_counts counts);
 
 #endif
