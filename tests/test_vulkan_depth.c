@@ -696,15 +696,25 @@ END_TEST
 /* depth_cloud.h's ownership rule: rays in device memory are counted by their context, so
  * destroying the context first stops the process with a message (context.h); host rays
  * refer to no context and outlive it. */
-START_TEST(device_rays_before_their_context_abort)
+/* A Vulkan context whose depth rays live `where` ("device" or "host"), and rays of `cam`
+ * made on it. */
+static camproj_context *context_with_rays(const char *where, const camproj_camera *cam,
+                                          camproj_depth_rays **rays)
 {
-    setenv("CAMPROJ_VULKAN_DEPTH_RAYS", "device", 1);
+    setenv("CAMPROJ_VULKAN_DEPTH_RAYS", where, 1);
     camproj_context *gpu = vulkan_context();
     unsetenv("CAMPROJ_VULKAN_DEPTH_RAYS");
+    *rays = NULL;
+    CK_OK(camproj_depth_rays_create(gpu, cam, NULL, rays));
+    return gpu;
+}
+
+START_TEST(device_rays_before_their_context_abort)
+{
     test_rng rng = {5150};
     camproj_camera cam = make_camera(&rng, CAM_BC5);
-    camproj_depth_rays *rays = NULL;
-    CK_OK(camproj_depth_rays_create(gpu, &cam, NULL, &rays));
+    camproj_depth_rays *rays;
+    camproj_context *gpu = context_with_rays("device", &cam, &rays);
     camproj_context_destroy(gpu); /* aborts */
     ck_abort_msg("camproj_context_destroy returned with device rays alive");
 }
@@ -712,13 +722,10 @@ END_TEST
 
 START_TEST(host_rays_outlive_their_context)
 {
-    setenv("CAMPROJ_VULKAN_DEPTH_RAYS", "host", 1);
-    camproj_context *gpu = vulkan_context();
-    unsetenv("CAMPROJ_VULKAN_DEPTH_RAYS");
     test_rng rng = {5151};
     camproj_camera cam = make_camera(&rng, CAM_BC5);
-    camproj_depth_rays *rays = NULL;
-    CK_OK(camproj_depth_rays_create(gpu, &cam, NULL, &rays));
+    camproj_depth_rays *rays;
+    camproj_context *gpu = context_with_rays("host", &cam, &rays);
     vulkan_context_done(gpu);
     uint32_t w = 0, h = 0;
     camproj_depth_rays_get_size(rays, &w, &h);

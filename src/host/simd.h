@@ -20,7 +20,8 @@ typedef enum cp_simd_level {
 
 /* The widest level this CPU has, lowered to the one CAMPROJ_CPU_SIMD names ("baseline",
  * "sse4.2", "avx2" or "avx512"; a level the CPU lacks is never chosen). The variable is a
- * user setting (docs/architecture.md, "Environment"), read once per process. */
+ * user setting (docs/architecture.md, "Environment"), read on every call, as every setting
+ * is (core/settings.h). */
 cp_simd_level cp_cpu_simd_level(void);
 
 /* "baseline", "sse4.2", "avx2" or "avx512". */
