@@ -46,6 +46,15 @@ static char format_code(const Py_buffer *b)
 
 static const char *format_name(const Py_buffer *b)
 {
+    const char *f = b->format ? b->format : "B";
+    if (*f == '<' || *f == '>' || *f == '=' || *f == '@')
+        f++;
+    if (f[0] == 'Z')
+        return b->itemsize == 16 ? "complex128" : b->itemsize == 8 ? "complex64" : "complex";
+    if (strchr(f, 'w') || strchr(f, 's'))
+        return "str";
+    if (f[0] == 'O')
+        return "object";
     switch (format_code(b)) {
     case 'f': return "float32";
     case 'd': return "float64";
@@ -130,8 +139,100 @@ static bool elements_disjoint(const cpy_array *a)
     return n[outer] <= 1 || (size_t)step[outer] >= span;
 }
 
+/* Whether a buffer holds integers (which inputs of floats take as float64, as numpy's own
+ * functions do). */
+static bool integer_format(const Py_buffer *b)
+{
+    char c = format_code(b);
+    return c && strchr("bBhHiIlLqQ", c) != NULL;
+}
+
+/* What an input argument reads: `obj` itself when it is an array of one of `types`; else
+ * numpy.asarray(obj) (lists, tuples, scalars, objects with __array__), integers as float64
+ * where float64 is taken. A new reference, or NULL (no error) to read `obj` as it is and
+ * let its checks say what is wrong. */
+static PyObject *as_input(PyObject *obj, unsigned types)
+{
+    Py_buffer b;
+    if (PyObject_CheckBuffer(obj) && PyObject_GetBuffer(obj, &b, PyBUF_RECORDS_RO) == 0) {
+        camproj_scalar_type t;
+        bool fits = scalar_of(&b, &t) == 0 && (types & (1u << t));
+        bool integer = integer_format(&b);
+        PyBuffer_Release(&b);
+        if (fits || !integer || !(types & (1u << CAMPROJ_SCALAR_FLOAT64)))
+            return NULL;
+    }
+    PyErr_Clear();
+    if (numpy_ready() < 0) {
+        PyErr_Clear();
+        return NULL;
+    }
+    PyObject *np = PyImport_ImportModule("numpy");
+    PyObject *a = np ? PyObject_CallMethod(np, "asarray", "(O)", obj) : NULL;
+    if (a && PyObject_GetBuffer(a, &b, PyBUF_RECORDS_RO) == 0) {
+        bool integer = integer_format(&b);
+        PyBuffer_Release(&b);
+        if (integer && (types & (1u << CAMPROJ_SCALAR_FLOAT64))) {
+            Py_DECREF(a);
+            a = PyObject_CallMethod(np, "asarray", "(Os)", obj, "float64");
+        }
+    }
+    Py_XDECREF(np);
+    if (!a)
+        PyErr_Clear();
+    return a;
+}
+
+static void shape_text(const Py_buffer *b, char *text, size_t size)
+{
+    size_t len = (size_t)snprintf(text, size, "(");
+    for (int d = 0; d < b->ndim && len < size; d++)
+        len += (size_t)snprintf(text + len, size - len, "%s%zd", d ? ", " : "", b->shape[d]);
+    if (len < size)
+        snprintf(text + len, size - len, b->ndim == 1 ? ",)" : ")");
+}
+
+/* The leading dimensions [0, n) of `b` as one dimension of `*count` rows `*stride` bytes
+ * apart: false when their strides do not nest (a copy is needed). */
+static bool collapse(const Py_buffer *b, int n, size_t *count, Py_ssize_t *stride, Py_ssize_t inner_bytes)
+{
+    size_t total = 1;
+    for (int d = 0; d < n; d++)
+        total *= (size_t)b->shape[d];
+    *count = total;
+    *stride = inner_bytes;
+    if (total <= 1)
+        return true;
+    bool have = false;
+    Py_ssize_t expect = 0;
+    for (int d = n - 1; d >= 0; d--) {
+        if (b->shape[d] == 1)
+            continue;
+        if (!have) {
+            *stride = b->strides[d];
+            have = true;
+        } else if (b->strides[d] != expect) {
+            return false;
+        }
+        expect = b->strides[d] * b->shape[d];
+    }
+    return true;
+}
+
+static int get_shaped(PyObject *obj, const char *arg, bool writable, size_t count,
+                      unsigned components, unsigned types, cpy_array *out, bool retried);
+
 int cpy_array_get(PyObject *obj, const char *arg, bool writable, size_t count,
                   unsigned components, unsigned types, cpy_array *out)
+{
+    PyObject *converted = writable ? NULL : as_input(obj, types);
+    int r = get_shaped(converted ? converted : obj, arg, writable, count, components, types, out, false);
+    Py_XDECREF(converted);
+    return r;
+}
+
+static int get_shaped(PyObject *obj, const char *arg, bool writable, size_t count,
+                      unsigned components, unsigned types, cpy_array *out, bool retried)
 {
     memset(out, 0, sizeof *out);
     if (acquire(obj, arg, writable, &out->buf) < 0)
@@ -147,31 +248,48 @@ int cpy_array_get(PyObject *obj, const char *arg, bool writable, size_t count,
     out->type = t;
     out->itemsize = scalar_size(t);
     Py_buffer *b = &out->buf;
-    if (components == 0) {
-        if (b->ndim != 1) {
-            PyErr_Format(PyExc_ValueError, "%s must have shape (n,), not %d dimensions", arg,
-                         b->ndim);
+    int lead = b->ndim;
+    out->components = 1;
+    out->item_stride = (Py_ssize_t)out->itemsize;
+    if (components) {
+        if (b->ndim < 1 || b->shape[b->ndim - 1] != (Py_ssize_t)components) {
+            char text[128];
+            shape_text(b, text, sizeof text);
+            PyErr_Format(PyExc_ValueError, "%s must have shape (n, %u), not %s", arg, components,
+                         b->ndim ? text : "a scalar");
             goto fail;
         }
-        out->count = (size_t)b->shape[0];
-        out->components = 1;
-        out->row_stride = b->strides[0];
-        out->item_stride = (Py_ssize_t)out->itemsize;
-    } else {
-        if (b->ndim != 2 || b->shape[1] != (Py_ssize_t)components) {
-            if (b->ndim == 2)
-                PyErr_Format(PyExc_ValueError, "%s must have shape (n, %u), not (%zd, %zd)", arg,
-                             components, b->shape[0], b->shape[1]);
-            else
-                PyErr_Format(PyExc_ValueError, "%s must have shape (n, %u), not %d dimensions",
-                             arg, components, b->ndim);
-            goto fail;
-        }
-        out->count = (size_t)b->shape[0];
+        lead = b->ndim - 1;
         out->components = components;
-        out->row_stride = b->strides[0];
-        out->item_stride = b->strides[1];
+        out->item_stride = b->strides[b->ndim - 1];
     }
+    if (lead > CPY_MAX_LEAD) {
+        PyErr_Format(PyExc_ValueError, "%s has %d dimensions, more than %d", arg, b->ndim, CPY_MAX_LEAD + 1);
+        goto fail;
+    }
+    out->lead_ndim = lead;
+    for (int d = 0; d < lead; d++)
+        out->lead[d] = b->shape[d];
+    if (!collapse(b, lead, &out->count, &out->row_stride,
+                  (Py_ssize_t)(out->components * out->itemsize))) {
+        if (writable || retried) {
+            PyErr_Format(PyExc_ValueError, "%s: its leading dimensions' strides do not nest, so it "
+                                           "cannot receive results as rows", arg);
+            goto fail;
+        }
+        /* An input whose leading dimensions cannot be read as one: a C-ordered copy. */
+        PyBuffer_Release(&out->buf);
+        out->held = false;
+        PyObject *np = PyImport_ImportModule("numpy");
+        PyObject *copy = np ? PyObject_CallMethod(np, "ascontiguousarray", "(O)", obj) : NULL;
+        Py_XDECREF(np);
+        if (!copy)
+            return -1;
+        int r = get_shaped(copy, arg, false, count, components, types, out, true);
+        Py_DECREF(copy);
+        return r;
+    }
+    out->shaped = lead != 1;
     if (count != SIZE_MAX && out->count != count) {
         PyErr_Format(PyExc_ValueError, "%s has %zu rows where %zu are needed", arg, out->count,
                      count);
@@ -256,6 +374,26 @@ int cpy_array_new(size_t count, unsigned components, camproj_scalar_type type, c
         return -1;
     int r = cpy_array_get(a, "result", true, count, components, 1u << type, out);
     Py_DECREF(a);
+    out->made = r == 0;
+    return r;
+}
+
+PyObject *cpy_array_result(const cpy_array *a, const cpy_array *like)
+{
+    if (!a)
+        return Py_NewRef(Py_None);
+    if (!a->made || !like || !like->shaped)
+        return Py_NewRef(a->owner);
+    int n = like->lead_ndim + a->buf.ndim - 1;
+    PyObject *shape = PyTuple_New(n);
+    if (!shape)
+        return NULL;
+    for (int d = 0; d < like->lead_ndim; d++)
+        PyTuple_SET_ITEM(shape, d, PyLong_FromSsize_t(like->lead[d]));
+    for (int d = like->lead_ndim; d < n; d++)
+        PyTuple_SET_ITEM(shape, d, PyLong_FromSsize_t(a->buf.shape[d - like->lead_ndim + 1]));
+    PyObject *r = PyObject_CallMethod(a->owner, "reshape", "(O)", shape);
+    Py_DECREF(shape);
     return r;
 }
 

@@ -54,9 +54,14 @@ int cpy_out_items(PyObject *out, size_t min, size_t n, const char *what, PyObjec
  * non-negative stride apart (any C-ordered or row-sliced array), else `direct` is false and
  * the rows are streamed through a bounded packed buffer (Fortran order, column slices,
  * reversed or broadcast rows). */
+enum { CPY_MAX_LEAD = 31 };
 typedef struct cpy_array {
     Py_buffer buf;
     bool held;
+    bool made;   /* a new array of the binding's (cpy_array_new) */
+    bool shaped; /* leading dimensions other than one (n,): (3,), (n, 1, 3), (1, n, 3)... */
+    int lead_ndim;
+    Py_ssize_t lead[CPY_MAX_LEAD]; /* the leading shape, results take it (cpy_array_result) */
     bool writable;
     bool direct;
     size_t count;
@@ -68,11 +73,19 @@ typedef struct cpy_array {
 } cpy_array;
 
 /* Acquires `obj` as (count, components) of one of `types` (a bit per camproj_scalar_type).
- * `count` SIZE_MAX: any; `components` 0 with `vector_ok`: a 1-D array of scalars. `arg`
- * names the argument in errors. 0 on success, -1 with TypeError / ValueError. */
+ * Any leading shape is taken: (components,) is one row, (n, 1, c), (1, n, c) and (a, b, c)
+ * are n or a * b rows (read in place when their strides nest, else from a C-ordered copy);
+ * `components` 0: elements of any shape, a scalar included. An input (not `writable`)
+ * that is not an array of `types` goes through numpy.asarray (lists, tuples, __array__),
+ * integers becoming float64. `count` SIZE_MAX: any. `arg` names the argument in errors.
+ * 0 on success, -1 with TypeError / ValueError. */
 int cpy_array_get(PyObject *obj, const char *arg, bool writable, size_t count,
                   unsigned components, unsigned types, cpy_array *out);
 void cpy_array_release(cpy_array *a);
+/* The result object of output `a` (None when NULL): an array the binding made takes the
+ * leading shape of the input `like` (a (1, 2) result of a (3,) point is (2,); of (n, 1, 3)
+ * points, (n, 1, 2)); the caller's own out= array is returned as given. */
+PyObject *cpy_array_result(const cpy_array *a, const cpy_array *like);
 /* One view of the whole array for calls that take every point at once: the array itself
  * when direct, else a packed copy in `*packed` (PyMem_RawFree it); -1 with MemoryError. */
 int cpy_array_whole_view(const cpy_array *a, void **packed, camproj_input_view *view);
@@ -176,6 +189,8 @@ PyObject *cpy_camera_render_depth(PyObject *self, PyObject *args, PyObject *kw);
 PyObject *cpy_camera_sample_colors(PyObject *self, PyObject *args, PyObject *kw);
 PyObject *cpy_camera_visibility(PyObject *self, PyObject *args, PyObject *kw);
 PyObject *cpy_remap(PyObject *module, PyObject *args, PyObject *kw);
+/* The solver's criteria as given (None: the library's default); -1 naming the argument. */
+int cpy_criteria_from(PyObject *iterations, PyObject *tolerance, camproj_solver_options *out);
 int cpy_images_init_types(PyObject *module);
 /* Map options from keyword values (R, new_K, projection); `storage` holds what they point to. */
 typedef struct cpy_map_storage {

@@ -110,7 +110,11 @@ PyObject *cpy_camera_visibility(PyObject *self, PyObject *args, PyObject *kw)
         cpy_raise(s);
         goto done;
     }
-    result = result_of(cpy_visibility_type, &st.owner, 1, &counts);
+    PyObject *status_out = cpy_array_result(&st, &pts);
+    if (status_out) {
+        result = result_of(cpy_visibility_type, &status_out, 1, &counts);
+        Py_DECREF(status_out);
+    }
 done:
     cpy_array_release(&pts);
     cpy_array_release(&st);

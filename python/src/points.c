@@ -83,10 +83,13 @@ static void release_all(cpy_array *a, size_t n)
 static PyObject *make_result(PyTypeObject *type, PyObject **items, int n,
                              const camproj_point_counts *counts)
 {
-    PyObject *r = PyStructSequence_New(type);
+    bool all = true;
+    for (int i = 0; i < n; i++)
+        all = all && items[i];
+    PyObject *r = all ? PyStructSequence_New(type) : NULL;
     if (!r) {
         for (int i = 0; i < n; i++)
-            Py_DECREF(items[i]);
+            Py_XDECREF(items[i]);
         return NULL;
     }
     for (int i = 0; i < n; i++)
@@ -190,7 +193,8 @@ PyObject *cpy_camera_project(PyObject *self, PyObject *args, PyObject *kw)
     camproj_point_counts counts;
     if (run(c, project_fn, &op, n, in, 1, outs, 3, &counts) < 0)
         goto done;
-    PyObject *r[3] = {result_of(outs[0]), result_of(outs[1]), result_of(outs[2])};
+    PyObject *r[3] = {cpy_array_result(outs[0], &arrays[0]), cpy_array_result(outs[1], &arrays[0]),
+                      cpy_array_result(outs[2], &arrays[0])};
     result = make_result(cpy_projection_type, r, 3, &counts);
 done:
     release_all(arrays, 4);
@@ -204,7 +208,7 @@ done:
  * default (the C struct's 0, which the binding never passes for a value); any other value
  * must lie in the library's range and is refused naming it, never clamped, wrapped or
  * replaced. */
-static int criteria_from(PyObject *iterations, PyObject *tolerance, camproj_solver_options *out)
+int cpy_criteria_from(PyObject *iterations, PyObject *tolerance, camproj_solver_options *out)
 {
     memset(out, 0, sizeof *out); /* zero: the library's defaults */
     if (iterations != Py_None) {
@@ -259,7 +263,7 @@ PyObject *cpy_camera_unproject(PyObject *self, PyObject *args, PyObject *kw)
                                      &ctx, &iterations, &tolerance))
         return NULL;
     camproj_solver_options crit;
-    if (criteria_from(iterations, tolerance, &crit) < 0)
+    if (cpy_criteria_from(iterations, tolerance, &crit) < 0)
         return NULL;
     point_call op = {.cam = ((cpy_camera *)self)->cam, .criteria = &crit};
     cpy_context *c = cpy_context_use(ctx);
@@ -281,7 +285,7 @@ PyObject *cpy_camera_unproject(PyObject *self, PyObject *args, PyObject *kw)
     camproj_point_counts counts;
     if (run(c, unproject_fn, &op, n, in, 2, outs, 2, &counts) < 0)
         goto done;
-    PyObject *r[2] = {result_of(outs[0]), result_of(outs[1])};
+    PyObject *r[2] = {cpy_array_result(outs[0], &arrays[0]), cpy_array_result(outs[1], &arrays[0])};
     result = make_result(cpy_points_result_type, r, 2, &counts);
 done:
     release_all(arrays, 4);
@@ -323,7 +327,7 @@ PyObject *cpy_camera_undistort_points(PyObject *self, PyObject *args, PyObject *
                                      &p, &out, &ctx, &iterations, &tolerance))
         return NULL;
     camproj_solver_options crit;
-    if (criteria_from(iterations, tolerance, &crit) < 0)
+    if (cpy_criteria_from(iterations, tolerance, &crit) < 0)
         return NULL;
     camproj_mat3 rm;
     camproj_intrinsics k;
@@ -357,7 +361,7 @@ PyObject *cpy_camera_undistort_points(PyObject *self, PyObject *args, PyObject *
     camproj_point_counts counts;
     if (run(c, undistort_fn, &op, n, in, 1, outs, 2, &counts) < 0)
         goto done;
-    PyObject *res[2] = {result_of(outs[0]), result_of(outs[1])};
+    PyObject *res[2] = {cpy_array_result(outs[0], &arrays[0]), cpy_array_result(outs[1], &arrays[0])};
     result = make_result(cpy_points_result_type, res, 2, &counts);
 done:
     release_all(arrays, 3);

@@ -10,14 +10,20 @@ from conftest import K, SIZE, opencv_camera, points_in_view
 
 def test_wrong_dtype_and_shape_name_the_argument(ctx):
     cam = opencv_camera()
-    with pytest.raises(TypeError, match="points must be float32 or float64, not int64"):
-        cam.project(np.zeros((10, 3), np.int64), ctx=ctx)
+    with pytest.raises(TypeError, match="points must be float32 or float64, not bool"):
+        cam.project(np.zeros((10, 3), bool), ctx=ctx)
+    with pytest.raises(TypeError, match="points must be float32 or float64, not complex128"):
+        cam.project(np.zeros((10, 3), complex), ctx=ctx)
     with pytest.raises(ValueError, match=r"points must have shape \(n, 3\), not \(10, 2\)"):
         cam.project(np.zeros((10, 2)), ctx=ctx)
-    with pytest.raises(ValueError, match="3 dimensions"):
-        cam.project(np.zeros((2, 10, 3)), ctx=ctx)
-    with pytest.raises(TypeError, match="buffer protocol"):
-        cam.project([[1.0, 2.0, 3.0]], ctx=ctx)
+    with pytest.raises(ValueError, match=r"points must have shape \(n, 3\), not \(2, 10, 2\)"):
+        cam.project(np.zeros((2, 10, 2)), ctx=ctx)
+    with pytest.raises(ValueError, match=r"points must have shape \(n, 3\), not a scalar"):
+        cam.project(1.0, ctx=ctx)
+    with pytest.raises(TypeError, match="points must be float32 or float64, not str"):
+        cam.project([[1.0, "a", 3.0]], ctx=ctx)
+    with pytest.raises(TypeError, match="points must be float32 or float64, not object"):
+        cam.project(object(), ctx=ctx)
     with pytest.raises(TypeError, match=r"out\[2\] \(status\) must be uint8"):
         cam.project(np.zeros((10, 3)), out=(np.zeros((10, 2)), None, np.zeros(10)), ctx=ctx)
     with pytest.raises(ValueError, match=r"out\[0\] \(uv\) has 9 rows where 10 are needed"):
