@@ -17,7 +17,8 @@ endif()
 
 set(CAMPROJ_PYTHON_SOURCES
   src/arguments.c src/arrays.c src/calibration.c src/camera.c src/colors.c src/context.c src/depth.c src/errors.c
-  src/images.c src/module.c src/names.c src/points.c src/resident.c src/results.c)
+  src/images.c src/module.c src/names.c src/points.c src/resident.c src/results.c src/transforms.c
+  src/depth_rays.c src/lens.c src/rig.c src/stereo.c)
 Python3_add_library(camproj_python MODULE WITH_SOABI ${CAMPROJ_PYTHON_SOURCES})
 set_target_properties(camproj_python PROPERTIES
   OUTPUT_NAME _camproj
@@ -30,7 +31,7 @@ target_compile_options(camproj_python PRIVATE -Wall -Wextra -Wshadow -Wstrict-pr
                        $<$<BOOL:${CAMPROJ_WERROR}>:-Werror>)
 
 # The package's Python files next to the module, copied again whenever one changes.
-set(CAMPROJ_PYTHON_FILES __init__.py py.typed bench.py)
+set(CAMPROJ_PYTHON_FILES __init__.py __main__.py _files.py _info.py py.typed bench.py)
 set(CAMPROJ_PYTHON_COPIES)
 foreach(file ${CAMPROJ_PYTHON_FILES})
   set(copy ${CMAKE_BINARY_DIR}/python/camproj/${file})
@@ -54,14 +55,16 @@ if(CAMPROJ_SANITIZE)
   set(CAMPROJ_STUB_ENV ${CMAKE_COMMAND} -E env LD_PRELOAD=${CAMPROJ_STUB_LIBASAN}
       ASAN_OPTIONS=detect_leaks=0:verify_asan_link_order=0)
 endif()
-add_custom_command(TARGET camproj_python POST_BUILD
+set(CAMPROJ_STUB ${CMAKE_BINARY_DIR}/python/camproj/__init__.pyi)
+add_custom_command(OUTPUT ${CAMPROJ_STUB}
   COMMAND ${CAMPROJ_STUB_ENV} ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/gen_stubs.py
           ${CMAKE_CURRENT_SOURCE_DIR}/camproj/__init__.pyi.in $<TARGET_FILE:camproj_python>
-          ${CMAKE_BINARY_DIR}/python/camproj/__init__.pyi
-  COMMENT "Python stubs from the module's lists"
+          ${CAMPROJ_STUB}
+  DEPENDS camproj_python ${CMAKE_CURRENT_SOURCE_DIR}/gen_stubs.py
+          ${CMAKE_CURRENT_SOURCE_DIR}/camproj/__init__.pyi.in
+  COMMENT "Python stubs from the module"
   VERBATIM)
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
-             ${CMAKE_CURRENT_SOURCE_DIR}/camproj/__init__.pyi.in)
+add_custom_target(camproj_python_stubs ALL DEPENDS ${CAMPROJ_STUB})
 
 if(CAMPROJ_BUILD_TESTS)
   add_subdirectory(tests)

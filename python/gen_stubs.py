@@ -17,6 +17,21 @@ def load(module_file):
     return module
 
 
+# The types of the table's kinds (python/src/transforms.c), as arguments and as results.
+ARGUMENT_TYPES = {"scalar": "float", "uint32": "int", "pose": "PoseLike",
+                  "extrinsics": "ExtrinsicsLike", "projection": "ViewProjection"}
+RESULT_TYPES = {"none": "None", "scalar": "float", "bool": "bool", "pose": "Pose",
+                "extrinsics": "Extrinsics", "axis_angle": "Tuple[Matrix, float]",
+                "rvec_tvec": "Tuple[Matrix, Matrix]",
+                "decomposition": "Tuple[Matrix, Extrinsics, Matrix]",
+                "fov_limits": "Tuple[Tuple[float, bool], Tuple[float, bool]]"}
+
+
+def transform_stub(name, args, result):
+    params = ", ".join(f"{arg}: {ARGUMENT_TYPES.get(kind, 'ArrayLike')}" for arg, kind in args)
+    return f"def {name}({params}) -> {RESULT_TYPES.get(result, 'Matrix')}: ..."
+
+
 def main(template, module_file, output):
     m = load(module_file)
     values = {}
@@ -25,6 +40,7 @@ def main(template, module_file, output):
                  "CALIBRATION_FORMATS", "RIG_FORMATS"):
         values[name] = ", ".join(f'"{v}"' for v in getattr(m, name))
     values["STATUS"] = "\n".join(f"    {s.name} = {int(s)}" for s in m.Status)
+    values["TRANSFORMS"] = "\n".join(transform_stub(*entry) for entry in m._TRANSFORMS)
     text = open(template).read()
 
     def replace(match):

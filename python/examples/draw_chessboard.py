@@ -30,20 +30,20 @@ def main(argv=None):
     p.add_argument("output")
     args = p.parse_args(argv)
     cal = camproj.read_calibration(args.calibration)
-    if not cal["views"] or not cal["board"]:
+    if not cal.views or not cal.board:
         raise SystemExit("the calibration has no views or no board size")
     fs = cv2.FileStorage(args.image_list, cv2.FILE_STORAGE_READ)
     node = fs.getNode("images")
     names = [node.at(i).string() for i in range(node.size())]
     folder = os.path.dirname(os.path.abspath(args.image_list))
-    corners = board_corners(cal["board"], cal["square_size"])
+    corners = board_corners(cal.board, cal.square_size)
     os.makedirs(args.output, exist_ok=True)
     ctx = camproj.Context("cpu")
     worst = 0.0
-    for name, view in zip(names, cal["views"]):
+    for name, view in zip(names, cal.views):
         image = cv2.imread(os.path.join(folder, name))
         uv, _, status = view.project(corners, ctx=ctx)
-        found, detected = cv2.findChessboardCorners(image, cal["board"])
+        found, detected = cv2.findChessboardCorners(image, cal.board)
         line = f"{name}: {int((status == camproj.Status.OK).sum())}/{len(corners)} corners in the image"
         if found:
             gray = cv2.cvtColor(image, cv2.COLOR_BGR2GRAY)

@@ -25,7 +25,7 @@ def main(argv=None):
     p.add_argument("--alpha", type=float, default=None)
     p.add_argument("--backend", default="auto", choices=("auto", "cpu", "vulkan"))
     args = p.parse_args(argv)
-    camera = camproj.read_calibration(args.calibration)["camera"]
+    camera = camproj.read_calibration(args.calibration).camera
     names = sorted(n for n in os.listdir(args.folder) if n.lower().endswith((".jpg", ".jpeg", ".png")))
     os.makedirs(args.output, exist_ok=True)
     ctx = camproj.Context(args.backend)

@@ -42,3 +42,15 @@ int cpy_out_items(PyObject *out, size_t min, size_t n, const char *what, PyObjec
         items[i] = PySequence_Fast_GET_ITEM(out, i);
     return 0;
 }
+
+int cpy_parse_format(PyObject *value, const char *const *names)
+{
+    if (!value || value == Py_None)
+        return 0;
+    const char *s = PyUnicode_Check(value) ? PyUnicode_AsUTF8(value) : NULL;
+    if (s && strcmp(s, "auto") == 0)
+        return 0;
+    PyErr_Clear();
+    int i = cpy_parse_choice(value, "format", names, -1);
+    return i < 0 ? -1 : i + 1;
+}

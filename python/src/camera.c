@@ -495,7 +495,7 @@ static PyMethodDef camera_methods[] = {
      "(world origin in the camera frame). image_plane 'inverted' is the physical pinhole "
      "(u = -f x / z)."},
     {"from_physical", (PyCFunction)(void (*)(void))camera_from_physical, METH_VARARGS | METH_KEYWORDS | METH_CLASS,
-     "from_physical(f_mm, k_u, k_v, u0, v0, theta=pi/2, *, rvec=None, tvec=None, R=None, "
+     "from_physical(f_mm, k_u, k_v, u0, v0, theta=1.5707963267948966, *, rvec=None, tvec=None, R=None, "
      "t=None, size=None, image_plane='front')\n--\n\n"
      "A camera from physical units: focal length f_mm (mm), pixel densities k_u, k_v "
      "(pixels per mm), principal point u0, v0 (pixels), theta the angle between the pixel "
@@ -523,6 +523,36 @@ static PyMethodDef camera_methods[] = {
      "balanced_new_K(balance=0, R=None, new_size=None, fov_scale=1)\n--\n\n"
      "cv2.fisheye.estimateNewCameraMatrixForUndistortRectify: balance between the focal "
      "lengths of the image's edge (0) and of its corners (1)."},
+    {"distort_normalized", cpy_camera_distort_normalized, METH_O,
+     "distort_normalized(xy)\n--\n\nThe lens on one normalised point (x / z, y / z): "
+     "(distorted (2,), Status). Status.OUT_OF_DOMAIN beyond the lens's valid domain."},
+    {"undistort_normalized", (PyCFunction)(void (*)(void))cpy_camera_undistort_normalized,
+     METH_VARARGS | METH_KEYWORDS,
+     "undistort_normalized(xy, *, max_iterations=None, tolerance=None)\n--\n\n"
+     "The inverse lens on one distorted normalised point: (undistorted (2,), Status, "
+     "iterations the solver took)."},
+    {"valid_domain", cpy_camera_valid_domain, METH_NOARGS,
+     "valid_domain()\n--\n\n(valid_radius, valid_distorted_radius): the normalised radii "
+     "within which the lens is one-to-one (inf when it is everywhere)."},
+    {"valid_angle", cpy_camera_valid_angle, METH_NOARGS,
+     "valid_angle()\n--\n\nThe largest angle from the axis (radians) the lens maps."},
+    {"weak_perspective_reference_depth", cpy_camera_weak_perspective_reference_depth, METH_O,
+     "weak_perspective_reference_depth(points)\n--\n\nThe mean camera-frame depth of the "
+     "finite points in front: the usual z0 of weak_perspective()."},
+    {"weak_perspective_error", (PyCFunction)(void (*)(void))cpy_camera_weak_perspective_error,
+     METH_VARARGS | METH_KEYWORDS,
+     "weak_perspective_error(points, reference_depth=None)\n--\n\nHow far the weak "
+     "perspective at reference_depth (None: the points' mean depth) is from this camera on "
+     "points: a dict points_used, reference_depth, min_depth, max_depth, max_lateral, "
+     "error_bound_px, max_error_px, mean_error_px."},
+    {"depth_rays", (PyCFunction)(void (*)(void))cpy_camera_depth_rays, METH_VARARGS | METH_KEYWORDS,
+     "depth_rays(*, measure='z', max_iterations=None, tolerance=None, ctx=None)\n--\n\n"
+     "camproj.DepthRays(self, ...): every pixel's ray, for depth images frame after frame."},
+    {"depth_to_points", (PyCFunction)(void (*)(void))cpy_camera_depth_to_points, METH_VARARGS | METH_KEYWORDS,
+     "depth_to_points(depth, color=None, *, measure='z', frame='world', units_per_metre=0, "
+     "empty_value=0, dtype=None, max_iterations=None, tolerance=None, ctx=None)\n--\n\n"
+     "A depth image of this camera's size back to its cloud (cv2.rgbd.depthTo3d, with the "
+     "lens): DepthRays made for one call, see DepthRays.to_points."},
     {"project", (PyCFunction)(void (*)(void))cpy_camera_project, METH_VARARGS | METH_KEYWORDS,
      "project(points, out=None, ctx=None)\n--\n\n"
      "World points to pixels, as cv2.projectPoints.\n\n" DOC_POINTS_ARG "\n"
@@ -564,7 +594,7 @@ static PyMethodDef camera_methods[] = {
      "projection: 'pinhole', 'cylindrical', 'equirectangular' or 'stereographic'. "
      "The GIL is released."},
     {"render_depth", (PyCFunction)(void (*)(void))cpy_camera_render_depth, METH_VARARGS | METH_KEYWORDS,
-     "render_depth(points, size=None, dtype='float32', measure='z', min_depth=0, "
+     "render_depth(points, size=None, *, dtype='float32', measure='z', min_depth=0, "
      "max_depth=0, splat_radius=0, units_per_metre=1000, empty_value=0, index=False, "
      "hits=False, out=None, ctx=None)\n--\n\n"
      "A z-buffered depth image of points (n, 3) or ResidentPoints: the nearest point per "

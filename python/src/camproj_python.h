@@ -6,7 +6,12 @@
  * arrays, and the bounded streaming of layouts the library cannot read in place),
  * context.c (Context and the default context), camera.c (Camera and its constructors),
  * points.c (the per-point bulk calls), images.c (maps, remap, Undistorter), depth.c
- * (depth images), colors.c (colour sampling and visibility), resident.c (ResidentPoints), calibration.c (calibration files).
+ * (depth images), colors.c (colour sampling and visibility), resident.c (ResidentPoints),
+ * calibration.c (calibration files), rig.c (rig files), stereo.c (stereo rectification),
+ * depth_rays.c (depth images to clouds), lens.c (one-point lens and weak-perspective
+ * methods), transforms.c (the table of fixed-size functions: transforms, rotations, poses).
+ * The package's Python files (python/camproj) wrap this module: argument conveniences,
+ * the Calibration and Rig classes, logging.
  *
  * Every bulk call holds the Py_buffer of each array it reads or writes, checks them with
  * the GIL held, then releases the GIL for the library's work: the buffers keep the arrays
@@ -44,6 +49,9 @@ void cpy_counts_add(camproj_point_counts *sum, const camproj_point_counts *c);
 /* ---- arguments.c ---- */
 /* Parses a name among `names` (NULL-terminated) for argument `arg`; -1 with ValueError. */
 int cpy_parse_choice(PyObject *value, const char *arg, const char *const *names, int fallback);
+/* A file format's value: None or "auto" 0 (AUTO), names[i] i + 1 (the format lists'
+ * order, names.c); -1 with ValueError naming the argument `format`. */
+int cpy_parse_format(PyObject *value, const char *const *names);
 /* `out` as a tuple (or list) of 1 to `n` entries into items[] (the rest NULL; `min`
  * required); -1 with TypeError / ValueError naming `what`. */
 int cpy_out_items(PyObject *out, size_t min, size_t n, const char *what, PyObject **items);
@@ -191,6 +199,22 @@ PyObject *cpy_camera_visibility(PyObject *self, PyObject *args, PyObject *kw);
 PyObject *cpy_remap(PyObject *module, PyObject *args, PyObject *kw);
 /* The solver's criteria as given (None: the library's default); -1 naming the argument. */
 int cpy_criteria_from(PyObject *iterations, PyObject *tolerance, camproj_solver_options *out);
+
+/* ---- lens.c, depth_rays.c (Camera methods) ---- */
+PyObject *cpy_camera_distort_normalized(PyObject *self, PyObject *arg);
+PyObject *cpy_camera_undistort_normalized(PyObject *self, PyObject *args, PyObject *kw);
+PyObject *cpy_camera_valid_domain(PyObject *self, PyObject *unused);
+PyObject *cpy_camera_valid_angle(PyObject *self, PyObject *unused);
+PyObject *cpy_camera_weak_perspective_reference_depth(PyObject *self, PyObject *points);
+PyObject *cpy_camera_weak_perspective_error(PyObject *self, PyObject *args, PyObject *kw);
+PyObject *cpy_camera_depth_rays(PyObject *self, PyObject *args, PyObject *kw);
+PyObject *cpy_camera_depth_to_points(PyObject *self, PyObject *args, PyObject *kw);
+/* DepthRays and CloudResult, added to the module. */
+int cpy_depth_rays_init(PyObject *module);
+
+/* ---- stereo.c, rig.c ---- */
+int cpy_stereo_init(PyObject *module);
+int cpy_rig_init(PyObject *module);
 int cpy_images_init_types(PyObject *module);
 /* Map options from keyword values (R, new_K, projection); `storage` holds what they point to. */
 typedef struct cpy_map_storage {
@@ -216,8 +240,15 @@ int cpy_resident_init_type(PyObject *module);
 const camproj_resident_points *cpy_resident_begin(cpy_resident *r, const cpy_context *c);
 void cpy_resident_end(cpy_resident *r);
 
+/* ---- transforms.c ---- */
+/* The fixed-size functions (homogeneous, transforms, rotations, poses, views) and the Pose
+ * and Extrinsics types, added to the module. */
+int cpy_transforms_init(PyObject *module);
+
 /* ---- calibration.c ---- */
 PyObject *cpy_read_calibration(PyObject *module, PyObject *args, PyObject *kw);
 PyObject *cpy_write_calibration(PyObject *module, PyObject *args, PyObject *kw);
+PyObject *cpy_calibration_from_bytes(PyObject *module, PyObject *args, PyObject *kw);
+PyObject *cpy_calibration_to_bytes(PyObject *module, PyObject *args, PyObject *kw);
 
 #endif

@@ -9,6 +9,134 @@
 
 #include "camproj_python.h"
 #include <structmember.h>
+#if __has_include(<vulkan/vulkan.h>)
+#include "camproj/vulkan.h"
+#define CPY_HAVE_VULKAN_HEADERS 1
+#endif
+
+/* ---- the library's log, through Python's logging (the logger "camproj") ---- */
+
+static PyObject *logger; /* logging.getLogger("camproj"), made with the first context */
+
+/* Python's logging level of a library level. */
+static int python_level(camproj_log_level level)
+{
+    switch (level) {
+    case CAMPROJ_LOG_ERROR: return 40;
+    case CAMPROJ_LOG_WARN: return 30;
+    case CAMPROJ_LOG_INFO: return 20;
+    default: return 10;
+    }
+}
+
+/* The library's threshold from the logger's effective level when a context is made: the
+ * library formats only what logging would keep. */
+static camproj_log_level library_level(void)
+{
+    PyObject *l = PyObject_CallMethod(logger, "getEffectiveLevel", NULL);
+    long v = l ? PyLong_AsLong(l) : 30;
+    Py_XDECREF(l);
+    PyErr_Clear();
+    return v <= 10 ? CAMPROJ_LOG_DEBUG : v <= 20 ? CAMPROJ_LOG_INFO : v <= 30 ? CAMPROJ_LOG_WARN
+                     : v <= 40 ? CAMPROJ_LOG_ERROR : CAMPROJ_LOG_NONE;
+}
+
+/* Called by the library on any thread, with or without the GIL (calls release it). */
+static void log_to_python(void *user_data, camproj_log_level level, const char *message)
+{
+    (void)user_data;
+#if PY_VERSION_HEX >= 0x030D0000
+    if (!Py_IsInitialized() || Py_IsFinalizing())
+#else
+    if (!Py_IsInitialized() || _Py_IsFinalizing())
+#endif
+        return;
+    PyGILState_STATE g = PyGILState_Ensure();
+    if (logger) {
+        PyObject *type, *value, *trace;
+        PyErr_Fetch(&type, &value, &trace);
+        PyObject *r = PyObject_CallMethod(logger, "log", "is", python_level(level), message);
+        Py_XDECREF(r);
+        PyErr_Clear(); /* a failing handler must not fail the library's call */
+        PyErr_Restore(type, value, trace);
+    }
+    PyGILState_Release(g);
+}
+
+static int logger_ready(void)
+{
+    if (logger)
+        return 0;
+    PyObject *logging = PyImport_ImportModule("logging");
+    logger = logging ? PyObject_CallMethod(logging, "getLogger", "s", "camproj") : NULL;
+    Py_XDECREF(logging);
+    return logger ? 0 : -1;
+}
+
+#ifdef CPY_HAVE_VULKAN_HEADERS
+/* A Vulkan object of the import dict: an int (the handle's value), required. */
+static int import_handle(PyObject *d, const char *key, void **out)
+{
+    PyObject *v = PyDict_GetItemString(d, key);
+    if (!v || !PyLong_Check(v)) {
+        PyErr_Format(PyExc_ValueError, "vulkan_import needs %s as an int (the handle's value)", key);
+        return -1;
+    }
+    *out = PyLong_AsVoidPtr(v);
+    return PyErr_Occurred() ? -1 : 0;
+}
+
+static int vulkan_import_from(PyObject *d, camproj_vulkan_import *im)
+{
+    memset(im, 0, sizeof *im);
+    if (!PyDict_Check(d)) {
+        PyErr_SetString(PyExc_TypeError, "vulkan_import must be a dict (as Context.vulkan_handles gives)");
+        return -1;
+    }
+    static const char *const known[] = {"get_instance_proc_addr", "instance", "physical_device", "device",
+                                        "queue", "queue_family", "storage_buffer_8bit_access_enabled",
+                                        "external_memory_host_enabled", NULL};
+    PyObject *key;
+    Py_ssize_t pos = 0;
+    while (PyDict_Next(d, &pos, &key, NULL)) {
+        const char *k = PyUnicode_Check(key) ? PyUnicode_AsUTF8(key) : NULL;
+        bool ok = false;
+        for (int i = 0; k && known[i]; i++)
+            ok = ok || strcmp(k, known[i]) == 0;
+        if (!ok) {
+            PyErr_Format(PyExc_ValueError, "vulkan_import has an unknown key %R", key);
+            return -1;
+        }
+    }
+    void *gipa, *instance, *physical, *device, *queue;
+    if (import_handle(d, "get_instance_proc_addr", &gipa) < 0 || import_handle(d, "instance", &instance) < 0 ||
+        import_handle(d, "physical_device", &physical) < 0 || import_handle(d, "device", &device) < 0 ||
+        import_handle(d, "queue", &queue) < 0)
+        return -1;
+    PyObject *family = PyDict_GetItemString(d, "queue_family");
+    unsigned long f = family && PyLong_Check(family) ? PyLong_AsUnsignedLong(family) : (unsigned long)-1;
+    if (PyErr_Occurred() || f > UINT32_MAX) {
+        PyErr_Clear();
+        PyErr_SetString(PyExc_ValueError, "vulkan_import needs queue_family as an int in [0, 2^32)");
+        return -1;
+    }
+    PyObject *b8 = PyDict_GetItemString(d, "storage_buffer_8bit_access_enabled");
+    PyObject *host = PyDict_GetItemString(d, "external_memory_host_enabled");
+    int b8v = b8 ? PyObject_IsTrue(b8) : 0, hostv = host ? PyObject_IsTrue(host) : 0;
+    if (b8v < 0 || hostv < 0)
+        return -1;
+    /* Handles are pointers (dispatchable) and a function pointer, given as integers. */
+    memcpy(&im->get_instance_proc_addr, &gipa, sizeof gipa);
+    im->instance = (VkInstance)instance;
+    im->physical_device = (VkPhysicalDevice)physical;
+    im->device = (VkDevice)device;
+    im->queue = (VkQueue)queue;
+    im->queue_family = (uint32_t)f;
+    im->storage_buffer_8bit_access_enabled = b8v;
+    im->external_memory_host_enabled = hostv;
+    return 0;
+}
+#endif
 
 PyTypeObject *cpy_context_type;
 static cpy_context *default_context;
@@ -28,11 +156,11 @@ static void destroy_now(cpy_context *c)
 static int context_init(PyObject *self, PyObject *args, PyObject *kw)
 {
     cpy_context *c = (cpy_context *)self;
-    static char *names[] = {"backend", "threads", "device", "validation", NULL};
-    PyObject *backend = NULL, *threads = Py_None, *device = Py_None;
+    static char *names[] = {"backend", "threads", "device", "validation", "vulkan_import", NULL};
+    PyObject *backend = NULL, *threads = Py_None, *device = Py_None, *import = Py_None;
     int validation = 0;
-    if (!PyArg_ParseTupleAndKeywords(args, kw, "|O$OOp:Context", names, &backend, &threads,
-                                     &device, &validation))
+    if (!PyArg_ParseTupleAndKeywords(args, kw, "|O$OOpO:Context", names, &backend, &threads,
+                                     &device, &validation, &import))
         return -1;
     if (c->ctx) {
         PyErr_SetString(PyExc_RuntimeError, "Context.__init__ called twice");
@@ -73,6 +201,23 @@ static int context_init(PyObject *self, PyObject *args, PyObject *kw)
         }
     }
     p.vulkan_validation = validation;
+#ifdef CPY_HAVE_VULKAN_HEADERS
+    camproj_vulkan_import im;
+    if (import != Py_None) {
+        if (vulkan_import_from(import, &im) < 0)
+            return -1;
+        p.vulkan_import = &im;
+    }
+#else
+    if (import != Py_None) {
+        cpy_raise_msg(CAMPROJ_ERROR_UNSUPPORTED, "this build of camproj has no Vulkan");
+        return -1;
+    }
+#endif
+    if (logger_ready() < 0)
+        return -1;
+    p.log_callback = log_to_python;
+    p.log_level = library_level();
     camproj_context *ctx = NULL;
     camproj_status s;
     Py_BEGIN_ALLOW_THREADS
@@ -222,6 +367,34 @@ static PyObject *context_backend(PyObject *self, void *unused)
     return PyUnicode_FromString(camproj_backend_name(camproj_context_backend(c->ctx)));
 }
 
+static PyObject *context_vulkan_handles(PyObject *self, void *unused)
+{
+    cpy_context *c = (cpy_context *)self;
+    if (c->closed || !c->ctx) {
+        PyErr_SetString(PyExc_ValueError, "the context is closed");
+        return NULL;
+    }
+#ifdef CPY_HAVE_VULKAN_HEADERS
+    camproj_vulkan_handles h;
+    camproj_status s = camproj_context_get_vulkan_handles(c->ctx, &h);
+    if (s != CAMPROJ_OK)
+        return cpy_raise(s);
+    camproj_context_info i;
+    if ((s = camproj_context_get_info(c->ctx, &i)) != CAMPROJ_OK)
+        return cpy_raise(s);
+    void *gipa;
+    memcpy(&gipa, &h.get_instance_proc_addr, sizeof gipa);
+    return Py_BuildValue("{sNsNsNsNsNsIsOsO}", "get_instance_proc_addr", PyLong_FromVoidPtr(gipa),
+                         "instance", PyLong_FromVoidPtr(h.instance), "physical_device",
+                         PyLong_FromVoidPtr(h.physical_device), "device", PyLong_FromVoidPtr(h.device),
+                         "queue", PyLong_FromVoidPtr(h.queue), "queue_family", h.queue_family,
+                         "storage_buffer_8bit_access_enabled", Py_True,
+                         "external_memory_host_enabled", i.host_memory_import ? Py_True : Py_False);
+#else
+    return cpy_raise_msg(CAMPROJ_ERROR_UNSUPPORTED, "this build of camproj has no Vulkan");
+#endif
+}
+
 static PyObject *context_closed(PyObject *self, void *unused)
 {
     return PyBool_FromLong(((cpy_context *)self)->closed);
@@ -257,6 +430,11 @@ static PyGetSetDef context_getset[] = {
      NULL},
     {"backend", context_backend, NULL, "str: 'cpu' or 'vulkan' (never 'auto').", NULL},
     {"closed", context_closed, NULL, "bool: close() was called.", NULL},
+    {"vulkan_handles", context_vulkan_handles, NULL,
+     "dict: the Vulkan objects behind a Vulkan context as ints (get_instance_proc_addr, "
+     "instance, physical_device, device, queue, queue_family, and the features the "
+     "device has enabled), the form Context(vulkan_import=...) takes; the context keeps "
+     "owning them. UnsupportedError on the CPU backend.", NULL},
     {NULL},
 };
 
@@ -267,11 +445,18 @@ static PyMemberDef context_members[] = {
 
 static PyType_Slot context_slots[] = {
     {Py_tp_doc,
-     "Context(backend='auto', *, threads=None, device=None, validation=False)\n--\n\n"
+     "Context(backend='auto', *, threads=None, device=None, validation=False, "
+     "vulkan_import=None)\n--\n\n"
      "Where bulk calls run. backend: 'cpu' (double precision, OpenMP threads), 'vulkan' "
      "(compute shaders in float32) or 'auto' (Vulkan on a real GPU, else the CPU). threads: "
      "host threads, the CPU backend's and those of Vulkan's host-side work (None: one per "
-     "processor). device: Vulkan device index or part of its name. validation: enable the Khronos validation layer.\n\n"
+     "processor). device: Vulkan device index or part of its name. validation: enable the Khronos validation layer. "
+     "vulkan_import: adopt the caller's Vulkan device instead, a dict of handles as ints "
+     "(the keys of Context.vulkan_handles); the caller keeps owning them, must have "
+     "enabled storageBuffer8BitAccess, and must not submit to the queue during camproj's "
+     "calls.\n\n"
+     "The library's messages go to the logging logger 'camproj' (levels as logging's), "
+     "filtered by its effective level when the context is made.\n\n"
      "Thread-safe: any number of threads may call with one context at once. Calls without "
      "ctx= use camproj.default_context()."},
     {Py_tp_init, context_init},

@@ -102,19 +102,10 @@ static PyMethodDef module_methods[] = {
      "interpolation 'bilinear', 'nearest' or 'bicubic'; border 'constant' (border_value), "
      "'replicate' or 'transparent' (dst left as it was). Returns dst (h', w'[, c]), src's "
      "dtype. No image size limit. The GIL is released."},
-    {"read_calibration", (PyCFunction)(void (*)(void))cpy_read_calibration, METH_VARARGS | METH_KEYWORDS,
-     "read_calibration(path, format='auto')\n--\n\n"
-     "Reads an OpenCV YAML/JSON, ROS or COLMAP calibration file. Returns a dict: camera "
-     "(Camera, identity pose), views (a Camera per extrinsic view of the file), size, "
-     "rectification (3x3 or None), projection (3x4 or None), camera_name, camera_id, "
-     "board (w, h) or None, square_size. Errors: camproj.FileError, camproj.ParseError "
-     "naming the file and line."},
-    {"write_calibration", (PyCFunction)(void (*)(void))cpy_write_calibration, METH_VARARGS | METH_KEYWORDS,
-     "write_calibration(path, camera, format='auto')\n--\n\n"
-     "Writes camera's intrinsics, lens and size (format from the extension: .yml/.yaml "
-     "OpenCV YAML, .json OpenCV JSON, .txt COLMAP; or 'opencv-yaml', 'opencv-json', "
-     "'ros-yaml', 'colmap-text'). A format that cannot hold the lens raises "
-     "camproj.UnsupportedError."},
+    {"_read_calibration", (PyCFunction)(void (*)(void))cpy_read_calibration, METH_VARARGS | METH_KEYWORDS, NULL},
+    {"_calibration_from_bytes", (PyCFunction)(void (*)(void))cpy_calibration_from_bytes, METH_VARARGS | METH_KEYWORDS, NULL},
+    {"_calibration_to_bytes", (PyCFunction)(void (*)(void))cpy_calibration_to_bytes, METH_VARARGS | METH_KEYWORDS, NULL},
+    {"_write_calibration", (PyCFunction)(void (*)(void))cpy_write_calibration, METH_VARARGS | METH_KEYWORDS, NULL},
     {"status_name", status_name, METH_O,
      "status_name(code)\n--\n\nThe library's lower-case name of a status code ('ok'...)."},
     {"list_devices", list_devices, METH_NOARGS,
@@ -127,7 +118,8 @@ static int module_exec(PyObject *m)
 {
     if (cpy_names_init(m) < 0 || cpy_errors_init(m) < 0 || cpy_status_enum_init(m) < 0 || cpy_results_init(m) < 0 ||
         cpy_context_init_type(m) < 0 || cpy_camera_init_type(m) < 0 ||
-        cpy_images_init_types(m) < 0 || cpy_resident_init_type(m) < 0)
+        cpy_images_init_types(m) < 0 || cpy_resident_init_type(m) < 0 || cpy_transforms_init(m) < 0 ||
+        cpy_depth_rays_init(m) < 0 || cpy_stereo_init(m) < 0 || cpy_rig_init(m) < 0)
         return -1;
     if (PyModule_AddStringConstant(m, "library_version", camproj_version_string()) < 0)
         return -1;

@@ -76,17 +76,17 @@ def test_read_calibration_of_opencv_samples():
         pytest.skip("opencv-doc is not installed")
     cal = camproj.read_calibration(path)
     fs = cv2.FileStorage(path, cv2.FILE_STORAGE_READ)
-    assert np.allclose(cal["camera"].K, fs.getNode("camera_matrix").mat())
-    assert np.allclose(cal["camera"].D, fs.getNode("distortion_coefficients").mat().ravel())
-    assert cal["size"] == (int(fs.getNode("image_width").real()), int(fs.getNode("image_height").real()))
-    assert len(cal["views"]) == fs.getNode("extrinsic_parameters").mat().shape[0]
+    assert np.allclose(cal.camera.K, fs.getNode("camera_matrix").mat())
+    assert np.allclose(cal.camera.D, fs.getNode("distortion_coefficients").mat().ravel())
+    assert cal.size == (int(fs.getNode("image_width").real()), int(fs.getNode("image_height").real()))
+    assert len(cal.views) == fs.getNode("extrinsic_parameters").mat().shape[0]
 
 
 def test_write_and_read_back(tmp_path):
     cam = opencv_camera(8)
     for name in ("c.yml", "c.json", "c.txt"):
         camproj.write_calibration(tmp_path / name, cam)
-        back = camproj.read_calibration(tmp_path / name)["camera"]
+        back = camproj.read_calibration(tmp_path / name).camera
         assert np.allclose(back.K, cam.K) and np.allclose(back.D, cam.D) and back.size == cam.size
     with pytest.raises(camproj.UnsupportedError):
         camproj.write_calibration(tmp_path / "w.yml", camproj.Camera.perspective(K, "mei", [0.5, 0, 0, 0, 0]))

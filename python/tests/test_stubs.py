@@ -4,6 +4,8 @@ with the module's, names and values: Status's members, and each Literal alias wi
 module's tuple of the same names, in the same order. A stub edited by hand, a template that
 lost a marker or a name list that changed without a rebuild fails here."""
 import ast
+import enum
+import inspect
 import os
 import re
 
@@ -79,3 +81,93 @@ def test_module_names_are_the_librarys():
         for border in camproj.BORDERS:
             camproj.Undistorter(cam, "uint8", 1, interpolation=interpolation, border=border,
                                 ctx=camproj.Context("cpu"))
+
+
+# ---- every public name and signature of the stubs against the module ----
+
+def _stub_params(fn, method):
+    """(name, keyword-only, has-default) of a stub function's parameters, self/cls left out."""
+    a = fn.args
+    pos = a.posonlyargs + a.args
+    if method and pos and pos[0].arg in ("self", "cls"):
+        pos = pos[1:]
+    n_defaults = len(a.defaults)
+    out = [(p.arg, False, i >= len(pos) - n_defaults) for i, p in enumerate(pos)]
+    out += [(p.arg, True, d is not None) for p, d in zip(a.kwonlyargs, a.kw_defaults)]
+    if a.vararg:
+        out.append(("*" + a.vararg.arg, False, False))
+    return out
+
+
+def _module_params(obj):
+    sig = inspect.signature(obj)
+    out = []
+    for p in sig.parameters.values():
+        if p.name in ("self", "cls", "$self", "$cls", "$module", "$type"):
+            continue
+        if p.kind == p.VAR_POSITIONAL:
+            out.append(("*" + p.name, False, False))
+            continue
+        out.append((p.name, p.kind == p.KEYWORD_ONLY, p.default is not p.empty))
+    return out
+
+
+def _public(names):
+    return {n for n in names if not n.startswith("_")}
+
+
+def test_stub_names_are_the_modules():
+    tree = stub_tree()
+    defined = set()
+    for node in tree.body:
+        if isinstance(node, (ast.FunctionDef, ast.ClassDef)):
+            defined.add(node.name)
+        elif isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name):
+            defined.add(node.target.id)
+    module_names = set(camproj.__all__) | {"__version__"}
+    assert module_names - defined == set(), "in the module, not the stubs"
+    # Every stub name but the aliases of types is the module's.
+    extra = {n for n in defined - module_names if not hasattr(camproj, n)}
+    assert extra == set(), "in the stubs, not the module"
+
+
+def test_stub_signatures_are_the_modules():
+    mismatches = []
+    for node in stub_tree().body:
+        if isinstance(node, ast.FunctionDef):
+            got = _module_params(getattr(camproj, node.name))
+            if _stub_params(node, False) != got:
+                mismatches.append((node.name, _stub_params(node, False), got))
+        elif isinstance(node, ast.ClassDef) and hasattr(camproj, node.name):
+            cls = getattr(camproj, node.name)
+            members = set()
+            for item in node.body:
+                if isinstance(item, ast.FunctionDef):
+                    members.add(item.name)
+                    if item.name.startswith("__") and item.name not in ("__init__", "__call__"):
+                        continue
+                    if any(isinstance(d, ast.Name) and d.id == "property" for d in item.decorator_list):
+                        assert hasattr(cls, item.name), (node.name, item.name)
+                        continue
+                    target = cls if item.name == "__init__" else getattr(cls, item.name)
+                    if item.name == "__call__" and "*args" in (getattr(target, "__text_signature__", "") or "*args"):
+                        continue  # a C type's slot: its signature is in the type's docstring
+                    got = _module_params(target)
+                    if _stub_params(item, True) != got:
+                        mismatches.append((f"{node.name}.{item.name}", _stub_params(item, True), got))
+                elif isinstance(item, ast.AnnAssign) and isinstance(item.target, ast.Name):
+                    members.add(item.target.id)
+                elif isinstance(item, ast.Assign):
+                    members.update(t.id for t in item.targets if isinstance(t, ast.Name))
+            if issubclass(cls, (enum.Enum, BaseException)):
+                continue
+            base_names = _public(dir(tuple)) if issubclass(cls, tuple) else set()
+            missing = _public(dir(cls)) - base_names - members - {"n_fields", "n_sequence_fields",
+                                                                  "n_unnamed_fields"}
+            if missing:
+                mismatches.append((node.name, "not in the stubs", sorted(missing)))
+            extra = {m for m in _public(members) if not hasattr(cls, m) and
+                     m not in getattr(cls, "__dataclass_fields__", {})}
+            if extra:
+                mismatches.append((node.name, "not in the module", sorted(extra)))
+    assert mismatches == []

@@ -28,8 +28,8 @@ glslang-tools spirv-tools mesa-vulkan-drivers vulkan-validationlayers python3-de
 # Archer tool lets ThreadSanitizer see OpenMP's synchronisation, and libFuzzer (in clang);
 # Open3D for Debian's python3, the reference of the depth-image comparison
 # (tests/open3d/test_open3d.py) and of the benchmark against project_to_depth_image; the
-# Python suite's numpy, OpenCV (cv2) and pytest for that python3, and venv, pip and
-# setuptools for its pip-install check (python/tests).
+# Python suite's numpy, OpenCV (cv2) and pytest for that python3, venv, pip and setuptools
+# for its wheel check, and mypy for its typing check (python/tests).
 # shellcheck disable=SC2034
 CAMPROJ_CHECK_PACKAGES="clang-14 libomp-14-dev python3-open3d python3-numpy python3-opencv python3-pytest \
-python3-venv python3-pip python3-setuptools"
+python3-venv python3-pip python3-setuptools mypy"
