@@ -35,7 +35,8 @@ class CMakeBuild(build_ext):
         ]
         subprocess.check_call(configure)
         jobs = os.environ.get("CMAKE_BUILD_PARALLEL_LEVEL", str(os.cpu_count() or 1))
-        subprocess.check_call(["cmake", "--build", build, "--target", "camproj_python",
+        # The stubs' target builds the module, then its stubs from it (python/gen_stubs.py).
+        subprocess.check_call(["cmake", "--build", build, "--target", "camproj_python_stubs",
                                "--parallel", jobs])
         built = os.path.join(build, "python", "camproj", os.path.basename(self.get_ext_fullpath(ext.name)))
         target = self.get_ext_fullpath(ext.name)
@@ -49,7 +50,7 @@ class CMakeBuild(build_ext):
 setup(
     packages=["camproj"],
     package_dir={"": "python"},
-    package_data={"camproj": ["py.typed"]},
+    package_data={"camproj": ["py.typed", "__init__.pyi"]},
     ext_modules=[CMakeExtension()],
     cmdclass={"build_ext": CMakeBuild},
     zip_safe=False,

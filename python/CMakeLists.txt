@@ -25,6 +25,15 @@ set_target_properties(camproj_python PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/camproj
   C_VISIBILITY_PRESET hidden)
 target_link_libraries(camproj_python PRIVATE camproj_static)
+# libyaml linked in too (Debian's libyaml.a is position-independent), so that the module
+# (and the wheel) needs no libyaml on the machine it is installed on: only libc, libm and
+# libgomp (gcc's OpenMP runtime), which every Debian system has. --as-needed drops the
+# shared libyaml the static library's interface also names.
+find_library(CAMPROJ_YAML_STATIC NAMES libyaml.a)
+if(CAMPROJ_YAML_STATIC AND NOT CAMPROJ_SANITIZE)
+  target_link_libraries(camproj_python PRIVATE ${CAMPROJ_YAML_STATIC})
+  target_link_options(camproj_python PRIVATE -Wl,--as-needed -Wl,--exclude-libs,libyaml.a)
+endif()
 # Python's headers are not -Wconversion / -Wpedantic clean; the project's other warnings hold.
 target_compile_options(camproj_python PRIVATE -Wall -Wextra -Wshadow -Wstrict-prototypes
                        -Wno-missing-field-initializers -Wno-unused-parameter

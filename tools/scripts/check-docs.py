@@ -54,7 +54,7 @@ def main(root):
             continue
         folder = tokens[0].strip("/")
         names = {t for t in tokens[1:] if "/" not in t and " " not in t and
-                 (re.search(r"\.[A-Za-z0-9_-]+$", t) or t in ("run",))}
+                 (re.search(r"\.[A-Za-z0-9_-]+$", t) or t in ("run", "LICENSE"))}
         named.setdefault(folder, set()).update(names)
     actual = {}
     for f in tree_files(root):
