@@ -471,7 +471,11 @@ static PyObject *camera_richcompare(PyObject *a, PyObject *b, int op)
     return PyBool_FromLong(op == Py_EQ ? eq : !eq);
 }
 
-#define DOC_POINTS_ARG "points: (n, 3) float32 or float64 array, world frame, any strides."
+#define DOC_POINTS_ARG                                                                      \
+    "points: (n, 3) world frame, or any (..., 3): one point (3,), cv2's (n, 1, 3) or "        \
+    "(1, n, 3); anything numpy.asarray takes (lists, tuples, __array__; integers as "         \
+    "float64). float32 and float64 arrays are read in place in any strides. Results keep "   \
+    "the leading shape given: (3,) gives uv (2,), (n, 1, 3) gives (n, 1, 2)."
 
 static PyMethodDef camera_methods[] = {
     {"opencv", (PyCFunction)(void (*)(void))camera_opencv, METH_VARARGS | METH_KEYWORDS | METH_CLASS,
@@ -564,14 +568,16 @@ static PyMethodDef camera_methods[] = {
      "arrays are returned. Nothing is written when the call fails. The GIL is released."},
     {"unproject", (PyCFunction)(void (*)(void))cpy_camera_unproject, METH_VARARGS | METH_KEYWORDS,
      "unproject(pixels, depth, out=None, ctx=None, *, max_iterations=None, tolerance=None)\n--\n\n"
-     "Pixels (n, 2) and their camera-frame depths (n,) back to world points (n, 3).\n"
+     "Pixels (n, 2) and their camera-frame depths (n,) back to world points (n, 3); any "
+     "leading shape, as project's points (a pixel (2,) and a depth give a point (3,)).\n"
      "Returns PointsResult(points, status) with .counts. The lens is inverted by Newton "
      "steps: max_iterations in 1..1000 (None: 50), tolerance in pixels, > 0 (None: 1e-10). "
      "The GIL is released."},
     {"undistort_points", (PyCFunction)(void (*)(void))cpy_camera_undistort_points, METH_VARARGS | METH_KEYWORDS,
      "undistort_points(pixels, R=None, P=None, out=None, ctx=None, *, max_iterations=None, "
      "tolerance=None)\n--\n\n"
-     "cv2.undistortPoints: distorted pixels (n, 2) to ideal ones, normalised (P None) or in "
+     "cv2.undistortPoints: distorted pixels (n, 2) (or (..., 2): (n, 1, 2), (1, n, 2), one "
+     "(2,); results keep that shape) to ideal ones, normalised (P None) or in "
      "the camera P (3x3 or 3x4, its left 3x3 used), after the rectification R. Returns "
      "PointsResult(points, status) with .counts; NOT_CONVERGED and OUT_OF_DOMAIN mark "
      "pixels the lens cannot invert. max_iterations and tolerance as unproject's. The GIL is "

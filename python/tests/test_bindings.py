@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import camproj
-from conftest import BC, K, SIZE, gpu_tol, points_in_view
+from conftest import BC, K, SIZE, TOL, gpu_tol, points_in_view
 
 K2 = np.array([[600.0, 0.0, 330.0], [0.0, 598.0, 236.0], [0.0, 0.0, 1.0]])
 R_PAIR = cv2.Rodrigues(np.array([0.012, -0.021, 0.004]))[0]
@@ -259,3 +259,37 @@ def test_an_imported_vulkan_device_projects_as_the_cpu(vulkan, cpu):
         camproj.Context("vulkan", vulkan_import={k: v for k, v in handles.items() if k != "device"})
     with pytest.raises(camproj.UnsupportedError):
         cpu.vulkan_handles
+
+
+# ---- target views against cv2.omnidir ----
+
+# Q (row-major): omnidir's view frame to camproj's, per view (tests/test_wide_angle.c).
+OMNIDIR_VIEWS = [
+    ("pinhole", 1, np.eye(3), 2.0, 1.5),
+    ("cylindrical", 2, np.array([[0, 1, 0], [0, 0, 1], [1, 0, 0]], float), 4.0, 2.0),
+    ("equirectangular", 3, np.array([[0, -1, 0], [1, 0, 0], [0, 0, 1]], float), 4.5, 2.5),
+    ("stereographic", 4, np.array([[1, 0, 0], [0, 0, 1], [0, -1, 0]], float), 4.0, 3.0),
+]
+
+
+@pytest.mark.parametrize("view,flag,Q,fov_x,fov_y", OMNIDIR_VIEWS)
+def test_views_are_cv2_omnidirs(ctx, view, flag, Q, fov_x, fov_y):
+    xi, D = 1.2, np.array([-0.05, 0.004, -2e-4, 3e-4])
+    Km = np.array([[600 * 2.2, 0.7, 639.5], [0, 605 * 2.2, 479.5], [0, 0, 1]])
+    cam = camproj.Camera.perspective(Km, "mei", [xi, *D], size=(1280, 960))
+    W, H = 180, 90
+    R = camproj.view_rotation(0.3, -0.2, 0.1)
+    nk = camproj.view_intrinsics(view, W, H, fov_x, fov_y)
+    map_, status = cam.undistort_map((W, H), R=R, new_K=nk, projection=view, ctx=ctx)
+    P = nk.copy()
+    if view == "equirectangular":
+        # omnidir's rows are its polar angle, its columns the azimuth (transposed).
+        P = np.linalg.inv([[0, 1 / nk[1, 1], np.pi / 2 - nk[1, 2] / nk[1, 1]],
+                           [-1 / nk[0, 0], 0, np.pi / 2 + nk[0, 2] / nk[0, 0]], [0, 0, 1]])
+    mx, my = cv2.omnidir.initUndistortRectifyMap(Km, D, np.array([xi]), Q.T @ R, P, (W, H),
+                                                 cv2.CV_32FC1, flag)
+    ok = status == camproj.Status.OK
+    assert ok.sum() > W * H / 2
+    assert np.isnan(map_[~ok]).all()
+    err = np.hypot(map_[..., 0] - mx, map_[..., 1] - my)[ok]
+    assert err.max() < gpu_tol(ctx, TOL["TOL_MAP_VS_OPENCV_PX"], TOL["TOL_GPU_MAP_PX"]), err.max()
