@@ -103,6 +103,72 @@ static PyObject *make_result(PyTypeObject *type, PyObject **items, int n,
     return r;
 }
 
+/* ---- the per-point methods: one table row each, one path ---- */
+
+/* A per-point method: its input arrays (the first gives the count, the dtype of the float
+ * outputs and the leading shape of the results), its outputs in out= order, the library
+ * call and the result type. */
+typedef struct point_input {
+    const char *name;
+    unsigned components; /* 0: one scalar per point */
+} point_input;
+typedef struct point_output {
+    const char *name; /* as errors name it: "out[0] (uv)" */
+    unsigned components;
+    bool status;  /* uint8 statuses; else floats of the first input's type */
+    bool always;  /* made even when out= is given without it */
+} point_output;
+typedef struct point_method {
+    point_input in[CPY_MAX_IN];
+    size_t n_in;
+    point_output out[3];
+    size_t n_out;
+    cpy_point_op fn;
+    PyTypeObject **result;
+} point_method;
+
+/* Checks `inputs` (n_in objects) and out= for method `m`, runs it on context `ctx_obj`
+ * without the GIL and returns its result (or NULL with the exception). */
+static PyObject *call_points(const point_method *m, point_call *op, PyObject *const *inputs,
+                             PyObject *out, PyObject *ctx_obj)
+{
+    cpy_context *c = cpy_context_use(ctx_obj);
+    if (!c)
+        return NULL;
+    PyObject *items[3], *result = NULL;
+    bool make;
+    cpy_array arrays[CPY_MAX_IN + 3];
+    memset(arrays, 0, sizeof arrays);
+    cpy_array *in[CPY_MAX_IN], *outs[3] = {NULL, NULL, NULL};
+    if (out_tuple(out, m->n_out, items, &make) < 0)
+        goto done;
+    for (size_t i = 0; i < m->n_in; i++) {
+        in[i] = &arrays[i];
+        if (cpy_array_get(inputs[i], m->in[i].name, false, i ? arrays[0].count : SIZE_MAX,
+                          m->in[i].components, FLOATS, &arrays[i]) < 0)
+            goto done;
+    }
+    size_t n = arrays[0].count;
+    for (size_t k = 0; k < m->n_out; k++) {
+        const point_output *o = &m->out[k];
+        if (output(items[k], o->name, n, o->components, o->status ? UINT8S : FLOATS,
+                   o->status ? CAMPROJ_SCALAR_UINT8 : arrays[0].type, o->always || make,
+                   &arrays[m->n_in + k], &outs[k]) < 0)
+            goto done;
+    }
+    camproj_point_counts counts;
+    if (run(c, m->fn, op, n, in, m->n_in, outs, m->n_out, &counts) < 0)
+        goto done;
+    PyObject *r[3];
+    for (size_t k = 0; k < m->n_out; k++)
+        r[k] = cpy_array_result(outs[k], &arrays[0]);
+    result = make_result(*m->result, r, (int)m->n_out, &counts);
+done:
+    release_all(arrays, m->n_in + m->n_out);
+    cpy_context_done(c);
+    return result;
+}
+
 /* ---- project ---- */
 
 static camproj_status project_fn(void *p, const camproj_input_view *in,
@@ -155,6 +221,12 @@ done:
     return result;
 }
 
+static const point_method project_method = {
+    {{"points", 3}}, 1,
+    {{"out[0] (uv)", 2, false, true}, {"out[1] (depth)", 0, false, false},
+     {"out[2] (status)", 0, true, false}}, 3,
+    project_fn, &cpy_projection_type};
+
 PyObject *cpy_camera_project(PyObject *self, PyObject *args, PyObject *kw)
 {
     static char *names[] = {"points", "out", "ctx", NULL};
@@ -162,42 +234,18 @@ PyObject *cpy_camera_project(PyObject *self, PyObject *args, PyObject *kw)
     if (!PyArg_ParseTupleAndKeywords(args, kw, "O|OO:project", names, &points, &out, &ctx))
         return NULL;
     point_call op = {.cam = ((cpy_camera *)self)->cam};
+    if (!PyObject_TypeCheck(points, cpy_resident_type))
+        return call_points(&project_method, &op, &points, out, ctx);
     cpy_context *c = cpy_context_use(ctx);
     if (!c)
         return NULL;
     PyObject *result = NULL;
-    if (PyObject_TypeCheck(points, cpy_resident_type)) {
-        cpy_resident *res = (cpy_resident *)points;
-        const camproj_resident_points *rp = cpy_resident_begin(res, c);
-        if (rp) {
-            result = project_resident(c, &op, rp, out);
-            cpy_resident_end(res);
-        }
-        cpy_context_done(c);
-        return result;
+    cpy_resident *res = (cpy_resident *)points;
+    const camproj_resident_points *rp = cpy_resident_begin(res, c);
+    if (rp) {
+        result = project_resident(c, &op, rp, out);
+        cpy_resident_end(res);
     }
-    PyObject *items[3];
-    bool make;
-    cpy_array arrays[4];
-    memset(arrays, 0, sizeof arrays);
-    cpy_array *in[1] = {&arrays[0]}, *outs[3] = {NULL, NULL, NULL};
-    if (out_tuple(out, 3, items, &make) < 0 ||
-        cpy_array_get(points, "points", false, SIZE_MAX, 3, FLOATS, &arrays[0]) < 0)
-        goto done;
-    size_t n = arrays[0].count;
-    camproj_scalar_type t = arrays[0].type;
-    if (output(items[0], "out[0] (uv)", n, 2, FLOATS, t, true, &arrays[1], &outs[0]) < 0 ||
-        output(items[1], "out[1] (depth)", n, 0, FLOATS, t, make, &arrays[2], &outs[1]) < 0 ||
-        output(items[2], "out[2] (status)", n, 0, UINT8S, CAMPROJ_SCALAR_UINT8, make, &arrays[3], &outs[2]) < 0)
-        goto done;
-    camproj_point_counts counts;
-    if (run(c, project_fn, &op, n, in, 1, outs, 3, &counts) < 0)
-        goto done;
-    PyObject *r[3] = {cpy_array_result(outs[0], &arrays[0]), cpy_array_result(outs[1], &arrays[0]),
-                      cpy_array_result(outs[2], &arrays[0])};
-    result = make_result(cpy_projection_type, r, 3, &counts);
-done:
-    release_all(arrays, 4);
     cpy_context_done(c);
     return result;
 }
@@ -254,43 +302,23 @@ static camproj_status unproject_fn(void *p, const camproj_input_view *in,
     return camproj_unproject_pixels(op->ctx, &op->cam, &in[0], &in[1], op->criteria, &o, c);
 }
 
+static const point_method unproject_method = {
+    {{"pixels", 2}, {"depth", 0}}, 2,
+    {{"out[0] (points)", 3, false, true}, {"out[1] (status)", 0, true, false}}, 2,
+    unproject_fn, &cpy_points_result_type};
+
 PyObject *cpy_camera_unproject(PyObject *self, PyObject *args, PyObject *kw)
 {
     static char *names[] = {"pixels", "depth", "out", "ctx", "max_iterations", "tolerance", NULL};
-    PyObject *pixels, *depth, *out = Py_None, *ctx = Py_None, *iterations = Py_None,
-                               *tolerance = Py_None;
-    if (!PyArg_ParseTupleAndKeywords(args, kw, "OO|OO$OO:unproject", names, &pixels, &depth, &out,
-                                     &ctx, &iterations, &tolerance))
+    PyObject *inputs[2], *out = Py_None, *ctx = Py_None, *iterations = Py_None, *tolerance = Py_None;
+    if (!PyArg_ParseTupleAndKeywords(args, kw, "OO|OO$OO:unproject", names, &inputs[0], &inputs[1],
+                                     &out, &ctx, &iterations, &tolerance))
         return NULL;
     camproj_solver_options crit;
     if (cpy_criteria_from(iterations, tolerance, &crit) < 0)
         return NULL;
     point_call op = {.cam = ((cpy_camera *)self)->cam, .criteria = &crit};
-    cpy_context *c = cpy_context_use(ctx);
-    if (!c)
-        return NULL;
-    PyObject *items[2], *result = NULL;
-    bool make;
-    cpy_array arrays[4];
-    memset(arrays, 0, sizeof arrays);
-    cpy_array *in[2] = {&arrays[0], &arrays[1]}, *outs[2] = {NULL, NULL};
-    if (out_tuple(out, 2, items, &make) < 0 ||
-        cpy_array_get(pixels, "pixels", false, SIZE_MAX, 2, FLOATS, &arrays[0]) < 0 ||
-        cpy_array_get(depth, "depth", false, arrays[0].count, 0, FLOATS, &arrays[1]) < 0)
-        goto done;
-    size_t n = arrays[0].count;
-    if (output(items[0], "out[0] (points)", n, 3, FLOATS, arrays[0].type, true, &arrays[2], &outs[0]) < 0 ||
-        output(items[1], "out[1] (status)", n, 0, UINT8S, CAMPROJ_SCALAR_UINT8, make, &arrays[3], &outs[1]) < 0)
-        goto done;
-    camproj_point_counts counts;
-    if (run(c, unproject_fn, &op, n, in, 2, outs, 2, &counts) < 0)
-        goto done;
-    PyObject *r[2] = {cpy_array_result(outs[0], &arrays[0]), cpy_array_result(outs[1], &arrays[0])};
-    result = make_result(cpy_points_result_type, r, 2, &counts);
-done:
-    release_all(arrays, 4);
-    cpy_context_done(c);
-    return result;
+    return call_points(&unproject_method, &op, inputs, out, ctx);
 }
 
 static camproj_status undistort_fn(void *p, const camproj_input_view *in,
@@ -318,6 +346,11 @@ static int new_camera_from_P(PyObject *p, camproj_intrinsics *out)
     return cpy_intrinsics_from_K(p, "P", out);
 }
 
+static const point_method undistort_method = {
+    {{"pixels", 2}}, 1,
+    {{"out[0] (points)", 2, false, true}, {"out[1] (status)", 0, true, false}}, 2,
+    undistort_fn, &cpy_points_result_type};
+
 PyObject *cpy_camera_undistort_points(PyObject *self, PyObject *args, PyObject *kw)
 {
     static char *names[] = {"pixels", "R", "P", "out", "ctx", "max_iterations", "tolerance", NULL};
@@ -343,30 +376,7 @@ PyObject *cpy_camera_undistort_points(PyObject *self, PyObject *args, PyObject *
             return NULL;
         op.undistort.new_intrinsics = &k;
     }
-    cpy_context *c = cpy_context_use(ctx);
-    if (!c)
-        return NULL;
-    PyObject *items[2], *result = NULL;
-    bool make;
-    cpy_array arrays[3];
-    memset(arrays, 0, sizeof arrays);
-    cpy_array *in[1] = {&arrays[0]}, *outs[2] = {NULL, NULL};
-    if (out_tuple(out, 2, items, &make) < 0 ||
-        cpy_array_get(pixels, "pixels", false, SIZE_MAX, 2, FLOATS, &arrays[0]) < 0)
-        goto done;
-    size_t n = arrays[0].count;
-    if (output(items[0], "out[0] (points)", n, 2, FLOATS, arrays[0].type, true, &arrays[1], &outs[0]) < 0 ||
-        output(items[1], "out[1] (status)", n, 0, UINT8S, CAMPROJ_SCALAR_UINT8, make, &arrays[2], &outs[1]) < 0)
-        goto done;
-    camproj_point_counts counts;
-    if (run(c, undistort_fn, &op, n, in, 1, outs, 2, &counts) < 0)
-        goto done;
-    PyObject *res[2] = {cpy_array_result(outs[0], &arrays[0]), cpy_array_result(outs[1], &arrays[0])};
-    result = make_result(cpy_points_result_type, res, 2, &counts);
-done:
-    release_all(arrays, 3);
-    cpy_context_done(c);
-    return result;
+    return call_points(&undistort_method, &op, &pixels, out, ctx);
 }
 
 /* ---- jacobians ---- */
