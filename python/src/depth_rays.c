@@ -13,6 +13,8 @@ typedef struct cpy_depth_rays {
     PyObject_HEAD
     camproj_depth_rays *rays;
     cpy_context *context; /* counted in its users while alive */
+    Py_ssize_t running;   /* calls in flight (counted with the GIL held) */
+    bool closed;
     bool initialised;
 } cpy_depth_rays;
 
@@ -79,13 +81,24 @@ static int rays_init(PyObject *self, PyObject *args, PyObject *kw)
     return 0;
 }
 
+/* Frees the rays and lets the context go (no call is running). */
+static void free_now(cpy_depth_rays *r)
+{
+    if (r->rays) {
+        camproj_depth_rays *rays = r->rays;
+        r->rays = NULL;
+        destroy_rays(rays);
+    }
+    if (r->context) {
+        cpy_context *c = r->context;
+        r->context = NULL;
+        cpy_context_done(c);
+    }
+}
+
 static void rays_dealloc(PyObject *self)
 {
-    cpy_depth_rays *r = (cpy_depth_rays *)self;
-    if (r->rays)
-        destroy_rays(r->rays);
-    if (r->context)
-        cpy_context_done(r->context);
+    free_now((cpy_depth_rays *)self);
     PyTypeObject *tp = Py_TYPE(self);
     tp->tp_free(self);
     Py_DECREF(tp);
@@ -178,25 +191,49 @@ static PyObject *rays_to_points(PyObject *self, PyObject *args, PyObject *kw)
     if (!PyArg_ParseTupleAndKeywords(args, kw, "O|O$OddO:to_points", to_points_names, &depth, &color,
                                      &frame, &units, &empty, &dtype))
         return NULL;
-    if (!r->rays) {
-        PyErr_SetString(PyExc_ValueError, "DepthRays was not initialised");
+    if (r->closed || !r->rays) {
+        PyErr_SetString(PyExc_ValueError, r->closed ? "the depth rays are closed" : "DepthRays was not initialised");
         return NULL;
     }
-    /* The rays are used on the context they were made on (their memory may be its). */
-    r->context->users++;
-    Py_INCREF(r->context);
+    if (r->context->closed) {
+        PyErr_SetString(PyExc_ValueError, "the context of the depth rays is closed");
+        return NULL;
+    }
+    /* The rays are used on the context they were made on (their memory may be its); a
+     * close() from another thread meanwhile frees them when this call ends. */
+    r->running++;
     Py_INCREF(self);
     PyObject *result = to_points(r->context, r->rays, depth, color, frame, units, empty, dtype);
-    cpy_context_done(r->context);
+    if (--r->running == 0 && r->closed)
+        free_now(r);
     Py_DECREF(self);
     return result;
+}
+
+static PyObject *rays_close(PyObject *self, PyObject *unused)
+{
+    cpy_depth_rays *r = (cpy_depth_rays *)self;
+    r->closed = true;
+    if (r->running == 0)
+        free_now(r);
+    Py_RETURN_NONE;
+}
+
+static PyObject *rays_enter(PyObject *self, PyObject *unused)
+{
+    return Py_NewRef(self);
+}
+
+static PyObject *rays_exit(PyObject *self, PyObject *args)
+{
+    return rays_close(self, NULL);
 }
 
 static PyObject *rays_size(PyObject *self, void *unused)
 {
     cpy_depth_rays *r = (cpy_depth_rays *)self;
     uint32_t w, h;
-    camproj_depth_rays_get_size(r->rays, &w, &h);
+    camproj_depth_rays_get_size(r->rays, &w, &h); /* 0 x 0 once closed */
     return Py_BuildValue("(II)", w, h);
 }
 
@@ -239,6 +276,11 @@ PyObject *cpy_camera_depth_to_points(PyObject *self, PyObject *args, PyObject *k
 }
 
 static PyMethodDef rays_methods[] = {
+    {"close", rays_close, METH_NOARGS,
+     "close()\n--\n\nFrees the rays (after calls running in other threads) and lets their "
+     "context go."},
+    {"__enter__", rays_enter, METH_NOARGS, NULL},
+    {"__exit__", rays_exit, METH_VARARGS, NULL},
     {"to_points", (PyCFunction)(void (*)(void))rays_to_points, METH_VARARGS | METH_KEYWORDS,
      "to_points(depth, color=None, *, frame='world', units_per_metre=0, empty_value=0, "
      "dtype=None)\n--\n\n"

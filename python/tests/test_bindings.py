@@ -293,3 +293,39 @@ def test_views_are_cv2_omnidirs(ctx, view, flag, Q, fov_x, fov_y):
     assert np.isnan(map_[~ok]).all()
     err = np.hypot(map_[..., 0] - mx, map_[..., 1] - my)[ok]
     assert err.max() < gpu_tol(ctx, TOL["TOL_MAP_VS_OPENCV_PX"], TOL["TOL_GPU_MAP_PX"]), err.max()
+
+
+def test_depth_rays_refuse_bad_input_and_outlive_no_one(cpu):
+    cam = camproj.Camera.opencv(K, size=SIZE)
+    depth = np.ones((SIZE[1], SIZE[0]), np.float32)
+    with pytest.raises(TypeError, match="depth must be"):
+        cam.depth_to_points(depth.astype(np.float64), ctx=cpu)
+    with pytest.raises(ValueError, match="depth must have one channel"):
+        cam.depth_to_points(np.ones((SIZE[1], SIZE[0], 2), np.float32), ctx=cpu)
+    with pytest.raises(camproj.InvalidArgumentError):
+        cam.depth_to_points(depth, np.zeros((10, 10, 3), np.uint8), ctx=cpu)
+    with pytest.raises(ValueError, match="frame must be one of 'world', 'camera'"):
+        cam.depth_to_points(depth, frame="rig", ctx=cpu)
+    with pytest.raises(TypeError, match="dtype must be float32 or float64"):
+        cam.depth_to_points(depth, dtype="uint8", ctx=cpu)
+    # The rays keep their context until they are closed; a closed context refuses calls.
+    ctx = camproj.Context("cpu")
+    with cam.depth_rays(ctx=ctx) as rays:
+        ctx.close()
+        with pytest.raises(ValueError, match="context of the depth rays is closed"):
+            rays.to_points(depth)
+    with pytest.raises(ValueError, match="the depth rays are closed"):
+        rays.to_points(depth)
+    assert rays.size == (0, 0)
+
+
+def test_rig_and_stereo_name_bad_arguments():
+    cam = camproj.Camera.opencv(K, size=SIZE)
+    with pytest.raises(TypeError, match=r"cameras\[1\]"):
+        camproj.Rig([cam, "not a camera"])
+    with pytest.raises(ValueError, match=r"cameras\[0\]: a rig holds perspective cameras"):
+        camproj.Rig([camproj.Camera.orthographic(1.0, 1.0, 0.0, 0.0)])
+    with pytest.raises(TypeError, match="T must be a sequence of 3 numbers"):
+        camproj.stereo_rectify(cam, cam, np.eye(3), "T")
+    with pytest.raises(camproj.InvalidArgumentError):
+        camproj.stereo_rectify(cam, cam, np.eye(3), T_PAIR, alpha=2.0)
