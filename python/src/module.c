@@ -15,22 +15,27 @@ static PyObject *status_name(PyObject *module, PyObject *arg)
 
 static PyObject *list_devices(PyObject *module, PyObject *unused)
 {
-    camproj_device_desc devices[16];
+    camproj_device_desc devices[64];
     size_t count = 0;
     camproj_status s;
     Py_BEGIN_ALLOW_THREADS
-    s = camproj_list_devices(devices, 16, &count);
+    s = camproj_list_devices(devices, 64, &count);
     Py_END_ALLOW_THREADS
     if (s != CAMPROJ_OK && s != CAMPROJ_ERROR_NO_DEVICE && s != CAMPROJ_ERROR_UNSUPPORTED)
         return cpy_raise(s);
     PyObject *list = PyList_New(0);
-    for (size_t i = 0; list && s == CAMPROJ_OK && i < count && i < 16; i++) {
+    for (size_t i = 0; list && s == CAMPROJ_OK && i < count && i < 64; i++) {
         const camproj_device_desc *d = &devices[i];
-        PyObject *e = Py_BuildValue("{sssssKsKsNss}", "name", d->name, "type", camproj_device_type_name(d->type),
-                                    "max_storage_buffer_range", (unsigned long long)d->max_storage_buffer_range,
-                                    "device_local_bytes", (unsigned long long)d->device_local_bytes,
-                                    "usable", PyBool_FromLong(d->usable), "unusable_reason",
-                                    d->unusable_reason);
+        PyObject *e = Py_BuildValue(
+            "{sssssIsIsIsNsssIsIsIsIsKsKsK}", "name", d->name, "type", camproj_device_type_name(d->type),
+            "vulkan_api_version", d->vulkan_api_version, "vendor_id", d->vendor_id, "device_id",
+            d->device_id, "usable", PyBool_FromLong(d->usable), "unusable_reason", d->unusable_reason,
+            "subgroup_size", d->subgroup_size, "max_workgroup_invocations", d->max_workgroup_invocations,
+            "max_workgroup_count_x", d->max_workgroup_count_x, "max_image_dimension_2d",
+            d->max_image_dimension_2d, "max_storage_buffer_range",
+            (unsigned long long)d->max_storage_buffer_range, "max_memory_allocation",
+            (unsigned long long)d->max_memory_allocation, "device_local_bytes",
+            (unsigned long long)d->device_local_bytes);
         if (!e || PyList_Append(list, e) < 0) {
             Py_XDECREF(e);
             Py_CLEAR(list);
@@ -109,8 +114,12 @@ static PyMethodDef module_methods[] = {
     {"status_name", status_name, METH_O,
      "status_name(code)\n--\n\nThe library's lower-case name of a status code ('ok'...)."},
     {"list_devices", list_devices, METH_NOARGS,
-     "list_devices()\n--\n\nThe Vulkan devices (dicts: name, type, usable, "
-     "unusable_reason, max_storage_buffer_range, device_local_bytes); [] without Vulkan."},
+     "list_devices()\n--\n\nThe Vulkan devices in the loader's order (the index Context's "
+     "device= takes), as dicts: name, type (camproj.DEVICE_TYPES), vulkan_api_version, "
+     "vendor_id, device_id, usable, unusable_reason, subgroup_size, "
+     "max_workgroup_invocations, max_workgroup_count_x, max_image_dimension_2d, and in "
+     "bytes max_storage_buffer_range, max_memory_allocation, device_local_bytes. [] "
+     "without a Vulkan driver or backend (VULKAN_COMPILED_IN says which)."},
     {NULL},
 };
 
@@ -122,6 +131,10 @@ static int module_exec(PyObject *m)
         cpy_depth_rays_init(m) < 0 || cpy_stereo_init(m) < 0 || cpy_rig_init(m) < 0)
         return -1;
     if (PyModule_AddStringConstant(m, "library_version", camproj_version_string()) < 0)
+        return -1;
+    size_t n = 0;
+    bool vulkan = camproj_list_devices(NULL, 0, &n) != CAMPROJ_ERROR_UNSUPPORTED;
+    if (PyModule_AddObjectRef(m, "VULKAN_COMPILED_IN", vulkan ? Py_True : Py_False) < 0)
         return -1;
     return PyModule_AddIntConstant(m, "DEPTH_NO_POINT", (long)CAMPROJ_DEPTH_NO_POINT);
 }

@@ -2,6 +2,7 @@
 resident points, depth images, statuses and the documentation."""
 import os
 import pydoc
+import re
 
 import cv2
 import numpy as np
@@ -216,3 +217,18 @@ def test_context_options_and_info(vulkan):
         camproj.Context("cuda")
     with pytest.raises(camproj.NoDeviceError):
         camproj.Context("vulkan", device="no such device")
+
+
+def test_python_m_camproj_prints_what_camproj_info_prints():
+    import subprocess
+    import sys
+    out = subprocess.run([sys.executable, "-m", "camproj"], capture_output=True, text=True,
+                         check=True).stdout
+    tool = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(camproj.__file__))),
+                        "tools", "camproj")
+    if not os.path.exists(tool):
+        pytest.skip("this build has no camproj tool (-DCAMPROJ_BUILD_TOOLS=OFF)")
+    want = subprocess.run([tool, "info"], capture_output=True, text=True, check=True).stdout
+    if "vulkan devices: none (" in want:  # the tool also says why; the module cannot
+        want = re.sub(r"vulkan devices: none \(.*\)", "vulkan devices: none", want)
+    assert out == want

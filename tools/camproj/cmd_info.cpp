@@ -16,18 +16,6 @@ const char *kUsage =
     "Prints camproj's version, the backends compiled in, the Vulkan devices with the\n"
     "limits camproj plans its work by, and the backend `--backend auto` chooses.\n";
 
-const char *device_type_name(camproj_device_type t)
-{
-    switch (t) {
-    case CAMPROJ_DEVICE_HOST: return "host";
-    case CAMPROJ_DEVICE_DISCRETE_GPU: return "discrete GPU";
-    case CAMPROJ_DEVICE_INTEGRATED_GPU: return "integrated GPU";
-    case CAMPROJ_DEVICE_VIRTUAL_GPU: return "virtual GPU";
-    case CAMPROJ_DEVICE_VULKAN_CPU: return "CPU (software Vulkan)";
-    default: return "other";
-    }
-}
-
 double mib(uint64_t bytes)
 {
     return double(bytes) / double(1 << 20);
@@ -71,7 +59,7 @@ int cmd_info(int argc, char **argv)
             for (size_t i = 0; i < devices.size(); i++) {
                 const camproj_device_desc &d = devices[i];
                 std::printf("  [%zu] %s (%s), Vulkan %u.%u.%u, vendor 0x%04x device 0x%04x\n", i,
-                            d.name, device_type_name(d.type), d.vulkan_api_version >> 22,
+                            d.name, camproj_device_type_name(d.type), d.vulkan_api_version >> 22,
                             (d.vulkan_api_version >> 12) & 0x3ff, d.vulkan_api_version & 0xfff,
                             d.vendor_id, d.device_id);
                 if (!d.usable) {
