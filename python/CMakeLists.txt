@@ -25,6 +25,11 @@ set_target_properties(camproj_python PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/camproj
   C_VISIBILITY_PRESET hidden)
 target_link_libraries(camproj_python PRIVATE camproj_static)
+if(CAMPROJ_VULKAN)
+  # Context(vulkan_import=) and Context.vulkan_handles need camproj/vulkan.h's types.
+  target_compile_definitions(camproj_python PRIVATE CPY_VULKAN=1)
+  target_include_directories(camproj_python SYSTEM PRIVATE ${VULKAN_HEADERS_DIR})
+endif()
 # libyaml linked in too (Debian's libyaml.a is position-independent), so that the module
 # (and the wheel) needs no libyaml on the machine it is installed on: only libc, libm and
 # libgomp (gcc's OpenMP runtime), which every Debian system has. --as-needed drops the

@@ -9,7 +9,9 @@
 
 #include "camproj_python.h"
 #include <structmember.h>
-#if __has_include(<vulkan/vulkan.h>)
+/* The Vulkan import and handles need the Vulkan headers, which a build without the
+ * Vulkan backend does not have (python/CMakeLists.txt defines CPY_VULKAN otherwise). */
+#if CPY_VULKAN
 #include "camproj/vulkan.h"
 #define CPY_HAVE_VULKAN_HEADERS 1
 #endif

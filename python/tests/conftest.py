@@ -29,7 +29,7 @@ def context(backend):
     if backend not in _contexts:
         try:
             _contexts[backend] = camproj.Context(backend)
-        except camproj.NoDeviceError:
+        except (camproj.NoDeviceError, camproj.UnsupportedError):
             if os.environ.get("CAMPROJ_TEST_REQUIRE_VULKAN") == "1":
                 raise
             pytest.skip("no Vulkan device")
