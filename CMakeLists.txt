@@ -13,6 +13,7 @@ option(CAMPROJ_BUILD_TESTS "Build the Check test suites (needs check and OpenCV)
 option(CAMPROJ_BUILD_TOOLS "Build the camproj tool and the benchmarks (needs OpenCV)" ON)
 option(CAMPROJ_FUZZ "Build the libFuzzer targets only (needs clang; see the README, \"Fuzzing\")" OFF)
 option(CAMPROJ_PYTHON "Build the Python module camproj where Python's headers are found (python3-dev)" ON)
+option(CAMPROJ_GSTREAMER "Build the GStreamer plugin (camprojundistort) where GStreamer's headers are found" ON)
 option(CAMPROJ_SANITIZE_THREAD
        "Build with -fsanitize=thread (needs clang and LLVM's OpenMP, whose Archer tool tells ThreadSanitizer about OpenMP's synchronisation)"
        OFF)
@@ -96,6 +97,9 @@ if(CAMPROJ_BUILD_TOOLS)
 endif()
 if(CAMPROJ_PYTHON AND NOT CAMPROJ_FUZZ AND NOT CAMPROJ_SANITIZE_THREAD)
   add_subdirectory(python)
+endif()
+if(CAMPROJ_GSTREAMER AND NOT CAMPROJ_FUZZ AND NOT CAMPROJ_SANITIZE_THREAD)
+  add_subdirectory(gst)
 endif()
 
 # ---- install: headers, libraries, CMake package and pkg-config file ----

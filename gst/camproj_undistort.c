@@ -1,0 +1,560 @@
+/* camprojundistort: the element. Negotiation (set_info) reads the calibration, checks its
+ * size against the stream's and makes one camproj_undistorter per plane; transform_frame
+ * runs them on the mapped frames in place of their strides. A property set while playing
+ * marks the undistorters stale: they are made again before the next frame, never during
+ * one. Errors become element errors on the bus carrying camproj's message. */
+#include "camproj_undistort.h"
+
+#include <math.h>
+#include <string.h>
+
+GST_DEBUG_CATEGORY_STATIC(camproj_undistort_debug);
+#define GST_CAT_DEFAULT camproj_undistort_debug
+
+enum {
+    PROP_0,
+    PROP_CALIBRATION,
+    PROP_CAMERA,
+    PROP_ALPHA,
+    PROP_BALANCE,
+    PROP_FOV_SCALE,
+    PROP_INTERPOLATION,
+    PROP_BORDER,
+    PROP_BORDER_COLOR,
+    PROP_BACKEND,
+    PROP_THREADS,
+    PROP_UNDISTORT,
+};
+
+/* Packed formats are one plane of 1, 3 or 4 channels; I420 is three planes of one; NV12 a
+ * plane of one and a plane of two interleaved components (undistorted one by one). */
+#define FORMATS "{ GRAY8, GRAY16_LE, RGB, BGR, RGBA, BGRA, ARGB, ABGR, RGBx, BGRx, xRGB, xBGR, I420, NV12 }"
+
+G_DEFINE_TYPE(CamprojUndistort, camproj_undistort, GST_TYPE_VIDEO_FILTER)
+
+/* ---- the library's enumerations as GEnum types, from the library's names ---- */
+
+/* A GEnum of the values 0.. whose names `name_of` knows (until it says "unknown"),
+ * leaving out `skip` (-1: none). The values' nicks are the library's names. */
+static GType enum_type(const char *type_name, const char *(*name_of)(int), int skip)
+{
+    GEnumValue *values = g_new0(GEnumValue, 16);
+    int n = 0;
+    for (int v = 0; v < 15; v++) {
+        const char *name = name_of(v);
+        if (strcmp(name, "unknown") == 0)
+            break;
+        if (v == skip)
+            continue;
+        values[n++] = (GEnumValue){v, name, name};
+    }
+    return g_enum_register_static(type_name, values);
+}
+
+static const char *interpolation_name(int v) { return camproj_interpolation_name((camproj_interpolation)v); }
+static const char *border_name(int v) { return camproj_border_name((camproj_border)v); }
+static const char *backend_name(int v) { return camproj_backend_name((camproj_backend)v); }
+
+static GType interpolation_type(void)
+{
+    static GType t;
+    if (g_once_init_enter(&t))
+        g_once_init_leave(&t, enum_type("CamprojInterpolation", interpolation_name, -1));
+    return t;
+}
+
+/* "transparent" leaves the output's old bytes where nothing maps: a pool's stale frame. */
+static GType border_type(void)
+{
+    static GType t;
+    if (g_once_init_enter(&t))
+        g_once_init_leave(&t, enum_type("CamprojBorder", border_name, CAMPROJ_BORDER_TRANSPARENT));
+    return t;
+}
+
+static GType backend_type(void)
+{
+    static GType t;
+    if (g_once_init_enter(&t))
+        g_once_init_leave(&t, enum_type("CamprojBackend", backend_name, -1));
+    return t;
+}
+
+/* ---- the camera ---- */
+
+/* The camera of the settings' file, for frames of `width` x `height`: the file's size,
+ * or an integer fraction of it (binning: the intrinsics scaled with OpenCV's pixel
+ * centres). FALSE with `*error` set (to free) otherwise. */
+static gboolean load_camera(const CamprojUndistortSettings *st, guint width, guint height,
+                            camproj_camera *cam, gchar **error)
+{
+    if (!st->calibration || !*st->calibration) {
+        *error = g_strdup("no calibration: set the calibration property to a calibration file");
+        return FALSE;
+    }
+    camproj_intrinsics k;
+    camproj_distortion d;
+    uint32_t w, h;
+    camproj_calibration cal = camproj_calibration_empty();
+    camproj_status s = camproj_calibration_read(st->calibration, CAMPROJ_CALIBRATION_AUTO, &cal);
+    if (s == CAMPROJ_OK) {
+        if (st->camera != 0) {
+            *error = g_strdup_printf("%s holds one camera: camera %u does not exist", st->calibration,
+                                     st->camera);
+            camproj_calibration_clear(&cal);
+            return FALSE;
+        }
+        k = cal.intrinsics, d = cal.distortion, w = cal.image_width, h = cal.image_height;
+        camproj_calibration_clear(&cal);
+    } else {
+        /* Not a calibration file: a rig (Kalibr, Basalt)? Else the calibration reader's
+         * message, which says what was wrong with the file. */
+        gchar *calibration_error = g_strdup(camproj_last_error_message());
+        camproj_rig *rig = g_new0(camproj_rig, 1);
+        camproj_status rs = s == CAMPROJ_ERROR_PARSE ? camproj_rig_read(st->calibration, CAMPROJ_RIG_AUTO, rig)
+                                                      : s;
+        if (rs != CAMPROJ_OK) {
+            *error = calibration_error;
+            g_free(rig);
+            return FALSE;
+        }
+        g_free(calibration_error);
+        if (st->camera >= rig->camera_count) {
+            *error = g_strdup_printf("%s: camera %u: the rig has %zu cameras", st->calibration,
+                                     st->camera, rig->camera_count);
+            g_free(rig);
+            return FALSE;
+        }
+        const camproj_rig_camera *rc = &rig->cameras[st->camera];
+        k = rc->intrinsics, d = rc->distortion, w = rc->image_width, h = rc->image_height;
+        g_free(rig);
+    }
+    if (w == 0 || h == 0) {
+        *error = g_strdup_printf("%s has no image size: camprojundistort needs the calibrated size",
+                                 st->calibration);
+        return FALSE;
+    }
+    guint bin = w / width;
+    if (width == 0 || height == 0 || bin == 0 || w != width * bin || h != height * bin) {
+        *error = g_strdup_printf("the stream is %ux%u but %s was calibrated at %ux%u (or an integer "
+                                 "fraction of it)", width, height, st->calibration, w, h);
+        return FALSE;
+    }
+    if (bin > 1) {
+        /* Pixel centres at integer coordinates: a binned pixel spans bin source pixels. */
+        k.fx /= bin, k.fy /= bin, k.skew /= bin;
+        k.cx = (k.cx + 0.5) / bin - 0.5;
+        k.cy = (k.cy + 0.5) / bin - 0.5;
+    }
+    s = camproj_camera_init_perspective(&k, NULL, &d, width, height, cam);
+    if (s != CAMPROJ_OK) {
+        *error = g_strdup(camproj_last_error_message());
+        return FALSE;
+    }
+    return TRUE;
+}
+
+/* The output's intrinsics: the calibrated K, or alpha's or balance's. */
+static gboolean new_intrinsics(const CamprojUndistortSettings *st, const camproj_camera *cam,
+                               camproj_intrinsics *out, gchar **error)
+{
+    *out = cam->intrinsics;
+    camproj_status s = CAMPROJ_OK;
+    if (st->alpha >= 0 && st->balance >= 0) {
+        *error = g_strdup("alpha (perspective lenses) and balance (fisheye lenses) exclude each "
+                          "other: leave one at -1");
+        return FALSE;
+    }
+    if (st->alpha >= 0) {
+        s = camproj_new_intrinsics_alpha(cam, st->alpha, 0, 0, out, NULL);
+    } else if (st->balance >= 0) {
+        camproj_balance_options o = camproj_balance_options_default();
+        o.balance = st->balance;
+        o.fov_scale = st->fov_scale;
+        s = camproj_new_intrinsics_balance(cam, &o, out);
+    }
+    if (s != CAMPROJ_OK) {
+        *error = g_strdup(camproj_last_error_message());
+        return FALSE;
+    }
+    return TRUE;
+}
+
+/* The camera of a subsampled plane (I420's chroma): a plane pixel (i, j) sits at luma
+ * (sx i + ox, sy j + oy), ox and oy 0 where the chroma siting says co-sited and half a
+ * pixel otherwise, so its K is A^-1 K with A = [sx 0 ox; 0 sy oy; 0 0 1]. */
+static camproj_intrinsics plane_intrinsics(camproj_intrinsics k, guint sx, guint sy, double ox, double oy)
+{
+    k.fx /= sx, k.skew /= sx, k.cx = (k.cx - ox) / sx;
+    k.fy /= sy, k.cy = (k.cy - oy) / sy;
+    return k;
+}
+
+/* The constant border's value in each channel of the plane of component `comp` (for YUV,
+ * the component's own value), from 0xAARRGGBB. */
+static void border_values(const GstVideoInfo *info, guint comp, guint color, double out[4])
+{
+    double a = (color >> 24) & 0xff, r = (color >> 16) & 0xff, g = (color >> 8) & 0xff,
+           b = color & 0xff;
+    const GstVideoFormatInfo *f = info->finfo;
+    memset(out, 0, 4 * sizeof out[0]);
+    if (GST_VIDEO_FORMAT_INFO_IS_YUV(f)) {
+        gdouble kr = 0.299, kb = 0.114;
+        gst_video_color_matrix_get_Kr_Kb(info->colorimetry.matrix, &kr, &kb);
+        double y = (kr * r + (1 - kr - kb) * g + kb * b) / 255.0;
+        double cb = (b / 255.0 - y) / (2 * (1 - kb)), cr = (r / 255.0 - y) / (2 * (1 - kr));
+        gboolean full = info->colorimetry.range == GST_VIDEO_COLOR_RANGE_0_255;
+        double v = comp == 0 ? (full ? 255 * y : 16 + 219 * y)
+                             : 128 + (full ? 255 : 224) * (comp == 1 ? cb : cr);
+        out[0] = v;
+        return;
+    }
+    if (GST_VIDEO_FORMAT_INFO_IS_GRAY(f)) {
+        double grey = 0.299 * r + 0.587 * g + 0.114 * b;
+        out[0] = GST_VIDEO_FORMAT_INFO_DEPTH(f, 0) > 8 ? grey * 257.0 : grey;
+        return;
+    }
+    /* Packed RGB: each component at its own offset (alpha or padding where there is
+     * no component). */
+    double by_component[4] = {r, g, b, a};
+    guint pixel = (guint)GST_VIDEO_FORMAT_INFO_PSTRIDE(f, 0);
+    for (guint c = 0; c < pixel && c < 4; c++)
+        out[c] = 255; /* padding bytes (x): opaque */
+    for (guint k = 0; k < GST_VIDEO_FORMAT_INFO_N_COMPONENTS(f); k++)
+        out[GST_VIDEO_FORMAT_INFO_POFFSET(f, k)] = by_component[k];
+}
+
+static void free_planes(CamprojUndistort *self)
+{
+    for (guint i = 0; i < CAMPROJ_GST_MAX_SLICES; i++) {
+        camproj_undistorter_destroy(self->slices[i].undistorter);
+        self->slices[i].undistorter = NULL;
+    }
+    self->n_slices = 0;
+    g_free(self->scratch_in);
+    g_free(self->scratch_out);
+    self->scratch_in = self->scratch_out = NULL;
+    self->scratch_size = 0;
+}
+
+static void free_all(CamprojUndistort *self)
+{
+    free_planes(self);
+    camproj_context_destroy(self->ctx);
+    self->ctx = NULL;
+}
+
+/* Makes the context (when the backend or threads changed) and the planes' undistorters for
+ * `info` from the settings. FALSE with an element error posted. */
+static gboolean build(CamprojUndistort *self, const GstVideoInfo *info)
+{
+    CamprojUndistortSettings st;
+    GST_OBJECT_LOCK(self);
+    st = self->settings;
+    st.calibration = g_strdup(self->settings.calibration);
+    self->rebuild = FALSE;
+    GST_OBJECT_UNLOCK(self);
+    gchar *error = NULL;
+    camproj_camera cam;
+    camproj_intrinsics nk;
+    gboolean ok = load_camera(&st, (guint)GST_VIDEO_INFO_WIDTH(info), (guint)GST_VIDEO_INFO_HEIGHT(info),
+                              &cam, &error) &&
+                  new_intrinsics(&st, &cam, &nk, &error);
+    if (ok && (!self->ctx || self->ctx_backend != st.backend || self->ctx_threads != st.threads)) {
+        free_all(self);
+        camproj_context_options o = camproj_context_options_default();
+        o.backend = st.backend;
+        o.num_threads = st.threads;
+        if (camproj_context_create(&o, &self->ctx) != CAMPROJ_OK) {
+            error = g_strdup(camproj_last_error_message());
+            ok = FALSE;
+        } else {
+            self->ctx_backend = st.backend;
+            self->ctx_threads = st.threads;
+        }
+    }
+    free_planes(self);
+    const GstVideoFormatInfo *f = info->finfo;
+    /* One undistorter per component plane, or per component of a two-component plane. */
+    for (guint comp = 0; ok && comp < GST_VIDEO_FORMAT_INFO_N_COMPONENTS(f); comp++) {
+        guint p = (guint)GST_VIDEO_FORMAT_INFO_PLANE(f, comp);
+        guint depth = (guint)GST_VIDEO_FORMAT_INFO_DEPTH(f, comp);
+        guint pixel = (guint)GST_VIDEO_FORMAT_INFO_PSTRIDE(f, comp);
+        guint scalar = depth > 8 ? 2 : 1;
+        gboolean split = pixel / scalar == 2;
+        gboolean first_of_plane = TRUE;
+        for (guint c = 0; c < comp; c++)
+            first_of_plane = first_of_plane && (guint)GST_VIDEO_FORMAT_INFO_PLANE(f, c) != p;
+        if (!split && !first_of_plane)
+            continue; /* a packed plane: one undistorter for all its components */
+        guint sx = 1u << GST_VIDEO_FORMAT_INFO_W_SUB(f, comp), sy = 1u << GST_VIDEO_FORMAT_INFO_H_SUB(f, comp);
+        guint pw = (guint)GST_VIDEO_INFO_COMP_WIDTH(info, comp), ph = (guint)GST_VIDEO_INFO_COMP_HEIGHT(info, comp);
+        double ox = (sx > 1 && !(info->chroma_site & GST_VIDEO_CHROMA_SITE_H_COSITED)) ? 0.5 : 0.0;
+        double oy = (sy > 1 && !(info->chroma_site & GST_VIDEO_CHROMA_SITE_V_COSITED)) ? 0.5 : 0.0;
+        camproj_camera plane_cam = cam;
+        camproj_intrinsics plane_nk = nk;
+        if (sx > 1 || sy > 1) {
+            camproj_intrinsics k = plane_intrinsics(cam.intrinsics, sx, sy, ox, oy);
+            plane_nk = plane_intrinsics(nk, sx, sy, ox, oy);
+            if (camproj_camera_init_perspective(&k, NULL, &cam.distortion, pw, ph, &plane_cam) != CAMPROJ_OK) {
+                error = g_strdup(camproj_last_error_message());
+                ok = FALSE;
+                break;
+            }
+        }
+        camproj_pixel_type type = depth > 8 ? CAMPROJ_PIXEL_U16 : CAMPROJ_PIXEL_U8;
+        camproj_undistorter_options o = camproj_undistorter_options_default();
+        o.map.new_intrinsics = &plane_nk;
+        o.remap.interpolation = st.interpolation;
+        o.remap.border = st.border;
+        border_values(info, comp, st.border_color, o.remap.border_value);
+        CamprojUndistortSlice *slice = &self->slices[self->n_slices];
+        *slice = (CamprojUndistortSlice){NULL, p, split ? (guint)GST_VIDEO_FORMAT_INFO_POFFSET(f, comp) / scalar : 0,
+                                         split};
+        if (camproj_undistorter_create(self->ctx, &plane_cam, type, split ? 1 : pixel / scalar, &o,
+                                       &slice->undistorter) != CAMPROJ_OK) {
+            error = g_strdup(camproj_last_error_message());
+            ok = FALSE;
+            break;
+        }
+        self->n_slices++;
+        if (split && (gsize)pw * ph * scalar > self->scratch_size) {
+            self->scratch_size = (gsize)pw * ph * scalar;
+            self->scratch_in = g_realloc(self->scratch_in, self->scratch_size);
+            self->scratch_out = g_realloc(self->scratch_out, self->scratch_size);
+        }
+    }
+    if (!ok) {
+        free_planes(self);
+        GST_ELEMENT_ERROR(self, LIBRARY, SETTINGS, ("%s", error), ("calibration %s, camera %u",
+                                                                  st.calibration ? st.calibration : "(none)",
+                                                                  st.camera));
+    }
+    g_free(error);
+    g_free(st.calibration);
+    return ok;
+}
+
+/* ---- GstVideoFilter ---- */
+
+static gboolean set_info(GstVideoFilter *filter, GstCaps *incaps, GstVideoInfo *in_info,
+                         GstCaps *outcaps, GstVideoInfo *out_info)
+{
+    CamprojUndistort *self = CAMPROJ_UNDISTORT(filter);
+    GST_OBJECT_LOCK(self);
+    gboolean undistort = self->settings.undistort;
+    GST_OBJECT_UNLOCK(self);
+    gst_base_transform_set_passthrough(GST_BASE_TRANSFORM(filter), !undistort);
+    return build(self, in_info);
+}
+
+static camproj_image_view plane_view(GstVideoFrame *frame, guint plane)
+{
+    const GstVideoFormatInfo *f = frame->info.finfo;
+    guint comp = 0;
+    for (guint c = 0; c < GST_VIDEO_FORMAT_INFO_N_COMPONENTS(f); c++)
+        if (GST_VIDEO_FORMAT_INFO_PLANE(f, c) == plane) {
+            comp = c;
+            break;
+        }
+    guint depth = (guint)GST_VIDEO_FORMAT_INFO_DEPTH(f, comp);
+    guint pixel = (guint)GST_VIDEO_FORMAT_INFO_PSTRIDE(f, comp);
+    camproj_image_view v = {GST_VIDEO_FRAME_PLANE_DATA(frame, plane),
+                            (uint32_t)GST_VIDEO_FRAME_COMP_WIDTH(frame, comp),
+                            (uint32_t)GST_VIDEO_FRAME_COMP_HEIGHT(frame, comp),
+                            (size_t)GST_VIDEO_FRAME_PLANE_STRIDE(frame, plane),
+                            pixel / (depth > 8 ? 2 : 1), depth > 8 ? CAMPROJ_PIXEL_U16 : CAMPROJ_PIXEL_U8};
+    return v;
+}
+
+/* Copies component `channel` of a two-component 8-bit plane to or from a packed image. */
+static void deinterleave(const camproj_image_view *plane, guint channel, guint8 *packed)
+{
+    for (uint32_t y = 0; y < plane->height; y++) {
+        const guint8 *row = (const guint8 *)plane->data + y * plane->stride;
+        for (uint32_t x = 0; x < plane->width; x++)
+            packed[(size_t)y * plane->width + x] = row[2 * x + channel];
+    }
+}
+
+static void interleave(const guint8 *packed, guint channel, const camproj_image_view *plane)
+{
+    for (uint32_t y = 0; y < plane->height; y++) {
+        guint8 *row = (guint8 *)plane->data + y * plane->stride;
+        for (uint32_t x = 0; x < plane->width; x++)
+            row[2 * x + channel] = packed[(size_t)y * plane->width + x];
+    }
+}
+
+static gboolean run_slice(const CamprojUndistortSlice *slice, GstVideoFrame *in, GstVideoFrame *out,
+                          guint8 *scratch_in, guint8 *scratch_out)
+{
+    camproj_image_view src = plane_view(in, slice->plane), dst = plane_view(out, slice->plane);
+    if (!slice->split)
+        return camproj_undistorter_run(slice->undistorter, &src, &dst) == CAMPROJ_OK;
+    /* The library takes 1, 3 or 4 channels: a two-component plane goes one component at a
+     * time through packed copies. */
+    deinterleave(&src, slice->channel, scratch_in);
+    camproj_image_view a = {scratch_in, src.width, src.height, src.width, 1, src.type};
+    camproj_image_view b = {scratch_out, dst.width, dst.height, dst.width, 1, dst.type};
+    if (camproj_undistorter_run(slice->undistorter, &a, &b) != CAMPROJ_OK)
+        return FALSE;
+    interleave(scratch_out, slice->channel, &dst);
+    return TRUE;
+}
+
+static GstFlowReturn transform_frame(GstVideoFilter *filter, GstVideoFrame *in, GstVideoFrame *out)
+{
+    CamprojUndistort *self = CAMPROJ_UNDISTORT(filter);
+    GST_OBJECT_LOCK(self);
+    gboolean stale = self->rebuild;
+    GST_OBJECT_UNLOCK(self);
+    /* A change applies from a frame's start: never half a frame with the old map. */
+    if ((stale || self->n_slices == 0) && !build(self, &filter->in_info))
+        return GST_FLOW_ERROR;
+    for (guint i = 0; i < self->n_slices; i++)
+        if (!run_slice(&self->slices[i], in, out, self->scratch_in, self->scratch_out)) {
+            GST_ELEMENT_ERROR(self, STREAM, FAILED, ("%s", camproj_last_error_message()),
+                              ("plane %u", self->slices[i].plane));
+            return GST_FLOW_ERROR;
+        }
+    return GST_FLOW_OK;
+}
+
+static gboolean stop(GstBaseTransform *trans)
+{
+    free_all(CAMPROJ_UNDISTORT(trans));
+    return TRUE;
+}
+
+/* ---- properties ---- */
+
+static void set_property(GObject *object, guint id, const GValue *value, GParamSpec *pspec)
+{
+    CamprojUndistort *self = CAMPROJ_UNDISTORT(object);
+    CamprojUndistortSettings *st = &self->settings;
+    GST_OBJECT_LOCK(self);
+    switch (id) {
+    case PROP_CALIBRATION: g_free(st->calibration); st->calibration = g_value_dup_string(value); break;
+    case PROP_CAMERA: st->camera = g_value_get_uint(value); break;
+    case PROP_ALPHA: st->alpha = g_value_get_double(value); break;
+    case PROP_BALANCE: st->balance = g_value_get_double(value); break;
+    case PROP_FOV_SCALE: st->fov_scale = g_value_get_double(value); break;
+    case PROP_INTERPOLATION: st->interpolation = (camproj_interpolation)g_value_get_enum(value); break;
+    case PROP_BORDER: st->border = (camproj_border)g_value_get_enum(value); break;
+    case PROP_BORDER_COLOR: st->border_color = g_value_get_uint(value); break;
+    case PROP_BACKEND: st->backend = (camproj_backend)g_value_get_enum(value); break;
+    case PROP_THREADS: st->threads = g_value_get_uint(value); break;
+    case PROP_UNDISTORT: st->undistort = g_value_get_boolean(value); break;
+    default:
+        GST_OBJECT_UNLOCK(self);
+        G_OBJECT_WARN_INVALID_PROPERTY_ID(object, id, pspec);
+        return;
+    }
+    self->rebuild = TRUE;
+    gboolean undistort = st->undistort;
+    GST_OBJECT_UNLOCK(self);
+    if (id == PROP_UNDISTORT)
+        gst_base_transform_set_passthrough(GST_BASE_TRANSFORM(self), !undistort);
+}
+
+static void get_property(GObject *object, guint id, GValue *value, GParamSpec *pspec)
+{
+    CamprojUndistort *self = CAMPROJ_UNDISTORT(object);
+    const CamprojUndistortSettings *st = &self->settings;
+    GST_OBJECT_LOCK(self);
+    switch (id) {
+    case PROP_CALIBRATION: g_value_set_string(value, st->calibration); break;
+    case PROP_CAMERA: g_value_set_uint(value, st->camera); break;
+    case PROP_ALPHA: g_value_set_double(value, st->alpha); break;
+    case PROP_BALANCE: g_value_set_double(value, st->balance); break;
+    case PROP_FOV_SCALE: g_value_set_double(value, st->fov_scale); break;
+    case PROP_INTERPOLATION: g_value_set_enum(value, (gint)st->interpolation); break;
+    case PROP_BORDER: g_value_set_enum(value, (gint)st->border); break;
+    case PROP_BORDER_COLOR: g_value_set_uint(value, st->border_color); break;
+    case PROP_BACKEND: g_value_set_enum(value, (gint)st->backend); break;
+    case PROP_THREADS: g_value_set_uint(value, st->threads); break;
+    case PROP_UNDISTORT: g_value_set_boolean(value, st->undistort); break;
+    default: G_OBJECT_WARN_INVALID_PROPERTY_ID(object, id, pspec); break;
+    }
+    GST_OBJECT_UNLOCK(self);
+}
+
+static void finalize(GObject *object)
+{
+    CamprojUndistort *self = CAMPROJ_UNDISTORT(object);
+    free_all(self);
+    g_free(self->settings.calibration);
+    G_OBJECT_CLASS(camproj_undistort_parent_class)->finalize(object);
+}
+
+static void camproj_undistort_init(CamprojUndistort *self)
+{
+    self->settings = (CamprojUndistortSettings){
+        .alpha = -1, .balance = -1, .fov_scale = 1, .border_color = 0xff000000, .undistort = TRUE};
+    self->ctx_backend = CAMPROJ_BACKEND_AUTO;
+}
+
+static void camproj_undistort_class_init(CamprojUndistortClass *klass)
+{
+    GObjectClass *object = G_OBJECT_CLASS(klass);
+    GstElementClass *element = GST_ELEMENT_CLASS(klass);
+    GstBaseTransformClass *base = GST_BASE_TRANSFORM_CLASS(klass);
+    GstVideoFilterClass *filter = GST_VIDEO_FILTER_CLASS(klass);
+    GST_DEBUG_CATEGORY_INIT(camproj_undistort_debug, "camprojundistort", 0, "camproj undistortion");
+    object->set_property = set_property;
+    object->get_property = get_property;
+    object->finalize = finalize;
+    const GParamFlags rw = G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_PLAYING;
+    g_object_class_install_property(object, PROP_CALIBRATION,
+        g_param_spec_string("calibration", "Calibration file",
+                            "A calibration camproj reads (OpenCV YAML/JSON, ROS, COLMAP, or a Kalibr or "
+                            "Basalt rig), calibrated at the stream's size or an integer multiple of it "
+                            "(binning)", NULL, rw));
+    g_object_class_install_property(object, PROP_CAMERA,
+        g_param_spec_uint("camera", "Camera", "The camera of a rig file, from 0", 0, 15, 0, rw));
+    g_object_class_install_property(object, PROP_ALPHA,
+        g_param_spec_double("alpha", "Alpha",
+                            "cv::getOptimalNewCameraMatrix's alpha: 0 keeps only valid pixels, 1 every "
+                            "source pixel; -1 keeps the calibrated camera matrix (cv::undistort)",
+                            -1, 1, -1, rw));
+    g_object_class_install_property(object, PROP_BALANCE,
+        g_param_spec_double("balance", "Balance",
+                            "cv::fisheye::estimateNewCameraMatrixForUndistortRectify's balance in [0, 1] "
+                            "(0 fills the image); -1: not used. Excludes alpha", -1, 1, -1, rw));
+    g_object_class_install_property(object, PROP_FOV_SCALE,
+        g_param_spec_double("fov-scale", "Field of view scale",
+                            "With balance: divides the new focal length (above 1 a wider view)",
+                            1e-3, 1e3, 1, rw));
+    g_object_class_install_property(object, PROP_INTERPOLATION,
+        g_param_spec_enum("interpolation", "Interpolation", "How source pixels are sampled",
+                          interpolation_type(), CAMPROJ_INTERPOLATION_BILINEAR, rw));
+    g_object_class_install_property(object, PROP_BORDER,
+        g_param_spec_enum("border", "Border",
+                          "Output pixels that map outside the source: constant (border-color) or "
+                          "replicate (the nearest edge pixel)", border_type(), CAMPROJ_BORDER_CONSTANT, rw));
+    g_object_class_install_property(object, PROP_BORDER_COLOR,
+        g_param_spec_uint("border-color", "Border colour",
+                          "The constant border's colour, 0xAARRGGBB (converted to the stream's "
+                          "colorimetry for YUV)", 0, G_MAXUINT32, 0xff000000, rw));
+    g_object_class_install_property(object, PROP_BACKEND,
+        g_param_spec_enum("backend", "Backend",
+                          "Where frames are undistorted: cpu, vulkan, or auto (Vulkan on a real GPU)",
+                          backend_type(), CAMPROJ_BACKEND_AUTO, rw));
+    g_object_class_install_property(object, PROP_THREADS,
+        g_param_spec_uint("threads", "Threads", "CPU threads; 0: one per processor", 0, 1024, 0, rw));
+    g_object_class_install_property(object, PROP_UNDISTORT,
+        g_param_spec_boolean("undistort", "Undistort",
+                             "FALSE passes buffers through untouched, without a copy", TRUE, rw));
+    GstCaps *caps = gst_caps_from_string(GST_VIDEO_CAPS_MAKE(FORMATS));
+    gst_element_class_add_pad_template(element, gst_pad_template_new("sink", GST_PAD_SINK, GST_PAD_ALWAYS, caps));
+    gst_element_class_add_pad_template(element, gst_pad_template_new("src", GST_PAD_SRC, GST_PAD_ALWAYS, caps));
+    gst_caps_unref(caps);
+    gst_element_class_set_static_metadata(
+        element, "camproj undistortion", "Filter/Effect/Video",
+        "Undistorts frames with a calibrated camera's lens (camproj: exact interpolation, CPU or "
+        "Vulkan)", "camproj authors");
+    base->stop = stop;
+    filter->set_info = set_info;
+    filter->transform_frame = transform_frame;
+}

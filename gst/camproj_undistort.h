@@ -1,0 +1,65 @@
+/* camprojundistort: a GstVideoFilter that undistorts each frame with a camproj_undistorter
+ * (one per plane), built from a calibration file when the caps are known and rebuilt once
+ * when a property changes. A thin layer over the public C API. */
+#ifndef CAMPROJ_GST_UNDISTORT_H
+#define CAMPROJ_GST_UNDISTORT_H
+
+#include <gst/gst.h>
+#include <gst/video/gstvideofilter.h>
+#include <gst/video/video.h>
+
+#include "camproj/camproj.h"
+
+G_BEGIN_DECLS
+
+#define CAMPROJ_TYPE_UNDISTORT (camproj_undistort_get_type())
+G_DECLARE_FINAL_TYPE(CamprojUndistort, camproj_undistort, CAMPROJ, UNDISTORT, GstVideoFilter)
+
+/* The most undistorters a frame needs: I420's three planes, or NV12's luma and its two
+ * interleaved chroma components. */
+#define CAMPROJ_GST_MAX_SLICES 3
+
+/* What one undistorter does: plane `plane` whole (1, 3 or 4 channels), or, for a plane
+ * of two interleaved components (NV12's UV), its component `channel`, deinterleaved into
+ * and back from the scratch images. */
+typedef struct CamprojUndistortSlice {
+    camproj_undistorter *undistorter;
+    guint plane;
+    guint channel;    /* of a split plane */
+    gboolean split;   /* the plane has two interleaved components */
+} CamprojUndistortSlice;
+
+/* The element's settings, as its properties hold them (read and written under the object
+ * lock). */
+typedef struct CamprojUndistortSettings {
+    gchar *calibration;   /* file path; NULL: none (negotiation fails) */
+    guint camera;         /* a rig's camera index */
+    gdouble alpha;        /* -1: the calibrated K; [0, 1]: cv::getOptimalNewCameraMatrix */
+    gdouble balance;      /* -1: not used; [0, 1]: cv::fisheye's new camera matrix */
+    gdouble fov_scale;    /* > 0, with balance */
+    camproj_interpolation interpolation;
+    camproj_border border;
+    guint border_color;   /* 0xAARRGGBB, for the constant border */
+    camproj_backend backend;
+    guint threads;        /* 0: one per processor */
+    gboolean undistort;   /* false: buffers pass through untouched */
+} CamprojUndistortSettings;
+
+struct _CamprojUndistort {
+    GstVideoFilter parent;
+    CamprojUndistortSettings settings; /* under the object lock */
+    gboolean rebuild;                  /* a setting changed since the undistorters were made */
+    /* Streaming-thread state: made in set_info or before the first frame after a change. */
+    camproj_context *ctx;
+    camproj_backend ctx_backend;
+    guint ctx_threads;
+    CamprojUndistortSlice slices[CAMPROJ_GST_MAX_SLICES];
+    guint n_slices;
+    /* Split planes' components, source and result (one component, the plane's size). */
+    guint8 *scratch_in, *scratch_out;
+    gsize scratch_size;
+};
+
+G_END_DECLS
+
+#endif
