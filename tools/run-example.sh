@@ -5,16 +5,19 @@
 # the original and the undistorted photographs. Then a point cloud: a dense cloud of the
 # board's plane, posed by view 0, is coloured from its photograph (occlusion-aware, with a
 # card in front of the board hiding part of it), rendered into a depth image, and turned
-# back into a cloud through the lens. Pictures and clouds go to the folder given as the
+# back into a cloud through the lens. Last, a video pipeline: the photographs as a
+# 2-frames-a-second sequence through GStreamer, undistorted by the camprojundistort element
+# and encoded into an AVI. Pictures, clouds and the video go to the folder given as the
 # argument (default: camproj-example/ in the working directory).
 set -eu
 out="${1:-camproj-example}"
 root="$(cd "$(dirname "$0")/.." && pwd)"
 . "$root/tools/scripts/deps.sh"
 # shellcheck disable=SC2086
-camproj_install_packages $CAMPROJ_BUILD_PACKAGES opencv-doc
+camproj_install_packages $CAMPROJ_BUILD_PACKAGES opencv-doc gstreamer1.0-tools \
+    gstreamer1.0-plugins-base gstreamer1.0-plugins-good gstreamer1.0-libav
 cmake -S "$root" -B "$root/build" -DCMAKE_BUILD_TYPE=Release -DCAMPROJ_BUILD_TOOLS=ON >/dev/null
-cmake --build "$root/build" --parallel "$(nproc)" --target camproj_tool >/dev/null
+cmake --build "$root/build" --parallel "$(nproc)" --target camproj_tool gstcamproj >/dev/null
 camproj="$root/build/tools/camproj"
 data=/usr/share/doc/opencv-doc/examples/data
 calib="$data/left_intrinsics.yml"
@@ -54,6 +57,16 @@ awk 'BEGIN { for (y = -100; y <= 350; y++) for (x = -100; x <= 500; x++) printf 
 "$camproj" cloud --calib "$calib" --view 0 --depth "$out/cloud/depth.png" --image "$data/left01.jpg" \
     -o "$out/cloud/back.ply" 2>&1 | sed 's/^camproj /  /'
 echo
+echo "a video pipeline (GStreamer): the photographs as a sequence, undistorted by camprojundistort:"
+mkdir -p "$out/video"
+# left10.jpg does not exist: the sequence is left01 ... left09.
+GST_PLUGIN_PATH="$root/build/gst" gst-launch-1.0 -q \
+    multifilesrc location="$data/left%02d.jpg" index=1 stop-index=9 caps=image/jpeg,framerate=2/1 \
+    ! jpegdec ! videoconvert ! video/x-raw,format=I420 \
+    ! camprojundistort calibration="$calib" \
+    ! avenc_mpeg4 bitrate=4000000 ! avimux ! filesink location="$out/video/undistorted.avi"
+echo "  9 frames of 640x480 I420 into $out/video/undistorted.avi"
+echo
 echo "camproj: $view views of $calib"
 echo "  undistorted photographs:            $out/undistorted/left*.jpg"
 echo "  corners on the original photographs: $out/corners/left*_original.png"
@@ -63,3 +76,4 @@ echo "  the board's plane, coloured (PLY):    $out/cloud/coloured.ply (the squar
 echo "                                        white; the points the card hides black, visible 0)"
 echo "  its depth image (16-bit millimetres): $out/cloud/depth.png"
 echo "  back to a cloud, with colours (PLY):  $out/cloud/back.ply"
+echo "  the photographs as a video, undistorted by GStreamer's camprojundistort: $out/video/undistorted.avi"
