@@ -24,6 +24,14 @@ enum {
     PROP_BACKEND,
     PROP_THREADS,
     PROP_UNDISTORT,
+    PROP_VIEW,
+    PROP_FOV,
+    PROP_YAW,
+    PROP_PITCH,
+    PROP_ROLL,
+    PROP_WIDTH,
+    PROP_HEIGHT,
+    PROP_CROP,
 };
 
 /* Packed formats are one plane of 1, 3 or 4 channels; I420 is three planes of one; NV12 a
@@ -54,6 +62,15 @@ static GType enum_type(const char *type_name, const char *(*name_of)(int), int s
 static const char *interpolation_name(int v) { return camproj_interpolation_name((camproj_interpolation)v); }
 static const char *border_name(int v) { return camproj_border_name((camproj_border)v); }
 static const char *backend_name(int v) { return camproj_backend_name((camproj_backend)v); }
+static const char *view_name(int v) { return camproj_view_projection_name((camproj_view_projection)v); }
+
+static GType view_type(void)
+{
+    static GType t;
+    if (g_once_init_enter(&t))
+        g_once_init_leave(&t, enum_type("CamprojView", view_name, -1));
+    return t;
+}
 
 static GType interpolation_type(void)
 {
@@ -154,24 +171,93 @@ static gboolean load_camera(const CamprojUndistortSettings *st, guint width, gui
     return TRUE;
 }
 
-/* The output's intrinsics: the calibrated K, or alpha's or balance's. */
-static gboolean new_intrinsics(const CamprojUndistortSettings *st, const camproj_camera *cam,
-                               camproj_intrinsics *out, gchar **error)
+/* What the output is: its size, camera matrix, rotation and projection. */
+typedef struct output_view {
+    guint width, height;
+    camproj_intrinsics k;
+    camproj_mat3 rotation;
+    gboolean rotated;
+    camproj_view_projection projection;
+} output_view;
+
+static gboolean explicit_view(const CamprojUndistortSettings *st)
 {
-    *out = cam->intrinsics;
+    return st->view != CAMPROJ_VIEW_PINHOLE || (st->fov && *st->fov) || st->yaw != 0 || st->pitch != 0 ||
+           st->roll != 0;
+}
+
+/* The output for a camera of the input's size: a target view (view, fov, a turn) whose
+ * field of view sets K, or else the calibrated K or alpha's or balance's; `width` x
+ * `height` (0: the input's size); with crop, alpha's rectangle of valid pixels. */
+static gboolean output_of(const CamprojUndistortSettings *st, const camproj_camera *cam, guint width,
+                          guint height, output_view *out, gchar **error)
+{
+    memset(out, 0, sizeof *out);
+    out->width = width ? width : cam->image_width;
+    out->height = height ? height : cam->image_height;
+    out->k = cam->intrinsics;
+    out->projection = CAMPROJ_VIEW_PINHOLE;
     camproj_status s = CAMPROJ_OK;
     if (st->alpha >= 0 && st->balance >= 0) {
         *error = g_strdup("alpha (perspective lenses) and balance (fisheye lenses) exclude each "
                           "other: leave one at -1");
         return FALSE;
     }
-    if (st->alpha >= 0) {
-        s = camproj_new_intrinsics_alpha(cam, st->alpha, 0, 0, out, NULL);
+    if (st->crop && st->alpha < 0) {
+        *error = g_strdup("crop keeps alpha's rectangle of valid pixels: set alpha (0 to 1)");
+        return FALSE;
+    }
+    if (explicit_view(st)) {
+        if (st->alpha >= 0 || st->balance >= 0 || st->crop) {
+            *error = g_strdup("alpha, balance and crop choose a pinhole camera; with view, fov or a "
+                              "turn, the field of view chooses it");
+            return FALSE;
+        }
+        /* The defaults of `camproj undistort --fov`. */
+        const char *fov = st->fov && *st->fov ? st->fov
+                          : st->view == CAMPROJ_VIEW_CYLINDRICAL       ? "360x120"
+                          : st->view == CAMPROJ_VIEW_EQUIRECTANGULAR   ? "360x180"
+                          : st->view == CAMPROJ_VIEW_STEREOGRAPHIC     ? "180x180"
+                                                                       : "90x70";
+        /* Parsed in the C locale's digits whatever the process's locale. */
+        gchar *end = NULL;
+        double fx = g_ascii_strtod(fov, &end), fy = 0;
+        gboolean parsed = end && end != fov && *end == 'x';
+        if (parsed) {
+            const gchar *second = end + 1;
+            fy = g_ascii_strtod(second, &end);
+            parsed = end != second && *end == '\0';
+        }
+        if (!parsed) {
+            *error = g_strdup_printf("fov \"%s\": expected HxV in degrees, such as 120x90", fov);
+            return FALSE;
+        }
+        const double degree = G_PI / 180;
+        s = camproj_view_intrinsics(st->view, out->width, out->height, fx * degree, fy * degree, &out->k);
+        if (s == CAMPROJ_OK)
+            s = camproj_view_rotation(st->yaw * degree, st->pitch * degree, st->roll * degree, &out->rotation);
+        out->rotated = TRUE;
+        out->projection = st->view;
+    } else if (st->alpha >= 0) {
+        camproj_roi roi;
+        s = camproj_new_intrinsics_alpha(cam, st->alpha, out->width, out->height, &out->k, &roi);
+        if (s == CAMPROJ_OK && st->crop) {
+            if (roi.width <= 0 || roi.height <= 0) {
+                *error = g_strdup_printf("crop: alpha %g leaves no rectangle of valid pixels", st->alpha);
+                return FALSE;
+            }
+            out->k.cx -= roi.x;
+            out->k.cy -= roi.y;
+            out->width = (guint)roi.width;
+            out->height = (guint)roi.height;
+        }
     } else if (st->balance >= 0) {
         camproj_balance_options o = camproj_balance_options_default();
         o.balance = st->balance;
         o.fov_scale = st->fov_scale;
-        s = camproj_new_intrinsics_balance(cam, &o, out);
+        o.new_width = width;
+        o.new_height = height;
+        s = camproj_new_intrinsics_balance(cam, &o, &out->k);
     }
     if (s != CAMPROJ_OK) {
         *error = g_strdup(camproj_last_error_message());
@@ -246,20 +332,28 @@ static void free_all(CamprojUndistort *self)
 
 /* Makes the context (when the backend or threads changed) and the planes' undistorters for
  * `info` from the settings. FALSE with an element error posted. */
-static gboolean build(CamprojUndistort *self, const GstVideoInfo *info)
+static gboolean build(CamprojUndistort *self, const GstVideoInfo *info, const GstVideoInfo *out_info)
 {
     CamprojUndistortSettings st;
     GST_OBJECT_LOCK(self);
     st = self->settings;
     st.calibration = g_strdup(self->settings.calibration);
+    st.fov = g_strdup(self->settings.fov);
     self->rebuild = FALSE;
     GST_OBJECT_UNLOCK(self);
     gchar *error = NULL;
     camproj_camera cam;
-    camproj_intrinsics nk;
+    output_view view;
+    guint ow = (guint)GST_VIDEO_INFO_WIDTH(out_info), oh = (guint)GST_VIDEO_INFO_HEIGHT(out_info);
     gboolean ok = load_camera(&st, (guint)GST_VIDEO_INFO_WIDTH(info), (guint)GST_VIDEO_INFO_HEIGHT(info),
                               &cam, &error) &&
-                  new_intrinsics(&st, &cam, &nk, &error);
+                  output_of(&st, &cam, st.crop ? 0 : ow, st.crop ? 0 : oh, &view, &error);
+    if (ok && (view.width != ow || view.height != oh)) {
+        error = g_strdup_printf("crop makes %ux%u frames but the output was negotiated at %ux%u",
+                                view.width, view.height, ow, oh);
+        ok = FALSE;
+    }
+    camproj_intrinsics nk = view.k;
     if (ok && (!self->ctx || self->ctx_backend != st.backend || self->ctx_threads != st.threads)) {
         free_all(self);
         camproj_context_options o = camproj_context_options_default();
@@ -289,6 +383,8 @@ static gboolean build(CamprojUndistort *self, const GstVideoInfo *info)
             continue; /* a packed plane: one undistorter for all its components */
         guint sx = 1u << GST_VIDEO_FORMAT_INFO_W_SUB(f, comp), sy = 1u << GST_VIDEO_FORMAT_INFO_H_SUB(f, comp);
         guint pw = (guint)GST_VIDEO_INFO_COMP_WIDTH(info, comp), ph = (guint)GST_VIDEO_INFO_COMP_HEIGHT(info, comp);
+        guint opw = (guint)GST_VIDEO_INFO_COMP_WIDTH(out_info, comp);
+        guint oph = (guint)GST_VIDEO_INFO_COMP_HEIGHT(out_info, comp);
         double ox = (sx > 1 && !(info->chroma_site & GST_VIDEO_CHROMA_SITE_H_COSITED)) ? 0.5 : 0.0;
         double oy = (sy > 1 && !(info->chroma_site & GST_VIDEO_CHROMA_SITE_V_COSITED)) ? 0.5 : 0.0;
         camproj_camera plane_cam = cam;
@@ -305,6 +401,10 @@ static gboolean build(CamprojUndistort *self, const GstVideoInfo *info)
         camproj_pixel_type type = depth > 8 ? CAMPROJ_PIXEL_U16 : CAMPROJ_PIXEL_U8;
         camproj_undistorter_options o = camproj_undistorter_options_default();
         o.map.new_intrinsics = &plane_nk;
+        o.map.rectification = view.rotated ? &view.rotation : NULL;
+        o.map.projection = view.projection;
+        o.width = opw;
+        o.height = oph;
         o.remap.interpolation = st.interpolation;
         o.remap.border = st.border;
         border_values(info, comp, st.border_color, o.remap.border_value);
@@ -318,8 +418,9 @@ static gboolean build(CamprojUndistort *self, const GstVideoInfo *info)
             break;
         }
         self->n_slices++;
-        if (split && (gsize)pw * ph * scalar > self->scratch_size) {
-            self->scratch_size = (gsize)pw * ph * scalar;
+        gsize need = (gsize)MAX(pw * ph, opw * oph) * scalar;
+        if (split && need > self->scratch_size) {
+            self->scratch_size = need;
             self->scratch_in = g_realloc(self->scratch_in, self->scratch_size);
             self->scratch_out = g_realloc(self->scratch_out, self->scratch_size);
         }
@@ -332,6 +433,7 @@ static gboolean build(CamprojUndistort *self, const GstVideoInfo *info)
     }
     g_free(error);
     g_free(st.calibration);
+    g_free(st.fov);
     return ok;
 }
 
@@ -345,7 +447,7 @@ static gboolean set_info(GstVideoFilter *filter, GstCaps *incaps, GstVideoInfo *
     gboolean undistort = self->settings.undistort;
     GST_OBJECT_UNLOCK(self);
     gst_base_transform_set_passthrough(GST_BASE_TRANSFORM(filter), !undistort);
-    return build(self, in_info);
+    return build(self, in_info, out_info);
 }
 
 static camproj_image_view plane_view(GstVideoFrame *frame, guint plane)
@@ -410,7 +512,7 @@ static GstFlowReturn transform_frame(GstVideoFilter *filter, GstVideoFrame *in, 
     gboolean stale = self->rebuild;
     GST_OBJECT_UNLOCK(self);
     /* A change applies from a frame's start: never half a frame with the old map. */
-    if ((stale || self->n_slices == 0) && !build(self, &filter->in_info))
+    if ((stale || self->n_slices == 0) && !build(self, &filter->in_info, &filter->out_info))
         return GST_FLOW_ERROR;
     for (guint i = 0; i < self->n_slices; i++)
         if (!run_slice(&self->slices[i], in, out, self->scratch_in, self->scratch_out)) {
@@ -419,6 +521,76 @@ static GstFlowReturn transform_frame(GstVideoFilter *filter, GstVideoFrame *in, 
             return GST_FLOW_ERROR;
         }
     return GST_FLOW_OK;
+}
+
+/* ---- caps: the output may have another size than the input ---- */
+
+static GstCaps *transform_caps(GstBaseTransform *trans, GstPadDirection direction, GstCaps *caps,
+                               GstCaps *filter)
+{
+    CamprojUndistort *self = CAMPROJ_UNDISTORT(trans);
+    GST_OBJECT_LOCK(self);
+    gboolean undistort = self->settings.undistort;
+    GST_OBJECT_UNLOCK(self);
+    GstCaps *result = gst_caps_copy(caps);
+    /* Passthrough keeps the size; otherwise any size on the other side, the same format
+     * and rate (fixate_caps picks the size the settings make). */
+    for (guint i = 0; undistort && i < gst_caps_get_size(result); i++)
+        gst_structure_set(gst_caps_get_structure(result, i), "width", GST_TYPE_INT_RANGE, 1, G_MAXINT,
+                          "height", GST_TYPE_INT_RANGE, 1, G_MAXINT, NULL);
+    if (filter) {
+        GstCaps *both = gst_caps_intersect_full(filter, result, GST_CAPS_INTERSECT_FIRST);
+        gst_caps_unref(result);
+        result = both;
+    }
+    return result;
+}
+
+/* The output's size for an input of `width` x `height`: the width and height properties
+ * (0: the input's), or crop's rectangle; 0 x 0 when the settings cannot make one (set_info
+ * then posts why). */
+static void output_size(CamprojUndistort *self, gint width, gint height, gint *ow, gint *oh)
+{
+    CamprojUndistortSettings st;
+    GST_OBJECT_LOCK(self);
+    st = self->settings;
+    st.calibration = g_strdup(self->settings.calibration);
+    st.fov = g_strdup(self->settings.fov);
+    GST_OBJECT_UNLOCK(self);
+    *ow = st.width ? (gint)st.width : width;
+    *oh = st.height ? (gint)st.height : height;
+    if (st.crop && width > 0 && height > 0) {
+        camproj_camera cam;
+        output_view view;
+        gchar *error = NULL;
+        if (load_camera(&st, (guint)width, (guint)height, &cam, &error) &&
+            output_of(&st, &cam, st.width, st.height, &view, &error))
+            *ow = (gint)view.width, *oh = (gint)view.height;
+        g_free(error);
+    }
+    g_free(st.calibration);
+    g_free(st.fov);
+}
+
+static GstCaps *fixate_caps(GstBaseTransform *trans, GstPadDirection direction, GstCaps *caps,
+                            GstCaps *othercaps)
+{
+    CamprojUndistort *self = CAMPROJ_UNDISTORT(trans);
+    othercaps = gst_caps_truncate(gst_caps_make_writable(othercaps));
+    GstStructure *in = gst_caps_get_structure(caps, 0), *out = gst_caps_get_structure(othercaps, 0);
+    gint width = 0, height = 0, ow, oh;
+    gst_structure_get_int(in, "width", &width);
+    gst_structure_get_int(in, "height", &height);
+    if (direction == GST_PAD_SINK) {
+        output_size(self, width, height, &ow, &oh);
+        gst_structure_fixate_field_nearest_int(out, "width", ow > 0 ? ow : width);
+        gst_structure_fixate_field_nearest_int(out, "height", oh > 0 ? oh : height);
+    } else {
+        /* Asked for the input of an output: the calibrated size is what works. */
+        gst_structure_fixate_field_nearest_int(out, "width", width);
+        gst_structure_fixate_field_nearest_int(out, "height", height);
+    }
+    return gst_caps_fixate(othercaps);
 }
 
 static gboolean stop(GstBaseTransform *trans)
@@ -446,6 +618,14 @@ static void set_property(GObject *object, guint id, const GValue *value, GParamS
     case PROP_BACKEND: st->backend = (camproj_backend)g_value_get_enum(value); break;
     case PROP_THREADS: st->threads = g_value_get_uint(value); break;
     case PROP_UNDISTORT: st->undistort = g_value_get_boolean(value); break;
+    case PROP_VIEW: st->view = (camproj_view_projection)g_value_get_enum(value); break;
+    case PROP_FOV: g_free(st->fov); st->fov = g_value_dup_string(value); break;
+    case PROP_YAW: st->yaw = g_value_get_double(value); break;
+    case PROP_PITCH: st->pitch = g_value_get_double(value); break;
+    case PROP_ROLL: st->roll = g_value_get_double(value); break;
+    case PROP_WIDTH: st->width = g_value_get_uint(value); break;
+    case PROP_HEIGHT: st->height = g_value_get_uint(value); break;
+    case PROP_CROP: st->crop = g_value_get_boolean(value); break;
     default:
         GST_OBJECT_UNLOCK(self);
         G_OBJECT_WARN_INVALID_PROPERTY_ID(object, id, pspec);
@@ -456,6 +636,10 @@ static void set_property(GObject *object, guint id, const GValue *value, GParamS
     GST_OBJECT_UNLOCK(self);
     if (id == PROP_UNDISTORT)
         gst_base_transform_set_passthrough(GST_BASE_TRANSFORM(self), !undistort);
+    /* Settings that may change the output's size negotiate it again before the next frame. */
+    if (id == PROP_UNDISTORT || id == PROP_WIDTH || id == PROP_HEIGHT || id == PROP_CROP ||
+        id == PROP_ALPHA || id == PROP_CALIBRATION || id == PROP_CAMERA)
+        gst_base_transform_reconfigure_src(GST_BASE_TRANSFORM(self));
 }
 
 static void get_property(GObject *object, guint id, GValue *value, GParamSpec *pspec)
@@ -475,6 +659,14 @@ static void get_property(GObject *object, guint id, GValue *value, GParamSpec *p
     case PROP_BACKEND: g_value_set_enum(value, (gint)st->backend); break;
     case PROP_THREADS: g_value_set_uint(value, st->threads); break;
     case PROP_UNDISTORT: g_value_set_boolean(value, st->undistort); break;
+    case PROP_VIEW: g_value_set_enum(value, (gint)st->view); break;
+    case PROP_FOV: g_value_set_string(value, st->fov); break;
+    case PROP_YAW: g_value_set_double(value, st->yaw); break;
+    case PROP_PITCH: g_value_set_double(value, st->pitch); break;
+    case PROP_ROLL: g_value_set_double(value, st->roll); break;
+    case PROP_WIDTH: g_value_set_uint(value, st->width); break;
+    case PROP_HEIGHT: g_value_set_uint(value, st->height); break;
+    case PROP_CROP: g_value_set_boolean(value, st->crop); break;
     default: G_OBJECT_WARN_INVALID_PROPERTY_ID(object, id, pspec); break;
     }
     GST_OBJECT_UNLOCK(self);
@@ -485,6 +677,7 @@ static void finalize(GObject *object)
     CamprojUndistort *self = CAMPROJ_UNDISTORT(object);
     free_all(self);
     g_free(self->settings.calibration);
+    g_free(self->settings.fov);
     G_OBJECT_CLASS(camproj_undistort_parent_class)->finalize(object);
 }
 
@@ -546,6 +739,32 @@ static void camproj_undistort_class_init(CamprojUndistortClass *klass)
     g_object_class_install_property(object, PROP_UNDISTORT,
         g_param_spec_boolean("undistort", "Undistort",
                              "FALSE passes buffers through untouched, without a copy", TRUE, rw));
+    g_object_class_install_property(object, PROP_VIEW,
+        g_param_spec_enum("view", "View projection",
+                          "The output's projection: pinhole, or for lenses that see 180 degrees and more "
+                          "cylindrical, equirectangular or stereographic (with fov and a turn)",
+                          view_type(), CAMPROJ_VIEW_PINHOLE, rw));
+    g_object_class_install_property(object, PROP_FOV,
+        g_param_spec_string("fov", "Field of view",
+                            "The output's field of view, HxV in degrees, with view or a turn (defaults: "
+                            "pinhole 90x70, cylindrical 360x120, equirectangular 360x180, stereographic "
+                            "180x180); it sets the new camera matrix", NULL, rw));
+    g_object_class_install_property(object, PROP_YAW,
+        g_param_spec_double("yaw", "Yaw", "Turns the output's view to the right, degrees", -360, 360, 0, rw));
+    g_object_class_install_property(object, PROP_PITCH,
+        g_param_spec_double("pitch", "Pitch", "Turns the output's view up, degrees", -360, 360, 0, rw));
+    g_object_class_install_property(object, PROP_ROLL,
+        g_param_spec_double("roll", "Roll", "Turns the output's view clockwise, degrees", -360, 360, 0, rw));
+    g_object_class_install_property(object, PROP_WIDTH,
+        g_param_spec_uint("width", "Width", "The output's width in pixels; 0: the input's (or downstream's)",
+                          0, 65535, 0, rw));
+    g_object_class_install_property(object, PROP_HEIGHT,
+        g_param_spec_uint("height", "Height", "The output's height in pixels; 0: the input's (or downstream's)",
+                          0, 65535, 0, rw));
+    g_object_class_install_property(object, PROP_CROP,
+        g_param_spec_boolean("crop", "Crop",
+                             "Output only alpha's rectangle of valid pixels (cv::getOptimalNewCameraMatrix's "
+                             "validPixROI), with caps of its size; needs alpha", FALSE, rw));
     GstCaps *caps = gst_caps_from_string(GST_VIDEO_CAPS_MAKE(FORMATS));
     gst_element_class_add_pad_template(element, gst_pad_template_new("sink", GST_PAD_SINK, GST_PAD_ALWAYS, caps));
     gst_element_class_add_pad_template(element, gst_pad_template_new("src", GST_PAD_SRC, GST_PAD_ALWAYS, caps));
@@ -555,6 +774,8 @@ static void camproj_undistort_class_init(CamprojUndistortClass *klass)
         "Undistorts frames with a calibrated camera's lens (camproj: exact interpolation, CPU or "
         "Vulkan)", "camproj authors");
     base->stop = stop;
+    base->transform_caps = transform_caps;
+    base->fixate_caps = fixate_caps;
     filter->set_info = set_info;
     filter->transform_frame = transform_frame;
 }

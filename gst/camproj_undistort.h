@@ -43,6 +43,11 @@ typedef struct CamprojUndistortSettings {
     camproj_backend backend;
     guint threads;        /* 0: one per processor */
     gboolean undistort;   /* false: buffers pass through untouched */
+    camproj_view_projection view;
+    gchar *fov;           /* "HxV" degrees; NULL: the view's default */
+    gdouble yaw, pitch, roll; /* degrees */
+    guint width, height;  /* the output's size; 0: the input's */
+    gboolean crop;        /* the output is alpha's rectangle of valid pixels */
 } CamprojUndistortSettings;
 
 struct _CamprojUndistort {

@@ -95,16 +95,26 @@ static camproj_image_view plane_view(GstVideoFrame *frame, guint p)
 
 /* The library's undistorter on plane 0 of `in` into a new frame's plane 0; the count of
  * bytes of `out`'s plane 0 that differ from it. */
+static gsize differing_bytes_with(const camproj_camera *cam, camproj_undistorter_options o,
+                                  GstVideoFrame *in, GstVideoFrame *out, const double border[4]);
+
 static gsize differing_bytes(const camproj_camera *cam, const camproj_intrinsics *nk, GstVideoFrame *in,
                              GstVideoFrame *out, const double border[4])
+{
+    camproj_undistorter_options o = camproj_undistorter_options_default();
+    o.map.new_intrinsics = nk;
+    return differing_bytes_with(cam, o, in, out, border);
+}
+
+/* As differing_bytes, with the undistorter's options given (the output size included). */
+static gsize differing_bytes_with(const camproj_camera *cam, camproj_undistorter_options o,
+                                  GstVideoFrame *in, GstVideoFrame *out, const double border[4])
 {
     camproj_context *ctx = NULL;
     camproj_context_options co = camproj_context_options_default();
     co.backend = CAMPROJ_BACKEND_CPU;
     fail_unless(camproj_context_create(&co, &ctx) == CAMPROJ_OK);
     camproj_image_view src = plane_view(in, 0), got = plane_view(out, 0);
-    camproj_undistorter_options o = camproj_undistorter_options_default();
-    o.map.new_intrinsics = nk;
     for (int c = 0; c < 4; c++)
         o.remap.border_value[c] = border[c];
     camproj_undistorter *u = NULL;
@@ -314,12 +324,140 @@ GST_START_TEST(a_property_changed_while_playing_applies_from_the_next_frame)
     static const double black[4] = {0, 0, 0, 0};
     fail_unless(differing_bytes(&cam, &cam.intrinsics, &fin, &f1, black) == 0, "the first frame");
     fail_unless(differing_bytes(&cam, &nk, &fin, &f2, black) == 0, "the frame after alpha=1");
+    /* A new output size while playing: the caps are negotiated again before the next frame. */
+    e = gst_harness_find_element(hs, "camprojundistort");
+    g_object_set(e, "width", 200u, "height", 150u, NULL);
+    gst_object_unref(e);
+    GstBuffer *third = gst_harness_push_and_pull(hs, gst_buffer_ref(in));
+    fail_unless(third != NULL);
+    GstCaps *caps = gst_pad_get_current_caps(hs->sinkpad);
+    gint w = 0, h = 0;
+    gst_structure_get_int(gst_caps_get_structure(caps, 0), "width", &w);
+    gst_structure_get_int(gst_caps_get_structure(caps, 0), "height", &h);
+    gst_caps_unref(caps);
+    fail_unless(w == 200 && h == 150 && gst_buffer_get_size(third) == 200 * 150, "%dx%d", w, h);
+    gst_buffer_unref(third);
     gst_video_frame_unmap(&fin);
     gst_video_frame_unmap(&f1);
     gst_video_frame_unmap(&f2);
     gst_buffer_unref(in);
     gst_buffer_unref(first);
     gst_buffer_unref(second);
+    gst_harness_teardown(hs);
+}
+GST_END_TEST
+
+/* One GRAY8 frame through the element with `properties`; its output (w x h) against the
+ * library's undistorter with `o`. */
+static void check_output(const char *properties, camproj_undistorter_options o, guint w, guint h)
+{
+    GstHarness *hs = harness("GRAY8", W, H, properties);
+    GstVideoInfo in_info, out_info;
+    gst_video_info_set_format(&in_info, GST_VIDEO_FORMAT_GRAY8, W, H);
+    gst_video_info_set_format(&out_info, GST_VIDEO_FORMAT_GRAY8, w, h);
+    GstBuffer *in = pattern_frame(&in_info, 5);
+    GstBuffer *out = gst_harness_push_and_pull(hs, gst_buffer_ref(in));
+    fail_unless(out != NULL);
+    GstCaps *caps = gst_pad_get_current_caps(hs->sinkpad);
+    GstStructure *st = gst_caps_get_structure(caps, 0);
+    gint cw = 0, ch = 0;
+    gst_structure_get_int(st, "width", &cw);
+    gst_structure_get_int(st, "height", &ch);
+    gst_caps_unref(caps);
+    fail_unless((guint)cw == w && (guint)ch == h, "%s: output caps %dx%d, expected %ux%u", properties, cw,
+                ch, w, h);
+    GstVideoFrame fin, fout;
+    fail_unless(gst_video_frame_map(&fin, &in_info, in, GST_MAP_READ));
+    fail_unless(gst_video_frame_map(&fout, &out_info, out, GST_MAP_READ));
+    camproj_camera cam = test_camera(K, W, H);
+    static const double black[4] = {0, 0, 0, 0};
+    o.width = w, o.height = h;
+    gsize differ = differing_bytes_with(&cam, o, &fin, &fout, black);
+    fail_unless(differ == 0, "%s: %zu bytes differ from the library's undistorter", properties, differ);
+    gst_video_frame_unmap(&fin);
+    gst_video_frame_unmap(&fout);
+    gst_buffer_unref(in);
+    gst_buffer_unref(out);
+    gst_harness_teardown(hs);
+}
+
+GST_START_TEST(output_size_crop_and_views)
+{
+    camproj_camera cam = test_camera(K, W, H);
+    camproj_undistorter_options o = camproj_undistorter_options_default();
+    /* Another size: the calibrated K on a bigger canvas. */
+    check_output("width=200 height=150", o, 200, 150);
+    /* alpha at another size: K for that size (cv::getOptimalNewCameraMatrix's newImgSize). */
+    camproj_intrinsics k;
+    camproj_roi roi;
+    fail_unless(camproj_new_intrinsics_alpha(&cam, 0.5, 100, 80, &k, NULL) == CAMPROJ_OK);
+    o.map.new_intrinsics = &k;
+    check_output("alpha=0.5 width=100 height=80", o, 100, 80);
+    /* crop: alpha's rectangle of valid pixels, K shifted to it, caps of its size. */
+    camproj_intrinsics kc;
+    fail_unless(camproj_new_intrinsics_alpha(&cam, 1.0, 0, 0, &kc, &roi) == CAMPROJ_OK);
+    fail_unless(roi.width > 0 && roi.width < W && roi.height > 0 && roi.height < H);
+    kc.cx -= roi.x, kc.cy -= roi.y;
+    o.map.new_intrinsics = &kc;
+    check_output("alpha=1 crop=true", o, (guint)roi.width, (guint)roi.height);
+    /* A cylindrical view turned right and up: K from the field of view, R from the turn. */
+    camproj_intrinsics kv;
+    camproj_mat3 r;
+    const double degree = G_PI / 180;
+    fail_unless(camproj_view_intrinsics(CAMPROJ_VIEW_CYLINDRICAL, 180, 100, 100 * degree, 60 * degree, &kv) == CAMPROJ_OK);
+    fail_unless(camproj_view_rotation(10 * degree, 5 * degree, 0, &r) == CAMPROJ_OK);
+    o.map = (camproj_map_options){&r, &kv, CAMPROJ_VIEW_CYLINDRICAL};
+    check_output("view=cylindrical fov=100x60 yaw=10 pitch=5 width=180 height=100", o, 180, 100);
+}
+GST_END_TEST
+
+/* backend=vulkan runs the library's Vulkan undistorter: the same bytes as it gives. */
+GST_START_TEST(the_vulkan_backend_is_the_librarys)
+{
+    GstHarness *hs = harness("RGBA", W, H, "backend=vulkan");
+    GstVideoInfo info;
+    gst_video_info_set_format(&info, GST_VIDEO_FORMAT_RGBA, W, H);
+    GstBuffer *in = pattern_frame(&info, 6);
+    GstBuffer *out = gst_harness_push_and_pull(hs, gst_buffer_ref(in));
+    if (!out) {
+        /* No Vulkan device or backend: the element refused (its error is on the bus). CI
+         * requires a device in builds with the backend. */
+        size_t n = 0;
+        gboolean built = camproj_list_devices(NULL, 0, &n) != CAMPROJ_ERROR_UNSUPPORTED;
+        fail_if(built && g_strcmp0(g_getenv("CAMPROJ_TEST_REQUIRE_VULKAN"), "1") == 0,
+                "no frame from backend=vulkan where a Vulkan device is required");
+        gst_buffer_unref(in);
+        gst_harness_teardown(hs);
+        return;
+    }
+    GstVideoFrame fin, fout;
+    fail_unless(gst_video_frame_map(&fin, &info, in, GST_MAP_READ));
+    fail_unless(gst_video_frame_map(&fout, &info, out, GST_MAP_READ));
+    camproj_camera cam = test_camera(K, W, H);
+    camproj_context *ctx = NULL;
+    camproj_context_options co = camproj_context_options_default();
+    co.backend = CAMPROJ_BACKEND_VULKAN;
+    fail_unless(camproj_context_create(&co, &ctx) == CAMPROJ_OK, "%s", camproj_last_error_message());
+    camproj_undistorter_options o = camproj_undistorter_options_default();
+    for (int c = 0; c < 4; c++)
+        o.remap.border_value[c] = c == 3 ? 255 : 0;
+    camproj_undistorter *u = NULL;
+    fail_unless(camproj_undistorter_create(ctx, &cam, CAMPROJ_PIXEL_U8, 4, &o, &u) == CAMPROJ_OK);
+    guint8 *want = g_malloc(W * H * 4);
+    camproj_image_view src = plane_view(&fin, 0), dst = {want, W, H, W * 4, 4, CAMPROJ_PIXEL_U8};
+    fail_unless(camproj_undistorter_run(u, &src, &dst) == CAMPROJ_OK);
+    camproj_image_view got = plane_view(&fout, 0);
+    gsize differ = 0;
+    for (guint y = 0; y < H; y++)
+        differ += memcmp(want + y * W * 4, (guint8 *)got.data + y * got.stride, W * 4) != 0;
+    fail_unless(differ == 0, "%zu rows differ from the library's Vulkan undistorter", differ);
+    g_free(want);
+    camproj_undistorter_destroy(u);
+    camproj_context_destroy(ctx);
+    gst_video_frame_unmap(&fin);
+    gst_video_frame_unmap(&fout);
+    gst_buffer_unref(in);
+    gst_buffer_unref(out);
     gst_harness_teardown(hs);
 }
 GST_END_TEST
@@ -360,6 +498,10 @@ GST_START_TEST(failures_are_errors_on_the_bus)
         {"calibration=@", "width=150,height=120", "the stream is 150x120 but"},
         {"calibration=@ alpha=0.5 balance=0.5", "width=160,height=120", "exclude each other"},
         {"calibration=@ camera=2", "width=160,height=120", "camera 2 does not exist"},
+        {"calibration=@ crop=true", "width=160,height=120", "crop keeps alpha's rectangle"},
+        {"calibration=@ view=cylindrical alpha=0", "width=160,height=120", "the field of view chooses it"},
+        {"calibration=@ fov=wide", "width=160,height=120", "fov \"wide\": expected HxV"},
+        {"calibration=@ view=pinhole fov=200x60", "width=160,height=120", "horizontal field of view"},
     };
     for (size_t i = 0; i < G_N_ELEMENTS(cases); i++) {
         gchar *props = g_strdup(cases[i].properties);
@@ -378,6 +520,19 @@ GST_START_TEST(failures_are_errors_on_the_bus)
         g_free(resolved);
         g_free(props);
     }
+    /* backend=vulkan where the loader finds no driver. */
+    g_setenv("VK_ICD_FILENAMES", "/nonexistent/icd.json", TRUE);
+    g_setenv("VK_DRIVER_FILES", "/nonexistent/icd.json", TRUE);
+    gchar *vk = g_strdup_printf("videotestsrc num-buffers=1 ! video/x-raw,format=RGB,width=160,height=120 ! "
+                                "camprojundistort calibration=%s backend=vulkan ! fakesink", calibration_path);
+    gchar *vk_error = run_for_error(vk);
+    g_unsetenv("VK_ICD_FILENAMES");
+    g_unsetenv("VK_DRIVER_FILES");
+    /* No driver, or a build without the backend: either way an error naming Vulkan. */
+    fail_unless(vk_error && (strstr(vk_error, "Vulkan") || strstr(vk_error, "vulkan")), "%s",
+                vk_error ? vk_error : "no error");
+    g_free(vk_error);
+    g_free(vk);
     /* A malformed file: the reader's message, with the file's name and line. */
     gchar *bad = g_strdup_printf("%s.bad.yml", calibration_path);
     g_file_set_contents(bad, "%YAML:1.0\ncamera_matrix: !!opencv-matrix\n  rows: 3\n", -1, NULL);
@@ -403,6 +558,8 @@ static Suite *undistort_suite(void)
     tcase_add_test(tc, yuv_planes_use_their_own_grids);
     tcase_add_test(tc, passthrough_is_the_same_buffer);
     tcase_add_test(tc, a_property_changed_while_playing_applies_from_the_next_frame);
+    tcase_add_test(tc, output_size_crop_and_views);
+    tcase_add_test(tc, the_vulkan_backend_is_the_librarys);
     tcase_add_test(tc, failures_are_errors_on_the_bus);
     suite_add_tcase(s, tc);
     return s;
