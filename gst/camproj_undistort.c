@@ -35,8 +35,9 @@ enum {
 };
 
 /* Packed formats are one plane of 1, 3 or 4 channels; I420 is three planes of one; NV12 a
- * plane of one and a plane of two interleaved components (undistorted one by one). */
-#define FORMATS "{ GRAY8, GRAY16_LE, RGB, BGR, RGBA, BGRA, ARGB, ABGR, RGBx, BGRx, xRGB, xBGR, I420, NV12 }"
+ * plane of one and a plane of two interleaved components, YUY2 one plane of a full-width
+ * and two half-width components (each undistorted on its own). */
+#define FORMATS "{ GRAY8, GRAY16_LE, RGB, BGR, RGBA, BGRA, ARGB, ABGR, RGBx, BGRx, xRGB, xBGR, I420, NV12, YUY2 }"
 
 G_DEFINE_TYPE(CamprojUndistort, camproj_undistort, GST_TYPE_VIDEO_FILTER)
 
@@ -375,10 +376,19 @@ static gboolean build(CamprojUndistort *self, const GstVideoInfo *info, const Gs
         guint depth = (guint)GST_VIDEO_FORMAT_INFO_DEPTH(f, comp);
         guint pixel = (guint)GST_VIDEO_FORMAT_INFO_PSTRIDE(f, comp);
         guint scalar = depth > 8 ? 2 : 1;
-        gboolean split = pixel / scalar == 2;
-        gboolean first_of_plane = TRUE;
-        for (guint c = 0; c < comp; c++)
-            first_of_plane = first_of_plane && (guint)GST_VIDEO_FORMAT_INFO_PLANE(f, c) != p;
+        /* A plane is undistorted whole when its components are channels of one grid the
+         * library takes (1, 3 or 4 a pixel); otherwise component by component. */
+        guint in_plane = 0;
+        gboolean mixed = FALSE, first_of_plane = TRUE;
+        for (guint c = 0; c < GST_VIDEO_FORMAT_INFO_N_COMPONENTS(f); c++) {
+            if ((guint)GST_VIDEO_FORMAT_INFO_PLANE(f, c) != p)
+                continue;
+            in_plane++;
+            first_of_plane = first_of_plane && c >= comp;
+            mixed = mixed || (guint)GST_VIDEO_FORMAT_INFO_PSTRIDE(f, c) != pixel ||
+                    GST_VIDEO_FORMAT_INFO_W_SUB(f, c) != GST_VIDEO_FORMAT_INFO_W_SUB(f, comp);
+        }
+        gboolean split = in_plane > 1 && (mixed || pixel / scalar == 2);
         if (!split && !first_of_plane)
             continue; /* a packed plane: one undistorter for all its components */
         guint sx = 1u << GST_VIDEO_FORMAT_INFO_W_SUB(f, comp), sy = 1u << GST_VIDEO_FORMAT_INFO_H_SUB(f, comp);
@@ -409,8 +419,7 @@ static gboolean build(CamprojUndistort *self, const GstVideoInfo *info, const Gs
         o.remap.border = st.border;
         border_values(info, comp, st.border_color, o.remap.border_value);
         CamprojUndistortSlice *slice = &self->slices[self->n_slices];
-        *slice = (CamprojUndistortSlice){NULL, p, split ? (guint)GST_VIDEO_FORMAT_INFO_POFFSET(f, comp) / scalar : 0,
-                                         split};
+        *slice = (CamprojUndistortSlice){NULL, p, comp, split};
         if (camproj_undistorter_create(self->ctx, &plane_cam, type, split ? 1 : pixel / scalar, &o,
                                        &slice->undistorter) != CAMPROJ_OK) {
             error = g_strdup(camproj_last_error_message());
@@ -469,39 +478,59 @@ static camproj_image_view plane_view(GstVideoFrame *frame, guint plane)
     return v;
 }
 
-/* Copies component `channel` of a two-component 8-bit plane to or from a packed image. */
-static void deinterleave(const camproj_image_view *plane, guint channel, guint8 *packed)
+/* Component `comp` of an 8-bit frame: where its samples are in their plane. */
+typedef struct component_layout {
+    guint8 *data;
+    gsize stride;
+    guint width, height, step, offset;
+} component_layout;
+
+static component_layout layout_of(GstVideoFrame *frame, guint comp)
 {
-    for (uint32_t y = 0; y < plane->height; y++) {
-        const guint8 *row = (const guint8 *)plane->data + y * plane->stride;
-        for (uint32_t x = 0; x < plane->width; x++)
-            packed[(size_t)y * plane->width + x] = row[2 * x + channel];
+    const GstVideoFormatInfo *f = frame->info.finfo;
+    guint plane = (guint)GST_VIDEO_FORMAT_INFO_PLANE(f, comp);
+    return (component_layout){GST_VIDEO_FRAME_PLANE_DATA(frame, plane),
+                              (gsize)GST_VIDEO_FRAME_PLANE_STRIDE(frame, plane),
+                              (guint)GST_VIDEO_FRAME_COMP_WIDTH(frame, comp),
+                              (guint)GST_VIDEO_FRAME_COMP_HEIGHT(frame, comp),
+                              (guint)GST_VIDEO_FORMAT_INFO_PSTRIDE(f, comp),
+                              (guint)GST_VIDEO_FORMAT_INFO_POFFSET(f, comp)};
+}
+
+static void gather(const component_layout *c, guint8 *packed)
+{
+    for (guint y = 0; y < c->height; y++) {
+        const guint8 *row = c->data + y * c->stride + c->offset;
+        for (guint x = 0; x < c->width; x++)
+            packed[(gsize)y * c->width + x] = row[(gsize)x * c->step];
     }
 }
 
-static void interleave(const guint8 *packed, guint channel, const camproj_image_view *plane)
+static void scatter(const guint8 *packed, const component_layout *c)
 {
-    for (uint32_t y = 0; y < plane->height; y++) {
-        guint8 *row = (guint8 *)plane->data + y * plane->stride;
-        for (uint32_t x = 0; x < plane->width; x++)
-            row[2 * x + channel] = packed[(size_t)y * plane->width + x];
+    for (guint y = 0; y < c->height; y++) {
+        guint8 *row = c->data + y * c->stride + c->offset;
+        for (guint x = 0; x < c->width; x++)
+            row[(gsize)x * c->step] = packed[(gsize)y * c->width + x];
     }
 }
 
 static gboolean run_slice(const CamprojUndistortSlice *slice, GstVideoFrame *in, GstVideoFrame *out,
                           guint8 *scratch_in, guint8 *scratch_out)
 {
-    camproj_image_view src = plane_view(in, slice->plane), dst = plane_view(out, slice->plane);
-    if (!slice->split)
+    if (!slice->split) {
+        camproj_image_view src = plane_view(in, slice->plane), dst = plane_view(out, slice->plane);
         return camproj_undistorter_run(slice->undistorter, &src, &dst) == CAMPROJ_OK;
-    /* The library takes 1, 3 or 4 channels: a two-component plane goes one component at a
-     * time through packed copies. */
-    deinterleave(&src, slice->channel, scratch_in);
-    camproj_image_view a = {scratch_in, src.width, src.height, src.width, 1, src.type};
-    camproj_image_view b = {scratch_out, dst.width, dst.height, dst.width, 1, dst.type};
+    }
+    /* The library takes 1, 3 or 4 channels of one grid: this component goes alone through
+     * packed copies (8-bit: NV12 and YUY2 are). */
+    component_layout from = layout_of(in, slice->comp), to = layout_of(out, slice->comp);
+    gather(&from, scratch_in);
+    camproj_image_view a = {scratch_in, from.width, from.height, from.width, 1, CAMPROJ_PIXEL_U8};
+    camproj_image_view b = {scratch_out, to.width, to.height, to.width, 1, CAMPROJ_PIXEL_U8};
     if (camproj_undistorter_run(slice->undistorter, &a, &b) != CAMPROJ_OK)
         return FALSE;
-    interleave(scratch_out, slice->channel, &dst);
+    scatter(scratch_out, &to);
     return TRUE;
 }
 

@@ -15,18 +15,19 @@ G_BEGIN_DECLS
 #define CAMPROJ_TYPE_UNDISTORT (camproj_undistort_get_type())
 G_DECLARE_FINAL_TYPE(CamprojUndistort, camproj_undistort, CAMPROJ, UNDISTORT, GstVideoFilter)
 
-/* The most undistorters a frame needs: I420's three planes, or NV12's luma and its two
- * interleaved chroma components. */
+/* The most undistorters a frame needs: I420's three planes, NV12's luma and its two
+ * interleaved chroma components, YUY2's three components. */
 #define CAMPROJ_GST_MAX_SLICES 3
 
-/* What one undistorter does: plane `plane` whole (1, 3 or 4 channels), or, for a plane
- * of two interleaved components (NV12's UV), its component `channel`, deinterleaved into
- * and back from the scratch images. */
+/* What one undistorter does: plane `plane` whole (1, 3 or 4 channels of one grid), or,
+ * for a plane whose components the library cannot take as channels (NV12's two
+ * interleaved chroma components, YUY2's luma and half-width chroma), component `comp`,
+ * gathered into and scattered back from the scratch images. */
 typedef struct CamprojUndistortSlice {
     camproj_undistorter *undistorter;
     guint plane;
-    guint channel;    /* of a split plane */
-    gboolean split;   /* the plane has two interleaved components */
+    guint comp;       /* of a split plane */
+    gboolean split;
 } CamprojUndistortSlice;
 
 /* The element's settings, as its properties hold them (read and written under the object

@@ -206,9 +206,9 @@ static void component(GstVideoFrame *frame, guint comp, guint8 *out, guint cw, g
             out[y * cw + x] = data[y * stride + x * step + offset];
 }
 
-/* The chroma components of I420 and NV12: each chroma sample's site in the luma grid,
- * undistorted with the luma camera, then read in the chroma plane (a map built here per
- * sample, not the luma map halved). */
+/* The components of I420, NV12 and YUY2: luma against the library's undistorter; each
+ * chroma sample's site in the luma grid, undistorted with the luma camera, then read in
+ * the chroma grid (a map built here per sample, not the luma map scaled). */
 static void check_yuv(GstVideoFormat format)
 {
     GstVideoInfo info;
@@ -220,26 +220,41 @@ static void check_yuv(GstVideoFormat format)
     fail_unless(gst_video_frame_map(&fin, &info, in, GST_MAP_READ));
     fail_unless(gst_video_frame_map(&fout, &info, out, GST_MAP_READ));
     camproj_camera cam = test_camera(K, W, H);
-    static const double luma_black[4] = {16, 16, 16, 16};
-    fail_unless(differing_bytes(&cam, &cam.intrinsics, &fin, &fout, luma_black) == 0, "luma differs");
-    double ox = (info.chroma_site & GST_VIDEO_CHROMA_SITE_H_COSITED) ? 0 : 0.5;
-    double oy = (info.chroma_site & GST_VIDEO_CHROMA_SITE_V_COSITED) ? 0 : 0.5;
     camproj_context *ctx = NULL;
     camproj_context_options co = camproj_context_options_default();
     co.backend = CAMPROJ_BACKEND_CPU;
     fail_unless(camproj_context_create(&co, &ctx) == CAMPROJ_OK);
-    guint cw = (W + 1) / 2, ch = (H + 1) / 2;
+    {
+        guint8 *luma = g_malloc(W * H), *luma_out = g_malloc(W * H), *luma_want = g_malloc(W * H);
+        component(&fin, 0, luma, W, H);
+        component(&fout, 0, luma_out, W, H);
+        camproj_undistorter_options o = camproj_undistorter_options_default();
+        o.remap.border_value[0] = 16;
+        camproj_undistorter *u = NULL;
+        fail_unless(camproj_undistorter_create(ctx, &cam, CAMPROJ_PIXEL_U8, 1, &o, &u) == CAMPROJ_OK);
+        camproj_image_view a = {luma, W, H, W, 1, CAMPROJ_PIXEL_U8}, b = {luma_want, W, H, W, 1, CAMPROJ_PIXEL_U8};
+        fail_unless(camproj_undistorter_run(u, &a, &b) == CAMPROJ_OK);
+        fail_unless(memcmp(luma_out, luma_want, W * H) == 0, "%s: luma differs", gst_video_format_to_string(format));
+        camproj_undistorter_destroy(u);
+        g_free(luma);
+        g_free(luma_out);
+        g_free(luma_want);
+    }
+    guint sx = 1u << GST_VIDEO_FORMAT_INFO_W_SUB(info.finfo, 1), sy = 1u << GST_VIDEO_FORMAT_INFO_H_SUB(info.finfo, 1);
+    double ox = sx > 1 && !(info.chroma_site & GST_VIDEO_CHROMA_SITE_H_COSITED) ? 0.5 : 0;
+    double oy = sy > 1 && !(info.chroma_site & GST_VIDEO_CHROMA_SITE_V_COSITED) ? 0.5 : 0;
+    guint cw = (W + sx - 1) / sx, ch = (H + sy - 1) / sy;
     float *map = g_new(float, 2 * cw * ch);
     for (guint j = 0; j < ch; j++)
         for (guint i = 0; i < cw; i++) {
             /* The output sample's ray, through the luma camera's lens, back to chroma. */
-            double u = 2.0 * i + ox, v = 2.0 * j + oy;
+            double u = (double)sx * i + ox, v = (double)sy * j + oy;
             double yn = (v - K.cy) / K.fy, xn = (u - K.cx - K.skew * yn) / K.fx;
             camproj_vec2 uv;
             camproj_point_status st;
             fail_unless(camproj_project_point(&cam, (camproj_vec3){xn, yn, 1}, &uv, NULL, &st) == CAMPROJ_OK);
-            map[2 * (j * cw + i)] = (float)((uv.x - ox) / 2);
-            map[2 * (j * cw + i) + 1] = (float)((uv.y - oy) / 2);
+            map[2 * (j * cw + i)] = (float)((uv.x - ox) / sx);
+            map[2 * (j * cw + i) + 1] = (float)((uv.y - oy) / sy);
         }
     camproj_map_view mv = {{map, cw, ch, cw * 2 * sizeof(float), 2, CAMPROJ_PIXEL_F32}};
     guint8 *src = g_malloc(cw * ch), *got = g_malloc(cw * ch), *want = g_malloc(cw * ch);
@@ -279,6 +294,7 @@ GST_START_TEST(yuv_planes_use_their_own_grids)
 {
     check_yuv(GST_VIDEO_FORMAT_I420);
     check_yuv(GST_VIDEO_FORMAT_NV12);
+    check_yuv(GST_VIDEO_FORMAT_YUY2);
 }
 GST_END_TEST
 
