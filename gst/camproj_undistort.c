@@ -311,37 +311,42 @@ static void border_values(const GstVideoInfo *info, guint comp, guint color, dou
         out[GST_VIDEO_FORMAT_INFO_POFFSET(f, k)] = by_component[k];
 }
 
-static void free_planes(CamprojUndistort *self)
+/* Frees a state; its context too unless the state that replaces it took it over. */
+static void free_state(CamprojUndistortState *state, gboolean keep_ctx)
 {
-    for (guint i = 0; i < CAMPROJ_GST_MAX_SLICES; i++) {
-        camproj_undistorter_destroy(self->slices[i].undistorter);
-        self->slices[i].undistorter = NULL;
-    }
-    self->n_slices = 0;
-    g_free(self->scratch_in);
-    g_free(self->scratch_out);
-    self->scratch_in = self->scratch_out = NULL;
-    self->scratch_size = 0;
+    for (guint i = 0; i < CAMPROJ_GST_MAX_SLICES; i++)
+        camproj_undistorter_destroy(state->slices[i].undistorter);
+    g_free(state->scratch_in);
+    g_free(state->scratch_out);
+    if (!keep_ctx)
+        camproj_context_destroy(state->ctx);
+    memset(state, 0, sizeof *state);
 }
 
-static void free_all(CamprojUndistort *self)
+/* A copy of the settings (its strings the copy's own) and their generation. */
+static CamprojUndistortSettings settings_copy(CamprojUndistort *self, guint64 *generation)
 {
-    free_planes(self);
-    camproj_context_destroy(self->ctx);
-    self->ctx = NULL;
-}
-
-/* Makes the context (when the backend or threads changed) and the planes' undistorters for
- * `info` from the settings. FALSE with an element error posted. */
-static gboolean build(CamprojUndistort *self, const GstVideoInfo *info, const GstVideoInfo *out_info)
-{
-    CamprojUndistortSettings st;
     GST_OBJECT_LOCK(self);
-    st = self->settings;
+    CamprojUndistortSettings st = self->settings;
     st.calibration = g_strdup(self->settings.calibration);
     st.fov = g_strdup(self->settings.fov);
-    self->rebuild = FALSE;
+    if (generation)
+        *generation = self->generation;
     GST_OBJECT_UNLOCK(self);
+    return st;
+}
+
+/* Makes `*out`, the state for frames of `info` into `out_info` with settings `st`: the
+ * current state's context when the backend and threads are the same (shared until `*out`
+ * replaces it), else a new one, and the planes' undistorters. Touches nothing of the
+ * element's, so that it may run on another thread than the streaming one. FALSE with
+ * `*error` set (to free). */
+static gboolean build_state(const CamprojUndistortSettings *settings, const GstVideoInfo *info,
+                            const GstVideoInfo *out_info, const CamprojUndistortState *current,
+                            CamprojUndistortState *out, gchar **error_out)
+{
+    const CamprojUndistortSettings st = *settings;
+    memset(out, 0, sizeof *out);
     gchar *error = NULL;
     camproj_camera cam;
     output_view view;
@@ -355,20 +360,20 @@ static gboolean build(CamprojUndistort *self, const GstVideoInfo *info, const Gs
         ok = FALSE;
     }
     camproj_intrinsics nk = view.k;
-    if (ok && (!self->ctx || self->ctx_backend != st.backend || self->ctx_threads != st.threads)) {
-        free_all(self);
+    out->backend = st.backend;
+    out->threads = st.threads;
+    if (ok && current->ctx && current->backend == st.backend && current->threads == st.threads) {
+        out->ctx = current->ctx;
+        out->shares_ctx = TRUE;
+    } else if (ok) {
         camproj_context_options o = camproj_context_options_default();
         o.backend = st.backend;
         o.num_threads = st.threads;
-        if (camproj_context_create(&o, &self->ctx) != CAMPROJ_OK) {
+        if (camproj_context_create(&o, &out->ctx) != CAMPROJ_OK) {
             error = g_strdup(camproj_last_error_message());
             ok = FALSE;
-        } else {
-            self->ctx_backend = st.backend;
-            self->ctx_threads = st.threads;
         }
     }
-    free_planes(self);
     const GstVideoFormatInfo *f = info->finfo;
     /* One undistorter per component plane, or per component of a two-component plane. */
     for (guint comp = 0; ok && comp < GST_VIDEO_FORMAT_INFO_N_COMPONENTS(f); comp++) {
@@ -418,32 +423,107 @@ static gboolean build(CamprojUndistort *self, const GstVideoInfo *info, const Gs
         o.remap.interpolation = st.interpolation;
         o.remap.border = st.border;
         border_values(info, comp, st.border_color, o.remap.border_value);
-        CamprojUndistortSlice *slice = &self->slices[self->n_slices];
+        CamprojUndistortSlice *slice = &out->slices[out->n_slices];
         *slice = (CamprojUndistortSlice){NULL, p, comp, split};
-        if (camproj_undistorter_create(self->ctx, &plane_cam, type, split ? 1 : pixel / scalar, &o,
+        if (camproj_undistorter_create(out->ctx, &plane_cam, type, split ? 1 : pixel / scalar, &o,
                                        &slice->undistorter) != CAMPROJ_OK) {
             error = g_strdup(camproj_last_error_message());
             ok = FALSE;
             break;
         }
-        self->n_slices++;
+        out->n_slices++;
         gsize need = (gsize)MAX(pw * ph, opw * oph) * scalar;
-        if (split && need > self->scratch_size) {
-            self->scratch_size = need;
-            self->scratch_in = g_realloc(self->scratch_in, self->scratch_size);
-            self->scratch_out = g_realloc(self->scratch_out, self->scratch_size);
+        if (split && need > out->scratch_size) {
+            out->scratch_size = need;
+            out->scratch_in = g_realloc(out->scratch_in, out->scratch_size);
+            out->scratch_out = g_realloc(out->scratch_out, out->scratch_size);
         }
     }
     if (!ok) {
-        free_planes(self);
-        GST_ELEMENT_ERROR(self, LIBRARY, SETTINGS, ("%s", error), ("calibration %s, camera %u",
-                                                                  st.calibration ? st.calibration : "(none)",
-                                                                  st.camera));
+        free_state(out, out->shares_ctx);
+        *error_out = g_strdup_printf("%s (calibration %s, camera %u)", error, st.calibration ? st.calibration : "none",
+                                     st.camera);
     }
+    g_free(error);
+    return ok;
+}
+
+/* Puts `next` in place of the current state (which it may share the context of). */
+static void swap_state(CamprojUndistort *self, CamprojUndistortState *next, guint64 generation)
+{
+    CamprojUndistortState old = self->state;
+    self->state = *next;
+    free_state(&old, next->shares_ctx);
+    self->state.shares_ctx = FALSE;
+    self->state_generation = generation;
+    memset(next, 0, sizeof *next);
+}
+
+/* Builds the state of the current settings on the streaming thread; FALSE with an element
+ * error posted. */
+static gboolean build(CamprojUndistort *self, const GstVideoInfo *info, const GstVideoInfo *out_info)
+{
+    guint64 generation;
+    CamprojUndistortSettings st = settings_copy(self, &generation);
+    CamprojUndistortState next;
+    gchar *error = NULL;
+    gboolean ok = build_state(&st, info, out_info, &self->state, &next, &error);
+    if (ok)
+        swap_state(self, &next, generation);
+    else
+        GST_ELEMENT_ERROR(self, LIBRARY, SETTINGS, ("%s", error), (NULL));
     g_free(error);
     g_free(st.calibration);
     g_free(st.fov);
     return ok;
+}
+
+/* The background rebuild: the state of the settings of its generation, for the caps
+ * negotiated when it started, against the state frames run with now (whose context it
+ * may share: the context is safe for concurrent calls, and the streaming thread keeps the
+ * old state until it joins this one). */
+typedef struct rebuild_job {
+    CamprojUndistort *self;
+    CamprojUndistortSettings settings;
+    guint64 generation;
+    GstVideoInfo in_info, out_info;
+} rebuild_job;
+
+static gpointer rebuild_in_background(gpointer data)
+{
+    rebuild_job *job = data;
+    CamprojUndistort *self = job->self;
+    CamprojUndistortState next;
+    gchar *error = NULL;
+    g_mutex_lock(&self->state_lock);
+    gboolean ok = build_state(&job->settings, &job->in_info, &job->out_info, &self->state, &next, &error);
+    g_mutex_unlock(&self->state_lock);
+    g_free(error); /* the streaming thread builds again and posts it */
+    GST_OBJECT_LOCK(self);
+    self->built = next;
+    self->built_ok = ok;
+    self->built_generation = job->generation;
+    GST_OBJECT_UNLOCK(self);
+    g_free(job->settings.calibration);
+    g_free(job->settings.fov);
+    g_free(job);
+    return NULL;
+}
+
+/* Joins a rebuild in flight; its state is kept in `built` (or freed when `discard`). Only
+ * the streaming thread (and stop and finalize, after it) joins and reads `built`. */
+static void join_builder(CamprojUndistort *self, gboolean discard)
+{
+    GST_OBJECT_LOCK(self);
+    GThread *t = self->builder;
+    self->builder = NULL;
+    GST_OBJECT_UNLOCK(self);
+    if (t)
+        g_thread_join(t);
+    if (discard && self->built_ok) {
+        free_state(&self->built, self->built.shares_ctx);
+        self->built_ok = FALSE;
+    }
 }
 
 /* ---- GstVideoFilter ---- */
@@ -452,11 +532,18 @@ static gboolean set_info(GstVideoFilter *filter, GstCaps *incaps, GstVideoInfo *
                          GstCaps *outcaps, GstVideoInfo *out_info)
 {
     CamprojUndistort *self = CAMPROJ_UNDISTORT(filter);
+    join_builder(self, TRUE); /* made for the caps these replace */
     GST_OBJECT_LOCK(self);
     gboolean undistort = self->settings.undistort;
+    self->in_info = *in_info;
+    self->out_info = *out_info;
+    self->negotiated = TRUE;
     GST_OBJECT_UNLOCK(self);
     gst_base_transform_set_passthrough(GST_BASE_TRANSFORM(filter), !undistort);
-    return build(self, in_info, out_info);
+    g_mutex_lock(&self->state_lock);
+    gboolean ok = build(self, in_info, out_info);
+    g_mutex_unlock(&self->state_lock);
+    return ok;
 }
 
 static camproj_image_view plane_view(GstVideoFrame *frame, guint plane)
@@ -537,16 +624,30 @@ static gboolean run_slice(const CamprojUndistortSlice *slice, GstVideoFrame *in,
 static GstFlowReturn transform_frame(GstVideoFilter *filter, GstVideoFrame *in, GstVideoFrame *out)
 {
     CamprojUndistort *self = CAMPROJ_UNDISTORT(filter);
+    /* A change applies from a frame's start, never mid-frame: the rebuild started when it
+     * was made is joined (usually done by now) and taken if no later change outdated it;
+     * otherwise the state is built here. */
+    join_builder(self, FALSE);
+    g_mutex_lock(&self->state_lock);
     GST_OBJECT_LOCK(self);
-    gboolean stale = self->rebuild;
+    guint64 generation = self->generation;
     GST_OBJECT_UNLOCK(self);
-    /* A change applies from a frame's start: never half a frame with the old map. */
-    if ((stale || self->n_slices == 0) && !build(self, &filter->in_info, &filter->out_info))
+    if (self->built_ok && self->built_generation == generation) {
+        swap_state(self, &self->built, generation);
+        self->built_ok = FALSE;
+    } else if (self->built_ok) {
+        free_state(&self->built, self->built.shares_ctx);
+        self->built_ok = FALSE;
+    }
+    gboolean ok = (self->state_generation == generation && self->state.n_slices > 0) ||
+                  build(self, &filter->in_info, &filter->out_info);
+    g_mutex_unlock(&self->state_lock);
+    if (!ok)
         return GST_FLOW_ERROR;
-    for (guint i = 0; i < self->n_slices; i++)
-        if (!run_slice(&self->slices[i], in, out, self->scratch_in, self->scratch_out)) {
+    for (guint i = 0; i < self->state.n_slices; i++)
+        if (!run_slice(&self->state.slices[i], in, out, self->state.scratch_in, self->state.scratch_out)) {
             GST_ELEMENT_ERROR(self, STREAM, FAILED, ("%s", camproj_last_error_message()),
-                              ("plane %u", self->slices[i].plane));
+                              ("plane %u", self->state.slices[i].plane));
             return GST_FLOW_ERROR;
         }
     return GST_FLOW_OK;
@@ -624,7 +725,12 @@ static GstCaps *fixate_caps(GstBaseTransform *trans, GstPadDirection direction, 
 
 static gboolean stop(GstBaseTransform *trans)
 {
-    free_all(CAMPROJ_UNDISTORT(trans));
+    CamprojUndistort *self = CAMPROJ_UNDISTORT(trans);
+    join_builder(self, TRUE);
+    free_state(&self->state, FALSE);
+    GST_OBJECT_LOCK(self);
+    self->negotiated = FALSE;
+    GST_OBJECT_UNLOCK(self);
     return TRUE;
 }
 
@@ -660,9 +766,33 @@ static void set_property(GObject *object, guint id, const GValue *value, GParamS
         G_OBJECT_WARN_INVALID_PROPERTY_ID(object, id, pspec);
         return;
     }
-    self->rebuild = TRUE;
+    self->generation++;
     gboolean undistort = st->undistort;
+    /* While playing, the new state is made at once on a thread of its own, so that the
+     * next frame finds it ready (a rebuild still running is joined first; the frame takes
+     * only the state of the latest generation). */
+    gboolean start = self->negotiated && undistort;
     GST_OBJECT_UNLOCK(self);
+    if (start) {
+        rebuild_job *job = g_new0(rebuild_job, 1);
+        job->self = self;
+        job->settings = settings_copy(self, &job->generation);
+        GST_OBJECT_LOCK(self);
+        /* One rebuild at a time: while one runs, a later change is built by the next
+         * frame (which discards the outdated result). */
+        if (!self->builder) {
+            job->in_info = self->in_info;
+            job->out_info = self->out_info;
+            self->builder = g_thread_new("camproj-rebuild", rebuild_in_background, job);
+            job = NULL;
+        }
+        GST_OBJECT_UNLOCK(self);
+        if (job) {
+            g_free(job->settings.calibration);
+            g_free(job->settings.fov);
+            g_free(job);
+        }
+    }
     if (id == PROP_UNDISTORT)
         gst_base_transform_set_passthrough(GST_BASE_TRANSFORM(self), !undistort);
     /* Settings that may change the output's size negotiate it again before the next frame. */
@@ -704,7 +834,9 @@ static void get_property(GObject *object, guint id, GValue *value, GParamSpec *p
 static void finalize(GObject *object)
 {
     CamprojUndistort *self = CAMPROJ_UNDISTORT(object);
-    free_all(self);
+    join_builder(self, TRUE);
+    free_state(&self->state, FALSE);
+    g_mutex_clear(&self->state_lock);
     g_free(self->settings.calibration);
     g_free(self->settings.fov);
     G_OBJECT_CLASS(camproj_undistort_parent_class)->finalize(object);
@@ -712,9 +844,9 @@ static void finalize(GObject *object)
 
 static void camproj_undistort_init(CamprojUndistort *self)
 {
+    g_mutex_init(&self->state_lock);
     self->settings = (CamprojUndistortSettings){
         .alpha = -1, .balance = -1, .fov_scale = 1, .border_color = 0xff000000, .undistort = TRUE};
-    self->ctx_backend = CAMPROJ_BACKEND_AUTO;
 }
 
 static void camproj_undistort_class_init(CamprojUndistortClass *klass)

@@ -51,19 +51,39 @@ typedef struct CamprojUndistortSettings {
     gboolean crop;        /* the output is alpha's rectangle of valid pixels */
 } CamprojUndistortSettings;
 
-struct _CamprojUndistort {
-    GstVideoFilter parent;
-    CamprojUndistortSettings settings; /* under the object lock */
-    gboolean rebuild;                  /* a setting changed since the undistorters were made */
-    /* Streaming-thread state: made in set_info or before the first frame after a change. */
+/* What frames run with: the context and the undistorters of one set of settings and caps. */
+typedef struct CamprojUndistortState {
     camproj_context *ctx;
-    camproj_backend ctx_backend;
-    guint ctx_threads;
+    gboolean shares_ctx; /* ctx is the previous state's, handed over when this replaces it */
+    camproj_backend backend;
+    guint threads;
     CamprojUndistortSlice slices[CAMPROJ_GST_MAX_SLICES];
     guint n_slices;
     /* Split planes' components, source and result (one component, the plane's size). */
     guint8 *scratch_in, *scratch_out;
     gsize scratch_size;
+} CamprojUndistortState;
+
+struct _CamprojUndistort {
+    GstVideoFilter parent;
+    /* Under the object lock: the settings, their generation (one more each change), and
+     * the negotiated caps' infos, which a rebuild in the background is made for. */
+    CamprojUndistortSettings settings;
+    guint64 generation;
+    gboolean negotiated;
+    GstVideoInfo in_info, out_info;
+    /* What frames run with, and the generation it was made of: replaced by the streaming
+     * thread only, with state_lock held, which a rebuild holds while it reads the state's
+     * context (the order: state_lock, then the object lock). */
+    GMutex state_lock;
+    CamprojUndistortState state;
+    guint64 state_generation;
+    /* A rebuild started when a setting changed while playing (under the object lock):
+     * joined before the next frame, which takes its result if it is still current. */
+    GThread *builder;
+    CamprojUndistortState built;
+    gboolean built_ok;
+    guint64 built_generation;
 };
 
 G_END_DECLS
