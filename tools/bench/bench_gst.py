@@ -10,7 +10,8 @@ repeated, so the source costs next to nothing; GStreamer's Python bindings, pyth
 the first frame leaving the element to the end of stream, and reports frames per second
 (start-up, the calibration and the map excluded),
 the source's own rate, and camprojundistort's cost per frame over the library's own
-undistorter on the same frames (camproj.Undistorter from Python, out= given). The camera
+undistorter timed the same way (camproj.Undistorter from Python, out= given, the mean of
+as many calls as frames, the fastest round). The camera
 is opencv-doc's left_intrinsics.yml scaled to each size; cameraundistort's alpha 0 (its
 default) is given to both. Threads: camproj's `threads`, OpenCV's OPENCV_FOR_THREADS_NUM.
 """
@@ -76,23 +77,20 @@ def fps(description, n, rounds, settings=None):
     return best
 
 
-def library_ms(cam, fmt, width, height, threads, repeats):
+def library_ms(cam, width, height, threads, n, rounds):
+    """The library's own undistorter on RGB frames as the element runs it (alpha 0), timed
+    as the element is: the mean of n calls, the fastest of `rounds` rounds."""
     ctx = camproj.Context("cpu", threads=threads)
     alpha0, _ = cam.optimal_new_K(0.0)
-    if fmt == "RGB":
-        und = camproj.Undistorter(cam, np.uint8, 3, new_K=alpha0, ctx=ctx)
-        frame = np.random.default_rng(0).integers(0, 255, (height, width, 3), np.uint8)
-        out = np.empty_like(frame)
-        calls = [lambda: und(frame, out=out)]
-    else:
-        # NV12 as the element runs it: luma, then each chroma component on its own grid.
-        return None
+    und = camproj.Undistorter(cam, np.uint8, 3, new_K=alpha0, ctx=ctx)
+    frame = np.random.default_rng(0).integers(0, 255, (height, width, 3), np.uint8)
+    out = np.empty_like(frame)
     best = 1e300
-    for _ in range(repeats):
+    for _ in range(rounds):
         t0 = time.perf_counter()
-        for c in calls:
-            c()
-        best = min(best, time.perf_counter() - t0)
+        for _ in range(n):
+            und(frame, out=out)
+        best = min(best, (time.perf_counter() - t0) / n)
     und.close()
     ctx.close()
     return best * 1e3
@@ -105,7 +103,7 @@ def main():
     args = ap.parse_args()
     os.environ["OPENCV_FOR_THREADS_NUM"] = str(args.threads)
     Gst.init(None)
-    n, rounds = (120, 2) if args.quick else (240, 3)
+    n, rounds = (120, 3) if args.quick else (240, 5)
     print(f"camproj {camproj.library_version}, {args.threads} threads (camproj threads=, OpenCV "
           f"OPENCV_FOR_THREADS_NUM), {n} frames, fastest of {rounds}")
     with tempfile.TemporaryDirectory() as tmp:
@@ -121,13 +119,19 @@ def main():
                 src = (f"videotestsrc num-buffers=1 ! video/x-raw,format={fmt},width={w},height={h},"
                        f"framerate=30/1 ! imagefreeze num-buffers=@N@ is-live=false")
                 f_src = fps(f"{src} ! fakesink name=sink", n, rounds)
-                f_cp = fps(f"{src} ! camprojundistort calibration={calib} alpha=0 backend=cpu "
-                           f"threads={args.threads} ! fakesink name=sink", n, rounds)
+                ours = (f"{src} ! camprojundistort calibration={calib} alpha=0 backend=cpu "
+                        f"threads={args.threads} ! fakesink name=sink")
+                theirs = f"{src} ! cameraundistort name=u ! fakesink name=sink"
+                # The two elements' runs alternate, so that the machine's slow spells hit both.
+                f_cp = f_cv = 0.0
+                for _ in range(rounds):
+                    f_cp = max(f_cp, fps(ours, n, 1))
+                    if fmt == "RGB":
+                        f_cv = max(f_cv, fps(theirs, n, 1, settings))
                 line = f"{name} {fmt:4}: source {f_src:7.0f} fps; camprojundistort {f_cp:6.1f} fps"
                 if fmt == "RGB":
-                    f_cv = fps(f"{src} ! cameraundistort name=u ! fakesink name=sink", n, rounds, settings)
                     line += f"; cameraundistort {f_cv:6.1f} fps -> {f_cp / f_cv:.2f}x"
-                    lib = library_ms(cam, fmt, w, h, args.threads, max(5, rounds * 3))
+                    lib = library_ms(cam, w, h, args.threads, n, rounds)
                     element = 1e3 / f_cp - 1e3 / f_src
                     line += (f"; element {element:.2f} ms/frame vs library {lib:.2f} ms "
                              f"({100 * (element / lib - 1):+.0f}%)")
