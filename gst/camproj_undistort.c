@@ -767,7 +767,7 @@ static void set_property(GObject *object, guint id, const GValue *value, GParamS
         return;
     }
     self->generation++;
-    gboolean undistort = st->undistort;
+    gboolean undistort = st->undistort, crop = st->crop;
     /* While playing, the new state is made at once on a thread of its own, so that the
      * next frame finds it ready (a rebuild still running is joined first; the frame takes
      * only the state of the latest generation). */
@@ -795,9 +795,10 @@ static void set_property(GObject *object, guint id, const GValue *value, GParamS
     }
     if (id == PROP_UNDISTORT)
         gst_base_transform_set_passthrough(GST_BASE_TRANSFORM(self), !undistort);
-    /* Settings that may change the output's size negotiate it again before the next frame. */
+    /* Settings that may change the output's size negotiate it again before the next frame
+     * (alpha only through crop's rectangle). */
     if (id == PROP_UNDISTORT || id == PROP_WIDTH || id == PROP_HEIGHT || id == PROP_CROP ||
-        id == PROP_ALPHA || id == PROP_CALIBRATION || id == PROP_CAMERA)
+        (id == PROP_ALPHA && crop) || id == PROP_CALIBRATION || id == PROP_CAMERA)
         gst_base_transform_reconfigure_src(GST_BASE_TRANSFORM(self));
 }
 
