@@ -427,6 +427,41 @@ GST_START_TEST(output_size_crop_and_views)
 }
 GST_END_TEST
 
+/* A buffer whose rows are padded (GstVideoMeta's stride): read in place, its padding
+ * skipped, the result as the library gives it from the same padded view. */
+GST_START_TEST(padded_strides_are_read_in_place)
+{
+    GstHarness *hs = harness("RGB", W, H, NULL);
+    const gsize stride = W * 3 + 64;
+    GstBuffer *in = gst_buffer_new_allocate(NULL, stride * H, NULL);
+    GstMapInfo map;
+    gst_buffer_map(in, &map, GST_MAP_WRITE);
+    for (gsize i = 0; i < map.size; i++)
+        map.data[i] = (guint8)((i % stride) < W * 3 ? (i * 13 / 7) % 251 : 0xEE); /* padding: 0xEE */
+    gst_buffer_unmap(in, &map);
+    gsize offsets[GST_VIDEO_MAX_PLANES] = {0};
+    gint strides[GST_VIDEO_MAX_PLANES] = {(gint)stride};
+    gst_buffer_add_video_meta_full(in, GST_VIDEO_FRAME_FLAG_NONE, GST_VIDEO_FORMAT_RGB, W, H, 1, offsets, strides);
+    GstBuffer *out = gst_harness_push_and_pull(hs, gst_buffer_ref(in));
+    fail_unless(out != NULL);
+    GstVideoInfo info;
+    gst_video_info_set_format(&info, GST_VIDEO_FORMAT_RGB, W, H);
+    GstVideoFrame fin, fout;
+    fail_unless(gst_video_frame_map(&fin, &info, in, GST_MAP_READ));
+    fail_unless(GST_VIDEO_FRAME_PLANE_STRIDE(&fin, 0) == (gint)stride, "the meta's stride was not used");
+    fail_unless(gst_video_frame_map(&fout, &info, out, GST_MAP_READ));
+    camproj_camera cam = test_camera(K, W, H);
+    static const double black[4] = {0, 0, 0, 0};
+    fail_unless(differing_bytes(&cam, &cam.intrinsics, &fin, &fout, black) == 0,
+                "a padded frame differs from the library's undistorter on the same view");
+    gst_video_frame_unmap(&fin);
+    gst_video_frame_unmap(&fout);
+    gst_buffer_unref(in);
+    gst_buffer_unref(out);
+    gst_harness_teardown(hs);
+}
+GST_END_TEST
+
 /* backend=vulkan runs the library's Vulkan undistorter: the same bytes as it gives. */
 GST_START_TEST(the_vulkan_backend_is_the_librarys)
 {
@@ -576,6 +611,7 @@ static Suite *undistort_suite(void)
     tcase_add_test(tc, a_property_changed_while_playing_applies_from_the_next_frame);
     tcase_add_test(tc, output_size_crop_and_views);
     tcase_add_test(tc, the_vulkan_backend_is_the_librarys);
+    tcase_add_test(tc, padded_strides_are_read_in_place);
     tcase_add_test(tc, failures_are_errors_on_the_bus);
     suite_add_tcase(s, tc);
     return s;
