@@ -4,6 +4,8 @@ in one run, with the same camera, thread count and frames:
 
     GST_PLUGIN_PATH=build/gst PYTHONPATH=build/python python3 tools/bench/bench_gst.py [--quick]
 
+(Debian's python3 with python3-gst-1.0 and gstreamer1.0-opencv, the element to compare with.)
+
 For each size (1080p, 4K) and format (RGB, NV12; cameraundistort takes RGB only) it times
 `videotestsrc num-buffers=1 ! imagefreeze ! <element> ! fakesink` (one test frame
 repeated, so the source costs next to nothing; GStreamer's Python bindings, python3-gst-1.0) from
