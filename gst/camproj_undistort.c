@@ -349,7 +349,7 @@ static gboolean build_state(const CamprojUndistortSettings *settings, const GstV
     memset(out, 0, sizeof *out);
     gchar *error = NULL;
     camproj_camera cam;
-    output_view view;
+    output_view view = {0};
     guint ow = (guint)GST_VIDEO_INFO_WIDTH(out_info), oh = (guint)GST_VIDEO_INFO_HEIGHT(out_info);
     gboolean ok = load_camera(&st, (guint)GST_VIDEO_INFO_WIDTH(info), (guint)GST_VIDEO_INFO_HEIGHT(info),
                               &cam, &error) &&
