@@ -336,6 +336,14 @@ static CamprojUndistortSettings settings_copy(CamprojUndistort *self, guint64 *g
     return st;
 }
 
+/* Frees what a settings_copy() owns. */
+static void settings_clear(CamprojUndistortSettings *st)
+{
+    g_free(st->calibration);
+    g_free(st->fov);
+    st->calibration = st->fov = NULL;
+}
+
 /* Makes `*out`, the state for frames of `info` into `out_info` with settings `st`: the
  * current state's context when the backend and threads are the same (shared until `*out`
  * replaces it), else a new one, and the planes' undistorters. Touches nothing of the
@@ -473,8 +481,7 @@ static gboolean build(CamprojUndistort *self, const GstVideoInfo *info, const Gs
     else
         GST_ELEMENT_ERROR(self, LIBRARY, SETTINGS, ("%s", error), (NULL));
     g_free(error);
-    g_free(st.calibration);
-    g_free(st.fov);
+    settings_clear(&st);
     return ok;
 }
 
@@ -504,8 +511,7 @@ static gpointer rebuild_in_background(gpointer data)
     self->built_ok = ok;
     self->built_generation = job->generation;
     GST_OBJECT_UNLOCK(self);
-    g_free(job->settings.calibration);
-    g_free(job->settings.fov);
+    settings_clear(&job->settings);
     g_free(job);
     return NULL;
 }
@@ -681,12 +687,7 @@ static GstCaps *transform_caps(GstBaseTransform *trans, GstPadDirection directio
  * then posts why). */
 static void output_size(CamprojUndistort *self, gint width, gint height, gint *ow, gint *oh)
 {
-    CamprojUndistortSettings st;
-    GST_OBJECT_LOCK(self);
-    st = self->settings;
-    st.calibration = g_strdup(self->settings.calibration);
-    st.fov = g_strdup(self->settings.fov);
-    GST_OBJECT_UNLOCK(self);
+    CamprojUndistortSettings st = settings_copy(self, NULL);
     *ow = st.width ? (gint)st.width : width;
     *oh = st.height ? (gint)st.height : height;
     if (st.crop && width > 0 && height > 0) {
@@ -698,8 +699,7 @@ static void output_size(CamprojUndistort *self, gint width, gint height, gint *o
             *ow = (gint)view.width, *oh = (gint)view.height;
         g_free(error);
     }
-    g_free(st.calibration);
-    g_free(st.fov);
+    settings_clear(&st);
 }
 
 static GstCaps *fixate_caps(GstBaseTransform *trans, GstPadDirection direction, GstCaps *caps,
@@ -788,8 +788,7 @@ static void set_property(GObject *object, guint id, const GValue *value, GParamS
         }
         GST_OBJECT_UNLOCK(self);
         if (job) {
-            g_free(job->settings.calibration);
-            g_free(job->settings.fov);
+            settings_clear(&job->settings);
             g_free(job);
         }
     }
