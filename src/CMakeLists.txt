@@ -50,6 +50,7 @@ set(CAMPROJ_SOURCES
   host/zbuffer_render.c
   host/visibility.c
   host/color_maps.c
+  host/compact_map.c
   host/cloud_rows.c
   host/cloud_rays.c
   host/jacobian_rows.c

@@ -56,12 +56,17 @@ typedef struct cp_map_job {
 } cp_map_job;
 
 /* Where a remap reads its source positions: the caller's map, a map the backend keeps
- * (an undistorter's), or none at all (fused: computed per pixel through cp_map_source). */
+ * (an undistorter's), none at all (fused: computed per pixel through cp_map_source), or
+ * a compact map interpolated per row (host/compact_map.h; backends with
+ * remap_reads_grid only). */
 typedef enum cp_remap_source {
     CP_REMAP_FROM_MAP = 0,
     CP_REMAP_FROM_RESIDENT = 1,
     CP_REMAP_FUSED = 2,
+    CP_REMAP_FROM_GRID = 3,
 } cp_remap_source;
+
+struct cp_compact_map;
 
 typedef struct cp_remap_job {
     cp_image src, dst; /* same type and channels; dst never overlaps src or the map */
@@ -73,7 +78,9 @@ typedef struct cp_remap_job {
     size_t map_stride; /* floats */
     /* CP_REMAP_FROM_RESIDENT: the backend's map (cp_backend_ops.map_resident_create). */
     const void *resident;
-    /* CP_REMAP_FUSED (and resident maps): as cp_map_job. */
+    /* CP_REMAP_FROM_GRID: the compact map; its exact cells through camera and ideal. */
+    const struct cp_compact_map *grid;
+    /* CP_REMAP_FUSED (and resident maps, and a grid's exact cells): as cp_map_job. */
     cp_camera camera;
     cp_rectify ideal;
     unsigned interpolation; /* camproj_interpolation */
@@ -98,7 +105,7 @@ typedef struct cp_depth_job {
      * order bits, when no index image is asked for (src/core/zbuffer.h). */
     uint64_t *keys;
     uint32_t *depths;
-    uint32_t *hits;              /* optional (NULL), the same layout: written whole */
+    uint32_t *hits; /* optional (NULL), the same layout: written whole */
 } cp_depth_job;
 
 /* Depth images to points on the backend's device (camproj_depth_to_points): each pixel's
@@ -140,14 +147,17 @@ typedef struct cp_backend_ops {
     /* Optional: the z-buffer on the device (the points' statuses in `counts`, as
      * camproj_render_depth counts them). Without it, the host layer projects chunks
      * with project_points and z-buffers them (host/zbuffer_render.c). */
-    camproj_status (*render_depth)(camproj_context *ctx, const cp_depth_job *job,
-                                   cp_counts counts);
+    camproj_status (*render_depth)(camproj_context *ctx, const cp_depth_job *job, cp_counts counts);
     /* Optional: depth images to points with the rays in backend memory (made with
      * resident_create). Without it, the rays stay on the host and the host layer multiplies
      * (host/cloud_rows.c). */
     camproj_status (*depth_to_points)(camproj_context *ctx, const cp_to_points_job *job);
     camproj_status (*undistort_map)(camproj_context *ctx, const cp_map_job *job, cp_counts counts);
     camproj_status (*remap)(camproj_context *ctx, const cp_remap_job *job);
+    /* Whether remap takes CP_REMAP_FROM_GRID. Without it, an undistorter with a compact
+     * map hands the backend the full map the grid gives (its exact map, with the
+     * interpolated cells written over). */
+    bool remap_reads_grid;
     /* Optional: an undistorter's backend state, kept until undistorter_destroy; `job` is
      * the template of its runs (no pixel data) and `map_xy` its interleaved map, whole
      * destination, row-major. keep_map: map undistorters (the backend keeps the map;

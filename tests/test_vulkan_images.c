@@ -426,6 +426,41 @@ START_TEST(undistorters_match_cpu)
 }
 END_TEST
 
+/* Compact maps on the GPU: the backend keeps the full map the grid gives (the CPU's
+ * positions to float32 rounding of the exact cells), so the frames match the CPU's compact
+ * undistorter within the GPU's bounds, and the grid reports what it reports there. */
+START_TEST(compact_undistorters_match_cpu)
+{
+    camproj_context *gpu = vulkan_context();
+    camproj_context *cpu = cpu_context(2);
+    test_rng rng = {6262};
+    camproj_mat3 R;
+    CK_OK(camproj_rotation_from_rvec(rng_rvec(&rng, 0.05), &R));
+    for (int kind = 0; kind < 3; kind++) {
+        camproj_camera cam = undistort_camera(kind, 641, 479);
+        camproj_intrinsics nk = cam.intrinsics;
+        nk.fx *= 0.6, nk.fy *= 0.6, nk.cx *= 0.75, nk.cy *= 0.75;
+        undistorter_case p = undistorter_case_default();
+        p.channels = kind == 2 ? 1 : 3;
+        p.type = kind == 1 ? CAMPROJ_PIXEL_U16 : CAMPROJ_PIXEL_U8;
+        p.o.max_map_error = kind == 0 ? 0.01 : 0.05;
+        p.o.map.rectification = &R;
+        p.o.map.new_intrinsics = &nk;
+        gpu_undistorter_case(gpu, cpu, &rng, &cam, &p);
+        camproj_undistorter *u = NULL;
+        camproj_undistorter_info info;
+        CK_OK(camproj_undistorter_create(gpu, &cam, p.type, p.channels, &p.o, &u));
+        CK_OK(camproj_undistorter_get_info(u, &info));
+        ck_assert_uint_ge(info.grid_spacing, 4);
+        ck_assert(info.map_error <= p.o.max_map_error);
+        ck_assert_uint_eq(info.map_bytes, 0); /* in device memory */
+        camproj_undistorter_destroy(u);
+    }
+    camproj_context_destroy(cpu);
+    vulkan_context_done(gpu);
+}
+END_TEST
+
 #ifndef CAMPROJ_TEST_SANITIZED /* plain build only (see the file comment) */
 /* A frame of 7000 x 6500 x 3 bytes (137 MB) undistorted to a quarter-size view: both
  * undistorters plan tiles from the map at creation. */
@@ -558,6 +593,7 @@ int main(void)
     TEST_ADD_HOOKED(images, tiling_on_small_images);
     tcase_add_test(images, undistorter_from_several_threads);
     tcase_add_test(images, undistorters_match_cpu);
+    tcase_add_test(images, compact_undistorters_match_cpu);
 #ifndef CAMPROJ_TEST_SANITIZED
     tcase_add_test(images, remap_source_larger_than_128_mib);
     tcase_add_test(images, undistorter_frame_larger_than_128_mib);

@@ -18,6 +18,7 @@ static const cp_backend_ops cpu_ops = {
     .undistort_pixels = cp_cpu_undistort_pixels,
     .undistort_map = cp_cpu_undistort_map,
     .remap = cp_cpu_remap,
+    .remap_reads_grid = true,
     .resident_create = NULL,
     .resident_destroy = NULL,
     .project_resident = NULL,

@@ -14,6 +14,7 @@
 #include "cpu/cpu_maps.h"
 #include "cpu/cpu_points.h"
 #include "cpu/cpu_remap.h"
+#include "host/compact_map.h"
 
 static void remap_rows(const cp_remap_job *job, size_t v, const float *xs, const float *ys,
                        size_t step, bool simd, cp_remap_rows_fn rows)
@@ -29,11 +30,36 @@ static void remap_rows(const cp_remap_job *job, size_t v, const float *xs, const
     rows(job, v, xs, ys, step);
 }
 
+/* A compact map's row: the interpolated cells from the grid, each run of exact cells
+ * through cp_cpu_map_row, as the fused remap computes them. */
+static void grid_row(const cp_remap_job *job, const cp_compact_map *grid, cp_simd_level level,
+                     uint32_t v, float *xs, float *ys, unsigned char *status)
+{
+    cp_compact_map_row(grid, v, xs, ys, 1);
+    const unsigned char *exact = cp_compact_map_exact_row(grid, v);
+    for (uint32_t i = 0; i < grid->cells_x;) {
+        if (!exact[i]) {
+            i++;
+            continue;
+        }
+        uint32_t end = i;
+        while (end < grid->cells_x && exact[end])
+            end++;
+        const size_t u0 = (size_t)i << grid->shift;
+        const size_t u1 =
+            (size_t)end << grid->shift < grid->width ? (size_t)end << grid->shift : grid->width;
+        (void)cp_cpu_map_row(&job->camera, &job->ideal, level, v, u0, u1 - u0, xs + u0, ys + u0, 1,
+                             status + u0);
+        i = end;
+    }
+}
+
 camproj_status cp_cpu_remap(camproj_context *ctx, const cp_remap_job *job)
 {
     const size_t w = job->dst.width, h = job->dst.height;
     const int team = cp_cpu_team_size(ctx, w * h);
     const bool fused = job->source == CP_REMAP_FUSED;
+    const cp_compact_map *grid = job->source == CP_REMAP_FROM_GRID ? job->grid : NULL;
     /* Test hooks: CAMPROJ_TEST_CPU_GENERIC=1, remap_row pixel by pixel (what the chunked
      * rows are compared with); CAMPROJ_TEST_CPU_SCALAR_ROWS=1, the chunked rows without the
      * hand-written AVX2 ones (what those are compared with). */
@@ -52,7 +78,7 @@ camproj_status cp_cpu_remap(camproj_context *ctx, const cp_remap_job *job)
      * loaded, and whole map rows keep the prefetcher on long runs. */
     unsigned char *scratch = NULL;
     const size_t row_bytes = (w * (2 * sizeof(float) + 1) + 63) & ~(size_t)63;
-    if (fused) {
+    if (fused || grid) {
         scratch = malloc(row_bytes * (size_t)team);
         if (scratch == NULL)
             return cp_error(CAMPROJ_ERROR_OUT_OF_MEMORY, "cannot allocate %zu bytes of scratch",
@@ -65,6 +91,11 @@ camproj_status cp_cpu_remap(camproj_context *ctx, const cp_remap_job *job)
             float *xs = (float *)(void *)mine, *ys = xs + w;
             (void)cp_cpu_map_row(&job->camera, &job->ideal, level, (uint32_t)v, 0, w, xs, ys, 1,
                                  mine + 2 * sizeof(float) * w);
+            remap_rows(job, v, xs, ys, 1, simd, rows);
+        } else if (grid) {
+            unsigned char *mine = scratch + row_bytes * cp_cpu_thread_index();
+            float *xs = (float *)(void *)mine, *ys = xs + w;
+            grid_row(job, grid, level, (uint32_t)v, xs, ys, mine + 2 * sizeof(float) * w);
             remap_rows(job, v, xs, ys, 1, simd, rows);
         } else {
             remap_rows(job, v, job->map_x + v * job->map_stride, job->map_y + v * job->map_stride,
