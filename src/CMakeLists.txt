@@ -191,6 +191,6 @@ add_library(camproj::camproj_static ALIAS camproj_static)
 # pragma is a request, and such a build is correct, only slower.)
 set_source_files_properties(cpu/cpu_map_rows.c cpu/cpu_remap.c cpu/cpu_remap_rows.c
                             cpu/cpu_remap_avx2.c cpu/cpu_project_simd.c
-                            cpu/cpu_solve_simd.c host/cloud_rows.c
+                            cpu/cpu_solve_simd.c host/cloud_rows.c host/compact_map.c
                             PROPERTIES COMPILE_OPTIONS
                             "-fno-trapping-math;-fno-math-errno;-ffp-contract=off;$<$<C_COMPILER_ID:Clang>:-Wno-pass-failed>")

@@ -376,7 +376,7 @@ static void gpu_undistorter_case(camproj_context *gpu, camproj_context *cpu, tes
         if (p->o.remap.interpolation == CAMPROJ_INTERPOLATION_NEAREST)
             mask_nearest_ties(cpu, cam, p, g, c);
         compare_images_within(p->o.mode == CAMPROJ_UNDISTORTER_MAP ? "undistorter, map"
-                                                                 : "undistorter, fused",
+                                                                   : "undistorter, fused",
                               g, c, dn, p->type,
                               p->type == CAMPROJ_PIXEL_U16   ? TOL_GPU_UNDISTORT_U16_LEVELS
                               : p->type == CAMPROJ_PIXEL_F32 ? TOL_GPU_REMAP_FLOAT_RELATIVE

@@ -35,7 +35,7 @@ static void remap_rows(const cp_remap_job *job, size_t v, const float *xs, const
 static void grid_row(const cp_remap_job *job, const cp_compact_map *grid, cp_simd_level level,
                      uint32_t v, float *xs, float *ys, unsigned char *status)
 {
-    cp_compact_map_row(grid, v, xs, ys, 1);
+    cp_compact_map_row(grid, level, v, xs, ys, 1);
     const unsigned char *exact = cp_compact_map_exact_row(grid, v);
     for (uint32_t i = 0; i < grid->cells_x;) {
         if (!exact[i]) {

@@ -8,6 +8,7 @@
 
 #include "api/context_internal.h"
 #include "core/error.h"
+#include "host/simd.h"
 #include "host/team.h"
 
 /* Coarsest and finest spacing tried, as log2. */
@@ -62,12 +63,24 @@ row_cells(const cp_compact_map *m, uint32_t v, float *restrict xs, float *restri
     }
 }
 
-void cp_compact_map_row(const cp_compact_map *m, uint32_t v, float *xs, float *ys, size_t step)
+/* Built at every SIMD level (the same floats at each: no contraction): at the baseline,
+ * the rows of a spacing-8 grid cost a third more than reading an exact map. */
+static inline __attribute__((always_inline)) void row_any_step(const cp_compact_map *m, uint32_t v,
+                                                               float *xs, float *ys, size_t step)
 {
     if (step == 2)
         row_cells(m, v, xs, ys, 2);
     else
         row_cells(m, v, xs, ys, 1);
+}
+CP_SIMD_VARIANTS(compact_row, row_any_step,
+                 (const cp_compact_map *m, uint32_t v, float *xs, float *ys, size_t step),
+                 (m, v, xs, ys, step))
+
+void cp_compact_map_row(const cp_compact_map *m, cp_simd_level level, uint32_t v, float *xs,
+                        float *ys, size_t step)
+{
+    compact_row_for(level)(m, v, xs, ys, step);
 }
 
 /* The map of `w` x `h` samples at pixels (a i + b, c j + d) of the new image: `ideal`'s

@@ -16,6 +16,7 @@
 
 #include "camproj/context.h"
 #include "core/model.h"
+#include "host/simd.h"
 
 typedef struct cp_compact_map {
     uint32_t width, height;    /* the new image's size */
@@ -47,8 +48,9 @@ size_t cp_compact_map_bytes(const cp_compact_map *map);
 
 /* The interpolated positions of row v's pixels that lie in interpolated cells, into
  * xs[u * step] and ys[u * step] (step 1 or 2), u in [0, width); exact cells' pixels are
- * left as they are. The same floats on every SIMD level and thread. */
-void cp_compact_map_row(const cp_compact_map *map, uint32_t v, float *xs, float *ys, size_t step);
+ * left as they are. The same floats at every SIMD `level` and on every thread. */
+void cp_compact_map_row(const cp_compact_map *map, cp_simd_level level, uint32_t v, float *xs,
+                        float *ys, size_t step);
 
 /* Row v's cells' flags (cells_x of them). */
 static inline const unsigned char *cp_compact_map_exact_row(const cp_compact_map *map, uint32_t v)
