@@ -184,6 +184,24 @@ int bench_undistortion(int argc, char **argv, Report &report)
                 mpx / (t_gmap / 1e3), "Mpx/s",
                 fmt("%.2fx OpenCV (kernel %.2f ms)", t_cvmap2 / t_gmap, kernel[kernel.size() / 2]));
         }
+        // A compact map (undistorter.h): its creation is its map generation.
+        {
+            camproj_undistorter_options cu = camproj_undistorter_options_default();
+            cu.max_map_error = 0.01;
+            camproj_undistorter *u = nullptr;
+            double t_compact = median_ms(repeats, [&] {
+                camproj_undistorter_destroy(u);
+                check(camproj_undistorter_create(cpu, &cam, CAMPROJ_PIXEL_U8, 3, &cu, &u),
+                      "compact undistorter");
+            });
+            camproj_undistorter_info info;
+            check(camproj_undistorter_get_info(u, &info), "info");
+            camproj_undistorter_destroy(u);
+            report.result(map_case, "camproj compact map 0.01 px, cpu", t_compact,
+                          mpx / (t_compact / 1e3), "Mpx/s",
+                          fmt("%.2fx OpenCV (spacing %.0f, %.4f px, %.0f KB)", t_cvmap2 / t_compact,
+                              info.grid_spacing, info.map_error, double(info.map_bytes) / 1024));
+        }
         camproj_map_view map = {{}, view_of(mx), view_of(my)};
 
         for (int channels : {1, 3, 4}) {
@@ -238,9 +256,12 @@ int bench_undistortion(int argc, char **argv, Report &report)
                     }
                     unsetenv("CAMPROJ_VULKAN_REMAP");
                 }
-                for (camproj_undistorter_mode mode :
-                     {CAMPROJ_UNDISTORTER_MAP, CAMPROJ_UNDISTORTER_FUSED}) {
+                for (int variant = 0; variant < 3; variant++) {
+                    // map, fused, then a compact map of 0.01 px
+                    const camproj_undistorter_mode mode =
+                        variant == 1 ? CAMPROJ_UNDISTORTER_FUSED : CAMPROJ_UNDISTORTER_MAP;
                     up.mode = mode;
+                    up.max_map_error = variant == 2 ? 0.01 : 0.0;
                     camproj_undistorter *u = nullptr;
                     check(camproj_undistorter_create(ctx, &cam, CAMPROJ_PIXEL_U8,
                                                      static_cast<unsigned>(channels), &up, &u),
@@ -252,11 +273,14 @@ int bench_undistortion(int argc, char **argv, Report &report)
                     });
                     std::sort(kernel.begin(), kernel.end());
                     char name[64], extra[64] = "";
+                    static const char *const variants[3] = {"map", "fused", "compact 0.01 px"};
                     std::snprintf(name, sizeof name, "camproj undistorter, %s, %s", backend,
-                                  mode == CAMPROJ_UNDISTORTER_MAP ? "map" : "fused");
+                                  variants[variant]);
                     if (ctx == gpu)
                         std::snprintf(extra, sizeof extra, "kernel %.2f ms",
                                       kernel[kernel.size() / 2]);
+                    else if (variant != 1)
+                        std::snprintf(extra, sizeof extra, "%.2fx CV_16SC2 remap", t_cvfixed / t);
                     report.result(und_case, name, t, rate(t), "Mpx/s",
                                   fmt("%.2fx cv::undistort (max diff %g)", t_cvund / t,
                                       max_diff(out, cv_und)) +
