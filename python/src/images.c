@@ -276,14 +276,17 @@ static int undistorter_init(PyObject *self, PyObject *args, PyObject *kw)
 {
     cpy_undistorter *u = (cpy_undistorter *)self;
     static char *names[] = {"camera", "dtype", "channels", "size", "R", "new_K", "projection",
-                            "interpolation", "border", "border_value", "mode", "ctx", NULL};
+                            "interpolation", "border", "border_value", "mode", "max_map_error",
+                            "check_every_pixel", "ctx", NULL};
     PyObject *cam_obj, *dtype, *size = Py_None, *r = Py_None, *nk = Py_None, *proj = Py_None,
                                *interp = Py_None, *border = Py_None, *value = Py_None,
                                *mode = Py_None, *ctx = Py_None;
     unsigned channels = 1;
-    if (!PyArg_ParseTupleAndKeywords(args, kw, "OO|I$OOOOOOOOO:Undistorter", names, &cam_obj, &dtype,
-                                     &channels, &size, &r, &nk, &proj, &interp, &border, &value,
-                                     &mode, &ctx))
+    double max_map_error = 0.0;
+    int check_every_pixel = 0;
+    if (!PyArg_ParseTupleAndKeywords(args, kw, "OO|I$OOOOOOOOdpO:Undistorter", names, &cam_obj,
+                                     &dtype, &channels, &size, &r, &nk, &proj, &interp, &border,
+                                     &value, &mode, &max_map_error, &check_every_pixel, &ctx))
         return -1;
     if (u->initialised) {
         PyErr_SetString(PyExc_RuntimeError,
@@ -305,6 +308,8 @@ static int undistorter_init(PyObject *self, PyObject *args, PyObject *kw)
     if (m < 0)
         return -1;
     p.mode = (camproj_undistorter_mode)m;
+    p.max_map_error = max_map_error;
+    p.check_every_pixel = check_every_pixel != 0;
     p.width = w, p.height = h;
     cpy_context *c = cpy_context_use(ctx);
     if (!c)
@@ -328,6 +333,18 @@ static int undistorter_init(PyObject *self, PyObject *args, PyObject *kw)
     return 0;
 }
 
+/* The undistorter to call, or NULL with ValueError when it or its context is closed. */
+static const camproj_undistorter *open_undistorter(const cpy_undistorter *u)
+{
+    if (!u->u || u->closed || !u->context || u->context->closed) {
+        PyErr_SetString(PyExc_ValueError, u->context && u->context->closed
+                                              ? "the undistorter's context is closed"
+                                              : "the undistorter is closed");
+        return NULL;
+    }
+    return u->u;
+}
+
 static PyObject *undistorter_call(PyObject *self, PyObject *args, PyObject *kw)
 {
     cpy_undistorter *u = (cpy_undistorter *)self;
@@ -335,11 +352,9 @@ static PyObject *undistorter_call(PyObject *self, PyObject *args, PyObject *kw)
     PyObject *frame, *out = Py_None;
     if (!PyArg_ParseTupleAndKeywords(args, kw, "O|O:Undistorter", names, &frame, &out))
         return NULL;
-    if (!u->u || u->closed || !u->context || u->context->closed) {
-        PyErr_SetString(PyExc_ValueError, u->context && u->context->closed ? "the undistorter's context is closed"
-                                                                          : "the undistorter is closed");
+    const camproj_undistorter *run = open_undistorter(u);
+    if (!run)
         return NULL;
-    }
     cpy_image src = {0}, dst = {0};
     PyObject *dst_obj = NULL, *result = NULL;
     if (cpy_image_get(frame, "frame", false, 1u << u->type, &src) < 0)
@@ -359,7 +374,6 @@ static PyObject *undistorter_call(PyObject *self, PyObject *args, PyObject *kw)
     camproj_status s;
     u->running++;
     Py_INCREF(self);
-    const camproj_undistorter *run = u->u;
     Py_BEGIN_ALLOW_THREADS
     s = camproj_undistorter_run(run, &src.view, &dst.view);
     Py_END_ALLOW_THREADS
@@ -376,6 +390,50 @@ done:
     cpy_image_release(&dst);
     Py_XDECREF(dst_obj);
     return result;
+}
+
+static PyObject *undistorter_map(PyObject *self, PyObject *unused)
+{
+    cpy_undistorter *u = (cpy_undistorter *)self;
+    const camproj_undistorter *run = open_undistorter(u);
+    if (!run)
+        return NULL;
+    cpy_image dst = {0};
+    PyObject *dst_obj = NULL;
+    if (cpy_image_new(u->width, u->height, 2, CAMPROJ_PIXEL_F32, &dst_obj, &dst) < 0)
+        return NULL;
+    camproj_status s;
+    u->running++;
+    Py_INCREF(self);
+    Py_BEGIN_ALLOW_THREADS
+    s = camproj_undistorter_get_map(run, &dst.view);
+    Py_END_ALLOW_THREADS
+    if (--u->running == 0 && u->closed)
+        undistorter_free_now(u);
+    Py_DECREF(self);
+    cpy_image_release(&dst);
+    if (s != CAMPROJ_OK) {
+        Py_DECREF(dst_obj);
+        cpy_raise(s);
+        return NULL;
+    }
+    return dst_obj;
+}
+
+static PyObject *undistorter_info(PyObject *self, void *unused)
+{
+    const camproj_undistorter *run = open_undistorter((cpy_undistorter *)self);
+    if (!run)
+        return NULL;
+    camproj_undistorter_info info;
+    camproj_status s = camproj_undistorter_get_info(run, &info);
+    if (s != CAMPROJ_OK)
+        return cpy_raise(s);
+    return Py_BuildValue("{s:s,s:I,s:d,s:d,s:n,s:n}", "mode",
+                         camproj_undistorter_mode_name(info.mode), "grid_spacing",
+                         info.grid_spacing, "map_error", info.map_error, "exact_share",
+                         info.exact_share, "checked_pixels", (Py_ssize_t)info.checked_pixels,
+                         "map_bytes", (Py_ssize_t)info.map_bytes);
 }
 
 static PyObject *undistorter_close(PyObject *self, PyObject *unused)
@@ -414,6 +472,10 @@ static PyObject *undistorter_size(PyObject *self, void *unused)
 static PyMethodDef undistorter_methods[] = {
     {"close", undistorter_close, METH_NOARGS,
      "close()\n--\n\nFrees the undistorter (after frames running in other threads)."},
+    {"map", undistorter_map, METH_NOARGS,
+     "map()\n--\n\nThe source position of every output pixel as the undistorter reads it: "
+     "float32 (height, width, 2), NaN where there is no source; the exact map, or a compact "
+     "map's interpolated positions (camproj_undistorter_get_map)."},
     {"__enter__", undistorter_enter, METH_NOARGS, NULL},
     {"__exit__", undistorter_exit, METH_VARARGS, NULL},
     {NULL},
@@ -421,6 +483,10 @@ static PyMethodDef undistorter_methods[] = {
 
 static PyGetSetDef undistorter_getset[] = {
     {"size", undistorter_size, NULL, "(width, height) of the frames it makes, pixels.", NULL},
+    {"info", undistorter_info, NULL,
+     "What it keeps (camproj_undistorter_get_info): mode, grid_spacing (0 for an exact map), "
+     "map_error (pixels), exact_share, checked_pixels, map_bytes.",
+     NULL},
     {NULL},
 };
 
@@ -428,10 +494,12 @@ static PyType_Slot undistorter_slots[] = {
     {Py_tp_doc,
      "Undistorter(camera, dtype, channels=1, *, size=None, R=None, new_K=None, "
      "projection='pinhole', interpolation='bilinear', border='constant', border_value=0, "
-     "mode='map', ctx=None)\n--\n\n"
+     "mode='map', max_map_error=0.0, check_every_pixel=False, ctx=None)\n--\n\n"
      "An undistortion pipeline for a stream of frames of one camera: the map (mode 'map') "
      "computed once on the context's backend, or source positions computed per frame "
-     "('fused', no map memory). Call it with a frame (h, w[, channels]) of dtype (uint8, "
+     "('fused', no map memory). max_map_error > 0 (pixels, at most 1) keeps a compact map: "
+     "a grid interpolated per row, within that error of the exact map (measured at each "
+     "cell's edge midpoints and centre, or at every pixel with check_every_pixel). Call it with a frame (h, w[, channels]) of dtype (uint8, "
      "uint16 or float32) to get the undistorted frame; out= an array of the output's shape "
      "to write into. Frames may be undistorted by several threads at once; the GIL is "
      "released while one runs."},

@@ -112,6 +112,31 @@ def test_undistorter_matches_cached_remap(ctx):
         und(frame)
 
 
+def test_compact_undistorter(ctx):
+    """A compact map stays within its error of cv2's exact map at every pixel, the frames
+    are remap's with the positions it reports, and info says what it keeps."""
+    cam = opencv_camera(5)
+    m1, m2 = cv2.initUndistortRectifyMap(K, np.array(BC[5]), None, K, SIZE, cv2.CV_32FC1)
+    rng = np.random.default_rng(6)
+    frame = rng.integers(0, 256, (SIZE[1], SIZE[0], 3), dtype=np.uint8)
+    with camproj.Undistorter(cam, np.uint8, 3, max_map_error=0.02, check_every_pixel=True,
+                             ctx=ctx) as und:
+        info = und.info
+        assert info["mode"] == "map" and 4 <= info["grid_spacing"] <= 64
+        assert 0 < info["map_error"] <= 0.02
+        assert info["checked_pixels"] == SIZE[0] * SIZE[1]
+        pos = und.map()
+        assert pos.shape == (SIZE[1], SIZE[0], 2) and pos.dtype == np.float32
+        err = np.hypot(pos[..., 0] - m1, pos[..., 1] - m2).max()
+        tol = 0.02 + (0 if ctx.backend == "cpu" else TOL["TOL_GPU_MAP_PX"])
+        assert err <= tol, f"{err} px"
+        assert np.array_equal(und(frame), camproj.remap(frame, pos, ctx=ctx))
+    with camproj.Undistorter(cam, np.uint8, 3, ctx=ctx) as exact:
+        assert exact.info["grid_spacing"] == 0 and exact.info["map_error"] == 0
+    with pytest.raises(camproj.Error, match="max_map_error"):
+        camproj.Undistorter(cam, np.uint8, 3, max_map_error=2.0, ctx=ctx)
+
+
 def test_fisheye_new_camera_matrix():
     D = np.array([0.05, -0.02, 0.004, -0.001])
     cam = camproj.Camera.fisheye(K, D, size=SIZE)
