@@ -78,9 +78,9 @@ typedef struct cp_remap_job {
     size_t map_stride; /* floats */
     /* CP_REMAP_FROM_RESIDENT: the backend's map (cp_backend_ops.map_resident_create). */
     const void *resident;
-    /* CP_REMAP_FROM_GRID: the compact map; its exact cells through camera and ideal. */
+    /* CP_REMAP_FROM_GRID: the compact map (its rows hold every position). */
     const struct cp_compact_map *grid;
-    /* CP_REMAP_FUSED (and resident maps, and a grid's exact cells): as cp_map_job. */
+    /* CP_REMAP_FUSED (and resident maps): as cp_map_job. */
     cp_camera camera;
     cp_rectify ideal;
     unsigned interpolation; /* camproj_interpolation */

@@ -62,7 +62,10 @@ static double check_case(camproj_context *ctx, const compact_case *c, double max
     ck_assert_uint_le(info.grid_spacing, 64);
     ck_assert(info.map_error <= max_error);
     ck_assert(info.exact_share >= 0 && info.exact_share <= 1);
-    ck_assert(info.map_bytes > 0 && info.map_bytes < 8 * n / 4 + 4096);
+    /* The exact cells' positions, and the grid: per cell of at least 16 pixels a node of 8
+     * bytes, a flag and an offset of 8 (under 2 bytes a pixel); the full map is 8. */
+    ck_assert(info.map_bytes > 0 && (double)info.map_bytes <= 8.0 * (double)n * info.exact_share +
+                                                                  2.0 * (double)n + 4096);
     if (every_pixel)
         ck_assert_uint_eq(info.checked_pixels, n);
     camproj_image_view gv = {got, w, h, 8 * (size_t)w, 2, CAMPROJ_PIXEL_F32};

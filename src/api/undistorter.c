@@ -43,8 +43,8 @@ static camproj_status template_image(uint32_t w, uint32_t h, camproj_pixel_type 
 }
 
 /* The positions the undistorter reads, as one packed interleaved map of the output size
- * (malloc'd into *out): the exact map from the backend, with a compact map's interpolated
- * cells written over it, the same positions the CPU's rows compute. */
+ * (malloc'd into *out): the exact map from the backend, or a compact map's rows, the
+ * positions the CPU's rows read. */
 static camproj_status read_map(const camproj_undistorter *u, float **out)
 {
     *out = NULL;
@@ -55,6 +55,14 @@ static camproj_status read_map(const camproj_undistorter *u, float **out)
     float *map = malloc(n * 2 * sizeof(float));
     if (map == NULL)
         return cp_error(CAMPROJ_ERROR_OUT_OF_MEMORY, "cannot allocate the %ux%u map", w, h);
+    if (u->grid.nodes) {
+        const cp_simd_level level = cp_cpu_simd_level();
+        for (uint32_t v = 0; v < h; v++)
+            cp_compact_map_row(&u->grid, level, v, map + 2 * (size_t)w * v,
+                               map + 2 * (size_t)w * v + 1, 2);
+        *out = map;
+        return CAMPROJ_OK;
+    }
     cp_map_job mj;
     memset(&mj, 0, sizeof mj);
     mj.camera = u->job.camera;
@@ -68,12 +76,6 @@ static camproj_status read_map(const camproj_undistorter *u, float **out)
     if (s != CAMPROJ_OK) {
         free(map);
         return s;
-    }
-    if (u->grid.nodes) {
-        const cp_simd_level level = cp_cpu_simd_level();
-        for (uint32_t v = 0; v < h; v++)
-            cp_compact_map_row(&u->grid, level, v, map + 2 * (size_t)w * v,
-                               map + 2 * (size_t)w * v + 1, 2);
     }
     *out = map;
     return CAMPROJ_OK;

@@ -30,30 +30,6 @@ static void remap_rows(const cp_remap_job *job, size_t v, const float *xs, const
     rows(job, v, xs, ys, step);
 }
 
-/* A compact map's row: the interpolated cells from the grid, each run of exact cells
- * through cp_cpu_map_row, as the fused remap computes them. */
-static void grid_row(const cp_remap_job *job, const cp_compact_map *grid, cp_simd_level level,
-                     uint32_t v, float *xs, float *ys, unsigned char *status)
-{
-    cp_compact_map_row(grid, level, v, xs, ys, 1);
-    const unsigned char *exact = cp_compact_map_exact_row(grid, v);
-    for (uint32_t i = 0; i < grid->cells_x;) {
-        if (!exact[i]) {
-            i++;
-            continue;
-        }
-        uint32_t end = i;
-        while (end < grid->cells_x && exact[end])
-            end++;
-        const size_t u0 = (size_t)i << grid->shift;
-        const size_t u1 =
-            (size_t)end << grid->shift < grid->width ? (size_t)end << grid->shift : grid->width;
-        (void)cp_cpu_map_row(&job->camera, &job->ideal, level, v, u0, u1 - u0, xs + u0, ys + u0, 1,
-                             status + u0);
-        i = end;
-    }
-}
-
 camproj_status cp_cpu_remap(camproj_context *ctx, const cp_remap_job *job)
 {
     const size_t w = job->dst.width, h = job->dst.height;
@@ -95,7 +71,7 @@ camproj_status cp_cpu_remap(camproj_context *ctx, const cp_remap_job *job)
         } else if (grid) {
             unsigned char *mine = scratch + row_bytes * cp_cpu_thread_index();
             float *xs = (float *)(void *)mine, *ys = xs + w;
-            grid_row(job, grid, level, (uint32_t)v, xs, ys, mine + 2 * sizeof(float) * w);
+            cp_compact_map_row(grid, level, (uint32_t)v, xs, ys, 1);
             remap_rows(job, v, xs, ys, 1, simd, rows);
         } else {
             remap_rows(job, v, job->map_x + v * job->map_stride, job->map_y + v * job->map_stride,

@@ -44,16 +44,23 @@ row_cells(const cp_compact_map *m, uint32_t v, float *restrict xs, float *restri
     const float ty = (float)(v & (spacing - 1)) * inv;
     const size_t nx = (size_t)m->cells_x + 1;
     const float *top = m->nodes + 2 * (size_t)j * nx, *bottom = top + 2 * nx;
-    const unsigned char *exact = cp_compact_map_exact_row(m, v);
+    const size_t cell0 = (size_t)j * m->cells_x;
     for (uint32_t i = 0; i < m->cells_x; i++) {
-        if (exact[i])
+        const size_t u0 = (size_t)i << m->shift;
+        const uint32_t n = m->width - u0 < spacing ? (uint32_t)(m->width - u0) : spacing;
+        if (m->exact[cell0 + i]) {
+            const float *kept =
+                m->exact_xy + m->exact_offset[cell0 + i] + 2 * (size_t)(v & (spacing - 1)) * n;
+            for (uint32_t k = 0; k < n; k++) {
+                xs[(u0 + k) * step] = kept[2 * k];
+                ys[(u0 + k) * step] = kept[2 * k + 1];
+            }
             continue;
+        }
         const float *tl = top + 2 * (size_t)i, *bl = bottom + 2 * (size_t)i;
         const float lx = tl[0] + ty * (bl[0] - tl[0]), rx = tl[2] + ty * (bl[2] - tl[2]);
         const float ly = tl[1] + ty * (bl[1] - tl[1]), ry = tl[3] + ty * (bl[3] - tl[3]);
         const float dx = rx - lx, dy = ry - ly;
-        const size_t u0 = (size_t)i << m->shift;
-        const uint32_t n = m->width - u0 < spacing ? (uint32_t)(m->width - u0) : spacing;
         float *restrict cx = xs + u0 * step, *restrict cy = ys + u0 * step;
         for (uint32_t k = 0; k < n; k++) {
             const float tx = (float)k * inv;
@@ -304,6 +311,47 @@ static void grid_at(uint32_t width, uint32_t height, uint32_t shift, cp_compact_
     m->cells_y = (uint32_t)(((uint64_t)height + m->spacing - 1) >> shift);
 }
 
+/* The exact cells' positions: each band of cells that holds one, as one map job of the
+ * band's rows (the exact map's pixels), copied cell by cell. */
+static camproj_status keep_exact_cells(camproj_context *ctx, const cp_camera *camera,
+                                       const cp_rectify *ideal, cp_compact_map *m)
+{
+    if (m->exact_pixels == 0)
+        return CAMPROJ_OK;
+    const size_t cells = (size_t)m->cells_x * m->cells_y;
+    m->exact_offset = malloc(cells * sizeof *m->exact_offset);
+    m->exact_xy = malloc(m->exact_pixels * 2 * sizeof(float));
+    if (m->exact_offset == NULL || m->exact_xy == NULL)
+        return cp_error(CAMPROJ_ERROR_OUT_OF_MEMORY, "cannot allocate %zu exact positions",
+                        m->exact_pixels);
+    const uint32_t s = m->spacing;
+    size_t at = 0;
+    for (uint32_t j = 0; j < m->cells_y; j++) {
+        bool any = false;
+        for (uint32_t i = 0; i < m->cells_x; i++)
+            any |= m->exact[(size_t)j * m->cells_x + i] != 0;
+        if (!any)
+            continue;
+        const uint32_t v0 = j * s, nv = m->height - v0 < s ? m->height - v0 : s;
+        float *band = NULL;
+        CP_TRY(sample(ctx, camera, ideal, 1, 0, 1, v0, m->width, nv, &band));
+        for (uint32_t i = 0; i < m->cells_x; i++) {
+            const size_t cell = (size_t)j * m->cells_x + i;
+            m->exact_offset[cell] = at;
+            if (!m->exact[cell])
+                continue;
+            const uint32_t u0 = i * s, nu = m->width - u0 < s ? m->width - u0 : s;
+            for (uint32_t y = 0; y < nv; y++) {
+                memcpy(m->exact_xy + at, band + 2 * ((size_t)y * m->width + u0),
+                       2 * sizeof(float) * nu);
+                at += 2 * (size_t)nu;
+            }
+        }
+        free(band);
+    }
+    return CAMPROJ_OK;
+}
+
 camproj_status cp_compact_map_build(camproj_context *ctx, const cp_camera *camera,
                                     const cp_rectify *ideal, uint32_t width, uint32_t height,
                                     double max_error, bool check_every_pixel, cp_compact_map *out)
@@ -340,6 +388,8 @@ camproj_status cp_compact_map_build(camproj_context *ctx, const cp_camera *camer
             cp_compact_map_free(&m);
         }
     }
+    if (s == CAMPROJ_OK)
+        s = keep_exact_cells(ctx, camera, ideal, &best);
     if (s != CAMPROJ_OK) {
         cp_compact_map_free(&best);
         return s;
@@ -352,12 +402,18 @@ void cp_compact_map_free(cp_compact_map *map)
 {
     free(map->nodes);
     free(map->exact);
+    free(map->exact_xy);
+    free(map->exact_offset);
     map->nodes = NULL;
     map->exact = NULL;
+    map->exact_xy = NULL;
+    map->exact_offset = NULL;
 }
 
 size_t cp_compact_map_bytes(const cp_compact_map *map)
 {
     const size_t cells = (size_t)map->cells_x * map->cells_y;
-    return cells + ((size_t)map->cells_x + 1) * ((size_t)map->cells_y + 1) * 2 * sizeof(float);
+    return cells + (map->exact_offset ? cells * sizeof *map->exact_offset : 0) +
+           map->exact_pixels * 2 * sizeof(float) +
+           ((size_t)map->cells_x + 1) * ((size_t)map->cells_y + 1) * 2 * sizeof(float);
 }

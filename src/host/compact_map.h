@@ -1,8 +1,9 @@
 /* Internal: compact maps (camproj/undistorter.h, max_map_error). An undistortion map is
  * smooth, so it is sampled exactly on a grid of nodes every `spacing` pixels and
  * interpolated bilinearly between them; a cell where that is not within the requested
- * error, or where the lens's valid domain ends (a NaN node or check pixel), is evaluated
- * exactly instead, so its pixels are the exact map's, NaN included.
+ * error, or where the lens's valid domain ends (a NaN node or check pixel), keeps the
+ * exact map's positions instead (computed once, at creation), NaN included. A frame
+ * then never costs more than the exact map's: a cell is either interpolated or read.
  *
  * The nodes and the checks come from the context's own undistort_map (cp_map_job with
  * intrinsics scaled to the grid), so a compact map is built on every backend; the CPU
@@ -25,8 +26,13 @@ typedef struct cp_compact_map {
     /* (cells_x + 1) x (cells_y + 1) nodes, row-major, (x, y) each: the exact map at
      * (i spacing, j spacing), beyond the image for the last ones. */
     float *nodes;
-    /* cells_x x cells_y, row-major: 1 where the cell is evaluated exactly. */
+    /* cells_x x cells_y, row-major: 1 where the cell keeps exact positions. */
     unsigned char *exact;
+    /* The exact cells' positions, cell after cell in row-major cell order, each its rows
+     * of (x, y) pairs (only its pixels inside the image); exact_offset[cell] is where a
+     * cell's start, in floats. */
+    float *exact_xy;
+    size_t *exact_offset;
     double error;        /* the largest position error measured, pixels */
     size_t exact_pixels; /* the image's pixels that lie in exact cells */
     size_t checked;      /* how many pixels the error was measured on */
@@ -46,16 +52,10 @@ void cp_compact_map_free(cp_compact_map *map);
 /* Bytes the map holds. */
 size_t cp_compact_map_bytes(const cp_compact_map *map);
 
-/* The interpolated positions of row v's pixels that lie in interpolated cells, into
- * xs[u * step] and ys[u * step] (step 1 or 2), u in [0, width); exact cells' pixels are
- * left as they are. The same floats at every SIMD `level` and on every thread. */
+/* The positions of row v's pixels, into xs[u * step] and ys[u * step] (step 1 or 2), u in
+ * [0, width): interpolated, or the exact cells' kept ones. The same floats at every SIMD
+ * `level` and on every thread. */
 void cp_compact_map_row(const cp_compact_map *map, cp_simd_level level, uint32_t v, float *xs,
                         float *ys, size_t step);
-
-/* Row v's cells' flags (cells_x of them). */
-static inline const unsigned char *cp_compact_map_exact_row(const cp_compact_map *map, uint32_t v)
-{
-    return map->exact + (size_t)(v >> map->shift) * map->cells_x;
-}
 
 #endif
