@@ -32,6 +32,7 @@ enum {
     PROP_WIDTH,
     PROP_HEIGHT,
     PROP_CROP,
+    PROP_MAX_MAP_ERROR,
 };
 
 /* Packed formats are one plane of 1, 3 or 4 channels; I420 is three planes of one; NV12 a
@@ -430,6 +431,7 @@ static gboolean build_state(const CamprojUndistortSettings *settings, const GstV
         o.height = oph;
         o.remap.interpolation = st.interpolation;
         o.remap.border = st.border;
+        o.max_map_error = st.max_map_error;
         border_values(info, comp, st.border_color, o.remap.border_value);
         CamprojUndistortSlice *slice = &out->slices[out->n_slices];
         *slice = (CamprojUndistortSlice){NULL, p, comp, split};
@@ -761,6 +763,7 @@ static void set_property(GObject *object, guint id, const GValue *value, GParamS
     case PROP_WIDTH: st->width = g_value_get_uint(value); break;
     case PROP_HEIGHT: st->height = g_value_get_uint(value); break;
     case PROP_CROP: st->crop = g_value_get_boolean(value); break;
+    case PROP_MAX_MAP_ERROR: st->max_map_error = g_value_get_double(value); break;
     default:
         GST_OBJECT_UNLOCK(self);
         G_OBJECT_WARN_INVALID_PROPERTY_ID(object, id, pspec);
@@ -826,6 +829,7 @@ static void get_property(GObject *object, guint id, GValue *value, GParamSpec *p
     case PROP_WIDTH: g_value_set_uint(value, st->width); break;
     case PROP_HEIGHT: g_value_set_uint(value, st->height); break;
     case PROP_CROP: g_value_set_boolean(value, st->crop); break;
+    case PROP_MAX_MAP_ERROR: g_value_set_double(value, st->max_map_error); break;
     default: G_OBJECT_WARN_INVALID_PROPERTY_ID(object, id, pspec); break;
     }
     GST_OBJECT_UNLOCK(self);
@@ -926,6 +930,12 @@ static void camproj_undistort_class_init(CamprojUndistortClass *klass)
         g_param_spec_boolean("crop", "Crop",
                              "Output only alpha's rectangle of valid pixels (cv::getOptimalNewCameraMatrix's "
                              "validPixROI), with caps of its size; needs alpha", FALSE, rw));
+    g_object_class_install_property(object, PROP_MAX_MAP_ERROR,
+        g_param_spec_double("max-map-error", "Maximum map error",
+                            "0: the exact map; else a compact map (a grid interpolated per row, "
+                            "kilobytes instead of megabytes) whose source positions are within "
+                            "this many pixels of the exact map's, e.g. 0.01",
+                            0, 1, 0, rw));
     GstCaps *caps = gst_caps_from_string(GST_VIDEO_CAPS_MAKE(FORMATS));
     gst_element_class_add_pad_template(element, gst_pad_template_new("sink", GST_PAD_SINK, GST_PAD_ALWAYS, caps));
     gst_element_class_add_pad_template(element, gst_pad_template_new("src", GST_PAD_SRC, GST_PAD_ALWAYS, caps));

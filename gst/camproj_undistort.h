@@ -49,6 +49,7 @@ typedef struct CamprojUndistortSettings {
     gdouble yaw, pitch, roll; /* degrees */
     guint width, height;  /* the output's size; 0: the input's */
     gboolean crop;        /* the output is alpha's rectangle of valid pixels */
+    gdouble max_map_error; /* pixels; 0: the exact map, else a compact one (undistorter.h) */
 } CamprojUndistortSettings;
 
 /* What frames run with: the context and the undistorters of one set of settings and caps. */

@@ -43,8 +43,9 @@ def frames(path, shape, dtype=np.uint8):
     return data.reshape((-1,) + shape)
 
 
-@pytest.mark.parametrize("fmt,channels", [("GRAY8", 1), ("RGB", 3), ("RGBA", 4)])
-def test_photographs_equal_the_library_and_cv2(tmp_path, fmt, channels):
+@pytest.mark.parametrize("fmt,channels,max_map_error",
+                         [("GRAY8", 1, 0), ("RGB", 3, 0), ("RGBA", 4, 0), ("RGB", 3, 0.01)])
+def test_photographs_equal_the_library_and_cv2(tmp_path, fmt, channels, max_map_error):
     calib = os.path.join(DATA, "left_intrinsics.yml")
     need(calib)
     photos = [os.path.join(DATA, f"left{i:02d}.jpg") for i in (1, 2, 3)]
@@ -53,12 +54,14 @@ def test_photographs_equal_the_library_and_cv2(tmp_path, fmt, channels):
     launch(f"multifilesrc location={DATA}/left%02d.jpg index=1 stop-index=3 caps=image/jpeg,framerate=1/1 "
            f"! jpegdec ! videoconvert ! video/x-raw,format={fmt} ! tee name=t "
            f"t. ! queue ! filesink location={src} "
-           f"t. ! queue ! camprojundistort calibration={calib} backend=cpu ! filesink location={out}")
+           f"t. ! queue ! camprojundistort calibration={calib} backend=cpu "
+           f"max-map-error={max_map_error} ! filesink location={out}")
     shape = (480, 640) if channels == 1 else (480, 640, channels)
     ins, outs = frames(src, shape), frames(out, shape)
     assert len(ins) == len(outs) == len(photos)
     cal = camproj.read_calibration(calib)
-    with camproj.Undistorter(cal.camera, np.uint8, channels, ctx=camproj.Context("cpu")) as und:
+    with camproj.Undistorter(cal.camera, np.uint8, channels, max_map_error=max_map_error,
+                             ctx=camproj.Context("cpu")) as und:
         for a, b in zip(ins, outs):
             assert np.array_equal(und(a), b), "the element differs from the library's undistorter"
     K, D, _, _ = cal.camera.to_opencv()

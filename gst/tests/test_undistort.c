@@ -424,6 +424,10 @@ GST_START_TEST(output_size_crop_and_views)
     fail_unless(camproj_view_rotation(10 * degree, 5 * degree, 0, &r) == CAMPROJ_OK);
     o.map = (camproj_map_options){&r, &kv, CAMPROJ_VIEW_CYLINDRICAL};
     check_output("view=cylindrical fov=100x60 yaw=10 pitch=5 width=180 height=100", o, 180, 100);
+    /* A compact map, as the library's of the same error. */
+    o.max_map_error = 0.02;
+    check_output("view=cylindrical fov=100x60 yaw=10 pitch=5 width=180 height=100 max-map-error=0.02",
+                 o, 180, 100);
 }
 GST_END_TEST
 

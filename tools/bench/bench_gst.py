@@ -16,6 +16,8 @@ undistorter timed the same way (camproj.Undistorter from Python, out= given, the
 as many calls as frames, the fastest round). The camera
 is opencv-doc's left_intrinsics.yml scaled to each size; cameraundistort's alpha 0 (its
 default) is given to both. Threads: camproj's `threads`, OpenCV's OPENCV_FOR_THREADS_NUM.
+`compact` is camprojundistort with max-map-error=0.01 (a compact map, within 0.01 px of the
+exact one).
 """
 import argparse
 import os
@@ -123,16 +125,20 @@ def main():
                 f_src = fps(f"{src} ! fakesink name=sink", n, rounds)
                 ours = (f"{src} ! camprojundistort calibration={calib} alpha=0 backend=cpu "
                         f"threads={args.threads} ! fakesink name=sink")
+                compact = ours.replace(" ! fakesink", " max-map-error=0.01 ! fakesink")
                 theirs = f"{src} ! cameraundistort name=u ! fakesink name=sink"
-                # The two elements' runs alternate, so that the machine's slow spells hit both.
-                f_cp = f_cv = 0.0
+                # The elements' runs alternate, so that the machine's slow spells hit all.
+                f_cp = f_cc = f_cv = 0.0
                 for _ in range(rounds):
                     f_cp = max(f_cp, fps(ours, n, 1))
+                    f_cc = max(f_cc, fps(compact, n, 1))
                     if fmt == "RGB":
                         f_cv = max(f_cv, fps(theirs, n, 1, settings))
-                line = f"{name} {fmt:4}: source {f_src:7.0f} fps; camprojundistort {f_cp:6.1f} fps"
+                line = (f"{name} {fmt:4}: source {f_src:7.0f} fps; camprojundistort {f_cp:6.1f} fps, "
+                        f"compact {f_cc:6.1f} fps")
                 if fmt == "RGB":
-                    line += f"; cameraundistort {f_cv:6.1f} fps -> {f_cp / f_cv:.2f}x"
+                    line += (f"; cameraundistort {f_cv:6.1f} fps -> {f_cp / f_cv:.2f}x, compact "
+                             f"{f_cc / f_cv:.2f}x")
                     lib = library_ms(cam, w, h, args.threads, n, rounds)
                     element = 1e3 / f_cp - 1e3 / f_src
                     line += (f"; element {element:.2f} ms/frame vs library {lib:.2f} ms "
