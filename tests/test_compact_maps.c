@@ -58,7 +58,7 @@ static double check_case(camproj_context *ctx, const compact_case *c, double max
     CK_OK(camproj_undistorter_create(ctx, &c->camera, CAMPROJ_PIXEL_U8, 3, &o, &u));
     camproj_undistorter_info info;
     CK_OK(camproj_undistorter_get_info(u, &info));
-    ck_assert_uint_ge(info.grid_spacing, 4);
+    ck_assert_uint_ge(info.grid_spacing, 8);
     ck_assert_uint_le(info.grid_spacing, 64);
     ck_assert(info.map_error <= max_error);
     ck_assert(info.exact_share >= 0 && info.exact_share <= 1);

@@ -426,9 +426,11 @@ START_TEST(undistorters_match_cpu)
 }
 END_TEST
 
-/* Compact maps on the GPU: the backend keeps the full map the grid gives (the CPU's
- * positions to float32 rounding of the exact cells), so the frames match the CPU's compact
- * undistorter within the GPU's bounds, and the grid reports what it reports there. */
+/* Compact maps on the GPU: the grid is built from the device's own (float32) map, so its
+ * cells' choices can differ from the CPU's; what must hold is that its positions are within
+ * the bound of the device's exact map (plus float32's map precision), that pixels without a
+ * source are the same, and that the frames are the CPU remap's with those positions
+ * (within the GPU's remap bounds). */
 START_TEST(compact_undistorters_match_cpu)
 {
     camproj_context *gpu = vulkan_context();
@@ -446,15 +448,41 @@ START_TEST(compact_undistorters_match_cpu)
         p.o.max_map_error = kind == 0 ? 0.01 : 0.05;
         p.o.map.rectification = &R;
         p.o.map.new_intrinsics = &nk;
-        gpu_undistorter_case(gpu, cpu, &rng, &cam, &p);
+        const uint32_t w = cam.image_width, h = cam.image_height;
+        const size_t n = (size_t)w * h;
         camproj_undistorter *u = NULL;
         camproj_undistorter_info info;
         CK_OK(camproj_undistorter_create(gpu, &cam, p.type, p.channels, &p.o, &u));
         CK_OK(camproj_undistorter_get_info(u, &info));
-        ck_assert_uint_ge(info.grid_spacing, 4);
+        ck_assert_uint_ge(info.grid_spacing, 8);
         ck_assert(info.map_error <= p.o.max_map_error);
         ck_assert_uint_eq(info.map_bytes, 0); /* in device memory */
+        float *exact = malloc(8 * n), *got = malloc(8 * n);
+        camproj_image_view gm = {got, w, h, 8 * (size_t)w, 2, CAMPROJ_PIXEL_F32};
+        camproj_map_outputs mo = {
+            {exact, w, h, 8 * (size_t)w, 2, CAMPROJ_PIXEL_F32}, {0}, {0}, {0}};
+        CK_OK(camproj_undistort_map(gpu, &cam, &p.o.map, &mo, NULL));
+        CK_OK(camproj_undistorter_get_map(u, &gm));
+        double worst = 0;
+        for (size_t i = 0; i < n; i++) {
+            ck_assert(isnan(exact[2 * i]) == isnan(got[2 * i]));
+            if (!isnan(exact[2 * i]))
+                worst = fmax(worst, hypot((double)got[2 * i] - exact[2 * i],
+                                          (double)got[2 * i + 1] - exact[2 * i + 1]));
+        }
+        ck_assert_msg(worst <= p.o.max_map_error + TOL_GPU_MAP_PX, "%g px", worst);
+        void *src = make_image(&rng, w, h, p.channels, p.type);
+        const size_t dn = n * p.channels, bytes = dn * scalar_size(p.type);
+        void *g = calloc(1, bytes), *c = calloc(1, bytes);
+        camproj_image_view sv = view(src, w, h, p.channels, p.type);
+        camproj_image_view gv = view(g, w, h, p.channels, p.type),
+                           cv = view(c, w, h, p.channels, p.type);
+        CK_OK(camproj_undistorter_run(u, &sv, &gv));
+        camproj_map_view mv = {gm, {0}, {0}};
+        CK_OK(camproj_remap(cpu, &sv, &mv, &cv, NULL));
+        compare_images("compact undistorter against the CPU's remap of its map", g, c, dn, p.type);
         camproj_undistorter_destroy(u);
+        free(src), free(g), free(c), free(exact), free(got);
     }
     camproj_context_destroy(cpu);
     vulkan_context_done(gpu);

@@ -16,7 +16,7 @@
  * float32).
  *
  * A compact map (MAP mode, options.max_map_error > 0) keeps the map as a grid instead: the
- * exact map at nodes every 4 to 64 pixels, interpolated bilinearly between them as each
+ * exact map at nodes every 8 to 64 pixels, interpolated bilinearly between them as each
  * row is remapped, so that no full-resolution map is read (a 1080p map of 16 MB becomes
  * tens of kilobytes). The undistorter chooses the spacing and measures the position error
  * of every cell against the exact map (each cell's four edges, every pixel along them,
@@ -80,7 +80,7 @@ typedef struct camproj_undistorter_options {
 /** What an undistorter keeps (camproj_undistorter_get_info()). */
 typedef struct camproj_undistorter_info {
     camproj_undistorter_mode mode;
-    /** Compact maps: the pixels between grid nodes (a power of two, 4 to 64); 0 for an
+    /** Compact maps: the pixels between grid nodes (a power of two, 8 to 64); 0 for an
      *  exact full map and for FUSED. */
     uint32_t grid_spacing;
     /** Compact maps: the largest position error measured (pixels), at most the

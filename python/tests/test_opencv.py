@@ -122,7 +122,7 @@ def test_compact_undistorter(ctx):
     with camproj.Undistorter(cam, np.uint8, 3, max_map_error=0.02, check_every_pixel=True,
                              ctx=ctx) as und:
         info = und.info
-        assert info["mode"] == "map" and 4 <= info["grid_spacing"] <= 64
+        assert info["mode"] == "map" and 8 <= info["grid_spacing"] <= 64
         assert 0 < info["map_error"] <= 0.02
         assert info["checked_pixels"] == SIZE[0] * SIZE[1]
         pos = und.map()

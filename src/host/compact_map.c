@@ -12,7 +12,7 @@
 #include "host/team.h"
 
 /* Coarsest and finest spacing tried, as log2. */
-enum { CP_GRID_SHIFT_MAX = 6, CP_GRID_SHIFT_MIN = 2 };
+enum { CP_GRID_SHIFT_MAX = 6, CP_GRID_SHIFT_MIN = 3 };
 /* Checked at its edge midpoints and centre, a cell is interpolated only where their error
  * is within this share of the bound: between them the error can be larger (by 1.5% in the
  * worst case of tests/test_compact_maps.c, a 200-degree equirectangular view of a folding
@@ -35,6 +35,10 @@ static void interp_cell(const cp_compact_map *m, uint32_t i, uint32_t j, float t
     }
 }
 
+/* Eight floats, for the full cells' blocks: GCC's vector extension lowers to one AVX
+ * register or two SSE ones, the same IEEE operations as the scalar loop. */
+typedef float v8f __attribute__((vector_size(32)));
+
 static inline __attribute__((always_inline)) void
 row_cells(const cp_compact_map *m, uint32_t v, float *restrict xs, float *restrict ys, size_t step_)
 {
@@ -45,15 +49,18 @@ row_cells(const cp_compact_map *m, uint32_t v, float *restrict xs, float *restri
     const size_t nx = (size_t)m->cells_x + 1;
     const float *top = m->nodes + 2 * (size_t)j * nx, *bottom = top + 2 * nx;
     const size_t cell0 = (size_t)j * m->cells_x;
+    const v8f ramp = {0, 1, 2, 3, 4, 5, 6, 7};
     for (uint32_t i = 0; i < m->cells_x; i++) {
         const size_t u0 = (size_t)i << m->shift;
         const uint32_t n = m->width - u0 < spacing ? (uint32_t)(m->width - u0) : spacing;
-        if (m->exact[cell0 + i]) {
+        float *restrict cx = xs + u0 * step, *restrict cy = ys + u0 * step;
+        if (m->exact[cell0 + i]) { /* its row: n x's, then n y's */
             const float *kept =
                 m->exact_xy + m->exact_offset[cell0 + i] + 2 * (size_t)(v & (spacing - 1)) * n;
+            /* A loop, not memcpy: the library call for eight floats was a tenth of a row. */
             for (uint32_t k = 0; k < n; k++) {
-                xs[(u0 + k) * step] = kept[2 * k];
-                ys[(u0 + k) * step] = kept[2 * k + 1];
+                cx[k * step] = kept[k];
+                cy[k * step] = kept[n + k];
             }
             continue;
         }
@@ -61,8 +68,15 @@ row_cells(const cp_compact_map *m, uint32_t v, float *restrict xs, float *restri
         const float lx = tl[0] + ty * (bl[0] - tl[0]), rx = tl[2] + ty * (bl[2] - tl[2]);
         const float ly = tl[1] + ty * (bl[1] - tl[1]), ry = tl[3] + ty * (bl[3] - tl[3]);
         const float dx = rx - lx, dy = ry - ly;
-        float *restrict cx = xs + u0 * step, *restrict cy = ys + u0 * step;
-        for (uint32_t k = 0; k < n; k++) {
+        uint32_t k = 0;
+        if (step == 1) /* blocks of eight: tx = (k + lane) * inv, exact as below */
+            for (; k + 8 <= n; k += 8) {
+                const v8f tx = (ramp + (float)k) * inv;
+                const v8f x = lx + tx * dx, y = ly + tx * dy;
+                memcpy(cx + k, &x, sizeof x);
+                memcpy(cy + k, &y, sizeof y);
+            }
+        for (; k < n; k++) {
             const float tx = (float)k * inv;
             cx[k * step] = lx + tx * dx;
             cy[k * step] = ly + tx * dy;
@@ -70,8 +84,7 @@ row_cells(const cp_compact_map *m, uint32_t v, float *restrict xs, float *restri
     }
 }
 
-/* Built at every SIMD level (the same floats at each: no contraction): at the baseline,
- * the rows of a spacing-8 grid cost a third more than reading an exact map. */
+/* Built at every SIMD level (the same floats at each: no contraction). */
 static inline __attribute__((always_inline)) void row_any_step(const cp_compact_map *m, uint32_t v,
                                                                float *xs, float *ys, size_t step)
 {
@@ -341,9 +354,12 @@ static camproj_status keep_exact_cells(camproj_context *ctx, const cp_camera *ca
             if (!m->exact[cell])
                 continue;
             const uint32_t u0 = i * s, nu = m->width - u0 < s ? m->width - u0 : s;
-            for (uint32_t y = 0; y < nv; y++) {
-                memcpy(m->exact_xy + at, band + 2 * ((size_t)y * m->width + u0),
-                       2 * sizeof(float) * nu);
+            for (uint32_t y = 0; y < nv; y++) { /* each row: its x's, then its y's */
+                const float *from = band + 2 * ((size_t)y * m->width + u0);
+                for (uint32_t x = 0; x < nu; x++) {
+                    m->exact_xy[at + x] = from[2 * x];
+                    m->exact_xy[at + nu + x] = from[2 * x + 1];
+                }
                 at += 2 * (size_t)nu;
             }
         }

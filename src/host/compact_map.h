@@ -28,9 +28,9 @@ typedef struct cp_compact_map {
     float *nodes;
     /* cells_x x cells_y, row-major: 1 where the cell keeps exact positions. */
     unsigned char *exact;
-    /* The exact cells' positions, cell after cell in row-major cell order, each its rows
-     * of (x, y) pairs (only its pixels inside the image); exact_offset[cell] is where a
-     * cell's start, in floats. */
+    /* The exact cells' positions, cell after cell in row-major cell order, each row of a
+     * cell its x's then its y's (only its pixels inside the image); exact_offset[cell] is
+     * where a cell's start, in floats. */
     float *exact_xy;
     size_t *exact_offset;
     double error;        /* the largest position error measured, pixels */
@@ -41,7 +41,7 @@ typedef struct cp_compact_map {
 /* Builds the compact map of `camera` and `ideal` (as cp_map_job) for a width x height
  * image whose position error is at most `max_error` pixels at every checked pixel:
  * every pixel with `check_every_pixel`, else each cell's four edges (every pixel along
- * them) and its centre. Chooses the spacing (64 down to 4) with the fewest exact pixels
+ * them) and its centre. Chooses the spacing (64 down to 8) with the fewest exact pixels
  * that a coarser spacing did not already match. On error `out` holds nothing. */
 camproj_status cp_compact_map_build(camproj_context *ctx, const cp_camera *camera,
                                     const cp_rectify *ideal, uint32_t width, uint32_t height,
