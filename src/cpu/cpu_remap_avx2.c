@@ -18,6 +18,19 @@ gather_words(const unsigned char *base, const int32_t off[8], unsigned add)
     return _mm256_loadu_si256((const __m256i *)(const void *)w);
 }
 
+/* memcpy of a pixel of 1, 3 or 4 bytes with constant sizes: a variable one became a
+ * library call per pixel. */
+static inline void copy_pixels(unsigned char *d, const unsigned char *from, unsigned cn,
+                               unsigned count)
+{
+    if (cn == 4)
+        memcpy(d, from, 4 * (size_t)count);
+    else if (cn == 3)
+        memcpy(d, from, 3 * (size_t)count);
+    else
+        memcpy(d, from, count);
+}
+
 /* 8-bit bilinear, the common case of undistortion pipelines, eight pixels at a time with
  * AVX2: positions, weights and offsets in vectors, the four taps of each pixel fetched
  * as 32-bit words (one word holds a whole pixel of up to 4 channels, or two neighbouring
@@ -25,8 +38,8 @@ gather_words(const unsigned char *base, const int32_t off[8], unsigned add)
  * tap outside the image, a NaN, or a gather that could read past the image's last byte
  * go through remap_row. */
 __attribute__((target("avx2,fma"))) void
-cp_cpu_remap_row_u8_bilinear_avx2(const cp_remap_job *job, size_t v, const float *xs, const float *ys,
-                           size_t step, unsigned cn)
+cp_cpu_remap_row_u8_bilinear_avx2(const cp_remap_job *job, size_t v, const float *xs,
+                                  const float *ys, size_t step, unsigned cn)
 {
     const cp_image *s = &job->src;
     const size_t n = job->dst.width;
@@ -63,10 +76,22 @@ cp_cpu_remap_row_u8_bilinear_avx2(const cp_remap_job *job, size_t v, const float
         __m256 inside = _mm256_and_ps(
             _mm256_and_ps(_mm256_cmp_ps(x, zero, _CMP_GE_OQ), _mm256_cmp_ps(x, wm1, _CMP_LT_OQ)),
             _mm256_and_ps(_mm256_cmp_ps(y, zero, _CMP_GE_OQ), _mm256_cmp_ps(y, hm1, _CMP_LT_OQ)));
-        if (_mm256_movemask_ps(inside) != 0xff) {
+        /* Pixels with a tap outside (or NaN) take remap_row one by one after the block, the
+         * others the vector path: interleaved inside and outside pixels (colour sampling
+         * with points beside the view) sent whole blocks to remap_row, 1.6x slower. Their
+         * lanes read pixel (0, 0) meanwhile. */
+        const int in_lanes = _mm256_movemask_ps(inside);
+        if (in_lanes == 0) {
             remap_row(job, v, xs, ys, step, cn, CAMPROJ_PIXEL_U8, CAMPROJ_INTERPOLATION_BILINEAR, u,
                       u + 8);
             continue;
+        }
+        /* NaN lanes (no source) only get the border: remap_row's first test, without its
+         * call per pixel. */
+        const int nan_lanes = _mm256_movemask_ps(_mm256_cmp_ps(x, y, _CMP_UNORD_Q));
+        if (in_lanes != 0xff) {
+            x = _mm256_and_ps(x, inside);
+            y = _mm256_and_ps(y, inside);
         }
         __m256i ix = _mm256_cvttps_epi32(x), iy = _mm256_cvttps_epi32(y);
         __m256 ax = _mm256_sub_ps(x, _mm256_cvtepi32_ps(ix));
@@ -94,7 +119,8 @@ cp_cpu_remap_row_u8_bilinear_avx2(const cp_remap_job *job, size_t v, const float
             t1w = gather_words(bytes, o0, cn);
             b1w = gather_words(bytes, o1, cn);
         }
-        __m256i q[4];
+        __m256i q[4] = {_mm256_setzero_si256(), _mm256_setzero_si256(), _mm256_setzero_si256(),
+                        _mm256_setzero_si256()};
         for (unsigned c = 0; c < cn; c++) {
             const __m128i shift = _mm_cvtsi32_si128((int)(8 * c));
             __m256 t0 = _mm256_cvtepi32_ps(_mm256_and_si256(_mm256_srl_epi32(t0w, shift), mask8));
@@ -107,6 +133,11 @@ cp_cpu_remap_row_u8_bilinear_avx2(const cp_remap_job *job, size_t v, const float
             q[c] = _mm256_cvttps_epi32(_mm256_add_ps(value, half));
         }
         unsigned char *d = drow + u * cn;
+        /* The outside lanes' pixels as they were: the stores below write all eight, and a
+         * transparent border must leave them. */
+        unsigned char kept[8 * 4];
+        if (in_lanes != 0xff)
+            copy_pixels(kept, d, cn, 8);
         if (cn == 4) {
             __m256i px = _mm256_or_si256(
                 _mm256_or_si256(q[0], _mm256_slli_epi32(q[1], 8)),
@@ -135,6 +166,16 @@ cp_cpu_remap_row_u8_bilinear_avx2(const cp_remap_job *job, size_t v, const float
             b = _mm256_permutevar8x32_epi32(b, _mm256_setr_epi32(0, 4, 0, 4, 0, 4, 0, 4));
             _mm_storel_epi64((__m128i *)(void *)d, _mm256_castsi256_si128(b));
         }
+        if (in_lanes != 0xff)
+            for (unsigned lane = 0; lane < 8; lane++)
+                if (!(in_lanes >> lane & 1)) {
+                    copy_pixels(d + lane * cn, kept + lane * cn, cn, 1);
+                    if (nan_lanes >> lane & 1)
+                        write_border(job, drow, u + lane, cn, CAMPROJ_PIXEL_U8);
+                    else
+                        remap_row(job, v, xs, ys, step, cn, CAMPROJ_PIXEL_U8,
+                                  CAMPROJ_INTERPOLATION_BILINEAR, u + lane, u + lane + 1);
+                }
     }
     remap_row(job, v, xs, ys, step, cn, CAMPROJ_PIXEL_U8, CAMPROJ_INTERPOLATION_BILINEAR, u, n);
 }

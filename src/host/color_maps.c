@@ -39,8 +39,8 @@ typedef struct map_pass {
 
 /* Map entries [k0, k1): the point's status, and its projection where it is sampled (NaN,
  * which samples nothing, elsewhere and past the chunk's last point). */
-static inline __attribute__((always_inline)) void map_points(const void *pass, size_t k0,
-                                                             size_t k1, size_t *local)
+static inline __attribute__((always_inline)) void map_points(const void *pass, size_t k0, size_t k1,
+                                                             size_t *local)
 {
     const map_pass *p = pass;
     (void)local;
@@ -61,14 +61,15 @@ static inline __attribute__((always_inline)) void map_points(const void *pass, s
                                      c->points.uv[2 * k + 1], c->points.depth[k], s);
             c->points.status[k] = (unsigned char)s;
         }
-        if (s != CAMPROJ_POINT_OK) {
-            c->map[2 * k] = c->map[2 * k + 1] = NAN;
-            continue;
-        }
-        c->map[2 * k] = (float)c->points.uv[2 * k];
-        c->map[2 * k + 1] = (float)c->points.uv[2 * k + 1];
+        /* Selects, not a branch: with sampled and unsampled points interleaved a branch
+         * here mispredicted every other point. */
+        const bool sampled = s == CAMPROJ_POINT_OK;
+        const float u = k < m ? (float)c->points.uv[2 * k] : NAN;
+        const float w = k < m ? (float)c->points.uv[2 * k + 1] : NAN;
+        c->map[2 * k] = sampled ? u : NAN;
+        c->map[2 * k + 1] = sampled ? w : NAN;
         /* TRANSPARENT leaves the destination as it was: start from the caller's value. */
-        if (p->sampling->border == CAMPROJ_BORDER_TRANSPARENT)
+        if (sampled && p->sampling->border == CAMPROJ_BORDER_TRANSPARENT)
             cp_copy_pixel(c->samples + k * pixel,
                           p->values->data + (p->first + k) * p->values->stride, pixel);
     }
@@ -156,8 +157,8 @@ camproj_status cp_host_sample_colors(camproj_context *ctx, const cp_project_job 
     const size_t longest =
         ctx->backend == CAMPROJ_BACKEND_CPU ? CP_HOST_CHUNK : CP_COLOR_DEVICE_CHUNK;
     const size_t chunk = in->count < longest ? in->count : longest;
-    const size_t entries = ((chunk ? chunk : 1) + CP_COLOR_MAP_WIDTH - 1) / CP_COLOR_MAP_WIDTH *
-                           CP_COLOR_MAP_WIDTH;
+    const size_t entries =
+        ((chunk ? chunk : 1) + CP_COLOR_MAP_WIDTH - 1) / CP_COLOR_MAP_WIDTH * CP_COLOR_MAP_WIDTH;
     color_scratch c;
     bool ok = cp_pixel_chunk_alloc(&c.points, chunk);
     c.map = malloc(entries * 2 * sizeof(float));
