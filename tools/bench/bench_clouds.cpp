@@ -52,7 +52,8 @@ double gather_floor_ms(const std::vector<double> &uv, const std::vector<unsigned
             }
             const unsigned char *p = photo.data() + size_t(y) * row + size_t(x) * 3;
             for (int c = 0; c < 3; c++)
-                out[c] = static_cast<unsigned char>((p[c] + p[c + 3] + p[row + c] + p[row + c + 3] + 2) / 4);
+                out[c] = static_cast<unsigned char>(
+                    (p[c] + p[c + 3] + p[row + c] + p[row + c + 3] + 2) / 4);
         }
     });
 }
@@ -121,11 +122,12 @@ void bench_color_sampling(camproj_context *cpu, camproj_context *gpu, const camp
     const double mp = double(n) / 1e6;
     // Points in, colours and statuses out (the photograph's lines stay in cache).
     const double bytes_per_point = 3.0 * double(scalar) + 3 + 1;
-    const std::string sample_case = "colour sampling " + std::to_string(n) + " points 1920x1080 rgb8";
+    const std::string sample_case =
+        "colour sampling " + std::to_string(n) + " points 1920x1080 rgb8";
     report.note("%zu points coloured from a 1920x1080 RGB photograph (bilinear):\n", n);
     std::vector<double> uv(2 * n);
-    camproj_projection_outputs proj = {camproj_output_packed(uv.data(), n, 2, CAMPROJ_SCALAR_FLOAT64),
-                                       {}, {}};
+    camproj_projection_outputs proj = {
+        camproj_output_packed(uv.data(), n, 2, CAMPROJ_SCALAR_FLOAT64), {}, {}};
     check(camproj_project_points(cpu, &cam, &in, &proj, nullptr), "project");
     const double t_floor = gather_floor_ms(uv, photo, w, h, rgb, repeats, report.threads);
     report.result(sample_case, "gather floor: four taps at each given pixel (plain loop)", t_floor,
@@ -152,7 +154,41 @@ void bench_color_sampling(camproj_context *cpu, camproj_context *gpu, const camp
                                           gbs, 100.0 * gbs / bandwidth, 100.0 * t_floor / t));
         }
     }
-
+    // Every other point turned out of the view (x times 100): the classify and remap passes
+    // then see inside and outside points interleaved, the worst case for their branches.
+    std::vector<unsigned char> mixed(static_cast<const unsigned char *>(points),
+                                     static_cast<const unsigned char *>(points) + 3 * scalar * n);
+    for (size_t i = 1; i < n; i += 2) {
+        unsigned char *x = mixed.data() + 3 * scalar * i;
+        if (use_float) {
+            float v;
+            std::memcpy(&v, x, sizeof v);
+            v *= 100.0f;
+            std::memcpy(x, &v, sizeof v);
+        } else {
+            double v;
+            std::memcpy(&v, x, sizeof v);
+            v *= 100.0;
+            std::memcpy(x, &v, sizeof v);
+        }
+    }
+    camproj_input_view half = camproj_input_packed(mixed.data(), n, 3, type);
+    double t_all = 0, t_half = 0;
+    for (int round = 0; round < 2; round++) { /* alternated, so slow spells hit both */
+        const double a = median_ms(repeats, [&] {
+            check(camproj_sample_colors(cpu, &cam, &in, &image, nullptr, &out, nullptr), "colours");
+        });
+        const double b = median_ms(repeats, [&] {
+            check(camproj_sample_colors(cpu, &cam, &half, &image, nullptr, &out, nullptr),
+                  "colours");
+        });
+        t_all = round ? std::min(t_all, a) : a;
+        t_half = round ? std::min(t_half, b) : b;
+    }
+    report.result(
+        sample_case, "camproj sample_colors, cpu, every other point outside", t_half,
+        mp / (t_half / 1e3), "Mpts/s",
+        fmt("%.2fx the time of the same points unmoved (%.1f ms)", t_half / t_all, t_all));
 }
 
 void bench_depth_to_cloud(camproj_context *cpu, camproj_context *gpu, const camproj_camera &cam,
