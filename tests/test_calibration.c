@@ -151,10 +151,7 @@ START_TEST(opencv_sample_file_matches_filestorage)
     const char *path = CAMPROJ_SAMPLE_DATA "/left_intrinsics.yml";
     shim_calibration cv;
     if (!shim_filestorage_read(path, &cv)) {
-        const char *require = getenv("CAMPROJ_TEST_REQUIRE_SAMPLES");
-        ck_assert_msg(!(require && strcmp(require, "0") != 0), "%s is missing (install opencv-doc)",
-                      path);
-        TEST_SKIP("%s is missing (install opencv-doc)", path);
+        TEST_SAMPLE_MISSING("%s is missing (install opencv-doc)", path);
     }
     camproj_calibration c = camproj_calibration_empty();
     CK_OK(camproj_calibration_read(path, CAMPROJ_CALIBRATION_AUTO, &c));

@@ -205,10 +205,7 @@ START_TEST(photographs_within_one_level)
     int w = 0, h = 0;
     unsigned char *src3 = shim_imread(path, 3, &w, &h);
     if (src3 == NULL) {
-        const char *require = getenv("CAMPROJ_TEST_REQUIRE_SAMPLES");
-        ck_assert_msg(!(require && strcmp(require, "0") != 0), "%s is missing (install opencv-doc)",
-                      path);
-        TEST_SKIP("%s is missing (install opencv-doc)", path);
+        TEST_SAMPLE_MISSING("%s is missing (install opencv-doc)", path);
     }
     camproj_context *ctx = cpu_context(2);
     camproj_camera cam = left_camera((uint32_t)w, (uint32_t)h);
@@ -318,9 +315,5 @@ int main(void)
     tcase_add_loop_test(tc, photographs_within_one_level, 0, 3);
     tcase_add_test(tc, bad_input);
     suite_add_tcase(s, tc);
-    SRunner *sr = srunner_create(s);
-    srunner_run_all(sr, CK_NORMAL);
-    int failed = srunner_ntests_failed(sr);
-    srunner_free(sr);
-    return failed == 0 ? EXIT_SUCCESS : EXIT_FAILURE;
+    return run_suite(s); /* a skipped photograph reports a skip (77) */
 }

@@ -271,10 +271,7 @@ START_TEST(real_pair_rows_align)
     const int pairs = shim_stereo_calibrate_samples(CAMPROJ_SAMPLE_DATA, 9, 6, K1, D1, K2, D2, R, T,
                                                     &w, &h, &c1, &c2, &rms);
     if (pairs < 0) {
-        const char *require = getenv("CAMPROJ_TEST_REQUIRE_SAMPLES");
-        ck_assert_msg(!(require && strcmp(require, "0") != 0),
-                      "opencv-doc's stereo pair is missing (install opencv-doc)");
-        TEST_SKIP("opencv-doc's stereo pair is missing (install opencv-doc)");
+        TEST_SAMPLE_MISSING("opencv-doc's stereo pair is missing (install opencv-doc)");
     }
     ck_assert_int_ge(pairs, 10);
     fprintf(stderr,

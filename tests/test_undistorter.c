@@ -43,10 +43,7 @@ START_TEST(photograph_vs_cv_undistort)
     int w = 0, h = 0;
     unsigned char *src = shim_imread(path, 3, &w, &h);
     if (src == NULL) {
-        const char *require = getenv("CAMPROJ_TEST_REQUIRE_SAMPLES");
-        ck_assert_msg(!(require && strcmp(require, "0") != 0), "%s is missing (install opencv-doc)",
-                      path);
-        TEST_SKIP("%s is missing (install opencv-doc)", path);
+        TEST_SAMPLE_MISSING("%s is missing (install opencv-doc)", path);
     }
     camproj_context *ctx = cpu_context(2);
     camproj_camera cam = left_camera((uint32_t)w, (uint32_t)h);
@@ -259,9 +256,5 @@ int main(void)
     tcase_add_test(tc, modes_match_map_and_remap);
     tcase_add_test(tc, bad_input);
     suite_add_tcase(s, tc);
-    SRunner *sr = srunner_create(s);
-    srunner_run_all(sr, CK_NORMAL);
-    int failed = srunner_ntests_failed(sr);
-    srunner_free(sr);
-    return failed == 0 ? EXIT_SUCCESS : EXIT_FAILURE;
+    return run_suite(s); /* a skipped photograph reports a skip (77) */
 }

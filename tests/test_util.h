@@ -281,6 +281,15 @@ __attribute__((format(printf, 2, 3))) static inline void test_note_skip_(const c
         return;                                                                                    \
     } while (0)
 
+/* A sample file of opencv-doc is missing: a failure where the samples are required
+ * (CAMPROJ_TEST_REQUIRE_SAMPLES set to anything but 0, as CI does), else a skip. */
+#define TEST_SAMPLE_MISSING(...)                                                                   \
+    do {                                                                                           \
+        const char *require_ = getenv("CAMPROJ_TEST_REQUIRE_SAMPLES");                             \
+        ck_assert_msg(!(require_ && strcmp(require_, "0") != 0), __VA_ARGS__);                     \
+        TEST_SKIP(__VA_ARGS__);                                                                    \
+    } while (0)
+
 static inline int run_suite(Suite *s)
 {
     char skip_file[] = "/tmp/camproj_test_skips_XXXXXX";
