@@ -155,8 +155,7 @@ typedef struct cp_backend_ops {
     camproj_status (*undistort_map)(camproj_context *ctx, const cp_map_job *job, cp_counts counts);
     camproj_status (*remap)(camproj_context *ctx, const cp_remap_job *job);
     /* Whether remap takes CP_REMAP_FROM_GRID. Without it, an undistorter with a compact
-     * map hands the backend the full map the grid gives (its exact map, with the
-     * interpolated cells written over). */
+     * map hands the backend the full map the grid's rows give (cp_compact_map_row). */
     bool remap_reads_grid;
     /* Optional: an undistorter's backend state, kept until undistorter_destroy; `job` is
      * the template of its runs (no pixel data) and `map_xy` its interleaved map, whole
