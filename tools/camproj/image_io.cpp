@@ -125,21 +125,18 @@ cv::Mat read(const std::string &path, int flags)
 void write(const std::string &path, const cv::Mat &image, const char *what)
 {
     namespace fs = std::filesystem;
-    const fs::path parent = fs::path(path).parent_path();
-    std::error_code ec;
-    if (!parent.empty() && !fs::is_directory(parent, ec))
-        throw cli::Failure(path + ": cannot write " + what + ": the folder " + parent.string() +
-                           " does not exist");
     bool known = false;
     try {
         known = cv::haveImageWriter(path);
     } catch (const cv::Exception &) {
         known = false;
     }
-    if (!known)
+    if (!known) {
+        check_folder(path, what);
         throw cli::Failure(path + ": cannot write " + what +
                            ": unknown image extension (use .png, .jpg, .tif or another "
                            "format OpenCV encodes)");
+    }
     std::vector<unsigned char> bytes;
     bool encoded = false;
     try {
@@ -147,13 +144,31 @@ void write(const std::string &path, const cv::Mat &image, const char *what)
     } catch (const cv::Exception &) {
         encoded = false;
     }
-    if (!encoded)
+    if (!encoded) {
+        check_folder(path, what);
         throw cli::Failure(path + ": cannot write " + what + ": the format of its extension " +
                            "cannot hold this image (depth or channels)");
+    }
+    write_file(path, bytes.data(), bytes.size(), what);
+}
+
+void check_folder(const std::string &path, const char *what)
+{
+    namespace fs = std::filesystem;
+    const fs::path parent = fs::path(path).parent_path();
+    std::error_code ec;
+    if (!parent.empty() && !fs::is_directory(parent, ec))
+        throw cli::Failure(path + ": cannot write " + what + ": the folder " + parent.string() +
+                           " does not exist");
+}
+
+void write_file(const std::string &path, const void *bytes, size_t size, const char *what)
+{
+    check_folder(path, what);
     std::FILE *f = std::fopen(path.c_str(), "wb");
     if (!f)
         throw cli::Failure(path + ": cannot write " + what + ": " + std::strerror(errno));
-    bool ok = std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size();
+    bool ok = std::fwrite(bytes, 1, size, f) == size;
     int write_errno = errno;
     if (std::fclose(f) != 0 && ok) {
         ok = false;

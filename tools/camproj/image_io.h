@@ -4,6 +4,7 @@
 
 #include <opencv2/core.hpp>
 
+#include <cstddef>
 #include <string>
 
 namespace image_io
@@ -18,5 +19,11 @@ cv::Mat read(const std::string &path, int flags);
 // that does not exist or a full disk (/dev/full) is a cli::Failure with its reason.
 // `what` names the image in messages ("the depth image").
 void write(const std::string &path, const cv::Mat &image, const char *what);
+
+// Writes `size` bytes to `path` (replacing it) with the same checks and messages.
+void write_file(const std::string &path, const void *bytes, size_t size, const char *what);
+
+// Throws cli::Failure when the folder `path` would go in does not exist.
+void check_folder(const std::string &path, const char *what);
 
 } // namespace image_io
