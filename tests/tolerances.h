@@ -178,6 +178,17 @@
 #define TOL_CLI_UNDISTORT_VS_OPENCV_LEVELS     2.0
 #define TOL_CLI_UNDISTORT_VS_OPENCV_ANY_LEVELS 4.0
 
+/* `camproj inspect --json` against OpenCV's maps and solvers and the models' closed forms
+ * (tests/cli/inspect_check.cpp). The maximum displacement: both maps are float32, whose
+ * rounding at coordinates below 4096 is 2.4e-4 px. The shares count pixel centres on either
+ * side of an outline; the two sides' solvers differ by ~1e-9 px, so a share can only
+ * differ by the pixels lying that close to it (measured: none). The new intrinsics
+ * against cv::getOptimalNewCameraMatrix are held to TOL_NEW_CAMERA_RELATIVE. Angles: both
+ * sides solve to ~1e-10 px or have closed forms (measured up to 5e-8 degrees). */
+#define TOL_INSPECT_DISPLACEMENT_PX 1e-3
+#define TOL_INSPECT_SHARE           2e-4
+#define TOL_INSPECT_ANGLE_DEG       1e-6
+
 /* Depth image -> cloud (camproj/depth_cloud.h): the rays are float32, so a point comes
  * back within float precision of its pixel centre (measured 1.7e-6 px on a 64-px wide image)
  * and its depth within a few float ulp (measured: the same float in every pixel). */

@@ -11,7 +11,10 @@ add_executable(camproj_tool
   camproj/cmd_colorize.cpp
   camproj/cmd_cloud.cpp
   camproj/cmd_convert.cpp
+  camproj/cmd_inspect.cpp
   camproj/cmd_bench.cpp
+  camproj/lens_figures.cpp
+  camproj/report_canvas.cpp
   camproj/image_io.cpp
   bench/bench_projection.cpp
   bench/bench_contexts.cpp

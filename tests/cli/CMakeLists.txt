@@ -6,10 +6,17 @@ target_link_libraries(cli_check PRIVATE camproj ${OpenCV_LIBS})
 target_include_directories(cli_check SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_compile_features(cli_check PRIVATE cxx_std_17)
 
-foreach(case usage info convert project undistort bench)
+# inspect_check: camproj inspect's figures against OpenCV (cv::omnidir from ccalib) and the
+# lens models' closed forms.
+add_executable(inspect_check inspect_check.cpp)
+target_link_libraries(inspect_check PRIVATE camproj ${OpenCV_LIBS})
+target_include_directories(inspect_check SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_compile_features(inspect_check PRIVATE cxx_std_17)
+
+foreach(case usage info convert project undistort inspect bench)
   add_test(NAME cli_${case} COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.sh ${case})
   set_tests_properties(cli_${case} PROPERTIES
-    ENVIRONMENT "CAMPROJ=$<TARGET_FILE:camproj_tool>;CLI_CHECK=$<TARGET_FILE:cli_check>;DATA=${CAMPROJ_SAMPLE_DATA};VERSION=${PROJECT_VERSION};WORK=${CMAKE_CURRENT_BINARY_DIR}/work"
+    ENVIRONMENT "CAMPROJ=$<TARGET_FILE:camproj_tool>;CLI_CHECK=$<TARGET_FILE:cli_check>;INSPECT_CHECK=$<TARGET_FILE:inspect_check>;DATA=${CAMPROJ_SAMPLE_DATA};VERSION=${PROJECT_VERSION};WORK=${CMAKE_CURRENT_BINARY_DIR}/work"
     SKIP_RETURN_CODE 77
     LABELS cli
     TIMEOUT 600)

@@ -1,8 +1,8 @@
 #!/bin/sh
 # End-to-end tests of the camproj tool, one CTest test per case:
-#   test_cli.sh CASE      CASE: usage, info, convert, project, undistort, bench
+#   test_cli.sh CASE      CASE: usage, info, convert, project, undistort, inspect, bench
 # Environment (set by tests/cli/CMakeLists.txt): CAMPROJ (the tool), CLI_CHECK (the checker,
-# cli_check.cpp), DATA (opencv-doc's examples/data), VERSION, WORK (a scratch folder).
+# cli_check.cpp), INSPECT_CHECK (inspect_check.cpp), DATA (opencv-doc's examples/data), VERSION, WORK (a scratch folder).
 # CAMPROJ_TEST_REQUIRE_SAMPLES=1 makes missing sample photographs a failure, not a skip.
 set -u
 case_name="$1"
@@ -57,7 +57,7 @@ usage)
     expect 2 "usage: camproj COMMAND" "$CAMPROJ"
     expect 2 'unknown command "frobnicate"' "$CAMPROJ" frobnicate
     expect 0 "camproj $VERSION" "$CAMPROJ" --version
-    for cmd in info undistort project colorize cloud convert bench; do
+    for cmd in info undistort project colorize cloud convert inspect bench; do
         expect 0 "usage: camproj $cmd" "$CAMPROJ" "$cmd" --help
     done
     expect 2 "unknown option --frob" "$CAMPROJ" undistort --frob
@@ -448,6 +448,107 @@ undistort)
         "$CAMPROJ" undistort --calib fov.txt "$DATA/left01.jpg" -o x.png --fov 180x70
     expect 2 "--fov 360x181: the equirectangular view's vertical field of view must be more than 0 and at most 180 degrees" \
         "$CAMPROJ" undistort --calib fov.txt "$DATA/left01.jpg" -o x.png --view equirectangular --fov 360x181
+    ;;
+
+inspect)
+    # Every lens model through every file format: the figures against OpenCV and the models'
+    # closed forms (inspect_check figures), the pictures drawn (inspect_check picture).
+    # report NAME CALIB [OPTIONS...]: a PNG and --json of CALIB, both checked.
+    report() {
+        name="$1"
+        file="$2"
+        shift 2
+        if "$CAMPROJ" inspect --calib "$file" "$@" -o "$name.png" --json >"$name.json" 2>err.txt; then
+            echo "ok: inspect $name $*"
+            ok "$INSPECT_CHECK" figures "$file" "$name.json"
+            ok "$INSPECT_CHECK" picture "$name.png"
+        else
+            fail "camproj inspect --calib $file $*: $(cat err.txt)"
+        fi
+    }
+    report opencv_yaml "$calib"
+    grep -q '"view_count": 13' opencv_yaml.json || fail "opencv_yaml.json: not the file's 13 views"
+    ok "$CAMPROJ" convert "$calib" opencv.json
+    report opencv_json opencv.json
+    ok "$CAMPROJ" convert "$calib" ros.yaml --to ros
+    report ros ros.yaml
+    # COLMAP: no lens, Brown-Conrady's rational model, Kannala-Brandt and the three fisheye
+    # models COLMAP has beyond OpenCV's.
+    printf '1 SIMPLE_PINHOLE 640 480 500 320 240\n' >pinhole.txt
+    printf '1 FULL_OPENCV 640 480 500 505 322 238 -0.1 0.02 0.001 0.0005 0.001 0.01 0 0\n' >rational.txt
+    printf '1 OPENCV_FISHEYE 640 480 300 300 320 240 0.01 -0.005 0.001 0\n' >kb.txt
+    printf '1 FOV 640 480 300 300 320 240 0.9\n' >fov.txt
+    printf '1 THIN_PRISM_FISHEYE 640 480 300 300 320 240 0.01 0.002 0.0005 -0.0003 0.0001 0 0.0002 -0.0001\n' >prism.txt
+    printf '1 RAD_TAN_THIN_PRISM_FISHEYE 640 480 300 300 320 240 0.01 0.002 0 0 0 0 0.0005 -0.0003 0.0002 0 -0.0001 0\n' >f624.txt
+    # A lens that folds inside the image: its fields of view stop at the domain's edge.
+    printf '1 RADIAL 640 480 250 320 240 -0.3 0.02\n' >folding.txt
+    for f in pinhole rational kb fov prism f624 folding; do report "colmap_$f" "$f.txt"; done
+    grep -q '"max_displacement": 0,' colmap_pinhole.json || fail "no lens, yet a displacement"
+    grep -q '"clipped": true' colmap_folding.json || fail "colmap_folding.json: not clipped"
+    # Rigs: a Kalibr camchain (Mei, double sphere, EUCM, and pinholes with equidistant and
+    # FOV lenses) and a Basalt calibration (UCM, EUCM, double sphere, KB4, radtan8), every
+    # camera with the rig's layout, and one camera alone.
+    {
+        printf 'cam0:\n  camera_model: omni\n  intrinsics: [0.8, 300, 300, 320, 240]\n'
+        printf '  distortion_model: radtan\n  distortion_coeffs: [-0.05, 0.01, 0.001, 0.0005]\n  resolution: [640, 480]\n'
+        printf 'cam1:\n  camera_model: ds\n  intrinsics: [-0.17, 0.59, 158.28, 158.32, 254.9, 256.9]\n'
+        printf '  distortion_model: none\n  distortion_coeffs: []\n  resolution: [512, 512]\n'
+        printf '  T_cn_cnm1:\n  - [1, 0, 0, -0.1]\n  - [0, 1, 0, 0]\n  - [0, 0, 1, 0]\n  - [0, 0, 0, 1]\n'
+        printf 'cam2:\n  camera_model: eucm\n  intrinsics: [0.6, 1.1, 250, 250, 320, 240]\n'
+        printf '  distortion_model: none\n  distortion_coeffs: []\n  resolution: [640, 480]\n'
+        printf '  T_cn_cnm1:\n  - [1, 0, 0, -0.1]\n  - [0, 1, 0, 0]\n  - [0, 0, 1, 0]\n  - [0, 0, 0, 1]\n'
+        printf 'cam3:\n  camera_model: pinhole\n  intrinsics: [380, 380, 324, 245]\n'
+        printf '  distortion_model: equidistant\n  distortion_coeffs: [0.003, 0.001, -0.002, 0.0004]\n  resolution: [640, 480]\n'
+        printf '  T_cn_cnm1:\n  - [1, 0, 0, 0]\n  - [0, 1, 0, 0.05]\n  - [0, 0, 1, 0]\n  - [0, 0, 0, 1]\n'
+        printf 'cam4:\n  camera_model: pinhole\n  intrinsics: [300, 300, 320, 240]\n'
+        printf '  distortion_model: fov\n  distortion_coeffs: [0.95]\n  resolution: [640, 480]\n'
+        printf '  T_cn_cnm1:\n  - [1, 0, 0, 0.1]\n  - [0, 1, 0, 0]\n  - [0, 0, 1, 0]\n  - [0, 0, 0, 1]\n'
+    } >camchain.yaml
+    report kalibr camchain.yaml --camera all
+    grep -q '"from": 0, "to": 1, "metres": 0.1}' kalibr.json || fail "kalibr.json: cam0 - cam1 is not 0.1 m"
+    report kalibr_cam2 camchain.yaml --camera 2
+    {
+        printf '{"value0": {"T_imu_cam": ['
+        printf '{"px": -0.05, "py": 0.004, "pz": 0.01, "qx": 0.0, "qy": 0.0, "qz": 0.0, "qw": 1.0}, '
+        printf '{"px": 0.05, "py": 0.0, "pz": 0.0, "qx": 0.0, "qy": 0.0, "qz": 0.0, "qw": 1.0}, '
+        printf '{"px": 0.0, "py": 0.05, "pz": 0.0, "qx": 0.0, "qy": 0.0, "qz": 0.0, "qw": 1.0}, '
+        printf '{"px": 0.0, "py": -0.05, "pz": 0.0, "qx": 0.0, "qy": 0.0, "qz": 0.0, "qw": 1.0}, '
+        printf '{"px": 0.1, "py": 0.0, "pz": 0.0, "qx": 0.0, "qy": 0.0, "qz": 0.0, "qw": 1.0}], "intrinsics": ['
+        printf '{"camera_type": "ucm", "intrinsics": {"fx": 250.0, "fy": 250.0, "cx": 320.0, "cy": 240.0, "alpha": 0.6}}, '
+        printf '{"camera_type": "eucm", "intrinsics": {"fx": 250.0, "fy": 250.0, "cx": 320.0, "cy": 240.0, "alpha": 0.55, "beta": 0.9}}, '
+        printf '{"camera_type": "ds", "intrinsics": {"fx": 349.7, "fy": 349.6, "cx": 365.8, "cy": 250.1, "xi": -0.2, "alpha": 0.59}}, '
+        printf '{"camera_type": "kb4", "intrinsics": {"fx": 380.1, "fy": 380.2, "cx": 324.3, "cy": 245.6, "k1": 0.003, "k2": 0.001, "k3": -0.002, "k4": 0.0004}}, '
+        printf '{"camera_type": "pinhole-radtan8", "intrinsics": {"fx": 500.0, "fy": 500.0, "cx": 320.0, "cy": 240.0, "k1": -0.1, "k2": 0.01, "p1": 0.0005, "p2": -0.0002, "k3": 0.0, "k4": 0.0, "k5": 0.0, "k6": 0.0, "rpmax": 0.0}}], '
+        printf '"resolution": [[640, 480], [640, 480], [752, 480], [640, 480], [640, 480]]}}\n'
+    } >basalt.json
+    report basalt_rig basalt.json --camera all
+    # SVG: the same reports, well-formed XML with their parts.
+    ok "$CAMPROJ" inspect --calib "$calib" -o report.svg
+    ok "$INSPECT_CHECK" picture report.svg
+    ok "$CAMPROJ" inspect --calib camchain.yaml --camera all -o rig.svg
+    ok "$INSPECT_CHECK" picture rig.svg
+    if command -v python3 >/dev/null; then
+        for f in report.svg rig.svg; do
+            ok python3 -c "import sys, xml.etree.ElementTree as E; E.parse(sys.argv[1])" "$f"
+        done
+    fi
+    # Bad input: a clear error, exit 1 or 2, and nothing written.
+    expect 1 "missing.yml" "$CAMPROJ" inspect --calib missing.yml -o bad1.png
+    expect 1 "the rig has 5 cameras (0 to 4)" "$CAMPROJ" inspect --calib camchain.yaml --camera 5 -o bad2.png
+    expect 1 "the file holds one camera" "$CAMPROJ" inspect --calib "$calib" --camera 1 -o bad3.png
+    expect 2 "-o bad4.jpg: expected a .png or .svg report" "$CAMPROJ" inspect --calib "$calib" -o bad4.jpg
+    expect 2 "give -o REPORT.png|REPORT.svg, --json or both" "$CAMPROJ" inspect --calib "$calib"
+    expect 2 "--camera: expected an integer" "$CAMPROJ" inspect --calib "$calib" --camera first -o bad5.png
+    printf '%%YAML:1.0\ncamera_matrix: !!opencv-matrix\n  rows: 3\n  cols: 3\n  dt: d\n  data: [500, 0, 320, 0, 500, 240, 0, 0, 1]\n' >nosize.yml
+    printf 'distortion_coefficients: !!opencv-matrix\n  rows: 1\n  cols: 5\n  dt: d\n  data: [-0.1, 0.01, 0, 0, 0]\n' >>nosize.yml
+    expect 1 "no image size" "$CAMPROJ" inspect --calib nosize.yml -o bad6.png
+    expect 1 "does not exist" "$CAMPROJ" inspect --calib "$calib" -o nofolder/bad7.png
+    cp nosize.yml nosize.png
+    expect 1 "the calibration" "$CAMPROJ" inspect --calib nosize.png -o ./nosize.png
+    for f in bad1.png bad2.png bad3.png bad4.jpg bad5.png bad6.png nofolder; do
+        [ -e "$f" ] && fail "$f was written"
+    done
+    cmp -s nosize.yml nosize.png || fail "nosize.png (the calibration) was overwritten"
     ;;
 
 bench)

@@ -8,4 +8,5 @@ int cmd_project(int argc, char **argv);
 int cmd_colorize(int argc, char **argv);
 int cmd_cloud(int argc, char **argv);
 int cmd_convert(int argc, char **argv);
+int cmd_inspect(int argc, char **argv);
 int cmd_bench(int argc, char **argv);

@@ -25,6 +25,7 @@ const Command kCommands[] = {
     {"colorize", cmd_colorize, "colour a point cloud from a photograph, occlusion-aware"},
     {"cloud", cmd_cloud, "turn a depth image back into a point cloud through the lens"},
     {"convert", cmd_convert, "convert between calibration file formats"},
+    {"inspect", cmd_inspect, "draw what a calibration means: lens, undistortion, views"},
     {"bench", cmd_bench, "benchmark projection, maps and remap against OpenCV"},
 };
 
