@@ -486,7 +486,7 @@ inspect)
     grep -q '"max_displacement": 0,' colmap_pinhole.json || fail "no lens, yet a displacement"
     grep -q '"clipped": true' colmap_folding.json || fail "colmap_folding.json: not clipped"
     # Rigs: a Kalibr camchain (Mei, double sphere, EUCM, and pinholes with equidistant and
-    # FOV lenses) and a Basalt calibration (UCM, EUCM, double sphere, KB4, radtan8), every
+    # FOV lenses, the last turned 10 degrees) and a Basalt calibration (UCM, EUCM, double sphere, KB4, radtan8), every
     # camera with the rig's layout, and one camera alone.
     {
         printf 'cam0:\n  camera_model: omni\n  intrinsics: [0.8, 300, 300, 320, 240]\n'
@@ -502,10 +502,12 @@ inspect)
         printf '  T_cn_cnm1:\n  - [1, 0, 0, 0]\n  - [0, 1, 0, 0.05]\n  - [0, 0, 1, 0]\n  - [0, 0, 0, 1]\n'
         printf 'cam4:\n  camera_model: pinhole\n  intrinsics: [300, 300, 320, 240]\n'
         printf '  distortion_model: fov\n  distortion_coeffs: [0.95]\n  resolution: [640, 480]\n'
-        printf '  T_cn_cnm1:\n  - [1, 0, 0, 0.1]\n  - [0, 1, 0, 0]\n  - [0, 0, 1, 0]\n  - [0, 0, 0, 1]\n'
+        printf '  T_cn_cnm1:\n  - [0.984807753012208, 0, 0.17364817766693033, 0.1]\n  - [0, 1, 0, 0]\n'
+        printf '  - [-0.17364817766693033, 0, 0.984807753012208, 0]\n  - [0, 0, 0, 1]\n'
     } >camchain.yaml
     report kalibr camchain.yaml --camera all
-    grep -q '"from": 0, "to": 1, "metres": 0.1}' kalibr.json || fail "kalibr.json: cam0 - cam1 is not 0.1 m"
+    grep -q '"from": 0, "to": 1, "metres": 0.1, "degrees": 0}' kalibr.json || fail "kalibr.json: cam0 - cam1 is not 0.1 m"
+    grep -q '"from": 3, "to": 4, "metres": 0.1, "degrees": 10}' kalibr.json || fail "kalibr.json: cam4 is not turned 10 degrees from cam3"
     report kalibr_cam2 camchain.yaml --camera 2
     {
         printf '{"value0": {"T_imu_cam": ['

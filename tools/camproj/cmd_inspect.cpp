@@ -33,7 +33,8 @@ const char *kUsage =
     "  --calib FILE   OpenCV YAML/JSON, ROS camera_info, COLMAP cameras.txt, or a rig\n"
     "                 (Kalibr camchain, Basalt calibration)\n"
     "  --camera N     the rig's camera N (default 0); \"all\" draws every camera and the\n"
-    "                 rig's layout (camera poses, baselines in metres)\n"
+    "                 rig's layout (camera poses, baselines in metres, the angles between\n"
+    "                 the cameras' orientations)\n"
     "  -o REPORT      the picture: .png or .svg\n"
     "  --json         print the figures as JSON (angles in degrees, displacements in pixels)\n"
     "At least one of -o and --json. Nothing is written when the file cannot be read.\n";
@@ -159,6 +160,20 @@ double distance(camproj_vec3 a, camproj_vec3 b)
                      (a.z - b.z) * (a.z - b.z));
 }
 
+// The angle (radians) of the rotation from camera a's frame to camera b's: R_b R_a^T.
+double relative_angle(const camproj_extrinsics &a, const camproj_extrinsics &b)
+{
+    camproj_mat3 r;
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++)
+            r.m[i][j] =
+                b.R.m[i][0] * a.R.m[j][0] + b.R.m[i][1] * a.R.m[j][1] + b.R.m[i][2] * a.R.m[j][2];
+    camproj_vec3 axis;
+    double angle = 0;
+    cli::check(camproj_rotation_to_axis_angle(r, &axis, &angle), "the rig's rotations");
+    return angle;
+}
+
 // ---- JSON ----------------------------------------------------------------------------
 
 std::string number(double v)
@@ -252,8 +267,10 @@ void print_json(const Report &r)
         for (size_t a = 0; a < r.rig_poses.size(); a++)
             for (size_t b = a + 1; b < r.rig_poses.size(); b++) {
                 std::printf(
-                    "%s{\"from\": %zu, \"to\": %zu, \"metres\": %s}", first ? "" : ", ", a, b,
-                    number(distance(centre_of(r.rig_poses[a]), centre_of(r.rig_poses[b]))).c_str());
+                    "%s{\"from\": %zu, \"to\": %zu, \"metres\": %s, \"degrees\": %s}",
+                    first ? "" : ", ", a, b,
+                    number(distance(centre_of(r.rig_poses[a]), centre_of(r.rig_poses[b]))).c_str(),
+                    number(relative_angle(r.rig_poses[a], r.rig_poses[b]) * kDegree).c_str());
                 first = false;
             }
         std::printf("]");
@@ -752,7 +769,8 @@ void draw_report(const Report &r, const std::string &out)
                 lines.push_back(
                     "cam" + std::to_string(i) + " - cam" + std::to_string(j) + ": " +
                     fixed(distance(centre_of(r.rig_poses[i]), centre_of(r.rig_poses[j])), 4) +
-                    " m");
+                    " m apart, turned " +
+                    fixed(relative_angle(r.rig_poses[i], r.rig_poses[j]) * kDegree, 2) + " deg");
         for (size_t i = 0; i < r.rig_poses.size(); i++) {
             const camproj_vec3 o = centre_of(r.rig_poses[i]);
             lines.push_back("cam" + std::to_string(i) + " at (" + fixed(o.x, 4) + ", " +
