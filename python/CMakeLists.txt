@@ -18,7 +18,7 @@ endif()
 set(CAMPROJ_PYTHON_SOURCES
   src/arguments.c src/arrays.c src/calibration.c src/camera.c src/colors.c src/context.c src/depth.c src/errors.c
   src/images.c src/module.c src/names.c src/points.c src/resident.c src/results.c src/transforms.c
-  src/depth_rays.c src/lens.c src/rig.c src/stereo.c)
+  src/depth_rays.c src/lens.c src/rig.c src/stereo.c src/posed_images.c)
 Python3_add_library(camproj_python MODULE WITH_SOABI ${CAMPROJ_PYTHON_SOURCES})
 set_target_properties(camproj_python PROPERTIES
   OUTPUT_NAME _camproj

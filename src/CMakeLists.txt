@@ -68,6 +68,7 @@ set(CAMPROJ_SOURCES
   io/rig.c
   io/rig_kalibr.c
   io/rig_basalt.c
+  io/posed_images.c
 )
 
 # ---- the Vulkan backend: kernels compiled to SPIR-V at build time and embedded ----

@@ -16,7 +16,7 @@ endif()
 # One Check suite per module, each its own CTest test.
 set(CAMPROJ_TEST_SUITES homogeneous transform rotation pose camera distortion points context
   new_camera maps remap undistorter compact_maps calibration concurrency depth scene jacobians stereo
-  wide_angle rig adversarial options)
+  wide_angle rig posed_images adversarial options)
 foreach(suite ${CAMPROJ_TEST_SUITES})
   add_executable(test_${suite} test_${suite}.c)
   target_link_libraries(test_${suite} PRIVATE camproj PkgConfig::CHECK camproj_opencv_shim

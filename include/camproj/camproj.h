@@ -30,6 +30,7 @@
 #include "camproj/visibility.h"
 #include "camproj/calibration.h"
 #include "camproj/rig.h"
+#include "camproj/posed_images.h"
 #include "camproj/stereo.h"
 /* camproj/vulkan.h is not included: it needs the Vulkan headers. */
 

@@ -147,12 +147,17 @@ from ._camproj import (  # noqa: F401  (the public API)
 )
 from ._files import (  # noqa: F401
     Calibration,
+    PosedImage,
     Rig,
     calibration_from_bytes,
+    posed_images_from_bytes,
+    posed_images_to_bytes,
     read_calibration,
+    read_posed_images,
     read_rig,
     rig_from_bytes,
     write_calibration,
+    write_posed_images,
     write_rig,
 )
 from ._info import info_text  # noqa: F401
@@ -195,6 +200,7 @@ __all__ = [
     "Projection",
     "RIG_FORMATS",
     "ResidentPoints",
+    "PosedImage",
     "Rig",
     "SingularError",
     "SizeOverflowError",
@@ -261,8 +267,11 @@ __all__ = [
     "pose_look_at",
     "pose_to_matrix",
     "read_calibration",
+    "read_posed_images",
     "read_rig",
     "remap",
+    "posed_images_from_bytes",
+    "posed_images_to_bytes",
     "rig_from_bytes",
     "rotation_from_axis_angle",
     "rotation_from_quaternion",
@@ -283,5 +292,6 @@ __all__ = [
     "view_rotation",
     "world_to_camera",
     "write_calibration",
+    "write_posed_images",
     "write_rig",
 ]

@@ -126,3 +126,59 @@ def write_rig(path: PathLike, rig: Union[Rig, Sequence[Camera]], format: str = "
     """Writes a Rig (or a sequence of cameras whose extrinsics are rig -> camera)."""
     cameras = rig.cameras if isinstance(rig, Rig) else list(rig)
     _camproj._write_rig(path, cameras, format)
+
+
+@dataclasses.dataclass(frozen=True)
+class PosedImage:
+    """One registered image of a COLMAP sparse model (images.txt).
+
+    ``rotation`` is the world-to-camera unit quaternion (qw, qx, qy, qz) and ``translation``
+    (tx, ty, tz) the world origin in camera coordinates, so X_c = R(q) X_w + t;
+    ``camera_id`` names the camera of cameras.txt, ``name`` the image's file.
+    """
+
+    image_id: int
+    camera_id: int
+    rotation: Tuple[float, float, float, float]
+    translation: Tuple[float, float, float]
+    name: str
+
+    @property
+    def extrinsics(self) -> Extrinsics:
+        """The pose as Extrinsics (R of the quaternion, normalised, and t): a Camera placed
+        there sees what the photograph saw."""
+        return Extrinsics(_camproj._posed_image_extrinsics(self.rotation, self.translation))
+
+
+# What the C module reads and writes: (image_id, camera_id, rotation, translation, name).
+_PosedTuple = Tuple[int, int, Tuple[float, float, float, float], Tuple[float, float, float], str]
+
+
+def _posed_images(items: List[_PosedTuple]) -> List[PosedImage]:
+    return [PosedImage(*item) for item in items]
+
+
+def _tuples(images: Sequence[PosedImage]) -> List[_PosedTuple]:
+    return [(im.image_id, im.camera_id, im.rotation, im.translation, im.name) for im in images]
+
+
+def read_posed_images(path: PathLike) -> List[PosedImage]:
+    """Reads COLMAP's images.txt (the 2D points are skipped). Errors: camproj.FileError,
+    camproj.ParseError naming the file and line."""
+    return _posed_images(_camproj._read_posed_images(path))
+
+
+def posed_images_from_bytes(data: bytes, name: Optional[str] = None) -> List[PosedImage]:
+    """As read_posed_images from the file's bytes; ``name`` names it in messages."""
+    return _posed_images(_camproj._posed_images_from_bytes(data, name))
+
+
+def write_posed_images(path: PathLike, images: Sequence[PosedImage]) -> None:
+    """Writes images.txt (empty 2D points lines); read back, every value is the same to the
+    bit. A name with a blank raises ValueError (COLMAP reads a name up to a space)."""
+    _camproj._write_posed_images(path, _tuples(images))
+
+
+def posed_images_to_bytes(images: Sequence[PosedImage]) -> bytes:
+    """The images.txt write_posed_images writes."""
+    return _camproj._posed_images_to_bytes(_tuples(images))

@@ -7,9 +7,10 @@
  * context.c (Context and the default context), camera.c (Camera and its constructors),
  * points.c (the per-point bulk calls), images.c (maps, remap, Undistorter), depth.c
  * (depth images), colors.c (colour sampling and visibility), resident.c (ResidentPoints),
- * calibration.c (calibration files), rig.c (rig files), stereo.c (stereo rectification),
- * depth_rays.c (depth images to clouds), lens.c (one-point lens and weak-perspective
- * methods), transforms.c (the table of fixed-size functions: transforms, rotations, poses).
+ * calibration.c (calibration files), rig.c (rig files), posed_images.c (COLMAP's
+ * images.txt), stereo.c (stereo rectification), depth_rays.c (depth images to clouds),
+ * lens.c (one-point lens and weak-perspective methods), transforms.c (the table of
+ * fixed-size functions: transforms, rotations, poses).
  * The package's Python files (python/camproj) wrap this module: argument conveniences,
  * the Calibration and Rig classes, logging.
  *
@@ -215,6 +216,7 @@ int cpy_depth_rays_init(PyObject *module);
 /* ---- stereo.c, rig.c ---- */
 int cpy_stereo_init(PyObject *module);
 int cpy_rig_init(PyObject *module);
+int cpy_posed_images_init(PyObject *module);
 int cpy_images_init_types(PyObject *module);
 /* Map options from keyword values (R, new_K, projection); `storage` holds what they point to. */
 typedef struct cpy_map_storage {

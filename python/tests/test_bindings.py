@@ -2,6 +2,7 @@
 numpy reference, on both backends where they run on a context: stereo rectification,
 depth images back to clouds, rigs, the fixed-size transforms, the target views, the lens
 on one point, the log through Python's logging and an imported Vulkan device."""
+import dataclasses
 import io
 import logging
 
@@ -133,6 +134,56 @@ def test_rig_reads_poses_and_round_trips(tmp_path):
     ref = cv2.stereoRectify(rig[0].K, rig[0].D, rig[1].K, rig[1].D, (640, 480), R_PAIR, T_PAIR,
                             flags=cv2.CALIB_ZERO_DISPARITY)
     assert np.abs(r.P2 - ref[3]).max() < 1e-6 * np.abs(ref[3]).max()
+
+
+COLMAP_IMAGES = (
+    b"# Image list with two lines of data per image:\n"
+    b"1 0.851773 0.0165051 0.503764 -0.142941 -0.737434 1.02973 3.74354 1 P1180141.JPG\n"
+    b"2362.39 248.498 58396 1784.7 268.254 -1\n"
+    b"2 1 0 0 0 0.25 -0.5 2 2 sub/P1180142.JPG\n\n"
+)
+
+
+def test_posed_images_read_pose_and_round_trip(tmp_path):
+    images = camproj.posed_images_from_bytes(COLMAP_IMAGES, name="images.txt")
+    assert [im.image_id for im in images] == [1, 2] and images[1].name == "sub/P1180142.JPG"
+    assert images[0].rotation == (0.851773, 0.0165051, 0.503764, -0.142941)
+    # World to camera, as OpenCV's rvec/tvec: cv2.projectPoints with the same pose agrees.
+    e = images[0].extrinsics
+    cam = camproj.Camera.perspective(np.array([[800.0, 0, 320], [0, 800, 240], [0, 0, 1]]), R=e.R, t=e.t)
+    pts = np.array([[0.1, -0.2, 0.5], [0.0, 0.3, 1.0], [-0.4, 0.1, 0.2]])
+    ref, _ = cv2.projectPoints(pts, cv2.Rodrigues(e.R)[0], e.t, cam.K, None)
+    assert np.abs(cam.project(pts).uv - ref.reshape(-1, 2)).max() < 1e-9
+    q = np.array(images[0].rotation)
+    w, x, y, z = q / np.linalg.norm(q)
+    R = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+                  [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+                  [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+    assert np.abs(e.R - R).max() < 1e-12
+    camproj.write_posed_images(tmp_path / "images.txt", images)
+    back = camproj.read_posed_images(tmp_path / "images.txt")
+    assert back == images
+    assert camproj.posed_images_to_bytes(back) == (tmp_path / "images.txt").read_bytes()
+
+
+def test_posed_images_errors():
+    with pytest.raises(camproj.ParseError, match=r"images.txt:2: QW QX QY QZ: the quaternion's length"):
+        camproj.posed_images_from_bytes(b"# c\n1 2 0 0 0 0 0 0 1 a.png\n", name="images.txt")
+    with pytest.raises(camproj.ParseError, match=r"IMAGE_ID 1 again"):
+        camproj.posed_images_from_bytes(b"1 1 0 0 0 0 0 0 1 a\n\n1 1 0 0 0 0 0 0 1 b\n")
+    with pytest.raises(camproj.FileError):
+        camproj.read_posed_images("/no/such/images.txt")
+    good = camproj.PosedImage(1, 1, (1.0, 0.0, 0.0, 0.0), (0.0, 0.0, 0.0), "a.png")
+    with pytest.raises(ValueError, match="holds a blank"):
+        camproj.posed_images_to_bytes([dataclasses.replace(good, name="a b.png")])
+    with pytest.raises(ValueError, match="from 0 to 4294967295"):
+        camproj.posed_images_to_bytes([dataclasses.replace(good, image_id=-1)])
+    with pytest.raises(ValueError, match="from 0 to 4294967295"):
+        camproj.posed_images_to_bytes([dataclasses.replace(good, camera_id=2**32)])
+    with pytest.raises(ValueError, match="appears twice"):
+        camproj.posed_images_to_bytes([good, good])
+    with pytest.raises(TypeError):
+        camproj.posed_images_to_bytes([dataclasses.replace(good, rotation=(1.0, 0.0, 0.0))])  # type: ignore[arg-type]
 
 
 def test_rig_errors_name_the_file_and_line(tmp_path):

@@ -62,5 +62,6 @@ def test_the_table_leaves_unbound_only_what_python_does_itself():
         assert (c.endswith("_options_default") or c in {
             "camproj_free", "camproj_input_packed", "camproj_output_packed", "camproj_camera_validate",
             "camproj_distortion_none", "camproj_calibration_empty", "camproj_calibration_clear",
-            "camproj_depth_rays_destroy", "camproj_calibration_format_from_path",
+            "camproj_posed_images_clear", "camproj_depth_rays_destroy",
+            "camproj_calibration_format_from_path",
             "camproj_last_kernel_time_ns"}), c

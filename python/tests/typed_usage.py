@@ -75,6 +75,12 @@ def use_everything(backend: str = "cpu") -> int:
         rig.write(os.path.join(tmp, "rig.json"), "basalt")
         camproj.rig_from_bytes(rig.to_bytes("kalibr"))
         rig.relative_pose(0, 1)
+        posed = camproj.posed_images_from_bytes(b"1 1 0 0 0 0 0 1 1 a.png\n\n", name="images.txt")
+        camproj.write_posed_images(os.path.join(tmp, "images.txt"), posed)
+        posed = camproj.read_posed_images(os.path.join(tmp, "images.txt"))
+        registered: camproj.PosedImage = posed[0]
+        placed: camproj.Extrinsics = registered.extrinsics
+        assert camproj.posed_images_to_bytes([registered]) and placed.R.shape == (3, 3)
         calls += 9
     M = camproj.mat4_identity()
     v3 = [1.0, 2.0, 3.0]

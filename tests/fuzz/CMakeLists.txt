@@ -1,8 +1,9 @@
-# Fuzz targets, one per file reader (calibration formats, and the tool's point files). Every build compiles them with a replay driver that
+# Fuzz targets, one per file reader (calibration formats, COLMAP's images.txt, and the
+# tool's point files). Every build compiles them with a replay driver that
 # CTest runs over the regression corpus (corpus/<target>/); -DCAMPROJ_FUZZ=ON with clang
 # also builds them as libFuzzer programs (see the README, "Fuzzing").
 set(CAMPROJ_FUZZ_TARGETS calibration_opencv calibration_ros calibration_colmap calibration_auto
-  rig_kalibr rig_basalt)
+  rig_kalibr rig_basalt posed_images)
 foreach(target ${CAMPROJ_FUZZ_TARGETS})
   set(source ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_${target}.c)
   if(CAMPROJ_FUZZ)

@@ -33,7 +33,8 @@ fuzz_one() {
     fi
 }
 failed=0
-set -- calibration_opencv calibration_ros calibration_colmap calibration_auto rig_kalibr rig_basalt points
+set -- calibration_opencv calibration_ros calibration_colmap calibration_auto rig_kalibr rig_basalt \
+    posed_images points
 while [ $# -gt 0 ]; do
     fuzz_one "$1" & first=$!
     second=""
