@@ -188,6 +188,9 @@
 #define TOL_INSPECT_DISPLACEMENT_PX 1e-3
 #define TOL_INSPECT_SHARE           2e-4
 #define TOL_INSPECT_ANGLE_DEG       1e-6
+/* View centres -R^T t: both sides in double from the same numbers; the JSON prints 10
+ * significant digits, so the bound is that rounding, relative to the centre's size. */
+#define TOL_INSPECT_CENTRE_RELATIVE 1e-9
 
 /* Depth image -> cloud (camproj/depth_cloud.h): the rays are float32, so a point comes
  * back within float precision of its pixel centre (measured 1.7e-6 px on a 64-px wide image)

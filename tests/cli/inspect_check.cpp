@@ -8,6 +8,9 @@
 //
 //   inspect_check figures CALIB JSON      every camera of JSON (camproj inspect --json) vs CALIB
 //   inspect_check picture REPORT          a PNG or SVG report: its size, and not blank
+//   inspect_check views SOURCE JSON [ID]  JSON's view centres vs OpenCV's extrinsic_parameters
+//                                         (SOURCE a .yml) or COLMAP's images.txt (of camera
+//                                         ID), each centre -R^T t
 //
 // The calibration's numbers are read with camproj's reader (tested on its own); only the
 // lens arithmetic is independent.
@@ -21,6 +24,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <functional>
@@ -545,6 +549,64 @@ int picture(const std::string &path)
     return m.cols >= 1000 && m.rows >= 1000 && share > 0.1 && colours.size() >= 200 ? 0 : 1;
 }
 
+// The view centres C = -R^T t of `source`: cv::Rodrigues of an OpenCV file's
+// extrinsic_parameters, or the quaternions of COLMAP's images.txt (parsed here) of camera
+// `camera_id` (0: all), R from the quaternion's closed form.
+int views(const std::string &source, const std::string &json, unsigned camera_id)
+{
+    std::vector<cv::Vec3d> centres;
+    size_t others = 0;
+    if (source.size() > 4 && source.compare(source.size() - 4, 4, ".txt") == 0) {
+        std::ifstream in(source);
+        std::string line;
+        while (std::getline(in, line)) {
+            if (line.empty() || line[0] == '#')
+                continue;
+            std::istringstream ss(line);
+            unsigned id, camera;
+            double w, x, y, z;
+            cv::Vec3d t;
+            ss >> id >> w >> x >> y >> z >> t[0] >> t[1] >> t[2] >> camera;
+            std::getline(in, line); // the 2D points
+            if (camera_id && camera != camera_id) {
+                others++;
+                continue;
+            }
+            const double n = std::sqrt(w * w + x * x + y * y + z * z);
+            w /= n, x /= n, y /= n, z /= n;
+            const cv::Matx33d R(1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y),
+                                2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
+                                2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y));
+            centres.push_back(-(R.t() * t));
+        }
+    } else {
+        cv::FileStorage fs(source, cv::FileStorage::READ);
+        cv::Mat e;
+        fs["extrinsic_parameters"] >> e;
+        for (int v = 0; v < e.rows; v++) {
+            cv::Matx33d R;
+            cv::Rodrigues(cv::Vec3d(e.at<double>(v, 0), e.at<double>(v, 1), e.at<double>(v, 2)), R);
+            centres.push_back(
+                -(R.t() * cv::Vec3d(e.at<double>(v, 3), e.at<double>(v, 4), e.at<double>(v, 5))));
+        }
+    }
+    cv::FileStorage fs(json, cv::FileStorage::READ | cv::FileStorage::FORMAT_JSON);
+    const cv::FileNode got = fs["view_centres"];
+    expect_near("view count", double(int(fs["view_count"])), double(centres.size()), 0);
+    if (!fs["views_of_other_cameras"].empty() || others)
+        expect_near("views of other cameras", double(int(fs["views_of_other_cameras"])),
+                    double(others), 0);
+    if (got.size() != centres.size())
+        return 1;
+    double worst = 0;
+    for (size_t i = 0; i < centres.size(); i++)
+        for (int k = 0; k < 3; k++)
+            worst = std::max(worst, std::fabs(double(got[int(i)][k]) - centres[i][k]) /
+                                        (1 + cv::norm(centres[i])));
+    expect_near("view centres (relative)", worst, 0, TOL_INSPECT_CENTRE_RELATIVE);
+    return failures ? 1 : 0;
+}
+
 } // namespace
 
 int main(int argc, char **argv)
@@ -554,6 +616,8 @@ int main(int argc, char **argv)
         return figures(argv[2], argv[3]);
     if (cmd == "picture" && argc == 3)
         return picture(argv[2]);
+    if (cmd == "views" && (argc == 4 || argc == 5))
+        return views(argv[2], argv[3], argc == 5 ? unsigned(std::atoi(argv[4])) : 0u);
     std::fprintf(stderr, "usage: see the top of tests/cli/inspect_check.cpp\n");
     return 2;
 }

@@ -467,7 +467,7 @@ inspect)
         fi
     }
     report opencv_yaml "$calib"
-    grep -q '"view_count": 13' opencv_yaml.json || fail "opencv_yaml.json: not the file's 13 views"
+    ok "$INSPECT_CHECK" views "$calib" opencv_yaml.json
     ok "$CAMPROJ" convert "$calib" opencv.json
     report opencv_json opencv.json
     ok "$CAMPROJ" convert "$calib" ros.yaml --to ros
@@ -480,6 +480,24 @@ inspect)
     printf '1 FOV 640 480 300 300 320 240 0.9\n' >fov.txt
     printf '1 THIN_PRISM_FISHEYE 640 480 300 300 320 240 0.01 0.002 0.0005 -0.0003 0.0001 0 0.0002 -0.0001\n' >prism.txt
     printf '1 RAD_TAN_THIN_PRISM_FISHEYE 640 480 300 300 320 240 0.01 0.002 0 0 0 0 0.0005 -0.0003 0.0002 0 -0.0001 0\n' >f624.txt
+    # A COLMAP sparse model: the images.txt beside cameras.txt gives the views of its first
+    # camera (images of camera 2 are left out), or --images names one.
+    mkdir -p sparse
+    printf '1 SIMPLE_RADIAL 640 480 500 320 240 -0.05\n2 PINHOLE 640 480 400 400 320 240\n' >sparse/cameras.txt
+    {
+        printf '# Image list with two lines of data per image:\n'
+        printf '1 0.9659258262890683 0 0.25881904510252074 0 0.5 0.1 4.2 1 IMG_0001.JPG\n'
+        printf '2362.39 248.498 58396 1784.7 268.254 -1\n'
+        printf '2 1 0 0 0 0.25 -0.5 2 2 IMG_0002.JPG\n\n'
+        printf '3 0.9238795325112867 0.3826834323650898 0 0 -1 0 3 1 IMG_0003.JPG\n\n'
+    } >sparse/images.txt
+    report colmap_sparse sparse/cameras.txt
+    ok "$INSPECT_CHECK" views sparse/images.txt colmap_sparse.json 1
+    grep -q '"view_names": \["IMG_0001.JPG", "IMG_0003.JPG"\]' colmap_sparse.json || fail "colmap_sparse.json: not the images of camera 1"
+    ok "$CAMPROJ" inspect --calib pinhole.txt --images sparse/images.txt --json >colmap_images.json
+    ok "$INSPECT_CHECK" views sparse/images.txt colmap_images.json 1
+    printf '# x\n1 2 0 0 0 0 0 0 1 a.png\n' >bad_images.txt
+    expect 1 "bad_images.txt:2: QW QX QY QZ" "$CAMPROJ" inspect --calib pinhole.txt --images bad_images.txt -o bad8.png
     # A lens that folds inside the image: its fields of view stop at the domain's edge.
     printf '1 RADIAL 640 480 250 320 240 -0.3 0.02\n' >folding.txt
     for f in pinhole rational kb fov prism f624 folding; do report "colmap_$f" "$f.txt"; done
@@ -547,7 +565,8 @@ inspect)
     expect 1 "does not exist" "$CAMPROJ" inspect --calib "$calib" -o nofolder/bad7.png
     cp nosize.yml nosize.png
     expect 1 "the calibration" "$CAMPROJ" inspect --calib nosize.png -o ./nosize.png
-    for f in bad1.png bad2.png bad3.png bad4.jpg bad5.png bad6.png nofolder; do
+    expect 2 "--images: a rig's file has no images" "$CAMPROJ" inspect --calib camchain.yaml --images sparse/images.txt -o bad9.png
+    for f in bad1.png bad2.png bad3.png bad4.jpg bad5.png bad6.png bad8.png bad9.png nofolder; do
         [ -e "$f" ] && fail "$f was written"
     done
     cmp -s nosize.yml nosize.png || fail "nosize.png (the calibration) was overwritten"

@@ -20,7 +20,8 @@ namespace
 {
 
 const char *kUsage =
-    "usage: camproj inspect --calib FILE [--camera N|all] [-o REPORT.png|REPORT.svg] [--json]\n\n"
+    "usage: camproj inspect --calib FILE [--camera N|all] [--images FILE]\n"
+    "                       [-o REPORT.png|REPORT.svg] [--json]\n\n"
     "Draws what a calibration does into one picture (the format from the extension; SVG is\n"
     "vector and stays sharp when zoomed): the lens's displacement field (the distance between\n"
     "each pixel of the undistorted image and where the lens puts it on the sensor, as colour\n"
@@ -28,10 +29,13 @@ const char *kUsage =
     "(cv::getOptimalNewCameraMatrix; for a lens whose pixels see behind the camera, balance\n"
     "0 and 1 of cv::fisheye) on the sensor with the share of the sensor each keeps,\n"
     "the edge of the lens's valid domain, the fields of view, a grid of straight lines\n"
-    "through the lens, the calibration's views (camera positions and the board, from above\n"
-    "and from the side) and a legend. With --json, the same figures go to standard output.\n\n"
+    "through the lens, the calibration's views (OpenCV's extrinsic_parameters with the\n"
+    "board, or COLMAP's images: camera positions from above and from the side) and a\n"
+    "legend. With --json, the same figures go to standard output.\n\n"
     "  --calib FILE   OpenCV YAML/JSON, ROS camera_info, COLMAP cameras.txt, or a rig\n"
     "                 (Kalibr camchain, Basalt calibration)\n"
+    "  --images FILE  COLMAP's images.txt: its images of the camera are the views (default:\n"
+    "                 the images.txt beside a COLMAP cameras.txt, when there is one)\n"
     "  --camera N     the rig's camera N (default 0); \"all\" draws every camera and the\n"
     "                 rig's layout (camera poses, baselines in metres, the angles between\n"
     "                 the cameras' orientations)\n"
@@ -59,6 +63,9 @@ struct Subject {
 // The calibration's views: its poses (world = the board's frame) and its board.
 struct Views {
     std::vector<camproj_extrinsics> poses;
+    std::vector<std::string> names; // COLMAP's image names (empty for OpenCV's views)
+    std::string source;             // "extrinsic_parameters" or the images.txt read
+    size_t skipped = 0;             // images of images.txt taken with other cameras
     uint32_t board_width = 0, board_height = 0;
     double square = 0;
 };
@@ -87,7 +94,34 @@ camproj_camera camera_of(const camproj_intrinsics &k, const camproj_distortion &
     return c;
 }
 
-Report read_report(const std::string &path, const std::string &camera_choice)
+// The images of COLMAP's images.txt at `path` taken with the camera `camera_id` (every
+// image when the calibration is no COLMAP camera: `camera_id` 0 matches all).
+void read_colmap_views(const std::string &path, uint32_t camera_id, Views *views)
+{
+    camproj_posed_images images = {};
+    if (camproj_posed_images_read(path.c_str(), &images) != CAMPROJ_OK)
+        throw cli::Failure(camproj_last_error_message());
+    views->source = path;
+    for (size_t i = 0; i < images.count; i++) {
+        const camproj_posed_image &im = images.images[i];
+        if (camera_id != 0 && im.camera_id != camera_id) {
+            views->skipped++;
+            continue;
+        }
+        camproj_extrinsics e;
+        if (camproj_posed_image_extrinsics(&im, &e) != CAMPROJ_OK) {
+            camproj_posed_images_clear(&images);
+            throw cli::Failure(path + ": image " + std::to_string(im.image_id) + ": " +
+                               camproj_last_error_message());
+        }
+        views->poses.push_back(e);
+        views->names.push_back(im.name);
+    }
+    camproj_posed_images_clear(&images);
+}
+
+Report read_report(const std::string &path, const std::string &camera_choice,
+                   const std::string &images_path)
 {
     Report r;
     r.path = path;
@@ -127,6 +161,24 @@ Report read_report(const std::string &path, const std::string &camera_choice)
         cli::check(camproj_extrinsics_from_rvec_tvec(c.views[v].rvec, c.views[v].tvec, &e),
                    path + ": view " + std::to_string(v));
         r.views.poses.push_back(e);
+        r.views.source = "extrinsic_parameters";
+    }
+    // A COLMAP camera's views are its images in the model's images.txt: the one named, or
+    // the one beside cameras.txt.
+    const bool colmap =
+        camproj_calibration_format_from_path(path.c_str()) == CAMPROJ_CALIBRATION_COLMAP_TEXT;
+    std::string images = images_path;
+    if (images.empty() && colmap) {
+        const std::filesystem::path beside =
+            std::filesystem::path(path).parent_path() / "images.txt";
+        std::error_code ec;
+        if (std::filesystem::is_regular_file(beside, ec) &&
+            !std::filesystem::equivalent(beside, path, ec))
+            images = beside.string();
+    }
+    if (!images.empty()) {
+        r.views.poses.clear();
+        read_colmap_views(images, colmap ? c.camera_id : 0, &r.views);
     }
     r.views.board_width = c.board_width;
     r.views.board_height = c.board_height;
@@ -252,6 +304,14 @@ void print_json(const Report &r)
                     number(f.fov.diagonal * kDegree).c_str(), f.fov.clipped ? "true" : "false");
     }
     std::printf("\n  ],\n  \"view_count\": %zu", r.views.poses.size());
+    if (!r.views.source.empty())
+        std::printf(",\n  \"views_from\": %s", quoted(r.views.source).c_str());
+    if (!r.views.names.empty() || r.views.skipped) {
+        std::printf(",\n  \"views_of_other_cameras\": %zu,\n  \"view_names\": [", r.views.skipped);
+        for (size_t v = 0; v < r.views.names.size(); v++)
+            std::printf("%s%s", v ? ", " : "", quoted(r.views.names[v]).c_str());
+        std::printf("]");
+    }
     if (!r.views.poses.empty()) {
         std::printf(",\n  \"view_centres\": [");
         for (size_t v = 0; v < r.views.poses.size(); v++) {
@@ -579,8 +639,13 @@ std::vector<std::string> legend_of(const Report &r, const Subject &s)
         "valid domain: rays up to " + fixed(f.valid_angle * kDegree, 1) + " deg from the axis" +
         (f.edge_angle < f.valid_angle ? ", the lens's up to " + fixed(f.edge_angle * kDegree, 1)
                                       : std::string()));
-    if (!r.views.poses.empty()) {
+    if (!r.views.poses.empty() || r.views.skipped) {
         std::string board = std::to_string(r.views.poses.size()) + " views";
+        if (!r.views.names.empty() || r.views.skipped)
+            board += " of " + std::filesystem::path(r.views.source).filename().string() +
+                     (r.views.skipped
+                          ? " (" + std::to_string(r.views.skipped) + " more of other cameras)"
+                          : "");
         if (r.views.board_width && r.views.board_height)
             board += ", board " + std::to_string(r.views.board_width) + " x " +
                      std::to_string(r.views.board_height) + " inner corners";
@@ -741,14 +806,17 @@ void draw_report(const Report &r, const std::string &out)
         std::vector<Glyph> cams;
         for (size_t v = 0; v < r.views.poses.size(); v++)
             cams.push_back({r.views.poses[v], s.camera.intrinsics, s.camera.image_width,
-                            s.camera.image_height, std::to_string(v)});
+                            s.camera.image_height,
+                            r.views.names.empty() ? std::to_string(v) : r.views.names[v]});
         const auto board = board_of(r.views);
         double extent = 0;
         for (const auto &e : r.views.poses)
             extent = std::max(extent, std::sqrt(e.t.x * e.t.x + e.t.y * e.t.y + e.t.z * e.t.z));
         const double depth = 0.15 * std::max(extent, 1e-9);
-        draw_scene(c, {x0, y, kPanelWidth, scene_height}, "Views from above (the board's frame)",
-                   cams, board, 0, 2, true, "XZ", depth, "");
+        const char *frame = r.views.names.empty() ? "the board's frame" : "the model's frame";
+        draw_scene(c, {x0, y, kPanelWidth, scene_height},
+                   std::string("Views from above (") + frame + ")", cams, board, 0, 2, true, "XZ",
+                   depth, "");
         draw_scene(c, {x1, y, kPanelWidth, scene_height}, "Views from the side", cams, board, 2, 1,
                    false, "ZY", depth, "");
     } else if (layout) {
@@ -786,7 +854,11 @@ void draw_report(const Report &r, const std::string &out)
 int cmd_inspect(int argc, char **argv)
 {
     cli::Args args(argc, argv,
-                   {{"--calib", true}, {"--camera", true}, {"-o", true}, {"--json", false}});
+                   {{"--calib", true},
+                    {"--camera", true},
+                    {"--images", true},
+                    {"-o", true},
+                    {"--json", false}});
     if (args.help()) {
         std::fputs(kUsage, stdout);
         return cli::kExitOk;
@@ -801,9 +873,13 @@ int cmd_inspect(int argc, char **argv)
     if (!args.positional().empty())
         throw cli::UsageError("unexpected argument \"" + args.positional().front() + "\"");
     const std::string calib = args.get("--calib");
+    const std::string images = args.get("--images");
+    if (args.has("--images") && cli::looks_like_rig(calib))
+        throw cli::UsageError("--images: a rig's file has no images (COLMAP's images.txt goes "
+                              "with its cameras.txt or an OpenCV calibration)");
     if (args.has("-o"))
-        cli::refuse_overwriting_inputs(out, {{calib, "the calibration"}});
-    Report r = read_report(calib, args.get("--camera", "0"));
+        cli::refuse_overwriting_inputs(out, {{calib, "the calibration"}, {images, "the images"}});
+    Report r = read_report(calib, args.get("--camera", "0"), images);
     cli::Context ctx = cli::make_context(CAMPROJ_BACKEND_CPU);
     for (Subject &s : r.subjects)
         s.figures = inspect::compute_lens_figures(ctx.get(), s.camera);
