@@ -542,6 +542,18 @@ inspect)
         printf '"resolution": [[640, 480], [640, 480], [752, 480], [640, 480], [640, 480]]}}\n'
     } >basalt.json
     report basalt_rig basalt.json --camera all
+    # A 300-megapixel sensor: the maps are sampled (every 9th pixel, the centre of each 9 x 9
+    # block), so memory stays bounded; the largest displacement is SIMPLE_RADIAL's closed
+    # form k r^2 |n| f at the corner sample, pixel (4, 4).
+    printf '1 SIMPLE_RADIAL 20000 15000 10000 9999.5 7499.5 -0.05\n' >large.txt
+    ok "$CAMPROJ" inspect --calib large.txt --json -o large.png >large.json
+    ok "$INSPECT_CHECK" picture large.png
+    got=$(sed -n 's/.*"max_displacement": \([^,]*\),.*/\1/p' large.json)
+    awk -v got="$got" 'BEGIN { x = (4 - 9999) / 1e4; y = (4 - 7499) / 1e4; r2 = x * x + y * y;
+        want = 0.05 * r2 * sqrt(r2) * 1e4; d = got - want; if (d < 0) d = -d;
+        printf "large sensor: max displacement %s px, closed form %.6f\n", got, want; exit d > 1e-3 }' ||
+        fail "large.json: the maximum displacement is not the closed form's"
+    grep -q '"max_displacement_at": \[4, 4\]' large.json || fail "large.json: not at the corner sample"
     # SVG: the same reports, well-formed XML with their parts.
     ok "$CAMPROJ" inspect --calib "$calib" -o report.svg
     ok "$INSPECT_CHECK" picture report.svg

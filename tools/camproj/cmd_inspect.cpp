@@ -451,12 +451,10 @@ void draw_field(Canvas &c, const Box &box, const Subject &s)
     const auto &map = report::viridis();
     for (int y = 0; y < ih; y++)
         for (int x = 0; x < iw; x++) {
-            const uint32_t u = std::min(uint32_t((x + 0.5) * w / iw), uint32_t(w) - 1);
-            const uint32_t v = std::min(uint32_t((y + 0.5) * h / ih), uint32_t(h) - 1);
-            const double m = f.field.magnitude(u, v);
+            Point d;
             Colour col = kLight;
-            if (!std::isnan(m))
-                col = map[size_t(std::clamp(m / top, 0.0, 1.0) * 255 + 0.5)];
+            if (f.field.at((x + 0.5) * w / iw - 0.5, (y + 0.5) * h / ih - 0.5, &d))
+                col = map[size_t(std::clamp(std::hypot(d.x, d.y) / top, 0.0, 1.0) * 255 + 0.5)];
             picture.at<cv::Vec3b>(y, x) = {col.b, col.g, col.r};
         }
     c.image(p0.x, p0.y, p1.x - p0.x, p1.y - p0.y, picture);
@@ -466,15 +464,13 @@ void draw_field(Canvas &c, const Box &box, const Subject &s)
     const double gain = f.field.max > 0 ? 0.9 * spacing / (f.field.max * fr.scale) : 1;
     for (int j = 0; j < rows; j++)
         for (int i = 0; i < columns; i++) {
-            const uint32_t u = uint32_t((i + 0.5) * w / columns),
-                           v = uint32_t((j + 0.5) * h / rows);
-            const double m = f.field.magnitude(u, v);
-            if (std::isnan(m))
+            const double u = std::floor((i + 0.5) * w / columns),
+                         v = std::floor((j + 0.5) * h / rows);
+            Point d;
+            if (!f.field.at(u, v, &d))
                 continue;
-            const size_t k = size_t(v) * s.camera.image_width + u;
-            const double dx = f.field.x[k] - double(u), dy = f.field.y[k] - double(v);
             const Point a = fr.at(u, v);
-            const Point b{a.x + dx * gain * fr.scale, a.y + dy * gain * fr.scale};
+            const Point b{a.x + d.x * gain * fr.scale, a.y + d.y * gain * fr.scale};
             c.fill_circle(a.x, a.y, 1.8, {255, 255, 255});
             c.arrow(a, b, {255, 255, 255}, 1.5, 7);
         }

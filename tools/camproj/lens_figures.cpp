@@ -59,34 +59,58 @@ std::vector<Polyline> project_paths(const camproj_camera &camera,
     return out;
 }
 
+// The undistortion map into the new intrinsics `k` (an image of the sensor's size) at
+// the pixels the grid samples: an image of the grid's size whose intrinsics are `k` scaled
+// by the stride, so its pixel i is pixel stride * i + offset of the full image.
+void sample_map(camproj_context *ctx, const camproj_camera &camera, const camproj_intrinsics &k,
+                SampledMap *out)
+{
+    const uint32_t s = share_stride(camera.image_width, camera.image_height);
+    out->stride = s;
+    out->offset = (s - 1) / 2.0;
+    out->width = std::max(1u, camera.image_width / s);
+    out->height = std::max(1u, camera.image_height / s);
+    const size_t n = size_t(out->width) * out->height;
+    out->x.assign(n, 0);
+    out->y.assign(n, 0);
+    out->status.assign(n, 0);
+    camproj_intrinsics scaled = k;
+    scaled.fx /= s;
+    scaled.fy /= s;
+    scaled.skew /= s;
+    scaled.cx = (k.cx - out->offset) / s;
+    scaled.cy = (k.cy - out->offset) / s;
+    camproj_map_outputs maps{};
+    maps.x = {out->x.data(),    out->width, out->height, out->width * sizeof(float), 1,
+              CAMPROJ_PIXEL_F32};
+    maps.y = {out->y.data(),    out->width, out->height, out->width * sizeof(float), 1,
+              CAMPROJ_PIXEL_F32};
+    maps.status = {out->status.data(), out->width, out->height, out->width, 1, CAMPROJ_PIXEL_U8};
+    camproj_map_options options = camproj_map_options_default();
+    options.new_intrinsics = &scaled;
+    cli::check(camproj_undistort_map(ctx, &camera, &options, &maps, nullptr),
+               "the undistortion map");
+}
+
 DisplacementField displacement_field(camproj_context *ctx, const camproj_camera &camera)
 {
     DisplacementField f;
-    f.width = camera.image_width;
-    f.height = camera.image_height;
-    const size_t n = size_t(f.width) * f.height;
-    f.x.resize(n);
-    f.y.resize(n);
-    f.status.resize(n);
-    camproj_map_outputs out{};
-    out.x = {f.x.data(), f.width, f.height, f.width * sizeof(float), 1, CAMPROJ_PIXEL_F32};
-    out.y = {f.y.data(), f.width, f.height, f.width * sizeof(float), 1, CAMPROJ_PIXEL_F32};
-    out.status = {f.status.data(), f.width, f.height, f.width, 1, CAMPROJ_PIXEL_U8};
-    cli::check(camproj_undistort_map(ctx, &camera, nullptr, &out, nullptr), "the undistortion map");
+    sample_map(ctx, camera, camera.intrinsics, &f.map);
     double sum = 0;
     size_t valid = 0;
-    for (uint32_t v = 0; v < f.height; v++)
-        for (uint32_t u = 0; u < f.width; u++) {
-            const double m = f.magnitude(u, v);
+    for (uint32_t j = 0; j < f.map.height; j++)
+        for (uint32_t i = 0; i < f.map.width; i++) {
+            const double m = f.sample_magnitude(i, j);
             if (std::isnan(m))
                 continue;
             valid++;
             sum += m;
             if (m > f.max) {
                 f.max = m;
-                f.max_at = {double(u), double(v)};
+                f.max_at = {f.map.pixel(i), f.map.pixel(j)};
             }
         }
+    const size_t n = f.map.x.size();
     f.mean = valid ? sum / double(valid) : 0;
     f.valid_share = n ? double(valid) / double(n) : 0;
     return f;
@@ -133,13 +157,14 @@ UndistortedImage undistorted_image(camproj_context *ctx, const camproj_camera &c
         }
     img.outline = project_paths(camera, {border}, 4);
 
-    // kept: the sensor's pixels (every `stride`-th) undistorted into the new image.
+    // kept: the sensor's pixels (the grid's samples) undistorted into the new image.
     const uint32_t stride = share_stride(w, h);
+    const double offset = (stride - 1) / 2.0;
     std::vector<double> pixels, ideal;
-    for (uint32_t v = 0; v < h; v += stride)
-        for (uint32_t u = 0; u < w; u += stride) {
-            pixels.push_back(u);
-            pixels.push_back(v);
+    for (uint32_t j = 0; j < std::max(1u, h / stride); j++)
+        for (uint32_t i = 0; i < std::max(1u, w / stride); i++) {
+            pixels.push_back(stride * i + offset);
+            pixels.push_back(stride * j + offset);
         }
     const size_t count = pixels.size() / 2;
     ideal.resize(pixels.size());
@@ -159,21 +184,13 @@ UndistortedImage undistorted_image(camproj_context *ctx, const camproj_camera &c
             status[i] == CAMPROJ_POINT_OK && inside_sensor(ideal[2 * i], ideal[2 * i + 1], w, h);
     img.kept_share = count ? double(kept) / double(count) : 0;
 
-    // filled: the new image's pixels whose source lies on the sensor.
-    std::vector<float> mx(size_t(w) * h), my(size_t(w) * h);
-    std::vector<uint8_t> ms(size_t(w) * h);
-    camproj_map_outputs maps{};
-    maps.x = {mx.data(), w, h, w * sizeof(float), 1, CAMPROJ_PIXEL_F32};
-    maps.y = {my.data(), w, h, w * sizeof(float), 1, CAMPROJ_PIXEL_F32};
-    maps.status = {ms.data(), w, h, w, 1, CAMPROJ_PIXEL_U8};
-    camproj_map_options map_options = camproj_map_options_default();
-    map_options.new_intrinsics = &k;
-    cli::check(camproj_undistort_map(ctx, &camera, &map_options, &maps, nullptr),
-               "the undistortion map");
+    // filled: the new image's pixels (the grid's samples) whose source lies on the sensor.
+    SampledMap map;
+    sample_map(ctx, camera, k, &map);
     size_t filled = 0;
-    for (size_t i = 0; i < ms.size(); i++)
-        filled += ms[i] == CAMPROJ_POINT_OK && inside_sensor(mx[i], my[i], w, h);
-    img.filled_share = ms.empty() ? 0 : double(filled) / double(ms.size());
+    for (size_t i = 0; i < map.status.size(); i++)
+        filled += map.status[i] == CAMPROJ_POINT_OK && inside_sensor(map.x[i], map.y[i], w, h);
+    img.filled_share = map.status.empty() ? 0 : double(filled) / double(map.status.size());
     return img;
 }
 
@@ -388,12 +405,26 @@ std::vector<Polyline> straight_lines(camproj_context *ctx, const camproj_camera 
 
 } // namespace
 
-double DisplacementField::magnitude(uint32_t u, uint32_t v) const
+double DisplacementField::sample_magnitude(uint32_t i, uint32_t j) const
 {
-    const size_t i = size_t(v) * width + u;
-    if (status[i] != CAMPROJ_POINT_OK)
+    const size_t k = size_t(j) * map.width + i;
+    if (map.status[k] != CAMPROJ_POINT_OK)
         return kNaN;
-    return std::hypot(double(x[i]) - u, double(y[i]) - v);
+    return std::hypot(double(map.x[k]) - map.pixel(i), double(map.y[k]) - map.pixel(j));
+}
+
+bool DisplacementField::at(double u, double v, Point *displacement) const
+{
+    const auto index = [&](double p, uint32_t n) {
+        const double i = std::round((p - map.offset) / map.stride);
+        return uint32_t(std::clamp(i, 0.0, double(n - 1)));
+    };
+    const uint32_t i = index(u, map.width), j = index(v, map.height);
+    const size_t k = size_t(j) * map.width + i;
+    if (map.status[k] != CAMPROJ_POINT_OK)
+        return false;
+    *displacement = {double(map.x[k]) - map.pixel(i), double(map.y[k]) - map.pixel(j)};
+    return true;
 }
 
 uint32_t share_stride(uint32_t width, uint32_t height)

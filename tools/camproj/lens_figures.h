@@ -15,19 +15,33 @@ namespace inspect
 using report::Point;
 using Polyline = std::vector<Point>;
 
+// An undistortion map sampled on a regular grid of the image: every pixel up to 4
+// megapixels, beyond that every `stride`-th pixel each way (share_stride()), so that the
+// report's memory stays bounded for any sensor. Sample (i, j) is pixel (pixel(i), pixel(j)).
+struct SampledMap {
+    uint32_t stride = 1, width = 0, height = 0;
+    double offset = 0;           // (stride - 1) / 2: each sample the centre of its block
+    std::vector<float> x, y;     // where the lens puts each sample on the sensor, row-major
+    std::vector<uint8_t> status; // camproj_point_status per sample
+    double pixel(uint32_t i) const
+    {
+        return stride * double(i) + offset;
+    }
+};
+
 // The undistortion map of the calibrated camera (new intrinsics = the calibrated ones, as
 // cv::undistort): for each pixel q of the undistorted image, where the lens puts it on the
 // sensor. Its displacement |map(q) - q| is how far the lens moves the ideal image there.
 struct DisplacementField {
-    uint32_t width = 0, height = 0;
-    std::vector<float> x, y;     // the map, row-major
-    std::vector<uint8_t> status; // camproj_point_status per pixel
-    double max = 0;              // pixels, over the pixels whose status is OK
-    Point max_at{};              // the pixel q where it is largest
-    double mean = 0;             // pixels
-    double valid_share = 0;      // of the pixels whose status is OK
-    // |map(q) - q| at pixel (u, v); NaN where the status is not OK.
-    double magnitude(uint32_t u, uint32_t v) const;
+    SampledMap map;
+    double max = 0;         // pixels, over the samples whose status is OK
+    Point max_at{};         // the pixel q where it is largest
+    double mean = 0;        // pixels
+    double valid_share = 0; // of the samples whose status is OK
+    // |map(q) - q| at sample (i, j); NaN where the status is not OK.
+    double sample_magnitude(uint32_t i, uint32_t j) const;
+    // map(q) - q at the sample nearest pixel (u, v); false where its status is not OK.
+    bool at(double u, double v, Point *displacement) const;
 };
 
 // An undistorted image of the sensor's size: cv::getOptimalNewCameraMatrix's
@@ -84,8 +98,8 @@ struct LensFigures {
 // Throws cli::Failure with the library's message when a computation fails.
 LensFigures compute_lens_figures(camproj_context *ctx, const camproj_camera &camera);
 
-// The samples kept_share is computed on: every pixel up to 4 megapixels, else every
-// `stride`-th pixel in each direction.
+// The grid the maps and kept_share are sampled on: 1 (every pixel) up to 4 megapixels,
+// else the stride that leaves at most about 4 million samples.
 uint32_t share_stride(uint32_t width, uint32_t height);
 
 } // namespace inspect
