@@ -149,9 +149,11 @@ class PngCanvas final : public Canvas
     }
     void save(const std::string &path) const override
     {
-        // The densest PNG (a report is written once and read many times): 2/3 the size.
+        // zlib's level 6: 10% smaller than OpenCV's default 3 at 1.5x its time; level 9
+        // saves 3% more for 5.5x (measured on the README's report: 601, 541, 525 KB in
+        // 0.09, 0.13, 0.73 s).
         std::vector<unsigned char> png;
-        cv::imencode(".png", picture_, png, {cv::IMWRITE_PNG_COMPRESSION, 9});
+        cv::imencode(".png", picture_, png, {cv::IMWRITE_PNG_COMPRESSION, 6});
         image_io::write_file(path, png.data(), png.size(), "the report");
     }
 
