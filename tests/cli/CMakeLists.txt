@@ -16,7 +16,7 @@ target_compile_features(inspect_check PRIVATE cxx_std_17)
 foreach(case usage info convert project undistort inspect bench)
   add_test(NAME cli_${case} COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.sh ${case})
   set_tests_properties(cli_${case} PROPERTIES
-    ENVIRONMENT "CAMPROJ=$<TARGET_FILE:camproj_tool>;CLI_CHECK=$<TARGET_FILE:cli_check>;INSPECT_CHECK=$<TARGET_FILE:inspect_check>;DATA=${CAMPROJ_SAMPLE_DATA};VERSION=${PROJECT_VERSION};WORK=${CMAKE_CURRENT_BINARY_DIR}/work"
+    ENVIRONMENT "CAMPROJ=$<TARGET_FILE:camproj_tool>;CLI_CHECK=$<TARGET_FILE:cli_check>;INSPECT_CHECK=$<TARGET_FILE:inspect_check>;DATA=${CAMPROJ_SAMPLE_DATA};VERSION=${PROJECT_VERSION};WORK=${CMAKE_CURRENT_BINARY_DIR}/work;CLI_SANITIZED=$<BOOL:${CAMPROJ_SANITIZE}>"
     SKIP_RETURN_CODE 77
     LABELS cli
     TIMEOUT 600)

@@ -302,9 +302,10 @@ bool reference_undistort(const Lens &l, const camproj_intrinsics &knew,
     switch (l.d.model) {
     case CAMPROJ_DISTORTION_NONE:
     case CAMPROJ_DISTORTION_BROWN_CONRADY:
+        // To 1e-9, as far below the pixel grid as counting pixel centres needs.
         cv::undistortPoints(
             in, *out, K, coefficients(l.d, 0, l.d.count), I, P,
-            cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 200, 1e-14));
+            cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 100, 1e-9));
         return true;
     case CAMPROJ_DISTORTION_KANNALA_BRANDT:
         cv::fisheye::undistortPoints(in, *out, K, coefficients(l.d, 0, 4), I, P);

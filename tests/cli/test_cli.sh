@@ -2,8 +2,10 @@
 # End-to-end tests of the camproj tool, one CTest test per case:
 #   test_cli.sh CASE      CASE: usage, info, convert, project, undistort, inspect, bench
 # Environment (set by tests/cli/CMakeLists.txt): CAMPROJ (the tool), CLI_CHECK (the checker,
-# cli_check.cpp), INSPECT_CHECK (inspect_check.cpp), DATA (opencv-doc's examples/data), VERSION, WORK (a scratch folder).
-# CAMPROJ_TEST_REQUIRE_SAMPLES=1 makes missing sample photographs a failure, not a skip.
+# cli_check.cpp), INSPECT_CHECK (inspect_check.cpp), DATA (opencv-doc's examples/data),
+# VERSION, WORK (a scratch folder).
+# CAMPROJ_TEST_REQUIRE_SAMPLES=1 makes missing sample photographs a failure, not a skip;
+# CLI_SANITIZED=1 (the sanitizer build) leaves out the checks that only repeat OpenCV's work.
 set -u
 case_name="$1"
 work="$WORK/$case_name"
@@ -453,14 +455,16 @@ undistort)
 inspect)
     # Every lens model through every file format: the figures against OpenCV and the models'
     # closed forms (inspect_check figures), the pictures drawn (inspect_check picture).
-    # report NAME CALIB [OPTIONS...]: a PNG and --json of CALIB, both checked.
+    # report NAME CALIB [OPTIONS...]: a PNG and --json of CALIB, both checked. Under the
+    # sanitizers (CLI_SANITIZED=1) the tool runs on every input as here, but the figures'
+    # OpenCV references, which the release run compares, are not computed again.
     report() {
         name="$1"
         file="$2"
         shift 2
         if "$CAMPROJ" inspect --calib "$file" "$@" -o "$name.png" --json >"$name.json" 2>err.txt; then
             echo "ok: inspect $name $*"
-            ok "$INSPECT_CHECK" figures "$file" "$name.json"
+            [ "${CLI_SANITIZED:-0}" = 1 ] || ok "$INSPECT_CHECK" figures "$file" "$name.json"
             ok "$INSPECT_CHECK" picture "$name.png"
         else
             fail "camproj inspect --calib $file $*: $(cat err.txt)"
