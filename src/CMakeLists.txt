@@ -64,6 +64,7 @@ set(CAMPROJ_SOURCES
   io/calib_opencv.c
   io/calib_ros.c
   io/calib_colmap.c
+  io/columns.c
   io/file.c
   io/rig.c
   io/rig_kalibr.c

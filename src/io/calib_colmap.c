@@ -9,6 +9,7 @@
 
 #include "core/error.h"
 #include "io/calib_internal.h"
+#include "io/columns.h"
 #include "io/formats.h"
 
 typedef enum lens_kind {
@@ -52,46 +53,6 @@ static const colmap_model models[] = {
 #define MODEL_COUNT (sizeof models / sizeof models[0])
 #define MAX_PARAMS  16 /* RAD_TAN_THIN_PRISM_FISHEYE's, the most of any model above */
 
-static int next_token(const char **pos, const char *end, char *out, size_t cap, int *too_long)
-{
-    const char *p = *pos;
-    while (p < end && (*p == ' ' || *p == '\t' || *p == '\r'))
-        p++;
-    const char *start = p;
-    while (p < end && *p != ' ' && *p != '\t' && *p != '\r')
-        p++;
-    *pos = p;
-    size_t length = (size_t)(p - start);
-    *too_long = length >= cap;
-    if (length == 0 || *too_long)
-        return 0;
-    memcpy(out, start, length);
-    out[length] = '\0';
-    return 1;
-}
-
-static int parse_number(const char *token, double *out)
-{
-    char *end = NULL;
-    errno = 0;
-    double value = strtod(token, &end);
-    if (end == token || *end != '\0' || errno == ERANGE || !isfinite(value))
-        return 0;
-    *out = value;
-    return 1;
-}
-
-static int parse_u32(const char *token, uint32_t max, uint32_t *out)
-{
-    char *end = NULL;
-    errno = 0;
-    unsigned long long value = strtoull(token, &end, 10);
-    if (end == token || *end != '\0' || errno == ERANGE || token[0] == '-' || value > max)
-        return 0;
-    *out = (uint32_t)value;
-    return 1;
-}
-
 /* `doc` has no tree: it names the file for cp_doc_error(). */
 static camproj_status read_line(const char *p, const char *end, const cp_doc *doc, unsigned line,
                                 camproj_calibration *out)
@@ -99,13 +60,13 @@ static camproj_status read_line(const char *p, const char *end, const cp_doc *do
     char token[64];
     int too_long = 0;
     char id[64], model_name[64], width[64], height[64];
-    if (!next_token(&p, end, id, sizeof id, &too_long) ||
-        !next_token(&p, end, model_name, sizeof model_name, &too_long) ||
-        !next_token(&p, end, width, sizeof width, &too_long) ||
-        !next_token(&p, end, height, sizeof height, &too_long))
+    if (!cp_next_column(&p, end, id, sizeof id, &too_long) ||
+        !cp_next_column(&p, end, model_name, sizeof model_name, &too_long) ||
+        !cp_next_column(&p, end, width, sizeof width, &too_long) ||
+        !cp_next_column(&p, end, height, sizeof height, &too_long))
         return cp_doc_error(doc, line, "expected CAMERA_ID MODEL WIDTH HEIGHT PARAMS...%s",
                             too_long ? " (a column is longer than 63 characters)" : "");
-    if (!parse_u32(id, 0xffffffffu, &out->camera_id))
+    if (!cp_parse_uint32(id, 0xffffffffu, &out->camera_id))
         return cp_doc_error(doc, line, "CAMERA_ID: expected an unsigned integer, found \"%s\"", id);
     const colmap_model *model = NULL;
     for (size_t i = 0; i < MODEL_COUNT; i++)
@@ -118,8 +79,8 @@ static camproj_status read_line(const char *p, const char *end, const cp_doc *do
                             "OPENCV_FISHEYE, FOV, THIN_PRISM_FISHEYE or "
                             "RAD_TAN_THIN_PRISM_FISHEYE, found \"%s\"",
                             model_name);
-    if (!parse_u32(width, 0x7fffffff, &out->image_width) ||
-        !parse_u32(height, 0x7fffffff, &out->image_height) || out->image_width == 0 ||
+    if (!cp_parse_uint32(width, 0x7fffffff, &out->image_width) ||
+        !cp_parse_uint32(height, 0x7fffffff, &out->image_height) || out->image_width == 0 ||
         out->image_height == 0)
         return cp_doc_error(doc, line, "WIDTH HEIGHT: expected two integers > 0, found \"%s %s\"",
                             width, height);
@@ -128,11 +89,11 @@ static camproj_status read_line(const char *p, const char *end, const cp_doc *do
         return cp_error(CAMPROJ_ERROR_UNSUPPORTED, "%s: %u parameters, at most %u are read",
                         model->name, model->params, MAX_PARAMS);
     unsigned n = 0;
-    while (next_token(&p, end, token, sizeof token, &too_long)) {
+    while (cp_next_column(&p, end, token, sizeof token, &too_long)) {
         if (n == model->params)
             return cp_doc_error(doc, line, "%s: expected %u parameters (%s), found more",
                                 model->name, model->params, model->order);
-        if (!parse_number(token, &params[n]))
+        if (!cp_parse_finite(token, &params[n]))
             return cp_doc_error(doc, line,
                                 "%s: parameter %u: expected a finite number, found \"%s\"",
                                 model->name, n + 1, token);
@@ -173,19 +134,12 @@ camproj_status cp_read_colmap(const char *data, size_t size, const char *name,
                               camproj_calibration *out)
 {
     const cp_doc doc = {name, NULL, 0};
-    const char *p = data, *end = data + size;
+    const char *p = data, *end = data + size, *q, *eol;
     unsigned line = 0;
-    while (p < end) {
-        const char *eol = memchr(p, '\n', (size_t)(end - p));
-        if (!eol)
-            eol = end;
+    while (cp_next_line(&p, end, &q, &eol)) {
         line++;
-        const char *q = p;
-        while (q < eol && (*q == ' ' || *q == '\t' || *q == '\r'))
-            q++;
-        if (q < eol && *q != '#')
+        if (!cp_is_comment(q, eol))
             return read_line(q, eol, &doc, line, out); /* the first camera */
-        p = eol + 1;
     }
     return cp_doc_error(&doc, line ? line : 1,
                         "expected a camera line (CAMERA_ID MODEL WIDTH HEIGHT PARAMS...)");

@@ -3,7 +3,6 @@
 #define _POSIX_C_SOURCE 200809L /* locale_t, through io/file.h */
 #include "camproj/posed_images.h"
 
-#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -11,6 +10,7 @@
 
 #include "camproj/rotation.h"
 #include "core/error.h"
+#include "io/columns.h"
 #include "io/doc.h"
 #include "io/file.h"
 #include "io/text.h"
@@ -28,52 +28,6 @@ typedef struct parse_state {
     char *names;
     size_t names_size, names_cap;
 } parse_state;
-
-static int is_blank(char c)
-{
-    return c == ' ' || c == '\t' || c == '\r';
-}
-
-/* The next blank-separated token of [*pos, end) into `out` (cap bytes with its NUL). */
-static int next_token(const char **pos, const char *end, char *out, size_t cap)
-{
-    const char *p = *pos;
-    while (p < end && is_blank(*p))
-        p++;
-    const char *start = p;
-    while (p < end && !is_blank(*p))
-        p++;
-    *pos = p;
-    size_t length = (size_t)(p - start);
-    if (length == 0 || length >= cap)
-        return 0;
-    memcpy(out, start, length);
-    out[length] = '\0';
-    return 1;
-}
-
-static int parse_real(const char *token, double *out)
-{
-    char *end = NULL;
-    errno = 0;
-    double value = strtod(token, &end);
-    if (end == token || *end != '\0' || errno == ERANGE || !isfinite(value))
-        return 0;
-    *out = value;
-    return 1;
-}
-
-static int parse_id(const char *token, uint32_t *out)
-{
-    char *end = NULL;
-    errno = 0;
-    unsigned long long value = strtoull(token, &end, 10);
-    if (end == token || *end != '\0' || errno == ERANGE || token[0] == '-' || token[0] == '+' ||
-        value > 0xffffffffull)
-        return 0;
-    *out = (uint32_t)value;
-    return 1;
-}
 
 static int grow(void **buffer, size_t *cap, size_t need, size_t unit)
 {
@@ -100,23 +54,24 @@ static camproj_status read_image_line(const char *p, const char *end, const cp_d
 {
     char token[80];
     char id[80], camera[80];
+    int too_long = 0; /* a column of 80 bytes or more fails as a missing one */
     double v[7];
-    if (!next_token(&p, end, id, sizeof id))
+    if (!cp_next_column(&p, end, id, sizeof id, &too_long))
         return cp_doc_error(doc, line, "expected IMAGE_ID QW QX QY QZ TX TY TZ CAMERA_ID NAME");
     parsed_image item;
     memset(&item, 0, sizeof item);
     item.line = line;
-    if (!parse_id(id, &item.image.image_id))
+    if (!cp_parse_uint32(id, 0xffffffffu, &item.image.image_id))
         return cp_doc_error(doc, line,
                             "IMAGE_ID: expected an unsigned 32-bit integer, found \"%s\"", id);
     static const char *const columns[7] = {"QW", "QX", "QY", "QZ", "TX", "TY", "TZ"};
     for (int i = 0; i < 7; i++) {
-        if (!next_token(&p, end, token, sizeof token))
+        if (!cp_next_column(&p, end, token, sizeof token, &too_long))
             return cp_doc_error(doc, line,
                                 "%s: expected a number (IMAGE_ID QW QX QY QZ TX TY TZ "
                                 "CAMERA_ID NAME)",
                                 columns[i]);
-        if (!parse_real(token, &v[i]))
+        if (!cp_parse_finite(token, &v[i]))
             return cp_doc_error(doc, line, "%s: expected a finite number, found \"%s\"", columns[i],
                                 token);
     }
@@ -126,15 +81,15 @@ static camproj_status read_image_line(const char *p, const char *end, const cp_d
     if (!(fabs(length - 1.0) <= 1e-6))
         return cp_doc_error(
             doc, line, "QW QX QY QZ: the quaternion's length is %.17g, not 1 (to 1e-6)", length);
-    if (!next_token(&p, end, camera, sizeof camera))
+    if (!cp_next_column(&p, end, camera, sizeof camera, &too_long))
         return cp_doc_error(doc, line, "CAMERA_ID: expected an unsigned 32-bit integer, then NAME");
-    if (!parse_id(camera, &item.image.camera_id))
+    if (!cp_parse_uint32(camera, 0xffffffffu, &item.image.camera_id))
         return cp_doc_error(doc, line,
                             "CAMERA_ID: expected an unsigned 32-bit integer, found \"%s\"", camera);
-    while (p < end && is_blank(*p))
+    while (p < end && cp_is_blank(*p))
         p++;
     const char *name_end = end;
-    while (name_end > p && is_blank(name_end[-1]))
+    while (name_end > p && cp_is_blank(name_end[-1]))
         name_end--;
     const size_t length_name = (size_t)(name_end - p);
     if (length_name == 0)
@@ -205,27 +160,17 @@ static camproj_status parse(const char *data, size_t size, const char *name,
     const cp_doc doc = {name, NULL, 0};
     parse_state st;
     memset(&st, 0, sizeof st);
-    const char *p = data, *end = data + size;
+    const char *p = data, *end = data + size, *q, *eol;
     unsigned line = 0;
     camproj_status status = CAMPROJ_OK;
-    while (status == CAMPROJ_OK && p < end) {
-        const char *eol = memchr(p, '\n', (size_t)(end - p));
-        if (!eol)
-            eol = end;
+    while (status == CAMPROJ_OK && cp_next_line(&p, end, &q, &eol)) {
         line++;
-        const char *q = p;
-        while (q < eol && is_blank(*q))
-            q++;
-        p = eol < end ? eol + 1 : end;
-        if (q == eol || *q == '#')
+        if (cp_is_comment(q, eol))
             continue;
         status = read_image_line(q, eol, &doc, line, &st);
         /* The image's 2D points: the next line, whatever it holds. */
-        if (status == CAMPROJ_OK && p < end) {
-            const char *points_end = memchr(p, '\n', (size_t)(end - p));
-            p = points_end ? points_end + 1 : end;
+        if (status == CAMPROJ_OK && cp_next_line(&p, end, &q, &eol))
             line++;
-        }
     }
     if (status == CAMPROJ_OK)
         status = finish(&st, &doc, out);

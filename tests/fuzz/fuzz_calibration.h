@@ -6,14 +6,9 @@
 #include <string.h>
 
 #include "camproj/calibration.h"
+#include "fuzz_check.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
-
-#define FUZZ_CHECK(cond)                                                                           \
-    do {                                                                                           \
-        if (!(cond))                                                                               \
-            __builtin_trap();                                                                      \
-    } while (0)
 
 static int same_bits(const void *a, const void *b, size_t n)
 {

@@ -9,14 +9,9 @@
 
 #include "camproj/calibration.h"
 #include "camproj/rig.h"
+#include "fuzz_check.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
-
-#define FUZZ_CHECK(cond)                                                                           \
-    do {                                                                                           \
-        if (!(cond))                                                                               \
-            __builtin_trap();                                                                      \
-    } while (0)
 
 /* Rotations to 1e-9; translations to 1e-9 of their largest component (the rotation mixes
  * them, so a zero component of a huge translation comes back as rounding of the others). */
