@@ -23,7 +23,9 @@ foreach(case usage info convert project undistort inspect bench)
 endforeach()
 # The longest start first (seconds under the sanitizers, measured): see tests/CMakeLists.txt.
 set_tests_properties(cli_project PROPERTIES COST 60)
-set_tests_properties(cli_usage PROPERTIES COST 45)
+set_tests_properties(cli_usage cli_inspect PROPERTIES COST 45)
+# cli_bench (not run under the sanitizers) takes 26 s in the release run: not last either.
+set_tests_properties(cli_bench PROPERTIES COST 30)
 
 # Depth images and clouds against Open3D (python3-open3d, for Debian's /usr/bin/python3),
 # through the tool; skipped (77) where Open3D is not installed.
