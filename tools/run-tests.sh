@@ -4,8 +4,9 @@
 # its pip install among them); again without the Vulkan backend (with
 # the Vulkan headers made unusable, to prove that build needs none); again under
 # AddressSanitizer and UndefinedBehaviorSanitizer; the concurrency suite and the suites of
-# the parallel CPU loops under ThreadSanitizer; and every fuzz target for 30 s (set
-# CAMPROJ_FUZZ_SECONDS to change it, 0 to skip). A test that reports a skip fails the run
+# the parallel CPU loops under ThreadSanitizer; and every fuzz target for 15 s (set
+# CAMPROJ_FUZZ_SECONDS to change it, 0 to skip). Each stage says how long it took: CI's
+# budget is 30 minutes on two cores. A test that reports a skip fails the run
 # unless CAMPROJ_TEST_EXPECTED_SKIPS (an extended regular expression over CTest's test
 # names) expects it: CI expects none.
 set -eu
@@ -19,6 +20,24 @@ jobs="$(nproc)"
 export CAMPROJ_TEST_REQUIRE_VULKAN=1
 # The photograph tests read opencv-doc's chessboard views: installed above, so required.
 export CAMPROJ_TEST_REQUIRE_SAMPLES=1
+
+# Starts a stage: prints how long the one before took, then the new one's name (none at
+# the end: the total instead).
+run_started=$(date +%s)
+stage_name=""
+stage() {
+    now=$(date +%s)
+    if [ -n "$stage_name" ]; then
+        echo "camproj: $stage_name: $((now - stage_started)) s"
+    fi
+    stage_name="$1"
+    stage_started=$now
+    if [ -n "$1" ]; then
+        echo "== $1"
+    else
+        echo "camproj: all stages: $((now - run_started)) s"
+    fi
+}
 
 # Runs ctest in build folder $1 with the remaining arguments, then fails on any skip that
 # CAMPROJ_TEST_EXPECTED_SKIPS does not name.
@@ -45,7 +64,7 @@ run_ctest() {
     fi
 }
 
-echo "== release build, -Werror"
+stage "release build, -Werror"
 cmake -S . -B build-test -DCMAKE_BUILD_TYPE=Release -DCAMPROJ_WERROR=ON -DCAMPROJ_BUILD_TOOLS=ON \
       -DCAMPROJ_TEST_HOOKS=ON >/dev/null
 cmake --build build-test --parallel "$jobs"
@@ -54,7 +73,7 @@ run_ctest build-test
 grep -h "test_vulkan: running on\|vulkan device:\|Checks:" \
     build-test/Testing/Temporary/LastTest.log || true
 
-echo "== build without the Vulkan backend (-DCAMPROJ_VULKAN=OFF), -Werror"
+stage "build without the Vulkan backend (-DCAMPROJ_VULKAN=OFF), -Werror"
 # A <vulkan/vulkan.h> that stops the compiler, first on the include path: any file of this
 # build that still included the Vulkan headers would fail here.
 poison=build-novulkan/poisoned-include
@@ -66,10 +85,12 @@ cmake -S . -B build-novulkan -DCMAKE_BUILD_TYPE=Release -DCAMPROJ_WERROR=ON \
       "-DCMAKE_C_FLAGS=-I$PWD/$poison" "-DCMAKE_CXX_FLAGS=-I$PWD/$poison" >/dev/null
 cmake --build build-novulkan --parallel "$jobs"
 # The CPU suites (test_context checks what a build without Vulkan answers) and the
-# installed package; the tool's tests compare against the Vulkan backend, so not here.
-run_ctest build-novulkan --label-regex "cpu|install|fuzz"
+# installed package; the tool's tests compare against the Vulkan backend, so not here, and
+# the GStreamer element's run the same CPU path as in the release build (they are built,
+# so the element is known to compile without the backend).
+run_ctest build-novulkan --label-regex "cpu|install|fuzz" --label-exclude gstreamer
 
-echo "== sanitizer build (address, undefined)"
+stage "sanitizer build (address, undefined)"
 cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCAMPROJ_WERROR=ON \
       -DCAMPROJ_SANITIZE=ON -DCAMPROJ_BUILD_TOOLS=ON -DCAMPROJ_TEST_HOOKS=ON >/dev/null
 cmake --build build-sanitize --parallel "$jobs"
@@ -92,7 +113,7 @@ cmake --build build-sanitize --parallel "$jobs"
     fi
     run_ctest build-sanitize --label-exclude install --exclude-regex cli_bench
 )
-echo "== ThreadSanitizer build (clang, LLVM's OpenMP with its Archer tool)"
+stage "ThreadSanitizer build (clang, LLVM's OpenMP with its Archer tool)"
 # Every report fails the test (ThreadSanitizer's exit code 66). tests/tsan.supp says what is
 # left out: only what the uninstrumented OpenMP runtime, lavapipe and the Vulkan loader do.
 CC=clang-14 CXX=clang++-14 cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo \
@@ -109,8 +130,9 @@ cmake --build build-tsan --parallel "$jobs" --target $(printf 'test_%s ' $tsan_s
     run_ctest build-tsan --tests-regex "^($(echo $tsan_suites | tr ' ' '|'))\$"
 )
 
-if [ "${CAMPROJ_FUZZ_SECONDS:-30}" != 0 ]; then
-    echo "== fuzzing, ${CAMPROJ_FUZZ_SECONDS:-30} s per target (libFuzzer, ASan, UBSan)"
-    ./tools/scripts/run-fuzzers.sh "${CAMPROJ_FUZZ_SECONDS:-30}"
+if [ "${CAMPROJ_FUZZ_SECONDS:-15}" != 0 ]; then
+    stage "fuzzing, ${CAMPROJ_FUZZ_SECONDS:-15} s per target (libFuzzer, ASan, UBSan)"
+    ./tools/scripts/run-fuzzers.sh "${CAMPROJ_FUZZ_SECONDS:-15}"
 fi
+stage ""
 echo "camproj: all tests passed"

@@ -1,7 +1,7 @@
 #!/bin/sh
 # Builds the libFuzzer targets (clang, AddressSanitizer, UndefinedBehaviorSanitizer) and
 # fuzzes each for a bounded time, starting from its regression corpus, two at a time:
-#   tools/scripts/run-fuzzers.sh [SECONDS]      (default 30 s per target)
+#   tools/scripts/run-fuzzers.sh [SECONDS]      (default 30 s per target; CI passes 15)
 # Fails when any target finds a crash, a leak, a timeout or an out-of-memory; the input
 # that did it is kept in build-fuzz/artifacts/ and printed. New inputs go to a scratch
 # corpus in build-fuzz, never into the repository's corpus.
