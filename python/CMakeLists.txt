@@ -18,7 +18,8 @@ endif()
 set(CAMPROJ_PYTHON_SOURCES
   src/arguments.c src/arrays.c src/calibration.c src/camera.c src/colors.c src/context.c src/depth.c src/errors.c
   src/images.c src/module.c src/names.c src/points.c src/resident.c src/results.c src/transforms.c
-  src/depth_rays.c src/lens.c src/rig.c src/stereo.c src/posed_images.c)
+  src/depth_rays.c src/lens.c src/rig.c src/stereo.c src/posed_images.c
+  src/color_accumulator.c)
 Python3_add_library(camproj_python MODULE WITH_SOABI ${CAMPROJ_PYTHON_SOURCES})
 set_target_properties(camproj_python PROPERTIES
   OUTPUT_NAME _camproj
@@ -45,7 +46,7 @@ target_compile_options(camproj_python PRIVATE -Wall -Wextra -Wshadow -Wstrict-pr
                        $<$<BOOL:${CAMPROJ_WERROR}>:-Werror>)
 
 # The package's Python files next to the module, copied again whenever one changes.
-set(CAMPROJ_PYTHON_FILES __init__.py __main__.py _files.py _info.py py.typed bench.py)
+set(CAMPROJ_PYTHON_FILES __init__.py __main__.py _files.py _info.py _views.py py.typed bench.py)
 set(CAMPROJ_PYTHON_COPIES)
 foreach(file ${CAMPROJ_PYTHON_FILES})
   set(copy ${CMAKE_BINARY_DIR}/python/camproj/${file})

@@ -37,7 +37,7 @@ def main(template, module_file, output):
     values = {}
     for name in ("BACKENDS", "DEVICE_TYPES", "INTERPOLATIONS", "BORDERS", "VIEW_PROJECTIONS",
                  "DEPTH_MEASURES", "UNDISTORTER_MODES", "CAMERA_MODELS", "DISTORTION_MODELS",
-                 "CALIBRATION_FORMATS", "RIG_FORMATS"):
+                 "CALIBRATION_FORMATS", "RIG_FORMATS", "VIEW_CHOICES"):
         values[name] = ", ".join(f'"{v}"' for v in getattr(m, name))
     values["STATUS"] = "\n".join(f"    {s.name} = {int(s)}" for s in m.Status)
     values["TRANSFORMS"] = "\n".join(transform_stub(*entry) for entry in m._TRANSFORMS)

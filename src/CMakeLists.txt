@@ -39,6 +39,7 @@ set(CAMPROJ_SOURCES
   api/remap.c
   api/undistorter.c
   api/colors.c
+  api/color_accumulator.c
   api/depth.c
   api/depth_cloud.c
   api/jacobians.c
@@ -50,6 +51,7 @@ set(CAMPROJ_SOURCES
   host/zbuffer_render.c
   host/visibility.c
   host/color_maps.c
+  host/view_cone.c
   host/compact_map.c
   host/cloud_rows.c
   host/cloud_rays.c

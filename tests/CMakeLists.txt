@@ -16,7 +16,7 @@ endif()
 # One Check suite per module, each its own CTest test.
 set(CAMPROJ_TEST_SUITES homogeneous transform rotation pose camera distortion points context
   new_camera maps remap undistorter compact_maps calibration concurrency depth scene jacobians stereo
-  wide_angle rig posed_images adversarial options)
+  wide_angle rig posed_images adversarial options color_accumulator)
 foreach(suite ${CAMPROJ_TEST_SUITES})
   add_executable(test_${suite} test_${suite}.c)
   target_link_libraries(test_${suite} PRIVATE camproj PkgConfig::CHECK camproj_opencv_shim
@@ -35,6 +35,8 @@ foreach(suite ${CAMPROJ_TEST_SUITES})
   # TEST_SKIP_EXIT (test_util.h): a suite that could not run a check reports a skip.
   set_tests_properties(${suite} PROPERTIES TIMEOUT 600 LABELS cpu SKIP_RETURN_CODE 77)
 endforeach()
+# Its reference computes the scores as the library does, to the bit: no fused multiply-adds.
+set_source_files_properties(test_color_accumulator.c PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 # The longest CPU suites start early too (see the Vulkan suites' COST below).
 set_tests_properties(maps PROPERTIES COST 20)
 set_tests_properties(wide_angle jacobians concurrency points PROPERTIES COST 30)

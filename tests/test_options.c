@@ -214,6 +214,31 @@ START_TEST(depth_visibility_color_options)
         }
         free(photo);
     }
+    {
+        THREE_FORMS(camproj_color_accumulator_options, camproj_color_accumulator_options_default);
+        test_rng rng = {9};
+        unsigned char *photo = make_image(&rng, W, H, 3, CAMPROJ_PIXEL_U8);
+        camproj_image_view pv = view(photo, W, H, 3, CAMPROJ_PIXEL_U8);
+        unsigned char values[3][3 * N], st[3][N];
+        camproj_point_counts counts[3];
+        uint32_t chosen[3][N];
+        for (int f = 0; f < 3; f++) {
+            camproj_color_accumulator *acc = NULL;
+            CK_OK(camproj_color_accumulator_create(ctx, &in, CAMPROJ_PIXEL_U8, 3, forms[f], &acc));
+            CK_OK(camproj_color_accumulator_add_view(acc, 4, &cam, &pv, NULL));
+            camproj_color_accumulator_outputs o;
+            memset(&o, 0, sizeof o);
+            o.values = values[f], o.count = N, o.stride = 3, o.views = chosen[f];
+            o.status = camproj_output_packed(st[f], N, 1, CAMPROJ_SCALAR_UINT8);
+            CK_OK(camproj_color_accumulator_get_result(acc, &o, &counts[f]));
+            camproj_color_accumulator_destroy(acc);
+            same_bytes(values[0], values[f], sizeof values[0], "color_accumulator", f);
+            same_bytes(chosen[0], chosen[f], sizeof chosen[0], "color_accumulator views", f);
+            same_bytes(st[0], st[f], sizeof st[0], "color_accumulator statuses", f);
+            same_counts(&counts[0], &counts[f], "color_accumulator", f);
+        }
+        free(photo);
+    }
     camproj_context_destroy(ctx);
 }
 END_TEST
@@ -313,6 +338,7 @@ START_TEST(names_round_trip)
     NAMES_ROUND_TRIP(camproj_depth_measure, depth_measure, 0);
     NAMES_ROUND_TRIP(camproj_undistorter_mode, undistorter_mode, 0);
     NAMES_ROUND_TRIP(camproj_camera_model, camera_model, 0);
+    NAMES_ROUND_TRIP(camproj_view_choice, view_choice, 0);
     NAMES_ROUND_TRIP(camproj_distortion_model, distortion_model, 0);
     NAMES_ROUND_TRIP(camproj_calibration_format, calibration_format, 0);
     NAMES_ROUND_TRIP(camproj_rig_format, rig_format, 0);

@@ -25,6 +25,7 @@
 #include "camproj/remap.h"
 #include "camproj/undistorter.h"
 #include "camproj/colors.h"
+#include "camproj/color_accumulator.h"
 #include "camproj/depth.h"
 #include "camproj/depth_cloud.h"
 #include "camproj/visibility.h"

@@ -37,6 +37,8 @@ from ._camproj import (  # noqa: F401  (the public API)
     CAMERA_MODELS,
     Camera,
     CloudResult,
+    ColorAccumulator,
+    ColorViewsResult,
     ColorsResult,
     Context,
     DEPTH_MEASURES,
@@ -71,6 +73,7 @@ from ._camproj import (  # noqa: F401  (the public API)
     Undistorter,
     UnsupportedError,
     VULKAN_COMPILED_IN,
+    VIEW_CHOICES,
     VIEW_PROJECTIONS,
     VisibilityResult,
     camera_to_world,
@@ -161,6 +164,7 @@ from ._files import (  # noqa: F401
     write_rig,
 )
 from ._info import info_text  # noqa: F401
+from ._views import colorize_views  # noqa: F401
 
 __version__ = library_version
 
@@ -174,6 +178,8 @@ __all__ = [
     "Calibration",
     "Camera",
     "CloudResult",
+    "ColorAccumulator",
+    "ColorViewsResult",
     "ColorsResult",
     "Context",
     "DEPTH_MEASURES",
@@ -210,10 +216,12 @@ __all__ = [
     "Undistorter",
     "UnsupportedError",
     "VULKAN_COMPILED_IN",
+    "VIEW_CHOICES",
     "VIEW_PROJECTIONS",
     "VisibilityResult",
     "calibration_from_bytes",
     "camera_to_world",
+    "colorize_views",
     "decompose_projection_matrix",
     "default_context",
     "extrinsics_from_matrix",

@@ -8,7 +8,7 @@
  * points.c (the per-point bulk calls), images.c (maps, remap, Undistorter), depth.c
  * (depth images), colors.c (colour sampling and visibility), resident.c (ResidentPoints),
  * calibration.c (calibration files), rig.c (rig files), posed_images.c (COLMAP's
- * images.txt), stereo.c (stereo rectification), depth_rays.c (depth images to clouds),
+ * images.txt), color_accumulator.c (colour from many views), stereo.c (stereo rectification), depth_rays.c (depth images to clouds),
  * lens.c (one-point lens and weak-perspective methods), transforms.c (the table of
  * fixed-size functions: transforms, rotations, poses).
  * The package's Python files (python/camproj) wrap this module: argument conveniences,
@@ -180,7 +180,7 @@ typedef struct cpy_names {
 extern cpy_names cpy_backend_names, cpy_device_type_names, cpy_interpolation_names,
     cpy_border_names, cpy_view_projection_names, cpy_depth_measure_names,
     cpy_undistorter_mode_names, cpy_camera_model_names, cpy_distortion_names,
-    cpy_calibration_format_names, cpy_rig_format_names;
+    cpy_calibration_format_names, cpy_rig_format_names, cpy_view_choice_names;
 int cpy_names_init(PyObject *module);
 int cpy_intrinsics_from_K(PyObject *k, const char *arg, camproj_intrinsics *out);
 PyObject *cpy_intrinsics_to_K(const camproj_intrinsics *k);
@@ -217,6 +217,8 @@ int cpy_depth_rays_init(PyObject *module);
 int cpy_stereo_init(PyObject *module);
 int cpy_rig_init(PyObject *module);
 int cpy_posed_images_init(PyObject *module);
+/* ColorAccumulator and ColorViewsResult (color_accumulator.c), added to the module. */
+int cpy_color_accumulator_init(PyObject *module);
 int cpy_images_init_types(PyObject *module);
 /* Map options from keyword values (R, new_K, projection); `storage` holds what they point to. */
 typedef struct cpy_map_storage {

@@ -129,7 +129,7 @@ static int module_exec(PyObject *m)
         cpy_context_init_type(m) < 0 || cpy_camera_init_type(m) < 0 ||
         cpy_images_init_types(m) < 0 || cpy_resident_init_type(m) < 0 || cpy_transforms_init(m) < 0 ||
         cpy_depth_rays_init(m) < 0 || cpy_stereo_init(m) < 0 || cpy_rig_init(m) < 0 ||
-        cpy_posed_images_init(m) < 0)
+        cpy_posed_images_init(m) < 0 || cpy_color_accumulator_init(m) < 0)
         return -1;
     if (PyModule_AddStringConstant(m, "library_version", camproj_version_string()) < 0)
         return -1;

@@ -10,7 +10,7 @@
 cpy_names cpy_backend_names, cpy_device_type_names, cpy_interpolation_names, cpy_border_names,
     cpy_view_projection_names, cpy_depth_measure_names, cpy_undistorter_mode_names,
     cpy_camera_model_names, cpy_distortion_names, cpy_calibration_format_names,
-    cpy_rig_format_names;
+    cpy_rig_format_names, cpy_view_choice_names;
 
 /* Values first, first + 1, ... until the name function says "unknown". */
 #define CPY_FILL(table, first, fn, type)                                                           \
@@ -35,6 +35,7 @@ static void names_init(void)
     CPY_FILL(cpy_undistorter_mode_names, 0, camproj_undistorter_mode_name,
              camproj_undistorter_mode);
     CPY_FILL(cpy_camera_model_names, 0, camproj_camera_model_name, camproj_camera_model);
+    CPY_FILL(cpy_view_choice_names, 0, camproj_view_choice_name, camproj_view_choice);
     CPY_FILL(cpy_distortion_names, 0, camproj_distortion_model_name, camproj_distortion_model);
     /* The formats without "auto" (value 0), which is the default, not a format. */
     CPY_FILL(cpy_calibration_format_names, 1, camproj_calibration_format_name,
@@ -71,6 +72,7 @@ int cpy_names_init(PyObject *module)
         {"DEPTH_MEASURES", &cpy_depth_measure_names},
         {"UNDISTORTER_MODES", &cpy_undistorter_mode_names},
         {"CAMERA_MODELS", &cpy_camera_model_names},
+        {"VIEW_CHOICES", &cpy_view_choice_names},
         {"DISTORTION_MODELS", &cpy_distortion_names},
         {"CALIBRATION_FORMATS", &cpy_calibration_format_names},
         {"RIG_FORMATS", &cpy_rig_format_names},

@@ -24,6 +24,7 @@ ALIASES = {
     "UndistorterMode": camproj.UNDISTORTER_MODES,
     "CameraModel": camproj.CAMERA_MODELS,
     "DeviceType": camproj.DEVICE_TYPES,
+    "ViewChoice": camproj.VIEW_CHOICES,
     "CalibrationFormat": ("auto",) + camproj.CALIBRATION_FORMATS,
 }
 
@@ -96,6 +97,8 @@ def _stub_params(fn, method):
     out += [(p.arg, True, d is not None) for p, d in zip(a.kwonlyargs, a.kw_defaults)]
     if a.vararg:
         out.append(("*" + a.vararg.arg, False, False))
+    if a.kwarg:
+        out.append(("**" + a.kwarg.arg, False, False))
     return out
 
 
@@ -107,6 +110,9 @@ def _module_params(obj):
             continue
         if p.kind == p.VAR_POSITIONAL:
             out.append(("*" + p.name, False, False))
+            continue
+        if p.kind == p.VAR_KEYWORD:
+            out.append(("**" + p.name, False, False))
             continue
         out.append((p.name, p.kind == p.KEYWORD_ONLY, p.default is not p.empty))
     return out

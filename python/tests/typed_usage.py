@@ -51,7 +51,16 @@ def use_everything(backend: str = "cpu") -> int:
     rays = cam.depth_rays(ctx=ctx)
     rays.to_points(rendered.depth, image)
     camproj.DepthRays(cam, measure="range", ctx=ctx).size
-    calls += 17
+    with camproj.ColorAccumulator(points, np.uint8, 3, choice="central", ctx=ctx) as acc:
+        acc.add_view(0, cam, image)
+        part = camproj.ColorAccumulator(points, np.uint8, 3, choice="central", ctx=ctx)
+        part.add_view(1, cam, image, rendered.depth)
+        acc.merge(part)
+        part.close()
+        assert acc.stats()["views"] == 2 and acc.result().views.shape == (100,)
+    assert camproj.colorize_views(points, [cam], [image], threads=2).status.shape == (100,)
+    assert "mean" in camproj.VIEW_CHOICES
+    calls += 24
     cam.to_opencv(), cam.projection_matrix(), cam.optimal_new_K(0.5), fish.balanced_new_K(0.5)
     cam.distort_normalized([0.1, 0.1]), cam.undistort_normalized([0.1, 0.1]), cam.valid_domain()
     fish.valid_angle(), cam.weak_perspective_reference_depth(points)

@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "camproj/camera.h"
+#include "camproj/color_accumulator.h"
 #include "camproj/context.h"
 #include "camproj/depth.h"
 #include "camproj/maps.h"

@@ -48,6 +48,12 @@
     X(CAMPROJ_CAMERA_WEAK_PERSPECTIVE, "weak_perspective")                                         \
     X(CAMPROJ_CAMERA_AFFINE, "affine")
 
+#define CP_VIEW_CHOICE_NAMES(X)                                                                    \
+    X(CAMPROJ_CHOICE_NEAREST, "nearest")                                                           \
+    X(CAMPROJ_CHOICE_CENTRAL, "central")                                                           \
+    X(CAMPROJ_CHOICE_MEAN, "mean")                                                                 \
+    X(CAMPROJ_CHOICE_FRONTAL, "frontal")
+
 /* Every list above, with the public type and function prefix it generates:
  * X(list, type, prefix) gives `const char *camproj_<prefix>_name(type)` and
  * `bool camproj_<prefix>_parse(const char *, type *)`. */
@@ -59,6 +65,7 @@
     X(CP_VIEW_PROJECTION_NAMES, camproj_view_projection, view_projection)                          \
     X(CP_DEPTH_MEASURE_NAMES, camproj_depth_measure, depth_measure)                                \
     X(CP_UNDISTORTER_MODE_NAMES, camproj_undistorter_mode, undistorter_mode)                       \
-    X(CP_CAMERA_MODEL_NAMES, camproj_camera_model, camera_model)
+    X(CP_CAMERA_MODEL_NAMES, camproj_camera_model, camera_model)                                   \
+    X(CP_VIEW_CHOICE_NAMES, camproj_view_choice, view_choice)
 
 #endif
