@@ -23,6 +23,7 @@ add_executable(camproj_tool
   bench/bench_points.cpp
   bench/bench_depth.cpp
   bench/bench_clouds.cpp
+  bench/bench_views.cpp
   bench/bench_undistortion.cpp
   bench/bench_models.cpp)
 set_target_properties(camproj_tool PROPERTIES OUTPUT_NAME camproj)

@@ -5,7 +5,8 @@
 # the original and the undistorted photographs. Then a point cloud: a dense cloud of the
 # board's plane, posed by view 0, is coloured from its photograph (occlusion-aware, with a
 # card in front of the board hiding part of it), rendered into a depth image, and turned
-# back into a cloud through the lens. Then the calibration's report (camproj inspect: the
+# back into a cloud through the lens; the same plane is coloured from all the photographs
+# with their poses, each point from the nearest view that sees it. Then the calibration's report (camproj inspect: the
 # lens, what undistortion keeps, the views). Last, a video pipeline: the photographs as a
 # 2-frames-a-second sequence through GStreamer, undistorted by the camprojundistort element
 # and encoded into an AVI. Pictures, clouds and the video go to the folder given as the
@@ -58,6 +59,13 @@ awk 'BEGIN { for (y = -100; y <= 350; y++) for (x = -100; x <= 500; x++) printf 
 "$camproj" cloud --calib "$calib" --view 0 --depth "$out/cloud/depth.png" --image "$data/left01.jpg" \
     -o "$out/cloud/back.ply" 2>&1 | sed 's/^camproj /  /'
 echo
+echo "the board's plane coloured from all $view photographs with their poses (each point from the"
+echo "nearest view that sees it):"
+set --
+for image in $images; do set -- "$@" "$data/$image"; done
+"$camproj" colorize --calib "$calib" --views all --points "$out/cloud/plane.txt" \
+    -o "$out/cloud/coloured_views.ply" "$@" 2>&1 | sed 's/^camproj /  /'
+echo
 echo "what the calibration means:"
 "$camproj" inspect --calib "$calib" -o "$out/report.png" 2>&1 | sed 's/^camproj /  /'
 echo
@@ -80,5 +88,6 @@ echo "  the board's plane, coloured (PLY):    $out/cloud/coloured.ply (the squar
 echo "                                        white; the points the card hides black, visible 0)"
 echo "  its depth image (16-bit millimetres): $out/cloud/depth.png"
 echo "  back to a cloud, with colours (PLY):  $out/cloud/back.ply"
+echo "  coloured from every view (PLY, with each point's view): $out/cloud/coloured_views.ply"
 echo "  the calibration drawn (camproj inspect): $out/report.png"
 echo "  the photographs as a video, undistorted by GStreamer's camprojundistort: $out/video/undistorted.avi"

@@ -15,6 +15,8 @@
 //   cli_check pixel PATH X Y VALUE            a one-channel image has VALUE at (X, Y)
 //   cli_check board-colors PLY SQUARE BW BH   a coloured plane cloud (camproj colorize) shows
 //                                             the board: dark and bright squares alternate
+//   cli_check chosen-views PLY N LEAST        a multi-view cloud's points came from LEAST of
+//                                             its N views at least, each index valid
 //   cli_check on-plane PLY TOL                every point of a cloud lies on z = 0 within TOL
 //   cli_check raw IMAGE OUT                   an image's pixels, row-major, as they are
 //                                             (for readers without TIFF: the Open3D test)
@@ -339,11 +341,13 @@ int pixel(const std::string &path, int x, int y, double expected)
 }
 
 // The vertices of a binary PLY as `camproj colorize` and `camproj cloud` write it: double
-// x, y, z, then uchar properties (red, green, blue, ...), named in `names`.
+// x, y, z, then uchar properties (red, green, blue, ...), named in `names`, then uint
+// properties (view, view_count), named in `uint_names`.
 struct PlyCloud {
-    std::vector<std::string> names;
+    std::vector<std::string> names, uint_names;
     std::vector<double> xyz;
     std::vector<unsigned char> bytes; // names.size() per vertex
+    std::vector<uint32_t> uints;      // uint_names.size() per vertex
 };
 
 bool read_ply(const std::string &path, PlyCloud &cloud)
@@ -359,16 +363,23 @@ bool read_ply(const std::string &path, PlyCloud &cloud)
             n = std::strtoull(c.c_str(), nullptr, 10);
         if (a == "property" && b == "uchar")
             cloud.names.push_back(c);
+        if (a == "property" && b == "uint")
+            cloud.uint_names.push_back(c);
     }
-    const size_t extra = cloud.names.size();
-    std::vector<unsigned char> record(24 + extra);
+    const size_t extra = cloud.names.size(), wide = cloud.uint_names.size();
+    std::vector<unsigned char> record(24 + extra + 4 * wide);
     for (size_t i = 0; i < n; i++) {
         if (!in.read(reinterpret_cast<char *>(record.data()), std::streamsize(record.size())))
             return false;
         double v[3];
         std::memcpy(v, record.data(), 24);
         cloud.xyz.insert(cloud.xyz.end(), v, v + 3);
-        cloud.bytes.insert(cloud.bytes.end(), record.begin() + 24, record.end());
+        cloud.bytes.insert(cloud.bytes.end(), record.begin() + 24, record.begin() + 24 + extra);
+        for (size_t k = 0; k < wide; k++) {
+            uint32_t u; // little endian, as the host
+            std::memcpy(&u, record.data() + 24 + extra + 4 * k, 4);
+            cloud.uints.push_back(u);
+        }
     }
     return line == "end_header";
 }
@@ -412,6 +423,36 @@ int board_colors(const std::string &path, double square, int bw, int bh)
                 path.c_str(), grays[dark].size(), grays[1 - dark].size(), mean[dark],
                 mean[1 - dark], 100 * fraction, threshold);
     return mean[1 - dark] - mean[dark] > 150 && fraction < 0.002 ? 0 : 1;
+}
+
+// The coloured points of a multi-view cloud came from at least `least` different views, each
+// a valid index below `views`, and every coloured point was seen by one view at least.
+int chosen_views(const std::string &path, unsigned views, unsigned least)
+{
+    PlyCloud c;
+    if (!read_ply(path, c) || c.names.size() < 4 || c.names[3] != "visible" ||
+        c.uint_names.size() != 2 || c.uint_names[0] != "view" || c.uint_names[1] != "view_count")
+        return 1;
+    const size_t k = c.names.size(), n = c.xyz.size() / 3;
+    std::vector<size_t> per_view(views, 0);
+    size_t wrong = 0;
+    for (size_t i = 0; i < n; i++) {
+        const uint32_t view = c.uints[2 * i], seen = c.uints[2 * i + 1];
+        if (!c.bytes[k * i + 3]) {
+            wrong += view != UINT32_MAX;
+            continue;
+        }
+        if (view >= views || seen == 0)
+            wrong++;
+        else
+            per_view[view]++;
+    }
+    unsigned used = 0;
+    for (size_t v : per_view)
+        used += v > 0;
+    std::printf("%s: coloured points from %u of %u views, %zu inconsistent\n", path.c_str(), used,
+                views, wrong);
+    return used >= least && wrong == 0 ? 0 : 1;
 }
 
 int on_plane(const std::string &path, double tol)
@@ -468,6 +509,8 @@ int main(int argc, char **argv)
                      std::atoi(argv[6]));
     if (cmd == "board-colors" && argc == 6)
         return board_colors(argv[2], std::atof(argv[3]), std::atoi(argv[4]), std::atoi(argv[5]));
+    if (cmd == "chosen-views" && argc == 5)
+        return chosen_views(argv[2], unsigned(std::atoi(argv[3])), unsigned(std::atoi(argv[4])));
     if (cmd == "raw" && argc == 4)
         return raw(argv[2], argv[3]);
     if (cmd == "on-plane" && argc == 4)

@@ -394,6 +394,50 @@ project)
     grep -q " 0 occluded" err.txt && fail "nothing behind the card was occluded: $(cat err.txt)"
     expect 0 " 0 occluded" "$CAMPROJ" colorize --calib "$calib" --view 0 --points scene.txt \
         --image "$DATA/left01.jpg" -o scene_all.ply --all
+    # Many views: the board's plane from every photograph of the calibration with its pose,
+    # each point from the view that sees it best; the squares black and white from
+    # whichever view they came, and they came from several.
+    set --
+    for image in $(sed -n 's/^ *- *\(left[0-9]*\.jpg\) *$/\1/p' "$DATA/calibration.yml"); do
+        set -- "$@" "$DATA/$image"
+    done
+    [ $# -eq 13 ] || fail "calibration.yml lists $# photographs, not 13"
+    expect 0 "from 13 views (nearest, cpu backend)" "$CAMPROJ" colorize --calib "$calib" --views all \
+        --points plane.txt -o views.ply --backend cpu "$@"
+    ok "$CLI_CHECK" board-colors views.ply 0.025 9 6
+    ok "$CLI_CHECK" chosen-views views.ply 13 3
+    expect 0 "from 13 views (central, vulkan backend)" "$CAMPROJ" colorize --calib "$calib" \
+        --views all --choose central --points plane.txt -o views_central.ply --backend vulkan "$@"
+    ok "$CLI_CHECK" board-colors views_central.ply 0.025 9 6
+    expect 0 "from 3 views (mean" "$CAMPROJ" colorize --calib "$calib" --views 0,4,8 --choose mean \
+        --points plane.txt -o views_mean.ply "$1" "$5" "$9"
+    ok "$CLI_CHECK" board-colors views_mean.ply 0.025 9 6
+    # The same views as COLMAP's sparse model: cameras.txt, and images.txt with each view's
+    # pose as a quaternion (from its rvec).
+    mkdir -p board_sparse
+    ok "$CAMPROJ" convert "$calib" board_sparse/cameras.txt --to colmap
+    : >board_sparse/images.txt
+    view=0
+    for photo in "$@"; do
+        pose=$("$CLI_CHECK" view-pose "$calib" "$view")
+        echo "$pose ${photo##*/} $((view + 1))" | tr ',' ' ' | awk '{
+            a = sqrt($1 * $1 + $2 * $2 + $3 * $3); s = a > 0 ? sin(a / 2) / a : 0.5
+            printf "%d %.17g %.17g %.17g %.17g %s %s %s 1 %s\n\n", $8, cos(a / 2), $1 * s, $2 * s, $3 * s, $4, $5, $6, $7 }' \
+            >>board_sparse/images.txt
+        view=$((view + 1))
+    done
+    expect 0 "from 13 views (nearest" "$CAMPROJ" colorize --colmap board_sparse --images "$DATA" \
+        --points plane.txt -o colmap.ply
+    ok "$CLI_CHECK" board-colors colmap.ply 0.025 9 6
+    ok "$CLI_CHECK" chosen-views colmap.ply 13 3
+    expect 2 "--views names 13 views but 2 photographs follow" "$CAMPROJ" colorize --calib "$calib" \
+        --views all --points plane.txt -o x.ply "$1" "$2"
+    expect 2 "--colmap and --views are two sources of views" "$CAMPROJ" colorize --colmap board_sparse \
+        --images "$DATA" --views all --points plane.txt -o x.ply
+    expect 2 "--choose and --images are for many views" "$CAMPROJ" colorize --calib "$calib" --view 0 \
+        --points plane.txt --image "$DATA/left01.jpg" -o x.ply --choose mean
+    expect 1 "left99.jpg" "$CAMPROJ" colorize --calib "$calib" --views 0 --points plane.txt -o x.ply \
+        "$DATA/left99.jpg"
     expect 1 "board.png: expected a 16-bit single-channel PNG" "$CAMPROJ" cloud --calib "$calib" \
         --depth board.png -o x.ply
     expect 2 "--splat shapes the image of --depth" "$CAMPROJ" project --calib "$calib" --points axis.txt --splat 1

@@ -251,6 +251,7 @@ int bench_projection(int argc, char **argv, Report &report)
         }
     }
     bench_depth_to_cloud(cpu, gpu, camera_1080p(sc), repeats, report);
+    bench_color_views(cpu, repeats, report);
     camproj_context_destroy(gpu);
     camproj_context_destroy(cpu);
     return 0;

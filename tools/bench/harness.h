@@ -189,4 +189,6 @@ void bench_depth_to_cloud(camproj_context *cpu, camproj_context *gpu, const camp
                           int repeats, const Report &report);
 void bench_rig(camproj_context *cpu, camproj_context *gpu, const camproj_camera &cam,
                const void *points, size_t n, bool use_float, int repeats, const Report &report);
+// Colour from 100 views, each seeing about 5% of the cloud (bench_views.cpp).
+void bench_color_views(camproj_context *cpu, int repeats, const Report &report);
 int bench_undistortion(int argc, char **argv, Report &report);

@@ -590,8 +590,11 @@ bool write_cloud(const std::string &path, const Cloud &cloud, std::string &error
         std::fputs("property uchar red\nproperty uchar green\nproperty uchar blue\n", f);
     for (const auto &extra : cloud.extras)
         std::fprintf(f, "property uchar %s\n", extra.first.c_str());
+    for (const auto &extra : cloud.uint_extras)
+        std::fprintf(f, "property uint %s\n", extra.first.c_str());
     std::fputs("end_header\n", f);
-    std::vector<unsigned char> record(24 + (cloud.rgb.empty() ? 0 : 3) + cloud.extras.size());
+    std::vector<unsigned char> record(24 + (cloud.rgb.empty() ? 0 : 3) + cloud.extras.size() +
+                                      4 * cloud.uint_extras.size());
     for (size_t i = 0; i < n; i++) {
         for (int c = 0; c < 3; c++) {
             uint64_t bits;
@@ -604,6 +607,10 @@ bool write_cloud(const std::string &path, const Cloud &cloud, std::string &error
                 record[at++] = cloud.rgb[3 * i + c];
         for (const auto &extra : cloud.extras)
             record[at++] = extra.second[i];
+        for (const auto &extra : cloud.uint_extras) {
+            put_le(record.data() + at, extra.second[i], 4);
+            at += 4;
+        }
         std::fwrite(record.data(), 1, record.size(), f);
     }
     bool ok = std::ferror(f) == 0;

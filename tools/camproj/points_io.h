@@ -6,6 +6,7 @@
 #include <camproj/camproj.h>
 
 #include <cstddef>
+#include <cstdint>
 #include <cstdio>
 #include <string>
 #include <utility>
@@ -48,11 +49,12 @@ bool write_stream(std::FILE *out, Format format, const Projected &p);
 
 // A cloud to write as binary little-endian PLY: double x, y, z; optionally uchar red,
 // green, blue (rgb empty for none); then one uchar property per extra (name, a value per
-// point). "-" writes to standard output.
+// point), then one uint property per uint extra. "-" writes to standard output.
 struct Cloud {
     std::vector<double> xyz;
     std::vector<unsigned char> rgb;
     std::vector<std::pair<std::string, std::vector<unsigned char>>> extras;
+    std::vector<std::pair<std::string, std::vector<uint32_t>>> uint_extras;
     std::string comment;
 };
 bool write_cloud(const std::string &path, const Cloud &cloud, std::string &error);
