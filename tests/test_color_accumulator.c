@@ -369,6 +369,7 @@ START_TEST(every_choice_matches_each_view_alone)
         const size_t tile_count = tiles == 0 ? (size_t)CELLS * CELLS : (s.n + 65535) / 65536;
         ck_assert_uint_eq(st.tiles_tested + st.tiles_skipped, VIEWS * tile_count);
         camproj_color_accumulator_destroy(acc);
+        result_free(&got);
         if (tiles == 0) {
             /* Each ordinary view tests the tiles its image sees and few more: at most half as
              * many again as hold a point inside its image (the sides of the frustum cut

@@ -4,7 +4,7 @@
 # its pip install among them); again without the Vulkan backend (with
 # the Vulkan headers made unusable, to prove that build needs none); again under
 # AddressSanitizer and UndefinedBehaviorSanitizer; the concurrency suite and the suites of
-# the parallel CPU loops under ThreadSanitizer; and every fuzz target for 15 s (set
+# the parallel CPU loops and multi-view colouring under ThreadSanitizer; and every fuzz target for 15 s (set
 # CAMPROJ_FUZZ_SECONDS to change it, 0 to skip). Each stage says how long it took: CI's
 # budget is 30 minutes on two cores. A test that reports a skip fails the run
 # unless CAMPROJ_TEST_EXPECTED_SKIPS (an extended regular expression over CTest's test
@@ -119,7 +119,7 @@ stage "ThreadSanitizer build (clang, LLVM's OpenMP with its Archer tool)"
 CC=clang-14 CXX=clang++-14 cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo \
       -DCAMPROJ_WERROR=ON -DCAMPROJ_SANITIZE_THREAD=ON -DCAMPROJ_BUILD_TOOLS=OFF \
       -DCAMPROJ_TEST_HOOKS=ON >/dev/null
-tsan_suites="concurrency context points remap undistorter"
+tsan_suites="concurrency context points remap undistorter color_accumulator"
 # shellcheck disable=SC2046
 cmake --build build-tsan --parallel "$jobs" --target $(printf 'test_%s ' $tsan_suites)
 (
