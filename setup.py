@@ -50,7 +50,7 @@ class CMakeBuild(build_ext):
 setup(
     packages=["camproj"],
     package_dir={"": "python"},
-    package_data={"camproj": ["py.typed", "__init__.pyi"]},
+    package_data={"camproj": ["py.typed", "__init__.pyi", "dask.pyi"]},
     ext_modules=[CMakeExtension()],
     cmdclass={"build_ext": CMakeBuild},
     zip_safe=False,

@@ -46,7 +46,7 @@ target_compile_options(camproj_python PRIVATE -Wall -Wextra -Wshadow -Wstrict-pr
                        $<$<BOOL:${CAMPROJ_WERROR}>:-Werror>)
 
 # The package's Python files next to the module, copied again whenever one changes.
-set(CAMPROJ_PYTHON_FILES __init__.py __main__.py _files.py _info.py _views.py py.typed bench.py)
+set(CAMPROJ_PYTHON_FILES __init__.py __main__.py _files.py _info.py _views.py dask.py dask.pyi py.typed bench.py)
 set(CAMPROJ_PYTHON_COPIES)
 foreach(file ${CAMPROJ_PYTHON_FILES})
   set(copy ${CMAKE_BINARY_DIR}/python/camproj/${file})

@@ -730,6 +730,87 @@ START_TEST(the_vulkan_backend_matches_its_own_views)
 END_TEST
 #endif
 
+/* camproj_camera_may_see_box: a box it rules out holds no point that projects within the
+ * margin of the image (200 points drawn in each), and it rules out most boxes far from a
+ * view. */
+START_TEST(boxes_a_camera_may_see)
+{
+    camproj_context *ctx = cpu_context(1);
+    scene s = make_scene(CAMPROJ_PIXEL_U8, 3);
+    test_rng rng = {4711};
+    enum { BOXES = 300, INSIDE = 200 };
+    double *pts = malloc(3 * INSIDE * sizeof *pts), *uv = malloc(2 * INSIDE * sizeof *uv);
+    unsigned char *st = malloc(INSIDE);
+    ck_assert(pts && uv && st);
+    const double margin = 3.0;
+    for (int v = 0; v < VIEWS; v++) {
+        camproj_camera unbounded = s.cams[v];
+        unbounded.image_width = unbounded.image_height = 0;
+        size_t ruled_out = 0;
+        for (int b = 0; b < BOXES; b++) {
+            const double size = rng_uniform(&rng, 0.5, 12.0);
+            camproj_vec3 lo = {rng_uniform(&rng, -20, 110), rng_uniform(&rng, -20, 110),
+                               rng_uniform(&rng, -2, 8)};
+            camproj_vec3 hi = {lo.x + size, lo.y + size * rng_uniform(&rng, 0.2, 1.5),
+                               lo.z + rng_uniform(&rng, 0.0, 4.0)};
+            bool may = false;
+            CK_OK(camproj_camera_may_see_box(&s.cams[v], lo, hi, margin, &may));
+            if (may)
+                continue;
+            ruled_out++;
+            for (int i = 0; i < INSIDE; i++) {
+                pts[3 * i] = rng_uniform(&rng, lo.x, hi.x);
+                pts[3 * i + 1] = rng_uniform(&rng, lo.y, hi.y);
+                pts[3 * i + 2] = rng_uniform(&rng, lo.z, hi.z);
+            }
+            pts[0] = lo.x, pts[1] = lo.y, pts[2] = lo.z; /* and two corners */
+            pts[3] = hi.x, pts[4] = hi.y, pts[5] = hi.z;
+            camproj_input_view in = camproj_input_packed(pts, INSIDE, 3, CAMPROJ_SCALAR_FLOAT64);
+            camproj_projection_outputs out = {
+                camproj_output_packed(uv, INSIDE, 2, CAMPROJ_SCALAR_FLOAT64),
+                {0},
+                camproj_output_packed(st, INSIDE, 1, CAMPROJ_SCALAR_UINT8)};
+            CK_OK(camproj_project_points(ctx, &unbounded, &in, &out, NULL));
+            for (int i = 0; i < INSIDE; i++) {
+                if (st[i] != CAMPROJ_POINT_OK)
+                    continue;
+                const bool inside = uv[2 * i] >= -0.5 - margin && uv[2 * i] < W - 0.5 + margin &&
+                                    uv[2 * i + 1] >= -0.5 - margin &&
+                                    uv[2 * i + 1] < H - 0.5 + margin;
+                ck_assert_msg(!inside, "view %d: a point of a box ruled out projects to (%g, %g)",
+                              v, uv[2 * i], uv[2 * i + 1]);
+            }
+        }
+        if (v < 6)
+            ck_assert_msg(ruled_out > BOXES / 2, "view %d ruled out %zu of %d boxes", v, ruled_out,
+                          BOXES);
+        else if (v >= 7)
+            ck_assert_uint_eq(ruled_out, 0);
+    }
+    bool may = false;
+    const camproj_vec3 lo = {0, 0, 0}, hi = {1, 1, 1}, nan_corner = {NAN, 0, 0};
+    CK_STATUS(camproj_camera_may_see_box(&s.cams[0], hi, lo, 0, &may),
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
+    CK_STATUS(camproj_camera_may_see_box(&s.cams[0], nan_corner, hi, 0, &may),
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
+    CK_STATUS(camproj_camera_may_see_box(&s.cams[0], lo, hi, -1, &may),
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
+    CK_STATUS(camproj_camera_may_see_box(&s.cams[0], lo, hi, 0, NULL),
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
+    camproj_camera sizeless = s.cams[0];
+    sizeless.image_width = sizeless.image_height = 0;
+    CK_STATUS(camproj_camera_may_see_box(&sizeless, lo, hi, 0, &may),
+              CAMPROJ_ERROR_INVALID_ARGUMENT);
+    const camproj_vec3 everywhere_lo = {-INFINITY, -INFINITY, -INFINITY},
+                       everywhere_hi = {INFINITY, INFINITY, INFINITY};
+    CK_OK(camproj_camera_may_see_box(&s.cams[0], everywhere_lo, everywhere_hi, 0, &may));
+    ck_assert(may);
+    free(pts), free(uv), free(st);
+    scene_free(&s);
+    camproj_context_destroy(ctx);
+}
+END_TEST
+
 /* An empty cloud: made, views added, an empty result. */
 START_TEST(empty_cloud)
 {
@@ -764,6 +845,7 @@ int main(void)
     tcase_add_test(tc, other_pixel_types_and_no_occlusion);
     tcase_add_test(tc, bad_input_changes_nothing);
     tcase_add_test(tc, empty_cloud);
+    tcase_add_test(tc, boxes_a_camera_may_see);
 #if CAMPROJ_TEST_HAVE_VULKAN
     tcase_add_test(tc, the_vulkan_backend_matches_its_own_views);
 #endif

@@ -20,6 +20,8 @@ jobs="$(nproc)"
 export CAMPROJ_TEST_REQUIRE_VULKAN=1
 # The photograph tests read opencv-doc's chessboard views: installed above, so required.
 export CAMPROJ_TEST_REQUIRE_SAMPLES=1
+# camproj.dask's suite needs Dask, installed above: a missing one fails instead of skipping.
+export CAMPROJ_TEST_REQUIRE_DASK=1
 
 # Starts a stage: prints how long the one before took, then the new one's name (none at
 # the end: the total instead).

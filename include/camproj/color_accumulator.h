@@ -96,6 +96,17 @@ typedef struct camproj_color_accumulator_options {
 /** The defaults (the zero-initialised struct). */
 CAMPROJ_API camproj_color_accumulator_options camproj_color_accumulator_options_default(void);
 
+/**
+ * Whether any point of the world box [lo, hi] may project within `margin` pixels (>= 0) of
+ * the image of `camera` (which has an image size): false only when none can, by the cone
+ * and side planes views test tiles with; true for a lens that sees 180 degrees or more, a
+ * parallel projection, or a box with an infinite corner. For callers that tile a cloud
+ * themselves (a cluster's chunks, an octree's nodes). Writes `*out`. INVALID_ARGUMENT for
+ * a camera without an image size, a negative or non-finite margin, or lo not <= hi (NaN).
+ */
+CAMPROJ_API camproj_status camproj_camera_may_see_box(const camproj_camera *camera, camproj_vec3 lo,
+                                                      camproj_vec3 hi, double margin, bool *out);
+
 /** An accumulator of the views of one cloud. Opaque. */
 typedef struct camproj_color_accumulator camproj_color_accumulator;
 

@@ -477,7 +477,44 @@ static PyObject *camera_richcompare(PyObject *a, PyObject *b, int op)
     "float64). float32 and float64 arrays are read in place in any strides. Results keep "   \
     "the leading shape given: (3,) gives uv (2,), (n, 1, 3) gives (n, 1, 2)."
 
+/* Pickling, for processes of one installation (multiprocessing, Dask workers): the
+ * camera's value as bytes, checked for size and validated again when read. */
+static PyObject *camera_from_state(PyObject *cls, PyObject *state)
+{
+    char *data;
+    Py_ssize_t size;
+    if (PyBytes_AsStringAndSize(state, &data, &size) < 0)
+        return NULL;
+    if (size != (Py_ssize_t)sizeof(camproj_camera)) {
+        PyErr_Format(PyExc_ValueError,
+                     "a pickled camera of %zd bytes, this build's are %zu: pickles cross "
+                     "processes of one installation only",
+                     size, sizeof(camproj_camera));
+        return NULL;
+    }
+    camproj_camera cam;
+    memcpy(&cam, data, sizeof cam);
+    camproj_status s = camproj_camera_validate(&cam);
+    if (s != CAMPROJ_OK)
+        return cpy_raise(s);
+    return cpy_camera_wrap(&cam);
+}
+
+static PyObject *camera_reduce(PyObject *self, PyObject *unused)
+{
+    PyObject *from = PyObject_GetAttrString((PyObject *)Py_TYPE(self), "_from_state");
+    PyObject *state = from ? PyBytes_FromStringAndSize((const char *)&((cpy_camera *)self)->cam,
+                                                       sizeof(camproj_camera))
+                           : NULL;
+    PyObject *r = state ? Py_BuildValue("(O(O))", from, state) : NULL;
+    Py_XDECREF(from);
+    Py_XDECREF(state);
+    return r;
+}
+
 static PyMethodDef camera_methods[] = {
+    {"_from_state", camera_from_state, METH_O | METH_CLASS, NULL},
+    {"__reduce__", camera_reduce, METH_NOARGS, NULL},
     {"opencv", (PyCFunction)(void (*)(void))camera_opencv, METH_VARARGS | METH_KEYWORDS | METH_CLASS,
      "opencv(K, D=None, rvec=None, tvec=None, size=None)\n--\n\n"
      "A camera from OpenCV's calibration: K the 3x3 camera matrix (pixels, OpenCV's pixel "
@@ -552,6 +589,12 @@ static PyMethodDef camera_methods[] = {
     {"depth_rays", (PyCFunction)(void (*)(void))cpy_camera_depth_rays, METH_VARARGS | METH_KEYWORDS,
      "depth_rays(*, measure='z', max_iterations=None, tolerance=None, ctx=None)\n--\n\n"
      "camproj.DepthRays(self, ...): every pixel's ray, for depth images frame after frame."},
+    {"may_see_box", (PyCFunction)(void (*)(void))cpy_camera_may_see_box, METH_VARARGS | METH_KEYWORDS,
+     "may_see_box(lo, hi, margin=0.0)\n--\n\n"
+     "Whether any point of the world box [lo, hi] (corners (3,)) may project within margin "
+     "pixels of this camera's image (it needs an image size): False only when none can, as "
+     "ColorAccumulator skips tiles; True for lenses that see 180 degrees or more and for "
+     "parallel projections. For tiling a cloud yourself (camproj.dask's chunks)."},
     {"depth_to_points", (PyCFunction)(void (*)(void))cpy_camera_depth_to_points, METH_VARARGS | METH_KEYWORDS,
      "depth_to_points(depth, color=None, *, measure='z', frame='world', units_per_metre=0, "
      "empty_value=0, dtype=None, max_iterations=None, tolerance=None, ctx=None)\n--\n\n"

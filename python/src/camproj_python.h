@@ -219,6 +219,7 @@ int cpy_rig_init(PyObject *module);
 int cpy_posed_images_init(PyObject *module);
 /* ColorAccumulator and ColorViewsResult (color_accumulator.c), added to the module. */
 int cpy_color_accumulator_init(PyObject *module);
+PyObject *cpy_camera_may_see_box(PyObject *self, PyObject *args, PyObject *kw);
 int cpy_images_init_types(PyObject *module);
 /* Map options from keyword values (R, new_K, projection); `storage` holds what they point to. */
 typedef struct cpy_map_storage {

@@ -350,6 +350,24 @@ static PyObject *accumulator_exit(PyObject *self, PyObject *args)
     return accumulator_close(self, NULL);
 }
 
+PyObject *cpy_camera_may_see_box(PyObject *self, PyObject *args, PyObject *kw)
+{
+    static char *names[] = {"lo", "hi", "margin", NULL};
+    PyObject *lo_obj, *hi_obj;
+    double margin = 0.0;
+    if (!PyArg_ParseTupleAndKeywords(args, kw, "OO|d:may_see_box", names, &lo_obj, &hi_obj,
+                                     &margin))
+        return NULL;
+    camproj_vec3 lo, hi;
+    if (cpy_matrix(lo_obj, "lo", 3, 0, &lo.x) < 0 || cpy_matrix(hi_obj, "hi", 3, 0, &hi.x) < 0)
+        return NULL;
+    bool may = false;
+    camproj_status s = camproj_camera_may_see_box(&((cpy_camera *)self)->cam, lo, hi, margin, &may);
+    if (s != CAMPROJ_OK)
+        return cpy_raise(s);
+    return PyBool_FromLong(may);
+}
+
 static PyMethodDef accumulator_methods[] = {
     {"add_view", (PyCFunction)(void (*)(void))accumulator_add_view, METH_VARARGS | METH_KEYWORDS,
      "add_view(view_index, camera, image, depth=None)\n--\n\n"

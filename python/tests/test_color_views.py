@@ -131,3 +131,22 @@ def test_errors(cpu):
     frontal.add_view(3, cams[1], images[1])
     assert set(np.unique(frontal.result().views)) <= {3, 2**32 - 1}
     acc.close()
+
+
+def test_cameras_pickle_and_see_boxes():
+    import pickle
+
+    pts, cams, images = scene(n=1000, views=2)
+    fish = camproj.Camera.fisheye(np.array([[300.0, 0, 320], [0, 300, 240], [0, 0, 1]]),
+                                  [0.05, -0.01, 0.0, 0.0], size=(640, 480))
+    for cam in (cams[0], fish):
+        back = pickle.loads(pickle.dumps(cam))
+        assert back == cam and back.size == cam.size and back.distortion == cam.distortion
+    with pytest.raises(ValueError, match="pickled camera"):
+        camproj.Camera._from_state(b"short")
+    # Camera 0 looks down at (10, 20) from 20 m: a box under it is seen, one 60 m away not.
+    assert cams[0].may_see_box([8, 18, 0], [12, 22, 1])
+    assert not cams[0].may_see_box([70, 18, 0], [75, 22, 1])
+    assert cams[0].may_see_box([-np.inf] * 3, [np.inf] * 3)
+    with pytest.raises(camproj.InvalidArgumentError):
+        cams[0].may_see_box([1, 1, 1], [0, 0, 0])

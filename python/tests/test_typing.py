@@ -52,6 +52,11 @@ def test_mypy_strict_passes(tmp_path):
         files.append(str(path))
     package_dir = os.path.dirname(os.path.dirname(camproj.__file__))
     env = dict(os.environ, MYPYPATH=package_dir)
-    result = subprocess.run(["mypy", "--strict", "--no-incremental", "--cache-dir", str(tmp_path / "cache"),
-                             *files], capture_output=True, text=True, env=env, cwd=tmp_path)
+    # Dask's packages import their public names without re-exporting them (no __all__), which
+    # --strict refuses for every use of dask.array; their own names are what they document.
+    config = tmp_path / "mypy.ini"
+    config.write_text("[mypy]\n\n[mypy-dask.*]\nimplicit_reexport = True\n")
+    result = subprocess.run(["mypy", "--strict", "--config-file", str(config), "--no-incremental",
+                             "--cache-dir", str(tmp_path / "cache"), *files],
+                            capture_output=True, text=True, env=env, cwd=tmp_path)
     assert result.returncode == 0, result.stdout + result.stderr

@@ -60,6 +60,7 @@ def use_everything(backend: str = "cpu") -> int:
         assert acc.stats()["views"] == 2 and acc.result().views.shape == (100,)
     assert camproj.colorize_views(points, [cam], [image], threads=2).status.shape == (100,)
     assert "mean" in camproj.VIEW_CHOICES
+    assert cam.may_see_box([-1.0, -1.0, 2.0], [1.0, 1.0, 3.0], margin=2.0)
     calls += 24
     cam.to_opencv(), cam.projection_matrix(), cam.optimal_new_K(0.5), fish.balanced_new_K(0.5)
     cam.distort_normalized([0.1, 0.1]), cam.undistort_normalized([0.1, 0.1]), cam.valid_domain()

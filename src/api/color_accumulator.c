@@ -31,7 +31,7 @@ enum { CP_BATCH = 1 << 20 };
 
 typedef struct cp_tile {
     double lo[3], hi[3]; /* the bounding box of its finite points */
-    bool has_points; /* a finite point */
+    bool has_points;     /* a finite point */
 } cp_tile;
 
 struct camproj_color_accumulator {
@@ -418,13 +418,13 @@ static camproj_status render_view_depth(camproj_color_accumulator *a, const cp_v
     for (size_t k0 = 0; k0 < p->kept_count && s == CAMPROJ_OK;) {
         const size_t k1 = batch_end(a, p, k0);
         if (k0 > 0 && !part && !(part = malloc(pixels * sizeof *part)))
-            return cp_error(CAMPROJ_ERROR_OUT_OF_MEMORY, "cannot allocate a %zux%zu depth image",
-                            w, h);
+            return cp_error(CAMPROJ_ERROR_OUT_OF_MEMORY, "cannot allocate a %zux%zu depth image", w,
+                            h);
         const camproj_input_view in = batch_points(a, p, k0, k1);
         camproj_depth_outputs outs;
         memset(&outs, 0, sizeof outs);
         outs.depth = (camproj_image_view){k0 == 0 ? depth : part, (uint32_t)w, (uint32_t)h,
-                                          w * sizeof(float), 1, CAMPROJ_PIXEL_F32};
+                                          w * sizeof(float),      1,           CAMPROJ_PIXEL_F32};
         s = camproj_render_depth(a->ctx, camera, &in, &o, &outs, NULL);
         if (s == CAMPROJ_OK && k0 > 0)
             for (size_t q = 0; q < pixels; q++)
@@ -434,6 +434,27 @@ static camproj_status render_view_depth(camproj_color_accumulator *a, const cp_v
     }
     free(part);
     return s;
+}
+
+camproj_status camproj_camera_may_see_box(const camproj_camera *camera, camproj_vec3 lo,
+                                          camproj_vec3 hi, double margin, bool *out)
+{
+    CP_CHECK_NOT_NULL(camera, "camera");
+    CP_CHECK_NOT_NULL(out, "out");
+    CP_TRY(camproj_camera_validate(camera));
+    if (camera->image_width == 0)
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "camera has no image size");
+    if (!(isfinite(margin) && margin >= 0.0))
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "margin must be finite and >= 0, not %g",
+                        margin);
+    if (!(lo.x <= hi.x && lo.y <= hi.y && lo.z <= hi.z))
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
+                        "lo (%g, %g, %g) is not below hi (%g, %g, %g)", lo.x, lo.y, lo.z, hi.x,
+                        hi.y, hi.z);
+    const cp_view_cone cone = cp_view_cone_of(camera, margin);
+    const double l[3] = {lo.x, lo.y, lo.z}, h[3] = {hi.x, hi.y, hi.z};
+    *out = cp_view_cone_meets_box(&cone, l, h);
+    return CAMPROJ_OK;
 }
 
 static camproj_status check_view(const camproj_color_accumulator *a, const camproj_camera *camera,
@@ -490,8 +511,7 @@ static camproj_status add_view_checked(camproj_color_accumulator *a, uint32_t in
         return cp_error(CAMPROJ_ERROR_OUT_OF_MEMORY, "cannot allocate the list of tiles");
     }
     for (size_t t = 0; t < a->tile_count; t++)
-        if (a->tiles[t].has_points &&
-            cp_view_cone_meets_box(&cone, a->tiles[t].lo, a->tiles[t].hi))
+        if (a->tiles[t].has_points && cp_view_cone_meets_box(&cone, a->tiles[t].lo, a->tiles[t].hi))
             kept[kept_count++] = t;
 
     cp_view_pass p;

@@ -114,18 +114,19 @@ bool cp_view_cone_meets_box(const cp_view_cone *cone, const double lo[3], const 
     const double radius = 0.5 * sqrt(r2) * (1.0 + 1e-9) + 1e-12 * scale;
     double c[3], d2 = 0.0;
     for (int r = 0; r < 3; r++) {
-        c[r] = e->R.m[r][0] * centre[0] + e->R.m[r][1] * centre[1] + e->R.m[r][2] * centre[2] +
-               t[r];
+        c[r] =
+            e->R.m[r][0] * centre[0] + e->R.m[r][1] * centre[1] + e->R.m[r][2] * centre[2] + t[r];
         d2 += c[r] * c[r];
     }
     const double d = sqrt(d2);
-    /* The camera centre inside the sphere (or any NaN on the way): it may see anything. */
-    if (!(d > radius))
-        return true;
-    const double off_axis = acos(fmin(1.0, fmax(-1.0, c[2] / d)));
-    const double spread = asin(fmin(1.0, radius / d));
-    if (off_axis - spread > cone->half_angle)
-        return false;
+    /* The cone, unless the camera centre lies inside the sphere (or a NaN came on the way:
+     * then nothing is ruled out here). */
+    if (d > radius) {
+        const double off_axis = acos(fmin(1.0, fmax(-1.0, c[2] / d)));
+        const double spread = asin(fmin(1.0, radius / d));
+        if (off_axis - spread > cone->half_angle)
+            return false;
+    }
     /* A plane n . X_c = 0, in the world frame w . X + n . t = 0 with w = R^T n: the box is
      * outside when its corner of the smallest w . X is. */
     for (int p = 0; p < 4; p++) {

@@ -32,8 +32,10 @@ libgstreamer1.0-dev libgstreamer-plugins-base1.0-dev"
 # (tests/open3d/test_open3d.py) and of the benchmark against project_to_depth_image; the
 # Python suite's numpy, OpenCV (cv2) and pytest for that python3, venv, pip and setuptools
 # for its wheel check, and mypy for its typing check (python/tests); gst-launch-1.0 and the
-# plugins that decode the sample video and photographs for the element's tests (gst/tests).
+# plugins that decode the sample video and photographs for the element's tests (gst/tests);
+# Dask and its distributed scheduler for camproj.dask's tests (python/tests/test_dask.py).
 # shellcheck disable=SC2034
 CAMPROJ_CHECK_PACKAGES="clang-14 libomp-14-dev python3-open3d python3-numpy python3-opencv python3-pytest \
 python3-venv python3-pip python3-setuptools mypy \
-gstreamer1.0-tools gstreamer1.0-plugins-base gstreamer1.0-plugins-good gstreamer1.0-libav"
+gstreamer1.0-tools gstreamer1.0-plugins-base gstreamer1.0-plugins-good gstreamer1.0-libav \
+python3-dask python3-distributed"
