@@ -20,7 +20,7 @@ import re
 # The areas, in order: a title and the cases (by their start) it holds.
 AREAS = [
     ("Projection and points", ("projection", "undistortion ", "jacobian")),
-    ("Depth images, colours and clouds", ("depth image", "rig of", "colour sampling", "visibility",
+    ("Depth images, colours and clouds", ("depth image", "rig of", "colour sampling", "colour from", "visibility",
                                           "depth to cloud")),
     ("Maps, remap and undistorters", ("undistort map", "remap", "undistorter", "undistort ")),
     ("Lens models", ("wide-angle",)),
