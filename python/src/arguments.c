@@ -1,7 +1,19 @@
-/* Arguments every call parses: a name among choices, and `out=` tuples of arrays. */
+/* Arguments every call parses: a name among choices, optional numbers, and `out=` tuples
+ * of arrays. */
 #include <string.h>
 
 #include "camproj_python.h"
+
+int cpy_optional_double(PyObject *value, double *out)
+{
+    if (value == Py_None)
+        return 0;
+    double v = PyFloat_AsDouble(value);
+    if (v == -1.0 && PyErr_Occurred())
+        return -1;
+    *out = v;
+    return 0;
+}
 
 int cpy_parse_choice(PyObject *value, const char *arg, const char *const *names, int fallback)
 {

@@ -50,6 +50,10 @@ void cpy_counts_add(camproj_point_counts *sum, const camproj_point_counts *c);
 /* ---- arguments.c ---- */
 /* Parses a name among `names` (NULL-terminated) for argument `arg`; -1 with ValueError. */
 int cpy_parse_choice(PyObject *value, const char *arg, const char *const *names, int fallback);
+/* A float option as given, or `*out` untouched when None: the library refuses what is
+ * outside its range (naming the value), so no value is ever replaced by a default.
+ * -1 with TypeError. */
+int cpy_optional_double(PyObject *value, double *out);
 /* A file format's value: None or "auto" 0 (AUTO), names[i] i + 1 (the format lists'
  * order, names.c); -1 with ValueError naming the argument `format`. */
 int cpy_parse_format(PyObject *value, const char *const *names);

@@ -25,17 +25,6 @@ typedef struct cpy_accumulator {
 
 static PyTypeObject *accumulator_type, *result_type;
 
-static int optional_double(PyObject *value, double *out)
-{
-    if (value == Py_None)
-        return 0;
-    double v = PyFloat_AsDouble(value);
-    if (v == -1.0 && PyErr_Occurred())
-        return -1;
-    *out = v;
-    return 0;
-}
-
 static void free_now(cpy_accumulator *a)
 {
     if (a->acc) {
@@ -100,8 +89,8 @@ static int accumulator_init(PyObject *self, PyObject *args, PyObject *kw)
     int b = cpy_parse_choice(border, "border", cpy_border_names.names, 0);
     int m = cpy_parse_choice(measure, "measure", cpy_depth_measure_names.names, 0);
     if (ch < 0 || i < 0 || b < 0 || m < 0 ||
-        optional_double(tolerance, &o.visibility.tolerance) < 0 ||
-        optional_double(relative, &o.visibility.relative_tolerance) < 0)
+        cpy_optional_double(tolerance, &o.visibility.tolerance) < 0 ||
+        cpy_optional_double(relative, &o.visibility.relative_tolerance) < 0)
         return -1;
     o.choice = (camproj_view_choice)ch;
     o.sampling.interpolation = (camproj_interpolation)i;

@@ -19,19 +19,6 @@ static int whole_points(PyObject *obj, cpy_array *a, void **packed, camproj_inpu
     return cpy_array_whole_view(a, packed, view);
 }
 
-/* A float option as given, or untouched when None: the library refuses what is outside its
- * range (naming the value), so no value is ever replaced by a default. */
-static int optional_double(PyObject *value, double *out)
-{
-    if (value == Py_None)
-        return 0;
-    double v = PyFloat_AsDouble(value);
-    if (v == -1.0 && PyErr_Occurred())
-        return -1;
-    *out = v;
-    return 0;
-}
-
 /* The occlusion options both calls share. */
 static int visibility_options(PyObject *measure, PyObject *tolerance, PyObject *relative,
                               unsigned radius, camproj_visibility_options *o)
@@ -42,8 +29,8 @@ static int visibility_options(PyObject *measure, PyObject *tolerance, PyObject *
         return -1;
     o->depth.measure = (camproj_depth_measure)m;
     o->depth.splat_radius = radius;
-    if (optional_double(tolerance, &o->tolerance) < 0 ||
-        optional_double(relative, &o->relative_tolerance) < 0)
+    if (cpy_optional_double(tolerance, &o->tolerance) < 0 ||
+        cpy_optional_double(relative, &o->relative_tolerance) < 0)
         return -1;
     return 0;
 }

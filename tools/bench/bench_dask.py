@@ -18,14 +18,13 @@ time per task of 2,000 tasks that do nothing, run on the same cluster.
 """
 import argparse
 import json
-import os
 import sys
-import time
 
 import numpy as np
 
 import camproj
 import camproj.dask as cdask
+from camproj.bench import best_seconds
 import dask
 import dask.array as da
 import distributed
@@ -56,12 +55,7 @@ def scene(n, views):
 
 
 def fastest(fn, rounds=3):
-    best = float("inf")
-    for _ in range(rounds):
-        t = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - t)
-    return best
+    return best_seconds(fn, rounds)
 
 
 def main():
