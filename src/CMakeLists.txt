@@ -198,3 +198,12 @@ set_source_files_properties(cpu/cpu_map_rows.c cpu/cpu_remap.c cpu/cpu_remap_row
                             cpu/cpu_solve_simd.c host/cloud_rows.c host/compact_map.c
                             PROPERTIES COMPILE_OPTIONS
                             "-fno-trapping-math;-fno-math-errno;-ffp-contract=off;$<$<C_COMPILER_ID:Clang>:-Wno-pass-failed>")
+# The fuzz targets read files: no path of theirs reaches the SIMD loops of projection, maps
+# and remap, whose many unrolled variants take clang minutes under AddressSanitizer (the
+# remap rows alone 170 s, 24 s without). They are built uninstrumented there, so the fuzz
+# build is not CI's longest stage; every other build instruments them.
+if(CAMPROJ_FUZZ)
+  set_property(SOURCE cpu/cpu_map_rows.c cpu/cpu_remap_rows.c cpu/cpu_remap_avx2.c
+               cpu/cpu_project_simd.c cpu/cpu_solve_simd.c APPEND PROPERTY COMPILE_OPTIONS
+               -fno-sanitize=address,undefined,fuzzer-no-link)
+endif()

@@ -370,7 +370,7 @@ START_TEST(every_choice_matches_each_view_alone)
         ck_assert_uint_eq(st.tiles_tested + st.tiles_skipped, VIEWS * tile_count);
         camproj_color_accumulator_destroy(acc);
         result_free(&got);
-        if (tiles == 0) {
+        if (tiles == 0 && choice == CAMPROJ_CHOICE_NEAREST) { /* the same for every choice */
             /* Each ordinary view tests the tiles its image sees and few more: at most half as
              * many again as hold a point inside its image (the sides of the frustum cut
              * tiles diagonally). The fisheye, whose rays reach 90 degrees, and the wide-angle

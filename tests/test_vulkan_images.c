@@ -77,6 +77,14 @@ static void gpu_remap_case(camproj_context *gpu, camproj_context *cpu, test_rng 
     free(src), free(map), free(mx), free(my), free(g), free(c);
 }
 
+/* An odd frame: 1921 x 1081 in the plain build; under the sanitizers, whose CPU reference is
+ * 3-5x slower, 321 x 181, which breaks the same pixel groups and workgroup rows. */
+#ifdef CAMPROJ_TEST_SANITIZED
+enum { ODD_W = 321, ODD_H = 181 };
+#else
+enum { ODD_W = 1921, ODD_H = 1081 };
+#endif
+
 START_TEST(remap_matches_cpu)
 {
     camproj_context *gpu = vulkan_context();
@@ -95,8 +103,8 @@ START_TEST(remap_matches_cpu)
     gpu_remap_case(gpu, cpu, &rng, CAMPROJ_PIXEL_U8, 1, 1, 0, false, 1, 1, 1, 1);
     gpu_remap_case(gpu, cpu, &rng, CAMPROJ_PIXEL_U8, 3, 2, 2, true, 3, 7, 7, 3);
     gpu_remap_case(gpu, cpu, &rng, CAMPROJ_PIXEL_U16, 3, 1, 1, false, 5, 5, 3, 7);
-    gpu_remap_case(gpu, cpu, &rng, CAMPROJ_PIXEL_U8, 3, 1, 0, false, 1921, 1081, 1921, 1081);
-    gpu_remap_case(gpu, cpu, &rng, CAMPROJ_PIXEL_U8, 1, 2, 2, true, 1081, 1921, 1081, 1921);
+    gpu_remap_case(gpu, cpu, &rng, CAMPROJ_PIXEL_U8, 3, 1, 0, false, ODD_W, ODD_H, ODD_W, ODD_H);
+    gpu_remap_case(gpu, cpu, &rng, CAMPROJ_PIXEL_U8, 1, 2, 2, true, ODD_H, ODD_W, ODD_H, ODD_W);
     /* Bad input is refused on this backend as on the CPU (one validation for both), with
      * nothing written. */
     uint8_t src[4 * 4], dst[4 * 4];
@@ -137,7 +145,7 @@ START_TEST(remap_other_source_matches_cpu)
             for (int interp = 0; interp < 3; interp++)
                 gpu_remap_case(gpu, cpu, &rng, types[ti], channels[ci], interp,
                                (ti + ci + interp) % 3, interp == 1, 37, 23, 29, 31);
-    gpu_remap_case(gpu, cpu, &rng, CAMPROJ_PIXEL_U8, 3, 1, 0, false, 1921, 1081, 1921, 1081);
+    gpu_remap_case(gpu, cpu, &rng, CAMPROJ_PIXEL_U8, 3, 1, 0, false, ODD_W, ODD_H, ODD_W, ODD_H);
     camproj_camera cam = undistort_camera(0, 640, 480);
     undistorter_case p = undistorter_case_default();
     gpu_undistorter_case(gpu, cpu, &rng, &cam, &p);

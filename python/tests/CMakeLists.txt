@@ -11,7 +11,10 @@ if(CAMPROJ_SANITIZE)
   execute_process(COMMAND ${CMAKE_C_COMPILER} -print-file-name=libasan.so
                   OUTPUT_VARIABLE CAMPROJ_LIBASAN OUTPUT_STRIP_TRAILING_WHITESPACE)
   list(APPEND CAMPROJ_PYTHON_TEST_ENV LD_PRELOAD=${CAMPROJ_LIBASAN}
-       ASAN_OPTIONS=detect_leaks=0:verify_asan_link_order=0)
+       ASAN_OPTIONS=detect_leaks=0:verify_asan_link_order=0
+       # camproj.dask's suite adds no C path of its own (its workers call what
+       # test_color_views calls), only processes: it runs in the release build.
+       CAMPROJ_TEST_SANITIZED=1)
 endif()
 add_test(NAME python
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/run_pytest.py

@@ -4,7 +4,8 @@ single-machine API for three chunkings, photographs read on the workers from the
 and the same result when a worker process is killed in the middle of a run (its nanny
 starts it again, Dask runs its tasks again). Needs python3-dask and python3-distributed;
 without them the suite skips, unless CAMPROJ_TEST_REQUIRE_DASK=1 (CI) makes that a
-failure."""
+failure. Not in the sanitizer build (CAMPROJ_TEST_SANITIZED=1): its worker processes run
+the calls test_color_views makes there, and would only add minutes of start-up."""
 import os
 import signal
 import time
@@ -14,6 +15,8 @@ import pytest
 
 import camproj
 
+if os.environ.get("CAMPROJ_TEST_SANITIZED") == "1":
+    pytest.skip("camproj.dask's suite runs in the release build", allow_module_level=True)
 if os.environ.get("CAMPROJ_TEST_REQUIRE_DASK") == "1":
     import dask
     import dask.array as da
