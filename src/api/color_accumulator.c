@@ -43,6 +43,7 @@ struct camproj_color_accumulator {
     size_t pixel_bytes;
     camproj_color_accumulator_options options;
     size_t tile_points, tile_count;
+    size_t tiles_with_points; /* those with a finite point: the ones a view may test */
     cp_tile *tiles;
     pthread_mutex_t *locks; /* one per tile: views add and merge tile by tile */
     /* Per point. */
@@ -164,6 +165,8 @@ static camproj_status create_checked(camproj_color_accumulator *a, const camproj
 #pragma omp parallel for num_threads(team) schedule(static)
     for (long long t = 0; t < tiles; t++)
         tile_bounds(a, (size_t)t, a->flags);
+    for (size_t t = 0; t < a->tile_count; t++)
+        a->tiles_with_points += a->tiles[t].has_points;
     return CAMPROJ_OK;
 }
 
@@ -554,7 +557,7 @@ static camproj_status add_view_checked(camproj_color_accumulator *a, uint32_t in
     } else if (occlusion) {
         p.sampling.depth = depth;
     }
-    size_t added = 0, points = 0, with_points = 0;
+    size_t added = 0, points = 0;
     for (size_t k0 = 0; k0 < kept_count && s == CAMPROJ_OK;) {
         const size_t k1 = batch_end(a, &p, k0);
         s = add_batch(a, &p, k0, k1);
@@ -562,14 +565,12 @@ static camproj_status add_view_checked(camproj_color_accumulator *a, uint32_t in
         for (; k0 < k1; k0++)
             points += tile_size(a, kept[k0]);
     }
-    for (size_t t = 0; t < a->tile_count; t++)
-        with_points += a->tiles[t].has_points;
     if (s != CAMPROJ_OK && added == 0) {
         release_view(a, index);
     } else {
         pthread_mutex_lock(&a->views_lock);
         a->stats.tiles_tested += kept_count;
-        a->stats.tiles_skipped += with_points - kept_count;
+        a->stats.tiles_skipped += a->tiles_with_points - kept_count;
         a->stats.points_tested += points;
         pthread_mutex_unlock(&a->views_lock);
     }
