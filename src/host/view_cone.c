@@ -41,7 +41,7 @@ static bool border_ray(const camproj_camera *camera, double u, double v, double 
 
 cp_view_cone cp_view_cone_of(const camproj_camera *camera, double margin)
 {
-    cp_view_cone cone = {false, CP_PI, {{0}}, camera->extrinsics};
+    cp_view_cone cone = {false, CP_PI, -1.0, 0.0, {{0}}, camera->extrinsics};
     if (camera->model != CAMPROJ_CAMERA_PERSPECTIVE ||
         cp_lens_takes_ray((cp_uint)camera->distortion.model) || camera->image_width == 0)
         return cone;
@@ -84,6 +84,7 @@ cp_view_cone cp_view_cone_of(const camproj_camera *camera, double margin)
         return cone;
     cone.bounded = true;
     cone.half_angle = half_angle;
+    cone.cos_half = cos(half_angle), cone.sin_half = sin(half_angle);
     /* x <= x1 z, x >= x0 z, y <= y1 z, y >= y0 z, each widened by the longest step. */
     const double x0 = lo[0] - longest_step - 1e-9, x1 = hi[0] + longest_step + 1e-9;
     const double y0 = lo[1] - longest_step - 1e-9, y1 = hi[1] + longest_step + 1e-9;
@@ -122,9 +123,12 @@ bool cp_view_cone_meets_box(const cp_view_cone *cone, const double lo[3], const 
     /* The cone, unless the camera centre lies inside the sphere (or a NaN came on the way:
      * then nothing is ruled out here). */
     if (d > radius) {
-        const double off_axis = acos(fmin(1.0, fmax(-1.0, c[2] / d)));
-        const double spread = asin(fmin(1.0, radius / d));
-        if (off_axis - spread > cone->half_angle)
+        /* Outside when the angle off the axis exceeds the half angle plus the sphere's
+         * angular radius s (below pi): in cosines, c_z / d < cos(half + s), which takes no
+         * inverse trigonometry per box; the slack covers the rounding of both sides. */
+        const double sin_s = radius / d, cos_s = sqrt(fmax(0.0, 1.0 - sin_s * sin_s));
+        const double cos_sum = cone->cos_half * cos_s - cone->sin_half * sin_s;
+        if (c[2] / d < cos_sum - 1e-12)
             return false;
     }
     /* A plane n . X_c = 0, in the world frame w . X + n . t = 0 with w = R^T n: the box is

@@ -16,6 +16,7 @@ typedef struct cp_view_cone {
      * or more, a border outside the lens's domain). */
     bool bounded;
     double half_angle; /* radians, below pi / 2 where bounded */
+    double cos_half, sin_half; /* of half_angle: the box test compares cosines */
     /* Unit normals (camera frame) of the side planes: a point with n . X_c > 0 for one of
      * them is outside. */
     double planes[4][3];

@@ -147,6 +147,24 @@ void cp_host_zbuffer_resolve(camproj_context *ctx, const cp_zbuffer *zb, const c
 {
     const size_t w = zb->width, h = zb->height;
     const int team = cp_host_team(ctx, w * h, CP_HOST_PARALLEL_MIN);
+    if (!zb->keys && !r->u16 && !index->data && !hits->data) {
+        /* The common case, float depths only: a loop without branches, which vectorises;
+         * the general one below costs several times as much per pixel, and a view that
+         * sees a few points of a large image pays it for every pixel. */
+        const float empty = r->empty_f32;
+#pragma omp parallel for num_threads(team) schedule(static)
+        for (size_t y = 0; y < h; y++) {
+            unsigned char *drow = cp_image_row(depth, y); /* maybe not 4-aligned */
+            const uint32_t *zrow = zb->depths + y * w;
+            for (size_t x = 0; x < w; x++) {
+                const uint32_t bits = zrow[x];
+                const float v = cp_zbuffer_depth((uint64_t)bits << 32);
+                const float out = bits == UINT32_MAX ? empty : v;
+                memcpy(drow + 4 * x, &out, sizeof out);
+            }
+        }
+        return;
+    }
 #pragma omp parallel for num_threads(team) schedule(static)
     for (size_t y = 0; y < h; y++) {
         unsigned char *drow = cp_image_row(depth, y);
@@ -176,13 +194,12 @@ camproj_status cp_host_zbuffer_render(camproj_context *ctx, const cp_project_job
                                       const cp_zbuffer *zb, const cp_pixel_chunk *c,
                                       cp_counts counts)
 {
+    /* Empty is every bit set, in either width. */
     const size_t pixels = zb->width * zb->height;
-    for (size_t p = 0; p < pixels; p++) {
-        if (zb->keys)
-            zb->keys[p] = CP_ZBUFFER_EMPTY;
-        else
-            zb->depths[p] = UINT32_MAX;
-    }
+    if (zb->keys)
+        memset(zb->keys, 0xff, pixels * sizeof *zb->keys);
+    else
+        memset(zb->depths, 0xff, pixels * sizeof *zb->depths);
     cp_zbuffer_bins bins;
     CP_TRY(cp_zbuffer_bins_init(&bins, zb, ctx->num_threads));
     const cp_vec3 centre = cp_camera_centre(&base->camera);
