@@ -61,10 +61,9 @@ awk 'BEGIN { for (y = -100; y <= 350; y++) for (x = -100; x <= 500; x++) printf 
 echo
 echo "the board's plane coloured from all $view photographs with their poses (each point from the"
 echo "nearest view that sees it):"
-set --
-for image in $images; do set -- "$@" "$data/$image"; done
-"$camproj" colorize --calib "$calib" --views all --points "$out/cloud/plane.txt" \
-    -o "$out/cloud/coloured_views.ply" "$@" 2>&1 | sed 's/^camproj /  /'
+# The photographs named by OpenCV's image list, in its folder.
+"$camproj" colorize --calib "$calib" --views all --image-list "$data/calibration.yml" \
+    --points "$out/cloud/plane.txt" -o "$out/cloud/coloured_views.ply" 2>&1 | sed 's/^camproj /  /'
 echo
 echo "what the calibration means:"
 "$camproj" inspect --calib "$calib" -o "$out/report.png" 2>&1 | sed 's/^camproj /  /'

@@ -20,6 +20,9 @@
 //   cli_check on-plane PLY TOL                every point of a cloud lies on z = 0 within TOL
 //   cli_check raw IMAGE OUT                   an image's pixels, row-major, as they are
 //                                             (for readers without TIFF: the Open3D test)
+//   cli_check rig-of-views CALIB OUT V...     a rig file (camproj_rig_write, by OUT's
+//                                             extension) whose cameras are the views V...
+//                                             of CALIB, posed in the board's frame
 #include <camproj/camproj.h>
 
 #include <opencv2/calib3d.hpp>
@@ -247,6 +250,33 @@ int same_calibration(const std::string &a_path, const std::string &b_path, bool 
     camproj_calibration_clear(&a);
     camproj_calibration_clear(&b);
     return ok ? 0 : 1;
+}
+
+int rig_of_views(const std::string &calib, const std::string &out,
+                 const std::vector<size_t> &views)
+{
+    camproj_calibration cal = camproj_calibration_empty();
+    if (camproj_calibration_read(calib.c_str(), CAMPROJ_CALIBRATION_AUTO, &cal) != CAMPROJ_OK) {
+        std::fprintf(stderr, "%s\n", camproj_last_error_message());
+        return 1;
+    }
+    camproj_rig rig = {};
+    camproj_status s = CAMPROJ_OK;
+    for (size_t k = 0; k < views.size() && s == CAMPROJ_OK && k < CAMPROJ_RIG_MAX_CAMERAS; k++) {
+        camproj_camera camera;
+        s = camproj_calibration_get_camera(&cal, views[k], &camera);
+        camproj_rig_camera &c = rig.cameras[rig.camera_count++];
+        c.intrinsics = camera.intrinsics;
+        c.distortion = camera.distortion;
+        c.image_width = camera.image_width, c.image_height = camera.image_height;
+        c.from_rig = camera.extrinsics; // the board's frame is the rig's
+    }
+    if (s == CAMPROJ_OK)
+        s = camproj_rig_write(&rig, out.c_str(), CAMPROJ_RIG_AUTO);
+    camproj_calibration_clear(&cal);
+    if (s != CAMPROJ_OK)
+        std::fprintf(stderr, "%s\n", camproj_last_error_message());
+    return s == CAMPROJ_OK ? 0 : 1;
 }
 
 int view_pose(const std::string &calib, int view)
@@ -513,6 +543,12 @@ int main(int argc, char **argv)
         return chosen_views(argv[2], unsigned(std::atoi(argv[3])), unsigned(std::atoi(argv[4])));
     if (cmd == "raw" && argc == 4)
         return raw(argv[2], argv[3]);
+    if (cmd == "rig-of-views" && argc >= 5) {
+        std::vector<size_t> views;
+        for (int k = 4; k < argc; k++)
+            views.push_back(size_t(std::atoi(argv[k])));
+        return rig_of_views(argv[2], argv[3], views);
+    }
     if (cmd == "on-plane" && argc == 4)
         return on_plane(argv[2], std::atof(argv[3]));
     std::fprintf(stderr, "usage: see the top of tests/cli/cli_check.cpp\n");

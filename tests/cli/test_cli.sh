@@ -430,11 +430,42 @@ project)
         --points plane.txt -o colmap.ply
     ok "$CLI_CHECK" board-colors colmap.ply 0.025 9 6
     ok "$CLI_CHECK" chosen-views colmap.ply 13 3
+    # The photographs named by OpenCV's image list (its folder theirs), each point from the
+    # view facing it most squarely (normals from the PLY), and a rig's cameras as the views
+    # (a Basalt calibration whose frame is the board's).
+    expect 0 "from 13 views (nearest" "$CAMPROJ" colorize --calib "$calib" --views all \
+        --image-list "$DATA/calibration.yml" --points plane.txt -o listed.ply --backend cpu
+    ok cmp listed.ply views.ply
+    { printf 'ply\nformat ascii 1.0\nelement vertex %d\n' "$(wc -l <plane.txt)"
+      printf 'property double %s\n' x y z nx ny nz
+      echo end_header
+      awk '{ print $1, $2, $3, 0, 0, -1 }' plane.txt; } >plane_normals.ply
+    expect 0 "from 13 views (frontal" "$CAMPROJ" colorize --calib "$calib" --views all \
+        --images "$DATA" --image-list "$DATA/calibration.yml" --choose frontal \
+        --points plane_normals.ply -o frontal.ply
+    ok "$CLI_CHECK" board-colors frontal.ply 0.025 9 6
+    ok "$CLI_CHECK" chosen-views frontal.ply 13 3
+    expect 1 "plane.txt: normals are read from a PLY file's nx, ny, nz" "$CAMPROJ" colorize \
+        --calib "$calib" --views all --image-list "$DATA/calibration.yml" --choose frontal \
+        --points plane.txt -o x.ply
+    ok "$CLI_CHECK" rig-of-views "$calib" board_rig.json 0 5 9
+    expect 0 "from 3 views (nearest" "$CAMPROJ" colorize --calib board_rig.json --views all \
+        --points plane.txt -o rig_views.ply "$1" "$6" "${10}"
+    ok "$CLI_CHECK" board-colors rig_views.ply 0.025 9 6
+    ok "$CLI_CHECK" chosen-views rig_views.ply 3 3
+    expect 1 "names no photographs (an \`images\` sequence): give --image-list" "$CAMPROJ" \
+        colorize --calib "$calib" --views all --images "$DATA" --points plane.txt -o x.ply
+    printf '%%YAML:1.0\nimages:\n  - left01.jpg\n' >short_list.yml
+    expect 1 "short_list.yml names 1 photographs, not one for view 1" "$CAMPROJ" colorize \
+        --calib "$calib" --views 0,1 --images "$DATA" --image-list short_list.yml \
+        --points plane.txt -o x.ply
+    expect 2 "not also from the command line" "$CAMPROJ" colorize --calib "$calib" --views 0 \
+        --image-list short_list.yml --points plane.txt -o x.ply "$1"
     expect 2 "--views names 13 views but 2 photographs follow" "$CAMPROJ" colorize --calib "$calib" \
         --views all --points plane.txt -o x.ply "$1" "$2"
     expect 2 "--colmap and --views are two sources of views" "$CAMPROJ" colorize --colmap board_sparse \
         --images "$DATA" --views all --points plane.txt -o x.ply
-    expect 2 "--choose and --images are for many views" "$CAMPROJ" colorize --calib "$calib" --view 0 \
+    expect 2 "--choose, --images and --image-list are for many views" "$CAMPROJ" colorize --calib "$calib" --view 0 \
         --points plane.txt --image "$DATA/left01.jpg" -o x.ply --choose mean
     expect 1 "left99.jpg" "$CAMPROJ" colorize --calib "$calib" --views 0 --points plane.txt -o x.ply \
         "$DATA/left99.jpg"

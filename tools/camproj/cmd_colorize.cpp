@@ -2,6 +2,7 @@
 // posed photographs (each point from the view that sees it best), occlusion-aware.
 #include <camproj/camproj.h>
 
+#include <opencv2/core/persistence.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include <unistd.h>
@@ -23,9 +24,9 @@ const char *kUsage =
     "usage: camproj colorize --calib FILE [--view N | --rvec X,Y,Z --tvec X,Y,Z]\n"
     "                        --points CLOUD --image PHOTO -o COLOURED.ply [options]\n"
     "       camproj colorize --calib FILE --views all|N,M,... --points CLOUD -o COLOURED.ply\n"
-    "                        [--choose nearest|central|mean] [options] PHOTO...\n"
+    "                        [--choose RULE] [options] (PHOTO... | --images DIR [--image-list LIST])\n"
     "       camproj colorize --colmap SPARSE_DIR --images DIR --points CLOUD -o COLOURED.ply\n"
-    "                        [--choose nearest|central|mean] [options]\n"
+    "                        [--choose RULE] [options]\n"
     "options: [--interp nearest|linear|cubic] [--all] [--tolerance T] [--relative-tolerance R]\n"
     "         [--splat R] [--backend auto|cpu|vulkan]\n\n"
     "Colours each point of a cloud (world frame) with the photograph's pixel at its\n"
@@ -33,15 +34,23 @@ const char *kUsage =
     "coloured: the cloud is rendered into a depth image first, and a point whose depth is\n"
     "behind its pixel's by more than the tolerance is occluded. With many views\n"
     "(camproj_color_accumulator), each point takes its colour from the view that sees it\n"
-    "best; a terminal shows the progress over the views.\n\n"
+    "best; a terminal shows a progress bar over the views, with the tiles of the cloud each\n"
+    "one tested and skipped.\n\n"
     "  --view N, --rvec/--tvec  the camera's pose, as in `camproj project`\n"
-    "  --views all|N,M,...  the calibration's views (rows of extrinsic_parameters), their\n"
-    "                  photographs given in that order\n"
-    "  --colmap DIR    COLMAP's sparse text model: DIR/cameras.txt and DIR/images.txt, the\n"
-    "                  photographs named there read from --images DIR\n"
-    "  --choose        the view a point takes its colour from: nearest (the closest camera,\n"
-    "                  the default), central (the point nearest the image centre) or mean\n"
-    "                  (the mean of every view that sees it)\n"
+    "  --views all|N,M,...  the calibration's views: rows of an OpenCV file's\n"
+    "                  extrinsic_parameters, or the cameras of a rig (a Kalibr camchain or a\n"
+    "                  Basalt calibration, posed in the rig's frame, which is then the\n"
+    "                  cloud's); their photographs given in that order, or named by a list\n"
+    "  --images DIR    with --views: the photographs named by the calibration file's own\n"
+    "                  `images` list (as OpenCV's calibration sample's image list), or by\n"
+    "                  --image-list, read from DIR; with --colmap: those of images.txt\n"
+    "  --image-list LIST  OpenCV's image list (YAML or XML, an `images` sequence of names),\n"
+    "                  its row N the photograph of view N (default DIR: the list's folder)\n"
+    "  --colmap DIR    COLMAP's sparse text model: DIR/cameras.txt and DIR/images.txt\n"
+    "  --choose RULE   the view a point takes its colour from: nearest (the closest camera,\n"
+    "                  the default), central (the point nearest the image centre), mean\n"
+    "                  (the mean of every view that sees it) or frontal (the view whose ray\n"
+    "                  meets the surface most squarely; the cloud is a PLY with nx, ny, nz)\n"
     "  --points CLOUD  PLY (x/y/z properties) or text/CSV \"x y z\" per line\n"
     "  --image PHOTO   the photograph, of the calibration's image size\n"
     "  -o OUT.ply      binary PLY: x, y, z, red, green, blue, visible (1 coloured, 0 not:\n"
@@ -63,33 +72,122 @@ struct PosedPhoto {
     std::string path;
 };
 
-// The views of --views (rows of the calibration's extrinsic_parameters) with the
-// photographs given on the command line, in that order.
-std::vector<PosedPhoto> calibration_views(const cli::Calibration &cal, const std::string &which,
-                                          const std::vector<std::string> &photos)
+// The rows --views names among `count` ("all", or N,M,...).
+std::vector<size_t> view_rows(const std::string &which, size_t count)
 {
-    const camproj_calibration &c = cal.get();
     std::vector<size_t> rows;
     if (which == "all") {
-        for (size_t v = 0; v < c.view_count; v++)
+        for (size_t v = 0; v < count; v++)
             rows.push_back(v);
-    } else {
-        for (size_t pos = 0; pos <= which.size();) {
-            size_t end = which.find(',', pos);
-            if (end == std::string::npos)
-                end = which.size();
-            rows.push_back(size_t(cli::parse_integer(which.substr(pos, end - pos), "--views", 0,
-                                                     (long long)c.view_count - 1)));
-            pos = end + 1;
-        }
+        return rows;
     }
-    if (rows.empty())
-        throw cli::Failure(cal.path() + " has no views (extrinsic_parameters)");
-    if (photos.size() != rows.size())
-        throw cli::UsageError("--views names " + std::to_string(rows.size()) + " views but " +
-                              std::to_string(photos.size()) +
-                              " photographs follow: one per view, in order");
+    for (size_t pos = 0; pos <= which.size();) {
+        size_t end = which.find(',', pos);
+        if (end == std::string::npos)
+            end = which.size();
+        rows.push_back(size_t(
+            cli::parse_integer(which.substr(pos, end - pos), "--views", 0, (long long)count - 1)));
+        pos = end + 1;
+    }
+    return rows;
+}
+
+// The folder part of `path` ("." for none).
+std::string folder_of(const std::string &path)
+{
+    const size_t slash = path.rfind('/');
+    return slash == std::string::npos ? "." : slash == 0 ? "/" : path.substr(0, slash);
+}
+
+// The `images` sequence of an OpenCV image list (YAML or XML, as cv::FileStorage reads
+// it); empty when the file has none. `required`: a file that cannot be read is a Failure.
+std::vector<std::string> image_list(const std::string &path, bool required)
+{
+    std::vector<std::string> names;
+    try {
+        cv::FileStorage fs(path, cv::FileStorage::READ);
+        if (!fs.isOpened()) {
+            if (required)
+                throw cli::Failure(path + ": cannot read it as an OpenCV image list");
+            return names;
+        }
+        const cv::FileNode node = fs["images"];
+        if (node.isNone())
+            return names;
+        if (!node.isSeq())
+            throw cli::Failure(path + ": `images` is not a sequence of file names");
+        for (const cv::FileNode &item : node) {
+            if (!item.isString())
+                throw cli::Failure(path + ": `images` holds something that is not a file name");
+            names.push_back(item.string());
+        }
+    } catch (const cv::Exception &e) {
+        if (required)
+            throw cli::Failure(path + ": cannot read it as an OpenCV image list (" + e.msg + ")");
+        names.clear();
+    }
+    return names;
+}
+
+// The photographs of `rows`: those given on the command line, or those a list names
+// (--image-list, or the calibration file's own `images`) in --images DIR.
+std::vector<std::string> view_photos(const cli::Args &args, const std::string &calib,
+                                     const std::vector<size_t> &rows)
+{
+    if (!args.has("--images") && !args.has("--image-list")) {
+        const std::vector<std::string> &photos = args.positional();
+        if (photos.size() != rows.size())
+            throw cli::UsageError("--views names " + std::to_string(rows.size()) + " views but " +
+                                  std::to_string(photos.size()) +
+                                  " photographs follow: one per view, in order (or --images DIR)");
+        return photos;
+    }
+    if (!args.positional().empty())
+        throw cli::UsageError("the photographs come from a list (--images, --image-list), not "
+                              "also from the command line");
+    const std::string list = args.get("--image-list", calib);
+    const std::vector<std::string> names = image_list(list, args.has("--image-list"));
+    if (names.empty())
+        throw cli::Failure(list + " names no photographs (an `images` sequence)" +
+                           (args.has("--image-list") ? std::string()
+                                                     : ": give --image-list LIST or the photographs"));
+    const std::string dir = args.get("--images", folder_of(list));
+    std::vector<std::string> photos;
+    for (size_t row : rows) {
+        if (row >= names.size())
+            throw cli::Failure(list + " names " + std::to_string(names.size()) +
+                               " photographs, not one for view " + std::to_string(row));
+        photos.push_back(names[row][0] == '/' ? names[row] : dir + "/" + names[row]);
+    }
+    return photos;
+}
+
+// The views of --views with their photographs: rows of the calibration's
+// extrinsic_parameters, or the cameras of a rig.
+std::vector<PosedPhoto> calibration_views(const cli::Args &args, const std::string &calib)
+{
     std::vector<PosedPhoto> views;
+    if (cli::looks_like_rig(calib)) {
+        camproj_rig rig;
+        if (camproj_rig_read(calib.c_str(), CAMPROJ_RIG_AUTO, &rig) != CAMPROJ_OK)
+            throw cli::Failure(camproj_last_error_message());
+        const std::vector<size_t> rows = view_rows(args.get("--views"), rig.camera_count);
+        const std::vector<std::string> photos = view_photos(args, calib, rows);
+        for (size_t k = 0; k < rows.size(); k++) {
+            PosedPhoto p;
+            cli::check(camproj_rig_get_camera(&rig, rows[k], &p.camera),
+                       "camera " + std::to_string(rows[k]) + " of " + calib);
+            p.path = photos[k];
+            views.push_back(p);
+        }
+        return views;
+    }
+    cli::Calibration cal(calib);
+    const camproj_calibration &c = cal.get();
+    if (c.view_count == 0)
+        throw cli::Failure(cal.path() + " has no views (extrinsic_parameters)");
+    const std::vector<size_t> rows = view_rows(args.get("--views"), c.view_count);
+    const std::vector<std::string> photos = view_photos(args, calib, rows);
     for (size_t k = 0; k < rows.size(); k++) {
         PosedPhoto p;
         cli::check(camproj_calibration_get_camera(&c, rows[k], &p.camera),
@@ -134,6 +232,22 @@ std::vector<PosedPhoto> colmap_views(const cli::Calibration &cal, const std::str
     return views;
 }
 
+// The progress line on a terminal: a bar over the views, and the tiles the views so far
+// tested and skipped (the work follows the tested ones).
+void show_progress(size_t done, size_t total, const std::string &path,
+                   const camproj_color_accumulator_stats &stats)
+{
+    constexpr size_t kBar = 24;
+    const size_t filled = total ? done * kBar / total : kBar;
+    const std::string bar = std::string(filled, '#') + std::string(kBar - filled, '.');
+    const size_t tiles = stats.tiles_tested + stats.tiles_skipped;
+    std::fprintf(stderr,
+                 "\rcamproj colorize: [%s] view %zu of %zu (%s), tiles %zu tested, %zu skipped "
+                 "(%.0f%%)\033[K",
+                 bar.c_str(), done + 1, total, path.c_str(), stats.tiles_tested,
+                 stats.tiles_skipped, tiles ? 100.0 * double(stats.tiles_tested) / double(tiles) : 0.0);
+}
+
 int colorize_views(const cli::Args &args, const camproj_color_options &single)
 {
     if (args.has("--image") || args.has("--view") || args.has("--rvec") || args.has("--tvec"))
@@ -141,17 +255,18 @@ int colorize_views(const cli::Args &args, const camproj_color_options &single)
                               "or --colmap the photographs come with their poses");
     if (args.has("--colmap") && args.has("--views"))
         throw cli::UsageError("--colmap and --views are two sources of views: give one");
-    if (args.has("--colmap") != args.has("--images"))
+    if (args.has("--colmap") && !args.has("--images"))
         throw cli::UsageError("--colmap SPARSE_DIR and --images DIR go together");
-    if (args.has("--colmap") && !args.positional().empty())
+    if (args.has("--colmap") && (!args.positional().empty() || args.has("--image-list")))
         throw cli::UsageError("with --colmap the photographs are named in images.txt, not on "
-                              "the command line");
+                              "the command line or by --image-list");
     camproj_color_accumulator_options options = camproj_color_accumulator_options_default();
     options.choice = cli::parse_choice<camproj_view_choice>(
         args.get("--choose", "nearest"), "--choose",
         {{"nearest", CAMPROJ_CHOICE_NEAREST},
          {"central", CAMPROJ_CHOICE_CENTRAL},
-         {"mean", CAMPROJ_CHOICE_MEAN}});
+         {"mean", CAMPROJ_CHOICE_MEAN},
+         {"frontal", CAMPROJ_CHOICE_FRONTAL}});
     options.sampling = single.sampling;
     options.visibility = single.visibility;
     options.no_occlusion = !single.occlusion_aware;
@@ -161,18 +276,28 @@ int colorize_views(const cli::Args &args, const camproj_color_options &single)
     inputs.push_back({calib, "the calibration"});
     for (const std::string &photo : args.positional())
         inputs.push_back({photo, "a photograph"});
+    if (args.has("--image-list"))
+        inputs.push_back({args.get("--image-list"), "the image list"});
     cli::refuse_overwriting_inputs(args.get("-o"), inputs);
     camproj_backend backend = cli::parse_backend(args.get("--backend", "auto"));
 
-    cli::Calibration cal(calib);
-    std::vector<PosedPhoto> views =
-        args.has("--colmap") ? colmap_views(cal, args.get("--colmap"), args.get("--images"))
-                             : calibration_views(cal, args.get("--views"), args.positional());
+    std::vector<PosedPhoto> views;
+    if (args.has("--colmap")) {
+        cli::Calibration cal(calib);
+        views = colmap_views(cal, args.get("--colmap"), args.get("--images"));
+    } else {
+        views = calibration_views(args, calib);
+    }
     points_io::Cloud cloud;
     std::string error;
-    if (!points_io::read_file(args.get("--points"), cloud.xyz, error))
-        throw cli::Failure(error);
+    std::vector<double> normals;
+    const bool frontal = options.choice == CAMPROJ_CHOICE_FRONTAL;
+    if (!(frontal ? points_io::read_file_with_normals(args.get("--points"), cloud.xyz, normals, error)
+                  : points_io::read_file(args.get("--points"), cloud.xyz, error)))
+        throw cli::Failure(frontal ? error + " (--choose frontal takes each point's normal)" : error);
     const size_t n = cloud.xyz.size() / 3;
+    if (frontal)
+        options.normals = camproj_input_packed(normals.data(), n, 3, CAMPROJ_SCALAR_FLOAT64);
     cli::Context ctx = cli::make_context(backend);
     camproj_input_view in = camproj_input_packed(cloud.xyz.data(), n, 3, CAMPROJ_SCALAR_FLOAT64);
     camproj_color_accumulator *acc = nullptr;
@@ -180,10 +305,10 @@ int colorize_views(const cli::Args &args, const camproj_color_options &single)
                "the accumulator");
     const bool progress = isatty(STDERR_FILENO);
     try {
+        camproj_color_accumulator_stats so_far{};
         for (size_t v = 0; v < views.size(); v++) {
             if (progress)
-                std::fprintf(stderr, "\rcamproj colorize: view %zu of %zu (%s)\033[K", v + 1,
-                             views.size(), views[v].path.c_str());
+                show_progress(v, views.size(), views[v].path, so_far);
             cv::Mat photo = image_io::read(views[v].path, cv::IMREAD_COLOR);
             camproj_image_view image = mat_view(photo, CAMPROJ_PIXEL_U8);
             camproj_camera &cam = views[v].camera;
@@ -191,6 +316,7 @@ int colorize_views(const cli::Args &args, const camproj_color_options &single)
                 cam.image_width = uint32_t(photo.cols), cam.image_height = uint32_t(photo.rows);
             cli::check(camproj_color_accumulator_add_view(acc, uint32_t(v), &cam, &image, nullptr),
                        "view " + std::to_string(v) + " (" + views[v].path + ")");
+            cli::check(camproj_color_accumulator_get_stats(acc, &so_far), "the statistics");
         }
         if (progress)
             std::fputs("\r\033[K", stderr);
@@ -259,7 +385,8 @@ int cmd_colorize(int argc, char **argv)
                     {"--views", true},
                     {"--colmap", true},
                     {"--images", true},
-                    {"--choose", true}});
+                    {"--choose", true},
+                    {"--image-list", true}});
     if (args.help()) {
         std::fputs(kUsage, stdout);
         return cli::kExitOk;
@@ -267,8 +394,9 @@ int cmd_colorize(int argc, char **argv)
     const bool many = args.has("--views") || args.has("--colmap");
     if (!many && !args.positional().empty())
         throw cli::UsageError("unexpected argument \"" + args.positional()[0] + "\" (see --help)");
-    if (!many && (args.has("--choose") || args.has("--images")))
-        throw cli::UsageError("--choose and --images are for many views (--views or --colmap)");
+    if (!many && (args.has("--choose") || args.has("--images") || args.has("--image-list")))
+        throw cli::UsageError(
+            "--choose, --images and --image-list are for many views (--views or --colmap)");
     for (const char *required : {"--points", "-o"})
         if (!args.has(required))
             throw cli::UsageError(std::string(required) + " is required (see --help)");

@@ -252,7 +252,11 @@ double load_le(const unsigned char *p, const Property &prop)
     }
 }
 
-bool read_ply(const char *data, size_t size, const std::string &name, std::vector<double> &xyz,
+const char *const kPositions[3] = {"x", "y", "z"};
+
+// The vertices' properties `columns` (x, y, z or nx, ny, nz) of a PLY file, 3 per vertex.
+bool read_ply(const char *data, size_t size, const std::string &name,
+              const char *const columns[3], std::vector<double> &xyz,
               std::string &error)
 {
     LineReader lines(data, size);
@@ -365,7 +369,7 @@ bool read_ply(const char *data, size_t size, const std::string &name, std::vecto
             const Property &p = e.properties[i];
             has_list |= p.type_size == 0;
             for (int c = 0; c < 3; c++)
-                if (p.name == std::string(1, char('x' + c))) {
+                if (p.name == columns[c]) {
                     offsets[c] = binary ? int(stride) : int(i);
                     props[c] = &p;
                 }
@@ -395,7 +399,8 @@ bool read_ply(const char *data, size_t size, const std::string &name, std::vecto
             continue;
         }
         if (!props[0] || !props[1] || !props[2] || has_list) {
-            error = name + ": the PLY vertex element needs x, y and z properties and no lists";
+            error = name + ": the PLY vertex element needs " + columns[0] + ", " + columns[1] +
+                    " and " + columns[2] + " properties and no lists";
             return false;
         }
         if (binary) {
@@ -457,20 +462,38 @@ bool read_memory(const char *data, size_t size, const std::string &name, std::ve
     xyz.clear();
     if (size >= 3 && std::memcmp(data, "ply", 3) == 0 &&
         (size == 3 || data[3] == '\n' || data[3] == '\r'))
-        return read_ply(data, size, name, xyz, error);
+        return read_ply(data, size, name, kPositions, xyz, error);
     return read_text(data, size, name, xyz, error);
 }
 
-bool read_file(const std::string &path, std::vector<double> &xyz, std::string &error)
+bool read_normals_memory(const char *data, size_t size, const std::string &name,
+                         std::vector<double> &normals, std::string &error)
+{
+    normals.clear();
+    if (!(size >= 3 && std::memcmp(data, "ply", 3) == 0 &&
+          (size == 3 || data[3] == '\n' || data[3] == '\r'))) {
+        error = name + ": normals are read from a PLY file's nx, ny, nz properties";
+        return false;
+    }
+    static const char *const normal_columns[3] = {"nx", "ny", "nz"};
+    return read_ply(data, size, name, normal_columns, normals, error);
+}
+
+namespace
+{
+
+// The bytes of the file at `path`, or of standard input for "-".
+bool read_bytes(const std::string &path, std::vector<char> &data, std::string &name,
+                std::string &error)
 {
     bool is_stdin = path == "-";
     std::FILE *f = is_stdin ? stdin : std::fopen(path.c_str(), "rb");
-    std::string name = is_stdin ? "<stdin>" : path;
+    name = is_stdin ? "<stdin>" : path;
     if (!f) {
         error = path + ": cannot open: " + std::strerror(errno);
         return false;
     }
-    std::vector<char> data;
+    data.clear();
     char chunk[1 << 16];
     size_t got;
     bool too_big = false;
@@ -488,7 +511,27 @@ bool read_file(const std::string &path, std::vector<double> &xyz, std::string &e
         error = name + (too_big ? ": larger than 4 GiB" : ": read error");
         return false;
     }
-    return read_memory(data.data(), data.size(), name, xyz, error);
+    return true;
+}
+
+} // namespace
+
+bool read_file(const std::string &path, std::vector<double> &xyz, std::string &error)
+{
+    std::vector<char> data;
+    std::string name;
+    return read_bytes(path, data, name, error) &&
+           read_memory(data.data(), data.size(), name, xyz, error);
+}
+
+bool read_file_with_normals(const std::string &path, std::vector<double> &xyz,
+                            std::vector<double> &normals, std::string &error)
+{
+    std::vector<char> data;
+    std::string name;
+    return read_bytes(path, data, name, error) &&
+           read_memory(data.data(), data.size(), name, xyz, error) &&
+           read_normals_memory(data.data(), data.size(), name, normals, error);
 }
 
 Format format_from_path(const std::string &path)

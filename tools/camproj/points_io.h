@@ -29,6 +29,14 @@ bool read_memory(const char *data, size_t size, const std::string &name, std::ve
 // Reads the file at `path`, or standard input for "-".
 bool read_file(const std::string &path, std::vector<double> &xyz, std::string &error);
 
+// The normals of a PLY file's vertices (its nx, ny, nz properties, 3 per vertex, in the
+// order of the points read_memory() reads); false with `error` for other files.
+bool read_normals_memory(const char *data, size_t size, const std::string &name,
+                         std::vector<double> &normals, std::string &error);
+// Both from the file at `path` (or standard input, "-"), which is read once.
+bool read_file_with_normals(const std::string &path, std::vector<double> &xyz,
+                            std::vector<double> &normals, std::string &error);
+
 // What a projection gave each point, in input order.
 struct Projected {
     std::vector<double> uv;    // 2 per point, NaN where the status is not ok/outside_image
