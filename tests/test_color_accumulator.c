@@ -530,6 +530,122 @@ START_TEST(given_depth_images_match_rendered_ones)
 }
 END_TEST
 
+/* A cloud in three parts, one accumulator each (one cut inside a tile: the parts' tiles
+ * are not the whole cloud's): every view's depth image rendered from the parts into one image is the whole
+ * cloud's camproj_render_depth() image, and each part coloured with those images gives
+ * its slice of the whole cloud's result, byte for byte. So a cloud larger than memory is
+ * coloured a part at a time. Bad depth images change nothing. */
+START_TEST(a_cloud_in_parts_gives_the_whole_clouds_bytes)
+{
+    camproj_context *ctx = cpu_context(2);
+    scene s = make_scene(CAMPROJ_PIXEL_U8, 3);
+    camproj_color_accumulator_options o = scene_options(&s, CAMPROJ_CHOICE_NEAREST);
+    camproj_color_accumulator *whole = accumulate(ctx, &s, &o, in_order, VIEWS);
+    result expected = result_of(&s, whole);
+    camproj_input_view all = scene_points(&s);
+    const size_t cuts[4] = {0, 37 * PER_CELL + 100, 400 * PER_CELL, s.n};
+    camproj_color_accumulator *parts[3];
+    for (int k = 0; k < 3; k++) {
+        camproj_input_view in = camproj_input_packed(s.xyz + 3 * cuts[k], cuts[k + 1] - cuts[k], 3,
+                                                     CAMPROJ_SCALAR_FLOAT64);
+        CK_OK(camproj_color_accumulator_create(ctx, &in, s.type, s.channels, &o, &parts[k]));
+    }
+    float *depths = malloc((size_t)VIEWS * W * H * sizeof *depths);
+    float *reference = malloc((size_t)W * H * sizeof *reference);
+    ck_assert(depths && reference);
+    for (int v = 0; v < VIEWS; v++) {
+        float *depth = depths + (size_t)v * W * H;
+        for (size_t p = 0; p < (size_t)W * H; p++)
+            depth[p] = NAN;
+        camproj_image_view image = {depth, W, H, W * sizeof(float), 1, CAMPROJ_PIXEL_F32};
+        int met = 0;
+        for (int k = 0; k < 3; k++) {
+            bool part_met = false;
+            CK_OK(camproj_color_accumulator_render_depth(parts[k], &s.cams[v], &image, &part_met));
+            met += part_met;
+        }
+        ck_assert_msg(met > 0, "view %d met no part", v);
+        camproj_depth_outputs d;
+        memset(&d, 0, sizeof d);
+        d.depth = (camproj_image_view){reference, W, H, W * sizeof(float), 1, CAMPROJ_PIXEL_F32};
+        camproj_depth_options depth_options = o.visibility.depth;
+        depth_options.empty_value = NAN;
+        CK_OK(camproj_render_depth(ctx, &s.cams[v], &all, &depth_options, &d, NULL));
+        for (size_t p = 0; p < (size_t)W * H; p++)
+            ck_assert_msg(isnan(reference[p]) ? isnan(depth[p]) : depth[p] == reference[p],
+                          "view %d pixel %zu: %g from the parts, %g from the cloud", v, p,
+                          (double)depth[p], (double)reference[p]);
+    }
+    /* Views 0 and 8 see opposite corners: some part is outside one of them. */
+    bool met = true;
+    camproj_image_view scratch = {reference, W, H, W * sizeof(float), 1, CAMPROJ_PIXEL_F32};
+    int missed = 0;
+    for (int k = 0; k < 3; k++)
+        for (int v = 0; v < 6; v++) {
+            CK_OK(camproj_color_accumulator_render_depth(parts[k], &s.cams[v], &scratch, &met));
+            missed += !met;
+        }
+    ck_assert_msg(missed > 0, "every part met every ordinary view");
+
+    result got = result_new(&s);
+    for (int k = 0; k < 3; k++) {
+        for (int v = VIEWS - 1; v >= 0; v--) {
+            camproj_image_view image = scene_image(&s, v);
+            camproj_image_view depth = {depths + (size_t)v * W * H, W, H, W * sizeof(float), 1,
+                                        CAMPROJ_PIXEL_F32};
+            CK_OK(camproj_color_accumulator_add_view(parts[k], (uint32_t)v, &s.cams[v], &image,
+                                                     &depth));
+        }
+        const size_t first = cuts[k], count = cuts[k + 1] - cuts[k];
+        camproj_color_accumulator_outputs out;
+        memset(&out, 0, sizeof out);
+        out.values = got.values + first * pixel_bytes(&s), out.count = count;
+        out.stride = pixel_bytes(&s);
+        out.views = got.views + first, out.view_counts = got.seen + first;
+        out.status = camproj_output_packed(got.status + first, count, 1, CAMPROJ_SCALAR_UINT8);
+        camproj_point_counts counts;
+        CK_OK(camproj_color_accumulator_get_result(parts[k], &out, &counts));
+        for (int c = 0; c < CAMPROJ_POINT_STATUS_COUNT; c++)
+            got.counts.counts[c] += counts.counts[c];
+    }
+    same_result(&s, &expected, &got, "a cloud in parts");
+
+    /* Bad depth images: refused, the image unchanged. */
+    memcpy(reference, depths, (size_t)W * H * sizeof *reference);
+    camproj_image_view narrow = {depths, W - 1, H, W * sizeof(float), 1, CAMPROJ_PIXEL_F32};
+    camproj_image_view u16 = {depths, W, H, W * sizeof(float), 1, CAMPROJ_PIXEL_U16};
+    camproj_image_view onto_points = {s.xyz, W, H, W * sizeof(float), 1, CAMPROJ_PIXEL_F32};
+    camproj_image_view fine = {depths, W, H, W * sizeof(float), 1, CAMPROJ_PIXEL_F32};
+    camproj_camera no_size = s.cams[0];
+    no_size.image_width = no_size.image_height = 0;
+    ck_assert_int_eq(camproj_color_accumulator_render_depth(parts[0], &s.cams[0], &narrow, NULL),
+                     CAMPROJ_ERROR_INVALID_ARGUMENT);
+    ck_assert_int_eq(camproj_color_accumulator_render_depth(parts[0], &s.cams[0], &u16, NULL),
+                     CAMPROJ_ERROR_INVALID_ARGUMENT);
+    ck_assert_int_eq(camproj_color_accumulator_render_depth(parts[0], &no_size, &fine, NULL),
+                     CAMPROJ_ERROR_INVALID_ARGUMENT);
+    ck_assert_int_eq(camproj_color_accumulator_render_depth(parts[0], NULL, &fine, NULL),
+                     CAMPROJ_ERROR_INVALID_ARGUMENT);
+    ck_assert_int_eq(camproj_color_accumulator_render_depth(parts[0], &s.cams[0], NULL, NULL),
+                     CAMPROJ_ERROR_INVALID_ARGUMENT);
+    ck_assert_int_eq(camproj_color_accumulator_render_depth(NULL, &s.cams[0], &fine, NULL),
+                     CAMPROJ_ERROR_INVALID_ARGUMENT);
+    ck_assert_int_eq(
+        camproj_color_accumulator_render_depth(parts[0], &s.cams[0], &onto_points, NULL),
+        CAMPROJ_ERROR_BUFFER_OVERLAP);
+    ck_assert(memcmp(reference, depths, (size_t)W * H * sizeof *reference) == 0);
+
+    result_free(&got);
+    result_free(&expected);
+    free(depths), free(reference);
+    for (int k = 0; k < 3; k++)
+        camproj_color_accumulator_destroy(parts[k]);
+    camproj_color_accumulator_destroy(whole);
+    scene_free(&s);
+    camproj_context_destroy(ctx);
+}
+END_TEST
+
 /* U16 and F32 photographs, one and four channels, and colouring without the occlusion
  * test: the reference's bytes too. */
 START_TEST(other_pixel_types_and_no_occlusion)
@@ -842,6 +958,7 @@ int main(void)
     tcase_add_loop_test(tc, every_choice_matches_each_view_alone, 0, 4);
     tcase_add_loop_test(tc, order_threads_and_merges_give_the_same_bytes, 0, 2);
     tcase_add_test(tc, given_depth_images_match_rendered_ones);
+    tcase_add_test(tc, a_cloud_in_parts_gives_the_whole_clouds_bytes);
     tcase_add_test(tc, other_pixel_types_and_no_occlusion);
     tcase_add_test(tc, bad_input_changes_nothing);
     tcase_add_test(tc, empty_cloud);

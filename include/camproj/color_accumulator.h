@@ -153,6 +153,26 @@ CAMPROJ_API camproj_status camproj_color_accumulator_add_view(
     const camproj_image_view *image, const camproj_image_view *depth);
 
 /**
+ * Renders the depth image of the accumulator's points as `camera` (with an image size)
+ * sees them into `depth` (F32, one channel, the camera's image size), keeping at each
+ * pixel the nearer of what `depth` holds and what is rendered (NaN is empty: start from an
+ * image of NaN). The points are those of the tiles the view's cone meets, with the
+ * options' depth rules (`visibility.depth`, its `empty_value` aside), so this is the image
+ * add_view() renders itself; for a cloud in parts, one accumulator a part, every part
+ * rendered into one image gives the whole cloud's, which add_view() then takes for each
+ * part: how a cloud larger than memory is coloured a part at a time, with one depth image
+ * per view held. `*met` (may be NULL): whether any tile met the view.
+ * Fails, with `depth` unchanged, on invalid arguments (an image of another size or type,
+ * or overlapping the points); on a failure of the backend, too, nothing is combined.
+ * Thread-safety: may run at any time and from several threads, also during add_view() (it
+ * reads the points and their tiles only, which do not change).
+ * Memory: as add_view()'s rendering, and one more float32 image of the view's size.
+ */
+CAMPROJ_API camproj_status camproj_color_accumulator_render_depth(
+    const camproj_color_accumulator *accumulator, const camproj_camera *camera,
+    const camproj_image_view *depth, bool *met);
+
+/**
  * Merges `other` (of the same cloud size, pixel type, channels and choice; its views none
  * of this one's) into `accumulator`, as if its views had been added here. `other` is not
  * changed. Fails, with nothing changed, on a mismatch or a view both hold.

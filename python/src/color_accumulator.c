@@ -2,6 +2,7 @@
  * buffer it holds while alive, so the array stays alive and unresizable: the library reads
  * the points at every add_view), with add_view releasing the GIL so that threads add views
  * at once, merge, result and stats. It keeps its context in use while alive. */
+#include <math.h>
 #include <string.h>
 
 #include "camproj_python.h"
@@ -203,6 +204,58 @@ done:
     return result;
 }
 
+/* render_depth(camera, out=None) -> (depth, met): the view's depth image of the
+ * accumulator's points, combined by the minimum into `out` (float32, NaN empty) or into a
+ * new image of NaN. */
+static PyObject *accumulator_render_depth(PyObject *self, PyObject *args, PyObject *kw)
+{
+    static char *names[] = {"camera", "out", NULL};
+    PyObject *cam_obj, *out_obj = Py_None;
+    if (!PyArg_ParseTupleAndKeywords(args, kw, "O|$O:render_depth", names, &cam_obj, &out_obj))
+        return NULL;
+    cpy_accumulator *a = usable(self);
+    if (!a)
+        return NULL;
+    camproj_camera cam;
+    if (cpy_camera_of(cam_obj, "camera", &cam) < 0)
+        return NULL;
+    if (cam.image_width == 0) {
+        PyErr_SetString(PyExc_ValueError, "camera has no image size: the depth image needs one");
+        return NULL;
+    }
+    cpy_image depth = {0};
+    PyObject *array = NULL;
+    if (out_obj != Py_None) {
+        if (cpy_image_get(out_obj, "out", true, 1u << CAMPROJ_PIXEL_F32, &depth) < 0)
+            return NULL;
+        array = Py_NewRef(out_obj);
+    } else {
+        if (cpy_image_new(cam.image_width, cam.image_height, 1, CAMPROJ_PIXEL_F32, &array,
+                          &depth) < 0)
+            return NULL;
+        for (uint32_t y = 0; y < depth.view.height; y++) {
+            float *row = (float *)(void *)((unsigned char *)depth.view.data + y * depth.view.stride);
+            for (uint32_t x = 0; x < depth.view.width; x++)
+                row[x] = NAN;
+        }
+    }
+    a->running++;
+    Py_INCREF(self);
+    bool met = false;
+    camproj_status s;
+    camproj_color_accumulator *acc = a->acc;
+    Py_BEGIN_ALLOW_THREADS s = camproj_color_accumulator_render_depth(acc, &cam, &depth.view, &met);
+    Py_END_ALLOW_THREADS if (--a->running == 0 && a->closed) free_now(a);
+    Py_DECREF(self);
+    cpy_image_release(&depth);
+    if (s != CAMPROJ_OK) {
+        Py_DECREF(array);
+        return cpy_raise(s);
+    }
+    PyObject *result = Py_BuildValue("(NO)", array, met ? Py_True : Py_False);
+    return result;
+}
+
 static PyObject *accumulator_merge(PyObject *self, PyObject *other)
 {
     cpy_accumulator *a = usable(self);
@@ -365,6 +418,13 @@ static PyMethodDef accumulator_methods[] = {
      "once. depth: the (h, w) float32 or uint16 depth image to test occlusion against, or "
      "None to render it from the points. The GIL is released: threads may add views at "
      "once."},
+    {"render_depth", (PyCFunction)(void (*)(void))accumulator_render_depth,
+     METH_VARARGS | METH_KEYWORDS,
+     "render_depth(camera, *, out=None)\n--\n\n"
+     "(depth, met): the view's depth image of the points (float32, NaN where none), "
+     "combined by the minimum into `out` when given (start it from NaN), and whether any tile "
+     "met the view. Accumulators over parts of a cloud rendered into one image give the whole "
+     "cloud's, which add_view(depth=) takes for each part."},
     {"merge", accumulator_merge, METH_O,
      "merge(other)\n--\n\nAdds the views of another accumulator of the same cloud size, "
      "dtype, channels and choice (none of them already here)."},

@@ -90,6 +90,35 @@ def test_threads_merges_and_one_call_give_the_same_bytes(cpu):
     b.close()
 
 
+def test_a_cloud_in_parts_gives_the_whole_clouds_bytes(cpu):
+    pts, cams, images = scene()
+    whole = camproj.colorize_views(pts, cams, images, ctx=cpu, **OPTIONS)
+    cuts = [0, 9000, 25000, len(pts)]
+    parts = [camproj.ColorAccumulator(pts[a:b], np.uint8, 3, tile_points=256, ctx=cpu, **OPTIONS)
+             for a, b in zip(cuts, cuts[1:])]
+    depths, met = [], []
+    for cam in cams:
+        depth = np.full((120, 160), np.nan, np.float32)
+        met.append([part.render_depth(cam, out=depth)[1] for part in parts])
+        reference = cam.render_depth(pts, splat_radius=1, measure="range", empty_value=np.nan,
+                                     ctx=cpu).depth
+        assert np.array_equal(depth, reference, equal_nan=True)
+        depths.append(depth)
+    assert not all(all(m) for m in met)  # some part lies outside some view
+    new, _ = parts[0].render_depth(cams[0])
+    assert new.dtype == np.float32 and new.shape == (120, 160)
+    with pytest.raises(TypeError, match="float32"):
+        parts[0].render_depth(cams[0], out=np.zeros((120, 160), np.uint16))
+    for k, part in enumerate(parts):
+        for v, (cam, image) in enumerate(zip(cams, images)):
+            part.add_view(v, cam, image, depths[v])
+        got = part.result()
+        a, b = cuts[k], cuts[k + 1]
+        for field in ("colors", "views", "view_counts", "status"):
+            assert (getattr(got, field) == getattr(whole, field)[a:b]).all(), field
+        part.close()
+
+
 def test_the_accumulator_holds_its_points(cpu):
     pts, cams, images = scene(n=5000, views=2)
     acc = camproj.ColorAccumulator(pts.astype(np.float32), np.uint8, 3, ctx=cpu)

@@ -55,13 +55,15 @@ def use_everything(backend: str = "cpu") -> int:
         acc.add_view(0, cam, image)
         part = camproj.ColorAccumulator(points, np.uint8, 3, choice="central", ctx=ctx)
         part.add_view(1, cam, image, rendered.depth)
+        near, met = part.render_depth(cam)
+        assert near.shape == rendered.depth.shape[:2] and isinstance(met, bool)
         acc.merge(part)
         part.close()
         assert acc.stats()["views"] == 2 and acc.result().views.shape == (100,)
     assert camproj.colorize_views(points, [cam], [image], threads=2).status.shape == (100,)
     assert "mean" in camproj.VIEW_CHOICES
     assert cam.may_see_box([-1.0, -1.0, 2.0], [1.0, 1.0, 3.0], margin=2.0)
-    calls += 24
+    calls += 25
     cam.to_opencv(), cam.projection_matrix(), cam.optimal_new_K(0.5), fish.balanced_new_K(0.5)
     cam.distort_normalized([0.1, 0.1]), cam.undistort_normalized([0.1, 0.1]), cam.valid_domain()
     fish.valid_angle(), cam.weak_perspective_reference_depth(points)

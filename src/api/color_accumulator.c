@@ -18,6 +18,7 @@
 #include "camproj/colors.h"
 #include "camproj/depth.h"
 #include "core/error.h"
+#include "host/pixel_chunks.h"
 #include "host/view_cone.h"
 #include "host/view_scores.h"
 
@@ -409,8 +410,8 @@ static camproj_status add_batch(camproj_color_accumulator *a, const cp_view_pass
 
 /* The depth image of the points of the kept tiles (NaN where none), rendered batch by batch
  * and combined by the minimum, which is the image of all of them. */
-static camproj_status render_view_depth(camproj_color_accumulator *a, const cp_view_pass *p,
-                                        float *depth)
+static camproj_status render_view_depth(const camproj_color_accumulator *a,
+                                        const cp_view_pass *p, float *depth)
 {
     const camproj_camera *camera = p->camera;
     const size_t w = camera->image_width, h = camera->image_height, pixels = w * h;
@@ -420,16 +421,17 @@ static camproj_status render_view_depth(camproj_color_accumulator *a, const cp_v
     camproj_status s = CAMPROJ_OK;
     for (size_t k0 = 0; k0 < p->kept_count && s == CAMPROJ_OK;) {
         const size_t k1 = batch_end(a, p, k0);
-        if (k0 > 0 && !part && !(part = malloc(pixels * sizeof *part)))
+        const bool direct = k0 == 0;
+        if (!direct && !part && !(part = malloc(pixels * sizeof *part)))
             return cp_error(CAMPROJ_ERROR_OUT_OF_MEMORY, "cannot allocate a %zux%zu depth image", w,
                             h);
         const camproj_input_view in = batch_points(a, p, k0, k1);
         camproj_depth_outputs outs;
         memset(&outs, 0, sizeof outs);
-        outs.depth = (camproj_image_view){k0 == 0 ? depth : part, (uint32_t)w, (uint32_t)h,
-                                          w * sizeof(float),      1,           CAMPROJ_PIXEL_F32};
+        outs.depth = (camproj_image_view){direct ? depth : part, (uint32_t)w, (uint32_t)h,
+                                          w * sizeof(float),     1,           CAMPROJ_PIXEL_F32};
         s = camproj_render_depth(a->ctx, camera, &in, &o, &outs, NULL);
-        if (s == CAMPROJ_OK && k0 > 0)
+        if (s == CAMPROJ_OK && !direct)
             for (size_t q = 0; q < pixels; q++)
                 if (!isnan(part[q]) && (isnan(depth[q]) || part[q] < depth[q]))
                     depth[q] = part[q];
@@ -458,6 +460,98 @@ camproj_status camproj_camera_may_see_box(const camproj_camera *camera, camproj_
     const double l[3] = {lo.x, lo.y, lo.z}, h[3] = {hi.x, hi.y, hi.z};
     *out = cp_view_cone_meets_box(&cone, l, h);
     return CAMPROJ_OK;
+}
+
+/* The tiles (with points) the view's cone meets, in order, and their count; NULL when out
+ * of memory. */
+static size_t *kept_tiles(const camproj_color_accumulator *a, const camproj_camera *camera,
+                          size_t *count)
+{
+    const double margin = (double)a->options.visibility.depth.splat_radius + 2.0;
+    const cp_view_cone cone = cp_view_cone_of(camera, margin);
+    size_t *kept = malloc((a->tile_count ? a->tile_count : 1) * sizeof *kept);
+    *count = 0;
+    if (!kept)
+        return NULL;
+    for (size_t t = 0; t < a->tile_count; t++)
+        if (a->tiles[t].has_points && cp_view_cone_meets_box(&cone, a->tiles[t].lo, a->tiles[t].hi))
+            kept[(*count)++] = t;
+    return kept;
+}
+
+static camproj_status render_depth_checked(const camproj_color_accumulator *a,
+                                           const camproj_camera *camera,
+                                           const camproj_image_view *depth, bool *met)
+{
+    CP_CHECK_NOT_NULL(camera, "camera");
+    CP_CHECK_NOT_NULL(depth, "depth");
+    CP_TRY(camproj_camera_validate(camera));
+    if (camera->image_width == 0)
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
+                        "camera has no image size: the depth image needs one");
+    cp_image dm;
+    CP_TRY(cp_check_image(depth, 1, "depth", &dm));
+    if (dm.type != CAMPROJ_PIXEL_F32 || dm.channels != 1)
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT, "depth is not one-channel F32");
+    if (dm.width != camera->image_width || dm.height != camera->image_height)
+        return cp_error(CAMPROJ_ERROR_INVALID_ARGUMENT,
+                        "depth is %zux%zu but the camera's image is %ux%u", dm.width, dm.height,
+                        camera->image_width, camera->image_height);
+    const cp_image points = cp_view_span(&a->points), normals = cp_view_span(&a->normals);
+    if ((points.data && cp_images_overlap(&dm, &points)) ||
+        (normals.data && cp_images_overlap(&dm, &normals)))
+        return cp_error(CAMPROJ_ERROR_BUFFER_OVERLAP, "depth overlaps the accumulator's points");
+    size_t kept_count = 0;
+    size_t *kept = kept_tiles(a, camera, &kept_count);
+    if (!kept)
+        return cp_error(CAMPROJ_ERROR_OUT_OF_MEMORY, "cannot allocate the list of tiles");
+    if (met)
+        *met = kept_count > 0;
+    cp_view_pass p;
+    memset(&p, 0, sizeof p);
+    p.camera = camera;
+    p.kept = kept;
+    p.kept_count = kept_count;
+    size_t m = CP_BATCH;
+    for (size_t k = 0; k < kept_count; k++)
+        m = tile_size(a, kept[k]) > m ? tile_size(a, kept[k]) : m;
+    p.gathered = kept_count > 0 ? malloc(m * 3 * sizeof *p.gathered) : NULL;
+    camproj_status s = kept_count == 0 || p.gathered
+                           ? CAMPROJ_OK
+                           : cp_error(CAMPROJ_ERROR_OUT_OF_MEMORY,
+                                      "cannot allocate a batch of %zu points", m);
+    /* Rendered into a packed image, then combined into the caller's (any stride). */
+    const size_t w = camera->image_width, h = camera->image_height;
+    float *packed = NULL;
+    if (s == CAMPROJ_OK && kept_count > 0) {
+        packed = w * h <= SIZE_MAX / sizeof(float) ? malloc(w * h * sizeof(float)) : NULL;
+        s = packed ? render_view_depth(a, &p, packed)
+                   : cp_error(CAMPROJ_ERROR_OUT_OF_MEMORY, "cannot allocate a %zux%zu depth image",
+                              w, h);
+    }
+    if (s == CAMPROJ_OK && packed)
+        for (size_t y = 0; y < h; y++) {
+            unsigned char *row = dm.data + y * dm.stride;
+            for (size_t x = 0; x < w; x++) {
+                float held, mine = packed[y * w + x];
+                memcpy(&held, row + 4 * x, sizeof held);
+                if (!isnan(mine) && (isnan(held) || mine < held))
+                    memcpy(row + 4 * x, &mine, sizeof mine);
+            }
+        }
+    free(packed);
+    free(p.gathered);
+    free(kept);
+    return s;
+}
+
+camproj_status camproj_color_accumulator_render_depth(const camproj_color_accumulator *accumulator,
+                                                      const camproj_camera *camera,
+                                                      const camproj_image_view *depth, bool *met)
+{
+    CP_CHECK_NOT_NULL(accumulator, "accumulator");
+    return cp_report(accumulator->ctx, __func__,
+                     render_depth_checked(accumulator, camera, depth, met));
 }
 
 static camproj_status check_view(const camproj_color_accumulator *a, const camproj_camera *camera,
@@ -505,17 +599,12 @@ static camproj_status add_view_checked(camproj_color_accumulator *a, uint32_t in
     CP_TRY(s);
 
     const bool occlusion = !a->options.no_occlusion;
-    const double margin = (double)a->options.visibility.depth.splat_radius + 2.0;
-    const cp_view_cone cone = cp_view_cone_of(camera, margin);
-    size_t *kept = malloc((a->tile_count ? a->tile_count : 1) * sizeof *kept);
     size_t kept_count = 0;
+    size_t *kept = kept_tiles(a, camera, &kept_count);
     if (!kept) {
         release_view(a, index);
         return cp_error(CAMPROJ_ERROR_OUT_OF_MEMORY, "cannot allocate the list of tiles");
     }
-    for (size_t t = 0; t < a->tile_count; t++)
-        if (a->tiles[t].has_points && cp_view_cone_meets_box(&cone, a->tiles[t].lo, a->tiles[t].hi))
-            kept[kept_count++] = t;
 
     cp_view_pass p;
     memset(&p, 0, sizeof p);
