@@ -9,6 +9,7 @@ add_executable(camproj_tool
   camproj/cmd_undistort.cpp
   camproj/cmd_project.cpp
   camproj/cmd_colorize.cpp
+  camproj/colorize_stream.cpp
   camproj/cmd_cloud.cpp
   camproj/cmd_convert.cpp
   camproj/cmd_inspect.cpp

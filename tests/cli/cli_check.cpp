@@ -20,6 +20,8 @@
 //   cli_check on-plane PLY TOL                every point of a cloud lies on z = 0 within TOL
 //   cli_check raw IMAGE OUT                   an image's pixels, row-major, as they are
 //                                             (for readers without TIFF: the Open3D test)
+//   cli_check binary-ply IN OUT               an ascii PLY of double properties as binary
+//                                             little-endian (the same header otherwise)
 //   cli_check rig-of-views CALIB OUT V...     a rig file (camproj_rig_write, by OUT's
 //                                             extension) whose cameras are the views V...
 //                                             of CALIB, posed in the board's frame
@@ -250,6 +252,33 @@ int same_calibration(const std::string &a_path, const std::string &b_path, bool 
     camproj_calibration_clear(&a);
     camproj_calibration_clear(&b);
     return ok ? 0 : 1;
+}
+
+int binary_ply(const std::string &in_path, const std::string &out_path)
+{
+    std::ifstream in(in_path);
+    std::FILE *out = std::fopen(out_path.c_str(), "wb");
+    if (!in || !out)
+        return 1;
+    std::string line;
+    size_t properties = 0;
+    while (std::getline(in, line) && line != "end_header") {
+        if (line.rfind("format ", 0) == 0)
+            line = "format binary_little_endian 1.0";
+        if (line.rfind("property double ", 0) == 0)
+            properties++;
+        else if (line.rfind("property ", 0) == 0)
+            return 1; // only doubles
+        std::fprintf(out, "%s\n", line.c_str());
+    }
+    std::fprintf(out, "end_header\n");
+    double v;
+    size_t values = 0;
+    while (in >> v) {
+        std::fwrite(&v, sizeof v, 1, out); // the machine is little-endian (x86-64, aarch64)
+        values++;
+    }
+    return std::fclose(out) == 0 && properties > 0 && values % properties == 0 ? 0 : 1;
 }
 
 int rig_of_views(const std::string &calib, const std::string &out,
@@ -543,6 +572,8 @@ int main(int argc, char **argv)
         return chosen_views(argv[2], unsigned(std::atoi(argv[3])), unsigned(std::atoi(argv[4])));
     if (cmd == "raw" && argc == 4)
         return raw(argv[2], argv[3]);
+    if (cmd == "binary-ply" && argc == 4)
+        return binary_ply(argv[2], argv[3]);
     if (cmd == "rig-of-views" && argc >= 5) {
         std::vector<size_t> views;
         for (int k = 4; k < argc; k++)

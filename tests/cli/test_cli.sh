@@ -461,11 +461,43 @@ project)
         --points plane.txt -o x.ply
     expect 2 "not also from the command line" "$CAMPROJ" colorize --calib "$calib" --views 0 \
         --image-list short_list.yml --points plane.txt -o x.ply "$1"
+    # A cloud read a part at a time (--stream): the same file as from the cloud in memory,
+    # with points every view finds occluded (under a card 5 mm above the board, tested to
+    # 1 mm) and with normals (frontal).
+    awk 'BEGIN { for (y = 0; y <= 50; y++) for (x = 0; x <= 50; x++) printf "%.3f %.3f -0.005\n", 0.1 + x / 1000, 0.05 + y / 1000 }' >low_card.txt
+    cat plane.txt low_card.txt >low_scene.txt
+    expect 0 "from 13 views (nearest" "$CAMPROJ" colorize --calib "$calib" --views all \
+        --image-list "$DATA/calibration.yml" --points low_scene.txt -o scene_views.ply --backend cpu
+    expect 0 "from 13 views (nearest, cpu backend, 5000 points a part)" "$CAMPROJ" colorize \
+        --calib "$calib" --views all --image-list "$DATA/calibration.yml" --points scene_views.ply \
+        -o scene_stream.ply --backend cpu --stream --part-points 5000 --tolerance 0.001 \
+        --relative-tolerance 0.001
+    "$CAMPROJ" colorize --calib "$calib" --views all --image-list "$DATA/calibration.yml" \
+        --points scene_views.ply -o scene_memory.ply --backend cpu --tolerance 0.001 \
+        --relative-tolerance 0.001 2>err.txt || fail "$(cat err.txt)"
+    grep -q " [1-9][0-9]* occluded" err.txt || fail "the scene has no occluded points: $(cat err.txt)"
+    ok cmp scene_memory.ply scene_stream.ply
+    ok "$CLI_CHECK" binary-ply plane_normals.ply plane_normals_bin.ply
+    "$CAMPROJ" colorize --calib "$calib" --views all --image-list "$DATA/calibration.yml" \
+        --choose frontal --points plane_normals_bin.ply -o frontal_memory.ply 2>/dev/null ||
+        fail "frontal from memory"
+    ok "$CAMPROJ" colorize --calib "$calib" --views all --image-list "$DATA/calibration.yml" \
+        --choose frontal --points plane_normals_bin.ply -o frontal_stream.ply --stream \
+        --part-points 30000
+    ok cmp frontal_memory.ply frontal_stream.ply
+    expect 1 "plane_normals.ply: an ascii PLY file" "$CAMPROJ" colorize --calib "$calib" \
+        --views all --image-list "$DATA/calibration.yml" --points plane_normals.ply -o x.ply --stream
+    expect 1 "scene_views.ply: the vertices have no nx, ny, nz" "$CAMPROJ" colorize --calib "$calib" \
+        --views all --image-list "$DATA/calibration.yml" --points scene_views.ply -o x.ply \
+        --stream --choose frontal
+    expect 2 "--part-points sizes the parts of --stream" "$CAMPROJ" colorize --calib "$calib" \
+        --views all --image-list "$DATA/calibration.yml" --points scene_views.ply -o x.ply \
+        --part-points 10
     expect 2 "--views names 13 views but 2 photographs follow" "$CAMPROJ" colorize --calib "$calib" \
         --views all --points plane.txt -o x.ply "$1" "$2"
     expect 2 "--colmap and --views are two sources of views" "$CAMPROJ" colorize --colmap board_sparse \
         --images "$DATA" --views all --points plane.txt -o x.ply
-    expect 2 "--choose, --images and --image-list are for many views" "$CAMPROJ" colorize --calib "$calib" --view 0 \
+    expect 2 "--choose, --images, --image-list and --stream are for many views" "$CAMPROJ" colorize --calib "$calib" --view 0 \
         --points plane.txt --image "$DATA/left01.jpg" -o x.ply --choose mean
     expect 1 "left99.jpg" "$CAMPROJ" colorize --calib "$calib" --views 0 --points plane.txt -o x.ply \
         "$DATA/left99.jpg"

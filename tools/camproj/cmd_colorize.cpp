@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "cli.h"
+#include "colorize_stream.h"
 #include "commands.h"
 #include "image_io.h"
 #include "mat_view.h"
@@ -28,7 +29,7 @@ const char *kUsage =
     "       camproj colorize --colmap SPARSE_DIR --images DIR --points CLOUD -o COLOURED.ply\n"
     "                        [--choose RULE] [options]\n"
     "options: [--interp nearest|linear|cubic] [--all] [--tolerance T] [--relative-tolerance R]\n"
-    "         [--splat R] [--backend auto|cpu|vulkan]\n\n"
+    "         [--splat R] [--backend auto|cpu|vulkan] [--stream [--part-points N]]\n\n"
     "Colours each point of a cloud (world frame) with the photograph's pixel at its\n"
     "projection (camproj_sample_colors). A point another surface of the cloud hides is not\n"
     "coloured: the cloud is rendered into a depth image first, and a point whose depth is\n"
@@ -64,13 +65,12 @@ const char *kUsage =
     "                  world units (default 0.01)\n"
     "  --relative-tolerance R  plus this fraction of the surface's depth (default 0.01)\n"
     "  --splat R       each point of the depth image covers (2R+1)^2 pixels, so that a sparse\n"
-    "                  cloud's near surfaces hide what lies behind their gaps (default 1)\n";
-
-// One posed photograph of a multi-view run.
-struct PosedPhoto {
-    camproj_camera camera;
-    std::string path;
-};
+    "                  cloud's near surfaces hide what lies behind their gaps (default 1)\n"
+    "  --stream        many views: read CLOUD (a binary PLY) a part at a time, twice (the\n"
+    "                  views' depth images, then the colours), so that memory holds one part,\n"
+    "                  one depth image per view and the photographs a part needs, whatever\n"
+    "                  the cloud's size; the output is the same file, byte for byte\n"
+    "  --part-points N points a part (default 4194304: about 330 MB of memory)\n";
 
 // The rows --views names among `count` ("all", or N,M,...).
 std::vector<size_t> view_rows(const std::string &which, size_t count)
@@ -288,6 +288,26 @@ int colorize_views(const cli::Args &args, const camproj_color_options &single)
     } else {
         views = calibration_views(args, calib);
     }
+    const std::string comment = "camproj colorize: colours from " + std::to_string(views.size()) +
+                                " views, " + camproj_view_choice_name(options.choice);
+    const bool progress = isatty(STDERR_FILENO);
+    if (args.has("--stream")) {
+        const size_t part_points = size_t(cli::parse_integer(args.get("--part-points", "4194304"),
+                                                             "--part-points", 1, 1LL << 40));
+        cli::Context ctx = cli::make_context(backend);
+        const StreamTotals t = colorize_stream(ctx.get(), args.get("--points"), args.get("-o"),
+                                               views, options, part_points, comment, progress);
+        std::fprintf(stderr,
+                     "camproj colorize: %zu points from %zu views (%s, %s backend, %zu points a "
+                     "part): %zu coloured, %zu occluded, %zu outside every view, %zu not finite; "
+                     "%zu tiles tested\n",
+                     t.points, views.size(), camproj_view_choice_name(options.choice),
+                     camproj_backend_name(camproj_context_backend(ctx.get())), part_points,
+                     t.counts.counts[CAMPROJ_POINT_OK], t.counts.counts[CAMPROJ_POINT_OCCLUDED],
+                     t.counts.counts[CAMPROJ_POINT_OUTSIDE_IMAGE],
+                     t.counts.counts[CAMPROJ_POINT_NONFINITE], t.stats.tiles_tested);
+        return cli::kExitOk;
+    }
     points_io::Cloud cloud;
     std::string error;
     std::vector<double> normals;
@@ -303,7 +323,6 @@ int colorize_views(const cli::Args &args, const camproj_color_options &single)
     camproj_color_accumulator *acc = nullptr;
     cli::check(camproj_color_accumulator_create(ctx.get(), &in, CAMPROJ_PIXEL_U8, 3, &options, &acc),
                "the accumulator");
-    const bool progress = isatty(STDERR_FILENO);
     try {
         camproj_color_accumulator_stats so_far{};
         for (size_t v = 0; v < views.size(); v++) {
@@ -341,8 +360,7 @@ int colorize_views(const cli::Args &args, const camproj_color_options &single)
         }
         cloud.extras = {{"visible", visible}, {"status", status}};
         cloud.uint_extras = {{"view", chosen}, {"view_count", seen}};
-        cloud.comment = "camproj colorize: colours from " + std::to_string(views.size()) +
-                        " views, " + camproj_view_choice_name(options.choice);
+        cloud.comment = comment;
         if (!points_io::write_cloud(args.get("-o"), cloud, error))
             throw cli::Failure(error);
         std::fprintf(stderr,
@@ -386,7 +404,9 @@ int cmd_colorize(int argc, char **argv)
                     {"--colmap", true},
                     {"--images", true},
                     {"--choose", true},
-                    {"--image-list", true}});
+                    {"--image-list", true},
+                    {"--stream", false},
+                    {"--part-points", true}});
     if (args.help()) {
         std::fputs(kUsage, stdout);
         return cli::kExitOk;
@@ -394,9 +414,14 @@ int cmd_colorize(int argc, char **argv)
     const bool many = args.has("--views") || args.has("--colmap");
     if (!many && !args.positional().empty())
         throw cli::UsageError("unexpected argument \"" + args.positional()[0] + "\" (see --help)");
-    if (!many && (args.has("--choose") || args.has("--images") || args.has("--image-list")))
-        throw cli::UsageError(
-            "--choose, --images and --image-list are for many views (--views or --colmap)");
+    if (!many && (args.has("--choose") || args.has("--images") || args.has("--image-list") ||
+                  args.has("--stream")))
+        throw cli::UsageError("--choose, --images, --image-list and --stream are for many views "
+                              "(--views or --colmap)");
+    if (args.has("--part-points") && !args.has("--stream"))
+        throw cli::UsageError("--part-points sizes the parts of --stream");
+    if (args.has("--stream") && args.get("--points") == "-")
+        throw cli::UsageError("--stream reads the points file twice: not standard input");
     for (const char *required : {"--points", "-o"})
         if (!args.has(required))
             throw cli::UsageError(std::string(required) + " is required (see --help)");

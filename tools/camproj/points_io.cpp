@@ -24,7 +24,9 @@ struct Line {
 class LineReader
 {
   public:
-    LineReader(const char *data, size_t size) : pos_(data), end_(data + size)
+    // `lines_before`: the lines above `data`, so that numbers count from the file's start.
+    LineReader(const char *data, size_t size, unsigned long long lines_before = 0)
+        : pos_(data), end_(data + size), number_(lines_before)
     {
     }
     bool next(Line &line)
@@ -53,7 +55,7 @@ class LineReader
 
   private:
     const char *pos_, *end_;
-    unsigned long long number_ = 0;
+    unsigned long long number_;
 };
 
 bool is_separator(char c, bool commas)
@@ -254,10 +256,17 @@ double load_le(const unsigned char *p, const Property &prop)
 
 const char *const kPositions[3] = {"x", "y", "z"};
 
-// The vertices' properties `columns` (x, y, z or nx, ny, nz) of a PLY file, 3 per vertex.
-bool read_ply(const char *data, size_t size, const std::string &name,
-              const char *const columns[3], std::vector<double> &xyz,
-              std::string &error)
+// A PLY header, from the "ply" line to end_header: its format and elements, and where its
+// body starts.
+struct PlyHeader {
+    bool binary = false;
+    std::vector<Element> elements;
+    const char *body = nullptr;
+    unsigned long long lines = 0; // of the header
+};
+
+bool parse_header(const char *data, size_t size, const std::string &name, PlyHeader &header,
+                  std::string &error)
 {
     LineReader lines(data, size);
     Line line;
@@ -357,9 +366,27 @@ bool read_ply(const char *data, size_t size, const std::string &name,
                 (ended ? "expected a format line" : "expected end_header");
         return false;
     }
-    const char *body = lines.position();
+    header.binary = binary;
+    header.elements = std::move(elements);
+    header.body = lines.position();
+    header.lines = lines.number();
+    return true;
+}
+
+// The vertices' properties `columns` (x, y, z or nx, ny, nz) of a PLY file, 3 per vertex.
+bool read_ply(const char *data, size_t size, const std::string &name,
+              const char *const columns[3], std::vector<double> &xyz,
+              std::string &error)
+{
+    PlyHeader header;
+    if (!parse_header(data, size, name, header, error))
+        return false;
+    const bool binary = header.binary;
+    const char *body = header.body;
     size_t remaining = size_t(data + size - body);
-    for (const Element &e : elements) {
+    LineReader lines(body, remaining, header.lines);
+    Line line;
+    for (const Element &e : header.elements) {
         bool vertex = e.name == "vertex";
         int offsets[3] = {-1, -1, -1};
         const Property *props[3] = {nullptr, nullptr, nullptr};
@@ -448,6 +475,24 @@ bool read_ply(const char *data, size_t size, const std::string &name,
     return false;
 }
 
+// A property of the vertex element as a column of the layout.
+PlyColumn column_of(const Property &p, size_t offset)
+{
+    PlyColumn c;
+    c.offset = offset;
+    c.size = p.type_size;
+    c.kind = p.kind;
+    return c;
+}
+
+double load_column(const unsigned char *vertex, const PlyColumn &c)
+{
+    Property p;
+    p.type_size = c.size;
+    p.kind = c.kind;
+    return load_le(vertex + c.offset, p);
+}
+
 void put_le(unsigned char *p, uint64_t bits, int bytes)
 {
     for (int i = 0; i < bytes; i++)
@@ -477,6 +522,77 @@ bool read_normals_memory(const char *data, size_t size, const std::string &name,
     }
     static const char *const normal_columns[3] = {"nx", "ny", "nz"};
     return read_ply(data, size, name, normal_columns, normals, error);
+}
+
+bool ply_vertex_layout(const char *data, size_t size, const std::string &name,
+                       PlyVertexLayout &out, std::string &error)
+{
+    out = PlyVertexLayout();
+    if (!(size >= 3 && std::memcmp(data, "ply", 3) == 0 &&
+          (size == 3 || data[3] == '\n' || data[3] == '\r'))) {
+        error = name + ": not a PLY file";
+        return false;
+    }
+    PlyHeader header;
+    if (!parse_header(data, size, name, header, error))
+        return false;
+    if (!header.binary) {
+        error = name + ": an ascii PLY file; read in parts are binary_little_endian ones";
+        return false;
+    }
+    size_t offset = size_t(header.body - data);
+    for (const Element &e : header.elements) {
+        size_t stride = 0;
+        bool has_list = false;
+        for (const Property &p : e.properties) {
+            has_list |= p.type_size == 0;
+            stride += size_t(p.type_size);
+        }
+        if (e.name != "vertex") {
+            if (has_list) {
+                error = name + ": PLY element \"" + e.name +
+                        "\" before the vertices has list properties; only such elements after the "
+                        "vertices are supported";
+                return false;
+            }
+            if (stride && e.count > (SIZE_MAX - offset) / stride) {
+                error = name + ": element \"" + e.name + "\" is too large";
+                return false;
+            }
+            offset += size_t(e.count) * stride;
+            continue;
+        }
+        static const char *const names[6] = {"x", "y", "z", "nx", "ny", "nz"};
+        size_t at = 0;
+        for (const Property &p : e.properties) {
+            for (int c = 0; c < 6; c++)
+                if (p.type_size != 0 && p.name == names[c])
+                    out.columns[c] = column_of(p, at);
+            at += size_t(p.type_size);
+        }
+        if (out.columns[0].size == 0 || out.columns[1].size == 0 || out.columns[2].size == 0 ||
+            has_list || stride == 0) {
+            error = name + ": the PLY vertex element needs x, y and z properties and no lists";
+            return false;
+        }
+        out.has_normals =
+            out.columns[3].size != 0 && out.columns[4].size != 0 && out.columns[5].size != 0;
+        out.offset = offset;
+        out.count = size_t(e.count);
+        out.stride = stride;
+        return true;
+    }
+    error = name + ": the PLY file has no vertex element";
+    return false;
+}
+
+void ply_load_vertices(const PlyVertexLayout &layout, const unsigned char *vertices, size_t count,
+                       bool normals, double *out)
+{
+    const int first = normals ? 3 : 0;
+    for (size_t i = 0; i < count; i++, vertices += layout.stride)
+        for (int c = 0; c < 3; c++)
+            out[3 * i + size_t(c)] = load_column(vertices, layout.columns[first + c]);
 }
 
 namespace
@@ -613,54 +729,90 @@ bool write(const std::string &path, Format format, const Projected &p, std::stri
     return ok;
 }
 
-bool write_cloud(const std::string &path, const Cloud &cloud, std::string &error)
+CloudWriter::~CloudWriter()
 {
-    const size_t n = cloud.xyz.size() / 3;
-    std::FILE *f = path == "-" ? stdout : std::fopen(path.c_str(), "wb");
-    if (!f) {
+    if (f_ && f_ != stdout)
+        std::fclose(f_);
+}
+
+bool CloudWriter::open(const std::string &path, size_t count, const Cloud &layout,
+                       std::string &error)
+{
+    path_ = path;
+    count_ = count;
+    rgb_ = !layout.rgb.empty();
+    extras_ = layout.extras.size();
+    uint_extras_ = layout.uint_extras.size();
+    f_ = path == "-" ? stdout : std::fopen(path.c_str(), "wb");
+    if (!f_) {
         error = path + ": cannot create: " + std::strerror(errno);
         return false;
     }
-    std::vector<char> buffer(size_t(1) << 16);
-    if (f != stdout)
-        std::setvbuf(f, buffer.data(), _IOFBF, buffer.size());
-    std::fprintf(f, "ply\nformat binary_little_endian 1.0\n");
-    if (!cloud.comment.empty())
-        std::fprintf(f, "comment %s\n", cloud.comment.c_str());
-    std::fprintf(f, "element vertex %zu\nproperty double x\nproperty double y\nproperty double z\n",
-                 n);
-    if (!cloud.rgb.empty())
-        std::fputs("property uchar red\nproperty uchar green\nproperty uchar blue\n", f);
-    for (const auto &extra : cloud.extras)
-        std::fprintf(f, "property uchar %s\n", extra.first.c_str());
-    for (const auto &extra : cloud.uint_extras)
-        std::fprintf(f, "property uint %s\n", extra.first.c_str());
-    std::fputs("end_header\n", f);
-    std::vector<unsigned char> record(24 + (cloud.rgb.empty() ? 0 : 3) + cloud.extras.size() +
-                                      4 * cloud.uint_extras.size());
+    buffer_.resize(size_t(1) << 16);
+    if (f_ != stdout)
+        std::setvbuf(f_, buffer_.data(), _IOFBF, buffer_.size());
+    std::fprintf(f_, "ply\nformat binary_little_endian 1.0\n");
+    if (!layout.comment.empty())
+        std::fprintf(f_, "comment %s\n", layout.comment.c_str());
+    std::fprintf(f_, "element vertex %zu\nproperty double x\nproperty double y\nproperty double z\n",
+                 count);
+    if (rgb_)
+        std::fputs("property uchar red\nproperty uchar green\nproperty uchar blue\n", f_);
+    for (const auto &extra : layout.extras)
+        std::fprintf(f_, "property uchar %s\n", extra.first.c_str());
+    for (const auto &extra : layout.uint_extras)
+        std::fprintf(f_, "property uint %s\n", extra.first.c_str());
+    std::fputs("end_header\n", f_);
+    return true;
+}
+
+void CloudWriter::write(const Cloud &part)
+{
+    const size_t n = part.xyz.size() / 3;
+    std::vector<unsigned char> record(24 + (rgb_ ? 3 : 0) + extras_ + 4 * uint_extras_);
     for (size_t i = 0; i < n; i++) {
         for (int c = 0; c < 3; c++) {
             uint64_t bits;
-            std::memcpy(&bits, &cloud.xyz[3 * i + size_t(c)], 8);
+            std::memcpy(&bits, &part.xyz[3 * i + size_t(c)], 8);
             put_le(record.data() + 8 * c, bits, 8);
         }
         size_t at = 24;
-        if (!cloud.rgb.empty())
+        if (rgb_)
             for (size_t c = 0; c < 3; c++)
-                record[at++] = cloud.rgb[3 * i + c];
-        for (const auto &extra : cloud.extras)
+                record[at++] = part.rgb[3 * i + c];
+        for (const auto &extra : part.extras)
             record[at++] = extra.second[i];
-        for (const auto &extra : cloud.uint_extras) {
+        for (const auto &extra : part.uint_extras) {
             put_le(record.data() + at, extra.second[i], 4);
             at += 4;
         }
-        std::fwrite(record.data(), 1, record.size(), f);
+        std::fwrite(record.data(), 1, record.size(), f_);
     }
-    bool ok = std::ferror(f) == 0;
-    ok = (f == stdout ? std::fflush(f) == 0 : std::fclose(f) == 0) && ok;
+    written_ += n;
+}
+
+bool CloudWriter::close(std::string &error)
+{
+    if (written_ != count_) {
+        error = path_ + ": " + std::to_string(written_) + " points written of the " +
+                std::to_string(count_) + " its header holds";
+        return false;
+    }
+    bool ok = std::ferror(f_) == 0;
+    ok = (f_ == stdout ? std::fflush(f_) == 0 : std::fclose(f_) == 0) && ok;
+    f_ = nullptr;
     if (!ok)
-        error = path + ": write error: " + std::strerror(errno);
+        error = path_ + ": write error: " + std::strerror(errno);
     return ok;
+}
+
+bool write_cloud(const std::string &path, const Cloud &cloud, std::string &error)
+{
+    CloudWriter writer;
+    if (!writer.open(path, cloud.xyz.size() / 3, cloud, error))
+        return false;
+    writer.write(cloud);
+    return writer.close(error);
 }
 
 } // namespace points_io

@@ -37,6 +37,29 @@ bool read_normals_memory(const char *data, size_t size, const std::string &name,
 bool read_file_with_normals(const std::string &path, std::vector<double> &xyz,
                             std::vector<double> &normals, std::string &error);
 
+// Where a binary little-endian PLY file keeps its vertices, from its header (the first
+// bytes of the file, through end_header): for reading them a part at a time from a file
+// larger than memory. Columns are x, y, z, then nx, ny, nz (size 0 when absent).
+struct PlyColumn {
+    size_t offset = 0; // bytes into a vertex
+    int size = 0;      // bytes
+    char kind = 'f';   // 'i' signed, 'u' unsigned, 'f' float
+};
+struct PlyVertexLayout {
+    size_t offset = 0;        // of the first vertex, in bytes from the file's start
+    size_t count = 0, stride = 0; // vertices, and bytes a vertex
+    PlyColumn columns[6];
+    bool has_normals = false;
+};
+// False with `error` ("NAME:LINE: what was expected") for a header that does not end in
+// `size` bytes, an ascii file, or vertices without x, y, z (or with lists).
+bool ply_vertex_layout(const char *data, size_t size, const std::string &name,
+                       PlyVertexLayout &out, std::string &error);
+// `count` vertices from their bytes (`vertices`: count * stride of them) into 3 doubles
+// each: x, y, z, or with `normals` nx, ny, nz.
+void ply_load_vertices(const PlyVertexLayout &layout, const unsigned char *vertices, size_t count,
+                       bool normals, double *out);
+
 // What a projection gave each point, in input order.
 struct Projected {
     std::vector<double> uv;    // 2 per point, NaN where the status is not ok/outside_image
@@ -66,5 +89,28 @@ struct Cloud {
     std::string comment;
 };
 bool write_cloud(const std::string &path, const Cloud &cloud, std::string &error);
+
+// The same file written a part at a time: open() writes the header for `count` points
+// with the properties of `layout` (its vectors' contents are not read, only which are
+// there, and its comment); write() appends a part with the same properties; close() fails
+// unless `count` points were written.
+class CloudWriter
+{
+  public:
+    CloudWriter() = default;
+    CloudWriter(const CloudWriter &) = delete;
+    CloudWriter &operator=(const CloudWriter &) = delete;
+    ~CloudWriter();
+    bool open(const std::string &path, size_t count, const Cloud &layout, std::string &error);
+    void write(const Cloud &part);
+    bool close(std::string &error);
+
+  private:
+    std::FILE *f_ = nullptr;
+    std::string path_;
+    std::vector<char> buffer_;
+    size_t count_ = 0, written_ = 0, extras_ = 0, uint_extras_ = 0;
+    bool rgb_ = false;
+};
 
 } // namespace points_io
