@@ -302,7 +302,7 @@ static void vote(camproj_color_accumulator *a, size_t i, float score, const unsi
                (score == a->score[i] && view < a->view[i])) {
         a->score[i] = score;
         a->view[i] = view;
-        memcpy(a->color + i * a->pixel_bytes, color, a->pixel_bytes);
+        cp_copy_pixel(a->color + i * a->pixel_bytes, color, a->pixel_bytes);
     }
     a->seen[i]++;
 }
@@ -738,8 +738,8 @@ static camproj_status merge_checked(camproj_color_accumulator *a,
                        (b->score[i] == a->score[i] && b->view[i] < a->view[i])) {
                 a->score[i] = b->score[i];
                 a->view[i] = b->view[i];
-                memcpy(a->color + i * a->pixel_bytes, b->color + i * a->pixel_bytes,
-                       a->pixel_bytes);
+                cp_copy_pixel(a->color + i * a->pixel_bytes, b->color + i * a->pixel_bytes,
+                              a->pixel_bytes);
             }
             a->seen[i] += b->seen[i];
         }
