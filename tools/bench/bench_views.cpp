@@ -96,7 +96,10 @@ void bench_color_views(camproj_context *cpu, int repeats, const Report &report)
                       100.0 * double(whole.points_tested) / (double(n) * double(cams.size()))));
     report.result(bench_case, "camproj color_accumulator, cpu, tiles of one 5 m cell", t_tiled,
                   views_mpts / (t_tiled / 1e3), "Mpt*view/s",
-                  fmt("%.1f%% of point-views tested; %.1f%% of the time of every point",
+                  fmt("%.1f%% of point-views tested; %.1f%% of the time of every point; a "
+                      "tested point-view costs %.1fx the mean of every point's",
                       100.0 * double(tiled.points_tested) / (double(n) * double(cams.size())),
-                      100.0 * t_tiled / t_whole));
+                      100.0 * t_tiled / t_whole,
+                      (t_tiled / double(tiled.points_tested)) /
+                          (t_whole / (double(n) * double(cams.size())))));
 }
