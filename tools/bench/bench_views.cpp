@@ -3,6 +3,8 @@
 // 100 cameras on a 10 x 10 grid, each seeing about 5% of it; the accumulator with tiles of
 // one cell against the same run with one tile for the whole cloud, which tests every point
 // in every view.
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -29,6 +31,13 @@ camproj_camera view_camera(double x, double y)
     camproj_camera cam;
     check(camproj_camera_init_perspective(&k, &e, &lens, kWidth, kHeight, &cam), "camera");
     return cam;
+}
+
+double now_ms()
+{
+    return std::chrono::duration<double, std::milli>(
+               std::chrono::steady_clock::now().time_since_epoch())
+        .count();
 }
 
 } // namespace
@@ -81,9 +90,26 @@ void bench_color_views(camproj_context *cpu, int repeats, const Report &report)
         camproj_color_accumulator_destroy(acc);
     };
     camproj_color_accumulator_stats tiled = {}, whole = {};
-    const double t_tiled = median_ms(repeats, [&] { run(kPerCell, tiled); });
-    // Every point in every view: one repeat, it is 20 times the work.
-    const double t_whole = median_ms(1, [&] { run(n, whole); });
+    // The two runs in pairs, one after the other, so that both see the same machine (a
+    // shared one's speed drifts over seconds): their medians, and the median of the pairs'
+    // ratios. Every point in every view is 5 to 10 times the work: at most 5 pairs.
+    const int pairs = std::max(3, std::min(repeats, 5));
+    std::vector<double> tiled_ms, whole_ms, shares;
+    run(kPerCell, tiled), run(n, whole); // warm-up
+    for (int r = 0; r < pairs; r++) {
+        const double t0 = now_ms();
+        run(kPerCell, tiled);
+        const double t1 = now_ms();
+        run(n, whole);
+        const double t2 = now_ms();
+        tiled_ms.push_back(t1 - t0), whole_ms.push_back(t2 - t1);
+        shares.push_back((t1 - t0) / (t2 - t1));
+    }
+    auto median = [](std::vector<double> v) {
+        std::sort(v.begin(), v.end());
+        return v[v.size() / 2];
+    };
+    const double t_tiled = median(tiled_ms), t_whole = median(whole_ms), share = median(shares);
     const double views_mpts = double(n) * double(cams.size()) / 1e6;
     double in_image = 0;
     for (uint32_t v : seen)
@@ -99,7 +125,6 @@ void bench_color_views(camproj_context *cpu, int repeats, const Report &report)
                   fmt("%.1f%% of point-views tested; %.1f%% of the time of every point; a "
                       "tested point-view costs %.1fx the mean of every point's",
                       100.0 * double(tiled.points_tested) / (double(n) * double(cams.size())),
-                      100.0 * t_tiled / t_whole,
-                      (t_tiled / double(tiled.points_tested)) /
-                          (t_whole / (double(n) * double(cams.size())))));
+                      100.0 * share,
+                      share * double(n) * double(cams.size()) / double(tiled.points_tested)));
 }
