@@ -37,6 +37,8 @@ foreach(suite ${CAMPROJ_TEST_SUITES})
 endforeach()
 # Its reference computes the scores as the library does, to the bit: no fused multiply-adds.
 set_source_files_properties(test_color_accumulator.c PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+# It checks the Vulkan backend's views too: tools/gpu-check.sh runs it with the gpu suites.
+set_tests_properties(color_accumulator PROPERTIES LABELS "cpu;gpu")
 # The longest CPU suites start early too (see the Vulkan suites' COST below).
 set_tests_properties(maps PROPERTIES COST 20)
 set_tests_properties(wide_angle jacobians concurrency points PROPERTIES COST 30)
