@@ -7,15 +7,27 @@
 #if defined(__x86_64__) && defined(__GNUC__)
 #include <immintrin.h>
 
-/* Eight 32-bit words at byte offsets off[i] + add. Scalar loads, not vpgatherdd: on the
+/* Eight 32-bit words at byte offsets off[i]. Scalar loads, not vpgatherdd: on the
  * AMD Zen cores this was measured on, a gather stalls for longer than eight loads take. */
 __attribute__((target("avx2,fma"))) static inline __m256i
-gather_words(const unsigned char *base, const int32_t off[8], unsigned add)
+gather_words(const unsigned char *base, const int32_t off[8])
 {
     uint32_t w[8];
     for (int i = 0; i < 8; i++)
-        memcpy(&w[i], base + off[i] + add, sizeof w[i]);
+        memcpy(&w[i], base + off[i], sizeof w[i]);
     return _mm256_loadu_si256((const __m256i *)(const void *)w);
+}
+
+/* Four pixels' top-left tap and the tap right of it, for 3 or 4 channels: one 8-byte load
+ * each at byte offsets off[0..3], as the four 64-bit words of a vector. Half the loads and
+ * lane inserts of fetching each tap as its own word. */
+__attribute__((target("avx2,fma"))) static inline __m256i
+gather_pairs(const unsigned char *base, const int32_t off[4])
+{
+    uint64_t q[4];
+    for (int i = 0; i < 4; i++)
+        memcpy(&q[i], base + off[i], sizeof q[i]);
+    return _mm256_set_epi64x((long long)q[3], (long long)q[2], (long long)q[1], (long long)q[0]);
 }
 
 /* memcpy of a pixel of 1, 3 or 4 bytes with constant sizes: a variable one became a
@@ -32,9 +44,9 @@ static inline void copy_pixels(unsigned char *d, const unsigned char *from, unsi
 }
 
 /* 8-bit bilinear, the common case of undistortion pipelines, eight pixels at a time with
- * AVX2: positions, weights and offsets in vectors, the four taps of each pixel fetched
- * as 32-bit words (one word holds a whole pixel of up to 4 channels, or two neighbouring
- * 1-channel pixels), weights exact in float as in remap_row. Blocks with a
+ * AVX2: positions, weights and offsets in vectors, the taps of each row fetched with one
+ * load per pixel (a 32-bit word holds two neighbouring 1-channel pixels, a 64-bit one two
+ * pixels of 3 or 4 channels), weights exact in float as in remap_row. Blocks with a
  * tap outside the image, a NaN, or a gather that could read past the image's last byte
  * go through remap_row. */
 __attribute__((target("avx2,fma"))) void
@@ -55,8 +67,18 @@ cp_cpu_remap_row_u8_bilinear_avx2(const cp_remap_job *job, size_t v, const float
                  hm1 = _mm256_set1_ps((float)(s->height - 1));
     const __m256i stride = _mm256_set1_epi32((int)s->stride), cnv = _mm256_set1_epi32((int)cn);
     const __m256i mask8 = _mm256_set1_epi32(0xff);
-    /* The last gather of a block reads 4 bytes at off1 + cn (cn > 1) or off1 (cn = 1). */
-    const __m256i last = _mm256_set1_epi32((int)(s->extent - cn - 4));
+    /* The last load of a block reads 4 bytes at off1 (cn = 1) or 8 (cn > 1). */
+    const __m256i last = _mm256_set1_epi32((int)(s->extent - (cn == 1 ? 4 : 8)));
+    /* With 3 or 4 channels, per channel c, the bytes of two pixels' 8-byte pairs (pixel A
+     * at bytes 0-7 of a 128-bit lane, B at 8-15) into 32-bit words: A's left tap, B's left
+     * tap, A's right tap, B's right tap. */
+    __m256i pick[4];
+    for (unsigned c = 0; c < 4; c++) {
+        const char l = (char)c, r = (char)(cn + c);
+        pick[c] = _mm256_setr_epi8(l, -1, -1, -1, (char)(8 + l), -1, -1, -1, r, -1, -1, -1,
+                                   (char)(8 + r), -1, -1, -1, l, -1, -1, -1, (char)(8 + l), -1,
+                                   -1, -1, r, -1, -1, -1, (char)(8 + r), -1, -1, -1);
+    }
     size_t u = 0;
     for (; u + 8 <= n; u += 8) {
         __m256 x, y;
@@ -110,27 +132,45 @@ cp_cpu_remap_row_u8_bilinear_avx2(const cp_remap_job *job, size_t v, const float
         /* Eight pixels are 24 or 32 bytes with three or four channels, 8 with one. */
         if (cn > 1 || (u & 63) == 0)
             prefetch_below(bytes, (size_t)o0[0], s->stride);
-        __m256i t0w = gather_words(bytes, o0, 0), b0w = gather_words(bytes, o1, 0);
-        __m256i t1w, b1w;
-        if (cn == 1) {
-            t1w = _mm256_srli_epi32(t0w, 8);
-            b1w = _mm256_srli_epi32(b0w, 8);
-        } else {
-            t1w = gather_words(bytes, o0, cn);
-            b1w = gather_words(bytes, o1, cn);
-        }
         __m256i q[4] = {_mm256_setzero_si256(), _mm256_setzero_si256(), _mm256_setzero_si256(),
                         _mm256_setzero_si256()};
-        for (unsigned c = 0; c < cn; c++) {
-            const __m128i shift = _mm_cvtsi32_si128((int)(8 * c));
-            __m256 t0 = _mm256_cvtepi32_ps(_mm256_and_si256(_mm256_srl_epi32(t0w, shift), mask8));
-            __m256 t1 = _mm256_cvtepi32_ps(_mm256_and_si256(_mm256_srl_epi32(t1w, shift), mask8));
-            __m256 b0 = _mm256_cvtepi32_ps(_mm256_and_si256(_mm256_srl_epi32(b0w, shift), mask8));
-            __m256 b1 = _mm256_cvtepi32_ps(_mm256_and_si256(_mm256_srl_epi32(b1w, shift), mask8));
+        if (cn == 1) {
+            const __m256i t0w = gather_words(bytes, o0), b0w = gather_words(bytes, o1);
+            const __m256i t1w = _mm256_srli_epi32(t0w, 8), b1w = _mm256_srli_epi32(b0w, 8);
+            __m256 t0 = _mm256_cvtepi32_ps(_mm256_and_si256(t0w, mask8));
+            __m256 t1 = _mm256_cvtepi32_ps(_mm256_and_si256(t1w, mask8));
+            __m256 b0 = _mm256_cvtepi32_ps(_mm256_and_si256(b0w, mask8));
+            __m256 b1 = _mm256_cvtepi32_ps(_mm256_and_si256(b1w, mask8));
             __m256 top = _mm256_fmadd_ps(ax, _mm256_sub_ps(t1, t0), t0);
             __m256 bottom = _mm256_fmadd_ps(ax, _mm256_sub_ps(b1, b0), b0);
             __m256 value = _mm256_fmadd_ps(ay, _mm256_sub_ps(bottom, top), top);
-            q[c] = _mm256_cvttps_epi32(_mm256_add_ps(value, half));
+            q[0] = _mm256_cvttps_epi32(_mm256_add_ps(value, half));
+        } else {
+            /* Both taps of a row from one load per pixel; the channels' words come out in
+             * the pixel order 0 1 4 5 2 3 6 7 (the 64-bit unpacks of two vectors of four
+             * pixels), so the weights take that order and the pixels are put back before
+             * the store. The arithmetic is the one-word-per-tap path's, to the bit. */
+            const __m256i ta = gather_pairs(bytes, o0), tb = gather_pairs(bytes, o0 + 4);
+            const __m256i ba = gather_pairs(bytes, o1), bb = gather_pairs(bytes, o1 + 4);
+            const __m256 axp = _mm256_castpd_ps(
+                _mm256_permute4x64_pd(_mm256_castps_pd(ax), _MM_SHUFFLE(3, 1, 2, 0)));
+            const __m256 ayp = _mm256_castpd_ps(
+                _mm256_permute4x64_pd(_mm256_castps_pd(ay), _MM_SHUFFLE(3, 1, 2, 0)));
+            for (unsigned c = 0; c < cn; c++) {
+                const __m256i tra = _mm256_shuffle_epi8(ta, pick[c]),
+                              trb = _mm256_shuffle_epi8(tb, pick[c]);
+                const __m256i bra = _mm256_shuffle_epi8(ba, pick[c]),
+                              brb = _mm256_shuffle_epi8(bb, pick[c]);
+                __m256 t0 = _mm256_cvtepi32_ps(_mm256_unpacklo_epi64(tra, trb));
+                __m256 t1 = _mm256_cvtepi32_ps(_mm256_unpackhi_epi64(tra, trb));
+                __m256 b0 = _mm256_cvtepi32_ps(_mm256_unpacklo_epi64(bra, brb));
+                __m256 b1 = _mm256_cvtepi32_ps(_mm256_unpackhi_epi64(bra, brb));
+                __m256 top = _mm256_fmadd_ps(axp, _mm256_sub_ps(t1, t0), t0);
+                __m256 bottom = _mm256_fmadd_ps(axp, _mm256_sub_ps(b1, b0), b0);
+                __m256 value = _mm256_fmadd_ps(ayp, _mm256_sub_ps(bottom, top), top);
+                q[c] = _mm256_permute4x64_epi64(_mm256_cvttps_epi32(_mm256_add_ps(value, half)),
+                                                _MM_SHUFFLE(3, 1, 2, 0));
+            }
         }
         unsigned char *d = drow + u * cn;
         /* The outside lanes' pixels as they were: the stores below write all eight, and a
