@@ -339,27 +339,11 @@ int colorize_views(const cli::Args &args, const camproj_color_options &single)
         }
         if (progress)
             std::fputs("\r\033[K", stderr);
-        std::vector<unsigned char> bgr(3 * n), status(n), visible(n);
-        std::vector<uint32_t> chosen(n), seen(n);
-        camproj_color_accumulator_outputs out = {};
-        out.values = bgr.data(), out.count = n, out.stride = 3;
-        out.views = chosen.data(), out.view_counts = seen.data();
-        out.status = camproj_output_packed(status.data(), n, 1, CAMPROJ_SCALAR_UINT8);
         camproj_point_counts counts{};
-        cli::check(camproj_color_accumulator_get_result(acc, &out, &counts), "the result");
         camproj_color_accumulator_stats stats{};
-        cli::check(camproj_color_accumulator_get_stats(acc, &stats), "the statistics");
+        cloud = coloured_cloud(acc, std::move(cloud.xyz), counts, stats);
         camproj_color_accumulator_destroy(acc);
         acc = nullptr;
-        cloud.rgb.resize(3 * n);
-        for (size_t i = 0; i < n; i++) {
-            cloud.rgb[3 * i] = bgr[3 * i + 2]; // OpenCV decodes to BGR
-            cloud.rgb[3 * i + 1] = bgr[3 * i + 1];
-            cloud.rgb[3 * i + 2] = bgr[3 * i];
-            visible[i] = status[i] == CAMPROJ_POINT_OK;
-        }
-        cloud.extras = {{"visible", visible}, {"status", status}};
-        cloud.uint_extras = {{"view", chosen}, {"view_count", seen}};
         cloud.comment = comment;
         if (!points_io::write_cloud(args.get("-o"), cloud, error))
             throw cli::Failure(error);

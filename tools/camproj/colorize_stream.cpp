@@ -108,6 +108,33 @@ void show(const char *pass, size_t part, size_t parts, const std::string &what)
 
 } // namespace
 
+points_io::Cloud coloured_cloud(const camproj_color_accumulator *acc, std::vector<double> xyz,
+                                camproj_point_counts &counts,
+                                camproj_color_accumulator_stats &stats)
+{
+    const size_t n = xyz.size() / 3;
+    std::vector<unsigned char> bgr(3 * n), status(n), visible(n);
+    std::vector<uint32_t> chosen(n), seen(n);
+    camproj_color_accumulator_outputs out = {};
+    out.values = bgr.data(), out.count = n, out.stride = 3;
+    out.views = chosen.data(), out.view_counts = seen.data();
+    out.status = camproj_output_packed(status.data(), n, 1, CAMPROJ_SCALAR_UINT8);
+    cli::check(camproj_color_accumulator_get_result(acc, &out, &counts), "the result");
+    cli::check(camproj_color_accumulator_get_stats(acc, &stats), "the statistics");
+    points_io::Cloud cloud;
+    cloud.xyz = std::move(xyz);
+    cloud.rgb.resize(3 * n);
+    for (size_t i = 0; i < n; i++) {
+        cloud.rgb[3 * i] = bgr[3 * i + 2]; // OpenCV decodes to BGR
+        cloud.rgb[3 * i + 1] = bgr[3 * i + 1];
+        cloud.rgb[3 * i + 2] = bgr[3 * i];
+        visible[i] = status[i] == CAMPROJ_POINT_OK;
+    }
+    cloud.extras = {{"visible", std::move(visible)}, {"status", std::move(status)}};
+    cloud.uint_extras = {{"view", std::move(chosen)}, {"view_count", std::move(seen)}};
+    return cloud;
+}
+
 StreamTotals colorize_stream(camproj_context *ctx, const std::string &points_path,
                              const std::string &out_path, std::vector<PosedPhoto> &views,
                              const camproj_color_accumulator_options &options, size_t part_points,
@@ -221,33 +248,14 @@ StreamTotals colorize_stream(camproj_context *ctx, const std::string &points_pat
                        "view " + std::to_string(v) + " (" + views[v].path + ")");
         }
         photos.swap(needed);
-        const size_t count = xyz.size() / 3;
-        std::vector<unsigned char> bgr(3 * count), status(count), visible(count);
-        std::vector<uint32_t> chosen(count), seen(count);
-        camproj_color_accumulator_outputs out = {};
-        out.values = bgr.data(), out.count = count, out.stride = 3;
-        out.views = chosen.data(), out.view_counts = seen.data();
-        out.status = camproj_output_packed(status.data(), count, 1, CAMPROJ_SCALAR_UINT8);
         camproj_point_counts counts{};
-        cli::check(camproj_color_accumulator_get_result(acc.get(), &out, &counts), "the result");
         camproj_color_accumulator_stats stats{};
-        cli::check(camproj_color_accumulator_get_stats(acc.get(), &stats), "the statistics");
+        const points_io::Cloud part = coloured_cloud(acc.get(), std::move(xyz), counts, stats);
         for (int s = 0; s < CAMPROJ_POINT_STATUS_COUNT; s++)
             totals.counts.counts[s] += counts.counts[s];
         totals.stats.tiles_tested += stats.tiles_tested;
         totals.stats.tiles_skipped += stats.tiles_skipped;
         totals.stats.points_tested += stats.points_tested;
-        points_io::Cloud part;
-        part.xyz.swap(xyz);
-        part.rgb.resize(3 * count);
-        for (size_t i = 0; i < count; i++) {
-            part.rgb[3 * i] = bgr[3 * i + 2]; // OpenCV decodes to BGR
-            part.rgb[3 * i + 1] = bgr[3 * i + 1];
-            part.rgb[3 * i + 2] = bgr[3 * i];
-            visible[i] = status[i] == CAMPROJ_POINT_OK;
-        }
-        part.extras = {{"visible", std::move(visible)}, {"status", std::move(status)}};
-        part.uint_extras = {{"view", std::move(chosen)}, {"view_count", std::move(seen)}};
         writer.write(part);
     }
     totals.stats.views = views.size();

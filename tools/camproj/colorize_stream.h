@@ -1,6 +1,7 @@
 // camproj colorize --stream: a cloud in a binary PLY file coloured from many views a part
 // at a time, so that memory holds one part and one depth image per view whatever the
-// file's size (camproj_color_accumulator_render_depth, decision record 0018).
+// file's size (camproj_color_accumulator_render_depth, decision record 0018); and the
+// coloured cloud both ways of `camproj colorize` write.
 #pragma once
 
 #include <camproj/camproj.h>
@@ -9,11 +10,20 @@
 #include <string>
 #include <vector>
 
+#include "points_io.h"
+
 // One posed photograph of a multi-view run.
 struct PosedPhoto {
     camproj_camera camera;
     std::string path;
 };
+
+// The accumulator's result as `camproj colorize` writes it, for the points `xyz` (moved
+// in): red, green, blue (from OpenCV's BGR), visible, status, view and view_count. Sets
+// `counts` and `stats` from the accumulator. Throws cli::Failure.
+points_io::Cloud coloured_cloud(const camproj_color_accumulator *acc, std::vector<double> xyz,
+                                camproj_point_counts &counts,
+                                camproj_color_accumulator_stats &stats);
 
 struct StreamTotals {
     size_t points = 0;
