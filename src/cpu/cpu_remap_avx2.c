@@ -30,6 +30,17 @@ gather_pairs(const unsigned char *base, const int32_t off[4])
     return _mm256_set_epi64x((long long)q[3], (long long)q[2], (long long)q[1], (long long)q[0]);
 }
 
+/* Eight pixels' channel from its four taps, as remap_row weighs them: rounded to the
+ * nearest integer (the values are >= 0). */
+__attribute__((target("avx2,fma"))) static inline __m256i
+bilinear(__m256 t0, __m256 t1, __m256 b0, __m256 b1, __m256 ax, __m256 ay)
+{
+    __m256 top = _mm256_fmadd_ps(ax, _mm256_sub_ps(t1, t0), t0);
+    __m256 bottom = _mm256_fmadd_ps(ax, _mm256_sub_ps(b1, b0), b0);
+    __m256 value = _mm256_fmadd_ps(ay, _mm256_sub_ps(bottom, top), top);
+    return _mm256_cvttps_epi32(_mm256_add_ps(value, _mm256_set1_ps(0.5f)));
+}
+
 /* memcpy of a pixel of 1, 3 or 4 bytes with constant sizes: a variable one became a
  * library call per pixel. */
 static inline void copy_pixels(unsigned char *d, const unsigned char *from, unsigned cn,
@@ -62,7 +73,7 @@ cp_cpu_remap_row_u8_bilinear_avx2(const cp_remap_job *job, size_t v, const float
     }
     unsigned char *drow = cp_image_row(&job->dst, v);
     const unsigned char *bytes = s->data;
-    const __m256 zero = _mm256_setzero_ps(), half = _mm256_set1_ps(0.5f);
+    const __m256 zero = _mm256_setzero_ps();
     const __m256 wm1 = _mm256_set1_ps((float)(s->width - 1)),
                  hm1 = _mm256_set1_ps((float)(s->height - 1));
     const __m256i stride = _mm256_set1_epi32((int)s->stride), cnv = _mm256_set1_epi32((int)cn);
@@ -141,10 +152,7 @@ cp_cpu_remap_row_u8_bilinear_avx2(const cp_remap_job *job, size_t v, const float
             __m256 t1 = _mm256_cvtepi32_ps(_mm256_and_si256(t1w, mask8));
             __m256 b0 = _mm256_cvtepi32_ps(_mm256_and_si256(b0w, mask8));
             __m256 b1 = _mm256_cvtepi32_ps(_mm256_and_si256(b1w, mask8));
-            __m256 top = _mm256_fmadd_ps(ax, _mm256_sub_ps(t1, t0), t0);
-            __m256 bottom = _mm256_fmadd_ps(ax, _mm256_sub_ps(b1, b0), b0);
-            __m256 value = _mm256_fmadd_ps(ay, _mm256_sub_ps(bottom, top), top);
-            q[0] = _mm256_cvttps_epi32(_mm256_add_ps(value, half));
+            q[0] = bilinear(t0, t1, b0, b1, ax, ay);
         } else {
             /* Both taps of a row from one load per pixel; the channels' words come out in
              * the pixel order 0 1 4 5 2 3 6 7 (the 64-bit unpacks of two vectors of four
@@ -165,10 +173,7 @@ cp_cpu_remap_row_u8_bilinear_avx2(const cp_remap_job *job, size_t v, const float
                 __m256 t1 = _mm256_cvtepi32_ps(_mm256_unpackhi_epi64(tra, trb));
                 __m256 b0 = _mm256_cvtepi32_ps(_mm256_unpacklo_epi64(bra, brb));
                 __m256 b1 = _mm256_cvtepi32_ps(_mm256_unpackhi_epi64(bra, brb));
-                __m256 top = _mm256_fmadd_ps(axp, _mm256_sub_ps(t1, t0), t0);
-                __m256 bottom = _mm256_fmadd_ps(axp, _mm256_sub_ps(b1, b0), b0);
-                __m256 value = _mm256_fmadd_ps(ayp, _mm256_sub_ps(bottom, top), top);
-                q[c] = _mm256_permute4x64_epi64(_mm256_cvttps_epi32(_mm256_add_ps(value, half)),
+                q[c] = _mm256_permute4x64_epi64(bilinear(t0, t1, b0, b1, axp, ayp),
                                                 _MM_SHUFFLE(3, 1, 2, 0));
             }
         }
