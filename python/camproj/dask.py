@@ -15,8 +15,8 @@ GPU); cameras travel pickled (within one installation).
 
 Depth images are made as partial images per chunk (depth and the global index of the
 point that won each pixel), reduced by a minimum over (depth, index): associative and
-commutative, so any reduction tree gives the image one process gives; a chunk none of
-whose points reaches a view's image sends nothing. Colouring runs in two passes: each
+commutative, so any reduction tree gives the image one process gives; a chunk sends only
+the window of pixels its points wrote (nothing when none reaches the image). Colouring runs in two passes: each
 view's depth image reduced over the chunks (computed, and kept on the workers, when
 colorize is called), then each chunk coloured by a ColorAccumulator against the depth
 images of only the views its points reach; photographs given as paths are read on the
@@ -78,13 +78,15 @@ def project(points: Any, camera: Any, *, backend: str = "cpu") -> Tuple[da.Array
 
 
 class _Image:
-    """A partial depth image: depth (float32, NaN where empty) and the global index of the
-    point that won each pixel. (An object, not a tuple: tuples in a Dask graph are tasks.)"""
+    """A partial depth image, cropped to the pixels its points wrote: depth (float32, NaN
+    where empty) and the global index of the point that won each pixel, for the window of
+    the full image whose top-left pixel is (x0, y0). (An object, not a tuple: tuples in a
+    Dask graph are tasks.)"""
 
-    __slots__ = ("depth", "index")
+    __slots__ = ("x0", "y0", "depth", "index")
 
-    def __init__(self, depth: np.ndarray, index: np.ndarray) -> None:
-        self.depth, self.index = depth, index
+    def __init__(self, x0: int, y0: int, depth: np.ndarray, index: np.ndarray) -> None:
+        self.x0, self.y0, self.depth, self.index = x0, y0, depth, index
 
 
 Partial = Optional[_Image]
@@ -92,31 +94,57 @@ Partial = Optional[_Image]
 
 def _partial_depth(block: np.ndarray, offset: int, camera: Any, size: Tuple[int, int],
                    options: Dict[str, Any], backend: str) -> Partial:
-    """One chunk's depth image (float32) and its points' global indices, or None when no
-    point of the chunk wrote a pixel (nothing to send, and no point of it in the image)."""
+    """One chunk's depth image (float32) and its points' global indices over the pixels
+    they wrote, or None when no point of the chunk wrote one (nothing to send, and no point
+    of it in the image). A chunk that a view sees a corner of sends that corner."""
     r = camera.render_depth(np.ascontiguousarray(block), size, dtype="float32", index=True,
                             empty_value=float("nan"), ctx=_context(backend), **options)
     index = r.index.astype(np.uint32)
     hit = index != DEPTH_NO_POINT
-    if not hit.any():
+    rows, cols = np.flatnonzero(hit.any(axis=1)), np.flatnonzero(hit.any(axis=0))
+    if len(rows) == 0:
         return None
-    index[hit] += np.uint32(offset)
-    return _Image(r.depth, index)
+    y0, y1, x0, x1 = int(rows[0]), int(rows[-1]) + 1, int(cols[0]), int(cols[-1]) + 1
+    index = index[y0:y1, x0:x1].copy()
+    index[index != DEPTH_NO_POINT] += np.uint32(offset)
+    return _Image(x0, y0, r.depth[y0:y1, x0:x1].copy(), index)
 
 
 def _nearer(*parts: Partial) -> Partial:
     """The per-pixel minimum over (depth, index) of partial images: the nearest point, the
-    lowest index among equal float32 depths, as one render of all their points."""
+    lowest index among equal float32 depths, as one render of all their points, over the
+    union of their windows."""
     given = [p for p in parts if p is not None]
     if not given:
         return None
-    depth, index = given[0].depth.copy(), given[0].index.copy()
-    for p in given[1:]:
+    x0, y0 = min(p.x0 for p in given), min(p.y0 for p in given)
+    x1 = max(p.x0 + p.depth.shape[1] for p in given)
+    y1 = max(p.y0 + p.depth.shape[0] for p in given)
+    depth = np.full((y1 - y0, x1 - x0), np.nan, np.float32)
+    index = np.full((y1 - y0, x1 - x0), DEPTH_NO_POINT, np.uint32)
+    for p in given:
+        h, w = p.depth.shape
+        window = (slice(p.y0 - y0, p.y0 - y0 + h), slice(p.x0 - x0, p.x0 - x0 + w))
+        held_d, held_i = depth[window], index[window]  # views: written in place
         d, i = p.depth, p.index
-        take = (i != DEPTH_NO_POINT) & ((index == DEPTH_NO_POINT) | (d < depth) |
-                                        ((d == depth) & (i < index)))
-        depth[take], index[take] = d[take], i[take]
-    return _Image(depth, index)
+        take = (i != DEPTH_NO_POINT) & ((held_i == DEPTH_NO_POINT) | (d < held_d) |
+                                        ((d == held_d) & (i < held_i)))
+        held_d[take], held_i[take] = d[take], i[take]
+    return _Image(x0, y0, depth, index)
+
+
+def _full(part: Partial, size: Tuple[int, int]) -> Optional[Tuple[np.ndarray, np.ndarray]]:
+    """A partial image spread over the full (h, w) image: depth (NaN where empty) and index
+    (DEPTH_NO_POINT there); None for None."""
+    if part is None:
+        return None
+    w, h = size
+    depth = np.full((h, w), np.nan, np.float32)
+    index = np.full((h, w), DEPTH_NO_POINT, np.uint32)
+    window = (slice(part.y0, part.y0 + part.depth.shape[0]),
+              slice(part.x0, part.x0 + part.depth.shape[1]))
+    depth[window], index[window] = part.depth, part.index
+    return depth, index
 
 
 def _bounds(block: np.ndarray) -> Optional[List[List[float]]]:
@@ -163,15 +191,17 @@ def render_depth(points: Any, camera: Any, size: Optional[Tuple[int, int]] = Non
                    splat_radius=splat_radius)
     reduced = _tree(_partials(pts, camera, (w, h), options, backend), max(2, split_every))
 
-    def finish_depth(pair: Partial) -> np.ndarray:
-        if pair is None:
+    def finish_depth(part: Partial) -> np.ndarray:
+        full = _full(part, (w, h))
+        if full is None:
             return np.full((h, w), np.float32(empty_value), np.float32)
-        depth = pair.depth.copy()
-        depth[pair.index == DEPTH_NO_POINT] = np.float32(empty_value)
+        depth, winner = full
+        depth[winner == DEPTH_NO_POINT] = np.float32(empty_value)
         return depth
 
-    def finish_index(pair: Partial) -> np.ndarray:
-        return np.full((h, w), DEPTH_NO_POINT, np.uint32) if pair is None else pair.index
+    def finish_index(part: Partial) -> np.ndarray:
+        full = _full(part, (w, h))
+        return np.full((h, w), DEPTH_NO_POINT, np.uint32) if full is None else full[1]
 
     depth = da.from_delayed(dask.delayed(finish_depth, pure=True)(reduced), (h, w), np.float32)
     if not index:
@@ -203,9 +233,9 @@ def _colour_chunk(block: np.ndarray, normals: Optional[np.ndarray], cameras: Seq
     with ColorAccumulator(np.ascontiguousarray(block), dtype, channels, ctx=_context(backend),
                           **kwargs) as acc:
         for k, cam in enumerate(cameras):
-            partial = depths[k]
-            depth = None if partial is None else partial.depth
-            acc.add_view(view_indices[k], cam, photos[k], depth)
+            # The view's reduced image travels cropped; add_view takes the full one.
+            full = _full(depths[k], _camera_size(cam, None))
+            acc.add_view(view_indices[k], cam, photos[k], None if full is None else full[0])
         r = acc.result()
     return r.colors, r.views, r.view_counts, r.status
 
