@@ -328,6 +328,16 @@ static size_t tile_size(const camproj_color_accumulator *a, size_t t)
     return a->n - i0 < a->tile_points ? a->n - i0 : a->tile_points;
 }
 
+/* The points a batch of the kept tiles may hold: CP_BATCH, or the largest kept tile. */
+static size_t batch_capacity(const camproj_color_accumulator *a, const size_t *kept,
+                             size_t kept_count)
+{
+    size_t m = CP_BATCH;
+    for (size_t k = 0; k < kept_count; k++)
+        m = tile_size(a, kept[k]) > m ? tile_size(a, kept[k]) : m;
+    return m;
+}
+
 /* The end of the batch of kept tiles that starts at k0: tiles up to CP_BATCH points (at
  * least one). */
 static size_t batch_end(const camproj_color_accumulator *a, const cp_view_pass *p, size_t k0)
@@ -512,9 +522,7 @@ static camproj_status render_depth_checked(const camproj_color_accumulator *a,
     p.camera = camera;
     p.kept = kept;
     p.kept_count = kept_count;
-    size_t m = CP_BATCH;
-    for (size_t k = 0; k < kept_count; k++)
-        m = tile_size(a, kept[k]) > m ? tile_size(a, kept[k]) : m;
+    const size_t m = batch_capacity(a, kept, kept_count);
     p.gathered = kept_count > 0 ? malloc(m * 3 * sizeof *p.gathered) : NULL;
     camproj_status s = kept_count == 0 || p.gathered
                            ? CAMPROJ_OK
@@ -619,10 +627,7 @@ static camproj_status add_view_checked(camproj_color_accumulator *a, uint32_t in
     p.kept = kept;
     p.kept_count = kept_count;
     float *rendered = NULL;
-    /* A batch holds CP_BATCH points, or one larger tile. */
-    size_t m = CP_BATCH;
-    for (size_t k = 0; k < kept_count; k++)
-        m = tile_size(a, kept[k]) > m ? tile_size(a, kept[k]) : m;
+    const size_t m = batch_capacity(a, kept, kept_count);
     p.gathered = malloc(m * 3 * sizeof *p.gathered);
     p.values = malloc(m * a->pixel_bytes);
     p.status = malloc(m);
