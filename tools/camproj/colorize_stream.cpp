@@ -181,7 +181,13 @@ StreamTotals colorize_stream(camproj_context *ctx, const std::string &points_pat
     for (size_t k = 0; k < parts; k++) {
         if (progress)
             show(occlusion ? "depth " : "views ", k, parts, "");
-        Accumulator acc = make(k);
+        // Only the occlusion test renders: without it the part's box decides alone.
+        Accumulator acc;
+        if (occlusion)
+            acc = make(k);
+        else
+            read_part(src, k * part_points, std::min(part_points, n - k * part_points), bytes, xyz,
+                      nullptr);
         camproj_vec3 lo, hi;
         const bool any = finite_box(xyz, lo, hi);
         for (size_t v = 0; v < views.size() && any; v++) {
